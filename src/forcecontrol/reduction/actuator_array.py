@@ -525,11 +525,14 @@ class SupportedChip:
     array: the actuators; mass m [kg]; inertia J [kg m²]; friction: the lateral law
     (:class:`~forcecontrol.environments.friction.SetValuedFriction`) or None;
     gravity: g [m/s²]; K: eq. 9's gain [N s/m]; half_pitch: h of the lattice [m];
-    clamp_to_supports: see :meth:`normal_forces`.
+    clamp_to_supports: see :meth:`normal_forces`;
+    normal_force: None (the contacts carry the weight, as above), or a fixed normal force
+    [N] at every contact of the array, whatever the pose (gravity then does not enter).
     """
 
     def __init__(self, array: ActuatorArray, mass: float, inertia: float, friction, gravity: float = 9.81,
-                 K: float = 10.0, half_pitch: float = 1.0, clamp_to_supports: bool = False) -> None:
+                 K: float = 10.0, half_pitch: float = 1.0, clamp_to_supports: bool = False,
+                 normal_force: float | None = None) -> None:
         from ..environments.friction import SetValuedFriction
 
         if not isinstance(array, ActuatorArray):
@@ -547,6 +550,7 @@ class SupportedChip:
         self.half_pitch = positive(half_pitch, "chip.half_pitch")
         self.friction = friction
         self.clamp_to_supports = bool(clamp_to_supports)
+        self.normal_force = None if normal_force is None else positive(normal_force, "chip.normal_force")
         self.M = np.diag([self.mass, self.mass, self.inertia])
         self._box = (array.positions.min(axis=0), array.positions.max(axis=0))
 
@@ -554,7 +558,10 @@ class SupportedChip:
         """(n,) N_i [N] at the chip pose q (x, y, θ): m g φ_i(x, y); with
         ``clamp_to_supports`` the weights are taken at (x, y) clamped into the bounding box
         of the supports (the 2 × 2 array: the central cell), so that the modelled contacts
-        stay loaded, Σ N_i = m g, when the centre of mass is outside it."""
+        stay loaded, Σ N_i = m g, when the centre of mass is outside it. With a fixed
+        ``normal_force`` every contact carries it."""
+        if self.normal_force is not None:
+            return np.full(self.array.n, self.normal_force)
         p = np.asarray(q, dtype=float)[:2]
         if self.clamp_to_supports:
             p = np.clip(p, self._box[0], self._box[1])

@@ -47,7 +47,19 @@ lengths in units of the 1 m half pitch). The kinematic loop is at |q| = 0.1 afte
 - σ from θ at 10 Hz: on the 10 Hz samples where the true σ is a Table I state, σ̂ = σ on at
   least ``sigma_agreement`` = 0.9 of them, counted after the first ``sigma_delay_s`` of each
   constant interval.
-"""
+
+A second reading of the normal forces (``normal_load="unit"``), written before its first run
+------------------------------------------------------------------------------------------------
+The paper's friction laws (§IV-A, Fig. 2) are force levels, F_c sign(v) and c, not μ times a
+normal force; §IV ignores potential energy "as is appropriate for many planar systems"; and
+§VII gives μ_s = 1.1 and μ_d = 1 with no normal force. Read literally, each contact's friction
+level is μ_d = 1 N (static 1.1 N): ``normal_load="unit"``, N_i = 1 N at each of the four
+contacts, gravity not entering. The weight reading above (2.45 N a contact at the centre) was
+run first and failed; this reading is run with the same thresholds. Prediction, from the
+dead-band estimate above with 3 μ_s N_i = 3.3 N in place of μ_s (3/4) m g: the turning input
+stalls for |θ| ≲ 3.3 / (10 √2) = 0.23 rad. The weight reading's runs stalled at |θ| = 0.15–0.32
+where the estimate gave 0.57, so the estimate is pessimistic by about 2–4×: the Coulomb and
+stiction runs are expected to stall near |q| ≈ 0.06–0.15, at the edge of the 0.1 tolerance.
 
 from __future__ import annotations
 
@@ -69,6 +81,7 @@ from .base import Claim, Scenario, SimSettings
 SOURCE = "Murphey 2006"
 FRICTIONS = ("coulomb_viscous", "coulomb", "stiction")
 SUPPORTS = ("central", "lattice")
+NORMAL_LOADS = ("weight", "unit")
 _TITLES = {"coulomb_viscous": "viscous (Coulomb + viscous)", "coulomb": "Coulomb", "stiction": "stiction"}
 
 
@@ -97,6 +110,8 @@ class MurpheyActuatorArray(Scenario):
     q0: tuple = (0.5, 2.0, math.pi)
     half_pitch: float = 1.0
     supports: str = "central"  # "central": the four actuators of Table I; "lattice": the periodic array
+    normal_load: str = "weight"  # "weight": the contacts carry m g; "unit": every contact presses with unit_normal_force_N
+    unit_normal_force_N: float = 1.0
     lattice_cells: int = 3
     time_step_s: float = 1e-3
     log_period_s: float = 0.01
@@ -117,6 +132,9 @@ class MurpheyActuatorArray(Scenario):
         super().__post_init__()
         if self.supports not in SUPPORTS:
             raise ConfigError(f"supports: expected one of {list(SUPPORTS)}, got {self.supports!r}")
+        if self.normal_load not in NORMAL_LOADS:
+            raise ConfigError(f"normal_load: expected one of {list(NORMAL_LOADS)}, got {self.normal_load!r}")
+        positive(self.unit_normal_force_N, "unit_normal_force_N")
         if self.friction not in FRICTIONS:
             raise ConfigError(f"friction: expected one of {list(FRICTIONS)}, got {self.friction!r}")
         for name in ("mass", "inertia", "mu_d", "gravity", "K", "rate", "max_speed", "half_pitch", "time_step_s",
@@ -157,7 +175,8 @@ class MurpheyActuatorArray(Scenario):
 
     def chip(self) -> SupportedChip:
         return SupportedChip(self.array(), self.mass, self.inertia, self.friction_law(), gravity=self.gravity,
-                             K=self.K, half_pitch=self.half_pitch, clamp_to_supports=self.supports == "central")
+                             K=self.K, half_pitch=self.half_pitch, clamp_to_supports=self.supports == "central",
+                             normal_force=self.unit_normal_force_N if self.normal_load == "unit" else None)
 
     def companions(self) -> dict[str, Scenario]:
         if self.friction != FRICTIONS[0]:
@@ -341,4 +360,4 @@ class MurpheyActuatorArray(Scenario):
         return {"fig6": fig}
 
 
-__all__ = ["MurpheyActuatorArray", "FRICTIONS", "SUPPORTS"]
+__all__ = ["MurpheyActuatorArray", "FRICTIONS", "SUPPORTS", "NORMAL_LOADS"]
