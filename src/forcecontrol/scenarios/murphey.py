@@ -60,6 +60,7 @@ dead-band estimate above with 3 μ_s N_i = 3.3 N in place of μ_s (3/4) m g: the
 stalls for |θ| ≲ 3.3 / (10 √2) = 0.23 rad. The weight reading's runs stalled at |θ| = 0.15–0.32
 where the estimate gave 0.57, so the estimate is pessimistic by about 2–4×: the Coulomb and
 stiction runs are expected to stall near |q| ≈ 0.06–0.15, at the edge of the 0.1 tolerance.
+"""
 
 from __future__ import annotations
 
