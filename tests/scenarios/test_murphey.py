@@ -101,3 +101,24 @@ def test_validation():
     with pytest.raises(ConfigError, match="log_period_s"):
         MurpheyActuatorArray(log_period_s=0.0015)
     assert np.all(np.isfinite(lyapunov_control([0.5, 2.0, math.pi], 1, 1.0, 5.0)))
+    with pytest.raises(ConfigError, match="normal_load: expected one of"):
+        MurpheyActuatorArray(normal_load="mass")
+    with pytest.raises(ConfigError, match="unit_normal_force_N"):
+        MurpheyActuatorArray(normal_load="unit", unit_normal_force_N=0.0)
+
+
+def test_unit_normal_load_presses_every_contact_equally_whatever_the_pose():
+    """normal_load="unit": N_i is the fixed level at all four contacts, with or without the
+    centre of mass in the central cell; the weight reading shares m g by pose."""
+    sc = MurpheyActuatorArray(normal_load="unit", unit_normal_force_N=1.5)
+    chip = sc.chip()
+    for q in ([0.5, 2.0, math.pi], [0.0, 0.0, 0.0], [-0.7, 0.3, 1.0]):
+        np.testing.assert_array_equal(chip.normal_forces(q), np.full(4, 1.5))
+    weight = MurpheyActuatorArray().chip()
+    N = weight.normal_forces([-0.7, 0.3, 1.0])
+    assert N.sum() == pytest.approx(9.81) and np.ptp(N) > 1.0
+    # and the simulation logs and bounds the friction with it
+    short = replace(sc, friction="coulomb", sim=replace(sc.sim, duration=0.5))
+    r = short.simulate()
+    np.testing.assert_array_equal(r["normal_forces"], np.full_like(r["normal_forces"], 1.5))
+    assert np.all(np.abs(r["friction_lateral"]) <= sc.mu_d * 1.5 * (1 + 1e-9))

@@ -2,7 +2,8 @@
 the origin by the Table I laws on an estimate σ̂ of the contact state (eqs 10–11), the
 velocity commands implemented by eq. 9, once each under viscous, Coulomb and stiction friction.
 
-Not registered: none of its four claims holds in this model (measured, 20 s runs: |q| after
+Not registered: none of its four claims holds in this model, under either reading of the
+normal forces (below). Weight reading (measured, 20 s runs: |q| after
 12 s is 0.48, 0.43 and 0.94 for viscous, Coulomb and stiction; the runs stall in the friction
 dead band predicted below; the chip is in a Table I state only 14–51 % of the time, often
 with two contacts of one group sticking, an over-constrained state Table I leaves out). It
@@ -60,6 +61,19 @@ dead-band estimate above with 3 μ_s N_i = 3.3 N in place of μ_s (3/4) m g: the
 stalls for |θ| ≲ 3.3 / (10 √2) = 0.23 rad. The weight reading's runs stalled at |θ| = 0.15–0.32
 where the estimate gave 0.57, so the estimate is pessimistic by about 2–4×: the Coulomb and
 stiction runs are expected to stall near |q| ≈ 0.06–0.15, at the edge of the 0.1 tolerance.
+
+Measured (20 s): the prediction was wrong in kind. With 1 N a contact no contact stays stuck:
+all four slip 98.5 % (viscous) and 99.6 % (Coulomb, stiction) of the run, the chip is in a
+Table I state 0–2 % of the time, and it slides about instead of stalling: max |q| after 12 s
+is 3.11, 1.47 and 1.47, pairwise distance / |q(0)| up to 0.78. Table I's kinematics need one
+contact to hold the chip sideways against the actuators' pushes, K |v̄ − v|, which reach tens
+of newtons with |v̄| up to 5 m/s. Raising the equal normal force does not find a working
+level either (Coulomb / stiction, N_i = 1, 2.45, 5, 10, 20 N): one contact sticking 0.4 →
+43 % of the time, two or more 0 → 51 %, and max |q| after 12 s between 1.5 and 3.4 in every
+case. Equal normal forces are the degenerate case of the weight reading's docs note (the
+dissipation then has no unique minimiser); the weight reading's unequal forces came closer
+(|q| → 0.4). What friction level and distribution Fig. 6 used is not recoverable from the
+paper.
 """
 
 from __future__ import annotations
