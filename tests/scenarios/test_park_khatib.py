@@ -67,6 +67,19 @@ def test_moving_claims():
     assert all(abs(f[c][t < sc.step_at_s].mean() - 5.0) < 1.5 for c in CONTACTS)  # before the step: 5 N
 
 
+@pytest.mark.parametrize("overrides", [{"seed": 1}, {"seed": 2}, {"friction_mu_s": 0.6, "friction_mu_d": 0.4},
+                                       {"turn_duration_s": 0.6}],
+                         ids=["seed 1", "seed 2", "doubled friction", "faster turn"])
+def test_moving_friction_band_holds_on_conditions_it_was_not_read_from(overrides):
+    """The band rule (peak error ≤ μ_s f_d, the static friction force) on conditions written
+    down before they were first run: other noise seeds, doubled friction, a turn 0.6 s long
+    instead of 1 s. The main run's peak is 0.42 of the band."""
+    sc = apply_overrides(get_scenario("park-khatib-moving"), overrides)
+    m = sc.measure(sc.simulate())
+    assert m["joint4_travel_rad"] >= 0.5 * sc.turn_angle_rad
+    assert max(m["peak_error_during_turn_N"].values()) <= sc.band_N
+
+
 def test_nullspace_claims():
     """§II-B: N_0ᵀ keeps the forces within 1 % during the null-space turn; the kinematic
     projector disturbs them by more than 10 %."""
