@@ -70,14 +70,19 @@ def test_moving_claims():
 @pytest.mark.parametrize("overrides", [{"seed": 1}, {"seed": 2}, {"friction_mu_s": 0.6, "friction_mu_d": 0.4},
                                        {"turn_duration_s": 0.6}],
                          ids=["seed 1", "seed 2", "doubled friction", "faster turn"])
-def test_moving_friction_band_holds_on_conditions_it_was_not_read_from(overrides):
-    """The band rule (peak error ≤ μ_s f_d, the static friction force) on conditions written
-    down before they were first run: other noise seeds, doubled friction, a turn 0.6 s long
-    instead of 1 s. The main run's peak is 0.42 of the band."""
+def test_moving_claims_hold_on_conditions_they_were_not_read_from(overrides):
+    """The two rules of park-khatib-moving on conditions written down before they were first
+    run: other noise seeds, doubled friction, a turn 0.6 s long instead of 1 s. The band
+    (peak error ≤ μ_s f_d, the static friction force; the main run's peak is 0.42 of it) and
+    the rejection (the error over the last 100 ms at most the error over the 100 ms before
+    the turn plus 2 % of f_d)."""
     sc = apply_overrides(get_scenario("park-khatib-moving"), overrides)
-    m = sc.measure(sc.simulate())
-    assert m["joint4_travel_rad"] >= 0.5 * sc.turn_angle_rad
-    assert max(m["peak_error_during_turn_N"].values()) <= sc.band_N
+    claims = sc.claims(sc.simulate(), {})
+    assert [c.name for c in claims] == ["the forces stay within the friction band through the motion",
+                                        "the motion-start disturbance is rejected: after the motion the forces "
+                                        "are back at their level before it"]
+    for c in claims:
+        assert c.holds, (c.name, c.value)
 
 
 def test_nullspace_claims():

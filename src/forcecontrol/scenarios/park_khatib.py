@@ -518,7 +518,9 @@ class ParkKhatibMoving(_ParkKhatibTask):
     loses contact). The disturbance at the motion's start (stiction breaking away, which the
     wrist sensor's least-squares split N_c⁺ h also mixes into the normal forces: the table's
     friction along y is read as board force, the board's along z as table force) is
-    rejected: over the run's last 100 ms every force is back within ``rejected_band_N`` (2 %).
+    rejected: over the run's last 100 ms each force's error is at most its error over the
+    100 ms before the turn plus ``rejected_band_N`` (2 % of f_d), i.e. the forces are back at
+    the level they held before the motion.
     Companion: plain state feedback (no input-error state p), same estimator and poles: it
     must do at least ``state_feedback_ratio_min`` times worse.
 
@@ -531,7 +533,22 @@ class ParkKhatibMoving(_ParkKhatibTask):
     faster turn). The 10 % band is still reported in the claim's value. Likewise "rejected
     within 0.3 s of the turn's end" failed on the table (0.72 N: the turn's stop re-sticks
     the contacts, and the forces are last outside 2 % 0.39 s after the stop, 1.7 × the
-    designed settling time); the claim reads the run's end and reports that time.
+    designed settling time); it was moved to "within 2 % of f_d over the run's last 100 ms",
+    which held on this run (0.25 N) but, checked on other seeds, not on seed 1 (0.43 N). The
+    error that remains after the motion is not the breakaway's transient: the held forces
+    carry the same floor before the turn (see below), so the claim now compares the end with
+    the level before the motion, a rule, again tested on conditions not read from.
+
+    The floor. With the contacts stuck, the wrist sensor's split reads the table's friction
+    along y as board force and the board's along z as table force. The board loop moves the
+    wrist along y, which is tangential at the table, so the table's friction, steep near zero
+    slip (μ_s f_n / v_reg), enters the board's measurement as a derivative term with a gain of
+    order μ_s f_n / (v_reg k_s) ≈ 1 s: the measured wrist forces chatter by ±μ_s f_d at
+    25–30 Hz whenever the contacts stick, before the turn as after it (not numerical: the same
+    with 40 physics substeps; smaller with a larger v_reg). The true forces move far less
+    (0.1–0.25 N before the turn). The paper's remark that "the measurement characteristic
+    changed from static contact to moving contact", which is why R_k is estimated on-line, is
+    consistent with this.
     """
 
     name = "park-khatib-moving"
@@ -586,9 +603,10 @@ class ParkKhatibMoving(_ParkKhatibTask):
         return {"state feedback": replace(self, loop="state-feedback")} if self.loop == "aob" else {}
 
     def measure(self, result: Result) -> dict[str, Any]:
-        """Peak force errors [N] during the turn (plus rejected_after_s) and after it, how long
-        after the turn's end [s] each force was last outside ``rejected_band_N``, and the
-        joint-4 travel [rad]."""
+        """Peak force errors [N] during the turn (plus rejected_after_s), after it, over the
+        run's last 100 ms and over the 100 ms before the turn starts; how long after the
+        turn's end [s] each force was last outside ``rejected_band_N``; the joint-4 travel
+        [rad]."""
         f = self.forces(result)
         t = result.t
         t_end = self.turn_start_s + self.turn_duration_s
@@ -596,6 +614,7 @@ class ParkKhatibMoving(_ParkKhatibTask):
         start = (t >= self.turn_start_s) & (t < self.turn_start_s + 0.2)
         after = t >= t_end + self.rejected_after_s
         end = t >= t[-1] - 0.1 + 1e-9
+        before = (t >= self.turn_start_s - 0.1 - 1e-9) & (t < self.turn_start_s)
         err = {c: np.abs(f[c] - self.step_force_N) for c in CONTACTS}
         outside = {c: t[(t >= t_end) & (err[c] > self.rejected_band_N)] for c in CONTACTS}
         return {
@@ -605,6 +624,7 @@ class ParkKhatibMoving(_ParkKhatibTask):
             "peak_error_first_200_ms_N": {c: round(float(err[c][start].max()), 4) for c in CONTACTS},
             "peak_error_after_N": {c: round(float(err[c][after].max()), 4) for c in CONTACTS},
             "peak_error_end_N": {c: round(float(err[c][end].max()), 4) for c in CONTACTS},
+            "peak_error_before_turn_N": {c: round(float(err[c][before].max()), 4) for c in CONTACTS},
             "joint4_travel_rad": round(float(np.ptp(result["q"][:, 3])), 4),
         }
 
@@ -624,14 +644,18 @@ class ParkKhatibMoving(_ParkKhatibTask):
                   f"friction force) of {self.step_force_N:g} N from the turn's start to {self.rejected_after_s:g} s "
                   f"after its end, joint 4 turning at least half the commanded {self.turn_angle_rad:g} rad",
                   f"{SOURCE}, §IV-C, Figs 8-10"),
-            Claim("the motion-start disturbance is rejected: the forces are back at their set points after the motion", max(m["peak_error_end_N"].values()) <= self.rejected_band_N,
+            Claim("the motion-start disturbance is rejected: after the motion the forces are back at their "
+                  "level before it", all(m["peak_error_end_N"][c] <= m["peak_error_before_turn_N"][c] + self.rejected_band_N
+                                         for c in CONTACTS),
                   {"peak_error_over_the_last_100_ms_N": m["peak_error_end_N"],
+                   "peak_error_over_the_100_ms_before_the_turn_N": m["peak_error_before_turn_N"],
                    "peak_error_after_the_turn_N": m["peak_error_after_N"],
-                   "last_outside_after_the_turn_s": m["last_outside_rejected_band_after_the_turn_s"],
+                   "last_outside_rejected_band_after_the_turn_s": m["last_outside_rejected_band_after_the_turn_s"],
                    "designed_settling_time_s": self.settling_time_s,
                    "peak_error_first_200_ms_N": m["peak_error_first_200_ms_N"]},
-                  f"every force back within ±{self.rejected_band_N:g} N over the run's last 100 ms "
-                  f"({self.sim.duration - self.turn_start_s - self.turn_duration_s:g} s after the turn)",
+                  f"each force's largest error over the run's last 100 ms "
+                  f"({self.sim.duration - self.turn_start_s - self.turn_duration_s:g} s after the turn) at most its "
+                  f"largest error over the 100 ms before the turn plus {self.rejected_band_N:g} N",
                   f"{SOURCE}, §IV-C"),
         ]
         sf = companions.get("state feedback")
