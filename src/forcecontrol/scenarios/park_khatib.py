@@ -535,20 +535,31 @@ class ParkKhatibMoving(_ParkKhatibTask):
     the contacts, and the forces are last outside 2 % 0.39 s after the stop, 1.7 × the
     designed settling time); it was moved to "within 2 % of f_d over the run's last 100 ms",
     which held on this run (0.25 N) but, checked on other seeds, not on seed 1 (0.43 N). The
-    error that remains after the motion is not the breakaway's transient: the held forces
-    carry the same floor before the turn (see below), so the claim now compares the end with
-    the level before the motion, a rule, again tested on conditions not read from.
+    error that remains after the motion is not the breakaway's transient: the forces carry a
+    floor of the same size before the turn (largest error over its last 100 ms: 0.07, 0.41
+    and 0.18 N on link, table and board; see below), so the claim now compares the end with
+    the level before the motion: a rule, written down before the errors before the turn had
+    been measured on any run, and tested on the same held-out conditions.
 
-    The floor. With the contacts stuck, the wrist sensor's split reads the table's friction
-    along y as board force and the board's along z as table force. The board loop moves the
-    wrist along y, which is tangential at the table, so the table's friction, steep near zero
-    slip (μ_s f_n / v_reg), enters the board's measurement as a derivative term with a gain of
-    order μ_s f_n / (v_reg k_s) ≈ 1 s: the measured wrist forces chatter by ±μ_s f_d at
-    25–30 Hz whenever the contacts stick, before the turn as after it (not numerical: the same
-    with 40 physics substeps; smaller with a larger v_reg). The true forces move far less
-    (0.1–0.25 N before the turn). The paper's remark that "the measurement characteristic
-    changed from static contact to moving contact", which is why R_k is estimated on-line, is
-    consistent with this.
+    Measured on those conditions (peak / band; end against before + 0.3 N, worst contact):
+    seed 1: 0.45, 0.43 against 0.79 N; seed 2: 0.41, 0.30 against 0.74 N; a turn of 0.6 s:
+    0.64, 0.35 against 0.71 N; doubled friction (μ_s 0.6, μ_d 0.4): 0.53, but the rejection
+    fails, the table 1.27 N off at the end against 0.24 N before (the board, 1.81 N off
+    before the turn, is 0.72 N off after it): the stuck friction pre-load the wrist split
+    reads moves between the contacts with the motion. The rejection claim holds on the
+    scenario's own parameters and is not robust to doubling the friction.
+
+    The floor. With the contacts stuck, the measured wrist forces chatter by ±μ_s f_d at
+    25–30 Hz, before the turn as after it: the wrist sensor's split reads the table's friction
+    along y as board force and the board's along z as table force (friction std 3.4 and 3.3 N
+    along those axes over 0.4–0.8 s). Not numerical: the same with 40 physics substeps, smaller
+    with a larger v_reg, present without noise and without the Stribeck drop. A mechanism
+    consistent with it: the board loop moves the wrist along y, tangential at the table, so
+    the table's friction, steep near zero slip (μ_s f_n / v_reg), enters the board's
+    measurement as a derivative term with a gain of order μ_s f_n / (v_reg k_s) ≈ 1 s. The
+    true forces move far less (at most 0.07–0.41 N over the 100 ms before the turn). The
+    paper's remark that "the measurement characteristic changed from static contact to moving
+    contact", its reason for estimating R_k on-line, fits this.
     """
 
     name = "park-khatib-moving"
