@@ -105,6 +105,8 @@ def test_validation():
         MurpheyActuatorArray(normal_load="mass")
     with pytest.raises(ConfigError, match="unit_normal_force_N"):
         MurpheyActuatorArray(normal_load="unit", unit_normal_force_N=0.0)
+    with pytest.raises(ConfigError, match="normal_load: 'unit' presses every actuator"):
+        MurpheyActuatorArray(normal_load="unit", supports="lattice")
 
 
 def test_unit_normal_load_presses_every_contact_equally_whatever_the_pose():
@@ -117,8 +119,9 @@ def test_unit_normal_load_presses_every_contact_equally_whatever_the_pose():
     weight = MurpheyActuatorArray().chip()
     N = weight.normal_forces([-0.7, 0.3, 1.0])
     assert N.sum() == pytest.approx(9.81) and np.ptp(N) > 1.0
-    # and the simulation logs and bounds the friction with it
+    # and the simulation bounds the friction with it, and reaches the bound (sliding contacts)
     short = replace(sc, friction="coulomb", sim=replace(sc.sim, duration=0.5))
     r = short.simulate()
-    np.testing.assert_array_equal(r["normal_forces"], np.full_like(r["normal_forces"], 1.5))
-    assert np.all(np.abs(r["friction_lateral"]) <= sc.mu_d * 1.5 * (1 + 1e-9))
+    f = np.abs(r["friction_lateral"])
+    assert np.all(f <= sc.mu_d * 1.5 * (1 + 1e-9))
+    assert f.max() == pytest.approx(sc.mu_d * 1.5, rel=1e-6)

@@ -65,20 +65,25 @@ def test_moving_claims():
     f = sc.forces(run.result)
     t = run.result.t
     assert all(abs(f[c][t < sc.step_at_s].mean() - 5.0) < 1.5 for c in CONTACTS)  # before the step: 5 N
+    # the claims fail on plain state feedback, which loses contact before the turn already
+    sf = replace(sc, loop="state-feedback")
+    band, rejected = sf.claims(run.companions["state feedback"], {})
+    assert not band.holds and not rejected.holds
+    assert max(rejected.value["peak_error_over_the_100_ms_before_the_turn_N"].values()) > sc.band_N
 
 
 _HELD_OUT = {"seed 1": {"seed": 1}, "seed 2": {"seed": 2}, "doubled friction": {"friction_mu_s": 0.6, "friction_mu_d": 0.4},
              "faster turn": {"turn_duration_s": 0.6}}
-_REJECTION_FAILS = pytest.mark.xfail(strict=True, reason=(
-    "measured on its first run: after the stop the table is 1.27 N off against 0.24 N before the turn; the stuck "
-    "friction pre-load, read through the wrist split, moved from the board (1.81 N before) to the table"))
+_REJECTION_FAILS = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "after the stop the table is 1.27 N off against 0.24 N before the turn: the stuck friction pre-load, read "
+    "through the wrist split, moved from the board (1.81 N off before) to the table"))
 
 
 @pytest.fixture(scope="module")
 def held_out_claims():
-    """The claims of park-khatib-moving (without the state-feedback companion) on conditions
-    written down before they were first run: other noise seeds, doubled friction, a turn
-    0.6 s long instead of 1 s."""
+    """The claims of park-khatib-moving (without the state-feedback companion) on other noise
+    seeds, doubled friction and a turn 0.6 s long instead of 1 s: conditions the band rule
+    was not read from (the scenario's docstring says what the rejection rule was read from)."""
     out = {}
     for label, overrides in _HELD_OUT.items():
         sc = apply_overrides(get_scenario("park-khatib-moving"), overrides)
@@ -96,9 +101,10 @@ def test_moving_friction_band_holds_on_conditions_it_was_not_read_from(held_out_
 
 @pytest.mark.parametrize("label", [pytest.param(k, marks=_REJECTION_FAILS) if k == "doubled friction" else k
                                    for k in _HELD_OUT])
-def test_moving_rejection_rule_on_conditions_it_was_not_read_from(held_out_claims, label):
-    """The rejection rule: each force's error over the last 100 ms at most its error over the
-    100 ms before the turn plus 2 % of f_d. It fails with doubled friction (xfail, strict)."""
+def test_moving_rejection_rule_on_other_conditions(held_out_claims, label):
+    """The rejection rule: each force within the band before the turn, and its error over the
+    last 100 ms at most its error over the 100 ms before the turn plus 2 % of f_d. It fails
+    with doubled friction (xfail, strict)."""
     c = held_out_claims[label][
         "the motion-start disturbance is rejected: after the motion the forces are back at their level before it"]
     assert c.holds, c.value
@@ -157,6 +163,10 @@ def test_moving_fields_are_validated():
         apply_overrides(get_scenario("park-khatib-moving"), {"turn_start_s": 0.2})
     with pytest.raises(ConfigError, match="sim.duration"):
         apply_overrides(get_scenario("park-khatib-moving"), {"sim.duration": 1.5})
+    with pytest.raises(ConfigError, match="sim.duration"):
+        apply_overrides(get_scenario("park-khatib-moving"), {"sim.duration": 2.15})  # no room for the last 100 ms
+    with pytest.raises(ConfigError, match="friction_mu_s: expected a static friction coefficient > 0"):
+        replace(get_scenario("park-khatib-moving"), friction_mu_s=0.0, friction_mu_d=0.0)
     for name in ("park-khatib-moving", "park-khatib-nullspace"):
         with pytest.raises(ConfigError, match="turn_angle_rad"):
             apply_overrides(get_scenario(name), {"turn_angle_rad": 0.0})

@@ -125,8 +125,8 @@ class MurpheyActuatorArray(Scenario):
     q0: tuple = (0.5, 2.0, math.pi)
     half_pitch: float = 1.0
     supports: str = "central"  # "central": the four actuators of Table I; "lattice": the periodic array
-    normal_load: str = "weight"  # "weight": the contacts carry m g; "unit": every contact presses with unit_normal_force_N
-    unit_normal_force_N: float = 1.0
+    normal_load: str = "weight"  # "weight": the contacts carry m g; "unit": each of the four presses with unit_normal_force_N
+    unit_normal_force_N: float = 1.0  # [N], used only with normal_load="unit"
     lattice_cells: int = 3
     time_step_s: float = 1e-3
     log_period_s: float = 0.01
@@ -150,6 +150,9 @@ class MurpheyActuatorArray(Scenario):
         if self.normal_load not in NORMAL_LOADS:
             raise ConfigError(f"normal_load: expected one of {list(NORMAL_LOADS)}, got {self.normal_load!r}")
         positive(self.unit_normal_force_N, "unit_normal_force_N")
+        if self.normal_load == "unit" and self.supports != "central":
+            raise ConfigError(f"normal_load: 'unit' presses every actuator of the array, so it needs "
+                              f"supports='central' (the four of Table I), got supports={self.supports!r}")
         if self.friction not in FRICTIONS:
             raise ConfigError(f"friction: expected one of {list(FRICTIONS)}, got {self.friction!r}")
         for name in ("mass", "inertia", "mu_d", "gravity", "K", "rate", "max_speed", "half_pitch", "time_step_s",

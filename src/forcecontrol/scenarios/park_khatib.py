@@ -501,6 +501,9 @@ class ParkKhatibStatic(_ParkKhatibTask):
         return figs
 
 
+END_WINDOW_S = 0.1  # park-khatib-moving compares the run's last 100 ms with the 100 ms before the turn
+
+
 @register
 @dataclass(frozen=True)
 class ParkKhatibMoving(_ParkKhatibTask):
@@ -513,53 +516,49 @@ class ParkKhatibMoving(_ParkKhatibTask):
 
     Claims: during the turn (and ``rejected_after_s`` after it) every force stays within
     the friction band, ``friction_band_fraction`` × μ_s f_d (1 × 0.3 × 15 N = 4.5 N): the
-    normal-force error stays below the static friction force that disturbs it, i.e. the loop
-    attenuates the friction disturbance instead of passing it through (plain state feedback
-    loses contact). The disturbance at the motion's start (stiction breaking away, which the
-    wrist sensor's least-squares split N_c⁺ h also mixes into the normal forces: the table's
-    friction along y is read as board force, the board's along z as table force) is
-    rejected: over the run's last 100 ms each force's error is at most its error over the
-    100 ms before the turn plus ``rejected_band_N`` (2 % of f_d), i.e. the forces are back at
-    the level they held before the motion.
-    Companion: plain state feedback (no input-error state p), same estimator and poles: it
-    must do at least ``state_feedback_ratio_min`` times worse.
+    normal-force error is no larger than the static friction force that disturbs it, i.e.
+    the loop does not amplify the friction disturbance (plain state feedback loses contact).
+    A weak band: the main run's peak is 0.42 of it. The disturbance at the motion's start
+    (stiction breaking away, which the wrist sensor's least-squares split N_c⁺ h also mixes
+    into the normal forces) is rejected: every force is within the band over the 100 ms
+    before the turn, and over the run's last 100 ms its error is at most its error before
+    the turn plus ``rejected_band_N`` (2 % of f_d), i.e. the forces are back at the level they
+    held before the motion. Companion: plain state feedback (no input-error state p), same
+    estimator and poles: it must do at least ``state_feedback_ratio_min`` times worse.
 
-    History of the band, all of it after runs: 10 % (1.5 N) was stated first and the
-    breakaway exceeded it (1.88 N peak, 12.6 %, on the link contact, about 0.3 s after the
-    commanded start); it was then restated as 15 %, a number read off that run. The band is
-    now derived from the scenario's parameters by a rule (the friction force), with no
-    number taken from a run, and ``tests/scenarios/test_park_khatib.py`` checks the rule on
-    conditions written down before they were first run (other seeds, doubled friction, a
-    faster turn). The 10 % band is still reported in the claim's value. Likewise "rejected
-    within 0.3 s of the turn's end" failed on the table (0.72 N: the turn's stop re-sticks
-    the contacts, and the forces are last outside 2 % 0.39 s after the stop, 1.7 × the
-    designed settling time); it was moved to "within 2 % of f_d over the run's last 100 ms",
-    which held on this run (0.25 N) but, checked on other seeds, not on seed 1 (0.43 N). The
-    error that remains after the motion is not the breakaway's transient: the forces carry a
-    floor of the same size before the turn (largest error over its last 100 ms: 0.07, 0.41
-    and 0.18 N on link, table and board; see below), so the claim now compares the end with
-    the level before the motion: a rule, written down before the errors before the turn had
-    been measured on any run, and tested on the same held-out conditions.
+    Where the thresholds come from. Both were set after runs of this scenario, and both
+    earlier versions failed: a 10 % band (1.5 N; the breakaway peak is 1.88 N, 12.6 %, on the
+    link contact 0.28 s into the turn; still reported in the claim's value), then 15 %; and
+    "within 2 % of f_d 0.3 s after the turn's end" (the table is 0.72 N off: the stop
+    re-sticks the contacts, and it is back within 2 % 0.39 s after the stop, 1.7 × the
+    designed settling time), then "within 2 % over the run's last 100 ms" (0.25 N here; 0.43
+    and 0.30 N on seeds 1 and 2). The band is now a rule on the parameters (the friction
+    force) and is checked on conditions it was not read from. The rejection rule was
+    written after the end errors of those conditions had been seen, but before the errors
+    before the turn (0.07, 0.41 and 0.18 N on link, table and board here) had been measured
+    on any run.
 
-    Measured on those conditions (peak / band; end against before + 0.3 N, worst contact):
-    seed 1: 0.45, 0.43 against 0.79 N; seed 2: 0.41, 0.30 against 0.74 N; a turn of 0.6 s:
-    0.64, 0.35 against 0.71 N; doubled friction (μ_s 0.6, μ_d 0.4): 0.53, but the rejection
-    fails, the table 1.27 N off at the end against 0.24 N before (the board, 1.81 N off
-    before the turn, is 0.72 N off after it): the stuck friction pre-load the wrist split
-    reads moves between the contacts with the motion. The rejection claim holds on the
+    Measured on the other conditions (peak / band; end error against before + 0.3 N, worst
+    contact): seed 1: 0.45, 0.43 against 0.79 N; seed 2: 0.41, 0.30 against 0.74 N; a turn of
+    0.6 s: 0.64, 0.35 against 0.71 N; doubled friction (μ_s 0.6, μ_d 0.4): 0.53, but the
+    rejection fails, the table 1.27 N off at the end against 0.24 N before (the board, 1.81 N
+    off before the turn, is 0.72 N off after it). The rejection claim holds on the
     scenario's own parameters and is not robust to doubling the friction.
 
     The floor. With the contacts stuck, the measured wrist forces chatter by ±μ_s f_d at
-    25–30 Hz, before the turn as after it: the wrist sensor's split reads the table's friction
-    along y as board force and the board's along z as table force (friction std 3.4 and 3.3 N
-    along those axes over 0.4–0.8 s). Not numerical: the same with 40 physics substeps, smaller
-    with a larger v_reg, present without noise and without the Stribeck drop. A mechanism
-    consistent with it: the board loop moves the wrist along y, tangential at the table, so
-    the table's friction, steep near zero slip (μ_s f_n / v_reg), enters the board's
-    measurement as a derivative term with a gain of order μ_s f_n / (v_reg k_s) ≈ 1 s. The
-    true forces move far less (at most 0.07–0.41 N over the 100 ms before the turn). The
-    paper's remark that "the measurement characteristic changed from static contact to moving
-    contact", its reason for estimating R_k on-line, fits this.
+    25–30 Hz, before the turn as after it (friction std 3.4 N along y at the table and 3.3 N
+    along z at the board over 0.4–0.8 s); the true forces move far less (0.07–0.41 N). Not
+    numerical: the same with 40 physics substeps, present without noise and without the
+    Stribeck drop, smaller with a larger v_reg. The split reads the table's friction along y
+    as board force and the board's along z as table force; with doubled friction, for
+    instance (means over the two 100 ms windows), before the turn the table's friction along
+    y is −1.74 N and the board's true force 13.24 N, and at the end the board's friction
+    along z is +1.16 N and the table's true force 16.24 N. A mechanism consistent with it: the board loop moves the wrist along
+    y, tangential at the table, so the table's friction, steep near zero slip
+    (μ_s f_n / v_reg), enters the board's measurement as a derivative term with a gain of
+    order μ_s f_n / (v_reg k_s) ≈ 0.5–1.5 s. The paper's remark that "the measurement
+    characteristic changed from static contact to moving contact", its reason for
+    estimating R_k on-line, fits this.
     """
 
     name = "park-khatib-moving"
@@ -594,9 +593,10 @@ class ParkKhatibMoving(_ParkKhatibTask):
         if self.turn_start_s <= self.step_at_s + self.settling_time_s:
             raise ConfigError(f"turn_start_s: expected after the force step has settled "
                               f"(> {self.step_at_s + self.settling_time_s:g} s), got {self.turn_start_s}")
-        end = self.turn_start_s + self.turn_duration_s + self.rejected_after_s
-        if self.sim.duration < end:
-            raise ConfigError(f"sim.duration: expected at least the turn plus rejected_after_s ({end:g} s), got {self.sim.duration}")
+        end = self.turn_start_s + self.turn_duration_s + self.rejected_after_s + END_WINDOW_S
+        if self.sim.duration < end - 1e-9:
+            raise ConfigError(f"sim.duration: expected at least the turn plus rejected_after_s plus the last "
+                              f"{END_WINDOW_S * 1e3:g} ms ({end:g} s), got {self.sim.duration}")
 
     def desired_forces(self) -> dict[str, Profile]:
         return {c: Step(after=self.step_force_N, at=self.step_at_s, before=self.initial_force_N) for c in CONTACTS}
@@ -614,23 +614,30 @@ class ParkKhatibMoving(_ParkKhatibTask):
         return {"state feedback": replace(self, loop="state-feedback")} if self.loop == "aob" else {}
 
     def measure(self, result: Result) -> dict[str, Any]:
-        """Peak force errors [N] during the turn (plus rejected_after_s), after it, over the
-        run's last 100 ms and over the 100 ms before the turn starts; how long after the
-        turn's end [s] each force was last outside ``rejected_band_N``; the joint-4 travel
-        [rad]."""
+        """Peak force errors [N] over the turn (plus rejected_after_s), over its first 200 ms,
+        after it, over the run's last 100 ms and over the 100 ms before the turn starts; the
+        time after the turn's end [s] from which each force stays within ``rejected_band_N``
+        (None: outside at the run's end); the joint-4 travel [rad]."""
         f = self.forces(result)
         t = result.t
         t_end = self.turn_start_s + self.turn_duration_s
         during = (t >= self.turn_start_s) & (t < t_end + self.rejected_after_s)
         start = (t >= self.turn_start_s) & (t < self.turn_start_s + 0.2)
         after = t >= t_end + self.rejected_after_s
-        end = t >= t[-1] - 0.1 + 1e-9
-        before = (t >= self.turn_start_s - 0.1 - 1e-9) & (t < self.turn_start_s)
+        end = t >= t[-1] - END_WINDOW_S + 1e-9
+        before = (t >= self.turn_start_s - END_WINDOW_S - 1e-9) & (t < self.turn_start_s)
         err = {c: np.abs(f[c] - self.step_force_N) for c in CONTACTS}
-        outside = {c: t[(t >= t_end) & (err[c] > self.rejected_band_N)] for c in CONTACTS}
+
+        def back_after(c: str) -> float | None:
+            # the time after the turn's end [s] from which the force stays within
+            # rejected_band_N; None if it is outside at the run's last sample
+            out = (t >= t_end) & (err[c] > self.rejected_band_N)
+            if out[-1]:
+                return None
+            return round(float(t[out].max() - t_end), 4) if np.any(out) else 0.0
+
         return {
-            "last_outside_rejected_band_after_the_turn_s": {
-                c: round(float(v.max() - t_end), 4) if v.size else 0.0 for c, v in outside.items()},
+            "back_within_rejected_band_after_the_turn_s": {c: back_after(c) for c in CONTACTS},
             "peak_error_during_turn_N": {c: round(float(err[c][during].max()), 4) for c in CONTACTS},
             "peak_error_first_200_ms_N": {c: round(float(err[c][start].max()), 4) for c in CONTACTS},
             "peak_error_after_N": {c: round(float(err[c][after].max()), 4) for c in CONTACTS},
@@ -648,25 +655,27 @@ class ParkKhatibMoving(_ParkKhatibTask):
                   {"peak_error_N": m["peak_error_during_turn_N"], "band_N": round(self.band_N, 4),
                    "peak_over_band": round(peak / self.band_N, 4),
                    "peak_over_set_point": round(peak / self.step_force_N, 4),
-                   f"within_the_first_stated_{self.first_stated_band:.0%}_band": bool(
-                       peak <= self.first_stated_band * self.step_force_N),
+                   "first_stated_band": self.first_stated_band,
+                   "within_the_first_stated_band": bool(peak <= self.first_stated_band * self.step_force_N),
                    "joint4_travel_rad": m["joint4_travel_rad"]},
                   f"every force within ±{self.friction_band_fraction:g} μ_s f_d = ±{self.band_N:g} N (the static "
                   f"friction force) of {self.step_force_N:g} N from the turn's start to {self.rejected_after_s:g} s "
                   f"after its end, joint 4 turning at least half the commanded {self.turn_angle_rad:g} rad",
                   f"{SOURCE}, §IV-C, Figs 8-10"),
             Claim("the motion-start disturbance is rejected: after the motion the forces are back at their "
-                  "level before it", all(m["peak_error_end_N"][c] <= m["peak_error_before_turn_N"][c] + self.rejected_band_N
-                                         for c in CONTACTS),
+                  "level before it",
+                  all(m["peak_error_before_turn_N"][c] <= self.band_N
+                      and m["peak_error_end_N"][c] <= m["peak_error_before_turn_N"][c] + self.rejected_band_N
+                      for c in CONTACTS),
                   {"peak_error_over_the_last_100_ms_N": m["peak_error_end_N"],
                    "peak_error_over_the_100_ms_before_the_turn_N": m["peak_error_before_turn_N"],
                    "peak_error_after_the_turn_N": m["peak_error_after_N"],
-                   "last_outside_rejected_band_after_the_turn_s": m["last_outside_rejected_band_after_the_turn_s"],
+                   "back_within_rejected_band_after_the_turn_s": m["back_within_rejected_band_after_the_turn_s"],
                    "designed_settling_time_s": self.settling_time_s,
                    "peak_error_first_200_ms_N": m["peak_error_first_200_ms_N"]},
-                  f"each force's largest error over the run's last 100 ms "
-                  f"({self.sim.duration - self.turn_start_s - self.turn_duration_s:g} s after the turn) at most its "
-                  f"largest error over the 100 ms before the turn plus {self.rejected_band_N:g} N",
+                  f"each force within the ±{self.band_N:g} N band over the 100 ms before the turn, and its largest "
+                  f"error over the run's last 100 ms (from {self.sim.duration - END_WINDOW_S - self.turn_start_s - self.turn_duration_s:g} s "
+                  f"after the turn) at most its largest error before the turn plus {self.rejected_band_N:g} N",
                   f"{SOURCE}, §IV-C"),
         ]
         sf = companions.get("state feedback")
