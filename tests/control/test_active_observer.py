@@ -383,6 +383,28 @@ def test_large_disturbance_state_feedback_runs_away_with_the_sample_variance():
         assert abs(outcomes[source, "ActiveObserver"] - 15.0) < 1e-6 * 15.0
 
 
+def test_stiffness_mismatch_the_sample_variance_sustains_an_oscillation_the_differences_do_not():
+    """Contact 1.5 times stiffer than the design's 6000 N/m, 0.05 N noise, a 5 → 15 N step.
+    With R_k from first differences the AOB settles at the designed 0.23 s (within 10 %).
+    With the sample variance it never settles: the loop's larger gain starts an oscillation,
+    the window counts the oscillation as noise (R_k ~ 1 N², σ² = 0.0025 N²), the Kalman gain
+    falls, the estimator stops correcting its wrong model and the oscillation is sustained."""
+    k_design, k_true = 6000.0, 9000.0
+    noise = np.random.default_rng(3).normal(scale=0.05, size=2500)
+    t_step = 0.1
+    out = {}
+    for source in ("samples", "differences"):
+        loop = ActiveObserver(_design(k_design, noise_variance_from=source))
+        t, f, _ = _run(loop, ContactTruth(k_true, 5.0), lambda tt: 15.0 if tt >= t_step else 5.0, 2500, noise=noise)
+        out[source] = (t, f, loop.noise_variance)
+    t, f, R = out["differences"]
+    assert abs(_settling_time(t, f, t_step, 15.0, 10.0) - T_S) <= 0.1 * T_S
+    assert R < 0.01
+    t, f, R = out["samples"]
+    late = t >= t[-1] - 1.0
+    assert np.max(np.abs(f[late] - 15.0)) > 1.0 and R > 0.1
+
+
 # ---------------------------------------------------------------------------------------------
 # measurement-noise variance
 

@@ -359,7 +359,13 @@ class ParkKhatibStatic(_ParkKhatibTask):
     with R_k from differences the mismatched model settles no later than the exact one
     (0.21–0.23 s). So the later settling that the paper attributes to the imperfect model is
     produced here by the sample-variance R_k meeting the mismatch, not by the mismatch alone.
-    Both variants' numbers are in each claim's value.
+    Both variants' numbers are in each claim's value. On the linear loop alone (eq. 18 with
+    its delay, tests/control/test_active_observer.py) the same holds more starkly: a contact
+    1.5 times stiffer than designed settles at 0.228 s with R_k from differences and never
+    settles with the sample variance (a sustained ±2.2 N oscillation that the window counts
+    as noise, lowering the Kalman gain), and the exact model settles at the designed time
+    with either R_k. So the exact robot's early settling with the sample-variance R_k comes
+    from where the robot departs from eq. 18, not from the linear loop.
     """
 
     name = "park-khatib-static"
