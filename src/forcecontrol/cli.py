@@ -1,4 +1,4 @@
-"""The ``forcecontrol`` command line: list, run, reproduce.
+"""The ``forcecontrol`` command line: list, run, compare, reproduce, sweep, bode.
 
 User mistakes (unknown scenario, bad override, wrong shape, a gain that is not positive
 definite, an unknown frame, a malformed URDF) print one line and exit with code 2.
@@ -6,6 +6,8 @@ definite, an unknown frame, a malformed URDF) print one line and exit with code 
 
 from __future__ import annotations
 
+import math
+import re
 import sys
 from contextlib import contextmanager
 from pathlib import Path
@@ -150,6 +152,268 @@ def reproduce_cmd(out: str, as_json: bool) -> None:
     else:
         click.echo(f"report: {report}")
     sys.exit(0 if ok else EXIT_CLAIM_FAILED)
+
+
+def _compare_entries(entries: tuple[str, ...], assignments: tuple[str, ...]) -> list[tuple[str, str, dict]]:
+    """(label, scenario name, overrides) of each ``NAME`` or ``NAME@LABEL``, with the
+    ``--set [LABEL:]PATH=VALUE`` that apply to it (no label: every entry)."""
+    from .scenarios.overrides import parse_assignment
+
+    parsed: list[tuple[str, str, dict]] = []
+    for entry in entries:
+        name, _, label = entry.partition("@")
+        label = label if "@" in entry else name
+        if not name or not label or not _LABEL_OK.fullmatch(label):
+            raise ConfigError(f"compare: expected NAME or NAME@LABEL (label of letters, digits, '.', '_', '-'), got {entry!r}")
+        if any(label == p[0] for p in parsed):
+            raise ConfigError(f"compare: {label!r} is named twice; give each a label, e.g. {name}@a {name}@b")
+        parsed.append((label, name, {}))
+    labels = [p[0] for p in parsed]
+    for text in assignments:
+        target, path_value = None, text
+        head = text.split("=", 1)[0]
+        if ":" in head:
+            target, path_value = text.split(":", 1)
+            if target not in labels:
+                raise ConfigError(f"--set {text}: {target!r} is not a label of this comparison; labels are {labels}")
+        path, value = parse_assignment(path_value)
+        for label, _, overrides in parsed:
+            if target is None or target == label:
+                overrides[path] = value
+    return parsed
+
+
+_LABEL_OK = re.compile(r"[A-Za-z0-9_.\-]+")
+
+
+@main.command("compare")
+@click.argument("entries", nargs=-1, required=True, metavar="NAME[@LABEL] ...")
+@click.option("--set", "assignments", multiple=True, metavar="[LABEL:]PATH=VALUE",
+              help="Override a field of the entry LABEL (or of every entry without LABEL:).")
+@click.option("--out", type=click.Path(file_okay=False), help="Write each run and one HTML report under DIR/compare.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def compare_cmd(entries: tuple[str, ...], assignments: tuple[str, ...], out: str | None, as_json: bool) -> None:
+    """Run several scenarios, check their claims, print one table of claims and metrics.
+
+    Each entry is NAME or NAME@LABEL; the label (NAME when none is given) names the entry
+    in the table, in --set and in the output folders, so the same scenario may be compared
+    with itself under different overrides:
+
+      forcecontrol compare demo-impedance-planar@soft demo-impedance-planar@stiff
+        --set stiff:surface.stiffness=1e5 --set sim.duration=2
+
+    Exit 1 if any claim fails.
+    """
+    from .report import fresh_dir, write_report, write_run
+    from .scenarios.base import get_scenario
+    from .scenarios.overrides import apply_overrides
+
+    with _user_errors():
+        plan = _compare_entries(entries, assignments)
+        scenarios = [(label, apply_overrides(get_scenario(name), overrides)) for label, name, overrides in plan]
+        runs = []
+        for label, scenario in scenarios:
+            with _progress(label) as progress:
+                runs.append((label, scenario.run(progress)))
+        artifacts: dict[str, dict[str, str]] = {label: {} for label, _ in runs}
+        report = None
+        if out:
+            root = fresh_dir(Path(out) / "compare")
+            for label, run in runs:
+                artifacts[label] = write_run(run, fresh_dir(root / label))
+            report = write_report([(run, artifacts[label]) for label, run in runs], root / "report.html",
+                                  "forcecontrol: " + ", ".join(label for label, _ in runs))
+    ok = all(run.passed for _, run in runs)
+    if as_json:
+        click.echo(to_json({"scenarios": [{"label": label, **run.as_dict(artifacts[label])} for label, run in runs],
+                            "report": None if report is None else str(report)}))
+    else:
+        _print_comparison(runs)
+        if report is not None:
+            click.echo(f"report: {report}")
+    sys.exit(0 if ok else EXIT_CLAIM_FAILED)
+
+
+def _print_comparison(runs) -> None:
+    """One table: a column per entry; rows: scenario, claims held/total, every metric."""
+    header = ["", *(label for label, _ in runs)]
+    rows = [["scenario", *(run.scenario.name for _, run in runs)],
+            ["claims held", *(f"{sum(c.holds for c in run.claims)}/{len(run.claims)}" for _, run in runs)]]
+    metrics = [run.result.metrics() for _, run in runs]
+    for key in dict.fromkeys(k for m in metrics for k in m):
+        rows.append([key, *(_fmt(m[key]) if key in m else "-" for m in metrics)])
+    _print_table(header, rows)
+    for label, run in runs:
+        for c in run.claims:
+            if not c.holds:
+                click.echo(f"  [FAIL] {label}: {c.name}: {to_json(c.value)} (expected {c.expected}; {c.source})")
+
+
+def _fmt(value) -> str:
+    if isinstance(value, bool) or value is None:
+        return str(value)
+    if isinstance(value, (int, float)):
+        return f"{value:.4g}"
+    return to_json(value)
+
+
+def _print_table(header: list[str], rows: list[list[str]]) -> None:
+    widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+    for r in [header, *rows]:
+        click.echo("  ".join(str(x).ljust(w) for x, w in zip(r, widths)).rstrip())
+
+
+@main.command("sweep")
+@click.argument("name")
+@click.option("--grid", "grids", multiple=True, metavar="PATH=a:b:n",
+              help="n points from a to b (whole numbers where the field is one), e.g. controller.K_Pp=200:800:4.")
+@click.option("--values", "value_lists", multiple=True, metavar="PATH=v1,v2,...", help="Listed values of a field.")
+@click.option("--backend", type=click.Choice(["local", "dask"]), default="local", show_default=True,
+              help="local: separate processes; dask: a dask.distributed local cluster.")
+@click.option("--workers", type=click.IntRange(min=1), help="Parallel workers [default: CPU count, at most the points].")
+@click.option("--out", type=click.Path(file_okay=False), help="Write sweep.csv and sweep.json under DIR/sweep-NAME.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], backend: str, workers: int | None,
+              out: str | None, as_json: bool) -> None:
+    """Run NAME at every point of the Cartesian product of the grids, claims checked.
+
+    A point that raises (e.g. a diverging simulation) is reported in its row and the sweep
+    goes on. Rows are in point order (the last axis varies fastest). Exit 1 if any point's
+    claim fails or a point raised.
+    """
+    from ._io import open_new
+    from .report import fresh_dir
+    from .scenarios.base import get_scenario
+    from .sweep import build_axes, grid_points, rows_to_csv, run_sweep, table_metrics, validate_points
+
+    with _user_errors():
+        base = get_scenario(name)
+        axes = build_axes(base, grids, value_lists)
+        points = grid_points(axes)
+        validate_points(base, points)
+        with _progress(f"{name} ({len(points)} points)") as progress:
+            rows = run_sweep(name, points, backend=backend, workers=workers, progress=progress)
+        summary = {"scenario": name, "axes": {ax.path: list(ax.values) for ax in axes}, "points": len(points),
+                   "rows": [r.as_dict() for r in rows], "artifacts": {}}
+        if out:
+            directory = fresh_dir(Path(out) / f"sweep-{name}")
+            paths = {"csv": directory / "sweep.csv", "json": directory / "sweep.json"}
+            with open_new(paths["csv"], "x", newline="") as fh:
+                rows_to_csv(rows, fh)
+            summary["artifacts"] = {k: str(v) for k, v in paths.items()}
+            with open_new(paths["json"]) as fh:
+                fh.write(to_json(summary, indent=2))
+    ok = all(r.passed for r in rows)
+    if as_json:
+        click.echo(to_json(summary))
+    else:
+        metrics = table_metrics(rows)
+        paths = [ax.path for ax in axes]
+        header = ["#", *paths, "claims", *metrics]
+        table = [[str(r.index), *(_fmt(r.overrides[p]) for p in paths),
+                  "error" if r.error else f"{r.claims_held}/{len(r.claims)}",
+                  *(_fmt(r.metrics[m]) if m in r.metrics else "-" for m in metrics)] for r in rows]
+        _print_table(header, table)
+        for r in rows:
+            if r.error:
+                click.echo(f"  [ERROR] point {r.index}: {r.error}")
+        held = sum(r.passed for r in rows)
+        click.echo(f"{name}: {held}/{len(rows)} points with every claim holding")
+        for key, path in summary["artifacts"].items():
+            click.echo(f"{key}: {path}")
+    sys.exit(0 if ok else EXIT_CLAIM_FAILED)
+
+
+@main.command("bode")
+@click.argument("name")
+@click.option("--set", "assignments", multiple=True, metavar="PATH=VALUE", help="Override a field, e.g. K_f=1.")
+@click.option("--config", type=click.Path(dir_okay=False), help="YAML file of overrides.")
+@click.option("--out", type=click.Path(file_okay=False), help="Write bode.png and margins.json under DIR/bode-NAME.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: str | None, as_json: bool) -> None:
+    """Margins of the scenario's linearised open loops, and their Bode plot.
+
+    Per loop: gain margin (dB and ratio), phase margin (deg), the phase and gain crossover
+    frequencies (rad/s) and whether the unity-feedback closed loop is stable (its poles).
+    A scenario without a linear model is a usage error (exit 2).
+    """
+    from ._io import open_new
+    from .analysis.linear_models import loop_margins
+    from .report import fresh_dir
+
+    with _user_errors():
+        scenario = _build_scenario(name, assignments, config)
+        models = scenario.linear_models()
+        if not models:
+            raise ConfigError(f"{name} has no linear model")
+        margins = {label: loop_margins(L) for label, L in models.items()}
+        artifacts: dict[str, str] = {}
+        if out:
+            directory = fresh_dir(Path(out) / f"bode-{name}")
+            artifacts["figure"] = str(_bode_figure(models, directory / "bode.png", name))
+            artifacts["margins"] = str(directory / "margins.json")
+            with open_new(artifacts["margins"]) as fh:
+                fh.write(to_json(_bode_summary(name, models, margins, artifacts), indent=2))
+    if as_json:
+        click.echo(to_json(_bode_summary(name, models, margins, artifacts)))
+    else:
+        for label, m in margins.items():
+            kind = "continuous" if m.dt is None else f"discrete, dt = {m.dt:g} s"
+            click.echo(f"{label} ({kind}):")
+            if math.isfinite(m.gain_margin):
+                click.echo(f"  gain margin  {_fmt(m.gain_margin_db)} dB (x{_fmt(m.gain_margin)}) "
+                           f"at the phase crossover {_fmt(m.phase_crossover_rad_per_s)} rad/s")
+            else:
+                click.echo("  gain margin  infinite (no phase crossover)")
+            if math.isfinite(m.phase_margin_deg):
+                click.echo(f"  phase margin {_fmt(m.phase_margin_deg)} deg at the gain crossover "
+                           f"{_fmt(m.gain_crossover_rad_per_s)} rad/s")
+            else:
+                click.echo("  phase margin infinite (no gain crossover)")
+            where = "|z| max" if m.dt is not None else "max Re(s)"
+            extreme = max(abs(p) for p in m.closed_loop_poles) if m.dt is not None else max(p.real for p in m.closed_loop_poles)
+            click.echo(f"  closed loop  {'stable' if m.stable else 'UNSTABLE'} ({len(m.closed_loop_poles)} poles, {where} = {_fmt(float(extreme))})")
+        for key, path in artifacts.items():
+            click.echo(f"{key}: {path}")
+
+
+def _bode_summary(name: str, models: dict, margins: dict, artifacts: dict) -> dict:
+    return {"scenario": name, "models": [{"name": label, **margins[label].as_dict()} for label in models],
+            "artifacts": dict(artifacts)}
+
+
+def _bode_figure(models: dict, path: Path, title: str) -> Path:
+    """Magnitude [dB] and phase [deg] against frequency [rad/s] of every loop, from
+    ``control.frequency_response``; a discrete loop up to its Nyquist frequency."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import control
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from .analysis.plots import save_figure
+
+    ranges = [np.asarray(control.frequency_response(L).omega) for L in models.values()]
+    w_all = np.logspace(np.log10(min(r[0] for r in ranges)), np.log10(max(r[-1] for r in ranges)), 1000)
+    fig, (ax_mag, ax_phase) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    for label, L in models.items():
+        w = w_all if control.isctime(L, strict=True) else w_all[w_all <= np.pi / L.dt]
+        H = np.asarray(control.frequency_response(L, w).complex).ravel()
+        ax_mag.semilogx(w, 20.0 * np.log10(np.abs(H)), label=label)
+        ax_phase.semilogx(w, np.degrees(np.unwrap(np.angle(H))))
+    ax_mag.set_ylabel("|L| [dB]")
+    ax_phase.set_ylabel("phase of L [deg]")
+    ax_phase.set_xlabel("frequency [rad/s]")
+    ax_phase.axhline(-180.0, color="k", lw=0.6, ls="--")
+    ax_mag.axhline(0.0, color="k", lw=0.6, ls="--")
+    for ax in (ax_mag, ax_phase):
+        ax.grid(True, which="both", alpha=0.3)
+    ax_mag.legend(fontsize=6)
+    ax_mag.set_title(f"{title}: open loops")
+    fig.tight_layout()
+    save_figure(fig, path)
+    return path
 
 
 def _print_run(run) -> None:

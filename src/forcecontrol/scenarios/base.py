@@ -11,13 +11,16 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar
+from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
 from .._validation import positive
 from ..errors import ConfigError, UnknownNameError
 from ..sim.plant import INTEGRATORS
 from ..sim.result import Result
 from ..sim.simulate import SimulationSetup, simulate
+
+if TYPE_CHECKING:  # pragma: no cover
+    import control
 
 
 @dataclass(frozen=True)
@@ -91,6 +94,13 @@ class Scenario:
     def companions(self) -> dict[str, "Scenario"]:
         """Other runs the claims compare against (variants of this scenario): name →
         scenario. Their Results are passed to :meth:`claims`."""
+        return {}
+
+    def linear_models(self) -> dict[str, "control.LTI"]:
+        """The open loops L(s) or L(z) (python-control systems) whose stability margins mean
+        something for this scenario: name (saying which loop, where it is broken and at
+        which gains) → L, each such that ``control.feedback(L, 1)`` is the closed loop.
+        Empty when the scenario has no linear model."""
         return {}
 
     def as_data(self) -> dict[str, Any]:

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .._validation import as_vector, positive
+from ..analysis.linear_models import hybrid_force_open_loop, parallel_force_open_loop
 from ..analysis.parallel import parallel_is_stable
 from ..control import DecoupledParallelControl, HybridControl
 from ..environments import Coulomb, LinearElasticContact, LinearSpring, PlaneContact
@@ -102,6 +103,14 @@ class _WallTask(Scenario):
             substeps=self.sim.substeps, force_sensors=[ForceSensorSpec("ft", "tip")], seed=self.seed,
             log_frames=("tip",), metadata={"primary": {"contact": "wall", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
         )
+
+    def linear_models(self) -> dict:
+        """The parallel scheme's force loop along the wall normal, broken at the force error
+        (eq. 15, continuous time; :func:`~forcecontrol.analysis.linear_models.parallel_force_open_loop`):
+        its unity-feedback closed loop is F/F_d of :mod:`forcecontrol.analysis.parallel`."""
+        L = parallel_force_open_loop(M_d=self.M_d, K_p=self.K_p, K_v=self.K_v, K_f=self.K_f, K_i=self.K_i,
+                                     k=self.wall_stiffness)
+        return {"parallel force loop along the wall normal (eq. 15)": L}
 
     def _stable(self) -> bool:
         return parallel_is_stable(M_d=self.M_d, K_p=self.K_p, K_v=self.K_v, K_f=self.K_f, K_i=self.K_i, k=self.wall_stiffness)
@@ -268,6 +277,16 @@ class _EventTask(_WallTask):
             substeps=self.sim.substeps, force_sensors=[ForceSensorSpec("ft", "tip")], seed=self.seed,
             log_frames=("tip",), metadata={"primary": {"contact": "wall", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
         )
+
+    def linear_models(self) -> dict:
+        """Both schemes' force loops along the normal once in contact, broken at the force
+        error (continuous time): the parallel one (eq. 15) and the hybrid one after the
+        switch with K_fh = :attr:`hybrid_K_f`, K_ih = K_i, K_vh = K_v
+        (:func:`~forcecontrol.analysis.linear_models.hybrid_force_open_loop`), which has the
+        parallel loop's closed-loop poles by that design."""
+        hybrid = hybrid_force_open_loop(M_d=self.M_d, K_fh=self.hybrid_K_f, K_ih=self.K_i, K_vh=self.K_v,
+                                        k=self.wall_stiffness)
+        return {**super().linear_models(), "hybrid force loop along the wall normal, after the switch": hybrid}
 
     def _histories(self, r: Result):
         a = self.wall_angle_rad

@@ -22,6 +22,7 @@ from ..analysis.disturbance import (
     ramp_steady_state_force_error,
 )
 from ..analysis.constrained import design_plane_constraint_lqr, planar_two_link_ik
+from ..analysis.linear_models import explicit_force_open_loop, testbed_force_open_loop
 from ..control import ConstrainedLQR, ExplicitForceControl
 from ..control.constrained_link import DisturbanceFeedbackForceControl
 from ..environments import LinearSpring, PlaneConstraint, PlaneContact
@@ -112,6 +113,15 @@ class OhkamiBode(Scenario):
         out += [(f"PI, K_i = {k:g}", "PI", {"K_f": self.K_f, "K_i": k}) for k in self.K_i_values]
         out += [(f"PD, K_d = {k:g}", "PD", {"K_f": self.K_f, "K_d": k}) for k in self.K_d_values]
         return [(label, kind, g, self._tf(kind, **g)) for label, kind, g in out]
+
+    def linear_models(self) -> dict[str, ct.LTI]:
+        """The force loops of every plotted case (Figs 4–6), broken at the force error:
+        ``L = k_e C / (J s² + b s + k_e)`` (:func:`~forcecontrol.analysis.linear_models.explicit_force_open_loop`),
+        with the ideal actuator of Table 1 as in the claims and the simulated run; 1 + L = 0
+        is the characteristic equation of each F/D."""
+        tb = self.testbed
+        return {f"force loop at the force error, {label}": explicit_force_open_loop(kind, J=tb.J, b=tb.b, k_e=tb.k_e, **g)
+                for label, kind, g, _ in self._all()}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         tb = self.testbed
@@ -665,6 +675,22 @@ class OhkamiExperiment(Scenario):
             actuators=ActuatorSpec(tau_limits=None, lag_time_constant=1.0 / tb.actuator_pole), log_frames=("tip",),
             metadata={"primary": {"contact": "plate", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
         )
+
+    def linear_models(self) -> dict[str, ct.LTI]:
+        """This run's force loop, broken at the measured force error (actuator lag, force
+        filter and, for ``control = "nonlinear"`` on the compliant contact, eq. 9's feedback
+        from the tip's own sensors: :func:`~forcecontrol.analysis.linear_models.testbed_force_open_loop`).
+        On the compliant contact 1 + L = 0 is the denominator of :func:`compliant_disturbance_loop`."""
+        tb = self.testbed
+        k = 1.0 + self.model_error
+        nonlinear = self.control == "nonlinear"
+        K_i = self.K_i_per_second if self.control != "P" else 0.0
+        L = testbed_force_open_loop(
+            J=tb.J, b=tb.b, k_e=tb.k_e if self.contact == "compliant" else None, actuator_pole=tb.actuator_pole,
+            K_f=self.K_f, K_i=K_i, force_cutoff_hz=self.force_cutoff_hz,
+            model_mass=tb.J * k if nonlinear else 0.0, model_damping=tb.b * k if nonlinear else 0.0,
+            accelerometer_cutoff_hz=self.accelerometer_cutoff_hz)
+        return {f"{self.control} force loop at the force error, {self.contact} contact": L}
 
     # -- measurements --------------------------------------------------------------------
 

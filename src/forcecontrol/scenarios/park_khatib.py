@@ -66,6 +66,7 @@ from ..control import (
 )
 from ..control.observers import NOISE_VARIANCE_SOURCES, SETTLING_BAND
 from ..control.operational import contact_jacobian
+from ..analysis.linear_models import state_feedback_open_loop
 from ..environments import LinearSpring, PlaneContact, Stiction
 from ..errors import ConfigError
 from ..profiles import Hold, Profile, Quintic, Step
@@ -205,6 +206,19 @@ class _ParkKhatibTask(Scenario):
         return ActiveObserverDesign(self.estimate(contact), self.K_2, self.dt, self.delay_samples, self.settling_time_s,
                                     damping_ratio=self.damping_ratio, Q=self.Q, P0=self.P0,
                                     noise_window=self.noise_window, noise_variance_from=self.noise_variance_from)
+
+    def linear_models(self) -> dict[str, Any]:
+        """Per contact, the AOB's force loop on its design model (eq. 19: force, its rate and
+        the d delayed inputs), broken at the input u with full state feedback L_r:
+        ``L(z) = L_r (zI − Φ_r)⁻¹ Γ_r`` (:func:`~forcecontrol.analysis.linear_models.state_feedback_open_loop`),
+        whose unity-feedback closed loop has the poles placed by Ackermann's formula. The
+        Kalman estimator (time-varying R_k) and the plant's mismatches are not in it."""
+        out = {}
+        for c in CONTACTS:
+            d = self.design(c)
+            out[f"{c}: AOB force loop at the input u, state feedback L_r (k_s = {d.k_s:g} N/m, "
+                f"{d.delay_steps} delay samples)"] = state_feedback_open_loop(d.Phi_r, d.Gamma_r, d.L_r, d.dt)
+        return out
 
     def geometry(self) -> dict[str, Any]:
         """The initial pose: robot, q0, its state, the plane normals n_W per contact, the

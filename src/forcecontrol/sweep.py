@@ -1,0 +1,322 @@
+"""Sweeps: one scenario run at every point of a Cartesian grid of overrides, in separate
+processes (``concurrent.futures``) or on a Dask cluster.
+
+A grid axis is a dotted field path with its values: ``PATH=a:b:n`` (n points from a to b,
+``numpy.linspace``) or ``PATH=v1,v2,...``. Every point is validated before anything runs
+(the path must be a field, the value must fit it: :func:`~forcecontrol.scenarios.overrides.apply_overrides`).
+A point that raises while running (a diverging simulation, a controller error) does not stop
+the sweep: its row carries the error. Rows come back in point order whatever the order of
+completion.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from .errors import ConfigError, UnknownNameError
+from .scenarios.overrides import apply_overrides, parse_value
+
+#: the largest number of points a sweep accepts
+MAX_POINTS = 10_000
+
+BACKENDS = ("local", "dask")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One axis of the grid: a dotted field path and its values, in order."""
+
+    path: str
+    values: tuple
+
+
+def parse_grid(text: str) -> tuple[str, float, float, int]:
+    """``"PATH=a:b:n"`` → (path, a, b, n): n ≥ 1 points from a to b, a ≤ b (n = 1: a alone,
+    which needs a = b)."""
+    path, raw = _split(text, "--grid", "PATH=a:b:n")
+    parts = raw.split(":")
+    if len(parts) != 3:
+        raise ConfigError(f"--grid {path}: expected a:b:n (start, stop, number of points), got {raw!r}")
+    a, b, n = (parse_value(p) for p in parts)
+    for name, v in (("a", a), ("b", b)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ConfigError(f"--grid {path}: expected a finite number for {name} in a:b:n, got {v!r}")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ConfigError(f"--grid {path}: expected a whole number n >= 1 of points in a:b:n, got {parts[2].strip()!r}")
+    if a > b:
+        raise ConfigError(f"--grid {path}: expected a <= b in a:b:n, got a = {a!r} > b = {b!r}")
+    if n == 1 and a != b:
+        raise ConfigError(f"--grid {path}: one point (n = 1) needs a = b, got {a!r} and {b!r}")
+    return path, a, b, n
+
+
+def parse_values(text: str) -> tuple[str, tuple]:
+    """``"PATH=v1,v2,..."`` → (path, values), each parsed as on the command line (numbers,
+    true/false, strings)."""
+    path, raw = _split(text, "--values", "PATH=v1,v2,...")
+    items = [p for p in raw.split(",")]
+    if not raw.strip() or any(not p.strip() for p in items):
+        raise ConfigError(f"--values {path}: expected a comma-separated list of values, got {raw!r}")
+    return path, tuple(parse_value(p) for p in items)
+
+
+def _split(text: str, option: str, form: str) -> tuple[str, str]:
+    if "=" not in text:
+        raise ConfigError(f"{option}: expected {form}, got {text!r}")
+    path, raw = text.split("=", 1)
+    path = path.strip()
+    if not path:
+        raise ConfigError(f"{option}: expected {form}, got {text!r}")
+    return path, raw
+
+
+def field_value(obj: Any, path: str) -> Any:
+    """The current value of the dotted ``path`` in the dataclass ``obj``; an unknown path
+    raises :func:`apply_overrides`' error, which names it and the fields there are."""
+    value = obj
+    for part in path.split("."):
+        names = {f.name for f in dataclasses.fields(value) if f.init and not f.name.startswith("_")} \
+            if dataclasses.is_dataclass(value) else set()
+        if part not in names:
+            apply_overrides(obj, {path: None})  # raises, naming the path
+            raise UnknownNameError(f"{path}: not a field")  # pragma: no cover - apply_overrides raised
+        value = getattr(value, part)
+    return value
+
+
+def linspace_axis(path: str, a: float, b: float, n: int, current: Any) -> Axis:
+    """The n points from a to b; whole numbers where the field at ``path`` (its value
+    ``current``) is an integer, which needs every point whole."""
+    values = np.linspace(float(a), float(b), n)
+    if isinstance(current, (int, np.integer)) and not isinstance(current, bool):
+        if not np.allclose(values, np.round(values), rtol=0.0, atol=1e-9):
+            raise ConfigError(f"--grid {path}: the field is a whole number, but {a}:{b}:{n} gives "
+                              f"{[float(v) for v in values]}; choose n so that (b - a)/(n - 1) is whole")
+        return Axis(path, tuple(int(round(v)) for v in values))
+    return Axis(path, tuple(float(v) for v in values))
+
+
+def build_axes(scenario: Any, grids: Sequence[str] = (), values: Sequence[str] = ()) -> list[Axis]:
+    """The axes of ``--grid`` and ``--values`` texts on the scenario ``scenario``, in the
+    order given (grids first): each path checked to be a field, none named twice."""
+    axes = []
+    for text in grids:
+        path, a, b, n = parse_grid(text)
+        axes.append(linspace_axis(path, a, b, n, field_value(scenario, path)))
+    for text in values:
+        path, vals = parse_values(text)
+        field_value(scenario, path)
+        axes.append(Axis(path, vals))
+    if not axes:
+        raise ConfigError("sweep: expected at least one --grid PATH=a:b:n or --values PATH=v1,v2,...")
+    seen = set()
+    for ax in axes:
+        if ax.path in seen:
+            raise ConfigError(f"{ax.path}: swept twice; give each field one --grid or --values")
+        seen.add(ax.path)
+    return axes
+
+
+def grid_points(axes: Sequence[Axis], *, max_points: int = MAX_POINTS) -> list[dict[str, Any]]:
+    """The Cartesian product of the axes as override mappings, the last axis varying fastest."""
+    if not axes:
+        raise ConfigError("sweep: expected at least one axis")
+    size = math.prod(len(ax.values) for ax in axes)
+    if size > max_points:
+        raise ConfigError(f"sweep: expected at most {max_points} points, got {size} "
+                          f"({' x '.join(str(len(ax.values)) for ax in axes)})")
+    paths = [ax.path for ax in axes]
+    return [dict(zip(paths, combo)) for combo in itertools.product(*(ax.values for ax in axes))]
+
+
+def validate_points(scenario: Any, points: Sequence[Mapping[str, Any]]) -> None:
+    """Build every point's scenario (cheap: dataclasses), so that a bad value is a user error
+    naming the field and the point before anything runs."""
+    for k, point in enumerate(points):
+        try:
+            apply_overrides(scenario, point)
+        except ConfigError as exc:
+            raise ConfigError(f"point {k} ({_describe(point)}): {exc}") from None
+
+
+def _describe(point: Mapping[str, Any]) -> str:
+    return ", ".join(f"{p}={v!r}" for p, v in point.items())
+
+
+@dataclass
+class SweepRow:
+    """One point of a sweep: its index, its overrides, the run's metrics and claims (name,
+    holds), and the error (``"Type: message"``) if running it raised, else None."""
+
+    index: int
+    overrides: dict[str, Any]
+    metrics: dict[str, Any] = field(default_factory=dict)
+    claims: list[tuple[str, bool]] = field(default_factory=list)
+    error: str | None = None
+
+    @property
+    def claims_held(self) -> int:
+        return sum(bool(h) for _, h in self.claims)
+
+    @property
+    def passed(self) -> bool:
+        return self.error is None and all(h for _, h in self.claims)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "index": self.index,
+            "overrides": dict(self.overrides),
+            "metrics": dict(self.metrics),
+            "claims": [{"name": n, "holds": bool(h)} for n, h in self.claims],
+            "claims_held": self.claims_held,
+            "claims_total": len(self.claims),
+            "passed": self.passed,
+            "error": self.error,
+        }
+
+
+def run_point(scenario_name: str, index: int, overrides: Mapping[str, Any]) -> SweepRow:
+    """Run one point (in a worker): the scenario with its overrides, claims checked. Any
+    exception becomes the row's error."""
+    from .scenarios.base import get_scenario
+
+    row = SweepRow(index, dict(overrides))
+    try:
+        run = apply_overrides(get_scenario(scenario_name), overrides).run()
+        row.metrics = run.result.metrics()
+        row.claims = [(c.name, bool(c.holds)) for c in run.claims]
+    except Exception as exc:  # a point's failure is data: the sweep goes on
+        row.error = f"{type(exc).__name__}: {exc}"
+    return row
+
+
+def run_sweep(
+    scenario_name: str,
+    points: Sequence[Mapping[str, Any]],
+    *,
+    backend: str = "local",
+    workers: int | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> list[SweepRow]:
+    """Run every point of ``points`` (override mappings) of the scenario ``scenario_name``.
+
+    backend: ``"local"`` (``ProcessPoolExecutor``) or ``"dask"`` (``dask.distributed``,
+    a local cluster of ``workers`` processes); workers: default ``os.cpu_count()``, capped by
+    the number of points; progress: called with the fraction done in [0, 1]. Returns one row
+    per point, in point order.
+    """
+    if backend not in BACKENDS:
+        raise ConfigError(f"--backend: expected one of {list(BACKENDS)}, got {backend!r}")
+    points = [dict(p) for p in points]
+    if not points:
+        return []
+    n = _workers(workers, len(points))
+    if backend == "dask":
+        return _run_dask(scenario_name, points, n, progress)
+    rows: list[SweepRow | None] = [None] * len(points)
+    with ProcessPoolExecutor(max_workers=n) as pool:
+        futures = {pool.submit(run_point, scenario_name, k, p): k for k, p in enumerate(points)}
+        for done, fut in enumerate(as_completed(futures), 1):
+            k = futures[fut]
+            try:
+                rows[k] = fut.result()
+            except BrokenProcessPool as exc:  # a worker died (killed, out of memory)
+                rows[k] = SweepRow(k, points[k], error=f"{type(exc).__name__}: {exc}")
+            if progress is not None:
+                progress(done / len(points))
+    return [r for r in rows if r is not None]
+
+
+def _workers(workers: int | None, n_points: int) -> int:
+    if workers is None:
+        return max(1, min(os.cpu_count() or 1, n_points))
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"--workers: expected a whole number >= 1, got {workers!r}")
+    return min(workers, n_points)
+
+
+def _run_dask(scenario_name: str, points: list[dict], n: int, progress) -> list[SweepRow]:
+    try:
+        from dask import distributed
+    except ImportError:
+        raise ConfigError("--backend dask: needs dask.distributed, which is not installed; "
+                          "install it with `pip install \"dask[distributed]\"` or use --backend local") from None
+    rows: list[SweepRow | None] = [None] * len(points)
+    with distributed.Client(n_workers=n, threads_per_worker=1, processes=True) as client:
+        futures = [client.submit(run_point, scenario_name, k, p, pure=False) for k, p in enumerate(points)]
+        index = {f.key: k for k, f in enumerate(futures)}
+        for done, fut in enumerate(distributed.as_completed(futures), 1):
+            k = index[fut.key]
+            try:
+                rows[k] = fut.result()
+            except Exception as exc:  # a lost worker: the point's error
+                rows[k] = SweepRow(k, points[k], error=f"{type(exc).__name__}: {exc}")
+            if progress is not None:
+                progress(done / len(points))
+    return [r for r in rows if r is not None]
+
+
+#: metrics shown in the sweep table, the first present of these
+TABLE_METRICS = ("force_final_N", "force_rms_error_N", "force_settling_time_s", "force_overshoot", "peak_force_N")
+
+
+def table_metrics(rows: Sequence[SweepRow], count: int = 3) -> list[str]:
+    """The metric names of the table: the first ``count`` of :data:`TABLE_METRICS` that some
+    row has, else the first of the rows' own."""
+    present = {k for r in rows for k in r.metrics}
+    chosen = [k for k in TABLE_METRICS if k in present][:count]
+    if not chosen:
+        for r in rows:
+            chosen = list(r.metrics)[:count]
+            if chosen:
+                break
+    return chosen
+
+
+def rows_to_csv(rows: Sequence[SweepRow], fh) -> None:
+    """Write rows as CSV: index, one column per swept path, claims held and total, passed,
+    error, then every metric (empty where a row has none; non-finite values as inf/nan)."""
+    import csv
+
+    paths = list(dict.fromkeys(p for r in rows for p in r.overrides))
+    metrics = list(dict.fromkeys(m for r in rows for m in r.metrics))
+    w = csv.writer(fh)
+    w.writerow(["index", *paths, "claims_held", "claims_total", "passed", "error", *metrics])
+    for r in rows:
+        w.writerow([r.index, *(r.overrides.get(p, "") for p in paths), r.claims_held, len(r.claims), r.passed,
+                    r.error or "", *(_csv_value(r.metrics.get(m, "")) for m in metrics)])
+
+
+def _csv_value(v: Any) -> Any:
+    if isinstance(v, (list, tuple, dict)):
+        from ._io import to_json
+
+        return to_json(v)
+    return v
+
+
+__all__ = [
+    "Axis",
+    "BACKENDS",
+    "MAX_POINTS",
+    "SweepRow",
+    "build_axes",
+    "grid_points",
+    "linspace_axis",
+    "parse_grid",
+    "parse_values",
+    "rows_to_csv",
+    "run_point",
+    "run_sweep",
+    "table_metrics",
+    "validate_points",
+]
