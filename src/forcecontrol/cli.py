@@ -179,6 +179,7 @@ def _compare_entries(entries: tuple[str, ...], assignments: tuple[str, ...]) -> 
         path, value = parse_assignment(path_value)
         for label, _, overrides in parsed:
             if target is None or target == label:
+                overrides.pop(path, None)  # applied in the order last given
                 overrides[path] = value
     return parsed
 
