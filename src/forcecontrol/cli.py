@@ -279,8 +279,12 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
     """Run NAME at every point of the Cartesian product of the grids, claims checked.
 
     A point that raises (e.g. a diverging simulation) is reported in its row and the sweep
-    goes on. Rows are in point order (the last axis varies fastest). Exit 1 if any point's
-    claim fails or a point raised.
+    goes on. Rows are in point order (the last axis varies fastest); each point's overrides
+    are applied in the order of the options (--grid first, then --values). Example:
+
+      forcecontrol sweep demo-impedance-planar --grid controller.K_Pp=500:2000:4 --values seed=0,1
+
+    Exit 1 if any point's claim fails or a point raised.
     """
     from ._io import open_new
     from .report import fresh_dir
