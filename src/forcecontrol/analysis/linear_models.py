@@ -13,6 +13,7 @@ loop formed from L by unity negative feedback has the same characteristic polyno
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import control as ct
@@ -176,6 +177,58 @@ def state_feedback_open_loop(Phi: np.ndarray, Gamma: np.ndarray, L: np.ndarray, 
     return ct.ss(Phi, Gamma, K, np.zeros((1, 1)), positive(dt, "dt"))
 
 
+def steady_state_kalman_gain(Phi: np.ndarray, C: np.ndarray, Q: np.ndarray, R: float) -> np.ndarray:
+    """(n,) the limit of the Kalman gain of Park & Khatib 2005, eqs 29–31, for a constant
+    measurement-noise variance R [N²]: K = P₁ Cᵀ (C P₁ Cᵀ + R)⁻¹ with P₁ the stabilising
+    solution of the filter's Riccati equation P₁ = Φ (P₁ − P₁ Cᵀ (C P₁ Cᵀ + R)⁻¹ C P₁) Φᵀ + Q
+    (``scipy.linalg.solve_discrete_are`` on the dual system)."""
+    from scipy.linalg import solve_discrete_are
+
+    Phi = np.asarray(Phi, dtype=float)
+    C = np.asarray(C, dtype=float).reshape(1, -1)
+    R = positive(R, "R")
+    P1 = solve_discrete_are(Phi.T, C.T, np.asarray(Q, dtype=float), np.array([[R]]))
+    return (P1 @ C.T / (float((C @ P1 @ C.T)[0, 0]) + R)).ravel()
+
+
+def active_observer_open_loop(design, k_true: float, R: float) -> ct.StateSpace:
+    """L(z) of the active observer's force loop as it runs (Park & Khatib 2005, eqs 19–31,
+    :class:`~forcecontrol.control.observers.ActiveObserver`), on a contact of stiffness
+    ``k_true`` [N/m], with the Kalman gain at its limit for the noise variance R [N²], broken
+    at the plant input f* [m/s²].
+
+    Derivation. The plant is the contact coordinate as the robot realises it, ϑ̈ = f* delayed
+    by d periods and f = k_true ϑ: :func:`~forcecontrol.control.observers.contact_force_model`
+    with k_true and no damping (the damping K_2 of eq. 18 is the controller's, below). The
+    controller, regulating about f_d (r = 0), with its state x̂ (the AOB's augmented state,
+    p included) and the limit gain K of :func:`steady_state_kalman_gain` on (Φ_a, C_a, Q, R):
+
+        x̂_k = (I − K C_a) Φ_closed x̂_{k−1} + K y_k                        (eqs 25–28, 26–27)
+        f*_k = u_k − (K_2 / k_s) ḟ̂_k = −(L_a + (K_2 / k_s) ρ) x̂_k          (eqs 23–24, 18)
+
+    with Φ_closed the AOB's closed prediction matrix and ρ the row of Φ_a^d that predicts ḟ
+    (``design.predict_rate``), as :class:`ActiveObserver` computes them. As a state space in
+    s_k = x̂_{k−1}: s_{k+1} = A s_k + K y_k, f*_k = −L' A s_k − L' K y_k, A = (I − K C_a) Φ_closed,
+    L' = L_a + (K_2/k_s) ρ. The loop is L(z) = −C(z) P(z) (negative feedback). Unlike full
+    state feedback (:func:`state_feedback_open_loop`) it contains the estimator, whose
+    dynamics take margin away; R is constant here, while the scenario's R_k is estimated
+    on-line, so these margins hold for R_k near R.
+    """
+    from ..control.observers import ActiveObserver, contact_force_model
+
+    k_true = positive(k_true, "k_true")
+    loop = ActiveObserver(design)  # its closed prediction matrix, as it runs
+    Phi_closed = loop._Phi_closed
+    K = steady_state_kalman_gain(design.Phi_a, design.C_a, design.Q, R)
+    n = design.n_states
+    A = (np.eye(n) - np.outer(K, design.C_a)) @ Phi_closed
+    L_prime = design.L_a + (design.K_2 / design.k_s) * design.predict_rate
+    controller = ct.ss(A, K.reshape(n, 1), -(L_prime @ A).reshape(1, n), np.array([[-float(L_prime @ K)]]), design.dt)
+    Phi_p, Gamma_p, C_p = contact_force_model(k_true, 0.0, design.dt, design.delay_steps)
+    plant = ct.ss(Phi_p, Gamma_p.reshape(-1, 1), C_p.reshape(1, -1), np.zeros((1, 1)), design.dt)
+    return ct.series(plant, -controller)
+
+
 @dataclass(frozen=True)
 class LoopMargins:
     """Stability margins of an open loop L and the poles of its unity-feedback closed loop.
@@ -223,7 +276,15 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
     """
     if not isinstance(L, ct.LTI) or L.ninputs != 1 or L.noutputs != 1:
         raise ConfigError(f"L: expected a SISO python-control system, got {L!r}")
-    GM, PM, _, w_180, w_c, _ = (np.atleast_1d(np.asarray(x, dtype=float)) for x in ct.stability_margins(L, returnall=True))
+    with warnings.catch_warnings():
+        # python-control falls back to its frequency-response method (and scipy warns about
+        # the conditioning of the polynomial it tried first) for loops of many states with
+        # poles clustered at z = 0 (delay lines); the margins it then returns are checked in
+        # tests/analysis/test_active_observer_loop.py against the closed-loop poles
+        warnings.filterwarnings("ignore", message="stability_margins: Falling back to 'frd'")
+        warnings.filterwarnings("ignore", message="Badly conditioned filter coefficients")
+        GM, PM, _, w_180, w_c, _ = (np.atleast_1d(np.asarray(x, dtype=float))
+                                    for x in ct.stability_margins(L, returnall=True))
     dt = None if ct.isctime(L, strict=True) else float(L.dt)
     if dt is not None:
         w_nyquist = math.pi / dt

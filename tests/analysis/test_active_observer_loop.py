@@ -1,0 +1,115 @@
+"""The active observer's force loop as a linear system (analysis.linear_models.
+active_observer_open_loop) against the loop as it runs (control.observers.ActiveObserver):
+the open loop's pulse response, the stability boundary and the margins."""
+
+from __future__ import annotations
+
+from collections import deque
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from forcecontrol.analysis.linear_models import active_observer_open_loop, loop_margins, steady_state_kalman_gain
+from forcecontrol.control.observers import ActiveObserver, ActiveObserverDesign
+
+DT, DELAY, K_S, R = 0.002, 3, 6000.0, 0.05 ** 2
+
+
+def _design() -> ActiveObserverDesign:
+    # the noise-variance floor at R: with forces far smaller than the noise, R_k = R exactly
+    return ActiveObserverDesign(K_S, 20.0, DT, DELAY, 0.23, Q=1e-3, P0=1e-3, noise_variance_min=R,
+                                noise_variance_from="differences")
+
+
+class Contact:
+    """ϑ̈ = f*(t − d dt) held over each period, f = k ϑ, integrated exactly."""
+
+    def __init__(self, k: float) -> None:
+        self.k, self.theta, self.theta_dot = k, 0.0, 0.0
+        self.queue = deque([0.0] * DELAY)
+
+    @property
+    def force(self) -> float:
+        return self.k * self.theta
+
+    def advance(self, f_star: float) -> None:
+        self.queue.append(f_star)
+        a = self.queue.popleft()
+        self.theta += DT * self.theta_dot + 0.5 * DT * DT * a
+        self.theta_dot += DT * a
+
+
+def _converged_loop() -> ActiveObserver:
+    """The loop at rest until its Kalman gain has converged (P from P0 to the Riccati limit)."""
+    loop = ActiveObserver(_design())
+    loop.reset(0.0)
+    for _ in range(3000):
+        loop.command(0.0, 0.0)
+    return loop
+
+
+def test_the_kalman_gain_converges_to_the_riccati_limit():
+    loop = _converged_loop()
+    d = loop.design
+    np.testing.assert_allclose(loop._K, steady_state_kalman_gain(d.Phi_a, d.C_a, d.Q, R), rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("stiffness_factor", [1.0, 1.5])
+def test_open_loop_pulse_response_equals_the_loop_as_it_runs(stiffness_factor):
+    """Break the running loop at the plant input: a pulse ε of f* into the contact, its force
+    into ActiveObserver.command, and −(its output)/ε is L's pulse response."""
+    k = K_S * stiffness_factor
+    loop, plant = _converged_loop(), Contact(k)
+    eps, n = 1e-6, 400
+    measured = np.empty(n)
+    for i in range(n):
+        measured[i] = -loop.command(plant.force, 0.0) / eps
+        plant.advance(eps if i == 0 else 0.0)
+    L = active_observer_open_loop(loop.design, k, R)
+    A, B, C, D = (np.asarray(m) for m in (L.A, L.B, L.C, L.D))
+    x, model = np.zeros(A.shape[0]), np.empty(n)
+    for i in range(n):
+        u = 1.0 if i == 0 else 0.0
+        model[i] = float((C @ x)[0] + D[0, 0] * u)
+        x = A @ x + B[:, 0] * u
+    np.testing.assert_allclose(measured, model, rtol=1e-6, atol=1e-9 * np.max(np.abs(model)))
+    assert np.max(np.abs(model)) > 0.0
+
+
+def _growth(k: float) -> float:
+    """|f| over the last 200 samples against the first 200 after a small perturbation of the
+    running closed loop on a contact of stiffness k."""
+    loop, plant = _converged_loop(), Contact(k)
+    plant.theta = 1e-6 / k
+    f = np.empty(4000)
+    for i in range(f.size):
+        f[i] = plant.force
+        plant.advance(loop.command(plant.force, 0.0))
+    return np.max(np.abs(f[-200:])) / np.max(np.abs(f[:200]))
+
+
+def test_the_gain_margin_is_the_running_loops_stability_boundary():
+    """At the scenario's 1.5 × stiffer contact the gain margin g says the loop stays stable up
+    to 1.5 g times the design stiffness: the running loop decays 3 % below and grows 3 % above."""
+    k_true = 1.5 * K_S
+    m = loop_margins(active_observer_open_loop(_design(), k_true, R))
+    assert m.stable and 1.0 < m.gain_margin < 2.0
+    assert _growth(0.97 * m.gain_margin * k_true) < 1e-2
+    assert _growth(1.03 * m.gain_margin * k_true) > 1e2
+    # and the margin is where a closed-loop pole of g L reaches the unit circle
+    L = active_observer_open_loop(_design(), k_true, R)
+    radius = lambda g: np.max(np.abs(ct.poles(ct.feedback(g * L, 1))))  # noqa: E731
+    assert radius(m.gain_margin * (1 - 1e-3)) < 1.0 < radius(m.gain_margin * (1 + 1e-3))
+
+
+def test_the_phase_margin_is_read_at_the_gain_crossover():
+    L = active_observer_open_loop(_design(), 1.5 * K_S, R)
+    m = loop_margins(L)
+    mag = lambda w: abs(complex(L(np.exp(1j * w * DT)))) - 1.0  # noqa: E731
+    w_c = brentq(mag, 0.5 * m.gain_crossover_rad_per_s, 1.5 * m.gain_crossover_rad_per_s, xtol=1e-10)
+    assert m.gain_crossover_rad_per_s == pytest.approx(w_c, rel=1e-4)
+    pm = np.degrees(np.angle(complex(L(np.exp(1j * w_c * DT))))) + 180.0
+    assert m.phase_margin_deg == pytest.approx(pm, abs=1e-2)
+    assert 0.0 < m.phase_margin_deg < 45.0  # the estimator takes most of state feedback's 87°
