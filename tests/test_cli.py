@@ -227,7 +227,11 @@ def test_compare_prints_one_table_and_exits_1_when_a_claim_fails():
         (("compare", f"{PLANAR}@a", "--set", "b:seed=1"), "--set b:seed=1: 'b' is not a label of this comparison"),
         (("compare", f"{PLANAR}@a b"), "compare: expected NAME or NAME@LABEL"),
         (("compare", "nope@a"), "'nope' is not a scenario"),
-        (("compare", f"{PLANAR}@a", "--set", "a:controller.K_Px=1"), "controller.K_Px: no field 'K_Px'"),
+        (("compare", f"{PLANAR}@a", "--set", "a:controller.K_Px=1"), "compare a: controller.K_Px: no field 'K_Px'"),
+        # labels are folder names under DIR/compare: no '.', '..' or file names
+        (("compare", f"{PLANAR}@.", f"{PLANAR}@b"), "compare: expected NAME or NAME@LABEL"),
+        (("compare", f"{PLANAR}@..", f"{PLANAR}@b"), "compare: expected NAME or NAME@LABEL"),
+        (("compare", f"{PLANAR}@report.html", f"{PLANAR}@b"), "compare: expected NAME or NAME@LABEL"),
     ],
 )
 def test_compare_mistakes_are_one_line_exit_2(args, fragment):
@@ -283,7 +287,14 @@ def test_sweep_exits_1_when_a_claim_fails():
         (("sweep", PLANAR, "--grid", "sim.duration=2:1:3"), "expected a <= b in a:b:n, got a = 2 > b = 1"),
         (("sweep", PLANAR, "--grid", "controller.K_Px=1:2:2"), "controller.K_Px: no field 'K_Px'"),
         (("sweep", PLANAR, "--grid", "seed=0:3:3"), "--grid seed: the field is a whole number"),
-        (("sweep", PLANAR, "--grid", "seed=0:19999:20000"), "sweep: expected at most 10000 points, got 20000"),
+        (("sweep", PLANAR, "--grid", "seed=0:19999:20000"), "--grid seed: expected at most 10000 points in a:b:n, got n = 20000"),
+        # the product is checked too, and a huge n before anything is allocated
+        (("sweep", PLANAR, "--grid", "seed=0:199:200", "--values", "sim.duration=" + ",".join(["1"] * 60)),
+         "sweep: expected at most 10000 points, got 12000"),
+        (("sweep", PLANAR, "--grid", "sim.duration=1:2:1000000000"), "expected at most 10000 points in a:b:n"),
+        (("sweep", PLANAR, "--grid", "seed=0:1e9:10000"), "--grid seed: the field is a whole number, but 0:1000000000.0:10000 steps by 100010"),
+        # a mistake found when the set-up is built (an unknown frame) is a user error too
+        (("sweep", PLANAR, "--values", "frame=bogus"), "point 0 (frame='bogus'): frame: 'bogus' is not a frame"),
         (("sweep", PLANAR, "--values", "surface.stiffness=1e4,0"), "point 1 (surface.stiffness=0): surface.stiffness"),
         (("sweep", "nope", "--values", "seed=1"), "'nope' is not a scenario"),
     ],
@@ -337,3 +348,13 @@ def test_bode_overrides_reach_the_model():
     (m,) = out["models"]
     assert m["name"] == "nonlinear force loop at the force error, compliant contact"
     assert m["stable"] is False  # the docstring's right-half-plane pole of eq. 9 on the compliant contact
+    assert m["open_loop_unstable_poles"] == 2 and m["gain_margin"] is None and m["phase_margin_deg"] is None
+    text = invoke("bode", "ohkami-experiment", "--set", "contact=compliant", "--set", "control=nonlinear").stdout
+    assert "closed loop  UNSTABLE" in text and "no margins" in text and "gain margin" not in text
+
+
+def test_bode_follows_the_loop_the_scenario_runs_and_prints_both_gain_bounds():
+    text = invoke("bode", "park-khatib-static", "--set", "loop=state-feedback").stdout
+    assert "plain state feedback force loop with its Kalman estimator" in text and "AOB" not in text
+    text = invoke("bode", "park-khatib-static").stdout
+    assert "lower gain   x" in text and "(conditionally stable)" in text

@@ -75,7 +75,7 @@ def test_linspace_points_and_integer_fields():
     assert linspace_axis("x", 1.0, 2.0, 3, 0.5).values == (1.0, 1.5, 2.0)
     ints = linspace_axis("seed", 0, 6, 4, 0)
     assert ints.values == (0, 2, 4, 6) and all(type(v) is int for v in ints.values)
-    with pytest.raises(ConfigError, match=r"seed: the field is a whole number, but 0:3:3 gives \[0.0, 1.5, 3.0\]"):
+    with pytest.raises(ConfigError, match=r"seed: the field is a whole number, but 0:3:3 steps by 1.5"):
         linspace_axis("seed", 0, 3, 3, 0)
     # a float field keeps floats even for whole numbers
     assert all(type(v) is float for v in linspace_axis("x", 0, 2, 3, 1.0).values)

@@ -164,7 +164,8 @@ def _compare_entries(entries: tuple[str, ...], assignments: tuple[str, ...]) -> 
         name, _, label = entry.partition("@")
         label = label if "@" in entry else name
         if not name or not label or not _LABEL_OK.fullmatch(label):
-            raise ConfigError(f"compare: expected NAME or NAME@LABEL (label of letters, digits, '.', '_', '-'), got {entry!r}")
+            raise ConfigError(f"compare: expected NAME or NAME@LABEL (a label of letters, digits, '_' and '-', "
+                              f"starting with a letter or digit), got {entry!r}")
         if any(label == p[0] for p in parsed):
             raise ConfigError(f"compare: {label!r} is named twice; give each a label, e.g. {name}@a {name}@b")
         parsed.append((label, name, {}))
@@ -184,7 +185,7 @@ def _compare_entries(entries: tuple[str, ...], assignments: tuple[str, ...]) -> 
     return parsed
 
 
-_LABEL_OK = re.compile(r"[A-Za-z0-9_.\-]+")
+_LABEL_OK = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]*")  # a folder name under DIR/compare: no dots
 
 
 @main.command("compare")
@@ -211,7 +212,12 @@ def compare_cmd(entries: tuple[str, ...], assignments: tuple[str, ...], out: str
 
     with _user_errors():
         plan = _compare_entries(entries, assignments)
-        scenarios = [(label, apply_overrides(get_scenario(name), overrides)) for label, name, overrides in plan]
+        scenarios = []
+        for label, name, overrides in plan:
+            try:
+                scenarios.append((label, apply_overrides(get_scenario(name), overrides)))
+            except ConfigError as exc:
+                raise ConfigError(f"compare {label}: {exc}") from None
         runs = []
         for label, scenario in scenarios:
             with _progress(label) as progress:
@@ -338,9 +344,10 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
 def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: str | None, as_json: bool) -> None:
     """Margins of the scenario's linearised open loops, and their Bode plot.
 
-    Per loop: gain margin (dB and ratio), phase margin (deg), the phase and gain crossover
-    frequencies (rad/s) and whether the unity-feedback closed loop is stable (its poles).
-    A scenario without a linear model is a usage error (exit 2).
+    Per loop: whether the unity-feedback closed loop is stable (its poles), and if it is the
+    gain margin (dB and ratio; the lower gain bound too for a conditionally stable loop),
+    the phase margin (deg) and the crossover frequencies (rad/s). An unstable closed loop is
+    printed, not an error (exit 0). A scenario without a linear model is a usage error (exit 2).
     """
     from ._io import open_new
     from .analysis.linear_models import loop_margins
@@ -365,19 +372,29 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
         for label, m in margins.items():
             kind = "continuous" if m.dt is None else f"discrete, dt = {m.dt:g} s"
             click.echo(f"{label} ({kind}):")
+            where = "|z| max" if m.dt is not None else "max Re(s)"
+            extreme = max(abs(p) for p in m.closed_loop_poles) if m.dt is not None else max(p.real for p in m.closed_loop_poles)
+            poles = f"({len(m.closed_loop_poles)} poles, {where} = {_fmt(float(extreme))})"
+            if m.open_loop_unstable_poles:
+                click.echo(f"  open loop    {m.open_loop_unstable_poles} unstable pole(s): the margins are read from "
+                           f"where the closed-loop poles cross, not from Bode's picture")
+            if not m.stable:
+                click.echo(f"  closed loop  UNSTABLE {poles}: no margins")
+                continue
             if math.isfinite(m.gain_margin):
                 click.echo(f"  gain margin  {_fmt(m.gain_margin_db)} dB (x{_fmt(m.gain_margin)}) "
                            f"at the phase crossover {_fmt(m.phase_crossover_rad_per_s)} rad/s")
             else:
-                click.echo("  gain margin  infinite (no phase crossover)")
+                click.echo("  gain margin  infinite (stable at any larger gain)")
+            if m.gain_reduction_margin > 0.0:
+                click.echo(f"  lower gain   x{_fmt(m.gain_reduction_margin)}: unstable below this gain "
+                           f"(conditionally stable)")
             if math.isfinite(m.phase_margin_deg):
                 click.echo(f"  phase margin {_fmt(m.phase_margin_deg)} deg at the gain crossover "
                            f"{_fmt(m.gain_crossover_rad_per_s)} rad/s")
             else:
                 click.echo("  phase margin infinite (no gain crossover)")
-            where = "|z| max" if m.dt is not None else "max Re(s)"
-            extreme = max(abs(p) for p in m.closed_loop_poles) if m.dt is not None else max(p.real for p in m.closed_loop_poles)
-            click.echo(f"  closed loop  {'stable' if m.stable else 'UNSTABLE'} ({len(m.closed_loop_poles)} poles, {where} = {_fmt(float(extreme))})")
+            click.echo(f"  closed loop  stable {poles}")
         for key, path in artifacts.items():
             click.echo(f"{key}: {path}")
 
@@ -406,7 +423,11 @@ def _bode_figure(models: dict, path: Path, title: str) -> Path:
         w = w_all if control.isctime(L, strict=True) else w_all[w_all <= np.pi / L.dt]
         H = np.asarray(control.frequency_response(L, w).complex).ravel()
         ax_mag.semilogx(w, 20.0 * np.log10(np.abs(H)), label=label)
-        ax_phase.semilogx(w, np.degrees(np.unwrap(np.angle(H))))
+        phase = np.degrees(np.unwrap(np.angle(H)))
+        # the branch that starts in (−360°, 0] at the lowest frequency, so that the phase
+        # crossovers of the printed margins are where the curve meets −180°
+        phase -= 360.0 * np.ceil(phase[0] / 360.0)
+        ax_phase.semilogx(w, phase)
     ax_mag.set_ylabel("|L| [dB]")
     ax_phase.set_ylabel("phase of L [deg]")
     ax_phase.set_xlabel("frequency [rad/s]")

@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .errors import ConfigError, UnknownNameError
+from .errors import ConfigError, ModelError, UnknownNameError
 from .scenarios.overrides import apply_overrides, parse_value
 
 #: the largest number of points a sweep accepts
@@ -52,6 +52,8 @@ def parse_grid(text: str) -> tuple[str, float, float, int]:
             raise ConfigError(f"--grid {path}: expected a finite number for {name} in a:b:n, got {v!r}")
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ConfigError(f"--grid {path}: expected a whole number n >= 1 of points in a:b:n, got {parts[2].strip()!r}")
+    if n > MAX_POINTS:
+        raise ConfigError(f"--grid {path}: expected at most {MAX_POINTS} points in a:b:n, got n = {n}")
     if a > b:
         raise ConfigError(f"--grid {path}: expected a <= b in a:b:n, got a = {a!r} > b = {b!r}")
     if n == 1 and a != b:
@@ -99,8 +101,9 @@ def linspace_axis(path: str, a: float, b: float, n: int, current: Any) -> Axis:
     values = np.linspace(float(a), float(b), n)
     if isinstance(current, (int, np.integer)) and not isinstance(current, bool):
         if not np.allclose(values, np.round(values), rtol=0.0, atol=1e-9):
-            raise ConfigError(f"--grid {path}: the field is a whole number, but {a}:{b}:{n} gives "
-                              f"{[float(v) for v in values]}; choose n so that (b - a)/(n - 1) is whole")
+            step = (float(b) - float(a)) / (n - 1) if n > 1 else 0.0
+            raise ConfigError(f"--grid {path}: the field is a whole number, but {a}:{b}:{n} steps by {step:g}; "
+                              f"choose n so that (b - a)/(n - 1) is whole")
         return Axis(path, tuple(int(round(v)) for v in values))
     return Axis(path, tuple(float(v) for v in values))
 
@@ -139,12 +142,13 @@ def grid_points(axes: Sequence[Axis], *, max_points: int = MAX_POINTS) -> list[d
 
 
 def validate_points(scenario: Any, points: Sequence[Mapping[str, Any]]) -> None:
-    """Build every point's scenario (cheap: dataclasses), so that a bad value is a user error
-    naming the field and the point before anything runs."""
+    """Make every point's scenario and its simulation set-up (``build()``: models and
+    contacts, no simulation; milliseconds), so that a bad value, e.g. an unknown frame, is a
+    user error naming the point and the field before anything runs."""
     for k, point in enumerate(points):
         try:
-            apply_overrides(scenario, point)
-        except ConfigError as exc:
+            apply_overrides(scenario, point).build()
+        except (ConfigError, ModelError) as exc:
             raise ConfigError(f"point {k} ({_describe(point)}): {exc}") from None
 
 

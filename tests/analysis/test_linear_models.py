@@ -142,3 +142,25 @@ def test_park_khatib_loops_have_the_poles_ackermann_placed_and_their_margins():
         # frequency is within 6e-7 of the bracketed root, its phase margin within 3e-6 deg
         assert m.gain_crossover_rad_per_s == pytest.approx(w_c, rel=1e-6)
         assert m.phase_margin_deg == pytest.approx(np.degrees(np.angle(L_of(w_c))) + 180.0, abs=1e-5)
+
+
+def test_margins_of_a_conditionally_stable_loop():
+    """L(s) = K (s + 1)² / s³: the closed loop s³ + K s² + 2K s + K is stable for K > 1/2
+    (Routh), at any larger gain: no upper gain margin, a lower one of 1/(2K)."""
+    s = ct.tf("s")
+    for K in (2.0, 10.0):
+        m = loop_margins(K * (s + 1) ** 2 / s ** 3)
+        assert m.stable and m.open_loop_unstable_poles == 0
+        assert math.isinf(m.gain_margin)
+        assert m.gain_reduction_margin == pytest.approx(0.5 / K, rel=1e-9)
+
+
+def test_margins_of_an_open_loop_unstable_loop():
+    """L(s) = K/(s − 1): one unstable open-loop pole; the closed loop s − 1 + K is stable
+    for K > 1, so the lower gain margin is 1/K; below it, or for K < 1, no margins."""
+    m = loop_margins(ct.tf([2.0], [1.0, -1.0]))
+    assert m.stable and m.open_loop_unstable_poles == 1
+    assert m.gain_reduction_margin == pytest.approx(0.5, rel=1e-12) and math.isinf(m.gain_margin)
+    m = loop_margins(ct.tf([0.5], [1.0, -1.0]))
+    assert not m.stable and m.open_loop_unstable_poles == 1
+    assert math.isnan(m.gain_margin) and math.isnan(m.phase_margin_deg) and math.isnan(m.gain_reduction_margin)

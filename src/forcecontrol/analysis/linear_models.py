@@ -177,55 +177,31 @@ def state_feedback_open_loop(Phi: np.ndarray, Gamma: np.ndarray, L: np.ndarray, 
     return ct.ss(Phi, Gamma, K, np.zeros((1, 1)), positive(dt, "dt"))
 
 
-def steady_state_kalman_gain(Phi: np.ndarray, C: np.ndarray, Q: np.ndarray, R: float) -> np.ndarray:
-    """(n,) the limit of the Kalman gain of Park & Khatib 2005, eqs 29–31, for a constant
-    measurement-noise variance R [N²]: K = P₁ Cᵀ (C P₁ Cᵀ + R)⁻¹ with P₁ the stabilising
-    solution of the filter's Riccati equation P₁ = Φ (P₁ − P₁ Cᵀ (C P₁ Cᵀ + R)⁻¹ C P₁) Φᵀ + Q
-    (``scipy.linalg.solve_discrete_are`` on the dual system)."""
-    from scipy.linalg import solve_discrete_are
+def force_loop_open_loop(loop, k_true: float, R: float) -> ct.StateSpace:
+    """L(z) of a Kalman force loop as it runs (Park & Khatib 2005, eqs 19–31): an
+    :class:`~forcecontrol.control.observers.ActiveObserver` or a
+    :class:`~forcecontrol.control.observers.StateFeedbackLoop`, on a contact of stiffness
+    ``k_true`` [N/m], with its Kalman gain at the limit for a constant noise variance R [N²],
+    broken at the plant input f* [m/s²] (negative feedback: the closed loop is
+    ``control.feedback(L, 1)``).
 
-    Phi = np.asarray(Phi, dtype=float)
-    C = np.asarray(C, dtype=float).reshape(1, -1)
-    R = positive(R, "R")
-    P1 = solve_discrete_are(Phi.T, C.T, np.asarray(Q, dtype=float), np.array([[R]]))
-    return (P1 @ C.T / (float((C @ P1 @ C.T)[0, 0]) + R)).ravel()
-
-
-def active_observer_open_loop(design, k_true: float, R: float) -> ct.StateSpace:
-    """L(z) of the active observer's force loop as it runs (Park & Khatib 2005, eqs 19–31,
-    :class:`~forcecontrol.control.observers.ActiveObserver`), on a contact of stiffness
-    ``k_true`` [N/m], with the Kalman gain at its limit for the noise variance R [N²], broken
-    at the plant input f* [m/s²].
-
-    Derivation. The plant is the contact coordinate as the robot realises it, ϑ̈ = f* delayed
-    by d periods and f = k_true ϑ: :func:`~forcecontrol.control.observers.contact_force_model`
-    with k_true and no damping (the damping K_2 of eq. 18 is the controller's, below). The
-    controller, regulating about f_d (r = 0), with its state x̂ (the AOB's augmented state,
-    p included) and the limit gain K of :func:`steady_state_kalman_gain` on (Φ_a, C_a, Q, R):
-
-        x̂_k = (I − K C_a) Φ_closed x̂_{k−1} + K y_k                        (eqs 25–28, 26–27)
-        f*_k = u_k − (K_2 / k_s) ḟ̂_k = −(L_a + (K_2 / k_s) ρ) x̂_k          (eqs 23–24, 18)
-
-    with Φ_closed the AOB's closed prediction matrix and ρ the row of Φ_a^d that predicts ḟ
-    (``design.predict_rate``), as :class:`ActiveObserver` computes them. As a state space in
-    s_k = x̂_{k−1}: s_{k+1} = A s_k + K y_k, f*_k = −L' A s_k − L' K y_k, A = (I − K C_a) Φ_closed,
-    L' = L_a + (K_2/k_s) ρ. The loop is L(z) = −C(z) P(z) (negative feedback). Unlike full
-    state feedback (:func:`state_feedback_open_loop`) it contains the estimator, whose
-    dynamics take margin away; R is constant here, while the scenario's R_k is estimated
-    on-line, so these margins hold for R_k near R.
+    The plant is the contact coordinate as the robot realises it, ϑ̈ = f* delayed by d
+    periods and f = k_true ϑ: :func:`~forcecontrol.control.observers.contact_force_model` with
+    k_true and no damping (the damping K_2 of eq. 18 is the controller's). The controller is
+    ``loop.limit_compensator(R)``, y → f*. L(z) = −C(z) P(z). Unlike full-state feedback
+    (:func:`state_feedback_open_loop`) it contains the estimator, whose dynamics take margin
+    away. R is constant here; where R_k is estimated on-line these margins hold while R_k
+    stays near R (they shrink as R grows).
     """
-    from ..control.observers import ActiveObserver, contact_force_model
+    from ..control.observers import _KalmanForceLoop, contact_force_model
 
+    if not isinstance(loop, _KalmanForceLoop):
+        raise ConfigError(f"loop: expected an ActiveObserver or a StateFeedbackLoop, got {type(loop).__name__}")
     k_true = positive(k_true, "k_true")
-    loop = ActiveObserver(design)  # its closed prediction matrix, as it runs
-    Phi_closed = loop._Phi_closed
-    K = steady_state_kalman_gain(design.Phi_a, design.C_a, design.Q, R)
-    n = design.n_states
-    A = (np.eye(n) - np.outer(K, design.C_a)) @ Phi_closed
-    L_prime = design.L_a + (design.K_2 / design.k_s) * design.predict_rate
-    controller = ct.ss(A, K.reshape(n, 1), -(L_prime @ A).reshape(1, n), np.array([[-float(L_prime @ K)]]), design.dt)
-    Phi_p, Gamma_p, C_p = contact_force_model(k_true, 0.0, design.dt, design.delay_steps)
-    plant = ct.ss(Phi_p, Gamma_p.reshape(-1, 1), C_p.reshape(1, -1), np.zeros((1, 1)), design.dt)
+    d = loop.design
+    controller = ct.ss(*loop.limit_compensator(R), d.dt)
+    Phi_p, Gamma_p, C_p = contact_force_model(k_true, 0.0, d.dt, d.delay_steps)
+    plant = ct.ss(Phi_p, Gamma_p.reshape(-1, 1), C_p.reshape(1, -1), np.zeros((1, 1)), d.dt)
     return ct.series(plant, -controller)
 
 
@@ -233,46 +209,64 @@ def active_observer_open_loop(design, k_true: float, R: float) -> ct.StateSpace:
 class LoopMargins:
     """Stability margins of an open loop L and the poles of its unity-feedback closed loop.
 
+    stable: every closed-loop pole in the open left half plane, or inside the unit circle;
+    the margins below are defined only when it is (nan otherwise).
     gain_margin: the factor [1] by which |L| may grow before the closed loop is marginal
-    (inf: no phase crossover); gain_margin_db [dB]; phase_margin_deg [deg] (inf: no gain
-    crossover); phase_crossover_rad_per_s and gain_crossover_rad_per_s [rad/s] (nan: none);
-    closed_loop_poles (s plane [1/s], or z plane for a discrete loop); stable: every pole in
-    the open left half plane, or inside the unit circle; dt: the period [s], None in
-    continuous time.
+    (inf: it stays stable at any larger gain); gain_margin_db [dB];
+    gain_reduction_margin: the factor [1] below which a smaller |L| makes the closed loop
+    unstable (0: stable down to zero gain; > 0: conditionally stable);
+    phase_margin_deg [deg] (inf: no gain crossover); phase_crossover_rad_per_s (of
+    gain_margin) and gain_crossover_rad_per_s [rad/s] (nan: none);
+    open_loop_unstable_poles: poles of L itself outside the stability region (Bode's reading
+    of the margins assumes none; these margins are read from where the closed-loop poles
+    cross instead); closed_loop_poles (s plane [1/s], or z plane); dt: the period [s], None
+    in continuous time.
     """
 
     gain_margin: float
     gain_margin_db: float
+    gain_reduction_margin: float
     phase_margin_deg: float
     phase_crossover_rad_per_s: float
     gain_crossover_rad_per_s: float
+    open_loop_unstable_poles: int
     closed_loop_poles: np.ndarray
     stable: bool
     dt: float | None
 
     def as_dict(self) -> dict:
         return {
+            "stable": self.stable,
             "gain_margin": self.gain_margin,
             "gain_margin_db": self.gain_margin_db,
+            "gain_reduction_margin": self.gain_reduction_margin,
             "phase_margin_deg": self.phase_margin_deg,
             "phase_crossover_rad_per_s": self.phase_crossover_rad_per_s,
             "gain_crossover_rad_per_s": self.gain_crossover_rad_per_s,
+            "open_loop_unstable_poles": self.open_loop_unstable_poles,
             "closed_loop_poles": [[float(p.real), float(p.imag)] for p in self.closed_loop_poles],
-            "stable": self.stable,
             "discrete_period_s": self.dt,
         }
+
+
+def _is_stable(poles: np.ndarray, dt: float | None) -> bool:
+    return bool(np.all(np.abs(poles) < 1.0)) if dt is not None else bool(np.all(poles.real < 0.0))
 
 
 def loop_margins(L: ct.LTI) -> LoopMargins:
     """Gain and phase margins of the SISO open loop L and the stability of its unity
     negative feedback closed loop ``control.feedback(L, 1)``.
 
-    The crossings are python-control's (``control.stability_margins(L, returnall=True)``);
-    of several, the gain margin nearest 1 in log scale and the phase margin smallest in
-    magnitude are reported (python-control's choice). For a discrete loop the phase
-    crossover at the Nyquist frequency π/dt (z = −1, where L is real) is added when L(−1) < 0:
-    python-control 0.10 does not report a crossing there (for L(z) = K/(z − 1) it gives no
-    gain margin, where the closed-loop pole 1 − K leaves the unit circle at the gain 2/K).
+    The phase and gain crossovers are python-control's (``control.stability_margins(L,
+    returnall=True)``); for a discrete loop the phase crossover at the Nyquist frequency π/dt
+    (z = −1, where L is real) is added when L(−1) < 0: python-control 0.10 does not report a
+    crossing there (for L(z) = K/(z − 1) it gives no gain margin, where the closed-loop pole
+    1 − K leaves the unit circle at the gain 2/K). A closed-loop pole can reach the
+    stability boundary only at a gain g = 1/|L| of a phase crossover; from g = 1 the
+    gain margins are the nearest such gains above and below 1 across which the closed loop
+    of g L turns unstable (checked on its poles), so a conditionally stable loop gets both
+    bounds and an open-loop unstable L is handled without Bode's assumptions. The phase
+    margin is the one smallest in magnitude (python-control's choice).
     """
     if not isinstance(L, ct.LTI) or L.ninputs != 1 or L.noutputs != 1:
         raise ConfigError(f"L: expected a SISO python-control system, got {L!r}")
@@ -293,26 +287,42 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
         if crossed and not np.any(np.isclose(w_180, w_nyquist, rtol=1e-9)):
             GM = np.append(GM, -1.0 / at_nyquist.real)
             w_180 = np.append(w_180, w_nyquist)
+    poles = np.asarray(ct.poles(ct.feedback(L, 1)), dtype=complex)
+    stable = _is_stable(poles, dt)
+    open_poles = np.asarray(ct.poles(L), dtype=complex)
+    n_unstable = int(np.sum(np.abs(open_poles) > 1.0 + 1e-9)) if dt is not None else int(np.sum(open_poles.real > 1e-9))
+    nan = float("nan")
+    if not stable:
+        return LoopMargins(nan, nan, nan, nan, nan, nan, n_unstable, poles, False, dt)
+
+    def stable_at(g: float) -> bool:
+        return _is_stable(np.asarray(ct.poles(ct.feedback(g * L, 1)), dtype=complex), dt)
+
     finite = np.isfinite(GM) & (GM > 0.0)
-    if np.any(finite):
-        i = int(np.argmin(np.where(finite, np.abs(np.log(np.where(finite, GM, 1.0))), np.inf)))
-        gm, wpc = float(GM[i]), float(w_180[i])
-    else:
-        gm, wpc = float("inf"), float("nan")
+    crossings = sorted(zip(GM[finite], w_180[finite]))
+    gm, wpc = float("inf"), nan
+    for g, w in crossings:
+        if g > 1.0 and not stable_at(g * (1.0 + 1e-6)):
+            gm, wpc = float(g), float(w)
+            break
+    g_low = 0.0
+    for g, _ in reversed(crossings):
+        if g < 1.0 and not stable_at(g * (1.0 - 1e-6)):
+            g_low = float(g)
+            break
     if PM.size:
         j = int(np.argmin(np.abs(PM)))
         pm, wgc = float(PM[j]), float(w_c[j])
     else:
-        pm, wgc = float("inf"), float("nan")
-    poles = np.asarray(ct.poles(ct.feedback(L, 1)), dtype=complex)
-    stable = bool(np.all(np.abs(poles) < 1.0)) if dt is not None else bool(np.all(poles.real < 0.0))
+        pm, wgc = float("inf"), nan
     gm_db = 20.0 * math.log10(gm) if math.isfinite(gm) else float("inf")
-    return LoopMargins(gm, gm_db, pm, wpc, wgc, poles, stable, dt)
+    return LoopMargins(gm, gm_db, g_low, pm, wpc, wgc, n_unstable, poles, True, dt)
 
 
 __all__ = [
     "LoopMargins",
     "explicit_force_open_loop",
+    "force_loop_open_loop",
     "hybrid_force_open_loop",
     "loop_margins",
     "parallel_force_open_loop",

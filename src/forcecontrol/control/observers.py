@@ -412,6 +412,29 @@ class _KalmanForceLoop:
         """The current measurement-noise variance estimate R_k [N²]."""
         return self._R
 
+    def limit_compensator(self, R: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B, C, D) of this loop as a linear map from the measured force y [N] to f*
+        [m/s²], regulating about its set point (r = 0), with the Kalman gain at its limit K
+        for a constant noise variance R [N²]: in s_k = x̂_{k−1},
+
+            s_{k+1} = A s_k + B y_k,   f*_k = C s_k + D y_k,
+            A = (I − K C_m) Φ_closed,  B = K,  C = −L' A,  D = −L' K,
+
+        from x̂_k = (I − K C_m) Φ_closed x̂_{k−1} + K y_k (eqs 25–28) and f*_k = −L' x̂_k with
+        L' = L + (K_2/k_s) ρ (eqs 23–24 and the damping of eq. 18; ρ the row predicting ḟ);
+        C_m the measurement row, Φ_closed the prediction matrix :meth:`command` uses. K is
+        the stabilising solution of the filter's Riccati equation on (Φ, C_m, Q, R)
+        (eqs 29–31 at their fixed point, ``scipy.linalg.solve_discrete_are``)."""
+        from scipy.linalg import solve_discrete_are
+
+        R = positive(R, "R")
+        C_m = self._C.reshape(1, -1)
+        P1 = solve_discrete_are(self._Phi.T, C_m.T, self._Q, np.array([[R]]))
+        K = (P1 @ C_m.T / (float((C_m @ P1 @ C_m.T)[0, 0]) + R)).ravel()
+        A = (np.eye(self._n) - np.outer(K, self._C)) @ self._Phi_closed
+        L_prime = self._L + self._damping * self._rate_row
+        return A, K.reshape(-1, 1), -(L_prime @ A).reshape(1, -1), np.array([[-float(L_prime @ K)]])
+
 
 class ActiveObserver(_KalmanForceLoop):
     """The Kalman active observer force loop of one contact (Park & Khatib 2005, eqs 20–31).

@@ -66,7 +66,7 @@ from ..control import (
 )
 from ..control.observers import NOISE_VARIANCE_SOURCES, SETTLING_BAND
 from ..control.operational import contact_jacobian
-from ..analysis.linear_models import active_observer_open_loop, state_feedback_open_loop
+from ..analysis.linear_models import force_loop_open_loop, state_feedback_open_loop
 from ..environments import LinearSpring, PlaneContact, Stiction
 from ..errors import ConfigError
 from ..profiles import Hold, Profile, Quintic, Step
@@ -210,23 +210,26 @@ class _ParkKhatibTask(Scenario):
     def linear_models(self) -> dict[str, Any]:
         """Per contact, two open loops broken at the plant input f*, in discrete time:
 
-        - the AOB force loop as it runs, with its Kalman estimator at the limit gain for
-          R = σ² (``force_noise_std_N``²) and the contact's true stiffness
-          (:func:`~forcecontrol.analysis.linear_models.active_observer_open_loop`): the
-          margins that matter; R_k is estimated on-line in the runs, so they hold for R_k
-          near σ² (R_k from differences; the sample variance rises in transients);
+        - the scenario's force loop (``loop``: the AOB or plain state feedback) with its
+          Kalman estimator at the limit gain for a constant R = σ² (``force_noise_std_N``²)
+          on the contact's true stiffness
+          (:func:`~forcecontrol.analysis.linear_models.force_loop_open_loop`). The runs
+          estimate R_k on-line; the margins hold while R_k stays near σ² (R_k from
+          differences does; the sample variance rises in transients, and the margins shrink
+          as R grows: on the link contact, gain margin 1.05 at R = 0.1 N², unstable at 1 N²);
         - full-state feedback L_r on the design model, ``L(z) = L_r (zI − Φ_r)⁻¹ Γ_r``
           (:func:`~forcecontrol.analysis.linear_models.state_feedback_open_loop`), whose
           closed loop has the poles placed by Ackermann's formula: the design's own loop,
-          with margins far larger than the loop with its estimator has."""
+          with far larger margins than the loop with its estimator."""
         out = {}
         R = self.force_noise_std_N ** 2 if self.force_noise_std_N > 0.0 else None
+        cls, what = (ActiveObserver, "AOB") if self.loop == "aob" else (StateFeedbackLoop, "plain state feedback")
         for c in CONTACTS:
             d = self.design(c)
             k_true = self.true_stiffness(c)
-            out[f"{c}: AOB force loop with its Kalman estimator (R = σ² = {R if R else d.noise_variance_min:g} N², "
-                f"true k = {k_true:g} N/m, {d.delay_steps} delay samples)"] = active_observer_open_loop(
-                    d, k_true, R if R else d.noise_variance_min)
+            R_c = R if R else d.noise_variance_min
+            out[f"{c}: {what} force loop with its Kalman estimator (R = {R_c:g} N², true k = {k_true:g} N/m, "
+                f"{d.delay_steps} delay samples)"] = force_loop_open_loop(cls(d), k_true, R_c)
             out[f"{c}: full-state feedback L_r on the design model (k_s = {d.k_s:g} N/m, no estimator)"] = \
                 state_feedback_open_loop(d.Phi_r, d.Gamma_r, d.L_r, d.dt)
         return out
