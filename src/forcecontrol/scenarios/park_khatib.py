@@ -587,10 +587,10 @@ class ParkKhatibMoving(_ParkKhatibTask):
     as board force and the board's along z as table force; with doubled friction, for
     instance (means over the two 100 ms windows), before the turn the table's friction along
     y is −1.74 N and the board's true force 13.24 N, and at the end the board's friction
-    along z is +1.16 N and the table's true force 16.24 N. A mechanism consistent with it: the board loop moves the wrist along
-    y, tangential at the table, so the table's friction, steep near zero slip
-    (μ_s f_n / v_reg), enters the board's measurement as a derivative term with a gain of
-    order μ_s f_n / (v_reg k_s) ≈ 0.5–1.5 s. The paper's remark that "the measurement
+    along z is +1.16 N and the table's true force 16.24 N. A mechanism consistent with it:
+    the board loop moves the wrist along y, tangential at the table, so the table's
+    friction, steep near zero slip (μ_s f_n / v_reg), enters the board's measurement as a
+    derivative term with a gain of order μ_s f_n / (v_reg k_s) ≈ 0.5–1.5 s. The paper's remark that "the measurement
     characteristic changed from static contact to moving contact", its reason for
     estimating R_k on-line, fits this.
     """
