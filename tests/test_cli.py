@@ -57,8 +57,10 @@ def test_run_json_and_artifacts_never_overwritten(tmp_path):
     out = strict_json(r.stdout)
     assert out["scenario"] == "demo-impedance-planar"
     assert set(out) >= {"scenario", "metrics", "claims", "artifacts"}
-    assert all(set(c) >= {"name", "holds", "value", "expected", "source"} for c in out["claims"])
-    assert all(c["holds"] for c in out["claims"])
+    assert all(set(c) >= {"name", "status", "holds", "value", "expected", "source", "reason", "overridden"}
+               for c in out["claims"])
+    assert all(c["holds"] and c["status"] == "reproduced" for c in out["claims"])
+    assert out["overrides"] == {"sim.duration": 2.0} and all(c["overridden"] for c in out["claims"])
     for key in ("npz", "csv", "figure", "summary", "report"):
         assert Path(out["artifacts"][key]).is_file(), key
     first = Path(out["artifacts"]["summary"]).read_text()
@@ -214,8 +216,8 @@ def test_compare_prints_one_table_and_exits_1_when_a_claim_fails():
     assert r.exit_code == 1
     lines = r.stdout.splitlines()
     assert lines[0].split() == [PLANAR, "short"]
-    held = next(line for line in lines if line.startswith("claims held")).split()[-2:]
-    assert held[0] == "3/3" and held[1] != "3/3"
+    held = next(line for line in lines if line.startswith("claims reproduced/deviate/fail")).split()[-2:]
+    assert held[0] == "3/0/0" and held[1].split("/")[2] != "0"
     assert any(line.startswith("force_final_N") for line in lines)
     assert any(line.startswith("  [FAIL] short:") for line in lines)
 

@@ -189,7 +189,7 @@ def test_dask_backend_orders_rows_whatever_the_completion_order(monkeypatch):
     dask.distributed = fake
     monkeypatch.setitem(sys.modules, "dask", dask)
     monkeypatch.setitem(sys.modules, "dask.distributed", fake)
-    monkeypatch.setattr("forcecontrol.sweep.run_point", lambda name, k, p: SweepRow(k, dict(p), claims=[("c", True)]))
+    monkeypatch.setattr("forcecontrol.sweep.run_point", lambda name, k, p: SweepRow(k, dict(p), claims=[("c", "reproduced")]))
     points = [{"seed": 0}, {"seed": 1}, {"seed": 2}]
     rows = run_sweep(FAST, points, backend="dask", workers=5)
     assert [r.index for r in rows] == [0, 1, 2]
@@ -200,13 +200,13 @@ def test_dask_backend_orders_rows_whatever_the_completion_order(monkeypatch):
 
 
 def test_csv_has_one_row_per_point_with_overrides_claims_error_and_metrics():
-    rows = [SweepRow(0, {"K": 1.0}, {"m": 2.5, "inf": float("inf")}, [("a", True), ("b", False)]),
+    rows = [SweepRow(0, {"K": 1.0}, {"m": 2.5, "inf": float("inf")}, [("a", "reproduced"), ("b", "fails"), ("c", "deviates")]),
             SweepRow(1, {"K": 2.0}, error="SimulationDiverged: at t = 1 s")]
     buf = io.StringIO()
     rows_to_csv(rows, buf)
     table = list(csv.DictReader(io.StringIO(buf.getvalue())))
     assert [r["index"] for r in table] == ["0", "1"]
-    assert table[0]["K"] == "1.0" and table[0]["claims_held"] == "1" and table[0]["claims_total"] == "2"
+    assert table[0]["K"] == "1.0" and table[0]["claims_held"] == "1" and table[0]["claims_total"] == "3"
     assert table[0]["passed"] == "False" and table[0]["error"] == "" and float(table[0]["m"]) == 2.5
     assert np.isinf(float(table[0]["inf"]))
     assert table[1]["error"] == "SimulationDiverged: at t = 1 s" and table[1]["m"] == ""

@@ -16,6 +16,7 @@ from typing import Iterator
 import click
 
 from ._io import to_json
+from .claims import summarise, summary_text
 from .errors import ConfigError, ForceControlError, ModelError, SimulationDiverged
 
 EXIT_CLAIM_FAILED = 1
@@ -147,9 +148,11 @@ def reproduce_cmd(out: str, as_json: bool) -> None:
                 _print_run(run)
         report = write_report(runs, root / "report.html", "forcecontrol: reproduced claims")
     ok = all(r.passed for r, _ in runs)
+    counts = summarise(c for r, _ in runs for c in r.claims)
     if as_json:
-        click.echo(to_json({"scenarios": [r.as_dict(a) for r, a in runs], "report": str(report)}))
+        click.echo(to_json({"scenarios": [r.as_dict(a) for r, a in runs], "counts": counts, "report": str(report)}))
     else:
+        click.echo(f"claims: {summary_text(counts)}")
         click.echo(f"report: {report}")
     sys.exit(0 if ok else EXIT_CLAIM_FAILED)
 
@@ -245,7 +248,8 @@ def _print_comparison(runs) -> None:
     """One table: a column per entry; rows: scenario, claims held/total, every metric."""
     header = ["", *(label for label, _ in runs)]
     rows = [["scenario", *(run.scenario.name for _, run in runs)],
-            ["claims held", *(f"{sum(c.holds for c in run.claims)}/{len(run.claims)}" for _, run in runs)]]
+            ["claims reproduced/deviate/fail",
+             *("{reproduced}/{deviates}/{fails}".format(**run.counts) for _, run in runs)]]
     metrics = [run.result.metrics() for _, run in runs]
     for key in dict.fromkeys(k for m in metrics for k in m):
         rows.append([key, *(_fmt(m[key]) if key in m else "-" for m in metrics)])
@@ -253,7 +257,8 @@ def _print_comparison(runs) -> None:
     for label, run in runs:
         for c in run.claims:
             if not c.holds:
-                click.echo(f"  [FAIL] {label}: {c.name}: {to_json(c.value)} (expected {c.expected}; {c.source})")
+                click.echo(f"  [{_MARK[c.status].strip()}] {label}: {c.name}: {to_json(c.value)} "
+                           f"(expected {c.expected}; {c.source})")
 
 
 def _fmt(value) -> str:
@@ -442,11 +447,16 @@ def _bode_figure(models: dict, path: Path, title: str) -> Path:
     return path
 
 
+_MARK = {"reproduced": "ok  ", "deviates": "DEV ", "fails": "FAIL"}
+
+
 def _print_run(run) -> None:
-    click.echo(f"{run.scenario.name}: {sum(c.holds for c in run.claims)}/{len(run.claims)} claims hold")
+    over = f" (overridden: {', '.join(run.overrides)})" if run.overrides else ""
+    click.echo(f"{run.scenario.name}: {summary_text(run.counts)}{over}")
     for c in run.claims:
-        mark = "ok  " if c.holds else "FAIL"
-        click.echo(f"  [{mark}] {c.name}: {to_json(c.value)} (expected {c.expected}; {c.source})")
+        click.echo(f"  [{_MARK[c.status]}] {c.name}: {to_json(c.value)} (expected {c.expected}; {c.source})")
+        if c.reason:
+            click.echo(f"         deviation: {c.reason}" + (f" ({c.evidence})" if c.evidence else ""))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,6 +10,7 @@ import html
 from pathlib import Path
 from typing import Iterable
 
+from .claims import summarise, summary_text
 from .scenarios.base import Run
 from ._io import open_new, to_json
 from .analysis.plots import save_figure
@@ -63,19 +64,19 @@ def write_report(runs: Iterable[tuple[Run, dict[str, str]]], path: Path, title: 
         "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}"
         "table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #ccc;padding:.3em .6em;"
         "text-align:left;vertical-align:top;font-size:90%}.ok{color:#070}.fail{color:#b00;font-weight:bold}"
-        "img{max-width:100%}</style></head><body>",
+        ".dev{color:#a60}.over{color:#555;font-style:italic}img{max-width:100%}</style></head><body>",
         f"<h1>{html.escape(title)}</h1>",
     ]
     runs = list(runs)
-    total = sum(len(r.claims) for r, _ in runs)
-    held = sum(c.holds for r, _ in runs for c in r.claims)
-    parts.append(f"<p>{held} of {total} claims hold across {len(runs)} scenarios.</p>")
+    counts = summarise(c for r, _ in runs for c in r.claims)
+    parts.append(f"<p>{summary_text(counts)}, across {len(runs)} scenarios.</p>")
     parts.append("<table><tr><th>scenario</th><th>claims</th></tr>")
     for run, _ in runs:
         ok = run.passed
+        over = " <span class='over'>(overridden)</span>" if run.overrides else ""
         parts.append(
-            f"<tr><td><a href='#{html.escape(run.scenario.name)}'>{html.escape(run.scenario.name)}</a></td>"
-            f"<td class='{'ok' if ok else 'fail'}'>{sum(c.holds for c in run.claims)}/{len(run.claims)}</td></tr>"
+            f"<tr><td><a href='#{html.escape(run.scenario.name)}'>{html.escape(run.scenario.name)}</a>{over}</td>"
+            f"<td class='{'ok' if ok else 'fail'}'>{html.escape(summary_text(run.counts))}</td></tr>"
         )
     parts.append("</table>")
     for run, artifacts in runs:
@@ -87,11 +88,19 @@ def write_report(runs: Iterable[tuple[Run, dict[str, str]]], path: Path, title: 
             if fig and Path(fig).is_file():
                 data = base64.b64encode(Path(fig).read_bytes()).decode()
                 parts.append(f"<img alt='{html.escape(sc.name)} {html.escape(key)}' src='data:image/png;base64,{data}'>")
-        parts.append("<table><tr><th>claim</th><th>holds</th><th>measured</th><th>expected</th><th>source</th></tr>")
+        if run.overrides:
+            parts.append("<p class='over'>overridden fields (the claims are not measured on the scenario's own "
+                         f"condition): <code>{html.escape(to_json(run.overrides))}</code></p>")
+        parts.append("<table><tr><th>claim</th><th>status</th><th>measured</th><th>expected</th><th>source</th></tr>")
         for c in run.claims:
-            cls = "ok" if c.holds else "fail"
+            cls = {"reproduced": "ok", "deviates": "dev"}.get(c.status, "fail")
+            reason = ""
+            if c.reason:
+                evidence = f" (evidence: {html.escape(c.evidence)})" if c.evidence else ""
+                reason = f"<br><small>deviation: {html.escape(c.reason)}{evidence}</small>"
             parts.append(
-                f"<tr><td>{html.escape(c.name)}</td><td class='{cls}'>{'yes' if c.holds else 'NO'}</td>"
+                f"<tr><td>{html.escape(c.name)}{reason}</td><td class='{cls}'>{html.escape(c.status)}"
+                f"{' (overridden)' if c.overridden else ''}</td>"
                 f"<td><code>{html.escape(to_json(c.value))}</code></td><td>{html.escape(c.expected)}</td>"
                 f"<td>{html.escape(c.source)}</td></tr>"
             )

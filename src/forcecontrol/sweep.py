@@ -22,6 +22,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from .claims import FAILS, REPRODUCED
 from .errors import ConfigError, ModelError, UnknownNameError
 from .scenarios.overrides import apply_overrides, parse_value
 
@@ -159,28 +160,31 @@ def _describe(point: Mapping[str, Any]) -> str:
 @dataclass
 class SweepRow:
     """One point of a sweep: its index, its overrides, the run's metrics and claims (name,
-    holds), and the error (``"Type: message"``) if running it raised, else None."""
+    status: reproduced, deviates or fails), and the error (``"Type: message"``) if running
+    it raised, else None."""
 
     index: int
     overrides: dict[str, Any]
     metrics: dict[str, Any] = field(default_factory=dict)
-    claims: list[tuple[str, bool]] = field(default_factory=list)
+    claims: list[tuple[str, str]] = field(default_factory=list)
     error: str | None = None
 
     @property
     def claims_held(self) -> int:
-        return sum(bool(h) for _, h in self.claims)
+        """Claims reproduced."""
+        return sum(status == REPRODUCED for _, status in self.claims)
 
     @property
     def passed(self) -> bool:
-        return self.error is None and all(h for _, h in self.claims)
+        """No error and no failing claim."""
+        return self.error is None and not any(status == FAILS for _, status in self.claims)
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "index": self.index,
             "overrides": dict(self.overrides),
             "metrics": dict(self.metrics),
-            "claims": [{"name": n, "holds": bool(h)} for n, h in self.claims],
+            "claims": [{"name": n, "status": st, "holds": st == REPRODUCED} for n, st in self.claims],
             "claims_held": self.claims_held,
             "claims_total": len(self.claims),
             "passed": self.passed,
@@ -197,7 +201,7 @@ def run_point(scenario_name: str, index: int, overrides: Mapping[str, Any]) -> S
     try:
         run = apply_overrides(get_scenario(scenario_name), overrides).run()
         row.metrics = run.result.metrics()
-        row.claims = [(c.name, bool(c.holds)) for c in run.claims]
+        row.claims = [(c.name, c.status) for c in run.claims]
     except Exception as exc:  # a point's failure is data: the sweep goes on
         row.error = f"{type(exc).__name__}: {exc}"
     return row

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
 from .._validation import positive
+from ..claims import Claim, Witness, summarise
 from ..errors import ConfigError, UnknownNameError
 from ..sim.plant import INTEGRATORS
 from ..sim.result import Result
@@ -21,27 +22,6 @@ from ..sim.simulate import SimulationSetup, simulate
 
 if TYPE_CHECKING:  # pragma: no cover
     import control
-
-
-@dataclass(frozen=True)
-class Claim:
-    """A named predicate over a Result: what was measured, what was expected, and where the
-    expectation comes from (paper, equation or figure)."""
-
-    name: str
-    holds: bool
-    value: Any
-    expected: str
-    source: str
-
-    def as_dict(self) -> dict[str, Any]:
-        return {
-            "name": self.name,
-            "holds": bool(self.holds),
-            "value": self.value,
-            "expected": self.expected,
-            "source": self.source,
-        }
 
 
 @dataclass(frozen=True)
@@ -72,6 +52,11 @@ class Scenario:
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     source: ClassVar[str] = ""
+    #: perturbations under which each claim must fail (tests/scenarios/test_witnesses.py)
+    witnesses: ClassVar[tuple[Witness, ...]] = ()
+    #: overrides (e.g. a shorter run) applied under every witness and, alone, to the run
+    #: against which each witness is contrasted: there every claim keeps its own status
+    witness_base: ClassVar[dict[str, Any]] = {}
 
     seed: int = 0
     sim: SimSettings = field(default_factory=SimSettings)
@@ -126,7 +111,20 @@ class Scenario:
 
         result = self.simulate(part(0))
         companions = {name: sc.simulate(part(k + 1)) for k, (name, sc) in enumerate(others.items())}
-        return Run(self, result, self.claims(result, companions), companions)
+        claims = self.claims(result, companions)
+        overrides = self.overridden_fields()
+        if overrides:
+            claims = [dataclasses.replace(c, overridden=True) for c in claims]
+        return Run(self, result, claims, companions, overrides)
+
+    def overridden_fields(self) -> dict[str, Any]:
+        """The dotted paths whose values differ from the scenario's defaults (path → value):
+        the claims of such a run are not measured on the scenario's own condition."""
+        try:
+            default = type(self)().as_data()
+        except Exception:  # noqa: BLE001 - a scenario class that cannot be built bare
+            return {}
+        return dict(_differences(default, self.as_data()))
 
 
 @dataclass
@@ -137,10 +135,17 @@ class Run:
     result: Result
     claims: list[Claim]
     companions: dict[str, Result] = field(default_factory=dict)
+    overrides: dict[str, Any] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
-        return all(c.holds for c in self.claims)
+        """No claim fails (reproduced or documented deviations only)."""
+        return not any(c.failed for c in self.claims)
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Claims per status."""
+        return summarise(self.claims)
 
     def as_dict(self, artifacts: dict[str, str] | None = None) -> dict[str, Any]:
         """The ``--json`` object: scenario, metrics, claims, artifacts."""
@@ -149,9 +154,24 @@ class Run:
             "parameters": self.scenario.as_data(),
             "metrics": self.result.metrics(),
             "companions": {name: r.metrics() for name, r in self.companions.items()},
+            "overrides": dict(self.overrides),
+            "counts": self.counts,
             "claims": [c.as_dict() for c in self.claims],
             "artifacts": dict(artifacts or {}),
         }
+
+
+def _differences(default: Any, actual: Any, prefix: str = ""):
+    """(dotted path, actual value) where ``actual`` differs from ``default``."""
+    if isinstance(default, dict) and isinstance(actual, dict):
+        for key in dict.fromkeys([*default, *actual]):
+            path = f"{prefix}.{key}" if prefix else str(key)
+            if key not in default or key not in actual:
+                yield path, actual.get(key)
+            else:
+                yield from _differences(default[key], actual[key], path)
+    elif default != actual:
+        yield prefix, actual
 
 
 def _as_data(obj: Any) -> Any:
