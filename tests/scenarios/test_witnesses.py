@@ -16,7 +16,39 @@ from forcecontrol.scenarios import apply_overrides, get_scenario
 from forcecontrol.scenarios.base import scenario_classes
 
 #: scenarios whose claims do not yet all have witnesses; shrinks to empty
-PENDING: set[str] = set(scenario_classes())
+PENDING: set[str] = {
+    # Chiaverini & Sciavicco 1988
+    "chiaverini-drift",
+    "chiaverini-equilibrium",
+    "chiaverini-event-i",
+    "chiaverini-event-ii",
+    "chiaverini-event-iii",
+    "chiaverini-impact",
+
+    # the demos (Siciliano & Villani 2000)
+    "demo-impedance-panda",
+    "demo-impedance-planar",
+
+    # Ohkami, Matsunaga & Lakhani 1996
+    "ohkami-2link-lqr",
+    "ohkami-bode",
+    "ohkami-experiment",
+    "ohkami-feedback-robustness",
+    "ohkami-nonlinear-feedback",
+
+    # Park & Khatib 2005
+    "park-khatib-moving",
+    "park-khatib-nullspace",
+    "park-khatib-static",
+
+    # Siciliano & Villani 2000
+    "siciliano-comparison",
+    "siciliano-compliance",
+    "siciliano-euler-vs-quaternion",
+    "siciliano-force-regulation",
+    "siciliano-impedance",
+    "siciliano-parallel",
+}
 
 
 def _names() -> list[str]:
