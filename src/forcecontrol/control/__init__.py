@@ -1,6 +1,6 @@
 """Controllers, grouped as the literature groups them."""
 
-from .base import Controller
+from .base import Controller, register_controller, registered_controllers
 from .constrained import ConstrainedLQR
 from .constrained_link import DisturbanceFeedbackForceControl
 from .direct import ForceRegulation, ParallelForcePosition
@@ -16,6 +16,8 @@ from .signals import Observation, Reference
 
 __all__ = [
     "Controller",
+    "register_controller",
+    "registered_controllers",
     "ActiveObserver",
     "ActiveObserverDesign",
     "StateFeedbackLoop",
@@ -47,28 +49,9 @@ __all__ = [
     "contact_space_dynamics",
 ]
 
-#: every controller of the catalogue, by class name (listed by ``forcecontrol list``)
-CATALOGUE = {
-    cls.__name__: cls
-    for cls in (
-        JointInverseDynamics,
-        ResolvedAcceleration,
-        PDGravity,
-        ComplianceControl,
-        ImpedanceWithoutForce,
-        ImpedanceControl,
-        InnerLoopImpedance,
-        AdmittanceControl,
-        ForceRegulation,
-        ParallelForcePosition,
-        DecoupledParallelControl,
-        HybridControl,
-        ExplicitForceControl,
-        ConstrainedLQR,
-        DisturbanceFeedbackForceControl,
-        MultiContactForceControl,
-    )
-}
+#: every controller of the catalogue, by class name (listed by ``forcecontrol list``):
+#: the classes marked ``@register_controller`` in any module of this package
+CATALOGUE = registered_controllers()
 
 
 def controller_summary(cls: type) -> str:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from typing import Iterable
+from typing import Iterable, TypeVar
 
 import numpy as np
 
@@ -18,6 +18,36 @@ from .._linalg import SingularMatrixError
 from ..errors import ControllerError
 from ..robots.base import RobotModel
 from .signals import Observation, Reference
+
+
+_C = TypeVar("_C", bound=type)
+
+#: every registered controller, by class name (see :func:`register_controller`)
+_REGISTRY: dict[str, type] = {}
+
+
+def register_controller(cls: _C) -> _C:
+    """Class decorator: list a controller in the catalogue (``forcecontrol list``) by its
+    class name. A new controller in a new module of this package needs nothing else: the
+    catalogue imports every module of the package."""
+    name = cls.__name__
+    if name in _REGISTRY and _REGISTRY[name] is not cls:
+        raise TypeError(f"controller name {name!r} is registered twice")
+    _REGISTRY[name] = cls
+    return cls
+
+
+def registered_controllers() -> dict[str, type]:
+    """name → class of every registered controller, after importing every module of
+    :mod:`forcecontrol.control`, in the order of registration."""
+    import importlib
+    import pkgutil
+
+    from .. import control
+
+    for info in pkgutil.iter_modules(control.__path__):
+        importlib.import_module(f"{control.__name__}.{info.name}")
+    return dict(_REGISTRY)
 
 
 class Controller(ABC):

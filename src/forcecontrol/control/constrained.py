@@ -10,10 +10,11 @@ from .._validation import as_vector, unit_vector
 from ..errors import ShapeError
 from ..profiles import Profile
 from ..robots.base import RobotModel
-from .base import Controller
+from .base import Controller, register_controller
 from .signals import Observation, Reference
 
 
+@register_controller
 class ConstrainedLQR(Controller):
     """``τ = τ0 − K [q − q0; q̇; z; s; ṡ]`` with z = ∫ (λ − λ0) dt (eqs 43–51).
 

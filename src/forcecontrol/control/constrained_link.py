@@ -28,10 +28,11 @@ import numpy as np
 from .._validation import positive, unit_vector
 from ..errors import ConfigError
 from ..robots.base import RobotModel
-from .base import Controller
+from .base import Controller, register_controller
 from .signals import Observation, Reference
 
 
+@register_controller
 class DisturbanceFeedbackForceControl(Controller):
     """PI(D) force control of a constrained 1-DOF link with or without the nonlinear
     disturbance feedback of Ohkami et al. 1996, eq. 9 (module docstring).

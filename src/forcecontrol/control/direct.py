@@ -16,6 +16,7 @@ from ..robots.base import RobotModel
 from ..spatial import euler_rate_matrix, euler_rate_matrix_dot, exp_so3, matrix_to_euler, quaternion_error_world
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, wrap_angle
+from .base import register_controller
 
 
 def _compensation(value: str) -> str:
@@ -39,6 +40,7 @@ class _ForceLoop(TaskSpaceController):
         self._started = False
 
 
+@register_controller
 class ForceRegulation(_ForceLoop):
     """Force and moment regulation through a compliant frame c set by a PI action on the
     force error (Siciliano & Villani 2000, eqs 60–69).
@@ -160,6 +162,7 @@ class ForceRegulation(_ForceLoop):
         return st.M @ self.resolve(st, fs, a[i]) + st.h + fs.J.T @ h  # eq. 41
 
 
+@register_controller
 class ParallelForcePosition(_ForceLoop):
     """Parallel force/position control (Siciliano & Villani 2000, eqs 70–76; Chiaverini &
     Sciavicco 1993): the compliant displacement p_c from the force loop is composed with the

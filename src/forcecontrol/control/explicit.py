@@ -7,10 +7,11 @@ import numpy as np
 
 from .._validation import positive, unit_vector
 from ..robots.base import RobotModel
-from .base import Controller
+from .base import Controller, register_controller
 from .signals import Observation, Reference
 
 
+@register_controller
 class ExplicitForceControl(Controller):
     """``u = K_f e + K_i ∫ e dt + K_d ė``, e = F_d − F along the normal n, applied as the
     force u n at the frame: ``τ = Jᵀ [u n; 0] + g(q)`` (with the model's gravity).

@@ -7,8 +7,10 @@ import numpy as np
 from ..robots.base import RobotModel
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, block_gain
+from .base import register_controller
 
 
+@register_controller
 class ImpedanceControl(TaskSpaceController):
     """Inverse dynamics impedance control with a force/torque measurement:
 

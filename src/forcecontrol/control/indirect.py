@@ -19,8 +19,10 @@ from .compliant_frame import CompliantFrame
 from .motion import PDGravity, ResolvedAcceleration
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, block_gain
+from .base import register_controller
 
 
+@register_controller
 class ComplianceControl(PDGravity):
     """Compliance control (Siciliano & Villani 2000, §3.1, eqs 30–36): PD control with
     gravity compensation (eq. 24) whose stiffness K_P acts as an active compliance. At
@@ -40,6 +42,7 @@ class ComplianceControl(PDGravity):
         super().__init__(model, frame, K_Pp=K_Pp, K_Po=K_Po, K_D=K_D, orientation=orientation, **task)
 
 
+@register_controller
 class ImpedanceWithoutForce(ResolvedAcceleration):
     """Inverse dynamics motion control used as impedance control without force
     measurement (Siciliano & Villani 2000, eqs 37–40): the law of
@@ -71,6 +74,7 @@ class ImpedanceWithoutForce(ResolvedAcceleration):
         return Lambda
 
 
+@register_controller
 class InnerLoopImpedance(TaskSpaceController):
     """Impedance control with an inner motion loop (Siciliano & Villani 2000, eqs 48–59).
 
@@ -132,6 +136,7 @@ class InnerLoopImpedance(TaskSpaceController):
         return st.M @ self.resolve(st, fs, a) + st.h + fs.J.T @ h
 
 
+@register_controller
 class AdmittanceControl(TaskSpaceController):
     """Admittance control: the compliant frame of eqs 49 and 56 (or 52), computed from the
     measured wrench, is handed to a stiff joint position loop, as on a robot that offers

@@ -10,11 +10,12 @@ from ..robots.base import RobotModel
 from .._linalg import solve
 from ..spatial import euler_rate_matrix, matrix_to_euler, quaternion_error_world
 from ..errors import ControllerError
-from .base import Controller
+from .base import Controller, register_controller
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, block_gain, wrap_angle
 
 
+@register_controller
 class JointInverseDynamics(Controller):
     """Computed torque in joint space:
     ``τ = M(q) (q̈_d + K_D (q̇_d − q̇) + K_P (q_d − q)) + h(q, q̇)`` (eq. 7 with α chosen in
@@ -40,6 +41,7 @@ class JointInverseDynamics(Controller):
         return st.M @ alpha + st.h
 
 
+@register_controller
 class ResolvedAcceleration(TaskSpaceController):
     """Inverse dynamics with resolved acceleration (Siciliano & Villani 2000, eqs 7–10, 15,
     18 and 22):
@@ -67,6 +69,7 @@ class ResolvedAcceleration(TaskSpaceController):
         return st.M @ self.resolve(st, fs, a) + st.h
 
 
+@register_controller
 class PDGravity(TaskSpaceController):
     """PD control with gravity compensation for regulation (Siciliano & Villani 2000,
     eqs 24–28):

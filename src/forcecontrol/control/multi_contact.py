@@ -55,7 +55,7 @@ from ..profiles import Profile
 from ..robots.base import RobotModel
 from ..robots.state import RobotState
 from ..spatial import quaternion_error_world
-from .base import Controller
+from .base import Controller, register_controller
 from .operational import (
     ContactSpace,
     check_contact_spaces,
@@ -192,6 +192,7 @@ class FrameTask:
         return np.hstack([S[:, :3] @ R_WF.T, S[:, 3:] @ R_WF.T])
 
 
+@register_controller
 class MultiContactForceControl(Controller):
     """Force control of several contacts on several links, motion in the null space
     (Park & Khatib 2005, eqs 6, 13–15); see the module docstring for the law.

@@ -26,6 +26,7 @@ from ..errors import ConfigError
 from ..robots.base import RobotModel
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController
+from .base import register_controller
 
 
 def _rows_gain(value, field: str, rows, *, allow_zero: bool = False) -> np.ndarray:
@@ -73,6 +74,7 @@ class _Decoupled(TaskSpaceController):
         return st.M @ self.resolve(st, fs, self.M_d_inv @ u) + st.h
 
 
+@register_controller
 class DecoupledParallelControl(_Decoupled):
     """Parallel force/position control (Chiaverini & Sciavicco 1988, eq. 13):
 
@@ -112,6 +114,7 @@ class DecoupledParallelControl(_Decoupled):
         return self._torque(st, fs, u)
 
 
+@register_controller
 class HybridControl(_Decoupled):
     """Hybrid position/force control (Raibert & Craig 1981) on the same decoupled arm, as
     compared by Chiaverini & Sciavicco 1988: a selection matrix S (1 for a position-controlled

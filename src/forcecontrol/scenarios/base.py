@@ -224,4 +224,12 @@ def scenario_classes() -> dict[str, type[Scenario]]:
 
 
 def _load_all() -> None:
-    from . import chiaverini, demos, ohkami, park_khatib, siciliano  # noqa: F401  (registers on import)
+    """Import every module and subpackage of :mod:`forcecontrol.scenarios`: each registers
+    its scenarios on import (:func:`register`), so a new scenario needs only its own file."""
+    import importlib
+    import pkgutil
+
+    from .. import scenarios
+
+    for info in pkgutil.iter_modules(scenarios.__path__):
+        importlib.import_module(f"{scenarios.__name__}.{info.name}")
