@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= results
 
-.PHONY: demo test install bench reproduce clean
+.PHONY: demo test lint install bench reproduce clean
 
 $(BIN)/python:
 	$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "forcecontrol needs Python 3.10 or newer")'
@@ -20,8 +20,12 @@ install: $(VENV)/.installed
 demo: install
 	MPLBACKEND=Agg $(BIN)/forcecontrol run demo-impedance-panda --out $(OUT)
 
-test: install
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+test: install lint
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2
+
+lint: install
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/mypy
 
 reproduce: install
 	MPLBACKEND=Agg $(BIN)/forcecontrol reproduce --out $(OUT)

@@ -121,19 +121,19 @@ def test_malformed_urdf_is_a_user_error(tmp_path):
     assert r.stderr == "", "the parser's own diagnostics are folded into the one message"
 
 
-def test_reproduce_writes_one_report_and_checks_every_claim(tmp_path):
-    r = fc("reproduce", "--out", str(tmp_path), "--json")
+def test_reproduce_runs_the_names_given_in_order_and_refuses_unknown_ones(tmp_path):
+    names = ["demo-impedance-planar", "chiaverini-equilibrium"]
+    r = fc("reproduce", *names, "--jobs", "2", "--out", str(tmp_path), "--json")
     assert r.returncode == 0, r.stderr
     out = strict_json(r.stdout)
-    names = {s["scenario"] for s in out["scenarios"]}
-    listed = {s["name"] for s in json.loads(fc("list", "--json").stdout)["scenarios"]}
-    assert names == listed
-    report = Path(out["report"])
-    text = report.read_text()
-    assert report.name == "report.html"
-    for name in names:
-        assert f"id='{name}'" in text
-    assert "data:image/png;base64," in text
+    assert [s["scenario"] for s in out["scenarios"]] == names
+    assert out["counts"]["fails"] == 0 and sum(out["counts"].values()) == sum(len(s["claims"]) for s in out["scenarios"])
+    assert [line.split("] ")[0] for line in r.stderr.splitlines() if line.startswith("[")] == ["[1/2", "[2/2"]
+    text = Path(out["report"]).read_text()
+    assert all(f"id='{name}'" in text for name in names)
+    bad = fc("reproduce", "nope", "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and "'nope' is not a scenario" in bad.stderr
+    assert not (tmp_path / "x").exists()
 
 
 def test_a_malformed_urdf_given_to_a_scenario_is_one_line_exit_2(tmp_path):

@@ -130,22 +130,27 @@ def run_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: st
 
 
 @main.command("reproduce")
+@click.argument("names", nargs=-1, metavar="[NAME ...]")
 @click.option("--out", type=click.Path(file_okay=False), default="results", show_default=True, help="Directory for the report.")
+@click.option("--jobs", type=click.IntRange(min=1), help="Worker processes [default: the number of cores].")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def reproduce_cmd(out: str, as_json: bool) -> None:
-    """Run every scenario, check every claim, write one HTML report."""
-    from .report import fresh_dir, write_report, write_run
-    from .scenarios.base import get_scenario, scenario_names
+def reproduce_cmd(names: tuple[str, ...], out: str, jobs: int | None, as_json: bool) -> None:
+    """Run every scenario (or the NAMEs given) with its defaults, check every claim, write one
+    HTML report. Each claim is reproduced, deviates (a documented non-reproduction, with its
+    reason) or fails; "k/N name" lines on stderr show progress.
+
+    Exit 1 if any claim fails (deviations do not).
+    """
+    from .reproduce import reproduce
+    from .report import write_report
+
+    def done(k: int, n: int, run) -> None:
+        click.echo(f"[{k}/{n}] {run.scenario.name}: {summary_text(run.counts)}", err=True)
+        if not as_json:
+            _print_run(run)
 
     with _user_errors():
-        root = fresh_dir(Path(out) / "reproduce")
-        runs = []
-        for name in scenario_names():
-            with _progress(name) as progress:
-                run = get_scenario(name).run(progress)
-            runs.append((run, write_run(run, fresh_dir(root / name))))
-            if not as_json:
-                _print_run(run)
+        root, runs = reproduce(list(names), Path(out), jobs=jobs, on_done=done)
         report = write_report(runs, root / "report.html", "forcecontrol: reproduced claims")
     ok = all(r.passed for r, _ in runs)
     counts = summarise(c for r, _ in runs for c in r.claims)

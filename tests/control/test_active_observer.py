@@ -372,7 +372,7 @@ def test_large_disturbance_state_feedback_runs_away_with_the_sample_variance():
     outcomes = {}
     for source in ("samples", "differences"):
         design = _design(k, noise_variance_from=source)
-        for cls, aug in ((ActiveObserver, True), (StateFeedbackLoop, False)):
+        for cls, _aug in ((ActiveObserver, True), (StateFeedbackLoop, False)):
             _, f, _ = _run(cls(design), ContactTruth(k, 5.0, bias=bias), lambda t: 15.0, 2500)
             outcomes[source, cls.__name__] = f[-1]
     predicted = _steady_state(_design(k), input_error=False, f_d=15.0, gain=1.0, bias=bias, a_theta_over_k=0.0,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -22,7 +23,7 @@ def test_registry_lists_the_demos():
 
 def test_scenarios_are_frozen_data_that_serialise():
     sc = get_scenario("demo-impedance-panda")
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         sc.seed = 3  # type: ignore[misc]
     data = sc.as_data()
     assert json.loads(json.dumps(data))["controller"]["K_Pp"] == 1000.0

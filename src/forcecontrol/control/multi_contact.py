@@ -336,7 +336,7 @@ class MultiContactForceControl(Controller):
     def _reset(self, obs: Observation) -> None:
         st = self.model.state(obs.q, obs.qd, self.frames)
         f = self.measured_forces(st, obs)
-        for (name, loop), fi in zip(self.loops.items(), f):
+        for loop, fi in zip(self.loops.values(), f):
             loop.reset(float(fi))
         self._q_hold = np.array(obs.q, dtype=float)
         if self.frame_task is not None:

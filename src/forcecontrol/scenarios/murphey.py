@@ -87,7 +87,7 @@ import numpy as np
 from .._validation import as_vector, positive
 from ..environments.friction import SetValuedFriction, coulomb, coulomb_viscous, stiction
 from ..errors import ConfigError
-from ..reduction.actuator_array import STICK, ActuatorArray, ArrayTrajectory, SupportedChip, true_sigma
+from ..reduction.actuator_array import ActuatorArray, ArrayTrajectory, SupportedChip, true_sigma
 from ..reduction.array_control import SIGMAS, group_speed_scale, kinematic_fields, lyapunov_control
 from ..reduction.sigma_estimator import SigmaEstimator
 from ..sim.result import Column, Result

@@ -1,0 +1,43 @@
+"""`forcecontrol reproduce` of every scenario with its defaults: no claim fails, the report
+names each scenario, and the numbers quoted in README.md and docs/scenarios/ are the ones this
+run gives (they are generated from it: ``python -m forcecontrol.docs``)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from forcecontrol.docs import CLAIMS_KEY, README_KEY, claims_block, generated_block, readme_table
+from forcecontrol.scenarios.base import scenario_names
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_every_scenario_reproduces_and_the_documents_quote_this_run(tmp_path):
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    r = subprocess.run([sys.executable, "-m", "forcecontrol.cli", "reproduce", "--jobs", "2", "--out", str(tmp_path),
+                        "--json"], capture_output=True, text=True, env=env, timeout=1200)
+    report = json.loads(r.stdout)
+    failing = [(s["scenario"], c["name"], c["value"]) for s in report["scenarios"] for c in s["claims"]
+               if c["status"] == "fails"]
+    assert r.returncode == 0 and not failing, failing or r.stderr[-2000:]
+    assert [s["scenario"] for s in report["scenarios"]] == scenario_names()
+    for s in report["scenarios"]:
+        assert s["claims"], f"{s['scenario']}: no claims"
+        for c in s["claims"]:
+            assert c["status"] != "deviates" or (c["reason"] and c["evidence"]), (s["scenario"], c["name"])
+            assert not c["overridden"]
+    html = Path(report["report"]).read_text()
+    assert all(f"id='{name}'" in html for name in scenario_names())
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert generated_block(readme, README_KEY) == readme_table(report).strip(), (
+        "README.md's scenario table is stale: regenerate it with `python -m forcecontrol.docs REPRODUCE.json`")
+    for s in report["scenarios"]:
+        page = ROOT / "docs" / "scenarios" / f"{s['scenario']}.md"
+        assert page.is_file(), f"{page.name}: every scenario has its page in docs/scenarios/"
+        assert generated_block(page.read_text(encoding="utf-8"), CLAIMS_KEY) == claims_block(s).strip(), (
+            f"{page.name}: the claims block is stale: regenerate it with `python -m forcecontrol.docs REPRODUCE.json`")
