@@ -9,12 +9,20 @@ import numpy as np
 from .errors import ConfigError, ShapeError
 
 
+def _float_array(value: Any, field: str, what: str) -> np.ndarray:
+    """``value`` as a float array, or a ConfigError naming ``field`` (text, ragged lists)."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{field}: expected {what}, got {value!r}") from None
+
+
 def as_vector(value: Any, size: int, field: str, *, allow_inf: bool = False) -> np.ndarray:
     """``value`` as a float vector of ``size`` entries; a scalar is broadcast.
 
     Entries must be finite, or not NaN where ``allow_inf`` (limits).
     """
-    arr = np.asarray(value, dtype=float)
+    arr = _float_array(value, field, f"a vector of {size} numbers")
     if arr.ndim == 0:
         arr = np.full(size, float(arr))
     if arr.shape != (size,):
@@ -26,7 +34,7 @@ def as_vector(value: Any, size: int, field: str, *, allow_inf: bool = False) -> 
 
 def as_matrix(value: Any, shape: tuple[int, int], field: str) -> np.ndarray:
     """``value`` as a finite float matrix of ``shape``."""
-    arr = np.asarray(value, dtype=float)
+    arr = _float_array(value, field, f"a {shape} matrix of numbers")
     if arr.shape != shape:
         raise ShapeError(f"{field}: expected a {shape} matrix, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -39,7 +47,7 @@ def gain_matrix(value: Any, size: int, field: str, *, allow_zero: bool = False) 
 
     ``value`` may be a scalar (times identity), a vector (the diagonal) or a matrix.
     """
-    arr = np.asarray(value, dtype=float)
+    arr = _float_array(value, field, f"a scalar, a diagonal of {size} numbers or a ({size}, {size}) matrix")
     if arr.ndim == 0:
         arr = float(arr) * np.eye(size)
     elif arr.ndim == 1:
