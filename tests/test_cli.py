@@ -360,3 +360,36 @@ def test_bode_follows_the_loop_the_scenario_runs_and_prints_both_gain_bounds():
     assert "plain state feedback force loop with its Kalman estimator" in text and "AOB" not in text
     text = invoke("bode", "park-khatib-static").stdout
     assert "lower gain   x" in text and "(conditionally stable)" in text
+
+
+def test_bad_paths_sizes_and_configs_are_one_line_exit_2(tmp_path):
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    latin = tmp_path / "latin.yaml"
+    latin.write_bytes(b"surface:\n  stiffness: 1e5 \xe9\n")
+    cases = [
+        (("run", PLANAR, "--config", str(folder)), "--config: expected a YAML file"),
+        (("run", PLANAR, "--config", str(latin)), "--config: expected a UTF-8 text file"),
+        (("run", PLANAR, "--out", str(a_file)), "--out: expected a directory"),
+        (("run", PLANAR, "--set", "sim.duration=1e30"), "sim.duration: duration × control_rate_hz: expected at most"),
+        (("run", PLANAR, "--set", "sim.control_rate_hz=1e300"), "sim.control_rate_hz: duration × control_rate_hz"),
+        (("run", PLANAR, "--set", "sim.substeps=1000000000"), "sim.substeps: expected 'auto' or a whole number from 1"),
+        (("compare", PLANAR, "--out", str(a_file)), "--out: expected a directory"),
+        (("sweep", PLANAR, "--values", "seed=0,1", "--out", str(a_file)), "--out: expected a directory"),
+    ]
+    for args, fragment in cases:
+        one_line_exit_2(invoke(*args), fragment)
+
+
+def test_yaml_numbers_are_read_as_set_reads_them_and_the_last_assignment_wins(tmp_path):
+    from forcecontrol.cli import _build_scenario
+
+    cfg = tmp_path / "o.yaml"
+    cfg.write_text("surface:\n  stiffness: 1e5\n")
+    assert _build_scenario(PLANAR, (), str(cfg)).surface.stiffness == 1e5
+    sc = _build_scenario(PLANAR, ("controller.K_Pp=900", "controller={K_Pp: 800}", "controller.K_Pp=500"), None)
+    assert float(sc.controller.K_Pp) == 500.0
+    sc = _build_scenario(PLANAR, ("controller.K_Pp=500", "controller={K_Pp: 800}"), str(cfg))
+    assert float(sc.controller.K_Pp) == 800.0 and sc.surface.stiffness == 1e5

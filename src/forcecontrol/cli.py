@@ -93,25 +93,32 @@ def list_cmd(as_json: bool) -> None:
 
 def _build_scenario(name: str, assignments: tuple[str, ...], config: str | None):
     from .scenarios.base import get_scenario
-    from .scenarios.overrides import apply_overrides, load_yaml, parse_assignment
+    from .scenarios.overrides import apply_overrides, load_yaml, merge_overrides, parse_assignment
 
     scenario = get_scenario(name)
-    overrides = load_yaml(config) if config else {}
-    overrides.update(dict(parse_assignment(a) for a in assignments))
-    return apply_overrides(scenario, overrides)
+    groups = [load_yaml(config)] if config else []
+    groups += [dict([parse_assignment(a)]) for a in assignments]
+    return apply_overrides(scenario, merge_overrides(*groups))
+
+
+def _check_out(out: str | None) -> None:
+    """Refuse an ``--out`` that names a file before anything runs."""
+    if out is not None and Path(out).exists() and not Path(out).is_dir():
+        raise ConfigError(f"--out: expected a directory, got {out!r} (a file)")
 
 
 @main.command("run")
 @click.argument("name")
 @click.option("--set", "assignments", multiple=True, metavar="PATH=VALUE", help="Override a field, e.g. controller.K_Pp=500.")
-@click.option("--config", type=click.Path(dir_okay=False), help="YAML file of overrides.")
-@click.option("--out", type=click.Path(file_okay=False), help="Write data, figure, summary and report under DIR/NAME.")
+@click.option("--config", metavar="FILE", help="YAML file of overrides.")
+@click.option("--out", metavar="DIR", help="Write data, figure, summary and report under DIR/NAME.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def run_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: str | None, as_json: bool) -> None:
     """Run one scenario and check its claims."""
     from .report import fresh_dir, write_report, write_run
 
     with _user_errors():
+        _check_out(out)
         scenario = _build_scenario(name, assignments, config)
         with _progress(name) as progress:
             run = scenario.run(progress)
@@ -131,7 +138,7 @@ def run_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: st
 
 @main.command("reproduce")
 @click.argument("names", nargs=-1, metavar="[NAME ...]")
-@click.option("--out", type=click.Path(file_okay=False), default="results", show_default=True, help="Directory for the report.")
+@click.option("--out", metavar="DIR", default="results", show_default=True, help="Directory for the report.")
 @click.option("--jobs", type=click.IntRange(min=1), help="Worker processes [default: the number of cores].")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def reproduce_cmd(names: tuple[str, ...], out: str, jobs: int | None, as_json: bool) -> None:
@@ -150,6 +157,7 @@ def reproduce_cmd(names: tuple[str, ...], out: str, jobs: int | None, as_json: b
             _print_run(run)
 
     with _user_errors():
+        _check_out(out)
         root, runs = reproduce(list(names), Path(out), jobs=jobs, on_done=done)
         report = write_report(runs, root / "report.html", "forcecontrol: reproduced claims")
     ok = all(r.passed for r, _ in runs)
@@ -200,7 +208,7 @@ _LABEL_OK = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]*")  # a folder name under DIR
 @click.argument("entries", nargs=-1, required=True, metavar="NAME[@LABEL] ...")
 @click.option("--set", "assignments", multiple=True, metavar="[LABEL:]PATH=VALUE",
               help="Override a field of the entry LABEL (or of every entry without LABEL:).")
-@click.option("--out", type=click.Path(file_okay=False), help="Write each run and one HTML report under DIR/compare.")
+@click.option("--out", metavar="DIR", help="Write each run and one HTML report under DIR/compare.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def compare_cmd(entries: tuple[str, ...], assignments: tuple[str, ...], out: str | None, as_json: bool) -> None:
     """Run several scenarios, check their claims, print one table of claims and metrics.
@@ -219,6 +227,7 @@ def compare_cmd(entries: tuple[str, ...], assignments: tuple[str, ...], out: str
     from .scenarios.overrides import apply_overrides
 
     with _user_errors():
+        _check_out(out)
         plan = _compare_entries(entries, assignments)
         scenarios = []
         for label, name, overrides in plan:
@@ -288,7 +297,7 @@ def _print_table(header: list[str], rows: list[list[str]]) -> None:
 @click.option("--backend", type=click.Choice(["local", "dask"]), default="local", show_default=True,
               help="local: separate processes; dask: a dask.distributed local cluster.")
 @click.option("--workers", type=click.IntRange(min=1), help="Parallel workers [default: CPU count, at most the points].")
-@click.option("--out", type=click.Path(file_okay=False), help="Write sweep.csv and sweep.json under DIR/sweep-NAME.")
+@click.option("--out", metavar="DIR", help="Write sweep.csv and sweep.json under DIR/sweep-NAME.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], backend: str, workers: int | None,
               out: str | None, as_json: bool) -> None:
@@ -308,6 +317,7 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
     from .sweep import build_axes, grid_points, rows_to_csv, run_sweep, table_metrics, validate_points
 
     with _user_errors():
+        _check_out(out)
         base = get_scenario(name)
         axes = build_axes(base, grids, value_lists)
         points = grid_points(axes)
@@ -348,8 +358,8 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
 @main.command("bode")
 @click.argument("name")
 @click.option("--set", "assignments", multiple=True, metavar="PATH=VALUE", help="Override a field, e.g. K_f=1.")
-@click.option("--config", type=click.Path(dir_okay=False), help="YAML file of overrides.")
-@click.option("--out", type=click.Path(file_okay=False), help="Write bode.png and margins.json under DIR/bode-NAME.")
+@click.option("--config", metavar="FILE", help="YAML file of overrides.")
+@click.option("--out", metavar="DIR", help="Write bode.png and margins.json under DIR/bode-NAME.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: str | None, as_json: bool) -> None:
     """Margins of the scenario's linearised open loops, and their Bode plot.
@@ -364,6 +374,7 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
     from .report import fresh_dir
 
     with _user_errors():
+        _check_out(out)
         scenario = _build_scenario(name, assignments, config)
         models = scenario.linear_models()
         if not models:

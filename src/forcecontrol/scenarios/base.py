@@ -24,9 +24,18 @@ if TYPE_CHECKING:  # pragma: no cover
     import control
 
 
+#: the most physics steps per control step, explicit or "auto" (the bound of sim.simulate)
+MAX_SUBSTEPS = 1000
+#: the most control steps of one run (about 10⁷ rows of the logged columns; a 10⁴ s run at 1 kHz)
+MAX_CONTROL_STEPS = 10_000_000
+
+
 @dataclass(frozen=True)
 class SimSettings:
-    """duration [s], control_rate_hz [Hz], integrator, substeps ("auto" or a number)."""
+    """duration [s], control_rate_hz [Hz], integrator, substeps ("auto" or a number of
+    physics steps per control step, at most :data:`MAX_SUBSTEPS`). A run has at most
+    :data:`MAX_CONTROL_STEPS` control steps (duration × control_rate_hz), refused before
+    anything is allocated."""
 
     duration: float = 1.0
     control_rate_hz: float = 1000.0
@@ -39,9 +48,13 @@ class SimSettings:
         if self.integrator not in INTEGRATORS:
             raise ConfigError(f"integrator: expected one of {list(INTEGRATORS)}, got {self.integrator!r}")
         if self.substeps != "auto" and not (
-            isinstance(self.substeps, int) and not isinstance(self.substeps, bool) and self.substeps >= 1
+            isinstance(self.substeps, int) and not isinstance(self.substeps, bool) and 1 <= self.substeps <= MAX_SUBSTEPS
         ):
-            raise ConfigError(f"substeps: expected 'auto' or a whole number >= 1, got {self.substeps!r}")
+            raise ConfigError(f"substeps: expected 'auto' or a whole number from 1 to {MAX_SUBSTEPS}, got {self.substeps!r}")
+        steps = self.duration * self.control_rate_hz
+        if not steps <= MAX_CONTROL_STEPS:
+            raise ConfigError(f"duration × control_rate_hz: expected at most {MAX_CONTROL_STEPS:.0e} control steps, "
+                              f"got {self.duration:g} s × {self.control_rate_hz:g} Hz = {steps:.3g}")
 
 
 @dataclass(frozen=True)

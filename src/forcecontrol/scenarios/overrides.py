@@ -39,12 +39,18 @@ def parse_value(raw: str) -> Any:
 
 
 def load_yaml(path: str | Path) -> dict[str, Any]:
-    """A YAML file of nested overrides, flattened to dotted paths."""
+    """A YAML file of nested overrides, flattened to dotted paths. Text values are read as
+    ``--set`` reads them (:func:`parse_value`), so that ``stiffness: 1e5`` is a number in
+    both."""
     p = Path(path)
+    if p.is_dir():
+        raise ConfigError(f"--config: expected a YAML file, got {str(p)!r} (a directory)")
     if not p.is_file():
         raise ConfigError(f"--config: expected a YAML file, got {str(p)!r} (no such file)")
     try:
-        data = yaml.safe_load(p.read_text())
+        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"--config: expected a UTF-8 text file, got {str(p)!r} (byte {exc.start} is not UTF-8)") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"--config: {str(p)!r} is not valid YAML: {str(exc).splitlines()[0]}") from None
     if data is None:
@@ -61,7 +67,33 @@ def _flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
         if isinstance(v, dict):
             out.update(_flatten(v, key + "."))
         else:
-            out[key] = v
+            out[key] = _numbers(v)
+    return out
+
+
+def _numbers(value: Any) -> Any:
+    """Text leaves that are numbers (YAML 1.1 reads ``1e5`` as text) as numbers."""
+    if isinstance(value, str):
+        for kind in (int, float):
+            try:
+                return kind(value.strip())
+            except ValueError:
+                pass
+        return value
+    if isinstance(value, list):
+        return [_numbers(v) for v in value]
+    return value
+
+
+def merge_overrides(*groups: Mapping[str, Any]) -> dict[str, Any]:
+    """One mapping of overrides from several, in order, where the last assignment of a path
+    wins: a later path moves to the end, so that it is applied after everything before it
+    (``controller={K_Pp: 800}`` then ``controller.K_Pp=500`` ends at 500)."""
+    out: dict[str, Any] = {}
+    for group in groups:
+        for path, value in group.items():
+            out.pop(path, None)
+            out[path] = value
     return out
 
 
