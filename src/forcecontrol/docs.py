@@ -46,7 +46,7 @@ def readme_table(report: Mapping[str, Any], classes: Mapping[str, Any] | None = 
             if c["status"] == "deviates":
                 where = f" ({c['evidence']})" if c.get("evidence") else ""
                 deviations.append(f"- `{sc['scenario']}`: {_cell(c['name'])}. {_cell(c['reason'])}{where}")
-        lines.append(f"| `{sc['scenario']}` | {_cell(cls.summary)} | {summary_text(counts)} | {_cell(cls.source)} |")
+        lines.append(f"| `{sc['scenario']}` | {_cell(cls.summary)} | {_short(counts)} | {_cell(cls.source)} |")
     total = {"reproduced": 0, "deviates": 0, "fails": 0}
     for sc in report["scenarios"]:
         for c in sc["claims"]:
@@ -56,6 +56,14 @@ def readme_table(report: Mapping[str, Any], classes: Mapping[str, Any] | None = 
         lines += ["", "Documented deviations from the papers (the paper's statement, what we measure, why):", ""]
         lines += deviations
     return "\n".join(lines)
+
+
+def _short(counts: Mapping[str, int]) -> str:
+    """"3 reproduced, 1 deviates", naming only the statuses present."""
+    words = {"reproduced": "reproduced", "deviates": "deviate" if counts.get("deviates", 0) > 1 else "deviates",
+             "fails": "fail" if counts.get("fails", 0) > 1 else "fails"}
+    parts = [f"{counts[k]} {words[k]}" for k in ("reproduced", "deviates", "fails") if counts.get(k)]
+    return ", ".join(parts) or "none"
 
 
 def claims_block(scenario: Mapping[str, Any]) -> str:
