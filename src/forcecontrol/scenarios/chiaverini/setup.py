@@ -26,17 +26,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 import numpy as np
 
-from .._validation import as_vector, positive
-from ..analysis.linear_models import hybrid_force_open_loop, parallel_force_open_loop
-from ..analysis.parallel import parallel_is_stable
-from ..control import DecoupledParallelControl, HybridControl
-from ..environments import Coulomb, LinearElasticContact, LinearSpring, PlaneContact
-from ..errors import ConfigError
-from ..profiles import Quintic, Trapezoidal
-from ..robots import chiaverini_2link
-from ..sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
-from ..sim.result import Result
-from .base import Claim, Scenario, SimSettings, register
+from ..._validation import as_vector, positive
+from ...analysis.linear_models import hybrid_force_open_loop, parallel_force_open_loop
+from ...analysis.parallel import parallel_is_stable
+from ...control import DecoupledParallelControl, HybridControl
+from ...environments import Coulomb, LinearElasticContact, LinearSpring, PlaneContact
+from ...errors import ConfigError
+from ...profiles import Quintic, Trapezoidal
+from ...robots import chiaverini_2link
+from ...sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
+from ...sim.result import Result
+from ..base import Claim, Scenario, SimSettings, register
+from . import claims as claims_mod
+from . import figures as figures_mod
 
 SOURCE = "Chiaverini & Sciavicco 1988"
 
@@ -130,34 +132,14 @@ class ChiaveriniEquilibrium(_WallTask):
     R(K) belongs there (the wall may be anywhere along itself), which is what is checked."""
 
     def figures(self, result: Result, companions: dict[str, Result]) -> dict:
-        """Stability of the parallel scheme and of hybrid control (same force gains) against
-        the wall stiffness, 10² to 10⁶ N/m (analysis.parallel)."""
-        from ..analysis.parallel import plot_stiffness_sweep, stiffness_sweep
-
-        par = dict(M_d=self.M_d, K_p=self.K_p, K_v=self.K_v, K_f=self.K_f, K_i=self.K_i)
-        hyb = dict(M_d=self.M_d, K_fh=self.hybrid_K_f, K_ih=self.K_i, K_vh=self.K_v)
-        return {"stiffness_stability": plot_stiffness_sweep(stiffness_sweep(np.logspace(2, 6, 81), parallel=par, hybrid=hyb))}
+        return figures_mod.equilibrium_figures(self, result, companions)
 
     name = "chiaverini-equilibrium"
     summary = "parallel control on a tilted elastic wall settles at x_∞ = K⁺f_d + (I − K⁺K)x_d + K⁺K x_o with f_∞ = f_d"
     source = f"{SOURCE}, eqs 20-21"
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        _, _, n, t, x_o, x_d, f_d, K = self.geometry()
-        Kp = np.linalg.pinv(K)
-        x_inf = Kp @ f_d + (np.eye(3) - Kp @ K) @ x_d + Kp @ K @ x_o
-        x, f = result["p_tip"][-1], result["h_true_wall"][-1, :3]
-        ex = float(np.linalg.norm(x - x_inf) / np.linalg.norm(x_d - x_inf))  # relative to where position control would go
-        ef = float(np.linalg.norm(f - f_d) / np.linalg.norm(f_d))
-        return [
-            Claim("the rest point is eq. 20 (Moore–Penrose form)", ex <= 0.01,
-                  {"x_m": x[:2].round(7).tolist(), "predicted_m": x_inf[:2].round(7).tolist(), "relative_error": ex},
-                  "within 1 % of |x_d − x_∞|", f"{SOURCE}, eq. 20"),
-            Claim("the rest force is f_d, eq. 21", ef <= 0.01,
-                  {"f_N": f[:2].round(6).tolist(), "f_d_N": f_d[:2].round(6).tolist(), "relative_error": ef,
-                   "gains_inside_the_routh_bound": self._stable()},
-                  "within 1 % of |f_d|", f"{SOURCE}, eq. 21"),
-        ]
+        return claims_mod.equilibrium_claims(self, result, companions)
 
 
 @register
@@ -197,32 +179,7 @@ class ChiaveriniDrift(_WallTask):
                             friction=Coulomb(self.friction_mu, v_reg=self.friction_v_reg), max_normal_force=3 * self.desired_normal_force_N)
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        _, _, n, t, _, _, f_d, _ = self.geometry()
-        ratio = self.K_i / self.K_p
-        v = self._tail_velocity(result)
-        v_pred = ratio * (f_d - (f_d @ n) * n)
-        err = float(np.linalg.norm(v - v_pred) / np.linalg.norm(v_pred))
-        claims = [Claim("the drift velocity is eq. 23, v = (K_i/K_p) P_N f_d", err <= 0.02,
-                        {"v_m_per_s": v[:2].round(7).tolist(), "predicted_m_per_s": v_pred[:2].round(7).tolist(), "relative_error": err},
-                        "within 2 %", f"{SOURCE}, eq. 23 (re-derived)")]
-        for name, r in companions.items():
-            sc = self.companions()[name]
-            mu, f_n, f_t = sc.friction_mu, sc.desired_normal_force_N, sc.desired_tangential_force_N
-            v_t = float(self._tail_velocity(r) @ t)
-            if f_t < mu * f_n:
-                creep = f_t / (mu * f_n / sc.friction_v_reg + self.K_p / self.K_i)
-                claims.append(Claim(f"{name}: no drift, only the regularised law's creep", abs(v_t - creep) <= 0.05 * creep,
-                                    {"v_along_wall_m_per_s": v_t, "creep_bound_m_per_s": creep,
-                                     "drift_without_friction_m_per_s": ratio * f_t},
-                                    "the speed along the wall is the regularised Coulomb law's creep, within 5 %",
-                                    f"{SOURCE}, §4 (friction cone)"))
-            else:
-                v_pred_t = ratio * (f_t - mu * f_n)
-                e = abs(v_t - v_pred_t) / v_pred_t
-                claims.append(Claim(f"{name}: drift at (K_i/K_p)(|f_d,t| − μ f_d,n)", e <= 0.02,
-                                    {"v_along_wall_m_per_s": v_t, "predicted_m_per_s": v_pred_t, "relative_error": e},
-                                    "within 2 %", f"{SOURCE}, eq. 23 with friction (re-derived)"))
-        return claims
+        return claims_mod.drift_claims(self, result, companions)
 
 
 @dataclass(frozen=True)
@@ -309,21 +266,7 @@ class ChiaveriniEventI(_EventTask):
     same_speed_fraction: float = 0.05  # ... and speeds within 5 % of the peak approach speed
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        hybrid = companions.get("hybrid")
-        if hybrid is None:
-            return []
-        f_p, v_p = self._histories(result)
-        f_h, v_h = self._histories(hybrid)
-        df = float(np.max(np.abs(f_p - f_h)))
-        dv = float(np.max(np.abs(v_p - v_h)))
-        v_peak = float(np.max(np.abs(v_p)))
-        f_d = self.desired_normal_force_N
-        return [Claim("parallel and hybrid give the same velocities and forces",
-                      df <= self.same_force_fraction * f_d and dv <= self.same_speed_fraction * v_peak,
-                      {"max_force_difference_N": round(df, 4), "max_speed_difference_m_per_s": round(dv, 5),
-                       "peak_force_parallel_N": round(float(f_p.max()), 4), "peak_force_hybrid_N": round(float(f_h.max()), 4)},
-                      f"force histories within {self.same_force_fraction:.0%} of f_d and speeds within "
-                      f"{self.same_speed_fraction:.0%} of the peak approach speed", self.source)]
+        return claims_mod.eventi_claims(self, result, companions)
 
 
 @register
@@ -360,31 +303,7 @@ class ChiaveriniEventII(ChiaveriniEventI):
         return {"hybrid": replace(self, scheme="hybrid"), "parallel 2d": far, "hybrid 2d": replace(far, scheme="hybrid")}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        if not {"hybrid", "parallel 2d", "hybrid 2d"} <= set(companions):
-            return []
-        f_d = self.desired_normal_force_N
-        f_p, v_p = self._histories(result)
-        f_h, v_h = self._histories(companions["hybrid"])
-        f_p2 = self._histories(companions["parallel 2d"])[0]
-        f_h2 = self._histories(companions["hybrid 2d"])[0]
-        late = result.t >= result.t[-1] - 0.2
-        final = {"parallel_N": float(np.max(np.abs(f_p[late] - f_d))), "hybrid_N": float(np.max(np.abs(f_h[late] - f_d)))}
-        df, df2 = float(np.max(np.abs(f_p - f_h))), float(np.max(np.abs(f_p2 - f_h2)))
-        dv = float(np.max(np.abs(v_p - v_h)))
-        v_peak = float(np.max(np.abs(v_p)))
-        ratio = df2 / df
-        paper_same = df <= self.same_force_fraction * f_d and dv <= self.same_speed_fraction * v_peak
-        return [
-            Claim("both schemes settle at the desired force", max(final.values()) <= self.final_force_fraction * f_d,
-                  {"largest_final_error": {k: round(v, 5) for k, v in final.items()}},
-                  f"within {self.final_force_fraction:.0%} of f_d over the last 0.2 s", self.source),
-            Claim("the schemes differ by the parallel position loop's pull K_p d: doubling d doubles the difference",
-                  abs(ratio - 2.0) <= self.linearity_tolerance * 2.0,
-                  {"max_force_difference_N": round(df, 4), "at_2d_N": round(df2, 4), "ratio": round(ratio, 3),
-                   "K_p_d_N": round(self.K_p * self.wall_shift_m, 4), "max_speed_difference_m_per_s": round(dv, 5),
-                   "paper_identical_with_event_i_tolerances": paper_same},
-                  f"ratio 2 to within {self.linearity_tolerance:.0%}", f"{self.source}; eqs 13, 15"),
-        ]
+        return claims_mod.eventii_claims(self, result, companions)
 
 
 @register
@@ -402,15 +321,7 @@ class ChiaveriniEventIII(_EventTask):
     much_higher_ratio: float = 2.0  # "much higher": at least twice the parallel peak
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        hybrid = companions.get("hybrid")
-        if hybrid is None:
-            return []
-        peak_p = float(self._histories(result)[0].max())
-        peak_h = float(self._histories(hybrid)[0].max())
-        return [Claim("hybrid reaches a much higher contact force than parallel", peak_h >= self.much_higher_ratio * peak_p,
-                      {"peak_force_parallel_N": round(peak_p, 4), "peak_force_hybrid_N": round(peak_h, 4),
-                       "ratio": round(peak_h / peak_p, 3)},
-                      f"the hybrid peak at least {self.much_higher_ratio:g} × the parallel peak", self.source)]
+        return claims_mod.eventiii_claims(self, result, companions)
 
 
 @register
@@ -455,25 +366,4 @@ class ChiaveriniImpact(_EventTask):
                 for d in self.wall_nearer_m for scheme in ("parallel", "hybrid")}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        if not companions:
-            return []
-        rows = []
-        for d in self.wall_nearer_m:
-            f_p, v_p = self._histories(companions[f"parallel {d * 1e3:g} mm"])
-            f_h, _ = self._histories(companions[f"hybrid {d * 1e3:g} mm"])
-            touched = np.flatnonzero(f_p > 0.0)
-            v_impact = float(v_p[touched[0]]) if touched.size else float("nan")
-            rows.append((d, v_impact, float(f_p.max()), float(f_h.max())))
-        speeds = [r[1] for r in rows]
-        gaps = [r[3] - r[2] for r in rows]
-        ordered = all(b > a for a, b in zip(speeds, speeds[1:]))
-        growing = all(b > a for a, b in zip(gaps, gaps[1:]))
-        return [Claim("the gap between the schemes grows as the wall is met earlier on the plan, at a higher impact speed "
-                      "(and with more planned overshoot beyond it)", ordered and growing,
-                      {"by_wall_nearer_mm": {f"{d * 1e3:g}": {"impact_speed_m_per_s": round(v, 4),
-                                                               "peak_force_parallel_N": round(fp, 3),
-                                                               "peak_force_hybrid_N": round(fh, 3),
-                                                               "gap_N": round(fh - fp, 3)}
-                                             for d, v, fp, fh in rows}},
-                      "impact speeds increasing with the wall's distance and the hybrid − parallel peak-force "
-                      "gap increasing strictly with them", self.source)]
+        return claims_mod.impact_claims(self, result, companions)
