@@ -1,140 +1,324 @@
-"""The claims of the Chiaverini & Sciavicco 1988 scenarios, with their thresholds and witnesses."""
+"""The claims of the Chiaverini & Sciavicco 1988 scenarios: the measurements, the thresholds
+(module constants, each with its origin) and the witnesses (the perturbations under which
+each claim must fail). The readings, the measured numbers and the deviations' evidence are
+in docs/scenarios/chiaverini-*.md."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+from ...claims import Claim, Witness, fmt
 from ...sim.result import Result
-from ..base import Claim
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .setup import ChiaveriniDrift, ChiaveriniEquilibrium, ChiaveriniEventI, ChiaveriniEventII, ChiaveriniEventIII, \
+        ChiaveriniImpact
 
 SOURCE = "Chiaverini & Sciavicco 1988"
+DOCS = "docs/scenarios"
+
+# -- thresholds -----------------------------------------------------------------------------
+#: eq. 20's rest point: within 1 % of the distance |x_d − x_∞| position control alone would leave
+REST_POINT_FRACTION = 0.01
+#: eq. 21's rest force: within 1 % of |f_d|
+REST_FORCE_RTOL = 0.01
+#: the drift velocity (eq. 23) and the drift with friction: within 2 % (a steady drift of the
+#: linear closed loop eq. 15: only the last transient's tail and the integrator's ZOH remain)
+DRIFT_RTOL = 0.02
+#: eq. 24 and the normal force during the drift: within 1 % of f_d,n / k and of f_d,n
+DRIFT_NORMAL_RTOL = 0.01
+#: the regularised Coulomb law's creep v = f_t / (μ f_n / v_reg + K_p / K_i): within 5 %
+CREEP_RTOL = 0.05
+#: steady values are measured as means over the last 0.2 s of the run [s]
+TAIL_WINDOW_S = 0.2
+#: the paper's "identical" (Figs 7, 8 at print resolution): force histories within 10 % of f_d ...
+SAME_FORCE_FRACTION = 0.1
+#: ... and normal speeds within 5 % of the peak approach speed
+SAME_SPEED_FRACTION = 0.05
+#: "settle at f_d": within 1 % of f_d over the last 0.2 s
+FINAL_FORCE_FRACTION = 0.01
+FINAL_WINDOW_S = 0.2
+#: event (ii): the difference grows with d at the position loop's pull rate K_p, "≈": within 50 %
+PULL_SLOPE_RTOL = 0.5
+#: event (iii)'s "much higher": at least twice the parallel scheme's force
+MUCH_HIGHER_RATIO = 2.0
+#: event (iii)'s "reduces the contact force": the parallel impact peak at most the hybrid's
+REDUCES_RATIO = 1.0
 
 
-def equilibrium_claims(sc, result: Result, companions: dict[str, Result]):
+# -- measurements ---------------------------------------------------------------------------
+def tail_velocity(r: Result) -> np.ndarray:
+    """The tip's mean velocity (3,) [m/s] in W over the last TAIL_WINDOW_S of the run."""
+    sel = r.t >= r.t[-1] - TAIL_WINDOW_S
+    v = np.gradient(r["p_tip"], r.t, axis=0)
+    return v[sel].mean(axis=0)
+
+
+def tail_mean(r: Result, column: str) -> np.ndarray:
+    sel = r.t >= r.t[-1] - TAIL_WINDOW_S
+    return r[column][sel].mean(axis=0)
+
+
+def impact_peak(t: np.ndarray, f: np.ndarray) -> tuple[float, float]:
+    """The impact peak: the first maximum of the contact force f [N] after first contact
+    (the first sample with f > 0), and its time [s]; (0, nan) without contact."""
+    on = np.flatnonzero(f > 0.0)
+    if not on.size:
+        return 0.0, float("nan")
+    i0 = on[0]
+    falling = np.flatnonzero(np.diff(f[i0:]) < 0.0)
+    j = i0 + (int(falling[0]) if falling.size else len(f) - 1 - i0)
+    return float(f[j]), float(t[j])
+
+
+def pre_switch_peak(sc, t: np.ndarray, f: np.ndarray) -> float:
+    """The largest contact force [N] before the planned contact (the hybrid switch at T),
+    the phase where the hybrid scheme is still position controlled along the normal."""
+    m = t < sc.line_time_s
+    return float(f[m].max()) if m.any() else 0.0
+
+
+def _same(name: str, sc, hist_p, hist_h, source: str) -> Claim:
+    """The paper's "identical" (event (i)'s measure): force and speed histories along the
+    normal of the two schemes within SAME_FORCE_FRACTION f_d and SAME_SPEED_FRACTION of the
+    peak approach speed."""
+    (f_p, v_p), (f_h, v_h) = hist_p, hist_h
+    f_d = sc.desired_normal_force_N
+    v_peak = float(np.max(np.abs(v_p)))
+    return Claim.all_of(name, [
+        Claim.at_most("forces", float(np.max(np.abs(f_p - f_h))), SAME_FORCE_FRACTION * f_d, unit="N",
+                      what=f"largest |f_parallel − f_hybrid|, {SAME_FORCE_FRACTION:.0%} of f_d:", source=source),
+        Claim.at_most("speeds", float(np.max(np.abs(v_p - v_h))), SAME_SPEED_FRACTION * v_peak, unit="m/s",
+                      what=f"largest |v_parallel − v_hybrid|, {SAME_SPEED_FRACTION:.0%} of the peak speed:", source=source),
+    ], source=source)
+
+
+def feed_forward_bound(sc) -> float:
+    """The two laws in contact differ by the feed-forward (K_p/k) f_d(t) (module docs): the
+    force difference it makes is K_p s/den(s) applied to f_d, at low frequency
+    K_p ḟ_d/(K_i k). Its bound for the quintic rise (peak rate 15/8 f_d/τ) [N]."""
+    rate = 1.875 * sc.desired_normal_force_N / sc.force_rise_s
+    return sc.K_p * rate / (sc.K_i * sc.wall_stiffness)
+
+
+# -- chiaverini-equilibrium ----------------------------------------------------------------
+def equilibrium_claims(sc: "ChiaveriniEquilibrium", result: Result, companions: dict[str, Result]) -> list[Claim]:
     _, _, n, t, x_o, x_d, f_d, K = sc.geometry()
     Kp = np.linalg.pinv(K)
     x_inf = Kp @ f_d + (np.eye(3) - Kp @ K) @ x_d + Kp @ K @ x_o
-    x, f = result["p_tip"][-1], result["h_true_wall"][-1, :3]
-    ex = float(np.linalg.norm(x - x_inf) / np.linalg.norm(x_d - x_inf))  # relative to where position control would go
-    ef = float(np.linalg.norm(f - f_d) / np.linalg.norm(f_d))
+    x, f = tail_mean(result, "p_tip"), tail_mean(result, "h_true_wall")[:3]
+    scale = float(np.linalg.norm(x_d - x_inf))
     return [
-        Claim("the rest point is eq. 20 (Moore–Penrose form)", ex <= 0.01,
-              {"x_m": x[:2].round(7).tolist(), "predicted_m": x_inf[:2].round(7).tolist(), "relative_error": ex},
-              "within 1 % of |x_d − x_∞|", f"{SOURCE}, eq. 20"),
-        Claim("the rest force is f_d, eq. 21", ef <= 0.01,
-              {"f_N": f[:2].round(6).tolist(), "f_d_N": f_d[:2].round(6).tolist(), "relative_error": ef,
-               "gains_inside_the_routh_bound": sc._stable()},
-              "within 1 % of |f_d|", f"{SOURCE}, eq. 21"),
+        Claim.within("the rest point is eq. 20 (Moore–Penrose form)", x[:2], x_inf[:2],
+                     atol=REST_POINT_FRACTION * scale, unit="m",
+                     of=f"eq. 20's x_∞ ({REST_POINT_FRACTION:.0%} of |x_d − x_∞| = {fmt(scale, 3)} m)",
+                     source=f"{SOURCE}, eq. 20 (re-derived: only K⁺K x_o)"),
+        Claim.within("the rest force is f_d, eq. 21", f[:2], f_d[:2], rtol=REST_FORCE_RTOL, unit="N",
+                     source=f"{SOURCE}, eq. 21", details={"gains_inside_the_routh_bound": sc._stable()}),
     ]
 
 
-def drift_claims(sc, result: Result, companions: dict[str, Result]):
-    _, _, n, t, _, _, f_d, _ = sc.geometry()
+EQUILIBRIUM_WITNESSES = (
+    Witness("the rest point is eq. 20 (Moore–Penrose form)", {"desired_tangential_force_N": 2.0},
+            "f_d ∉ R(K): no rest point exists, the end effector drifts along the wall (eq. 22)"),
+    Witness("the rest force is f_d, eq. 21", {"sensor_bias_N": 1.0},
+            "a 1 N force-sensor bias along the normal: the integral regulates the measured force to f_d, "
+            "the true contact force to f_d − b"),
+)
+
+
+# -- chiaverini-drift ------------------------------------------------------------------------
+DRIFT_V = "the drift velocity is eq. 23, v = (K_i/K_p) P_N f_d"
+DRIFT_LINE = "the drift line is eq. 24, ξ = x_o + K⁺ f_d + N(K)"
+DRIFT_FN = "the normal force during the drift is f_d,n (eq. 21 in R(K))"
+INSIDE = "friction, inside the cone: no drift, only the regularised law's creep"
+OUTSIDE = "friction, outside the cone: drift at (K_i/K_p)(|f_d,t| − μ f_d,n)"
+
+
+def drift_claims(sc: "ChiaveriniDrift", result: Result, companions: dict[str, Result]) -> list[Claim]:
+    _, _, n, t, x_o, _, f_d, _ = sc.geometry()
+    k = sc.wall_stiffness
     ratio = sc.K_i / sc.K_p
-    v = sc._tail_velocity(result)
-    v_pred = ratio * (f_d - (f_d @ n) * n)
-    err = float(np.linalg.norm(v - v_pred) / np.linalg.norm(v_pred))
-    claims = [Claim("the drift velocity is eq. 23, v = (K_i/K_p) P_N f_d", err <= 0.02,
-                    {"v_m_per_s": v[:2].round(7).tolist(), "predicted_m_per_s": v_pred[:2].round(7).tolist(), "relative_error": err},
-                    "within 2 %", f"{SOURCE}, eq. 23 (re-derived)")]
-    for name, r in companions.items():
-        comp = sc.companions()[name]
-        mu, f_n, f_t = comp.friction_mu, comp.desired_normal_force_N, comp.desired_tangential_force_N
-        v_t = float(sc._tail_velocity(r) @ t)
-        if f_t < mu * f_n:
-            creep = f_t / (mu * f_n / comp.friction_v_reg + sc.K_p / sc.K_i)
-            claims.append(Claim(f"{name}: no drift, only the regularised law's creep", abs(v_t - creep) <= 0.05 * creep,
-                                {"v_along_wall_m_per_s": v_t, "creep_bound_m_per_s": creep,
-                                 "drift_without_friction_m_per_s": ratio * f_t},
-                                "the speed along the wall is the regularised Coulomb law's creep, within 5 %",
-                                f"{SOURCE}, §4 (friction cone)"))
+    P_N = np.eye(3) - np.outer(n, n)  # the paper's wall: rank K = 1, N(K) the plane
+    v = tail_velocity(result)
+    v_pred = ratio * P_N @ f_d
+    depth = float(n @ (tail_mean(result, "p_tip") - x_o))
+    f_n = float(n @ tail_mean(result, "h_true_wall")[:3])
+    claims = [
+        Claim.within(DRIFT_V, v[:2], v_pred[:2], rtol=DRIFT_RTOL, unit="m/s", source=f"{SOURCE}, eq. 23 (re-derived)"),
+        Claim.within(DRIFT_LINE, depth, float(n @ f_d) / k, rtol=DRIFT_NORMAL_RTOL, unit="m",
+                     of="n·K⁺f_d = f_d,n / k (the tip's depth below the wall's rest plane)", source=f"{SOURCE}, eq. 24"),
+        Claim.within(DRIFT_FN, f_n, float(n @ f_d), rtol=DRIFT_NORMAL_RTOL, unit="N",
+                     source=f"{SOURCE}, eqs 21, 24", details={"true_contact_force": "h_true_wall"}),
+    ]
+    for label, r in companions.items():
+        comp = sc.companions()[label]
+        mu, fn, ft = comp.friction_mu, comp.desired_normal_force_N, comp.desired_tangential_force_N
+        v_t = float(tail_velocity(r) @ t)
+        cone = {"mu_f_n_N": mu * fn, "f_t_N": ft, "drift_without_friction_m_per_s": ratio * ft}
+        if label == "inside":
+            creep = ft / (mu * fn / comp.friction_v_reg + sc.K_p / sc.K_i)
+            claims.append(Claim.within(INSIDE, v_t, creep, rtol=CREEP_RTOL, unit="m/s",
+                                       of="the creep f_t / (μ f_n / v_reg + K_p/K_i)",
+                                       source=f"{SOURCE}, §4 (friction cone); regularised Coulomb law", details=cone))
         else:
-            v_pred_t = ratio * (f_t - mu * f_n)
-            e = abs(v_t - v_pred_t) / v_pred_t
-            claims.append(Claim(f"{name}: drift at (K_i/K_p)(|f_d,t| − μ f_d,n)", e <= 0.02,
-                                {"v_along_wall_m_per_s": v_t, "predicted_m_per_s": v_pred_t, "relative_error": e},
-                                "within 2 %", f"{SOURCE}, eq. 23 with friction (re-derived)"))
+            claims.append(Claim.within(OUTSIDE, v_t, ratio * (ft - mu * fn), rtol=DRIFT_RTOL, unit="m/s",
+                                       source=f"{SOURCE}, eq. 23 with Coulomb friction (re-derived)", details=cone))
     return claims
 
 
-def eventi_claims(sc, result: Result, companions: dict[str, Result]):
+DRIFT_WITNESSES = (
+    Witness(DRIFT_V, {"wall_tangential_stiffness": 5000.0, "cone_friction_mu": 0.0},
+            "a wall that also resists along itself (rank K = 2): f_d's tangential part is then in R(K) and the "
+            "tip rests instead of drifting"),
+    Witness(DRIFT_LINE, {"sensor_bias_N": 1.0, "cone_friction_mu": 0.0},
+            "a force-sensor bias b along the normal: the integral regulates the measured force, so the true "
+            "force is f_d,n − b and the tip rides (f_d,n − b)/k deep"),
+    Witness(DRIFT_FN, {"sensor_bias_N": 1.0, "cone_friction_mu": 0.0},
+            "a force-sensor bias b along the normal: the integral regulates the measured force to f_d,n, the true "
+            "one to f_d,n − b"),
+    Witness(INSIDE, {"cone_friction_mu": 0.1, "outside_tangential_N": 0.0},
+            "μ = 0.1: the 2 N load is outside the cone μ f_n = 1 N, the tip drifts at (K_i/K_p)(f_t − μ f_n)"),
+    Witness(OUTSIDE, {"cone_friction_mu": 1.0, "inside_tangential_N": 0.0},
+            "μ = 1: the 8 N load is inside the cone μ f_n = 10 N, the tip sticks (creeps)"),
+)
+
+
+# -- the case study: events (i)-(iii) and the impact (Figs 7-10) -----------------------------
+SAME_I = "with the force rise slow against the integral (K_p max ḟ_d/(K_i k) ≪ f_d), parallel and hybrid give the same velocities and forces"
+SETTLE_II = "both schemes settle at the desired force"
+SLOPE_II = "the schemes' largest force difference grows with d at the parallel position loop's pull rate K_p"
+SAME_II = "parallel and hybrid are again identical (the paper's Fig. 8)"
+HIGHER_III = "before the switch, hybrid reaches a much higher contact force than parallel (the stiff position loop pushing)"
+IMPACT_III = "the parallel force loop (f_d = 0) reduces the impact force below the hybrid's"
+GAP_IMPACT = "the hybrid − parallel gap in impact force grows with the impact velocity (Fig. 10)"
+
+
+def event_i_claims(sc: "ChiaveriniEventI", result: Result, companions: dict[str, Result]) -> list[Claim]:
     hybrid = companions.get("hybrid")
     if hybrid is None:
         return []
-    f_p, v_p = sc._histories(result)
-    f_h, v_h = sc._histories(hybrid)
-    df = float(np.max(np.abs(f_p - f_h)))
-    dv = float(np.max(np.abs(v_p - v_h)))
-    v_peak = float(np.max(np.abs(v_p)))
-    f_d = sc.desired_normal_force_N
-    return [Claim("parallel and hybrid give the same velocities and forces",
-                  df <= sc.same_force_fraction * f_d and dv <= sc.same_speed_fraction * v_peak,
-                  {"max_force_difference_N": round(df, 4), "max_speed_difference_m_per_s": round(dv, 5),
-                   "peak_force_parallel_N": round(float(f_p.max()), 4), "peak_force_hybrid_N": round(float(f_h.max()), 4)},
-                  f"force histories within {sc.same_force_fraction:.0%} of f_d and speeds within "
-                  f"{sc.same_speed_fraction:.0%} of the peak approach speed", sc.source)]
+    hp, hh = sc._histories(result), sc._histories(hybrid)
+    c = _same(SAME_I, sc, hp, hh, source=f"{SOURCE}, case study, event (i), Fig. 7")
+    return [replace(c, value={**c.value, "feed_forward_bound_N": fmt(feed_forward_bound(sc)),
+                              "force_rise_s": sc.force_rise_s})]
 
 
-def eventii_claims(sc, result: Result, companions: dict[str, Result]):
+EVENT_I_WITNESSES = (
+    Witness(SAME_I, {"force_rise_s": 0.03},
+            "a 30 ms force rise: the laws differ by the feed-forward (K_p/k) f_d(t), whose effect "
+            "K_p ḟ_d/(K_i k) ≈ 6 N is no longer small against f_d"),
+)
+
+
+def event_ii_claims(sc: "ChiaveriniEventII", result: Result, companions: dict[str, Result]) -> list[Claim]:
     if not {"hybrid", "parallel 2d", "hybrid 2d"} <= set(companions):
         return []
-    f_d = sc.desired_normal_force_N
-    f_p, v_p = sc._histories(result)
-    f_h, v_h = sc._histories(companions["hybrid"])
-    f_p2 = sc._histories(companions["parallel 2d"])[0]
-    f_h2 = sc._histories(companions["hybrid 2d"])[0]
-    late = result.t >= result.t[-1] - 0.2
-    final = {"parallel_N": float(np.max(np.abs(f_p[late] - f_d))), "hybrid_N": float(np.max(np.abs(f_h[late] - f_d)))}
+    src = f"{SOURCE}, case study, event (ii), Fig. 8"
+    f_d, d = sc.desired_normal_force_N, sc.wall_shift_m
+    (f_p, v_p), (f_h, v_h) = sc._histories(result), sc._histories(companions["hybrid"])
+    f_p2, f_h2 = sc._histories(companions["parallel 2d"])[0], sc._histories(companions["hybrid 2d"])[0]
+    late = result.t >= result.t[-1] - FINAL_WINDOW_S
+    final = max(float(np.max(np.abs(f_p[late] - f_d))), float(np.max(np.abs(f_h[late] - f_d))))
     df, df2 = float(np.max(np.abs(f_p - f_h))), float(np.max(np.abs(f_p2 - f_h2)))
-    dv = float(np.max(np.abs(v_p - v_h)))
-    v_peak = float(np.max(np.abs(v_p)))
-    ratio = df2 / df
-    paper_same = df <= sc.same_force_fraction * f_d and dv <= sc.same_speed_fraction * v_peak
+    slope = (df2 - df) / d
+    paper = _same(SAME_II, sc, (f_p, v_p), (f_h, v_h), source=src)
     return [
-        Claim("both schemes settle at the desired force", max(final.values()) <= sc.final_force_fraction * f_d,
-              {"largest_final_error": {k: round(v, 5) for k, v in final.items()}},
-              f"within {sc.final_force_fraction:.0%} of f_d over the last 0.2 s", sc.source),
-        Claim("the schemes differ by the parallel position loop's pull K_p d: doubling d doubles the difference",
-              abs(ratio - 2.0) <= sc.linearity_tolerance * 2.0,
-              {"max_force_difference_N": round(df, 4), "at_2d_N": round(df2, 4), "ratio": round(ratio, 3),
-               "K_p_d_N": round(sc.K_p * sc.wall_shift_m, 4), "max_speed_difference_m_per_s": round(dv, 5),
-               "paper_identical_with_event_i_tolerances": paper_same},
-              f"ratio 2 to within {sc.linearity_tolerance:.0%}", f"{sc.source}; eqs 13, 15"),
+        Claim.at_most(SETTLE_II, final, FINAL_FORCE_FRACTION * f_d, unit="N",
+                      what=f"the largest |f − f_d| of either scheme over the last {FINAL_WINDOW_S:g} s", source=src),
+        Claim.within(SLOPE_II, slope, sc.K_p, rtol=PULL_SLOPE_RTOL, unit="N/m", of="K_p",
+                     source=f"{src}; eqs 13, 15",
+                     details={"d_m": d, "max_force_difference_N": df, "at_2d_N": df2, "K_p_d_N": sc.K_p * d}),
+        Claim.deviation(paper, reason=(
+            "the paper reports the schemes 'again identical' with the wall d beyond the planned point; the laws "
+            "(eqs 13 and the hybrid law) do not give it: after the planned end the parallel scheme keeps its "
+            "position loop, which resists the approach beyond x_d and pulls back by K_p d in contact, while the "
+            "hybrid one is in pure force control; the histories differ by about K_p d (the slope claim) and "
+            "coincide only when K_p d ≪ f_d, a condition the paper does not state"),
+            evidence=f"{DOCS}/chiaverini-event-ii.md#again-identical"),
     ]
 
 
-def eventiii_claims(sc, result: Result, companions: dict[str, Result]):
+EVENT_II_WITNESSES = (
+    Witness(SETTLE_II, {"sensor_bias_N": 1.0},
+            "a 1 N force-sensor bias along the normal: both integrals regulate the measured force, the true one "
+            "settles at f_d − b"),
+    Witness(SLOPE_II, {"wall_stiffness": 50000.0},
+            "a ten times stiffer wall: the force difference is then set by the hybrid scheme's earlier arrival "
+            "(the force rises k per metre of lag), not by the pull K_p d (slope ≈ 1.8 K_p measured)"),
+    Witness(SAME_II, {"wall_shift_m": 0.0001}, expect="reproduced",
+            why="d = 0.1 mm, K_p d = 0.25 N ≪ f_d: the pull is negligible and the schemes coincide by event (i)'s "
+                "measure, as the deviation's reason says"),
+)
+
+
+def event_iii_claims(sc: "ChiaveriniEventIII", result: Result, companions: dict[str, Result]) -> list[Claim]:
     hybrid = companions.get("hybrid")
     if hybrid is None:
         return []
-    peak_p = float(sc._histories(result)[0].max())
-    peak_h = float(sc._histories(hybrid)[0].max())
-    return [Claim("hybrid reaches a much higher contact force than parallel", peak_h >= sc.much_higher_ratio * peak_p,
-                  {"peak_force_parallel_N": round(peak_p, 4), "peak_force_hybrid_N": round(peak_h, 4),
-                   "ratio": round(peak_h / peak_p, 3)},
-                  f"the hybrid peak at least {sc.much_higher_ratio:g} × the parallel peak", sc.source)]
+    src = f"{SOURCE}, case study, event (iii), Fig. 9"
+    f_p, v_p = sc._histories(result)
+    f_h, _ = sc._histories(hybrid)
+    imp_p, t_p = impact_peak(result.t, f_p)
+    imp_h, t_h = impact_peak(hybrid.t, f_h)
+    on = np.flatnonzero(f_p > 0.0)
+    v_imp = float(v_p[on[0]]) if on.size else float("nan")
+    return [
+        Claim.ratio_at_least(HIGHER_III, pre_switch_peak(sc, hybrid.t, f_h), pre_switch_peak(sc, result.t, f_p),
+                             ratio=MUCH_HIGHER_RATIO, labels=("hybrid_peak_before_switch_N", "parallel_peak_before_switch_N"),
+                             source=src, details={"switch_s": sc.line_time_s}),
+        Claim.ratio_at_least(IMPACT_III, imp_h, imp_p, ratio=REDUCES_RATIO,
+                             labels=("hybrid_impact_peak_N", "parallel_impact_peak_N"), source=src,
+                             details={"impact_speed_m_per_s": v_imp, "parallel_peak_s": t_p, "hybrid_peak_s": t_h,
+                                      "K_f": sc.K_f, "M_d_Lambda_inv_nn": sc.arm_mobility_at_impact(result)}),
+    ]
 
 
-def impact_claims(sc, result: Result, companions: dict[str, Result]):
-    if not companions:
+_WEAK_FORCE_LOOP = ("K_f = 1, below the arm's own (M_d Λ⁻¹)_nn ≈ 2.1 along the normal: the parallel force loop "
+                    "resists penetration less than the hybrid arm's inertia does (without the f_e compensation)")
+
+EVENT_III_WITNESSES = (
+    Witness(HIGHER_III, {"wall_shift_m": 0.0},
+            "the wall where planned: no contact before the switch, so no stiff position loop pushes into it"),
+    Witness(IMPACT_III, {"K_f": 1.0}, _WEAK_FORCE_LOOP),
+)
+
+
+def impact_claims(sc: "ChiaveriniImpact", result: Result, companions: dict[str, Result]) -> list[Claim]:
+    rows = impact_rows(sc, companions)
+    if not rows:
         return []
+    rows.sort(key=lambda r: r["impact_speed_m_per_s"])
+    return [Claim.increasing(GAP_IMPACT, [r["gap_N"] for r in rows], what="the impact-force gaps, by impact speed",
+                             source=f"{SOURCE}, case study, event (iii), Fig. 10",
+                             details={"by_line_time_s": {f"{r['line_time_s']:g}": r for r in rows}, "K_f": sc.K_f})]
+
+
+def impact_rows(sc: "ChiaveriniImpact", companions: dict[str, Result]) -> list[dict]:
+    """Per approach time T: the impact speed and both schemes' impact peaks (the first force
+    maximum after contact) and peaks before the switch."""
     rows = []
-    for d in sc.wall_nearer_m:
-        f_p, v_p = sc._histories(companions[f"parallel {d * 1e3:g} mm"])
-        f_h, _ = sc._histories(companions[f"hybrid {d * 1e3:g} mm"])
-        touched = np.flatnonzero(f_p > 0.0)
-        v_impact = float(v_p[touched[0]]) if touched.size else float("nan")
-        rows.append((d, v_impact, float(f_p.max()), float(f_h.max())))
-    speeds = [r[1] for r in rows]
-    gaps = [r[3] - r[2] for r in rows]
-    ordered = all(b > a for a, b in zip(speeds, speeds[1:]))
-    growing = all(b > a for a, b in zip(gaps, gaps[1:]))
-    return [Claim("the gap between the schemes grows as the wall is met earlier on the plan, at a higher impact speed "
-                  "(and with more planned overshoot beyond it)", ordered and growing,
-                  {"by_wall_nearer_mm": {f"{d * 1e3:g}": {"impact_speed_m_per_s": round(v, 4),
-                                                           "peak_force_parallel_N": round(fp, 3),
-                                                           "peak_force_hybrid_N": round(fh, 3),
-                                                           "gap_N": round(fh - fp, 3)}
-                                         for d, v, fp, fh in rows}},
-                  "impact speeds increasing with the wall's distance and the hybrid − parallel peak-force "
-                  "gap increasing strictly with them", sc.source)]
+    for T in sc.line_times_s:
+        key_p, key_h = sc.companion_key("parallel", T), sc.companion_key("hybrid", T)
+        if key_p not in companions or key_h not in companions:
+            return []
+        comp = sc.companions()[key_p]
+        f_p, v_p = comp._histories(companions[key_p])
+        f_h, _ = comp._histories(companions[key_h])
+        t_p, t_h = companions[key_p].t, companions[key_h].t
+        on = np.flatnonzero(f_p > 0.0)
+        imp_p, imp_h = impact_peak(t_p, f_p)[0], impact_peak(t_h, f_h)[0]
+        rows.append({"line_time_s": T, "impact_speed_m_per_s": float(v_p[on[0]]) if on.size else float("nan"),
+                     "impact_peak_parallel_N": imp_p, "impact_peak_hybrid_N": imp_h, "gap_N": imp_h - imp_p,
+                     "before_switch_parallel_N": pre_switch_peak(comp, t_p, f_p),
+                     "before_switch_hybrid_N": pre_switch_peak(comp, t_h, f_h)})
+    return rows
+
+
+IMPACT_WITNESSES = (
+    Witness(GAP_IMPACT, {"K_f": 1.0}, _WEAK_FORCE_LOOP + "; the faster the impact, the more the parallel scheme's "
+            "impact peak exceeds the hybrid's, and the gap shrinks"),
+)

@@ -1,24 +1,18 @@
 """Scenarios of Chiaverini & Sciavicco 1988, "Force/position control of manipulators in
-task space with dominance in force control": the parallel scheme's rest point on an elastic
-plane (eqs 20, 21) and its drift when the desired force leaves the range of the stiffness
-(eqs 22–24), with and without Coulomb friction.
+task space with dominance in force control": the set-up (fields and build) of the parallel
+scheme's rest point on an elastic plane (eqs 20, 21), its drift when the desired force leaves
+the range of the stiffness (eqs 22–24), with and without Coulomb friction, and the case
+study's three events and impact study (Figs 7–10), parallel against hybrid control.
 
 The paper gives no numbers for the arm or the wall. Chosen here: the 2-link planar arm of
 ``robots.chiaverini_2link`` (links 0.5 m, 1 kg uniform rods, horizontal plane), a wall of
-stiffness 5 kN/m whose normal is turned 0.5 rad from the base x axis, and gains
-M_d = 1 kg, K_p = 2500 N/m, K_v = 100 N s/m (ζ = 1 in free motion), K_f = 1, K_i = 50 1/s,
-inside the Routh bound K_v (K_p + K_f k) > M_d K_i k for every k (analysis.parallel).
-
-Event (ii) of the case study (the wall farther than planned: "again identical") is not
-reproduced, because these laws do not give it (``chiaverini-event-ii`` claims what they give). After the planned end both schemes are in
-force control along the normal, but the parallel one keeps its position loop: with the wall
-d beyond the planned point it adds the constant pull −K_p d once in contact (and resists the
-approach before it), which the force integral must work off; the hybrid loop has no such
-term. Measured with the event-(i) comparison (force histories within 10 % of f_d, speeds
-within 5 % of the peak approach speed): d = 0.5 mm gives 1.5 N, 1 mm 2.9 N, 2 mm 5.9 N and
-5 mm 13 N of largest force difference (about 1.2 K_p d), and the hybrid scheme meets the wall
-earlier and faster; the final forces are equal (f_d). The schemes coincide only when
-K_p d ≪ f_d, a condition the paper does not state.
+stiffness 5 kN/m, and gains M_d = 1 kg, K_p = 2500 N/m, K_v = 100 N s/m (ζ = 1 in free
+motion), K_f = 3, K_i = 50 1/s, inside the Routh bound K_v (K_p + K_f k) > M_d K_i k for
+every k. K_f = 3 is the smallest whole gain above the arm's own (M_d Λ⁻¹)_nn = 2.06–2.13
+along the approach: below it the force loop resists an impact less than the hybrid arm's
+inertia does, against the paper's "the force control loop ... reduces the contact force"
+(docs/scenarios/chiaverini-impact.md). The claims, thresholds and witnesses are in
+:mod:`.claims`, the figures in :mod:`.figures`.
 """
 
 from __future__ import annotations
@@ -53,12 +47,12 @@ class _WallTask(Scenario):
     M_d: float = 1.0
     K_p: float = 2500.0
     K_v: float = 100.0
-    K_f: float = 1.0
+    K_f: float = 3.0
     K_i: float = 50.0
     x_d_offset: tuple = (0.03, 0.04, 0.0)  # x_d − p(q0) [m]
     desired_normal_force_N: float = 10.0
     desired_tangential_force_N: float = 0.0
-    window_s: float = 0.5
+    sensor_bias_N: float = 0.0  # a constant force-sensor bias [N] along the wall normal (as mounted at q0)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -68,6 +62,23 @@ class _WallTask(Scenario):
         as_vector(self.wall_offset, 3, "wall_offset")
         as_vector(self.x_d_offset, 3, "x_d_offset")
         as_vector(self.q0, 2, "q0")
+        for name in ("sensor_bias_N", "desired_normal_force_N", "desired_tangential_force_N"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise ConfigError(f"{name}: expected a finite number [N], got {v!r}")
+
+    def normal(self) -> np.ndarray:
+        a = self.wall_angle_rad
+        return np.array([np.cos(a), np.sin(a), 0.0])
+
+    def sensor(self) -> ForceSensorSpec:
+        """The wrist force sensor, with ``sensor_bias_N`` along the wall normal, expressed
+        in the sensor frame as mounted at q0."""
+        if not self.sensor_bias_N:
+            return ForceSensorSpec("ft", "tip")
+        R = chiaverini_2link().frame_state(np.asarray(self.q0, dtype=float), np.zeros(2), "tip").R
+        return ForceSensorSpec("ft", "tip", bias=tuple(np.concatenate([R.T @ (self.sensor_bias_N * self.normal()),
+                                                                       np.zeros(3)])))
 
     @property
     def hybrid_K_f(self) -> float:
@@ -102,7 +113,7 @@ class _WallTask(Scenario):
         return SimulationSetup(
             plant=Plant(arm, [self.contact(n, x_o, K)]), controller=ctrl, reference=ReferenceGenerator(plan), q0=q0,
             duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz, integrator=self.sim.integrator,
-            substeps=self.sim.substeps, force_sensors=[ForceSensorSpec("ft", "tip")], seed=self.seed,
+            substeps=self.sim.substeps, force_sensors=[self.sensor()], seed=self.seed,
             log_frames=("tip",), metadata={"primary": {"contact": "wall", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
         )
 
@@ -117,10 +128,6 @@ class _WallTask(Scenario):
     def _stable(self) -> bool:
         return parallel_is_stable(M_d=self.M_d, K_p=self.K_p, K_v=self.K_v, K_f=self.K_f, K_i=self.K_i, k=self.wall_stiffness)
 
-    def _tail_velocity(self, r: Result) -> np.ndarray:
-        sel = r.t >= r.t[-1] - self.window_s
-        v = np.gradient(r["p_tip"], r.t, axis=0)
-        return v[sel].mean(axis=0)
 
 
 @register
@@ -128,55 +135,80 @@ class _WallTask(Scenario):
 class ChiaveriniEquilibrium(_WallTask):
     """With f_d ∈ R(K) the end effector settles at x_∞ = K⁺ f_d + (I − K⁺K) x_d + K⁺K x_o
     and f_∞ = f_d (eqs 20, 21): the set points are projected on two complementary subspaces.
-    Eq. 20 as printed adds the whole x_o; re-derived from eq. 15 at rest, only its part in
-    R(K) belongs there (the wall may be anywhere along itself), which is what is checked."""
-
-    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
-        return figures_mod.equilibrium_figures(self, result, companions)
+    The wall (rank-1 K = k n nᵀ, frictionless, bilateral) is tilted 0.5 rad, with x_o
+    offset along it. Eq. 20 as printed adds the whole x_o; re-derived from eq. 15 at rest,
+    only its part in R(K) belongs there, which is what is checked."""
 
     name = "chiaverini-equilibrium"
     summary = "parallel control on a tilted elastic wall settles at x_∞ = K⁺f_d + (I − K⁺K)x_d + K⁺K x_o with f_∞ = f_d"
     source = f"{SOURCE}, eqs 20-21"
+    witnesses = claims_mod.EQUILIBRIUM_WITNESSES
+    witness_base = {"sim.duration": 1.5}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         return claims_mod.equilibrium_claims(self, result, companions)
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return figures_mod.equilibrium_figures(self, result, companions)
 
 
 @register
 @dataclass(frozen=True)
 class ChiaveriniDrift(_WallTask):
     """With f_d ∉ R(K) there is no rest point but a drift x(t) = ξ + v t along N(K)
-    (eqs 22–24). Re-derived from eq. 15: a steady drift needs K v = 0 and
-    K_p v = K_i (f_d − K(ξ − x_o)), so with scalar gains ``v = (K_i/K_p) P_N f_d``, P_N the
-    projector on N(K). Companions, with Coulomb friction μ on the wall: while the tangential
-    desired force stays inside the friction cone (|f_d,t| < μ f_d,n) there is no drift, only
-    the creep of the regularised friction law, ``v = f_d,t / (μ f_n / v_reg + K_p/K_i)``;
-    outside it drifts at ``v = (K_i/K_p)(|f_d,t| − μ f_d,n)``.
-    """
+    (eqs 22–24): re-derived from eq. 15, ``v = (K_i/K_p) P_N f_d`` and
+    ξ = x_o + K⁺ f_d + N(K), so the normal force stays f_d,n. Companions with Coulomb
+    friction μ = ``cone_friction_mu`` on the wall: a tangential load inside the cone
+    (``inside_tangential_N`` < μ f_d,n) does not drift, it only creeps as the regularised
+    law allows, ``v = f_t / (μ f_n / v_reg + K_p/K_i)``; one outside
+    (``outside_tangential_N``) drifts at ``(K_i/K_p)(f_t − μ f_d,n)``. A companion whose
+    load is 0 is not run. ``wall_tangential_stiffness`` (0: the paper's wall) adds a
+    stiffness along the wall, ``friction_mu`` friction on the main run's wall."""
 
     name = "chiaverini-drift"
     summary = "with f_d outside R(K) parallel control drifts along the wall at v = (K_i/K_p) P_N f_d; with friction, only outside the cone"
     source = f"{SOURCE}, eqs 22-24"
+    witnesses = claims_mod.DRIFT_WITNESSES
+    witness_base = {"sim.duration": 0.6}
 
-    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.0))
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=1.5))
     desired_tangential_force_N: float = 2.0
-    friction_mu: float = 0.0
-    friction_v_reg: float = 1e-3
+    wall_tangential_stiffness: float = 0.0  # [N/m] along the wall's in-plane tangent (0: the paper's rank-1 wall)
+    friction_mu: float = 0.0  # Coulomb coefficient of the main run's wall
+    friction_v_reg: float = 1e-3  # [m/s] regularisation band of the Coulomb law
+    cone_friction_mu: float = 0.5  # Coulomb coefficient of the companions' wall (0: no companions)
+    inside_tangential_N: float = 2.0  # tangential load of the inside-the-cone companion (0.4 μ f_d,n)
+    outside_tangential_N: float = 8.0  # tangential load of the outside-the-cone companion (1.6 μ f_d,n)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("wall_tangential_stiffness", "friction_mu", "cone_friction_mu", "inside_tangential_N",
+                     "outside_tangential_N"):
+            positive(getattr(self, name), name, allow_zero=True)
+        positive(self.friction_v_reg, "friction_v_reg")
 
     def companions(self) -> dict[str, Scenario]:
-        if self.friction_mu:
+        if self.friction_mu or not self.cone_friction_mu:
             return {}
-        mu = 0.5
-        inside = 0.4 * mu * self.desired_normal_force_N
-        outside = 1.6 * mu * self.desired_normal_force_N
-        return {"friction, inside the cone": replace(self, friction_mu=mu, desired_tangential_force_N=inside),
-                "friction, outside the cone": replace(self, friction_mu=mu, desired_tangential_force_N=outside)}
+        out = {}
+        for label, load in (("friction, inside the cone", self.inside_tangential_N),
+                            ("friction, outside the cone", self.outside_tangential_N)):
+            if load:
+                out[label] = replace(self, friction_mu=self.cone_friction_mu, desired_tangential_force_N=load)
+        return out
 
     def contact(self, n, x_o, K):
+        if self.wall_tangential_stiffness:
+            t = np.array([-n[1], n[0], 0.0])
+            K = K + self.wall_tangential_stiffness * np.outer(t, t)
         if not self.friction_mu:
             return super().contact(n, x_o, K)
+        if self.wall_tangential_stiffness:
+            raise ConfigError("wall_tangential_stiffness: expected 0 on a wall with friction (friction_mu > 0), "
+                              f"got {self.wall_tangential_stiffness}")
         return PlaneContact("wall", "tip", n, x_o, LinearSpring(self.wall_stiffness),
-                            friction=Coulomb(self.friction_mu, v_reg=self.friction_v_reg), max_normal_force=3 * self.desired_normal_force_N)
+                            friction=Coulomb(self.friction_mu, v_reg=self.friction_v_reg),
+                            max_normal_force=3 * self.desired_normal_force_N)
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         return claims_mod.drift_claims(self, result, companions)
@@ -231,7 +263,7 @@ class _EventTask(_WallTask):
         return SimulationSetup(
             plant=Plant(arm, [wall]), controller=ctrl, reference=ReferenceGenerator(plan), q0=q0,
             duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz, integrator=self.sim.integrator,
-            substeps=self.sim.substeps, force_sensors=[ForceSensorSpec("ft", "tip")], seed=self.seed,
+            substeps=self.sim.substeps, force_sensors=[self.sensor()], seed=self.seed,
             log_frames=("tip",), metadata={"primary": {"contact": "wall", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
         )
 
@@ -246,50 +278,62 @@ class _EventTask(_WallTask):
         return {**super().linear_models(), "hybrid force loop along the wall normal, after the switch": hybrid}
 
     def _histories(self, r: Result):
-        a = self.wall_angle_rad
-        n = np.array([np.cos(a), np.sin(a), 0.0])
+        """(f, v): the true contact force [N] and the tip's velocity [m/s] along the normal."""
+        n = self.normal()
         f = r["h_true_wall"][:, :3] @ n
         v = np.gradient(r["p_tip"], r.t, axis=0) @ n
         return f, v
+
+    def arm_mobility_at_impact(self, r: Result) -> float:
+        """(M_d Λ⁻¹)_nn = M_d nᵀ J A⁻¹ Jᵀ n at first contact (nan without contact): how
+        strongly the arm itself, without the f_e compensation, gives way to a contact force,
+        in the units of the force gain K_f."""
+        f, _ = self._histories(r)
+        on = np.flatnonzero(f > 0.0)
+        if not on.size:
+            return float("nan")
+        arm, q = chiaverini_2link(), r["q"][on[0]]
+        A = arm.state(q, np.zeros(2)).M
+        J = arm.frame_state(q, np.zeros(2), "tip").J[:3]
+        n = self.normal()
+        return float(self.M_d * n @ J @ np.linalg.solve(A, J.T) @ n)
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return figures_mod.event_figures(self, result, companions)
 
 
 @register
 @dataclass(frozen=True)
 class ChiaveriniEventI(_EventTask):
     """Event (i), perfectly planned: the wall stands exactly at the end of the line and the
-    hybrid scheme switches there. Parallel and hybrid give the same velocities and forces."""
+    hybrid scheme switches there. Parallel and hybrid give the same velocities and forces
+    while the force rise is slow against the integral: in contact the two laws differ only
+    by the feed-forward (K_p/k) f_d(t), whose effect on the force is about
+    K_p ḟ_d/(K_i k) (0.63 N for the 0.3 s rise of 10 N)."""
 
     name = "chiaverini-event-i"
     summary = "perfectly planned contact: parallel and hybrid give the same velocities and forces"
     source = f"{SOURCE}, case study, event (i)"
-    same_force_fraction: float = 0.1  # "the same": force histories within 10 % of f_d ...
-    same_speed_fraction: float = 0.05  # ... and speeds within 5 % of the peak approach speed
+    witnesses = claims_mod.EVENT_I_WITNESSES
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        return claims_mod.eventi_claims(self, result, companions)
+        return claims_mod.event_i_claims(self, result, companions)
 
 
 @register
 @dataclass(frozen=True)
-class ChiaveriniEventII(ChiaveriniEventI):
-    """Event (ii): the wall is ``wall_shift_m`` farther than planned. The paper reports the
-    parallel and hybrid schemes "again identical"; these laws do not give that (module
-    docstring). After the planned end both are in force control along the normal, but the
-    parallel scheme keeps its position loop, which pulls back by K_p d once the wall is
-    reached (and resists the approach before it); the force integral works it off, and both
-    settle at f_d. The hybrid scheme meets the wall earlier and faster.
-
-    Claims: both settle at f_d (the steady part of "identical"); the difference between the
-    schemes is the position loop's pull: it is linear in d, so doubling d (the companions at
-    2d) doubles the largest force difference. The paper's "identical", measured with event
-    (i)'s tolerances, is reported in the second claim's value; it does not hold here."""
+class ChiaveriniEventII(_EventTask):
+    """Event (ii): the wall is ``wall_shift_m`` = d farther than planned. Claims: both
+    schemes settle at f_d; their largest force difference grows with d at the rate K_p (the
+    parallel scheme's position loop, still active beyond the planned end, resists the
+    approach and pulls back by K_p d in contact; companions at 2d); the paper's "again
+    identical" is a registered deviation (docs/scenarios/chiaverini-event-ii.md)."""
 
     name = "chiaverini-event-ii"
-    summary = "wall farther than planned: both settle at f_d; they differ transiently by the parallel position loop's pull K_p d"
+    summary = "wall farther than planned: both settle at f_d; they differ by the parallel position loop's pull K_p d"
     source = f"{SOURCE}, case study, event (ii)"
+    witnesses = claims_mod.EVENT_II_WITNESSES
     wall_shift_m: float = 0.002
-    final_force_fraction: float = 0.01  # "settle at f_d": within 1 % over the last 0.2 s
-    linearity_tolerance: float = 0.1  # doubling d doubles the difference to within 10 %
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -303,67 +347,74 @@ class ChiaveriniEventII(ChiaveriniEventI):
         return {"hybrid": replace(self, scheme="hybrid"), "parallel 2d": far, "hybrid 2d": replace(far, scheme="hybrid")}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        return claims_mod.eventii_claims(self, result, companions)
+        return claims_mod.event_ii_claims(self, result, companions)
 
 
 @register
 @dataclass(frozen=True)
 class ChiaveriniEventIII(_EventTask):
-    """Event (iii): the wall is nearer than planned (the planned contact lies beyond it).
-    The hybrid scheme is still under position control at impact and pushes into the wall;
-    the parallel scheme's force loop (f_d = 0 before the planned contact) is active during
-    the impact. Hybrid reaches a much higher contact force."""
+    """Event (iii): the wall is 2 cm nearer than planned (the planned contact lies beyond
+    it). Before the switch the hybrid scheme is position controlled and its stiff position
+    loop pushes into the wall; the parallel scheme's force loop (f_d = 0 before the planned
+    contact) is active during the impact. Claims, before the switch: hybrid reaches a much
+    higher force, and the parallel impact peak is lower than the hybrid's."""
 
     name = "chiaverini-event-iii"
-    summary = "wall nearer than planned: hybrid reaches a much higher contact force than parallel"
+    summary = "wall nearer than planned: before the switch hybrid reaches a much higher contact force than parallel"
     source = f"{SOURCE}, case study, event (iii)"
+    witnesses = claims_mod.EVENT_III_WITNESSES
     wall_shift_m: float = -0.02
-    much_higher_ratio: float = 2.0  # "much higher": at least twice the parallel peak
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        return claims_mod.eventiii_claims(self, result, companions)
+        return claims_mod.event_iii_claims(self, result, companions)
 
 
 @register
 @dataclass(frozen=True)
 class ChiaveriniImpact(_EventTask):
-    """Event (iii) with an impact velocity that is not negligible (Fig. 10): the same plan,
-    with the wall standing nearer and nearer, so that the end effector meets it earlier on
-    the trapezoidal profile, at a higher speed, and the planned contact lies farther beyond
-    it. For each wall position (``wall_nearer_m``) the parallel and the hybrid schemes run;
-    the gap between their peak contact forces grows with the impact velocity.
-
-    What grows: the hybrid scheme's stiff position loop keeps driving toward the planned end,
-    so its force rises with the planned overshoot, while the parallel scheme's force loop
-    (f_d = 0 until the planned contact) holds its force near the set point. At a fixed
-    overshoot and a faster plan instead (the wall 2 cm nearer, the line run in 2 s down to
-    0.2 s: impact at 0.07 to 0.67 m/s), the gap measured here shrinks, from 15.8 N to −7.8 N:
-    the parallel scheme's impact peak grows with speed, because its force loop with K_f = 1
-    resists penetration less than the arm's own inertia does under the hybrid position loop
-    (M_d Λ⁻¹ ≈ 2.1 along the normal for this arm). The paper's Fig. 10 is read here as the
-    former: one plan, the wall met at speed."""
+    """Event (iii) at impact velocities that are not negligible (Fig. 10): the wall 2 cm
+    nearer than planned, the line run in each of ``line_times_s`` (1, 0.5, 0.2 s: impact at
+    0.13, 0.27, 0.67 m/s), parallel and hybrid for each. The claim: the gap between the
+    hybrid and the parallel impact peaks (the first force maximum after contact) grows with
+    the impact velocity. The main run is the fastest plan's parallel run (Fig. 10)."""
 
     name = "chiaverini-impact"
-    summary = "event iii at growing impact velocity: the hybrid-parallel gap in peak contact force grows"
+    summary = "event iii at growing impact velocity: the hybrid − parallel gap in impact force grows"
     source = f"{SOURCE}, case study, event (iii) and Fig. 10"
-    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=2.0))
-    wall_nearer_m: tuple = (0.002, 0.005, 0.01, 0.02)  # how much nearer than planned [m], one run each
+    witnesses = claims_mod.IMPACT_WITNESSES
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=0.7))
+    wall_shift_m: float = -0.02
+    line_time_s: float = 0.2
+    line_times_s: tuple = (1.0, 0.5, 0.2)  # approach times [s], one parallel and one hybrid run each
+    after_switch_s: float = 0.5  # each companion runs to T + this [s]
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        shifts = as_vector(self.wall_nearer_m, len(np.atleast_1d(self.wall_nearer_m)), "wall_nearer_m")
-        if len(shifts) < 3 or np.any(shifts <= 0.0) or np.any(np.diff(shifts) <= 0.0):
-            raise ConfigError(f"wall_nearer_m: expected at least three increasing positive distances [m], "
-                              f"got {list(self.wall_nearer_m)}")
-        if shifts[-1] >= self.line_m:
-            raise ConfigError(f"wall_nearer_m: expected distances shorter than the line ({self.line_m} m), "
-                              f"got {shifts[-1]}")
+        times = np.atleast_1d(np.asarray(self.line_times_s, dtype=float)) if np.ndim(self.line_times_s) <= 1 else None
+        if times is None or len(times) < 3 or np.any(~np.isfinite(times)) or np.any(times <= 0.0) \
+                or len(set(times.tolist())) != len(times):
+            raise ConfigError(f"line_times_s: expected at least three distinct positive approach times [s], "
+                              f"got {self.line_times_s!r}")
+        positive(self.after_switch_s, "after_switch_s")
+        if not self.wall_shift_m < 0.0:
+            raise ConfigError(f"wall_shift_m: expected the wall nearer than planned (< 0 m), got {self.wall_shift_m}")
+
+    @staticmethod
+    def companion_key(scheme: str, T: float) -> str:
+        return f"{scheme}, T = {T:g} s"
 
     def companions(self) -> dict[str, Scenario]:
-        if self.wall_shift_m != 0.0 or self.scheme != "parallel":
+        if self.scheme != "parallel":
             return {}
-        return {f"{scheme} {d * 1e3:g} mm": replace(self, wall_shift_m=-d, scheme=scheme)
-                for d in self.wall_nearer_m for scheme in ("parallel", "hybrid")}
+        out = {}
+        for T in self.line_times_s:
+            run = replace(self, line_time_s=float(T), sim=replace(self.sim, duration=float(T) + self.after_switch_s))
+            for scheme in ("parallel", "hybrid"):
+                out[self.companion_key(scheme, T)] = replace(run, scheme=scheme)
+        return out
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         return claims_mod.impact_claims(self, result, companions)
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return figures_mod.impact_figures(self, result, companions)
