@@ -41,8 +41,9 @@ SAME_SPEED_FRACTION = 0.05
 #: "settle at f_d": within 1 % of f_d over the last 0.2 s
 FINAL_FORCE_FRACTION = 0.01
 FINAL_WINDOW_S = 0.2
-#: event (ii): the difference grows with d at the position loop's pull rate K_p, "≈": within 50 %
-PULL_SLOPE_RTOL = 0.5
+#: event (ii): the impulse deficit's slope in d, a rest-state identity (K_p/K_i): within 2 %
+#: (what remains is the slow pole's unsettled tail at the end of the run)
+IMPULSE_SLOPE_RTOL = 0.02
 #: event (iii)'s "much higher": at least twice the parallel scheme's force
 MUCH_HIGHER_RATIO = 2.0
 #: event (iii)'s "reduces the contact force": the parallel impact peak at most the hybrid's
@@ -190,7 +191,8 @@ DRIFT_WITNESSES = (
 # -- the case study: events (i)-(iii) and the impact (Figs 7-10) -----------------------------
 SAME_I = "with the force rise slow against the integral (K_p max ḟ_d/(K_i k) ≪ f_d), parallel and hybrid give the same velocities and forces"
 SETTLE_II = "both schemes settle at the desired force"
-SLOPE_II = "the schemes' largest force difference grows with d at the parallel position loop's pull rate K_p"
+SLOPE_II = ("the schemes differ by the parallel position loop's pull K_p d: the parallel impulse deficit "
+            "∫(f_hybrid − f_parallel) dt is K_p (d + f_d/k)/K_i, of slope K_p/K_i in d")
 SAME_II = "parallel and hybrid are again identical (the paper's Fig. 8)"
 HIGHER_III = "before the switch, hybrid reaches a much higher contact force than parallel (the stiff position loop pushing)"
 IMPACT_III = "the parallel force loop (f_d = 0) reduces the impact force below the hybrid's"
@@ -224,14 +226,21 @@ def event_ii_claims(sc: "ChiaveriniEventII", result: Result, companions: dict[st
     late = result.t >= result.t[-1] - FINAL_WINDOW_S
     final = max(float(np.max(np.abs(f_p[late] - f_d))), float(np.max(np.abs(f_h[late] - f_d))))
     df, df2 = float(np.max(np.abs(f_p - f_h))), float(np.max(np.abs(f_p2 - f_h2)))
-    slope = (df2 - df) / d
+    J = float(np.trapezoid(f_h - f_p, result.t))
+    J2 = float(np.trapezoid(f_h2 - f_p2, companions["parallel 2d"].t))
+    k = sc.wall_stiffness
     paper = _same(SAME_II, sc, (f_p, v_p), (f_h, v_h), source=src)
     return [
         Claim.at_most(SETTLE_II, final, FINAL_FORCE_FRACTION * f_d, unit="N",
                       what=f"the largest |f − f_d| of either scheme over the last {FINAL_WINDOW_S:g} s", source=src),
-        Claim.within(SLOPE_II, slope, sc.K_p, rtol=PULL_SLOPE_RTOL, unit="N/m", of="K_p",
-                     source=f"{src}; eqs 13, 15",
-                     details={"d_m": d, "max_force_difference_N": df, "at_2d_N": df2, "K_p_d_N": sc.K_p * d}),
+        Claim.all_of(SLOPE_II, [
+            Claim.within("impulse deficit at d", J, sc.K_p * (d + f_d / k) / sc.K_i, rtol=IMPULSE_SLOPE_RTOL, unit="N s",
+                         of="K_p (d + f_d/k) / K_i", source=src),
+            Claim.within("its slope in d", (J2 - J) / d, sc.K_p / sc.K_i, rtol=IMPULSE_SLOPE_RTOL, unit="N s/m",
+                         of="K_p/K_i", source=src,
+                         details={"d_m": d, "impulse_deficit_at_2d_N_s": J2, "max_force_difference_N": df,
+                                  "at_2d_N": df2, "K_p_d_N": sc.K_p * d}),
+        ], source=f"{src}; eqs 13, 15 at rest"),
         Claim.deviation(paper, reason=(
             "the paper reports the schemes 'again identical' with the wall d beyond the planned point; the laws "
             "(eqs 13 and the hybrid law) do not give it: after the planned end the parallel scheme keeps its "
@@ -246,9 +255,10 @@ EVENT_II_WITNESSES = (
     Witness(SETTLE_II, {"sensor_bias_N": 1.0},
             "a 1 N force-sensor bias along the normal: both integrals regulate the measured force, the true one "
             "settles at f_d − b"),
-    Witness(SLOPE_II, {"wall_stiffness": 50000.0},
-            "a ten times stiffer wall: the force difference is then set by the hybrid scheme's earlier arrival "
-            "(the force rises k per metre of lag), not by the pull K_p d (slope ≈ 1.8 K_p measured)"),
+    Witness(SLOPE_II, {"hybrid_switch_delay_s": 10.0},
+            "the hybrid selection switched too late (after the run): the hybrid stays position controlled at "
+            "the planned end, short of the wall, and never exerts a force; the impulse balance of the two "
+            "integrals at rest (I_hybrid = 0, I_parallel = K_p (d + f_d/k)/K_i) no longer applies"),
     Witness(SAME_II, {"wall_shift_m": 0.0001}, expect="reproduced",
             why="d = 0.1 mm, K_p d = 0.25 N ≪ f_d: the pull is negligible and the schemes coincide by event (i)'s "
                 "measure, as the deviation's reason says"),

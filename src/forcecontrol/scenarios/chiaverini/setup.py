@@ -230,6 +230,7 @@ class _EventTask(_WallTask):
     line_time_s: float = 1.0
     force_rise_s: float = 0.3  # the desired force rises (quintic) from the planned contact
     wall_shift_m: float = 0.0
+    hybrid_switch_delay_s: float = 0.0  # the hybrid switches S this late after the planned contact [s]
     scheme: str = "parallel"
 
     def __post_init__(self) -> None:
@@ -238,6 +239,7 @@ class _EventTask(_WallTask):
             raise ConfigError(f"scheme: expected 'parallel' or 'hybrid', got {self.scheme!r}")
         for name in ("line_m", "line_time_s", "force_rise_s"):
             positive(getattr(self, name), name)
+        positive(self.hybrid_switch_delay_s, "hybrid_switch_delay_s", allow_zero=True)
 
     def companions(self) -> dict[str, Scenario]:
         return {"hybrid": replace(self, scheme="hybrid")} if self.scheme == "parallel" else {}
@@ -259,7 +261,7 @@ class _EventTask(_WallTask):
         else:
             t_frame = np.column_stack([n, [-n[1], n[0], 0.0], [0.0, 0.0, 1.0]])
             ctrl = HybridControl(chiaverini_2link(), "tip", K_fh=self.hybrid_K_f, K_ih=self.K_i, K_vh=self.K_v,
-                                 selection=(0, 1, 1), switch_time=T, task_frame=t_frame, **gains)
+                                 selection=(0, 1, 1), switch_time=T + self.hybrid_switch_delay_s, task_frame=t_frame, **gains)
         return SimulationSetup(
             plant=Plant(arm, [wall]), controller=ctrl, reference=ReferenceGenerator(plan), q0=q0,
             duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz, integrator=self.sim.integrator,
@@ -315,6 +317,7 @@ class ChiaveriniEventI(_EventTask):
     summary = "perfectly planned contact: parallel and hybrid give the same velocities and forces"
     source = f"{SOURCE}, case study, event (i)"
     witnesses = claims_mod.EVENT_I_WITNESSES
+    witness_base = {"sim.duration": 2.0}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         return claims_mod.event_i_claims(self, result, companions)
@@ -333,6 +336,7 @@ class ChiaveriniEventII(_EventTask):
     summary = "wall farther than planned: both settle at f_d; they differ by the parallel position loop's pull K_p d"
     source = f"{SOURCE}, case study, event (ii)"
     witnesses = claims_mod.EVENT_II_WITNESSES
+    witness_base = {"sim.duration": 2.0}
     wall_shift_m: float = 0.002
 
     def __post_init__(self) -> None:
@@ -363,6 +367,7 @@ class ChiaveriniEventIII(_EventTask):
     summary = "wall nearer than planned: before the switch hybrid reaches a much higher contact force than parallel"
     source = f"{SOURCE}, case study, event (iii)"
     witnesses = claims_mod.EVENT_III_WITNESSES
+    witness_base = {"sim.duration": 1.3}
     wall_shift_m: float = -0.02
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -382,6 +387,7 @@ class ChiaveriniImpact(_EventTask):
     summary = "event iii at growing impact velocity: the hybrid − parallel gap in impact force grows"
     source = f"{SOURCE}, case study, event (iii) and Fig. 10"
     witnesses = claims_mod.IMPACT_WITNESSES
+    witness_base = {"sim.duration": 0.3, "after_switch_s": 0.05}
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=0.7))
     wall_shift_m: float = -0.02
     line_time_s: float = 0.2
