@@ -1,5 +1,6 @@
-"""Chiaverini & Sciavicco 1988 scenarios, run from their own parameters, and the hybrid
-scheme's planned switch."""
+"""Chiaverini & Sciavicco 1988 scenarios: their set-up, the measurements their claims use,
+the hybrid scheme's planned switch and the figures. The claims themselves, on the shortened
+runs, and every witness are run by tests/scenarios/test_witnesses.py."""
 
 from __future__ import annotations
 
@@ -12,25 +13,7 @@ from forcecontrol.control import HybridControl
 from forcecontrol.errors import ConfigError
 from forcecontrol.robots import chiaverini_2link
 from forcecontrol.scenarios import apply_overrides, get_scenario
-
-
-@pytest.mark.parametrize("name", ["chiaverini-equilibrium", "chiaverini-drift", "chiaverini-event-i", "chiaverini-event-ii",
-                                  "chiaverini-event-iii"])
-def test_claims_hold(name):
-    run = get_scenario(name).run()
-    failed = [(c.name, c.value) for c in run.claims if not c.holds]
-    assert run.claims and not failed, failed
-
-
-def test_the_drift_claim_fails_for_a_wrong_gain_ratio():
-    """The drift is set by K_i/K_p: a controller with K_i doubled drifts twice as fast as
-    the scenario's own eq. 23 prediction of the original ratio would say, so evaluating the
-    original claims on that run fails."""
-    sc = get_scenario("chiaverini-drift")
-    fast = apply_overrides(sc, {"K_i": 100.0}).simulate()
-    claim = sc.claims(fast, {})[0]
-    assert not claim.holds
-    assert claim.value["relative_error"] == pytest.approx(1.0, rel=0.05)
+from forcecontrol.scenarios.chiaverini import claims as chi_claims
 
 
 def test_hybrid_selection_switches_at_the_planned_instant():
@@ -43,54 +26,103 @@ def test_hybrid_selection_switches_at_the_planned_instant():
         HybridControl(chiaverini_2link(), "tip", M_d=1.0, K_p=1.0, K_v=1.0, K_ih=1.0, selection=(0.5, 1, 1), switch_time=0.0)
 
 
-def test_the_event_iii_claim_fails_when_the_wall_is_where_planned():
-    """With the wall exactly at the planned point the hybrid peak is no higher than the
-    parallel one: the event (iii) claim fails there, as it should."""
-    run = apply_overrides(get_scenario("chiaverini-event-iii"), {"wall_shift_m": 0.0}).run()
-    assert not run.claims[0].holds
+def test_the_hybrid_switches_late_by_the_delay_field():
+    sc = apply_overrides(get_scenario("chiaverini-event-i"), {"scheme": "hybrid", "hybrid_switch_delay_s": 0.25})
+    assert sc.build().controller.switch_time == pytest.approx(sc.line_time_s + 0.25)
 
 
-def _peak_gap(sc):
-    f_p = sc._histories(sc.simulate())[0]
-    f_h = sc._histories(replace(sc, scheme="hybrid").simulate())[0]
-    return float(f_h.max() - f_p.max())
+def test_the_sensor_bias_lies_along_the_wall_normal():
+    """The bias is given in the sensor frame as mounted at q0: rotated to W it is b n."""
+    for name in ("chiaverini-equilibrium", "chiaverini-event-ii"):
+        sc = apply_overrides(get_scenario(name), {"sensor_bias_N": 1.5})
+        R = chiaverini_2link().frame_state(np.asarray(sc.q0), np.zeros(2), "tip").R
+        bias = np.asarray(sc.sensor().bias, dtype=float)
+        np.testing.assert_allclose(R @ bias[:3], 1.5 * sc.normal(), atol=1e-12)
+        np.testing.assert_allclose(bias[3:], 0.0)
 
 
-def test_at_a_fixed_overshoot_a_faster_plan_shrinks_the_gap():
-    """The other reading of Fig. 10, stated in chiaverini-impact's docstring: the wall 2 cm
-    nearer and the line run faster (impact at 0.07, 0.27 and 0.67 m/s). The parallel
-    scheme's impact peak grows with speed and the gap shrinks, to below zero."""
-    base = get_scenario("chiaverini-event-iii")
-    gaps = [_peak_gap(replace(base, line_time_s=T, sim=replace(base.sim, duration=T + 1.0))) for T in (2.0, 0.5, 0.2)]
-    assert gaps[0] > gaps[1] > gaps[2], gaps
-    assert gaps[2] < 0.0, gaps
+def test_the_gain_choice_puts_the_force_loop_above_the_arms_own_mobility():
+    """K_f must exceed (M_d Λ⁻¹)_nn for the parallel force loop to resist an impact more
+    than the hybrid arm's inertia (docs/scenarios/chiaverini-impact.md); computed here from
+    the arm's model along the approach, not from a run."""
+    sc = get_scenario("chiaverini-event-iii")
+    arm, n = chiaverini_2link(), sc.normal()
+    p0 = arm.frame_state(np.asarray(sc.q0), np.zeros(2), "tip").p
+    # the tip's joint angles along the line (2-link inverse kinematics, elbow as at q0)
+    l1, l2 = arm.lengths
+    for s in np.linspace(0.0, sc.line_m, 5):
+        x, y = (p0 + s * n)[:2]
+        c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+        q2 = np.arccos(c2)
+        q1 = np.arctan2(y, x) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+        q = np.array([q1, q2])
+        np.testing.assert_allclose(arm.frame_state(q, np.zeros(2), "tip").p[:2], (p0 + s * n)[:2], atol=1e-9)
+        A = arm.state(q, np.zeros(2)).M
+        J = arm.frame_state(q, np.zeros(2), "tip").J[:3]
+        mobility = sc.M_d * n @ J @ np.linalg.solve(A, J.T) @ n
+        assert 2.0 < mobility < sc.K_f, (s, mobility)
 
 
-@pytest.mark.parametrize("nearer", [(0.01, 0.005, 0.02), (0.002, 0.005), (0.0, 0.01, 0.02), (0.01, 0.02, 0.2)])
-def test_impact_distances_are_validated(nearer):
-    with pytest.raises(ConfigError, match="wall_nearer_m"):
-        apply_overrides(get_scenario("chiaverini-impact"), {"wall_nearer_m": list(nearer)})
+def test_the_impact_peak_is_the_first_force_maximum_after_contact():
+    t = np.linspace(0.0, 1.0, 11)
+    f = np.array([0.0, 0.0, 0.0, 3.0, 5.0, 4.0, 6.0, 9.0, 12.0, 0.0, 0.0])
+    assert chi_claims.impact_peak(t, f) == (5.0, pytest.approx(0.4))
+    assert chi_claims.impact_peak(t, np.zeros(11))[0] == 0.0
+    rising = np.clip(t - 0.25, 0.0, None)
+    assert chi_claims.impact_peak(t, rising) == (pytest.approx(0.75), pytest.approx(1.0))
+    sc = get_scenario("chiaverini-event-iii")
+    f[-1] = 20.0  # at t = T = 1 s, the switch: not before it
+    assert chi_claims.pre_switch_peak(sc, t, f) == 12.0
 
 
-def test_the_impact_gap_grows_and_the_claim_fails_with_the_schemes_swapped():
-    sc = get_scenario("chiaverini-impact")
+def test_the_feed_forward_bound_of_event_i():
+    """The two laws differ by (K_p/k) f_d(t): at low frequency a force difference
+    K_p ḟ_d/(K_i k), with ḟ_d at most 15/8 f_d/τ for the quintic rise."""
+    sc = get_scenario("chiaverini-event-i")
+    assert chi_claims.feed_forward_bound(sc) == pytest.approx(2500.0 * 1.875 * 10.0 / 0.3 / (50.0 * 5000.0))
+
+
+@pytest.mark.parametrize("times", [(1.0, 0.5), (1.0, 1.0, 0.5), (1.0, 0.0, 0.5), (1.0, -0.5, 0.2)])
+def test_impact_approach_times_are_validated(times):
+    with pytest.raises(ConfigError, match="line_times_s"):
+        apply_overrides(get_scenario("chiaverini-impact"), {"line_times_s": list(times)})
+
+
+@pytest.mark.parametrize("name, overrides, field", [
+    ("chiaverini-event-ii", {"wall_shift_m": 0.0}, "wall_shift_m"),
+    ("chiaverini-event-ii", {"wall_shift_m": -0.01}, "wall_shift_m"),
+    ("chiaverini-impact", {"wall_shift_m": 0.01}, "wall_shift_m"),
+    ("chiaverini-event-i", {"hybrid_switch_delay_s": -0.1}, "hybrid_switch_delay_s"),
+    ("chiaverini-drift", {"inside_tangential_N": -1.0}, "inside_tangential_N"),
+    ("chiaverini-drift", {"cone_friction_mu": -0.1}, "cone_friction_mu"),
+    ("chiaverini-equilibrium", {"sensor_bias_N": "x"}, "sensor_bias_N"),
+])
+def test_bad_set_ups_name_the_field(name, overrides, field):
+    with pytest.raises(ConfigError, match=field):
+        apply_overrides(get_scenario(name), overrides)
+
+
+def test_drift_companions_follow_the_cone_fields():
+    sc = get_scenario("chiaverini-drift")
+    comps = sc.companions()
+    assert set(comps) == {"friction, inside the cone", "friction, outside the cone"}
+    inside, outside = comps["friction, inside the cone"], comps["friction, outside the cone"]
+    assert inside.desired_tangential_force_N < inside.friction_mu * inside.desired_normal_force_N
+    assert outside.desired_tangential_force_N > outside.friction_mu * outside.desired_normal_force_N
+    assert set(replace(sc, outside_tangential_N=0.0).companions()) == {"friction, inside the cone"}
+    assert replace(sc, cone_friction_mu=0.0).companions() == {}
+
+
+def test_event_figures_show_both_schemes_on_shared_axes():
+    sc = apply_overrides(get_scenario("chiaverini-event-iii"), {"sim.duration": 1.2})
     run = sc.run()
-    assert run.claims and run.claims[0].holds, run.claims[0].value
-    rows = run.claims[0].value["by_wall_nearer_mm"]
-    assert rows["20"]["peak_force_hybrid_N"] > 2.0 * rows["20"]["peak_force_parallel_N"]
-    swapped = {k.replace("parallel", "tmp").replace("hybrid", "parallel").replace("tmp", "hybrid"): r
-               for k, r in run.companions.items()}
-    assert not sc.claims(run.result, swapped)[0].holds
+    figs = sc.figures(run.result, run.companions)
+    fig = figs["fig9"]
+    ax_v, ax_f = fig.axes
+    assert ax_v.get_shared_x_axes().joined(ax_v, ax_f)
+    for ax in (ax_v, ax_f):
+        labels = [line.get_label() for line in ax.get_lines()]
+        assert "parallel" in labels and "hybrid" in labels
+    import matplotlib.pyplot as plt
 
-
-def test_event_ii_is_not_the_papers_identical_and_the_wall_must_be_farther():
-    """With the wall 2 mm farther the histories differ by more than event (i)'s tolerances
-    (the paper's "again identical" does not hold here: the parallel position loop's pull),
-    while both end at f_d; a wall at or nearer than the plan is not event (ii)."""
-    run = get_scenario("chiaverini-event-ii").run()
-    same = run.claims[1].value
-    assert same["paper_identical_with_event_i_tolerances"] is False
-    assert same["max_force_difference_N"] > 0.5 * same["K_p_d_N"]
-    for shift in (0.0, -0.01):
-        with pytest.raises(ConfigError, match="wall_shift_m"):
-            apply_overrides(get_scenario("chiaverini-event-ii"), {"wall_shift_m": shift})
+    plt.close("all")

@@ -17,14 +17,6 @@ from forcecontrol.scenarios.base import scenario_classes
 
 #: scenarios whose claims do not yet all have witnesses; shrinks to empty
 PENDING: set[str] = {
-    # Chiaverini & Sciavicco 1988
-    "chiaverini-drift",
-    "chiaverini-equilibrium",
-    "chiaverini-event-i",
-    "chiaverini-event-ii",
-    "chiaverini-event-iii",
-    "chiaverini-impact",
-
     # the demos (Siciliano & Villani 2000)
     "demo-impedance-panda",
     "demo-impedance-planar",

@@ -127,7 +127,7 @@ EQUILIBRIUM_WITNESSES = (
             "f_d ∉ R(K): no rest point exists, the end effector drifts along the wall (eq. 22)"),
     Witness("the rest force is f_d, eq. 21", {"sensor_bias_N": 1.0},
             "a 1 N force-sensor bias along the normal: the integral regulates the measured force to f_d, "
-            "the true contact force to f_d − b"),
+            "so the true contact force rests 1 N off it"),
 )
 
 
@@ -160,7 +160,7 @@ def drift_claims(sc: "ChiaveriniDrift", result: Result, companions: dict[str, Re
         mu, fn, ft = comp.friction_mu, comp.desired_normal_force_N, comp.desired_tangential_force_N
         v_t = float(tail_velocity(r) @ t)
         cone = {"mu_f_n_N": mu * fn, "f_t_N": ft, "drift_without_friction_m_per_s": ratio * ft}
-        if label == "inside":
+        if label.startswith("friction, inside"):
             creep = ft / (mu * fn / comp.friction_v_reg + sc.K_p / sc.K_i)
             claims.append(Claim.within(INSIDE, v_t, creep, rtol=CREEP_RTOL, unit="m/s",
                                        of="the creep f_t / (μ f_n / v_reg + K_p/K_i)",
@@ -176,11 +176,11 @@ DRIFT_WITNESSES = (
             "a wall that also resists along itself (rank K = 2): f_d's tangential part is then in R(K) and the "
             "tip rests instead of drifting"),
     Witness(DRIFT_LINE, {"sensor_bias_N": 1.0, "cone_friction_mu": 0.0},
-            "a force-sensor bias b along the normal: the integral regulates the measured force, so the true "
-            "force is f_d,n − b and the tip rides (f_d,n − b)/k deep"),
+            "a 1 N force-sensor bias b along the normal: the integral regulates the measured force, so the true "
+            "force is off f_d,n by b and the tip rides b/k off the depth f_d,n/k"),
     Witness(DRIFT_FN, {"sensor_bias_N": 1.0, "cone_friction_mu": 0.0},
-            "a force-sensor bias b along the normal: the integral regulates the measured force to f_d,n, the true "
-            "one to f_d,n − b"),
+            "a 1 N force-sensor bias along the normal: the integral regulates the measured force to f_d,n, the "
+            "true one rests 1 N off it"),
     Witness(INSIDE, {"cone_friction_mu": 0.1, "outside_tangential_N": 0.0},
             "μ = 0.1: the 2 N load is outside the cone μ f_n = 1 N, the tip drifts at (K_i/K_p)(f_t − μ f_n)"),
     Witness(OUTSIDE, {"cone_friction_mu": 1.0, "inside_tangential_N": 0.0},
@@ -254,7 +254,7 @@ def event_ii_claims(sc: "ChiaveriniEventII", result: Result, companions: dict[st
 EVENT_II_WITNESSES = (
     Witness(SETTLE_II, {"sensor_bias_N": 1.0},
             "a 1 N force-sensor bias along the normal: both integrals regulate the measured force, the true one "
-            "settles at f_d − b"),
+            "settles 1 N off f_d"),
     Witness(SLOPE_II, {"hybrid_switch_delay_s": 10.0},
             "the hybrid selection switched too late (after the run): the hybrid stays position controlled at "
             "the planned end, short of the wall, and never exerts a force; the impulse balance of the two "
