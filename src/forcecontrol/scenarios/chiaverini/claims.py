@@ -14,8 +14,14 @@ from ...claims import Claim, Witness, fmt
 from ...sim.result import Result
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .setup import ChiaveriniDrift, ChiaveriniEquilibrium, ChiaveriniEventI, ChiaveriniEventII, ChiaveriniEventIII, \
-        ChiaveriniImpact
+    from .setup import (
+        ChiaveriniDrift,
+        ChiaveriniEquilibrium,
+        ChiaveriniEventI,
+        ChiaveriniEventII,
+        ChiaveriniEventIII,
+        ChiaveriniImpact,
+    )
 
 SOURCE = "Chiaverini & Sciavicco 1988"
 DOCS = "docs/scenarios"
@@ -106,8 +112,8 @@ def feed_forward_bound(sc) -> float:
 
 
 # -- chiaverini-equilibrium ----------------------------------------------------------------
-def equilibrium_claims(sc: "ChiaveriniEquilibrium", result: Result, companions: dict[str, Result]) -> list[Claim]:
-    _, _, n, t, x_o, x_d, f_d, K = sc.geometry()
+def equilibrium_claims(sc: ChiaveriniEquilibrium, result: Result, companions: dict[str, Result]) -> list[Claim]:
+    _, _, _n, _t, x_o, x_d, f_d, K = sc.geometry()
     Kp = np.linalg.pinv(K)
     x_inf = Kp @ f_d + (np.eye(3) - Kp @ K) @ x_d + Kp @ K @ x_o
     x, f = tail_mean(result, "p_tip"), tail_mean(result, "h_true_wall")[:3]
@@ -139,7 +145,7 @@ INSIDE = "friction, inside the cone: no drift, only the regularised law's creep"
 OUTSIDE = "friction, outside the cone: drift at (K_i/K_p)(|f_d,t| − μ f_d,n)"
 
 
-def drift_claims(sc: "ChiaveriniDrift", result: Result, companions: dict[str, Result]) -> list[Claim]:
+def drift_claims(sc: ChiaveriniDrift, result: Result, companions: dict[str, Result]) -> list[Claim]:
     _, _, n, t, x_o, _, f_d, _ = sc.geometry()
     k = sc.wall_stiffness
     ratio = sc.K_i / sc.K_p
@@ -199,7 +205,7 @@ IMPACT_III = "the parallel force loop (f_d = 0) reduces the impact force below t
 GAP_IMPACT = "the hybrid − parallel gap in impact force grows with the impact velocity (Fig. 10)"
 
 
-def event_i_claims(sc: "ChiaveriniEventI", result: Result, companions: dict[str, Result]) -> list[Claim]:
+def event_i_claims(sc: ChiaveriniEventI, result: Result, companions: dict[str, Result]) -> list[Claim]:
     hybrid = companions.get("hybrid")
     if hybrid is None:
         return []
@@ -216,7 +222,7 @@ EVENT_I_WITNESSES = (
 )
 
 
-def event_ii_claims(sc: "ChiaveriniEventII", result: Result, companions: dict[str, Result]) -> list[Claim]:
+def event_ii_claims(sc: ChiaveriniEventII, result: Result, companions: dict[str, Result]) -> list[Claim]:
     if not {"hybrid", "parallel 2d", "hybrid 2d"} <= set(companions):
         return []
     src = f"{SOURCE}, case study, event (ii), Fig. 8"
@@ -265,7 +271,7 @@ EVENT_II_WITNESSES = (
 )
 
 
-def event_iii_claims(sc: "ChiaveriniEventIII", result: Result, companions: dict[str, Result]) -> list[Claim]:
+def event_iii_claims(sc: ChiaveriniEventIII, result: Result, companions: dict[str, Result]) -> list[Claim]:
     hybrid = companions.get("hybrid")
     if hybrid is None:
         return []
@@ -297,7 +303,7 @@ EVENT_III_WITNESSES = (
 )
 
 
-def impact_claims(sc: "ChiaveriniImpact", result: Result, companions: dict[str, Result]) -> list[Claim]:
+def impact_claims(sc: ChiaveriniImpact, result: Result, companions: dict[str, Result]) -> list[Claim]:
     rows = impact_rows(sc, companions)
     if not rows:
         return []
@@ -307,7 +313,7 @@ def impact_claims(sc: "ChiaveriniImpact", result: Result, companions: dict[str, 
                              details={"by_line_time_s": {f"{r['line_time_s']:g}": r for r in rows}, "K_f": sc.K_f})]
 
 
-def impact_rows(sc: "ChiaveriniImpact", companions: dict[str, Result]) -> list[dict]:
+def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result]) -> list[dict]:
     """Per approach time T: the impact speed and both schemes' impact peaks (the first force
     maximum after contact) and peaks before the switch."""
     rows = []

@@ -12,8 +12,8 @@ def equilibrium_figures(sc, result: Result, companions: dict[str, Result]):
     the wall stiffness, 10² to 10⁶ N/m (analysis.parallel)."""
     from ...analysis.parallel import plot_stiffness_sweep, stiffness_sweep
 
-    par = dict(M_d=sc.M_d, K_p=sc.K_p, K_v=sc.K_v, K_f=sc.K_f, K_i=sc.K_i)
-    hyb = dict(M_d=sc.M_d, K_fh=sc.hybrid_K_f, K_ih=sc.K_i, K_vh=sc.K_v)
+    par = {"M_d": sc.M_d, "K_p": sc.K_p, "K_v": sc.K_v, "K_f": sc.K_f, "K_i": sc.K_i}
+    hyb = {"M_d": sc.M_d, "K_fh": sc.hybrid_K_f, "K_ih": sc.K_i, "K_vh": sc.K_v}
     return {"stiffness_stability": plot_stiffness_sweep(stiffness_sweep(np.logspace(2, 6, 81), parallel=par, hybrid=hyb))}
 
 
@@ -23,7 +23,7 @@ def _velocity_force(sc, runs: dict, title: str):
     import matplotlib.pyplot as plt
 
     fig, (ax_v, ax_f) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.5))
-    styles = {"parallel": dict(color="C0"), "hybrid": dict(color="C3", linestyle="--")}
+    styles = {"parallel": {"color": "C0"}, "hybrid": {"color": "C3", "linestyle": "--"}}
     for scheme, r in runs.items():
         f, v = sc._histories(r)
         ax_v.plot(r.t, v, label=scheme, **styles[scheme])
