@@ -1,0 +1,72 @@
+"""The figures of the Ohkami et al. 1996 scenarios (one function per scenario, called by its
+``figures`` method)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...sim.result import Result
+
+
+def bode_figures(self, result: Result, companions: dict[str, Result]) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    w = np.logspace(0, 5, 2000)
+    figs = {}
+    for kind, title in (("P", "Fig. 4: P control"), ("PI", "Fig. 5: PI control, K_f = 2"), ("PD", "Fig. 6: PD control, K_f = 2")):
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for label, k, _, tf in self._all():
+            if k == kind:
+                ax.semilogx(w, 20 * np.log10(np.abs(tf(1j * w))), label=label)
+        ax.set_xlabel("frequency [rad/s]")
+        ax.set_ylabel("|F / D| [dB re 1 N/m]")
+        ax.set_title(f"{title}: surface motion to contact force")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        figs[f"bode_{kind}"] = fig
+    fig, ax = plt.subplots(figsize=(7, 4))
+    wt = np.logspace(-2, 4, 2000)
+    T = 1.0 - self._tf("P", K_f=self.K_f)(1j * wt) / self.testbed.k_e
+    ax.semilogx(wt, 20 * np.log10(np.abs(T)))
+    ax.set_xlabel("frequency [rad/s]")
+    ax.set_ylabel("|tip / surface| [dB]")
+    ax.set_title(f"Fig. 1: the tip follows the surface (P, K_f = {self.K_f:g})")
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    figs["tip_transfer"] = fig
+    return figs
+
+
+def experiment_figures(self, result: Result, companions: dict[str, Result]) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if not companions:
+        return {}
+    t = result.t
+    fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
+    axes[0].plot(t, [1e3 * self.plate_motion(x)[0] for x in t])
+    axes[0].set_ylabel("plate [mm]")
+    axes[0].set_title("Fig. 10: contact plate motion and contact force")
+    panels = ((axes[1], "P", result, None), (axes[2], "PI", companions["PI"], None),
+              (axes[3], "nonlinear", companions["nonlinear"], companions["nonlinear, filtered accelerometer"]))
+    for ax, label, r, filt in panels:
+        ax.plot(r.t, r["h_true_plate"][:, 0], label=label)
+        if filt is not None:
+            ax.plot(filt.t, filt["h_true_plate"][:, 0], label=f"{label}, accelerometer at "
+                    f"{self.filtered_accelerometer_cutoff_hz:g} Hz", alpha=0.8)
+        ax.axhline(self.desired_force_N, color="k", lw=0.6, ls="--")
+        ax.set_ylabel("force [N]")
+        ax.legend(fontsize=8, loc="upper right")
+    axes[1].set_title(f"P: K_f = {self.K_f:g}", fontsize=9)
+    axes[2].set_title(f"PI: K_f = {self.K_f:g}, K_i = {self.K_i:g} per sample", fontsize=9)
+    axes[3].set_title("PI with nonlinear disturbance feedback (eq. 9)", fontsize=9)
+    axes[3].set_xlabel("time [s]")
+    fig.tight_layout()
+    return {"fig10": fig}
