@@ -132,7 +132,7 @@ def testbed_force_open_loop(
 
         L(s) = k_e G_a C L_f / (P − G_a N + k_e),
 
-    and 1 + L = 0 is the denominator of ``analysis.compliant_loop.compliant_disturbance_loop``
+    and 1 + L = 0 is the denominator of ``scenarios.ohkami.compliant_disturbance_loop``
     (F/X_e). Kinematic contact: the tip moves with the plate, so with the plate held
     F = G_a τ and ``L(s) = G_a C L_f``, the limit of the compliant L as k_e → ∞ (ξ̂ then
     acts on the plate's motion only, outside the loop).
