@@ -7,111 +7,165 @@ import numpy as np
 
 from ...analysis.disturbance import disturbance_transfer_function, low_frequency_slope_db_per_decade, ramp_steady_state_force_error
 from ...analysis.compliant_loop import compliant_disturbance_loop
+from ...claims import fmt
 from ...sim.result import Result
+from ...claims import Witness
 from ..base import Claim
 
 SOURCE = "Ohkami, Matsunaga & Lakhani 1996"
 
 
-def bode_claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-    tb = self.testbed
-    cases = self._all()
-    dc = max(abs(complex(tf(1j * 1e-6))) for *_, tf in cases)
-    hf = max(abs(abs(complex(tf(1j * 1e8))) / tb.k_e - 1.0) for *_, tf in cases)
-    slopes = {label: round(low_frequency_slope_db_per_decade(tf), 3) for label, kind, _, tf in cases}
-    expected_slope = {label: (40.0 if kind == "PI" else 20.0) for label, kind, _, _ in cases}
-    slope_ok = all(abs(slopes[k] - expected_slope[k]) <= 0.5 for k in slopes)
-    w = np.logspace(0, 5, 4000)
-    peaks = [float(np.max(np.abs(self._tf("PD", K_f=self.K_f, K_d=k)(1j * w)))) for k in self.K_d_values]
-    ramp_p = ramp_steady_state_force_error(self._tf("P", K_f=self.K_f), self.ramp_rate)
-    ramp_pi = ramp_steady_state_force_error(self._tf("PI", K_f=self.K_f, K_i=self.K_i), self.ramp_rate)
-    claims = [
-        Claim("DC gain is zero", dc <= 1e-6 * tb.k_e, {"max_gain_at_1e-6_rad_per_s_N_per_m": dc},
-              "≤ 1e-6 k_e at 1e-6 rad/s for every controller and gain", f"{SOURCE}, §3"),
-        Claim("high-frequency asymptote is k_e", hf <= 1e-3, {"max_relative_deviation_at_1e8_rad_per_s": hf},
-              "|F/D| → k_e within 0.1 % at 1e8 rad/s", f"{SOURCE}, §3"),
-        Claim("low-frequency slope: +20 dB/decade for P and PD, +40 for PI", slope_ok, slopes,
-              "within 0.5 dB/decade", f"{SOURCE}, §3 and Figs 4-6"),
-        Claim("the resonant peak falls as K_d rises", all(b < a for a, b in zip(peaks, peaks[1:])),
-              {"K_d": list(self.K_d_values), "peak_N_per_m": [round(p, 1) for p in peaks]},
-              "strictly decreasing peak magnitude", f"{SOURCE}, Fig. 6"),
-        Claim("ramp: PI (type II) rejects it, P (type I) does not", ramp_pi == 0.0 and ramp_p > 0.0,
-              {"steady_force_error_P_N": ramp_p, "steady_force_error_PI_N": ramp_pi},
-              "final value theorem on F/D: PI 0, P b·rate/(1 + K_f)", f"{SOURCE}, §3"),
-    ]
-    # the same in the time domain, from the simulated runs: the force late in the ramp
-    # against each controller's undisturbed rest force (P: K_f/(1 + K_f) F_d, its own
-    # static error, which the disturbance analysis leaves out; PI: F_d)
-    sel = result.t >= result.t[-1] - 0.2
+# --- ohkami-bode -----------------------------------------------------------------------------
 
-    def deviation(r: Result, rest: float) -> float:
-        return float(np.mean(r["h_true_surface"][sel, 0]) - rest)
+#: the fit of the force's sinusoids starts here [s]: P's contact mode decays as e^(−ζ_cl ω_cl t)
+#: = e^(−55 t) at K_f = 2 (e^(−11) by 0.2 s); PI's slow preload mode is removed by its run at rest
+BODE_FIT_FROM_S = 0.2
+#: the simulated response against Table 1's F/D: the 10 kHz sampled loop's half-sample delay
+#: ωT/2 = 0.03 rad at the closed-loop resonance (600 rad/s), magnified there by the peak: 5 %
+BODE_RTOL = 0.05
+#: Fig. 1's band [rad/s] where the tip follows the surface (|T| ≈ 1, no phase): a fact of the paper
+RIGID_BAND_RAD_PER_S = (0.1, 10.0)
 
-    dev_p = deviation(result, self.K_f / (1.0 + self.K_f) * self.preload_N)
-    claims.append(Claim("ramp in the time domain under P: the steady error is b·rate/(1 + K_f)",
-                        abs(dev_p - ramp_p) <= 0.02 * ramp_p,
-                        {"simulated_N": dev_p, "predicted_N": ramp_p}, "within 2 %", f"{SOURCE}, §3"))
-    pi = companions.get("PI")
-    if pi is not None:
-        dev_pi = deviation(pi, self.preload_N)
-        claims.append(Claim("ramp in the time domain under PI: no steady error", abs(dev_pi) <= 0.02 * ramp_p,
-                            {"simulated_N": dev_pi, "P_error_N": ramp_p}, "within 2 % of the P error", f"{SOURCE}, §3"))
-    lo, hi = self.rigid_band
-    wb = np.logspace(np.log10(lo), np.log10(hi), 50)
-    T = 1.0 - self._tf("P", K_f=self.K_f)(1j * wb) / tb.k_e  # the tip's motion over the surface's
-    dev_mag = float(np.max(np.abs(np.abs(T) - 1.0)))
-    dev_phase = float(np.degrees(np.max(np.abs(np.angle(T)))))
-    claims.append(Claim("below the contact resonance the tip follows the surface", dev_mag <= 0.01 and dev_phase <= 1.0,
-                        {"max_magnitude_deviation": dev_mag, "max_phase_deg": dev_phase, "band_rad_per_s": [lo, hi]},
-                        "|T| within 1 % of 1 and its phase within 1° over the band", f"{SOURCE}, Fig. 1"))
+
+def bode_response(sc, r: Result, rest: Result | None = None) -> np.ndarray:
+    """The simulated F/D [N/m, complex] at each of ``sc.omegas_rad_per_s``: a least-squares fit
+    of the true contact force (minus the run at rest ``rest``, if given) by a constant and
+    a sine and a cosine per frequency, from BODE_FIT_FROM_S on, over the surface's D = A sin ωt."""
+    t = r.t
+    F = r["h_true_surface"][:, 0]
+    if rest is not None:
+        F = F - rest["h_true_surface"][:, 0]
+    sel = t >= BODE_FIT_FROM_S
+    ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
+    cols = [np.ones(int(sel.sum()))]
+    for w in ws:
+        cols += [np.sin(w * t[sel]), np.cos(w * t[sel])]
+    c, *_ = np.linalg.lstsq(np.array(cols).T, F[sel], rcond=None)
+    # F = a sin ωt + b cos ωt = Im((a + i b) e^{iωt}) for D = A sin ωt = Im(A e^{iωt})
+    return (c[1::2] + 1j * c[2::2]) / sc.amplitude_m
+
+
+def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
+    needed = {"PI", "PI, surface at rest", "PD"}
+    if not needed <= set(companions):
+        return []
+    runs = {"P": (result, None), "PI": (companions["PI"], companions["PI, surface at rest"]), "PD": (companions["PD"], None)}
+    ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
+    claims = []
+    for kind, (r, rest) in runs.items():
+        H_sim = bode_response(sc, r, rest)
+        H_tab = np.array([complex(sc.table1(kind)(1j * w)) for w in ws])
+        err = np.abs(H_sim - H_tab) / np.abs(H_tab)
+        g = ", ".join(f"{k} = {v:g}" for k, v in sc.gains(kind).items())
+        claims.append(Claim.at_most(
+            f"{kind} ({g}): the simulated loop's response to surface motion is Table 1's F/D",
+            float(np.max(err)), BODE_RTOL, source=f"{SOURCE}, §3, Table 1 and Figs 4-6",
+            what="max over the frequencies of |F/D simulated − Table 1| / |Table 1|",
+            details={"omega_rad_per_s": ws, "magnitude_simulated_N_per_m": np.abs(H_sim),
+                     "magnitude_table1_N_per_m": np.abs(H_tab), "phase_simulated_deg": np.degrees(np.angle(H_sim)),
+                     "phase_table1_deg": np.degrees(np.angle(H_tab)), "relative_error": err}))
     return claims
 
 
-def lqr_claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-    q0, _ = self._design
+def _bode_claim(kind: str) -> str:
+    g = {"P": "K_f = 2", "PI": "K_f = 2, K_i = 20", "PD": "K_f = 2, K_d = 0.0005"}[kind]
+    return f"{kind} ({g}): the simulated loop's response to surface motion is Table 1's F/D"
+
+
+BODE_WITNESSES = tuple(
+    w for kind in ("P", "PI", "PD") for w in (
+        Witness(_bode_claim(kind), {"actuator_lag": True},
+                "the identified actuator pole at 1320 rad/s, absent from Table 1, adds 24° of lag at the 600 rad/s "
+                "resonance: at K_f = 2 the P and PI loops become unstable (poles +18 ± 560j), PD's peak sharpens "
+                "(−4.7 ± 569j)"),
+        Witness(_bode_claim(kind), {"sim.control_rate_hz": 1000.0},
+                "a 1 kHz loop's half-sample delay (0.3 rad at 600 rad/s) reshapes the resonance"),
+    ))
+
+
+# --- ohkami-2link-lqr ------------------------------------------------------------------------
+
+#: Fig. 13: "all the errors converge to zero within 2-3 seconds": the upper end [s]
+LQR_SETTLE_S = 3.0
+#: "taking less than a tenth of a second" [s]
+LQR_FORCE_TIME_S = 0.1
+#: "converged": joints within 1 mrad (3 % of the 32.5 mrad start error), y within 1 mm (2 % of
+#: its 5 cm), λ within 1 % of λ0 (2 % of... its 0.5 N start error: 0.06 N)
+LQR_BAND_Q_RAD, LQR_BAND_Y_M, LQR_BAND_LAMBDA = 1e-3, 1e-3, 0.01
+#: a "steady-state fluctuation": one wall period repeats the one before within 1 % of the joint swing
+LQR_PERIODIC_TOL = 0.01
+#: "y settles to within 5 [cm]" [m]
+LQR_Y_BAND_MOVING_M = 0.05
+#: "no appreciable error in the contact force": within 5 % of λ0
+LQR_LAMBDA_TOL_MOVING = 0.05
+
+
+def _settling_time(t: np.ndarray, err: np.ndarray, band: float) -> float:
+    """The last time [s] |err| exceeds band (t[0] if never): err (n,) or (n, k)."""
+    bad = np.any(np.abs(np.reshape(err, (t.size, -1))) > band, axis=1)
+    idx = np.nonzero(bad)[0]
+    return float(t[idx[-1]]) if idx.size else float(t[0])
+
+
+def lqr_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
+    q0, design = sc._design
+    t = result.t
     lam = -result["h_true_wall"][:, 0]
     y = result["p_tip"][:, 1]
-    late = result.t >= self.settle_time_s
-    e_q = float(np.max(np.abs(result["q"][late] - q0)))
-    e_l = float(np.max(np.abs(lam[late] - self.lam0)))
-    e_y = float(np.max(np.abs(y[late] - self.y0)))
-    k = int(round(self.force_time_s * self.sim.control_rate_hz))
-    e_l_early = float(np.max(np.abs(lam[k:] - self.lam0)))
+    settle = {"joints": _settling_time(t, result["q"] - q0, LQR_BAND_Q_RAD),
+              "y": _settling_time(t, y - sc.y0, LQR_BAND_Y_M),
+              "lambda": _settling_time(t, lam - sc.lam0, LQR_BAND_LAMBDA * sc.lam0)}
+    src = f"{SOURCE}, §6.4 and Fig. 13"
     claims = [
-        Claim("without wall motion all errors converge within 3 s and y reaches 1.3 m",
-              e_q <= 1e-3 and e_l <= 0.01 * self.lam0 and e_y <= 1e-3,
-              {"max_joint_error_rad": e_q, "max_force_error_N": e_l, "max_y_error_m": e_y,
-               "pole_real_parts": np.sort(self._design[1]["poles"].real)[:4].round(2).tolist()},
-              "after 3 s: joints within 1 mrad, λ within 1 %, y within 1 mm", f"{SOURCE}, Fig. 13"),
-        Claim("the force is regulated within 0.1 s", e_l_early <= 0.01 * self.lam0,
-              {"max_force_error_after_0.1_s_N": e_l_early, "start_error_N": float(abs(lam[0] - self.lam0))},
-              "λ within 1 % of λ0 from 0.1 s on", f"{SOURCE}, Fig. 13"),
+        Claim.at_most("without wall motion the force is regulated in under 0.1 s", settle["lambda"], LQR_FORCE_TIME_S,
+                      source=src, unit="s", what=f"the time λ last leaves {LQR_BAND_LAMBDA:.0%} of λ0",
+                      details={"start_error_N": abs(lam[0] - sc.lam0)}),
+        Claim.at_most("without wall motion all errors converge within 2-3 s and y reaches 1.3 m", max(settle.values()),
+                      LQR_SETTLE_S, source=src, unit="s",
+                      what=f"the last time a joint leaves {LQR_BAND_Q_RAD:g} rad, y {LQR_BAND_Y_M:g} m or λ "
+                           f"{LQR_BAND_LAMBDA:.0%} of λ0",
+                      details={"settling_time_s": settle, "weights_Q_y_Q_lambda_Q_z_R": [sc.Q_y, sc.Q_lambda, sc.Q_z, sc.R],
+                               "slowest_pole_real_parts": np.sort(design["poles"].real)[-4:-2]}),
     ]
     moving = companions.get("with the wall moving")
     if moving is not None:
         lam_m = -moving["h_true_wall"][:, 0]
         y_m = moving["p_tip"][:, 1]
-        period = 1.0 / self.wall_freq_hz
-        a = (moving.t >= self.settle_time_s) & (moving.t < self.settle_time_s + period)
-        b = (moving.t >= self.settle_time_s + period) & (moving.t < self.settle_time_s + 2 * period)
+        period = 1.0 / sc.wall_freq_hz
+        tm = moving.t
+        a = (tm >= LQR_SETTLE_S) & (tm < LQR_SETTLE_S + period)
+        b = (tm >= LQR_SETTLE_S + period) & (tm < LQR_SETTLE_S + 2 * period)
         m = min(a.sum(), b.sum())
-        periodic = float(np.max(np.abs(moving["q"][a][:m] - moving["q"][b][:m])))
+        change = float(np.max(np.abs(moving["q"][a][:m] - moving["q"][b][:m])))
         swing = float(np.ptp(moving["q"][a][:, 0]))
-        late_m = moving.t >= self.settle_time_s
+        late = tm >= LQR_SETTLE_S
         claims += [
-            Claim("with the wall moving the errors settle within 3 s into a steady fluctuation",
-                  periodic <= 0.01 * swing,
-                  {"period_to_period_joint_change_rad": periodic, "joint_1_swing_rad": swing},
-                  "one wall period after 3 s repeats the previous within 1 % of the joint swing", f"{SOURCE}, Fig. 13"),
-            Claim("y stays within 5 cm and the force error is small",
-                  float(np.max(np.abs(y_m[late_m] - self.y0))) <= 0.05
-                  and float(np.max(np.abs(lam_m[late_m] - self.lam0))) <= 0.05 * self.lam0,
-                  {"max_y_error_m": float(np.max(np.abs(y_m[late_m] - self.y0))),
-                   "max_force_error_N": float(np.max(np.abs(lam_m[late_m] - self.lam0)))},
-                  "after 3 s: |y − 1.3| ≤ 5 cm and λ within 5 % of λ0 (\"no appreciable force error\")",
-                  f"{SOURCE}, Fig. 13"),
+            Claim.at_most("with the wall moving the errors are regulated within 2-3 s, then a steady fluctuation",
+                          change / swing, LQR_PERIODIC_TOL, source=src,
+                          what=f"the joints' change from one wall period after {LQR_SETTLE_S:g} s to the next, over "
+                               "the joint-1 swing",
+                          details={"period_to_period_change_rad": change, "joint_1_swing_rad": swing}),
+            Claim.all_of("with the wall moving y stays within 5 cm and the force error is small", [
+                Claim.at_most("|y − 1.3 m| after 3 s", float(np.max(np.abs(y_m[late] - sc.y0))), LQR_Y_BAND_MOVING_M,
+                              source=src, unit="m"),
+                Claim.at_most("|λ − λ0| after 3 s", float(np.max(np.abs(lam_m[late] - sc.lam0))),
+                              LQR_LAMBDA_TOL_MOVING * sc.lam0, source=src, unit="N"),
+            ], source=src),
         ]
     return claims
+
+
+LQR_WITNESSES = (
+    Witness("without wall motion the force is regulated in under 0.1 s", {"Q_z": 1e-6, "R": 10.0},
+            "without weight on the force integral and with costly torque the force is left to the slow modes"),
+    Witness("without wall motion all errors converge within 2-3 s and y reaches 1.3 m", {"Q_y": 10.0, "R": 10.0},
+            "a design 10⁴ times cheaper on y relative to torque: its y mode settles in about 3.5 s"),
+    Witness("with the wall moving the errors are regulated within 2-3 s, then a steady fluctuation",
+            {"Q_y": 10.0, "R": 10.0}, "the slow design's transient is still decaying after 3 s"),
+    Witness("with the wall moving y stays within 5 cm and the force error is small", {"exosystem_feedforward": False},
+            "a controller blind to the wall's motion (no exosystem states) meets the 0.5 Hz wall as an unknown "
+            "disturbance"),
+)
 
 
 def nonlinear_feedback_claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -151,66 +205,125 @@ def robustness_claims(self, result: Result, companions: dict[str, Result]) -> li
     ]
 
 
-def experiment_claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-    needed = set(self.companions())
+# --- ohkami-experiment -----------------------------------------------------------------------
+
+#: the spike window: each turnaround ± (t_b/2 + this) [s]
+TURNAROUND_MARGIN_S = 0.05
+#: P's ramp error against the final value theorem on Table 1's P: the steady halves of 0.8 s
+#: ramps still carry a little of the turnaround's transient: 5 %
+RAMP_RTOL = 0.05
+#: "zero steady-state error to a ramp": PI at most 10 % of P's ramp error
+TYPE_II_RATIO_MAX = 0.1
+#: K_i read per second: "PI is P on these ramps": at least 90 % of P's ramp error
+LITERAL_RATIO_MIN = 0.9
+#: "succeeds in reducing the magnitude of the spikes": at least 2× below PI's
+SPIKE_REDUCTION_MIN = 2.0
+#: "significantly poorer performance": the advantage over PI at least halved
+DEGRADATION_MIN = 2.0
+#: Fig. 1 below the resonance: the compliant testbed's RMS force errors within 5 % of the kinematic link's
+RIGID_LIMIT_RTOL = 0.05
+#: Table 3's link: 0.0036 kg m² about the pivot, seen at the 0.23 m tip [kg]
+LINK_INERTIA_AT_TIP_KG = 0.0036 / 0.23**2
+#: the readings of eq. 9 on the compliant contact: (label, Ĵ [kg] or None for the identified J,
+#: cancel b, accelerometer cutoff [Hz] or None) → the verdict the claim states (True: stable)
+EQ9_READINGS = (
+    ("whole identified J and b, unfiltered accelerometer", None, True, None, False),
+    ("whole identified J and b, accelerometer at 50 Hz", None, True, 50.0, False),
+    ("whole identified J and b, accelerometer at 10 Hz", None, True, 10.0, False),
+    ("link inertia 0.068 kg, no damping, unfiltered", LINK_INERTIA_AT_TIP_KG, False, None, True),
+    ("link inertia 0.068 kg, no damping, accelerometer at 10 Hz", LINK_INERTIA_AT_TIP_KG, False, 10.0, True),
+    ("link inertia 0.068 kg, no damping, accelerometer at 50 Hz", LINK_INERTIA_AT_TIP_KG, False, 50.0, False),
+)
+
+
+def eq9_reading(sc, model_mass_kg, cancel_damping: bool, cutoff_hz):
+    """The compliant experiment under eq. 9 with this reading of Ĵ, b̂ and the accelerometer filter."""
+    from dataclasses import replace
+
+    return replace(sc, control="nonlinear", contact="compliant", model_mass_kg=model_mass_kg,
+                   cancel_damping=cancel_damping, accelerometer_cutoff_hz=cutoff_hz)
+
+
+def eq9_reading_max_pole(sc) -> float:
+    """The largest real part [rad/s] of the poles of F/X_e (:func:`compliant_disturbance_loop`) of
+    the experiment ``sc`` (compliant contact, eq. 9 with sc's Ĵ, b̂ and accelerometer filter)."""
+    J_hat, b_hat = sc.model
+    tf = compliant_disturbance_loop(sc.testbed, K_f=sc.K_f, K_i=sc.K_i_per_second, force_cutoff_hz=sc.force_cutoff_hz,
+                                    model_mass=J_hat, model_damping=b_hat, accelerometer_cutoff_hz=sc.accelerometer_cutoff_hz)
+    return float(np.max(np.asarray(tf.poles()).real))
+
+
+EXP_TYPE_II = "PI, with K_i read per sample (0.05 × 1 kHz), removes the ramp error (type II), leaving the turnarounds"
+EXP_LITERAL = "with K_i read literally (0.05 s⁻¹) PI is P on these ramps: the integral time (1 + K_f)/K_i ≫ a ramp"
+
+
+def experiment_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
+    needed = set(sc.companions())
     if not needed or not needed <= set(companions):
         return []
     c = companions
-    tb = self.testbed
-    v = self.plate_motion.ramp_velocity
+    tb = sc.testbed
+    v = sc.plate_motion.ramp_velocity
     predicted = abs(ramp_steady_state_force_error(disturbance_transfer_function(
-        "P", J=tb.J, b=tb.b, k_e=tb.k_e, K_f=self.K_f, actuator_pole=tb.actuator_pole), v))
-    e_p, e_pi, e_lit = self.ramp_error(result), self.ramp_error(c["PI"]), self.ramp_error(c["PI, K_i per second"])
-    spikes = {k: self.spike(c[k]) for k in ("PI", "nonlinear", "nonlinear, filtered accelerometer",
-                                             "nonlinear, parameter error")}
+        "P", J=tb.J, b=tb.b, k_e=tb.k_e, K_f=sc.K_f, actuator_pole=tb.actuator_pole), v))
+    e_p, e_pi, e_lit = sc.ramp_error(result), sc.ramp_error(c["PI"]), sc.ramp_error(c["PI, K_i per second"])
+    spikes = {k: sc.spike(c[k]) for k in ("PI", "nonlinear", "nonlinear, filtered accelerometer", "nonlinear, parameter error")}
     adv = {k: spikes["PI"] / max(spikes[k], 1e-15) for k in spikes if k != "PI"}
-    loss = {k: adv["nonlinear"] / adv[k] for k in ("nonlinear, filtered accelerometer", "nonlinear, parameter error")}
-    rigid = {
-        "P": (self.rms_error(c["P, compliant"]), self.rms_error(result)),
-        "PI": (self.rms_error(c["PI, compliant"]), self.rms_error(c["PI"])),
-    }
-    rigid_dev = {k: abs(a - b) / b for k, (a, b) in rigid.items()}
-    ramp_s = 0.5 * self.plate_period_s - self.plate_blend_s
-    integral_time = (1.0 + self.K_f) / self.K_i if self.K_i > 0 else float("inf")
-    cutoffs = (None, 50.0, self.filtered_accelerometer_cutoff_hz, 1.0)
-    poles = {("none" if fc is None else f"{fc:g} Hz"): float(np.max(compliant_disturbance_loop(
-        tb, K_f=self.K_f, K_i=self.K_i_per_second, force_cutoff_hz=self.force_cutoff_hz, model_mass=tb.J,
-        model_damping=tb.b, accelerometer_cutoff_hz=fc).poles().real)) for fc in cutoffs}
-    src = self.source
+    rigid = {"P": (sc.rms_error(c["P, compliant"]), sc.rms_error(result)),
+             "PI": (sc.rms_error(c["PI, compliant"]), sc.rms_error(c["PI"]))}
+    ramp_s = 0.5 * sc.plate_period_s - sc.plate_blend_s
+    integral_time = (1.0 + sc.K_f) / sc.K_i if sc.K_i > 0 else float("inf")
+    src = sc.source
+    verdicts = []
+    for label, mass, cancel, fc, stable in EQ9_READINGS:
+        pole = eq9_reading_max_pole(eq9_reading(sc, mass, cancel, fc))
+        verdicts.append(Claim.check(label, (pole < 0.0) == stable, {"max_real_pole_rad_per_s": fmt(pole)},
+                                    "stable (every pole in the left half-plane)" if stable else
+                                    "unstable (a right-half-plane pole)", source=src))
     return [
-        Claim("P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)",
-              abs(e_p - predicted) <= self.ramp_tolerance * predicted,
-              {"ramp_error_P_N": e_p, "predicted_N": predicted, "ramp_speed_m_per_s": v,
-               "relative_to_F_d": e_p / self.desired_force_N},
-              f"within {self.ramp_tolerance:.0%} of the final value theorem on Table 1's P", f"{SOURCE}, §3 and Fig. 10"),
-        Claim(f"PI, with K_i = {self.K_i:g} read {'per sample' if self.K_i_per_sample else 'per second'} "
-              f"({self.K_i_per_second:g} s⁻¹), removes the ramp error (type II), leaving the turnarounds",
-              e_pi <= self.type_ii_ratio_max * e_p,
-              {"ramp_error_PI_N": e_pi, "ramp_error_P_N": e_p, "ratio": e_pi / e_p,
-               "K_i_per_s": self.K_i_per_second, "integral_time_s": (1.0 + self.K_f) / self.K_i_per_second},
-              f"PI ≤ {self.type_ii_ratio_max:g} × P on the steady halves of the ramps, with K_i = "
-              f"{self.K_i:g} per sample at {self.sim.control_rate_hz:g} Hz", src),
-        Claim("with K_i = 0.05 s⁻¹ read literally PI is P on these ramps: the integral time (1 + K_f)/K_i ≫ a ramp",
-              e_lit >= self.literal_ratio_min * e_p,
-              {"ramp_error_PI_literal_N": e_lit, "ramp_error_P_N": e_p, "ratio": e_lit / e_p,
-               "integral_time_s": integral_time, "ramp_duration_s": ramp_s},
-              f"PI ≥ {self.literal_ratio_min:g} × P on the ramps", f"{SOURCE}, §3 (type II is a steady state)"),
-        Claim("the nonlinear law cuts the spikes where the acceleration is greatest",
-              adv["nonlinear"] >= self.spike_reduction_min,
-              {"turnaround_peak_error_N": spikes, "PI_over_nonlinear": adv["nonlinear"],
-               "peak_plate_acceleration_m_per_s2": self.plate_motion.peak_acceleration},
-              f"turnaround peak |e| at least {self.spike_reduction_min:g} × below PI's", src),
-        Claim("a filtered accelerometer or a 10 % parameter error gives much of that back",
-              all(x >= self.degradation_min for x in loss.values()),
-              {"advantage_PI_over": adv, "advantage_lost_factor": loss,
-               "accelerometer_cutoff_hz": self.filtered_accelerometer_cutoff_hz, "parameter_error": self.parameter_error},
-              f"each cuts the unfiltered advantage by at least {self.degradation_min:g} ×", src),
-        Claim("below the contact resonance the compliant testbed behaves as the kinematic link (P, PI)",
-              all(d <= self.rigid_limit_tolerance for d in rigid_dev.values()),
-              {"rms_error_compliant_vs_kinematic_N": rigid, "relative_difference": rigid_dev},
-              f"RMS force errors within {self.rigid_limit_tolerance:.0%}", f"{SOURCE}, §3 and Fig. 1"),
-        Claim("on the compliant contact eq. 9 fed by the tip's own sensors is unstable (exact J and b)",
-              all(p > 0.0 for p in poles.values()),
-              {"max_real_pole_by_accelerometer_cutoff_rad_per_s": poles},
-              "a right-half-plane pole of F/X_e at every accelerometer cutoff", f"{SOURCE}, §4 (the kinematic assumption)"),
+        Claim.within("P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)", e_p, predicted,
+                     rtol=RAMP_RTOL, unit="N", of="the final value theorem on Table 1's P", source=f"{SOURCE}, §3 and Fig. 10",
+                     details={"ramp_speed_m_per_s": v, "relative_to_F_d": e_p / sc.desired_force_N}),
+        Claim.at_most(EXP_TYPE_II, e_pi / e_p, TYPE_II_RATIO_MAX,
+                      what="PI's over P's mean |e| on the steady halves of the ramps", source=src,
+                      details={"ramp_error_PI_N": e_pi, "ramp_error_P_N": e_p, "K_i": sc.K_i,
+                               "K_i_per_sample": sc.K_i_per_sample, "K_i_per_s": sc.K_i_per_second}),
+        Claim.at_least(EXP_LITERAL, e_lit / e_p, LITERAL_RATIO_MIN,
+                       what="PI's (K_i per second) over P's ramp error", source=f"{SOURCE}, §3 (type II is a steady state)",
+                       details={"K_i_per_s": sc.K_i, "integral_time_s": integral_time, "ramp_duration_s": ramp_s}),
+        Claim.ratio_at_least("the nonlinear law cuts the spikes where the acceleration is greatest", spikes["PI"],
+                             spikes["nonlinear"], ratio=SPIKE_REDUCTION_MIN, labels=("PI's turnaround peak |e| [N]",
+                             "eq. 9's [N]"), source=src,
+                             details={"peak_plate_acceleration_m_per_s2": sc.plate_motion.peak_acceleration}),
+        Claim.all_of("a filtered accelerometer or a 10 % parameter error gives much of that back", [
+            Claim.ratio_at_least(f"accelerometer at {sc.filtered_accelerometer_cutoff_hz:g} Hz", adv["nonlinear"],
+                                 adv["nonlinear, filtered accelerometer"], ratio=DEGRADATION_MIN,
+                                 labels=("advantage unfiltered", "advantage filtered"), source=src),
+            Claim.ratio_at_least(f"Ĵ and b̂ {sc.parameter_error:+.0%}", adv["nonlinear"],
+                                 adv["nonlinear, parameter error"], ratio=DEGRADATION_MIN,
+                                 labels=("advantage exact", "advantage with the error"), source=src),
+        ], source=src),
+        Claim.all_of("below the contact resonance the compliant testbed behaves as the kinematic link (P, PI)", [
+            Claim.within(f"{k}: RMS force error, compliant against kinematic", a, b, rtol=RIGID_LIMIT_RTOL, unit="N",
+                         of="the kinematic link's", source=f"{SOURCE}, §3 and Fig. 1") for k, (a, b) in rigid.items()
+        ], source=f"{SOURCE}, §3 and Fig. 1"),
+        Claim.all_of("on the compliant contact eq. 9 fed by the tip's own sensors is stable or not by its reading",
+                     verdicts, source=f"{SOURCE}, §4 (the kinematic assumption)"),
     ]
+
+
+EXPERIMENT_WITNESSES = (
+    Witness("P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)", {"force_cutoff_hz": 0.2},
+            "a 0.2 Hz load cell makes the P loop's time constant (0.66 s) that of a ramp: the steady halves are "
+            "not steady"),
+    Witness(EXP_TYPE_II, {"K_i_per_sample": False}, "K_i = 0.05 s⁻¹: an integral time of 24 s against 0.8 s ramps"),
+    Witness(EXP_LITERAL, {"K_i": 0.5}, "K_i = 0.5 s⁻¹: an integral time of 2.4 s, no longer ≫ the 0.8 s ramps"),
+    Witness("the nonlinear law cuts the spikes where the acceleration is greatest", {"disturbance_feedback": False},
+            "without ξ̂ the 'nonlinear' run is PI"),
+    Witness("a filtered accelerometer or a 10 % parameter error gives much of that back",
+            {"filtered_accelerometer_cutoff_hz": 1000.0}, "a 1 kHz accelerometer filter is no filter at the turnarounds"),
+    Witness("below the contact resonance the compliant testbed behaves as the kinematic link (P, PI)", {"omega_n": 20.0},
+            "a contact resonance at 20 rad/s, inside the turnarounds' band: the contact is no longer rigid"),
+    Witness("on the compliant contact eq. 9 fed by the tip's own sensors is stable or not by its reading", {"zeta": 0.3},
+            "a contact damped at ζ = 0.3 keeps the 50 Hz link reading stable (−31 rad/s)"),
+)

@@ -8,19 +8,31 @@ import numpy as np
 from ...sim.result import Result
 
 
-def bode_figures(self, result: Result, companions: dict[str, Result]) -> dict:
+def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
+    """Figs 4–6: |F/D| of Table 1 for the paper's gains, with the simulated loops' points
+    (markers) on the curve of their gains; Fig. 1: the tip's motion over the surface's under P."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from .claims import RIGID_BAND_RAD_PER_S, bode_response
+
     w = np.logspace(0, 5, 2000)
+    simulated = {"P": (result, None)}
+    if {"PI", "PI, surface at rest", "PD"} <= set(companions):
+        simulated.update(PI=(companions["PI"], companions["PI, surface at rest"]), PD=(companions["PD"], None))
     figs = {}
     for kind, title in (("P", "Fig. 4: P control"), ("PI", "Fig. 5: PI control, K_f = 2"), ("PD", "Fig. 6: PD control, K_f = 2")):
         fig, ax = plt.subplots(figsize=(7, 4))
-        for label, k, _, tf in self._all():
+        for label, k, _, tf in sc._all():
             if k == kind:
                 ax.semilogx(w, 20 * np.log10(np.abs(tf(1j * w))), label=label)
+        if kind in simulated:
+            H = bode_response(sc, *simulated[kind])
+            g = ", ".join(f"{k} = {v:g}" for k, v in sc.gains(kind).items())
+            ax.semilogx(sc.omegas_rad_per_s, 20 * np.log10(np.abs(H)), "ko", mfc="none", ms=8,
+                        label=f"simulated loop ({g})")
         ax.set_xlabel("frequency [rad/s]")
         ax.set_ylabel("|F / D| [dB re 1 N/m]")
         ax.set_title(f"{title}: surface motion to contact force")
@@ -30,12 +42,14 @@ def bode_figures(self, result: Result, companions: dict[str, Result]) -> dict:
         figs[f"bode_{kind}"] = fig
     fig, ax = plt.subplots(figsize=(7, 4))
     wt = np.logspace(-2, 4, 2000)
-    T = 1.0 - self._tf("P", K_f=self.K_f)(1j * wt) / self.testbed.k_e
+    T = 1.0 - sc.table1("P")(1j * wt) / sc.testbed.k_e
     ax.semilogx(wt, 20 * np.log10(np.abs(T)))
+    ax.axvspan(*RIGID_BAND_RAD_PER_S, color="0.85", label="Fig. 1's band: the tip follows the surface")
     ax.set_xlabel("frequency [rad/s]")
     ax.set_ylabel("|tip / surface| [dB]")
-    ax.set_title(f"Fig. 1: the tip follows the surface (P, K_f = {self.K_f:g})")
+    ax.set_title(f"Fig. 1: the tip follows the surface (P, K_f = {sc.K_f:g})")
     ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     figs["tip_transfer"] = fig
     return figs

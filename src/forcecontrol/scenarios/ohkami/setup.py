@@ -26,7 +26,7 @@ from ...control import ConstrainedLQR, ExplicitForceControl
 from ...control.constrained_link import DisturbanceFeedbackForceControl
 from ...environments import LinearSpring, PlaneConstraint, PlaneContact
 from ...errors import ConfigError
-from ...profiles import Hold, Ramp, RoundedTriangle, Sine
+from ...profiles import Hold, Profile, RoundedTriangle, Sine
 from ...robots import LinearAxis, ohkami_2link, ohkami_testbed
 from ...sim import AccelerometerSpec, ActuatorSpec, ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
 from ...sim.result import Result
@@ -37,74 +37,120 @@ from . import figures as _figures
 SOURCE = "Ohkami, Matsunaga & Lakhani 1996"
 
 
+@dataclass(frozen=True)
+class MultiSine(Profile):
+    """s(t) = amplitude · Σ_k sin(ω_k t) [m]: the surface motion of the frequency-response runs,
+    several frequencies at once (one run per controller)."""
+
+    amplitude: float = 0.0
+    omegas_rad_per_s: tuple = ()
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        s = sd = sdd = 0.0
+        for w in self.omegas_rad_per_s:
+            sn, cs = np.sin(w * t), np.cos(w * t)
+            s, sd, sdd = s + sn, sd + w * cs, sdd - w * w * sn
+        a = self.amplitude
+        return (a * float(s), a * float(sd), a * float(sdd))
+
+
 @register
 @dataclass(frozen=True)
 class OhkamiBode(Scenario):
     """Disturbance rejection of P, PI and PD force control (Table 1) on the 1-link testbed
     (Table 3: ω_n = 340.8 rad/s, ζ = 0.1604, k_e = 1818 kgf/m; J = k_e/ω_n², b = 2ζω_nJ).
 
-    The claims are checked on the transfer functions from surface motion toward the robot
-    to contact force: DC gain 0, high-frequency asymptote k_e, low-frequency slope +20
-    dB/decade (P, PD) and +40 (PI), a resonant peak that falls as K_d rises, and the ramp:
-    zero steady force error under PI (type II), b·rate/(1 + K_f) under P (type I) — the
-    latter also in the time domain, where the simulated run (P control, the main run) and
-    its PI companion follow a surface ramping toward the link. Fig. 1: below the contact
-    resonance the tip follows the surface, |T| ≈ 1 with no phase, over about 0.1–10 rad/s.
-    Figures: the Bode magnitudes of Figs 4–6 and the tip-to-surface transfer of Fig. 1.
+    The simulated loop (the link J ẍ + b ẋ = u − F on the spring k_e, ``u = K_f e``,
+    ``+ K_i ∫e`` or ``+ K_d ė`` sampled at 10 kHz, an ideal actuator as in Table 1) under a
+    surface motion D(t) = amplitude · Σ sin(ω_k t) toward the link: the amplitude and
+    phase of the contact force at each ω_k (a least-squares fit) against Table 1's F/D,
+    for P (the main run), PI and PD (companions; PI minus its run with the surface at
+    rest, which removes the slow preload transient of its integral). Figures: the Bode
+    magnitudes of Figs 4–6 with the simulated points, and the tip-to-surface transfer of
+    Fig. 1. See docs/scenarios/ohkami-bode.md.
     """
 
     name = "ohkami-bode"
-    summary = "disturbance transfer functions of P, PI, PD force control: DC 0, asymptote k_e, slopes, peaks, ramp (Table 1)"
+    summary = "the simulated P, PI, PD force loops' response to surface motion against Table 1's F/D (Figs 4-6)"
     source = f"{SOURCE}, §3, Table 1, Figs 1 and 4-6"
+    witnesses = _claims.BODE_WITNESSES
 
-    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.0, control_rate_hz=10_000.0))
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=0.5, control_rate_hz=10_000.0))
     omega_n: float = 340.8
     zeta: float = 0.1604
     k_e_kgf_per_m: float = 1818.0
-    actuator_pole: float = 1320.0
+    actuator_pole: float = 1320.0  # [rad/s] Table 3's actuator pole (used only with actuator_lag)
+    actuator_lag: bool = False  # the simulated actuator: ideal (Table 1) or the identified lag
     K_f_values: tuple = (0.5, 1.0, 2.0, 5.0)  # Fig. 4
     K_i_values: tuple = (1.0, 5.0, 20.0)  # Fig. 5, with K_f = 2.0
     K_d_values: tuple = (0.0, 2e-4, 5e-4, 1e-3)  # Fig. 6, with K_f = 2.0
-    K_f: float = 2.0  # the proportional gain of the PI and PD plots and of the ramp runs
-    K_i: float = 20.0  # the ramp run's integral gain
-    ramp_rate: float = 0.01  # [m/s] the surface comes at the link
-    preload_N: float = 20.0
-    control: str = "P"  # the time-domain run: "P" (main) or "PI" (companion)
-    rigid_band: tuple = (0.1, 10.0)  # [rad/s] Fig. 1's band where the tip follows the surface
+    K_f: float = 2.0  # the simulated loops' proportional gain (the PI and PD plots' K_f)
+    K_i: float = 20.0  # [1/s] the simulated PI's integral gain (Fig. 5's largest)
+    K_d: float = 5e-4  # [s] the simulated PD's derivative gain (Fig. 6)
+    preload_N: float = 20.0  # F_d
+    amplitude_m: float = 5e-5  # of each sine of D
+    omegas_rad_per_s: tuple = (20.0, 200.0, 600.0, 2000.0)  # below, at and above the resonance
+    control: str = "P"  # this run: "P" (main), "PI" or "PD"
+    surface_moves: bool = True  # False: the PI reference run with the surface at rest
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("omega_n", "zeta", "k_e_kgf_per_m", "actuator_pole", "K_f", "K_i", "ramp_rate", "preload_N"):
+        for name in ("omega_n", "zeta", "k_e_kgf_per_m", "actuator_pole", "K_f", "K_i", "K_d", "preload_N",
+                     "amplitude_m"):
             positive(getattr(self, name), name)
-        if self.control not in ("P", "PI"):
-            raise ConfigError(f"control: expected 'P' or 'PI', got {self.control!r}")
+        if self.control not in ("P", "PI", "PD"):
+            raise ConfigError(f"control: expected 'P', 'PI' or 'PD', got {self.control!r}")
         if len(self.K_d_values) < 2 or any(b <= a for a, b in zip(self.K_d_values, self.K_d_values[1:])):
             raise ConfigError(f"K_d_values: expected at least two increasing gains, got {list(self.K_d_values)}")
+        if not self.omegas_rad_per_s or any(not w > 0 for w in self.omegas_rad_per_s):
+            raise ConfigError(f"omegas_rad_per_s: expected positive frequencies, got {list(self.omegas_rad_per_s)}")
+        if self.sim.duration <= _claims.BODE_FIT_FROM_S:
+            raise ConfigError(f"sim.duration: expected more than the fit's start {_claims.BODE_FIT_FROM_S} s, "
+                              f"got {self.sim.duration}")
 
     @property
     def testbed(self) -> ContactTestbed:
         return ContactTestbed(self.omega_n, self.zeta, self.k_e_kgf_per_m * KGF, self.actuator_pole)
 
+    def gains(self, kind: str) -> dict[str, float]:
+        """The simulated loop's gains for ``kind`` ("P", "PI", "PD")."""
+        return {"P": {"K_f": self.K_f}, "PI": {"K_f": self.K_f, "K_i": self.K_i},
+                "PD": {"K_f": self.K_f, "K_d": self.K_d}}[kind]
+
     def _tf(self, kind: str, **gains):
         tb = self.testbed
         return disturbance_transfer_function(kind, J=tb.J, b=tb.b, k_e=tb.k_e, **gains)
 
+    def table1(self, kind: str):
+        """Table 1's F/D [N/m] at the simulated loop's gains (ideal actuator)."""
+        return self._tf(kind, **self.gains(kind))
+
+    @property
+    def surface_motion(self) -> MultiSine:
+        """D(t), the surface's motion toward the link [m]."""
+        return MultiSine(self.amplitude_m, tuple(float(w) for w in self.omegas_rad_per_s))
+
     def companions(self) -> dict[str, Scenario]:
-        return {"PI": replace(self, control="PI")} if self.control == "P" else {}
+        if self.control != "P" or not self.surface_moves:
+            return {}
+        return {"PI": replace(self, control="PI"), "PI, surface at rest": replace(self, control="PI", surface_moves=False),
+                "PD": replace(self, control="PD")}
 
     def build(self) -> SimulationSetup:
         tb = self.testbed
-        # the surface (rest position F_d/k_e behind the link) comes at it at ramp_rate: s(t) = −rate t
+        D = self.surface_motion
+        # the surface's rest position F_d/k_e behind the link; the plane coordinate s = −D
+        motion = replace(D, amplitude=-D.amplitude) if self.surface_moves else Hold()
         wall = PlaneContact("surface", "tip", [1, 0, 0], [-self.preload_N / tb.k_e, 0, 0], LinearSpring(tb.k_e),
-                            motion=Ramp(-self.ramp_rate, start=0.5))
-        gains = dict(K_f=self.K_f, K_i=self.K_i if self.control == "PI" else 0.0)
-        ctrl = ExplicitForceControl(LinearAxis(tb.J, tb.b), "tip", normal=[1, 0, 0], **gains)
+                            motion=motion)
+        ctrl = ExplicitForceControl(LinearAxis(tb.J, tb.b), "tip", normal=[1, 0, 0], **self.gains(self.control))
         plan = ReferencePlan(wrench_origin=(self.preload_N, 0, 0, 0, 0, 0))
+        actuators = ActuatorSpec(tau_limits=None, lag_time_constant=1.0 / tb.actuator_pole) if self.actuator_lag else ActuatorSpec()
         return SimulationSetup(
             plant=Plant(LinearAxis(tb.J, tb.b), [wall]), controller=ctrl, reference=ReferenceGenerator(plan), q0=[0.0],
             duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz, integrator=self.sim.integrator,
             substeps=self.sim.substeps, force_sensors=[ForceSensorSpec("ft", "tip")], seed=self.seed,
-            log_frames=("tip",),
+            log_frames=("tip",), actuators=actuators,
             metadata={"primary": {"contact": "surface", "normal": [1.0, 0.0, 0.0], "frame": "tip", "t_step": 0.0}},
         )
 
@@ -118,7 +164,7 @@ class OhkamiBode(Scenario):
     def linear_models(self) -> dict[str, ct.LTI]:
         """The force loops of every plotted case (Figs 4–6), broken at the force error:
         ``L = k_e C / (J s² + b s + k_e)`` (:func:`~forcecontrol.analysis.linear_models.explicit_force_open_loop`),
-        with the ideal actuator of Table 1 as in the claims and the simulated run; 1 + L = 0
+        with the ideal actuator of Table 1 as in the claims and the simulated runs; 1 + L = 0
         is the characteristic equation of each F/D."""
         tb = self.testbed
         return {f"force loop at the force error, {label}": explicit_force_open_loop(kind, J=tb.J, b=tb.b, k_e=tb.k_e, **g)
@@ -139,12 +185,17 @@ class OhkamiTwoLinkLQR(Scenario):
     the tip's height y, by LQR on the linearised constrained dynamics augmented with
     z = ∫δλ and the wall's exosystem (eqs 27–51). Linearised at (x, y, λ) = (0, 1.3, 6);
     start at (0, 1.25, 5.5). Main run without wall motion; companion with
-    Φ = x − 0.05 sin(πt) (0.05 m, 0.5 Hz). The weights Q (on y, δλ, z) and R are fields.
+    Φ = x − 0.05 sin(πt) (0.05 m, 0.5 Hz). The weights Q (on y, δλ, z) and R are fields
+    (the paper gives none). Claims (Fig. 13): still wall, the force regulated in under
+    0.1 s and every error settled within 3 s; moving wall, a steady fluctuation after 3 s
+    with y within 5 cm and no appreciable force error. See docs/scenarios/ohkami-2link-lqr.md.
     """
 
     name = "ohkami-2link-lqr"
     summary = "2-link arm on a moving wall: LQR with force integral and exosystem regulates y and λ (Figs 12-13)"
     source = f"{SOURCE}, §6.4, Figs 12-13"
+    witnesses = _claims.LQR_WITNESSES
+    witness_base = {"sim.control_rate_hz": 500.0}  # half the cost; every claim holds there too
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=7.0))
     y0: float = 1.3  # [m] the linearisation point's height
@@ -158,16 +209,16 @@ class OhkamiTwoLinkLQR(Scenario):
     Q_lambda: float = 1.0
     Q_z: float = 100.0
     R: float = 1e-3
-    settle_time_s: float = 3.0
-    force_time_s: float = 0.1
+    exosystem_feedforward: bool = True  # the controller knows the wall's motion (the exosystem states)
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("y0", "lam0", "y_start", "wall_amplitude_m", "wall_freq_hz", "Q_y", "Q_lambda", "Q_z", "R",
-                     "settle_time_s", "force_time_s"):
+        for name in ("y0", "lam0", "y_start", "wall_amplitude_m", "wall_freq_hz", "Q_y", "Q_lambda", "Q_z", "R"):
             positive(getattr(self, name), name)
-        if self.sim.duration < self.settle_time_s + 2.0 / self.wall_freq_hz:
-            raise ConfigError(f"sim.duration: expected at least settle_time_s + two wall periods, got {self.sim.duration}")
+        need = _claims.LQR_SETTLE_S + 2.0 / self.wall_freq_hz
+        if self.sim.duration < need:
+            raise ConfigError(f"sim.duration: expected at least {need:g} s (the paper's 3 s and two wall periods), "
+                              f"got {self.sim.duration}")
 
     def companions(self) -> dict[str, Scenario]:
         return {} if self.disturbance else {"with the wall moving": replace(self, disturbance=True)}
@@ -194,7 +245,8 @@ class OhkamiTwoLinkLQR(Scenario):
         # the start's force: the actuators hold the rest torque of λ_start at the start pose
         st = arm.state(q_start, qd_start, ["tip"])
         tau_start = st.h - st.frame("tip").J[:1].T @ np.array([self.lam_start])
-        ctrl = ConstrainedLQR(ohkami_2link(), "tip", q0=q0, tau0=design["tau0"], lam0=self.lam0, K=design["K"], motion=motion)
+        ctrl = ConstrainedLQR(ohkami_2link(), "tip", q0=q0, tau0=design["tau0"], lam0=self.lam0, K=design["K"],
+                              motion=motion if self.exosystem_feedforward else Hold())
         wall = PlaneConstraint("wall", "tip", [1.0, 0.0, 0.0], motion=motion)
         return SimulationSetup(
             plant=Plant(arm, constraints=[wall]), controller=ctrl, reference=ReferenceGenerator(
@@ -322,63 +374,25 @@ class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
 @register
 @dataclass(frozen=True)
 class OhkamiExperiment(Scenario):
-    """§5, Fig. 10: the testbed's link holds a contact force while the plate drive moves
-    the plate in a ramp-like way, under P (K_f = 0.2), PI (K_f = 0.2, K_i = 0.05) and the
-    disturbance feedback linearisation of eq. 9; force sensor and accelerometer filtered.
-
-    The testbed (Table 3 as read by :class:`ContactTestbed`): effective mass
-    J = k_e/ω_n² = 0.1535 kg and damping b = 2ζω_nJ = 16.8 N s/m at the tip (a
-    :class:`LinearAxis` along the plate normal: the §3 model, J ẍ + b ẋ = u − F),
-    actuator lag at 1320 rad/s, force sensor low-passed at ``force_cutoff_hz`` (50 Hz),
-    a 1 kHz control loop. The plate (chosen, plausible for the linear drive): a
-    :class:`RoundedTriangle` of ±1 cm, period 2 s, turnarounds of 0.2 s — the "sinusoidal
-    reference that comes out ramp-like": 21.3 mm/s ramps, 0.43 m/s² at the turnarounds.
-    F_d = 10 N (about 1 kgf, inside the 0–5 kgf load cell).
-
-    Two contacts. ``contact = "kinematic"`` (the main runs) holds the tip on the plate
-    (§4's assumption; a :class:`PlaneConstraint`); ``"compliant"`` presses it on the plate
-    through k_e = 1818 kgf/m (a :class:`PlaneContact`, the §3 model). At the plate's
-    frequencies (≈ 3 rad/s, ≪ ω_n) they agree (Fig. 1): F/X_e of Table 1 tends, as
-    k_e → ∞, to ``−s² (J s + b) / ((1 + K_f) s + K_i)`` (PI; K_i = 0 for P), the kinematic
-    link's ``e = −ξ/(1 + K_f + K_i/s)`` with ``ξ = −(J ẍ_e + b ẋ_e)``.
-
-    What the simulation shows, and why (the claims; measured values of the default run):
-
-    - P: on the steady halves of the ramps the force error is the damping force
-      b v/(1 + K_f) = 0.297 N (3 % of F_d), as the final value theorem on Table 1's P
-      says (type I). It comes from the identified damping b, not from the compliance:
-      on an undamped link the ramp error vanishes and P ≈ PI.
-    - PI with K_i = 0.05 s⁻¹ read literally is P on these ramps (0.985 × P): type II
-      decays the ramp error as exp(−K_i t/(1 + K_f)), a 24 s time constant against 0.8 s
-      ramps; zero steady error is a limit the ramps never reach. Fig. 10's "PI performs
-      better" needs an integral time well below a ramp: we read the paper's 0.05 as a
-      gain on the sum of the sampled errors (K_i Σ e_k, as a digital controller writes
-      it), i.e. 0.05 × 1 kHz = 50 s⁻¹ (``K_i_per_sample``; the paper gives no loop rate —
-      1 kHz is our choice). Then PI removes the ramp error (to 1e-11 N) and leaves spikes
-      at the turnarounds, where the speed reverses (0.133 N peak).
-    - The nonlinear law (the controller's model: J and b; ξ̂ = −(b q̇ + J a_m)) cuts
-      those spikes 49× on the kinematic contact (the residual, 2.7 mN, is the actuator
-      lag, the force filter and the sampling); a 10 Hz accelerometer filter
-      (``filtered_accelerometer_cutoff_hz``) leaves 14× (the advantage lost 3.5×), a
-      +10 % error on J and b (``parameter_error``) 9.6× (lost 5.2×).
-    - Below the contact resonance the compliant testbed gives the kinematic link's RMS
-      force errors to 0.06 % (P) and 1.2 % (PI).
-    - On the compliant contact eq. 9 is not meaningful: the tip accelerometer and encoder
-      measure the link's own motion, so ξ̂ cancels the link's own inertia and damping —
-      positive feedback that leaves the contact mode undamped. With the exact J and b
-      the loop has a right-half-plane pole at every accelerometer cutoff (+211 rad/s
-      unfiltered, +50 at 10 Hz, +27 at 1 Hz: :func:`compliant_disturbance_loop`), and
-      the simulation diverges. The §4 law needs the plate's motion, which the tip
-      measures only where the contact is kinematic; its results here are therefore the
-      kinematic contact's.
-
-    The plate starts at rest in the middle of a turnaround, so its acceleration steps
-    there (the transient at ``plate_start_s``); every measurement window starts after it.
+    """§5, Fig. 10: the testbed's link holds F_d = 10 N while the plate moves in a ramp-like
+    way (a :class:`RoundedTriangle`, ±1 cm, period 2 s, 0.2 s turnarounds), under P
+    (K_f = 0.2, the main run), PI (K_f = 0.2, K_i = 0.05, read per sample at 1 kHz, and
+    literally per second) and PI with eq. 9's disturbance feedback (ξ̂ = −(b̂ ẋ + Ĵ a_m)).
+    The testbed of Table 3 at the tip (J = k_e/ω_n², b = 2ζω_nJ, actuator pole 1320 rad/s,
+    force sensor at 50 Hz, a :class:`LinearAxis`), held on the plate (``contact =
+    "kinematic"``, §4's assumption) or pressed on it through k_e (``"compliant"``, §3).
+    Claims: P's ramp error b v/(1 + K_f); PI's type II; the literal K_i; the spikes cut by
+    eq. 9 and given back by a filtered accelerometer or a parameter error; the compliant
+    testbed as the kinematic link below its resonance; eq. 9 on the compliant contact,
+    stable or not by the reading of Ĵ, b̂ and the accelerometer filter. See
+    docs/scenarios/ohkami-experiment.md.
     """
 
     name = "ohkami-experiment"
     summary = "Fig. 10: P, PI and disturbance feedback on the testbed under ramp-like plate motion, filtered sensors"
     source = f"{SOURCE}, §5, Fig. 10 (with §3, Table 1 and §4, eq. 9)"
+    witnesses = _claims.EXPERIMENT_WITNESSES
+    witness_base = {"plate_start_s": 0.2, "sim.duration": 1.4}  # one ramp and one turnaround after the start
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.5, control_rate_hz=1000.0))
     omega_n: float = 340.8
@@ -396,25 +410,22 @@ class OhkamiExperiment(Scenario):
     force_cutoff_hz: float = 50.0
     control: str = "P"  # this run: "P", "PI" or "nonlinear" (PI + eq. 9)
     contact: str = "kinematic"  # or "compliant"
-    accelerometer_cutoff_hz: float | None = None  # this run's
-    model_error: float = 0.0  # this run's relative error of the controller's J and b
+    disturbance_feedback: bool = True  # the "nonlinear" runs feed back ξ̂ (False: they are PI)
+    accelerometer_cutoff_hz: float | None = None  # the nonlinear runs' accelerometer filter (None: none)
+    model_error: float = 0.0  # the nonlinear runs' relative error of Ĵ and b̂
+    model_mass_kg: float | None = None  # Ĵ [kg]: None, the identified J; e.g. the link's own 0.068
+    cancel_damping: bool = True  # b̂ = b (True) or 0
     filtered_accelerometer_cutoff_hz: float = 10.0  # the filtered companion's
     parameter_error: float = 0.1  # the parameter-error companion's
-    ramp_tolerance: float = 0.05  # P's ramp error against b v/(1 + K_f)
-    type_ii_ratio_max: float = 0.1  # "zero steady-state error to a ramp": PI ≤ 10 % of P
-    literal_ratio_min: float = 0.9  # K_i = 0.05 s⁻¹: PI within 10 % of P
-    spike_reduction_min: float = 2.0  # "reducing the magnitude of the spikes": ≥ 2× below PI
-    degradation_min: float = 2.0  # "significantly poorer": the advantage at least halved
-    rigid_limit_tolerance: float = 0.05  # compliant against kinematic RMS error
-    turnaround_margin_s: float = 0.05  # the spike window: the turnaround ± this
 
     def __post_init__(self) -> None:
         super().__post_init__()
         for name in ("omega_n", "zeta", "k_e_kgf_per_m", "actuator_pole", "desired_force_N", "plate_amplitude_m",
                      "plate_period_s", "plate_blend_s", "K_f", "force_cutoff_hz", "filtered_accelerometer_cutoff_hz",
-                     "parameter_error", "ramp_tolerance", "type_ii_ratio_max", "literal_ratio_min",
-                     "spike_reduction_min", "degradation_min", "rigid_limit_tolerance", "turnaround_margin_s"):
+                     "parameter_error"):
             positive(getattr(self, name), name)
+        if self.model_mass_kg is not None:
+            positive(self.model_mass_kg, "model_mass_kg")
         positive(self.K_i, "K_i", allow_zero=True)
         positive(self.plate_start_s, "plate_start_s", allow_zero=True)
         if self.control not in ("P", "PI", "nonlinear"):
@@ -447,7 +458,7 @@ class OhkamiExperiment(Scenario):
         return self.K_i * (self.sim.control_rate_hz if self.K_i_per_sample else 1.0)
 
     def companions(self) -> dict[str, Scenario]:
-        if (self.control, self.contact, self.accelerometer_cutoff_hz, self.model_error) != ("P", "kinematic", None, 0.0):
+        if (self.control, self.contact) != ("P", "kinematic"):
             return {}
         nl = replace(self, control="nonlinear")
         return {
@@ -469,20 +480,31 @@ class OhkamiExperiment(Scenario):
         else:  # the plate's rest surface F_d/k_e behind the tip's rest position
             plate = PlaneContact("plate", "tip", n, -self.desired_force_N / tb.k_e * n, LinearSpring(tb.k_e), motion=motion)
             plant = Plant(LinearAxis(tb.J, tb.b, axis=n), [plate])
-        k = 1.0 + self.model_error
+        J_hat, b_hat = self.model
         ctrl = DisturbanceFeedbackForceControl(
-            LinearAxis(tb.J * k, tb.b * k, axis=n), "tip", normal=n, K_p=self.K_f,
-            K_i=self.K_i_per_second if self.control != "P" else 0.0, nonlinear=self.control == "nonlinear")
+            LinearAxis(J_hat, b_hat, axis=n), "tip", normal=n, K_p=self.K_f,
+            K_i=self.K_i_per_second if self.control != "P" else 0.0,
+            nonlinear=self.control == "nonlinear" and self.disturbance_feedback)
         F_d = self.desired_force_N
         return SimulationSetup(
             plant=plant, controller=ctrl, reference=ReferenceGenerator(ReferencePlan(wrench_origin=(F_d, 0, 0, 0, 0, 0))),
             q0=[motion(0.0)[0]], tau0=[F_d], duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz,
             integrator=self.sim.integrator, substeps=self.sim.substeps, seed=self.seed,
             force_sensors=[ForceSensorSpec("ft", "tip", cutoff_hz=self.force_cutoff_hz)],
-            accelerometers=[AccelerometerSpec("acc", "tip", cutoff_hz=self.accelerometer_cutoff_hz)],
+            accelerometers=[AccelerometerSpec("acc", "tip", cutoff_hz=self.accelerometer_cutoff_hz
+                                              if self.control == "nonlinear" else None)],
             actuators=ActuatorSpec(tau_limits=None, lag_time_constant=1.0 / tb.actuator_pole), log_frames=("tip",),
             metadata={"primary": {"contact": "plate", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
         )
+
+    @property
+    def model(self) -> tuple[float, float]:
+        """(Ĵ [kg], b̂ [N s/m]) of the controller's model: the identified J (or ``model_mass_kg``)
+        and b (or 0 without ``cancel_damping``), times 1 + ``model_error``."""
+        tb = self.testbed
+        k = 1.0 + self.model_error
+        J = tb.J if self.model_mass_kg is None else self.model_mass_kg
+        return J * k, (tb.b if self.cancel_damping else 0.0) * k
 
     def linear_models(self) -> dict[str, ct.LTI]:
         """This run's force loop, broken at the measured force error (actuator lag, force
@@ -490,13 +512,13 @@ class OhkamiExperiment(Scenario):
         from the tip's own sensors: :func:`~forcecontrol.analysis.linear_models.testbed_force_open_loop`).
         On the compliant contact 1 + L = 0 is the denominator of :func:`compliant_disturbance_loop`."""
         tb = self.testbed
-        k = 1.0 + self.model_error
-        nonlinear = self.control == "nonlinear"
+        J_hat, b_hat = self.model
+        nonlinear = self.control == "nonlinear" and self.disturbance_feedback
         K_i = self.K_i_per_second if self.control != "P" else 0.0
         L = testbed_force_open_loop(
             J=tb.J, b=tb.b, k_e=tb.k_e if self.contact == "compliant" else None, actuator_pole=tb.actuator_pole,
             K_f=self.K_f, K_i=K_i, force_cutoff_hz=self.force_cutoff_hz,
-            model_mass=tb.J * k if nonlinear else 0.0, model_damping=tb.b * k if nonlinear else 0.0,
+            model_mass=J_hat if nonlinear else 0.0, model_damping=b_hat if nonlinear else 0.0,
             accelerometer_cutoff_hz=self.accelerometer_cutoff_hz)
         return {f"{self.control} force loop at the force error, {self.contact} contact": L}
 
@@ -504,7 +526,7 @@ class OhkamiExperiment(Scenario):
 
     def _turnarounds(self) -> list[float]:
         """Centres of the turnarounds after the start whose spike window lies in the run [s]."""
-        half, w = 0.5 * self.plate_period_s, 0.5 * self.plate_blend_s + self.turnaround_margin_s
+        half, w = 0.5 * self.plate_period_s, 0.5 * self.plate_blend_s + _claims.TURNAROUND_MARGIN_S
         out, c = [], self.plate_start_s + half
         while c + w < self.sim.duration:
             out.append(c)
@@ -534,7 +556,7 @@ class OhkamiExperiment(Scenario):
 
     def spike(self, r: Result) -> float:
         """Peak |e| [N] within the turnarounds (± turnaround_margin_s), where |ẍ_e| is largest."""
-        w = 0.5 * self.plate_blend_s + self.turnaround_margin_s
+        w = 0.5 * self.plate_blend_s + _claims.TURNAROUND_MARGIN_S
         sel = np.zeros(r.t.size, dtype=bool)
         for c in self._turnarounds():
             sel |= np.abs(r.t - c) <= w
