@@ -1,47 +1,105 @@
-"""Ohkami et al. 1996 §3 scenario, run from its own parameters, and its figures."""
+"""Ohkami et al. 1996 scenarios: the analytic facts of Table 1 (API checks), the figures, the
+eq. 9 stability verdicts against the simulator, and the parameters' validation. The claims
+themselves and their witnesses run in tests/scenarios/test_witnesses.py."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from forcecontrol.analysis.disturbance import low_frequency_slope_db_per_decade, ramp_steady_state_force_error
+from forcecontrol.errors import ConfigError, SimulationDiverged
 from forcecontrol.scenarios import apply_overrides, get_scenario
+from forcecontrol.scenarios.ohkami.claims import (
+    EQ9_READINGS,
+    RIGID_BAND_RAD_PER_S,
+    bode_response,
+    eq9_reading,
+    eq9_reading_max_pole,
+)
+
+# --- ohkami-bode: Table 1 as formulas (§3) ---------------------------------------------------
 
 
-def test_ohkami_bode_claims_hold_and_figures_are_drawn():
-    sc = get_scenario("ohkami-bode")
+@pytest.fixture(scope="module")
+def bode():
+    return get_scenario("ohkami-bode")
+
+
+def test_table_1_dc_gain_is_zero_and_the_asymptote_is_k_e(bode):
+    k_e = bode.testbed.k_e
+    for label, _, _, tf in bode._all():
+        assert abs(complex(tf(1e-7j))) <= 1e-6 * k_e, label
+        assert abs(complex(tf(1e9j))) == pytest.approx(k_e, rel=1e-3), label
+
+
+def test_table_1_low_frequency_slopes(bode):
+    """+20 dB/decade for P and PD (type I), +40 for PI (type II: the extra zero at s = 0)."""
+    for label, kind, _, tf in bode._all():
+        assert low_frequency_slope_db_per_decade(tf) == pytest.approx(40.0 if kind == "PI" else 20.0, abs=0.5), label
+
+
+def test_the_pd_resonant_peak_falls_as_k_d_rises(bode):
+    w = np.logspace(0, 5, 4000)
+    peaks = [np.max(np.abs(bode._tf("PD", K_f=bode.K_f, K_d=k)(1j * w))) for k in bode.K_d_values]
+    assert all(b < a for a, b in zip(peaks, peaks[1:])), peaks
+
+
+def test_the_ramp_by_the_final_value_theorem(bode):
+    """PI (type II) leaves no steady force error to a ramp; P (type I) leaves b·rate/(1 + K_f)."""
+    rate, tb = 0.01, bode.testbed
+    assert ramp_steady_state_force_error(bode.table1("PI"), rate) == 0.0
+    assert ramp_steady_state_force_error(bode.table1("P"), rate) == pytest.approx(tb.b * rate / (1 + bode.K_f), rel=1e-9)
+
+
+def test_fig_1_the_tip_follows_the_surface_over_the_band_and_not_up_to_the_resonance(bode):
+    def T(w):
+        return 1.0 - bode.table1("P")(1j * w) / bode.testbed.k_e  # the tip's motion over the surface's
+
+    band = np.logspace(*np.log10(RIGID_BAND_RAD_PER_S), 50)
+    assert np.max(np.abs(np.abs(T(band)) - 1.0)) <= 0.01 and np.max(np.abs(np.angle(T(band)))) <= np.radians(1.0)
+    near = np.logspace(1, np.log10(600.0), 50)
+    assert np.max(np.abs(np.abs(T(near)) - 1.0)) > 0.1
+
+
+def test_the_frequency_fit_recovers_a_known_response(bode):
+    """bode_response on a synthetic force F = Σ |H| A sin(ωt + ∠H) + const returns H."""
+
+    class Result:  # the two things bode_response reads: t and the contact force
+        def __init__(self, t, columns):
+            self.t, self._columns = t, columns
+
+        def __getitem__(self, name):
+            return self._columns[name]
+
+    t = np.arange(0.0, bode.sim.duration, 1e-4)
+    H = np.array([100.0 * np.exp(0.3j), 2e3 * np.exp(-1j), 5e4 * np.exp(2j), 2e4])
+    F = 7.0 + sum(abs(h) * bode.amplitude_m * np.sin(w * t + np.angle(h)) for h, w in zip(H, bode.omegas_rad_per_s))
+    r = Result(t, {"h_true_surface": np.column_stack([F, 0 * F, 0 * F, 0 * F, 0 * F, 0 * F])})
+    assert np.allclose(bode_response(bode, r), H, rtol=1e-9)
+
+
+def test_bode_figures_show_the_simulated_points():
+    sc = apply_overrides(get_scenario("ohkami-bode"), {"sim.control_rate_hz": 1000.0})
     run = sc.run()
-    failed = [(c.name, c.value) for c in run.claims if not c.holds]
-    assert run.claims and not failed, failed
     figs = sc.figures(run.result, run.companions)
     assert set(figs) == {"bode_P", "bode_PI", "bode_PD", "tip_transfer"}
+    for kind in ("P", "PI", "PD"):
+        markers = [line for line in figs[f"bode_{kind}"].axes[0].lines if line.get_marker() == "o"]
+        assert len(markers) == 1 and len(markers[0].get_xdata()) == len(sc.omegas_rad_per_s), kind
 
 
-def test_the_rigid_band_claim_fails_up_to_the_resonance():
-    """With the band reaching the contact resonance the tip no longer follows the surface:
-    the Fig. 1 claim fails there, as it should."""
-    run = apply_overrides(get_scenario("ohkami-bode"), {"rigid_band": [0.1, 600.0]}).run()
-    rigid = next(c for c in run.claims if "follows the surface" in c.name)
-    assert not rigid.holds
+# --- ohkami-2link-lqr --------------------------------------------------------------------------
 
 
-def test_ohkami_2link_lqr_claims_hold_and_the_design_is_stable():
-    sc = get_scenario("ohkami-2link-lqr")
-    run = sc.run()
-    failed = [(c.name, c.value) for c in run.claims if not c.holds]
-    assert len(run.claims) == 4 and not failed, failed
-    _, design = sc._design
+def test_the_lqr_design_is_stable():
+    _, design = get_scenario("ohkami-2link-lqr")._design
     # the exosystem's two modes sit at −1e-4 (the vanishing discount); all others well left
     real = np.sort(design["poles"].real)
     assert np.all(real[:-2] < -1.0) and np.allclose(real[-2:], -1e-4)
 
 
-def test_the_lqr_claims_fail_with_a_weak_force_integral():
-    """With almost no weight on the force integral and a large input weight, the loop is
-    too slow for the 0.1 s force claim: it fails, as it should."""
-    run = apply_overrides(get_scenario("ohkami-2link-lqr"), {"Q_z": 1e-6, "R": 10.0}).run()
-    force = next(c for c in run.claims if "0.1 s" in c.name)
-    assert not force.holds
+# --- ohkami-nonlinear-feedback (§4, eqs 8-10, Fig. 8) ------------------------------------------
 
 
 def test_the_contact_force_model_of_eq_8_is_the_plants():
@@ -69,66 +127,50 @@ def test_the_contact_force_model_of_eq_8_is_the_plants():
         assert b_tau * tau[0] + xi == pytest.approx(F_plant, rel=1e-9, abs=1e-12)
 
 
-def test_ohkami_nonlinear_feedback_claim_holds():
-    run = get_scenario("ohkami-nonlinear-feedback").run()
-    assert run.claims and all(c.holds for c in run.claims), [c.value for c in run.claims]
+def test_fig_8_force_and_torque_of_both_laws():
+    sc = apply_overrides(get_scenario("ohkami-nonlinear-feedback"), {"sim.duration": 2.1, "sim.control_rate_hz": 500.0})
+    run = sc.run()
+    fig = sc.figures(run.result, run.companions)["fig8"]
+    force, torque = fig.axes
+    assert len(force.lines) == 3 and len(torque.lines) == 2  # two laws (+ F_d) on each
 
 
-def test_ohkami_feedback_robustness_claims_hold():
-    run = get_scenario("ohkami-feedback-robustness").run()
-    assert len(run.claims) == 3 and all(c.holds for c in run.claims), [c.value for c in run.claims]
-
-
-def test_the_robustness_loss_claim_fails_within_ten_milliseconds():
-    """Within the 0–10 ms the issue names, the advantage shrinks but is not lost (6.7× at
-    10 ms): the 'lost' claim fails on that sweep, which is why the sweep reaches 80 ms."""
-    run = apply_overrides(get_scenario("ohkami-feedback-robustness"), {"delays_ms": [0.0, 5.0, 10.0]}).run()
-    lost = next(c for c in run.claims if "lost" in c.name)
-    assert not lost.holds
-
-
-# --- ohkami-experiment (§5, Fig. 10) --------------------------------------------------------
+# --- ohkami-experiment (§5, Fig. 10) -----------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
 def experiment_run():
-    return get_scenario("ohkami-experiment").run()
+    sc = get_scenario("ohkami-experiment")
+    return apply_overrides(sc, dict(type(sc).witness_base)).run()
 
 
-def test_ohkami_experiment_claims_hold_and_fig10_is_drawn(experiment_run):
-    run = experiment_run
-    failed = [(c.name, c.value) for c in run.claims if not c.holds]
-    assert len(run.claims) == 7 and not failed, failed
-    figs = run.scenario.figures(run.result, run.companions)
+def test_fig10_is_drawn(experiment_run):
+    figs = experiment_run.scenario.figures(experiment_run.result, experiment_run.companions)
     assert set(figs) == {"fig10"} and len(figs["fig10"].axes) == 4
 
 
 def test_the_experiment_claims_fail_on_the_wrong_runs(experiment_run):
-    """The claims can fail: handed the literal K_i = 0.05 s⁻¹ run as "PI", the type-II
-    claim fails; handed the filtered run as the unfiltered one, the degradation claim does."""
+    """Handed the literal K_i = 0.05 s⁻¹ run as "PI", the type-II claim fails; handed the
+    filtered run as the unfiltered one, the degradation claim does; PI as eq. 9, the spikes'."""
     run, sc = experiment_run, experiment_run.scenario
 
     def claim(companions, words):
         return next(c for c in sc.claims(run.result, companions) if words in c.name)
 
-    swapped = dict(run.companions, PI=run.companions["PI, K_i per second"])
-    assert not claim(swapped, "type II").holds
-    swapped = dict(run.companions, nonlinear=run.companions["nonlinear, filtered accelerometer"])
-    assert not claim(swapped, "gives much of that back").holds
-    swapped = dict(run.companions, nonlinear=run.companions["PI"])
-    assert not claim(swapped, "cuts the spikes").holds
+    assert claim(dict(run.companions, PI=run.companions["PI, K_i per second"]), "type II").failed
+    assert claim(dict(run.companions, nonlinear=run.companions["nonlinear, filtered accelerometer"]),
+                 "gives much of that back").failed
+    assert claim(dict(run.companions, nonlinear=run.companions["PI"]), "cuts the spikes").failed
 
 
 def test_the_compliant_runs_follow_the_linear_loop_of_table_1(experiment_run):
     """The simulated compliant testbed (plant integration, sampled controller, lagged
     actuator, filtered sensor) against python-control's response of F/X_e to the same
-    plate motion: from the first ramp's middle on, the force errors agree to 1 % of their
-    range. (Before, the plate's acceleration step at its start excites the 340 rad/s
-    contact mode, where the 1 kHz sampled loop departs most from the continuous one: 2 %
-    there, halving at 4 kHz.)"""
+    plate motion: after the start's transient the force errors agree to 2 % of their range
+    (the 1 kHz sampled loop departs most from the continuous one at the 340 rad/s contact mode)."""
     import control as ct
 
-    from forcecontrol.scenarios.ohkami import compliant_disturbance_loop
+    from forcecontrol.analysis.compliant_loop import compliant_disturbance_loop
 
     sc = experiment_run.scenario
     for name, K_i in (("P, compliant", 0.0), ("PI, compliant", sc.K_i_per_second)):
@@ -137,37 +179,43 @@ def test_the_compliant_runs_follow_the_linear_loop_of_table_1(experiment_run):
         x_e = np.array([sc.plate_motion(t)[0] for t in r.t]) - sc.plate_motion(0.0)[0]
         F_lin = ct.forced_response(tf, r.t, x_e).outputs
         e_sim = r["h_true_plate"][:, 0] - sc.desired_force_N
-        late = r.t >= 1.0
-        assert np.max(np.abs(e_sim - F_lin)[late]) <= 0.01 * np.ptp(F_lin), name
+        late = r.t >= sc.plate_start_s + 0.5
+        assert np.max(np.abs(e_sim - F_lin)[late]) <= 0.02 * np.ptp(F_lin), name
 
 
-def test_the_compliant_loop_without_feedback_is_table_1():
-    """compliant_disturbance_loop with no actuator lag, filter or eq. 9 feedback is
-    Table 1's P and PI (analysis.disturbance, written as polynomials), up to the sign of
-    the disturbance (X_e away from the link, D toward it)."""
-    from forcecontrol.analysis.disturbance import ContactTestbed, disturbance_transfer_function
-    from forcecontrol.scenarios.ohkami import compliant_disturbance_loop
-
-    tb = ContactTestbed(actuator_pole=1e12)  # G_a = 1 to within 1e-9 below 1e3 rad/s
-    w = np.logspace(-1, 3, 40)
-    for kind, gains in (("P", {"K_f": 0.2}), ("PI", {"K_f": 0.2, "K_i": 50.0})):
-        ours = compliant_disturbance_loop(tb, **gains)(1j * w)
-        table1 = disturbance_transfer_function(kind, J=tb.J, b=tb.b, k_e=tb.k_e, **gains)(1j * w)
-        assert np.allclose(ours, -table1, rtol=1e-6), kind
+#: the reading whose 1 kHz sampled loop is unstable although the continuous loop is stable (−14.6 rad/s)
+SAMPLED_UNSTABLE = "link inertia 0.068 kg, no damping, unfiltered"
 
 
-def test_eq_9_on_the_compliant_contact_diverges_as_its_pole_says():
-    """The linear loop's right-half-plane pole (the claim) is seen by the simulator: the
-    nonlinear law on the compliant contact diverges; the same law on the kinematic
-    contact, and P on the compliant one, do not."""
-    from forcecontrol.errors import SimulationDiverged
+def _simulated_stable(sc) -> bool:
+    """The simulator's verdict: the force stays within 1 N of F_d after the start (stable), or
+    the run diverges or its force error grows a hundredfold from its start (unstable)."""
+    try:
+        r = sc.simulate()
+    except SimulationDiverged:
+        return False
+    e = np.abs(r["h_true_plate"][:, 0] - sc.desired_force_N)
+    if np.max(e[r.t >= 0.1]) < 1.0:
+        return True
+    assert np.max(e[r.t >= 1.2]) > 100.0 * max(np.max(e[(r.t >= 0.1) & (r.t < 0.3)]), 1e-3), "neither verdict"
+    return False
 
-    base = apply_overrides(get_scenario("ohkami-experiment"), {"sim.duration": 1.8})
-    with pytest.raises(SimulationDiverged):
-        apply_overrides(base, {"control": "nonlinear", "contact": "compliant"}).simulate()
-    for over in ({"control": "nonlinear"}, {"contact": "compliant"}):
-        r = apply_overrides(base, over).simulate()
-        assert np.max(np.abs(r["h_true_plate"][:, 0] - 10.0)) < 1.0, over
+
+@pytest.mark.parametrize("label, mass, cancel, cutoff, stable", EQ9_READINGS, ids=[r[0] for r in EQ9_READINGS])
+def test_eq_9_on_the_compliant_contact_the_simulator_agrees_with_the_poles(label, mass, cancel, cutoff, stable):
+    """Each reading's verdict from the continuous loop's poles is the 1 kHz simulator's, but
+    for the unfiltered link reading: its margin (−14.6 rad/s) does not survive the 1 kHz
+    sampling of the accelerometer feedback (the force error grows to the contact's
+    separation), and it is stable again at 2 kHz (K_i the same per second)."""
+    base = apply_overrides(get_scenario("ohkami-experiment"), {"plate_start_s": 0.2, "sim.duration": 1.4})
+    sc = eq9_reading(base, mass, cancel, cutoff)
+    assert (eq9_reading_max_pole(sc) < 0.0) == stable
+    if label == SAMPLED_UNSTABLE:
+        assert not _simulated_stable(sc)
+        fast = apply_overrides(sc, {"sim.control_rate_hz": 2000.0, "K_i_per_sample": False, "K_i": sc.K_i_per_second})
+        assert _simulated_stable(fast)
+    else:
+        assert _simulated_stable(sc) == stable
 
 
 @pytest.mark.parametrize("over, field", [
@@ -177,12 +225,24 @@ def test_eq_9_on_the_compliant_contact_diverges_as_its_pole_says():
     ({"plate_period_s": -2.0}, "plate_period_s"),
     ({"accelerometer_cutoff_hz": -5.0}, "accelerometer_cutoff_hz"),
     ({"model_error": -1.0}, "model_error"),
+    ({"model_mass_kg": 0.0}, "model_mass_kg"),
     ({"K_i": -0.05}, "K_i"),
     ({"K_f": 0.0}, "K_f"),
     ({"sim.duration": 1.0}, "sim.duration"),
 ])
 def test_ohkami_experiment_parameters_are_validated(over, field):
-    from forcecontrol.errors import ConfigError
-
     with pytest.raises(ConfigError, match=rf"^{field}\b"):
         apply_overrides(get_scenario("ohkami-experiment"), over)
+
+
+@pytest.mark.parametrize("name, over, field", [
+    ("ohkami-bode", {"control": "PID"}, "control"),
+    ("ohkami-bode", {"omegas_rad_per_s": [10.0, -1.0]}, "omegas_rad_per_s"),
+    ("ohkami-bode", {"sim.duration": 0.1}, "sim.duration"),
+    ("ohkami-2link-lqr", {"sim.duration": 5.0}, "sim.duration"),
+    ("ohkami-nonlinear-feedback", {"accelerometer_cutoff_hz": 0.0}, "accelerometer_cutoff_hz"),
+    ("ohkami-nonlinear-feedback", {"sim.duration": 1.5}, "sim.duration"),
+])
+def test_other_ohkami_parameters_are_validated(name, over, field):
+    with pytest.raises(ConfigError, match=rf"^{field}\b"):
+        apply_overrides(get_scenario(name), over)

@@ -30,11 +30,6 @@ PENDING: set[str] = {
     "demo-impedance-planar",
 
     # Ohkami, Matsunaga & Lakhani 1996
-    "ohkami-2link-lqr",
-    "ohkami-bode",
-    "ohkami-experiment",
-    "ohkami-feedback-robustness",
-    "ohkami-nonlinear-feedback",
 
     # Park & Khatib 2005
     "park-khatib-moving",

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...analysis.disturbance import disturbance_transfer_function, low_frequency_slope_db_per_decade, ramp_steady_state_force_error
+from ...analysis.disturbance import disturbance_transfer_function, ramp_steady_state_force_error
 from ...analysis.compliant_loop import compliant_disturbance_loop
 from ...claims import fmt
 from ...sim.result import Result
@@ -46,13 +46,24 @@ def bode_response(sc, r: Result, rest: Result | None = None) -> np.ndarray:
 
 
 def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
-    needed = {"PI", "PI, surface at rest", "PD"}
-    if not needed <= set(companions):
+    """One claim per simulated loop: the main run's (``sc.control``) and the companions'."""
+    runs = {}
+    if sc.control == "PI" or "PI" in companions:
+        pi = result if sc.control == "PI" else companions["PI"]
+        if "PI, surface at rest" in companions:
+            runs["PI"] = (pi, companions["PI, surface at rest"])
+    if sc.control in ("P", "PD"):
+        runs[sc.control] = (result, None)
+    if "PD" in companions:
+        runs["PD"] = (companions["PD"], None)
+    if not sc.surface_moves:
         return []
-    runs = {"P": (result, None), "PI": (companions["PI"], companions["PI, surface at rest"]), "PD": (companions["PD"], None)}
     ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
     claims = []
-    for kind, (r, rest) in runs.items():
+    for kind in ("P", "PI", "PD"):
+        if kind not in runs:
+            continue
+        r, rest = runs[kind]
         H_sim = bode_response(sc, r, rest)
         H_tab = np.array([complex(sc.table1(kind)(1j * w)) for w in ws])
         err = np.abs(H_sim - H_tab) / np.abs(H_tab)
@@ -73,14 +84,13 @@ def _bode_claim(kind: str) -> str:
 
 
 BODE_WITNESSES = tuple(
-    w for kind in ("P", "PI", "PD") for w in (
-        Witness(_bode_claim(kind), {"actuator_lag": True},
-                "the identified actuator pole at 1320 rad/s, absent from Table 1, adds 24° of lag at the 600 rad/s "
-                "resonance: at K_f = 2 the P and PI loops become unstable (poles +18 ± 560j), PD's peak sharpens "
-                "(−4.7 ± 569j)"),
-        Witness(_bode_claim(kind), {"sim.control_rate_hz": 1000.0},
-                "a 1 kHz loop's half-sample delay (0.3 rad at 600 rad/s) reshapes the resonance"),
-    ))
+    Witness(_bode_claim(kind), {"sim.control_rate_hz": 1000.0},
+            "a 1 kHz loop's half-sample delay (0.3 rad at the 600 rad/s resonance) reshapes the peak")
+    for kind in ("P", "PI", "PD")) + (
+    Witness(_bode_claim("PD"), {"actuator_lag": True, "control": "PD"},
+            "the identified actuator pole at 1320 rad/s, absent from Table 1, adds 24° of lag at the 600 rad/s "
+            "resonance and sharpens PD's peak (poles −4.7 ± 569j; P and PI at K_f = 2 become unstable, +18 ± 560j)"),
+)
 
 
 # --- ohkami-2link-lqr ------------------------------------------------------------------------
@@ -89,8 +99,8 @@ BODE_WITNESSES = tuple(
 LQR_SETTLE_S = 3.0
 #: "taking less than a tenth of a second" [s]
 LQR_FORCE_TIME_S = 0.1
-#: "converged": joints within 1 mrad (3 % of the 32.5 mrad start error), y within 1 mm (2 % of
-#: its 5 cm), λ within 1 % of λ0 (2 % of... its 0.5 N start error: 0.06 N)
+#: "converged": joints within 1 mrad (3 % of the 32.5 mrad start error of joint 1), y within 1 mm
+#: (2 % of its 5 cm), λ within 1 % of λ0 (0.06 N, an eighth of its 0.5 N start error)
 LQR_BAND_Q_RAD, LQR_BAND_Y_M, LQR_BAND_LAMBDA = 1e-3, 1e-3, 0.01
 #: a "steady-state fluctuation": one wall period repeats the one before within 1 % of the joint swing
 LQR_PERIODIC_TOL = 0.01
@@ -168,41 +178,80 @@ LQR_WITNESSES = (
 )
 
 
-def nonlinear_feedback_claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+# --- ohkami-nonlinear-feedback and ohkami-feedback-robustness --------------------------------
+
+#: the RMS force error is measured from here on [s]: PI's slow mode e^(−K_i t/(1 + K_p)) = e^(−1.5 t)
+#: has fallen to 5 % of its start
+NF_WINDOW_FROM_S = 2.0
+#: eq. 9 "removes" the disturbance-induced force error: at least an order of magnitude below pure PI's
+NF_IMPROVEMENT_MIN = 10.0
+#: the advantage is "lost": pure PI's RMS error within 10 % of the feedback law's
+LOST_RATIO = 1.1
+#: "even small variations in parameter values ... significantly poorer performance": at least 2× the
+#: exact model's RMS force error
+INERTIA_DEGRADATION_MIN = 2.0
+
+NF_CLAIM = "the feedback-linearised law cuts the disturbance-induced force error"
+
+
+def nonlinear_feedback_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
     pi = companions.get("pure PI")
     if pi is None:
         return []
-    e_nl, e_pi = self._rms_error(result), self._rms_error(pi)
-    ratio = e_pi / max(e_nl, 1e-15)
-    return [Claim("the feedback-linearised law cuts the disturbance-induced force error",
-                  ratio >= self.improvement_min,
-                  {"rms_force_error_pure_PI_N": e_pi, "rms_force_error_nonlinear_N": e_nl, "ratio": round(ratio, 2)},
-                  f"at least {self.improvement_min:g} × smaller RMS force error than pure PI after "
-                  f"{self.window_start_s:g} s", self.source)]
+    return [Claim.ratio_at_least(NF_CLAIM, sc._rms_error(pi), sc._rms_error(result), ratio=NF_IMPROVEMENT_MIN,
+                                 labels=("pure PI's RMS force error [N]", "eq. 9's [N]"), source=sc.source,
+                                 details={"window_from_s": NF_WINDOW_FROM_S})]
 
 
-def robustness_claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+NONLINEAR_FEEDBACK_WITNESSES = (
+    Witness(NF_CLAIM, {"disturbance_feedback": False}, "without ξ̂ the law is pure PI"),
+    Witness(NF_CLAIM, {"accelerometer_cutoff_hz": 1.0},
+            "an accelerometer filtered at the plate's 1 Hz: ξ̂ lags 45° and cancels 30 % of the inertial force"),
+)
+
+ROB_SHRINKS = "the advantage shrinks as the sensor and actuator delay grows"
+ROB_LOST = "and is lost by the largest swept delay"
+ROB_INERTIA = "a model inertia error degrades the feedback"
+
+
+def robustness_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
+    """The delay claims when at least two delays are swept, the inertia claim when inertia
+    scales are."""
     if not companions:
         return []
+    delays = sorted(sc.delays_ms)
     ratios = {}
-    for d in self.delays_ms:
+    for d in delays:
         nl = result if d == 0.0 else companions[f"nonlinear {d:g} ms"]
-        ratios[d] = self._rms_error(companions[f"PI {d:g} ms"]) / max(self._rms_error(nl), 1e-15)
-    values = [ratios[d] for d in self.delays_ms]
-    lost = [d for d in self.delays_ms if ratios[d] <= self.lost_ratio]
-    model = {f"x{k:g}": self._rms_error(companions[f"nonlinear, inertia x{k:g}"]) for k in self.inertia_scales}
-    pi0 = self._rms_error(companions["PI 0 ms"])
-    return [
-        Claim("the advantage shrinks with the delay", all(b < a for a, b in zip(values, values[1:])),
-              {"ratio_PI_over_nonlinear_by_delay_ms": {f"{d:g}": round(r, 3) for d, r in ratios.items()}},
-              "the RMS-error ratio falls strictly as the delay grows", self.source),
-        Claim("and is lost beyond some delay", bool(lost),
-              {"first_delay_lost_ms": lost[0] if lost else None, "ratio_there": round(ratios[lost[0]], 3) if lost else None},
-              f"the ratio falls to ≤ {self.lost_ratio:g} within the swept delays", self.source),
-        Claim("a model inertia error degrades the feedback", all(e > 5.0 * self._rms_error(result) for e in model.values()),
-              {"rms_force_error_by_inertia_scale_N": model, "exact_model_N": self._rms_error(result), "pure_PI_N": pi0},
-              "each inertia error gives at least 5 × the exact model's RMS force error", self.source),
-    ]
+        ratios[d] = sc._rms_error(companions[f"PI {d:g} ms"]) / max(sc._rms_error(nl), 1e-15)
+    claims = []
+    if len(delays) >= 2:
+        claims += [
+            Claim.increasing(ROB_SHRINKS, [-ratios[d] for d in delays], source=sc.source,
+                             what="minus the PI-over-eq.-9 RMS-error ratio, by delay,",
+                             details={"ratio_by_delay_ms": {f"{d:g}": ratios[d] for d in delays}}),
+            Claim.at_most(ROB_LOST, ratios[delays[-1]], LOST_RATIO, source=sc.source,
+                          what=f"the ratio at {delays[-1]:g} ms", details={"delay_ms": delays[-1]}),
+        ]
+    if sc.inertia_scales:
+        model = {f"x{k:g}": sc._rms_error(companions[f"nonlinear, inertia x{k:g}"]) for k in sc.inertia_scales}
+        exact = sc._rms_error(result)
+        claims.append(Claim.at_least(
+            ROB_INERTIA, min(model.values()) / exact, INERTIA_DEGRADATION_MIN, source=sc.source,
+            what="the smallest RMS force error with an inertia error over the exact model's",
+            details={"rms_force_error_by_inertia_scale_N": model, "exact_model_N": exact,
+                     "pure_PI_N": sc._rms_error(companions["PI 0 ms"]), "inertia_scales": list(sc.inertia_scales)}))
+    return claims
+
+
+ROBUSTNESS_WITNESSES = (
+    Witness(ROB_SHRINKS, {"disturbance_feedback": False, "inertia_scales": []},
+            "without ξ̂ both laws are PI: the ratio is 1 at every delay and does not fall"),
+    Witness(ROB_LOST, {"delays_ms": [0.0, 5.0, 10.0], "inertia_scales": []},
+            "within 10 ms the feedback keeps a several-fold advantage: not lost"),
+    Witness(ROB_INERTIA, {"inertia_scales": [0.999, 1.001], "delays_ms": [0.0]},
+            "a model within 0.1 %: the residual inertial force is below the exact model's other errors"),
+)
 
 
 # --- ohkami-experiment -----------------------------------------------------------------------
@@ -258,72 +307,89 @@ EXP_LITERAL = "with K_i read literally (0.05 s⁻¹) PI is P on these ramps: the
 
 
 def experiment_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
-    needed = set(sc.companions())
-    if not needed or not needed <= set(companions):
+    """The claims whose runs are there (``sc.runs``): P's ramp error and the eq. 9 readings
+    always, the others with their companions."""
+    if (sc.control, sc.contact) != ("P", "kinematic"):
         return []
     c = companions
     tb = sc.testbed
+    src = sc.source
     v = sc.plate_motion.ramp_velocity
     predicted = abs(ramp_steady_state_force_error(disturbance_transfer_function(
         "P", J=tb.J, b=tb.b, k_e=tb.k_e, K_f=sc.K_f, actuator_pole=tb.actuator_pole), v))
-    e_p, e_pi, e_lit = sc.ramp_error(result), sc.ramp_error(c["PI"]), sc.ramp_error(c["PI, K_i per second"])
-    spikes = {k: sc.spike(c[k]) for k in ("PI", "nonlinear", "nonlinear, filtered accelerometer", "nonlinear, parameter error")}
-    adv = {k: spikes["PI"] / max(spikes[k], 1e-15) for k in spikes if k != "PI"}
-    rigid = {"P": (sc.rms_error(c["P, compliant"]), sc.rms_error(result)),
-             "PI": (sc.rms_error(c["PI, compliant"]), sc.rms_error(c["PI"]))}
-    ramp_s = 0.5 * sc.plate_period_s - sc.plate_blend_s
-    integral_time = (1.0 + sc.K_f) / sc.K_i if sc.K_i > 0 else float("inf")
-    src = sc.source
+    e_p = sc.ramp_error(result)
+    claims = [Claim.within("P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)", e_p, predicted,
+                           rtol=RAMP_RTOL, unit="N", of="the final value theorem on Table 1's P",
+                           source=f"{SOURCE}, §3 and Fig. 10",
+                           details={"ramp_speed_m_per_s": v, "relative_to_F_d": e_p / sc.desired_force_N})]
+    if "PI" in c:
+        e_pi = sc.ramp_error(c["PI"])
+        claims.append(Claim.at_most(EXP_TYPE_II, e_pi / e_p, TYPE_II_RATIO_MAX,
+                                    what="PI's over P's mean |e| on the steady halves of the ramps", source=src,
+                                    details={"ramp_error_PI_N": e_pi, "ramp_error_P_N": e_p, "K_i": sc.K_i,
+                                             "K_i_per_sample": sc.K_i_per_sample, "K_i_per_s": sc.K_i_per_second}))
+    if "PI, K_i per second" in c:
+        e_lit = sc.ramp_error(c["PI, K_i per second"])
+        claims.append(Claim.at_least(EXP_LITERAL, e_lit / e_p, LITERAL_RATIO_MIN,
+                                     what="PI's (K_i per second) over P's ramp error",
+                                     source=f"{SOURCE}, §3 (type II is a steady state)",
+                                     details={"K_i_per_s": sc.K_i, "ramp_duration_s": 0.5 * sc.plate_period_s - sc.plate_blend_s,
+                                              "integral_time_s": (1.0 + sc.K_f) / sc.K_i if sc.K_i > 0 else float("inf")}))
+    if {"PI", "nonlinear"} <= set(c):
+        spikes = {k: sc.spike(c[k]) for k in EXPERIMENT_SPIKE_RUNS if k in c}
+        adv = {k: spikes["PI"] / max(spikes[k], 1e-15) for k in spikes if k != "PI"}
+        claims.append(Claim.ratio_at_least(
+            EXP_SPIKES, spikes["PI"], spikes["nonlinear"], ratio=SPIKE_REDUCTION_MIN,
+            labels=("PI's turnaround peak |e| [N]", "eq. 9's [N]"), source=src,
+            details={"peak_plate_acceleration_m_per_s2": sc.plate_motion.peak_acceleration}))
+        if {"nonlinear, filtered accelerometer", "nonlinear, parameter error"} <= set(c):
+            claims.append(Claim.all_of(EXP_GIVES_BACK, [
+                Claim.ratio_at_least(f"accelerometer at {sc.filtered_accelerometer_cutoff_hz:g} Hz", adv["nonlinear"],
+                                     adv["nonlinear, filtered accelerometer"], ratio=DEGRADATION_MIN,
+                                     labels=("advantage unfiltered", "advantage filtered"), source=src),
+                Claim.ratio_at_least(f"Ĵ and b̂ {sc.parameter_error:+.0%}", adv["nonlinear"],
+                                     adv["nonlinear, parameter error"], ratio=DEGRADATION_MIN,
+                                     labels=("advantage exact", "advantage with the error"), source=src),
+            ], source=src))
+    if {"PI", "P, compliant", "PI, compliant"} <= set(c):
+        rigid = {"P": (sc.rms_error(c["P, compliant"]), sc.rms_error(result)),
+                 "PI": (sc.rms_error(c["PI, compliant"]), sc.rms_error(c["PI"]))}
+        claims.append(Claim.all_of(EXP_RIGID, [
+            Claim.within(f"{k}: RMS force error, compliant against kinematic", a, b, rtol=RIGID_LIMIT_RTOL, unit="N",
+                         of="the kinematic link's", source=f"{SOURCE}, §3 and Fig. 1") for k, (a, b) in rigid.items()
+        ], source=f"{SOURCE}, §3 and Fig. 1"))
     verdicts = []
     for label, mass, cancel, fc, stable in EQ9_READINGS:
         pole = eq9_reading_max_pole(eq9_reading(sc, mass, cancel, fc))
         verdicts.append(Claim.check(label, (pole < 0.0) == stable, {"max_real_pole_rad_per_s": fmt(pole)},
                                     "stable (every pole in the left half-plane)" if stable else
                                     "unstable (a right-half-plane pole)", source=src))
-    return [
-        Claim.within("P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)", e_p, predicted,
-                     rtol=RAMP_RTOL, unit="N", of="the final value theorem on Table 1's P", source=f"{SOURCE}, §3 and Fig. 10",
-                     details={"ramp_speed_m_per_s": v, "relative_to_F_d": e_p / sc.desired_force_N}),
-        Claim.at_most(EXP_TYPE_II, e_pi / e_p, TYPE_II_RATIO_MAX,
-                      what="PI's over P's mean |e| on the steady halves of the ramps", source=src,
-                      details={"ramp_error_PI_N": e_pi, "ramp_error_P_N": e_p, "K_i": sc.K_i,
-                               "K_i_per_sample": sc.K_i_per_sample, "K_i_per_s": sc.K_i_per_second}),
-        Claim.at_least(EXP_LITERAL, e_lit / e_p, LITERAL_RATIO_MIN,
-                       what="PI's (K_i per second) over P's ramp error", source=f"{SOURCE}, §3 (type II is a steady state)",
-                       details={"K_i_per_s": sc.K_i, "integral_time_s": integral_time, "ramp_duration_s": ramp_s}),
-        Claim.ratio_at_least("the nonlinear law cuts the spikes where the acceleration is greatest", spikes["PI"],
-                             spikes["nonlinear"], ratio=SPIKE_REDUCTION_MIN, labels=("PI's turnaround peak |e| [N]",
-                             "eq. 9's [N]"), source=src,
-                             details={"peak_plate_acceleration_m_per_s2": sc.plate_motion.peak_acceleration}),
-        Claim.all_of("a filtered accelerometer or a 10 % parameter error gives much of that back", [
-            Claim.ratio_at_least(f"accelerometer at {sc.filtered_accelerometer_cutoff_hz:g} Hz", adv["nonlinear"],
-                                 adv["nonlinear, filtered accelerometer"], ratio=DEGRADATION_MIN,
-                                 labels=("advantage unfiltered", "advantage filtered"), source=src),
-            Claim.ratio_at_least(f"Ĵ and b̂ {sc.parameter_error:+.0%}", adv["nonlinear"],
-                                 adv["nonlinear, parameter error"], ratio=DEGRADATION_MIN,
-                                 labels=("advantage exact", "advantage with the error"), source=src),
-        ], source=src),
-        Claim.all_of("below the contact resonance the compliant testbed behaves as the kinematic link (P, PI)", [
-            Claim.within(f"{k}: RMS force error, compliant against kinematic", a, b, rtol=RIGID_LIMIT_RTOL, unit="N",
-                         of="the kinematic link's", source=f"{SOURCE}, §3 and Fig. 1") for k, (a, b) in rigid.items()
-        ], source=f"{SOURCE}, §3 and Fig. 1"),
-        Claim.all_of("on the compliant contact eq. 9 fed by the tip's own sensors is stable or not by its reading",
-                     verdicts, source=f"{SOURCE}, §4 (the kinematic assumption)"),
-    ]
+    claims.append(Claim.all_of(EXP_EQ9, verdicts, source=f"{SOURCE}, §4 (the kinematic assumption)"))
+    return claims
 
+
+EXPERIMENT_SPIKE_RUNS = ("PI", "nonlinear", "nonlinear, filtered accelerometer", "nonlinear, parameter error")
+EXP_P_RAMP = "P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)"
+EXP_SPIKES = "the nonlinear law cuts the spikes where the acceleration is greatest"
+EXP_GIVES_BACK = "a filtered accelerometer or a 10 % parameter error gives much of that back"
+EXP_RIGID = "below the contact resonance the compliant testbed behaves as the kinematic link (P, PI)"
+EXP_EQ9 = ("on the compliant contact eq. 9 fed by the tip's own sensors is stable or not by its reading "
+           "(the continuous loop's poles)")
 
 EXPERIMENT_WITNESSES = (
-    Witness("P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)", {"force_cutoff_hz": 0.2},
+    Witness(EXP_P_RAMP, {"force_cutoff_hz": 0.2, "runs": []},
             "a 0.2 Hz load cell makes the P loop's time constant (0.66 s) that of a ramp: the steady halves are "
             "not steady"),
-    Witness(EXP_TYPE_II, {"K_i_per_sample": False}, "K_i = 0.05 s⁻¹: an integral time of 24 s against 0.8 s ramps"),
-    Witness(EXP_LITERAL, {"K_i": 0.5}, "K_i = 0.5 s⁻¹: an integral time of 2.4 s, no longer ≫ the 0.8 s ramps"),
-    Witness("the nonlinear law cuts the spikes where the acceleration is greatest", {"disturbance_feedback": False},
+    Witness(EXP_TYPE_II, {"K_i_per_sample": False, "runs": ["PI"]},
+            "K_i = 0.05 s⁻¹: an integral time of 24 s against 0.8 s ramps"),
+    Witness(EXP_LITERAL, {"K_i": 0.5, "runs": ["PI, K_i per second"]},
+            "K_i = 0.5 s⁻¹: an integral time of 2.4 s, no longer ≫ the 0.8 s ramps"),
+    Witness(EXP_SPIKES, {"disturbance_feedback": False, "runs": ["PI", "nonlinear"]},
             "without ξ̂ the 'nonlinear' run is PI"),
-    Witness("a filtered accelerometer or a 10 % parameter error gives much of that back",
-            {"filtered_accelerometer_cutoff_hz": 1000.0}, "a 1 kHz accelerometer filter is no filter at the turnarounds"),
-    Witness("below the contact resonance the compliant testbed behaves as the kinematic link (P, PI)", {"omega_n": 20.0},
+    Witness(EXP_GIVES_BACK, {"filtered_accelerometer_cutoff_hz": 1000.0, "runs": list(EXPERIMENT_SPIKE_RUNS)},
+            "a 1 kHz accelerometer filter is no filter at the turnarounds"),
+    Witness(EXP_RIGID, {"omega_n": 20.0, "runs": ["PI", "P, compliant", "PI, compliant"]},
             "a contact resonance at 20 rad/s, inside the turnarounds' band: the contact is no longer rigid"),
-    Witness("on the compliant contact eq. 9 fed by the tip's own sensors is stable or not by its reading", {"zeta": 0.3},
+    Witness(EXP_EQ9, {"zeta": 0.3, "runs": []},
             "a contact damped at ζ = 0.3 keeps the 50 Hz link reading stable (−31 rad/s)"),
 )

@@ -55,7 +55,7 @@ def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     return figs
 
 
-def experiment_figures(self, result: Result, companions: dict[str, Result]) -> dict:
+def experiment_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -65,7 +65,9 @@ def experiment_figures(self, result: Result, companions: dict[str, Result]) -> d
         return {}
     t = result.t
     fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
-    axes[0].plot(t, [1e3 * self.plate_motion(x)[0] for x in t])
+    for ax in axes[2:]:
+        ax.sharey(axes[1])  # the three force histories on one scale
+    axes[0].plot(t, [1e3 * sc.plate_motion(x)[0] for x in t])
     axes[0].set_ylabel("plate [mm]")
     axes[0].set_title("Fig. 10: contact plate motion and contact force")
     panels = ((axes[1], "P", result, None), (axes[2], "PI", companions["PI"], None),
@@ -74,13 +76,44 @@ def experiment_figures(self, result: Result, companions: dict[str, Result]) -> d
         ax.plot(r.t, r["h_true_plate"][:, 0], label=label)
         if filt is not None:
             ax.plot(filt.t, filt["h_true_plate"][:, 0], label=f"{label}, accelerometer at "
-                    f"{self.filtered_accelerometer_cutoff_hz:g} Hz", alpha=0.8)
-        ax.axhline(self.desired_force_N, color="k", lw=0.6, ls="--")
+                    f"{sc.filtered_accelerometer_cutoff_hz:g} Hz", alpha=0.8)
+        ax.axhline(sc.desired_force_N, color="k", lw=0.6, ls="--")
         ax.set_ylabel("force [N]")
         ax.legend(fontsize=8, loc="upper right")
-    axes[1].set_title(f"P: K_f = {self.K_f:g}", fontsize=9)
-    axes[2].set_title(f"PI: K_f = {self.K_f:g}, K_i = {self.K_i:g} per sample", fontsize=9)
+    axes[1].set_title(f"P: K_f = {sc.K_f:g}", fontsize=9)
+    axes[2].set_title(f"PI: K_f = {sc.K_f:g}, K_i = {sc.K_i:g} per sample", fontsize=9)
     axes[3].set_title("PI with nonlinear disturbance feedback (eq. 9)", fontsize=9)
     axes[3].set_xlabel("time [s]")
     fig.tight_layout()
     return {"fig10": fig}
+
+
+def nonlinear_feedback_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
+    """Fig. 8: contact force (left) and torque (right) of pure PI and of PI with eq. 9, on shared axes."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    pi = companions.get("pure PI")
+    if pi is None:
+        return {}
+    fig, (ax_f, ax_t) = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    for r, label in ((pi, f"pure PI (K_p = {sc.K_p:g}, K_i = {sc.K_i:g})"), (result, "PI + nonlinear feedback (eq. 9)")):
+        ax_f.plot(r.t, r["h_true_plate"][:, 1], label=label)
+        ax_t.plot(r.t, r["tau_applied"][:, 0], label=label)
+    ax_f.axhline(sc.desired_force_N, color="k", lw=0.6, ls="--")
+    late = result.t >= 0.1  # past the start transient (the link starts at rest on the moving plate)
+    for ax, key, col in ((ax_f, "h_true_plate", 1), (ax_t, "tau_applied", 0)):
+        lo = min(float(np.min(r[key][late, col])) for r in (pi, result))
+        hi = max(float(np.max(r[key][late, col])) for r in (pi, result))
+        ax.set_ylim(lo - 0.2 * (hi - lo), hi + 0.4 * (hi - lo))
+    ax_f.set_ylabel("contact force [N]")
+    ax_t.set_ylabel("joint torque [N m]")
+    for ax in (ax_f, ax_t):
+        ax.set_xlabel("time [s]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Fig. 8: plate motion {sc.amplitude_m:g} m at {sc.freq_hz:g} Hz")
+    fig.tight_layout()
+    return {"fig8": fig}

@@ -131,10 +131,14 @@ class OhkamiBode(Scenario):
         return MultiSine(self.amplitude_m, tuple(float(w) for w in self.omegas_rad_per_s))
 
     def companions(self) -> dict[str, Scenario]:
-        if self.control != "P" or not self.surface_moves:
+        if not self.surface_moves:
             return {}
-        return {"PI": replace(self, control="PI"), "PI, surface at rest": replace(self, control="PI", surface_moves=False),
-                "PD": replace(self, control="PD")}
+        rest = {"PI, surface at rest": replace(self, control="PI", surface_moves=False)}
+        if self.control == "PI":
+            return rest
+        if self.control == "PD":
+            return {}
+        return {"PI": replace(self, control="PI"), **rest, "PD": replace(self, control="PD")}
 
     def build(self) -> SimulationSetup:
         tb = self.testbed
@@ -268,11 +272,14 @@ class OhkamiNonlinearFeedback(Scenario):
     a plate that moves its tip by a 1 Hz sine of 0.05 m. Pure PI force control
     (K_p = 0.3, K_i = 2.0; the companion run) against the same PI with the disturbance
     feedback linearisation of eq. 9, which needs the tip acceleration (an accelerometer):
-    the latter removes the disturbance-induced force error (eq. 10)."""
+    the latter removes the disturbance-induced force error (eq. 10). Figure: Fig. 8's force
+    and torque of both laws. See docs/scenarios/ohkami-nonlinear-feedback.md."""
 
     name = "ohkami-nonlinear-feedback"
     summary = "a plate moves the link's tip: disturbance feedback linearisation cuts the force error of pure PI (Fig. 8)"
     source = f"{SOURCE}, §4, eqs 8-10, Fig. 8"
+    witnesses = _claims.NONLINEAR_FEEDBACK_WITNESSES
+    witness_base = {"sim.duration": 2.5}  # the error is periodic in half the plate's period
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=4.0))
     amplitude_m: float = 0.05
@@ -280,17 +287,20 @@ class OhkamiNonlinearFeedback(Scenario):
     K_p: float = 0.3
     K_i: float = 2.0
     desired_force_N: float = 5.0
-    nonlinear: bool = True
-    improvement_min: float = 10.0  # "an order of magnitude"
-    window_start_s: float = 2.0
+    nonlinear: bool = True  # this run: PI + eq. 9 (main) or pure PI (the companion)
+    disturbance_feedback: bool = True  # the eq. 9 run feeds back ξ̂ (False: it is PI as well)
+    accelerometer_cutoff_hz: float | None = None  # the tip accelerometer's low-pass (None: none)
 
     def __post_init__(self) -> None:
         super().__post_init__()
         for name in ("amplitude_m", "freq_hz", "K_i", "desired_force_N"):
             positive(getattr(self, name), name)
         positive(self.K_p, "K_p", allow_zero=True)
-        if not 0.0 <= self.window_start_s < self.sim.duration:
-            raise ConfigError(f"window_start_s: expected a time inside the run, got {self.window_start_s}")
+        if self.accelerometer_cutoff_hz is not None:
+            positive(self.accelerometer_cutoff_hz, "accelerometer_cutoff_hz")
+        if not _claims.NF_WINDOW_FROM_S < self.sim.duration:
+            raise ConfigError(f"sim.duration: expected more than the measurement window's start "
+                              f"{_claims.NF_WINDOW_FROM_S} s, got {self.sim.duration}")
 
     def companions(self) -> dict[str, Scenario]:
         return {"pure PI": replace(self, nonlinear=False)} if self.nonlinear else {}
@@ -304,23 +314,27 @@ class OhkamiNonlinearFeedback(Scenario):
         q0 = np.array([np.arcsin(s / l)])
         qd0 = np.array([sd / (l * np.cos(q0[0]))])
         ctrl = DisturbanceFeedbackForceControl(ohkami_testbed(), "tip", normal=n, K_p=self.K_p, K_i=self.K_i,
-                                               nonlinear=self.nonlinear)
+                                               nonlinear=self.nonlinear and self.disturbance_feedback)
         return SimulationSetup(
             plant=Plant(arm, constraints=[PlaneConstraint("plate", "tip", n, motion=motion)]), controller=ctrl,
             reference=ReferenceGenerator(ReferencePlan(wrench_origin=tuple(np.concatenate([self.desired_force_N * n, np.zeros(3)])))),
             q0=q0, qd0=qd0, duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz,
             integrator=self.sim.integrator, substeps=self.sim.substeps, seed=self.seed,
-            force_sensors=[ForceSensorSpec("ft", "tip")], accelerometers=[AccelerometerSpec("acc", "tip")],
-            log_frames=("tip",),
+            force_sensors=[ForceSensorSpec("ft", "tip")],
+            accelerometers=[AccelerometerSpec("acc", "tip", cutoff_hz=self.accelerometer_cutoff_hz)], log_frames=("tip",),
             metadata={"primary": {"contact": "plate", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
         )
 
     def _rms_error(self, r: Result) -> float:
-        late = r.t >= self.window_start_s
+        """RMS [N] of F_d − F, F the true contact force along the plate normal, from NF_WINDOW_FROM_S on."""
+        late = r.t >= _claims.NF_WINDOW_FROM_S
         return float(np.sqrt(np.mean((r["h_true_plate"][late, 1] - self.desired_force_N) ** 2)))
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         return _claims.nonlinear_feedback_claims(self, result, companions)
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return _figures.nonlinear_feedback_figures(self, result, companions)
 
 
 @register
@@ -329,20 +343,24 @@ class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
     """§4, Fig. 10's lesson: the disturbance feedback needs exact parameters and fresh
     signals. Sweeps a delay of the force sensor, the accelerometer and the actuator together
     (``delays_ms``) and an inertia error of the controller's model (``inertia_scales``), each
-    against pure PI under the same delay. Measured here: the advantage shrinks monotonically
-    with the delay, from 119× at 0 ms to 6.7× at 10 ms, and is lost (ratio ≈ 1) only near
-    80 ms; a ±20 % inertia error alone brings it to about 5×. The paper's experiment lost it
-    sooner, with filtered, noisy sensors and unmodelled actuator dynamics on top."""
+    against pure PI under the same delay. Claims: the advantage shrinks as the delay grows,
+    is lost by the largest swept delay, and a ±20 % inertia error degrades the feedback.
+    See docs/scenarios/ohkami-feedback-robustness.md."""
 
     name = "ohkami-feedback-robustness"
     summary = "the disturbance feedback's advantage shrinks with sensor/actuator delay and model error; where it is lost"
     source = f"{SOURCE}, §4 and Fig. 10"
+    witnesses = _claims.ROBUSTNESS_WITNESSES
+    # a third of the cost; the claims hold there (the error is periodic in half the plate's period)
+    witness_base = {"sim.control_rate_hz": 500.0, "sim.duration": 2.5}
 
-    delays_ms: tuple = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 40.0, 80.0)
+    delays_ms: tuple = (0.0, 10.0, 80.0)
     inertia_scales: tuple = (0.8, 1.2)
     delay_ms: float = 0.0  # this run's delay
     inertia_scale: float = 1.0  # this run's model inertia factor
-    lost_ratio: float = 1.1  # "lost": pure PI within 10 % of the feedback law
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return {}
 
     def companions(self) -> dict[str, Scenario]:
         if self.delay_ms or self.inertia_scale != 1.0 or not self.nonlinear:
@@ -369,6 +387,11 @@ class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         return _claims.robustness_claims(self, result, companions)
+
+
+#: the companions of ohkami-experiment's main run (P on the kinematic contact)
+EXPERIMENT_RUNS = ("PI", "PI, K_i per second", "nonlinear", "nonlinear, filtered accelerometer",
+                   "nonlinear, parameter error", "P, compliant", "PI, compliant")
 
 
 @register
@@ -417,6 +440,7 @@ class OhkamiExperiment(Scenario):
     cancel_damping: bool = True  # b̂ = b (True) or 0
     filtered_accelerometer_cutoff_hz: float = 10.0  # the filtered companion's
     parameter_error: float = 0.1  # the parameter-error companion's
+    runs: tuple = EXPERIMENT_RUNS  # the companions to simulate (a claim is made when its runs are there)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -426,6 +450,9 @@ class OhkamiExperiment(Scenario):
             positive(getattr(self, name), name)
         if self.model_mass_kg is not None:
             positive(self.model_mass_kg, "model_mass_kg")
+        unknown = [r for r in self.runs if r not in EXPERIMENT_RUNS]
+        if unknown:
+            raise ConfigError(f"runs: expected names among {list(EXPERIMENT_RUNS)}, got {unknown}")
         positive(self.K_i, "K_i", allow_zero=True)
         positive(self.plate_start_s, "plate_start_s", allow_zero=True)
         if self.control not in ("P", "PI", "nonlinear"):
@@ -461,7 +488,7 @@ class OhkamiExperiment(Scenario):
         if (self.control, self.contact) != ("P", "kinematic"):
             return {}
         nl = replace(self, control="nonlinear")
-        return {
+        every = {
             "PI": replace(self, control="PI"),
             "PI, K_i per second": replace(self, control="PI", K_i_per_sample=False),
             "nonlinear": nl,
@@ -470,6 +497,7 @@ class OhkamiExperiment(Scenario):
             "P, compliant": replace(self, contact="compliant"),
             "PI, compliant": replace(self, control="PI", contact="compliant"),
         }
+        return {k: v for k, v in every.items() if k in self.runs}
 
     def build(self) -> SimulationSetup:
         tb = self.testbed
