@@ -191,7 +191,17 @@ LOST_RATIO = 1.1
 #: exact model's RMS force error
 INERTIA_DEGRADATION_MIN = 2.0
 
+#: "larger actuator torques are required in order to cancel the inertial effects" (§7): eq. 9's
+#: torque swing at least 10 % above pure PI's
+NF_TORQUE_RATIO_MIN = 1.1
+
 NF_CLAIM = "the feedback-linearised law cuts the disturbance-induced force error"
+NF_TORQUE = "cancelling the inertial force takes a larger torque swing than pure PI"
+
+
+def _torque_swing(r: Result) -> float:
+    """Peak-to-peak joint torque [N m] from NF_WINDOW_FROM_S on."""
+    return float(np.ptp(r["tau_applied"][r.t >= NF_WINDOW_FROM_S, 0]))
 
 
 def nonlinear_feedback_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -200,11 +210,14 @@ def nonlinear_feedback_claims(sc, result: Result, companions: dict[str, Result])
         return []
     return [Claim.ratio_at_least(NF_CLAIM, sc._rms_error(pi), sc._rms_error(result), ratio=NF_IMPROVEMENT_MIN,
                                  labels=("pure PI's RMS force error [N]", "eq. 9's [N]"), source=sc.source,
-                                 details={"window_from_s": NF_WINDOW_FROM_S})]
+                                 details={"window_from_s": NF_WINDOW_FROM_S}),
+            Claim.ratio_at_least(NF_TORQUE, _torque_swing(result), _torque_swing(pi), ratio=NF_TORQUE_RATIO_MIN,
+                                 labels=("eq. 9's torque swing [N m]", "pure PI's [N m]"), source=f"{SOURCE}, Fig. 8 and §7")]
 
 
 NONLINEAR_FEEDBACK_WITNESSES = (
     Witness(NF_CLAIM, {"disturbance_feedback": False}, "without ξ̂ the law is pure PI"),
+    Witness(NF_TORQUE, {"disturbance_feedback": False}, "without ξ̂ the law is pure PI: the same torque"),
     Witness(NF_CLAIM, {"accelerometer_cutoff_hz": 1.0},
             "an accelerometer filtered at the plate's 1 Hz: ξ̂ lags 45° and cancels 30 % of the inertial force"),
 )
@@ -371,7 +384,7 @@ def experiment_claims(sc, result: Result, companions: dict[str, Result]) -> list
 EXPERIMENT_SPIKE_RUNS = ("PI", "nonlinear", "nonlinear, filtered accelerometer", "nonlinear, parameter error")
 EXP_P_RAMP = "P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)"
 EXP_SPIKES = "the nonlinear law cuts the spikes where the acceleration is greatest"
-EXP_GIVES_BACK = "a filtered accelerometer or a 10 % parameter error gives much of that back"
+EXP_GIVES_BACK = "a filtered accelerometer or a parameter error gives much of that back"
 EXP_RIGID = "below the contact resonance the compliant testbed behaves as the kinematic link (P, PI)"
 EXP_EQ9 = ("on the compliant contact eq. 9 fed by the tip's own sensors is stable or not by its reading "
            "(the continuous loop's poles)")

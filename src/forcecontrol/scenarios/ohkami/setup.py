@@ -279,7 +279,7 @@ class OhkamiNonlinearFeedback(Scenario):
     summary = "a plate moves the link's tip: disturbance feedback linearisation cuts the force error of pure PI (Fig. 8)"
     source = f"{SOURCE}, §4, eqs 8-10, Fig. 8"
     witnesses = _claims.NONLINEAR_FEEDBACK_WITNESSES
-    witness_base = {"sim.duration": 2.5}  # the error is periodic in half the plate's period
+    witness_base = {"sim.duration": 2.5}  # half a plate period measured: both claims hold there
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=4.0))
     amplitude_m: float = 0.05
@@ -351,7 +351,7 @@ class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
     summary = "the disturbance feedback's advantage shrinks with sensor/actuator delay and model error; where it is lost"
     source = f"{SOURCE}, §4 and Fig. 10"
     witnesses = _claims.ROBUSTNESS_WITNESSES
-    # a third of the cost; the claims hold there (the error is periodic in half the plate's period)
+    # a third of the cost (half a plate period measured at 500 Hz): every claim holds there
     witness_base = {"sim.control_rate_hz": 500.0, "sim.duration": 2.5}
 
     delays_ms: tuple = (0.0, 10.0, 80.0)
