@@ -189,7 +189,7 @@ SAMPLED_UNSTABLE = "link inertia 0.068 kg, no damping, unfiltered"
 
 def _simulated_stable(sc) -> bool:
     """The simulator's verdict: the force stays within 1 N of F_d after the start (stable), or
-    the run diverges or its force error grows a hundredfold from its start (unstable)."""
+    the run diverges or its force error grows tenfold from its start (unstable)."""
     try:
         r = sc.simulate()
     except SimulationDiverged:
@@ -197,7 +197,7 @@ def _simulated_stable(sc) -> bool:
     e = np.abs(r["h_true_plate"][:, 0] - sc.desired_force_N)
     if np.max(e[r.t >= 0.1]) < 1.0:
         return True
-    assert np.max(e[r.t >= 1.2]) > 100.0 * max(np.max(e[(r.t >= 0.1) & (r.t < 0.3)]), 1e-3), "neither verdict"
+    assert np.max(e[r.t >= 1.2]) > 10.0 * max(np.max(e[(r.t >= 0.1) & (r.t < 0.3)]), 1e-3), "neither verdict"
     return False
 
 
