@@ -242,6 +242,9 @@ def test_ohkami_experiment_parameters_are_validated(over, field):
     ("ohkami-2link-lqr", {"sim.duration": 5.0}, "sim.duration"),
     ("ohkami-nonlinear-feedback", {"accelerometer_cutoff_hz": 0.0}, "accelerometer_cutoff_hz"),
     ("ohkami-nonlinear-feedback", {"sim.duration": 1.5}, "sim.duration"),
+    ("ohkami-feedback-robustness", {"delays_ms": [5.0, 10.0]}, "delays_ms"),
+    ("ohkami-feedback-robustness", {"inertia_scales": [0.0]}, "inertia_scales"),
+    ("ohkami-experiment", {"runs": ["PID"]}, "runs"),
 ])
 def test_other_ohkami_parameters_are_validated(name, over, field):
     with pytest.raises(ConfigError, match=rf"^{field}\b"):

@@ -359,6 +359,15 @@ class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
     delay_ms: float = 0.0  # this run's delay
     inertia_scale: float = 1.0  # this run's model inertia factor
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if 0.0 not in self.delays_ms or any(not d >= 0.0 for d in self.delays_ms):
+            raise ConfigError(f"delays_ms: expected delays >= 0 [ms] including 0 (the reference), got {list(self.delays_ms)}")
+        if any(not k > 0.0 for k in self.inertia_scales):
+            raise ConfigError(f"inertia_scales: expected positive factors, got {list(self.inertia_scales)}")
+        positive(self.delay_ms, "delay_ms", allow_zero=True)
+        positive(self.inertia_scale, "inertia_scale")
+
     def figures(self, result: Result, companions: dict[str, Result]) -> dict:
         return {}
 
