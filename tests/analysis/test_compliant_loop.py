@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from forcecontrol.analysis.compliant_loop import compliant_disturbance_loop
-from forcecontrol.analysis.disturbance import ContactTestbed, disturbance_transfer_function
+from forcecontrol.analysis.disturbance import (
+    ContactTestbed,
+    disturbance_transfer_function,
+)
 
 
 def test_the_compliant_loop_without_feedback_is_table_1():

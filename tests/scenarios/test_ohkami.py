@@ -7,7 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from forcecontrol.analysis.disturbance import low_frequency_slope_db_per_decade, ramp_steady_state_force_error
+from forcecontrol.analysis.disturbance import (
+    low_frequency_slope_db_per_decade,
+    ramp_steady_state_force_error,
+)
 from forcecontrol.errors import ConfigError, SimulationDiverged
 from forcecontrol.scenarios import apply_overrides, get_scenario
 from forcecontrol.scenarios.ohkami.claims import (
@@ -42,7 +45,7 @@ def test_table_1_low_frequency_slopes(bode):
 def test_the_pd_resonant_peak_falls_as_k_d_rises(bode):
     w = np.logspace(0, 5, 4000)
     peaks = [np.max(np.abs(bode._tf("PD", K_f=bode.K_f, K_d=k)(1j * w))) for k in bode.K_d_values]
-    assert all(b < a for a, b in zip(peaks, peaks[1:])), peaks
+    assert bool(np.all(np.diff(peaks) < 0)), peaks
 
 
 def test_the_ramp_by_the_final_value_theorem(bode):

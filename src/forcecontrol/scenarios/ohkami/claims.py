@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...analysis.disturbance import disturbance_transfer_function, ramp_steady_state_force_error
 from ...analysis.compliant_loop import compliant_disturbance_loop
-from ...claims import fmt
+from ...analysis.disturbance import (
+    disturbance_transfer_function,
+    ramp_steady_state_force_error,
+)
+from ...claims import Witness, fmt
 from ...sim.result import Result
-from ...claims import Witness
 from ..base import Claim
 
 SOURCE = "Ohkami, Matsunaga & Lakhani 1996"

@@ -9,18 +9,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from functools import cached_property
+from typing import ClassVar
 
 import control as ct
 import numpy as np
 
 from ..._validation import positive
+from ...analysis.compliant_loop import compliant_disturbance_loop  # noqa: F401 (public name)
+from ...analysis.constrained import design_plane_constraint_lqr, planar_two_link_ik
 from ...analysis.disturbance import (
     KGF,
     ContactTestbed,
     disturbance_transfer_function,
 )
-from ...analysis.constrained import design_plane_constraint_lqr, planar_two_link_ik
-from ...analysis.compliant_loop import compliant_disturbance_loop  # noqa: F401 (public name)
 from ...analysis.linear_models import explicit_force_open_loop, testbed_force_open_loop
 from ...control import ConstrainedLQR, ExplicitForceControl
 from ...control.constrained_link import DisturbanceFeedbackForceControl
@@ -28,7 +29,15 @@ from ...environments import LinearSpring, PlaneConstraint, PlaneContact
 from ...errors import ConfigError
 from ...profiles import Hold, Profile, RoundedTriangle, Sine
 from ...robots import LinearAxis, ohkami_2link, ohkami_testbed
-from ...sim import AccelerometerSpec, ActuatorSpec, ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
+from ...sim import (
+    AccelerometerSpec,
+    ActuatorSpec,
+    ForceSensorSpec,
+    Plant,
+    ReferenceGenerator,
+    ReferencePlan,
+    SimulationSetup,
+)
 from ...sim.result import Result
 from ..base import Claim, Scenario, SimSettings, register
 from . import claims as _claims
@@ -199,7 +208,7 @@ class OhkamiTwoLinkLQR(Scenario):
     summary = "2-link arm on a moving wall: LQR with force integral and exosystem regulates y and λ (Figs 12-13)"
     source = f"{SOURCE}, §6.4, Figs 12-13"
     witnesses = _claims.LQR_WITNESSES
-    witness_base = {"sim.control_rate_hz": 500.0}  # half the cost; every claim holds there too
+    witness_base: ClassVar[dict] = {"sim.control_rate_hz": 500.0}  # half the cost; every claim holds there too
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=7.0))
     y0: float = 1.3  # [m] the linearisation point's height
@@ -279,7 +288,7 @@ class OhkamiNonlinearFeedback(Scenario):
     summary = "a plate moves the link's tip: disturbance feedback linearisation cuts the force error of pure PI (Fig. 8)"
     source = f"{SOURCE}, §4, eqs 8-10, Fig. 8"
     witnesses = _claims.NONLINEAR_FEEDBACK_WITNESSES
-    witness_base = {"sim.duration": 2.5}  # half a plate period measured: both claims hold there
+    witness_base: ClassVar[dict] = {"sim.duration": 2.5}  # half a plate period measured: both claims hold there
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=4.0))
     amplitude_m: float = 0.05
@@ -352,7 +361,7 @@ class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
     source = f"{SOURCE}, §4 and Fig. 10"
     witnesses = _claims.ROBUSTNESS_WITNESSES
     # a third of the cost (half a plate period measured at 500 Hz): every claim holds there
-    witness_base = {"sim.control_rate_hz": 500.0, "sim.duration": 2.5}
+    witness_base: ClassVar[dict] = {"sim.control_rate_hz": 500.0, "sim.duration": 2.5}
 
     delays_ms: tuple = (0.0, 10.0, 80.0)
     inertia_scales: tuple = (0.8, 1.2)
@@ -424,7 +433,7 @@ class OhkamiExperiment(Scenario):
     summary = "Fig. 10: P, PI and disturbance feedback on the testbed under ramp-like plate motion, filtered sensors"
     source = f"{SOURCE}, §5, Fig. 10 (with §3, Table 1 and §4, eq. 9)"
     witnesses = _claims.EXPERIMENT_WITNESSES
-    witness_base = {"plate_start_s": 0.2, "sim.duration": 1.4}  # one ramp and one turnaround after the start
+    witness_base: ClassVar[dict] = {"plate_start_s": 0.2, "sim.duration": 1.4}  # one ramp and one turnaround after the start
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.5, control_rate_hz=1000.0))
     omega_n: float = 340.8
