@@ -1,0 +1,620 @@
+"""Scenarios of Ohkami, Matsunaga & Lakhani 1996, "Force control of kinematically
+constrained manipulators in the presence of contact-point disturbances": §3, disturbance
+rejection in the frequency domain (Table 1, Figs 1 and 4–6), on the testbed of Table 3;
+§4, the kinematically constrained link and its disturbance feedback (eqs 8–10, Fig. 8);
+§5, the experiment (Fig. 10); §6.4, the 2-link arm on a moving wall (Figs 12–13).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import ClassVar
+
+import control as ct
+import numpy as np
+
+from ..._validation import positive
+from ...analysis.compliant_loop import compliant_disturbance_loop  # noqa: F401 (public name)
+from ...analysis.constrained import design_plane_constraint_lqr, planar_two_link_ik
+from ...analysis.disturbance import (
+    KGF,
+    ContactTestbed,
+    disturbance_transfer_function,
+)
+from ...analysis.linear_models import explicit_force_open_loop, testbed_force_open_loop
+from ...control import ConstrainedLQR, ExplicitForceControl
+from ...control.constrained_link import DisturbanceFeedbackForceControl
+from ...environments import LinearSpring, PlaneConstraint, PlaneContact
+from ...errors import ConfigError
+from ...profiles import Hold, Profile, RoundedTriangle, Sine
+from ...robots import LinearAxis, ohkami_2link, ohkami_testbed
+from ...sim import (
+    AccelerometerSpec,
+    ActuatorSpec,
+    ForceSensorSpec,
+    Plant,
+    ReferenceGenerator,
+    ReferencePlan,
+    SimulationSetup,
+)
+from ...sim.result import Result
+from ..base import Claim, Scenario, SimSettings, register
+from . import claims as _claims
+from . import figures as _figures
+
+SOURCE = "Ohkami, Matsunaga & Lakhani 1996"
+
+
+@dataclass(frozen=True)
+class MultiSine(Profile):
+    """s(t) = amplitude · Σ_k sin(ω_k t) [m]: the surface motion of the frequency-response runs,
+    several frequencies at once (one run per controller)."""
+
+    amplitude: float = 0.0
+    omegas_rad_per_s: tuple = ()
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        s = sd = sdd = 0.0
+        for w in self.omegas_rad_per_s:
+            sn, cs = np.sin(w * t), np.cos(w * t)
+            s, sd, sdd = s + sn, sd + w * cs, sdd - w * w * sn
+        a = self.amplitude
+        return (a * float(s), a * float(sd), a * float(sdd))
+
+
+@register
+@dataclass(frozen=True)
+class OhkamiBode(Scenario):
+    """Disturbance rejection of P, PI and PD force control (Table 1) on the 1-link testbed
+    (Table 3: ω_n = 340.8 rad/s, ζ = 0.1604, k_e = 1818 kgf/m; J = k_e/ω_n², b = 2ζω_nJ).
+
+    The simulated loop (the link J ẍ + b ẋ = u − F on the spring k_e, ``u = K_f e``,
+    ``+ K_i ∫e`` or ``+ K_d ė`` sampled at 10 kHz, an ideal actuator as in Table 1) under a
+    surface motion D(t) = amplitude · Σ sin(ω_k t) toward the link: the amplitude and
+    phase of the contact force at each ω_k (a least-squares fit) against Table 1's F/D,
+    for P (the main run), PI and PD (companions; PI minus its run with the surface at
+    rest, which removes the slow preload transient of its integral). Figures: the Bode
+    magnitudes of Figs 4–6 with the simulated points, and the tip-to-surface transfer of
+    Fig. 1. See docs/scenarios/ohkami-bode.md.
+    """
+
+    name = "ohkami-bode"
+    summary = "the simulated P, PI, PD force loops' response to surface motion against Table 1's F/D (Figs 4-6)"
+    source = f"{SOURCE}, §3, Table 1, Figs 1 and 4-6"
+    witnesses = _claims.BODE_WITNESSES
+
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=0.5, control_rate_hz=10_000.0))
+    omega_n: float = 340.8
+    zeta: float = 0.1604
+    k_e_kgf_per_m: float = 1818.0
+    actuator_pole: float = 1320.0  # [rad/s] Table 3's actuator pole (used only with actuator_lag)
+    actuator_lag: bool = False  # the simulated actuator: ideal (Table 1) or the identified lag
+    K_f_values: tuple = (0.5, 1.0, 2.0, 5.0)  # Fig. 4
+    K_i_values: tuple = (1.0, 5.0, 20.0)  # Fig. 5, with K_f = 2.0
+    K_d_values: tuple = (0.0, 2e-4, 5e-4, 1e-3)  # Fig. 6, with K_f = 2.0
+    K_f: float = 2.0  # the simulated loops' proportional gain (the PI and PD plots' K_f)
+    K_i: float = 20.0  # [1/s] the simulated PI's integral gain (Fig. 5's largest)
+    K_d: float = 5e-4  # [s] the simulated PD's derivative gain (Fig. 6)
+    preload_N: float = 20.0  # F_d
+    amplitude_m: float = 5e-5  # of each sine of D
+    omegas_rad_per_s: tuple = (20.0, 200.0, 600.0, 2000.0)  # below, at and above the resonance
+    control: str = "P"  # this run: "P" (main), "PI" or "PD"
+    surface_moves: bool = True  # False: the PI reference run with the surface at rest
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("omega_n", "zeta", "k_e_kgf_per_m", "actuator_pole", "K_f", "K_i", "K_d", "preload_N",
+                     "amplitude_m"):
+            positive(getattr(self, name), name)
+        if self.control not in ("P", "PI", "PD"):
+            raise ConfigError(f"control: expected 'P', 'PI' or 'PD', got {self.control!r}")
+        if len(self.K_d_values) < 2 or any(b <= a for a, b in zip(self.K_d_values, self.K_d_values[1:])):
+            raise ConfigError(f"K_d_values: expected at least two increasing gains, got {list(self.K_d_values)}")
+        if not self.omegas_rad_per_s or any(not w > 0 for w in self.omegas_rad_per_s):
+            raise ConfigError(f"omegas_rad_per_s: expected positive frequencies, got {list(self.omegas_rad_per_s)}")
+        if self.sim.duration <= _claims.BODE_FIT_FROM_S:
+            raise ConfigError(f"sim.duration: expected more than the fit's start {_claims.BODE_FIT_FROM_S} s, "
+                              f"got {self.sim.duration}")
+
+    @property
+    def testbed(self) -> ContactTestbed:
+        return ContactTestbed(self.omega_n, self.zeta, self.k_e_kgf_per_m * KGF, self.actuator_pole)
+
+    def gains(self, kind: str) -> dict[str, float]:
+        """The simulated loop's gains for ``kind`` ("P", "PI", "PD")."""
+        return {"P": {"K_f": self.K_f}, "PI": {"K_f": self.K_f, "K_i": self.K_i},
+                "PD": {"K_f": self.K_f, "K_d": self.K_d}}[kind]
+
+    def _tf(self, kind: str, **gains):
+        tb = self.testbed
+        return disturbance_transfer_function(kind, J=tb.J, b=tb.b, k_e=tb.k_e, **gains)
+
+    def table1(self, kind: str):
+        """Table 1's F/D [N/m] at the simulated loop's gains (ideal actuator)."""
+        return self._tf(kind, **self.gains(kind))
+
+    @property
+    def surface_motion(self) -> MultiSine:
+        """D(t), the surface's motion toward the link [m]."""
+        return MultiSine(self.amplitude_m, tuple(float(w) for w in self.omegas_rad_per_s))
+
+    def companions(self) -> dict[str, Scenario]:
+        if not self.surface_moves:
+            return {}
+        rest = {"PI, surface at rest": replace(self, control="PI", surface_moves=False)}
+        if self.control == "PI":
+            return rest
+        if self.control == "PD":
+            return {}
+        return {"PI": replace(self, control="PI"), **rest, "PD": replace(self, control="PD")}
+
+    def build(self) -> SimulationSetup:
+        tb = self.testbed
+        D = self.surface_motion
+        # the surface's rest position F_d/k_e behind the link; the plane coordinate s = −D
+        motion = replace(D, amplitude=-D.amplitude) if self.surface_moves else Hold()
+        wall = PlaneContact("surface", "tip", [1, 0, 0], [-self.preload_N / tb.k_e, 0, 0], LinearSpring(tb.k_e),
+                            motion=motion)
+        ctrl = ExplicitForceControl(LinearAxis(tb.J, tb.b), "tip", normal=[1, 0, 0], **self.gains(self.control))
+        plan = ReferencePlan(wrench_origin=(self.preload_N, 0, 0, 0, 0, 0))
+        actuators = ActuatorSpec(tau_limits=None, lag_time_constant=1.0 / tb.actuator_pole) if self.actuator_lag else ActuatorSpec()
+        return SimulationSetup(
+            plant=Plant(LinearAxis(tb.J, tb.b), [wall]), controller=ctrl, reference=ReferenceGenerator(plan), q0=[0.0],
+            duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz, integrator=self.sim.integrator,
+            substeps=self.sim.substeps, force_sensors=[ForceSensorSpec("ft", "tip")], seed=self.seed,
+            log_frames=("tip",), actuators=actuators,
+            metadata={"primary": {"contact": "surface", "normal": [1.0, 0.0, 0.0], "frame": "tip", "t_step": 0.0}},
+        )
+
+    def _all(self):
+        """(label, kind, gains, transfer function) of every plotted case."""
+        out = [(f"P, K_f = {k:g}", "P", {"K_f": k}) for k in self.K_f_values]
+        out += [(f"PI, K_i = {k:g}", "PI", {"K_f": self.K_f, "K_i": k}) for k in self.K_i_values]
+        out += [(f"PD, K_d = {k:g}", "PD", {"K_f": self.K_f, "K_d": k}) for k in self.K_d_values]
+        return [(label, kind, g, self._tf(kind, **g)) for label, kind, g in out]
+
+    def linear_models(self) -> dict[str, ct.LTI]:
+        """The force loops of every plotted case (Figs 4–6), broken at the force error:
+        ``L = k_e C / (J s² + b s + k_e)`` (:func:`~forcecontrol.analysis.linear_models.explicit_force_open_loop`),
+        with the ideal actuator of Table 1 as in the claims and the simulated runs; 1 + L = 0
+        is the characteristic equation of each F/D."""
+        tb = self.testbed
+        return {f"force loop at the force error, {label}": explicit_force_open_loop(kind, J=tb.J, b=tb.b, k_e=tb.k_e, **g)
+                for label, kind, g, _ in self._all()}
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        return _claims.bode_claims(self, result, companions)
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return _figures.bode_figures(self, result, companions)
+
+
+@register
+@dataclass(frozen=True)
+class OhkamiTwoLinkLQR(Scenario):
+    """§6.4 (Figs 12–13): a 2-link planar arm (1 m links, 1 kg point masses at the distal
+    ends) keeps its tip on the wall Φ = x − s(t) = 0 while regulating the normal force λ and
+    the tip's height y, by LQR on the linearised constrained dynamics augmented with
+    z = ∫δλ and the wall's exosystem (eqs 27–51). Linearised at (x, y, λ) = (0, 1.3, 6);
+    start at (0, 1.25, 5.5). Main run without wall motion; companion with
+    Φ = x − 0.05 sin(πt) (0.05 m, 0.5 Hz). The weights Q (on y, δλ, z) and R are fields
+    (the paper gives none). Claims (Fig. 13): still wall, the force regulated in under
+    0.1 s and every error settled within 3 s; moving wall, a steady fluctuation after 3 s
+    with y within 5 cm and no appreciable force error. See docs/scenarios/ohkami-2link-lqr.md.
+    """
+
+    name = "ohkami-2link-lqr"
+    summary = "2-link arm on a moving wall: LQR with force integral and exosystem regulates y and λ (Figs 12-13)"
+    source = f"{SOURCE}, §6.4, Figs 12-13"
+    witnesses = _claims.LQR_WITNESSES
+    witness_base: ClassVar[dict] = {"sim.control_rate_hz": 500.0}  # half the cost; every claim holds there too
+
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=7.0))
+    y0: float = 1.3  # [m] the linearisation point's height
+    lam0: float = 6.0  # [N] its multiplier
+    y_start: float = 1.25
+    lam_start: float = 5.5
+    wall_amplitude_m: float = 0.05
+    wall_freq_hz: float = 0.5
+    disturbance: bool = False
+    Q_y: float = 1e4
+    Q_lambda: float = 1.0
+    Q_z: float = 100.0
+    R: float = 1e-3
+    exosystem_feedforward: bool = True  # the controller knows the wall's motion (the exosystem states)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("y0", "lam0", "y_start", "wall_amplitude_m", "wall_freq_hz", "Q_y", "Q_lambda", "Q_z", "R"):
+            positive(getattr(self, name), name)
+        need = _claims.LQR_SETTLE_S + 2.0 / self.wall_freq_hz
+        if self.sim.duration < need:
+            raise ConfigError(f"sim.duration: expected at least {need:g} s (the paper's 3 s and two wall periods), "
+                              f"got {self.sim.duration}")
+
+    def companions(self) -> dict[str, Scenario]:
+        return {} if self.disturbance else {"with the wall moving": replace(self, disturbance=True)}
+
+    def _motion(self):
+        return Sine(self.wall_amplitude_m, self.wall_freq_hz) if self.disturbance else Hold()
+
+    @cached_property
+    def _design(self):
+        q0 = planar_two_link_ik(1.0, 1.0, 0.0, self.y0)
+        omega = 2 * np.pi * self.wall_freq_hz
+        design = design_plane_constraint_lqr(ohkami_2link(), "tip", q0, self.lam0, omega,
+                                             weights=(self.Q_y, self.Q_lambda, self.Q_z), R=self.R,
+                                             dt=1.0 / self.sim.control_rate_hz)
+        return q0, design
+
+    def build(self) -> SimulationSetup:
+        arm = ohkami_2link()
+        motion = self._motion()
+        q0, design = self._design
+        s, sd, _ = motion(0.0)
+        q_start = planar_two_link_ik(1.0, 1.0, s, self.y_start)
+        qd_start = np.linalg.solve(arm.frame_state(q_start, np.zeros(2), "tip").J[:2], [sd, 0.0])
+        # the start's force: the actuators hold the rest torque of λ_start at the start pose
+        st = arm.state(q_start, qd_start, ["tip"])
+        tau_start = st.h - st.frame("tip").J[:1].T @ np.array([self.lam_start])
+        ctrl = ConstrainedLQR(ohkami_2link(), "tip", q0=q0, tau0=design["tau0"], lam0=self.lam0, K=design["K"],
+                              motion=motion if self.exosystem_feedforward else Hold())
+        wall = PlaneConstraint("wall", "tip", [1.0, 0.0, 0.0], motion=motion)
+        return SimulationSetup(
+            plant=Plant(arm, constraints=[wall]), controller=ctrl, reference=ReferenceGenerator(
+                ReferencePlan(position_origin=(0.0, self.y0, 0.0), wrench_origin=(-self.lam0, 0, 0, 0, 0, 0))),
+            q0=q_start, qd0=qd_start, tau0=tau_start, duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz,
+            integrator=self.sim.integrator, substeps=self.sim.substeps, force_sensors=[ForceSensorSpec("ft", "tip")],
+            seed=self.seed, log_frames=("tip",),
+            metadata={"primary": {"contact": "wall", "normal": [-1.0, 0.0, 0.0], "frame": "tip", "t_step": 0.0}},
+        )
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        return _claims.lqr_claims(self, result, companions)
+
+
+@register
+@dataclass(frozen=True)
+class OhkamiNonlinearFeedback(Scenario):
+    """§4, Fig. 8: the 1-link testbed (link 0.23 m, 0.0036 kg m² about the pivot) presses on
+    a plate that moves its tip by a 1 Hz sine of 0.05 m. Pure PI force control
+    (K_p = 0.3, K_i = 2.0; the companion run) against the same PI with the disturbance
+    feedback linearisation of eq. 9, which needs the tip acceleration (an accelerometer):
+    the latter removes the disturbance-induced force error (eq. 10). Figure: Fig. 8's force
+    and torque of both laws. See docs/scenarios/ohkami-nonlinear-feedback.md."""
+
+    name = "ohkami-nonlinear-feedback"
+    summary = "a plate moves the link's tip: disturbance feedback linearisation cuts the force error of pure PI (Fig. 8)"
+    source = f"{SOURCE}, §4, eqs 8-10, Fig. 8"
+    witnesses = _claims.NONLINEAR_FEEDBACK_WITNESSES
+    witness_base: ClassVar[dict] = {"sim.duration": 2.5}  # half a plate period measured: both claims hold there
+
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=4.0))
+    amplitude_m: float = 0.05
+    freq_hz: float = 1.0
+    K_p: float = 0.3
+    K_i: float = 2.0
+    desired_force_N: float = 5.0
+    nonlinear: bool = True  # this run: PI + eq. 9 (main) or pure PI (the companion)
+    disturbance_feedback: bool = True  # the eq. 9 run feeds back ξ̂ (False: it is PI as well)
+    accelerometer_cutoff_hz: float | None = None  # the tip accelerometer's low-pass (None: none)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("amplitude_m", "freq_hz", "K_i", "desired_force_N"):
+            positive(getattr(self, name), name)
+        positive(self.K_p, "K_p", allow_zero=True)
+        if self.accelerometer_cutoff_hz is not None:
+            positive(self.accelerometer_cutoff_hz, "accelerometer_cutoff_hz")
+        if not _claims.NF_WINDOW_FROM_S < self.sim.duration:
+            raise ConfigError(f"sim.duration: expected more than the measurement window's start "
+                              f"{_claims.NF_WINDOW_FROM_S} s, got {self.sim.duration}")
+
+    def companions(self) -> dict[str, Scenario]:
+        return {"pure PI": replace(self, nonlinear=False)} if self.nonlinear else {}
+
+    def build(self) -> SimulationSetup:
+        arm = ohkami_testbed()
+        n = np.array([0.0, 1.0, 0.0])
+        motion = Sine(self.amplitude_m, self.freq_hz)
+        s, sd, _ = motion(0.0)
+        l = float(arm.lengths[0])
+        q0 = np.array([np.arcsin(s / l)])
+        qd0 = np.array([sd / (l * np.cos(q0[0]))])
+        ctrl = DisturbanceFeedbackForceControl(ohkami_testbed(), "tip", normal=n, K_p=self.K_p, K_i=self.K_i,
+                                               nonlinear=self.nonlinear and self.disturbance_feedback)
+        return SimulationSetup(
+            plant=Plant(arm, constraints=[PlaneConstraint("plate", "tip", n, motion=motion)]), controller=ctrl,
+            reference=ReferenceGenerator(ReferencePlan(wrench_origin=tuple(np.concatenate([self.desired_force_N * n, np.zeros(3)])))),
+            q0=q0, qd0=qd0, duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz,
+            integrator=self.sim.integrator, substeps=self.sim.substeps, seed=self.seed,
+            force_sensors=[ForceSensorSpec("ft", "tip")],
+            accelerometers=[AccelerometerSpec("acc", "tip", cutoff_hz=self.accelerometer_cutoff_hz)], log_frames=("tip",),
+            metadata={"primary": {"contact": "plate", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
+        )
+
+    def _rms_error(self, r: Result) -> float:
+        """RMS [N] of F_d − F, F the true contact force along the plate normal, from NF_WINDOW_FROM_S on."""
+        late = r.t >= _claims.NF_WINDOW_FROM_S
+        return float(np.sqrt(np.mean((r["h_true_plate"][late, 1] - self.desired_force_N) ** 2)))
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        return _claims.nonlinear_feedback_claims(self, result, companions)
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return _figures.nonlinear_feedback_figures(self, result, companions)
+
+
+@register
+@dataclass(frozen=True)
+class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
+    """§4, Fig. 10's lesson: the disturbance feedback needs exact parameters and fresh
+    signals. Sweeps a delay of the force sensor, the accelerometer and the actuator together
+    (``delays_ms``) and an inertia error of the controller's model (``inertia_scales``), each
+    against pure PI under the same delay. Claims: the advantage shrinks as the delay grows,
+    is lost by the largest swept delay, and a ±20 % inertia error degrades the feedback.
+    See docs/scenarios/ohkami-feedback-robustness.md."""
+
+    name = "ohkami-feedback-robustness"
+    summary = "the disturbance feedback's advantage shrinks with sensor/actuator delay and model error; where it is lost"
+    source = f"{SOURCE}, §4 and Fig. 10"
+    witnesses = _claims.ROBUSTNESS_WITNESSES
+    # a third of the cost (half a plate period measured at 500 Hz): every claim holds there
+    witness_base: ClassVar[dict] = {"sim.control_rate_hz": 500.0, "sim.duration": 2.5}
+
+    delays_ms: tuple = (0.0, 10.0, 80.0)
+    inertia_scales: tuple = (0.8, 1.2)
+    delay_ms: float = 0.0  # this run's delay
+    inertia_scale: float = 1.0  # this run's model inertia factor
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if 0.0 not in self.delays_ms or any(not d >= 0.0 for d in self.delays_ms):
+            raise ConfigError(f"delays_ms: expected delays >= 0 [ms] including 0 (the reference), got {list(self.delays_ms)}")
+        if any(not k > 0.0 for k in self.inertia_scales):
+            raise ConfigError(f"inertia_scales: expected positive factors, got {list(self.inertia_scales)}")
+        positive(self.delay_ms, "delay_ms", allow_zero=True)
+        positive(self.inertia_scale, "inertia_scale")
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return {}
+
+    def companions(self) -> dict[str, Scenario]:
+        if self.delay_ms or self.inertia_scale != 1.0 or not self.nonlinear:
+            return {}
+        runs: dict[str, Scenario] = {}
+        for d in self.delays_ms:
+            for nl in (True, False):
+                if d == 0.0 and nl:
+                    continue
+                runs[f"{'nonlinear' if nl else 'PI'} {d:g} ms"] = replace(self, delay_ms=d, nonlinear=nl)
+        for k in self.inertia_scales:
+            runs[f"nonlinear, inertia x{k:g}"] = replace(self, inertia_scale=k)
+        return runs
+
+    def build(self) -> SimulationSetup:
+        setup = super().build()
+        d = int(round(self.delay_ms * 1e-3 * self.sim.control_rate_hz))
+        setup.force_sensors = [ForceSensorSpec("ft", "tip", delay_samples=d)]
+        setup.accelerometers = [AccelerometerSpec("acc", "tip", delay_samples=d)]
+        setup.actuators = ActuatorSpec(delay_samples=d)
+        if self.inertia_scale != 1.0:
+            setup.controller.model = setup.controller.model.scaled_inertia(self.inertia_scale)
+        return setup
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        return _claims.robustness_claims(self, result, companions)
+
+
+#: the companions of ohkami-experiment's main run (P on the kinematic contact)
+EXPERIMENT_RUNS = ("PI", "PI, K_i per second", "nonlinear", "nonlinear, filtered accelerometer",
+                   "nonlinear, parameter error", "P, compliant", "PI, compliant")
+
+
+@register
+@dataclass(frozen=True)
+class OhkamiExperiment(Scenario):
+    """§5, Fig. 10: the testbed's link holds F_d = 10 N while the plate moves in a ramp-like
+    way (a :class:`RoundedTriangle`, ±1 cm, period 2 s, 0.2 s turnarounds), under P
+    (K_f = 0.2, the main run), PI (K_f = 0.2, K_i = 0.05, read per sample at 1 kHz, and
+    literally per second) and PI with eq. 9's disturbance feedback (ξ̂ = −(b̂ ẋ + Ĵ a_m)).
+    The testbed of Table 3 at the tip (J = k_e/ω_n², b = 2ζω_nJ, actuator pole 1320 rad/s,
+    force sensor at 50 Hz, a :class:`LinearAxis`), held on the plate (``contact =
+    "kinematic"``, §4's assumption) or pressed on it through k_e (``"compliant"``, §3).
+    Claims: P's ramp error b v/(1 + K_f); PI's type II; the literal K_i; the spikes cut by
+    eq. 9 and given back by a filtered accelerometer or a parameter error; the compliant
+    testbed as the kinematic link below its resonance; eq. 9 on the compliant contact,
+    stable or not by the reading of Ĵ, b̂ and the accelerometer filter. See
+    docs/scenarios/ohkami-experiment.md.
+    """
+
+    name = "ohkami-experiment"
+    summary = "Fig. 10: P, PI and disturbance feedback on the testbed under ramp-like plate motion, filtered sensors"
+    source = f"{SOURCE}, §5, Fig. 10 (with §3, Table 1 and §4, eq. 9)"
+    witnesses = _claims.EXPERIMENT_WITNESSES
+    witness_base: ClassVar[dict] = {"plate_start_s": 0.2, "sim.duration": 1.4}  # one ramp and one turnaround after the start
+
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.5, control_rate_hz=1000.0))
+    omega_n: float = 340.8
+    zeta: float = 0.1604
+    k_e_kgf_per_m: float = 1818.0
+    actuator_pole: float = 1320.0
+    desired_force_N: float = 10.0
+    plate_amplitude_m: float = 0.01
+    plate_period_s: float = 2.0
+    plate_blend_s: float = 0.2
+    plate_start_s: float = 0.5
+    K_f: float = 0.2
+    K_i: float = 0.05
+    K_i_per_sample: bool = True  # K_i multiplies Σ e_k: K_i · control_rate_hz per second
+    force_cutoff_hz: float = 50.0
+    control: str = "P"  # this run: "P", "PI" or "nonlinear" (PI + eq. 9)
+    contact: str = "kinematic"  # or "compliant"
+    disturbance_feedback: bool = True  # the "nonlinear" runs feed back ξ̂ (False: they are PI)
+    accelerometer_cutoff_hz: float | None = None  # the nonlinear runs' accelerometer filter (None: none)
+    model_error: float = 0.0  # the nonlinear runs' relative error of Ĵ and b̂
+    model_mass_kg: float | None = None  # Ĵ [kg]: None, the identified J; e.g. the link's own 0.068
+    cancel_damping: bool = True  # b̂ = b (True) or 0
+    filtered_accelerometer_cutoff_hz: float = 10.0  # the filtered companion's
+    parameter_error: float = 0.1  # the parameter-error companion's
+    runs: tuple = EXPERIMENT_RUNS  # the companions to simulate (a claim is made when its runs are there)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("omega_n", "zeta", "k_e_kgf_per_m", "actuator_pole", "desired_force_N", "plate_amplitude_m",
+                     "plate_period_s", "plate_blend_s", "K_f", "force_cutoff_hz", "filtered_accelerometer_cutoff_hz",
+                     "parameter_error"):
+            positive(getattr(self, name), name)
+        if self.model_mass_kg is not None:
+            positive(self.model_mass_kg, "model_mass_kg")
+        unknown = [r for r in self.runs if r not in EXPERIMENT_RUNS]
+        if unknown:
+            raise ConfigError(f"runs: expected names among {list(EXPERIMENT_RUNS)}, got {unknown}")
+        positive(self.K_i, "K_i", allow_zero=True)
+        positive(self.plate_start_s, "plate_start_s", allow_zero=True)
+        if self.control not in ("P", "PI", "nonlinear"):
+            raise ConfigError(f"control: expected 'P', 'PI' or 'nonlinear', got {self.control!r}")
+        if self.contact not in ("kinematic", "compliant"):
+            raise ConfigError(f"contact: expected 'kinematic' or 'compliant', got {self.contact!r}")
+        if self.accelerometer_cutoff_hz is not None:
+            positive(self.accelerometer_cutoff_hz, "accelerometer_cutoff_hz")
+        if not -1.0 < self.model_error:
+            raise ConfigError(f"model_error: expected a relative error > -1, got {self.model_error!r}")
+        self.plate_motion  # validates plate_period_s against plate_blend_s
+        if len(self._turnarounds()) < 1:
+            raise ConfigError(f"sim.duration: expected at least one full turnaround after the start, got {self.sim.duration} s")
+
+    @property
+    def testbed(self) -> ContactTestbed:
+        return ContactTestbed(self.omega_n, self.zeta, self.k_e_kgf_per_m * KGF, self.actuator_pole)
+
+    @property
+    def plate_motion(self) -> RoundedTriangle:
+        """x_e(t): the plate's displacement away from the link [m]."""
+        try:
+            return RoundedTriangle(self.plate_amplitude_m, self.plate_period_s, self.plate_blend_s, start=self.plate_start_s)
+        except ConfigError as exc:
+            raise ConfigError(f"plate_blend_s: {exc}") from None
+
+    @property
+    def K_i_per_second(self) -> float:
+        """The integral gain of ∫e dt [1/s]: K_i, or K_i · control rate when it multiplies Σ e_k."""
+        return self.K_i * (self.sim.control_rate_hz if self.K_i_per_sample else 1.0)
+
+    def companions(self) -> dict[str, Scenario]:
+        if (self.control, self.contact) != ("P", "kinematic"):
+            return {}
+        nl = replace(self, control="nonlinear")
+        every = {
+            "PI": replace(self, control="PI"),
+            "PI, K_i per second": replace(self, control="PI", K_i_per_sample=False),
+            "nonlinear": nl,
+            "nonlinear, filtered accelerometer": replace(nl, accelerometer_cutoff_hz=self.filtered_accelerometer_cutoff_hz),
+            "nonlinear, parameter error": replace(nl, model_error=self.parameter_error),
+            "P, compliant": replace(self, contact="compliant"),
+            "PI, compliant": replace(self, control="PI", contact="compliant"),
+        }
+        return {k: v for k, v in every.items() if k in self.runs}
+
+    def build(self) -> SimulationSetup:
+        tb = self.testbed
+        n = np.array([1.0, 0.0, 0.0])
+        motion = self.plate_motion
+        if self.contact == "kinematic":
+            plant = Plant(LinearAxis(tb.J, tb.b, axis=n), constraints=[PlaneConstraint("plate", "tip", n, motion=motion)])
+        else:  # the plate's rest surface F_d/k_e behind the tip's rest position
+            plate = PlaneContact("plate", "tip", n, -self.desired_force_N / tb.k_e * n, LinearSpring(tb.k_e), motion=motion)
+            plant = Plant(LinearAxis(tb.J, tb.b, axis=n), [plate])
+        J_hat, b_hat = self.model
+        ctrl = DisturbanceFeedbackForceControl(
+            LinearAxis(J_hat, b_hat, axis=n), "tip", normal=n, K_p=self.K_f,
+            K_i=self.K_i_per_second if self.control != "P" else 0.0,
+            nonlinear=self.control == "nonlinear" and self.disturbance_feedback)
+        F_d = self.desired_force_N
+        return SimulationSetup(
+            plant=plant, controller=ctrl, reference=ReferenceGenerator(ReferencePlan(wrench_origin=(F_d, 0, 0, 0, 0, 0))),
+            q0=[motion(0.0)[0]], tau0=[F_d], duration=self.sim.duration, control_rate_hz=self.sim.control_rate_hz,
+            integrator=self.sim.integrator, substeps=self.sim.substeps, seed=self.seed,
+            force_sensors=[ForceSensorSpec("ft", "tip", cutoff_hz=self.force_cutoff_hz)],
+            accelerometers=[AccelerometerSpec("acc", "tip", cutoff_hz=self.accelerometer_cutoff_hz
+                                              if self.control == "nonlinear" else None)],
+            actuators=ActuatorSpec(tau_limits=None, lag_time_constant=1.0 / tb.actuator_pole), log_frames=("tip",),
+            metadata={"primary": {"contact": "plate", "normal": n.tolist(), "frame": "tip", "t_step": 0.0}},
+        )
+
+    @property
+    def model(self) -> tuple[float, float]:
+        """(Ĵ [kg], b̂ [N s/m]) of the controller's model: the identified J (or ``model_mass_kg``)
+        and b (or 0 without ``cancel_damping``), times 1 + ``model_error``."""
+        tb = self.testbed
+        k = 1.0 + self.model_error
+        J = tb.J if self.model_mass_kg is None else self.model_mass_kg
+        return J * k, (tb.b if self.cancel_damping else 0.0) * k
+
+    def linear_models(self) -> dict[str, ct.LTI]:
+        """This run's force loop, broken at the measured force error (actuator lag, force
+        filter and, for ``control = "nonlinear"`` on the compliant contact, eq. 9's feedback
+        from the tip's own sensors: :func:`~forcecontrol.analysis.linear_models.testbed_force_open_loop`).
+        On the compliant contact 1 + L = 0 is the denominator of :func:`compliant_disturbance_loop`."""
+        tb = self.testbed
+        J_hat, b_hat = self.model
+        nonlinear = self.control == "nonlinear" and self.disturbance_feedback
+        K_i = self.K_i_per_second if self.control != "P" else 0.0
+        L = testbed_force_open_loop(
+            J=tb.J, b=tb.b, k_e=tb.k_e if self.contact == "compliant" else None, actuator_pole=tb.actuator_pole,
+            K_f=self.K_f, K_i=K_i, force_cutoff_hz=self.force_cutoff_hz,
+            model_mass=J_hat if nonlinear else 0.0, model_damping=b_hat if nonlinear else 0.0,
+            accelerometer_cutoff_hz=self.accelerometer_cutoff_hz)
+        return {f"{self.control} force loop at the force error, {self.contact} contact": L}
+
+    # -- measurements --------------------------------------------------------------------
+
+    def _turnarounds(self) -> list[float]:
+        """Centres of the turnarounds after the start whose spike window lies in the run [s]."""
+        half, w = 0.5 * self.plate_period_s, 0.5 * self.plate_blend_s + _claims.TURNAROUND_MARGIN_S
+        out, c = [], self.plate_start_s + half
+        while c + w < self.sim.duration:
+            out.append(c)
+            c += half
+        return out
+
+    def _steady_ramps(self) -> list[tuple[float, float]]:
+        """The second half of every ramp that ends inside the run [s]: (from, to)."""
+        half, tb = 0.5 * self.plate_period_s, self.plate_blend_s
+        out, c = [], self.plate_start_s
+        while c + half - 0.5 * tb <= self.sim.duration:
+            a, b = c + 0.5 * tb, c + half - 0.5 * tb
+            out.append((0.5 * (a + b), b))
+            c += half
+        return out
+
+    def force_error(self, r: Result) -> np.ndarray:
+        """e = F_d − F [N], F the true contact force along the plate normal."""
+        return self.desired_force_N - r["h_true_plate"][:, 0]
+
+    def ramp_error(self, r: Result) -> float:
+        """Mean |e| [N] over the steady halves of the ramps."""
+        sel = np.zeros(r.t.size, dtype=bool)
+        for a, b in self._steady_ramps():
+            sel |= (r.t >= a) & (r.t < b)
+        return float(np.mean(np.abs(self.force_error(r)[sel])))
+
+    def spike(self, r: Result) -> float:
+        """Peak |e| [N] within the turnarounds (± turnaround_margin_s), where |ẍ_e| is largest."""
+        w = 0.5 * self.plate_blend_s + _claims.TURNAROUND_MARGIN_S
+        sel = np.zeros(r.t.size, dtype=bool)
+        for c in self._turnarounds():
+            sel |= np.abs(r.t - c) <= w
+        return float(np.max(np.abs(self.force_error(r)[sel])))
+
+    def rms_error(self, r: Result) -> float:
+        """RMS of e [N] from the first turnaround on."""
+        late = r.t >= self._turnarounds()[0] - 0.5 * self.plate_period_s
+        return float(np.sqrt(np.mean(self.force_error(r)[late] ** 2)))
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        return _claims.experiment_claims(self, result, companions)
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict:
+        return _figures.experiment_figures(self, result, companions)
