@@ -11,7 +11,8 @@ import pytest
 from forcecontrol.errors import ConfigError, SimulationDiverged
 from forcecontrol.scenarios.base import get_scenario, scenario_names
 from forcecontrol.scenarios.overrides import apply_overrides
-from forcecontrol.scenarios.park_khatib import CONTACTS, step_settling_time
+from forcecontrol.analysis.step_metrics import step_settling_time
+from forcecontrol.scenarios.park_khatib import CONTACTS
 from forcecontrol.sim import simulate
 
 NAMES = ("park-khatib-static", "park-khatib-moving", "park-khatib-nullspace")
