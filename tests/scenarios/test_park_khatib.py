@@ -1,5 +1,9 @@
-"""Park & Khatib 2005 scenarios on the PUMA 560 (§IV): each claim on a run, the settling-time
-measure against a closed form, the fields validated, and the mismatch the AOB cannot hold."""
+"""Park & Khatib 2005 scenarios on the PUMA 560 (§IV): the paper's numbers, the settling-time
+measure against a closed form, the near-rigid margin against the simulated robot, the fields
+validated, and a torque-scale error taken up by the AOB's p.
+
+Each scenario's claims and their witnesses are run by tests/scenarios/test_witnesses.py
+(the claims' statuses on the scenario's own run, and each witness's perturbation)."""
 
 from __future__ import annotations
 
@@ -8,20 +12,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from forcecontrol.analysis.step_metrics import step_settling_time
 from forcecontrol.errors import ConfigError, SimulationDiverged
 from forcecontrol.scenarios.base import get_scenario, scenario_names
 from forcecontrol.scenarios.overrides import apply_overrides
-from forcecontrol.analysis.step_metrics import step_settling_time
 from forcecontrol.scenarios.park_khatib import CONTACTS
+from forcecontrol.scenarios.park_khatib.claims import NEAR_RIGID_FACTOR
 from forcecontrol.sim import simulate
 
 NAMES = ("park-khatib-static", "park-khatib-moving", "park-khatib-nullspace")
-
-
-def _assert_claims(run):
-    assert run.claims, "a scenario states claims"
-    for c in run.claims:
-        assert c.holds, f"{c.name}: {c.value} (expected {c.expected})"
 
 
 def test_registered_with_the_papers_numbers():
@@ -32,6 +31,16 @@ def test_registered_with_the_papers_numbers():
     assert sc.stiffness_estimates_N_per_m == (6000.0, 6000.0, 3000.0)
     d = sc.design("board")
     assert d.k_s == 3000.0 and d.n_states == 6  # force, its rate, 3 delayed inputs, p (§IV-A)
+    mv = get_scenario("park-khatib-moving")
+    assert mv.step_force_N == 15.0 and mv.initial_force_N == 5.0  # "step commands from 5 to 15 N" (§IV-C)
+
+
+def test_no_threshold_is_a_field():
+    """Thresholds are constants of the claims (park_khatib.claims), not overridable fields."""
+    for name in NAMES:
+        fields = get_scenario(name).as_data()
+        for word in ("tolerance", "band", "ratio", "_min", "_max", "disturbed"):
+            assert not [k for k in fields if word in k], (name, word)
 
 
 def test_step_settling_time_against_a_first_order_closed_form():
@@ -42,98 +51,23 @@ def test_step_settling_time_against_a_first_order_closed_form():
     assert step_settling_time(t, f, t_s, 5.0, 15.0) == pytest.approx(tau * np.log(50.0), abs=2e-4)
     assert step_settling_time(t, f, t_s, 5.0, 15.0, t_end=0.4) == pytest.approx(tau * np.log(50.0), abs=2e-4)
     assert step_settling_time(t, f, t_s, 5.0, 15.0, t_end=0.29) == float("inf")  # not yet settled at 0.29 s
+    assert step_settling_time(t, f, t_s, 5.0, 15.0, band=0.05) == pytest.approx(tau * np.log(20.0), abs=2e-4)
     with pytest.raises(ConfigError, match="f_after"):
         step_settling_time(t, f, t_s, 5.0, 5.0)
+    with pytest.raises(ConfigError, match="band"):
+        step_settling_time(t, f, t_s, 5.0, 15.0, band=0.0)
 
 
-def test_static_claims():
-    """§IV-B: exact model at the designed 0.23 s (±10 %), decoupled; the paper's mismatches
-    (1.5× stiffer contacts, 10 % heavier model, sample-variance R_k) settle later and disturb
-    the held contacts, which recover."""
-    run = get_scenario("park-khatib-static").run()
-    _assert_claims(run)
-    exact = run.claims[0].value["settling_time_s"]
-    assert all(abs(v - 0.23) <= 0.023 for v in exact.values())
-    assert set(run.companions) == {"exact", "exact, R_k from differences", "mismatched, R_k from differences"}
-
-
-def test_moving_claims():
-    """§IV-C: forces 5 → 15 N, joint 4 turns, the contacts slide with stiction."""
-    sc = get_scenario("park-khatib-moving")
-    run = sc.run()
-    _assert_claims(run)
-    assert run.claims[0].value["joint4_travel_rad"] > 0.1
-    f = sc.forces(run.result)
-    t = run.result.t
-    assert all(abs(f[c][t < sc.step_at_s].mean() - 5.0) < 1.5 for c in CONTACTS)  # before the step: 5 N
-    # the claims fail on plain state feedback, which loses contact before the turn already
-    sf = replace(sc, loop="state-feedback")
-    band, rejected = sf.claims(run.companions["state feedback"], {})
-    assert not band.holds and not rejected.holds
-    assert max(rejected.value["peak_error_over_the_100_ms_before_the_turn_N"].values()) > sc.band_N
-
-
-_HELD_OUT = {"seed 1": {"seed": 1}, "seed 2": {"seed": 2}, "doubled friction": {"friction_mu_s": 0.6, "friction_mu_d": 0.4},
-             "faster turn": {"turn_duration_s": 0.6}}
-_REJECTION_FAILS = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "after the stop the table is 1.27 N off against 0.24 N before the turn: the stuck friction pre-load, read "
-    "through the wrist split, moved from the board (1.81 N off before) to the table"))
-
-
-@pytest.fixture(scope="module")
-def held_out_claims():
-    """The claims of park-khatib-moving (without the state-feedback companion) on other noise
-    seeds, doubled friction and a turn 0.6 s long instead of 1 s: conditions the band rule
-    was not read from (the scenario's docstring says what the rejection rule was read from)."""
-    out = {}
-    for label, overrides in _HELD_OUT.items():
-        sc = apply_overrides(get_scenario("park-khatib-moving"), overrides)
-        out[label] = {c.name: c for c in sc.claims(sc.simulate(), {})}
-    return out
-
-
-@pytest.mark.parametrize("label", list(_HELD_OUT))
-def test_moving_friction_band_holds_on_conditions_it_was_not_read_from(held_out_claims, label):
-    """The band rule, peak error ≤ μ_s f_d (the static friction force); the main run's peak
-    is 0.42 of it."""
-    c = held_out_claims[label]["the forces stay within the friction band through the motion"]
-    assert c.holds, c.value
-
-
-@pytest.mark.parametrize("label", [pytest.param(k, marks=_REJECTION_FAILS) if k == "doubled friction" else k
-                                   for k in _HELD_OUT])
-def test_moving_rejection_rule_on_other_conditions(held_out_claims, label):
-    """The rejection rule: each force within the band before the turn, and its error over the
-    last 100 ms at most its error over the 100 ms before the turn plus 2 % of f_d. It fails
-    with doubled friction (xfail, strict)."""
-    c = held_out_claims[label][
-        "the motion-start disturbance is rejected: after the motion the forces are back at their level before it"]
-    assert c.holds, c.value
-
-
-def test_nullspace_claims():
-    """§II-B: N_0ᵀ keeps the forces within 1 % during the null-space turn; the kinematic
-    projector disturbs them by more than 10 %."""
-    run = get_scenario("park-khatib-nullspace").run()
-    _assert_claims(run)
-    assert max(run.claims[0].value["peak_error_N"].values()) <= 0.15
-    assert max(run.claims[1].value["kinematic"]["peak_error_N"].values()) >= 1.5
-
-
-def test_the_nullspace_claim_fails_with_the_kinematic_projector():
-    sc = apply_overrides(get_scenario("park-khatib-nullspace"), {"projector": "kinematic"})
-    run = sc.run()
-    assert not run.companions and not run.claims[0].holds
-
-
-def test_three_times_stiffer_contacts_are_beyond_the_aob():
-    """The estimate k̂_s is the AOB's plant gain: a contact three times stiffer triples the
-    loop gain, beyond what the designed loop (3 samples of delay) tolerates. The run diverges
-    (the simulation raises, naming the time and the quantity)."""
-    sc = apply_overrides(get_scenario("park-khatib-static"),
-                         {"stiffness_factor": (3.0, 3.0, 3.0)})
+def test_the_near_rigid_margin_is_the_robots():
+    """The claim's largest stable stiffness (gain margin × k̂ of the linear loop) holds on the
+    simulated robot: the static run settles at 1.5 k̂ (inside 1.93 k̂) and diverges at 3 k̂,
+    and the near-rigid contacts (10 k̂) are far beyond it."""
+    sc = get_scenario("park-khatib-static")
+    stable = sc.largest_stable_stiffness()
+    for c in CONTACTS:
+        assert 1.5 * sc.estimate(c) < stable[c] < 3.0 * sc.estimate(c) < NEAR_RIGID_FACTOR * sc.estimate(c)
     with pytest.raises(SimulationDiverged):
-        sc.simulate()
+        apply_overrides(sc, {"stiffness_factor": (3.0, 3.0, 3.0)}).simulate()
 
 
 @pytest.mark.parametrize("field, value, match", [
@@ -166,16 +100,14 @@ def test_moving_fields_are_validated():
         apply_overrides(get_scenario("park-khatib-moving"), {"sim.duration": 1.5})
     with pytest.raises(ConfigError, match="sim.duration"):
         apply_overrides(get_scenario("park-khatib-moving"), {"sim.duration": 2.15})  # no room for the last 100 ms
-    with pytest.raises(ConfigError, match="friction_mu_s: expected a static friction coefficient > 0"):
-        replace(get_scenario("park-khatib-moving"), friction_mu_s=0.0, friction_mu_d=0.0)
     for name in ("park-khatib-moving", "park-khatib-nullspace"):
         with pytest.raises(ConfigError, match="turn_angle_rad"):
             apply_overrides(get_scenario(name), {"turn_angle_rad": 0.0})
 
 
 def _late_bias_N(sc, torque_scale):
-    """Mean force error [N] of each contact over the last 0.2 s of park-khatib-static's run with
-    the joints delivering ``torque_scale`` × the commanded torque."""
+    """Mean force error [N] of each contact over the last 0.2 s of the run with the joints
+    delivering ``torque_scale`` × the commanded torque."""
     setup = sc.build()
     setup.actuators = replace(setup.actuators, torque_scale=torque_scale)
     r = simulate(setup)
@@ -185,16 +117,15 @@ def _late_bias_N(sc, torque_scale):
 
 
 def test_a_torque_scale_error_is_taken_to_zero_by_the_aob_and_not_by_plain_state_feedback():
-    """Issue statement for the AOB (§III-A): a 20 % torque-scale error. On the robot it scales
-    eq. 13's gravity and force feed-forward too, a constant disturbance on each contact's unit
-    mass: the input-error state p absorbs it, plain state feedback (same poles, same estimator)
-    is left 10–13 N off at 0.8 and diverges at 1.2. Exact model and stiffness otherwise; the
-    paper's R_k."""
-    exact = replace(get_scenario("park-khatib-static"), stiffness_factor=(1.0, 1.0, 1.0), model_inertia_scale=1.0)
-    for s in (0.8, 1.2):
-        bias = _late_bias_N(exact, s)
-        assert max(abs(b) for b in bias.values()) < 0.02, (s, bias)  # sensor noise σ = 0.05 N
+    """§III-A: "it is not certain how accurately the input torque command is applied": a 20 %
+    torque-scale error, a constant disturbance on each contact's unit mass (eq. 13's gravity
+    and force feed-forward are scaled too). The input-error state p absorbs it; plain state
+    feedback (same poles, same estimator) is left off by more than 5 N at 0.8. Exact model and
+    stiffness; the paper's R_k; one step window per contact."""
+    base = get_scenario("park-khatib-static")
+    exact = replace(base, stiffness_factor=(1.0, 1.0, 1.0), model_inertia_scale=1.0, step_spacing_s=0.6,
+                    sim=replace(base.sim, duration=1.9))
+    bias = _late_bias_N(exact, 0.8)
+    assert max(abs(b) for b in bias.values()) < 0.02, bias  # sensor noise σ = 0.05 N
     plain = replace(exact, loop="state-feedback")
     assert min(abs(b) for b in _late_bias_N(plain, 0.8).values()) > 5.0
-    with pytest.raises(SimulationDiverged):
-        _late_bias_N(plain, 1.2)

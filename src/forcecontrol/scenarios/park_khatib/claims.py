@@ -1,4 +1,8 @@
-"""The claims of the Park & Khatib 2005 scenarios, their thresholds and their witnesses."""
+"""The claims of the Park & Khatib 2005 scenarios, their thresholds and their witnesses.
+
+Every threshold is a module constant with its origin; docs/scenarios/park-khatib-*.md give
+the reading of the paper behind each claim and the measured numbers.
+"""
 
 from __future__ import annotations
 
@@ -6,22 +10,95 @@ from typing import Any
 
 import numpy as np
 
+from ...analysis.linear_models import force_loop_open_loop, loop_margins
 from ...analysis.step_metrics import step_settling_time
+from ...claims import Claim, Witness
+from ...control import ActiveObserver, StateFeedbackLoop
+from ...control.observers import SETTLING_BAND
 from ...sim.result import Result
-from ...spatial import matrix_from_quat
-from ..base import Claim
-from ._names import CONTACTS, SOURCE
+from ...spatial import log_so3, matrix_from_quat
+from ._names import CONTACTS, PAPER_STIFFNESS_ESTIMATES_N_PER_M, SOURCE
 
-END_WINDOW_S = 0.1  # park-khatib-moving compares the run's last 100 ms with the 100 ms before the turn
+# --- park-khatib-static -------------------------------------------------------------------
+#: "the designed value (0.23 s)": a settling time within ±10 % of it is at the designed time
+#: (the project's reading, stated before any run); beyond +10 % it is "longer" (§IV-B)
+SETTLING_TOLERANCE = 0.10
+#: decoupled: a held contact moving less than the 2 % settling band of the step (the
+#: design's own criterion, control.observers.SETTLING_BAND) is not disturbed
+COUPLING_BAND = SETTLING_BAND
+#: recovered: a held contact back within the same 2 % band of the step ...
+RECOVERED_BAND = SETTLING_BAND
+#: ... over the last 50 ms of its step's window (25 samples at 500 Hz)
+END_WINDOW_S = 0.05
+#: "near rigid" contacts, "infinite at high contact forces" (§IV-A), read as ten times the
+#: paper's low-force estimates 6000, 6000, 3000 N/m (a finite stand-in for "infinite")
+NEAR_RIGID_FACTOR = 10.0
+
+# --- park-khatib-moving -------------------------------------------------------------------
+#: "maintained the contact forces" (§IV-C) read as within 10 % of the set point: the band
+#: stated before the first run (the paper gives no number; Figs 8-10 are not in the scan)
+MAINTAINED_BAND = 0.10
+#: "greater disturbance ... when the contact started moving" (§IV-C): the largest error over
+#: the turn's first half at least twice the largest over the 100 ms before the turn (a
+#: disturbance that stands out of the level the step left) and larger than over its second half
+START_OVER_BEFORE = 2.0
+START_OVER_LATER = 1.0
+#: "rejecting the disturbances": after the motion each force back at its level before it,
+#: to within the design's 2 % settling band of the set point
+REJECTED_BAND = SETTLING_BAND
+#: the windows compared: the 100 ms before the turn and the run's last 100 ms
+MOVING_WINDOW_S = 0.1
+#: the end effector turns by the commanded angle to within 10 % (the same reading as above)
+TURN_TOLERANCE = 0.10
+#: the input-error estimate p "plays an important role" (§III-A): without it (plain state
+#: feedback, same estimator and poles) the error before the turn at least 3x the AOB's
+STATE_FEEDBACK_RATIO = 3.0
+
+# --- park-khatib-nullspace ----------------------------------------------------------------
+#: dynamically consistent (eq. 10): the null-space turn moves no force by more than 1 % of
+#: its set point (the sensor noise, σ = 0.05 N, is 0.3 % of 15 N)
+CONSISTENT_BAND = 0.01
+#: the kinematic projector disturbs them: some force off by at least 10 % of its set point
+DISTURBED_BAND = 0.10
 
 
+def _loop_class(loop: str):
+    return ActiveObserver if loop == "aob" else StateFeedbackLoop
+
+
+# ==========================================================================================
 class StaticClaims:
     """park-khatib-static's measurements and claims."""
 
+    witness_base: dict[str, Any] = {}
+    witnesses = (
+        Witness("with an exact model and R_k from differences the stepped contact settles at the designed time",
+                {"force_noise_std_N": 0.5},
+                "a sensor ten times noisier: R_k = σ² rises a hundredfold, the Kalman gain drops and the "
+                "estimate, hence the step, lags the design's 0.23 s"),
+        Witness("with an exact model the held contacts are decoupled", {"projector": "kinematic"},
+                "the kinematic projector I − J_c⁺J_c lets the posture and orientation torques accelerate the "
+                "contact coordinates (eq. 10 needs N_0ᵀ)"),
+        Witness("with the paper's mismatches the stepped contact settles later than designed",
+                {"stiffness_factor": (1.0, 1.0, 1.0), "model_inertia_scale": 1.0},
+                "without the mismatches the run is the exact model, which settles at (or before) the design"),
+        Witness("the lateness comes from the stiffness mismatch meeting the sample-variance R_k, not from the "
+                "cross-coupling", {"stiffness_factor": (1.0, 1.0, 1.0)},
+                "with exact stiffnesses the 'stiffness mismatch alone' run has no mismatch and is not late"),
+        Witness("with the paper's mismatches the other contacts are disturbed and recover",
+                {"stiffness_factor": (1.0, 1.0, 1.0), "model_inertia_scale": 1.0},
+                "with an exact model nothing couples the contacts: the held forces stay within 2 % of the step"),
+        Witness("the force loops are stable on near-rigid contacts",
+                {"stiffness_estimates_N_per_m": (60000.0, 60000.0, 30000.0)},
+                "designed for the near-rigid stiffness it meets, the loop's gain ratio k/k̂ is 1, inside its "
+                "gain margin (the documented reason: k/k̂ beyond 1.93 is beyond the margin)",
+                expect="reproduced"),
+    )
+
     def measure(self, result: Result) -> dict[str, dict[str, Any]]:
-        """Per stepped contact: its settling time [s] (:func:`step_settling_time`, within its
-        window) and, for each held contact, the peak deviation from its set point in the
-        window [N] and the largest deviation over the window's last ``end_window_s`` [N]."""
+        """Per stepped contact: its settling time [s] (:func:`step_settling_time`, 2 % of the
+        step, within its window) and, for each held contact, the peak deviation from its set
+        point in the window [N] and the largest over the window's last END_WINDOW_S [N]."""
         f = self.forces(result)
         t = result.t
         out: dict[str, dict[str, Any]] = {}
@@ -30,7 +107,7 @@ class StaticClaims:
         for c, ts in times.items():
             te = ts + self.step_spacing_s
             window = (t >= ts) & (t < te)
-            end = window & (t >= te - self.end_window_s)
+            end = window & (t >= te - END_WINDOW_S)
             held = {}
             for o in CONTACTS:
                 if o == c:
@@ -38,173 +115,261 @@ class StaticClaims:
                 target = f1 if times[o] < ts else f0
                 held[o] = {"peak_deviation_N": float(np.max(np.abs(f[o][window] - target))),
                            "end_deviation_N": float(np.max(np.abs(f[o][end] - target)))}
-            out[c] = {"settling_time_s": step_settling_time(t, f[c], ts, f0, f1, te), "held": held}
+            out[c] = {"settling_time_s": step_settling_time(t, f[c], ts, f0, f1, te, band=SETTLING_BAND),
+                      "held": held}
         return out
-
-    def _measure_companion(self, name: str, result: Result) -> dict[str, dict[str, Any]]:
-        return self.companions()[name].measure(result)
 
     @staticmethod
     def _settling(m: dict[str, dict[str, Any]]) -> dict[str, float]:
-        return {c: round(v["settling_time_s"], 4) for c, v in m.items()}
+        return {c: v["settling_time_s"] for c, v in m.items()}
 
     @staticmethod
     def _coupling(m: dict[str, dict[str, Any]]) -> dict[str, float]:
-        return {f"{c} step → {o}": round(h["peak_deviation_N"], 3) for c, v in m.items() for o, h in v["held"].items()}
+        return {f"{c} step → {o}": h["peak_deviation_N"] for c, v in m.items() for o, h in v["held"].items()}
+
+    def largest_stable_stiffness(self) -> dict[str, float]:
+        """Per contact, the largest true stiffness [N/m] at which the scenario's force loop
+        (its Kalman estimator at the limit gain for R = σ²) is stable: its gain margin on
+        the estimate k̂ times k̂ (the loop gain is proportional to the true stiffness)."""
+        cls = _loop_class(self.loop)
+        R = self.force_noise_std_N ** 2
+        out = {}
+        for c in CONTACTS:
+            d = self.design(c)
+            m = loop_margins(force_loop_open_loop(cls(d), d.k_s, R if R > 0 else d.noise_variance_min))
+            out[c] = m.gain_margin * d.k_s if m.stable else 0.0
+        return out
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         step = abs(self.step_force_N - self.initial_force_N)
         ts = self.settling_time_s
+        late = ts * (1.0 + SETTLING_TOLERANCE)
+        src = f"{SOURCE}, §IV-B"
         mis = self.measure(result)
-        claims = []
-        needed = ("exact", "exact, R_k from differences", "mismatched, R_k from differences")
-        if all(k in companions for k in needed):
-            m = {k: self._measure_companion(k, companions[k]) for k in needed}
-            ex_d = m["exact, R_k from differences"]
-            settle = self._settling(ex_d)
-            coupling = max(self._coupling(ex_d).values())
-            claims += [
-                Claim("with an exact model and R_k from differences the stepped contact settles at the designed time",
-                      all(abs(v - ts) <= self.settling_tolerance * ts for v in settle.values()),
-                      {"settling_time_s": settle, "designed_s": ts,
-                       "with_the_sample_variance_R_k_s": self._settling(m["exact"])},
-                      f"each within {self.settling_tolerance:.0%} of {ts} s (2 % band of the step; R_k from differences)",
-                      f"{SOURCE}, §IV-B"),
-                Claim("with an exact model the held contacts are decoupled",
-                      coupling <= self.coupling_exact_max * step,
-                      {"peak_cross_coupling_N": round(coupling, 4),
-                       "with_the_sample_variance_R_k_N": max(self._coupling(m["exact"]).values())},
-                      f"held forces within {self.coupling_exact_max:.0%} of the {step:g} N step", f"{SOURCE}, eqs 13-15"),
-            ]
-            ex = m["exact"]
-            later = {c: mis[c]["settling_time_s"] > ex[c]["settling_time_s"] for c in CONTACTS}
-            extra = {"exact_model_s": self._settling(ex),
-                     "mismatched_with_R_k_from_differences_s": self._settling(m["mismatched, R_k from differences"])}
-        else:
-            later, extra = None, {}
+        claims: list[Claim] = []
+        others = self.companions()
+        m = {k: others[k].measure(r) for k, r in companions.items() if k in others}
+        if "exact, R_k from differences" in m:
+            ex = m["exact, R_k from differences"]
+            settle = self._settling(ex)
+            claims.append(Claim.all_of(
+                "with an exact model and R_k from differences the stepped contact settles at the designed time",
+                [Claim.within(c, v, ts, rtol=SETTLING_TOLERANCE, source=src, unit="s") for c, v in settle.items()],
+                source=src))
+            claims.append(Claim.at_most(
+                "with an exact model the held contacts are decoupled", max(self._coupling(ex).values()),
+                COUPLING_BAND * step, source=f"{SOURCE}, eqs 13-15", unit="N",
+                what=f"every held force's peak deviation ({COUPLING_BAND:.0%} of the {step:g} N step)",
+                details={"per_pair_N": self._coupling(ex)}))
         settle_mis = self._settling(mis)
-        peak = self._coupling(mis)
+        claims.append(Claim.all_of(
+            "with the paper's mismatches the stepped contact settles later than designed",
+            [Claim.at_least(c, v, late, source=src, unit="s",
+                            what=f"later than {ts:g} s + {SETTLING_TOLERANCE:.0%}") for c, v in settle_mis.items()]
+            + [Claim.at_most("settles within its window", max(settle_mis.values()), self.step_spacing_s,
+                             source=src, unit="s")],
+            source=src))
+        parts = {"stiffness mismatch alone": "late", "model-mass mismatch alone": "on time",
+                 "both mismatches, R_k from differences": "on time"}
+        if all(k in m for k in parts):
+            cause = []
+            for k, verdict in parts.items():
+                worst = max(self._settling(m[k]).values())
+                if verdict == "late":
+                    cause.append(Claim.at_least(f"{k} (R_k {self._rk(k)}): late", worst, late, source=src, unit="s",
+                                                what="the latest contact's settling time"))
+                else:
+                    cause.append(Claim.at_most(f"{k} (R_k {self._rk(k)}): on time", worst, late, source=src,
+                                               unit="s", what="the latest contact's settling time",
+                                               details={"peak_cross_coupling_N": max(self._coupling(m[k]).values())}))
+            claims.append(Claim.all_of(
+                "the lateness comes from the stiffness mismatch meeting the sample-variance R_k, not from the "
+                "cross-coupling", cause, source=f"{src} (the paper names the cross-coupling)"))
+        peak = max(self._coupling(mis).values())
         end = max(h["end_deviation_N"] for v in mis.values() for h in v["held"].values())
-        claims += [
-            Claim("with the paper's mismatches and its sample-variance R_k the stepped contact settles later, but settles",
-                  all(np.isfinite(v) for v in settle_mis.values()) and (later is None or all(later.values())),
-                  {"settling_time_s": settle_mis, "later_than_exact": later, **extra,
-                   "stiffness_factor": list(self.stiffness_factor), "model_inertia_scale": self.model_inertia_scale},
-                  f"finite within the {self.step_spacing_s:g} s window, and longer than the exact model's (same R_k)",
-                  f"{SOURCE}, §IV-B"),
-            Claim("the other contacts are disturbed and recover",
-                  max(peak.values()) > self.coupling_exact_max * step and end <= self.recovered_band * step,
-                  {"peak_cross_coupling_N": peak, "largest_deviation_at_window_end_N": round(end, 4)},
-                  f"a peak above {self.coupling_exact_max:.0%} of the step, back within {self.recovered_band:.0%} "
-                  f"of it over the window's last {self.end_window_s * 1e3:g} ms", f"{SOURCE}, §IV-B"),
-        ]
+        claims.append(Claim.all_of("with the paper's mismatches the other contacts are disturbed and recover", [
+            Claim.at_least("disturbed", peak, COUPLING_BAND * step, source=src, unit="N",
+                           what=f"the largest held-force deviation (above {COUPLING_BAND:.0%} of the step)",
+                           details={"per_pair_N": self._coupling(mis)}),
+            Claim.at_most("recovered", end, RECOVERED_BAND * step, source=src, unit="N",
+                          what=f"the largest held-force deviation over each window's last {END_WINDOW_S * 1e3:g} ms"),
+        ], source=src))
+        stable = self.largest_stable_stiffness()
+        rigid = {c: NEAR_RIGID_FACTOR * k for c, k in zip(CONTACTS, PAPER_STIFFNESS_ESTIMATES_N_PER_M)}
+        ratio = {c: stable[c] / rigid[c] for c in CONTACTS}
+        worst = min(ratio, key=ratio.get)
+        paper = Claim.at_least(
+            "the force loops are stable on near-rigid contacts", ratio[worst], 1.0, source=f"{SOURCE}, §IV-A",
+            what=f"the largest stable stiffness over {NEAR_RIGID_FACTOR:g} × the paper's low-force estimate (worst: {worst})",
+            details={"largest_stable_stiffness_N_per_m": stable, "near_rigid_N_per_m": rigid,
+                     "largest_stable_over_estimate": {c: stable[c] / self.estimate(c) for c in CONTACTS}})
+        claims.append(Claim.deviation(
+            paper, reason=("§IV-A: the contacts were near rigid, their stiffness 'infinite at high contact forces', "
+                           "with the Kalman filter designed on 6000, 6000, 3000 N/m. The designed AOB loop (3 samples "
+                           "of delay, 0.23 s) is stable only up to k/k̂ = 1.93 (link, table) and 2.14 (board): its gain "
+                           "margin on the estimate (gain margin 1.29 at the scenario's 1.5×; the run diverges at 3×). "
+                           "The simulated robot is rigid; the paper's 'system stiffness' also holds the robot's and the "
+                           "sensors' compliance in series, which bounds it on a rigid environment"),
+            evidence="docs/scenarios/park-khatib-static.md#near-rigid-contacts"))
         return claims
 
+    @staticmethod
+    def _rk(name: str) -> str:
+        return "from differences" if "differences" in name else "sample variance"
 
+
+# ==========================================================================================
 class MovingClaims:
     """park-khatib-moving's measurements and claims."""
 
+    witness_base: dict[str, Any] = {}
+    _FRICTIONLESS = {"friction_mu_s": 0.0, "friction_mu_d": 0.0}
+    witnesses = (
+        Witness("the forces are maintained through the motion", _FRICTIONLESS,
+                "the documented reason is the friction disturbance at the motion's start: on frictionless "
+                "contacts the forces stay within the band", expect="reproduced"),
+        Witness("the motion's start disturbs the forces (static friction)", _FRICTIONLESS,
+                "without friction nothing resists the start of the sliding: the turn disturbs the forces no more "
+                "than the step left them"),
+        Witness("the disturbances are rejected: after the motion the forces are back at their level before it",
+                {"loop": "state-feedback"},
+                "without the input-error state p the loop has no integral action on the constant disturbances "
+                "(the 10 % heavier model's gravity and feed-forward, the stuck friction): it loses the table"),
+        Witness("the end effector turns by the commanded angle about joint 4's axis",
+                {**_FRICTIONLESS, "orientation_K_P": 1.0, "orientation_K_D": 2.0},
+                "an orientation servo of 1 rad/s lags a 1 s quintic by about a second: the turn is not made "
+                "by the end of the run"),
+        Witness("the input-error estimate p is what holds them: plain state feedback does not",
+                {**_FRICTIONLESS, "stiffness_factor": (1.0, 1.0, 1.0), "model_inertia_scale": 1.0},
+                "with an exact model and stiffness there is no input error for p to take up: plain state "
+                "feedback holds the forces as well"),
+    )
+
+    def _windows(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        ts, te = self.turn_start_s, self.turn_start_s + self.turn_duration_s
+        return {"before": (t >= ts - MOVING_WINDOW_S - 1e-9) & (t < ts),
+                "motion": (t >= ts) & (t < te + self.rejected_after_s),
+                "first_half": (t >= ts) & (t < ts + 0.5 * self.turn_duration_s),
+                "second_half": (t >= ts + 0.5 * self.turn_duration_s) & (t < te),
+                "end": t >= t[-1] - MOVING_WINDOW_S + 1e-9}
+
     def measure(self, result: Result) -> dict[str, Any]:
-        """Peak force errors [N] over the turn (plus rejected_after_s), over its first 200 ms,
-        after it, over the run's last 100 ms and over the 100 ms before the turn starts; the
-        time after the turn's end [s] from which each force stays within ``rejected_band_N``
-        (None: outside at the run's end); the joint-4 travel [rad]."""
+        """Peak force errors |f − f_d| [N] per contact and window: ``before`` (the 100 ms
+        before the turn), ``motion`` (the turn and rejected_after_s after it), its
+        ``first_half`` and ``second_half``, ``end`` (the run's last 100 ms); the time [s]
+        after the turn's start of the peak over the motion; the end effector's turn about
+        joint 4's axis [rad] and joint 4's own travel [rad] at the run's end."""
         f = self.forces(result)
         t = result.t
-        t_end = self.turn_start_s + self.turn_duration_s
-        during = (t >= self.turn_start_s) & (t < t_end + self.rejected_after_s)
-        start = (t >= self.turn_start_s) & (t < self.turn_start_s + 0.2)
-        after = t >= t_end + self.rejected_after_s
-        end = t >= t[-1] - END_WINDOW_S + 1e-9
-        before = (t >= self.turn_start_s - END_WINDOW_S - 1e-9) & (t < self.turn_start_s)
+        w = self._windows(t)
         err = {c: np.abs(f[c] - self.step_force_N) for c in CONTACTS}
-
-        def back_after(c: str) -> float | None:
-            # the time after the turn's end [s] from which the force stays within
-            # rejected_band_N; None if it is outside at the run's last sample
-            out = (t >= t_end) & (err[c] > self.rejected_band_N)
-            if out[-1]:
-                return None
-            return round(float(t[out].max() - t_end), 4) if np.any(out) else 0.0
-
-        return {
-            "back_within_rejected_band_after_the_turn_s": {c: back_after(c) for c in CONTACTS},
-            "peak_error_during_turn_N": {c: round(float(err[c][during].max()), 4) for c in CONTACTS},
-            "peak_error_first_200_ms_N": {c: round(float(err[c][start].max()), 4) for c in CONTACTS},
-            "peak_error_after_N": {c: round(float(err[c][after].max()), 4) for c in CONTACTS},
-            "peak_error_end_N": {c: round(float(err[c][end].max()), 4) for c in CONTACTS},
-            "peak_error_before_turn_N": {c: round(float(err[c][before].max()), 4) for c in CONTACTS},
-            "joint4_travel_rad": round(float(np.ptp(result["q"][:, 3])), 4),
-        }
+        out: dict[str, Any] = {k: {c: float(err[c][sel].max()) if sel.any() else float("nan") for c in CONTACTS}
+                               for k, sel in w.items()}
+        tm = t[w["motion"]]
+        out["peak_at_s"] = {c: float(tm[np.argmax(err[c][w["motion"]])] - self.turn_start_s) if tm.size else float("nan")
+                            for c in CONTACTS}
+        axis = np.asarray(result.metadata["turn_axis"], dtype=float)
+        R0 = matrix_from_quat(result["quat_link6"][0])
+        R1 = matrix_from_quat(result["quat_link6"][-1])
+        out["end_effector_turn_rad"] = float(log_so3(R1 @ R0.T) @ axis)
+        out["joint4_travel_rad"] = float(result["q"][-1, 3] - result["q"][0, 3])
+        return out
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         m = self.measure(result)
-        turned = m["joint4_travel_rad"] >= 0.5 * self.turn_angle_rad
-        peak = max(m["peak_error_during_turn_N"].values())
-        claims = [
-            Claim("the forces stay within the friction band through the motion", turned and peak <= self.band_N,
-                  {"peak_error_N": m["peak_error_during_turn_N"], "band_N": round(self.band_N, 4),
-                   "peak_over_band": round(peak / self.band_N, 4),
-                   "peak_over_set_point": round(peak / self.step_force_N, 4),
-                   "first_stated_band": self.first_stated_band,
-                   "within_the_first_stated_band": bool(peak <= self.first_stated_band * self.step_force_N),
-                   "joint4_travel_rad": m["joint4_travel_rad"]},
-                  f"every force within ±{self.friction_band_fraction:g} μ_s f_d = ±{self.band_N:g} N (the static "
-                  f"friction force) of {self.step_force_N:g} N from the turn's start to {self.rejected_after_s:g} s "
-                  f"after its end, joint 4 turning at least half the commanded {self.turn_angle_rad:g} rad",
-                  f"{SOURCE}, §IV-C, Figs 8-10"),
-            Claim("the motion-start disturbance is rejected: after the motion the forces are back at their "
-                  "level before it",
-                  all(m["peak_error_before_turn_N"][c] <= self.band_N
-                      and m["peak_error_end_N"][c] <= m["peak_error_before_turn_N"][c] + self.rejected_band_N
-                      for c in CONTACTS),
-                  {"peak_error_over_the_last_100_ms_N": m["peak_error_end_N"],
-                   "peak_error_over_the_100_ms_before_the_turn_N": m["peak_error_before_turn_N"],
-                   "peak_error_after_the_turn_N": m["peak_error_after_N"],
-                   "back_within_rejected_band_after_the_turn_s": m["back_within_rejected_band_after_the_turn_s"],
-                   "designed_settling_time_s": self.settling_time_s,
-                   "peak_error_first_200_ms_N": m["peak_error_first_200_ms_N"]},
-                  f"each force within the ±{self.band_N:g} N band over the 100 ms before the turn, and its largest "
-                  f"error over the run's last 100 ms (from {self.sim.duration - END_WINDOW_S - self.turn_start_s - self.turn_duration_s:g} s "
-                  f"after the turn) at most its largest error before the turn plus {self.rejected_band_N:g} N",
-                  f"{SOURCE}, §IV-C"),
-        ]
+        f_d = self.step_force_N
+        src = f"{SOURCE}, §IV-C, Figs 8-10"
+        worst = max(m["motion"], key=m["motion"].get)
+        paper = Claim.at_most(
+            "the forces are maintained through the motion", m["motion"][worst], MAINTAINED_BAND * f_d, source=src,
+            unit="N", what=f"every force's largest error from the turn's start to {self.rejected_after_s:g} s after "
+                           f"its end ({MAINTAINED_BAND:.0%} of {f_d:g} N; worst: {worst})",
+            details={"peak_error_N": m["motion"], "peak_at_s_after_the_turn_start": m["peak_at_s"]})
+        claims = [Claim.deviation(paper, reason=(
+            "§IV-C: the controller 'maintained the contact forces while rejecting the disturbances' (no number; read "
+            "as 10 % of f_d). The sliding's start exceeds it: the friction forces, tangential to the contacts, are "
+            "outside the contact-space model of eq. 13, so they reach each unit-mass contact loop as an input "
+            "disturbance (through Λ_c J_c A⁻¹ of the tangential forces, and, at the wrist, through the "
+            "least-squares split of one sensor's wrench into the table and board forces, which reads the "
+            "table's friction along y as board force); the AOB's p takes it up within its settling time. "
+            "Frictionless, the same turn keeps every force within 3 % of f_d"),
+            evidence="docs/scenarios/park-khatib-moving.md#the-forces-during-the-motion")]
+        first, second, before = (max(m[k].values()) for k in ("first_half", "second_half", "before"))
+        claims.append(Claim.all_of("the motion's start disturbs the forces (static friction)", [
+            Claim.ratio_at_least("above the level before the turn", first, before, ratio=START_OVER_BEFORE,
+                                 source=src, labels=("turn's first half", "100 ms before the turn")),
+            Claim.ratio_at_least("more than later in the motion", first, second, ratio=START_OVER_LATER, source=src,
+                                 labels=("turn's first half", "turn's second half")),
+        ], source=f"{SOURCE}, §IV-C"))
+        claims.append(Claim.all_of(
+            "the disturbances are rejected: after the motion the forces are back at their level before it",
+            [Claim.at_most(c, m["end"][c], m["before"][c] + REJECTED_BAND * f_d, source=f"{SOURCE}, §IV-C", unit="N",
+                           what=f"the largest error over the run's last {MOVING_WINDOW_S * 1e3:g} ms, against the "
+                                f"largest over the {MOVING_WINDOW_S * 1e3:g} ms before the turn "
+                                f"({m['before'][c]:.3g} N) + {REJECTED_BAND:.0%} of {f_d:g} N")
+             for c in CONTACTS], source=f"{SOURCE}, §IV-C"))
+        claims.append(Claim.within(
+            "the end effector turns by the commanded angle about joint 4's axis", m["end_effector_turn_rad"],
+            self.turn_angle_rad, rtol=TURN_TOLERANCE, source=f"{SOURCE}, §IV-C, Figs 8-10 (c)", unit="rad",
+            details={"joint4_travel_rad": m["joint4_travel_rad"]}))
         sf = companions.get("state feedback")
         if sf is not None:
-            ms = self.measure(sf)
-            peak_sf = max(ms["peak_error_during_turn_N"].values())
-            claims.append(Claim("the input-error estimate p is what holds them: plain state feedback does not",
-                                peak_sf >= self.state_feedback_ratio_min * peak,
-                                {"state_feedback_peak_error_N": ms["peak_error_during_turn_N"], "aob_peak_error_N": peak},
-                                f"plain state feedback's peak error at least {self.state_feedback_ratio_min:g} × the AOB's",
-                                f"{SOURCE}, §III-A"))
+            ms = self.companions()["state feedback"].measure(sf)
+            claims.append(Claim.ratio_at_least(
+                "the input-error estimate p is what holds them: plain state feedback does not",
+                max(ms["before"].values()), max(m["before"].values()), ratio=STATE_FEEDBACK_RATIO,
+                source=f"{SOURCE}, §III-A", labels=("plain state feedback's error before the turn", "the AOB's"),
+                details={"state_feedback_N": ms["before"], "aob_N": m["before"]}))
         return claims
 
 
+# ==========================================================================================
 class NullSpaceClaims:
     """park-khatib-nullspace's measurements and claims."""
 
+    witness_base: dict[str, Any] = {}
+    witnesses = (
+        Witness("null-space motion leaves the contact forces (dynamic consistency)", {"projector": "kinematic"},
+                "the kinematic projector I − J_c⁺J_c is not A⁻¹-orthogonal to the contact space: the motion's "
+                "torques accelerate the contact coordinates"),
+        Witness("null-space motion leaves the contact forces (dynamic consistency)", {"model_inertia_scale": 1.1},
+                "N_0ᵀ built on a 10 % heavier model is not the robot's: the motion leaks into the contacts"),
+        Witness("the end effector turns by the commanded angle about joint 4's axis",
+                {"orientation_K_P": 1.0, "orientation_K_D": 2.0},
+                "an orientation servo of 1 rad/s cannot follow a 0.8 s quintic within the run"),
+        Witness("a kinematically consistent projector disturbs them", {"turn_angle_rad": 1e-3},
+                "a turn 300 times smaller has motion torques 300 times smaller: nothing for the kinematic "
+                "projector to leak"),
+    )
+
     def measure(self, result: Result) -> dict[str, Any]:
+        """The peak force error [N] per contact over the run and the end effector's turn
+        about joint 4's axis at the run's end [rad]."""
         f = self.forces(result)
+        axis = np.asarray(result.metadata["turn_axis"], dtype=float)
         R0 = matrix_from_quat(result["quat_link6"][0])
         R1 = matrix_from_quat(result["quat_link6"][-1])
-        turned = float(np.arccos(np.clip((np.trace(R0.T @ R1) - 1.0) / 2.0, -1.0, 1.0)))
-        return {"peak_error_N": {c: round(float(np.max(np.abs(f[c] - self.initial_force_N))), 4) for c in CONTACTS},
-                "end_effector_turn_rad": round(turned, 4)}
+        return {"peak_error_N": {c: float(np.max(np.abs(f[c] - self.initial_force_N))) for c in CONTACTS},
+                "end_effector_turn_rad": float(log_so3(R1 @ R0.T) @ axis)}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         m = self.measure(result)
         f = self.initial_force_N
-        claims = [Claim("null-space motion leaves the contact forces (dynamic consistency)",
-                        m["end_effector_turn_rad"] >= 0.5 * self.turn_angle_rad
-                        and max(m["peak_error_N"].values()) <= self.consistent_band * f,
-                        m, f"every force within {self.consistent_band:.0%} of {f:g} N while the end effector turns "
-                           f"at least half of {self.turn_angle_rad:g} rad", f"{SOURCE}, §II-B, eq. 10")]
+        src = f"{SOURCE}, §II-B, eq. 10"
+        claims = [
+            Claim.at_most("null-space motion leaves the contact forces (dynamic consistency)",
+                          max(m["peak_error_N"].values()), CONSISTENT_BAND * f, source=src, unit="N",
+                          what=f"every force's peak error during the turn ({CONSISTENT_BAND:.0%} of {f:g} N)",
+                          details={"peak_error_N": m["peak_error_N"]}),
+            Claim.within("the end effector turns by the commanded angle about joint 4's axis",
+                         m["end_effector_turn_rad"], self.turn_angle_rad, rtol=TURN_TOLERANCE, source=src, unit="rad"),
+        ]
         kin = companions.get("kinematic projector")
         if kin is not None:
             mk = self.measure(kin)
-            claims.append(Claim("a kinematically consistent projector disturbs them",
-                                max(mk["peak_error_N"].values()) >= self.disturbed_min * f,
-                                {"kinematic": mk, "dynamic_peak_error_N": m["peak_error_N"]},
-                                f"some force off by at least {self.disturbed_min:.0%} of {f:g} N", f"{SOURCE}, §II-B"))
+            claims.append(Claim.at_least("a kinematically consistent projector disturbs them",
+                                         max(mk["peak_error_N"].values()), DISTURBED_BAND * f, source=f"{SOURCE}, §II-B",
+                                         unit="N", what=f"some force's peak error ({DISTURBED_BAND:.0%} of {f:g} N)",
+                                         details={"kinematic_N": mk["peak_error_N"],
+                                                  "dynamic_N": m["peak_error_N"]}))
         return claims

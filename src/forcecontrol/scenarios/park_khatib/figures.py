@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from ...sim.result import Result
 from ._names import CONTACTS
 
@@ -35,32 +37,65 @@ def plot_forces(sc, runs: dict[str, Result], title: str):
     return fig
 
 
+def plot_estimates(sc, result: Result, title: str, joint4: bool = False):
+    """Park & Khatib's Figs 6–10, one axis per contact: the measured force (a), the Kalman
+    filter's estimate f̂ (b) and the desired force together, with the true contact force;
+    with ``joint4``, a last axis with joint 4's angle (Figs 8–10 (c))."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(CONTACTS) + (1 if joint4 else 0)
+    fig, axes = plt.subplots(n, 1, figsize=(7.5, 2.4 * n), sharex=True)
+    t = result.t
+    sp = sc.set_points(t)
+    true = sc.forces(result)
+    for ax, c in zip(axes, CONTACTS):
+        ax.plot(t, result[f"ctrl.{c}.f"][:, 0], lw=0.6, color="0.6", label="measured (a)")
+        ax.plot(t, true[c], lw=0.9, color="C0", label="true contact force")
+        ax.plot(t, result[f"ctrl.{c}.f_hat"][:, 0], lw=1.1, color="C3", label="Kalman estimate f̂ (b)")
+        ax.plot(t, sp[c], "k--", lw=0.8, label="desired")
+        ax.set_ylabel(f"{_LABELS[c]} [N]")
+        ax.grid(True, alpha=0.3)
+    if joint4:
+        ax = axes[-1]
+        ax.plot(t, result["q"][:, 3] - result["q"][0, 3], color="C2", label="joint 4")
+        th = np.array([sc.turn()(ti)[0] for ti in t])
+        ax.plot(t, th, "k--", lw=0.8, label="commanded end-effector turn")
+        ax.set_ylabel("4th joint motion (c) [rad]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[0].legend(fontsize=7, loc="best", ncol=2)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+_LABELS = {"link": "1st contact (link 3)", "table": "2nd contact (table)", "board": "3rd contact (board)"}
+
+
 class StaticFigures:
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
-        figs = {"static_forces": self.plot_forces({"paper's mismatches and R_k": result},
+        figs = {"static_estimates": plot_estimates(
+                    self, result, "Static contact, the paper's mismatches: measured, Kalman estimate, desired "
+                                  "(Figs 5-7)"),
+                "static_forces": self.plot_forces({"paper's mismatches and R_k": result},
                                                   "Static contact: each force steps in turn (Figs 5-7)")}
         if companions:
-            figs["static_forces_companions"] = self.plot_forces(companions, "Static contact: exact model and R_k variants")
+            figs["static_forces_companions"] = self.plot_forces(companions, "Static contact: the companions "
+                                                                            "(exact model; each mismatch alone)")
         return figs
 
 
 class MovingFigures:
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
-        import matplotlib.pyplot as plt
-
-        figs = {"moving_forces": self.plot_forces({"AOB": result, **companions},
-                                                  "Moving contact: forces while joint 4 turns (Figs 8-10)")}
-        fig, ax = plt.subplots(figsize=(7.5, 2.5))
-        for label, r in {"AOB": result, **companions}.items():
-            ax.plot(r.t, r["q"][:, 3], label=label)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("joint 4 [rad]")
-        ax.set_title("4th joint motion (Figs 8-10 (c))")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        figs["joint4"] = fig
-        return figs
+        return {"moving_estimates": plot_estimates(
+                    self, result, "Moving contact: measured, Kalman estimate, desired; joint 4 (Figs 8-10)",
+                    joint4=True),
+                "moving_forces": self.plot_forces({"AOB": result, **companions},
+                                                  "Moving contact: AOB and plain state feedback (Figs 8-10)")}
 
 
 class NullSpaceFigures:

@@ -50,7 +50,7 @@ differences (σ² for white noise) the exact model settles at 0.22 s. Both are r
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -76,7 +76,7 @@ from ...sim.result import Result
 from ...spatial import axis_angle_to_matrix
 from ..base import Scenario, SimSettings, register
 from ._names import CONTACTS, SOURCE
-from .claims import MovingClaims, NullSpaceClaims, StaticClaims
+from .claims import MOVING_WINDOW_S, MovingClaims, NullSpaceClaims, StaticClaims
 from .figures import MovingFigures, NullSpaceFigures, StaticFigures, plot_forces
 
 _FRAMES = {"link": "link3_pad", "table": "tool_table", "board": "tool_board"}
@@ -320,31 +320,20 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
     """Static contact (§IV-B, Figs 5–7): the configuration is held while each desired force
     in turn steps from ``initial_force_N`` to ``step_force_N`` and the other two are held.
 
-    The main run is the paper's: its mismatches (every contact ``stiffness_factor`` = 1.5
-    times stiffer than estimated, the model ``model_inertia_scale`` = 1.1 heavy) and its
-    R_k, the sample variance of the last 50 forces. Companions (each step in a 0.6 s window):
-    ``exact`` (no mismatch, the same R_k), ``exact, R_k from differences`` and
-    ``mismatched, R_k from differences`` (R_k from the first differences of the window, which
-    is σ² for white noise and does not count the step itself as noise).
+    The main run has the paper's mismatches (every contact ``stiffness_factor`` = 1.5 times
+    stiffer than estimated, the model ``model_inertia_scale`` = 1.1 heavy) and its R_k, the
+    sample variance of the last 50 forces. Companions, each step in a ``companion_spacing_s``
+    window: ``exact, R_k from differences`` (no mismatch; R_k from the first differences, σ²
+    for white noise), ``stiffness mismatch alone``, ``model-mass mismatch alone`` (both with
+    the paper's R_k) and ``both mismatches, R_k from differences``.
 
-    Claims: with the exact model (and R_k from differences) each stepped contact settles at
-    the designed 0.23 s to within 10 % and the held ones move less than 2 % of the step; with
-    the paper's mismatches the stepped contact settles later than with the exact model, the
-    held contacts are disturbed by more than 2 % of the step and are back within 2 % of it by
-    the end of the window.
-
-    The two settling claims hold with different R_k, and neither holds with the other: with
-    the sample-variance R_k the exact model settles sooner than designed (0.18–0.20 s), and
-    with R_k from differences the mismatched model settles no later than the exact one
-    (0.21–0.23 s). So the later settling that the paper attributes to the imperfect model is
-    produced here by the sample-variance R_k meeting the mismatch, not by the mismatch alone.
-    Both variants' numbers are in each claim's value. On the linear loop alone (eq. 18 with
-    its delay, tests/control/test_active_observer.py) the same holds more starkly: a contact
-    1.5 times stiffer than designed settles at 0.228 s with R_k from differences and never
-    settles with the sample variance (a sustained ±2.2 N oscillation that the window counts
-    as noise, lowering the Kalman gain), and the exact model settles at the designed time
-    with either R_k. So the exact robot's early settling with the sample-variance R_k comes
-    from where the robot departs from eq. 18, not from the linear loop.
+    Claims (:mod:`.claims`): with the exact model each step settles at the designed 0.23 s
+    (±10 %) and the held contacts move less than 2 % of the step; with the mismatches the
+    steps settle later than designed, the held contacts are disturbed beyond 2 % and recover;
+    the lateness comes from the stiffness mismatch meeting the sample-variance R_k (the
+    companions tell the causes apart); the force loops are stable on near-rigid contacts
+    (a deviation: beyond 1.93 k̂ the loop is unstable). docs/scenarios/park-khatib-static.md
+    has the reading and the measured numbers.
     """
 
     name = "park-khatib-static"
@@ -356,12 +345,8 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
     model_inertia_scale: float = 1.1
     step_force_N: float = 15.0
     first_step_s: float = 0.1
-    step_spacing_s: float = 1.0  # each contact's step gets this window before the next one
-    companion_spacing_s: float = 0.6  # the companions' windows (their steps settle sooner)
-    settling_tolerance: float = 0.10  # exact model: within 10 % of the designed settling time
-    coupling_exact_max: float = 0.02  # exact model: the held contacts move less than 2 % of the step
-    recovered_band: float = 0.02  # the held contacts are back within 2 % of the step at the window's end
-    end_window_s: float = 0.05  # "the window's end": its last 50 ms
+    step_spacing_s: float = 1.0  # [s] each contact's step gets this window before the next one
+    companion_spacing_s: float = 0.6  # [s] the companions' windows
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -376,8 +361,6 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
         last = self.first_step_s + len(CONTACTS) * self.step_spacing_s
         if self.sim.duration < last - 1e-9:
             raise ConfigError(f"sim.duration: expected at least the three step windows ({last:g} s), got {self.sim.duration}")
-        for name in ("settling_tolerance", "coupling_exact_max", "recovered_band", "end_window_s"):
-            positive(getattr(self, name), name)
 
     def step_times(self) -> dict[str, float]:
         return {c: self.first_step_s + k * self.step_spacing_s for k, c in enumerate(CONTACTS)}
@@ -386,17 +369,19 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
         return {c: Step(after=self.step_force_N, at=t, before=self.initial_force_N) for c, t in self.step_times().items()}
 
     def companions(self) -> dict[str, Scenario]:
+        """The variants that tell the causes apart (each in ``companion_spacing_s`` windows);
+        none for a run that is itself laid out in companion windows."""
         if self.step_spacing_s == self.companion_spacing_s:
             return {}
         w = self.companion_spacing_s
         short = replace(self, step_spacing_s=w,
                         sim=replace(self.sim, duration=round(self.first_step_s + len(CONTACTS) * w, 9)))
-        exact = dict(stiffness_factor=(1.0, 1.0, 1.0), model_inertia_scale=1.0)
-        return {"exact": replace(short, **exact),
-                "exact, R_k from differences": replace(short, noise_variance_from="differences", **exact),
-                "mismatched, R_k from differences": replace(short, noise_variance_from="differences")}
-
-END_WINDOW_S = 0.1  # park-khatib-moving compares the run's last 100 ms with the 100 ms before the turn
+        exact_k = {"stiffness_factor": (1.0, 1.0, 1.0)}
+        return {"exact, R_k from differences": replace(short, noise_variance_from="differences",
+                                                       model_inertia_scale=1.0, **exact_k),
+                "stiffness mismatch alone": replace(short, model_inertia_scale=1.0),
+                "model-mass mismatch alone": replace(short, **exact_k),
+                "both mismatches, R_k from differences": replace(short, noise_variance_from="differences")}
 
 
 @register
@@ -407,53 +392,15 @@ class ParkKhatibMoving(MovingClaims, MovingFigures, _ParkKhatibTask):
     ``turn_angle_rad`` along a quintic, so that the tool points slide on the table and the
     board and the link-3 contact moves too; every contact has stiction and Coulomb friction
     (Stribeck law, μ_s = 0.3, μ_d = 0.2, wood and aluminium). The paper's mismatches and R_k
-    as in ``park-khatib-static``.
+    as in ``park-khatib-static``. Companion: ``state feedback`` (no input-error state p, same
+    estimator and poles).
 
-    Claims: during the turn (and ``rejected_after_s`` after it) every force stays within
-    the friction band, ``friction_band_fraction`` × μ_s f_d (1 × 0.3 × 15 N = 4.5 N): the
-    normal-force error is no larger than the static friction force that disturbs it, i.e.
-    the loop does not amplify the friction disturbance (plain state feedback loses contact).
-    A weak band: the main run's peak is 0.42 of it. The disturbance at the motion's start
-    (stiction breaking away, which the wrist sensor's least-squares split N_c⁺ h also mixes
-    into the normal forces) is rejected: every force is within the band over the 100 ms
-    before the turn, and over the run's last 100 ms its error is at most its error before
-    the turn plus ``rejected_band_N`` (2 % of f_d), i.e. the forces are back at the level they
-    held before the motion. Companion: plain state feedback (no input-error state p), same
-    estimator and poles: it must do at least ``state_feedback_ratio_min`` times worse.
-
-    Where the thresholds come from. Both were set after runs of this scenario, and both
-    earlier versions failed: a 10 % band (1.5 N; the breakaway peak is 1.88 N, 12.6 %, on the
-    link contact 0.28 s into the turn; still reported in the claim's value), then 15 %; and
-    "within 2 % of f_d 0.3 s after the turn's end" (the table is 0.72 N off: the stop
-    re-sticks the contacts, and it is back within 2 % 0.39 s after the stop, 1.7 × the
-    designed settling time), then "within 2 % over the run's last 100 ms" (0.25 N here; 0.43
-    and 0.30 N on seeds 1 and 2). The band is now a rule on the parameters (the friction
-    force) and is checked on conditions it was not read from. The rejection rule was
-    written after the end errors of those conditions had been seen, but before the errors
-    before the turn (0.07, 0.41 and 0.18 N on link, table and board here) had been measured
-    on any run.
-
-    Measured on the other conditions (peak / band; end error against before + 0.3 N, worst
-    contact): seed 1: 0.45, 0.43 against 0.79 N; seed 2: 0.41, 0.30 against 0.74 N; a turn of
-    0.6 s: 0.64, 0.35 against 0.71 N; doubled friction (μ_s 0.6, μ_d 0.4): 0.53, but the
-    rejection fails, the table 1.27 N off at the end against 0.24 N before (the board, 1.81 N
-    off before the turn, is 0.72 N off after it). The rejection claim holds on the
-    scenario's own parameters and is not robust to doubling the friction.
-
-    The floor. With the contacts stuck, the measured wrist forces chatter by ±μ_s f_d at
-    25–30 Hz, before the turn as after it (friction std 3.4 N along y at the table and 3.3 N
-    along z at the board over 0.4–0.8 s); the true forces move far less (0.07–0.41 N). Not
-    numerical: the same with 40 physics substeps, present without noise and without the
-    Stribeck drop, smaller with a larger v_reg. The split reads the table's friction along y
-    as board force and the board's along z as table force; with doubled friction, for
-    instance (means over the two 100 ms windows), before the turn the table's friction along
-    y is −1.74 N and the board's true force 13.24 N, and at the end the board's friction
-    along z is +1.16 N and the table's true force 16.24 N. A mechanism consistent with it:
-    the board loop moves the wrist along y, tangential at the table, so the table's
-    friction, steep near zero slip (μ_s f_n / v_reg), enters the board's measurement as a
-    derivative term with a gain of order μ_s f_n / (v_reg k_s) ≈ 0.5–1.5 s. The paper's remark that "the measurement
-    characteristic changed from static contact to moving contact", its reason for
-    estimating R_k on-line, fits this.
+    Claims (:mod:`.claims`): the forces are maintained within 10 % of f_d through the motion
+    (a deviation: the sliding's start exceeds it); the motion's start disturbs them more than
+    the level before it and the rest of the motion; after the motion they are back at their
+    level before it; the end effector makes the commanded turn; plain state feedback does at
+    least 3 times worse before the turn. docs/scenarios/park-khatib-moving.md has the reading
+    and the measured numbers.
     """
 
     name = "park-khatib-moving"
@@ -470,28 +417,23 @@ class ParkKhatibMoving(MovingClaims, MovingFigures, _ParkKhatibTask):
     turn_start_s: float = 0.8
     turn_duration_s: float = 1.0
     turn_angle_rad: float = 0.3
-    friction_band_fraction: float = 1.0  # the band, as a fraction of the static friction force μ_s f_d
-    first_stated_band: float = 0.10  # the band stated before the first run, as a fraction of f_d (reported)
-    rejected_after_s: float = 0.3
-    rejected_band_N: float = 0.3  # 2 % of the set point
-    state_feedback_ratio_min: float = 3.0
+
+    #: the motion's window runs to this long after the turn's end [s]: about one designed
+    #: settling time (0.23 s), rounded up
+    rejected_after_s: ClassVar[float] = 0.3
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("step_force_N", "turn_start_s", "turn_duration_s", "turn_angle_rad", "friction_band_fraction",
-                     "first_stated_band", "rejected_after_s", "rejected_band_N"):
+        for name in ("step_force_N", "turn_start_s", "turn_duration_s", "turn_angle_rad"):
             positive(getattr(self, name), name)
-        if self.friction_mu_s <= 0.0:
-            raise ConfigError(f"friction_mu_s: expected a static friction coefficient > 0 (the band is a fraction of "
-                              f"the friction force μ_s f_d), got {self.friction_mu_s}")
         positive(self.step_at_s, "step_at_s", allow_zero=True)
         if self.turn_start_s <= self.step_at_s + self.settling_time_s:
             raise ConfigError(f"turn_start_s: expected after the force step has settled "
                               f"(> {self.step_at_s + self.settling_time_s:g} s), got {self.turn_start_s}")
-        end = self.turn_start_s + self.turn_duration_s + self.rejected_after_s + END_WINDOW_S
+        end = self.turn_start_s + self.turn_duration_s + self.rejected_after_s + MOVING_WINDOW_S
         if self.sim.duration < end - 1e-9:
-            raise ConfigError(f"sim.duration: expected at least the turn plus rejected_after_s plus the last "
-                              f"{END_WINDOW_S * 1e3:g} ms ({end:g} s), got {self.sim.duration}")
+            raise ConfigError(f"sim.duration: expected at least the turn plus {self.rejected_after_s:g} s plus the "
+                              f"last {MOVING_WINDOW_S * 1e3:g} ms ({end:g} s), got {self.sim.duration}")
 
     def desired_forces(self) -> dict[str, Profile]:
         return {c: Step(after=self.step_force_N, at=self.step_at_s, before=self.initial_force_N) for c in CONTACTS}
@@ -499,23 +441,19 @@ class ParkKhatibMoving(MovingClaims, MovingFigures, _ParkKhatibTask):
     def turn(self) -> Profile:
         return Quintic(self.turn_angle_rad, self.turn_duration_s, self.turn_start_s)
 
-    @property
-    def band_N(self) -> float:
-        """The band [N]: ``friction_band_fraction`` × μ_s × f_d, the static friction force at
-        the set point."""
-        return self.friction_band_fraction * self.friction_mu_s * self.step_force_N
-
     def companions(self) -> dict[str, Scenario]:
         return {"state feedback": replace(self, loop="state-feedback")} if self.loop == "aob" else {}
+
 
 @register
 @dataclass(frozen=True)
 class ParkKhatibNullSpace(NullSpaceClaims, NullSpaceFigures, _ParkKhatibTask):
     """Dynamic consistency (§II-B, eq. 10): with an exact model and frictionless contacts,
     the end effector turns about joint 4's axis through the null space while the three forces
-    are held at ``initial_force_N``. With N_0ᵀ they stay within ``consistent_band`` (1 %) of
-    their set point; the companion ``kinematic projector`` (N = I − J_c⁺ J_c for the motion
-    torque, same everything else) disturbs them by more than ``disturbed_min`` (10 %)."""
+    are held at ``initial_force_N``. Claims (:mod:`.claims`): with N_0ᵀ the forces stay
+    within 1 % of their set point and the end effector makes the turn; the companion
+    ``kinematic projector`` (N = I − J_c⁺ J_c for the motion torque, same everything else)
+    disturbs them by more than 10 %."""
 
     name = "park-khatib-nullspace"
     summary = "PUMA 560: null-space turn leaves the three forces within 1 % with N_0ᵀ; the kinematic projector disturbs them"
@@ -526,12 +464,10 @@ class ParkKhatibNullSpace(NullSpaceClaims, NullSpaceFigures, _ParkKhatibTask):
     turn_start_s: float = 0.1
     turn_duration_s: float = 0.8
     turn_angle_rad: float = 0.3
-    consistent_band: float = 0.01
-    disturbed_min: float = 0.10
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("turn_duration_s", "turn_angle_rad", "consistent_band", "disturbed_min"):
+        for name in ("turn_duration_s", "turn_angle_rad"):
             positive(getattr(self, name), name)
         positive(self.turn_start_s, "turn_start_s", allow_zero=True)
 
