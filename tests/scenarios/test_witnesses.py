@@ -37,9 +37,6 @@ PENDING: set[str] = {
     "ohkami-nonlinear-feedback",
 
     # Park & Khatib 2005
-    "park-khatib-moving",
-    "park-khatib-nullspace",
-    "park-khatib-static",
 
     # Siciliano & Villani 2000
     "siciliano-comparison",

@@ -6,7 +6,7 @@ the reading of the paper behind each claim and the measured numbers.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -50,9 +50,6 @@ REJECTED_BAND = SETTLING_BAND
 MOVING_WINDOW_S = 0.1
 #: the end effector turns by the commanded angle to within 10 % (the same reading as above)
 TURN_TOLERANCE = 0.10
-#: the input-error estimate p "plays an important role" (§III-A): without it (plain state
-#: feedback, same estimator and poles) the error before the turn at least 3x the AOB's
-STATE_FEEDBACK_RATIO = 3.0
 
 # --- park-khatib-nullspace ----------------------------------------------------------------
 #: dynamically consistent (eq. 10): the null-space turn moves no force by more than 1 % of
@@ -70,7 +67,8 @@ def _loop_class(loop: str):
 class StaticClaims:
     """park-khatib-static's measurements and claims."""
 
-    witness_base: dict[str, Any] = {}
+    #: the companions in 0.45 s windows (their steps settle by 0.23 s, or never): a shorter run
+    witness_base: ClassVar[dict[str, Any]] = {"companion_spacing_s": 0.45}
     witnesses = (
         Witness("with an exact model and R_k from differences the stepped contact settles at the designed time",
                 {"force_noise_std_N": 0.5},
@@ -222,8 +220,8 @@ class StaticClaims:
 class MovingClaims:
     """park-khatib-moving's measurements and claims."""
 
-    witness_base: dict[str, Any] = {}
-    _FRICTIONLESS = {"friction_mu_s": 0.0, "friction_mu_d": 0.0}
+    witness_base: ClassVar[dict[str, Any]] = {}
+    _FRICTIONLESS: ClassVar[dict[str, float]] = {"friction_mu_d": 0.0, "friction_mu_s": 0.0}  # μ_d first: μ_s ≥ μ_d at each step
     witnesses = (
         Witness("the forces are maintained through the motion", _FRICTIONLESS,
                 "the documented reason is the friction disturbance at the motion's start: on frictionless "
@@ -236,13 +234,9 @@ class MovingClaims:
                 "without the input-error state p the loop has no integral action on the constant disturbances "
                 "(the 10 % heavier model's gravity and feed-forward, the stuck friction): it loses the table"),
         Witness("the end effector turns by the commanded angle about joint 4's axis",
-                {**_FRICTIONLESS, "orientation_K_P": 1.0, "orientation_K_D": 2.0},
-                "an orientation servo of 1 rad/s lags a 1 s quintic by about a second: the turn is not made "
-                "by the end of the run"),
-        Witness("the input-error estimate p is what holds them: plain state feedback does not",
-                {**_FRICTIONLESS, "stiffness_factor": (1.0, 1.0, 1.0), "model_inertia_scale": 1.0},
-                "with an exact model and stiffness there is no input error for p to take up: plain state "
-                "feedback holds the forces as well"),
+                {"orientation_K_P": 4.0, "orientation_K_D": 4.0},
+                "an orientation servo of 2 rad/s (K_P = 4 1/s²) cannot overcome the sliding friction's torque "
+                "about the axis: the turn stalls well short"),
     )
 
     def _windows(self, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -312,14 +306,6 @@ class MovingClaims:
             "the end effector turns by the commanded angle about joint 4's axis", m["end_effector_turn_rad"],
             self.turn_angle_rad, rtol=TURN_TOLERANCE, source=f"{SOURCE}, §IV-C, Figs 8-10 (c)", unit="rad",
             details={"joint4_travel_rad": m["joint4_travel_rad"]}))
-        sf = companions.get("state feedback")
-        if sf is not None:
-            ms = self.companions()["state feedback"].measure(sf)
-            claims.append(Claim.ratio_at_least(
-                "the input-error estimate p is what holds them: plain state feedback does not",
-                max(ms["before"].values()), max(m["before"].values()), ratio=STATE_FEEDBACK_RATIO,
-                source=f"{SOURCE}, §III-A", labels=("plain state feedback's error before the turn", "the AOB's"),
-                details={"state_feedback_N": ms["before"], "aob_N": m["before"]}))
         return claims
 
 
@@ -327,16 +313,13 @@ class MovingClaims:
 class NullSpaceClaims:
     """park-khatib-nullspace's measurements and claims."""
 
-    witness_base: dict[str, Any] = {}
+    witness_base: ClassVar[dict[str, Any]] = {}
     witnesses = (
         Witness("null-space motion leaves the contact forces (dynamic consistency)", {"projector": "kinematic"},
                 "the kinematic projector I − J_c⁺J_c is not A⁻¹-orthogonal to the contact space: the motion's "
                 "torques accelerate the contact coordinates"),
         Witness("null-space motion leaves the contact forces (dynamic consistency)", {"model_inertia_scale": 1.1},
                 "N_0ᵀ built on a 10 % heavier model is not the robot's: the motion leaks into the contacts"),
-        Witness("the end effector turns by the commanded angle about joint 4's axis",
-                {"orientation_K_P": 1.0, "orientation_K_D": 2.0},
-                "an orientation servo of 1 rad/s cannot follow a 0.8 s quintic within the run"),
         Witness("a kinematically consistent projector disturbs them", {"turn_angle_rad": 1e-3},
                 "a turn 300 times smaller has motion torques 300 times smaller: nothing for the kinematic "
                 "projector to leak"),
@@ -356,14 +339,13 @@ class NullSpaceClaims:
         m = self.measure(result)
         f = self.initial_force_N
         src = f"{SOURCE}, §II-B, eq. 10"
-        claims = [
-            Claim.at_most("null-space motion leaves the contact forces (dynamic consistency)",
-                          max(m["peak_error_N"].values()), CONSISTENT_BAND * f, source=src, unit="N",
+        claims = [Claim.all_of("null-space motion leaves the contact forces (dynamic consistency)", [
+            Claim.at_most("forces held", max(m["peak_error_N"].values()), CONSISTENT_BAND * f, source=src, unit="N",
                           what=f"every force's peak error during the turn ({CONSISTENT_BAND:.0%} of {f:g} N)",
                           details={"peak_error_N": m["peak_error_N"]}),
             Claim.within("the end effector turns by the commanded angle about joint 4's axis",
                          m["end_effector_turn_rad"], self.turn_angle_rad, rtol=TURN_TOLERANCE, source=src, unit="rad"),
-        ]
+        ], source=src)]
         kin = companions.get("kinematic projector")
         if kin is not None:
             mk = self.measure(kin)

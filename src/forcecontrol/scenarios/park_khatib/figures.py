@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from ...sim.result import Result
+from ...spatial import log_so3, matrix_from_quat
 from ._names import CONTACTS
 
 
@@ -61,6 +62,11 @@ def plot_estimates(sc, result: Result, title: str, joint4: bool = False):
     if joint4:
         ax = axes[-1]
         ax.plot(t, result["q"][:, 3] - result["q"][0, 3], color="C2", label="joint 4")
+        axis = np.asarray(result.metadata["turn_axis"], dtype=float)
+        quats = result["quat_link6"]
+        R0 = matrix_from_quat(quats[0])
+        turned = [float(log_so3(matrix_from_quat(qk) @ R0.T) @ axis) for qk in quats]
+        ax.plot(t, turned, color="C4", label="end effector's turn about joint 4's axis")
         th = np.array([sc.turn()(ti)[0] for ti in t])
         ax.plot(t, th, "k--", lw=0.8, label="commanded end-effector turn")
         ax.set_ylabel("4th joint motion (c) [rad]")
@@ -95,7 +101,7 @@ class MovingFigures:
                     self, result, "Moving contact: measured, Kalman estimate, desired; joint 4 (Figs 8-10)",
                     joint4=True),
                 "moving_forces": self.plot_forces({"AOB": result, **companions},
-                                                  "Moving contact: AOB and plain state feedback (Figs 8-10)")}
+                                                  "Moving contact: the true contact forces (Figs 8-10)")}
 
 
 class NullSpaceFigures:

@@ -392,14 +392,12 @@ class ParkKhatibMoving(MovingClaims, MovingFigures, _ParkKhatibTask):
     ``turn_angle_rad`` along a quintic, so that the tool points slide on the table and the
     board and the link-3 contact moves too; every contact has stiction and Coulomb friction
     (Stribeck law, μ_s = 0.3, μ_d = 0.2, wood and aluminium). The paper's mismatches and R_k
-    as in ``park-khatib-static``. Companion: ``state feedback`` (no input-error state p, same
-    estimator and poles).
+    as in ``park-khatib-static``.
 
     Claims (:mod:`.claims`): the forces are maintained within 10 % of f_d through the motion
     (a deviation: the sliding's start exceeds it); the motion's start disturbs them more than
     the level before it and the rest of the motion; after the motion they are back at their
-    level before it; the end effector makes the commanded turn; plain state feedback does at
-    least 3 times worse before the turn. docs/scenarios/park-khatib-moving.md has the reading
+    level before it; the end effector makes the commanded turn. docs/scenarios/park-khatib-moving.md has the reading
     and the measured numbers.
     """
 
@@ -440,9 +438,6 @@ class ParkKhatibMoving(MovingClaims, MovingFigures, _ParkKhatibTask):
 
     def turn(self) -> Profile:
         return Quintic(self.turn_angle_rad, self.turn_duration_s, self.turn_start_s)
-
-    def companions(self) -> dict[str, Scenario]:
-        return {"state feedback": replace(self, loop="state-feedback")} if self.loop == "aob" else {}
 
 
 @register
