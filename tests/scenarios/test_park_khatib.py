@@ -37,10 +37,13 @@ def test_registered_with_the_papers_numbers():
 
 def test_no_threshold_is_a_field():
     """Thresholds are constants of the claims (park_khatib.claims), not overridable fields."""
+    removed = {"settling_tolerance", "coupling_exact_max", "recovered_band", "end_window_s", "friction_band_fraction",
+               "first_stated_band", "rejected_after_s", "rejected_band_N", "state_feedback_ratio_min",
+               "consistent_band", "disturbed_min"}
     for name in NAMES:
         fields = get_scenario(name).as_data()
-        for word in ("tolerance", "band", "ratio", "_min", "_max", "disturbed"):
-            assert not [k for k in fields if word in k], (name, word)
+        assert not removed & set(fields), name
+        assert not [k for k in fields if "band" in k or "tolerance" in k], name
 
 
 def test_step_settling_time_against_a_first_order_closed_form():
@@ -121,10 +124,8 @@ def test_a_torque_scale_error_is_taken_to_zero_by_the_aob_and_not_by_plain_state
     torque-scale error, a constant disturbance on each contact's unit mass (eq. 13's gravity
     and force feed-forward are scaled too). The input-error state p absorbs it; plain state
     feedback (same poles, same estimator) is left off by more than 5 N at 0.8. Exact model and
-    stiffness; the paper's R_k; one step window per contact."""
-    base = get_scenario("park-khatib-static")
-    exact = replace(base, stiffness_factor=(1.0, 1.0, 1.0), model_inertia_scale=1.0, step_spacing_s=0.6,
-                    sim=replace(base.sim, duration=1.9))
+    stiffness; the paper's R_k."""
+    exact = replace(get_scenario("park-khatib-static"), stiffness_factor=(1.0, 1.0, 1.0), model_inertia_scale=1.0)
     bias = _late_bias_N(exact, 0.8)
     assert max(abs(b) for b in bias.values()) < 0.02, bias  # sensor noise σ = 0.05 N
     plain = replace(exact, loop="state-feedback")

@@ -67,8 +67,7 @@ def _loop_class(loop: str):
 class StaticClaims:
     """park-khatib-static's measurements and claims."""
 
-    #: the companions in 0.45 s windows (their steps settle by 0.23 s, or never): a shorter run
-    witness_base: ClassVar[dict[str, Any]] = {"companion_spacing_s": 0.45}
+    witness_base: ClassVar[dict[str, Any]] = {}
     witnesses = (
         Witness("with an exact model and R_k from differences the stepped contact settles at the designed time",
                 {"force_noise_std_N": 0.5},

@@ -85,8 +85,7 @@ _LABELS = {"link": "1st contact (link 3)", "table": "2nd contact (table)", "boar
 class StaticFigures:
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
         figs = {"static_estimates": plot_estimates(
-                    self, result, "Static contact, the paper's mismatches: measured, Kalman estimate, desired "
-                                  "(Figs 5-7)"),
+                    self, result, "Static contact, the paper's mismatches (Figs 5-7)"),
                 "static_forces": self.plot_forces({"paper's mismatches and R_k": result},
                                                   "Static contact: each force steps in turn (Figs 5-7)")}
         if companions:
@@ -98,7 +97,7 @@ class StaticFigures:
 class MovingFigures:
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
         return {"moving_estimates": plot_estimates(
-                    self, result, "Moving contact: measured, Kalman estimate, desired; joint 4 (Figs 8-10)",
+                    self, result, "Moving contact (Figs 8-10)",
                     joint4=True),
                 "moving_forces": self.plot_forces({"AOB": result, **companions},
                                                   "Moving contact: the true contact forces (Figs 8-10)")}

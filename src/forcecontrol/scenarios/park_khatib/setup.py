@@ -1,5 +1,5 @@
-"""Set-up of the scenarios of Park & Khatib 2005, "Multi-link multi-contact force control for manipulators":
-the experiments of §IV on the PUMA 560 (Figs 5–10) and the dynamic consistency of §II-B.
+"""Set-up of the scenarios of Park & Khatib 2005, "Multi-link multi-contact force control for
+manipulators": the experiments of §IV on the PUMA 560 (Figs 5–10) and the dynamic consistency of §II-B.
 
 The set-up (§IV-A): 500 Hz servo rate, an input delay of three samples, Q = P_0 = 1e-3 I_6,
 the measurement-noise variance R_k estimated on line from the last 50 force samples. Three
@@ -29,22 +29,12 @@ white noise of 0.05 N and 0.005 N m (a JR3-like sensor), which the on-line R_k s
 (``control.observers``); measured here with the same definition: the time after the step
 after which the true contact force stays within 2 % of the step size of its new set point.
 
-"The paper's mismatches" (§IV-A: the contacts are near rigid and the stiffness "infinite at high
-contact forces"; the model is imperfect): here every contact is ``stiffness_factor`` = 1.5
-times stiffer than its estimate, and the controller's model carries 10 % more mass and inertia
-(``RobotModel.scaled_inertia``; its gravity torque is then 10 % too large as well). A factor of
-3 was tried first: the run diverges. The estimate k̂_s is the AOB's plant gain (eq. 18), so a
-stiffer contact multiplies the loop gain; on the ideal unit-mass loop with this design and the
-3-sample delay, the AOB still settles at 1.5× and oscillates without settling at 2× (plain state
-feedback, without p, tolerates 3× but settles in 0.6 s). The paper's "system stiffness" also
-contains the robot's own compliance, which bounds it even on a rigid environment.
-
-R_k: the paper's sample variance of the last 50 forces counts a step of the force itself as
-noise (R_k ~ 10 N² after a 10 N step), so the estimator then runs on its model. With the exact
-model on the robot the step then settles in 0.18 s with 1–2 % overshoot, not 0.23 s (with no
-delay: 0.21 s; on the ideal unit-mass loop: 0.23 s); the delayed torque also delays eq. 13's
-force feedforward f̂_c, a term the design model (eq. 18) does not have. With R_k from the first
-differences (σ² for white noise) the exact model settles at 0.22 s. Both are run.
+"The paper's mismatches" (§IV-A: near-rigid contacts, an imperfect model): every contact
+``stiffness_factor`` = 1.5 times stiffer than its estimate (inside the loop's gain margin of
+1.93 k̂), the controller's model 10 % heavier (``RobotModel.scaled_inertia``, its gravity too).
+R_k: the paper's sample variance of the last 50 forces, or the first differences of the window
+(σ² for white noise). docs/scenarios/park-khatib-*.md give the reading of the paper, the
+margins and the measured numbers.
 """
 
 from __future__ import annotations
