@@ -87,6 +87,9 @@ def test_the_near_rigid_margin_is_the_robots():
     ("step_spacing_s", 0.2, "step_spacing_s"),
     ("sim.duration", 1.0, "sim.duration"),
     ("table_normal", (0.0, 0.0, 0.0), "table_normal"),
+    ("stepped", ("link", "link"), "stepped"),
+    ("stepped", ("wall",), "stepped"),
+    ("stepped", (), "stepped"),
 ])
 def test_static_fields_are_validated(field, value, match):
     overrides = {field: value}

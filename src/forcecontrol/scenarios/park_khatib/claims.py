@@ -109,7 +109,7 @@ class StaticClaims:
             for o in CONTACTS:
                 if o == c:
                     continue
-                target = f1 if times[o] < ts else f0
+                target = f1 if o in times and times[o] < ts else f0
                 held[o] = {"peak_deviation_N": float(np.max(np.abs(f[o][window] - target))),
                            "end_deviation_N": float(np.max(np.abs(f[o][end] - target)))}
             out[c] = {"settling_time_s": step_settling_time(t, f[c], ts, f0, f1, te, band=SETTLING_BAND),

@@ -314,8 +314,9 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
     stiffer than estimated, the model ``model_inertia_scale`` = 1.1 heavy) and its R_k, the
     sample variance of the last 50 forces. Companions, each step in a ``companion_spacing_s``
     window: ``exact, R_k from differences`` (no mismatch; R_k from the first differences, σ²
-    for white noise), ``stiffness mismatch alone``, ``model-mass mismatch alone`` (both with
-    the paper's R_k) and ``both mismatches, R_k from differences``.
+    for white noise), and, stepping the first contact only, ``stiffness mismatch alone``,
+    ``model-mass mismatch alone`` (both with the paper's R_k) and ``both mismatches, R_k from
+    differences``.
 
     Claims (:mod:`.claims`): with the exact model each step settles at the designed 0.23 s
     (±10 %) and the held contacts move less than 2 % of the step; with the mismatches the
@@ -337,6 +338,7 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
     first_step_s: float = 0.1
     step_spacing_s: float = 1.0  # [s] each contact's step gets this window before the next one
     companion_spacing_s: float = 0.6  # [s] the companions' windows
+    stepped: tuple = CONTACTS  # the contacts whose force steps, one after the other in this order
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -348,30 +350,42 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
             if positive(getattr(self, name), name) <= self.settling_time_s:
                 raise ConfigError(f"{name}: expected more than the designed settling time {self.settling_time_s} s, "
                                   f"got {getattr(self, name)}")
-        last = self.first_step_s + len(CONTACTS) * self.step_spacing_s
+        stepped = tuple(self.stepped) if isinstance(self.stepped, (list, tuple)) else ()
+        if not stepped or len(set(stepped)) != len(stepped) or not set(stepped) <= set(CONTACTS):
+            raise ConfigError(f"stepped: expected some of {list(CONTACTS)}, each once, got {self.stepped!r}")
+        last = self.first_step_s + len(stepped) * self.step_spacing_s
         if self.sim.duration < last - 1e-9:
-            raise ConfigError(f"sim.duration: expected at least the three step windows ({last:g} s), got {self.sim.duration}")
+            raise ConfigError(f"sim.duration: expected at least the {len(stepped)} step windows ({last:g} s), "
+                              f"got {self.sim.duration}")
 
     def step_times(self) -> dict[str, float]:
-        return {c: self.first_step_s + k * self.step_spacing_s for k, c in enumerate(CONTACTS)}
+        """The stepped contacts' step times [s]."""
+        return {c: self.first_step_s + k * self.step_spacing_s for k, c in enumerate(self.stepped)}
 
     def desired_forces(self) -> dict[str, Profile]:
-        return {c: Step(after=self.step_force_N, at=t, before=self.initial_force_N) for c, t in self.step_times().items()}
+        times = self.step_times()
+        return {c: Step(after=self.step_force_N, at=times[c], before=self.initial_force_N) if c in times
+                else Hold(self.initial_force_N) for c in CONTACTS}
 
     def companions(self) -> dict[str, Scenario]:
-        """The variants that tell the causes apart (each in ``companion_spacing_s`` windows);
-        none for a run that is itself laid out in companion windows."""
+        """The variants that tell the causes apart, in ``companion_spacing_s`` windows: the
+        exact model steps every contact; the three cause variants step the first contact
+        only (one window each). None for a run that is itself laid out in companion windows."""
         if self.step_spacing_s == self.companion_spacing_s:
             return {}
         w = self.companion_spacing_s
-        short = replace(self, step_spacing_s=w,
-                        sim=replace(self.sim, duration=round(self.first_step_s + len(CONTACTS) * w, 9)))
+
+        def short(stepped: tuple) -> ParkKhatibStatic:
+            return replace(self, step_spacing_s=w, stepped=stepped,
+                           sim=replace(self.sim, duration=round(self.first_step_s + len(stepped) * w, 9)))
+
+        every, first = tuple(self.stepped), tuple(self.stepped[:1])
         exact_k = {"stiffness_factor": (1.0, 1.0, 1.0)}
-        return {"exact, R_k from differences": replace(short, noise_variance_from="differences",
+        return {"exact, R_k from differences": replace(short(every), noise_variance_from="differences",
                                                        model_inertia_scale=1.0, **exact_k),
-                "stiffness mismatch alone": replace(short, model_inertia_scale=1.0),
-                "model-mass mismatch alone": replace(short, **exact_k),
-                "both mismatches, R_k from differences": replace(short, noise_variance_from="differences")}
+                "stiffness mismatch alone": replace(short(first), model_inertia_scale=1.0),
+                "model-mass mismatch alone": replace(short(first), **exact_k),
+                "both mismatches, R_k from differences": replace(short(first), noise_variance_from="differences")}
 
 
 @register
