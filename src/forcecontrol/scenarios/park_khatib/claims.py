@@ -67,15 +67,18 @@ def _loop_class(loop: str):
 class StaticClaims:
     """park-khatib-static's measurements and claims."""
 
-    witness_base: ClassVar[dict[str, Any]] = {}
+    #: a shorter run: only the first contact (link 3) steps; its window is the scenario's own
+    witness_base: ClassVar[dict[str, Any]] = {"stepped": ("link",)}
     witnesses = (
         Witness("with an exact model and R_k from differences the stepped contact settles at the designed time",
                 {"force_noise_std_N": 0.5},
                 "a sensor ten times noisier: R_k = σ² rises a hundredfold, the Kalman gain drops and the "
                 "estimate, hence the step, lags the design's 0.23 s"),
-        Witness("with an exact model the held contacts are decoupled", {"projector": "kinematic"},
+        Witness("with an exact model the held contacts are decoupled",
+                {"projector": "kinematic", "stepped": CONTACTS},
                 "the kinematic projector I − J_c⁺J_c lets the posture and orientation torques accelerate the "
-                "contact coordinates (eq. 10 needs N_0ᵀ)"),
+                "contact coordinates (eq. 10 needs N_0ᵀ); on the scenario's own schedule (every contact steps: "
+                "the board's step moves the table 0.31 N, the link's alone 0.17 N)"),
         Witness("with the paper's mismatches the stepped contact settles later than designed",
                 {"stiffness_factor": (1.0, 1.0, 1.0), "model_inertia_scale": 1.0},
                 "without the mismatches the run is the exact model, which settles at (or before) the design"),
