@@ -117,9 +117,8 @@ class _ParkKhatibTask(Scenario):
         for name in ("pad_on_link3_m", "link_normal_in_link3", "tool_table_on_ee_m", "tool_board_on_ee_m",
                      "table_normal", "board_normal"):
             v = as_vector(getattr(self, name), 3, name)
-            if name.endswith("normal") or name.endswith("link3"):
-                if np.linalg.norm(v) < 1e-9:
-                    raise ConfigError(f"{name}: expected a non-zero direction, got {list(v)}")
+            if name.endswith(("normal", "link3")) and np.linalg.norm(v) < 1e-9:
+                raise ConfigError(f"{name}: expected a non-zero direction, got {list(v)}")
         for name in ("stiffness_estimates_N_per_m", "stiffness_factor"):
             v = as_vector(getattr(self, name), 3, name)
             if np.any(v <= 0.0):
