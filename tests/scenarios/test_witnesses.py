@@ -24,9 +24,6 @@ PENDING: set[str] = {
     # Ohkami, Matsunaga & Lakhani 1996
 
     # Park & Khatib 2005
-    "park-khatib-moving",
-    "park-khatib-nullspace",
-    "park-khatib-static",
 
     # Siciliano & Villani 2000
     "siciliano-comparison",
