@@ -1,0 +1,290 @@
+"""The claims of the Siciliano & Villani 2000 scenarios, their thresholds and witnesses."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from scipy.optimize import brentq
+
+from ...analysis.metrics import normal_force, overshoot, settling_time
+from ...control import ImpedanceWithoutForce
+from ...control.task_space import wrap_angle
+from ...robots import puma560
+from ...sim.result import Result
+from ...spatial import axis_angle_to_matrix, euler_rate_matrix, matrix_from_quat, matrix_to_euler, quaternion_error_full
+from ..base import Claim, register
+from .setup import (SOURCE, TCP, ComparisonSetup, ComplianceSetup, EulerVsQuaternionSetup, ForceRegulationSetup,
+                    ImpedanceSetup, ParallelSetup, _rel, _unit, gain_matrix)
+
+
+@register
+@dataclass(frozen=True)
+class SicilianoCompliance(ComplianceSetup):
+    __doc__ = ComplianceSetup.__doc__
+
+    name = "siciliano-compliance"
+    summary = "compliance control: at rest p_de = K_Pp⁻¹ f and φ_de = K_Po⁻¹ Tᵀ(φ_e) μ (eqs 34-36)"
+    source = f"{SOURCE}, eqs 30-36"
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        K_Pp, K_Po = gain_matrix(self.K_Pp, 3, "K_Pp"), gain_matrix(self.K_Po, 3, "K_Po")
+        h = result["h_true_environment"][-1]
+        p_de = result["p_d"][-1] - result[f"p_{TCP}"][-1]
+        R_e = matrix_from_quat(result[f"quat_{TCP}"][-1])
+        R_d = axis_angle_to_matrix(_unit(self.twist_axis), self.twist_rad) @ matrix_from_quat(result[f"quat_{TCP}"][0])
+        phi_e = matrix_to_euler(R_e, "ZYX")
+        phi_de = wrap_angle(matrix_to_euler(R_d, "ZYX") - phi_e)
+        Ttmu = euler_rate_matrix(phi_e, "ZYX").T @ h[3:]
+        r35 = _rel(K_Pp @ p_de - h[:3], h[:3])
+        r36 = _rel(K_Po @ phi_de - Ttmu, Ttmu)
+        tol = self.rest_tolerance
+        return [
+            Claim("translational compliance at rest, eq. 35", r35 <= tol,
+                  {"relative_residual": r35, "force_N": h[:3].round(4).tolist()},
+                  f"|K_Pp p_de − f| ≤ {tol:g} |f|", f"{SOURCE}, eq. 35"),
+            Claim("rotational compliance at rest, eq. 36", r36 <= tol,
+                  {"relative_residual": r36, "moment_Nm": h[3:].round(5).tolist()},
+                  f"|K_Po φ_de − Tᵀ(φ_e) μ| ≤ {tol:g} |Tᵀ μ|", f"{SOURCE}, eq. 36"),
+        ]
+
+
+@register
+@dataclass(frozen=True)
+class SicilianoImpedance(ImpedanceSetup):
+    __doc__ = ImpedanceSetup.__doc__
+
+    name = "siciliano-impedance"
+    summary = "impedance with force measurement is the linear impedance of eq. 44; without it the apparent inertia couples the axes (eq. 40)"
+    source = f"{SOURCE}, eqs 37-45"
+
+    def _linear_deviation(self, result: Result) -> np.ndarray:
+        K_M, K_D, K_P = (np.diag(gain_matrix(g, 3, k)) for g, k in ((self.K_M, "K_M"), (self.K_D, "K_D"), (self.K_P, "K_P")))
+        e = result["p_d"] - result["p_ee"]
+        f = result["h_meas_ft"][:, :3]
+        out = np.zeros(3)
+        for i in range(3):
+            sys = ct.ss([[0.0, 1.0], [-K_P[i] / K_M[i], -K_D[i] / K_M[i]]], [[0.0], [1.0 / K_M[i]]], [[1.0, 0.0]], 0.0)
+            e_lin = ct.forced_response(sys, T=result.t, U=f[:, i], X0=[e[0, i], 0.0]).outputs
+            out[i] = np.max(np.abs(e[:, i] - e_lin)) / np.ptp(e[:, i])
+        return out
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        dev = self._linear_deviation(result)
+        claims = [
+            Claim("with force measurement the error is the linear impedance of eq. 44", bool(np.all(dev <= self.linear_tolerance)),
+                  {"max_deviation_over_error_range": dev.round(5).tolist()},
+                  f"≤ {self.linear_tolerance:g} of the error's range on x, y and z", f"{SOURCE}, eq. 44"),
+        ]
+        robot = puma560()
+        ctrl = ImpedanceWithoutForce(robot, "ee", K_Pp=1.0, K_Dp=1.0)
+        lam0 = ctrl.apparent_inertia(robot.state(result["q"][0], np.zeros(6), ["ee"]))[:3, :3]
+        q1 = result["q"][0] + np.asarray(self.other_configuration)
+        lam1 = ctrl.apparent_inertia(robot.state(q1, np.zeros(6), ["ee"]))[:3, :3]
+        coupling = float(np.max(np.abs(lam0 - np.diag(np.diag(lam0)))) / np.min(np.abs(np.diag(lam0))))
+        change = float(np.linalg.norm(lam1 - lam0) / np.linalg.norm(lam0))
+        claims.append(Claim(
+            "the apparent inertia of eq. 40 couples the axes (the model at the start pose)",
+            coupling >= self.coupling_min,
+            {"translational_apparent_inertia_kg": lam0.round(3).tolist(), "max_offdiagonal_over_min_diagonal": round(coupling, 4)},
+            f"an off-diagonal term ≥ {self.coupling_min:g} × the smallest diagonal one", f"{SOURCE}, eq. 40"))
+        claims.append(Claim(
+            "and depends on the configuration (the model at a second pose)", change >= self.change_min,
+            {"translational_apparent_inertia_there_kg": lam1.round(3).tolist(), "relative_change": round(change, 4)},
+            f"changes by ≥ {self.change_min:.0%} (Frobenius) between the home pose and the home pose + {list(self.other_configuration)} rad",
+            f"{SOURCE}, eq. 40"))
+        other = companions.get("without force measurement")
+        if other is not None:
+            dev_wo = self._linear_deviation(other)
+            claims.append(Claim(
+                "without force measurement the response leaves the decoupled impedance",
+                bool(np.max(dev_wo) >= 5.0 * np.max(dev)),
+                {"max_deviation_without": dev_wo.round(4).tolist(), "max_deviation_with": dev.round(5).tolist()},
+                "at least 5 × the deviation with force measurement (eq. 38 against eq. 44)", f"{SOURCE}, eqs 38, 44"))
+        return claims
+
+
+@register
+@dataclass(frozen=True)
+class SicilianoEulerVsQuaternion(EulerVsQuaternionSetup):
+    __doc__ = EulerVsQuaternionSetup.__doc__
+
+    name = "siciliano-euler-vs-quaternion"
+    summary = "near an Euler singularity the Euler rotational impedance lets a contact moment build up; the quaternion one does not"
+    source = f"{SOURCE}, eqs 52-59"
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        q = companions.get("quaternion")
+        if q is None:
+            return []
+        mu_e = float(np.linalg.norm(result["h_true_environment"][-1, 3:]))
+        mu_q = float(np.linalg.norm(q["h_true_environment"][-1, 3:]))
+        k, ko, th = self.environment_stiffness, self.K_o, self.command_rad
+        # at rest the springs are in series: the environment k (θ − δ) against the quaternion
+        # impedance 2 Eᵀ K_o ε = K_o sin δ n for a rotation δ about a principal axis n of K_o
+        # (ε = sin(δ/2) n, Eᵀ n = η n, K_o n = K_o,1 n)
+        delta = brentq(lambda d: k * (th - d) - ko * np.sin(d), 0.0, th)
+        expected_q = k * (th - delta)
+        _, _, _, R_start, _ = self._geometry  # the desired orientation throughout
+        angle_q, angle_e = (_displacement_vs_moment(r, R_start) for r in (q, result))
+        return [
+            Claim("the Euler impedance lets the contact moment build up", mu_e >= self.buildup_fraction_min * k * th,
+                  {"moment_euler_Nm": round(mu_e, 5), "environment_alone_Nm": round(k * th, 5),
+                   "moment_quaternion_Nm": round(mu_q, 5), "ratio_euler_over_quaternion": round(mu_e / max(mu_q, 1e-12), 3)},
+                  f"≥ {self.buildup_fraction_min:.0%} of the environment's k θ: the compliant frame does not yield "
+                  f"(springs in series would give {expected_q:.4g} N m)", f"{SOURCE}, eq. 52 and §3.2"),
+            Claim("the quaternion impedance yields as springs in series", abs(mu_q - expected_q) <= 0.005 * expected_q,
+                  {"moment_Nm": round(mu_q, 5), "expected_Nm": round(expected_q, 5)},
+                  "within 0.5 % of k (θ − δ) = K_o sin δ at rest (eqs 56-58)", f"{SOURCE}, eqs 56-58"),
+            Claim("task-geometric consistency of the quaternion impedance", angle_q <= 0.5,
+                  {"angle_deg_quaternion": round(angle_q, 4)},
+                  "a moment about a principal axis of the anisotropic K_o displaces c about that same axis, "
+                  "within 0.5°", f"{SOURCE}, §3.2 after eq. 58"),
+            Claim("the Euler impedance is not consistent", angle_e >= 10.0,
+                  {"angle_deg_euler": round(angle_e, 3)},
+                  "its displacement leaves the moment's axis by at least 10°", f"{SOURCE}, §3.2 after eq. 52"),
+        ]
+
+
+def _angle(u: np.ndarray, v: np.ndarray) -> float:
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    if nu < 1e-12 or nv < 1e-12:
+        raise ValueError("a direction of a zero vector is undefined: no displacement or no moment")
+    return float(np.degrees(np.arccos(np.clip(abs(u @ v) / (nu * nv), -1.0, 1.0))))
+
+
+def _displacement_vs_moment(result: Result, R_d: np.ndarray) -> float:
+    """Angle [deg] between the compliant displacement ^cε_dc (of ^cR_d = R_cᵀ R_d) and the
+    moment in c, ^cμ = R_cᵀ μ, at the last sample."""
+    R_c = result["ctrl.R_c"][-1].reshape(3, 3)
+    _, eps = quaternion_error_full(R_c, R_d)
+    return _angle(eps, R_c.T @ result["h_true_environment"][-1, 3:])
+
+
+# ---------------------------------------------------------------------------------------
+def _tail_mean(result: Result, column: str, index: int, window: float) -> float:
+    sel = result.t >= result.t[-1] - window
+    return float(np.mean(result[column][sel, index]))
+
+
+@register
+@dataclass(frozen=True)
+class SicilianoForceRegulation(ForceRegulationSetup):
+    __doc__ = ForceRegulationSetup.__doc__
+
+    name = "siciliano-force-regulation"
+    summary = "force and moment regulation, static and dynamic compensation: f → f_d, μ → μ_d (eqs 60-69)"
+    source = f"{SOURCE}, eqs 60-69"
+
+    def _transient(self, r: Result) -> dict[str, float]:
+        f, mu = -r["h_true_environment"][:, 2], r["h_true_environment"][:, 5]
+        return {
+            "force_N": round(_tail_mean(r, "h_true_environment", 2, self.window_s) * -1, 5),
+            "moment_Nm": round(_tail_mean(r, "h_true_environment", 5, self.window_s), 6),
+            "force_settling_s": settling_time(r.t, f, self.desired_force_N),
+            "moment_settling_s": settling_time(r.t, mu, self.desired_moment_Nm),
+            "force_overshoot": round(overshoot(f, self.desired_force_N), 4),
+        }
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        claims = []
+        runs = {self.compensation: result, **companions}
+        table = {name: self._transient(r) for name, r in runs.items()}
+        for name, row in table.items():
+            ef = abs(row["force_N"] - self.desired_force_N) / self.desired_force_N
+            em = abs(row["moment_Nm"] - self.desired_moment_Nm) / self.desired_moment_Nm
+            claims.append(Claim(f"{name} compensation: f → f_d and μ → μ_d", ef <= self.tolerance and em <= self.tolerance,
+                                {"force_error": round(ef, 6), "moment_error": round(em, 6), **row},
+                                f"both within {self.tolerance:.0%} over the last {self.window_s} s", f"{SOURCE}, eqs 66, 67"))
+        if len(table) == 2:
+            settled = all(np.isfinite(row["force_settling_s"]) and np.isfinite(row["moment_settling_s"]) for row in table.values())
+            claims.append(Claim("static and dynamic compensation transients compared", settled,
+                                table, "both settle into the 2 % band within the run (times reported)", f"{SOURCE}, §4.1"))
+        return claims
+
+
+@register
+@dataclass(frozen=True)
+class SicilianoParallel(ParallelSetup):
+    __doc__ = ParallelSetup.__doc__
+
+    name = "siciliano-parallel"
+    summary = "parallel force/position control: force along the normal, position along the plane; moment/orientation parallel control"
+    source = f"{SOURCE}, eqs 70-76 and Fig. 6"
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        claims = self._claims_of(result, self.task)
+        for name, r in companions.items():
+            claims += self._claims_of(r, name)
+        return claims
+
+    def _claims_of(self, r: Result, task: str) -> list[Claim]:
+        sel = r.t >= r.t[-1] - self.window_s
+        f = -r["h_true_table"][sel, 2]
+        ef = float(np.max(np.abs(f - self.desired_force_N)) / self.desired_force_N)
+        out = [Claim(f"{task}: force regulated along the normal", ef <= self.force_tolerance,
+                     {"max_relative_force_error": round(ef, 6), "mean_force_N": round(float(f.mean()), 5)},
+                     f"within {self.force_tolerance:.0%} of f_d over the last {self.window_s} s", f"{SOURCE}, eqs 70-76")]
+        e_xy = np.linalg.norm((r["p_d"] - r[f"p_{TCP}"])[sel, :2], axis=1)
+        out.append(Claim(f"{task}: position tracked along the plane", float(e_xy.max()) <= self.position_tolerance_m,
+                         {"max_tangential_error_m": float(e_xy.max()),
+                          "max_tangential_error_during_slide_m": float(np.max(np.linalg.norm((r["p_d"] - r[f"p_{TCP}"])[:, :2], axis=1)))},
+                         f"within {self.position_tolerance_m * 1e3:g} mm over the last {self.window_s} s", f"{SOURCE}, eqs 70-76"))
+        if task == "moment":
+            mu = r["h_true_twist"][sel, 5]
+            em = float(np.max(np.abs(mu - self.desired_moment_Nm)) / self.desired_moment_Nm)
+            R_e = matrix_from_quat(r[f"quat_{TCP}"][-1])
+            R_0 = matrix_from_quat(r[f"quat_{TCP}"][0])
+            tilt = float(np.degrees(np.arccos(np.clip(R_e[:, 2] @ R_0[:, 2], -1.0, 1.0))))
+            out.append(Claim("moment: moment regulated about the constrained axis",
+                             em <= self.force_tolerance and tilt <= self.tilt_tolerance_deg,
+                             {"max_relative_moment_error": round(em, 6), "tool_axis_tilt_deg": round(tilt, 5)},
+                             f"within {self.force_tolerance:.0%} of μ_d over the last {self.window_s} s, and the tool axis "
+                             f"held within {self.tilt_tolerance_deg:g}°",
+                             f"{SOURCE}, Fig. 6"))
+        return out
+
+
+@register
+@dataclass(frozen=True)
+class SicilianoComparison(ComparisonSetup):
+    __doc__ = ComparisonSetup.__doc__
+
+    name = "siciliano-comparison"
+    summary = "compliance, impedance, force regulation and parallel control on one contact task, tabulated"
+    source = f"{SOURCE}, §§3-4"
+
+    def _row(self, r: Result) -> dict[str, float]:
+        n = np.array([0.0, 0.0, -1.0])
+        f = normal_force(r["h_true_table"], n)
+        sel = r.t >= r.t[-1] - self.window_s
+        e_t = np.linalg.norm((r["p_d"] - r[f"p_{TCP}"])[:, :2], axis=1)
+        return {
+            "force_N": round(float(np.mean(f[sel])), 5),
+            "force_settling_s": settling_time(r.t, f, self.desired_force_N),
+            "force_overshoot": round(overshoot(f, self.desired_force_N), 4),
+            "steady_state_force_error_N": round(float(np.mean(f[sel])) - self.desired_force_N, 5),
+            "max_position_error_along_table_m": float(e_t.max()),
+        }
+
+    def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        runs = {self.scheme: result, **companions}
+        table = {name: self._row(r) for name, r in runs.items()}
+        claims = []
+        k, K_P = self.stiffness, self.K_P
+        predicted_indirect = K_P * k / (K_P + k) * self._depth()
+        for name, row in table.items():
+            if name in ("parallel", "force-regulation"):
+                err = abs(row["steady_state_force_error_N"]) / self.desired_force_N
+                claims.append(Claim(f"{name}: the force reaches f_d", err <= self.tolerance, row,
+                                    f"within {self.tolerance:.0%} of f_d, whatever the stiffness estimate",
+                                    f"{SOURCE}, eqs 66 and 70-76"))
+            else:
+                err = abs(row["force_N"] - predicted_indirect) / predicted_indirect
+                claims.append(Claim(f"{name}: the force is what its stiffness and the true surface give", err <= self.tolerance,
+                                    dict(row, predicted_N=round(predicted_indirect, 5)),
+                                    f"within {self.tolerance:.0%} of K_P k/(K_P + k) times the commanded depth, "
+                                    "so off f_d by the stiffness estimate's error", f"{SOURCE}, eqs 35, 44"))
+        return claims
+

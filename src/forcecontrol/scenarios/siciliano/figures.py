@@ -1,0 +1,1 @@
+"""Figures of the Siciliano & Villani 2000 scenarios."""
