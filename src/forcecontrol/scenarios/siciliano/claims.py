@@ -2,21 +2,59 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import control as ct
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, fsolve
 
 from ...analysis.metrics import normal_force, overshoot, settling_time
 from ...control import ImpedanceWithoutForce
 from ...control.task_space import wrap_angle
 from ...robots import puma560
 from ...sim.result import Result
-from ...spatial import axis_angle_to_matrix, euler_rate_matrix, matrix_from_quat, matrix_to_euler, quaternion_error_full
+from ...spatial import (euler_rate_matrix, exp_so3, log_so3, matrix_from_quat, matrix_to_euler,
+                        quaternion_error_full, quaternion_error_world)
+from ...claims import Witness
 from ..base import Claim, register
 from .setup import (SOURCE, TCP, ComparisonSetup, ComplianceSetup, EulerVsQuaternionSetup, ForceRegulationSetup,
-                    ImpedanceSetup, ParallelSetup, _rel, _unit, gain_matrix)
+                    ImpedanceSetup, ParallelSetup, _unit, gain_matrix)
+
+
+#: eqs 35, 36 are exact at rest; the run's last sample is within 1 % of the rest point
+#: (the slowest closed-loop mode, ~0.3 s, has decayed by e⁻⁸ after 3 s; 1 % allows the
+#: semi-implicit Euler step's bias on the stiff contact)
+REST_RTOL = 0.01
+#: "configuration dependent": the rest moment changes by at least 10 % between the two
+#: pitches (10x the rest tolerance, so it cannot be the residue of an unsettled run)
+CONFIG_CHANGE_MIN = 0.10
+
+
+def compliance_rest(K_Pp, K_Po, k: float, n, k_o: float, a, p_d, x_o, R_d, R_o, orientation: str = "ZYX"):
+    """The rest point of compliance control against the elastic environment
+    ``f = k n nᵀ (p − x_o)``, ``μ = k_o a aᵀ log(R_e R_oᵀ)``: springs in series.
+
+    Translation (eq. 35): ``K_Pp (p_d − p) = k n nᵀ (p − x_o)``, solved for p.
+    Rotation (eq. 36, Euler ZYX): ``K_Po (φ_d − φ_e) = Tᵀ(φ_e) μ(R_e)``; with the quaternion
+    error (eq. 28) ``K_Po R_e ε_de = μ(R_e)``; both solved for R_e from R_o.
+    Returns (p [m], f [N], R_e, μ [N m]), in W."""
+    K_Pp, K_Po = gain_matrix(K_Pp, 3, "K_Pp"), gain_matrix(K_Po, 3, "K_Po")
+    N = k * np.outer(n, n)
+    p = np.linalg.solve(K_Pp + N, K_Pp @ p_d + N @ x_o)
+    f = N @ (p - x_o)
+    Ko = k_o * np.outer(a, a)
+
+    def residual(r):
+        R_e = exp_so3(r) @ R_o
+        mu = Ko @ log_so3(R_e @ R_o.T)
+        if orientation == "quaternion":
+            return K_Po @ quaternion_error_world(R_e, R_d) - mu
+        phi_e = matrix_to_euler(R_e, "ZYX")
+        return K_Po @ wrap_angle(matrix_to_euler(R_d, "ZYX") - phi_e) - euler_rate_matrix(phi_e, "ZYX").T @ mu
+
+    sol = fsolve(residual, np.zeros(3), xtol=1e-13, full_output=True)
+    R_e = exp_so3(sol[0]) @ R_o
+    return p, f, R_e, Ko @ log_so3(R_e @ R_o.T)
 
 
 @register
@@ -25,29 +63,50 @@ class SicilianoCompliance(ComplianceSetup):
     __doc__ = ComplianceSetup.__doc__
 
     name = "siciliano-compliance"
-    summary = "compliance control: at rest p_de = K_Pp⁻¹ f and φ_de = K_Po⁻¹ Tᵀ(φ_e) μ (eqs 34-36)"
+    summary = "compliance control: the rest point is K_P⁻¹Hᵀ(φ_e) in series with the environment (eqs 34-36), configuration dependent"
     source = f"{SOURCE}, eqs 30-36"
 
+    witness_base = {}
+    witnesses = (
+        Witness("translational rest point: K_Pp in series with the environment (eq. 35)", {"model_mass_scale": 1.2},
+                "eq. 34 holds with exact gravity compensation; a model 20 % heavier adds a gravity force at the tool"),
+        Witness("rotational rest point: K_Po φ_de = Tᵀ(φ_e) μ (eq. 36)", {"orientation": "quaternion"},
+                "the quaternion law (eq. 28) rests at K_Po R_e ε_de = μ, a different spring than eq. 36"),
+        Witness("the rotational compliance depends on the configuration (Tᵀ(φ_e) in eq. 36)", {"orientation": "quaternion"},
+                "with the quaternion error in W the rest state is the same at every start orientation"),
+    )
+
+    def _rest(self, r: Result, pitch: float):
+        sc = replace(self, pitch_rad=pitch)
+        _, _, p0, R_start, R_d = sc._geometry
+        n, a = _unit(self.surface_normal), _unit(self.twist_axis)
+        return compliance_rest(self.K_Pp, self.K_Po, self.surface_stiffness, n, self.twist_stiffness, a,
+                               p0 + self.push_m * n, p0, R_d, R_start)
+
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        K_Pp, K_Po = gain_matrix(self.K_Pp, 3, "K_Pp"), gain_matrix(self.K_Po, 3, "K_Po")
+        _, f_pred, _, mu_pred = self._rest(result, self.pitch_rad)
         h = result["h_true_environment"][-1]
-        p_de = result["p_d"][-1] - result[f"p_{TCP}"][-1]
-        R_e = matrix_from_quat(result[f"quat_{TCP}"][-1])
-        R_d = axis_angle_to_matrix(_unit(self.twist_axis), self.twist_rad) @ matrix_from_quat(result[f"quat_{TCP}"][0])
-        phi_e = matrix_to_euler(R_e, "ZYX")
-        phi_de = wrap_angle(matrix_to_euler(R_d, "ZYX") - phi_e)
-        Ttmu = euler_rate_matrix(phi_e, "ZYX").T @ h[3:]
-        r35 = _rel(K_Pp @ p_de - h[:3], h[:3])
-        r36 = _rel(K_Po @ phi_de - Ttmu, Ttmu)
-        tol = self.rest_tolerance
-        return [
-            Claim("translational compliance at rest, eq. 35", r35 <= tol,
-                  {"relative_residual": r35, "force_N": h[:3].round(4).tolist()},
-                  f"|K_Pp p_de − f| ≤ {tol:g} |f|", f"{SOURCE}, eq. 35"),
-            Claim("rotational compliance at rest, eq. 36", r36 <= tol,
-                  {"relative_residual": r36, "moment_Nm": h[3:].round(5).tolist()},
-                  f"|K_Po φ_de − Tᵀ(φ_e) μ| ≤ {tol:g} |Tᵀ μ|", f"{SOURCE}, eq. 36"),
+        a = _unit(self.twist_axis)
+        claims = [
+            Claim.within("translational rest point: K_Pp in series with the environment (eq. 35)", h[:3], f_pred,
+                         rtol=REST_RTOL, unit="N", of="f of K_Pp (p_d − p) = k n nᵀ (p − x_o)", source=f"{SOURCE}, eq. 35"),
+            Claim.within("rotational rest point: K_Po φ_de = Tᵀ(φ_e) μ (eq. 36)", h[3:], mu_pred, rtol=REST_RTOL,
+                         unit="N m", of="μ of K_Po (φ_d − φ_e) = Tᵀ(φ_e) μ(R_e), ZYX", source=f"{SOURCE}, eq. 36"),
         ]
+        other = companions.get("pitched")
+        if other is not None:
+            _, _, _, mu_pitched = self._rest(other, self.companion_pitch_rad)
+            m0, m1 = float(h[3:] @ a), float(other["h_true_environment"][-1, 3:] @ a)
+            change = abs(m1 - m0) / abs(m0)
+            claims.append(Claim.all_of("the rotational compliance depends on the configuration (Tᵀ(φ_e) in eq. 36)", [
+                Claim.within(f"pitched {self.companion_pitch_rad:g} rad: eq. 36 there", other["h_true_environment"][-1, 3:],
+                             mu_pitched, rtol=REST_RTOL, unit="N m", source=f"{SOURCE}, eq. 36"),
+                Claim.at_least("relative change of the rest moment about the twist axis", change, CONFIG_CHANGE_MIN,
+                               source=f"{SOURCE}, eq. 36",
+                               details={"moment_Nm": m0, "moment_pitched_Nm": m1,
+                                        "predicted_Nm": float(mu_pred @ a), "predicted_pitched_Nm": float(mu_pitched @ a)}),
+            ], source=f"{SOURCE}, eq. 36"))
+        return claims
 
 
 @register

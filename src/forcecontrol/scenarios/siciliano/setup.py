@@ -77,43 +77,65 @@ def _rel(residual: np.ndarray, scale: np.ndarray) -> float:
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ComplianceSetup(Scenario):
-    """Compliance control against an elastic environment with rank-deficient translational
-    and rotational stiffness; at rest the manipulator is the generalised spring of eq. 34,
-    ``x_de = K_P⁻¹ Hᵀ(φ_e) h``, split into eqs 35 and 36."""
+    """Compliance control (PD + gravity, eqs 24-27, Euler ZYX) on the Panda against an
+    elastic environment of rank-1 translational and rotational stiffness. At rest the law is
+    the generalised spring of eq. 34 in series with the environment's: the rest point is
+    predicted from both stiffnesses, with Tᵀ(φ_e) for the rotation (eqs 35, 36). The
+    companion starts with the tool pitched by ``pitch_rad``: the same twist against the same
+    environment meets another Tᵀ(φ_e), so the rotational compliance differs."""
 
-
-    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=8.0))  # the slowest mode needs ~6 s
-    K_Pp: Any = (800.0, 900.0, 1000.0)
-    K_Po: Any = (4.0, 5.0, 6.0)
-    K_D: float = 2.0
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.0))
+    K_Pp: Any = (800.0, 900.0, 1000.0)  # [N/m]
+    K_Po: Any = (4.0, 5.0, 6.0)  # [N m/rad], on the ZYX angles (z, y, x)
+    K_D: float = 5.0  # [N m s/rad] joint damping
+    orientation: str = "ZYX"  # the orientation error of the law: "ZYX" (eq. 27) or "quaternion" (eq. 28)
     surface_normal: tuple = (0.3, 0.0, -1.0)  # the environment pushes only along it (rank K = 1)
     surface_stiffness: float = 5000.0  # [N/m]
-    twist_axis: tuple = (0.0, 0.0, 1.0)  # rotational stiffness only about it (rank K_o = 1)
+    twist_axis: tuple = (0.0, 0.0, 1.0)  # rotational stiffness only about it (rank K_o = 1), in W
     twist_stiffness: float = 20.0  # [N m/rad]
     push_m: float = 0.02  # desired point beyond the rest point, along the normal
     twist_rad: float = 0.2  # desired rotation against the environment, about twist_axis
-    rest_tolerance: float = 1e-3  # relative residual of eqs 35, 36 at the last sample
+    pitch_rad: float = 0.0  # the tool's start orientation turned by this about the base y axis
+    companion_pitch_rad: float = 0.6  # the companion run's pitch (no companion when equal to pitch_rad)
+    model_mass_scale: float = 1.0  # the controller's model has every link inertia times this
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.orientation not in ("ZYX", "quaternion"):
+            raise ConfigError(f"orientation: expected 'ZYX' or 'quaternion', got {self.orientation!r}")
         unit_vector(self.surface_normal, "surface_normal")
         unit_vector(self.twist_axis, "twist_axis")
         gain_matrix(self.K_Pp, 3, "K_Pp")
         gain_matrix(self.K_Po, 3, "K_Po")
-        for name in ("K_D", "surface_stiffness", "twist_stiffness", "rest_tolerance"):
+        for name in ("K_D", "surface_stiffness", "twist_stiffness", "model_mass_scale"):
             positive(getattr(self, name), name)
 
-    def build(self) -> SimulationSetup:
+    def companions(self) -> dict[str, Scenario]:
+        if self.companion_pitch_rad == self.pitch_rad:
+            return {}
+        return {"pitched": replace(self, pitch_rad=self.companion_pitch_rad, companion_pitch_rad=self.companion_pitch_rad)}
+
+    @cached_property
+    def _geometry(self):
+        """(robot, q_start, p0, R_start, R_d): the start pose (home, pitched) and the desired
+        orientation (the start turned by twist_rad about twist_axis)."""
         robot, q0, p0, R0 = _home()
+        R_start = axis_angle_to_matrix([0.0, 1.0, 0.0], self.pitch_rad) @ R0
+        q_start = solve_pose(robot, q0, TCP, p0, R_start) if self.pitch_rad else q0
+        R_d = axis_angle_to_matrix(_unit(self.twist_axis), self.twist_rad) @ R_start
+        return robot, q_start, p0, R_start, R_d
+
+    def build(self) -> SimulationSetup:
+        robot, q_start, p0, R_start, R_d = self._geometry
         n, a = _unit(self.surface_normal), _unit(self.twist_axis)
         env = LinearElasticContact(
             "environment", TCP, K=self.surface_stiffness * np.outer(n, n), x_o=p0,
-            K_o=self.twist_stiffness * np.outer(a, a), R_o=R0,
+            K_o=self.twist_stiffness * np.outer(a, a), R_o=R_start,
         )
-        ctrl = ComplianceControl(panda(), TCP, K_Pp=self.K_Pp, K_Po=self.K_Po, K_D=self.K_D)
-        plan = ReferencePlan(position_origin=tuple(p0 + self.push_m * n),
-                             R0=tuple(map(tuple, axis_angle_to_matrix(a, self.twist_rad) @ R0)))
-        return _setup(self, robot, q0, [env], ctrl, plan,
+        ctrl = ComplianceControl(panda().scaled_inertia(self.model_mass_scale), TCP, K_Pp=self.K_Pp, K_Po=self.K_Po,
+                                 K_D=self.K_D, orientation=self.orientation)
+        plan = ReferencePlan(position_origin=tuple(p0 + self.push_m * n), R0=tuple(map(tuple, R_d)))
+        return _setup(self, robot, q_start, [env], ctrl, plan,
                       {"contact": "environment", "normal": n.tolist(), "frame": TCP, "t_step": 0.0})
 
 
