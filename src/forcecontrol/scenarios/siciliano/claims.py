@@ -9,7 +9,6 @@ import numpy as np
 from scipy.optimize import brentq, fsolve
 
 from ...analysis.metrics import normal_force, overshoot, settling_time
-from ...control import ImpedanceWithoutForce
 from ...control.task_space import wrap_angle
 from ...robots import puma560
 from ...sim.result import Result
@@ -109,59 +108,103 @@ class SicilianoCompliance(ComplianceSetup):
         return claims
 
 
+#: zero-order-hold allowance: the law is computed every T = 1 ms on a loop whose fastest
+#: mode is ω ≈ √(K_P/K_M) ≈ 32 rad/s, ω T ≈ 0.03: a few per cent of the error's range
+LINEAR_DEV_MAX = 0.05
+#: "coupled": the decoupled model with the right diagonal masses misses the response by at
+#: least twice what the coupled model of eq. 40 misses
+COUPLING_RATIO = 2.0
+
+
+def _linear_deviation(t, e, u, K_M, K_D, K_P) -> np.ndarray:
+    """Per axis, max |e − e_lin| over the range of e, where e_lin is the response of
+    ``K_M ë + K_D ė + K_P e = u`` (diagonal gains) from the initial error at rest."""
+    K_M, K_D, K_P = (np.diag(gain_matrix(g, 3, "gain")) for g in (K_M, K_D, K_P))
+    out = np.zeros(3)
+    for i in range(3):
+        sys = ct.ss([[0.0, 1.0], [-K_P[i] / K_M[i], -K_D[i] / K_M[i]]], [[0.0], [1.0 / K_M[i]]], [[1.0, 0.0]], 0.0)
+        e_lin = ct.forced_response(sys, T=t, U=u[:, i], X0=[e[0, i], 0.0]).outputs
+        out[i] = np.max(np.abs(e[:, i] - e_lin)) / max(np.ptp(e[:, i]), 1e-12)
+    return out
+
+
+def _euler_error(r: Result, R_d: np.ndarray):
+    """(φ_d − φ_e, Tᵀ(φ_e) μ) per sample, ZYX."""
+    phi_d = matrix_to_euler(R_d, "ZYX")
+    e, u = np.zeros((len(r.t), 3)), np.zeros((len(r.t), 3))
+    for k, (qt, mu) in enumerate(zip(r["quat_ee"], r["h_meas_ft"][:, 3:])):
+        phi_e = matrix_to_euler(matrix_from_quat(qt), "ZYX")
+        e[k] = wrap_angle(phi_d - phi_e)
+        u[k] = euler_rate_matrix(phi_e, "ZYX").T @ mu
+    return e, u
+
+
 @register
 @dataclass(frozen=True)
 class SicilianoImpedance(ImpedanceSetup):
     __doc__ = ImpedanceSetup.__doc__
 
     name = "siciliano-impedance"
-    summary = "impedance with force measurement is the linear impedance of eq. 44; without it the apparent inertia couples the axes (eq. 40)"
+    summary = "impedance with force measurement is the linear impedance of eqs 44, 45; without it the apparent mass couples the axes (eq. 40)"
     source = f"{SOURCE}, eqs 37-45"
 
-    def _linear_deviation(self, result: Result) -> np.ndarray:
-        K_M, K_D, K_P = (np.diag(gain_matrix(g, 3, k)) for g, k in ((self.K_M, "K_M"), (self.K_D, "K_D"), (self.K_P, "K_P")))
-        e = result["p_d"] - result["p_ee"]
-        f = result["h_meas_ft"][:, :3]
-        out = np.zeros(3)
-        for i in range(3):
-            sys = ct.ss([[0.0, 1.0], [-K_P[i] / K_M[i], -K_D[i] / K_M[i]]], [[0.0], [1.0 / K_M[i]]], [[1.0, 0.0]], 0.0)
-            e_lin = ct.forced_response(sys, T=result.t, U=f[:, i], X0=[e[0, i], 0.0]).outputs
-            out[i] = np.max(np.abs(e[:, i] - e_lin)) / np.ptp(e[:, i])
-        return out
+    witness_base = {}
+    witnesses = (
+        Witness("with force measurement the translational error is the linear impedance of eq. 44",
+                {"model_mass_scale": 1.5}, "eq. 44 needs B̂ = B: a 50 % mass error leaves part of the inertia in the loop"),
+        Witness("with force measurement the rotational error is the Euler impedance of eq. 45",
+                {"model_mass_scale": 1.5}, "eq. 45 needs B̂ = B: a 50 % mass error leaves part of the inertia in the loop"),
+        Witness("without force measurement the response follows the coupled apparent mass of eq. 40, not decoupled masses",
+                {"stiffness": 1.0, "twist_stiffness": 0.01},
+                "with no contact force there is nothing for the apparent mass to couple: both models give the motion alone"),
+    )
+
+    def _R_d(self, r: Result) -> np.ndarray:
+        return exp_so3(np.asarray(self.rotation_rad, dtype=float)) @ matrix_from_quat(r["quat_ee"][0])
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        dev = self._linear_deviation(result)
+        e = result["p_d"] - result["p_ee"]
+        dev = _linear_deviation(result.t, e, result["h_meas_ft"][:, :3], self.K_M, self.K_D, self.K_P)
+        eo, uo = _euler_error(result, self._R_d(result))
+        dev_o = _linear_deviation(result.t, eo, uo, self.K_Mo, self.K_Do, self.K_Po)
         claims = [
-            Claim("with force measurement the error is the linear impedance of eq. 44", bool(np.all(dev <= self.linear_tolerance)),
-                  {"max_deviation_over_error_range": dev.round(5).tolist()},
-                  f"≤ {self.linear_tolerance:g} of the error's range on x, y and z", f"{SOURCE}, eq. 44"),
+            Claim.at_most("with force measurement the translational error is the linear impedance of eq. 44", float(dev.max()),
+                          LINEAR_DEV_MAX, what="max |e − e_eq44| over the error's range, worst of x, y, z",
+                          details={"per_axis": dev}, source=f"{SOURCE}, eq. 44"),
+            Claim.at_most("with force measurement the rotational error is the Euler impedance of eq. 45", float(dev_o.max()),
+                          LINEAR_DEV_MAX, what="max |φ_de − φ_eq45| over its range, worst of the three ZYX angles",
+                          details={"per_angle": dev_o}, source=f"{SOURCE}, eq. 45"),
         ]
-        robot = puma560()
-        ctrl = ImpedanceWithoutForce(robot, "ee", K_Pp=1.0, K_Dp=1.0)
-        lam0 = ctrl.apparent_inertia(robot.state(result["q"][0], np.zeros(6), ["ee"]))[:3, :3]
-        q1 = result["q"][0] + np.asarray(self.other_configuration)
-        lam1 = ctrl.apparent_inertia(robot.state(q1, np.zeros(6), ["ee"]))[:3, :3]
-        coupling = float(np.max(np.abs(lam0 - np.diag(np.diag(lam0)))) / np.min(np.abs(np.diag(lam0))))
-        change = float(np.linalg.norm(lam1 - lam0) / np.linalg.norm(lam0))
-        claims.append(Claim(
-            "the apparent inertia of eq. 40 couples the axes (the model at the start pose)",
-            coupling >= self.coupling_min,
-            {"translational_apparent_inertia_kg": lam0.round(3).tolist(), "max_offdiagonal_over_min_diagonal": round(coupling, 4)},
-            f"an off-diagonal term ≥ {self.coupling_min:g} × the smallest diagonal one", f"{SOURCE}, eq. 40"))
-        claims.append(Claim(
-            "and depends on the configuration (the model at a second pose)", change >= self.change_min,
-            {"translational_apparent_inertia_there_kg": lam1.round(3).tolist(), "relative_change": round(change, 4)},
-            f"changes by ≥ {self.change_min:.0%} (Frobenius) between the home pose and the home pose + {list(self.other_configuration)} rad",
-            f"{SOURCE}, eq. 40"))
         other = companions.get("without force measurement")
         if other is not None:
-            dev_wo = self._linear_deviation(other)
-            claims.append(Claim(
-                "without force measurement the response leaves the decoupled impedance",
-                bool(np.max(dev_wo) >= 5.0 * np.max(dev)),
-                {"max_deviation_without": dev_wo.round(4).tolist(), "max_deviation_with": dev.round(5).tolist()},
-                "at least 5 × the deviation with force measurement (eq. 38 against eq. 44)", f"{SOURCE}, eqs 38, 44"))
+            claims.append(self._coupling_claim(other))
         return claims
+
+    def _coupling_claim(self, r: Result) -> Claim:
+        """eq. 38 on the translational rows: ẍ_de + K_D' ẋ_de + K_P' x_de = [J B⁻¹ Jᵀ h]_p (coupled, with
+        the rotational rows of h too), against the same with f_i / Λ_ii (Λ = (J B⁻¹ Jᵀ)⁻¹, its diagonal)."""
+        robot = puma560()
+        K_M = gain_matrix(self.K_M, 3, "K_M")
+        K_Dn, K_Pn = np.linalg.solve(K_M, gain_matrix(self.K_D, 3, "K_D")), np.linalg.solve(K_M, gain_matrix(self.K_P, 3, "K_P"))
+        h = r["h_true_environment"]
+        u_c, u_d = np.zeros((len(r.t), 3)), np.zeros((len(r.t), 3))
+        for k, q in enumerate(r["q"]):
+            st = robot.state(q, np.zeros(6), ["ee"])
+            J = st.frames["ee"].J
+            Linv = J @ np.linalg.solve(st.M, J.T)
+            u_c[k] = (Linv @ h[k])[:3]
+            u_d[k] = h[k, :3] / np.diag(np.linalg.inv(Linv))[:3]
+        e = r["p_d"] - r["p_ee"]
+        one = np.ones(3)
+        dev_c = _linear_deviation(r.t, e, u_c, one, np.diag(K_Dn), np.diag(K_Pn))
+        dev_d = _linear_deviation(r.t, e, u_d, one, np.diag(K_Dn), np.diag(K_Pn))
+        lam0 = np.linalg.inv(Linv)[:3, :3]  # at the last sample
+        return Claim.ratio_at_least(
+            "without force measurement the response follows the coupled apparent mass of eq. 40, not decoupled masses",
+            float(dev_d.max()), float(dev_c.max()), ratio=COUPLING_RATIO,
+            labels=("deviation from the decoupled model (diagonal masses Λ_ii)", "deviation from the coupled model (eq. 38)"),
+            details={"per_axis_decoupled": dev_d, "per_axis_coupled": dev_c, "apparent_mass_at_rest_kg": lam0},
+            source=f"{SOURCE}, eqs 38-40")
 
 
 @register

@@ -31,6 +31,7 @@ from ...robots import panda, puma560
 from ...robots.ik import solve_pose
 from ...sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
 from ...spatial import (
+    exp_so3,
     axis_angle_to_matrix,
     matrix_to_euler,
 )
@@ -142,35 +143,39 @@ class ComplianceSetup(Scenario):
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ImpedanceSetup(Scenario):
-    """Impedance control on the PUMA 560 against an anisotropic elastic environment.
+    """Impedance control on the PUMA 560 (square Jacobian) against an elastic environment,
+    anisotropic in translation and rotation.
 
-    With force measurement (eqs 41–45) the error follows the linear, decoupled impedance
-    ``K_M ë + K_D ė + K_P e = f`` (eq. 44) on every axis: compared with python-control's
-    response of that system to the measured force. Without force measurement (eqs 37–40,
-    the companion run) the apparent inertia ``J⁻ᵀ B J⁻¹ H`` is configuration dependent and
-    couples the axes: shown in numbers at the start and end configurations, and in the
-    dynamic response, which leaves the decoupled model.
+    With force measurement (eqs 41-45, Euler ZYX on the rotation) the error follows the
+    linear, decoupled impedance ``K_M ë + K_D ė + K_P e = f`` (eq. 44) and
+    ``K_Mo φ̈_de + K_Do φ̇_de + K_Po φ_de = Tᵀ(φ_e) μ`` (eq. 45) on every axis. Without force
+    measurement (eqs 37-40, the companion run: inverse dynamics with K_M⁻¹K_D, K_M⁻¹K_P) the
+    apparent mass ``J⁻ᵀ B J⁻¹`` (eq. 40) couples the axes: the response follows the coupled
+    model ``Λ(q)(ẍ + K_M⁻¹K_D ẋ + K_M⁻¹K_P x) = f``, not the decoupled one with Λ's own
+    diagonal masses.
     """
 
-
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=1.5))
-    K_M: Any = (2.0, 2.0, 2.0)
-    K_D: Any = (120.0, 140.0, 160.0)
-    K_P: Any = (1000.0, 1500.0, 2000.0)
-    stiffness: Any = (3000.0, 4000.0, 5000.0)  # [N/m] the environment, full rank here
+    K_M: Any = (2.0, 2.0, 2.0)  # [kg]
+    K_D: Any = (120.0, 140.0, 160.0)  # [N s/m]
+    K_P: Any = (1000.0, 1500.0, 2000.0)  # [N/m]
+    K_Mo: Any = (0.1, 0.1, 0.1)  # [kg m²], on the ZYX angles
+    K_Do: Any = (6.0, 7.0, 8.0)  # [N m s/rad]
+    K_Po: Any = (40.0, 50.0, 60.0)  # [N m/rad]
+    stiffness: Any = (3000.0, 4000.0, 5000.0)  # [N/m] the environment (a scalar: isotropic)
+    twist_stiffness: Any = (20.0, 30.0, 40.0)  # [N m/rad] the environment's rotational stiffness (a scalar: isotropic)
     displacement_m: tuple = (0.02, -0.015, -0.02)  # the desired point's step from the start
+    rotation_rad: tuple = (0.1, -0.08, 0.06)  # the desired orientation's step, a rotation vector in W
     force_measurement: bool = True
-    linear_tolerance: float = 0.05  # zero-order hold allowance, as in the demo
-    coupling_min: float = 0.1  # an off-diagonal term of at least 10 % of the diagonal: coupled
-    other_configuration: tuple = (0.0, 0.4, -0.4, 0.0, 0.3, 0.0)  # [rad] added to the home pose
-    change_min: float = 0.1  # a relative change of 10 % between the two: configuration dependent
+    model_mass_scale: float = 1.0  # the controller's model has every link inertia times this
 
     def __post_init__(self) -> None:
         super().__post_init__()
         as_vector(self.displacement_m, 3, "displacement_m")
-        as_vector(self.other_configuration, 6, "other_configuration")
-        for name in ("K_M", "K_D", "K_P", "stiffness"):
+        as_vector(self.rotation_rad, 3, "rotation_rad")
+        for name in ("K_M", "K_D", "K_P", "K_Mo", "K_Do", "K_Po", "stiffness", "twist_stiffness"):
             gain_matrix(getattr(self, name), 3, name)
+        positive(self.model_mass_scale, "model_mass_scale")
 
     def companions(self) -> dict[str, Scenario]:
         if not self.force_measurement:
@@ -181,17 +186,20 @@ class ImpedanceSetup(Scenario):
         robot = puma560()
         q0 = robot.q_home
         fs = robot.frame_state(q0, np.zeros(6), "ee")
-        env = LinearElasticContact("environment", "ee", K=np.diag(self.stiffness), x_o=fs.p)
-        common = dict(K_Pp=1.0, K_Dp=1.0, task_rows=(0, 1, 2, 3, 4, 5), K_Po=400.0, K_Do=40.0)
+        env = LinearElasticContact("environment", "ee", K=gain_matrix(self.stiffness, 3, "stiffness"), x_o=fs.p,
+                                   K_o=gain_matrix(self.twist_stiffness, 3, "twist_stiffness"), R_o=fs.R)
+        model = puma560().scaled_inertia(self.model_mass_scale)
         if self.force_measurement:
-            ctrl = ImpedanceControl(puma560(), "ee", K_Mp=self.K_M, K_Dp=self.K_D, K_Pp=self.K_P, K_Mo=1.0, K_Do=40.0,
-                                    K_Po=400.0)
+            ctrl = ImpedanceControl(model, "ee", K_Mp=self.K_M, K_Dp=self.K_D, K_Pp=self.K_P, K_Mo=self.K_Mo,
+                                    K_Do=self.K_Do, K_Po=self.K_Po, orientation="ZYX")
         else:  # eq. 38 with the same ẍ_de + K_M⁻¹ K_D ẋ_de + K_M⁻¹ K_P x_de
-            K_M = gain_matrix(self.K_M, 3, "K_M")
-            common.update(K_Pp=np.linalg.solve(K_M, gain_matrix(self.K_P, 3, "K_P")),
-                          K_Dp=np.linalg.solve(K_M, gain_matrix(self.K_D, 3, "K_D")))
-            ctrl = ImpedanceWithoutForce(puma560(), "ee", **common)
-        plan = ReferencePlan(position_origin=tuple(fs.p + np.asarray(self.displacement_m)), R0=tuple(map(tuple, fs.R)))
+            K_M, K_Mo = gain_matrix(self.K_M, 3, "K_M"), gain_matrix(self.K_Mo, 3, "K_Mo")
+            ctrl = ImpedanceWithoutForce(model, "ee", K_Pp=np.linalg.solve(K_M, gain_matrix(self.K_P, 3, "K_P")),
+                                         K_Dp=np.linalg.solve(K_M, gain_matrix(self.K_D, 3, "K_D")),
+                                         K_Po=np.linalg.solve(K_Mo, gain_matrix(self.K_Po, 3, "K_Po")),
+                                         K_Do=np.linalg.solve(K_Mo, gain_matrix(self.K_Do, 3, "K_Do")), orientation="ZYX")
+        R_d = exp_so3(as_vector(self.rotation_rad, 3, "rotation_rad")) @ fs.R
+        plan = ReferencePlan(position_origin=tuple(fs.p + np.asarray(self.displacement_m)), R0=tuple(map(tuple, R_d)))
         return _setup(self, robot, q0, [env], ctrl, plan, frame="ee")
 
 
