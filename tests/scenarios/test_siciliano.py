@@ -28,9 +28,3 @@ def test_claims_hold(name):
     assert not failed, failed
 
 
-def test_the_euler_claim_can_fail():
-    """Far from the representation singularity the Euler impedance no longer lets the moment
-    build up: the claim that says it does fails there, as it should."""
-    run = apply_overrides(get_scenario("siciliano-euler-vs-quaternion"), {"tilt_rad": 0.6}).run()
-    buildup = next(c for c in run.claims if "build up" in c.name)
-    assert not buildup.holds

@@ -6,14 +6,14 @@ from dataclasses import dataclass, replace
 
 import control as ct
 import numpy as np
-from scipy.optimize import brentq, fsolve
+from scipy.optimize import least_squares
 
 from ...analysis.metrics import normal_force, overshoot, settling_time
 from ...control.task_space import wrap_angle
 from ...robots import puma560
 from ...sim.result import Result
-from ...spatial import (euler_rate_matrix, exp_so3, log_so3, matrix_from_quat, matrix_to_euler,
-                        quaternion_error_full, quaternion_error_world)
+from ...spatial import (axis_angle_to_matrix, euler_rate_matrix, exp_so3, log_so3, matrix_from_quat, matrix_to_euler,
+                        quaternion_error_full, quaternion_error_world, skew)
 from ...claims import Witness
 from ..base import Claim, register
 from .setup import (SOURCE, TCP, ComparisonSetup, ComplianceSetup, EulerVsQuaternionSetup, ForceRegulationSetup,
@@ -51,8 +51,10 @@ def compliance_rest(K_Pp, K_Po, k: float, n, k_o: float, a, p_d, x_o, R_d, R_o, 
         phi_e = matrix_to_euler(R_e, "ZYX")
         return K_Po @ wrap_angle(matrix_to_euler(R_d, "ZYX") - phi_e) - euler_rate_matrix(phi_e, "ZYX").T @ mu
 
-    sol = fsolve(residual, np.zeros(3), xtol=1e-13, full_output=True)
-    R_e = exp_so3(sol[0]) @ R_o
+    sol = least_squares(residual, np.zeros(3), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    if np.linalg.norm(sol.fun) > 1e-9:
+        raise RuntimeError(f"compliance_rest: no rest state found (residual {np.linalg.norm(sol.fun):.3g})")
+    R_e = exp_so3(sol.x) @ R_o
     return p, f, R_e, Ko @ log_so3(R_e @ R_o.T)
 
 
@@ -207,64 +209,85 @@ class SicilianoImpedance(ImpedanceSetup):
             source=f"{SOURCE}, eqs 38-40")
 
 
+#: "a possible build-up of large values of contact moment": the Euler moment reaches at
+#: least 90 % of what the environment alone (c not yielding at all) would press, k θ
+BUILDUP_FRACTION_MIN = 0.9
+#: the quaternion rest state, solved from eqs 56-58 in series with the environment: exact at
+#: rest up to the stiff inner loop's lag (c ≈ e) and the 3 s run's residue
+SERIES_RTOL = 0.005
+#: the plain 2 K_o ε law must predict a rest moment at least twice that tolerance away, or
+#: the set-up cannot tell eq. 57 from it
+DISCRIMINATION_MIN = 2 * SERIES_RTOL
+
+
+def quaternion_series_rest(K_o_c: np.ndarray, k: float, R_d: np.ndarray, R_o: np.ndarray, *, with_E: bool = True):
+    """The rest moment μ [N m] in W of the quaternion impedance (eq. 56) in series with the
+    isotropic rotational spring ``μ = k log(R_c R_oᵀ)``: solves
+    ``2 Eᵀ(η_dc, ε_dc) K_o ε_dc = R_cᵀ μ(R_c)`` (eqs 57, 58) for R_c, or with ``with_E=False``
+    the plain ``2 K_o ε_dc = R_cᵀ μ`` (the law without E)."""
+
+    def moment(R_c):
+        return k * log_so3(R_c @ R_o.T)
+
+    def residual(r):
+        R_c = exp_so3(r) @ R_d
+        eta, eps = quaternion_error_full(R_c, R_d)
+        E_T = eta * np.eye(3) + skew(eps) if with_E else np.eye(3)
+        return 2.0 * E_T @ K_o_c @ eps - R_c.T @ moment(R_c)
+
+    sol = least_squares(residual, np.zeros(3), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    if np.linalg.norm(sol.fun) > 1e-9:
+        raise RuntimeError(f"quaternion_series_rest: no rest state found (residual {np.linalg.norm(sol.fun):.3g} N m)")
+    return moment(exp_so3(sol.x) @ R_d)
+
+
 @register
 @dataclass(frozen=True)
 class SicilianoEulerVsQuaternion(EulerVsQuaternionSetup):
     __doc__ = EulerVsQuaternionSetup.__doc__
 
     name = "siciliano-euler-vs-quaternion"
-    summary = "near an Euler singularity the Euler rotational impedance lets a contact moment build up; the quaternion one does not"
+    summary = "near an Euler singularity the Euler rotational impedance lets a contact moment build up; the quaternion one yields as eq. 57 says"
     source = f"{SOURCE}, eqs 52-59"
+
+    witness_base = {}
+    witnesses = (
+        Witness("the Euler impedance lets the contact moment build up", {"tilt_rad": 0.6},
+                "0.6 rad from the singularity Tᵀ(φ_c) passes the moment about a, so c yields"),
+        Witness("the quaternion impedance yields as 2Eᵀ K_o ε in series with the environment (eqs 56-58)",
+                {"command_rad": 0.05},
+                "at a small rotation E ≈ I: 2Eᵀ K_o ε and 2 K_o ε agree to within the tolerance, the set-up cannot tell them"),
+    )
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         q = companions.get("quaternion")
         if q is None:
             return []
+        k, th = self.environment_stiffness, self.command_rad
         mu_e = float(np.linalg.norm(result["h_true_environment"][-1, 3:]))
-        mu_q = float(np.linalg.norm(q["h_true_environment"][-1, 3:]))
-        k, ko, th = self.environment_stiffness, self.K_o, self.command_rad
-        # at rest the springs are in series: the environment k (θ − δ) against the quaternion
-        # impedance 2 Eᵀ K_o ε = K_o sin δ n for a rotation δ about a principal axis n of K_o
-        # (ε = sin(δ/2) n, Eᵀ n = η n, K_o n = K_o,1 n)
-        delta = brentq(lambda d: k * (th - d) - ko * np.sin(d), 0.0, th)
-        expected_q = k * (th - delta)
-        _, _, _, R_start, _ = self._geometry  # the desired orientation throughout
-        angle_q, angle_e = (_displacement_vs_moment(r, R_start) for r in (q, result))
+        mu_q = q["h_true_environment"][-1, 3:]
+        _, _, _, R_start, a = self._geometry
+        R_o = axis_angle_to_matrix(a, th) @ R_start
+        K_o_c = self._K_o_c()
+        mu_57 = quaternion_series_rest(K_o_c, k, R_start, R_o)
+        mu_plain = quaternion_series_rest(K_o_c, k, R_start, R_o, with_E=False)
+        scale = float(np.linalg.norm(mu_57))
         return [
-            Claim("the Euler impedance lets the contact moment build up", mu_e >= self.buildup_fraction_min * k * th,
-                  {"moment_euler_Nm": round(mu_e, 5), "environment_alone_Nm": round(k * th, 5),
-                   "moment_quaternion_Nm": round(mu_q, 5), "ratio_euler_over_quaternion": round(mu_e / max(mu_q, 1e-12), 3)},
-                  f"≥ {self.buildup_fraction_min:.0%} of the environment's k θ: the compliant frame does not yield "
-                  f"(springs in series would give {expected_q:.4g} N m)", f"{SOURCE}, eq. 52 and §3.2"),
-            Claim("the quaternion impedance yields as springs in series", abs(mu_q - expected_q) <= 0.005 * expected_q,
-                  {"moment_Nm": round(mu_q, 5), "expected_Nm": round(expected_q, 5)},
-                  "within 0.5 % of k (θ − δ) = K_o sin δ at rest (eqs 56-58)", f"{SOURCE}, eqs 56-58"),
-            Claim("task-geometric consistency of the quaternion impedance", angle_q <= 0.5,
-                  {"angle_deg_quaternion": round(angle_q, 4)},
-                  "a moment about a principal axis of the anisotropic K_o displaces c about that same axis, "
-                  "within 0.5°", f"{SOURCE}, §3.2 after eq. 58"),
-            Claim("the Euler impedance is not consistent", angle_e >= 10.0,
-                  {"angle_deg_euler": round(angle_e, 3)},
-                  "its displacement leaves the moment's axis by at least 10°", f"{SOURCE}, §3.2 after eq. 52"),
+            Claim.at_least("the Euler impedance lets the contact moment build up", mu_e / (k * th), BUILDUP_FRACTION_MIN,
+                           what="|μ| over the environment's k θ (c not yielding)",
+                           details={"moment_euler_Nm": mu_e, "environment_alone_Nm": k * th,
+                                    "moment_quaternion_Nm": float(np.linalg.norm(mu_q))},
+                           source=f"{SOURCE}, eq. 52 and §3.2"),
+            Claim.all_of("the quaternion impedance yields as 2Eᵀ K_o ε in series with the environment (eqs 56-58)", [
+                Claim.within("rest moment against eq. 57", mu_q, mu_57, rtol=SERIES_RTOL, unit="N m",
+                             source=f"{SOURCE}, eqs 56-58"),
+                Claim.at_least("distance of the plain 2 K_o ε prediction from the measured moment, over |μ|",
+                               float(np.linalg.norm(mu_plain - mu_q)) / scale, DISCRIMINATION_MIN,
+                               details={"plain_law_Nm": mu_plain}, source=f"{SOURCE}, eq. 57"),
+            ], source=f"{SOURCE}, eqs 56-58 and task-geometric consistency"),
         ]
 
 
-def _angle(u: np.ndarray, v: np.ndarray) -> float:
-    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
-    if nu < 1e-12 or nv < 1e-12:
-        raise ValueError("a direction of a zero vector is undefined: no displacement or no moment")
-    return float(np.degrees(np.arccos(np.clip(abs(u @ v) / (nu * nv), -1.0, 1.0))))
-
-
-def _displacement_vs_moment(result: Result, R_d: np.ndarray) -> float:
-    """Angle [deg] between the compliant displacement ^cε_dc (of ^cR_d = R_cᵀ R_d) and the
-    moment in c, ^cμ = R_cᵀ μ, at the last sample."""
-    R_c = result["ctrl.R_c"][-1].reshape(3, 3)
-    _, eps = quaternion_error_full(R_c, R_d)
-    return _angle(eps, R_c.T @ result["h_true_environment"][-1, 3:])
-
-
-# ---------------------------------------------------------------------------------------
 def _tail_mean(result: Result, column: str, index: int, window: float) -> float:
     sel = result.t >= result.t[-1] - window
     return float(np.mean(result[column][sel, index]))

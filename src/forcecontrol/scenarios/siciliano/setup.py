@@ -206,29 +206,26 @@ class ImpedanceSetup(Scenario):
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class EulerVsQuaternionSetup(Scenario):
-    """Rotational impedance with an inner motion loop near a representation singularity of
-    ZYZ Euler angles (the Panda's tool pointing almost straight down, ϑ ≈ π).
+    """Rotational impedance with an inner motion loop (eqs 48-59) near a representation
+    singularity of ZYZ Euler angles (the Panda's tool pointing almost straight down, ϑ ≈ π).
 
-    The desired frame stays at the start; the environment (a rotational spring) rests turned
-    by θ about a horizontal axis a that lies (nearly) in the null space of Tᵀ(φ_c), so it
-    presses a moment about a. With the Euler-based impedance (eq. 52) that moment hardly
-    enters the compliant frame's dynamics (Tᵀ μ ≈ 0), and a rotation of c about a is a large
-    Euler-angle displacement, so c stays put and the moment builds up to the environment's
-    full stiffness times θ. With the quaternion-based impedance (eqs 56–58, the companion
-    run) the compliant frame yields: K_o in series with the environment. Task-geometric consistency: with the quaternion law
-    and an isotropic K_o, the compliant displacement (the axis of ^cR_d) is parallel to the
-    moment; with Euler angles it is not.
+    The desired frame stays at the start; an isotropic rotational spring (the environment)
+    rests turned by θ about a horizontal axis a that lies (nearly) in the null space of
+    Tᵀ(φ_c), so it presses a moment about a. With the Euler impedance (eq. 52) that moment
+    hardly enters the compliant frame's dynamics and builds up to the environment's k θ. With
+    the quaternion impedance (eqs 56-58, the companion) c yields: K'_o = 2Eᵀ K_o in series
+    with the environment. K_o is anisotropic with its principal axes turned by
+    ``principal_offset_rad`` off a, where 2Eᵀ(η, ε) K_o ε differs from a plain 2 K_o ε.
     """
-
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.0))
     orientation: str = "ZYZ"
     tilt_rad: float = 0.02  # distance of the start from the singularity ϑ = π
     environment_stiffness: float = 20.0  # [N m/rad], isotropic rotational spring at the start pose
     K_o: float = 2.0  # [N m/rad], the rotational impedance's stiffness about the moment's axis
-    K_o_ratios: tuple = (1.0, 2.0, 3.0)  # principal stiffnesses K_o × these, the first about that axis
-    command_rad: float = 0.2  # the environment's rest orientation, turned about the horizontal axis a
-    buildup_fraction_min: float = 0.9  # the Euler moment over the environment's k θ: c does not yield
+    K_o_ratios: tuple = (1.0, 2.0, 3.0)  # principal stiffnesses K_o × these
+    principal_offset_rad: float = 0.7  # the first principal axis turned by this off a (0: along a)
+    command_rad: float = 0.4  # the environment's rest orientation, turned about the horizontal axis a
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -256,10 +253,13 @@ class EulerVsQuaternionSetup(Scenario):
 
     def _K_o_c(self) -> np.ndarray:
         """The rotational stiffness in frame c: anisotropic, with its first principal axis
-        along the moment's axis ^c a (c starts at d = R_start)."""
+        ``principal_offset_rad`` off the moment's axis ^c a (c starts at d = R_start)."""
         _, _, _, R_start, a = self._geometry
-        u1 = R_start.T @ a
-        u2 = np.cross(u1, [0.0, 0.0, 1.0] if abs(u1[2]) < 0.9 else [1.0, 0.0, 0.0])
+        ca = R_start.T @ a
+        w = np.cross(ca, [0.0, 0.0, 1.0] if abs(ca[2]) < 0.9 else [1.0, 0.0, 0.0])
+        w /= np.linalg.norm(w)
+        u1 = axis_angle_to_matrix(w, self.principal_offset_rad) @ ca
+        u2 = np.cross(u1, w)
         u2 /= np.linalg.norm(u2)
         U = np.column_stack([u1, u2, np.cross(u1, u2)])
         return U @ np.diag(self.K_o * np.asarray(self.K_o_ratios, dtype=float)) @ U.T
