@@ -293,6 +293,16 @@ def _tail_mean(result: Result, column: str, index: int, window: float) -> float:
     return float(np.mean(result[column][sel, index]))
 
 
+#: eqs 66, 67 are exact at steady state (integral action); 1 % over the last 0.5 s allows the
+#: residue of the slowest loop (rate ≥ 6.7 1/s: e⁻⁹ after the first 1.5 s of a 2 s run)
+REGULATION_RTOL = 0.01
+#: the window at the end of the run over which the steady state is averaged [s]
+WINDOW_S = 0.5
+#: "enhance the performance ... during the transient": the dynamic scheme's 2 % settling time
+#: at least 20 % shorter than the static one's (a smaller gain is within run-to-run design noise)
+ENHANCEMENT_RATIO = 1.2
+
+
 @register
 @dataclass(frozen=True)
 class SicilianoForceRegulation(ForceRegulationSetup):
@@ -302,30 +312,54 @@ class SicilianoForceRegulation(ForceRegulationSetup):
     summary = "force and moment regulation, static and dynamic compensation: f → f_d, μ → μ_d (eqs 60-69)"
     source = f"{SOURCE}, eqs 60-69"
 
+    witness_base = {"sim.duration": 2.0}
+    witnesses = (
+        Witness("static compensation: f → f_d and μ → μ_d (eqs 66, 67)", {"desired_tangential_force_N": 2.0},
+                "eqs 66, 67 need f_d along the constrained directions only: a force asked along the free x axis is never met"),
+        Witness("dynamic compensation: f → f_d and μ → μ_d (eqs 66, 67)", {"desired_tangential_force_N": 2.0},
+                "eqs 66, 67 need f_d along the constrained directions only: a force asked along the free x axis is never met"),
+        Witness("dynamic compensation enhances the force transient (§4.1, after eq. 67)",
+                {"inner_stiffness": 2500.0, "inner_damping": 100.0, "proportional_time_s": 0.0},
+                "with an inner motion loop 50 rad/s against the 10 1/s force loop (and the pure integral law) the dynamic "
+                "scheme settles faster, as the documented reason says", expect="reproduced"),
+    )
+
     def _transient(self, r: Result) -> dict[str, float]:
         f, mu = -r["h_true_environment"][:, 2], r["h_true_environment"][:, 5]
         return {
-            "force_N": round(_tail_mean(r, "h_true_environment", 2, self.window_s) * -1, 5),
-            "moment_Nm": round(_tail_mean(r, "h_true_environment", 5, self.window_s), 6),
             "force_settling_s": settling_time(r.t, f, self.desired_force_N),
             "moment_settling_s": settling_time(r.t, mu, self.desired_moment_Nm),
-            "force_overshoot": round(overshoot(f, self.desired_force_N), 4),
+            "force_overshoot": overshoot(f, self.desired_force_N),
         }
 
+    def _regulation(self, name: str, r: Result) -> Claim:
+        sel = r.t >= r.t[-1] - WINDOW_S
+        h = r["h_true_environment"][sel].mean(axis=0)
+        f_d = np.array([self.desired_tangential_force_N, 0.0, -self.desired_force_N])
+        return Claim.all_of(f"{name} compensation: f → f_d and μ → μ_d (eqs 66, 67)", [
+            Claim.within("force", h[:3], f_d, rtol=REGULATION_RTOL, unit="N", source=f"{SOURCE}, eq. 66"),
+            Claim.within("moment about z", h[5], self.desired_moment_Nm, rtol=REGULATION_RTOL, unit="N m",
+                         source=f"{SOURCE}, eq. 67"),
+        ], source=f"{SOURCE}, eqs 66, 67")
+
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        claims = []
         runs = {self.compensation: result, **companions}
-        table = {name: self._transient(r) for name, r in runs.items()}
-        for name, row in table.items():
-            ef = abs(row["force_N"] - self.desired_force_N) / self.desired_force_N
-            em = abs(row["moment_Nm"] - self.desired_moment_Nm) / self.desired_moment_Nm
-            claims.append(Claim(f"{name} compensation: f → f_d and μ → μ_d", ef <= self.tolerance and em <= self.tolerance,
-                                {"force_error": round(ef, 6), "moment_error": round(em, 6), **row},
-                                f"both within {self.tolerance:.0%} over the last {self.window_s} s", f"{SOURCE}, eqs 66, 67"))
-        if len(table) == 2:
-            settled = all(np.isfinite(row["force_settling_s"]) and np.isfinite(row["moment_settling_s"]) for row in table.values())
-            claims.append(Claim("static and dynamic compensation transients compared", settled,
-                                table, "both settle into the 2 % band within the run (times reported)", f"{SOURCE}, §4.1"))
+        claims = [self._regulation(name, r) for name, r in runs.items()]
+        if len(runs) == 2:
+            st, dy = self._transient(runs["static"]), self._transient(runs["dynamic"])
+            paper = Claim.ratio_at_least(
+                "dynamic compensation enhances the force transient (§4.1, after eq. 67)",
+                st["force_settling_s"], dy["force_settling_s"], ratio=ENHANCEMENT_RATIO,
+                labels=("static 2 % settling time [s]", "dynamic 2 % settling time [s]"),
+                details={"static": st, "dynamic": dy}, source=f"{SOURCE}, §4.1")
+            claims.append(Claim.deviation(
+                paper,
+                reason=("the paper: dynamic model-based compensation enhances the transient. Measured with the same "
+                        "force-loop rate (K_I/K_P × k = 10 1/s) and the PI law: the dynamic scheme's inner motion "
+                        "loop (K_P = 400 1/s², ω_n = 20 rad/s) is only 2x the force loop, and it settles no faster "
+                        "than the static one; with a 50 rad/s inner loop and the pure integral law it does "
+                        "(0.22 s against 0.31 s). The enhancement needs an inner loop well above the force loop."),
+                evidence="docs/scenarios/siciliano-force-regulation.md#transient"))
         return claims
 
 

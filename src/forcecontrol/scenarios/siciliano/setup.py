@@ -284,25 +284,30 @@ class ForceRegulationSetup(Scenario):
     steady state f = f_d and μ = μ_d (eqs 66, 67). Static model-based compensation is the
     main run; dynamic compensation (eqs 68, 69) is the companion, with the same force-loop
     rate (K_I / K_P times the stiffness the loop sees, 10 1/s), and their transients are
-    compared. The tool starts on the surface: a force loop has no approach motion."""
+    compared. The tool starts on the surface: a force loop has no approach motion. The PI
+    force law has its proportional part (K_F = K_I × ``proportional_time_s``)."""
 
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.0))
     compensation: str = "static"
     desired_force_N: float = 10.0
     desired_moment_Nm: float = 0.5
+    desired_tangential_force_N: float = 0.0  # [N] also asked along base x, a direction the environment leaves free
     stiffness: float = 5000.0  # [N/m] along z
     twist_stiffness: float = 20.0  # [N m/rad] about z
     loop_rate: float = 10.0  # [1/s] the force loops' rate, sets K_Ip and K_Io
-    tolerance: float = 0.01  # relative steady-state error, eqs 66, 67
-    window_s: float = 0.5
+    proportional_time_s: float = 0.05  # K_F = K_I × this: the PI zero at 1/this [1/s] (0: pure integral)
+    inner_stiffness: float = 400.0  # [1/s²] dynamic compensation: the inner motion loop's K_Pp = K_Po
+    inner_damping: float = 40.0  # [1/s] and its K_Dp = K_Do
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.compensation not in ("static", "dynamic"):
             raise ConfigError(f"compensation: expected 'static' or 'dynamic', got {self.compensation!r}")
-        for name in ("desired_force_N", "desired_moment_Nm", "stiffness", "twist_stiffness", "loop_rate", "window_s"):
+        for name in ("desired_force_N", "desired_moment_Nm", "stiffness", "twist_stiffness", "loop_rate",
+                     "inner_stiffness", "inner_damping"):
             positive(getattr(self, name), name)
+        positive(self.proportional_time_s, "proportional_time_s", allow_zero=True)
 
     def companions(self) -> dict[str, Scenario]:
         return {"dynamic": replace(self, compensation="dynamic")} if self.compensation == "static" else {}
@@ -318,11 +323,13 @@ class ForceRegulationSetup(Scenario):
             gains = dict(K_Pp=K_Pp, K_Po=K_Po, K_D=(30.0,) * 4 + (3.0,) * 3, K_Ip=r * K_Pp * (K_Pp + k) / (K_Pp * k),
                          K_Io=r * K_Po * (K_Po + ko) / (K_Po * ko))
         else:
-            K_Pp, K_Po = 400.0, 400.0  # [1/s²]: with Jᵀh compensated the loop sees the environment alone
-            gains = dict(K_Pp=K_Pp, K_Dp=40.0, K_Po=K_Po, K_Do=40.0, K_Ip=r * K_Pp / k, K_Io=r * K_Po / ko,
-                         null_stiffness=10.0, null_damping=5.0)
-        ctrl = ForceRegulation(panda(), TCP, compensation=self.compensation, K_Fp=0.0, K_Fo=0.0, **gains)
-        wrench = (0.0, 0.0, -self.desired_force_N, 0.0, 0.0, self.desired_moment_Nm)  # pressing down, twisting
+            K_Pp = K_Po = self.inner_stiffness  # [1/s²]: with Jᵀh compensated the loop sees the environment alone
+            gains = dict(K_Pp=K_Pp, K_Dp=self.inner_damping, K_Po=K_Po, K_Do=self.inner_damping, K_Ip=r * K_Pp / k,
+                         K_Io=r * K_Po / ko, null_stiffness=10.0, null_damping=5.0)
+        T_F = self.proportional_time_s
+        ctrl = ForceRegulation(panda(), TCP, compensation=self.compensation, K_Fp=T_F * gains["K_Ip"],
+                               K_Fo=T_F * gains["K_Io"], **gains)
+        wrench = (self.desired_tangential_force_N, 0.0, -self.desired_force_N, 0.0, 0.0, self.desired_moment_Nm)
         plan = ReferencePlan(position_origin=tuple(p0), R0=tuple(map(tuple, R0)), wrench_origin=wrench)
         return _setup(self, robot, q0, [env], ctrl, plan,
                       {"contact": "environment", "normal": [0.0, 0.0, -1.0], "frame": TCP, "t_step": 0.0})
