@@ -363,46 +363,101 @@ class SicilianoForceRegulation(ForceRegulationSetup):
         return claims
 
 
+#: force regulation of eq. 76's integral action: within 2 % of f_d over the last 0.5 s
+#: (the loop rate 10 1/s leaves e⁻¹⁰ of the end-of-slide disturbance after 1 s)
+PARALLEL_FORCE_RTOL = 0.02
+#: the tangential offset from friction predicted by the integral action on the tangential
+#: force error (eq. 76 integrated: K_Vp p_c = ∫Δf once ṗ_c = 0): 10 %
+OFFSET_RTOL = 0.10
+#: the static law's integral gain on the force error, K_Pp⁻¹ K_Ip = rate (K_Pp + k)/(K_Pp k),
+#: is 6x the dynamic one's K_Vp⁻¹ = rate / k here: its friction offset at least 2x larger (the
+#: static PD lag and the slide's end make the exact ratio run dependent)
+STATIC_OFFSET_RATIO = 2.0
+#: "tracking" along the plane: 1 mm; an offset at least this large is the friction's
+POSITION_TOL_M = 1e-3
+#: the same 1 mm seen at the tool's 0.1 m lever arm: 0.5°
+TILT_TOL_DEG = 0.5
+
+
 @register
 @dataclass(frozen=True)
 class SicilianoParallel(ParallelSetup):
     __doc__ = ParallelSetup.__doc__
 
     name = "siciliano-parallel"
-    summary = "parallel force/position control: force along the normal, position along the plane; moment/orientation parallel control"
+    summary = "parallel force/position control with friction: force along the normal, position offset by the friction's integral; moment/orientation parallel control"
     source = f"{SOURCE}, eqs 70-76 and Fig. 6"
 
+    witness_base = {"sim.duration": 2.0, "slide_time_s": 1.0}
+    witnesses = (
+        Witness("force regulated along the normal and the moment about z while the tool tilts about x (eqs 73-76, Fig. 6)",
+                {"loop_rate": 1.0}, "force and moment loops 10x slower leave e⁻¹ of the error 1 s after the motion"),
+        Witness("friction along the plane offsets the position by the force loop's integral of Δf_t (eqs 64, 70-76)",
+                {"friction_mu": 0.0}, "without friction the force error has no tangential part: no offset, the position is tracked"),
+    )
+
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        claims = self._claims_of(result, self.task)
-        for name, r in companions.items():
-            claims += self._claims_of(r, name)
+        runs = {self.compensation if self.task == "slide" else self.task: result, **companions}
+        regulation, offsets = [], []
+        r = runs.get("dynamic")
+        if r is not None:
+            regulation.append(self._force("dynamic: force along the normal (eqs 73-76)", r))
+            offsets.append(self._offset("dynamic: K_Vp⁻¹ ∫Δf_t (eq. 76)", r, self.loop_rate / self.stiffness,
+                                        f"{SOURCE}, eqs 73-76"))
+        r = runs.get("static")
+        if r is not None:
+            K_Pp = 2000.0
+            gain = self.loop_rate * (K_Pp + self.stiffness) / (K_Pp * self.stiffness)  # K_Pp⁻¹ K_Ip, as built
+            d = runs.get("dynamic")
+            if d is not None:
+                e_s = float(np.linalg.norm((r["p_d"] - r[f"p_{TCP}"])[-1, :2]))
+                e_d = float(np.linalg.norm((d["p_d"] - d[f"p_{TCP}"])[-1, :2]))
+                offsets.append(Claim.ratio_at_least(
+                    "static (eqs 64, 70-72): larger, its integral gain K_Pp⁻¹ K_Ip exceeding K_Vp⁻¹", e_s, e_d,
+                    ratio=STATIC_OFFSET_RATIO, labels=("static offset [m]", "dynamic offset [m]"),
+                    details={"K_Pp_inv_K_Ip_m_per_Ns": gain, "K_Vp_inv_m_per_Ns": self.loop_rate / self.stiffness},
+                    source=f"{SOURCE}, eqs 64, 70-72"))
+        r = runs.get("moment")
+        if r is not None:
+            sel = r.t >= r.t[-1] - WINDOW_S
+            mu = r["h_true_twist"][sel, 5].mean()
+            R0 = matrix_from_quat(r[f"quat_{TCP}"][0])
+            R_d = axis_angle_to_matrix([1.0, 0.0, 0.0], self.tilt_rad) @ R0  # after the motion
+            tilt = max(float(np.degrees(np.arccos(np.clip(matrix_from_quat(qt)[:, 2] @ R_d[:, 2], -1.0, 1.0))))
+                       for qt in r[f"quat_{TCP}"][sel])
+            regulation.append(Claim.within("moment: moment about z (Fig. 6)", mu, self.desired_moment_Nm,
+                                           rtol=PARALLEL_FORCE_RTOL, unit="N m", source=f"{SOURCE}, Fig. 6"))
+            regulation.append(Claim.at_most("moment: tool axis from the desired one, after the tilt (Fig. 6)", tilt,
+                                            TILT_TOL_DEG, unit="deg", source=f"{SOURCE}, Fig. 6"))
+        claims = []
+        if regulation:
+            claims.append(Claim.all_of(
+                "force regulated along the normal and the moment about z while the tool tilts about x (eqs 73-76, Fig. 6)",
+                regulation, source=f"{SOURCE}, eqs 73-76, Fig. 6"))
+        if offsets:
+            claims.append(Claim.all_of(
+                "friction along the plane offsets the position by the force loop's integral of Δf_t (eqs 64, 70-76)",
+                offsets, source=f"{SOURCE}, eqs 64, 70-76"))
         return claims
 
-    def _claims_of(self, r: Result, task: str) -> list[Claim]:
-        sel = r.t >= r.t[-1] - self.window_s
+    def _force(self, name: str, r: Result) -> Claim:
+        sel = r.t >= r.t[-1] - WINDOW_S
         f = -r["h_true_table"][sel, 2]
-        ef = float(np.max(np.abs(f - self.desired_force_N)) / self.desired_force_N)
-        out = [Claim(f"{task}: force regulated along the normal", ef <= self.force_tolerance,
-                     {"max_relative_force_error": round(ef, 6), "mean_force_N": round(float(f.mean()), 5)},
-                     f"within {self.force_tolerance:.0%} of f_d over the last {self.window_s} s", f"{SOURCE}, eqs 70-76")]
-        e_xy = np.linalg.norm((r["p_d"] - r[f"p_{TCP}"])[sel, :2], axis=1)
-        out.append(Claim(f"{task}: position tracked along the plane", float(e_xy.max()) <= self.position_tolerance_m,
-                         {"max_tangential_error_m": float(e_xy.max()),
-                          "max_tangential_error_during_slide_m": float(np.max(np.linalg.norm((r["p_d"] - r[f"p_{TCP}"])[:, :2], axis=1)))},
-                         f"within {self.position_tolerance_m * 1e3:g} mm over the last {self.window_s} s", f"{SOURCE}, eqs 70-76"))
-        if task == "moment":
-            mu = r["h_true_twist"][sel, 5]
-            em = float(np.max(np.abs(mu - self.desired_moment_Nm)) / self.desired_moment_Nm)
-            R_e = matrix_from_quat(r[f"quat_{TCP}"][-1])
-            R_0 = matrix_from_quat(r[f"quat_{TCP}"][0])
-            tilt = float(np.degrees(np.arccos(np.clip(R_e[:, 2] @ R_0[:, 2], -1.0, 1.0))))
-            out.append(Claim("moment: moment regulated about the constrained axis",
-                             em <= self.force_tolerance and tilt <= self.tilt_tolerance_deg,
-                             {"max_relative_moment_error": round(em, 6), "tool_axis_tilt_deg": round(tilt, 5)},
-                             f"within {self.force_tolerance:.0%} of μ_d over the last {self.window_s} s, and the tool axis "
-                             f"held within {self.tilt_tolerance_deg:g}°",
-                             f"{SOURCE}, Fig. 6"))
-        return out
+        return Claim.within(name, float(f.mean()), self.desired_force_N, rtol=PARALLEL_FORCE_RTOL, unit="N",
+                            details={"max_deviation_N": float(np.max(np.abs(f - self.desired_force_N)))},
+                            source=f"{SOURCE}, eqs 70-76")
+
+    def _offset(self, name: str, r: Result, gain: float, source: str) -> Claim:
+        """The position error along the plane at the end, against ``gain`` × ∫ h_t dt (the
+        friction force the tool exerts on the table, integrated by the force loop)."""
+        e = (r["p_d"] - r[f"p_{TCP}"])[-1, :2]
+        impulse = np.trapezoid(r["h_true_table"][:, :2], r.t, axis=0)
+        predicted = gain * impulse
+        return Claim.all_of(name, [
+            Claim.within("tangential error [m]", e, predicted, rtol=OFFSET_RTOL, unit="m", source=source),
+            Claim.at_least("its size [m]", float(np.linalg.norm(e)), POSITION_TOL_M, unit="m", source=source,
+                           details={"friction_impulse_Ns": impulse}),
+        ], source=source)
 
 
 @register

@@ -25,7 +25,7 @@ from ...control import (
     InnerLoopImpedance,
     ParallelForcePosition,
 )
-from ...environments import KelvinVoigt, LinearElasticContact, PlaneContact
+from ...environments import Coulomb, KelvinVoigt, LinearElasticContact, PlaneContact
 from ...profiles import Quintic
 from ...robots import panda, puma560
 from ...robots.ik import solve_pose
@@ -337,48 +337,60 @@ class ForceRegulationSetup(Scenario):
 
 @dataclass(frozen=True)
 class ParallelSetup(Scenario):
-    """Parallel force/position control with dynamic compensation (eqs 70–76) on the Panda
-    sliding along a table: the force is regulated along the constrained direction (normal)
-    while the position is tracked along the unconstrained ones. Companion: a 6-DOF task with
-    a contact moment, where moment/orientation parallel control (Fig. 6) regulates the
-    moment about the constrained rotation while the other rotations are tracked."""
-
+    """Parallel force/position control (eqs 70-76) on the Panda sliding along a table with
+    Coulomb friction ``friction_mu``: the force is regulated along the normal while the
+    position is tracked along the plane (dynamic law, eqs 73-76). Companions: the static law
+    (eqs 70-72, PD + gravity with the PI force loop of eq. 64), and a task with a contact
+    moment about z where moment/orientation parallel control (Fig. 6) regulates the moment
+    while the tool is tilted about x (an unconstrained rotation)."""
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.0))
     task: str = "slide"  # "slide" or "moment"
+    compensation: str = "dynamic"  # "dynamic" (eqs 73-76) or "static" (eqs 70-72)
     desired_force_N: float = 10.0
     desired_moment_Nm: float = 0.3
     slide_m: tuple = (0.10, 0.05, 0.0)
     slide_time_s: float = 2.0
+    tilt_rad: float = 0.2  # moment task: the desired tilt about base x, over slide_time_s
     stiffness: float = 10_000.0
     twist_stiffness: float = 20.0
+    friction_mu: float = 0.3  # Coulomb friction coefficient of the table
+    friction_v_reg: float = 0.02  # [m/s] below this sliding speed the Coulomb law is regularised (linear)
     loop_rate: float = 10.0  # [1/s]: K_Vp = k / rate, K_Vo = k_o / rate
-    force_tolerance: float = 0.02
-    position_tolerance_m: float = 1e-3
-    window_s: float = 0.5
-
-    tilt_tolerance_deg: float = 0.1
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.task not in ("slide", "moment"):
             raise ConfigError(f"task: expected 'slide' or 'moment', got {self.task!r}")
+        if self.compensation not in ("static", "dynamic"):
+            raise ConfigError(f"compensation: expected 'static' or 'dynamic', got {self.compensation!r}")
         as_vector(self.slide_m, 3, "slide_m")
         for name in ("desired_force_N", "desired_moment_Nm", "slide_time_s", "stiffness", "twist_stiffness", "loop_rate"):
             positive(getattr(self, name), name)
+        positive(self.friction_mu, "friction_mu", allow_zero=True)
+        positive(self.friction_v_reg, "friction_v_reg")
 
     def companions(self) -> dict[str, Scenario]:
-        return {"moment": replace(self, task="moment")} if self.task == "slide" else {}
+        if self.task != "slide" or self.compensation != "dynamic":
+            return {}
+        return {"static": replace(self, compensation="static"), "moment": replace(self, task="moment")}
 
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0 = _home()
         n = np.array([0.0, 0.0, -1.0])
-        contacts = [PlaneContact("table", TCP, normal=n, point=p0, law=KelvinVoigt(self.stiffness, 50.0))]
+        contacts = [PlaneContact("table", TCP, normal=n, point=p0, law=KelvinVoigt(self.stiffness, 50.0),
+                                 friction=Coulomb(mu=self.friction_mu, v_reg=self.friction_v_reg) if self.friction_mu else None)]
         K_Vp = self.stiffness / self.loop_rate
-        gains = dict(K_Pp=400.0, K_Dp=40.0, K_Po=400.0, K_Do=40.0, K_Ap=K_Vp / 50.0, K_Vp=K_Vp,
-                     null_stiffness=10.0, null_damping=5.0)
+        null = dict(null_stiffness=10.0, null_damping=5.0)
+        if self.compensation == "dynamic":
+            gains = dict(K_Pp=400.0, K_Dp=40.0, K_Po=400.0, K_Do=40.0, K_Ap=K_Vp / 50.0, K_Vp=K_Vp, **null)
+        else:  # eq. 64 with the force loop at the same rate: K_Pp⁻¹ K_Ip k' = rate, k' = K_Pp k / (K_Pp + k)
+            K_Pp = 2000.0
+            gains = dict(K_Pp=K_Pp, K_Po=40.0, K_D=(30.0,) * 4 + (3.0,) * 3,
+                         K_Ip=self.loop_rate * K_Pp * (K_Pp + self.stiffness) / (K_Pp * self.stiffness))
         wrench = np.concatenate([self.desired_force_N * n, np.zeros(3)])
         terms = ((tuple(self.slide_m), Quintic(1.0, self.slide_time_s)),)
+        o_terms = ()
         if self.task == "moment":
             z = np.array([0.0, 0.0, 1.0])
             contacts.append(LinearElasticContact("twist", TCP, K=0.0, x_o=p0, K_o=self.twist_stiffness * np.outer(z, z), R_o=R0))
@@ -386,9 +398,10 @@ class ParallelSetup(Scenario):
             gains.update(K_Ao=K_Vo / 50.0, K_Vo=K_Vo)
             wrench[5] = self.desired_moment_Nm
             terms = ()
-        ctrl = ParallelForcePosition(panda(), TCP, compensation="dynamic", **gains)
+            o_terms = (((self.tilt_rad, 0.0, 0.0), Quintic(1.0, self.slide_time_s)),)
+        ctrl = ParallelForcePosition(panda(), TCP, compensation=self.compensation, **gains)
         plan = ReferencePlan(position_origin=tuple(p0), position_terms=terms, R0=tuple(map(tuple, R0)),
-                             wrench_origin=tuple(wrench))
+                             orientation_terms=o_terms, wrench_origin=tuple(wrench))
         return _setup(self, robot, q0, contacts, ctrl, plan,
                       {"contact": "table", "normal": n.tolist(), "frame": TCP, "t_step": 0.0})
 
