@@ -43,11 +43,6 @@ PENDING: set[str] = {
 
     # Siciliano & Villani 2000
     "siciliano-comparison",
-    "siciliano-compliance",
-    "siciliano-euler-vs-quaternion",
-    "siciliano-force-regulation",
-    "siciliano-impedance",
-    "siciliano-parallel",
 }
 
 

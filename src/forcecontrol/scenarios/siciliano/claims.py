@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -460,6 +461,12 @@ class SicilianoParallel(ParallelSetup):
         ], source=source)
 
 
+#: the direct schemes' integral action: within 1 % of f_d over the last 0.5 s
+DIRECT_RTOL = 0.01
+#: the indirect schemes' rest force, K_P k/(K_P + k) × depth, exact at rest: 1 %
+INDIRECT_RTOL = 0.01
+
+
 @register
 @dataclass(frozen=True)
 class SicilianoComparison(ComparisonSetup):
@@ -469,36 +476,45 @@ class SicilianoComparison(ComparisonSetup):
     summary = "compliance, impedance, force regulation and parallel control on one contact task, tabulated"
     source = f"{SOURCE}, §§3-4"
 
+    witness_base = {"sim.duration": 2.0}
+    #: incomplete: the parallel, impedance and compliance claims still need a perturbation
+    #: under which they fail (a 10x stiffer table, 250 Hz and a 10x softer K_P do not)
+    witnesses = (
+        Witness("force-regulation: the force reaches f_d with gains tuned from the stiffness estimate", {"stiffness": 100_000.0},
+                "a table 12x stiffer than the estimate raises the force-loop gain 12x, beyond what the 20 rad/s inner loop allows"),
+    )
+
+    def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
+        from .figures import comparison_figure
+
+        return {"comparison": comparison_figure({self.scheme: result, **companions}, self.desired_force_N)}
+
     def _row(self, r: Result) -> dict[str, float]:
         n = np.array([0.0, 0.0, -1.0])
         f = normal_force(r["h_true_table"], n)
-        sel = r.t >= r.t[-1] - self.window_s
+        sel = r.t >= r.t[-1] - WINDOW_S
         e_t = np.linalg.norm((r["p_d"] - r[f"p_{TCP}"])[:, :2], axis=1)
         return {
-            "force_N": round(float(np.mean(f[sel])), 5),
+            "force_N": float(np.mean(f[sel])),
             "force_settling_s": settling_time(r.t, f, self.desired_force_N),
-            "force_overshoot": round(overshoot(f, self.desired_force_N), 4),
-            "steady_state_force_error_N": round(float(np.mean(f[sel])) - self.desired_force_N, 5),
+            "force_overshoot": overshoot(f, self.desired_force_N),
             "max_position_error_along_table_m": float(e_t.max()),
         }
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         runs = {self.scheme: result, **companions}
-        table = {name: self._row(r) for name, r in runs.items()}
         claims = []
         k, K_P = self.stiffness, self.K_P
         predicted_indirect = K_P * k / (K_P + k) * self._depth()
-        for name, row in table.items():
+        for name, r in runs.items():
+            row = self._row(r)
             if name in ("parallel", "force-regulation"):
-                err = abs(row["steady_state_force_error_N"]) / self.desired_force_N
-                claims.append(Claim(f"{name}: the force reaches f_d", err <= self.tolerance, row,
-                                    f"within {self.tolerance:.0%} of f_d, whatever the stiffness estimate",
-                                    f"{SOURCE}, eqs 66 and 70-76"))
+                claims.append(Claim.within(f"{name}: the force reaches f_d with gains tuned from the stiffness estimate",
+                                           row["force_N"], self.desired_force_N, rtol=DIRECT_RTOL, unit="N",
+                                           details=row, source=f"{SOURCE}, eqs 66 and 70-76"))
             else:
-                err = abs(row["force_N"] - predicted_indirect) / predicted_indirect
-                claims.append(Claim(f"{name}: the force is what its stiffness and the true surface give", err <= self.tolerance,
-                                    dict(row, predicted_N=round(predicted_indirect, 5)),
-                                    f"within {self.tolerance:.0%} of K_P k/(K_P + k) times the commanded depth, "
-                                    "so off f_d by the stiffness estimate's error", f"{SOURCE}, eqs 35, 44"))
+                claims.append(Claim.within(f"{name}: the force is what its stiffness and the true surface give",
+                                           row["force_N"], predicted_indirect, rtol=INDIRECT_RTOL, unit="N",
+                                           of="K_P k/(K_P + k) × the depth placed from the estimate (off f_d by the estimate's error)",
+                                           details=row, source=f"{SOURCE}, eqs 35, 44"))
         return claims
-

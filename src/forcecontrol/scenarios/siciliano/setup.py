@@ -412,7 +412,8 @@ class ComparisonSetup(Scenario):
     on one contact task: the Panda, resting on a Kelvin–Voigt table, must press 10 N. The
     indirect schemes place their desired point from an estimate of the table's stiffness
     (``stiffness_estimate``, off by 20 % by default), as a user would; the direct schemes
-    regulate the measured force. The table lists force settling time (2 %), overshoot,
+    regulate the measured force with gains tuned from the same estimate (force-loop rate
+    10 1/s at the estimate). The table lists force settling time (2 %), overshoot,
     steady-state force error and the position error along the table for each scheme."""
 
 
@@ -422,14 +423,12 @@ class ComparisonSetup(Scenario):
     stiffness: float = 10_000.0
     stiffness_estimate: float = 8_000.0
     K_P: float = 1000.0  # [N/m] the indirect schemes' stiffness
-    tolerance: float = 0.01
-    window_s: float = 0.5
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.scheme not in ("parallel", "force-regulation", "impedance", "compliance"):
             raise ConfigError(f"scheme: expected parallel, force-regulation, impedance or compliance, got {self.scheme!r}")
-        for name in ("stiffness_estimate", "stiffness", "K_P", "desired_force_N", "window_s"):
+        for name in ("stiffness_estimate", "stiffness", "K_P", "desired_force_N"):
             positive(getattr(self, name), name)
 
     def companions(self) -> dict[str, Scenario]:
@@ -449,12 +448,12 @@ class ComparisonSetup(Scenario):
         p_d = p0
         null = dict(null_stiffness=10.0, null_damping=5.0)
         if self.scheme == "parallel":
-            K_Vp = self.stiffness / 10.0
+            K_Vp = self.stiffness_estimate / 10.0  # the force loop's rate 10 1/s, from the estimate
             ctrl = ParallelForcePosition(panda(), TCP, K_Pp=400.0, K_Dp=40.0, K_Po=400.0, K_Do=40.0,
                                          K_Ap=K_Vp / 50.0, K_Vp=K_Vp, **null)
         elif self.scheme == "force-regulation":
             ctrl = ForceRegulation(panda(), TCP, compensation="dynamic", K_Pp=400.0, K_Dp=40.0, K_Fp=0.0,
-                                   K_Ip=10.0 * 400.0 / self.stiffness, K_Po=400.0, K_Do=40.0, K_Fo=0.0, K_Io=1.0, **null)
+                                   K_Ip=10.0 * 400.0 / self.stiffness_estimate, K_Po=400.0, K_Do=40.0, K_Fo=0.0, K_Io=1.0, **null)
         elif self.scheme == "impedance":
             p_d = p0 + self._depth() * n
             ctrl = ImpedanceControl(panda(), TCP, K_Mp=2.0, K_Dp=200.0, K_Pp=self.K_P, K_Mo=0.2, K_Do=8.0, K_Po=40.0, **null)
