@@ -295,7 +295,7 @@ def _tail_mean(result: Result, column: str, index: int, window: float) -> float:
 
 
 #: eqs 66, 67 are exact at steady state (integral action); 1 % over the last 0.5 s allows the
-#: residue of the slowest loop (rate ≥ 6.7 1/s: e⁻⁹ after the first 1.5 s of a 2 s run)
+#: residue of the slowest loop (rate ≥ 6.7 1/s: e⁻⁶ by the window of a 1.5 s run)
 REGULATION_RTOL = 0.01
 #: the window at the end of the run over which the steady state is averaged [s]
 WINDOW_S = 0.5
@@ -313,7 +313,7 @@ class SicilianoForceRegulation(ForceRegulationSetup):
     summary = "force and moment regulation, static and dynamic compensation: f → f_d, μ → μ_d (eqs 60-69)"
     source = f"{SOURCE}, eqs 60-69"
 
-    witness_base = {"sim.duration": 2.0}
+    witness_base = {"sim.duration": 1.5}
     witnesses = (
         Witness("static compensation: f → f_d and μ → μ_d (eqs 66, 67)", {"desired_tangential_force_N": 2.0},
                 "eqs 66, 67 need f_d along the constrained directions only: a force asked along the free x axis is never met"),
