@@ -47,9 +47,9 @@ def test_dotted_overrides_and_their_errors():
 
 def test_yaml_overrides(tmp_path):
     f = tmp_path / "o.yaml"
-    f.write_text("controller:\n  K_Pp: 700\nsettle_window_s: 0.1\nsim:\n  duration: 0.25\n")
+    f.write_text("controller:\n  K_Pp: 700\nft_noise_std_N: 0.1\nsim:\n  duration: 0.75\n")
     sc = apply_overrides(get_scenario("demo-impedance-planar"), load_yaml(f))
-    assert sc.controller.K_Pp == 700.0 and sc.sim.duration == 0.25
+    assert sc.controller.K_Pp == 700.0 and sc.sim.duration == 0.75 and sc.ft_noise_std_N == 0.1
     bad = tmp_path / "bad.yaml"
     bad.write_text("- 1\n- 2\n")
     with pytest.raises(ConfigError, match="expected a mapping"):
@@ -65,32 +65,14 @@ def test_impedance_prediction_is_the_static_solution():
     assert predicted_contact_force(K_P, k, n, depth * n, np.zeros(3)) == pytest.approx(10.0)
 
 
-@pytest.mark.parametrize("name", ["demo-impedance-planar", "demo-impedance-panda"])
-def test_demo_claims_hold(name):
-    run = get_scenario(name).run()
-    assert run.claims, "a scenario states claims"
-    for c in run.claims:
-        assert c.holds, f"{c.name}: {c.value} (expected {c.expected})"
-    m = run.result.metrics()
-    assert m["force_final_N"] == pytest.approx(10.0, rel=0.02)
+def test_a_run_shorter_than_the_settle_window_is_refused():
+    with pytest.raises(ConfigError, match="sim.duration: expected more than the 0.5 s settle window"):
+        apply_overrides(get_scenario("demo-impedance-planar"), {"sim.duration": 0.3})
 
 
-def test_demo_claims_fail_on_a_run_that_has_not_settled():
-    """The claims can fail: a run stopped at 0.3 s, before the tool has even reached the
-    surface, does not meet them."""
-    sc = get_scenario("demo-impedance-planar")
-    run = apply_overrides(sc, {"settle_window_s": 0.1, "sim.duration": 0.3}).run()  # not yet settled at 0.3 s
-    assert not all(c.holds for c in run.claims)
-
-
-def test_a_controller_model_with_mass_error():
+def test_a_controller_model_with_mass_error_in_the_horizontal_plane():
     """The controller's model may differ from the plant's. In the horizontal plane the rest
-    state of eq. 44 does not involve the inertia, so a 50 % mass error leaves the force; under
-    gravity the model's gravity torque is wrong by 20 % and, without integral action, the
-    impedance settles elsewhere: the claim fails, as it should."""
-    planar = apply_overrides(get_scenario("demo-impedance-planar"), {"model_mass_scale": 1.5}).run()
-    assert all(c.holds for c in planar.claims)
-    heavy = apply_overrides(get_scenario("demo-impedance-panda"), {"model_mass_scale": 1.2}).run()
-    force_claim = next(c for c in heavy.claims if c.name.startswith("steady-state force"))
-    assert not force_claim.holds
-    assert force_claim.value["relative_error"] > 0.1
+    state of eq. 44 does not involve the inertia, so a 50 % mass error leaves the claims
+    (under gravity it does not: the Panda's witness of eq. 44)."""
+    planar = apply_overrides(get_scenario("demo-impedance-planar"), {"model_mass_scale": 1.5, "sim.duration": 2.0}).run()
+    assert all(c.holds for c in planar.claims), [(c.name, c.value) for c in planar.claims if not c.holds]

@@ -26,8 +26,6 @@ PENDING: set[str] = {
     "chiaverini-impact",
 
     # the demos (Siciliano & Villani 2000)
-    "demo-impedance-panda",
-    "demo-impedance-planar",
 
     # Ohkami, Matsunaga & Lakhani 1996
     "ohkami-2link-lqr",

@@ -20,9 +20,20 @@ from ..robots.builtin import PANDA_Q_HOME
 from ..robots.base import RobotModel
 from ..sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
 from ..sim.result import Result
+from ..claims import Witness
 from .base import Claim, Scenario, SimSettings, register
 
 SOURCE = "Siciliano & Villani 2000, eqs 41-45"
+
+#: the window at the end of the run over which the rest state is measured [s]
+SETTLE_WINDOW_S = 0.5
+#: zero-order-hold allowance of the transient against eq. 44: a few per cent where ω T ≈ 0.07
+LINEAR_DEV_MAX = 0.05
+#: the rest force of eq. 44 against the surface: 2 % (the sensor noise averages out over the
+#: window; the residue of the transient after 1.5 s of rest is far below)
+FORCE_RTOL = 0.02
+#: "holds its place along the surface": 1 mm
+TANGENTIAL_TOL_M = 1e-3
 
 
 @dataclass(frozen=True)
@@ -92,7 +103,7 @@ class _ImpedanceContactTask(Scenario):
     surface: Surface = field(default_factory=Surface)
     controller: ImpedanceGains = field(default_factory=ImpedanceGains)
     ft_noise_std_N: float = 0.05
-    settle_window_s: float = 0.5
+    ft_bias_N: float = 0.0  # constant offset of the force sensor on each force axis, in its frame [N]
     q0: Any = None  # initial joint positions [rad]; None: the robot's home pose
     model_mass_scale: float = 1.0  # the controller's model has every link inertia times this
 
@@ -103,11 +114,12 @@ class _ImpedanceContactTask(Scenario):
         positive(self.desired_force_N, "desired_force_N")
         positive(self.approach_time_s, "approach_time_s")
         positive(self.ft_noise_std_N, "ft_noise_std_N", allow_zero=True)
+        if not np.isfinite(self.ft_bias_N):
+            raise ConfigError(f"ft_bias_N: expected a finite number, got {self.ft_bias_N!r}")
         positive(self.model_mass_scale, "model_mass_scale")
-        window = positive(self.settle_window_s, "settle_window_s")
-        if window >= self.sim.duration:
+        if SETTLE_WINDOW_S >= self.sim.duration:
             raise ConfigError(
-                f"settle_window_s: expected less than sim.duration = {self.sim.duration} s, got {window}"
+                f"sim.duration: expected more than the {SETTLE_WINDOW_S} s settle window, got {self.sim.duration}"
             )
 
     def robot(self) -> RobotModel:  # pragma: no cover - abstract
@@ -167,7 +179,8 @@ class _ImpedanceContactTask(Scenario):
             control_rate_hz=self.sim.control_rate_hz,
             integrator=self.sim.integrator,
             substeps=self.sim.substeps,
-            force_sensors=[ForceSensorSpec("ft", self.frame, noise_std=(self.ft_noise_std_N,) * 3 + (0.0,) * 3)],
+            force_sensors=[ForceSensorSpec("ft", self.frame, noise_std=(self.ft_noise_std_N,) * 3 + (0.0,) * 3,
+                                           bias=(self.ft_bias_N,) * 3 + (0.0,) * 3)],
             seed=self.seed,
             log_frames=(self.frame,),
             metadata={"primary": {"contact": "surface", "normal": n.tolist(), "frame": self.frame, "t_step": 0.0}},
@@ -176,44 +189,29 @@ class _ImpedanceContactTask(Scenario):
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         _, _, _, _, n, x_s, p_target = self.geometry()
         f_pred = predicted_contact_force(self.controller.K_Pp, self.surface.stiffness, n, p_target, x_s)
-        sel = result.t >= result.t[-1] - self.settle_window_s
+        sel = result.t >= result.t[-1] - SETTLE_WINDOW_S
         f = result["h_true_surface"][sel, :3] @ n
         f_ss = float(np.mean(f))
-        rel = abs(f_ss - f_pred) / abs(f_pred)
         p = result[f"p_{self.frame}"][sel]
-        tangential = p - np.outer((p - p_target) @ n, n) - p_target
+        d = p - p_target  # along the surface the target is where the tool is commanded to stay
+        tangential = d - np.outer(d @ n, n)
         e_t = float(np.max(np.linalg.norm(tangential, axis=1)))
         # the whole run against the linear impedance of eq. 44 along n, driven by the measured
         # force: K_M ë + K_D ė + K_P e = f from the initial error at rest
-        K_M, K_D, K_P = (n @ gain_matrix(getattr(self.controller, k), 3, k) @ n for k in ("K_Mp", "K_Dp", "K_Pp"))
+        K_M, K_D, K_Pn = (n @ gain_matrix(getattr(self.controller, k), 3, k) @ n for k in ("K_Mp", "K_Dp", "K_Pp"))
         e = (result["p_d"] - result[f"p_{self.frame}"]) @ n
         f_meas = result["h_meas_ft"][:, :3] @ n
-        linear = ct.ss([[0.0, 1.0], [-K_P / K_M, -K_D / K_M]], [[0.0], [1.0 / K_M]], [[1.0, 0.0]], 0.0)
+        linear = ct.ss([[0.0, 1.0], [-K_Pn / K_M, -K_D / K_M]], [[0.0], [1.0 / K_M]], [[1.0, 0.0]], 0.0)
         e_lin = ct.forced_response(linear, T=result.t, U=f_meas, X0=[e[0], 0.0]).outputs
         deviation = float(np.max(np.abs(e - e_lin)) / np.ptp(e))
         return [
-            Claim(
-                "the contact transient is the linear impedance of eq. 44",
-                deviation <= 0.05,
-                {"max_deviation_over_error_range": round(deviation, 5)},
-                "within 5 % of the error's range (an allowance for the zero-order hold of the "
-                "control period, a few per cent where ω T ≈ 0.07 as here)",
-                SOURCE,
-            ),
-            Claim(
-                "steady-state force matches the impedance prediction",
-                rel <= 0.02,
-                {"force_N": round(f_ss, 4), "predicted_N": round(f_pred, 4), "relative_error": round(rel, 5)},
-                "within 2 % of K_P p_de = f at rest against the surface (eq. 44)",
-                SOURCE,
-            ),
-            Claim(
-                "the tool holds its place along the surface",
-                e_t <= 1e-3,
-                {"max_tangential_error_m": e_t},
-                "at most 1 mm over the last settle window",
-                SOURCE,
-            ),
+            Claim.at_most("the contact transient is the linear impedance of eq. 44", deviation, LINEAR_DEV_MAX,
+                          what="max |e − e_eq44| along n over the error's range", source=SOURCE),
+            Claim.within("steady-state force matches the impedance prediction", f_ss, f_pred, rtol=FORCE_RTOL, unit="N",
+                         of="the normal force of K_P (p_d − p) = k n nᵀ (p − x_s) at rest (eq. 44)", source=SOURCE),
+            Claim.at_most("the tool holds its place along the surface", e_t, TANGENTIAL_TOL_M, unit="m",
+                          what="max distance along the surface from the commanded point over the settle window",
+                          source=SOURCE),
         ]
 
 
@@ -226,6 +224,16 @@ class DemoImpedancePanda(_ImpedanceContactTask):
     name = "demo-impedance-panda"
     summary = "Panda presses 10 N on a 10 kN/m table under impedance control with force measurement"
     source = SOURCE
+    witness_base = {"sim.duration": 2.0}
+    witnesses = (
+        Witness("the contact transient is the linear impedance of eq. 44", {"model_mass_scale": 1.5},
+                "eq. 44 needs the controller's B̂ = B: a 50 % mass (and gravity) error leaves part of the inertia in the loop"),
+        Witness("steady-state force matches the impedance prediction", {"ft_bias_N": 1.0},
+                "eq. 44 assumes error-free measurement: a 1 N sensor bias shifts the rest force by about that much"),
+        Witness("the tool holds its place along the surface",
+                {"controller.K_Pp": [[1000.0, 0.0, 300.0], [0.0, 1000.0, 0.0], [300.0, 0.0, 1000.0]]},
+                "a stiffness coupling the normal to x turns the pressing force into a displacement along the table"),
+    )
     frame: str = "panda_hand_tcp"
     urdf: str = ""  # a URDF file to use instead of the built-in Panda (it needs `frame`)
 
@@ -243,6 +251,17 @@ class DemoImpedancePlanar(_ImpedanceContactTask):
     name = "demo-impedance-planar"
     summary = "2-link planar arm presses 10 N on a 10 kN/m wall under impedance control"
     source = SOURCE
+    witness_base = {"sim.duration": 2.0}
+    witnesses = (
+        Witness("the contact transient is the linear impedance of eq. 44",
+                {"controller.K_Pp": [[1000.0, 300.0, 0.0], [300.0, 1000.0, 0.0], [0.0, 0.0, 1000.0]]},
+                "a stiffness coupling x and y moves the tip along the wall as it presses: no longer the 1-D law along n"),
+        Witness("steady-state force matches the impedance prediction", {"ft_bias_N": 1.0},
+                "eq. 44 assumes error-free measurement: a 1 N sensor bias shifts the rest force by about that much"),
+        Witness("the tool holds its place along the surface",
+                {"controller.K_Pp": [[1000.0, 300.0, 0.0], [300.0, 1000.0, 0.0], [0.0, 0.0, 1000.0]]},
+                "a stiffness coupling the normal to y turns the pressing force into a displacement along the wall"),
+    )
     surface: Surface = field(default_factory=lambda: Surface(normal=(1.0, 0.0, 0.0), offset_m=0.05))
     controller: ImpedanceGains = field(
         default_factory=lambda: ImpedanceGains(K_Mp=1.0, K_Dp=150.0, K_Pp=1000.0, null_stiffness=0.0, null_damping=0.0)
