@@ -25,8 +25,6 @@ PENDING: set[str] = {
     "chiaverini-event-iii",
     "chiaverini-impact",
 
-    # the demos (Siciliano & Villani 2000)
-
     # Ohkami, Matsunaga & Lakhani 1996
     "ohkami-2link-lqr",
     "ohkami-bode",
@@ -38,9 +36,6 @@ PENDING: set[str] = {
     "park-khatib-moving",
     "park-khatib-nullspace",
     "park-khatib-static",
-
-    # Siciliano & Villani 2000
-    "siciliano-comparison",
 }
 
 

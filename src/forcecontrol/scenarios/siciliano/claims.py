@@ -477,11 +477,15 @@ class SicilianoComparison(ComparisonSetup):
     source = f"{SOURCE}, §§3-4"
 
     witness_base = {"sim.duration": 2.0}
-    #: incomplete: the parallel, impedance and compliance claims still need a perturbation
-    #: under which they fail (a 10x stiffer table, 250 Hz and a 10x softer K_P do not)
     witnesses = (
+        Witness("parallel: the force reaches f_d with gains tuned from the stiffness estimate", {"stiffness": 800.0},
+                "a table 10x softer than the estimate slows the force loop 10x (1 1/s): f_d is not reached in the run"),
         Witness("force-regulation: the force reaches f_d with gains tuned from the stiffness estimate", {"stiffness": 100_000.0},
                 "a table 12x stiffer than the estimate raises the force-loop gain 12x, beyond what the 20 rad/s inner loop allows"),
+        Witness("impedance: the force is what its stiffness and the true surface give", {"model_mass_scale": 1.2},
+                "eq. 44's rest needs exact gravity compensation: a model 20 % heavier adds a gravity force"),
+        Witness("compliance: the force is what its stiffness and the true surface give", {"model_mass_scale": 1.2},
+                "eq. 35's rest needs exact gravity compensation: a model 20 % heavier adds a gravity force"),
     )
 
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:

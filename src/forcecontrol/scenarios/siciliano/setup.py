@@ -423,12 +423,13 @@ class ComparisonSetup(Scenario):
     stiffness: float = 10_000.0
     stiffness_estimate: float = 8_000.0
     K_P: float = 1000.0  # [N/m] the indirect schemes' stiffness
+    model_mass_scale: float = 1.0  # every controller's model has every link inertia times this
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.scheme not in ("parallel", "force-regulation", "impedance", "compliance"):
             raise ConfigError(f"scheme: expected parallel, force-regulation, impedance or compliance, got {self.scheme!r}")
-        for name in ("stiffness_estimate", "stiffness", "K_P", "desired_force_N"):
+        for name in ("stiffness_estimate", "stiffness", "K_P", "desired_force_N", "model_mass_scale"):
             positive(getattr(self, name), name)
 
     def companions(self) -> dict[str, Scenario]:
@@ -447,19 +448,20 @@ class ComparisonSetup(Scenario):
         table = PlaneContact("table", TCP, normal=n, point=p0, law=KelvinVoigt(self.stiffness, 50.0))
         p_d = p0
         null = dict(null_stiffness=10.0, null_damping=5.0)
+        model = panda().scaled_inertia(self.model_mass_scale)
         if self.scheme == "parallel":
             K_Vp = self.stiffness_estimate / 10.0  # the force loop's rate 10 1/s, from the estimate
-            ctrl = ParallelForcePosition(panda(), TCP, K_Pp=400.0, K_Dp=40.0, K_Po=400.0, K_Do=40.0,
+            ctrl = ParallelForcePosition(model, TCP, K_Pp=400.0, K_Dp=40.0, K_Po=400.0, K_Do=40.0,
                                          K_Ap=K_Vp / 50.0, K_Vp=K_Vp, **null)
         elif self.scheme == "force-regulation":
-            ctrl = ForceRegulation(panda(), TCP, compensation="dynamic", K_Pp=400.0, K_Dp=40.0, K_Fp=0.0,
+            ctrl = ForceRegulation(model, TCP, compensation="dynamic", K_Pp=400.0, K_Dp=40.0, K_Fp=0.0,
                                    K_Ip=10.0 * 400.0 / self.stiffness_estimate, K_Po=400.0, K_Do=40.0, K_Fo=0.0, K_Io=1.0, **null)
         elif self.scheme == "impedance":
             p_d = p0 + self._depth() * n
-            ctrl = ImpedanceControl(panda(), TCP, K_Mp=2.0, K_Dp=200.0, K_Pp=self.K_P, K_Mo=0.2, K_Do=8.0, K_Po=40.0, **null)
+            ctrl = ImpedanceControl(model, TCP, K_Mp=2.0, K_Dp=200.0, K_Pp=self.K_P, K_Mo=0.2, K_Do=8.0, K_Po=40.0, **null)
         else:
             p_d = p0 + self._depth() * n
-            ctrl = ComplianceControl(panda(), TCP, K_Pp=self.K_P, K_Po=40.0, K_D=(30.0,) * 4 + (3.0,) * 3,
+            ctrl = ComplianceControl(model, TCP, K_Pp=self.K_P, K_Po=40.0, K_D=(30.0,) * 4 + (3.0,) * 3,
                                      orientation="quaternion")
         plan = ReferencePlan(position_origin=tuple(p_d), R0=tuple(map(tuple, R0)),
                              wrench_origin=tuple(np.concatenate([self.desired_force_N * n, np.zeros(3)])))
