@@ -12,6 +12,7 @@ from scipy.optimize import least_squares
 from ...analysis.metrics import normal_force, overshoot, settling_time
 from ...control.task_space import wrap_angle
 from ...robots import puma560
+from ...profiles import Quintic
 from ...sim.result import Result
 from ...spatial import (axis_angle_to_matrix, euler_rate_matrix, exp_so3, log_so3, matrix_from_quat, matrix_to_euler,
                         quaternion_error_full, quaternion_error_world, skew)
@@ -117,6 +118,9 @@ LINEAR_DEV_MAX = 0.05
 #: "coupled": the decoupled model with the right diagonal masses misses the response by at
 #: least twice what the coupled model of eq. 40 misses
 COUPLING_RATIO = 2.0
+#: eqs 46, 47: the inner loop's gain K_P,inner = 2500 1/s² against eq. 44's K_M⁻¹K_P ≤ 1000 1/s²
+#: weights the disturbance 2.5x less at low frequency: at least 2x less deviation
+REJECTION_RATIO = 2.0
 
 
 def _linear_deviation(t, e, u, K_M, K_D, K_P) -> np.ndarray:
@@ -131,13 +135,12 @@ def _linear_deviation(t, e, u, K_M, K_D, K_P) -> np.ndarray:
     return out
 
 
-def _euler_error(r: Result, R_d: np.ndarray):
-    """(φ_d − φ_e, Tᵀ(φ_e) μ) per sample, ZYX."""
-    phi_d = matrix_to_euler(R_d, "ZYX")
+def _euler_error(r: Result, R_d_of_t):
+    """(φ_d − φ_e, Tᵀ(φ_e) μ) per sample, ZYX; ``R_d_of_t(t)`` the desired orientation."""
     e, u = np.zeros((len(r.t), 3)), np.zeros((len(r.t), 3))
-    for k, (qt, mu) in enumerate(zip(r["quat_ee"], r["h_meas_ft"][:, 3:])):
+    for k, (t, qt, mu) in enumerate(zip(r.t, r["quat_ee"], r["h_meas_ft"][:, 3:])):
         phi_e = matrix_to_euler(matrix_from_quat(qt), "ZYX")
-        e[k] = wrap_angle(phi_d - phi_e)
+        e[k] = wrap_angle(matrix_to_euler(R_d_of_t(t), "ZYX") - phi_e)
         u[k] = euler_rate_matrix(phi_e, "ZYX").T @ mu
     return e, u
 
@@ -151,19 +154,27 @@ class SicilianoImpedance(ImpedanceSetup):
     summary = "impedance with force measurement is the linear impedance of eqs 44, 45; without it the apparent mass couples the axes (eq. 40)"
     source = f"{SOURCE}, eqs 37-45"
 
-    witness_base = {}
+    witness_base = {"sim.duration": 1.0}
     witnesses = (
         Witness("with force measurement the translational error is the linear impedance of eq. 44",
                 {"model_mass_scale": 1.5}, "eq. 44 needs B̂ = B: a 50 % mass error leaves part of the inertia in the loop"),
         Witness("with force measurement the rotational error is the Euler impedance of eq. 45",
                 {"model_mass_scale": 1.5}, "eq. 45 needs B̂ = B: a 50 % mass error leaves part of the inertia in the loop"),
+        Witness("with an inner motion loop p_d − p_e follows the compliant frame's impedance, eq. 49 (tracked by eqs 50, 51)",
+                {"inner_stiffness": 25.0, "inner_damping": 10.0, "model_mass_scale": 1.5},
+                "with a 50 % model error only the inner loop's feedback keeps e on c; at 5 rad/s it cannot"),
+        Witness("a stiff inner motion loop rejects a model error that eq. 44 passes (eqs 46, 47)",
+                {"inner_stiffness": 25.0, "inner_damping": 10.0},
+                "an inner loop of 5 rad/s is softer than the impedance itself: it rejects nothing"),
         Witness("without force measurement the response follows the coupled apparent mass of eq. 40, not decoupled masses",
                 {"stiffness": 1.0, "twist_stiffness": 0.01},
                 "with no contact force there is nothing for the apparent mass to couple: both models give the motion alone"),
     )
 
-    def _R_d(self, r: Result) -> np.ndarray:
-        return exp_so3(np.asarray(self.rotation_rad, dtype=float)) @ matrix_from_quat(r["quat_ee"][0])
+    def _R_d(self, r: Result):
+        """R_d(t) = exp(rotation_rad s(t)) R_e(0), s the quintic of the set-up."""
+        R0, a, s = matrix_from_quat(r["quat_ee"][0]), np.asarray(self.rotation_rad, dtype=float), Quintic(1.0, self.move_time_s)
+        return lambda t: exp_so3(a * s(t)[0]) @ R0
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         e = result["p_d"] - result["p_ee"]
@@ -181,6 +192,24 @@ class SicilianoImpedance(ImpedanceSetup):
         other = companions.get("without force measurement")
         if other is not None:
             claims.append(self._coupling_claim(other))
+        inner = companions.get("inner motion loop")
+        if inner is not None:
+            e_i = inner["p_d"] - inner["p_ee"]
+            dev_i = _linear_deviation(inner.t, e_i, inner["h_meas_ft"][:, :3], self.K_M, self.K_D, self.K_P)
+            p_ce = float(np.max(np.linalg.norm(inner["ctrl.p_c"] - inner["p_ee"], axis=1)))
+            claims.append(Claim.at_most(
+                "with an inner motion loop p_d − p_e follows the compliant frame's impedance, eq. 49 (tracked by eqs 50, 51)",
+                float(dev_i.max()), LINEAR_DEV_MAX, what="max |e − e_eq49| over the error's range, worst of x, y, z",
+                details={"per_axis": dev_i, "max_p_ce_m": p_ce}, source=f"{SOURCE}, eqs 49-51"))
+        w, wi = companions.get("model error"), companions.get("model error, inner motion loop")
+        if w is not None and wi is not None:
+            d_w = _linear_deviation(w.t, w["p_d"] - w["p_ee"], w["h_meas_ft"][:, :3], self.K_M, self.K_D, self.K_P)
+            d_wi = _linear_deviation(wi.t, wi["p_d"] - wi["p_ee"], wi["h_meas_ft"][:, :3], self.K_M, self.K_D, self.K_P)
+            claims.append(Claim.ratio_at_least(
+                "a stiff inner motion loop rejects a model error that eq. 44 passes (eqs 46, 47)",
+                float(d_w.max()), float(d_wi.max()), ratio=REJECTION_RATIO,
+                labels=("deviation from eq. 44, model error", "deviation from eq. 49, model error, inner loop"),
+                details={"model_mass_scale": self.disturbance_mass_scale}, source=f"{SOURCE}, eqs 46, 47"))
         return claims
 
     def _coupling_claim(self, r: Result) -> Claim:

@@ -31,7 +31,6 @@ from ...robots import panda, puma560
 from ...robots.ik import solve_pose
 from ...sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
 from ...spatial import (
-    exp_so3,
     axis_angle_to_matrix,
     matrix_to_euler,
 )
@@ -152,7 +151,11 @@ class ImpedanceSetup(Scenario):
     measurement (eqs 37-40, the companion run: inverse dynamics with K_M⁻¹K_D, K_M⁻¹K_P) the
     apparent mass ``J⁻ᵀ B J⁻¹`` (eq. 40) couples the axes: the response follows the coupled
     model ``Λ(q)(ẍ + K_M⁻¹K_D ẋ + K_M⁻¹K_P x) = f``, not the decoupled one with Λ's own
-    diagonal masses.
+    diagonal masses. With an inner motion loop (eqs 49-51, the second companion) the compliant
+    frame c integrates eq. 49 from the measured force and a stiff loop tracks it: p_d − p_e
+    follows eq. 49. Eqs 46, 47: a model error acts as an acceleration disturbance d,
+    weighted by K_P⁻¹ K_M in eq. 44; the stiff inner loop rejects it better (the last two
+    companions, with the model's inertia × ``disturbance_mass_scale``).
     """
 
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=1.5))
@@ -166,11 +169,20 @@ class ImpedanceSetup(Scenario):
     twist_stiffness: Any = (20.0, 30.0, 40.0)  # [N m/rad] the environment's rotational stiffness (a scalar: isotropic)
     displacement_m: tuple = (0.02, -0.015, -0.02)  # the desired point's step from the start
     rotation_rad: tuple = (0.1, -0.08, 0.06)  # the desired orientation's step, a rotation vector in W
+    move_time_s: float = 0.3  # the desired pose's quintic from the start
     force_measurement: bool = True
+    inner_loop: bool = False  # impedance with an inner motion loop (eqs 49-51, 56, 59) instead of eqs 41-45
+    inner_stiffness: float = 2500.0  # [1/s²] the inner motion loop's K_Pp = K_Po (eqs 50, 59)
+    inner_damping: float = 100.0  # [1/s] its K_Dp = K_Do
     model_mass_scale: float = 1.0  # the controller's model has every link inertia times this
+    disturbance_mass_scale: float = 1.5  # the model error of the disturbance-rejection companions (eqs 46, 47)
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        positive(self.disturbance_mass_scale, "disturbance_mass_scale")
+        positive(self.inner_stiffness, "inner_stiffness")
+        positive(self.move_time_s, "move_time_s")
+        positive(self.inner_damping, "inner_damping")
         as_vector(self.displacement_m, 3, "displacement_m")
         as_vector(self.rotation_rad, 3, "rotation_rad")
         for name in ("K_M", "K_D", "K_P", "K_Mo", "K_Do", "K_Po", "stiffness", "twist_stiffness"):
@@ -178,9 +190,13 @@ class ImpedanceSetup(Scenario):
         positive(self.model_mass_scale, "model_mass_scale")
 
     def companions(self) -> dict[str, Scenario]:
-        if not self.force_measurement:
+        if not self.force_measurement or self.inner_loop:
             return {}
-        return {"without force measurement": replace(self, force_measurement=False)}
+        wrong = replace(self, model_mass_scale=self.disturbance_mass_scale)
+        return {"without force measurement": replace(self, force_measurement=False),
+                "inner motion loop": replace(self, inner_loop=True),
+                "model error": wrong,
+                "model error, inner motion loop": replace(wrong, inner_loop=True)}
 
     def build(self) -> SimulationSetup:
         robot = puma560()
@@ -189,7 +205,11 @@ class ImpedanceSetup(Scenario):
         env = LinearElasticContact("environment", "ee", K=gain_matrix(self.stiffness, 3, "stiffness"), x_o=fs.p,
                                    K_o=gain_matrix(self.twist_stiffness, 3, "twist_stiffness"), R_o=fs.R)
         model = puma560().scaled_inertia(self.model_mass_scale)
-        if self.force_measurement:
+        if self.inner_loop:  # the compliant frame of eq. 49 (translation) and eq. 56 (rotation), tracked by eqs 50, 59
+            ctrl = InnerLoopImpedance(model, "ee", M_p=self.K_M, D_p=self.K_D, K_p=self.K_P, M_o=self.K_Mo, D_o=self.K_Do,
+                                      K_o=self.K_Po, K_Pp=self.inner_stiffness, K_Dp=self.inner_damping,
+                                      K_Po=self.inner_stiffness, K_Do=self.inner_damping)
+        elif self.force_measurement:
             ctrl = ImpedanceControl(model, "ee", K_Mp=self.K_M, K_Dp=self.K_D, K_Pp=self.K_P, K_Mo=self.K_Mo,
                                     K_Do=self.K_Do, K_Po=self.K_Po, orientation="ZYX")
         else:  # eq. 38 with the same ẍ_de + K_M⁻¹ K_D ẋ_de + K_M⁻¹ K_P x_de
@@ -198,8 +218,11 @@ class ImpedanceSetup(Scenario):
                                          K_Dp=np.linalg.solve(K_M, gain_matrix(self.K_D, 3, "K_D")),
                                          K_Po=np.linalg.solve(K_Mo, gain_matrix(self.K_Po, 3, "K_Po")),
                                          K_Do=np.linalg.solve(K_Mo, gain_matrix(self.K_Do, 3, "K_Do")), orientation="ZYX")
-        R_d = exp_so3(as_vector(self.rotation_rad, 3, "rotation_rad")) @ fs.R
-        plan = ReferencePlan(position_origin=tuple(fs.p + np.asarray(self.displacement_m)), R0=tuple(map(tuple, R_d)))
+        # the desired pose moves from the start by displacement_m and rotation_rad along a quintic
+        # (c starts at d = e, eq. 49 from rest)
+        s = Quintic(1.0, self.move_time_s)
+        plan = ReferencePlan(position_origin=tuple(fs.p), position_terms=((tuple(self.displacement_m), s),),
+                             R0=tuple(map(tuple, fs.R)), orientation_terms=((tuple(self.rotation_rad), s),))
         return _setup(self, robot, q0, [env], ctrl, plan, frame="ee")
 
 
