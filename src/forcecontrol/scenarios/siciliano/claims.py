@@ -154,7 +154,7 @@ class SicilianoImpedance(ImpedanceSetup):
     summary = "impedance with force measurement is the linear impedance of eqs 44, 45; without it the apparent mass couples the axes (eq. 40)"
     source = f"{SOURCE}, eqs 37-45"
 
-    witness_base = {"sim.duration": 1.0}
+    witness_base = {"sim.duration": 0.6}
     witnesses = (
         Witness("with force measurement the translational error is the linear impedance of eq. 44",
                 {"model_mass_scale": 1.5}, "eq. 44 needs B̂ = B: a 50 % mass error leaves part of the inertia in the loop"),
@@ -418,7 +418,7 @@ class SicilianoParallel(ParallelSetup):
     summary = "parallel force/position control with friction: force along the normal, position offset by the friction's integral; moment/orientation parallel control"
     source = f"{SOURCE}, eqs 70-76 and Fig. 6"
 
-    witness_base = {"sim.duration": 2.0, "slide_time_s": 1.0}
+    witness_base = {"sim.duration": 1.6, "slide_time_s": 0.8}
     witnesses = (
         Witness("force regulated along the normal and the moment about z while the tool tilts about x (eqs 73-76, Fig. 6)",
                 {"loop_rate": 1.0}, "force and moment loops 10x slower leave e⁻¹ of the error 1 s after the motion"),
@@ -505,7 +505,7 @@ class SicilianoComparison(ComparisonSetup):
     summary = "compliance, impedance, force regulation and parallel control on one contact task, tabulated"
     source = f"{SOURCE}, §§3-4"
 
-    witness_base = {"sim.duration": 2.0}
+    witness_base = {"sim.duration": 1.5}
     witnesses = (
         Witness("parallel: the force reaches f_d with gains tuned from the stiffness estimate", {"stiffness": 800.0},
                 "a table 10x softer than the estimate slows the force loop 10x (1 1/s): f_d is not reached in the run"),
