@@ -69,7 +69,7 @@ class SicilianoCompliance(ComplianceSetup):
     summary = "compliance control: the rest point is K_P⁻¹Hᵀ(φ_e) in series with the environment (eqs 34-36), configuration dependent"
     source = f"{SOURCE}, eqs 30-36"
 
-    witness_base = {}
+    witness_base = {"sim.duration": 2.0}
     witnesses = (
         Witness("translational rest point: K_Pp in series with the environment (eq. 35)", {"model_mass_scale": 1.2},
                 "eq. 34 holds with exact gravity compensation; a model 20 % heavier adds a gravity force at the tool"),
