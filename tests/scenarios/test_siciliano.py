@@ -9,7 +9,10 @@ import pytest
 
 from forcecontrol.errors import ConfigError
 from forcecontrol.scenarios import apply_overrides, get_scenario, scenario_names
-from forcecontrol.scenarios.siciliano.claims import compliance_rest, quaternion_series_rest
+from forcecontrol.scenarios.siciliano.claims import (
+    compliance_rest,
+    quaternion_series_rest,
+)
 from forcecontrol.spatial import axis_angle_to_matrix
 
 
@@ -55,7 +58,7 @@ def test_a_scalar_stiffness_means_isotropic():
     sc = apply_overrides(get_scenario("siciliano-impedance"), {"stiffness": 50_000})
     env = sc.build().plant.contacts[0]
     np.testing.assert_allclose(env.K, 50_000 * np.eye(3))
-    with pytest.raises(Exception, match="stiffness"):
+    with pytest.raises(ConfigError, match="stiffness: expected a scalar, a diagonal of 3 entries"):
         apply_overrides(get_scenario("siciliano-impedance"), {"stiffness": [1.0, 2.0]})
 
 

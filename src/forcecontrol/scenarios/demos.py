@@ -11,16 +11,22 @@ import control as ct
 import numpy as np
 
 from .._validation import gain_matrix, positive, unit_vector
-from ..errors import ConfigError
+from ..claims import Witness
 from ..control import ImpedanceControl
 from ..environments import KelvinVoigt, PlaneContact
+from ..errors import ConfigError
 from ..profiles import Quintic
 from ..robots import PinocchioRobot, chiaverini_2link, panda
-from ..robots.builtin import PANDA_Q_HOME
 from ..robots.base import RobotModel
-from ..sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
+from ..robots.builtin import PANDA_Q_HOME
+from ..sim import (
+    ForceSensorSpec,
+    Plant,
+    ReferenceGenerator,
+    ReferencePlan,
+    SimulationSetup,
+)
 from ..sim.result import Result
-from ..claims import Witness
 from .base import Claim, Scenario, SimSettings, register
 
 SOURCE = "Siciliano & Villani 2000, eqs 41-45"

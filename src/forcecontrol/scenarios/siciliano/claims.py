@@ -10,17 +10,35 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ...analysis.metrics import normal_force, overshoot, settling_time
-from ...control.task_space import wrap_angle
-from ...robots import puma560
-from ...profiles import Quintic
-from ...sim.result import Result
-from ...spatial import (axis_angle_to_matrix, euler_rate_matrix, exp_so3, log_so3, matrix_from_quat, matrix_to_euler,
-                        quaternion_error_full, quaternion_error_world, skew)
 from ...claims import Witness
+from ...control.task_space import wrap_angle
+from ...profiles import Quintic
+from ...robots import puma560
+from ...sim.result import Result
+from ...spatial import (
+    axis_angle_to_matrix,
+    euler_rate_matrix,
+    exp_so3,
+    log_so3,
+    matrix_from_quat,
+    matrix_to_euler,
+    quaternion_error_full,
+    quaternion_error_world,
+    skew,
+)
 from ..base import Claim, register
-from .setup import (SOURCE, TCP, ComparisonSetup, ComplianceSetup, EulerVsQuaternionSetup, ForceRegulationSetup,
-                    ImpedanceSetup, ParallelSetup, _unit, gain_matrix)
-
+from .setup import (
+    SOURCE,
+    TCP,
+    ComparisonSetup,
+    ComplianceSetup,
+    EulerVsQuaternionSetup,
+    ForceRegulationSetup,
+    ImpedanceSetup,
+    ParallelSetup,
+    _unit,
+    gain_matrix,
+)
 
 #: eqs 35, 36 are exact at rest; the run's last sample is within 1 % of the rest point
 #: (the slowest closed-loop mode, ~0.3 s, has decayed by e⁻⁸ after 3 s; 1 % allows the

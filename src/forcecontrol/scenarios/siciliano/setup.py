@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 
 from ..._validation import as_vector, gain_matrix, positive, unit_vector
-from ...errors import ConfigError
 from ...control import (
     ComplianceControl,
     ForceRegulation,
@@ -26,10 +25,17 @@ from ...control import (
     ParallelForcePosition,
 )
 from ...environments import Coulomb, KelvinVoigt, LinearElasticContact, PlaneContact
+from ...errors import ConfigError
 from ...profiles import Quintic
 from ...robots import panda, puma560
 from ...robots.ik import solve_pose
-from ...sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
+from ...sim import (
+    ForceSensorSpec,
+    Plant,
+    ReferenceGenerator,
+    ReferencePlan,
+    SimulationSetup,
+)
 from ...spatial import (
     axis_angle_to_matrix,
     matrix_to_euler,
