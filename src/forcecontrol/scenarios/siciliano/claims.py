@@ -336,11 +336,6 @@ class SicilianoEulerVsQuaternion(EulerVsQuaternionSetup):
         ]
 
 
-def _tail_mean(result: Result, column: str, index: int, window: float) -> float:
-    sel = result.t >= result.t[-1] - window
-    return float(np.mean(result[column][sel, index]))
-
-
 #: eqs 66, 67 are exact at steady state (integral action); 1 % over the last 0.5 s allows the
 #: residue of the slowest loop (rate ≥ 6.7 1/s: e⁻⁶ by the window of a 1.5 s run)
 REGULATION_RTOL = 0.01

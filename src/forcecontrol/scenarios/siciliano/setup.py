@@ -76,10 +76,6 @@ def _setup(sc: Scenario, robot, q0, contacts, controller, plan: ReferencePlan, p
     )
 
 
-def _rel(residual: np.ndarray, scale: np.ndarray) -> float:
-    return float(np.linalg.norm(residual) / max(np.linalg.norm(scale), 1e-12))
-
-
 # ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ComplianceSetup(Scenario):
