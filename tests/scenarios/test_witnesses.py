@@ -16,23 +16,7 @@ from forcecontrol.scenarios import apply_overrides, get_scenario
 from forcecontrol.scenarios.base import scenario_classes
 
 #: scenarios whose claims do not yet all have witnesses; shrinks to empty
-PENDING: set[str] = {
-    # the demos (Siciliano & Villani 2000)
-    "demo-impedance-panda",
-    "demo-impedance-planar",
-
-    # Ohkami, Matsunaga & Lakhani 1996
-
-    # Park & Khatib 2005
-
-    # Siciliano & Villani 2000
-    "siciliano-comparison",
-    "siciliano-compliance",
-    "siciliano-euler-vs-quaternion",
-    "siciliano-force-regulation",
-    "siciliano-impedance",
-    "siciliano-parallel",
-}
+PENDING: set[str] = set()
 
 
 def _names() -> list[str]:
