@@ -71,7 +71,7 @@ def test_run_json_and_artifacts_never_overwritten(tmp_path):
 
 
 def test_run_exits_1_when_a_claim_fails():
-    r = fc("run", "demo-impedance-planar", "--set", "settle_window_s=0.1", "--set", "sim.duration=0.3")
+    r = fc("run", "demo-impedance-planar", "--set", "sim.duration=0.6")
     assert r.returncode == 1
     assert "FAIL" in r.stdout
 
@@ -90,7 +90,8 @@ def test_run_exits_1_when_a_claim_fails():
         (("run", "demo-impedance-planar", "--set", "surface.normal=[1, 0]"), "surface.normal: expected a vector of 3"),
         (("run", "demo-impedance-planar", "--set", "seed=-1"), "seed: expected a whole number >= 0"),
         (("run", "demo-impedance-planar", "--set", "controller.null_stiffness=.nan"), "controller.null_stiffness: expected a finite"),
-        (("run", "demo-impedance-planar", "--set", "settle_window_s=9"), "settle_window_s: expected less than sim.duration"),
+        (("run", "demo-impedance-planar", "--set", "sim.duration=0.3"), "sim.duration: expected more than the 0.5 s settle window"),
+        (("run", "demo-impedance-planar", "--set", "settle_window_s=0.1"), "settle_window_s: no field 'settle_window_s'"),
         (("run", "demo-impedance-planar", "--set", "sim.integrator=euler"), "sim.integrator: expected one of"),
     ],
 )
@@ -146,7 +147,7 @@ def test_a_malformed_urdf_given_to_a_scenario_is_one_line_exit_2(tmp_path):
 
 
 def test_unsettled_run_prints_strict_json_and_numbers_in_exponent_form(tmp_path):
-    r = fc("run", "demo-impedance-planar", "--set", "settle_window_s=0.1", "--set", "sim.duration=0.3",
+    r = fc("run", "demo-impedance-planar", "--set", "sim.duration=0.6",
            "--set", "surface.stiffness=1e4", "--json")
     assert r.returncode == 1
     out = strict_json(r.stdout)
@@ -212,7 +213,7 @@ def test_compare_the_same_scenario_twice_with_labels_json_and_report(tmp_path):
 
 def test_compare_prints_one_table_and_exits_1_when_a_claim_fails():
     r = invoke("compare", PLANAR, f"{PLANAR}@short", "--set", "sim.duration=1.5",
-               "--set", "short:settle_window_s=0.1", "--set", "short:sim.duration=0.3")
+               "--set", "short:sim.duration=0.6")
     assert r.exit_code == 1
     lines = r.stdout.splitlines()
     assert lines[0].split() == [PLANAR, "short"]
@@ -275,7 +276,7 @@ def test_sweep_reports_an_erroring_point_in_its_row_and_exits_1():
 
 
 def test_sweep_exits_1_when_a_claim_fails():
-    r = invoke("sweep", PLANAR, "--values", "settle_window_s=0.1", "--values", "sim.duration=0.3", "--json")
+    r = invoke("sweep", PLANAR, "--values", "sim.duration=0.6", "--json")
     assert r.exit_code == 1
     (row,) = strict_json(r.stdout)["rows"]
     assert row["error"] is None and row["claims_held"] < row["claims_total"]
@@ -313,7 +314,7 @@ def test_sweep_on_dask_without_dask_is_one_line_exit_2(monkeypatch):
 
 
 def test_sweep_json_is_strict_on_a_real_stdout():
-    r = fc("sweep", PLANAR, "--values", "settle_window_s=0.1", "--values", "sim.duration=0.3", "--json")
+    r = fc("sweep", PLANAR, "--values", "sim.duration=0.6", "--json")
     assert r.returncode == 1
     (row,) = strict_json(r.stdout)["rows"]
     assert row["metrics"]["force_settling_time_s"] is None  # inf: null in strict JSON

@@ -15,10 +15,6 @@ from forcecontrol.claims import DEVIATES, FAILS, REPRODUCED
 from forcecontrol.scenarios import apply_overrides, get_scenario
 from forcecontrol.scenarios.base import scenario_classes
 
-#: scenarios whose claims do not yet all have witnesses; shrinks to empty
-PENDING: set[str] = set()
-
-
 def _names() -> list[str]:
     return sorted(scenario_classes())
 
@@ -26,8 +22,6 @@ def _names() -> list[str]:
 @pytest.mark.parametrize("name", _names())
 def test_every_claim_has_a_working_witness(name: str) -> None:
     cls = scenario_classes()[name]
-    if name in PENDING:
-        pytest.skip(f"{name}: witnesses not yet written")
     base = apply_overrides(get_scenario(name), dict(cls.witness_base))
     run = base.run()
     statuses = {c.name: c.status for c in run.claims}
@@ -50,6 +44,3 @@ def test_every_claim_has_a_working_witness(name: str) -> None:
             f"{name}: under {dict(w.overrides)} ({w.why}) the claim {w.claim!r} is {got[w.claim]}, "
             f"expected {w.expect}")
 
-
-def test_pending_lists_only_registered_scenarios() -> None:
-    assert PENDING <= set(scenario_classes())
