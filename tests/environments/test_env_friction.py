@@ -226,12 +226,13 @@ def test_sector_condition_raises_naming_fig4() -> None:
 @given(law=_laws, v=st.floats(-0.05, 0.05), v_reg=st.floats(1e-4, 1e-2), f_n=st.floats(0.1, 10.0))
 def test_regularisation_error_bound(law, v, v_reg, f_n) -> None:
     """(v, τ_reg(v)) lies within v_reg, in velocity, of the set-valued graph; outside the band
-    the laws agree; inside, |τ_reg − τ| ≤ τ(v_reg)."""
+    the laws agree; inside, |τ_reg − τ| ≤ c = max(μ_s f_n, τ(v_reg)), the chord's level."""
     tau_r = law.regularised(v, f_n, v_reg)
     if abs(v) >= v_reg:
         assert tau_r == law.sliding(v, f_n)
         return
-    edge = law.sliding(v_reg, f_n)
+    edge = max(law.mu_s * f_n, law.sliding(v_reg, f_n))  # the chord's level, from the law's fields
+    assert abs(tau_r) <= edge * (1 + 1e-12)
     if v != 0.0:
         assert abs(tau_r - law.sliding(v, f_n)) <= edge * (1 + 1e-12)
     if abs(tau_r) <= law.static_limit(f_n):
@@ -271,7 +272,41 @@ def test_slope_bound_of_a_steepening_law_is_its_derivative_at_v_max():
     assert law.slope_bound(5.0) == pytest.approx(300.0, rel=1e-12)
     table = TabulatedFriction(velocities=(-1.0, -0.1, 0.1, 1.0, 2.0), coefficients=(-0.5, -0.3, 0.3, 0.5, 1.5), mu_s=0.4)
     # steepest segment: 1.0 per m/s between 1 and 2 m/s, times f_n = 2 N; the regularising
-    # chord, 0.3 · 2 N / 0.01 m/s = 60 N s/m, is steeper still
+    # chord, which rises to the static limit μ_s f_n: 0.4 · 2 N / 0.01 m/s = 80 N s/m, is
+    # steeper still
     assert table.slope_max(2.0, 1e-2, 3.0) == pytest.approx(2.0, rel=1e-12)
     assert table.slope_max(2.0, 1e-2, 0.5) == pytest.approx(2 * 0.2 / 0.9, rel=1e-12)
-    assert RegularisedFriction(table, v_reg=1e-2, v_max=3.0).slope_bound(2.0) == pytest.approx(60.0, rel=1e-12)
+    assert RegularisedFriction(table, v_reg=1e-2, v_max=3.0).slope_bound(2.0) == pytest.approx(80.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("v_reg", [1e-3, 1e-4])
+def test_the_regularising_chord_rises_to_the_static_limit(v_reg) -> None:
+    """stiction(μ_d = 0.3, μ_s = 0.5) at f_n = 10 N: the chord (v / v_reg) μ_s f_n reaches the
+    static limit 5 N at the band's edge and drops to the sliding level μ_d f_n = 3 N there; a
+    load F_t < 5 N is held by the creep v_reg F_t / (μ_s f_n)."""
+    law = RegularisedFriction(stiction(0.3, 0.5), v_reg=v_reg)
+    f_n = 10.0
+    for frac in (0.1, 0.5, 0.999):
+        assert law.coefficient(frac * v_reg, f_n) == pytest.approx(frac * 0.5 * f_n, rel=1e-12)
+    assert law.coefficient(v_reg, f_n) == pytest.approx(0.3 * f_n, rel=1e-12)
+    assert law.coefficient(10 * v_reg, f_n) == pytest.approx(0.3 * f_n, rel=1e-12)
+    for load in (0.0, 2.0, 4.0, 4.99):
+        v = law.creep_speed(load, f_n)
+        assert v == pytest.approx(v_reg * load / (0.5 * f_n), rel=1e-12)
+        assert law.coefficient(v, f_n) == pytest.approx(load, rel=1e-12, abs=1e-15)  # the creep balances the load
+    assert law.creep_speed(5.01, f_n) == math.inf
+    # the same for the Stribeck law: breakaway at μ_s f_n, not at the curve's value at v_reg
+    st_law = Stiction(mu_s=0.5, mu_d=0.3, v_stribeck=5e-3, b=0.0, v_reg=v_reg)
+    assert st_law.coefficient(0.999 * v_reg, f_n) == pytest.approx(0.999 * 0.5 * f_n, rel=1e-12)
+    stribeck_at_v_reg = (0.3 + 0.2 * math.exp(-((v_reg / 5e-3) ** 2))) * f_n
+    assert st_law.coefficient(v_reg, f_n) == pytest.approx(stribeck_at_v_reg, rel=1e-12)
+
+
+def test_a_steep_viscous_branch_joins_the_chord() -> None:
+    """When the sliding branch at v_reg exceeds μ_s f_n (here μ f_n + F_v v_reg = 1 + 3 = 4 N
+    against μ_s f_n = 1.5 N at f_n = 1 N), the chord rises to the branch: no jump."""
+    law = SetValuedFriction(mu=1.0, F_v=3000.0, mu_s=1.5)
+    v_reg = 1e-3
+    assert law.chord_level(1.0, v_reg) == pytest.approx(4.0, rel=1e-12)
+    assert law.regularised(0.5 * v_reg, 1.0, v_reg) == pytest.approx(2.0, rel=1e-12)
+    assert law.regularised(-v_reg * (1 - 1e-12), 1.0, v_reg) == pytest.approx(-4.0, rel=1e-9)

@@ -25,12 +25,32 @@ and a velocity where it occurs. Coulomb friction meets the sector only on a boun
 
 Regularisation
 --------------
-``regularised(v, f_n, v_reg)`` replaces the set at v = 0 by the chord through τ(±v_reg):
-``τ_reg(v) = (v / v_reg) τ(v_reg)`` for |v| < v_reg and τ(v) elsewhere. Its error is
-confined to the band |v| < v_reg: there |τ_reg(v) − τ(v)| ≤ τ(v_reg) = μ f_n + F_v v_reg^δ,
-and every point (v, τ_reg(v)) lies within v_reg, in velocity, of a point of the set-valued
-graph (for |τ_reg| ≤ μ_s f_n the stick point (0, τ_reg) itself). In words: a regularised
-contact creeps, at a speed below v_reg, under any load below breakaway, instead of sticking.
+``regularised(v, f_n, v_reg)`` replaces the set at v = 0 by the chord from the origin to the
+top of the stick set, on the side of v:
+
+    τ_reg(v) = (v / v_reg) c        for |v| < v_reg,     c = max(μ_s f_n, |τ(±v_reg)|),
+    τ_reg(v) = τ(v)                 for |v| ≥ v_reg,
+
+so that the static limit μ_s f_n, not the sliding level, decides between stick and slip:
+
+- a tangential load F_t < c on a contact at rest is held by a creep, the slip velocity at
+  which the chord balances it, ``v_creep = v_reg F_t / c ≤ v_reg F_t / (μ_s f_n)``: below
+  v_reg (1 mm/s at the default v_reg = 1e-3 m/s) and approaching it at breakaway. This is
+  the error the regularisation admits: a "stuck" contact drifts at v_creep instead of
+  sticking;
+- a load F_t > c finds no balance in the band: the contact breaks away and slides with the
+  kinetic law τ(v) (a mass m under a constant load on a Coulomb law with sliding
+  coefficient μ accelerates at (F_t − μ f_n)/m);
+- where μ_s f_n > τ(v_reg) (stiction, Fig. 2(c)) τ_reg drops from μ_s f_n to τ(v_reg) at
+  |v| = v_reg: the drop from static to kinetic friction, at the edge of the band. Where the
+  sliding branch already exceeds μ_s f_n at v_reg (a steep viscous term), c = |τ(v_reg)|
+  and the chord joins it continuously.
+
+Its error is confined to the band |v| < v_reg: there |τ_reg(v) − τ(v)| ≤ c, and every point
+(v, τ_reg(v)) lies within v_reg, in velocity, of a point of the set-valued graph (for
+|τ_reg| ≤ μ_s f_n the stick point (0, τ_reg) itself; above it, the sliding point with the
+same force, whose speed is at most v_reg). The slope of the chord, c / v_reg, is the
+damping the law presents near stick (``RegularisedFriction.slope_bound``).
 The actuator-array simulation (``forcecontrol.reduction.actuator_array``) does not
 regularise: it switches between stick and slip at events.
 
@@ -103,12 +123,23 @@ class ScalarFriction:
         tau = self.sliding(v, f_n)
         return tau, tau
 
+    def chord_level(self, f_n: float, v_reg: float, side: float = 1.0) -> float:
+        """c = max(μ_s f_n, |τ(±v_reg)|) [N], the force the regularising chord reaches at
+        |v| = v_reg on the side ``side`` (+1 or −1) of v = 0: the breakaway force of the
+        regularised law at normal force f_n [N] (module docstring)."""
+        edge = abs(self.sliding(math.copysign(v_reg, side), f_n))
+        return max(self.static_limit(f_n), edge)
+
     def regularised(self, v: float, f_n: float, v_reg: float) -> float:
-        """The single-valued approximation [N]: the chord ``(v / v_reg) τ(v_reg)`` inside
-        |v| < v_reg, τ(v) outside (error bound in the module docstring)."""
+        """The single-valued approximation [N] at slip velocity v [m/s]: the chord
+        ``(v / v_reg) c``, c = max(μ_s f_n, |τ(±v_reg)|), inside |v| < v_reg, τ(v) outside.
+        A load F_t < c is held by a creep at ``v = v_reg F_t / c`` (≤ v_reg F_t / (μ_s f_n)),
+        a larger one breaks away (module docstring: the error bound)."""
         if abs(v) >= v_reg:
             return self.sliding(v, f_n)
-        return v / v_reg * self.sliding(v_reg, f_n)
+        if v == 0.0:
+            return 0.0
+        return v / v_reg * self.chord_level(f_n, v_reg, v)
 
 
 @dataclass(frozen=True)
@@ -377,6 +408,12 @@ class RegularisedFriction(FrictionLaw):
     """Any scalar set-valued law at a contact, regularised below ``v_reg`` [m/s]:
     |F| = law.regularised(|v_t|, f_n, v_reg), along v_t (module docstring: error bound).
 
+    Below v_reg the force is the chord ``(|v_t| / v_reg) c``, c = max(μ_s f_n, τ(v_reg)):
+    a tangential load F_t < c (in particular any load below the static limit μ_s f_n) is
+    held by a creep at ``|v_t| = v_reg F_t / c ≤ v_reg F_t / (μ_s f_n)`` [m/s], below v_reg
+    (1 mm/s at the default v_reg), instead of sticking (:meth:`creep_speed`); a load above
+    c breaks away and slides with the kinetic law τ.
+
     law: the scalar law (:class:`SetValuedFriction` or :class:`TabulatedFriction`).
     v_reg: regularisation band [m/s].
     v_max: the largest sliding speed expected [m/s], which bounds the slope of laws that
@@ -396,10 +433,17 @@ class RegularisedFriction(FrictionLaw):
     def coefficient(self, speed: float, f_n: float) -> float:
         return self.law.regularised(speed, f_n, self.v_reg)
 
+    def creep_speed(self, load: float, f_n: float) -> float:
+        """The slip speed [m/s] at which a tangential load ``load`` [N] below breakaway is
+        held at normal force f_n [N]: ``v_reg load / c`` with c the chord level
+        max(μ_s f_n, τ(v_reg)) (≤ v_reg load / (μ_s f_n)); inf at or above breakaway."""
+        c = self.law.chord_level(max(f_n, 0.0), self.v_reg)
+        return self.v_reg * abs(load) / c if abs(load) < c else math.inf
+
     def slope_bound(self, f_n: float) -> float:
-        """The steeper of the regularising chord τ(v_reg)/v_reg and the law's own largest slope
-        between v_reg and v_max (either direction)."""
-        chord = max(abs(self.law.sliding(self.v_reg, f_n)), abs(self.law.sliding(-self.v_reg, f_n))) / self.v_reg
+        """The steeper of the regularising chord c/v_reg, c = max(μ_s f_n, |τ(±v_reg)|), and
+        the law's own largest slope between v_reg and v_max (either direction)."""
+        chord = max(self.law.chord_level(f_n, self.v_reg, 1.0), self.law.chord_level(f_n, self.v_reg, -1.0)) / self.v_reg
         return float(max(chord, self.law.slope_max(f_n, self.v_reg, max(self.v_max, self.v_reg))))
 
 
@@ -459,9 +503,16 @@ class CoulombViscous(FrictionLaw):
 
 @dataclass(frozen=True)
 class Stiction(FrictionLaw):
-    """Static/dynamic (Stribeck) friction with viscous term:
-    ``|F| = [μ_d + (μ_s − μ_d) exp(−(|v|/v_s)²)] f_n sign + b |v|``, regularised below v_reg:
-    a smooth curve through the stick set of Fig. 2(c).
+    """Static/dynamic (Stribeck) friction with viscous term,
+
+        |F| = [μ_d + (μ_s − μ_d) exp(−(|v|/v_s)²)] f_n + b |v|          for |v| ≥ v_reg,
+        |F| = (|v| / v_reg) c,   c = max(μ_s f_n, |F|(v_reg))           for |v| < v_reg,
+
+    along v_t: a curve through the stick set of Fig. 2(c), regularised as the set-valued
+    laws are (module docstring). A load below c (at least μ_s f_n) is held by a creep at
+    ``|v| = v_reg F_t / c ≤ v_reg F_t / (μ_s f_n)``; a larger one breaks away and slides on
+    the Stribeck curve (|F| → μ_d f_n + b |v| for |v| ≫ v_s). For v_reg ≪ v_s the curve
+    drops from μ_s f_n at v_reg by only (μ_s − μ_d) f_n (v_reg / v_s)².
     """
 
     mu_s: float = 0.5
@@ -481,9 +532,15 @@ class Stiction(FrictionLaw):
                 f"friction.mu_s: expected the static coefficient >= mu_d = {self.mu_d}, got {self.mu_s}"
             )
 
-    def coefficient(self, speed: float, f_n: float) -> float:
+    def _sliding(self, speed: float, f_n: float) -> float:
         mu = self.mu_d + (self.mu_s - self.mu_d) * math.exp(-((speed / self.v_stribeck) ** 2))
-        return _branch(speed, f_n, mu, 0.0, 1.0) * _reg(speed, self.v_reg) + self.b * speed
+        return _branch(speed, f_n, mu, self.b, 1.0)
+
+    def coefficient(self, speed: float, f_n: float) -> float:
+        if speed >= self.v_reg:
+            return self._sliding(speed, f_n)
+        c = max(self.mu_s * f_n, self._sliding(self.v_reg, f_n))
+        return speed / self.v_reg * c
 
     def slope_bound(self, f_n: float) -> float:
         return self.mu_s * f_n / self.v_reg + self.b
