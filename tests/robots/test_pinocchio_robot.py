@@ -85,6 +85,8 @@ def test_errors_name_what_is_wrong(tmp_path):
         puma560(extra_frames={"x": ("link9", (0, 0, 0))})
     with pytest.raises(ConfigError, match="joint_damping: expected a vector of 7"):
         panda(joint_damping=[1.0, 2.0])
+    with pytest.raises(ConfigError, match="coulomb_friction: expected non-negative"):
+        panda(coulomb_friction=-0.1)
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='r'><link name='a'/><joint name='j' type='revolute'><parent link='a'/></joint></robot>")
     with pytest.raises(ModelError, match="^urdf: could not parse the robot description"):
@@ -108,3 +110,17 @@ def test_scaled_inertia_models_a_mass_error(make):
     np.testing.assert_allclose(b.h - robot.joint_damping * qd, 1.2 * (a.h - robot.joint_damping * qd), rtol=1e-10, atol=1e-12)
     with pytest.raises(ConfigError, match="mass scale"):
         robot.scaled_inertia(0.0)
+
+
+def test_joint_coulomb_friction_comes_from_the_urdf_and_stays_out_of_h():
+    """<dynamics friction> as published: the PUMA's [CA94] values scaled to the link side,
+    written out here from docs/robot-models.md; an override replaces them; a copy with an
+    inertia error keeps them; h carries only the viscous term."""
+    np.testing.assert_allclose(puma560().joint_coulomb_friction, [25.984, 10.620, 6.3642, 1.0683, 0.85445, 0.55444],
+                               rtol=1e-12)
+    assert panda(coulomb_friction=0.0).joint_coulomb_friction.tolist() == [0.0] * 7
+    robot = puma560()
+    np.testing.assert_array_equal(robot.scaled_inertia(1.1).joint_coulomb_friction, robot.joint_coulomb_friction)
+    q, qd = robot.q_home, np.full(6, 0.3)
+    without = puma560(coulomb_friction=0.0).state(q, qd).h
+    np.testing.assert_array_equal(robot.state(q, qd).h, without)

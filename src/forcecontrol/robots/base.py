@@ -16,7 +16,10 @@ class RobotModel(ABC):
 
     Subclasses provide :meth:`state`. Everything is expressed in the world (base) frame W;
     gravity is a vector in W [m/s²]. Joint viscous friction ``F q̇`` (``joint_damping``,
-    [N m s/rad]) is part of the bias torques h.
+    [N m s/rad]) is part of the bias torques h. Joint Coulomb friction
+    (``joint_coulomb_friction``, [N m]) is not: it is a property of the true robot that the
+    plant applies on request (``Plant(..., joint_friction=True)``), so that a controller's
+    model, which computes h, never carries it unless the controller says so.
     """
 
     #: number of joints
@@ -33,6 +36,13 @@ class RobotModel(ABC):
     @abstractmethod
     def joint_damping(self) -> np.ndarray:
         """(n,) joint viscous friction coefficients [N m s/rad]."""
+
+    @property
+    def joint_coulomb_friction(self) -> np.ndarray:
+        """(n,) joint Coulomb friction magnitudes f_c ≥ 0 [N m] (or [N] for a prismatic
+        joint), symmetric: the torque −f_c sign(q̇) of a sliding joint. Not part of h; the
+        plant applies it when asked (:class:`~forcecontrol.sim.Plant`). Default none."""
+        return np.zeros(self.nq)
 
     @property
     @abstractmethod

@@ -30,7 +30,10 @@ class PinocchioRobot(RobotModel):
     urdf: a path to a URDF file, or the URDF text itself (starting with ``<``).
     name: a label; default the URDF's robot name.
     joint_damping: (n,) joint viscous friction [N m s/rad]; default the URDF's
-        ``<dynamics damping>`` values.
+        ``<dynamics damping>`` values. Part of the bias torques h.
+    coulomb_friction: (n,) joint Coulomb friction magnitudes f_c [N m]; default the URDF's
+        ``<dynamics friction>`` values. Not part of h: the plant applies it only with
+        ``Plant(..., joint_friction=True)`` (:attr:`joint_coulomb_friction`).
     armature: (n,) rotor inertias reflected to the joints [kg m²], added to M's diagonal;
         default 0.
     gravity: (3,) gravity in W [m/s²]; default (0, 0, −9.81).
@@ -45,13 +48,15 @@ class PinocchioRobot(RobotModel):
         *,
         name: str | None = None,
         joint_damping: Sequence[float] | float | None = None,
+        coulomb_friction: Sequence[float] | float | None = None,
         armature: Sequence[float] | float | None = None,
         gravity: Sequence[float] = (0.0, 0.0, -9.81),
         extra_frames: Mapping[str, tuple] | None = None,
         q_home: Sequence[float] | None = None,
     ) -> None:
         self._init_args = dict(
-            urdf=urdf, name=name, joint_damping=joint_damping, armature=armature, gravity=gravity,
+            urdf=urdf, name=name, joint_damping=joint_damping, coulomb_friction=coulomb_friction, armature=armature,
+            gravity=gravity,
             extra_frames=extra_frames, q_home=q_home,
         )
         self.model = _load_urdf(urdf)
@@ -72,6 +77,12 @@ class PinocchioRobot(RobotModel):
             self._damping = as_vector(joint_damping, self.nq, "joint_damping")
         if np.any(self._damping < 0):
             raise ConfigError(f"joint_damping: expected non-negative values, got {self._damping.tolist()}")
+        if coulomb_friction is None:
+            self._coulomb = np.array(model.friction, dtype=float).copy()
+        else:
+            self._coulomb = as_vector(coulomb_friction, self.nq, "coulomb_friction")
+        if np.any(self._coulomb < 0):
+            raise ConfigError(f"coulomb_friction: expected non-negative values [N m], got {self._coulomb.tolist()}")
         if armature is not None:
             arm = as_vector(armature, self.nq, "armature")
             if np.any(arm < 0):
@@ -125,6 +136,10 @@ class PinocchioRobot(RobotModel):
     @property
     def joint_damping(self) -> np.ndarray:
         return self._damping.copy()
+
+    @property
+    def joint_coulomb_friction(self) -> np.ndarray:
+        return self._coulomb.copy()
 
     @property
     def gravity(self) -> np.ndarray:

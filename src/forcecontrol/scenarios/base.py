@@ -46,12 +46,16 @@ class Claim:
 
 @dataclass(frozen=True)
 class SimSettings:
-    """duration [s], control_rate_hz [Hz], integrator, substeps ("auto" or a number)."""
+    """duration [s], control_rate_hz [Hz], integrator, substeps ("auto" or a number),
+    joint_friction (apply the robot's joint Coulomb friction in the plant: see
+    :class:`~forcecontrol.sim.Plant`; off, as the papers' models assume frictionless joints;
+    recorded in the Result's metadata either way)."""
 
     duration: float = 1.0
     control_rate_hz: float = 1000.0
     integrator: str = "semi-implicit-euler"
     substeps: Any = "auto"
+    joint_friction: bool = False
 
     def __post_init__(self) -> None:
         positive(self.duration, "duration")
@@ -62,6 +66,8 @@ class SimSettings:
             isinstance(self.substeps, int) and not isinstance(self.substeps, bool) and self.substeps >= 1
         ):
             raise ConfigError(f"substeps: expected 'auto' or a whole number >= 1, got {self.substeps!r}")
+        if not isinstance(self.joint_friction, bool):
+            raise ConfigError(f"joint_friction: expected true or false, got {self.joint_friction!r}")
 
 
 @dataclass(frozen=True)
@@ -110,6 +116,8 @@ class Scenario:
     def simulate(self, progress: Callable[[float], None] | None = None) -> Result:
         """Build and simulate this scenario alone."""
         setup = self.build()
+        if self.sim.joint_friction:
+            setup.plant.joint_friction = True
         setup.metadata.setdefault("scenario_name", self.name)
         setup.metadata["scenario"] = self.as_data()
         return simulate(setup, progress)

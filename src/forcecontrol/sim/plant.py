@@ -10,6 +10,7 @@ import numpy as np
 
 from ..environments.base import Contact, RigidConstraint
 from .._linalg import spd_solve
+from .._validation import positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from ..robots.state import RobotState
@@ -41,8 +42,9 @@ class Evaluation:
 class Terms:
     """The torque-independent part of the plant's equations at (q, q̇, t).
 
-    bias: (n,) ``h + Σ J_iᵀ h_i`` [N m]; A, b: constraint rows ``A q̈ = b`` (None without
-    constraints); Ds: each constraint's D; phi: (m,) violations.
+    bias: (n,) ``h + Σ J_iᵀ h_i`` [N m] (plus the joint friction when it is applied
+    explicitly); A, b: constraint rows ``A q̈ = b`` (None without constraints); Ds: each
+    constraint's D; phi: (m,) violations.
     """
 
     state: RobotState
@@ -68,6 +70,32 @@ class Plant:
         λ = (A M⁻¹ Aᵀ)⁻¹ (b − A M⁻¹ (τ − h − Σ Jᵀh)),
 
     which is the multiplier of Ohkami et al. 1996, eqs 15–26, in McClamroch's form.
+
+    Joint Coulomb friction (``joint_friction=True``; off by default). Each joint receives
+
+        τ_f,i = −f_c,i reg(q̇_i),     reg(q̇) = q̇ / v_reg for |q̇| < v_reg, sign(q̇) beyond,
+
+    with f_c = ``robot.joint_coulomb_friction`` [N m] (the URDF's ``<dynamics friction>``)
+    and v_reg = ``joint_friction_v_reg`` [rad/s]: the regularised Coulomb law of
+    :mod:`forcecontrol.environments.friction` with one level for stick and slip (a URDF gives
+    one magnitude). A joint loaded by |τ| < f_c creeps at ``q̇ = v_reg τ / f_c`` (below
+    v_reg); a larger load breaks it away, and it slides under ``τ − f_c sign(q̇)``. The
+    controller's model is not touched: f_c is not part of h.
+
+    The band is stiff: its slope f_c / v_reg on a light joint is a damping rate of
+    f_c / (v_reg M_ii), 4.3e4 1/s on the Panda's wrist at v_reg = 1e-3 rad/s. Semi-implicit
+    Euler therefore takes the friction implicitly, at the new velocity q̇_{k+1} = q̇_k + Δt q̈:
+
+        M q̈ = τ − h − Σ Jᵀh − f_c reg(q̇_{k+1}),
+
+    solved exactly by an active set over the joints' modes (in the band: the slope f_c/v_reg
+    joins M as Δt f_c/v_reg; sliding: the constant ±f_c), starting from the modes at q̇_k and
+    switching a joint whose new velocity contradicts its mode (usually no switch, one
+    solve). The law being continuous and monotone, the solution is unique; the step is
+    stable at any Δt, the creep above is its exact fixed point, and a joint sliding under a
+    constant load accelerates exactly at (τ − f_c)/M. RK4 applies τ_f explicitly, and its
+    automatic step is bounded by the band's rate
+    (:func:`~forcecontrol.sim.simulate.choose_substeps`).
     """
 
     def __init__(
@@ -75,6 +103,9 @@ class Plant:
         robot: RobotModel,
         contacts: Sequence[Contact] = (),
         constraints: Sequence[RigidConstraint] = (),
+        *,
+        joint_friction: bool = False,
+        joint_friction_v_reg: float = 1e-3,
     ) -> None:
         self.robot = robot
         self.contacts = tuple(contacts)
@@ -86,10 +117,44 @@ class Plant:
         self.frames = robot.check_frames(dict.fromkeys(frames))
         self.baumgarte_omega = 0.0
         self._n = robot.nq
+        self.joint_friction = joint_friction
+        self.joint_friction_v_reg = positive(joint_friction_v_reg, "plant.joint_friction_v_reg")
+        f_c = np.asarray(robot.joint_coulomb_friction, dtype=float)
+        if f_c.shape != (robot.nq,) or not np.all(np.isfinite(f_c)) or np.any(f_c < 0.0):
+            raise ConfigError(f"robot.joint_coulomb_friction: expected {robot.nq} finite values >= 0 [N m], got {f_c.tolist()}")
+        self._f_c = f_c
+        self._dt = 0.0  # the physics step, for the implicit friction (0: explicit)
+        self._implicit_friction = True
 
-    def set_step(self, dt_physics: float) -> None:
-        """Choose the drift-stabilisation rate for a physics step: ω_b = 0.2 / dt."""
+    @property
+    def joint_friction(self) -> bool:
+        """Whether the robot's joint Coulomb friction is applied (see the class docstring)."""
+        return self._joint_friction
+
+    @joint_friction.setter
+    def joint_friction(self, on: bool) -> None:
+        if not isinstance(on, (bool, np.bool_)):
+            raise ConfigError(f"plant.joint_friction: expected True or False, got {on!r}")
+        self._joint_friction = bool(on)
+
+    def set_step(self, dt_physics: float, integrator: str = "semi-implicit-euler") -> None:
+        """Choose the drift-stabilisation rate for a physics step, ω_b = 0.2 / dt, and how
+        the joint friction is integrated (implicitly by semi-implicit Euler, explicitly by
+        RK4)."""
         self.baumgarte_omega = 0.2 / dt_physics
+        self._dt = dt_physics
+        self._implicit_friction = integrator == "semi-implicit-euler"
+
+    def joint_friction_metadata(self) -> dict:
+        """What the plant does with the robot's joint Coulomb friction, for a Result."""
+        out = {"applied": self.joint_friction, "coulomb_N_m": self._f_c.tolist()}
+        if self.joint_friction:
+            out.update(v_reg_rad_per_s=self.joint_friction_v_reg,
+                       law="tau_f = -f_c q̇ / max(|q̇|, v_reg) (regularised Coulomb)",
+                       integration="implicit" if self._friction_in_solve() else "explicit")
+        elif np.any(self._f_c > 0.0):
+            out["note"] = "the robot's joint Coulomb friction is left out of the plant (Plant(joint_friction=False))"
+        return out
 
     def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> "Terms":
         """Everything at (q, q̇, t) that does not depend on the torque.
@@ -98,6 +163,8 @@ class Plant:
         """
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
         bias = st.h.copy()
+        if self._joint_friction and not self._friction_in_solve():
+            bias += self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         wrenches = np.zeros((len(self.contacts), 6))
         for i, c in enumerate(self.contacts):
             fs = st.frames[c.frame]
@@ -119,10 +186,35 @@ class Plant:
             Ds.append(D)
         return Terms(st, wrenches, bias, np.vstack(A_rows), np.concatenate(b_rows), Ds, np.concatenate(phis))
 
+    def _friction_in_solve(self) -> bool:
+        """Whether the joint friction is taken implicitly, in :meth:`solve`."""
+        return self._implicit_friction and self._dt > 0.0
+
     def solve(self, terms: "Terms", tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q̈ [rad/s²], λ [N]) under the applied torque τ [N m]."""
-        rhs = tau - terms.bias
-        M = terms.state.M
+        """(q̈ [rad/s²], λ [N]) under the applied torque τ [N m] (with the joint friction at
+        the step's new velocity, when it is taken implicitly: class docstring)."""
+        if not (self._joint_friction and self._friction_in_solve()):
+            return self._solve(terms, tau - terms.bias, terms.state.M)
+        qd, dt, v_reg, f_c = terms.state.qd, self._dt, self.joint_friction_v_reg, self._f_c
+        mode = np.where(np.abs(qd) < v_reg, 0.0, np.sign(qd))  # 0: in the band, ±1: sliding
+        slope = f_c / v_reg
+        base = tau - terms.bias
+        for _ in range(2 * self._n + 2):
+            band = mode == 0.0
+            # band: f_c (q̇ + Δt q̈) / v_reg; sliding: ±f_c
+            rhs = base - np.where(band, slope * qd, f_c * mode)
+            M = terms.state.M + np.diag(np.where(band, dt * slope, 0.0))
+            qdd, lam = self._solve(terms, rhs, M)
+            v = qd + dt * qdd
+            new = np.where(np.abs(v) <= v_reg, 0.0, np.sign(v))
+            new[(f_c == 0.0)] = mode[(f_c == 0.0)]  # a joint without friction has no mode to switch
+            if np.array_equal(new, mode):
+                return qdd, lam
+            mode = new
+        return qdd, lam  # pragma: no cover - the active set settles in a few switches
+
+    def _solve(self, terms: "Terms", rhs: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``."""
         if terms.A is None:
             return spd_solve(M, rhs, "plant M(q)"), _NO_LAMBDA
         sol = spd_solve(M, np.column_stack((rhs, terms.A.T)), "plant M(q)")
@@ -196,6 +288,23 @@ class Plant:
                 omega = max(omega, float(np.sqrt(2.0 * k * mobility)))
                 rate = max(rate, 2.0 * d * mobility)
         return omega, rate
+
+
+    def joint_rate_bound(self, q: np.ndarray) -> float:
+        """The fastest decay rate [1/s] of the joints' own velocity-dependent torques an
+        explicit step must resolve: the largest eigenvalue of ``M⁻¹ D`` at ``q``, with D the
+        joint damping plus, when the joint friction is applied and integrated explicitly
+        (RK4), the band's slope ``f_c / v_reg``; a factor 2 of margin for configuration
+        changes."""
+        d = np.asarray(self.robot.joint_damping, dtype=float).copy()
+        if self._joint_friction and not self._implicit_friction:
+            d = d + self._f_c / self.joint_friction_v_reg
+        if not np.any(d > 0.0):
+            return 0.0
+        M = self.robot.state(q, np.zeros(self._n)).M
+        r = np.sqrt(d)
+        # eigenvalues of M⁻¹ D are those of the symmetric D^½ M⁻¹ D^½
+        return 2.0 * float(np.max(np.linalg.eigvalsh(r[:, None] * np.linalg.inv(M) * r[None, :])))
 
 
 INTEGRATORS = ("semi-implicit-euler", "rk4")

@@ -71,14 +71,20 @@ class SimulationSetup:
 
 
 def choose_substeps(plant: Plant, q0: np.ndarray, dt: float, integrator: str) -> int:
-    """Physics steps per control step so that ω_max · dt_phys ≤ target (and c/m · dt ≤ 0.5)."""
+    """Physics steps per control step so that ω_max · dt_phys ≤ target and every damping
+    rate c/m · dt_phys ≤ 0.5: the contacts' modes and damping
+    (:meth:`Plant.contact_frequency_bound`) and the joints' own damping, with the joint
+    friction's band when it is integrated explicitly (:meth:`Plant.joint_rate_bound`)."""
+    plant.set_step(dt, integrator)  # tells the plant how its joint friction is integrated
     omega, rate = plant.contact_frequency_bound(q0)
-    need = int(math.ceil(max(omega * dt / _OMEGA_DT[integrator], rate * dt / 0.5, 1.0) - 1e-9))
+    joint_rate = plant.joint_rate_bound(q0)
+    need = int(math.ceil(max(omega * dt / _OMEGA_DT[integrator], rate * dt / 0.5, joint_rate * dt / 0.5, 1.0) - 1e-9))
     if need > _MAX_SUBSTEPS:
         raise ConfigError(
-            f"sim.substeps: the stiffest contact (ω ≈ {omega:.3g} rad/s, damping rate {rate:.3g} 1/s) needs "
-            f"{need} physics steps per control period of {dt:g} s, more than {_MAX_SUBSTEPS}; raise "
-            "sim.control_rate_hz, soften the contact, or set sim.substeps explicitly"
+            f"sim.substeps: the stiffest contact (ω ≈ {omega:.3g} rad/s, damping rate {rate:.3g} 1/s) and the "
+            f"joints (damping rate {joint_rate:.3g} 1/s) need {need} physics steps per control period of {dt:g} s, "
+            f"more than {_MAX_SUBSTEPS}; raise sim.control_rate_hz, soften the contact, integrate joint friction "
+            "with semi-implicit Euler, or set sim.substeps explicitly"
         )
     return need
 
@@ -113,7 +119,7 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     else:
         raise ConfigError(f"sim.substeps: expected 'auto' or a whole number >= 1, got {setup.substeps!r}")
     dt_phys = dt / substeps
-    plant.set_step(dt_phys)
+    plant.set_step(dt_phys, setup.integrator)
     plant.reset()
 
     seeds = np.random.SeedSequence(setup.seed).spawn(1 + len(setup.force_sensors) + len(setup.accelerometers))
@@ -251,6 +257,7 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
             "controller": ctrl.name,
             "robot": robot.name,
             "contacts": [c.name for c in plant.contacts] + [c.name for c in plant.constraints],
+            "joint_friction": plant.joint_friction_metadata(),
             "force_sensors": [s.name for s in setup.force_sensors],
             "log_frames": list(setup.log_frames),
             "versions": _versions(),
