@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
 from .._validation import positive
 from ..errors import ConfigError, UnknownNameError
-from ..sim.plant import INTEGRATORS
+from ..sim.simulate import INTEGRATOR_CHOICES
 from ..sim.result import Result
 from ..sim.simulate import SimulationSetup, simulate
 
@@ -46,22 +46,23 @@ class Claim:
 
 @dataclass(frozen=True)
 class SimSettings:
-    """duration [s], control_rate_hz [Hz], integrator, substeps ("auto" or a number),
-    joint_friction (apply the robot's joint Coulomb friction in the plant: see
+    """duration [s], control_rate_hz [Hz], integrator ("auto": semi-implicit Euler for the
+    contact tasks, RK4 in free motion; see :func:`~forcecontrol.sim.simulate.choose_integrator`),
+    substeps ("auto" or a number), joint_friction (apply the robot's joint Coulomb friction in the plant: see
     :class:`~forcecontrol.sim.Plant`; off, as the papers' models assume frictionless joints;
     recorded in the Result's metadata either way)."""
 
     duration: float = 1.0
     control_rate_hz: float = 1000.0
-    integrator: str = "semi-implicit-euler"
+    integrator: str = "auto"
     substeps: Any = "auto"
     joint_friction: bool = False
 
     def __post_init__(self) -> None:
         positive(self.duration, "duration")
         positive(self.control_rate_hz, "control_rate_hz")
-        if self.integrator not in INTEGRATORS:
-            raise ConfigError(f"integrator: expected one of {list(INTEGRATORS)}, got {self.integrator!r}")
+        if self.integrator not in INTEGRATOR_CHOICES:
+            raise ConfigError(f"integrator: expected one of {list(INTEGRATOR_CHOICES)}, got {self.integrator!r}")
         if self.substeps != "auto" and not (
             isinstance(self.substeps, int) and not isinstance(self.substeps, bool) and self.substeps >= 1
         ):

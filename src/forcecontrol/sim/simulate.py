@@ -21,8 +21,12 @@ from .sensors import Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, Fo
 
 #: target ω·dt of the fastest contact mode, per integrator: well inside stability (2 for
 #: semi-implicit Euler, 2.8 for RK4), and small enough that a contact transient agrees with a
-#: four times finer run to a few per cent of its range (tests/sim/test_plant.py)
+#: four times finer run to a few per cent of its range (tests/sim/test_plant.py). The same
+#: target bounds the angle a joint turns in one physics step, |q̇| dt (the dynamics'
+#: trigonometric terms oscillate at |q̇| rad/s).
 _OMEGA_DT = {"semi-implicit-euler": 0.1, "rk4": 0.3}
+#: the choices of ``sim.integrator``; "auto" is resolved by :func:`choose_integrator`
+INTEGRATOR_CHOICES = ("auto",) + INTEGRATORS
 _MAX_SUBSTEPS = 1000
 _NO_CONSTRAINTS = np.zeros((0, 6))
 
@@ -39,8 +43,12 @@ class SimulationSetup:
         zero (for a rigid constraint it sets the initial multiplier).
     duration: simulated time [s].
     control_rate_hz: controller rate [Hz].
-    integrator: "semi-implicit-euler" or "rk4".
-    substeps: physics steps per control step, or "auto" (from the stiffest contact).
+    integrator: "semi-implicit-euler", "rk4" or "auto" (:func:`choose_integrator`: RK4 in
+        free motion, semi-implicit Euler with contacts, constraints or joint friction).
+    substeps: physics steps per control step, or "auto" (:func:`choose_substeps` at the
+        start, from the stiffest contact and the joints' damping; then, every control step,
+        at least enough that no joint turns more than the integrator's ω·dt target in one
+        physics step).
     encoders, force_sensors, accelerometers, actuators: sensor and actuator models.
     seed: seeds every noise source.
     log_frames: frames whose position and orientation are logged.
@@ -57,7 +65,7 @@ class SimulationSetup:
     tau0: Sequence[float] | None = None
     duration: float = 1.0
     control_rate_hz: float = 1000.0
-    integrator: str = "semi-implicit-euler"
+    integrator: str = "auto"
     substeps: int | str = "auto"
     encoders: EncoderSpec = field(default_factory=EncoderSpec)
     force_sensors: Sequence[ForceSensorSpec] = ()
@@ -68,6 +76,29 @@ class SimulationSetup:
     velocity_limit: float = 1e3
     force_limit: float = 1e7
     metadata: dict[str, Any] = field(default_factory=dict)
+
+
+def choose_integrator(plant: Plant) -> str:
+    """The integrator ``"auto"`` stands for: RK4 for a robot in free motion (no contact, no
+    rigid constraint, no joint friction), semi-implicit Euler otherwise.
+
+    Free motion gives the step no bound, and semi-implicit Euler's energy error is first
+    order in it and grows with the speed: a Panda falling from its home pose under gravity
+    (no torque, no damping) gains up to 14 J of its 87 J within 5 s at 1 kHz, still 0.4 %
+    with 64 physics steps per control step; RK4 at one step keeps it within 4e-7
+    (tests/sim/test_free_motion.py). With contacts the step is bounded by the contact modes,
+    where semi-implicit Euler is stable up to ω·dt = 2 and costs one evaluation per step
+    (RK4 four); with joint friction semi-implicit Euler takes the stiff friction band
+    implicitly (:class:`Plant`), which RK4 cannot."""
+    if plant.contacts or plant.constraints or plant.joint_friction:
+        return "semi-implicit-euler"
+    return "rk4"
+
+
+def _velocity_substeps(speed: float, dt: float, integrator: str) -> int:
+    """Physics steps per control period dt [s] so that a joint turning at ``speed`` [rad/s]
+    turns at most the integrator's ω·dt target in one step."""
+    return int(math.ceil(speed * dt / _OMEGA_DT[integrator] - 1e-9))
 
 
 def choose_substeps(plant: Plant, q0: np.ndarray, dt: float, integrator: str) -> int:
@@ -98,8 +129,9 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     """
     plant, ctrl, robot = setup.plant, setup.controller, setup.plant.robot
     n = robot.nq
-    if setup.integrator not in INTEGRATORS:
-        raise ConfigError(f"sim.integrator: expected one of {list(INTEGRATORS)}, got {setup.integrator!r}")
+    if setup.integrator not in INTEGRATOR_CHOICES:
+        raise ConfigError(f"sim.integrator: expected one of {list(INTEGRATOR_CHOICES)}, got {setup.integrator!r}")
+    integrator = choose_integrator(plant) if setup.integrator == "auto" else setup.integrator
     rate = positive(setup.control_rate_hz, "sim.control_rate_hz")
     duration = positive(setup.duration, "sim.duration")
     if not isinstance(setup.seed, (int, np.integer)) or isinstance(setup.seed, bool) or setup.seed < 0:
@@ -112,14 +144,17 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
         raise ConfigError(f"sim.duration: expected at least one control period ({dt} s), got {duration}")
     q = as_vector(setup.q0, n, "sim.q0")
     qd = np.zeros(n) if setup.qd0 is None else as_vector(setup.qd0, n, "sim.qd0")
-    if setup.substeps == "auto":
-        substeps = choose_substeps(plant, q, dt, setup.integrator)
+    auto = setup.substeps == "auto"
+    if auto:
+        substeps = choose_substeps(plant, q, dt, integrator)
     elif isinstance(setup.substeps, int) and not isinstance(setup.substeps, bool) and setup.substeps >= 1:
         substeps = setup.substeps
     else:
         raise ConfigError(f"sim.substeps: expected 'auto' or a whole number >= 1, got {setup.substeps!r}")
+    base_substeps = n_sub = substeps
+    most_substeps = substeps
     dt_phys = dt / substeps
-    plant.set_step(dt_phys, setup.integrator)
+    plant.set_step(dt_phys, integrator)
     plant.reset()
 
     seeds = np.random.SeedSequence(setup.seed).spawn(1 + len(setup.force_sensors) + len(setup.accelerometers))
@@ -176,6 +211,12 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     report_every = max(1, T // 100)
     for k in range(T):
         t = k * dt
+        if auto:  # no joint turns more than the ω·dt target in one physics step
+            need = max(base_substeps, min(_velocity_substeps(max(map(abs, qd.tolist())), dt, integrator), _MAX_SUBSTEPS))
+            if need != n_sub:
+                n_sub, dt_phys = need, dt / need
+                plant.set_step(dt_phys, integrator)
+                most_substeps = max(most_substeps, need)
         terms = plant.terms(q, qd, t, extra_frames)
         st = terms.state
         if need_accelerations:  # q̈ at t_k under the torque being applied: accelerometers, λ
@@ -231,10 +272,10 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
         # actuators and physics
         actuators.command(tau_cmd)
         first = terms
-        for j in range(substeps):
+        for j in range(n_sub):
             tau_applied = actuators.advance(dt_phys)
             tj = t + j * dt_phys
-            q, qd = plant.step(setup.integrator, q, qd, tj, dt_phys, tau_applied, first)
+            q, qd = plant.step(integrator, q, qd, tj, dt_phys, tau_applied, first)
             first = None
         _check_state(t + dt, q, qd, setup.velocity_limit)
         if progress is not None and (k % report_every == 0 or k == T - 1):
@@ -252,7 +293,9 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
         {
             "control_rate_hz": rate,
             "substeps": substeps,
-            "integrator": setup.integrator,
+            "substeps_max": most_substeps,
+            "integrator": integrator,
+            "integrator_requested": setup.integrator,
             "seed": setup.seed,
             "controller": ctrl.name,
             "robot": robot.name,
