@@ -127,10 +127,10 @@ def test_the_urdf_joint_friction_is_read_and_kept_out_of_h():
 @pytest.mark.parametrize("integrator", ["semi-implicit-euler", "rk4"])
 @pytest.mark.parametrize("load", [0.3, 0.49], ids=["below", "just below"])
 def test_a_joint_below_its_coulomb_level_creeps(load, integrator):
-    r = _joint_run(load, integrator, duration=0.2)
+    r = _joint_run(load, integrator, duration=0.05)
     qd = r["qd"][:, 0]
     creep = 1e-3 * load / F_C  # v_reg τ / f_c
-    np.testing.assert_allclose(qd[r.t > 0.05], creep, rtol=1e-6)
+    np.testing.assert_allclose(qd[r.t > 0.01], creep, rtol=1e-6)  # settles in I v_reg / f_c = 0.2 ms
     assert np.all(np.abs(qd) < 1e-3)
     assert r.metadata["joint_friction"]["applied"] is True
     assert r.metadata["joint_friction"]["coulomb_N_m"] == [0.5]
@@ -139,7 +139,7 @@ def test_a_joint_below_its_coulomb_level_creeps(load, integrator):
 @pytest.mark.parametrize("integrator", ["semi-implicit-euler", "rk4"])
 @pytest.mark.parametrize("load", [0.51, 1.5], ids=["just above", "well above"])
 def test_a_joint_above_its_coulomb_level_slides(load, integrator):
-    r = _joint_run(load, integrator)
+    r = _joint_run(load, integrator, duration=0.12)
     qd = r["qd"][:, 0]
     sliding = qd > 1e-3
     assert sliding[-1] and r.t[sliding][0] < 0.05
