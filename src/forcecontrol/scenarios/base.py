@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar
 from .._validation import positive
 from ..claims import Claim, Witness, summarise
 from ..errors import ConfigError, UnknownNameError
-from ..sim.plant import INTEGRATORS
+from ..sim.simulate import INTEGRATOR_CHOICES
 from ..sim.result import Result
 from ..sim.simulate import SimulationSetup, simulate
 
@@ -32,21 +32,26 @@ MAX_CONTROL_STEPS = 10_000_000
 
 @dataclass(frozen=True)
 class SimSettings:
-    """duration [s], control_rate_hz [Hz], integrator, substeps ("auto" or a number of
-    physics steps per control step, at most :data:`MAX_SUBSTEPS`). A run has at most
+    """duration [s], control_rate_hz [Hz], integrator ("auto": semi-implicit Euler for the
+    contact tasks, RK4 in free motion; see :func:`~forcecontrol.sim.simulate.choose_integrator`),
+    substeps ("auto" or a number of physics steps per control step, at most
+    :data:`MAX_SUBSTEPS`), joint_friction (apply the robot's joint Coulomb friction in the
+    plant: see :class:`~forcecontrol.sim.Plant`; off, as the papers' models assume
+    frictionless joints; recorded in the Result's metadata either way). A run has at most
     :data:`MAX_CONTROL_STEPS` control steps (duration × control_rate_hz), refused before
     anything is allocated."""
 
     duration: float = 1.0
     control_rate_hz: float = 1000.0
-    integrator: str = "semi-implicit-euler"
+    integrator: str = "auto"
     substeps: Any = "auto"
+    joint_friction: bool = False
 
     def __post_init__(self) -> None:
         positive(self.duration, "duration")
         positive(self.control_rate_hz, "control_rate_hz")
-        if self.integrator not in INTEGRATORS:
-            raise ConfigError(f"integrator: expected one of {list(INTEGRATORS)}, got {self.integrator!r}")
+        if self.integrator not in INTEGRATOR_CHOICES:
+            raise ConfigError(f"integrator: expected one of {list(INTEGRATOR_CHOICES)}, got {self.integrator!r}")
         if self.substeps != "auto" and not (
             isinstance(self.substeps, int) and not isinstance(self.substeps, bool) and 1 <= self.substeps <= MAX_SUBSTEPS
         ):
@@ -55,6 +60,8 @@ class SimSettings:
         if not steps <= MAX_CONTROL_STEPS:
             raise ConfigError(f"duration × control_rate_hz: expected at most {MAX_CONTROL_STEPS:.0e} control steps, "
                               f"got {self.duration:g} s × {self.control_rate_hz:g} Hz = {steps:.3g}")
+        if not isinstance(self.joint_friction, bool):
+            raise ConfigError(f"joint_friction: expected true or false, got {self.joint_friction!r}")
 
 
 @dataclass(frozen=True)
@@ -108,6 +115,8 @@ class Scenario:
     def simulate(self, progress: Callable[[float], None] | None = None) -> Result:
         """Build and simulate this scenario alone."""
         setup = self.build()
+        if self.sim.joint_friction:
+            setup.plant.joint_friction = True
         setup.metadata.setdefault("scenario_name", self.name)
         setup.metadata["scenario"] = self.as_data()
         return simulate(setup, progress)
