@@ -209,7 +209,7 @@ def test_a_scenario_applies_joint_friction_only_when_asked():
     from forcecontrol.scenarios import get_scenario
     from forcecontrol.scenarios.overrides import apply_overrides
 
-    sc = apply_overrides(get_scenario("demo-impedance-panda"), {"settle_window_s": 0.005, "sim.duration": 0.01})
+    sc = apply_overrides(get_scenario("demo-impedance-panda"), {"sim.duration": 0.51})  # just past the settle window
     off = sc.simulate().metadata["joint_friction"]
     on = apply_overrides(sc, {"sim.joint_friction": True}).simulate().metadata["joint_friction"]
     assert off["applied"] is False and "left out" in off["note"]
