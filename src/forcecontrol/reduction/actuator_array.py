@@ -527,12 +527,14 @@ class SupportedChip:
     gravity: g [m/s²]; K: eq. 9's gain [N s/m]; half_pitch: h of the lattice [m];
     clamp_to_supports: see :meth:`normal_forces`;
     normal_force: None (the contacts carry the weight, as above), or a fixed normal force
-    [N] at every contact of the array, whatever the pose (gravity then does not enter).
+    [N] at every contact of the array, whatever the pose (gravity then does not enter);
+    load: the total normal load W [N] the supports share, N_i = W φ_i (default m g): a
+    quasi-static chip (m, J → 0) pressed by the load of the paper's m = 1 kg chip.
     """
 
     def __init__(self, array: ActuatorArray, mass: float, inertia: float, friction, gravity: float = 9.81,
                  K: float = 10.0, half_pitch: float = 1.0, clamp_to_supports: bool = False,
-                 normal_force: float | None = None) -> None:
+                 normal_force: float | None = None, load: float | None = None) -> None:
         from ..environments.friction import SetValuedFriction
 
         if not isinstance(array, ActuatorArray):
@@ -551,6 +553,7 @@ class SupportedChip:
         self.friction = friction
         self.clamp_to_supports = bool(clamp_to_supports)
         self.normal_force = None if normal_force is None else positive(normal_force, "chip.normal_force")
+        self.load = self.mass * self.gravity if load is None else positive(load, "chip.load")
         self.M = np.diag([self.mass, self.mass, self.inertia])
         self._box = (array.positions.min(axis=0), array.positions.max(axis=0))
 
@@ -565,7 +568,7 @@ class SupportedChip:
         p = np.asarray(q, dtype=float)[:2]
         if self.clamp_to_supports:
             p = np.clip(p, self._box[0], self._box[1])
-        return self.mass * self.gravity * support_weights(self.array.positions, p, self.half_pitch)
+        return self.load * support_weights(self.array.positions, p, self.half_pitch)
 
     def step(self, q: np.ndarray, qd: np.ndarray, v_bar: np.ndarray, h: float, stuck: np.ndarray, lam0: np.ndarray):
         """One step of the scheme (class docstring). Returns (q⁺, q̇⁺, u (n,), v (n,), f (n,),
