@@ -1,6 +1,6 @@
 """Scenario murphey-actuator-array (Murphey 2006, §VII, Fig. 6): a short run's columns and
 sampling, the claim metrics on constructed data, and validation. The full 20 s claims do
-not hold in this model; the scenario is not registered (see its module docstring)."""
+is registered only once its deviations have restoring witnesses (docs/scenarios/murphey-actuator-array.md)."""
 
 from __future__ import annotations
 
@@ -20,24 +20,29 @@ from forcecontrol.sim.result import Column, Result
 @pytest.fixture(scope="module")
 def short_run():
     sc = MurpheyActuatorArray()
-    sc = replace(sc, sim=replace(sc.sim, duration=2.0))
+    sc = replace(sc, sim=replace(sc.sim, duration=1.0))
     return sc, sc.simulate()
 
 
-def test_the_papers_numbers_and_not_registered():
-    """Not registered while its claims do not hold (module docstring)."""
+def test_the_papers_numbers_and_the_regime():
+    """The paper's μ, start and sampling; the quasi-static stiff-loop regime: m/K ≪ the
+    control period and K|ū| ≫ μN (the start command ū ≈ 2 m/s against μN ≈ 2.45 N)."""
     assert "murphey-actuator-array" not in scenario_names()
     sc = MurpheyActuatorArray()
-    assert (sc.mass, sc.inertia, sc.mu_s, sc.mu_d, sc.K) == (1.0, 5.0, 1.1, 1.0, 10.0)
+    assert (sc.mu_s, sc.mu_d, sc.load_N) == (1.1, 1.0, 9.81)
+    assert sc.mass / sc.K <= 1e-3 / sc.sim.control_rate_hz
+    u0 = lyapunov_control(sc.q0, 1, sc.rate, sc.max_speed)
+    assert sc.K * np.max(np.abs(u0)) / (sc.mu_d * sc.load_N / 4) >= 100.0
     assert sc.q0 == (0.5, 2.0, math.pi) and sc.estimator_rate_hz == 10.0
-    assert set(sc.companions()) == {"coulomb", "stiction"}
+    assert set(sc.companions()) == {"coulomb", "stiction", "reduced coulomb_viscous", "reduced coulomb", "reduced stiction"}
+    assert set(replace(sc, overlay_reduced=False).companions()) == {"coulomb", "stiction"}
     assert replace(sc, friction="coulomb").companions() == {}
 
 
 def test_short_run_columns_and_sampling(short_run):
     sc, r = short_run
     np.testing.assert_allclose(r["q"][0], sc.q0)
-    assert r.t[-1] == pytest.approx(2.0) and r.dt == pytest.approx(sc.log_period_s)
+    assert r.t[-1] == pytest.approx(1.0) and r.dt == pytest.approx(sc.log_period_s)
     # σ̂ changes only at 10 Hz samples
     s = r.metadata["estimator_samples"]
     np.testing.assert_allclose(np.diff(s["t"]), 0.1, atol=1e-9)
@@ -46,7 +51,7 @@ def test_short_run_columns_and_sampling(short_run):
     # the logged command of actuator (1,1) is √2 ū(1,1)
     np.testing.assert_allclose(r["v_bar_actuator"][:, 0], math.sqrt(2) * r["u_bar"][:, 0])
     # normal forces carry the weight (four supports of the central cell, clamped centre)
-    np.testing.assert_allclose(r["normal_forces"].sum(axis=1), sc.mass * sc.gravity, rtol=1e-12)
+    np.testing.assert_allclose(r["normal_forces"].sum(axis=1), sc.load_N, rtol=1e-12)
     # the actuators exert eq. 9: u = −K (v − v̄) on loaded contacts, at the end of each step
     loaded = r["normal_forces"][1:] > 0
     np.testing.assert_allclose(r["tau_applied"][1:][loaded], (-sc.K * (r["v_actuator"] - r["v_bar_actuator"]))[1:][loaded], atol=1e-9)
@@ -58,9 +63,11 @@ def test_short_run_columns_and_sampling(short_run):
 
 def test_claim_names_and_figure_on_the_short_run(short_run):
     sc, r = short_run
+    from forcecontrol.scenarios import murphey as mod
+
     claims = sc.claims(r, {})
-    assert [c.name for c in claims] == ["all three runs reach the origin", "the responses are alike across friction laws",
-                                        "σ̂ equals the true σ after finite time", "σ is estimated from θ sampled at 10 Hz"]
+    assert [c.name for c in claims] == [mod.CONVERGE, mod.ALIKE, mod.TRACK, mod.SIGMA, mod.REACH]
+    assert {w.claim for w in sc.witnesses} <= {c.name for c in claims}
     figs = sc.figures(r, {})
     assert set(figs) == {"fig6"} and len(figs["fig6"].axes) >= 4
     import matplotlib.pyplot as plt
@@ -68,25 +75,18 @@ def test_claim_names_and_figure_on_the_short_run(short_run):
     plt.close(figs["fig6"])
 
 
-def _synthetic(true, hat, dt=0.1):
-    t = np.arange(len(true)) * dt
-    cols = {"sigma_true": Column(np.asarray(true, float)[:, None], "1", ("sigma",))}
-    return Result(t=t, columns=cols, metadata={"estimator_samples": {"t": t.tolist(), "sigma_hat": list(hat)}})
-
-
-def test_sigma_scores_count_identified_intervals_and_agreement():
-    """An interval of σ = 2 (10 samples) then σ = 0 (5) then σ = 4 (8). σ̂ lagging 2 samples
-    identifies both (delay 3 allowed); lagging 4 misses the second's start window."""
+def test_sigma_agreement_counts_1_3_as_one_when_the_turning_input_is_below_the_floor():
+    """σ = 1 and 3 differ only in the turning input's sign: with |ū(−1,1)| T below √E_0 / 2
+    they are one state; above it they are not."""
     sc = MurpheyActuatorArray()
-    true = [2] * 10 + [0] * 5 + [4] * 8
-    lag2 = [1, 1] + [2] * 13 + [1, 1] + [4] * 6
-    finite, agree = sc._sigma_scores(_synthetic(true, lag2))
-    assert finite["intervals"] == 2 and finite["identified"] == 2
-    assert agree["samples"] == (10 - 3) + (8 - 3) and agree["fraction"] == 1.0
-    lag4 = [1] * 4 + [2] * 11 + [1] * 4 + [4] * 4
-    finite, agree = sc._sigma_scores(_synthetic(true, lag4))
-    assert finite["intervals"] == 2 and finite["identified"] == 0
-    assert agree["fraction"] == pytest.approx((6 + 4) / 12)
+    n = 60
+    t = np.arange(n) * 0.1
+    for turn, expect in ((1e-3, 1.0), (0.5, 0.0)):
+        cols = {"sigma_true": Column(np.full((n, 1), 1.0), "1", ("sigma",)),
+                "u_bar": Column(np.tile([0.3, turn], (n, 1)), "m/s", ("a", "b"))}
+        r = Result(t=t, columns=cols, metadata={"estimator_samples": {"t": t.tolist(), "sigma_hat": [3] * n}})
+        a = sc._sigma_agreement(r)
+        assert a["samples"] == int(np.sum(t >= 4.0)) and a["fraction"] == expect
 
 
 def test_validation():
@@ -98,8 +98,8 @@ def test_validation():
         MurpheyActuatorArray(mu_s=0.5)
     with pytest.raises(ConfigError, match="estimator_rate_hz"):
         MurpheyActuatorArray(estimator_rate_hz=30.0)
-    with pytest.raises(ConfigError, match="log_period_s"):
-        MurpheyActuatorArray(log_period_s=0.0015)
+    with pytest.raises(ConfigError, match="model: expected one of"):
+        MurpheyActuatorArray(model="kinematic")
     assert np.all(np.isfinite(lyapunov_control([0.5, 2.0, math.pi], 1, 1.0, 5.0)))
     with pytest.raises(ConfigError, match="normal_load: expected one of"):
         MurpheyActuatorArray(normal_load="mass")
@@ -116,11 +116,12 @@ def test_unit_normal_load_presses_every_contact_equally_whatever_the_pose():
     chip = sc.chip()
     for q in ([0.5, 2.0, math.pi], [0.0, 0.0, 0.0], [-0.7, 0.3, 1.0]):
         np.testing.assert_array_equal(chip.normal_forces(q), np.full(4, 1.5))
-    weight = MurpheyActuatorArray().chip()
+    weight = MurpheyActuatorArray().chip()  # the load W = 9.81 N, shared by pose
     N = weight.normal_forces([-0.7, 0.3, 1.0])
     assert N.sum() == pytest.approx(9.81) and np.ptp(N) > 1.0
     # and the simulation bounds the friction with it, and reaches the bound (sliding contacts)
-    short = replace(sc, friction="coulomb", sim=replace(sc.sim, duration=0.5))
+    short = replace(sc, friction="coulomb", mass=1.0, inertia=5.0, K=10.0, time_step_s=0.001,
+                    sim=replace(sc.sim, duration=0.5))
     r = short.simulate()
     f = np.abs(r["friction_lateral"])
     assert np.all(f <= sc.mu_d * 1.5 * (1 + 1e-9))

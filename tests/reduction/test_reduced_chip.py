@@ -1,0 +1,66 @@
+"""The reduced model of the chip (Murphey 2006, Theorem 5.2): Table I at the origin, the σ of
+least dissipation, and agreement with the dynamic chip as m, J → 0 with K large."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from forcecontrol.environments.friction import coulomb
+from forcecontrol.reduction.actuator_array import ActuatorArray, SupportedChip, true_sigma
+from forcecontrol.reduction.array_control import derived_fields, kinematic_fields
+from forcecontrol.reduction.reduced_chip import ReducedChip
+
+
+def _chip(mass=1e-3, inertia=5e-3, K=1000.0):
+    return SupportedChip(ActuatorArray.murphey_2x2(), mass, inertia, coulomb(1.0), K=K, clamp_to_supports=True, load=9.81)
+
+
+def test_each_vertex_is_table_I_at_the_origin_and_the_heaviest_contact_sticks():
+    """At q = 0 the velocity with contact σ stuck is X^σ ū (Table I). Off centre the bilinear
+    loads are unequal and the least-dissipation vertex is the weighted median: for a
+    command along one input the heavier contact of the group across it sticks."""
+    arr = ActuatorArray.murphey_2x2()
+    red = ReducedChip(arr, lambda q: np.full(4, 2.45), 1.0)
+    u = np.array([0.4, -0.7])
+    qd_p, d, a, b = red.velocity_line(np.zeros(3), u)
+    for sigma in (1, 2, 3, 4):
+        i = sigma - 1
+        np.testing.assert_allclose(qd_p - a[i] / b[i] * d, kinematic_fields(sigma) @ u, atol=1e-12)
+    q = np.array([0.3, 0.2, 0.1])
+    chip = _chip()
+    red = ReducedChip(arr, chip.normal_forces, 1.0)
+    qd, sigma, s = red.velocity(q, u)
+    assert sigma in (1, 2, 3, 4) and s[sigma - 1] == 0.0
+    np.testing.assert_allclose(qd, derived_fields(arr, sigma, q) @ u, atol=1e-10)
+    N = chip.normal_forces(q)
+    phi = lambda om: float(np.sum(N * np.abs(a + om * b)))  # noqa: E731
+    qd_p, d, a, b = red.velocity_line(q, u)
+    best = min(phi(-a[i] / b[i]) for i in range(4))
+    assert phi(-a[sigma - 1] / b[sigma - 1]) == pytest.approx(best)
+
+
+@pytest.mark.parametrize("u", [(0.5, 0.2), (-0.3, 0.6)])
+def test_agrees_with_the_dynamic_chip_as_m_J_vanish_and_K_grows(u):
+    """Open loop, constant commands from an off-centre pose, 0.5 s: the dynamic chip's pose
+    tends to the reduced model's as (m, J) → 0 and K → ∞, and its sticking contact is the
+    reduced model's σ. The error bound is the friction's share of eq. 9's force, μ W / K,
+    times the time (a velocity error integrated), with a factor 10 for the transient."""
+    q0 = np.array([0.3, -0.2, 0.4])
+    u = np.asarray(u, float)
+    arr = ActuatorArray.murphey_2x2()
+    S = np.zeros((4, 2))
+    S[np.arange(4), arr.groups] = math.sqrt(2.0)
+    red = ReducedChip(arr, _chip().normal_forces, 1.0).simulate(q0, 0.5, lambda t, q: u, dt=1e-3)
+    errs = []
+    for K in (100.0, 1000.0):
+        tr = _chip(K=K).simulate(q0, np.zeros(3), 0.5, lambda t, q, qd: S @ u, dt=1e-3)
+        err = float(np.max(np.linalg.norm(tr.q - red.q, axis=1)))
+        assert err <= 10 * 1.0 * 9.81 / K * 0.5
+        errs.append(err)
+        late = tr.t > 0.05
+        agree = np.mean(true_sigma(tr.modes)[late] == red.sigma[late])
+        assert agree >= 0.9
+    assert errs[1] < errs[0]
