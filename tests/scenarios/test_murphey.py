@@ -1,6 +1,6 @@
 """Scenario murphey-actuator-array (Murphey 2006, §VII, Fig. 6): a short run's columns and
 sampling, the claim metrics on constructed data, and validation. The full 20 s claims do
-is registered only once its deviations have restoring witnesses (docs/scenarios/murphey-actuator-array.md)."""
+runs in tests/scenarios/test_witnesses.py (docs/scenarios/murphey-actuator-array.md)."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ def short_run():
 def test_the_papers_numbers_and_the_regime():
     """The paper's μ, start and sampling; the quasi-static stiff-loop regime: m/K ≪ the
     control period and K|ū| ≫ μN (the start command ū ≈ 2 m/s against μN ≈ 2.45 N)."""
-    assert "murphey-actuator-array" not in scenario_names()
+    assert "murphey-actuator-array" in scenario_names()
     sc = MurpheyActuatorArray()
     assert (sc.mu_s, sc.mu_d, sc.load_N) == (1.1, 1.0, 9.81)
     assert sc.mass / sc.K <= 1e-3 / sc.sim.control_rate_hz

@@ -32,7 +32,7 @@ from ..reduction.array_control import SIGMAS, group_speed_scale, kinematic_field
 from ..reduction.sigma_estimator import SigmaEstimator
 from ..sim.result import Column, Result
 from ..claims import Claim, Witness, fmt
-from .base import Scenario, SimSettings
+from .base import Scenario, SimSettings, register
 
 SOURCE = "Murphey 2006"
 FRICTIONS = ("coulomb_viscous", "coulomb", "stiction")
@@ -45,8 +45,10 @@ MODELS = ("dynamic", "reduced")
 FALL_FACTOR = 10.0
 #: "qualitatively similar": the poses of two laws never differ by more than a quarter of |q(0)|
 ALIKE_TOL = 0.25
-#: tracking bound μ_s W / K: eq. 9's steady error if one actuator held all the friction W μ_s
-TRACK_FACTOR = 1.0
+#: Fig. 6(d, h, l): the actuator's velocity lies on its command at the plot's resolution, ~1 % of
+#: the 5 m/s command range; eq. 9's steady error against all the friction, μ_s W / K = 0.011 m/s at
+#: K = 1000, is within it, at the paper's K = 10 (1.1 m/s) it is not
+TRACK_TOL = 0.05  # [m/s]
 #: Theorem 6.1's "after finite time": judged after the first third of the run (θ: π → ~0.6)
 SIGMA_SETTLE_S = 4.0
 #: σ̂ agrees with σ on at least 90 % of those samples
@@ -69,6 +71,7 @@ REACH_REASON = ("Table I's laws are singular on x ± y = 0: near those lines the
 _TITLES = {"coulomb_viscous": "viscous (Coulomb + viscous)", "coulomb": "Coulomb", "stiction": "stiction"}
 
 
+@register
 @dataclass(frozen=True)
 class MurpheyActuatorArray(Scenario):
     """The chip of Murphey 2006, §VII, from (0.5, 2, π) to the origin (module docstring).
@@ -85,6 +88,12 @@ class MurpheyActuatorArray(Scenario):
                 why="a viscous part of 300 N s/m, comparable to K, takes the viscous run's actuators off their commands"),
         Witness(TRACK, {"K": 10.0},
                 why="the paper's K = 10: K|ū| ~ μN, friction dominates eq. 9 and the actuators lag by μN/K ~ 0.3 m/s"),
+        Witness(SIGMA, {"q0": (0.5, 0.5, 0.0)}, expect="reproduced",
+                why="a start on the diagonal x = y with θ = 0: the chip moves along it, never near x + y = 0 before "
+                    "the goal, the commands do not saturate and σ does not switch, so σ̂ settles on it"),
+        Witness(REACH, {"q0": (0.5, 0.5, 0.0)}, expect="reproduced",
+                why="a start on the diagonal x = y with θ = 0: the path never meets a singular line of the law in "
+                    "use, V̇ = −V holds and |q| = 0.71 e^(−t/2) is far below 0.1 at 12 s"),
     )
     summary = "chip on an alternately orthogonal actuator array: Table I laws on an estimated σ, eq. 9, viscous / Coulomb / stiction friction"
     source = f"{SOURCE}, §VII, Table I, eqs 9-11, Fig. 6"
@@ -304,9 +313,8 @@ class MurpheyActuatorArray(Scenario):
         for name, r in dyn.items():
             e = r["v_actuator"][1:, 0] - r["v_bar_actuator"][1:, 0]
             errs[name] = float(np.sqrt(np.mean(e * e)))
-        bound = TRACK_FACTOR * self.mu_s * self.load_N / self.K
-        out.append(Claim.at_most(TRACK, max(errs.values()), bound, source=f"{SOURCE}, §VII, Fig. 6(d, h, l), eq. 9",
-                                 unit="m/s", what="RMS of v(1,1) − √2 ū(1,1), worst law (μ_s W / K)",
+        out.append(Claim.at_most(TRACK, max(errs.values()), TRACK_TOL, source=f"{SOURCE}, §VII, Fig. 6(d, h, l), eq. 9",
+                                 unit="m/s", what="RMS of v(1,1) − √2 ū(1,1), worst law",
                                  details={k: fmt(v) for k, v in errs.items()}))
         # 4. σ̂ = σ after finite time, from θ at the estimator's rate
         agree = {name: self._sigma_agreement(r) for name, r in dyn.items()}
