@@ -98,6 +98,8 @@ def test_validation():
         MurpheyActuatorArray(mu_s=0.5)
     with pytest.raises(ConfigError, match="estimator_rate_hz"):
         MurpheyActuatorArray(estimator_rate_hz=30.0)
+    with pytest.raises(ConfigError, match="log_period_s"):
+        MurpheyActuatorArray(log_period_s=0.015)
     with pytest.raises(ConfigError, match="model: expected one of"):
         MurpheyActuatorArray(model="kinematic")
     assert np.all(np.isfinite(lyapunov_control([0.5, 2.0, math.pi], 1, 1.0, 5.0)))
@@ -120,7 +122,7 @@ def test_unit_normal_load_presses_every_contact_equally_whatever_the_pose():
     N = weight.normal_forces([-0.7, 0.3, 1.0])
     assert N.sum() == pytest.approx(9.81) and np.ptp(N) > 1.0
     # and the simulation bounds the friction with it, and reaches the bound (sliding contacts)
-    short = replace(sc, friction="coulomb", mass=1.0, inertia=5.0, K=10.0, time_step_s=0.001,
+    short = replace(sc, friction="coulomb", mass=1.0, inertia=5.0, K=10.0, time_step_s=0.001, log_period_s=0.01,
                     sim=replace(sc.sim, duration=0.5))
     r = short.simulate()
     f = np.abs(r["friction_lateral"])

@@ -88,9 +88,9 @@ class MurpheyActuatorArray(Scenario):
                 why="a viscous part of 300 N s/m, comparable to K, takes the viscous run's actuators off their commands"),
         Witness(TRACK, {"K": 10.0},
                 why="the paper's K = 10: K|ū| ~ μN, friction dominates eq. 9 and the actuators lag by μN/K ~ 0.3 m/s"),
-        Witness(SIGMA, {"q0": (0.5, 0.5, 0.0)}, expect="reproduced",
-                why="a start on the diagonal x = y with θ = 0: the chip moves along it, never near x + y = 0 before "
-                    "the goal, the commands do not saturate and σ does not switch, so σ̂ settles on it"),
+        Witness(SIGMA, {"q0": (0.5, 0.5, 0.05)}, expect="reproduced",
+                why="a start near the diagonal x = y with small θ: the chip stays near it, never near x + y = 0 before "
+                    "the goal, the commands do not saturate, one contact keeps sticking and σ̂ settles on it"),
         Witness(REACH, {"q0": (0.5, 0.5, 0.0)}, expect="reproduced",
                 why="a start on the diagonal x = y with θ = 0: the path never meets a singular line of the law in "
                     "use, V̇ = −V holds and |q| = 0.71 e^(−t/2) is far below 0.1 at 12 s"),
@@ -117,7 +117,8 @@ class MurpheyActuatorArray(Scenario):
     normal_load: str = "weight"  # "weight": the contacts carry m g; "unit": each of the four presses with unit_normal_force_N
     unit_normal_force_N: float = 1.0  # [N], used only with normal_load="unit"
     lattice_cells: int = 3
-    time_step_s: float = 0.005
+    time_step_s: float = 0.01  # implicit step of the dynamic chip (quasi-static at m/K = 1e-6 s)
+    reduced_step_s: float = 0.001  # explicit midpoint step of the reduced model
     log_period_s: float = 0.01
     estimator_rate_hz: float = 10.0
     estimator_gain: float = 0.5
@@ -140,7 +141,7 @@ class MurpheyActuatorArray(Scenario):
             raise ConfigError(f"model: expected one of {list(MODELS)}, got {self.model!r}")
         if self.friction not in FRICTIONS:
             raise ConfigError(f"friction: expected one of {list(FRICTIONS)}, got {self.friction!r}")
-        for name in ("mass", "inertia", "load_N", "mu_d", "gravity", "K", "rate", "max_speed", "half_pitch", "time_step_s",
+        for name in ("mass", "inertia", "load_N", "mu_d", "gravity", "K", "rate", "max_speed", "half_pitch", "time_step_s", "reduced_step_s",
                      "log_period_s", "estimator_rate_hz"):
             positive(getattr(self, name), name)
         positive(self.viscous_F_v, "viscous_F_v", allow_zero=True)
@@ -155,6 +156,13 @@ class MurpheyActuatorArray(Scenario):
             if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
                 raise ConfigError(f"{name}: expected a period that is a whole number of time steps "
                                   f"({self.time_step_s} s), got {period} s")
+        for name, period in (("log_period_s", self.log_period_s),
+                             ("sim.control_rate_hz", 1.0 / self.sim.control_rate_hz)):
+            for step_name in ("time_step_s", "reduced_step_s"):
+                steps = period / getattr(self, step_name)
+                if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+                    raise ConfigError(f"{name}: expected a period that is a whole number of {step_name} "
+                                      f"({getattr(self, step_name)} s), got {period} s")
         ratio = self.sim.control_rate_hz / self.estimator_rate_hz
         if abs(ratio - round(ratio)) > 1e-9:
             raise ConfigError(f"estimator_rate_hz: expected a divisor of sim.control_rate_hz = {self.sim.control_rate_hz}, "
@@ -231,7 +239,8 @@ class MurpheyActuatorArray(Scenario):
         if self.model == "reduced":
             red = self.reduced_chip()
             rt = red.simulate(self.q0, self.sim.duration, lambda t, q: np.linalg.lstsq(S, command(t, q, None), rcond=None)[0],
-                              dt=self.time_step_s, control_period=T_ctl, log_every=log_every)
+                              dt=self.reduced_step_s, control_period=T_ctl,
+                              log_every=int(round(self.log_period_s / self.reduced_step_s)))
             modes = np.where(np.abs(rt.w) > 0.0, np.sign(rt.w), 0).astype(int)
             N = np.array([chip.normal_forces(q) for q in rt.q])
             modes = np.where(N > 0.0, modes, 2)
