@@ -63,11 +63,11 @@ TRACK = "actuator (1,1) tracks its command"
 SIGMA = "σ̂ = σ after finite time, from θ sampled at 10 Hz"
 SIGMA_REASON = ("Theorem 6.1 presumes σ constant and §VII that σ 'does not change very quickly'; here the true σ "
                 "changes about 100 times in 12 s (mean interval ~0.1 s, one 10 Hz sample), at every crossing "
-                "of x ± y = 0 where the commands saturate and reverse, so σ̂ (θ at 10 Hz) agrees on ~50 % of samples")
+                "of x ± y = 0 where the commands saturate and reverse, so σ̂ (θ at 10 Hz) agrees on 36-49 % of samples")
 REACH = "the chip converges to the origin as V(t) = V(0) e^(-t)"
 REACH_REASON = ("Table I's laws are singular on x ± y = 0: near those lines the command saturates at "
-                "max_speed and V̇ = −V fails; the chip is driven onto them and V stalls or grows, "
-                "so |q| after 12 s is several times the 0.1 the kinematic rate predicts")
+                "max_speed and V̇ = −V fails; the chip is driven onto them, V stalls or grows there, and "
+                "|q| after 12 s is 0.08-0.19 where V(0)e^(-t) gives 0.009")
 _TITLES = {"coulomb_viscous": "viscous (Coulomb + viscous)", "coulomb": "Coulomb", "stiction": "stiction"}
 
 
