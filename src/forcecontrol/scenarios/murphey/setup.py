@@ -15,6 +15,7 @@ docs/murphey-actuator-array.md. The reading, the thresholds' origins and the mea
 numbers: docs/scenarios/murphey-actuator-array.md.
 """
 
+
 from __future__ import annotations
 
 import math
@@ -23,52 +24,24 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
-from .._validation import as_vector, positive
-from ..environments.friction import SetValuedFriction, coulomb, coulomb_viscous, stiction
-from ..errors import ConfigError
-from ..reduction.actuator_array import ActuatorArray, ArrayTrajectory, SupportedChip, true_sigma
-from ..reduction.reduced_chip import ReducedChip
-from ..reduction.array_control import SIGMAS, group_speed_scale, kinematic_fields, lyapunov_control
-from ..reduction.sigma_estimator import SigmaEstimator
-from ..sim.result import Column, Result
-from ..claims import Claim, Witness, fmt
-from .base import Scenario, SimSettings, register
+from ..._validation import as_vector, positive
+from ...claims import Claim
+from ...environments.friction import SetValuedFriction, coulomb, coulomb_viscous, stiction
+from ...errors import ConfigError
+from ...reduction.actuator_array import ActuatorArray, ArrayTrajectory, SupportedChip, true_sigma
+from ...reduction.array_control import SIGMAS, group_speed_scale, kinematic_fields, lyapunov_control
+from ...reduction.reduced_chip import ReducedChip
+from ...reduction.sigma_estimator import SigmaEstimator
+from ...sim.result import Column, Result
+from ..base import Scenario, SimSettings, register
+from . import claims as claims_mod
+from . import figures as figures_mod
+from .claims import SOURCE
 
-SOURCE = "Murphey 2006"
 FRICTIONS = ("coulomb_viscous", "coulomb", "stiction")
 SUPPORTS = ("central", "lattice")
 NORMAL_LOADS = ("weight", "unit")
 MODELS = ("dynamic", "reduced")
-
-# -- claim thresholds (origins in docs/scenarios/murphey-actuator-array.md) ---------------------
-#: the issue's "|q| falls by at least 10x": one decade of V^½, θ likewise (π → π/10)
-FALL_FACTOR = 10.0
-#: "qualitatively similar": the poses of two laws never differ by more than a quarter of |q(0)|
-ALIKE_TOL = 0.25
-#: Fig. 6(d, h, l): the actuator's velocity lies on its command at the plot's resolution, ~1 % of
-#: the 5 m/s command range; eq. 9's steady error against all the friction, μ_s W / K = 0.011 m/s at
-#: K = 1000, is within it, at the paper's K = 10 (1.1 m/s) it is not
-TRACK_TOL = 0.05  # [m/s]
-#: Theorem 6.1's "after finite time": judged after the first third of the run (θ: π → ~0.6)
-SIGMA_SETTLE_S = 4.0
-#: σ̂ agrees with σ on at least 90 % of those samples
-SIGMA_AGREE = 0.9
-#: the kinematic loop's V(t) = V(0) e^{−t}: |q| = 3.76 e^{−t/2} is 0.1 at 7.3 s; 12 s leaves 4.7 s of lag
-REACH_TIME_S = 12.0
-REACH_TOL = 0.1
-
-CONVERGE = "θ → 0 and |q| falls by at least 10x under each friction law"
-ALIKE = "the responses are alike across the friction laws"
-TRACK = "actuator (1,1) tracks its command"
-SIGMA = "σ̂ = σ after finite time, from θ sampled at 10 Hz"
-SIGMA_REASON = ("Theorem 6.1 presumes σ constant and §VII that σ 'does not change very quickly'; here the true σ "
-                "changes about 100 times in 12 s (mean interval ~0.1 s, one 10 Hz sample), at every crossing "
-                "of x ± y = 0 where the commands saturate and reverse, so σ̂ (θ at 10 Hz) agrees on 36-49 % of samples")
-REACH = "the chip converges to the origin as V(t) = V(0) e^(-t)"
-REACH_REASON = ("Table I's laws are singular on x ± y = 0: near those lines the command saturates at "
-                "max_speed and V̇ = −V fails; the chip is driven onto them, V stalls or grows there, and "
-                "|q| after 12 s is 0.08-0.19 where V(0)e^(-t) gives 0.009")
-_TITLES = {"coulomb_viscous": "viscous (Coulomb + viscous)", "coulomb": "Coulomb", "stiction": "stiction"}
 
 
 @register
@@ -81,20 +54,7 @@ class MurpheyActuatorArray(Scenario):
 
     name = "murphey-actuator-array"
     witness_base: ClassVar[dict] = {"overlay_reduced": False}
-    witnesses: ClassVar[tuple] = (
-        Witness(CONVERGE, {"normal_load": "unit", "unit_normal_force_N": 2.45},
-                why="equal normal forces: the friction moments about the centre cancel, no contact is a pivot, θ is uncontrolled"),
-        Witness(ALIKE, {"viscous_F_v": 300.0},
-                why="a viscous part of 300 N s/m, comparable to K, takes the viscous run's actuators off their commands"),
-        Witness(TRACK, {"K": 10.0},
-                why="the paper's K = 10: K|ū| ~ μN, friction dominates eq. 9 and the actuators lag by μN/K ~ 0.3 m/s"),
-        Witness(SIGMA, {"q0": (0.5, 0.5, 0.05)}, expect="reproduced",
-                why="a start near the diagonal x = y with small θ: the chip stays near it, never near x + y = 0 before "
-                    "the goal, the commands do not saturate, one contact keeps sticking and σ̂ settles on it"),
-        Witness(REACH, {"q0": (0.5, 0.5, 0.0)}, expect="reproduced",
-                why="a start on the diagonal x = y with θ = 0: the path never meets a singular line of the law in "
-                    "use, V̇ = −V holds and |q| = 0.71 e^(−t/2) is far below 0.1 at 12 s"),
-    )
+    witnesses: ClassVar[tuple] = claims_mod.WITNESSES
     summary = "chip on an alternately orthogonal actuator array: Table I laws on an estimated σ, eq. 9, viscous / Coulomb / stiction friction"
     source = f"{SOURCE}, §VII, Table I, eqs 9-11, Fig. 6"
 
@@ -284,124 +244,15 @@ class MurpheyActuatorArray(Scenario):
                 "events": len(tr.events)}
         return Result(t=t, columns=cols, metadata=meta)
 
-    # -- claims ----------------------------------------------------------------------------
-    def _runs(self, result: Result, companions: dict[str, Result]) -> dict[str, Result]:
-        runs = {self.friction: result}
-        runs.update(companions)
-        return runs
-
+    # -- claims and figures (claims.py, figures.py) ------------------------------------------
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
-        runs = self._runs(result, companions)
-        dyn = {k: r for k, r in runs.items() if not k.startswith("reduced")}
-        q0n = float(np.linalg.norm(self.q0))
-        th0 = abs(float(self.q0[2]))
-        out = []
-        # 1. θ → 0 and |q| falls by FALL_FACTOR, each law
-        parts = []
-        for name, r in dyn.items():
-            qn = float(r["q_norm"][-1, 0])
-            th = abs(float(r["q"][-1, 2]))
-            parts.append(Claim.ratio_at_least(f"{name}: |q(0)| / |q(T)|", q0n, qn, ratio=FALL_FACTOR, source=SOURCE,
-                                              labels=("|q(0)|", "|q(T)|")))
-            parts.append(Claim.ratio_at_least(f"{name}: |θ(0)| / |θ(T)|", th0, th, ratio=FALL_FACTOR, source=SOURCE,
-                                              labels=("|θ(0)|", "|θ(T)|")))
-        out.append(Claim.all_of(CONVERGE, parts, source=f"{SOURCE}, §VII, Fig. 6"))
-        # 2. alike across the laws
-        names = list(dyn)
-        dist = {}
-        for i in range(len(names)):
-            for j in range(i + 1, len(names)):
-                a, b = dyn[names[i]], dyn[names[j]]
-                n = min(a.t.size, b.t.size)
-                dist[f"{names[i]} vs {names[j]}"] = fmt(float(np.max(np.linalg.norm(a["q"][:n] - b["q"][:n], axis=1)) / q0n))
-        worst = max((float(v) for v in dist.values()), default=math.inf)
-        out.append(Claim.at_most(ALIKE, worst, ALIKE_TOL, source=f"{SOURCE}, §VII (\"all responses are qualitatively similar\")",
-                                 what="max over t and pairs of |q_a(t) − q_b(t)| / |q(0)|", details=dist))
-        # 3. actuator (1,1) tracks its command
-        errs = {}
-        for name, r in dyn.items():
-            e = r["v_actuator"][1:, 0] - r["v_bar_actuator"][1:, 0]
-            errs[name] = float(np.sqrt(np.mean(e * e)))
-        out.append(Claim.at_most(TRACK, max(errs.values()), TRACK_TOL, source=f"{SOURCE}, §VII, Fig. 6(d, h, l), eq. 9",
-                                 unit="m/s", what="RMS of v(1,1) − √2 ū(1,1), worst law",
-                                 details={k: fmt(v) for k, v in errs.items()}))
-        # 4. σ̂ = σ after finite time, from θ at the estimator's rate
-        agree = {name: self._sigma_agreement(r) for name, r in dyn.items()}
-        worst_a = min(v["fraction"] for v in agree.values())
-        paper_sigma = Claim.at_least(SIGMA, worst_a, SIGMA_AGREE, source=f"{SOURCE}, Theorem 6.1, eq. 11, §VII",
-                                     what=f"fraction of {self.estimator_rate_hz:g} Hz samples after {SIGMA_SETTLE_S:g} s with σ̂ ≡ σ",
-                                     details={k: {kk: fmt(vv) for kk, vv in v.items()} for k, v in agree.items()})
-        out.append(Claim.deviation(paper_sigma, reason=SIGMA_REASON, evidence="docs/scenarios/murphey-actuator-array.md"))
-        # 6. strict convergence: the deviation
-        reach = {}
-        for name, r in dyn.items():
-            late = r.t >= REACH_TIME_S - 1e-9
-            reach[name] = float(np.max(r["q_norm"][late, 0])) if np.any(late) else math.inf
-        paper = Claim.at_most(REACH, max(reach.values()), REACH_TOL, source=f"{SOURCE}, §VII, Table I (V̇ = −V)",
-                              what=f"max |q(t)| for t >= {REACH_TIME_S:g} s, worst law",
-                              details={k: fmt(v) for k, v in reach.items()})
-        out.append(Claim.deviation(paper, reason=REACH_REASON, evidence="docs/scenarios/murphey-actuator-array.md"))
-        return out
+        return claims_mod.claims(self, result, companions)
 
     def _sigma_agreement(self, r: Result) -> dict:
-        """On the estimator's samples after SIGMA_SETTLE_S where the true σ is a Table I state:
-        the fraction with σ̂ = σ, σ = 1 ≡ 3 and 2 ≡ 4 counted as one state when the turning input
-        moves θ by less than the estimator's floor √E_0 in a sample (then θ cannot tell them)."""
-        t_s = np.asarray(r.metadata["estimator_samples"]["t"])
-        s_hat = np.asarray(r.metadata["estimator_samples"]["sigma_hat"])
-        idx = np.clip(np.searchsorted(r.t, t_s - 1e-9), 0, r.t.size - 1)
-        s_true = r["sigma_true"][idx, 0].astype(int)
-        u = r["u_bar"][idx]
-        T = 1.0 / self.estimator_rate_hz
-        # turning input of σ = 1, 3 is ū(−1,1), of σ = 2, 4 ū(1,1)
-        turn = np.where(np.isin(s_true, (1, 3)), u[:, 1], u[:, 0])
-        blind = 2.0 * np.abs(turn) * T <= math.sqrt(self.estimator_E_0)
-        same = (s_hat == s_true) | (blind & (s_hat % 2 == s_true % 2) & np.isin(s_hat, SIGMAS))
-        judged = (t_s >= SIGMA_SETTLE_S) & np.isin(s_true, SIGMAS)
-        n = int(np.sum(judged))
-        return {"samples": n, "fraction": float(np.mean(same[judged])) if n else 0.0,
-                "time_in_table_I": float(np.mean(np.isin(r["sigma_true"][:, 0], SIGMAS)))}
+        return claims_mod.sigma_agreement(self, r)
 
-    # -- figures ---------------------------------------------------------------------------
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
-        """Fig. 6: per friction law, the xy path, θ(t), σ(t) (true and estimated) and the
-        actuator at (1, 1) tracking its command."""
-        import matplotlib.pyplot as plt
-
-        allruns = self._runs(result, companions)
-        runs = {k: r for k, r in allruns.items() if not k.startswith("reduced")}
-        fig, axes = plt.subplots(len(runs), 4, figsize=(15, 3.2 * len(runs)), squeeze=False)
-        for row, (name, r) in zip(axes, runs.items()):
-            q = r["q"]
-            red = allruns.get(f"reduced {name}")
-            if red is not None:
-                row[0].plot(red["q"][:, 0], red["q"][:, 1], color="0.6", lw=1, label="reduced (Theorem 5.2)")
-                row[1].plot(red.t, red["q"][:, 2], color="0.6", lw=1, label="reduced")
-            row[0].plot(q[:, 0], q[:, 1], label="dynamic")
-            if red is not None:
-                row[0].legend(fontsize=7)
-            row[0].plot([q[0, 0]], [q[0, 1]], "o", ms=4)
-            row[0].plot([0.0], [0.0], "k+")
-            row[0].set_xlabel("x [m]")
-            row[0].set_ylabel(f"{_TITLES.get(name, name)}\ny [m]")
-            row[0].set_aspect("equal", adjustable="datalim")
-            row[1].plot(r.t, q[:, 2])
-            row[1].set_ylabel("θ [rad]")
-            row[2].step(r.t, r["sigma_true"][:, 0], where="post", label="true σ (0: not Table I)")
-            row[2].step(r.t, r["sigma_hat"][:, 0], where="post", ls="--", label="σ̂ (θ at 10 Hz)")
-            row[2].set_ylabel("σ")
-            row[2].legend(fontsize=7, loc="upper right")
-            row[3].plot(r.t, r["v_actuator"][:, 0], label="v (1,1)")
-            row[3].plot(r.t, r["v_bar_actuator"][:, 0], "--", label="command √2 ū(1,1)")
-            row[3].set_ylabel("[m/s]")
-            row[3].legend(fontsize=7, loc="upper right")
-            for ax in row[1:]:
-                ax.set_xlabel("t [s]")
-            for ax in row:
-                ax.grid(True, alpha=0.3)
-        fig.suptitle("Murphey 2006, Fig. 6: chip on an actuator array")
-        fig.tight_layout()
-        return {"fig6": fig}
+        return figures_mod.figures(self, result, companions)
 
 
-__all__ = ["MurpheyActuatorArray", "FRICTIONS", "SUPPORTS", "NORMAL_LOADS"]
+__all__ = ["MurpheyActuatorArray", "FRICTIONS", "SUPPORTS", "NORMAL_LOADS", "MODELS"]
