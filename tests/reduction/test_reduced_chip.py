@@ -46,8 +46,9 @@ def test_each_vertex_is_table_I_at_the_origin_and_the_heaviest_contact_sticks():
 def test_agrees_with_the_dynamic_chip_as_m_J_vanish_and_K_grows(u):
     """Open loop, constant commands from an off-centre pose, 0.5 s: the dynamic chip's pose
     tends to the reduced model's as (m, J) → 0 and K → ∞, and its sticking contact is the
-    reduced model's σ. The error bound is the friction's share of eq. 9's force, μ W / K,
-    times the time (a velocity error integrated), with a factor 10 for the transient."""
+    reduced model's σ. Bound: eq. 9's velocity error is at most the whole friction over the
+    gain, μ W / K, so the pose error after T is at most μ W T / K; and it is first order
+    in 1/K (ten times K, a tenth of the error, within a factor 2)."""
     q0 = np.array([0.3, -0.2, 0.4])
     u = np.asarray(u, float)
     arr = ActuatorArray.murphey_2x2()
@@ -58,9 +59,9 @@ def test_agrees_with_the_dynamic_chip_as_m_J_vanish_and_K_grows(u):
     for K in (100.0, 1000.0):
         tr = _chip(K=K).simulate(q0, np.zeros(3), 0.5, lambda t, q, qd: S @ u, dt=1e-3)
         err = float(np.max(np.linalg.norm(tr.q - red.q, axis=1)))
-        assert err <= 10 * 1.0 * 9.81 / K * 0.5
+        assert err <= 1.0 * 9.81 * 0.5 / K
         errs.append(err)
         late = tr.t > 0.05
         agree = np.mean(true_sigma(tr.modes)[late] == red.sigma[late])
         assert agree >= 0.9
-    assert errs[1] < errs[0]
+    assert errs[1] <= 0.2 * errs[0]
