@@ -65,3 +65,50 @@ def test_agrees_with_the_dynamic_chip_as_m_J_vanish_and_K_grows(u):
         agree = np.mean(true_sigma(tr.modes)[late] == red.sigma[late])
         assert agree >= 0.9
     assert errs[1] <= 0.2 * errs[0]
+
+
+@pytest.mark.parametrize("F_v", [0.0, 1.0, 50.0])
+def test_the_chosen_velocity_minimises_the_dissipation_potential_on_the_line(F_v):
+    """Against a brute-force scan of Σ μ N_i |s_i| + ½ F_v s_i² along the line of velocities
+    the actuators allow: the chosen point is the minimiser, and every actuator moves at its
+    command. Without a viscous part it is a vertex (one contact sticks); with a large one
+    it can lie between vertices (no contact sticks, σ = 0)."""
+    arr = ActuatorArray.murphey_2x2()
+    chip = _chip()
+    red = ReducedChip(arr, chip.normal_forces, 1.0, F_v=F_v)
+    rng = np.random.default_rng(3)
+    zero_seen = False
+    for _ in range(20):
+        q = np.array([*rng.uniform(-0.9, 0.9, 2), rng.uniform(-1, 1)])
+        u = rng.uniform(-2, 2, 2)
+        qd, sigma, s = red.velocity(q, u)
+        qd_p, d, a, b = red.velocity_line(q, u)
+        N = chip.normal_forces(q)
+        def pot(om):
+            sl = a[None, :] + np.atleast_1d(om)[:, None] * b[None, :]
+            return np.sum(N * np.abs(sl) + 0.5 * F_v * sl**2, axis=1)
+
+        om = float((qd - qd_p) @ d)
+        grid = np.linspace(om - 5.0, om + 5.0, 20001)
+        assert pot(om)[0] <= pot(grid).min() + 1e-9
+        np.testing.assert_allclose(arr.jacobians(q)[0] @ qd, np.repeat(math.sqrt(2) * u, 2)[[0, 2, 1, 3]], atol=1e-12)
+        zero_seen |= sigma == 0
+    if F_v == 0.0:
+        assert not zero_seen  # a weighted median: always a vertex
+    if F_v == 50.0:
+        assert zero_seen
+
+
+def test_stiction_keeps_the_stuck_contact_while_its_reaction_is_within_mu_s_N():
+    """With μ_s > μ_d a contact that sticks stays stuck while |λ| ≤ μ_s N, although the
+    least-dissipation vertex (computed with μ_d) is another contact; with μ_s = μ_d it moves."""
+    arr = ActuatorArray.murphey_2x2()
+    N = np.array([2.4, 2.5, 2.5, 2.5])  # contact 1 slightly lighter: not the μ_d minimiser
+    q = np.array([0.05, 0.02, 0.1])
+    u = np.array([0.3, -0.4])
+    free = ReducedChip(arr, lambda q: N, 1.0).velocity(q, u)[1]
+    assert free != 0
+    other = 1 + (free % 4)  # a neighbour of the minimiser
+    sticky = ReducedChip(arr, lambda q: N, 1.0, mu_s=5.0).velocity(q, u, stuck=other)
+    assert sticky[1] == other and sticky[2][other - 1] == 0.0
+    assert ReducedChip(arr, lambda q: N, 1.0, mu_s=1.0).velocity(q, u, stuck=other)[1] == free
