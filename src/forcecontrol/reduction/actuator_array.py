@@ -558,10 +558,10 @@ class SupportedChip:
         self._box = (array.positions.min(axis=0), array.positions.max(axis=0))
 
     def normal_forces(self, q) -> np.ndarray:
-        """(n,) N_i [N] at the chip pose q (x, y, θ): m g φ_i(x, y); with
+        """(n,) N_i [N] at the chip pose q (x, y, θ): W φ_i(x, y) (W = ``load``, m g by default); with
         ``clamp_to_supports`` the weights are taken at (x, y) clamped into the bounding box
         of the supports (the 2 × 2 array: the central cell), so that the modelled contacts
-        stay loaded, Σ N_i = m g, when the centre of mass is outside it. With a fixed
+        stay loaded, Σ N_i = W, when the centre of mass is outside it. With a fixed
         ``normal_force`` every contact carries it."""
         if self.normal_force is not None:
             return np.full(self.array.n, self.normal_force)
