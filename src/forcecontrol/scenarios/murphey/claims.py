@@ -83,9 +83,9 @@ def claims(self: "MurpheyActuatorArray", result: Result, companions: dict[str, R
     for name, r in dyn.items():
         qn = float(r["q_norm"][-1, 0])
         th = abs(float(r["q"][-1, 2]))
-        parts.append(Claim.ratio_at_least(f"{name}: |q(0)| / |q(T)|", q0n, qn, ratio=FALL_FACTOR, source=SOURCE,
+        parts.append(Claim.ratio_at_least(f"{name}, |q|", q0n, qn, ratio=FALL_FACTOR, source=SOURCE,
                                           labels=("|q(0)|", "|q(T)|")))
-        parts.append(Claim.ratio_at_least(f"{name}: |θ(0)| / |θ(T)|", th0, th, ratio=FALL_FACTOR, source=SOURCE,
+        parts.append(Claim.ratio_at_least(f"{name}, θ", th0, th, ratio=FALL_FACTOR, source=SOURCE,
                                           labels=("|θ(0)|", "|θ(T)|")))
     out.append(Claim.all_of(CONVERGE, parts, source=f"{SOURCE}, §VII, Fig. 6"))
     # 2. alike across the laws
