@@ -26,7 +26,7 @@ def short_run():
 
 def test_the_papers_numbers_and_the_regime():
     """The paper's μ, start and sampling; the quasi-static stiff-loop regime: m/K ≪ the
-    control period and K|ū| ≫ μN (the start command ū ≈ 2 m/s against μN ≈ 2.45 N)."""
+    control period and K|ū| ≫ μN (the start command |ū| = 1.8 m/s against μN ≈ 2.45 N)."""
     assert "murphey-actuator-array" in scenario_names()
     sc = MurpheyActuatorArray()
     assert (sc.mu_s, sc.mu_d, sc.load_N) == (1.1, 1.0, 9.81)
