@@ -89,8 +89,6 @@ class Claim:
     overridden: bool = False
 
     def __post_init__(self) -> None:
-        if isinstance(self.status, (bool, np.bool_)):  # transitional: Claim(name, holds, ...)
-            object.__setattr__(self, "status", REPRODUCED if self.status else FAILS)
         if self.status not in STATUSES:
             raise ValueError(f"claim status: expected one of {STATUSES}, got {self.status!r}")
         if self.status == DEVIATES and not self.reason:
