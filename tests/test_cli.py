@@ -377,6 +377,7 @@ def test_bad_paths_sizes_and_configs_are_one_line_exit_2(tmp_path):
         (("run", PLANAR, "--set", "sim.duration=1e30"), "sim.duration: duration × control_rate_hz: expected at most"),
         (("run", PLANAR, "--set", "sim.control_rate_hz=1e300"), "sim.control_rate_hz: duration × control_rate_hz"),
         (("run", PLANAR, "--set", "sim.substeps=1000000000"), "sim.substeps: expected 'auto' or a whole number from 1"),
+        (("run", "demo-impedance-panda", "--set", "q0=hello"), "q0: expected a vector of 7 numbers, got 'hello'"),
         (("compare", PLANAR, "--out", str(a_file)), "--out: expected a directory"),
         (("sweep", PLANAR, "--values", "seed=0,1", "--out", str(a_file)), "--out: expected a directory"),
     ]

@@ -10,7 +10,7 @@ from typing import Any
 import control as ct
 import numpy as np
 
-from .._validation import gain_matrix, positive, unit_vector
+from .._validation import as_vector, gain_matrix, positive, unit_vector
 from ..claims import Witness
 from ..control import ImpedanceControl
 from ..environments import KelvinVoigt, PlaneContact
@@ -138,7 +138,7 @@ class _ImpedanceContactTask(Scenario):
     def _geometry(self):
         """(robot, q0, p0, R0, n, x_s, p_target) of the task."""
         robot = self.robot()
-        q0 = robot.q_home if self.q0 is None else np.asarray(self.q0, dtype=float)
+        q0 = robot.q_home if self.q0 is None else as_vector(self.q0, robot.nq, "q0")
         fs = robot.frame_state(q0, np.zeros(robot.nq), self.frame)
         n = unit_vector(self.surface.normal, "surface.normal")
         x_s = fs.p + self.surface.offset_m * n
