@@ -170,3 +170,31 @@ def test_result_files_round_trip_and_are_never_overwritten(tmp_path):
         r.to_npz(tmp_path / "r.npz")
     with pytest.raises(ConfigError, match="already exists"):
         r.plot(tmp_path / "r.csv")
+
+
+class LateInternal(SineTorque):
+    """Adds an internal ``late`` only from t = 0.1 s on."""
+
+    def compute(self, t, obs, ref):
+        if t >= 0.1:
+            self.internals["late"] = np.array([1.0, 2.0])
+        return super().compute(t, obs, ref)
+
+
+def test_internal_first_logged_late_is_zero_before_and_noise_does_not_depend_on_what_is_logged():
+    arm = PlanarArm([0.5, 0.4], [1.0, 0.8], com=[0.25, 0.2], inertias=[0.02, 0.01])
+
+    def run(log_frames):
+        return simulate(SimulationSetup(
+            plant=Plant(arm), controller=LateInternal(arm, [1.0, 0.5], 2.0),
+            reference=ReferenceGenerator(ReferencePlan()), q0=[0.2, 0.9], duration=0.2, control_rate_hz=1000.0,
+            integrator="rk4", substeps=1, seed=3, log_frames=log_frames,
+            accelerometers=[AccelerometerSpec("acc", "tip", noise_std=0.1)],
+        ))
+
+    r = run(())
+    late = r["ctrl.late"]
+    before = r.t < 0.1 - 1e-12
+    assert np.all(late[before] == 0.0) and np.all(late[~before] == [1.0, 2.0])
+    # one noise stream per sensor, spawned from the seed: logging a frame changes no reading
+    np.testing.assert_array_equal(run(("tip", "link1"))["a_meas_acc"], r["a_meas_acc"])

@@ -11,14 +11,15 @@ import numpy as np
 
 from .._validation import as_vector, positive
 from ..control.base import Controller
-from ..control.signals import Observation, Reference
+from ..control.signals import Reference
 from ..environments.base import Contact, RigidConstraint
 from ..errors import ConfigError, SafetyStop, SimulationDiverged
-from ..spatial import quat_from_matrix, transport_wrench
 from .actuators import Actuators, ActuatorSpec
 from .plant import INTEGRATORS, Plant, Terms
-from .result import Column, Result
-from .sensors import Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, ForceSensor, ForceSensorSpec
+from .result import Result
+from .run_log import RunLog, logged_columns
+from .sensor_bank import SensorBank
+from .sensors import AccelerometerSpec, EncoderSpec, ForceSensorSpec
 
 #: target ω·dt of the fastest contact mode, per integrator: well inside stability (2 for
 #: semi-implicit Euler, 2.8 for RK4), and small enough that a contact transient agrees with a
@@ -128,8 +129,43 @@ def choose_substeps(plant: Plant, q0: np.ndarray, dt: float, integrator: str) ->
     return need
 
 
+class _SubstepSchedule:
+    """Physics steps per control step: the base number (given, or :func:`choose_substeps`),
+    raised with ``"auto"`` at each control step so that no joint turns more than the
+    integrator's ω·dt target in one physics step."""
+
+    def __init__(self, plant: Plant, q0: np.ndarray, dt: float, integrator: str, substeps: int | str) -> None:
+        self.auto = substeps == "auto"
+        if self.auto:
+            base = choose_substeps(plant, q0, dt, integrator)
+        elif isinstance(substeps, int) and not isinstance(substeps, bool) and substeps >= 1:
+            base = substeps
+        else:
+            raise ConfigError(f"sim.substeps: expected 'auto' or a whole number >= 1, got {substeps!r}")
+        self.plant, self.dt, self.integrator = plant, dt, integrator
+        self.base = self.n = self.most = base
+        self.dt_phys = dt / base
+        plant.set_step(self.dt_phys, integrator)
+
+    def update(self, qd: np.ndarray) -> None:
+        """Re-plan for the joint speeds q̇ [rad/s] at the start of a control step."""
+        if not self.auto:
+            return
+        need = max(self.base, min(_velocity_substeps(max(map(abs, qd.tolist())), self.dt, self.integrator),
+                                  _MAX_SUBSTEPS))
+        if need != self.n:
+            self.n, self.dt_phys = need, self.dt / need
+            self.plant.set_step(self.dt_phys, self.integrator)
+            self.most = max(self.most, need)
+
+
 def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = None) -> Result:
     """Run ``setup`` and return its :class:`Result`.
+
+    Every control step: the plant's torque-independent terms at (q, q̇, t), the constraint
+    wrenches (and q̈, for accelerometers and constraints), the checks of the forces, the
+    sensors' readings, the reference, the controller's command, the log's row; then the
+    actuators and the physics over the substeps.
 
     A :class:`~forcecontrol.errors.SafetyStop` raised by the controller's step (or by the
     plant's contact-force bound, ``setup.contact_force_stop``) ends the run: the Result
@@ -145,8 +181,65 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     :data:`MEMORY_BUDGET_BYTES` it is refused (ConfigError naming sim.duration and
     sim.control_rate_hz). ``progress(fraction)`` is called about a hundred times.
     """
-    plant, ctrl, robot = setup.plant, setup.controller, setup.plant.robot
-    n = robot.nq
+    plant, ctrl = setup.plant, setup.controller
+    integrator, dt, steps = _check_run(setup)
+    q = as_vector(setup.q0, plant.robot.nq, "sim.q0")
+    qd = np.zeros(plant.robot.nq) if setup.qd0 is None else as_vector(setup.qd0, plant.robot.nq, "sim.qd0")
+    schedule = _SubstepSchedule(plant, q, dt, integrator, setup.substeps)
+    plant.reset()
+    sensors = SensorBank(plant, setup.encoders, setup.force_sensors, setup.accelerometers, dt, setup.seed)
+    actuators = Actuators(setup.actuators, plant.robot.nq, plant.robot.tau_limits, dt)
+    frames = plant.robot.check_frames(dict.fromkeys(sensors.frames + list(setup.log_frames)))
+    log = RunLog(plant, steps, dt, setup.log_frames, [s.name for s in setup.force_sensors],
+                 [s.name for s in setup.accelerometers])
+    tau_applied = np.zeros(plant.robot.nq) if setup.tau0 is None else as_vector(setup.tau0, plant.robot.nq, "sim.tau0")
+    actuators.reset(tau_applied)
+    need_accelerations = sensors.needs_accelerations or bool(plant.constraints)
+    force_stop = math.inf if setup.contact_force_stop is None else setup.contact_force_stop
+    report_every = max(1, steps // 100)
+    stop: dict[str, Any] | None = None
+    try:
+        for k in range(steps):
+            t = k * dt
+            schedule.update(qd)
+            terms = plant.terms(q, qd, t, frames)
+            qdd, cw = _accelerations(plant, terms, tau_applied) if need_accelerations else (None, _NO_CONSTRAINTS)
+            _check_forces(t, terms.wrenches, cw, setup.force_limit, force_stop, plant)
+            obs = sensors.measure(t, q, qd, terms, cw, qdd)
+            if k == 0:
+                ctrl.reset(obs)
+            ref = setup.reference(t)
+            tau_cmd = ctrl.step(t, obs, ref)
+            log.record(k, q, qd, tau_cmd, tau_applied, ref, terms, cw, obs, ctrl.internals)
+            actuators.command(tau_cmd)
+            first: Terms | None = terms  # the first physics step reuses the terms at t_k
+            for j in range(schedule.n):
+                tau_applied = actuators.advance(schedule.dt_phys)
+                q, qd = plant.step(integrator, q, qd, t + j * schedule.dt_phys, schedule.dt_phys, tau_applied, first)
+                first = None
+            _check_state(t + dt, q, qd, setup.velocity_limit)
+            if progress is not None and (k % report_every == 0 or k == steps - 1):
+                progress((k + 1) / steps)
+    except SafetyStop as exc:  # the controller's (or the plant's) safe stop ends the run
+        stop = {"time": exc.time, "cause": exc.cause, "kind": "safety-stop"}
+    except SimulationDiverged as exc:
+        exc.partial = log.result({"time": exc.time, "cause": str(exc), "kind": "diverged"},
+                                 _metadata(setup, schedule, integrator), ctrl)
+        raise
+    return log.result(stop, _metadata(setup, schedule, integrator), ctrl)
+
+
+def _accelerations(plant: Plant, terms: Terms, tau_applied: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """q̈ [rad/s²] at t_k under the torque being applied, and the constraint wrenches
+    (m, 6) in W from the multipliers λ of that solve (for accelerometers and constraints)."""
+    qdd, lam = plant.solve(terms, tau_applied)
+    return qdd, plant.constraint_wrenches(terms, lam)
+
+
+def _check_run(setup: SimulationSetup) -> tuple[str, float, int]:
+    """The integrator, the control period [s] and the number of control steps of
+    ``setup``, each field validated, and the run's logs sized against the memory budget."""
+    plant = setup.plant
     if setup.integrator not in INTEGRATOR_CHOICES:
         raise ConfigError(f"sim.integrator: expected one of {list(INTEGRATOR_CHOICES)}, got {setup.integrator!r}")
     integrator = choose_integrator(plant) if setup.integrator == "auto" else setup.integrator
@@ -156,10 +249,11 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
         raise ConfigError(f"sim.seed: expected a whole number >= 0, got {setup.seed!r}")
     positive(setup.velocity_limit, "sim.velocity_limit")
     positive(setup.force_limit, "sim.force_limit")
-    force_stop = math.inf if setup.contact_force_stop is None else positive(setup.contact_force_stop,
-                                                                             "sim.contact_force_stop")
+    if setup.contact_force_stop is not None:
+        positive(setup.contact_force_stop, "sim.contact_force_stop")
     dt = 1.0 / rate
-    columns = _logged_columns(setup, n)
+    columns = logged_columns(plant, plant.robot.nq, setup.log_frames, len(tuple(setup.force_sensors)),
+                             len(tuple(setup.accelerometers)), setup.controller.internals)
     size = duration * rate * columns * 8.0  # [bytes], as a float: sized before any integer is made of it
     if not size <= MEMORY_BUDGET_BYTES:
         raise ConfigError(
@@ -171,173 +265,31 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     steps = int(round(duration * rate))
     if steps < 1:
         raise ConfigError(f"sim.duration: expected at least one control period ({dt} s), got {duration}")
-    q = as_vector(setup.q0, n, "sim.q0")
-    qd = np.zeros(n) if setup.qd0 is None else as_vector(setup.qd0, n, "sim.qd0")
-    auto = setup.substeps == "auto"
-    if auto:
-        substeps = choose_substeps(plant, q, dt, integrator)
-    elif isinstance(setup.substeps, int) and not isinstance(setup.substeps, bool) and setup.substeps >= 1:
-        substeps = setup.substeps
-    else:
-        raise ConfigError(f"sim.substeps: expected 'auto' or a whole number >= 1, got {setup.substeps!r}")
-    base_substeps = n_sub = substeps
-    most_substeps = substeps
-    dt_phys = dt / substeps
-    plant.set_step(dt_phys, integrator)
-    plant.reset()
-
-    seeds = np.random.SeedSequence(setup.seed).spawn(1 + len(setup.force_sensors) + len(setup.accelerometers))
-    encoders = Encoders(setup.encoders, np.random.default_rng(seeds[0]))
-    fts = [ForceSensor(s, dt, np.random.default_rng(seeds[1 + i])) for i, s in enumerate(setup.force_sensors)]
-    accs = [
-        Accelerometer(s, dt, np.random.default_rng(seeds[1 + len(fts) + i])) for i, s in enumerate(setup.accelerometers)
-    ]
-    names = {s.name for s in setup.force_sensors} | {s.name for s in setup.accelerometers}
-    if len(names) != len(setup.force_sensors) + len(setup.accelerometers):
-        raise ConfigError("sensors: sensor names must be unique")
-    sources = {c.name: (c.frame, i, "contact") for i, c in enumerate(plant.contacts)}
-    sources.update({c.name: (c.frame, i, "constraint") for i, c in enumerate(plant.constraints)})
-    ft_sources = []
-    for s in setup.force_sensors:
-        chosen = s.contacts if s.contacts is not None else tuple(k for k, v in sources.items() if v[0] == s.frame)
-        for key in chosen:
-            if key not in sources:
-                raise ConfigError(f"sensors.{s.name}.contacts: {key!r} is not a contact; have {sorted(sources)}")
-        ft_sources.append(tuple(sources[k] for k in chosen))
-    actuators = Actuators(setup.actuators, n, robot.tau_limits, dt)
-    extra_frames = robot.check_frames(
-        dict.fromkeys([s.frame for s in setup.force_sensors] + [s.frame for s in setup.accelerometers] + list(setup.log_frames))
-    )
-
-    # -- logs ---------------------------------------------------------------------------
-    T = steps
-    log_t = np.arange(T) * dt
-    log = {
-        "q": np.zeros((T, n)),
-        "qd": np.zeros((T, n)),
-        "tau_cmd": np.zeros((T, n)),
-        "tau_applied": np.zeros((T, n)),
-        "p_d": np.zeros((T, 3)),
-        "h_d": np.zeros((T, 6)),
-    }
-    for f in setup.log_frames:
-        log[f"p_{f}"] = np.zeros((T, 3))
-        log[f"quat_{f}"] = np.zeros((T, 4))
-    for c in plant.contacts:
-        log[f"h_true_{c.name}"] = np.zeros((T, 6))
-    for rc in plant.constraints:
-        log[f"h_true_{rc.name}"] = np.zeros((T, 6))
-        log[f"phi_{rc.name}"] = np.zeros((T, rc.rows))
-    for s in setup.force_sensors:
-        log[f"h_meas_{s.name}"] = np.zeros((T, 6))
-    for sa in setup.accelerometers:
-        log[f"a_meas_{sa.name}"] = np.zeros((T, 3))
-    internals: dict[str, list[np.ndarray]] = {}
-
-    tau_applied = np.zeros(n) if setup.tau0 is None else as_vector(setup.tau0, n, "sim.tau0")
-    actuators.reset(tau_applied)
-    need_accelerations = bool(accs) or bool(plant.constraints)
-    report_every = max(1, T // 100)
-    logged = 0  # rows of the logs filled
-    stop: dict[str, Any] | None = None
-    try:
-        for k in range(T):
-            t = k * dt
-            if auto:  # no joint turns more than the ω·dt target in one physics step
-                need = max(base_substeps, min(_velocity_substeps(max(map(abs, qd.tolist())), dt, integrator), _MAX_SUBSTEPS))
-                if need != n_sub:
-                    n_sub, dt_phys = need, dt / need
-                    plant.set_step(dt_phys, integrator)
-                    most_substeps = max(most_substeps, need)
-            terms = plant.terms(q, qd, t, extra_frames)
-            st = terms.state
-            if need_accelerations:  # q̈ at t_k under the torque being applied: accelerometers, λ
-                qdd, lam = plant.solve(terms, tau_applied)
-                cw = plant.constraint_wrenches(terms, lam)
-            else:
-                cw = _NO_CONSTRAINTS
-            _check_finite(t, terms.wrenches, cw, setup.force_limit, plant)
-            if force_stop < math.inf:
-                _check_force_stop(t, terms.wrenches, cw, force_stop, plant)
-
-            # sensors
-            qm, qdm = encoders.measure(q, qd)
-            wrenches = {}
-            for spec, sensor, srcs in zip(setup.force_sensors, fts, ft_sources):
-                fs = st.frames[spec.frame]
-                total = np.zeros(6)
-                for frame, i, kind in srcs:
-                    w = terms.wrenches[i] if kind == "contact" else cw[i]
-                    total += transport_wrench(w, st.frames[frame].p - fs.p) if frame != spec.frame else w
-                wrenches[spec.name] = sensor.measure(total, fs.R)
-            accels = {}
-            for acc_spec, acc in zip(setup.accelerometers, accs):
-                fs = st.frames[acc_spec.frame]
-                accels[acc_spec.name] = acc.measure(fs.J[:3] @ qdd + fs.Jdqd[:3])
-            obs = Observation(t=t, q=qm, qd=qdm, wrenches=wrenches, accelerations=accels)
-            if k == 0:
-                ctrl.reset(obs)
-            ref = setup.reference(t)
-            tau_cmd = ctrl.step(t, obs, ref)
-
-            # log the instant
-            log["q"][k], log["qd"][k] = q, qd
-            log["tau_cmd"][k], log["tau_applied"][k] = tau_cmd, tau_applied
-            log["p_d"][k], log["h_d"][k] = ref.p_d, ref.h_d
-            for f in setup.log_frames:
-                log[f"p_{f}"][k] = st.frames[f].p
-                log[f"quat_{f}"][k] = quat_from_matrix(st.frames[f].R)
-            for i, c in enumerate(plant.contacts):
-                log[f"h_true_{c.name}"][k] = terms.wrenches[i]
-            for i, rc in enumerate(plant.constraints):
-                log[f"h_true_{rc.name}"][k] = cw[i]
-            if plant.constraints:
-                j = 0
-                for rc in plant.constraints:
-                    log[f"phi_{rc.name}"][k] = terms.phi[j : j + rc.rows]
-                    j += rc.rows
-            for name, w in wrenches.items():
-                log[f"h_meas_{name}"][k] = w
-            for name, a in accels.items():
-                log[f"a_meas_{name}"][k] = a
-            for name, val in ctrl.internals.items():
-                internals.setdefault(name, [np.zeros_like(np.atleast_1d(val))] * k).append(np.array(val, dtype=float).ravel())
-            logged = k + 1
-
-            # actuators and physics
-            actuators.command(tau_cmd)
-            first: Terms | None = terms
-            for j in range(n_sub):
-                tau_applied = actuators.advance(dt_phys)
-                tj = t + j * dt_phys
-                q, qd = plant.step(integrator, q, qd, tj, dt_phys, tau_applied, first)
-                first = None
-            _check_state(t + dt, q, qd, setup.velocity_limit)
-            if progress is not None and (k % report_every == 0 or k == T - 1):
-                progress((k + 1) / T)
-    except SafetyStop as exc:  # the controller's (or the plant's) safe stop ends the run
-        stop = {"time": exc.time, "cause": exc.cause, "kind": "safety-stop"}
-    except SimulationDiverged as exc:
-        exc.partial = _assemble(log, log_t, internals, logged, {"time": exc.time, "cause": str(exc), "kind": "diverged"},
-                                plant, setup, ctrl, dict(control_rate_hz=rate, substeps=substeps,
-                                                         substeps_max=most_substeps, integrator=integrator))
-        raise
-    return _assemble(log, log_t, internals, logged, stop, plant, setup, ctrl,
-                     dict(control_rate_hz=rate, substeps=substeps, substeps_max=most_substeps, integrator=integrator))
+    return integrator, dt, steps
 
 
-def _logged_columns(setup: SimulationSetup, n: int) -> int:
-    """The number of float columns the run logs (t, q, q̇, τ's, references, frames,
-    contacts, sensors and the controller's internals as they are before the run)."""
+def _metadata(setup: SimulationSetup, schedule: _SubstepSchedule, integrator: str) -> dict[str, Any]:
+    """The run's metadata: the setup's own, then how it was integrated and what ran."""
     plant = setup.plant
-    cols = 1 + 4 * n + 3 + 6 + 7 * len(tuple(setup.log_frames)) + 6 * len(plant.contacts)
-    cols += sum(6 + c.rows for c in plant.constraints) + 6 * len(tuple(setup.force_sensors))
-    cols += 3 * len(tuple(setup.accelerometers))
-    try:
-        cols += sum(int(np.size(v)) for v in setup.controller.internals.values())
-    except Exception:  # noqa: BLE001 - an estimate: a controller's internals before reset may not exist
-        pass
-    return cols
+    meta = dict(setup.metadata)
+    meta.update(
+        {
+            "control_rate_hz": float(setup.control_rate_hz),
+            "substeps": schedule.base,
+            "substeps_max": schedule.most,
+            "integrator": integrator,
+            "integrator_requested": setup.integrator,
+            "seed": setup.seed,
+            "controller": setup.controller.name,
+            "robot": plant.robot.name,
+            "contacts": [c.name for c in plant.contacts] + [c.name for c in plant.constraints],
+            "joint_friction": plant.joint_friction_metadata(),
+            "force_sensors": [s.name for s in setup.force_sensors],
+            "log_frames": list(setup.log_frames),
+            "versions": _versions(),
+        }
+    )
+    return meta
 
 
 def _bytes(size: float) -> str:
@@ -347,80 +299,6 @@ def _bytes(size: float) -> str:
         if size >= scale:
             return f"{size / scale:.3g} {unit}"
     return f"{size:g} B"
-
-
-def _assemble(log: dict, log_t: np.ndarray, internals: dict, rows: int, stop: dict | None, plant: Plant,
-              setup: SimulationSetup, ctrl: Controller, plan: dict) -> Result:
-    """The Result of the first ``rows`` control instants (all of them for a complete run),
-    with ``stop`` (None, or the event that ended the run)."""
-    robot = plant.robot
-    part = log if rows == len(log_t) else {name: values[:rows] for name, values in log.items()}
-    cols = _columns(part, robot, plant, setup)
-    for name, vals in internals.items():
-        vals = vals[:rows]
-        width = max((r.size for r in vals), default=0)
-        arr = np.zeros((rows, width))
-        for i, r in enumerate(vals):
-            arr[i, : r.size] = r
-        cols[f"ctrl.{name}"] = Column(arr, "", tuple(str(i) for i in range(width)))
-    meta = dict(setup.metadata)
-    meta.update(
-        {
-            "control_rate_hz": plan["control_rate_hz"],
-            "substeps": plan["substeps"],
-            "substeps_max": plan["substeps_max"],
-            "integrator": plan["integrator"],
-            "integrator_requested": setup.integrator,
-            "seed": setup.seed,
-            "controller": ctrl.name,
-            "robot": robot.name,
-            "contacts": [c.name for c in plant.contacts] + [c.name for c in plant.constraints],
-            "joint_friction": plant.joint_friction_metadata(),
-            "joint_limits": plant.joint_limit_metadata(part["q"]),
-            "force_sensors": [s.name for s in setup.force_sensors],
-            "log_frames": list(setup.log_frames),
-            "versions": _versions(),
-        }
-    )
-    safety = getattr(ctrl, "safety", None)
-    if safety is not None and callable(getattr(safety, "report", None)):
-        meta["safety"] = safety.report()
-    if stop is not None:
-        meta["stop"] = dict(stop)
-    return Result(t=log_t[:rows], columns=cols, metadata=meta, stop=None if stop is None else dict(stop))
-
-
-def _columns(log: dict, robot, plant: Plant, setup: SimulationSetup) -> dict[str, Column]:
-    n = robot.nq
-    joints = tuple(f"q{i + 1}" for i in range(n))
-    xyz = ("x", "y", "z")
-    wrench = ("fx", "fy", "fz", "mx", "my", "mz")
-    units = {
-        "q": ("rad", joints),
-        "qd": ("rad/s", joints),
-        "tau_cmd": ("N m", joints),
-        "tau_applied": ("N m", joints),
-        "p_d": ("m", xyz),
-        "h_d": ("N, N m", wrench),
-    }
-    cols = {}
-    for name, values in log.items():
-        if name in units:
-            unit, labels = units[name]
-        elif name.startswith("p_"):
-            unit, labels = "m", xyz
-        elif name.startswith("quat_"):
-            unit, labels = "1", ("w", "x", "y", "z")
-        elif name.startswith("h_"):
-            unit, labels = "N, N m", wrench
-        elif name.startswith("a_meas_"):
-            unit, labels = "m/s^2", xyz
-        elif name.startswith("phi_"):
-            unit, labels = "m", tuple(str(i) for i in range(values.shape[1]))
-        else:  # pragma: no cover - every logged name is listed above
-            raise AssertionError(name)
-        cols[name] = Column(values, unit, labels)
-    return cols
 
 
 def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
@@ -435,6 +313,14 @@ def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
     if np.any(big):
         j = int(np.flatnonzero(big)[0])
         raise SimulationDiverged(t, f"qd[{j}]", f"|q̇| = {abs(qd[j]):.3g} rad/s exceeds {vmax:g} rad/s")
+
+
+def _check_forces(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, fstop: float, plant: Plant) -> None:
+    """Every contact's and constraint's wrench finite and below ``fmax`` [N] (else the run
+    diverged), then below the hard bound ``fstop`` [N] (else a safety stop)."""
+    _check_finite(t, wrenches, cw, fmax, plant)
+    if fstop < math.inf:
+        _check_force_stop(t, wrenches, cw, fstop, plant)
 
 
 def _check_force_stop(t: float, wrenches: np.ndarray, cw: np.ndarray, fstop: float, plant: Plant) -> None:

@@ -1,0 +1,147 @@
+"""The record of a run: one row per control instant, allocated before the run, assembled
+into a :class:`~forcecontrol.sim.result.Result` (whole, or up to the event that ended it)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
+
+import numpy as np
+
+from ..control.signals import Observation, Reference
+from ..spatial import quat_from_matrix
+from .result import Column, Result
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..control.base import Controller
+    from .plant import Plant, Terms
+
+_JOINT_UNITS = {"q": "rad", "qd": "rad/s", "tau_cmd": "N m", "tau_applied": "N m"}
+_XYZ = ("x", "y", "z")
+_WRENCH = ("fx", "fy", "fz", "mx", "my", "mz")
+
+
+def logged_columns(plant: "Plant", n: int, log_frames: Sequence[str], force_sensors: int, accelerometers: int,
+                   internals: Mapping[str, Any]) -> int:
+    """The number of float columns a run logs: t, q, q̇, the two torques, the references,
+    each logged frame's position and quaternion, each contact's and constraint's wrench
+    (and violation), each sensor's reading and the controller's internals (as they are
+    before the run)."""
+    cols = 1 + 4 * n + 3 + 6 + 7 * len(tuple(log_frames)) + 6 * len(plant.contacts)
+    cols += sum(6 + c.rows for c in plant.constraints) + 6 * force_sensors + 3 * accelerometers
+    try:
+        cols += sum(int(np.size(v)) for v in internals.values())
+    except Exception:  # noqa: BLE001 - an estimate: a controller's internals before reset may not exist
+        pass
+    return cols
+
+
+class RunLog:
+    """Preallocated logs of ``steps`` control instants of period ``dt`` [s].
+
+    Columns: q, qd, tau_cmd (the controller's command), tau_applied (the actuators' output
+    during the step that follows), p_d and h_d (the reference), ``p_<f>``/``quat_<f>`` of
+    each frame of ``log_frames`` (in W), ``h_true_<c>`` of each contact and constraint (the
+    wrench the robot exerts, in W), ``phi_<c>`` (a constraint's violation), ``h_meas_<s>``
+    and ``a_meas_<s>`` (the sensors' readings) and ``ctrl.<name>`` (the controller's
+    internals, zero-padded before a name first appears).
+    """
+
+    def __init__(self, plant: "Plant", steps: int, dt: float, log_frames: Sequence[str],
+                 force_sensors: Sequence[str], accelerometers: Sequence[str]) -> None:
+        n = plant.robot.nq
+        self.plant = plant
+        self.t = np.arange(steps) * dt
+        self.log_frames = tuple(log_frames)
+        self.rows = 0  # rows filled
+        log = {name: np.zeros((steps, n)) for name in _JOINT_UNITS}
+        log["p_d"], log["h_d"] = np.zeros((steps, 3)), np.zeros((steps, 6))
+        for f in self.log_frames:
+            log[f"p_{f}"], log[f"quat_{f}"] = np.zeros((steps, 3)), np.zeros((steps, 4))
+        for c in plant.contacts:
+            log[f"h_true_{c.name}"] = np.zeros((steps, 6))
+        for rc in plant.constraints:
+            log[f"h_true_{rc.name}"] = np.zeros((steps, 6))
+            log[f"phi_{rc.name}"] = np.zeros((steps, rc.rows))
+        for s in force_sensors:
+            log[f"h_meas_{s}"] = np.zeros((steps, 6))
+        for s in accelerometers:
+            log[f"a_meas_{s}"] = np.zeros((steps, 3))
+        self.log = log
+        self.internals: dict[str, list[np.ndarray]] = {}
+
+    def record(self, k: int, q: np.ndarray, qd: np.ndarray, tau_cmd: np.ndarray, tau_applied: np.ndarray,
+               ref: Reference, terms: "Terms", constraint_wrenches: np.ndarray, obs: Observation,
+               internals: Mapping[str, Any]) -> None:
+        """Row ``k``: the true state, the torques, the reference, the frames, the true
+        wrenches, the readings and the controller's internals at that instant."""
+        log, st, plant = self.log, terms.state, self.plant
+        log["q"][k], log["qd"][k] = q, qd
+        log["tau_cmd"][k], log["tau_applied"][k] = tau_cmd, tau_applied
+        log["p_d"][k], log["h_d"][k] = ref.p_d, ref.h_d
+        for f in self.log_frames:
+            log[f"p_{f}"][k] = st.frames[f].p
+            log[f"quat_{f}"][k] = quat_from_matrix(st.frames[f].R)
+        for i, c in enumerate(plant.contacts):
+            log[f"h_true_{c.name}"][k] = terms.wrenches[i]
+        j = 0
+        for i, rc in enumerate(plant.constraints):
+            log[f"h_true_{rc.name}"][k] = constraint_wrenches[i]
+            log[f"phi_{rc.name}"][k] = terms.phi[j : j + rc.rows]
+            j += rc.rows
+        for name, w in obs.wrenches.items():
+            log[f"h_meas_{name}"][k] = w
+        for name, a in obs.accelerations.items():
+            log[f"a_meas_{name}"][k] = a
+        for name, val in internals.items():
+            self.internals.setdefault(name, [np.zeros_like(np.atleast_1d(val))] * k).append(
+                np.array(val, dtype=float).ravel())
+        self.rows = k + 1
+
+    def result(self, stop: dict | None, metadata: dict[str, Any], ctrl: "Controller") -> Result:
+        """The Result of the rows filled (all of them for a complete run) with ``stop``
+        (None, or the event that ended the run) and ``metadata`` (the run's, completed here
+        with the joint limits' record and the controller's safety report)."""
+        rows, plant = self.rows, self.plant
+        part = self.log if rows == len(self.t) else {name: values[:rows] for name, values in self.log.items()}
+        cols = _columns(part, plant.robot.nq)
+        for name, vals in self.internals.items():
+            vals = vals[:rows]
+            width = max((r.size for r in vals), default=0)
+            arr = np.zeros((rows, width))
+            for i, r in enumerate(vals):
+                arr[i, : r.size] = r
+            cols[f"ctrl.{name}"] = Column(arr, "", tuple(str(i) for i in range(width)))
+        meta = dict(metadata)
+        meta["joint_limits"] = plant.joint_limit_metadata(part["q"])
+        safety = getattr(ctrl, "safety", None)
+        if safety is not None and callable(getattr(safety, "report", None)):
+            meta["safety"] = safety.report()
+        if stop is not None:
+            meta["stop"] = dict(stop)
+        return Result(t=self.t[:rows], columns=cols, metadata=meta, stop=None if stop is None else dict(stop))
+
+
+def _columns(log: dict[str, np.ndarray], n: int) -> dict[str, Column]:
+    """Each log as a Column with its unit and component labels."""
+    joints = tuple(f"q{i + 1}" for i in range(n))
+    cols = {}
+    for name, values in log.items():
+        if name in _JOINT_UNITS:
+            unit, labels = _JOINT_UNITS[name], joints
+        elif name.startswith("p_"):
+            unit, labels = "m", _XYZ
+        elif name.startswith("quat_"):
+            unit, labels = "1", ("w", "x", "y", "z")
+        elif name.startswith("h_"):
+            unit, labels = "N, N m", _WRENCH
+        elif name.startswith("a_meas_"):
+            unit, labels = "m/s^2", _XYZ
+        elif name.startswith("phi_"):
+            unit, labels = "m", tuple(str(i) for i in range(values.shape[1]))
+        else:  # pragma: no cover - every logged name is listed above
+            raise AssertionError(name)
+        cols[name] = Column(values, unit, labels)
+    return cols
+
+
+__all__ = ["RunLog", "logged_columns"]

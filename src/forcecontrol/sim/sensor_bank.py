@@ -1,0 +1,92 @@
+"""The robot's sensors read together at one control instant: encoders, force/torque
+sensors (each summing the contacts it feels, carried to its frame) and accelerometers."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from ..control.signals import Observation
+from ..errors import ConfigError
+from ..spatial import transport_wrench
+from .sensors import Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, ForceSensor, ForceSensorSpec
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .plant import Plant, Terms
+
+
+class SensorBank:
+    """Every sensor of a run, seeded from one seed.
+
+    The noise streams are spawned from ``seed`` in a fixed order (encoders, then each
+    force sensor, then each accelerometer), so a run is reproduced by its seed whatever
+    else it logs. A force sensor feels the contacts and rigid constraints it names (by
+    default every one acting at its frame), their wrenches carried to its origin.
+
+    Parameters
+    ----------
+    plant: the plant whose contacts and constraints the force sensors feel.
+    encoders, force_sensors, accelerometers: the sensor specifications.
+    dt: control period [s] (the sensors' delay lines and filters run at it).
+    seed: the run's seed (a whole number ≥ 0).
+    """
+
+    def __init__(self, plant: "Plant", encoders: EncoderSpec, force_sensors: Sequence[ForceSensorSpec],
+                 accelerometers: Sequence[AccelerometerSpec], dt: float, seed: int) -> None:
+        self.force_specs = tuple(force_sensors)
+        self.acc_specs = tuple(accelerometers)
+        names = [s.name for s in self.force_specs] + [s.name for s in self.acc_specs]
+        if len(set(names)) != len(names):
+            raise ConfigError("sensors: sensor names must be unique")
+        seeds = np.random.SeedSequence(seed).spawn(1 + len(self.force_specs) + len(self.acc_specs))
+        self.encoders = Encoders(encoders, np.random.default_rng(seeds[0]))
+        self.force_sensors = [ForceSensor(s, dt, np.random.default_rng(seeds[1 + i])) for i, s in enumerate(self.force_specs)]
+        first_acc = 1 + len(self.force_specs)
+        self.accelerometers = [Accelerometer(s, dt, np.random.default_rng(seeds[first_acc + i]))
+                               for i, s in enumerate(self.acc_specs)]
+        sources = {c.name: (c.frame, i, "contact") for i, c in enumerate(plant.contacts)}
+        sources.update({c.name: (c.frame, i, "constraint") for i, c in enumerate(plant.constraints)})
+        self._sources = []
+        for s in self.force_specs:
+            chosen = s.contacts if s.contacts is not None else tuple(k for k, v in sources.items() if v[0] == s.frame)
+            for key in chosen:
+                if key not in sources:
+                    raise ConfigError(f"sensors.{s.name}.contacts: {key!r} is not a contact; have {sorted(sources)}")
+            self._sources.append(tuple(sources[k] for k in chosen))
+
+    @property
+    def frames(self) -> list[str]:
+        """The frames the sensors are at (each once, in order)."""
+        return list(dict.fromkeys([s.frame for s in self.force_specs] + [s.frame for s in self.acc_specs]))
+
+    @property
+    def needs_accelerations(self) -> bool:
+        """Whether a reading needs q̈ (an accelerometer does)."""
+        return bool(self.accelerometers)
+
+    def measure(self, t: float, q: np.ndarray, qd: np.ndarray, terms: "Terms", constraint_wrenches: np.ndarray,
+                qdd: np.ndarray | None) -> Observation:
+        """Every sensor's reading at ``t`` of the true state (q [rad], q̇ [rad/s]), the
+        plant's terms there (contact wrenches, frame kinematics), the constraint wrenches
+        (m, 6) in W and, with accelerometers, q̈ [rad/s²]."""
+        st = terms.state
+        qm, qdm = self.encoders.measure(q, qd)
+        wrenches = {}
+        for spec, sensor, srcs in zip(self.force_specs, self.force_sensors, self._sources):
+            fs = st.frames[spec.frame]
+            total = np.zeros(6)
+            for frame, i, kind in srcs:
+                w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
+                total += transport_wrench(w, st.frames[frame].p - fs.p) if frame != spec.frame else w
+            wrenches[spec.name] = sensor.measure(total, fs.R)
+        accels = {}
+        if self.accelerometers:
+            assert qdd is not None, "accelerometers need q̈"
+            for acc_spec, acc in zip(self.acc_specs, self.accelerometers):
+                fs = st.frames[acc_spec.frame]
+                accels[acc_spec.name] = acc.measure(fs.J[:3] @ qdd + fs.Jdqd[:3])
+        return Observation(t=t, q=qm, qd=qdm, wrenches=wrenches, accelerations=accels)
+
+
+__all__ = ["SensorBank"]
