@@ -228,7 +228,7 @@ def run_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: st
     if as_json:
         click.echo(to_json(run.as_dict(artifacts)))
     else:
-        _print_run(run)
+        _print_run(run, detailed=True)
         if out:
             click.echo(f"report: {artifacts['report']}")
     if diverged is not None:
@@ -366,31 +366,42 @@ def compare_cmd(entries: tuple[str, ...], assignments: tuple[str, ...], out: str
 
 
 def _print_comparison(runs) -> None:
-    """One table: a column per entry; rows: scenario, claims held/total, every metric."""
+    """One table: a column per entry, headed by its label (NAME@LABEL); rows: scenario, every overridden path
+    (its value in each entry, "(default)" where the entry keeps it), claims
+    reproduced/deviate/fail, every metric; then each entry's description and the claims
+    that do not hold."""
+    from ._format import MISSING, flatten, value_text
+
     header = ["", *(label for label, _ in runs)]
-    rows = [["scenario", *(run.scenario.name for _, run in runs)],
-            ["claims reproduced/deviate/fail",
-             *("{reproduced}/{deviates}/{fails}".format(**run.counts) if run.stop is None else "stopped"
-               for _, run in runs)]]
+    rows = [["scenario", *(run.scenario.name for _, run in runs)]]
+    values = [dict(flatten(run.scenario.as_data())) for _, run in runs]
+    for path in dict.fromkeys(p for _, run in runs for p in run.overrides):
+        rows.append([f"= {path}", *(value_text(run.overrides[path]) if path in run.overrides else
+                                    f"{value_text(v.get(path, MISSING))} (default)" for (_, run), v in zip(runs, values))])
+    rows.append(["claims reproduced/deviate/fail",
+                 *("{reproduced}/{deviates}/{fails}".format(**run.counts) if run.stop is None else "stopped"
+                   for _, run in runs)])
     metrics = [run.result.metrics() for _, run in runs]
     for key in dict.fromkeys(k for m in metrics for k in m):
         rows.append([key, *(_fmt(m[key]) if key in m else "-" for m in metrics)])
     _print_table(header, rows)
     for label, run in runs:
+        click.echo(f"  {label}: {run.scenario.describe()}")
+    for label, run in runs:
         if run.stop is not None:
             click.echo(f"  [STOP] {label}: {_stop_line(run.stop)}; claims not evaluated")
         for c in run.claims:
             if not c.holds:
-                click.echo(f"  [{_MARK[c.status].strip()}] {label}: {c.name}: {to_json(c.value)} "
+                click.echo(f"  [{_MARK[c.status].strip()}] {label}: {c.name}: {_fmt(c.value)} "
                            f"(expected {c.expected}; {c.source})")
 
 
 def _fmt(value) -> str:
-    if isinstance(value, bool) or value is None:
-        return str(value)
-    if isinstance(value, (int, float)):
-        return f"{value:.4g}"
-    return to_json(value)
+    """A value for the terminal: numbers to 4 significant digits, lists and dicts element-wise
+    (:func:`forcecontrol._format.value_text`)."""
+    from ._format import value_text
+
+    return value_text(value)
 
 
 def _print_table(header: list[str], rows: list[list[str]]) -> None:
@@ -594,14 +605,25 @@ def _stop_line(stop: dict) -> str:
     return stop_text(stop)
 
 
-def _print_run(run) -> None:
+def _print_run(run, detailed: bool = False) -> None:
+    """The run's claims, one line each (numbers to 4 significant digits); ``detailed``
+    (``run``): its description and each override with its default first."""
     over = f" (overridden: {', '.join(run.overrides)})" if run.overrides else ""
     if run.stop is not None:
         click.echo(f"{run.scenario.name}: STOPPED, {_stop_line(run.stop)}; claims not evaluated{over}")
+    else:
+        click.echo(f"{run.scenario.name}: {summary_text(run.counts)}{over}")
+    if detailed:
+        click.echo(f"  {run.scenario.describe()}")
+        if run.overrides:
+            defaults = run.scenario.override_defaults()
+            click.echo("  overrides: " + ", ".join(
+                f"{p} = {_fmt(v)}" + ("" if defaults is None else f" (default {_fmt(defaults[p])})")
+                for p, v in run.overrides.items()))
+    if run.stop is not None:
         return
-    click.echo(f"{run.scenario.name}: {summary_text(run.counts)}{over}")
     for c in run.claims:
-        click.echo(f"  [{_MARK[c.status]}] {c.name}: {to_json(c.value)} (expected {c.expected}; {c.source})")
+        click.echo(f"  [{_MARK[c.status]}] {c.name}: {_fmt(c.value)} (expected {c.expected}; {c.source})")
         if c.reason:
             click.echo(f"         deviation: {c.reason}" + (f" ({c.evidence})" if c.evidence else ""))
 

@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import base64
 import html
+import re
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Any, Callable, Iterable, Sequence
 
+from ._format import MISSING, flatten, lookup, metric_text, metric_unit, value_text
 from .claims import summarise, summary_text
 from .scenarios.base import Run
 from ._io import atomic_new, fresh_name, open_new, staged_dir, to_json
@@ -126,71 +128,144 @@ def write_runs_atomically(runs: list[tuple[str, Run]], base: Path, title: str) -
     with staged_dir(final) as staging:
         artifacts = {label: _write_run_files(run, staging / label, final / label, None) for label, run in runs}
         write_report([(run, artifacts[label]) for label, run in runs], staging / "report.html", title,
-                     locate=_locator(staging, final))
+                     locate=_locator(staging, final), labels=[label for label, _ in runs])
     return final, artifacts, final / "report.html"
 
 
 def write_report(runs: Iterable[tuple[Run, dict[str, str]]], path: Path, title: str = "forcecontrol report",
-                 locate: Callable[[str], Path] | None = None) -> Path:
-    """One HTML page: per scenario its figure (embedded), claims table and metrics; a
-    stopped run is marked with its stop. Published whole (never half a file).
+                 locate: Callable[[str], Path] | None = None, labels: Sequence[str | None] | None = None) -> Path:
+    """One HTML page: per run its description (:meth:`~forcecontrol.scenarios.base.Scenario.describe`),
+    overrides with their defaults, figures (embedded), claims, metrics (with their units)
+    and parameters (every field by dotted path, the overridden ones marked beside their
+    defaults); a stopped run is marked with its stop. Numbers are written to 4 significant
+    digits (the JSON files keep them whole). ``labels`` names the runs (compare's
+    ``NAME@LABEL``; the scenario's name where None): each section is headed "label —
+    scenario" and anchored by its label, made unique. Published whole (never half a file).
     ``locate`` maps an artifact's recorded path to where the file is now (staging)."""
     locate = locate or Path
+    runs = list(runs)
+    names = list(labels) if labels is not None else [None] * len(runs)
+    if len(names) != len(runs):
+        raise ValueError(f"labels: expected one per run ({len(runs)}), got {len(names)}")
+    entries = [(run, artifacts, label or run.scenario.name) for (run, artifacts), label in zip(runs, names)]
+    anchors = _unique_anchors([label for _, _, label in entries])
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
-        f"<title>{html.escape(title)}</title>",
+        f"<title>{_e(title)}</title>",
         "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}"
         "table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #ccc;padding:.3em .6em;"
-        "text-align:left;vertical-align:top;font-size:90%}.ok{color:#070}.fail{color:#b00;font-weight:bold}"
-        ".dev{color:#a60}.over{color:#555;font-style:italic}img{max-width:100%}</style></head><body>",
-        f"<h1>{html.escape(title)}</h1>",
+        "text-align:left;vertical-align:top;font-size:90%}td.num{text-align:right;font-variant-numeric:tabular-nums}"
+        ".ok{color:#070}.fail{color:#b00;font-weight:bold}.dev{color:#a60}.over{color:#555;font-style:italic}"
+        "tr.overridden td{background:#fff4d6}img{max-width:100%}details{margin:.5em 0 1.5em}"
+        "summary{cursor:pointer}</style></head><body>",
+        f"<h1>{_e(title)}</h1>",
     ]
-    runs = list(runs)
-    counts = summarise(c for r, _ in runs for c in r.claims)
-    parts.append(f"<p>{summary_text(counts)}, across {len(runs)} scenarios.</p>")
-    parts.append("<table><tr><th>scenario</th><th>claims</th></tr>")
-    for run, _ in runs:
-        ok = run.passed
-        over = " <span class='over'>(overridden)</span>" if run.overrides else ""
+    counts = summarise(c for r, _, _ in entries for c in r.claims)
+    parts.append(f"<p>{summary_text(counts)}, across {len(entries)} "
+                 f"{'scenarios' if labels is None else 'runs'}.</p>")
+    parts.append("<table><tr><th>run</th><th>scenario</th><th>overridden</th><th>claims</th></tr>")
+    for (run, _, label), anchor in zip(entries, anchors):
         cell = summary_text(run.counts) if run.stop is None else "STOPPED: " + stop_text(run.stop)
+        over = ", ".join(f"{p} = {value_text(v)}" for p, v in run.overrides.items()) or "—"
         parts.append(
-            f"<tr><td><a href='#{html.escape(run.scenario.name)}'>{html.escape(run.scenario.name)}</a>{over}</td>"
-            f"<td class='{'ok' if ok else 'fail'}'>{html.escape(cell)}</td></tr>"
+            f"<tr><td><a href='#{_e(anchor)}'>{_e(label)}</a></td><td>{_e(run.scenario.name)}</td>"
+            f"<td><span class='over'>{_e(over)}</span></td>"
+            f"<td class='{'ok' if run.passed else 'fail'}'>{_e(cell)}</td></tr>"
         )
     parts.append("</table>")
-    for run, artifacts in runs:
-        sc = run.scenario
-        parts.append(f"<h2 id='{html.escape(sc.name)}'>{html.escape(sc.name)}</h2>")
-        parts.append(f"<p>{html.escape(sc.summary)}<br><small>source: {html.escape(sc.source)}</small></p>")
-        if run.stop is not None:
-            parts.append(f"<p class='fail'>This run ended early: {html.escape(stop_text(run.stop))}. Its data up to "
-                         "the event are kept (partial); its claims were not evaluated.</p>")
-        for key in ["figure"] + sorted(k for k in artifacts if k.startswith("figure:")):
-            fig = artifacts.get(key)
-            if fig and locate(fig).is_file():
-                data = base64.b64encode(locate(fig).read_bytes()).decode()
-                parts.append(f"<img alt='{html.escape(sc.name)} {html.escape(key)}' src='data:image/png;base64,{data}'>")
-        if run.overrides:
-            parts.append("<p class='over'>overridden fields (the claims are not measured on the scenario's own "
-                         f"condition): <code>{html.escape(to_json(run.overrides))}</code></p>")
-        parts.append("<table><tr><th>claim</th><th>status</th><th>measured</th><th>expected</th><th>source</th></tr>")
-        for c in run.claims:
-            cls = {"reproduced": "ok", "deviates": "dev"}.get(c.status, "fail")
-            reason = ""
-            if c.reason:
-                evidence = f" (evidence: {html.escape(c.evidence)})" if c.evidence else ""
-                reason = f"<br><small>deviation: {html.escape(c.reason)}{evidence}</small>"
-            parts.append(
-                f"<tr><td>{html.escape(c.name)}{reason}</td><td class='{cls}'>{html.escape(c.status)}"
-                f"{' (overridden)' if c.overridden else ''}</td>"
-                f"<td><code>{html.escape(to_json(c.value))}</code></td><td>{html.escape(c.expected)}</td>"
-                f"<td>{html.escape(c.source)}</td></tr>"
-            )
-        parts.append("</table><table><tr><th>metric</th><th>value</th></tr>")
-        for k, v in run.result.metrics().items():
-            parts.append(f"<tr><td>{html.escape(k)}</td><td>{html.escape(to_json(v))}</td></tr>")
-        parts.append("</table>")
+    for (run, artifacts, label), anchor in zip(entries, anchors):
+        parts += _run_section(run, artifacts, label, anchor, locate)
     parts.append("</body></html>")
     with atomic_new(path) as fh:
         fh.write("\n".join(parts))
     return path
+
+
+def _e(text: object) -> str:
+    return html.escape(str(text))
+
+
+def _unique_anchors(labels: list[str]) -> list[str]:
+    """An HTML id per label (letters, digits, '-', '_' and '.'; others become '-'), made
+    unique by a numbered suffix (``name``, ``name-2``, …)."""
+    out: list[str] = []
+    for label in labels:
+        base = re.sub(r"[^A-Za-z0-9_.\-]", "-", label) or "run"
+        anchor, k = base, 1
+        while anchor in out:
+            k += 1
+            anchor = f"{base}-{k}"
+        out.append(anchor)
+    return out
+
+
+def _run_section(run: Run, artifacts: dict[str, str], label: str, anchor: str,
+                 locate: Callable[[str], Path]) -> list[str]:
+    sc = run.scenario
+    heading = _e(sc.name) if label == sc.name else f"{_e(label)} — {_e(sc.name)}"
+    parts = [f"<h2 id='{_e(anchor)}'>{heading}</h2>",
+             f"<p>{_e(sc.describe())}<br><small>source: {_e(sc.source)}</small></p>"]
+    if run.stop is not None:
+        parts.append(f"<p class='fail'>This run ended early: {_e(stop_text(run.stop))}. Its data up to "
+                     "the event are kept (partial); its claims were not evaluated.</p>")
+    defaults = sc.override_defaults() if run.overrides else None
+    if run.overrides:
+        parts.append("<p class='over'>overridden fields (the claims are not measured on the scenario's own "
+                     "condition):</p><table><tr><th>field</th><th>value</th><th>default</th></tr>")
+        for p, v in run.overrides.items():
+            default = "not known" if defaults is None else value_text(defaults.get(p))
+            parts.append(f"<tr class='overridden'><td><code>{_e(p)}</code></td><td>{_e(value_text(v))}</td>"
+                         f"<td>{_e(default)}</td></tr>")
+        parts.append("</table>")
+    for key in ["figure"] + sorted(k for k in artifacts if k.startswith("figure:")):
+        fig = artifacts.get(key)
+        if fig and locate(fig).is_file():
+            data = base64.b64encode(locate(fig).read_bytes()).decode()
+            parts.append(f"<img alt='{_e(label)} {_e(key)}' src='data:image/png;base64,{data}'>")
+    parts.append("<table><tr><th>claim</th><th>status</th><th>measured</th><th>expected</th><th>source</th></tr>")
+    for c in run.claims:
+        cls = {"reproduced": "ok", "deviates": "dev"}.get(c.status, "fail")
+        reason = ""
+        if c.reason:
+            evidence = f" (evidence: {_e(c.evidence)})" if c.evidence else ""
+            reason = f"<br><small>deviation: {_e(c.reason)}{evidence}</small>"
+        parts.append(
+            f"<tr><td>{_e(c.name)}{reason}</td><td class='{cls}'>{_e(c.status)}"
+            f"{' (overridden)' if c.overridden else ''}</td>"
+            f"<td>{_e(value_text(c.value))}</td><td>{_e(c.expected)}</td><td>{_e(c.source)}</td></tr>"
+        )
+    parts.append("</table><table><tr><th>metric</th><th>value</th><th>unit</th></tr>")
+    for k, v in run.result.metrics().items():
+        parts.append(f"<tr><td>{_e(k)}</td><td class='num'>{_e(metric_text(k, v))}</td><td>{_e(metric_unit(k))}</td></tr>")
+    parts.append("</table>")
+    parts += _parameters(run, defaults)
+    return parts
+
+
+def _parameters(run: Run, defaults: dict[str, Any] | None) -> list[str]:
+    """Every field of the run's scenario by dotted path, in a collapsed <details>; the
+    overridden ones (at or under an overridden path) marked, with their defaults."""
+    rows = flatten(run.scenario.as_data())
+    over = list(run.overrides)
+
+    def overriding(path: str) -> str | None:
+        return next((p for p in over if path == p or path.startswith(p + ".")), None)
+
+    n_over = sum(overriding(p) is not None for p, _ in rows)
+    parts = [f"<details><summary>parameters: {len(rows)} fields"
+             f"{f', {n_over} overridden' if n_over else ''}</summary>",
+             "<table><tr><th>field</th><th>value</th><th>default</th></tr>"]
+    for path, value in rows:
+        by = overriding(path)
+        if by is None:
+            parts.append(f"<tr><td><code>{_e(path)}</code></td><td>{_e(value_text(value))}</td><td></td></tr>")
+            continue
+        if defaults is None:
+            default = "not known"
+        else:
+            base = defaults.get(by, MISSING)
+            default = value_text(base if path == by else lookup(base, path[len(by) + 1:]))
+        parts.append(f"<tr class='overridden'><td><code>{_e(path)}</code></td><td>{_e(value_text(value))} "
+                     f"<span class='over'>(overridden)</span></td><td>{_e(default)}</td></tr>")
+    parts.append("</table></details>")
+    return parts

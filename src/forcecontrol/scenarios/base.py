@@ -10,9 +10,11 @@ source reports on the simulated Result.
 from __future__ import annotations
 
 import dataclasses
+import string
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
+from .._format import lookup, si_text, value_text
 from .._validation import positive
 from ..claims import Claim, Witness, summarise
 from ..errors import ConfigError, SimulationDiverged, UnknownNameError
@@ -76,7 +78,14 @@ class Scenario:
     fields and implement :meth:`build` and :meth:`claims`."""
 
     name: ClassVar[str] = ""
+    #: one line on the scenario at its defaults (``forcecontrol list``); :meth:`describe` is
+    #: the line true of an instance
     summary: ClassVar[str] = ""
+    #: the summary written from the fields, for :meth:`describe`: ``str.format`` fields name
+    #: dotted paths (``{surface.stiffness}``); a bare number is written to 4 significant
+    #: digits, ``:~UNIT`` with an SI prefix (``{surface.stiffness:~N/m}`` → ``100 kN/m``),
+    #: any other spec as ``format`` does. At the defaults it must read as ``summary``.
+    summary_template: ClassVar[str] = ""
     source: ClassVar[str] = ""
     #: perturbations under which each claim must fail (tests/scenarios/test_witnesses.py)
     witnesses: ClassVar[tuple[Witness, ...]] = ()
@@ -117,6 +126,44 @@ class Scenario:
     def as_data(self) -> dict[str, Any]:
         """The scenario's fields as plain data (for metadata and JSON)."""
         return _as_data(self)
+
+    def describe(self) -> str:
+        """One line on this instance that no override contradicts: :attr:`summary_template`
+        written from the fields where the class has one, else :attr:`summary`, which states
+        the defaults. The overridden paths the line does not name are appended with their
+        defaults, ``"… (at the defaults; overridden: surface.stiffness 1e4 → 1e5)"`` (``"also
+        overridden"`` after a template)."""
+        if self.summary_template:
+            text, named = describe_fields(self.summary_template, self), template_paths(self.summary_template)
+        else:
+            text, named = self.summary, []
+        rest = {p: v for p, v in self.overridden_fields().items() if not _names_path(named, p)}
+        if not rest:
+            return text
+        defaults = self.override_defaults() or {}
+        changes = ", ".join(f"{p} {value_text(defaults[p])} → {value_text(v)}" if p in defaults else
+                            f"{p} = {value_text(v)}" for p, v in rest.items())
+        return f"{text} ({'also overridden' if self.summary_template else 'at the defaults; overridden'}: {changes})"
+
+    def defaults_data(self) -> dict[str, Any] | None:
+        """The data the overrides are measured from (:meth:`overridden_fields`): the class's
+        defaults as :meth:`as_data`; None for a class that cannot be built bare. A scenario
+        whose overrides count from another baseline (a task file's values) returns that."""
+        try:
+            return type(self)().as_data()
+        except Exception:  # noqa: BLE001 - a scenario class that cannot be built bare
+            return None
+
+    def override_defaults(self) -> dict[str, Any] | None:
+        """The default of each overridden path (path → value; :data:`~forcecontrol._format.MISSING`
+        where the defaults have no such path), or None when the defaults are not known: no
+        :meth:`defaults_data`, or one from which the overrides do not follow (a scenario
+        that counts them from elsewhere without saying from what)."""
+        defaults = self.defaults_data()
+        overrides = self.overridden_fields()
+        if defaults is None or dict(_differences(defaults, self.as_data())).keys() != overrides.keys():
+            return None
+        return {p: lookup(defaults, p) for p in overrides}
 
     def simulate(self, progress: Callable[[float], None] | None = None) -> Result:
         """Build and simulate this scenario alone."""
@@ -188,11 +235,8 @@ class Scenario:
     def overridden_fields(self) -> dict[str, Any]:
         """The dotted paths whose values differ from the scenario's defaults (path → value):
         the claims of such a run are not measured on the scenario's own condition."""
-        try:
-            default = type(self)().as_data()
-        except Exception:  # noqa: BLE001 - a scenario class that cannot be built bare
-            return {}
-        return dict(_differences(default, self.as_data()))
+        default = self.defaults_data()
+        return {} if default is None else dict(_differences(default, self.as_data()))
 
 
 #: the claim a stopped run holds instead of its own
@@ -240,10 +284,12 @@ class Run:
         return summarise(self.claims)
 
     def as_dict(self, artifacts: dict[str, str] | None = None) -> dict[str, Any]:
-        """The ``--json`` object: scenario, metrics, claims, the stop (None when the run is
-        complete; a stopped run's claims are not evaluated), artifacts."""
+        """The ``--json`` object: scenario, its description (:meth:`Scenario.describe`),
+        parameters, metrics, claims, the stop (None when the run is complete; a stopped
+        run's claims are not evaluated), artifacts."""
         return {
             "scenario": self.scenario.name,
+            "description": self.scenario.describe(),
             "parameters": self.scenario.as_data(),
             "metrics": self.result.metrics(),
             "companions": {name: r.metrics() for name, r in self.companions.items()},
@@ -253,6 +299,34 @@ class Run:
             "claims": [c.as_dict() for c in self.claims],
             "artifacts": dict(artifacts or {}),
         }
+
+
+class _FieldFormatter(string.Formatter):
+    """``str.format`` over a scenario's fields: numbers to 4 significant digits by default,
+    ``:~UNIT`` with an SI prefix."""
+
+    def format_field(self, value: Any, format_spec: str) -> str:
+        if format_spec.startswith("~"):
+            return si_text(value, format_spec[1:])
+        if not format_spec:
+            return value_text(value)
+        return super().format_field(value, format_spec)
+
+
+def describe_fields(template: str, scenario: "Scenario") -> str:
+    """``template`` (:attr:`Scenario.summary_template`) written from the scenario's fields."""
+    fields = {f.name: getattr(scenario, f.name) for f in dataclasses.fields(scenario)}
+    return _FieldFormatter().vformat(template, (), fields)
+
+
+def template_paths(template: str) -> list[str]:
+    """The dotted paths a template names (``{surface.stiffness:~N/m}`` → ``surface.stiffness``)."""
+    return [name.split("[")[0] for _, name, _, _ in string.Formatter().parse(template) if name]
+
+
+def _names_path(named: list[str], path: str) -> bool:
+    """Whether one of the template's paths is ``path``, inside it, or contains it."""
+    return any(n == path or n.startswith(path + ".") or path.startswith(n + ".") for n in named)
 
 
 def _differences(default: Any, actual: Any, prefix: str = ""):
