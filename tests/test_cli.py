@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -29,6 +30,12 @@ def strict_json(text: str):
         raise ValueError(f"non-standard JSON constant {name}")
 
     return json.loads(text, parse_constant=refuse)
+
+
+def _long_floats(text: str) -> list[str]:
+    """The floats of ``text`` written with more than 6 significant digits."""
+    numbers = re.findall(r"(?<![\w.])-?\d+\.\d+(?:e-?\d+)?(?![\w.])", text)
+    return [n for n in numbers if len(re.split("e", n.lstrip("-"))[0].replace(".", "").lstrip("0")) > 6]
 
 
 def test_help():
@@ -70,10 +77,14 @@ def test_run_json_and_artifacts_never_overwritten(tmp_path):
     assert Path(out["artifacts"]["summary"]).read_text() == first
 
 
-def test_run_exits_1_when_a_claim_fails():
+def test_run_exits_1_when_a_claim_fails_and_prints_its_overrides():
     r = fc("run", "demo-impedance-planar", "--set", "sim.duration=0.6")
     assert r.returncode == 1
     assert "FAIL" in r.stdout
+    default = get_scenario("demo-impedance-planar").sim.duration
+    assert f"  overrides: sim.duration = 0.6 (default {default:g})" in r.stdout.splitlines()
+    assert f"overridden: sim.duration {default:g} → 0.6)" in r.stdout.splitlines()[1]  # in the description
+    assert not _long_floats(r.stdout)
 
 
 @pytest.mark.parametrize(
@@ -202,8 +213,17 @@ def test_compare_the_same_scenario_twice_with_labels_json_and_report(tmp_path):
     assert stiff["parameters"]["surface"]["stiffness"] == 1e5
     assert soft["parameters"]["surface"]["stiffness"] != 1e5
     assert soft["metrics"]["force_final_N"] != stiff["metrics"]["force_final_N"]
+    # the description states the stiff wall, from its fields or as an override of its defaults
+    assert "100 kN/m" in stiff["description"] or "surface.stiffness 1e4 → 1e5" in stiff["description"]
+    assert "100 kN/m" not in soft["description"] and "surface.stiffness" not in soft["description"]
     report = Path(out["report"])
     assert report.is_file() and report.parent.name == "compare"
+    text = report.read_text()
+    ids = re.findall(r"\bid='([^']*)'", text)
+    assert len(ids) == len(set(ids)) and {"soft", "stiff"} <= set(ids)
+    assert re.findall(r"href='#([^']*)'", text) == ["soft", "stiff"]
+    assert re.findall(r"<h2[^>]*>([^<]*)</h2>", text) == [f"soft — {PLANAR}", f"stiff — {PLANAR}"]
+    assert "<tr class='overridden'><td><code>surface.stiffness</code></td><td>1e5</td><td>1e4</td></tr>" in text
     assert Path(soft["artifacts"]["summary"]).parent.name == "soft"
     first = report.read_text()
     r2 = invoke(*args)
@@ -218,6 +238,10 @@ def test_compare_prints_one_table_and_exits_1_when_a_claim_fails():
     assert r.exit_code == 1
     lines = r.stdout.splitlines()
     assert lines[0].split() == [PLANAR, "short"]
+    assert lines[2].split() == ["=", "sim.duration", "1.5", "0.6"]
+    default = get_scenario(PLANAR).sim.duration
+    assert any(line.startswith("  short: ") and f"overridden: sim.duration {default:g} → 0.6" in line for line in lines)
+    assert not _long_floats(r.stdout)
     held = next(line for line in lines if line.startswith("claims reproduced/deviate/fail")).split()[-2:]
     assert held[0] == "3/0/0" and held[1].split("/")[2] != "0"
     assert any(line.startswith("force_final_N") for line in lines)
