@@ -161,8 +161,8 @@ def write_report(runs: Iterable[tuple[Run, dict[str, str]]], path: Path, title: 
         f"<h1>{_e(title)}</h1>",
     ]
     counts = summarise(c for r, _, _ in entries for c in r.claims)
-    parts.append(f"<p>{summary_text(counts)}, across {len(entries)} "
-                 f"{'scenarios' if labels is None else 'runs'}.</p>")
+    noun = "scenario" if labels is None else "run"
+    parts.append(f"<p>{summary_text(counts)}, across {len(entries)} {noun}{'' if len(entries) == 1 else 's'}.</p>")
     parts.append("<table><tr><th>run</th><th>scenario</th><th>overridden</th><th>claims</th></tr>")
     for (run, _, label), anchor in zip(entries, anchors):
         cell = summary_text(run.counts) if run.stop is None else "STOPPED: " + stop_text(run.stop)
