@@ -370,14 +370,14 @@ def _print_comparison(runs) -> None:
     (its value in each entry, "(default)" where the entry keeps it), claims
     reproduced/deviate/fail, every metric; then each entry's description and the claims
     that do not hold."""
-    from ._format import MISSING, flatten, value_text
+    from ._format import lookup, value_text
 
     header = ["", *(label for label, _ in runs)]
     rows = [["scenario", *(run.scenario.name for _, run in runs)]]
-    values = [dict(flatten(run.scenario.as_data())) for _, run in runs]
+    data = [run.scenario.as_data() for _, run in runs]
     for path in dict.fromkeys(p for _, run in runs for p in run.overrides):
         rows.append([f"= {path}", *(value_text(run.overrides[path]) if path in run.overrides else
-                                    f"{value_text(v.get(path, MISSING))} (default)" for (_, run), v in zip(runs, values))])
+                                    f"{value_text(lookup(d, path))} (default)" for (_, run), d in zip(runs, data))])
     rows.append(["claims reproduced/deviate/fail",
                  *("{reproduced}/{deviates}/{fails}".format(**run.counts) if run.stop is None else "stopped"
                    for _, run in runs)])
