@@ -350,13 +350,10 @@ class TaskScenario(Scenario):
     def parsed_spec(self) -> Spec:
         return Spec.parse(self.spec, "spec")
 
-    def overridden_fields(self) -> dict[str, Any]:
-        """The dotted paths that differ from the task as loaded (not from the class)."""
-        if self._baseline is None:
-            return {}
-        from .scenarios.base import _differences
-
-        return dict(_differences(self._baseline, self.as_data()))
+    def defaults_data(self) -> dict[str, Any]:
+        """The task as loaded (its file's values), from which its overrides are counted; a
+        task built in Python without a file counts none."""
+        return self.as_data() if self._baseline is None else self._baseline
 
     # -- the set-up ------------------------------------------------------------------------
     def _stiffness(self) -> float:
