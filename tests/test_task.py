@@ -87,7 +87,7 @@ def test_a_guarded_approach_rests_at_its_target_whatever_the_threshold(f_c: floa
 
 def test_a_stiffness_range_runs_both_ends_and_checks_the_spec_at_each() -> None:
     task = TaskScenario(contact={"stiffness": [1e4, 1e5]}, spec={"peak_force_N": "< 100"})
-    assert sorted(task.companions()) == ["k = 10000 N/m", "k = 100000 N/m"]
+    assert sorted(task.companions()) == ["k = 10 kN/m", "k = 100 kN/m"]
     assert task._stiffness() == pytest.approx(np.sqrt(1e9))
     names = [c.name for c in task.parsed_spec.claims({"peak_force_N": 1.0}, "k = 1e4")]
     assert names == ["spec: peak_force_N < 100 (k = 1e4)"]

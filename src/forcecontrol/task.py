@@ -36,6 +36,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ._format import si_text
 from ._validation import as_vector, positive, unit_vector
 from .claims import Claim
 from .control import CATALOGUE, Controller
@@ -365,7 +366,7 @@ class TaskScenario(Scenario):
         if len(ks) == 1:
             return {}
         # the design (the indirect schemes' depth) stays the estimate's: only the surface changes
-        return {f"k = {k:g} N/m": replace(self, contact=replace(self.contact, stiffness=k,
+        return {_stiffness_label(k): replace(self, contact=replace(self.contact, stiffness=k,
                                                                 stiffness_estimate=self.contact.estimate))
                 for k in ks}
 
@@ -464,10 +465,15 @@ class TaskScenario(Scenario):
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         spec = self.parsed_spec
-        claims = spec.claims(result.metrics(), f"k = {self._stiffness():g} N/m" if companions else "")
+        claims = spec.claims(result.metrics(), _stiffness_label(self._stiffness()) if companions else "")
         for label, r in companions.items():
             claims += spec.claims(r.metrics(), label)
         return claims
+
+
+def _stiffness_label(k: float) -> str:
+    """The name of a run of a stiffness range at ``k`` [N/m], e.g. "k = 63.25 kN/m"."""
+    return f"k = {si_text(k, 'N/m')}"
 
 
 def load_task(path: str | Path, overrides: dict[str, Any] | None = None) -> TaskScenario:
