@@ -606,5 +606,106 @@ def _print_run(run) -> None:
             click.echo(f"         deviation: {c.reason}" + (f" ({c.evidence})" if c.evidence else ""))
 
 
+
+@main.command("tune")
+@click.argument("task")
+@click.option("--grid", "grids", multiple=True, metavar="PATH=a:b:n",
+              help="n points from a to b, e.g. controller.gains.K_Pp=500:4000:4.")
+@click.option("--values", "value_lists", multiple=True, metavar="PATH=v1,v2,...", help="Listed values of a field.")
+@click.option("--spec", "spec_bounds", multiple=True, metavar="METRIC=BOUND",
+              help="Add or replace a bound of the spec, e.g. force_overshoot='< 0.1'.")
+@click.option("--set", "assignments", multiple=True, metavar="PATH=VALUE", help="Fix a field at every point.")
+@click.option("--backend", type=click.Choice(["local", "dask"]), default="local", show_default=True,
+              help="local: separate processes; dask: a dask.distributed local cluster.")
+@click.option("--workers", type=click.IntRange(min=1), help="Parallel workers [default: CPU count, at most the points].")
+@click.option("--top", type=click.IntRange(min=1), default=10, show_default=True, help="Points shown in the table.")
+@click.option("--out", metavar="DIR", help="Write tune.csv, tune.json and tune.png under DIR/tune-NAME.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def tune_cmd(task: str, grids: tuple[str, ...], value_lists: tuple[str, ...], spec_bounds: tuple[str, ...],
+             assignments: tuple[str, ...], backend: str, workers: int | None, top: int, out: str | None,
+             as_json: bool) -> None:
+    """Sweep TASK (a task file, or a scenario's name) over a grid of gains and rank the
+    points by the spec: the task's own spec: section, each --spec adding or replacing one
+    bound (a scenario has none: give --spec).
+
+    Points meeting every bound come first, by their score, the smallest normalised margin
+    to any bound (higher is better); then the failing ones, by the number of bounds failed
+    and the worst violation; then those that raised or stopped. Prints the top points, the
+    best point's gains as YAML to paste into the task file, and its loop margins where the
+    scenario has a linear model (docs/tasks.md, "Tuning"). Example:
+
+      forcecontrol tune examples/panda_press.yaml --grid controller.gains.K_Dp=100:300:3
+        --spec settling_time_s='< 0.8'
+
+    Exit 0 if at least one point meets the spec, 1 if none does, 2 on bad input.
+    """
+    from .report import fresh_dir
+    from .scenarios.overrides import parse_assignment
+    from .tune import ERROR, MEETS, tune, write_outputs
+
+    with _user_errors():
+        _check_out(out)
+        fixed: dict[str, Any] = {}
+        for a in assignments:
+            path, value = parse_assignment(a)
+            fixed.pop(path, None)
+            fixed[path] = value
+        with _progress(f"tune {Path(task).stem}") as progress:
+            result = tune(task, grids, value_lists, spec_bounds, fixed, workers=workers, backend=backend,
+                          progress=progress)
+        artifacts: dict[str, str] = {}
+        if out:
+            artifacts = write_outputs(result, fresh_dir(Path(out) / f"tune-{result.name}"))
+    if as_json:
+        click.echo(to_json(result.as_dict(artifacts)))
+    else:
+        paths = [ax.path for ax in result.axes]
+        header = ["rank", "#", *paths, *(f"{b.metric} {b.text()}" for b in result.spec.bounds), "score"]
+        table = []
+        for p in result.ranked[:top]:
+            checks = [f"{_fmt(c.measured) if c.measured is not None else '-'} {'ok' if c.holds else 'FAIL'}"
+                      for c in p.checks] if p.status != ERROR else ["error"] * len(result.spec.bounds)
+            score = _fmt(p.score) if p.score is not None and math.isfinite(p.score) else "-"
+            table.append([str(p.rank), str(p.index), *(_fmt(p.overrides[x]) for x in paths), *checks, score])
+        _print_table(header, table)
+        for p in result.ranked[:top]:
+            if p.status == ERROR:
+                click.echo(f"  [ERROR] point {p.index}: {p.row.error}")
+        if len(result.ranked) > top:
+            click.echo(f"  ... {len(result.ranked) - top} more points (--top N shows more)")
+        click.echo(f"{result.name}: {result.feasible}/{len(result.ranked)} points meet the spec "
+                   f"(score: the smallest normalised margin to a bound)")
+        best = result.best
+        if best.status == ERROR:
+            click.echo("best: none (every point raised or stopped)")
+        else:
+            verdict = "meets the spec" if best.status == MEETS else \
+                f"fails {best.failed} bound(s): the nearest to the spec"
+            click.echo(f"best: point {best.index}, {verdict}")
+            click.echo("  " + result.snippet.rstrip().replace("\n", "\n  "))
+            if result.margins is None:
+                click.echo("margins: no linear model")
+            else:
+                for label, m in result.margins.items():
+                    if "error" in m:
+                        click.echo(f"margins: {label}: {m['error']}")
+                        continue
+                    if not m["stable"]:
+                        click.echo(f"margins: {label}: closed loop UNSTABLE")
+                        continue
+                    gm = "inf" if m["gain_margin"] is None or not math.isfinite(m["gain_margin"]) \
+                        else f"x{_fmt(m['gain_margin'])} ({_fmt(m['gain_margin_db'])} dB)"
+                    pm = "inf" if m["phase_margin_deg"] is None or not math.isfinite(m["phase_margin_deg"]) \
+                        else f"{_fmt(m['phase_margin_deg'])} deg"
+                    line = f"margins: {label}: gain margin {gm}, phase margin {pm}"
+                    if "stable_stiffness_N_per_m" in m:
+                        lo, hi = m["stable_stiffness_N_per_m"]
+                        line += (f"; stable for {m['stiffness_field']} from {_fmt(lo)} to "
+                                 f"{'inf' if hi is None else _fmt(hi)} N/m")
+                    click.echo(line)
+        for key, path in artifacts.items():
+            click.echo(f"{key}: {path}")
+    sys.exit(0 if result.feasible else EXIT_CLAIM_FAILED)
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -199,20 +199,36 @@ class SweepRow:
         }
 
 
-def run_point(scenario_name: str, index: int, overrides: Mapping[str, Any]) -> SweepRow:
-    """Run one point (in a worker): the scenario with its overrides, claims checked. Any
-    exception becomes the row's error."""
+def load_scenario(source: str, overrides: Mapping[str, Any] | None = None) -> Any:
+    """The scenario registered as ``source``, or the task of the file ``source`` (a name
+    ending .yaml or .yml: :func:`forcecontrol.task.load_task`), with ``overrides`` (dotted
+    path → value) applied."""
     from .scenarios.base import get_scenario
+    from .task import is_task_file, load_task
 
+    if is_task_file(source):
+        return load_task(source, dict(overrides) if overrides else None)
+    return apply_overrides(get_scenario(source), overrides or {})
+
+
+def stop_error(stop: Mapping[str, Any] | None) -> str | None:
+    """A row's error for a run that ended early (``Run.stop``), None for one that did not."""
+    if stop is None:
+        return None
+    if stop.get("kind") == "safety-stop":
+        return f"SafetyStop: at t = {stop['time']:.6g} s, {stop['cause']}"
+    return f"{stop.get('kind', 'stopped')}: at t = {stop['time']:.6g} s, {stop.get('cause', '')}"
+
+
+def run_point(scenario_name: str, index: int, overrides: Mapping[str, Any]) -> SweepRow:
+    """Run one point (in a worker): the scenario (or task file, :func:`load_scenario`) with
+    its overrides, claims checked. Any exception becomes the row's error."""
     row = SweepRow(index, dict(overrides))
     try:
-        run = apply_overrides(get_scenario(scenario_name), overrides).run()
+        run = load_scenario(scenario_name, overrides).run()
         row.metrics = run.result.metrics()
         row.claims = [(c.name, c.status) for c in run.claims]
-        stop = run.stop
-        if stop is not None:
-            row.error = f"SafetyStop: at t = {stop['time']:.6g} s, {stop['cause']}" if stop.get("kind") == "safety-stop" \
-                else f"{stop.get('kind', 'stopped')}: at t = {stop['time']:.6g} s, {stop.get('cause', '')}"
+        row.error = stop_error(run.stop)
     except Exception as exc:  # a point's failure is data: the sweep goes on
         row.error = f"{type(exc).__name__}: {exc}"
     return row
@@ -476,11 +492,13 @@ __all__ = [
     "build_axes",
     "grid_points",
     "linspace_axis",
+    "load_scenario",
     "parse_grid",
     "parse_values",
     "rows_to_csv",
     "run_point",
     "run_sweep",
+    "stop_error",
     "table_metrics",
     "validate_points",
 ]
