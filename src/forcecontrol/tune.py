@@ -387,8 +387,8 @@ def _diff(data: Any, default: Any) -> Any:
 
 def best_snippet(scenario: Any, paths: Sequence[str], task: str) -> str:
     """YAML of the best point: for a task file, each top-level section a swept path lies in,
-    whole (the fields that differ from their defaults; a controller with its kind), to
-    replace that section of the file; for a scenario, the swept paths as a ``--config``
+    whole (its swept fields and those that differ from their defaults; a controller with its
+    kind), to replace that section of the file; for a scenario, the swept paths as a ``--config``
     file of overrides."""
     import yaml
 
@@ -406,6 +406,13 @@ def best_snippet(scenario: Any, paths: Sequence[str], task: str) -> str:
                 section = _diff(_as_data(value), _as_data(default))
                 if isinstance(value, ControllerSection):
                     section = {"kind": value.kind, **section}
+                for path in paths:  # the swept fields always, even where they equal the default
+                    *heads, leaf = path.split(".")
+                    if heads and heads[0] == head:
+                        node = section
+                        for h in heads[1:]:
+                            node = node.setdefault(h, {})
+                        node[leaf] = _as_data(field_value(scenario, path))
                 data[head] = section
             else:
                 data[head] = _as_data(value)
