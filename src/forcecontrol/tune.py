@@ -385,6 +385,12 @@ def _diff(data: Any, default: Any) -> Any:
     return data
 
 
+def _field_default(obj: Any, name: str) -> Any:
+    """The default of the dataclass field ``name`` of ``obj`` (the task's, not its type's)."""
+    f = {f.name: f for f in dataclasses.fields(obj)}[name]
+    return f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+
+
 def best_snippet(scenario: Any, paths: Sequence[str], task: str) -> str:
     """YAML of the best point: for a task file, each top-level section a swept path lies in,
     whole (its swept fields and those that differ from their defaults; a controller with its
@@ -401,8 +407,10 @@ def best_snippet(scenario: Any, paths: Sequence[str], task: str) -> str:
     if is_task_file(task):
         for head in dict.fromkeys(p.split(".")[0] for p in paths):
             value = getattr(scenario, head)
-            if dataclasses.is_dataclass(value):
-                default = ControllerSection(kind=value.kind) if isinstance(value, ControllerSection) else type(value)()
+            if dataclasses.is_dataclass(value) and not isinstance(value, type):
+                default: Any = _field_default(scenario, head)
+                if isinstance(value, ControllerSection):  # its gains' defaults are its kind's
+                    default = ControllerSection(kind=value.kind)
                 section = _diff(_as_data(value), _as_data(default))
                 if isinstance(value, ControllerSection):
                     section = {"kind": value.kind, **section}
@@ -501,8 +509,8 @@ def _bound_lines(ax: Any, b: Bound, horizontal: bool = True) -> None:
 def tune_figure(result: TuneResult, path: Path) -> Path:
     """Each spec metric over the grid. One axis: the metric against the axis's values, the
     bound as a dashed line, the points meeting the bound filled, the best point starred.
-    Two axes: one heat map per metric, the cells failing the bound hatched, the best point
-    starred. More: each metric against each axis with the other axes at the best point's
+    Two axes: one heat map per metric, the cells failing the bound hatched (blank where the
+    run has no value, or raised), the best point starred. More: each metric against each axis with the other axes at the best point's
     values (said in the title)."""
     import matplotlib
 
@@ -525,16 +533,16 @@ def tune_figure(result: TuneResult, path: Path) -> Path:
             mesh = ax.pcolormesh(np.arange(len(a0.values) + 1) - 0.5, np.arange(len(a1.values) + 1) - 0.5,
                                  np.ma.masked_invalid(Z), cmap="viridis", shading="flat")
             fig.colorbar(mesh, ax=ax, label=unit_header(b.metric))
-            for (r, c) in zip(*np.nonzero(~ok)):
+            for (r, c) in zip(*np.nonzero(~ok)):  # white hatching on a value, grey on a blank (no value)
                 ax.add_patch(matplotlib.patches.Rectangle((c - 0.5, r - 0.5), 1, 1, fill=False, hatch="///",
-                                                          edgecolor="w", lw=0))
+                                                          edgecolor="w" if np.isfinite(Z[r, c]) else "0.5", lw=0))
             bi, bj = a0.values.index(best_key[0]), a1.values.index(best_key[1])
             ax.plot([bi], [bj], marker="*", ms=16, color="r", mec="k", label="best")
             ax.set_xticks(range(len(a0.values)), [f"{v:.4g}" if _numeric([v]) else str(v) for v in a0.values])
             ax.set_yticks(range(len(a1.values)), [f"{v:.4g}" if _numeric([v]) else str(v) for v in a1.values])
             ax.set_xlabel(a0.path)
             ax.set_ylabel(a1.path)
-            ax.set_title(f"{b.metric} {b.text()} (hatched: fails)", fontsize=9)
+            ax.set_title(f"{b.metric} {b.text()} (hatched: fails; blank: no value)", fontsize=9)
         title = f"{result.name}: spec metrics over the grid"
     else:
         fixed = len(axes) > 2
