@@ -634,9 +634,10 @@ def tune_cmd(task: str, grids: tuple[str, ...], value_lists: tuple[str, ...], sp
     best point's gains as YAML to paste into the task file, and its loop margins where the
     scenario has a linear model (docs/tasks.md, "Tuning"). Example:
 
-      forcecontrol tune examples/panda_press.yaml --grid controller.gains.K_Dp=100:300:3
-        --spec settling_time_s='< 0.8'
+      forcecontrol tune examples/panda_press.yaml --values motion.approach_speed_m_per_s=0.01,0.02,0.05
+        --values controller.gains.K_Dp=200,300 --spec "peak_force_N=< 18"
 
+    Files are written when every point has finished (Ctrl-C: nothing is written, exit 130).
     Exit 0 if at least one point meets the spec, 1 if none does, 2 on bad input.
     """
     from .report import fresh_dir
@@ -650,9 +651,12 @@ def tune_cmd(task: str, grids: tuple[str, ...], value_lists: tuple[str, ...], sp
             path, value = parse_assignment(a)
             fixed.pop(path, None)
             fixed[path] = value
-        with _progress(f"tune {Path(task).stem}") as progress:
-            result = tune(task, grids, value_lists, spec_bounds, fixed, workers=workers, backend=backend,
-                          progress=progress)
+        try:
+            with _progress(f"tune {Path(task).stem}") as progress:
+                result = tune(task, grids, value_lists, spec_bounds, fixed, workers=workers, backend=backend,
+                              progress=progress)
+        except KeyboardInterrupt:
+            _fail(f"tune {task}: interrupted; nothing was written", 130)
         artifacts: dict[str, str] = {}
         if out:
             artifacts = write_outputs(result, fresh_dir(Path(out) / f"tune-{result.name}"))
