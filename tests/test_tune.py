@@ -299,6 +299,7 @@ def test_tune_reports_the_margins_of_a_scenario_with_a_linear_model():
     (["--grid", "controller.gains.K_Pp=1000:3000:2", "--spec", "overshoot=< 0.1"], "--spec overshoot: unknown metric"),
     (["--grid", "controller.gains.K_Pp=1000:3000:2", "--spec", "force_overshoot=< x"], "--spec force_overshoot"),
     (["--grid", "controller.gains.K_Xx=1:2:2"], "controller.gains.K_Xx"),
+    (["--values", "spec.peak_force_N=< 5,< 9"], "spec.peak_force_N: the spec ranks the points and is not swept"),
     (["--grid", "controller.gains.K_Pp=1000:3000:2", "--set", "controller.gains.K_Pp=5"], "both set"),
 ])
 def test_tune_bad_input_is_one_line_and_exit_2(planar_task, args, fragment):

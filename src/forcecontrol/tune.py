@@ -293,6 +293,10 @@ def tune(source: str, grids: Sequence[str] = (), values: Sequence[str] = (), spe
     fixed = dict(fixed or {})
     base = load_scenario(source, fixed)
     the_spec = tune_spec(base, spec)
+    for text in (*grids, *values):
+        if text.split("=", 1)[0].strip().split(".")[0] == "spec":
+            raise ConfigError(f"{text.split('=', 1)[0].strip()}: the spec ranks the points and is not swept; "
+                              f"give its bounds with --spec METRIC=BOUND")
     axes = build_axes(base, grids, values)
     both = sorted(set(fixed) & {ax.path for ax in axes})
     if both:
