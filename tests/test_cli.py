@@ -423,3 +423,15 @@ def test_yaml_numbers_are_read_as_set_reads_them_and_the_last_assignment_wins(tm
     assert float(sc.controller.K_Pp) == 500.0
     sc = _build_scenario(PLANAR, ("controller.K_Pp=500", "controller={K_Pp: 800}"), str(cfg))
     assert float(sc.controller.K_Pp) == 800.0 and sc.surface.stiffness == 1e5
+
+
+def test_sweep_runs_a_task_file_each_point_with_its_gains():
+    task = str(Path(__file__).resolve().parents[1] / "examples" / "panda_press.yaml")
+    r = invoke("sweep", task, "--values", "controller.gains.K_Dp=150,300", "--values", "sim.duration=1.0",
+               "--workers", "1", "--json")
+    out = json.loads(r.output)
+    assert [row["overrides"]["controller.gains.K_Dp"] for row in out["rows"]] == [150, 300]
+    assert all(row["error"] is None and row["claims"] for row in out["rows"])
+    # both reach the table; a different damping gain is a different run
+    assert all(row["metrics"]["first_contact_s"] is not None for row in out["rows"])
+    assert out["rows"][0]["metrics"]["peak_force_N"] != out["rows"][1]["metrics"]["peak_force_N"]

@@ -1,4 +1,4 @@
-"""The ``forcecontrol`` command line: list, run, compare, reproduce, sweep, bode.
+"""The ``forcecontrol`` command line: list, run, compare, reproduce, sweep, tune, bode.
 
 User mistakes (unknown scenario, bad override, wrong shape, a gain that is not positive
 definite, an unknown frame, a malformed URDF) print one line and exit with code 2.
@@ -422,7 +422,7 @@ def _print_table(header: list[str], rows: list[list[str]]) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], backend: str, workers: int | None,
               out: str | None, as_json: bool) -> None:
-    """Run NAME at every point of the Cartesian product of the grids, claims checked.
+    """Run NAME (a scenario, or a task file TASK.yaml) at every point of the Cartesian product of the grids, claims checked.
 
     A point that raises (e.g. a diverging simulation), or whose worker process dies, is
     reported in its row and the sweep goes on. With --out, rows are written as they
@@ -436,19 +436,18 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
     Exit 1 if any point's claim fails or a point raised.
     """
     from .report import fresh_dir
-    from .scenarios.base import get_scenario
-    from .sweep import SweepWriter, build_axes, grid_points, run_sweep, table_metrics, validate_points
+    from .sweep import SweepWriter, build_axes, grid_points, load_scenario, run_sweep, table_metrics, validate_points
 
     with _user_errors():
         _check_out(out)
-        base = get_scenario(name)
+        base = load_scenario(name)
         axes = build_axes(base, grids, value_lists)
         points = grid_points(axes)
         validate_points(base, points)
         summary: dict[str, Any] = {"scenario": name, "axes": {ax.path: list(ax.values) for ax in axes}, "points": len(points)}
         # the files exist from the start and follow the rows as they complete: an interrupted
         # sweep keeps its finished rows in sweep.partial.csv, marked incomplete in sweep.json
-        writer = SweepWriter(fresh_dir(Path(out) / f"sweep-{name}"), summary) if out else None
+        writer = SweepWriter(fresh_dir(Path(out) / f"sweep-{base.name}"), summary) if out else None
         try:
             with _progress(f"{name} ({len(points)} points)") as progress:
                 rows = run_sweep(name, points, backend=backend, workers=workers, progress=progress,
