@@ -450,7 +450,7 @@ class SicilianoParallel(ParallelSetup):
                                         f"{SOURCE}, eqs 73-76"))
         r = runs.get("static")
         if r is not None:
-            K_Pp = 2000.0
+            K_Pp = self.static_K_Pp
             gain = self.loop_rate * (K_Pp + self.stiffness) / (K_Pp * self.stiffness)  # K_Pp⁻¹ K_Ip, as built
             d = runs.get("dynamic")
             if d is not None:

@@ -269,10 +269,28 @@ class EulerVsQuaternionSetup(Scenario):
     K_o_ratios: tuple = (1.0, 2.0, 3.0)  # principal stiffnesses K_o × these
     principal_offset_rad: float = 0.7  # the first principal axis turned by this off a (0: along a)
     command_rad: float = 0.4  # the environment's rest orientation, turned about the horizontal axis a
+    # the compliant frame's impedance (eqs 49, 52, 56) and the inner motion loop (eqs 50, 59): the
+    # paper gives no numbers; designed here. M_p, D_p, K_p: a stiff, overdamped translation
+    # (ζ = D_p / (2 √(K_p M_p)) ≈ 1.6), which the claims do not measure; M_o, D_o: the rotation
+    # near critical damping along the first principal axis (ζ = D_o / (2 √(K_o M_o)) ≈ 0.95 at
+    # K_o = 2 N m/rad) and fast (√(K_o/M_o) ≈ 6 rad/s) against the 3 s run
+    M_p: float = 2.0  # [kg]
+    D_p: float = 200.0  # [N s/m]
+    K_p: float = 2000.0  # [N/m]
+    M_o: float = 0.05  # [kg m²]
+    D_o: float = 0.6  # [N m s/rad]
+    inner_stiffness: float = 2500.0  # [1/s²] the inner loop's K_Pp = K_Po: the stiff loop the laws presume (class docstring)
+    inner_damping: float = 100.0  # [1/s] its K_Dp = K_Do (critical damping at 2500 1/s²)
+    null_stiffness: float = 10.0  # [1/s²] the Panda's null-space posture (designed here: holds the redundant joint)
+    null_damping: float = 5.0  # [1/s]
 
     def __post_init__(self) -> None:
         super().__post_init__()
         _finite(self, "principal_offset_rad")
+        for name in ("M_p", "D_p", "K_p", "M_o", "D_o", "inner_stiffness", "inner_damping"):
+            positive(getattr(self, name), name)
+        positive(self.null_stiffness, "null_stiffness", allow_zero=True)
+        positive(self.null_damping, "null_damping", allow_zero=True)
         if self.orientation not in ("quaternion", "ZYZ", "ZYX"):
             raise ConfigError(f"orientation: expected 'quaternion', 'ZYZ' or 'ZYX', got {self.orientation!r}")
         for name in ("tilt_rad", "environment_stiffness", "K_o", "command_rad"):
@@ -313,8 +331,10 @@ class EulerVsQuaternionSetup(Scenario):
         # the spring rests turned by command_rad about a: it presses a moment about a from t = 0
         R_o = axis_angle_to_matrix(a, self.command_rad) @ R_start
         env = LinearElasticContact("environment", TCP, K=0.0, x_o=p0, K_o=self.environment_stiffness, R_o=R_o)
-        ctrl = InnerLoopImpedance(panda(), TCP, M_p=2.0, D_p=200.0, K_p=2000.0, M_o=0.05, D_o=0.6, K_o=self._K_o_c(),
-                                  orientation=self.orientation, null_stiffness=10.0, null_damping=5.0)
+        ctrl = InnerLoopImpedance(panda(), TCP, M_p=self.M_p, D_p=self.D_p, K_p=self.K_p, M_o=self.M_o, D_o=self.D_o,
+                                  K_o=self._K_o_c(), K_Pp=self.inner_stiffness, K_Dp=self.inner_damping,
+                                  K_Po=self.inner_stiffness, K_Do=self.inner_damping, orientation=self.orientation,
+                                  null_stiffness=self.null_stiffness, null_damping=self.null_damping)
         plan = ReferencePlan(position_origin=tuple(p0), R0=tuple(map(tuple, R_start)))
         q_start = solve_pose(robot, q0, TCP, p0, R_start)
         return _setup(self, robot, q_start, [env], ctrl, plan)
@@ -343,10 +363,23 @@ class ForceRegulationSetup(Scenario):
     proportional_time_s: float = 0.05  # K_F = K_I × this: the PI zero at 1/this [1/s] (0: pure integral)
     inner_stiffness: float = 400.0  # [1/s²] dynamic compensation: the inner motion loop's K_Pp = K_Po
     inner_damping: float = 40.0  # [1/s] and its K_Dp = K_Do
+    # static compensation (eqs 60-65): the paper gives no numbers; designed here. The force loop
+    # sees each in series with the environment: K_Pp k / (K_Pp + k) = k / 3.5 at k = 5 kN/m,
+    # K_Po k_o / (K_Po + k_o) = k_o / 2 at k_o = 20 N m/rad (K_Ip, K_Io follow from loop_rate)
+    static_K_Pp: float = 2000.0  # [N/m]
+    static_K_Po: float = 20.0  # [N m/rad]
+    static_K_D: tuple = (30.0,) * 4 + (3.0,) * 3  # [N m s/rad] joint damping: 30 on joints 1-4, 3 on the wrist's 5-7
+    null_stiffness: float = 10.0  # [1/s²] dynamic compensation: the null-space posture (designed here)
+    null_damping: float = 5.0  # [1/s]
 
     def __post_init__(self) -> None:
         super().__post_init__()
         _finite(self, "desired_tangential_force_N")
+        for name in ("static_K_Pp", "static_K_Po"):
+            positive(getattr(self, name), name)
+        gain_matrix(self.static_K_D, 7, "static_K_D")
+        positive(self.null_stiffness, "null_stiffness", allow_zero=True)
+        positive(self.null_damping, "null_damping", allow_zero=True)
         if self.compensation not in ("static", "dynamic"):
             raise ConfigError(f"compensation: expected 'static' or 'dynamic', got {self.compensation!r}")
         for name in ("desired_force_N", "desired_moment_Nm", "stiffness", "twist_stiffness", "loop_rate",
@@ -365,13 +398,13 @@ class ForceRegulationSetup(Scenario):
         k, ko, r = self.stiffness, self.twist_stiffness, self.loop_rate
         gains: dict[str, Any]  # keyword arguments of ForceRegulation, of several types
         if self.compensation == "static":
-            K_Pp, K_Po = 2000.0, 20.0  # [N/m], [N m/rad]: the loop sees them in series with the environment
-            gains = dict(K_Pp=K_Pp, K_Po=K_Po, K_D=(30.0,) * 4 + (3.0,) * 3, K_Ip=r * K_Pp * (K_Pp + k) / (K_Pp * k),
+            K_Pp, K_Po = self.static_K_Pp, self.static_K_Po  # the loop sees them in series with the environment
+            gains = dict(K_Pp=K_Pp, K_Po=K_Po, K_D=self.static_K_D, K_Ip=r * K_Pp * (K_Pp + k) / (K_Pp * k),
                          K_Io=r * K_Po * (K_Po + ko) / (K_Po * ko))
         else:
             K_Pp = K_Po = self.inner_stiffness  # [1/s²]: with Jᵀh compensated the loop sees the environment alone
             gains = dict(K_Pp=K_Pp, K_Dp=self.inner_damping, K_Po=K_Po, K_Do=self.inner_damping, K_Ip=r * K_Pp / k,
-                         K_Io=r * K_Po / ko, null_stiffness=10.0, null_damping=5.0)
+                         K_Io=r * K_Po / ko, null_stiffness=self.null_stiffness, null_damping=self.null_damping)
         T_F = self.proportional_time_s
         ctrl = ForceRegulation(panda(), TCP, compensation=self.compensation, K_Fp=T_F * gains["K_Ip"],
                                K_Fo=T_F * gains["K_Io"], **gains)
@@ -403,7 +436,19 @@ class ParallelSetup(Scenario):
     friction_mu: float = 0.3  # Coulomb friction coefficient of the table
     friction_v_reg: float = 0.02  # [m/s] below this sliding speed the Coulomb law is regularised (linear)
     loop_rate: float = 10.0  # [1/s]: K_Vp = k / rate, K_Vo = k_o / rate
+    # the dynamic law (eqs 73-76): the paper gives no numbers; designed here. The inner motion
+    # loop critically damped at 20 rad/s (K_Dp² = 4 K_Pp), twice the force loop's rate
+    K_Pp: float = 400.0  # [1/s²]
+    K_Dp: float = 40.0  # [1/s]
+    K_Po: float = 400.0  # [1/s²]
+    K_Do: float = 40.0  # [1/s]
+    compliant_pole: float = 50.0  # [1/s] K_Ap⁻¹ K_Vp of eq. 76 (K_Ap = K_Vp / this, K_Ao = K_Vo / this): 5 × loop_rate
+    null_stiffness: float = 10.0  # [1/s²] the dynamic law's null-space posture (designed here)
+    null_damping: float = 5.0  # [1/s]
+    # the static law (eqs 70-72, PD + gravity, eq. 64's PI force loop at loop_rate): designed here
+    static_K_Pp: float = 2000.0  # [N/m]
     static_K_Po: float = 40.0  # [N m/rad] the static law's orientation stiffness (eq. 28)
+    static_K_D: tuple = (30.0,) * 4 + (3.0,) * 3  # [N m s/rad] joint damping: 30 on joints 1-4, 3 on the wrist's 5-7
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -413,8 +458,11 @@ class ParallelSetup(Scenario):
             raise ConfigError(f"compensation: expected 'static' or 'dynamic', got {self.compensation!r}")
         as_vector(self.slide_m, 3, "slide_m")
         for name in ("desired_force_N", "desired_moment_Nm", "slide_time_s", "stiffness", "twist_stiffness", "loop_rate",
-                     "static_K_Po"):
+                     "K_Pp", "K_Dp", "K_Po", "K_Do", "compliant_pole", "static_K_Pp", "static_K_Po"):
             positive(getattr(self, name), name)
+        positive(self.null_stiffness, "null_stiffness", allow_zero=True)
+        positive(self.null_damping, "null_damping", allow_zero=True)
+        gain_matrix(self.static_K_D, 7, "static_K_D")
         positive(self.friction_mu, "friction_mu", allow_zero=True)
         positive(self.friction_v_reg, "friction_v_reg")
 
@@ -429,13 +477,14 @@ class ParallelSetup(Scenario):
         contacts: list[Contact] = [PlaneContact("table", TCP, normal=n, point=p0, law=KelvinVoigt(self.stiffness, 50.0),
                                  friction=Coulomb(mu=self.friction_mu, v_reg=self.friction_v_reg) if self.friction_mu else None)]
         K_Vp = self.stiffness / self.loop_rate
-        null: dict[str, Any] = dict(null_stiffness=10.0, null_damping=5.0)  # ** into keywords of several types
+        null: dict[str, Any] = dict(null_stiffness=self.null_stiffness, null_damping=self.null_damping)
         gains: dict[str, Any]  # keyword arguments of ParallelForcePosition, of several types
         if self.compensation == "dynamic":
-            gains = dict(K_Pp=400.0, K_Dp=40.0, K_Po=400.0, K_Do=40.0, K_Ap=K_Vp / 50.0, K_Vp=K_Vp, **null)
+            gains = dict(K_Pp=self.K_Pp, K_Dp=self.K_Dp, K_Po=self.K_Po, K_Do=self.K_Do, K_Ap=K_Vp / self.compliant_pole,
+                         K_Vp=K_Vp, **null)
         else:  # eq. 64 with the force loop at the same rate: K_Pp⁻¹ K_Ip k' = rate, k' = K_Pp k / (K_Pp + k)
-            K_Pp = 2000.0
-            gains = dict(K_Pp=K_Pp, K_Po=self.static_K_Po, K_D=(30.0,) * 4 + (3.0,) * 3,
+            K_Pp = self.static_K_Pp
+            gains = dict(K_Pp=K_Pp, K_Po=self.static_K_Po, K_D=self.static_K_D,
                          K_Ip=self.loop_rate * K_Pp * (K_Pp + self.stiffness) / (K_Pp * self.stiffness))
         wrench = np.concatenate([self.desired_force_N * n, np.zeros(3)])
         terms: tuple[Term, ...] = ((tuple(self.slide_m), Quintic(1.0, self.slide_time_s)),)
@@ -444,7 +493,7 @@ class ParallelSetup(Scenario):
             z = np.array([0.0, 0.0, 1.0])
             contacts.append(LinearElasticContact("twist", TCP, K=0.0, x_o=p0, K_o=self.twist_stiffness * np.outer(z, z), R_o=R0))
             K_Vo = self.twist_stiffness / self.loop_rate
-            gains.update(K_Ao=K_Vo / 50.0, K_Vo=K_Vo)
+            gains.update(K_Ao=K_Vo / self.compliant_pole, K_Vo=K_Vo)
             wrench[5] = self.desired_moment_Nm
             terms = ()
             o_terms = (((self.tilt_rad, 0.0, 0.0), Quintic(1.0, self.slide_time_s)),)
@@ -473,13 +522,35 @@ class ComparisonSetup(Scenario):
     stiffness_estimate: float = 8_000.0
     K_P: float = 1000.0  # [N/m] the indirect schemes' stiffness
     model_mass_scale: float = 1.0  # every controller's model has every link inertia times this
+    # every gain below: the paper gives none; designed here, the same as the single-scheme
+    # scenarios' (siciliano-parallel's dynamic law, the demo's impedance) so that the table
+    # compares the schemes, not their tuning
+    loop_rate: float = 10.0  # [1/s] the direct schemes' force-loop rate at the estimate: K_Vp = k̂ / rate, K_Ip = rate K_Pp / k̂
+    inner_stiffness: float = 400.0  # [1/s²] the direct schemes' inner motion loop: K_Pp = K_Po
+    inner_damping: float = 40.0  # [1/s] its K_Dp = K_Do (critical damping at 400 1/s²)
+    compliant_pole: float = 50.0  # [1/s] parallel: K_Ap⁻¹ K_Vp of eq. 76 (K_Ap = K_Vp / this)
+    proportional_time_s: float = 0.0  # force regulation: K_F = K_I × this (0: the pure integral of eq. 64)
+    force_regulation_K_Io: float = 1.0  # [rad/(N m s³)] force regulation's φ_c = K_Po⁻¹ K_Io ∫Δμ dt (eq. 65; no moment is asked or met)
+    impedance_K_Mp: float = 2.0  # [kg] impedance (eqs 41-45): the demo's
+    impedance_K_Dp: float = 200.0  # [N s/m]
+    impedance_K_Mo: float = 0.2  # [kg m²]
+    impedance_K_Do: float = 8.0  # [N m s/rad]
+    K_Po: float = 40.0  # [N m/rad] the indirect schemes' orientation stiffness
+    compliance_K_D: tuple = (30.0,) * 4 + (3.0,) * 3  # [N m s/rad] compliance: joint damping (eq. 24)
+    null_stiffness: float = 10.0  # [1/s²] the null-space posture of every scheme but compliance
+    null_damping: float = 5.0  # [1/s]
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.scheme not in ("parallel", "force-regulation", "impedance", "compliance"):
             raise ConfigError(f"scheme: expected parallel, force-regulation, impedance or compliance, got {self.scheme!r}")
-        for name in ("stiffness_estimate", "stiffness", "K_P", "desired_force_N", "model_mass_scale"):
+        for name in ("stiffness_estimate", "stiffness", "K_P", "desired_force_N", "model_mass_scale", "loop_rate",
+                     "inner_stiffness", "inner_damping", "compliant_pole", "force_regulation_K_Io", "impedance_K_Mp",
+                     "impedance_K_Dp", "impedance_K_Mo", "impedance_K_Do", "K_Po"):
             positive(getattr(self, name), name)
+        for name in ("proportional_time_s", "null_stiffness", "null_damping"):
+            positive(getattr(self, name), name, allow_zero=True)
+        gain_matrix(self.compliance_K_D, 7, "compliance_K_D")
 
     def companions(self) -> dict[str, Scenario]:
         if self.scheme != "parallel":
@@ -496,22 +567,27 @@ class ComparisonSetup(Scenario):
         n = np.array([0.0, 0.0, -1.0])
         table = PlaneContact("table", TCP, normal=n, point=p0, law=KelvinVoigt(self.stiffness, 50.0))
         p_d = p0
-        null: dict[str, Any] = dict(null_stiffness=10.0, null_damping=5.0)  # ** into keywords of several types
+        null: dict[str, Any] = dict(null_stiffness=self.null_stiffness, null_damping=self.null_damping)
         model = panda().scaled_inertia(self.model_mass_scale)
+        K_in, D_in = self.inner_stiffness, self.inner_damping
         ctrl: Controller
         if self.scheme == "parallel":
-            K_Vp = self.stiffness_estimate / 10.0  # the force loop's rate 10 1/s, from the estimate
-            ctrl = ParallelForcePosition(model, TCP, K_Pp=400.0, K_Dp=40.0, K_Po=400.0, K_Do=40.0,
-                                         K_Ap=K_Vp / 50.0, K_Vp=K_Vp, **null)
+            K_Vp = self.stiffness_estimate / self.loop_rate  # the force loop's rate, from the estimate
+            ctrl = ParallelForcePosition(model, TCP, K_Pp=K_in, K_Dp=D_in, K_Po=K_in, K_Do=D_in,
+                                         K_Ap=K_Vp / self.compliant_pole, K_Vp=K_Vp, **null)
         elif self.scheme == "force-regulation":
-            ctrl = ForceRegulation(model, TCP, compensation="dynamic", K_Pp=400.0, K_Dp=40.0, K_Fp=0.0,
-                                   K_Ip=10.0 * 400.0 / self.stiffness_estimate, K_Po=400.0, K_Do=40.0, K_Fo=0.0, K_Io=1.0, **null)
+            K_Ip = self.loop_rate * K_in / self.stiffness_estimate
+            T_F = self.proportional_time_s
+            ctrl = ForceRegulation(model, TCP, compensation="dynamic", K_Pp=K_in, K_Dp=D_in, K_Fp=T_F * K_Ip,
+                                   K_Ip=K_Ip, K_Po=K_in, K_Do=D_in, K_Fo=T_F * self.force_regulation_K_Io,
+                                   K_Io=self.force_regulation_K_Io, **null)
         elif self.scheme == "impedance":
             p_d = p0 + self._depth() * n
-            ctrl = ImpedanceControl(model, TCP, K_Mp=2.0, K_Dp=200.0, K_Pp=self.K_P, K_Mo=0.2, K_Do=8.0, K_Po=40.0, **null)
+            ctrl = ImpedanceControl(model, TCP, K_Mp=self.impedance_K_Mp, K_Dp=self.impedance_K_Dp, K_Pp=self.K_P,
+                                    K_Mo=self.impedance_K_Mo, K_Do=self.impedance_K_Do, K_Po=self.K_Po, **null)
         else:
             p_d = p0 + self._depth() * n
-            ctrl = ComplianceControl(model, TCP, K_Pp=self.K_P, K_Po=40.0, K_D=(30.0,) * 4 + (3.0,) * 3,
+            ctrl = ComplianceControl(model, TCP, K_Pp=self.K_P, K_Po=self.K_Po, K_D=self.compliance_K_D,
                                      orientation="quaternion")
         plan = ReferencePlan(position_origin=tuple(p_d), R0=tuple(map(tuple, R0)),
                              wrench_origin=tuple(np.concatenate([self.desired_force_N * n, np.zeros(3)])))
