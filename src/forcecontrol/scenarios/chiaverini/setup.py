@@ -46,11 +46,13 @@ class _WallTask(Scenario):
     wall_angle_rad: float = 0.5  # the normal's angle from the base x axis
     wall_stiffness: float = 5000.0
     wall_offset: tuple = (0.013, -0.017, 0.0)  # x_o − p(q0) [m], with a part along the wall
-    M_d: float = 1.0
-    K_p: float = 2500.0
-    K_v: float = 100.0
-    K_f: float = 3.0
-    K_i: float = 50.0
+    # the parallel law's gains (eqs 13-15); the paper gives none, designed here (module docstring):
+    M_d: float = 1.0  # [kg] the desired mass
+    K_p: float = 2500.0  # [N/m] position stiffness: with M_d and K_v, ζ = K_v / (2 √(K_p M_d)) = 1 in free motion
+    K_v: float = 100.0  # [N s/m] damping
+    K_f: float = 3.0  # [1] proportional force gain: the smallest whole gain above the arm's own (M_d Λ⁻¹)_nn ≈ 2.1
+    K_i: float = 50.0  # [1/s] integral force gain, inside the Routh bound K_v (K_p + K_f k) > M_d K_i k for every k
+    # the hybrid companion's gains are not fields: designed from these by the paper's rule (hybrid_K_f)
     x_d_offset: tuple = (0.03, 0.04, 0.0)  # x_d − p(q0) [m]
     desired_normal_force_N: float = 10.0
     desired_tangential_force_N: float = 0.0

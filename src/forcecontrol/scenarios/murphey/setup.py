@@ -73,9 +73,11 @@ class MurpheyActuatorArray(Scenario):
     mu_d: float = 1.0
     viscous_F_v: float = 1.0  # [N s/m], the viscous part of Fig. 2(b)
     gravity: float = 9.81
+    # the controller's gains: eq. 9's actuator loop (the paper's K = 10 is documented as a
+    # companion; 1000 designed here, module docstring) and the Table I laws
     K: float = 1000.0  # [N s/m] eq. 9: K|ū| ≫ μN (docs/scenarios/murphey-actuator-array.md)
-    rate: float = 1.0  # λ of V̇ = −λV [1/s]
-    max_speed: float = 5.0  # clip of |ū| [m/s]
+    rate: float = 1.0  # λ of V̇ = −λV [1/s] (§VII: V̇ = −V, Fig. 6)
+    max_speed: float = 5.0  # clip of |ū| [m/s] (designed here: the Fig. 6(d, h, l) command range)
     q0: tuple = (0.5, 2.0, math.pi)
     half_pitch: float = 1.0
     supports: str = "central"  # "central": the four actuators of Table I; "lattice": the periodic array
@@ -85,10 +87,13 @@ class MurpheyActuatorArray(Scenario):
     time_step_s: float = 0.01  # implicit step of the dynamic chip (quasi-static at m/K = 1e-6 s)
     reduced_step_s: float = 0.001  # explicit midpoint step of the reduced model
     log_period_s: float = 0.01
-    estimator_rate_hz: float = 10.0
-    estimator_gain: float = 0.5
-    estimator_k_e: float = 0.5
-    estimator_E_0: float = 1e-4
+    # the σ estimator of eqs 10-11: θ sampled at 10 Hz (§VII); gain ℓ, k_e and E_0 the paper
+    # leaves open, designed here (reduction.sigma_estimator: ℓ = 0.5 halves an output error per
+    # sample, k_e = 0.5 half the stability margin, E_0 = 1e-4 rad² a 0.01 rad noise floor on θ)
+    estimator_rate_hz: float = 10.0  # [Hz]
+    estimator_gain: float = 0.5  # ℓ [1]
+    estimator_k_e: float = 0.5  # [1]
+    estimator_E_0: float = 1e-4  # [rad²]
     sigma0: int = 1
     overlay_reduced: bool = True  # run the reduced model beside each law (companions, figures)
 

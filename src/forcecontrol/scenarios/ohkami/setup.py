@@ -117,10 +117,10 @@ class OhkamiBode(Scenario):
     k_e_kgf_per_m: float = 1818.0
     actuator_pole: float = 1320.0  # [rad/s] Table 3's actuator pole (used only with actuator_lag)
     actuator_lag: bool = False  # the simulated actuator: ideal (Table 1) or the identified lag
-    K_f_values: tuple = (0.5, 1.0, 2.0, 5.0)  # Fig. 4
+    K_f_values: tuple = (0.5, 1.0, 2.0, 5.0)  # [1] Fig. 4
     K_i_values: tuple = (1.0, 5.0, 20.0)  # Fig. 5, with K_f = 2.0
     K_d_values: tuple = (0.0, 2e-4, 5e-4, 1e-3)  # Fig. 6, with K_f = 2.0
-    K_f: float = 2.0  # the simulated loops' proportional gain (the PI and PD plots' K_f)
+    K_f: float = 2.0  # [1] the simulated loops' proportional gain (the PI and PD plots' K_f, Figs 5, 6)
     K_i: float = 20.0  # [1/s] the simulated PI's integral gain (Fig. 5's largest)
     K_d: float = 5e-4  # [s] the simulated PD's derivative gain (Fig. 6)
     preload_N: float = 20.0  # F_d
@@ -253,10 +253,12 @@ class OhkamiTwoLinkLQR(Scenario):
     wall_amplitude_m: float = 0.05
     wall_freq_hz: float = 0.5
     disturbance: bool = False
-    Q_y: float = 1e4
-    Q_lambda: float = 1.0
-    Q_z: float = 100.0
-    R: float = 1e-3
+    # the LQR's design inputs, weights of a dimensionless cost (eq. 48; the paper gives none, designed here):
+    # the gain K follows from them by the discrete Riccati equation (analysis.constrained)
+    Q_y: float = 1e4  # [1/m²] on the height error y
+    Q_lambda: float = 1.0  # [1/N²] on the force error δλ
+    Q_z: float = 100.0  # [1/(N s)²] on its integral z = ∫δλ dt
+    R: float = 1e-3  # [1/(N m)²] on the joint torques
     exosystem_feedforward: bool = True  # the controller knows the wall's motion (the exosystem states)
 
     def __post_init__(self) -> None:
@@ -349,8 +351,8 @@ class OhkamiNonlinearFeedback(Scenario):
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=4.0))
     amplitude_m: float = 0.05
     freq_hz: float = 1.0
-    K_p: float = 0.3
-    K_i: float = 2.0
+    K_p: float = 0.3  # [1] the PI's proportional gain (§4, Fig. 8)
+    K_i: float = 2.0  # [1/s] its integral gain (§4, Fig. 8)
     desired_force_N: float = 5.0
     nonlinear: bool = True  # this run: PI + eq. 9 (main) or pure PI (the companion)
     disturbance_feedback: bool = True  # the eq. 9 run feeds back ξ̂ (False: it is PI as well)
@@ -501,8 +503,8 @@ class OhkamiExperiment(Scenario):
     plate_period_s: float = 2.0
     plate_blend_s: float = 0.2
     plate_start_s: float = 0.5
-    K_f: float = 0.2
-    K_i: float = 0.05
+    K_f: float = 0.2  # [1] P and PI's proportional gain (§5, Fig. 10)
+    K_i: float = 0.05  # the PI's integral gain (§5, Fig. 10), per sample or per second by K_i_per_sample
     K_i_per_sample: bool = True  # K_i multiplies Σ e_k: K_i · control_rate_hz per second
     force_cutoff_hz: float = 50.0
     control: str = "P"  # this run: "P", "PI" or "nonlinear" (PI + eq. 9)

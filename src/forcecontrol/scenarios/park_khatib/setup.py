@@ -93,18 +93,20 @@ class _ParkKhatibTask(Scenario):
     delay_samples: int = 3  # T_d (§IV-A)
     K_2: float = 20.0  # [1/s] the inner damping of eq. 18 (not given in the paper)
     settling_time_s: float = 0.23  # the designed 2 % settling time (§IV-B)
-    damping_ratio: float = 1.0
+    damping_ratio: float = 1.0  # ζ of the placed force pair (designed here: the paper states only the settling time)
     Q: float = 1e-3  # Q_k = Q I_6 (§IV-A)
     P0: float = 1e-3  # P_0 = P0 I_6 (§IV-A)
     noise_window: int = 50  # R_k from the last 50 samples (§IV-A)
+    noise_variance_min: float = 1e-6  # [N²] R_k's floor until two samples are in (designed here: far below the sensors' σ²)
     noise_variance_from: str = "samples"
     loop: str = "aob"  # "aob" or "state-feedback" (the same estimator and poles without p)
     projector: str = "dynamic"
     force_noise_std_N: float = 0.05
     moment_noise_std_Nm: float = 0.005
+    # the null-space tasks (the paper gives no gains; designed here): critically damped at 10 rad/s
     orientation_K_P: float = 100.0  # [1/s²]
     orientation_K_D: float = 20.0  # [1/s]
-    posture_K_q: float = 100.0  # [1/s²] holds the link-3 contact along the link
+    posture_K_q: float = 100.0  # [1/s²] holds the link-3 contact along the link; D_q = 2 √K_q (critical)
     friction_mu_s: float = 0.0  # static friction coefficient at every contact
     friction_mu_d: float = 0.0  # sliding friction coefficient
     friction_v_stribeck: float = 0.005  # [m/s]
@@ -123,7 +125,7 @@ class _ParkKhatibTask(Scenario):
             v = as_vector(getattr(self, name), 3, name)
             if np.any(v <= 0.0):
                 raise ConfigError(f"{name}: expected three positive numbers (link, table, board), got {list(v)}")
-        for name in ("model_inertia_scale", "initial_force_N", "settling_time_s", "damping_ratio",
+        for name in ("model_inertia_scale", "initial_force_N", "settling_time_s", "damping_ratio", "noise_variance_min",
                      "friction_v_stribeck", "friction_v_reg", "max_normal_force_N"):
             positive(getattr(self, name), name)
         for name in ("K_2", "Q", "P0", "force_noise_std_N", "moment_noise_std_Nm", "orientation_K_P",
@@ -176,7 +178,8 @@ class _ParkKhatibTask(Scenario):
         """The AOB design of one contact (eqs 18–31) at the paper's numbers."""
         return ActiveObserverDesign(self.estimate(contact), self.K_2, self.dt, self.delay_samples, self.settling_time_s,
                                     damping_ratio=self.damping_ratio, Q=self.Q, P0=self.P0,
-                                    noise_window=self.noise_window, noise_variance_from=self.noise_variance_from)
+                                    noise_window=self.noise_window, noise_variance_min=self.noise_variance_min,
+                                    noise_variance_from=self.noise_variance_from)
 
     def linear_models(self) -> dict[str, Any]:
         """Per contact, two open loops broken at the plant input f*, in discrete time:
