@@ -1,11 +1,20 @@
 """Demonstration scenarios: impedance control with force measurement on a contact task
-(Siciliano & Villani 2000, eqs 41–45), on the Panda and on a planar arm."""
+(Siciliano & Villani 2000, eqs 41–45), on the Panda (or a robot of one's own, ``urdf``) and
+on a planar arm.
+
+The robot starts at rest at ``q0`` (default: its home pose; for a URDF, its zero pose clipped
+to the joint limits, which :class:`~forcecontrol.robots.PinocchioRobot` gives), comes down onto
+a surface and presses. The controller serves ``task_rows`` of ``[p; orientation]``: by
+default the robot model's own rows when it has joints enough for them, else the rows its
+joints move (a 3-joint arm in the x-z plane: x, z and the rotation about y).
+:func:`demo_summary` says in one line what a demo does, from its fields."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from pathlib import Path
+from typing import Any, ClassVar
 
 import control as ct
 import numpy as np
@@ -18,7 +27,6 @@ from ..errors import ConfigError
 from ..profiles import Quintic
 from ..robots import PinocchioRobot, chiaverini_2link, panda
 from ..robots.base import RobotModel
-from ..robots.builtin import PANDA_Q_HOME
 from ..sim import (
     ForceSensorSpec,
     Plant,
@@ -45,6 +53,14 @@ TANGENTIAL_TOL_M = 1e-3
 MAX_TARGET_DEPTH_M = 1.0
 #: the bound on a start angle of a joint without limits [rad]
 MAX_FREE_ANGLE_RAD = 1e3
+#: a row of the tool's Jacobian below this fraction of its largest entry, at every sampled
+#: configuration, is a direction the joints do not move (:func:`moved_task_rows`)
+UNMOVED_ROW_RTOL = 1e-9
+#: the start pose is singular where the task rows' Jacobian has a singular value below this
+#: fraction of its largest
+SINGULAR_RTOL = 1e-9
+#: the names of the task rows 0..5
+ROW_NAMES = ("x", "y", "z", "rx", "ry", "rz")
 
 
 @dataclass(frozen=True)
@@ -98,6 +114,22 @@ def _within_limits(robot: RobotModel, q0: np.ndarray) -> None:
                           f"outside [{lower[j]:g}, {upper[j]:g}]")
 
 
+def moved_task_rows(robot: RobotModel, frame: str, q0: np.ndarray) -> tuple[int, ...]:
+    """The rows of ``[ṗ; ω]`` (0..5 = x, y, z, rx, ry, rz, in W) that the joints move at
+    ``frame``: those where the frame's Jacobian is not zero at ``q0`` [rad] or at three
+    configurations spread over the joint ranges (a joint without limits: q0 ± π). A planar
+    arm's out-of-plane rows are zero at every configuration; a row that is zero only at q0
+    is a singularity, not a missing freedom."""
+    lower, upper = (np.asarray(b, dtype=float) for b in robot.q_limits)
+    lower = np.where(np.isfinite(lower), lower, q0 - np.pi)
+    upper = np.where(np.isfinite(upper), upper, q0 + np.pi)
+    reach = np.zeros(6)
+    for q in (q0, *(lower + f * (upper - lower) for f in (0.2, 0.45, 0.7))):
+        J = robot.frame_state(q, np.zeros(robot.nq), frame).J
+        reach = np.maximum(reach, np.max(np.abs(J), axis=1))
+    return tuple(int(i) for i in np.flatnonzero(reach > UNMOVED_ROW_RTOL * np.max(reach)))
+
+
 def predicted_contact_force(K_Pp: Any, stiffness: float, normal: np.ndarray, p_d: np.ndarray, x_s: np.ndarray) -> float:
     """Steady state of eq. 44 against an elastic plane: at rest ``K_P (p_d − p) = f`` with
     ``f = k n nᵀ (p − x_s)``, so ``(K_P + k n nᵀ) p = K_P p_d + k n nᵀ x_s`` and the normal
@@ -128,10 +160,19 @@ class _ImpedanceContactTask(Scenario):
     controller: ImpedanceGains = field(default_factory=ImpedanceGains)
     ft_noise_std_N: float = 0.05
     ft_bias_N: float = 0.0  # constant offset of the force sensor on each force axis, in its frame [N]
-    q0: Any = None  # initial joint positions [rad]; None: the robot's home pose
+    ft_delay_s: float = 0.0  # transport delay of the force sensor [s]: a whole number of control periods
+    q0: Any = None  # initial joint positions [rad], one per joint, within the limits; None: the robot's home pose
+    # the rows of [p; orientation] controlled (0..5 = x, y, z, rx, ry, rz), at most one per joint;
+    # None: the robot model's default rows, or the rows its joints move when it has fewer joints
+    task_rows: Any = None
     model_mass_scale: float = 1.0  # the controller's model has every link inertia times this
 
     frame: str = ""
+
+    #: what the robot is called in :func:`demo_summary`
+    robot_label: ClassVar[str] = "robot"
+    #: the control law as :func:`demo_summary` names it
+    law_label: ClassVar[str] = "impedance control"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -141,6 +182,12 @@ class _ImpedanceContactTask(Scenario):
         if not np.isfinite(self.ft_bias_N):
             raise ConfigError(f"ft_bias_N: expected a finite number, got {self.ft_bias_N!r}")
         positive(self.model_mass_scale, "model_mass_scale")
+        self.delay_samples  # validates ft_delay_s
+        rows = self.task_rows
+        if rows is not None and (
+                not isinstance(rows, (list, tuple)) or not rows or len(set(rows)) != len(rows)
+                or not all(isinstance(r, int) and not isinstance(r, bool) and 0 <= r < 6 for r in rows)):
+            raise ConfigError(f"task_rows: expected a list of distinct rows 0..5 (x, y, z, rx, ry, rz), got {rows!r}")
         if SETTLE_WINDOW_S >= self.sim.duration:
             raise ConfigError(
                 f"sim.duration: expected more than the {SETTLE_WINDOW_S} s settle window, got {self.sim.duration}"
@@ -149,17 +196,66 @@ class _ImpedanceContactTask(Scenario):
     def robot(self) -> RobotModel:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def task_rows(self) -> tuple[int, ...] | None:
-        return None
+    @property
+    def delay_samples(self) -> int:
+        """``ft_delay_s`` in control periods (a ConfigError unless a whole number of them,
+        shorter than the run)."""
+        positive(self.ft_delay_s, "ft_delay_s", allow_zero=True)
+        periods = self.ft_delay_s * self.sim.control_rate_hz
+        k = int(round(periods))
+        if abs(periods - k) > 1e-6 * max(1.0, periods):
+            raise ConfigError(f"ft_delay_s: expected a whole number of control periods (1/sim.control_rate_hz = "
+                              f"{1.0 / self.sim.control_rate_hz:g} s), got {self.ft_delay_s:g} s ({periods:.6g} periods)")
+        if not self.ft_delay_s < self.sim.duration:
+            raise ConfigError(f"ft_delay_s: expected a delay shorter than sim.duration = {self.sim.duration:g} s, "
+                              f"got {self.ft_delay_s:g} s")
+        return k
+
+    def rows(self) -> tuple[int, ...]:
+        """The task rows the controller serves: ``task_rows``, or by default the robot
+        model's own (``default_task_rows``) when it has a joint for each, else the rows its
+        joints move (:func:`moved_task_rows`)."""
+        return self._geometry[7]
+
+    def _task_rows(self, robot: RobotModel, q0: np.ndarray) -> tuple[int, ...]:
+        hint = "task_rows: the rows of [p; orientation] to control (0..5 = x, y, z, rx, ry, rz), at most one per joint"
+        if self.task_rows is not None:
+            rows = tuple(int(r) for r in self.task_rows)
+            if len(rows) > robot.nq:
+                raise ConfigError(f"task_rows: expected at most {robot.nq} rows for the {robot.nq} joints of robot "
+                                  f"{robot.name!r}, got {len(rows)}: {list(rows)}")
+            return rows
+        rows = tuple(robot.default_task_rows)
+        if len(rows) <= robot.nq:
+            return rows
+        moved = moved_task_rows(robot, self.frame, q0)
+        if len(moved) <= robot.nq:
+            return moved
+        raise ConfigError(f"task_rows: robot {robot.name!r} has {robot.nq} joints, which move {len(moved)} rows of "
+                          f"the task ({', '.join(ROW_NAMES[r] for r in moved)}) at {self.frame!r}; give {hint}, "
+                          f"e.g. task_rows={list(moved[:robot.nq])}")
 
     @cached_property
     def _geometry(self):
-        """(robot, q0, p0, R0, n, x_s, p_target) of the task."""
+        """(robot, q0, p0, R0, n, x_s, p_target, rows) of the task."""
         robot = self.robot()
         q0 = robot.q_home if self.q0 is None else as_vector(self.q0, robot.nq, "q0")
         _within_limits(robot, q0)
         fs = robot.frame_state(q0, np.zeros(robot.nq), self.frame)
+        rows = self._task_rows(robot, q0)
+        sv = np.linalg.svd(fs.J[list(rows)], compute_uv=False)
+        if not sv[-1] > SINGULAR_RTOL * sv[0]:
+            where = "the robot's home pose" if self.q0 is None else "q0"
+            raise ConfigError(
+                f"q0: expected a start pose where the joints move every task row "
+                f"({', '.join(ROW_NAMES[r] for r in rows)}), got {where} {np.round(q0, 6).tolist()} rad, singular "
+                f"there (smallest singular value {sv[-1]:.2g} of the Jacobian's rows): give q0 away from the singularity")
         n = unit_vector(self.surface.normal, "surface.normal")
+        free = [i for i in range(3) if i not in rows]
+        if free and np.linalg.norm(n[free]) > 1e-9:
+            raise ConfigError(f"surface.normal: expected a direction within the controlled translations "
+                              f"({', '.join(ROW_NAMES[r] for r in rows if r < 3)}; task_rows {list(rows)}), "
+                              f"got {list(self.surface.normal)}")
         x_s = fs.p + self.surface.offset_m * n
         depth = desired_penetration(self.controller.K_Pp, self.surface.stiffness, n, self.desired_force_N)
         if not (np.isfinite(depth) and abs(depth) <= MAX_TARGET_DEPTH_M):
@@ -168,12 +264,12 @@ class _ImpedanceContactTask(Scenario):
                 f"{self.surface.stiffness:g} N/m with K_Pp = {self.controller.K_Pp!r} asks for a commanded point "
                 f"{depth:.3g} m beyond the surface (eq. 44); expected at most {MAX_TARGET_DEPTH_M:g} m")
         p_target = x_s + depth * n
-        return robot, q0, fs.p, fs.R, n, x_s, p_target
+        return robot, q0, fs.p, fs.R, n, x_s, p_target, rows
 
     def geometry(self):
         """(robot, q0, p0, R0, n, x_s, p_target): the plant robot, its start, the tool's start
         pose, the surface normal and point, and the desired rest point."""
-        return self._geometry
+        return self._geometry[:7]
 
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0, n, x_s, p_target = self.geometry()
@@ -190,7 +286,7 @@ class _ImpedanceContactTask(Scenario):
             K_Mo=g.K_Mo,
             K_Do=g.K_Do,
             K_Po=g.K_Po,
-            task_rows=self.task_rows(),
+            task_rows=self.rows(),
             null_stiffness=g.null_stiffness,
             null_damping=g.null_damping,
         )
@@ -210,7 +306,7 @@ class _ImpedanceContactTask(Scenario):
             integrator=self.sim.integrator,
             substeps=self.sim.substeps,
             force_sensors=[ForceSensorSpec("ft", self.frame, noise_std=(self.ft_noise_std_N,) * 3 + (0.0,) * 3,
-                                           bias=(self.ft_bias_N,) * 3 + (0.0,) * 3)],
+                                           bias=(self.ft_bias_N,) * 3 + (0.0,) * 3, delay_samples=self.delay_samples)],
             seed=self.seed,
             log_frames=(self.frame,),
             metadata={"primary": {"contact": "surface", "normal": n.tolist(), "frame": self.frame, "t_step": 0.0,
@@ -253,7 +349,8 @@ class DemoImpedancePanda(_ImpedanceContactTask):
     impedance control with force measurement."""
 
     name = "demo-impedance-panda"
-    summary = "Panda presses 10 N on a 10 kN/m table under impedance control with force measurement"
+    robot_label = "Panda"
+    law_label = "impedance control with force measurement"
     source = SOURCE
     witness_base = {"sim.duration": 2.0}
     witnesses = (
@@ -266,11 +363,13 @@ class DemoImpedancePanda(_ImpedanceContactTask):
                 "a stiffness coupling the normal to x turns the pressing force into a displacement along the table"),
     )
     frame: str = "panda_hand_tcp"
-    urdf: str = ""  # a URDF file to use instead of the built-in Panda (it needs `frame`)
+    # a URDF file to use instead of the built-in Panda, of any number of joints: it needs `frame`
+    # (its tool frame), and takes q0 (default its zero pose clipped to its limits) and task_rows
+    urdf: str = ""
 
     def robot(self) -> RobotModel:
         if self.urdf:
-            return PinocchioRobot(self.urdf, q_home=PANDA_Q_HOME)
+            return PinocchioRobot(self.urdf)
         return panda()
 
 
@@ -280,7 +379,7 @@ class DemoImpedancePlanar(_ImpedanceContactTask):
     """A 2-link planar arm presses on a wall ahead of its tip."""
 
     name = "demo-impedance-planar"
-    summary = "2-link planar arm presses 10 N on a 10 kN/m wall under impedance control"
+    robot_label = "2-link planar arm"
     source = SOURCE
     witness_base = {"sim.duration": 2.0}
     witnesses = (
@@ -299,9 +398,37 @@ class DemoImpedancePlanar(_ImpedanceContactTask):
     )
     frame: str = "tip"
     q0: Any = (-0.6, 1.6)
+    task_rows: Any = (0, 1)
 
     def robot(self) -> RobotModel:
         return chiaverini_2link()
 
-    def task_rows(self) -> tuple[int, ...]:
-        return (0, 1)
+
+def demo_summary(scenario: _ImpedanceContactTask) -> str:
+    """What the demo ``scenario`` does, in one line, every number read from its fields: the
+    robot (its label, or the URDF's file name), the desired force [N], the surface (a table,
+    a wall or a surface by its normal) and its stiffness, the law, and the force sensor's
+    delay and bias when it has them. The registered summaries are this line at the
+    defaults."""
+    urdf = getattr(scenario, "urdf", "")
+    robot = f"robot {Path(urdf).name}" if urdf else scenario.robot_label
+    n = np.asarray(scenario.surface.normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    where = "table" if n[2] <= -0.9 else "wall" if abs(n[2]) <= 0.1 else "surface"
+    line = (f"{robot} presses {scenario.desired_force_N:g} N on a {_stiffness_text(scenario.surface.stiffness)} "
+            f"{where} under {scenario.law_label}")
+    sensor = [f"{scenario.ft_delay_s * 1e3:g} ms delay"] if scenario.ft_delay_s else []
+    sensor += [f"{scenario.ft_bias_N:g} N bias"] if scenario.ft_bias_N else []
+    return line + (f"; force sensor with {', '.join(sensor)}" if sensor else "")
+
+
+def _stiffness_text(k: float) -> str:
+    """A stiffness [N/m] in N/m, kN/m or MN/m, three significant digits."""
+    for scale, unit in ((1e6, "MN/m"), (1e3, "kN/m")):
+        if k >= scale:
+            return f"{k / scale:.3g} {unit}"
+    return f"{k:.3g} N/m"
+
+
+DemoImpedancePanda.summary = demo_summary(DemoImpedancePanda())
+DemoImpedancePlanar.summary = demo_summary(DemoImpedancePlanar())
