@@ -78,6 +78,19 @@ def _setup(sc: Scenario, robot, q0, contacts, controller, plan: ReferencePlan, p
     )
 
 
+def _static_integral_gain(name: str, K_P: float, k: float, r: float, T_F: float = 0.0) -> float:
+    """The static law's integral force gain K_I = r K_P (K_P + k) / (K_P k) (eq. 64 with the
+    force loop at the rate r [1/s] through K_P in series with the environment's k), K_P held
+    by the field ``name``: a ConfigError naming it unless K_P is positive and K_I (and the
+    proportional gain T_F K_I, T_F [s]) finite (K_P = 1e300 overflows)."""
+    K_P = positive(K_P, name)
+    K_I = r * K_P * (K_P + k) / (K_P * k)
+    if not (np.isfinite(K_I) and np.isfinite(T_F * K_I)):
+        raise ConfigError(f"{name}: expected a stiffness for which the static force loop's integral gain "
+                          f"rate K_P (K_P + k) / (K_P k) is finite (rate = {r:g} 1/s, k = {k:g}), got {K_P!r}")
+    return K_I
+
+
 def _finite(obj, *names: str) -> None:
     """Each field of ``names`` must be a finite number (a nan angle or offset would surface
     later, named after a derived quantity such as the reference)."""
@@ -375,17 +388,18 @@ class ForceRegulationSetup(Scenario):
     def __post_init__(self) -> None:
         super().__post_init__()
         _finite(self, "desired_tangential_force_N")
-        for name in ("static_K_Pp", "static_K_Po"):
-            positive(getattr(self, name), name)
-        gain_matrix(self.static_K_D, 7, "static_K_D")
-        positive(self.null_stiffness, "null_stiffness", allow_zero=True)
-        positive(self.null_damping, "null_damping", allow_zero=True)
         if self.compensation not in ("static", "dynamic"):
             raise ConfigError(f"compensation: expected 'static' or 'dynamic', got {self.compensation!r}")
         for name in ("desired_force_N", "desired_moment_Nm", "stiffness", "twist_stiffness", "loop_rate",
                      "inner_stiffness", "inner_damping"):
             positive(getattr(self, name), name)
         positive(self.proportional_time_s, "proportional_time_s", allow_zero=True)
+        for name, K_P, k in (("static_K_Pp", self.static_K_Pp, self.stiffness),
+                             ("static_K_Po", self.static_K_Po, self.twist_stiffness)):
+            _static_integral_gain(name, K_P, k, self.loop_rate, self.proportional_time_s)
+        gain_matrix(self.static_K_D, 7, "static_K_D")
+        positive(self.null_stiffness, "null_stiffness", allow_zero=True)
+        positive(self.null_damping, "null_damping", allow_zero=True)
 
     def companions(self) -> dict[str, Scenario]:
         return {"dynamic": replace(self, compensation="dynamic")} if self.compensation == "static" else {}
@@ -463,6 +477,7 @@ class ParallelSetup(Scenario):
         positive(self.null_stiffness, "null_stiffness", allow_zero=True)
         positive(self.null_damping, "null_damping", allow_zero=True)
         gain_matrix(self.static_K_D, 7, "static_K_D")
+        _static_integral_gain("static_K_Pp", self.static_K_Pp, self.stiffness, self.loop_rate)
         positive(self.friction_mu, "friction_mu", allow_zero=True)
         positive(self.friction_v_reg, "friction_v_reg")
 
