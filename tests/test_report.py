@@ -230,9 +230,10 @@ def test_the_parameters_mark_the_overridden_paths_beside_their_defaults(tmp_path
     assert cls == "overridden" and value.startswith("1e5") and "(overridden)" in value
     assert shown_default == number_text(default.surface.stiffness)
     assert rows["surface.damping"][0] == "" and rows["surface.damping"][1][1] == ""
-    # the description does not claim the default stiffness without saying it was overridden
+    # the description is written from the fields: the overridden stiffness, never the default's
     description = page.paragraphs[1]
-    assert f"surface.stiffness {number_text(default.surface.stiffness)} → 1e5" in description
+    assert "on a 100 kN/m wall" in description and "10 kN/m" not in description
+    assert "sim.duration 3 → 1" in description  # a path the line does not read, with its default
 
 
 def test_labels_must_match_the_runs(tmp_path, planar_result):

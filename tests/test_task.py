@@ -152,3 +152,12 @@ def test_the_cli_runs_a_task_file_named_by_its_stem(tmp_path: Path) -> None:
     assert r.exit_code == (0 if all(c["status"] != "fails" for c in out["claims"]) else 1)
     missing = CliRunner().invoke(main, ["run", str(tmp_path / "nosuch.yaml")])
     assert missing.exit_code == 2 and "task: expected a task file (YAML)" in missing.stderr
+
+
+def test_a_urdf_with_fewer_than_six_joints_controls_the_rows_its_joints_move_by_default():
+    from dataclasses import replace
+
+    task = load_task(EXAMPLES / "own_urdf.yaml")
+    bare = replace(task, robot=replace(task.robot, task_rows=None))
+    # arm3's joints all turn about y: the tool moves in x, z and turns about y
+    assert bare._inner_controller("tool").rows == (0, 2, 4)

@@ -46,6 +46,7 @@ from .errors import ConfigError
 from .profiles import Quintic
 from .robots import PinocchioRobot, chiaverini_2link, panda
 from .robots.base import RobotModel
+from .robots.task_rows import default_task_rows
 from .scenarios.base import Scenario, SimSettings
 from .scenarios.demos import desired_penetration
 from .scenarios.overrides import _coerce, apply_overrides, load_yaml
@@ -128,7 +129,8 @@ class RobotSection:
     """builtin: a name of :data:`BUILTIN_ROBOTS`, or "" with ``urdf``; urdf: a URDF file of
     any number of joints; frame: the tool frame (default: the built-in's); q0 [rad]: the start
     (default: the robot's home pose: the URDF's zero pose clipped to its limits); task_rows:
-    the rows of the task controlled (default: the built-in's, else all six)."""
+    the rows of the task controlled (default: the built-in's; for a URDF all six, or the rows
+    its joints move when it has fewer than six joints: :func:`~forcecontrol.robots.task_rows.default_task_rows`)."""
 
     builtin: str = "panda"
     urdf: str = ""
@@ -374,7 +376,12 @@ class TaskScenario(Scenario):
         """The task's controller on its own model of the robot, errors naming the field."""
         kind = self.controller.kind
         try:
-            return CATALOGUE[kind](self.robot.model(), frame, task_rows=self.robot.rows, **self.controller.arguments())
+            model = self.robot.model()
+            rows = self.robot.rows
+            if rows is None:  # a URDF's: the rows its joints move where it has fewer than six
+                q0 = model.q_home if self.robot.q0 is None else as_vector(self.robot.q0, model.nq, "robot.q0")
+                rows = default_task_rows(model, frame, q0, "robot.task_rows")
+            return CATALOGUE[kind](model, frame, task_rows=rows, **self.controller.arguments())
         except TypeError as exc:  # a required gain left out
             raise ConfigError(f"controller.gains: {kind}: {exc}") from None
         except ConfigError as exc:

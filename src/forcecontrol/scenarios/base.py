@@ -133,7 +133,10 @@ class Scenario:
         the defaults. The overridden paths the line does not name are appended with their
         defaults, ``"… (at the defaults; overridden: surface.stiffness 1e4 → 1e5)"`` (``"also
         overridden"`` after a template)."""
-        if self.summary_template:
+        own = self.field_description()
+        if own is not None:
+            text, named = own
+        elif self.summary_template:
             text, named = describe_fields(self.summary_template, self), template_paths(self.summary_template)
         else:
             text, named = self.summary, []
@@ -143,7 +146,14 @@ class Scenario:
         defaults = self.override_defaults() or {}
         changes = ", ".join(f"{p} {value_text(defaults[p])} → {value_text(v)}" if p in defaults else
                             f"{p} = {value_text(v)}" for p, v in rest.items())
-        return f"{text} ({'also overridden' if self.summary_template else 'at the defaults; overridden'}: {changes})"
+        from_fields = own is not None or bool(self.summary_template)
+        return f"{text} ({'also overridden' if from_fields else 'at the defaults; overridden'}: {changes})"
+
+    def field_description(self) -> tuple[str, list[str]] | None:
+        """A one-line description written from this instance's fields by code (for a line a
+        :attr:`summary_template` cannot express) and the dotted paths it reads; None (the
+        default) to use the template or the summary."""
+        return None
 
     def defaults_data(self) -> dict[str, Any] | None:
         """The data the overrides are measured from (:meth:`overridden_fields`): the class's

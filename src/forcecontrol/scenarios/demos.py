@@ -19,6 +19,7 @@ from typing import Any, ClassVar
 import control as ct
 import numpy as np
 
+from .._format import si_text
 from .._validation import as_vector, gain_matrix, positive, unit_vector
 from ..claims import Witness
 from ..control import ImpedanceControl
@@ -27,6 +28,7 @@ from ..errors import ConfigError
 from ..profiles import Quintic
 from ..robots import PinocchioRobot, chiaverini_2link, panda
 from ..robots.base import RobotModel
+from ..robots.task_rows import ROW_NAMES, default_task_rows
 from ..sim import (
     ForceSensorSpec,
     Plant,
@@ -53,14 +55,9 @@ TANGENTIAL_TOL_M = 1e-3
 MAX_TARGET_DEPTH_M = 1.0
 #: the bound on a start angle of a joint without limits [rad]
 MAX_FREE_ANGLE_RAD = 1e3
-#: a row of the tool's Jacobian below this fraction of its largest entry, at every sampled
-#: configuration, is a direction the joints do not move (:func:`moved_task_rows`)
-UNMOVED_ROW_RTOL = 1e-9
 #: the start pose is singular where the task rows' Jacobian has a singular value below this
 #: fraction of its largest
 SINGULAR_RTOL = 1e-9
-#: the names of the task rows 0..5
-ROW_NAMES = ("x", "y", "z", "rx", "ry", "rz")
 
 
 @dataclass(frozen=True)
@@ -114,22 +111,6 @@ def _within_limits(robot: RobotModel, q0: np.ndarray) -> None:
                           f"outside [{lower[j]:g}, {upper[j]:g}]")
 
 
-def moved_task_rows(robot: RobotModel, frame: str, q0: np.ndarray) -> tuple[int, ...]:
-    """The rows of ``[ṗ; ω]`` (0..5 = x, y, z, rx, ry, rz, in W) that the joints move at
-    ``frame``: those where the frame's Jacobian is not zero at ``q0`` [rad] or at three
-    configurations spread over the joint ranges (a joint without limits: q0 ± π). A planar
-    arm's out-of-plane rows are zero at every configuration; a row that is zero only at q0
-    is a singularity, not a missing freedom."""
-    lower, upper = (np.asarray(b, dtype=float) for b in robot.q_limits)
-    lower = np.where(np.isfinite(lower), lower, q0 - np.pi)
-    upper = np.where(np.isfinite(upper), upper, q0 + np.pi)
-    reach = np.zeros(6)
-    for q in (q0, *(lower + f * (upper - lower) for f in (0.2, 0.45, 0.7))):
-        J = robot.frame_state(q, np.zeros(robot.nq), frame).J
-        reach = np.maximum(reach, np.max(np.abs(J), axis=1))
-    return tuple(int(i) for i in np.flatnonzero(reach > UNMOVED_ROW_RTOL * np.max(reach)))
-
-
 def predicted_contact_force(K_Pp: Any, stiffness: float, normal: np.ndarray, p_d: np.ndarray, x_s: np.ndarray) -> float:
     """Steady state of eq. 44 against an elastic plane: at rest ``K_P (p_d − p) = f`` with
     ``f = k n nᵀ (p − x_s)``, so ``(K_P + k n nᵀ) p = K_P p_d + k n nᵀ x_s`` and the normal
@@ -174,6 +155,11 @@ class _ImpedanceContactTask(Scenario):
     #: the control law as :func:`demo_summary` names it
     law_label: ClassVar[str] = "impedance control"
 
+    def field_description(self) -> tuple[str, list[str]]:
+        """:func:`demo_summary` of this instance, and the fields it reads."""
+        return demo_summary(self), ["urdf", "desired_force_N", "surface.normal", "surface.stiffness", "ft_delay_s",
+                                    "ft_bias_N"]
+
     def __post_init__(self) -> None:
         super().__post_init__()
         positive(self.desired_force_N, "desired_force_N")
@@ -214,26 +200,17 @@ class _ImpedanceContactTask(Scenario):
     def rows(self) -> tuple[int, ...]:
         """The task rows the controller serves: ``task_rows``, or by default the robot
         model's own (``default_task_rows``) when it has a joint for each, else the rows its
-        joints move (:func:`moved_task_rows`)."""
+        joints move (:func:`~forcecontrol.robots.task_rows.default_task_rows`)."""
         return self._geometry[7]
 
     def _task_rows(self, robot: RobotModel, q0: np.ndarray) -> tuple[int, ...]:
-        hint = "task_rows: the rows of [p; orientation] to control (0..5 = x, y, z, rx, ry, rz), at most one per joint"
         if self.task_rows is not None:
             rows = tuple(int(r) for r in self.task_rows)
             if len(rows) > robot.nq:
                 raise ConfigError(f"task_rows: expected at most {robot.nq} rows for the {robot.nq} joints of robot "
                                   f"{robot.name!r}, got {len(rows)}: {list(rows)}")
             return rows
-        rows = tuple(robot.default_task_rows)
-        if len(rows) <= robot.nq:
-            return rows
-        moved = moved_task_rows(robot, self.frame, q0)
-        if len(moved) <= robot.nq:
-            return moved
-        raise ConfigError(f"task_rows: robot {robot.name!r} has {robot.nq} joints, which move {len(moved)} rows of "
-                          f"the task ({', '.join(ROW_NAMES[r] for r in moved)}) at {self.frame!r}; give {hint}, "
-                          f"e.g. task_rows={list(moved[:robot.nq])}")
+        return default_task_rows(robot, self.frame, q0)
 
     @cached_property
     def _geometry(self):
@@ -415,19 +392,11 @@ def demo_summary(scenario: _ImpedanceContactTask) -> str:
     n = np.asarray(scenario.surface.normal, dtype=float)
     n = n / np.linalg.norm(n)
     where = "table" if n[2] <= -0.9 else "wall" if abs(n[2]) <= 0.1 else "surface"
-    line = (f"{robot} presses {scenario.desired_force_N:g} N on a {_stiffness_text(scenario.surface.stiffness)} "
+    line = (f"{robot} presses {scenario.desired_force_N:g} N on a {si_text(scenario.surface.stiffness, 'N/m', 3)} "
             f"{where} under {scenario.law_label}")
     sensor = [f"{scenario.ft_delay_s * 1e3:g} ms delay"] if scenario.ft_delay_s else []
     sensor += [f"{scenario.ft_bias_N:g} N bias"] if scenario.ft_bias_N else []
     return line + (f"; force sensor with {', '.join(sensor)}" if sensor else "")
-
-
-def _stiffness_text(k: float) -> str:
-    """A stiffness [N/m] in N/m, kN/m or MN/m, three significant digits."""
-    for scale, unit in ((1e6, "MN/m"), (1e3, "kN/m")):
-        if k >= scale:
-            return f"{k / scale:.3g} {unit}"
-    return f"{k:.3g} N/m"
 
 
 DemoImpedancePanda.summary = demo_summary(DemoImpedancePanda())
