@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar
 from .._validation import positive
 from ..claims import Claim, Witness, summarise
 from ..errors import ConfigError, SimulationDiverged, UnknownNameError
+from ..sim.mujoco_plant import PLANT_CHOICES
 from ..sim.simulate import INTEGRATOR_CHOICES
 from ..sim.result import Result
 from ..sim.simulate import SimulationSetup, simulate
@@ -42,7 +43,10 @@ class SimSettings:
     safety layer, whose sensor guard and hard limit stay: for a scenario that checks a law on
     a robot model, not the robot's capabilities; recorded in the metadata). A run has at most
     :data:`MAX_CONTROL_STEPS` control steps (duration × control_rate_hz), refused before
-    anything is allocated."""
+    anything is allocated. plant: the true robot, "forcecontrol" (the project's
+    :class:`~forcecontrol.sim.Plant`) or "mujoco" (:class:`~forcecontrol.sim.mujoco_plant.MujocoPlant`,
+    built from the scenario's Plant; a ConfigError naming sim.plant for what MuJoCo cannot
+    express; docs/mujoco.md)."""
 
     duration: float = 1.0
     control_rate_hz: float = 1000.0
@@ -50,6 +54,7 @@ class SimSettings:
     substeps: Any = "auto"
     joint_friction: bool = False
     ideal_actuators: bool = False
+    plant: str = "forcecontrol"
 
     def __post_init__(self) -> None:
         positive(self.duration, "duration")
@@ -68,6 +73,8 @@ class SimSettings:
             raise ConfigError(f"joint_friction: expected true or false, got {self.joint_friction!r}")
         if not isinstance(self.ideal_actuators, bool):
             raise ConfigError(f"ideal_actuators: expected true or false, got {self.ideal_actuators!r}")
+        if self.plant not in PLANT_CHOICES:
+            raise ConfigError(f"plant: expected one of {list(PLANT_CHOICES)}, got {self.plant!r}")
 
 
 @dataclass(frozen=True)
@@ -128,6 +135,11 @@ class Scenario:
 
             setup.actuators = dataclasses.replace(setup.actuators, tau_limits=None)
             setup.controller.safety = SafetyLayer(effort_limits=None, rate_limits=None)
+        if self.sim.plant != "forcecontrol":  # after joint_friction: MuJoCo refuses it by name
+            from ..sim.mujoco_plant import plant_for, plant_metadata
+
+            setup.plant = plant_for(setup.plant, self.sim.plant)
+            setup.metadata["plant"] = plant_metadata(setup.plant)
         setup.metadata["ideal_actuators"] = self.sim.ideal_actuators
         setup.metadata.setdefault("scenario_name", self.name)
         setup.metadata["scenario"] = self.as_data()

@@ -167,9 +167,12 @@ class MujocoPlane:
             )
 
     @classmethod
-    def from_contact(cls, contact: "PlaneContact") -> "MujocoPlane":
+    def from_contact(cls, contact: "PlaneContact", stick_damping: float | None = None) -> "MujocoPlane":
         """From a :class:`PlaneContact` with a LinearSpring or KelvinVoigt law, at rest
-        (``Hold(0)`` motion), frictionless or with a friction law that has a Coulomb ``mu``."""
+        (``Hold(0)`` motion), frictionless or with a pure Coulomb friction law (``Coulomb``,
+        or ``CoulombViscous`` with b = 0): its μ; ``stick_damping`` c_t [N s/m] as in the
+        class (default c). Any other law raises ConfigError naming it."""
+        from ..environments.friction import Coulomb, CoulombViscous
         from ..environments.normal_laws import KelvinVoigt, LinearSpring
         from ..profiles import Hold
 
@@ -183,13 +186,15 @@ class MujocoPlane:
         if not (isinstance(contact.motion, Hold) and contact.motion.value == 0.0):
             raise ConfigError(f"{contact.name}.motion: a moving plane (a mocap body) is not built yet, got {contact.motion!r}")
         mu = None
-        if contact.friction is not None:
-            mu = getattr(contact.friction, "mu", None)
-            if mu is None:
+        fr = contact.friction
+        if fr is not None:
+            if not (type(fr) is Coulomb or (type(fr) is CoulombViscous and fr.b == 0.0)):
                 raise ConfigError(
-                    f"{contact.name}.friction: MuJoCo expresses a Coulomb μ only, got {type(contact.friction).__name__}"
+                    f"{contact.name}.friction: MuJoCo expresses a pure Coulomb μ only (Coulomb, or CoulombViscous "
+                    f"with b = 0), got {fr!r}"
                 )
-        return cls(contact.name, contact.normal, contact.point, k, c, mu)
+            mu = fr.mu if fr.mu > 0.0 else None  # μ = 0 is frictionless
+        return cls(contact.name, contact.normal, contact.point, k, c, mu, stick_damping if mu is not None else None)
 
 
 def _quat_z_to(axis: np.ndarray) -> np.ndarray:
@@ -238,7 +243,7 @@ class MujocoModel:
     ----------
     model, data: the MjModel and an MjData. spec: the MjSpec it was compiled from.
     site_id, geom_id, body_id: the tool site, sphere and the body carrying them.
-    pair_ids: plane name → MuJoCo contact-pair id.
+    pair_ids: plane name → MuJoCo contact-pair id. plane_geom_ids: plane name → its geom id.
     """
 
     def __init__(
@@ -334,6 +339,7 @@ class MujocoModel:
         self.geom_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{tool_frame}_sphere")
         self.body_id = int(model.geom_bodyid[self.geom_id])
         self.pair_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, p.name) for p in self.planes}
+        self.plane_geom_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, p.name) for p in self.planes}
         self.data = mujoco.MjData(model)
         for p in self.planes:
             self.set_plane_law(p.name, p.k, p.c, p.stick_damping)
@@ -428,9 +434,10 @@ class MujocoModel:
         return np.array(self.data.site_xpos[self.site_id]), np.array(self.data.site_xmat[self.site_id]).reshape(3, 3)
 
     # -- contact wrench ------------------------------------------------------------------
-    def contact_wrench(self) -> np.ndarray:
+    def contact_wrench(self, plane: str | None = None) -> np.ndarray:
         """(6,) h = [f; μ]: the wrench the robot exerts on the environment through the tool
-        sphere's contacts, in W, the moment about the tool frame origin [N, N m].
+        sphere's contacts (with ``plane`` only, when given), in W, the moment about the tool
+        frame origin [N, N m].
 
         From ``mj_contactForce`` of each active contact involving the tool sphere: the force
         in the contact frame (rows of ``contact.frame``, the first the normal, which points
@@ -440,6 +447,10 @@ class MujocoModel:
         wrench transmitted through the body, inertial and gravity loads of the tool
         included: that is the F/T pipeline's input, not the contact's truth."""
         mj, m, d = self._mj, self.model, self.data
+        other = None
+        if plane is not None:
+            self._pair(plane)  # a known plane, or ConfigError
+            other = self.plane_geom_ids[plane]
         p_E = d.site_xpos[self.site_id]
         h = np.zeros(6)
         c6 = np.zeros(6)
@@ -449,9 +460,13 @@ class MujocoModel:
                 continue
             if con.geom1 == self.geom_id:
                 sign = 1.0  # MuJoCo's force acts on geom2 along the normal (geom1 → geom2)
+                partner = con.geom2
             elif con.geom2 == self.geom_id:
                 sign = -1.0
+                partner = con.geom1
             else:
+                continue
+            if other is not None and partner != other:
                 continue
             mj.mj_contactForce(m, d, i, c6)
             frame = np.array(con.frame).reshape(3, 3)

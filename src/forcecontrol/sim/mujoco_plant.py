@@ -1,0 +1,307 @@
+"""MuJoCo as the true robot behind ``simulate``: the plant interface of :class:`~forcecontrol.sim.Plant`
+with MuJoCo's dynamics, contact and integrator.
+
+A :class:`MujocoPlant` replaces a :class:`~forcecontrol.sim.Plant` that a scenario built
+(``sim.plant = "mujoco"``; :meth:`MujocoPlant.from_plant`). It holds two descriptions of the
+same robot:
+
+- the project's :class:`~forcecontrol.robots.PinocchioRobot`, for the kinematics the sensors,
+  the log and the controller's observation need (frame poses, Jacobians, M and h reported in
+  :class:`~forcecontrol.sim.plant.Terms`);
+- a :class:`~forcecontrol.sim.mujoco_model.MujocoModel` compiled from the robot's URDF, which
+  is the truth: the joint state evolves by MuJoCo's equations
+
+      M(q) q̈ + c(q, q̇) = τ + Jᵀ f_c,    f_c = MuJoCo's soft contact,
+
+  and the contact wrench logged and sensed is the one MuJoCo's solver found.
+
+The contact law (docs/mujoco.md, :mod:`~forcecontrol.sim.mujoco_model`): each compliant
+plane's normal law f_n = k δ + c δ̇ is mapped exactly onto solref/solimp, so that MuJoCo
+gives ``f_n = k δ + c δ̇ + m_R δ̈`` with m_R = d/((1 − d) A) the added mass of its soft
+constraint (0.044 kg on the Panda at the default d = 0.01). A Coulomb μ becomes an elliptic
+cone (condim 3) whose stick is viscous with c_t = μ f_max / v_reg, the steepest slope of the
+project's regularised band (f_max: the contact's ``max_normal_force``). Joint position limits
+are the project's inelastic stops (:class:`~forcecontrol.sim.Plant`), applied to MuJoCo's
+state after each step; MuJoCo's own soft limits are off.
+
+The integrator: ``"semi-implicit-euler"`` runs MuJoCo's ``Euler`` (q̇ first, then q with the
+new q̇: the same scheme as the project's; MuJoCo takes joint viscous damping implicitly in
+it, so on a damped robot the two differ at O(dt)), and ``"rk4"`` MuJoCo's ``RK4``. Euler is
+preferred to ``implicitfast`` so that, the scheme being the same, a difference between the
+two plants is one of the model (contact, constraint solver), not of the integrator: an
+open-loop torque sequence on the Panda gives the same joints to 1e-14 rad over 1 s
+(tests/sim/test_mujoco_plant.py).
+
+What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
+approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
+robots not loaded from a URDF (the planar arms), contacts at more than one frame, contact
+laws other than LinearSpring and KelvinVoigt, moving surfaces, friction other than a pure
+Coulomb μ.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence, cast
+
+import numpy as np
+
+from .._validation import as_vector
+from ..errors import ConfigError
+from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
+from .plant import INTEGRATORS, Plant, Terms
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..robots.pinocchio_robot import PinocchioRobot
+
+#: the ``sim.plant`` choices: the project's own plant and MuJoCo
+PLANT_CHOICES = ("forcecontrol", "mujoco")
+
+_NO_LAMBDA = np.zeros(0)
+_NO_LAMBDA.flags.writeable = False
+
+
+def _refuse(what: str) -> ConfigError:
+    return ConfigError(f"sim.plant: mujoco cannot express {what}; use sim.plant=forcecontrol")
+
+
+class MujocoPlant:
+    """The plant interface of :class:`~forcecontrol.sim.Plant` on MuJoCo (module docstring).
+
+    Build it with :meth:`from_plant` from the Plant a scenario made; that Plant keeps the
+    contacts (names, frames, laws), the joint stops and their record.
+
+    Parameters
+    ----------
+    plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF),
+        its compliant plane contacts (all at one frame), no rigid constraint, no joint
+        friction.
+    impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
+        grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
+
+    Attributes
+    ----------
+    robot, contacts, constraints, frames: as the Plant's (constraints always empty).
+    model: the MujocoModel; its ``data`` holds MuJoCo's state, the truth of the run.
+    """
+
+    def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> None:
+        from ..environments.plane import PlaneContact
+        from ..robots.pinocchio_robot import PinocchioRobot
+
+        if not isinstance(plant, Plant):
+            raise ConfigError(f"plant: expected the project's Plant to replace, got {type(plant).__name__}")
+        robot = plant.robot
+        if not isinstance(robot, PinocchioRobot):
+            raise _refuse(f"the robot {robot.name!r} ({type(robot).__name__}): it needs a robot loaded from a URDF "
+                          "(PinocchioRobot)")
+        if plant.constraints:
+            raise _refuse(f"rigid constraints ({', '.join(c.name for c in plant.constraints)}): its constraints are "
+                          "soft, the project's are exact")
+        if plant.joint_friction:
+            raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
+                          "than the project's regularised one")
+        for c in plant.contacts:
+            if not isinstance(c, PlaneContact):
+                raise _refuse(f"the contact {c.name!r} ({type(c).__name__}): only plane contacts are built")
+        frames = sorted({c.frame for c in plant.contacts})
+        if len(frames) > 1:
+            raise _refuse(f"contacts at several frames ({', '.join(frames)}): one tool frame touches the surfaces")
+        planes = []
+        for c in plant.contacts:
+            assert isinstance(c, PlaneContact)
+            try:
+                fr = c.friction
+                c_t = fr.slope_bound(c.max_normal_force) if fr is not None else None
+                planes.append(MujocoPlane.from_contact(c, c_t if c_t else None))
+            except ConfigError as exc:
+                raise _refuse(str(exc)) from None
+        self._plant = plant
+        self.robot: "PinocchioRobot" = robot
+        self.contacts = plant.contacts
+        self.constraints = ()
+        self.frames = plant.frames
+        self.tool_frame = frames[0] if frames else robot.frame_names[-1]
+        self.model = MujocoModel(robot, self.tool_frame, planes, impedance=impedance, joint_damping=True)
+        self._integrators = {"semi-implicit-euler": "euler", "rk4": "rk4"}
+        self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
+        self._integrator = "semi-implicit-euler"
+
+    @classmethod
+    def from_plant(cls, plant: Plant, **kwargs: Any) -> "MujocoPlant":
+        """The MuJoCo plant of the Plant a scenario built (class docstring); ConfigError
+        naming ``sim.plant`` for what MuJoCo does not express."""
+        return cls(plant, **kwargs)
+
+    # -- the plant interface -------------------------------------------------------------
+    @property
+    def joint_friction(self) -> bool:
+        """Always False: the joint Coulomb friction is refused (module docstring)."""
+        return False
+
+    @joint_friction.setter
+    def joint_friction(self, on: bool) -> None:
+        if on:
+            raise _refuse("the joint Coulomb friction (sim.joint_friction=true)")
+
+    def set_step(self, dt_physics: float, integrator: str = "semi-implicit-euler") -> None:
+        """MuJoCo's timestep [s] and integrator (module docstring) for the coming steps."""
+        if integrator not in self._integrators:
+            raise ConfigError(f"sim.integrator: expected one of {list(INTEGRATORS)}, got {integrator!r}")
+        mj = self.model._mj
+        opt = self.model.model.opt
+        opt.timestep = float(dt_physics)
+        opt.integrator = (mj.mjtIntegrator.mjINT_EULER if integrator == "semi-implicit-euler"
+                          else mj.mjtIntegrator.mjINT_RK4)
+        self._integrator = integrator
+        self._plant.set_step(dt_physics, integrator)
+
+    def reset(self) -> None:
+        """A fresh MuJoCo state (its solver's warm start cleared), zero torque, the stops'
+        record cleared."""
+        self._plant.reset()
+        self.model._mj.mj_resetData(self.model.model, self.model.data)
+        self._tau = np.zeros(self.robot.nq)
+
+    def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> Terms:
+        """The frames' kinematics (Pinocchio) and the contact wrenches MuJoCo finds at
+        (q [rad], q̇ [rad/s]) under the torque last applied (MuJoCo's contact force
+        depends on q̈ through m_R δ̈; at the first instant that torque is zero).
+
+        ``wrenches[i]``: the wrench the robot exerts on contact i, in W, about the contact
+        frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
+        solves its own dynamics); no constraint rows."""
+        st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
+        self._forward(st.q, st.qd, self._tau)
+        wrenches = np.zeros((len(self.contacts), 6))
+        bias = st.h.copy()
+        for i, c in enumerate(self.contacts):
+            wrenches[i] = self.model.contact_wrench(c.name)
+            bias += st.frames[c.frame].J.T @ wrenches[i]
+        return Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
+
+    def solve(self, terms: Terms, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q̈ [rad/s²], λ = (0,)) MuJoCo's forward dynamics at the state of ``terms`` under τ [N m]."""
+        self._tau = as_vector(tau, self.robot.nq, "tau").copy()
+        self._forward(terms.state.q, terms.state.qd, self._tau)
+        return np.array(self.model.data.qacc), _NO_LAMBDA
+
+    def constraint_wrenches(self, terms: Terms, lam: np.ndarray) -> np.ndarray:
+        """(0, 6): no rigid constraint."""
+        return np.zeros((0, 6))
+
+    def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: Terms | None = None):
+        """Advance (q [rad], q̇ [rad/s]) by dt [s] under τ [N m] held over the step: one
+        ``mj_step`` with τ as ``qfrc_applied``, MuJoCo's integrator for ``integrator``,
+        then the joint stops (class docstring). ``first`` is not needed (MuJoCo computes its
+        own forward pass)."""
+        if integrator != self._integrator or dt != self.model.model.opt.timestep:
+            self.set_step(dt, integrator)
+        mj, m, d = self.model._mj, self.model.model, self.model.data
+        d.qpos[:] = q
+        d.qvel[:] = qd
+        d.qfrc_applied[:] = tau
+        self._tau = np.array(tau, dtype=float)
+        mj.mj_step(m, d)
+        q_new, qd_new = np.array(d.qpos), np.array(d.qvel)
+        if self._plant.joint_stops:
+            lo, hi = self.robot.q_limits
+            if np.any(q_new < lo) or np.any(q_new > hi):
+                q_new, qd_new = self._plant._joint_stops(q_new, qd_new)
+                d.qpos[:] = q_new
+                d.qvel[:] = qd_new
+        return q_new, qd_new
+
+    def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
+        """(ω [rad/s], c/m [1/s]) of the stiffest contact as :meth:`Plant.contact_frequency_bound`
+        (factor 2 of margin), on the apparent mass along the stiffest direction plus MuJoCo's
+        added mass m_R: ω = √(2 k / (m + m_R)), rate 2 c / (m + m_R). Friction is in MuJoCo's
+        solver (implicit in acceleration): only the normal law bounds the step."""
+        if not self.contacts:
+            return 0.0, 0.0
+        st = self.robot.state(q, np.zeros(self.robot.nq), self.frames)
+        Minv = np.linalg.inv(st.M)
+        omega, rate = 0.0, 0.0
+        for c in self.contacts:
+            Jv = st.frames[c.frame].J[:3]
+            m_app = 1.0 / float(np.max(np.linalg.eigvalsh(Jv @ Minv @ Jv.T)))
+            mass = m_app + self.model.added_mass(c.name)
+            omega = max(omega, float(np.sqrt(2.0 * c.stiffness_bound() / mass)))
+            rate = max(rate, 2.0 * c.normal_damping_bound() / mass)
+        return omega, rate
+
+    def joint_rate_bound(self, q: np.ndarray) -> float:
+        """The joints' damping rate [1/s] as :meth:`Plant.joint_rate_bound` (the same step
+        as the project's plant; MuJoCo's Euler takes the damping implicitly and would not
+        need it)."""
+        return self._plant.joint_rate_bound(q)
+
+    def joint_friction_metadata(self) -> dict:
+        """The joint friction record of a Result: not applied (refused when asked)."""
+        out = {"applied": False, "coulomb_N_m": np.asarray(self.robot.joint_coulomb_friction, dtype=float).tolist()}
+        if np.any(out["coulomb_N_m"]):
+            out["note"] = "the robot's joint Coulomb friction is left out of the MuJoCo plant (frictionloss 0)"
+        return out
+
+    def joint_limit_metadata(self, q_log: np.ndarray) -> dict:
+        """The joint limits' record (the project's stops, :meth:`Plant.joint_limit_metadata`)."""
+        return self._plant.joint_limit_metadata(q_log)
+
+    def metadata(self) -> dict:
+        """What this plant is, for a Result: MuJoCo's version, the integrator, and per
+        contact the law asked, the solref/solimp that express it, A and m_R."""
+        mm, mj = self.model, self.model._mj
+        contacts = {}
+        for p in mm.planes:
+            pid = mm.pair_ids[p.name]
+            entry: dict[str, Any] = {
+                "k_N_per_m": p.k, "c_N_s_per_m": p.c,
+                "solref": mm.model.pair_solref[pid].tolist(), "solimp": mm.model.pair_solimp[pid].tolist(),
+                "diag_approx_per_kg": mm.contact_diag_approx(p.name), "added_mass_kg": mm.added_mass(p.name),
+            }
+            if p.mu is not None:
+                entry.update(mu=p.mu, stick_damping_N_s_per_m=p.stick_damping, cone="elliptic")
+            contacts[p.name] = entry
+        return {
+            "name": "mujoco",
+            "mujoco": mj.__version__,
+            "integrator": {"semi-implicit-euler": "MuJoCo Euler (semi-implicit; joint damping implicit)",
+                           "rk4": "MuJoCo RK4"},
+            "tool_frame": self.tool_frame,
+            "tool_radius_m": mm.tool_radius,
+            "impedance_d": mm.impedance,
+            "contacts": contacts,
+            "joint_limits": "the project's inelastic stops after each MuJoCo step (MuJoCo's limits off)",
+        }
+
+    # -- helpers --------------------------------------------------------------------------
+    def _forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> None:
+        d = self.model.data
+        d.qpos[:] = q
+        d.qvel[:] = qd
+        d.qfrc_applied[:] = tau
+        self.model._mj.mj_forward(self.model.model, d)
+
+
+def plant_for(plant: Plant, choice: str) -> Plant:
+    """The plant ``sim.plant`` asks for: ``plant`` itself for "forcecontrol", its
+    :class:`MujocoPlant` for "mujoco"; ConfigError for another choice.
+
+    A MujocoPlant is not a subclass of Plant: it has the methods and attributes
+    ``simulate`` calls on ``SimulationSetup.plant`` (structurally the same interface), and is
+    typed as a Plant here for that field."""
+    if choice == "forcecontrol":
+        return plant
+    if choice == "mujoco":
+        return cast(Plant, MujocoPlant.from_plant(plant))
+    raise ConfigError(f"sim.plant: expected one of {list(PLANT_CHOICES)}, got {choice!r}")
+
+
+def plant_metadata(plant: Plant) -> dict:
+    """What the plant of a run is, for its Result: :meth:`MujocoPlant.metadata`, or
+    ``{"name": "forcecontrol"}`` for the project's Plant."""
+    if isinstance(plant, MujocoPlant):
+        return plant.metadata()
+    return {"name": "forcecontrol"}
+
+
+__all__ = ["PLANT_CHOICES", "MujocoPlant", "plant_for", "plant_metadata"]
