@@ -1,0 +1,213 @@
+"""MuJoCo behind ``simulate``: the MujocoPlant against the contact law it must express, against
+the project's Plant in free motion, on the Panda demo, and its refusals.
+
+Independent truth: the Kelvin–Voigt law (f_n/δ = k at rest), the project's Plant integrating
+the same equations with the same scheme, the closed-form rest force of eq. 44 in series with
+a contact of known stiffness (:func:`~forcecontrol.scenarios.demos.predicted_contact_force`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from forcecontrol.environments import Coulomb, CoulombViscous, KelvinVoigt, PlaneContact  # noqa: E402
+from forcecontrol.errors import ConfigError  # noqa: E402
+from forcecontrol.profiles import Hold  # noqa: E402
+from forcecontrol.robots.builtin import panda  # noqa: E402
+from forcecontrol.scenarios import get_scenario  # noqa: E402
+from forcecontrol.scenarios.demos import predicted_contact_force  # noqa: E402
+from forcecontrol.sim import Plant  # noqa: E402
+from forcecontrol.sim.mujoco_plant import MujocoPlant  # noqa: E402
+from forcecontrol.sim.simulate import simulate  # noqa: E402
+
+TCP = "panda_hand_tcp"
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return panda()
+
+
+def _table(robot, k, c=0.0, depth=0.0, **kwargs) -> PlaneContact:
+    """A plane ``depth`` below the tool at the home pose (normal down, into the table)."""
+    p = robot.frame_state(robot.q_home, np.zeros(robot.nq), TCP).p
+    return PlaneContact("table", TCP, DOWN, p - depth * DOWN, KelvinVoigt(k, c), **kwargs)
+
+
+# -- (1) a static press gives the contact's k ---------------------------------------------------------
+@pytest.mark.parametrize("k", [1e4, 1e5])
+def test_static_press_gives_the_contacts_stiffness(robot, k):
+    """The Panda pushed down with 10 N by τ = g + J_vᵀ (10 N) n + K_q (q₀ − q) − D_q q̇ for 2 s
+    on MujocoPlant: f_n/δ = k to 1e-6 (the residual creep of the joint-space damping), f along
+    n and equal to the project's PlaneContact law at MuJoCo's state."""
+    contact = _table(robot, k, 30.0)
+    mp = MujocoPlant(Plant(robot, [contact]))
+    dt = 1e-3
+    mp.set_step(dt, "semi-implicit-euler")
+    mp.reset()
+    q, qd = robot.q_home.copy(), np.zeros(robot.nq)
+    for i in range(2000):
+        st = robot.state(q, qd, [TCP])
+        tau = st.g + st.frames[TCP].J[:3].T @ (10.0 * DOWN) + 50.0 * (robot.q_home - q) - 5.0 * qd
+        q, qd = mp.step("semi-implicit-euler", q, qd, i * dt, dt, tau)
+    terms = mp.terms(q, qd, 2.0)
+    fs = terms.state.frames[TCP]
+    delta, _ = contact.penetration(fs.p, fs.v[:3], 2.0)
+    f = terms.wrenches[0]
+    f_n = float(f[:3] @ DOWN)
+    assert 0.5e-4 < delta * (k / 1e4) < 2e-3  # pressed in: about 1 mm at 1e4 N/m
+    assert f_n / delta == pytest.approx(k, rel=1e-6)
+    np.testing.assert_allclose(f, contact.wrench(fs, 2.0), rtol=0, atol=1e-5 * f_n)
+
+
+# -- (2) free motion: the same joints as the project's plant ------------------------------------------
+@pytest.mark.parametrize("integrator, atol", [("semi-implicit-euler", 1e-12), ("rk4", 1e-12)])
+def test_open_loop_torques_give_the_same_joints_as_the_projects_plant(robot, integrator, atol):
+    """1 s of the Panda at 1 ms under g(q) plus a seeded random torque sequence, no joint
+    limits reached (stops off on both), no friction: both plants integrate M q̈ + h = τ with
+    the same scheme; measured 1.3e-14 rad (Euler) and 1.4e-14 rad (RK4) over a 1.2 rad swing."""
+    ours = Plant(robot, joint_stops=False)
+    theirs = MujocoPlant(Plant(robot, joint_stops=False))
+    dt = 1e-3
+    for p in (ours, theirs):
+        p.set_step(dt, integrator)
+        p.reset()
+    rng = np.random.default_rng(17)
+    q_a = q_b = robot.q_home.copy()
+    qd_a = qd_b = np.zeros(robot.nq)
+    swing = 0.0
+    for i in range(1000):
+        tau = robot.state(q_a, qd_a).g + rng.normal(0.0, 2.0, robot.nq)
+        q_a, qd_a = ours.step(integrator, q_a, qd_a, i * dt, dt, tau)
+        q_b, qd_b = theirs.step(integrator, q_b, qd_b, i * dt, dt, tau)
+        swing = max(swing, float(np.abs(q_a - robot.q_home).max()))
+    assert swing > 0.5  # the arm moved
+    np.testing.assert_allclose(q_b, q_a, rtol=0, atol=atol)
+    np.testing.assert_allclose(qd_b, qd_a, rtol=0, atol=100 * atol)
+
+
+def test_a_joint_stop_acts_as_on_the_projects_plant(robot):
+    """Joint 4 driven into its upper limit: MuJoCo's state is put back by the project's
+    inelastic stop, the same q, q̇ and record as the project's plant."""
+    ours, theirs = Plant(robot), MujocoPlant(Plant(robot))
+    dt = 1e-3
+    q0 = robot.q_home.copy()
+    q0[3] = robot.q_limits[1][3] - 0.01
+    qd0 = np.zeros(robot.nq)
+    qd0[3] = 1.0  # toward the upper limit
+    out = []
+    for p in (ours, theirs):
+        p.set_step(dt, "semi-implicit-euler")
+        p.reset()
+        q, qd = q0.copy(), qd0.copy()
+        highest = -np.inf
+        for i in range(50):
+            q, qd = p.step("semi-implicit-euler", q, qd, i * dt, dt, np.zeros(robot.nq))
+            highest = max(highest, q[3])
+        out.append((q, qd, p.joint_limit_metadata(q[None, :]), highest))
+    (qa, qda, ma, _), (qb, qdb, mb, highest) = out
+    assert highest == robot.q_limits[1][3]  # reached, never passed
+    assert mb["stop_engagements"][3] > 0 and mb["stop_engagements"] == ma["stop_engagements"]
+    np.testing.assert_allclose(qb, qa, atol=1e-12)
+    np.testing.assert_allclose(qdb, qda, atol=1e-10)
+
+
+# -- (3) the demo on MuJoCo ---------------------------------------------------------------------------
+def _demo(plant: str, duration: float = 1.5):
+    sc = get_scenario("demo-impedance-panda")
+    return dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant=plant, duration=duration))
+
+
+def _rest_force(result, n) -> float:
+    sel = result.t >= result.t[-1] - 0.5
+    return float(np.mean(result["h_true_surface"][sel, :3] @ n))
+
+
+def test_demo_on_mujoco_holds_its_claims_and_settles_at_the_projects_force():
+    """demo-impedance-panda for 1.5 s on MuJoCo: its three claims hold; the settled force is
+    the project's plant's to 1e-4 N (measured 1e-6 N: the exact mapping makes the rest force
+    k δ on both, and MuJoCo's added mass m_R δ̈ vanishes at rest); the plant is recorded."""
+    run_mj = _demo("mujoco").run()
+    assert run_mj.passed, [c.as_dict() for c in run_mj.claims]
+    meta = run_mj.result.metadata["plant"]
+    assert meta["name"] == "mujoco" and meta["contacts"]["surface"]["k_N_per_m"] == 1e4
+    ours = _demo("forcecontrol").simulate()
+    n = DOWN
+    f_mj, f_ours = _rest_force(run_mj.result, n), _rest_force(ours, n)
+    assert f_mj == pytest.approx(f_ours, abs=1e-4)
+    assert f_mj == pytest.approx(10.0, rel=2e-3)  # eq. 44
+
+
+def test_a_solref_written_in_n_per_m_is_the_issues_stiffer_contact():
+    """The 10.96 N against 9.99 N explained: solref = (−1e4, −30) taken as if it were N/m is,
+    by MuJoCo's law, a contact of k' = 1e4/((1 − d) A); the demo's target lies 11 mm past the
+    surface, so the rest force is eq. 44 in series with k', which tends to 11 N as k' grows
+    (here d = 0.9, the first try's: k' = 4.4e5 N/m, 10.97 N)."""
+    sc = _demo("forcecontrol", duration=2.0)
+    setup = sc.build()
+    mp = MujocoPlant(setup.plant, impedance=0.9)
+    pid = mp.model.pair_ids["surface"]
+    mp.model.model.pair_solref[pid] = [-1e4, -30.0]
+    k_wrong = 1e4 / ((1.0 - 0.9) * mp.model.contact_diag_approx("surface"))
+    setup.plant = mp  # type: ignore[assignment]
+    result = simulate(setup)
+    _, _, _, _, n, x_s, p_target = sc.geometry()
+    assert _rest_force(result, n) == pytest.approx(
+        predicted_contact_force(sc.controller.K_Pp, k_wrong, n, p_target, x_s), rel=1e-3)
+    assert _rest_force(result, n) > 10.9
+
+
+# -- (4) what MuJoCo cannot express ---------------------------------------------------------------
+def test_a_planar_arm_is_refused_naming_sim_plant():
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express the robot .*URDF"):
+        sc = get_scenario("demo-impedance-planar")
+        dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant="mujoco", duration=1.0)).run()
+
+
+def test_joint_friction_is_refused_naming_sim_plant():
+    sc = _demo("mujoco")
+    sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, joint_friction=True))
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express the joint Coulomb friction"):
+        sc.run()
+
+
+def test_an_unknown_plant_is_refused():
+    with pytest.raises(ConfigError, match=r"plant: expected one of \['forcecontrol', 'mujoco'\], got 'drake'"):
+        dataclasses.replace(get_scenario("demo-impedance-panda").sim, plant="drake")
+
+
+@pytest.mark.parametrize(
+    "kwargs, fragment",
+    [
+        ({"motion": Hold(0.01)}, "a moving plane"),
+        ({"friction": CoulombViscous(mu=0.3, b=2.0)}, "a pure Coulomb"),
+    ],
+)
+def test_moving_and_non_coulomb_surfaces_are_refused(robot, kwargs, fragment):
+    with pytest.raises(ConfigError, match=rf"^sim\.plant: mujoco cannot express table\.\w+: .*{fragment}"):
+        MujocoPlant(Plant(robot, [_table(robot, 1e4, **kwargs)]))
+
+
+def test_contacts_at_two_frames_are_refused(robot):
+    a = _table(robot, 1e4)
+    b = PlaneContact("wall", "panda_link6", DOWN, a.point, KelvinVoigt(1e4))
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express contacts at several frames"):
+        MujocoPlant(Plant(robot, [a, b]))
+
+
+def test_coulomb_friction_maps_to_an_elliptic_cone(robot):
+    """μ → condim 3, the stick's slope c_t = μ f_max / v_reg (the steepest of the band)."""
+    contact = _table(robot, 1e4, 50.0, friction=Coulomb(mu=0.3, v_reg=0.02))
+    mp = MujocoPlant(Plant(robot, [contact]))
+    pid = mp.model.pair_ids["table"]
+    assert int(mp.model.model.pair_dim[pid]) == 3
+    assert mp.model.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    entry = mp.metadata()["contacts"]["table"]
+    assert entry["mu"] == 0.3
+    assert entry["stick_damping_N_s_per_m"] == pytest.approx(0.3 * contact.max_normal_force / 0.02)
