@@ -44,8 +44,9 @@ def _table(robot, k, c=0.0, depth=0.0, **kwargs) -> PlaneContact:
 @pytest.mark.parametrize("k", [1e4, 1e5])
 def test_static_press_gives_the_contacts_stiffness(robot, k):
     """The Panda pushed down with 10 N by τ = g + J_vᵀ (10 N) n + K_q (q₀ − q) − D_q q̇ for 2 s
-    on MujocoPlant: f_n/δ = k to 1e-6 (the residual creep of the joint-space damping), f along
-    n and equal to the project's PlaneContact law at MuJoCo's state."""
+    on MujocoPlant: f_n/δ = k to 1e-6 (measured −2.8e-7 and −1.8e-9: c δ̇ of the residual
+    creep), and f = (k δ + c δ̇) n, the project's PlaneContact law at MuJoCo's state, to 1e-7
+    of f_n (measured 9e-9 and 1.5e-10)."""
     contact = _table(robot, k, 30.0)
     mp = MujocoPlant(Plant(robot, [contact]))
     dt = 1e-3
@@ -63,15 +64,15 @@ def test_static_press_gives_the_contacts_stiffness(robot, k):
     f_n = float(f[:3] @ DOWN)
     assert 0.5e-4 < delta * (k / 1e4) < 2e-3  # pressed in: about 1 mm at 1e4 N/m
     assert f_n / delta == pytest.approx(k, rel=1e-6)
-    np.testing.assert_allclose(f, contact.wrench(fs, 2.0), rtol=0, atol=1e-5 * f_n)
+    np.testing.assert_allclose(f, contact.wrench(fs, 2.0), rtol=0, atol=1e-7 * f_n)
 
 
 # -- (2) free motion: the same joints as the project's plant ------------------------------------------
 @pytest.mark.parametrize("integrator, atol", [("semi-implicit-euler", 1e-12), ("rk4", 1e-12)])
 def test_open_loop_torques_give_the_same_joints_as_the_projects_plant(robot, integrator, atol):
-    """1 s of the Panda at 1 ms under g(q) plus a seeded random torque sequence, no joint
-    limits reached (stops off on both), no friction: both plants integrate M q̈ + h = τ with
-    the same scheme; measured 1.3e-14 rad (Euler) and 1.4e-14 rad (RK4) over a 1.2 rad swing."""
+    """1 s of the Panda at 1 ms under g(q) plus a seeded random torque sequence, joint stops
+    off on both, no friction: both plants integrate M q̈ + h = τ with the same scheme;
+    measured 5.2e-14 rad (Euler) and 2.8e-14 rad (RK4) over a 5.1 rad swing."""
     ours = Plant(robot, joint_stops=False)
     theirs = MujocoPlant(Plant(robot, joint_stops=False))
     dt = 1e-3
@@ -131,8 +132,9 @@ def _rest_force(result, n) -> float:
 
 def test_demo_on_mujoco_holds_its_claims_and_settles_at_the_projects_force():
     """demo-impedance-panda for 1.5 s on MuJoCo: its three claims hold; the settled force is
-    the project's plant's to 1e-4 N (measured 1e-6 N: the exact mapping makes the rest force
-    k δ on both, and MuJoCo's added mass m_R δ̈ vanishes at rest); the plant is recorded."""
+    the project's plant's to 1e-4 N (measured −5.8e-5 N over 1.0–1.5 s, the transient's
+    residue; −1.1e-7 N over 2.5–3 s of the full run: the exact mapping makes the rest force
+    k δ on both, MuJoCo's added mass m_R δ̈ vanishing at rest); the plant is recorded."""
     run_mj = _demo("mujoco").run()
     assert run_mj.passed, [c.as_dict() for c in run_mj.claims]
     meta = run_mj.result.metadata["plant"]
@@ -211,3 +213,10 @@ def test_coulomb_friction_maps_to_an_elliptic_cone(robot):
     entry = mp.metadata()["contacts"]["table"]
     assert entry["mu"] == 0.3
     assert entry["stick_damping_N_s_per_m"] == pytest.approx(0.3 * contact.max_normal_force / 0.02)
+
+
+def test_a_scenario_that_steps_its_own_model_is_refused():
+    """murphey-actuator-array integrates its chip itself: sim.plant=mujoco would be ignored."""
+    sc = get_scenario("murphey-actuator-array")
+    with pytest.raises(ConfigError, match=r"^sim\.plant: murphey-actuator-array steps its own model"):
+        dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant="mujoco")).run()

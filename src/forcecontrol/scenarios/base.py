@@ -157,6 +157,9 @@ class Scenario:
         (``stop["run"]``). A divergence raises :class:`SimulationDiverged` as ever, with
         ``.partial`` (the Result up to the event) and ``.run``, the stopped Run to write.
         """
+        if self.sim.plant != "forcecontrol" and type(self).simulate is not Scenario.simulate:
+            raise ConfigError(f"sim.plant: {self.name} steps its own model, not a robot plant; expected "
+                              f"sim.plant=forcecontrol, got {self.sim.plant!r}")
         others = self.companions()
         share = 1.0 / (1 + len(others))
 
