@@ -18,7 +18,7 @@ mujoco = pytest.importorskip("mujoco")
 from forcecontrol.environments import Coulomb, CoulombViscous, KelvinVoigt, PlaneContact  # noqa: E402
 from forcecontrol.errors import ConfigError  # noqa: E402
 from forcecontrol.profiles import Hold  # noqa: E402
-from forcecontrol.robots.builtin import panda  # noqa: E402
+from forcecontrol.robots.builtin import panda, puma560  # noqa: E402
 from forcecontrol.scenarios import get_scenario  # noqa: E402
 from forcecontrol.scenarios.demos import predicted_contact_force  # noqa: E402
 from forcecontrol.sim import Plant  # noqa: E402
@@ -68,11 +68,14 @@ def test_static_press_gives_the_contacts_stiffness(robot, k):
 
 
 # -- (2) free motion: the same joints as the project's plant ------------------------------------------
-@pytest.mark.parametrize("integrator, atol", [("semi-implicit-euler", 1e-12), ("rk4", 1e-12)])
-def test_open_loop_torques_give_the_same_joints_as_the_projects_plant(robot, integrator, atol):
-    """1 s of the Panda at 1 ms under g(q) plus a seeded random torque sequence, joint stops
-    off on both, no friction: both plants integrate M q̈ + h = τ with the same scheme;
-    measured 5.2e-14 rad (Euler) and 2.8e-14 rad (RK4) over a 5.1 rad swing."""
+@pytest.mark.parametrize("make, integrator, atol", [(panda, "semi-implicit-euler", 1e-12), (panda, "rk4", 1e-12),
+                                                     (puma560, "semi-implicit-euler", 1e-12)])
+def test_open_loop_torques_give_the_same_joints_as_the_projects_plant(make, integrator, atol):
+    """1 s at 1 ms under g(q) plus a seeded random torque sequence, joint stops off on both,
+    no joint Coulomb friction: both plants integrate M q̈ + h = τ with the same scheme (the
+    PUMA's joint viscous damping explicit in both); measured on the Panda 5.2e-14 rad (Euler)
+    and 2.8e-14 rad (RK4) over a 5.1 rad swing, on the PUMA 1e-16 rad over 0.23 rad."""
+    robot = make()
     ours = Plant(robot, joint_stops=False)
     theirs = MujocoPlant(Plant(robot, joint_stops=False))
     dt = 1e-3
@@ -88,7 +91,7 @@ def test_open_loop_torques_give_the_same_joints_as_the_projects_plant(robot, int
         q_a, qd_a = ours.step(integrator, q_a, qd_a, i * dt, dt, tau)
         q_b, qd_b = theirs.step(integrator, q_b, qd_b, i * dt, dt, tau)
         swing = max(swing, float(np.abs(q_a - robot.q_home).max()))
-    assert swing > 0.5  # the arm moved
+    assert swing > 0.2  # the arm moved
     np.testing.assert_allclose(q_b, q_a, rtol=0, atol=atol)
     np.testing.assert_allclose(qd_b, qd_a, rtol=0, atol=100 * atol)
 

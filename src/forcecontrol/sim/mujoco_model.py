@@ -4,7 +4,8 @@ MuJoCo (Todorov et al. 2012) is an independent plant for the project's controlle
 module builds the model only: the robot from its URDF, a sphere geom and a site at the tool
 frame, plane contact surfaces whose solver parameters reproduce a Kelvin–Voigt law
 ``f_n = k δ + c δ̇``, and the contact wrench read back in the project's convention. The plant
-that steps it behind ``simulate`` is built on top of it (docs/mujoco.md).
+that steps it behind ``simulate``, :class:`~forcecontrol.sim.mujoco_plant.MujocoPlant`, is built on
+top of it (docs/mujoco.md).
 
 The mapping (verified in MuJoCo 4.1.0 by experiment: efc_R, efc_KBIP and the inverse-dynamics
 force; tests/sim/test_mujoco_model.py)

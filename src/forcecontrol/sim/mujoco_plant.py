@@ -25,12 +25,12 @@ are the project's inelastic stops (:class:`~forcecontrol.sim.Plant`), applied to
 state after each step; MuJoCo's own soft limits are off.
 
 The integrator: ``"semi-implicit-euler"`` runs MuJoCo's ``Euler`` (q̇ first, then q with the
-new q̇: the same scheme as the project's; MuJoCo takes joint viscous damping implicitly in
-it, so on a damped robot the two differ at O(dt)), and ``"rk4"`` MuJoCo's ``RK4``. Euler is
-preferred to ``implicitfast`` so that, the scheme being the same, a difference between the
-two plants is one of the model (contact, constraint solver), not of the integrator: an
-open-loop torque sequence on the Panda gives the same joints to 1e-14 rad over 1 s
-(tests/sim/test_mujoco_plant.py).
+new q̇: the same scheme as the project's; MuJoCo's implicit joint damping in it is disabled,
+``mjDSBL_EULERDAMP``, so that the damping is explicit as in ours), and ``"rk4"`` MuJoCo's
+``RK4``. Euler is preferred to ``implicitfast`` so that, the scheme being the same, a
+difference between the two plants is one of the model (contact, constraint solver), not of
+the integrator: an open-loop torque sequence gives the same joints to 5e-14 rad over 1 s on
+the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_plant.py).
 
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
@@ -152,6 +152,7 @@ class MujocoPlant:
         opt.timestep = float(dt_physics)
         opt.integrator = (mj.mjtIntegrator.mjINT_EULER if integrator == "semi-implicit-euler"
                           else mj.mjtIntegrator.mjINT_RK4)
+        opt.disableflags |= mj.mjtDisableBit.mjDSBL_EULERDAMP  # joint damping explicit, as ours
         self._integrator = integrator
         self._plant.set_step(dt_physics, integrator)
 
