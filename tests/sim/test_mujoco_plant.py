@@ -16,12 +16,14 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from forcecontrol.environments import Coulomb, CoulombViscous, KelvinVoigt, PlaneContact  # noqa: E402
+from forcecontrol.environments.normal_laws import HuntCrossley  # noqa: E402
 from forcecontrol.errors import ConfigError  # noqa: E402
 from forcecontrol.profiles import Hold  # noqa: E402
 from forcecontrol.robots.builtin import panda, puma560  # noqa: E402
 from forcecontrol.scenarios import get_scenario  # noqa: E402
 from forcecontrol.scenarios.demos import predicted_contact_force  # noqa: E402
 from forcecontrol.sim import Plant  # noqa: E402
+from forcecontrol.sim.mujoco_model import MujocoPlane  # noqa: E402
 from forcecontrol.sim.mujoco_plant import MujocoPlant  # noqa: E402
 from forcecontrol.sim.simulate import simulate  # noqa: E402
 
@@ -190,13 +192,25 @@ def test_an_unknown_plant_is_refused():
 @pytest.mark.parametrize(
     "kwargs, fragment",
     [
-        ({"motion": Hold(0.01)}, "a moving plane"),
-        ({"friction": CoulombViscous(mu=0.3, b=2.0)}, "a pure Coulomb"),
+        ({"motion": Hold(0.01)}, r"table\.motion: a moving plane"),
+        ({"law": HuntCrossley(1e5, 0.2, 1.5)}, r"table\.law: MuJoCo expresses LinearSpring or KelvinVoigt"),
     ],
 )
-def test_moving_and_non_coulomb_surfaces_are_refused(robot, kwargs, fragment):
-    with pytest.raises(ConfigError, match=rf"^sim\.plant: mujoco cannot express table\.\w+: .*{fragment}"):
-        MujocoPlant(Plant(robot, [_table(robot, 1e4, **kwargs)]))
+def test_moving_and_non_linear_surfaces_are_refused(robot, kwargs, fragment):
+    contact = _table(robot, 1e4)
+    contact = PlaneContact("table", TCP, contact.normal, contact.point, kwargs.get("law", contact.law),
+                           motion=kwargs.get("motion"))
+    with pytest.raises(ConfigError, match=rf"^sim\.plant: mujoco cannot express {fragment}"):
+        MujocoPlant(Plant(robot, [contact]))
+
+
+def test_the_model_maps_a_pure_coulomb_mu_only():
+    """MujocoPlane.from_contact: Coulomb → μ; a viscous term (CoulombViscous b > 0) refused."""
+    plane = PlaneContact("t", TCP, DOWN, [0.0, 0.0, 0.0], KelvinVoigt(1e4, 30.0), friction=Coulomb(mu=0.3))
+    assert MujocoPlane.from_contact(plane, stick_damping=500.0).mu == 0.3
+    viscous = PlaneContact("t", TCP, DOWN, [0.0, 0.0, 0.0], KelvinVoigt(1e4), friction=CoulombViscous(mu=0.3, b=2.0))
+    with pytest.raises(ConfigError, match=r"^t\.friction: MuJoCo expresses a pure Coulomb"):
+        MujocoPlane.from_contact(viscous)
 
 
 def test_contacts_at_two_frames_are_refused(robot):
@@ -206,16 +220,11 @@ def test_contacts_at_two_frames_are_refused(robot):
         MujocoPlant(Plant(robot, [a, b]))
 
 
-def test_coulomb_friction_maps_to_an_elliptic_cone(robot):
-    """μ → condim 3, the stick's slope c_t = μ f_max / v_reg (the steepest of the band)."""
+def test_contact_friction_is_refused_naming_sim_plant(robot):
+    """MuJoCo's soft cone raises the normal force with the sliding speed (docs/mujoco.md)."""
     contact = _table(robot, 1e4, 50.0, friction=Coulomb(mu=0.3, v_reg=0.02))
-    mp = MujocoPlant(Plant(robot, [contact]))
-    pid = mp.model.pair_ids["table"]
-    assert int(mp.model.model.pair_dim[pid]) == 3
-    assert mp.model.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-    entry = mp.metadata()["contacts"]["table"]
-    assert entry["mu"] == 0.3
-    assert entry["stick_damping_N_s_per_m"] == pytest.approx(0.3 * contact.max_normal_force / 0.02)
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express the friction of contact 'table'"):
+        MujocoPlant(Plant(robot, [contact]))
 
 
 def test_a_scenario_that_steps_its_own_model_is_refused():

@@ -18,9 +18,12 @@ same robot:
 The contact law (docs/mujoco.md, :mod:`~forcecontrol.sim.mujoco_model`): each compliant
 plane's normal law f_n = k δ + c δ̇ is mapped exactly onto solref/solimp, so that MuJoCo
 gives ``f_n = k δ + c δ̇ + m_R δ̈`` with m_R = d/((1 − d) A) the added mass of its soft
-constraint (0.044 kg on the Panda at the default d = 0.01). A Coulomb μ becomes an elliptic
-cone (condim 3) whose stick is viscous with c_t = μ f_max / v_reg, the steepest slope of the
-project's regularised band (f_max: the contact's ``max_normal_force``). Joint position limits
+constraint (0.044 kg on the Panda at the default d = 0.01). Contact friction is refused:
+MuJoCo's soft elliptic cone, with the Coulomb μ and a viscous stick, raises the normal force
+with the sliding speed (f_n = (k δ + μ c_t |v_t|)/(1 + μ²) in inverse dynamics,
+:mod:`~forcecontrol.sim.mujoco_model`), and in the sliding task examples/polish_slide.yaml
+the tool's normal force climbed to 15 N and the tool bounced off the table (0 N) where the
+project's plant holds 10.0 N (docs/mujoco.md). Joint position limits
 are the project's inelastic stops (:class:`~forcecontrol.sim.Plant`), applied to MuJoCo's
 state after each step; MuJoCo's own soft limits are off.
 
@@ -35,8 +38,7 @@ the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_p
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
 robots not loaded from a URDF (the planar arms), contacts at more than one frame, contact
-laws other than LinearSpring and KelvinVoigt, moving surfaces, friction other than a pure
-Coulomb μ.
+laws other than LinearSpring and KelvinVoigt, moving surfaces, contact friction.
 """
 
 from __future__ import annotations
@@ -109,10 +111,11 @@ class MujocoPlant:
         planes = []
         for c in plant.contacts:
             assert isinstance(c, PlaneContact)
+            if c.friction is not None:
+                raise _refuse(f"the friction of contact {c.name!r} ({c.friction!r}): MuJoCo's soft friction cone "
+                              "raises the normal force with the sliding speed (docs/mujoco.md)")
             try:
-                fr = c.friction
-                c_t = fr.slope_bound(c.max_normal_force) if fr is not None else None
-                planes.append(MujocoPlane.from_contact(c, c_t if c_t else None))
+                planes.append(MujocoPlane.from_contact(c))
             except ConfigError as exc:
                 raise _refuse(str(exc)) from None
         self._plant = plant
@@ -215,8 +218,8 @@ class MujocoPlant:
     def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
         """(ω [rad/s], c/m [1/s]) of the stiffest contact as :meth:`Plant.contact_frequency_bound`
         (factor 2 of margin), on the apparent mass along the stiffest direction plus MuJoCo's
-        added mass m_R: ω = √(2 k / (m + m_R)), rate 2 c / (m + m_R). Friction is in MuJoCo's
-        solver (implicit in acceleration): only the normal law bounds the step."""
+        added mass m_R: ω = √(2 k / (m + m_R)), rate 2 c / (m + m_R) (no contact friction:
+        refused)."""
         if not self.contacts:
             return 0.0, 0.0
         st = self.robot.state(q, np.zeros(self.robot.nq), self.frames)
@@ -259,8 +262,6 @@ class MujocoPlant:
                 "solref": mm.model.pair_solref[pid].tolist(), "solimp": mm.model.pair_solimp[pid].tolist(),
                 "diag_approx_per_kg": mm.contact_diag_approx(p.name), "added_mass_kg": mm.added_mass(p.name),
             }
-            if p.mu is not None:
-                entry.update(mu=p.mu, stick_damping_N_s_per_m=p.stick_damping, cone="elliptic")
             contacts[p.name] = entry
         return {
             "name": "mujoco",
