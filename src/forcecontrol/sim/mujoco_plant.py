@@ -102,15 +102,14 @@ class MujocoPlant:
         if plant.joint_friction:
             raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
                           "than the project's regularised one")
-        for c in plant.contacts:
-            if not isinstance(c, PlaneContact):
-                raise _refuse(f"the contact {c.name!r} ({type(c).__name__}): only plane contacts are built")
+        for contact in plant.contacts:
+            if not isinstance(contact, PlaneContact):
+                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane contacts are built")
         frames = sorted({c.frame for c in plant.contacts})
         if len(frames) > 1:
             raise _refuse(f"contacts at several frames ({', '.join(frames)}): one tool frame touches the surfaces")
         planes = []
-        for c in plant.contacts:
-            assert isinstance(c, PlaneContact)
+        for c in (c for c in plant.contacts if isinstance(c, PlaneContact)):  # all of them (above)
             if c.friction is not None:
                 raise _refuse(f"the friction of contact {c.name!r} ({c.friction!r}): MuJoCo's soft friction cone "
                               "raises the normal force with the sliding speed (docs/mujoco.md)")
@@ -125,15 +124,14 @@ class MujocoPlant:
         self.frames = plant.frames
         self.tool_frame = frames[0] if frames else robot.frame_names[-1]
         self.model = MujocoModel(robot, self.tool_frame, planes, impedance=impedance, joint_damping=True)
-        self._integrators = {"semi-implicit-euler": "euler", "rk4": "rk4"}
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
 
     @classmethod
-    def from_plant(cls, plant: Plant, **kwargs: Any) -> "MujocoPlant":
+    def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> "MujocoPlant":
         """The MuJoCo plant of the Plant a scenario built (class docstring); ConfigError
         naming ``sim.plant`` for what MuJoCo does not express."""
-        return cls(plant, **kwargs)
+        return cls(plant, impedance=impedance)
 
     # -- the plant interface -------------------------------------------------------------
     @property
@@ -148,7 +146,7 @@ class MujocoPlant:
 
     def set_step(self, dt_physics: float, integrator: str = "semi-implicit-euler") -> None:
         """MuJoCo's timestep [s] and integrator (module docstring) for the coming steps."""
-        if integrator not in self._integrators:
+        if integrator not in INTEGRATORS:
             raise ConfigError(f"sim.integrator: expected one of {list(INTEGRATORS)}, got {integrator!r}")
         mj = self.model._mj
         opt = self.model.model.opt
