@@ -12,9 +12,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 
 mujoco = pytest.importorskip("mujoco")
 
+from forcecontrol.cli import main  # noqa: E402
 from forcecontrol.environments import Coulomb, CoulombViscous, KelvinVoigt, PlaneContact  # noqa: E402
 from forcecontrol.environments.normal_laws import HuntCrossley  # noqa: E402
 from forcecontrol.errors import ConfigError  # noqa: E402
@@ -175,6 +177,13 @@ def test_a_planar_arm_is_refused_naming_sim_plant():
     with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express the robot .*URDF"):
         sc = get_scenario("demo-impedance-planar")
         dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant="mujoco", duration=1.0)).run()
+
+
+def test_the_cli_refuses_it_in_one_line_with_exit_2():
+    r = CliRunner().invoke(main, ["run", "demo-impedance-planar", "--set", "sim.plant=mujoco"], catch_exceptions=False)
+    assert r.exit_code == 2
+    (line,) = r.stderr.strip().splitlines()
+    assert line.startswith("forcecontrol: error: sim.plant: mujoco cannot express the robot 'chiaverini-2link'")
 
 
 def test_joint_friction_is_refused_naming_sim_plant():
