@@ -240,16 +240,27 @@ def run_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: st
 @click.argument("names", nargs=-1, metavar="[NAME ...]")
 @click.option("--out", metavar="DIR", default="results", show_default=True, help="Directory for the report.")
 @click.option("--jobs", type=click.IntRange(min=1), help="Worker processes [default: the number of cores].")
+@click.option("--plant", type=click.Choice(["mujoco"]),
+              help="Also run each scenario on this plant (sim.plant) and compare the claims one by one.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def reproduce_cmd(names: tuple[str, ...], out: str, jobs: int | None, as_json: bool) -> None:
+def reproduce_cmd(names: tuple[str, ...], out: str, jobs: int | None, plant: str | None, as_json: bool) -> None:
     """Run every scenario (or the NAMEs given) with its defaults, check every claim, write one
     HTML report. Each claim is reproduced, deviates (a documented non-reproduction, with its
     reason) or fails; "k/N name" lines on stderr show progress.
 
-    Exit 1 if any claim fails (deviations do not).
+    With --plant mujoco, each scenario runs on the project's plant and on MuJoCo, and each
+    claim's status and value on both are printed (a scenario MuJoCo cannot express is
+    listed with the reason); comparison.json is written under DIR/reproduce-mujoco.
+
+    Exit 1 if any claim fails (deviations do not); with --plant, if any claim's status
+    differs between the plants.
     """
     from .reproduce import reproduce
     from .report import write_report
+
+    if plant is not None:
+        _compare_plants(names, out, jobs, plant, as_json)
+        return
 
     def done(k: int, n: int, run) -> None:
         click.echo(f"[{k}/{n}] {run.scenario.name}: {summary_text(run.counts)}", err=True)
@@ -268,6 +279,43 @@ def reproduce_cmd(names: tuple[str, ...], out: str, jobs: int | None, as_json: b
         click.echo(f"claims: {summary_text(counts)}")
         click.echo(f"report: {report}")
     sys.exit(0 if ok else EXIT_CLAIM_FAILED)
+
+
+def _compare_plants(names: tuple[str, ...], out: str, jobs: int | None, plant: str, as_json: bool) -> None:
+    """``reproduce --plant``: the claims of each scenario on both plants, side by side."""
+    from .report import fresh_dir
+    from .reproduce import compare_plants
+
+    def done(k: int, n: int, cmp) -> None:
+        state = "refused" if cmp.refused else ("agree" if cmp.agrees else "DIFFER")
+        click.echo(f"[{k}/{n}] {cmp.scenario}: {state}", err=True)
+
+    with _user_errors():
+        _check_out(out)
+        comparisons = compare_plants(list(names), plant, jobs=jobs, on_done=done)
+        claims = [c for cmp in comparisons for c in cmp.claims()]
+        counts = {"claims_agree": sum(c["agree"] for c in claims), "claims_differ": sum(not c["agree"] for c in claims),
+                  "scenarios_refused": sum(cmp.refused is not None for cmp in comparisons)}
+        summary = {"plant": plant, "counts": counts, "scenarios": [cmp.as_dict() for cmp in comparisons]}
+        directory = fresh_dir(Path(out) / f"reproduce-{plant}")
+        path = directory / "comparison.json"
+        path.write_text(to_json(summary, indent=2), encoding="utf-8")
+    if as_json:
+        click.echo(to_json({**summary, "artifacts": {"json": str(path)}}))
+    else:
+        for cmp in comparisons:
+            if cmp.refused:
+                click.echo(f"{cmp.scenario}: not run on {plant}: {cmp.refused}")
+                continue
+            click.echo(f"{cmp.scenario}: {'claims agree' if cmp.agrees else 'claims DIFFER'}")
+            for c in cmp.claims():
+                mark = "=" if c["agree"] else "≠"
+                click.echo(f"  [{mark}] {c['name']}: ours {c['ours']} {_fmt(c['value_ours'])}; "
+                           f"{plant} {c['theirs']} {_fmt(c['value_theirs'])}")
+        click.echo(f"{plant}: {counts['claims_agree']} claims agree, {counts['claims_differ']} differ; "
+                   f"{counts['scenarios_refused']} scenarios not expressible")
+        click.echo(f"comparison: {path}")
+    sys.exit(0 if counts["claims_differ"] == 0 else EXIT_CLAIM_FAILED)
 
 
 def _compare_entries(entries: tuple[str, ...], assignments: tuple[str, ...]) -> list[tuple[str, str, dict]]:

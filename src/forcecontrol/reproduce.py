@@ -4,14 +4,18 @@ artifacts, and return the runs in the order asked for.
 Each scenario runs in its own worker process with its defaults; its artifacts are written by
 the worker into a fresh directory under ``root``; the runs come back (pickled) in the order
 of ``names`` whatever order they finish in.
+
+:func:`compare_plants` runs each scenario on the project's plant and on another
+(``sim.plant=mujoco``) and compares them claim by claim.
 """
 
 from __future__ import annotations
 
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from .errors import ConfigError
 from .scenarios.base import Run, get_scenario, scenario_names
@@ -22,6 +26,21 @@ def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
 
     run = get_scenario(name).run()
     return run, write_run(run, Path(directory))
+
+
+def _check_names(names: Sequence[str] | None, jobs: int | None) -> list[str]:
+    """The scenarios asked for (default: every registered one), each known and named once,
+    and ``jobs`` checked."""
+    all_names = scenario_names()
+    names = list(all_names if not names else names)
+    unknown = [n for n in names if n not in all_names]
+    if unknown:
+        raise ConfigError(f"reproduce: {unknown[0]!r} is not a scenario; known scenarios are {all_names}")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"reproduce: a scenario is named twice in {names}")
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ConfigError(f"--jobs: expected a whole number >= 1, got {jobs!r}")
+    return names
 
 
 def reproduce(
@@ -40,15 +59,7 @@ def reproduce(
     directory and (run, artifacts) per name, in the order of ``names``."""
     from .report import fresh_dir
 
-    all_names = scenario_names()
-    names = list(all_names if not names else names)
-    unknown = [n for n in names if n not in all_names]
-    if unknown:
-        raise ConfigError(f"reproduce: {unknown[0]!r} is not a scenario; known scenarios are {all_names}")
-    if len(set(names)) != len(names):
-        raise ConfigError(f"reproduce: a scenario is named twice in {names}")
-    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
-        raise ConfigError(f"--jobs: expected a whole number >= 1, got {jobs!r}")
+    names = _check_names(names, jobs)
     n_jobs = min(jobs or os.cpu_count() or 1, len(names)) if names else 1
     root = fresh_dir(Path(out) / "reproduce")
     dirs = {name: str(fresh_dir(root / name)) for name in names}
@@ -67,3 +78,84 @@ def reproduce(
                 if on_done is not None:
                     on_done(k, len(names), done[name][0])
     return root, [done[name] for name in names]
+
+
+@dataclass
+class PlantComparison:
+    """One scenario on the project's plant and on another (``sim.plant``).
+
+    scenario: its name. ours: its run on the project's plant. theirs: its run on the other
+    plant, or None when that plant cannot express the scenario (``refused`` says why).
+    """
+
+    scenario: str
+    ours: Run
+    theirs: Run | None
+    refused: str | None = None
+
+    def claims(self) -> list[dict[str, Any]]:
+        """Per claim: its name, status and value on each plant, and whether the statuses agree."""
+        if self.theirs is None:
+            return []
+        theirs = {c.name: c for c in self.theirs.claims}
+        out = []
+        for c in self.ours.claims:
+            other = theirs.get(c.name)
+            out.append({"name": c.name, "ours": c.status, "theirs": None if other is None else other.status,
+                        "value_ours": c.value, "value_theirs": None if other is None else other.value,
+                        "agree": other is not None and other.status == c.status})
+        return out
+
+    @property
+    def agrees(self) -> bool:
+        """Every claim has the same status on both plants (a refused scenario agrees: it ran on one)."""
+        return all(c["agree"] for c in self.claims())
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"scenario": self.scenario, "refused": self.refused, "claims": self.claims(),
+                "stop_theirs": None if self.theirs is None or self.theirs.stop is None else dict(self.theirs.stop)}
+
+
+def _pair(name: str, plant: str) -> PlantComparison:
+    from .scenarios.overrides import apply_overrides
+
+    ours = get_scenario(name).run()
+    try:
+        other = apply_overrides(get_scenario(name), {"sim.plant": plant})
+        theirs = other.run()
+    except ConfigError as exc:  # the other plant cannot express this scenario: the reason, verbatim
+        return PlantComparison(name, ours, None, str(exc))
+    return PlantComparison(name, ours, theirs)
+
+
+def compare_plants(
+    names: Sequence[str] | None,
+    plant: str,
+    *,
+    jobs: int | None = None,
+    on_done: Callable[[int, int, PlantComparison], None] | None = None,
+) -> list[PlantComparison]:
+    """Run the scenarios ``names`` (default: every registered one) with their defaults on
+    the project's plant and on ``plant`` (``sim.plant``, e.g. "mujoco"), in ``jobs`` worker
+    processes, and compare them claim by claim. A scenario the other plant cannot express
+    is reported with the reason it gives. Returns one comparison per name, in order."""
+    from .sim.mujoco_plant import PLANT_CHOICES
+
+    if plant not in PLANT_CHOICES or plant == "forcecontrol":
+        raise ConfigError(f"--plant: expected one of {[p for p in PLANT_CHOICES if p != 'forcecontrol']}, got {plant!r}")
+    names = _check_names(names, jobs)
+    n_jobs = min(jobs or os.cpu_count() or 1, len(names)) if names else 1
+    done: dict[str, PlantComparison] = {}
+    if n_jobs <= 1:
+        for k, name in enumerate(names, 1):
+            done[name] = _pair(name, plant)
+            if on_done is not None:
+                on_done(k, len(names), done[name])
+    else:
+        with ProcessPoolExecutor(max_workers=n_jobs) as pool:
+            futures = {pool.submit(_pair, name, plant): name for name in names}
+            for k, fut in enumerate(as_completed(futures), 1):
+                done[futures[fut]] = fut.result()
+                if on_done is not None:
+                    on_done(k, len(names), done[futures[fut]])
+    return [done[name] for name in names]
