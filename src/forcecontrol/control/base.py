@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from typing import Iterable, TypeVar
+from typing import ClassVar, Iterable, Mapping, TypeVar
 
 import numpy as np
 
 from .._linalg import SingularMatrixError
 from ..errors import ConfigError, ControllerError, NonFiniteCommand
 from ..robots.base import RobotModel
+from .gains import Gain, document_gains
 from .safety import SafetyLayer, check_rotation, non_finite_reference_field
 from .signals import Observation, Reference
 
@@ -30,11 +31,13 @@ _REGISTRY: dict[str, type] = {}
 def register_controller(cls: _C) -> _C:
     """Class decorator: list a controller in the catalogue (``forcecontrol list``) by its
     class name. A new controller in a new module of this package needs nothing else: the
-    catalogue imports every module of the package."""
+    catalogue imports every module of the package. The class's gain table (``GAINS``,
+    :mod:`.gains`) is appended to its docstring as a "Gains" section."""
     name = cls.__name__
     if name in _REGISTRY and _REGISTRY[name] is not cls:
         raise TypeError(f"controller name {name!r} is registered twice")
     _REGISTRY[name] = cls
+    document_gains(cls)
     return cls
 
 
@@ -81,6 +84,8 @@ class Controller(ABC):
     frames: tuple[str, ...] = ()
     #: one line for listings
     summary: str = ""
+    #: constructor keyword → unit and meaning (merged along the MRO: :func:`.gains.gain_table`)
+    GAINS: ClassVar[Mapping[str, Gain]] = {}
     #: False during a step whose sensor readings were rejected (the law sees held readings)
     sample_ok: bool = True
     #: True during a step that follows a command clipped at the effort limit

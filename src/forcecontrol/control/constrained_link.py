@@ -29,6 +29,7 @@ from .._validation import positive, unit_vector
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from .base import Controller, register_controller
+from .gains import SCALAR, Gain
 from .signals import Observation, Reference
 
 
@@ -37,8 +38,7 @@ class DisturbanceFeedbackForceControl(Controller):
     """PI(D) force control of a constrained 1-DOF link with or without the nonlinear
     disturbance feedback of Ohkami et al. 1996, eq. 9 (module docstring).
 
-    Parameters: the model (one joint), the tip frame, the plate normal n (the pushing
-    direction), gains K_p [1], K_i [1/s], K_d [s]; ``nonlinear`` to feed back ξ̂; the force
+    Parameters: the model (one joint), the tip frame, the gains (Gains section), the force
     sensor and accelerometer names (the only ones if None). Internals: ``force_integral``,
     ``xi``.
 
@@ -49,6 +49,14 @@ class DisturbanceFeedbackForceControl(Controller):
     """
 
     summary = "force control of a constrained link with disturbance feedback linearisation (Ohkami et al. 1996, eq. 9)"
+    GAINS = {
+        "normal": Gain("1", "(3,) the plate normal n in W (the pushing direction), normalised", "(3,)"),
+        "K_p": Gain("1", "proportional force gain of eq. 9 (N of force per N of error)", SCALAR),
+        "K_i": Gain("1/s", "integral force gain of eq. 9", SCALAR),
+        "K_d": Gain("s", "derivative force gain of eq. 9; eq. 10: K_d ë + (1 + K_p) ė + K_i e = 0", SCALAR),
+        "nonlinear": Gain("—", "True: feed back the disturbance ξ̂ (eq. 9, needs the accelerometer); False: PI(D) "
+                          "force control through b̂_τ only"),
+    }
 
     def __init__(self, model: RobotModel, frame: str, *, normal, K_p: float, K_i: float, K_d: float = 0.0,
                  nonlinear: bool = True, sensor: str | None = None, accelerometer: str | None = None) -> None:

@@ -12,19 +12,64 @@ from typing import cast
 import numpy as np
 
 from .._linalg import solve
-from .._validation import gain_matrix
+from .._validation import gain_matrix, positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from ..spatial import euler_rate_matrix, euler_rate_matrix_dot, exp_so3, matrix_to_euler, quaternion_error_world
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, wrap_angle
 from .base import register_controller
+from .gains import MAT3, MATN, SCALAR, Gain, gain_or_parameter
 
 
 def _compensation(value: str) -> str:
     if value not in ("static", "dynamic"):
         raise ConfigError(f"compensation: expected 'static' or 'dynamic', got {value!r}")
     return value
+
+
+def _diagonal(K: np.ndarray, field: str, why: str) -> np.ndarray:
+    """The diagonal of a diagonal gain matrix, or a ConfigError naming the field."""
+    if np.any(np.abs(K - np.diag(np.diag(K))) > 1e-12 * max(1.0, float(np.max(np.abs(K))))):
+        raise ConfigError(f"{field}: expected a scalar or diagonal gain {why}, got {K.tolist()}")
+    return np.diag(K).copy()
+
+
+def _bandwidth_inputs(compensation: str, bandwidth, stiffness, given: dict, sets: str):
+    """Check a force-loop bandwidth's companions: dynamic compensation, a stiffness estimate,
+    none of the gains it sets given (``given``: name → value). None when no bandwidth."""
+    if bandwidth is None:
+        if stiffness is not None:
+            raise ConfigError(f"stiffness_estimate: used only with force_bandwidth, got {stiffness!r} without it")
+        return None
+    for name, value in given.items():
+        gain_or_parameter(value, name, bandwidth, "force_bandwidth")
+    if compensation != "dynamic":
+        raise ConfigError(f"force_bandwidth: the closed form that sets {sets} holds for compensation='dynamic' only "
+                          f"(the static law's loop goes through the robot's own inertia), got {compensation!r}")
+    if stiffness is None:
+        raise ConfigError("stiffness_estimate: force_bandwidth needs the contact's stiffness estimate k̂ [N/m], got None")
+    return positive(bandwidth, "force_bandwidth"), positive(stiffness, "stiffness_estimate")
+
+
+def crossover_integral_gain(omega_c: float, k_hat: float, K_P: float, K_D: float, K_F: float = 0.0) -> float:
+    """K_I [1/(kg s)] that puts the crossover of the force loop of :class:`ForceRegulation`
+    (dynamic compensation) at ω_c [rad/s] on a contact of stiffness k̂ [N/m], per axis:
+    ``|L(jω_c)| = 1`` with ``L(s) = k̂ (K_F s + K_I) / (s (s² + K_D s + K_P))``, i.e.
+
+        K_I = √( ω_c² ((K_P − ω_c²)² + (K_D ω_c)²) / k̂² − K_F² ω_c² ).
+    """
+    radicand = omega_c**2 * ((K_P - omega_c**2) ** 2 + (K_D * omega_c) ** 2) / k_hat**2 - (K_F * omega_c) ** 2
+    if radicand <= 0.0:
+        raise ConfigError(f"force_bandwidth: the proportional gain K_Fp = {K_F:g} alone puts the crossover above "
+                          f"{omega_c:g} rad/s on k̂ = {k_hat:g} N/m; lower K_Fp or raise force_bandwidth")
+    return float(np.sqrt(radicand))
+
+
+def second_order_bandwidth_factor(zeta: float) -> float:
+    """ω_b / ω_n of ``ω_n² / (s² + 2 ζ ω_n s + ω_n²)``, its −3 dB frequency over its natural
+    frequency: ``√(1 − 2ζ² + √(4ζ⁴ − 4ζ² + 2))`` (1 at ζ = 1/√2, 0.644 at ζ = 1)."""
+    return float(np.sqrt(1.0 - 2.0 * zeta**2 + np.sqrt(4.0 * zeta**4 - 4.0 * zeta**2 + 2.0)))
 
 
 class _ForceLoop(TaskSpaceController):
@@ -75,9 +120,25 @@ class ForceRegulation(_ForceLoop):
     default, as in the paper); with "quaternion", φ_c is a rotation vector composing
     ``R_c = exp(φ_c − φ_c(0)) R_e(0)`` and the errors are R_e ε_ce.
 
-    Gains (scalars, diagonals or SPD 3×3): K_Pp, K_Po (static: [N/m], [N m/rad]; dynamic:
-    [1/s²]); K_Fp, K_Ip, K_Fo, K_Io; static: the joint damping K_D [N m s/rad] (n×n);
-    dynamic: K_Dp, K_Do [1/s].
+    The units of the gains depend on the compensation (Gains section): K_Pp is a stiffness
+    [N/m] in the static law and an acceleration gain [1/s²] in the dynamic one, and the force
+    gains follow (K_Fp Δf is a force [N] in the static law, an acceleration [m/s²] in the
+    dynamic one).
+
+    Tuning by bandwidth (dynamic compensation): with an exact model and the measured wrench,
+    eq. 41 cancels the dynamics and the contact wrench, so that along a constrained axis
+    ``p̈_e = −K_Dp ṗ_e + K_Pp (p_c − p_e)``; on a contact ``f = k̂ (p_e − p_s)`` the force
+    loop is then ``L(s) = k̂ (K_Fp s + K_Ip) / (s (s² + K_Dp s + K_Pp))``. ``force_bandwidth``
+    = ω_c with ``stiffness_estimate`` = k̂ sets K_Ip so that ``|L(jω_c)| = 1``,
+
+        K_Ip = √( ω_c² ((K_Pp − ω_c²)² + (K_Dp ω_c)²) / k̂² − K_Fp² ω_c² )
+
+    (per axis; K_Pp, K_Dp, K_Fp scalar or diagonal, :func:`crossover_integral_gain`). Where
+    the motion loop is fast (ω_c ≪ √K_Pp) ``L ≈ k̂ K_Ip / (K_Pp s)`` and the force follows
+    f_d as a first-order lag of time constant 1/ω_c: the crossover is then also the −3 dB
+    bandwidth. Assumes the contact's damping, the sensor's delay and filter, and the model's
+    errors negligible at ω_c. Not offered for the static law: there the loop goes through
+    the robot's configuration-dependent inertia.
 
     Sensor faults and anti-windup (``docs/safety.md``): the integrals advance by
     ``ΔI = δt Δf`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the
@@ -87,6 +148,30 @@ class ForceRegulation(_ForceLoop):
     """
 
     summary = "force and moment regulation, static or dynamic compensation (S&V 2000, eqs 60-69)"
+    GAINS = {
+        "compensation": Gain("—", "'static' (eqs 60, 61 with 24: PD + gravity) or 'dynamic' (eqs 68, 69 with 41: "
+                             "inverse dynamics)"),
+        "K_Pp": Gain.by_mode({"static": "N/m", "dynamic": "1/s²"}, "translational stiffness of the compliant frame: "
+                             "γ_p = K_Pp p_ce (static) or a_p = K_Pp p_ce − K_Dp ṗ_e (dynamic)", form=MAT3),
+        "K_Fp": Gain.by_mode({"static": "1", "dynamic": "1/kg"}, "proportional force gain: K_Pp p_c = K_Fp Δf + "
+                             "K_Ip ∫Δf dt (eq. 64)", form=MAT3),
+        "K_Ip": Gain.by_mode({"static": "1/s", "dynamic": "1/(kg s)"}, "integral force gain of eq. 64; dynamic: may "
+                             "be set by force_bandwidth", form=MAT3),
+        "K_Po": Gain.by_mode({"static": "N m/rad", "dynamic": "1/s²"}, "rotational stiffness of the compliant frame "
+                             "(eqs 61, 69), per rad of φ_ce (Euler) or per unit of ε (quaternion: small-angle K_Po/2)",
+                             form=MAT3),
+        "K_Fo": Gain.by_mode({"static": "1", "dynamic": "1/(kg m²)"}, "proportional moment gain: K_Po φ_c = K_Fo Δμ_φ "
+                             "+ K_Io ∫Δμ_φ dt (eq. 65)", form=MAT3),
+        "K_Io": Gain.by_mode({"static": "1/s", "dynamic": "1/(kg m² s)"}, "integral moment gain of eq. 65", form=MAT3),
+        "K_D": Gain("N m s/rad (N s/m on a prismatic joint)", "static only: joint damping −K_D q̇ (eq. 24); None: 1",
+                    MATN, fallback=1.0),
+        "K_Dp": Gain("1/s", "dynamic only: translational damping −K_Dp ṗ_e (eq. 68); None: 1", MAT3, fallback=1.0),
+        "K_Do": Gain("1/s", "dynamic only: rotational damping (eq. 69)", MAT3),
+        "force_bandwidth": Gain("rad/s", "dynamic only: crossover ω_c of the force loop on a contact of stiffness "
+                                "stiffness_estimate; sets K_Ip (see the docstring for the closed form and its "
+                                "assumptions)", SCALAR, sets=("K_Ip",)),
+        "stiffness_estimate": Gain("N/m", "k̂, the contact stiffness that force_bandwidth is designed for", SCALAR),
+    }
 
     def __init__(
         self,
@@ -96,13 +181,15 @@ class ForceRegulation(_ForceLoop):
         compensation: str = "static",
         K_Pp,
         K_Fp,
-        K_Ip,
+        K_Ip=None,
         K_Po=1.0,
         K_Fo=0.0,
         K_Io=1.0,
         K_D=None,
         K_Dp=None,
         K_Do=1.0,
+        force_bandwidth: float | None = None,
+        stiffness_estimate: float | None = None,
         orientation: str = "ZYX",
         sensor: str | None = None,
         **task,
@@ -111,6 +198,17 @@ class ForceRegulation(_ForceLoop):
         self.compensation = _compensation(compensation)
         self.K_Pp, self.K_Po = gain_matrix(K_Pp, 3, "K_Pp"), gain_matrix(K_Po, 3, "K_Po")
         self.K_Fp = gain_matrix(K_Fp, 3, "K_Fp", allow_zero=True)
+        design = _bandwidth_inputs(compensation, force_bandwidth, stiffness_estimate, {"K_Ip": K_Ip}, "K_Ip")
+        if design is not None:
+            why = "with force_bandwidth (the closed form is per axis)"
+            K_Ip = np.diag([
+                crossover_integral_gain(design[0], design[1], kp, kd, kf)
+                for kp, kd, kf in zip(_diagonal(self.K_Pp, "K_Pp", why),
+                                      _diagonal(gain_matrix(1.0 if K_Dp is None else K_Dp, 3, "K_Dp"), "K_Dp", why),
+                                      _diagonal(self.K_Fp, "K_Fp", why))
+            ])
+        elif K_Ip is None:
+            raise ConfigError("K_Ip: expected an integral force gain, or force_bandwidth (dynamic), got neither")
         self.K_Ip = gain_matrix(K_Ip, 3, "K_Ip")
         self.K_Fo = gain_matrix(K_Fo, 3, "K_Fo", allow_zero=True)
         self.K_Io = gain_matrix(K_Io, 3, "K_Io")
@@ -196,6 +294,27 @@ class ParallelForcePosition(_ForceLoop):
     motion control (R_r = R_d). The integral action on the force (and moment) error takes
     f → f_d along the constrained directions while p_e → p_d along the free ones.
 
+    The units of the gains depend on the compensation (Gains section): K_Pp is a stiffness
+    [N/m] in the static law and an acceleration gain [1/s²] in the dynamic one; eq. 76's K_Ap
+    is a mass [kg = N s²/m] and K_Vp a damping [N s/m].
+
+    Tuning by bandwidth (dynamic compensation): with an exact model and the measured wrench,
+    eq. 41 cancels the dynamics and the contact wrench, so that the motion error
+    e = p_r − p_e obeys ``ë + K_Dp ė + K_Pp e = 0`` whatever the force: once its transient
+    has decayed, p_e = p_r = p_c + p_d. On a contact ``f = k̂ (p_e − p_s)`` eq. 76 is then the
+    mass–damper–spring ``K_Ap p̈_c + K_Vp ṗ_c + k̂ p_c = f_d − k̂ (p_d − p_s)``, and
+
+        f / f_d = ω_n² / (s² + 2 ζ_f ω_n s + ω_n²),   ω_n = √(k̂ / K_Ap),   ζ_f = K_Vp / (2 √(k̂ K_Ap)).
+
+    ``force_bandwidth`` = ω_b (the −3 dB frequency of f/f_d), ``force_damping_ratio`` = ζ_f
+    (default 1: no overshoot) and ``stiffness_estimate`` = k̂ set
+    ``K_Ap = k̂ β²/ω_b²`` and ``K_Vp = 2 ζ_f √(k̂ K_Ap)``, with ``β = ω_b/ω_n =
+    √(1 − 2ζ_f² + √(4ζ_f⁴ − 4ζ_f² + 2))`` (:func:`second_order_bandwidth_factor`), isotropic.
+    Assumes the contact's damping c (it adds to K_Vp: ζ_f grows by c/(2√(k̂ K_Ap))), the
+    sensor's delay and filter, and the model's errors negligible, and the motion loop's
+    transient decayed. Not offered for the static law (its loop goes through the robot's
+    inertia).
+
     Sensor faults and anti-windup (``docs/safety.md``): the integral ∫Δf (static) and the
     compliant states (p_c, ṗ_c, R_c, ω_c of eq. 76 and Fig. 6, whose ṗ_c integrates Δf: eq.
     76 has no spring) advance by ``δt = integration_step(dt)``: dt, or 0 on a sample whose
@@ -205,6 +324,33 @@ class ParallelForcePosition(_ForceLoop):
     """
 
     summary = "parallel force/position control, static or dynamic, with moment/orientation parallel control (S&V 2000, eqs 70-76, Fig. 6)"
+    GAINS = {
+        "compensation": Gain("—", "'static' (eqs 64, 71, 72: PD + gravity) or 'dynamic' (eqs 73-76 with 41: inverse "
+                             "dynamics)"),
+        "K_Pp": Gain.by_mode({"static": "N/m", "dynamic": "1/s²"}, "position stiffness: γ_p = K_Pp (p_r − p_e) + f_d "
+                             "(static, eq. 71) or the K_Pp (p_r − p_e) of a_p (dynamic, eq. 73)", form=MAT3),
+        "orientation": Gain("—", "'quaternion' only: parallel control uses the quaternion error (eq. 22)"),
+        "K_Po": Gain.by_mode({"static": "N m/rad", "dynamic": "1/s²"}, "orientation stiffness on the quaternion error "
+                             "(eqs 28, 22): per unit of ε, small-angle stiffness K_Po/2 per rad", form=MAT3),
+        "K_Dp": Gain("1/s", "dynamic only: position damping K_Dp (ṗ_r − ṗ_e) of eq. 73", MAT3),
+        "K_Do": Gain("1/s", "dynamic only: orientation damping K_Do (ω_r − ω_e)", MAT3),
+        "K_D": Gain("N m s/rad (N s/m on a prismatic joint)", "static only: joint damping −K_D q̇ (eq. 72); None: 1",
+                    MATN, fallback=1.0),
+        "K_Fp": Gain("1", "static only: proportional force gain, K_Pp p_c = K_Fp Δf + K_Ip ∫Δf dt (eq. 64)", MAT3),
+        "K_Ip": Gain("1/s", "static only: integral force gain of eq. 64", MAT3),
+        "K_Ap": Gain("kg", "dynamic only: the compliant displacement's mass in K_Ap p̈_c + K_Vp ṗ_c = Δf (eq. 76); "
+                     "None: 1, or set by force_bandwidth", MAT3, fallback=1.0),
+        "K_Vp": Gain("N s/m", "dynamic only: its damping in eq. 76 (ṗ_c integrates Δf/K_Vp at low frequency); None: 1, "
+                     "or set by force_bandwidth", MAT3, fallback=1.0),
+        "K_Ao": Gain("kg m²", "dynamic only: the compliant rotation's inertia in K_Ao ω̇_c + K_Vo ω_c = Δμ (Fig. 6); "
+                     "None: no moment loop (R_r = R_d)", MAT3),
+        "K_Vo": Gain("N m s/rad", "dynamic only: its damping (Fig. 6)", MAT3),
+        "force_bandwidth": Gain("rad/s", "dynamic only: the −3 dB bandwidth ω_b of f/f_d on a contact of stiffness "
+                                "stiffness_estimate; sets K_Ap and K_Vp (closed form and assumptions in the docstring)",
+                                SCALAR, sets=("K_Ap", "K_Vp")),
+        "force_damping_ratio": Gain("1", "with force_bandwidth: the damping ratio ζ_f of f/f_d", SCALAR, fallback=1.0),
+        "stiffness_estimate": Gain("N/m", "k̂, the contact stiffness that force_bandwidth is designed for", SCALAR),
+    }
 
     def __init__(
         self,
@@ -219,10 +365,13 @@ class ParallelForcePosition(_ForceLoop):
         K_D=None,
         K_Fp=0.0,
         K_Ip=1.0,
-        K_Ap=1.0,
-        K_Vp=1.0,
+        K_Ap=None,
+        K_Vp=None,
         K_Ao=None,
         K_Vo=1.0,
+        force_bandwidth: float | None = None,
+        force_damping_ratio: float | None = None,
+        stiffness_estimate: float | None = None,
         orientation: str = "quaternion",
         sensor: str | None = None,
         **task,
@@ -237,9 +386,18 @@ class ParallelForcePosition(_ForceLoop):
             self.K_D = gain_matrix(1.0 if K_D is None else K_D, model.nq, "K_D")
             self.K_Fp = gain_matrix(K_Fp, 3, "K_Fp", allow_zero=True)
             self.K_Ip = gain_matrix(K_Ip, 3, "K_Ip")
-        else:
-            self.K_Ap_inv = np.linalg.inv(gain_matrix(K_Ap, 3, "K_Ap"))
-            self.K_Vp = gain_matrix(K_Vp, 3, "K_Vp")
+        design = _bandwidth_inputs(compensation, force_bandwidth, stiffness_estimate, {"K_Ap": K_Ap, "K_Vp": K_Vp},
+                                   "K_Ap and K_Vp")
+        if design is None and force_damping_ratio is not None:
+            raise ConfigError(f"force_damping_ratio: used only with force_bandwidth, got {force_damping_ratio!r} without it")
+        if design is not None:
+            omega_b, k_hat = design
+            zeta_f = 1.0 if force_damping_ratio is None else positive(force_damping_ratio, "force_damping_ratio")
+            K_Ap = k_hat * (second_order_bandwidth_factor(zeta_f) / omega_b) ** 2
+            K_Vp = 2.0 * zeta_f * np.sqrt(k_hat * K_Ap)
+        if compensation != "static":
+            self.K_Ap_inv = np.linalg.inv(gain_matrix(1.0 if K_Ap is None else K_Ap, 3, "K_Ap"))
+            self.K_Vp = gain_matrix(1.0 if K_Vp is None else K_Vp, 3, "K_Vp")
             self.K_Ao_inv = None if K_Ao is None else np.linalg.inv(gain_matrix(K_Ao, 3, "K_Ao"))
             self.K_Vo = gain_matrix(K_Vo, 3, "K_Vo")
         self.sensor = sensor

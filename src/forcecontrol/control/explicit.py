@@ -8,6 +8,7 @@ import numpy as np
 from .._validation import positive, unit_vector
 from ..robots.base import RobotModel
 from .base import Controller, register_controller
+from .gains import SCALAR, Gain
 from .signals import Observation, Reference
 
 
@@ -17,8 +18,11 @@ class ExplicitForceControl(Controller):
     force u n at the frame: ``τ = Jᵀ [u n; 0] + g(q)`` (with the model's gravity).
 
     F is the measured force the robot exerts along n and F_d the desired one (n·f_d); ė is
-    the backward difference of e over the control period. Gains: K_f [1], K_i [1/s],
-    K_d [s]. Internals: ``force_integral``.
+    the backward difference of e over the control period. Internals: ``force_integral``.
+
+    No force-loop bandwidth is offered: u acts through Jᵀ on the robot's own,
+    configuration-dependent apparent mass along n, with no motion loop to shape it, so the
+    loop on a contact of stiffness k̂ has no closed form free of the robot's inertia.
 
     Sensor faults and anti-windup (``docs/safety.md``): the integral advances by
     ``δt e`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the sensor
@@ -27,6 +31,12 @@ class ExplicitForceControl(Controller):
     """
 
     summary = "explicit P, PI or PD force control along a contact normal (Ohkami et al. 1996, Table 1)"
+    GAINS = {
+        "normal": Gain("1", "(3,) the contact normal n in W (normalised), along which the force is controlled", "(3,)"),
+        "K_f": Gain("1", "proportional force gain: the force u [N] commanded per N of force error", SCALAR),
+        "K_i": Gain("1/s", "integral force gain: u += K_i ∫ e dt", SCALAR),
+        "K_d": Gain("s", "derivative force gain: u += K_d ė", SCALAR),
+    }
 
     def __init__(self, model: RobotModel, frame: str, *, normal, K_f: float, K_i: float = 0.0, K_d: float = 0.0,
                  sensor: str | None = None) -> None:

@@ -8,6 +8,7 @@ from ..robots.base import RobotModel
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, block_gain
 from .base import register_controller
+from .gains import MAT3, SCALAR, Gain
 
 
 @register_controller
@@ -30,11 +31,31 @@ class ImpedanceControl(TaskSpaceController):
     with an inner motion loop.
 
     h = [f; μ] is the measured wrench the robot exerts on the environment, in W, read from
-    the force sensor ``sensor`` (the only one if None). Gains: K_M [kg, kg m²], K_D [N s/m,
-    N m s/rad], K_P [N/m, N m/rad], each a scalar, a diagonal or an SPD 3×3 matrix.
+    the force sensor ``sensor`` (the only one if None).
+
+    Tuning by damping ratio: ``damping_ratio_p`` = ζ_p in place of K_Dp gives every mode of
+    eq. 44 on the task rows the damping ratio ζ_p,
+    ``K_Dp = 2 ζ_p K_Mp^½ (K_Mp^-½ K_Pp K_Mp^-½)^½ K_Mp^½`` (``2 ζ_p √(K_Mp K_Pp)`` per row for
+    diagonal gains; :meth:`TaskSpaceController.task_damping`); ``damping_ratio_o`` likewise
+    for eq. 45 (with the quaternion error, the small-angle stiffness K_Po/2).
     """
 
     summary = "impedance control with force measurement (S&V 2000, eqs 41-45)"
+    GAINS = {
+        "K_Mp": Gain("kg", "translational apparent mass of the impedance (eq. 44)", MAT3),
+        "K_Dp": Gain("N s/m", "translational damping of the impedance (eq. 44); None: set by damping_ratio_p", MAT3),
+        "K_Pp": Gain("N/m", "translational stiffness of the impedance (eq. 44): the force per metre of p_de at rest",
+                     MAT3),
+        "K_Mo": Gain("kg m²", "rotational apparent inertia of the impedance (eq. 45)", MAT3),
+        "K_Do": Gain("N m s/rad", "rotational damping of the impedance (eq. 45); None: set by damping_ratio_o, else 1",
+                     MAT3, fallback=1.0),
+        "K_Po": Gain("N m/rad", "rotational stiffness of the impedance: per rad of φ_de (Euler, eq. 45) or N m per unit "
+                     "of ε (quaternion: small-angle stiffness K_Po/2 N m/rad)", MAT3),
+        "damping_ratio_p": Gain("1", "ζ_p of every translational mode of eq. 44: sets K_Dp = 2 ζ_p √(K_Mp K_Pp) per row "
+                                "(the modal form for matrices)", SCALAR, sets=("K_Dp",)),
+        "damping_ratio_o": Gain("1", "ζ_o of every rotational mode of eq. 45 (small-angle for the quaternion error, "
+                                "stiffness K_Po/2): sets K_Do", SCALAR, sets=("K_Do",)),
+    }
 
     def __init__(
         self,
@@ -42,18 +63,20 @@ class ImpedanceControl(TaskSpaceController):
         frame: str,
         *,
         K_Mp,
-        K_Dp,
+        K_Dp=None,
         K_Pp,
         K_Mo=1.0,
-        K_Do=1.0,
+        K_Do=None,
         K_Po=1.0,
+        damping_ratio_p: float | None = None,
+        damping_ratio_o: float | None = None,
         sensor: str | None = None,
         **task,
     ) -> None:
         super().__init__(model, frame, **task)
         self.K_M = block_gain(K_Mp, K_Mo, "K_M", self.rows)
-        self.K_D = block_gain(K_Dp, K_Do, "K_D", self.rows)
         self.K_P = block_gain(K_Pp, K_Po, "K_P", self.rows)
+        self.K_D = self.task_damping(K_Dp, K_Do, damping_ratio_p, damping_ratio_o, self.K_M, self.K_P)
         self.K_M_inv = np.linalg.inv(self.K_M)
         self.sensor = sensor
 

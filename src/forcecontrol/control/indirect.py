@@ -20,6 +20,36 @@ from .motion import PDGravity, ResolvedAcceleration
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, block_gain
 from .base import register_controller
+from .gains import MAT3, MATN, SCALAR, Gain, ratio_damping_matrix
+
+
+#: the compliant frame's impedance (eqs 49, 56 / 52), shared by the two schemes that use it
+_COMPLIANT_GAINS = {
+    "M_p": Gain("kg", "translational mass of the compliant frame's impedance (eq. 49)", MAT3),
+    "D_p": Gain("N s/m", "translational damping of the impedance (eq. 49); None: set by damping_ratio_p", MAT3),
+    "K_p": Gain("N/m", "translational stiffness of the impedance (eq. 49): the force per metre of p_dc at rest", MAT3),
+    "M_o": Gain("kg m²", "rotational inertia of the impedance (eq. 56 / 52)", MAT3),
+    "D_o": Gain("N m s/rad", "rotational damping of the impedance (eq. 56 / 52); None: set by damping_ratio_o, else 1",
+                MAT3, fallback=1.0),
+    "K_o": Gain("N m/rad", "rotational stiffness of the impedance: per rad of φ_dc (Euler, eq. 52) or through "
+                "K'_o = 2 Eᵀ K_o (quaternion, eq. 57), N m/rad at small angles", MAT3),
+    "damping_ratio_p": Gain("1", "ζ_p of every translational mode of eq. 49: sets D_p = 2 ζ_p √(M_p K_p) per row "
+                            "(the modal form for matrices)", SCALAR, sets=("D_p",)),
+    "damping_ratio_o": Gain("1", "ζ_o of every rotational mode of eq. 56 / 52 (small-angle for the quaternion form): "
+                            "sets D_o = 2 ζ_o √(M_o K_o) per row", SCALAR, sets=("D_o",)),
+}
+
+
+def _compliant_frame(M_p, D_p, K_p, M_o, D_o, K_o, zeta_p, zeta_o, orientation: str) -> CompliantFrame:
+    """The compliant frame, its dampings as given or set by the damping ratios ζ_p, ζ_o
+    (``D = 2 ζ M^½ (M^-½ K M^-½)^½ M^½``, :func:`~.gains.damping_from_ratio`). The rotational
+    ratio holds at small angles for the quaternion impedance, whose stiffness K'_o ε (eq. 57)
+    is K_o θ there, and exactly for the Euler one (eq. 52)."""
+    D_p = ratio_damping_matrix(D_p, "D_p", zeta_p, "damping_ratio_p", gain_matrix(M_p, 3, "M_p"),
+                               gain_matrix(K_p, 3, "K_p"), 3)
+    D_o = ratio_damping_matrix(D_o, "D_o", zeta_o, "damping_ratio_o", gain_matrix(M_o, 3, "M_o"),
+                               gain_matrix(K_o, 3, "K_o"), 3, fallback=1.0)
+    return CompliantFrame(M_p, D_p, K_p, M_o, D_o, K_o, orientation)
 
 
 @register_controller
@@ -32,8 +62,8 @@ class ComplianceControl(PDGravity):
         p_de = K_Pp⁻¹ f,   φ_de = K_Po⁻¹ Tᵀ(φ_e) μ                           (35), (36)
 
     with Euler angles (eq. 27); with the quaternion error (eq. 28) the rotational rest state
-    is ``K_Po R_e ε_de = μ``. Parameters as :class:`PDGravity`; the default orientation
-    error here is the paper's, Euler "ZYX".
+    is ``K_Po R_e ε_de = μ``. Parameters as :class:`PDGravity` (no damping ratio, for the
+    reason given there); the default orientation error here is the paper's, Euler "ZYX".
     """
 
     summary = "compliance control, the active compliance of PD + gravity (S&V 2000, eqs 30-36)"
@@ -87,16 +117,21 @@ class InnerLoopImpedance(TaskSpaceController):
         a_o = T(φ_e)(φ̈_c + K_Do φ̇_ce + K_Po φ_ce) + Ṫ φ̇_e   (Euler, eq. 54)
         τ = B α + C q̇ + F q̇ + g + Jᵀ h,   α = J⁻¹ (a − J̇q̇)                    (41), (10)
 
-    Parameters
-    ----------
-    M_p, D_p, K_p / M_o, D_o, K_o: the impedance [kg, N s/m, N/m / kg m², N m s/rad, N m/rad].
-    K_Pp, K_Dp, K_Po, K_Do: the inner motion loop [1/s², 1/s], stiff.
-    sensor: the force sensor to read (the only one if None).
-    Other parameters as :class:`TaskSpaceController`. Internals: ``p_c``, ``v_c``, ``R_c``
-    (row-major), ``w_c``.
+    The gains (Gains section) are the impedance of the compliant frame (M_p, D_p, K_p, M_o,
+    D_o, K_o, or a damping ratio in place of each damping) and the stiff inner motion loop
+    (K_Pp, K_Dp, K_Po, K_Do); ``sensor`` is the force sensor to read (the only one if None).
+    Internals: ``p_c``, ``v_c``, ``R_c`` (row-major), ``w_c``.
     """
 
     summary = "impedance with an inner motion loop and a compliant frame (S&V 2000, eqs 48-59)"
+    GAINS = {
+        **_COMPLIANT_GAINS,
+        "K_Pp": Gain("1/s²", "stiffness of the inner motion loop tracking c (eq. 50; ω_n² of the position error)", MAT3),
+        "K_Dp": Gain("1/s", "damping of the inner motion loop (eq. 50; 2 ζ ω_n)", MAT3),
+        "K_Po": Gain("1/s²", "rotational stiffness of the inner loop, per unit of ε (quaternion, eq. 59: small-angle "
+                     "ω_n² = K_Po/2) or per rad of φ_ce (Euler, eq. 54)", MAT3),
+        "K_Do": Gain("1/s", "rotational damping of the inner loop (eqs 54, 59)", MAT3),
+    }
 
     def __init__(
         self,
@@ -104,11 +139,13 @@ class InnerLoopImpedance(TaskSpaceController):
         frame: str,
         *,
         M_p,
-        D_p,
+        D_p=None,
         K_p,
         M_o=1.0,
-        D_o=1.0,
+        D_o=None,
         K_o=1.0,
+        damping_ratio_p: float | None = None,
+        damping_ratio_o: float | None = None,
         K_Pp=2500.0,
         K_Dp=100.0,
         K_Po=2500.0,
@@ -117,7 +154,8 @@ class InnerLoopImpedance(TaskSpaceController):
         **task,
     ) -> None:
         super().__init__(model, frame, **task)
-        self.compliant = CompliantFrame(M_p, D_p, K_p, M_o, D_o, K_o, self.orientation)
+        self.compliant = _compliant_frame(M_p, D_p, K_p, M_o, D_o, K_o, damping_ratio_p, damping_ratio_o,
+                                          self.orientation)
         self.K_P = block_gain(K_Pp, K_Po, "K_P", self.rows)
         self.K_D = block_gain(K_Dp, K_Do, "K_D", self.rows)
         self.sensor = sensor
@@ -151,16 +189,20 @@ class AdmittanceControl(TaskSpaceController):
     measured pose, ``q̇_r = J⁺(q) (v_c + K_ik e(c, x(q)))``, and ``τ = K_Dj (q̇_r − q̇) + g(q)``.
     The servo uses no force compensation and no inverse dynamics: only the gravity model.
 
-    Parameters
-    ----------
-    M_p, D_p, K_p, M_o, D_o, K_o: the admittance (impedance) parameters, as
-        :class:`InnerLoopImpedance`.
-    K_Pj [N m/rad], K_Dj [N m s/rad]: the joint servo gains (scalars, diagonals or SPD).
-    K_ik [1/s]: the inverse kinematics gain.
-    servo: "position" (a stiff joint position loop) or "velocity" (a stiff joint velocity loop).
+    The gains (Gains section) are the admittance (the compliant frame's impedance, as
+    :class:`InnerLoopImpedance`'s, a damping ratio in place of each damping), the joint
+    servo's and the inverse kinematics'.
     """
 
     summary = "admittance control: compliant frame fed to a stiff joint position servo"
+    GAINS = {
+        **_COMPLIANT_GAINS,
+        "K_Pj": Gain("N m/rad (N/m on a prismatic joint)", "joint position servo stiffness: K_Pj (q_r − q)", MATN),
+        "K_Dj": Gain("N m s/rad (N s/m on a prismatic joint)", "joint servo damping: K_Dj (q̇_r − q̇)", MATN),
+        "K_ik": Gain("1/s", "closed-loop inverse kinematics gain: q̇_r = J⁺ (v_c + K_ik e)", SCALAR),
+        "servo": Gain("—", "'position' (a stiff joint position loop) or 'velocity' (a joint velocity loop, "
+                      "τ = K_Dj (q̇_r − q̇) + g)"),
+    }
 
     def __init__(
         self,
@@ -168,11 +210,13 @@ class AdmittanceControl(TaskSpaceController):
         frame: str,
         *,
         M_p,
-        D_p,
+        D_p=None,
         K_p,
         M_o=1.0,
-        D_o=1.0,
+        D_o=None,
         K_o=1.0,
+        damping_ratio_p: float | None = None,
+        damping_ratio_o: float | None = None,
         K_Pj=1000.0,
         K_Dj=50.0,
         K_ik: float = 50.0,
@@ -184,7 +228,8 @@ class AdmittanceControl(TaskSpaceController):
         if servo not in ("position", "velocity"):
             raise ConfigError(f"servo: expected 'position' or 'velocity', got {servo!r}")
         self.servo = servo
-        self.compliant = CompliantFrame(M_p, D_p, K_p, M_o, D_o, K_o, self.orientation)
+        self.compliant = _compliant_frame(M_p, D_p, K_p, M_o, D_o, K_o, damping_ratio_p, damping_ratio_o,
+                                          self.orientation)
         self.K_Pj = gain_matrix(K_Pj, model.nq, "K_Pj")
         self.K_Dj = gain_matrix(K_Dj, model.nq, "K_Dj")
         self.K_ik = positive(K_ik, "K_ik")

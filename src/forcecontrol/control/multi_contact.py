@@ -56,6 +56,7 @@ from ..robots.base import RobotModel
 from ..robots.state import RobotState
 from ..spatial import quaternion_error_world
 from .base import Controller, register_controller
+from .gains import MATN, Gain
 from .operational import (
     ContactSpace,
     check_contact_spaces,
@@ -221,9 +222,7 @@ class MultiContactForceControl(Controller):
         only force sensor, when there is a single control point.
     frame_task: optional :class:`FrameTask` served through the null space, with priority
         over the posture.
-    K_q: joint posture stiffness [1/s²] (scalar, diagonal or SPD (n, n)); 0 for none.
-    D_q: joint damping [1/s] (same forms); default 2 √K_q.
-        The posture target is the Reference's q_d (q̇_d, q̈_d) when given, else the
+    K_q, D_q: the joint posture gains (Gains section). The posture target is the Reference's q_d (q̇_d, q̈_d) when given, else the
         configuration at reset, held.
     projector: ``"dynamic"`` (N_0ᵀ, eq. 10) or ``"kinematic"`` (N = I − J_c⁺ J_c, for
         comparison).
@@ -240,6 +239,19 @@ class MultiContactForceControl(Controller):
     """
 
     summary = "multi-link multi-contact force control, unit-mass contact coordinates, motion in the null space (Park & Khatib 2005)"
+    GAINS = {
+        "contacts": Gain("—", "one ContactSpace per control point (eqs 1-4), stacked in this order", "sequence"),
+        "loops": Gain("—", "contact name → force loop (ForceLoop), whose command f* is an acceleration [m/s²] of the "
+                      "unit-mass contact coordinate (eq. 17); its own gains (ForcePDLoop: k_p [1/s²], k_v [1/s], "
+                      "stiffness [N/m]) carry their units", "mapping"),
+        "desired_forces": Gain("N", "contact name → desired force f_d,i along its normal (a number or a Profile of "
+                               "time); None: the Reference's wrench h_d", "mapping"),
+        "frame_task": Gain("—", "a FrameTask served through the null space (its K_P [1/s²], K_D [1/s]); None: none",
+                           "FrameTask"),
+        "K_q": Gain("1/s²", "joint posture stiffness of the null-space acceleration a_q; 0: none", MATN),
+        "D_q": Gain("1/s", "joint posture damping of a_q; None: 2 √K_q (critical damping of each mode)", MATN),
+        "projector": Gain("—", "'dynamic' (N_0ᵀ, eq. 10) or 'kinematic' (N = I − J_c⁺ J_c, for comparison)"),
+    }
 
     def __init__(
         self,

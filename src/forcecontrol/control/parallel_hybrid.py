@@ -27,6 +27,7 @@ from ..robots.base import RobotModel
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController
 from .base import register_controller
+from .gains import MATROWS, Gain
 
 
 def _rows_gain(value, field: str, rows, *, allow_zero: bool = False) -> np.ndarray:
@@ -38,6 +39,13 @@ def _rows_gain(value, field: str, rows, *, allow_zero: bool = False) -> np.ndarr
 
 class _Decoupled(TaskSpaceController):
     """Task-space decoupling (eq. 9) on the position rows of a frame."""
+
+    GAINS = {
+        "M_d": Gain("kg", "the desired (decoupled) mass of the end effector, eq. 9", MATROWS),
+        "K_p": Gain("N/m", "position stiffness K_p e_x of u", MATROWS),
+        "K_v": Gain("N s/m", "position damping K_v ė_x of u", MATROWS),
+        "task_rows": Gain("—", "which position rows 0..2 are controlled; None: the model's default", "sequence of int"),
+    }
 
     def __init__(self, model: RobotModel, frame: str, *, M_d, K_p, K_v, task_rows=None, **task) -> None:
         super().__init__(model, frame, task_rows=task_rows, **task)
@@ -89,8 +97,7 @@ class DecoupledParallelControl(_Decoupled):
     f_d ∈ R(K), the rest point is x_∞ = K⁺ f_d + (I − K⁺K) x_d + K⁺K x_o (eq. 20 with the
     Moore–Penrose inverse; the part of x_o in N(K) does not appear), and f_∞ = f_d (eq. 21).
 
-    Gains on the task rows: M_d [kg], K_v [N s/m], K_p [N/m], K_f [1], K_i [1/s]; scalars,
-    diagonals or SPD 3×3 matrices. Internals: ``force_integral``.
+    Internals: ``force_integral``.
 
     Sensor faults and anti-windup (``docs/safety.md``): the force integral advances by
     ``δt e_f`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the sensor
@@ -99,6 +106,10 @@ class DecoupledParallelControl(_Decoupled):
     """
 
     summary = "parallel force/position control on a task-space decoupled arm (Chiaverini & Sciavicco 1988, eq. 13)"
+    GAINS = {
+        "K_f": Gain("1", "proportional force gain of γ(e_f) (N of u per N of error)", MATROWS),
+        "K_i": Gain("1/s", "integral force gain of γ(e_f)", MATROWS),
+    }
 
     def __init__(self, model: RobotModel, frame: str, *, M_d, K_p, K_v, K_f=0.0, K_i, sensor: str | None = None, **task) -> None:
         super().__init__(model, frame, M_d=M_d, K_p=K_p, K_v=K_v, **task)
@@ -137,14 +148,8 @@ class HybridControl(_Decoupled):
 
     The switching instant is part of the plan: before ``switch_time`` S = I (pure position
     control, as for the approach), from it on S = ``selection``; the force integral starts at
-    the switch. Position gains as the parallel scheme's; K_fh, K_ih, K_vh [N s/m] the force
-    loop's, chosen for a good impact.
-
-    Parameters
-    ----------
-    selection: (3,) diagonal of S in the task frame after the switch, each 0 or 1.
-    task_frame: (3, 3) R_t, the task frame's axes in W; default the identity.
-    switch_time: the planned instant of contact [s].
+    the switch. Position gains as the parallel scheme's; K_fh, K_ih, K_vh the force loop's,
+    chosen for a good impact.
 
     Sensor faults and anti-windup (``docs/safety.md``): the force integral advances by
     ``δt e_f`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the sensor
@@ -153,6 +158,15 @@ class HybridControl(_Decoupled):
     """
 
     summary = "hybrid position/force control with a planned switch of the selection matrix (Raibert & Craig 1981)"
+    GAINS = {
+        "K_fh": Gain("1", "proportional force gain of the force subspace", MATROWS),
+        "K_ih": Gain("1/s", "integral force gain of the force subspace", MATROWS),
+        "K_vh": Gain("N s/m", "velocity damping −K_vh ẋ of the force subspace", MATROWS),
+        "selection": Gain("1", "(3,) diagonal of S in the task frame after the switch: 1 position-, 0 force-controlled",
+                          "(3,)"),
+        "switch_time": Gain("s", "the planned instant of contact, from which S = selection (before: S = I)", "scalar"),
+        "task_frame": Gain("1", "(3, 3) R_t, the task frame's axes in W; None: the identity", "(3, 3)"),
+    }
 
     def __init__(
         self,

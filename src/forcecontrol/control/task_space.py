@@ -20,6 +20,7 @@ from ..spatial import (
     quaternion_error_world,
 )
 from .base import Controller
+from .gains import SCALAR, Gain, damping_from_ratio, gain_or_parameter
 from .signals import Reference
 
 ORIENTATIONS = ("quaternion",) + tuple(EULER_CONVENTIONS)
@@ -46,23 +47,31 @@ def wrap_angle(a: np.ndarray) -> np.ndarray:
 class TaskSpaceController(Controller):
     """Base of controllers acting on one frame's pose.
 
-    Parameters
-    ----------
-    model: the controller's robot model.
-    frame: the controlled frame e (end effector or any control point).
-    task_rows: which rows of ``[p; orientation]`` are controlled (indices 0..5); default
-        ``model.default_task_rows`` (all six; x, y for a 2-link planar arm).
-    orientation: "quaternion" (the error ε_de of eq. 21, in W as ``R_e ε_de``, eq. 22) or an
-        Euler convention "ZYX"/"ZYZ" (the error φ_d − φ_e, eqs 17–20).
-    damping: λ of the damped least-squares inverse ``J^# = Jᵀ (J Jᵀ + λ² I)⁻¹``; 0 for the
-        exact inverse of a square Jacobian (pseudo-inverse when redundant).
-    singular_region: ε > 0 makes the damping variable: ``λ² = damping² (1 − (σ_min/ε)²)``
-        when the smallest singular value σ_min of J is below ε, zero elsewhere, so that the
-        inverse is exact away from singularities and damped near them.
-    null_stiffness, null_damping: joint-space gains [N m/rad, N m s/rad]·M⁻¹ of the posture
-        term ``q̈_0 = K_n (q_null − q) − D_n q̇`` projected in the null space of a redundant
-        task (pseudo-inverse plus null-space term); q_null defaults to ``model.q_home``.
+    The frame, task rows, orientation error, inverse and null-space posture are set by the
+    keywords of the Gains section (generated from ``GAINS``). The null-space posture term
+    ``q̈_0 = K_n (q_null − q) − D_n q̇`` is a joint ACCELERATION, added to the resolved
+    acceleration α through the null-space projector ``I − J^# J`` (eq. 10 for a redundant
+    arm) and multiplied by the model's inertia with the rest of α: K_n is in 1/s² and D_n in
+    1/s, whatever the joint's inertia (a stiffness K_n of 25/s² is a 5 rad/s posture mode).
     """
+
+    GAINS = {
+        "task_rows": Gain("—", "which rows of [p; orientation] are controlled (indices 0..5, x y z rx ry rz); "
+                          "None: the model's default_task_rows (all six; x, y for a planar arm)", "sequence of int"),
+        "orientation": Gain("—", "the orientation error: 'quaternion' (ε_de of eq. 21, in W as R_e ε_de, eq. 22; "
+                            "ε = sin(θ/2) k, not an angle) or an Euler convention 'ZYX'/'ZYZ' (φ_d − φ_e, eqs 17-20)"),
+        "damping": Gain("m on the position rows, 1 on the rotational rows (the units of J's entries)",
+                        "λ of the damped least-squares inverse J^# = Jᵀ (J Jᵀ + λ² I)⁻¹; 0: the exact inverse "
+                        "(pseudo-inverse when redundant)", SCALAR),
+        "singular_region": Gain("as damping (a singular value of J)",
+                                "ε > 0 makes the damping variable: λ² = damping² (1 − (σ_min/ε)²) where the smallest "
+                                "singular value σ_min of J is below ε, 0 elsewhere; 0: constant damping", SCALAR),
+        "null_stiffness": Gain("1/s²", "K_n of the null-space posture acceleration q̈_0 = K_n (q_null − q) − D_n q̇ "
+                               "(a joint acceleration projected by I − J^# J, eq. 10; redundant task only)", SCALAR),
+        "null_damping": Gain("1/s", "D_n of the null-space posture acceleration q̈_0 = K_n (q_null − q) − D_n q̇", SCALAR),
+        "q_null": Gain("rad (m for a prismatic joint)", "the posture q_null of the null-space term; None: model.q_home",
+                       "(n,)"),
+    }
 
     def __init__(
         self,
@@ -106,6 +115,34 @@ class TaskSpaceController(Controller):
             raise ConfigError(
                 f"task_rows: an Euler-angle orientation error needs all three rotational rows 3, 4, 5, got {rows}"
             )
+
+    def task_damping(self, K_Dp, K_Do, zeta_p, zeta_o, K_M: np.ndarray, K_P: np.ndarray, field: str = "K_D", *,
+                     fallback_o: float = 1.0) -> np.ndarray:
+        """The (k, k) damping gain on the task rows: the blocks K_Dp, K_Do as given, or set by
+        the damping ratios ζ_p (``damping_ratio_p``), ζ_o (``damping_ratio_o``) of the loop
+        ``K_M ë + K_D ė + K_P e = 0`` on the task rows (K_M, K_P (k, k) on the task rows; the
+        identity K_M for a motion loop): ``K_D = 2 ζ K_M^½ (K_M^-½ K_P K_M^-½)^½ K_M^½`` per
+        block (:func:`~.gains.damping_from_ratio`), ``2 ζ √(m k)`` per row for diagonal gains.
+
+        With the quaternion error the rotational stiffness acts on ε = sin(θ/2) k, a moment
+        K_Po ε ≈ (K_Po/2) θ at small angles: ζ_o is the small-angle damping ratio, with K_Po/2
+        as the stiffness. With Euler angles the rotational loop is linear in φ (eq. 45).
+        K_Do left None (and no ζ_o) is ``fallback_o``; K_Dp left None needs ζ_p.
+        """
+        gain_or_parameter(K_Dp, f"{field}p", zeta_p, "damping_ratio_p")
+        gain_or_parameter(K_Do, f"{field}o", zeta_o, "damping_ratio_o")
+        if K_Dp is None and zeta_p is None:
+            raise ConfigError(f"{field}p: expected a damping gain, or the damping ratio damping_ratio_p, got neither")
+        K_D = block_gain(1.0 if K_Dp is None else K_Dp, fallback_o if K_Do is None else K_Do, field, self.rows)
+        rows = np.asarray(self.rows)
+        rot_scale = 0.5 if self.orientation == "quaternion" else 1.0
+        for zeta, name, sel, scale in ((zeta_p, "damping_ratio_p", rows < 3, 1.0),
+                                       (zeta_o, "damping_ratio_o", rows >= 3, rot_scale)):
+            if zeta is None or not sel.any():
+                continue
+            ix = np.ix_(sel, sel)
+            K_D[ix] = damping_from_ratio(K_M[ix], scale * K_P[ix], positive(zeta, name))
+        return K_D
 
     # -- errors and the task-space acceleration --------------------------------------
     def task_acceleration(
