@@ -68,17 +68,38 @@ def main() -> None:
 
 
 @main.command("list")
+@click.argument("controller", required=False)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def list_cmd(as_json: bool) -> None:
-    """List the scenarios and the controllers."""
+def list_cmd(controller: str | None, as_json: bool) -> None:
+    """List the scenarios and the controllers; with CONTROLLER, that controller's gains
+    (name, unit, default, meaning). ``--json`` gives every controller's gains."""
     from .control import CATALOGUE, controller_summary
+    import textwrap
+
+    from .control.gains import gain_rows
     from .scenarios.base import scenario_classes
 
+    def entry(n: str, c: type) -> dict:
+        return {"name": n, "summary": controller_summary(c), "module": c.__module__, "gains": gain_rows(c)}
+
+    if controller is not None:
+        with _user_errors():
+            if controller not in CATALOGUE:
+                raise ConfigError(f"controller: expected one of {list(CATALOGUE)}, got {controller!r}")
+        one = entry(controller, CATALOGUE[controller])
+        if as_json:
+            click.echo(to_json(one))
+            return
+        click.echo(f"{controller}: {one['summary']}")
+        for g in one["gains"]:
+            default = g["default"]
+            shown = default if isinstance(default, str) and default.startswith("required") else f"default {default!r}"
+            click.echo(f"  {g['name']} [{g['unit']}], {shown}")
+            click.echo(textwrap.fill(g["meaning"], 96, initial_indent="      ", subsequent_indent="      "))
+        return
     classes = scenario_classes()
     scenarios = [{"name": n, "summary": c.summary, "source": c.source} for n, c in sorted(classes.items())]
-    controllers = [
-        {"name": n, "summary": controller_summary(c), "module": c.__module__} for n, c in CATALOGUE.items()
-    ]
+    controllers = [entry(n, c) for n, c in CATALOGUE.items()]
     if as_json:
         click.echo(to_json({"scenarios": scenarios, "controllers": controllers}))
         return
@@ -86,7 +107,7 @@ def list_cmd(as_json: bool) -> None:
     click.echo("scenarios:")
     for x in scenarios:
         click.echo(f"  {x['name'].ljust(width)}  {x['summary']}")
-    click.echo("controllers:")
+    click.echo("controllers (forcecontrol list CONTROLLER: its gains with their units):")
     for x in controllers:
         click.echo(f"  {x['name'].ljust(width)}  {x['summary']}")
 

@@ -81,23 +81,72 @@ _NOT_GAINS = ("self", "model", "frame", "task_rows", "sensor")
 
 
 def gains_class(kind: str) -> type:
-    """A frozen dataclass of the keyword arguments of controller ``kind`` (its gains and
-    options), with the controller's defaults overlaid by :data:`DEFAULT_GAINS`: one field per
-    gain, so that each can be set by dotted path and is recorded in the run's parameters."""
+    """A frozen dataclass of the keyword arguments of controller ``kind`` (its gains, options
+    and physical tuning parameters), with the controller's defaults overlaid by
+    :data:`DEFAULT_GAINS`: one field per gain, so that each can be set by dotted path and is
+    recorded in the run's parameters. Each field's metadata holds the gain's ``unit`` and
+    ``meaning`` from the controller's gain table (:mod:`forcecontrol.control.gains`).
+
+    A physical parameter (``damping_ratio_p``, ``force_bandwidth``, ...) replaces the gains it
+    sets, the later assignment winning: set by an override, it drops those gains' defaults
+    and the values the task file gave them (scalars); given at the same level as one of them
+    (both in the file's gains, or both by overrides) it is a ConfigError naming both."""
     if kind not in INDIRECT and kind not in DIRECT:
         raise ConfigError(f"controller.kind: expected one of {sorted([*INDIRECT, *DIRECT])}, got {kind!r}")
     cached = _GAINS_CLASSES.get(kind)
     if cached is not None:
         return cached
+    from .control.gains import YieldingGain, gain_table
+
+    def yielding(value: Any) -> Any:
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        return YieldingGain(value) if number and not isinstance(value, YieldingGain) else value
+
+    def clash(gain: str, parameter: str, value: Any, setting: Any) -> ConfigError:
+        return ConfigError(f"give controller.gains.{gain} or the physical parameter controller.gains.{parameter} "
+                           f"that sets it, not both (got {gain}={value!r}, {parameter}={setting!r})")
+
     cls = CATALOGUE[kind]
+    table = gain_table(cls)
     defaults = DEFAULT_GAINS.get(kind, {})
+    setters = {name: g.sets for name, g in table.items() if g.sets}  # physical parameter → the gains it sets
+    settable = {gain for sets in setters.values() for gain in sets}
     fields = []
     for p in _keyword_parameters(cls):
         if p.name in _NOT_GAINS:
             continue
         default = defaults.get(p.name, None if p.default is inspect.Parameter.empty else p.default)
-        fields.append((p.name, Any, field(default=default)))
-    made = dataclasses.make_dataclass(f"{kind}Gains", fields, frozen=True)
+        entry = table.get(p.name)
+        metadata = {} if entry is None else {"unit": entry.unit, "meaning": entry.meaning}
+        fields.append((p.name, Any, field(default=yielding(default) if p.name in settable else default,
+                                          metadata=metadata)))
+    names = {name for name, _, _ in fields}
+
+    def __post_init__(self) -> None:
+        for parameter, sets in setters.items():
+            setting = getattr(self, parameter)
+            if setting is None:
+                continue
+            for gain in sets:
+                value = getattr(self, gain)
+                if isinstance(value, YieldingGain):  # an earlier assignment yields to the parameter
+                    object.__setattr__(self, gain, None)
+                elif value is not None:
+                    raise clash(gain, parameter, value, setting)
+
+    made = dataclasses.make_dataclass(f"{kind}Gains", fields, frozen=True, namespace={"__post_init__": __post_init__})
+    generated_init = vars(made)["__init__"]
+
+    def __init__(self, **given: Any) -> None:
+        if set(given) != names:  # built from the task file's mapping (dataclasses.replace passes every field)
+            for parameter, sets in setters.items():
+                for gain in sets:
+                    if given.get(parameter) is not None and given.get(gain) is not None:
+                        raise clash(gain, parameter, given[gain], given[parameter])
+            given = {k: yielding(v) if k in settable else v for k, v in given.items()}
+        generated_init(self, **given)
+
+    made.__init__ = __init__  # type: ignore[misc]
     _GAINS_CLASSES[kind] = made
     return made
 

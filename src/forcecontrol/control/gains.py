@@ -163,6 +163,16 @@ def document_gains(cls: type) -> None:
     cls.__doc__ = f"{doc}\n\n{gains_section(cls)}\n"
 
 
+class YieldingGain(float):
+    """A gain's value that yields to a physical parameter set later: a task's gains
+    (``forcecontrol.task.gains_class``) hold their defaults and the task file's values as
+    YieldingGain, so that ``--set controller.gains.damping_ratio_p=0.9`` drops the K_Dp of the
+    defaults or of the file instead of clashing with it. Behaves as the float it holds; an
+    override's value is never one."""
+
+    __slots__ = ()
+
+
 # -- physical parameters -------------------------------------------------------------------
 def _sym_sqrt(A: np.ndarray) -> np.ndarray:
     w, V = np.linalg.eigh(0.5 * (A + A.T))
@@ -212,5 +222,5 @@ def ratio_damping_matrix(D: Any, D_name: str, zeta: Any, zeta_name: str, M: np.n
     return gain_matrix(D, size, D_name)
 
 
-__all__ = ["Gain", "PLUMBING", "REQUIRED", "constructor_keywords", "damping_from_ratio", "gain_or_parameter",
+__all__ = ["Gain", "YieldingGain", "PLUMBING", "REQUIRED", "constructor_keywords", "damping_from_ratio", "gain_or_parameter",
            "gain_rows", "gain_table", "gains_section", "ratio_damping_matrix"]
