@@ -32,16 +32,16 @@ class ConstrainedLQR(Controller):
 
     summary = "LQR on the linearised constrained dynamics with force integral and exosystem (Ohkami et al. 1996, §6)"
     GAINS = {
-        "q0": Gain("rad (m for a prismatic joint)", "(n,) the operating point's joint position of the linearisation",
+        "q0": Gain("rad (m for a prismatic joint)", "the operating point's joint position of the linearisation",
                    "(n,)"),
-        "tau0": Gain("N m (N for a prismatic joint)", "(n,) the torque that holds the operating point", "(n,)"),
+        "tau0": Gain("N m (N for a prismatic joint)", "the torque that holds the operating point", "(n,)"),
         "lam0": Gain("N", "λ0, the constraint force at the operating point (the set point of z = ∫ (λ − λ0) dt)",
                      SCALAR),
         "K": Gain("N m per unit of each state (rad, rad/s, N s, m, m/s)",
-                  "(n, 2n + 3) state feedback on [q − q0; q̇; z; s; ṡ] (eqs 43-51), from "
+                  "state feedback on [q − q0; q̇; z; s; ṡ] (eqs 43-51), from "
                   "design_plane_constraint_lqr", "(n, 2n + 3)"),
         "motion": Gain("m (a Profile of time [s])", "the constraint's known motion s(t) along n (the exosystem)", ""),
-        "normal": Gain("1", "(3,) the constraint's normal n in W, normalised", "(3,)"),
+        "normal": Gain("1", "the constraint's normal n in W, normalised", "(3,)"),
     }
 
     def __init__(self, model: RobotModel, frame: str, *, q0, tau0, lam0: float, K, motion: Profile,

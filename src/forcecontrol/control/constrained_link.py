@@ -50,7 +50,7 @@ class DisturbanceFeedbackForceControl(Controller):
 
     summary = "force control of a constrained link with disturbance feedback linearisation (Ohkami et al. 1996, eq. 9)"
     GAINS = {
-        "normal": Gain("1", "(3,) the plate normal n in W (the pushing direction), normalised", "(3,)"),
+        "normal": Gain("1", "the plate normal n in W (the pushing direction), normalised", "(3,)"),
         "K_p": Gain("1", "proportional force gain of eq. 9 (N of force per N of error)", SCALAR),
         "K_i": Gain("1/s", "integral force gain of eq. 9", SCALAR),
         "K_d": Gain("s", "derivative force gain of eq. 9; eq. 10: K_d ë + (1 + K_p) ė + K_i e = 0", SCALAR),

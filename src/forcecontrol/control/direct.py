@@ -35,21 +35,21 @@ def _diagonal(K: np.ndarray, field: str, why: str) -> np.ndarray:
     return np.diag(K).copy()
 
 
-def _bandwidth_inputs(compensation: str, bandwidth, stiffness, given: dict, sets: str):
-    """Check a force-loop bandwidth's companions: dynamic compensation, a stiffness estimate,
-    none of the gains it sets given (``given``: name → value). None when no bandwidth."""
-    if bandwidth is None:
-        if stiffness is not None:
-            raise ConfigError(f"stiffness_estimate: used only with force_bandwidth, got {stiffness!r} without it")
+def _force_loop_design(parameter: str, compensation: str, frequency, stiffness, given: dict, sets: str):
+    """Check a force-loop frequency's companions (``parameter`` its name): dynamic
+    compensation, a stiffness estimate, none of the gains it sets given (``given``: name →
+    value). (ω, k̂), or None when no frequency is given (a stiffness estimate is then unused,
+    so that a task can state it before the frequency, override by override)."""
+    if frequency is None:  # a stiffness estimate alone is a fact about the contact, unused
         return None
     for name, value in given.items():
-        gain_or_parameter(value, name, bandwidth, "force_bandwidth")
+        gain_or_parameter(value, name, frequency, parameter)
     if compensation != "dynamic":
-        raise ConfigError(f"force_bandwidth: the closed form that sets {sets} holds for compensation='dynamic' only "
+        raise ConfigError(f"{parameter}: the closed form that sets {sets} holds for compensation='dynamic' only "
                           f"(the static law's loop goes through the robot's own inertia), got {compensation!r}")
     if stiffness is None:
-        raise ConfigError("stiffness_estimate: force_bandwidth needs the contact's stiffness estimate k̂ [N/m], got None")
-    return positive(bandwidth, "force_bandwidth"), positive(stiffness, "stiffness_estimate")
+        raise ConfigError(f"stiffness_estimate: {parameter} needs the contact's stiffness estimate k̂ [N/m], got None")
+    return positive(frequency, parameter), positive(stiffness, "stiffness_estimate")
 
 
 def crossover_integral_gain(omega_c: float, k_hat: float, K_P: float, K_D: float, K_F: float = 0.0) -> float:
@@ -61,8 +61,8 @@ def crossover_integral_gain(omega_c: float, k_hat: float, K_P: float, K_D: float
     """
     radicand = omega_c**2 * ((K_P - omega_c**2) ** 2 + (K_D * omega_c) ** 2) / k_hat**2 - (K_F * omega_c) ** 2
     if radicand <= 0.0:
-        raise ConfigError(f"force_bandwidth: the proportional gain K_Fp = {K_F:g} alone puts the crossover above "
-                          f"{omega_c:g} rad/s on k̂ = {k_hat:g} N/m; lower K_Fp or raise force_bandwidth")
+        raise ConfigError(f"force_crossover: the proportional gain K_Fp = {K_F:g} alone puts the crossover above "
+                          f"{omega_c:g} rad/s on k̂ = {k_hat:g} N/m; lower K_Fp or raise force_crossover")
     return float(np.sqrt(radicand))
 
 
@@ -125,20 +125,23 @@ class ForceRegulation(_ForceLoop):
     gains follow (K_Fp Δf is a force [N] in the static law, an acceleration [m/s²] in the
     dynamic one).
 
-    Tuning by bandwidth (dynamic compensation): with an exact model and the measured wrench,
+    Tuning by crossover (dynamic compensation): with an exact model and the measured wrench,
     eq. 41 cancels the dynamics and the contact wrench, so that along a constrained axis
     ``p̈_e = −K_Dp ṗ_e + K_Pp (p_c − p_e)``; on a contact ``f = k̂ (p_e − p_s)`` the force
-    loop is then ``L(s) = k̂ (K_Fp s + K_Ip) / (s (s² + K_Dp s + K_Pp))``. ``force_bandwidth``
-    = ω_c with ``stiffness_estimate`` = k̂ sets K_Ip so that ``|L(jω_c)| = 1``,
+    loop is then ``L(s) = k̂ (K_Fp s + K_Ip) / (s (s² + K_Dp s + K_Pp))`` and
+    ``f/f_d = L/(1 + L)``. ``force_crossover`` = ω_c with ``stiffness_estimate`` = k̂ sets
+    K_Ip so that ``|L(jω_c)| = 1``,
 
         K_Ip = √( ω_c² ((K_Pp − ω_c²)² + (K_Dp ω_c)²) / k̂² − K_Fp² ω_c² )
 
     (per axis; K_Pp, K_Dp, K_Fp scalar or diagonal, :func:`crossover_integral_gain`). Where
     the motion loop is fast (ω_c ≪ √K_Pp) ``L ≈ k̂ K_Ip / (K_Pp s)`` and the force follows
-    f_d as a first-order lag of time constant 1/ω_c: the crossover is then also the −3 dB
-    bandwidth. Assumes the contact's damping, the sensor's delay and filter, and the model's
-    errors negligible at ω_c. Not offered for the static law: there the loop goes through
-    the robot's configuration-dependent inertia.
+    f_d as a first-order lag of time constant 1/ω_c. The −3 dB bandwidth of f/f_d is ω_c
+    only in that limit: the motion loop's phase lag at ω_c raises it (by about a quarter at
+    ω_c = √K_Pp/10 with K_Dp = 2 √K_Pp), which is why the crossover, exact for any loop, is
+    the parameter. Assumes the contact's damping, the sensor's delay and filter, and the
+    model's errors negligible at ω_c. Not offered for the static law: there the loop goes
+    through the robot's configuration-dependent inertia.
 
     Sensor faults and anti-windup (``docs/safety.md``): the integrals advance by
     ``ΔI = δt Δf`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the
@@ -156,7 +159,7 @@ class ForceRegulation(_ForceLoop):
         "K_Fp": Gain.by_mode({"static": "1", "dynamic": "1/kg"}, "proportional force gain: K_Pp p_c = K_Fp Δf + "
                              "K_Ip ∫Δf dt (eq. 64)", form=MAT3),
         "K_Ip": Gain.by_mode({"static": "1/s", "dynamic": "1/(kg s)"}, "integral force gain of eq. 64; dynamic: may "
-                             "be set by force_bandwidth", form=MAT3),
+                             "be set by force_crossover", form=MAT3),
         "K_Po": Gain.by_mode({"static": "N m/rad", "dynamic": "1/s²"}, "rotational stiffness of the compliant frame "
                              "(eqs 61, 69), per rad of φ_ce (Euler) or per unit of ε (quaternion: small-angle K_Po/2)",
                              form=MAT3),
@@ -167,10 +170,11 @@ class ForceRegulation(_ForceLoop):
                     MATN, fallback=1.0),
         "K_Dp": Gain("1/s", "dynamic only: translational damping −K_Dp ṗ_e (eq. 68); None: 1", MAT3, fallback=1.0),
         "K_Do": Gain("1/s", "dynamic only: rotational damping (eq. 69)", MAT3),
-        "force_bandwidth": Gain("rad/s", "dynamic only: crossover ω_c of the force loop on a contact of stiffness "
-                                "stiffness_estimate; sets K_Ip (see the docstring for the closed form and its "
-                                "assumptions)", SCALAR, sets=("K_Ip",)),
-        "stiffness_estimate": Gain("N/m", "k̂, the contact stiffness that force_bandwidth is designed for", SCALAR),
+        "force_crossover": Gain("rad/s", "dynamic only: the crossover ω_c (|L(jω_c)| = 1) of the force loop on a "
+                                "contact of stiffness stiffness_estimate; sets K_Ip (closed form and assumptions in "
+                                "the docstring)", SCALAR, sets=("K_Ip",)),
+        "stiffness_estimate": Gain("N/m", "k̂, the contact stiffness that force_crossover is designed for (unused without it)",
+                                   SCALAR),
     }
 
     def __init__(
@@ -188,7 +192,7 @@ class ForceRegulation(_ForceLoop):
         K_D=None,
         K_Dp=None,
         K_Do=1.0,
-        force_bandwidth: float | None = None,
+        force_crossover: float | None = None,
         stiffness_estimate: float | None = None,
         orientation: str = "ZYX",
         sensor: str | None = None,
@@ -198,9 +202,10 @@ class ForceRegulation(_ForceLoop):
         self.compensation = _compensation(compensation)
         self.K_Pp, self.K_Po = gain_matrix(K_Pp, 3, "K_Pp"), gain_matrix(K_Po, 3, "K_Po")
         self.K_Fp = gain_matrix(K_Fp, 3, "K_Fp", allow_zero=True)
-        design = _bandwidth_inputs(compensation, force_bandwidth, stiffness_estimate, {"K_Ip": K_Ip}, "K_Ip")
+        design = _force_loop_design("force_crossover", compensation, force_crossover, stiffness_estimate,
+                                    {"K_Ip": K_Ip}, "K_Ip")
         if design is not None:
-            why = "with force_bandwidth (the closed form is per axis)"
+            why = "with force_crossover (the closed form is per axis)"
             K_Ip = np.diag([
                 crossover_integral_gain(design[0], design[1], kp, kd, kf)
                 for kp, kd, kf in zip(_diagonal(self.K_Pp, "K_Pp", why),
@@ -208,7 +213,7 @@ class ForceRegulation(_ForceLoop):
                                       _diagonal(self.K_Fp, "K_Fp", why))
             ])
         elif K_Ip is None:
-            raise ConfigError("K_Ip: expected an integral force gain, or force_bandwidth (dynamic), got neither")
+            raise ConfigError("K_Ip: expected an integral force gain, or force_crossover (dynamic), got neither")
         self.K_Ip = gain_matrix(K_Ip, 3, "K_Ip")
         self.K_Fo = gain_matrix(K_Fo, 3, "K_Fo", allow_zero=True)
         self.K_Io = gain_matrix(K_Io, 3, "K_Io")
@@ -349,7 +354,8 @@ class ParallelForcePosition(_ForceLoop):
                                 "stiffness_estimate; sets K_Ap and K_Vp (closed form and assumptions in the docstring)",
                                 SCALAR, sets=("K_Ap", "K_Vp")),
         "force_damping_ratio": Gain("1", "with force_bandwidth: the damping ratio ζ_f of f/f_d", SCALAR, fallback=1.0),
-        "stiffness_estimate": Gain("N/m", "k̂, the contact stiffness that force_bandwidth is designed for", SCALAR),
+        "stiffness_estimate": Gain("N/m", "k̂, the contact stiffness that force_bandwidth is designed for (unused without it)",
+                                   SCALAR),
     }
 
     def __init__(
@@ -386,8 +392,8 @@ class ParallelForcePosition(_ForceLoop):
             self.K_D = gain_matrix(1.0 if K_D is None else K_D, model.nq, "K_D")
             self.K_Fp = gain_matrix(K_Fp, 3, "K_Fp", allow_zero=True)
             self.K_Ip = gain_matrix(K_Ip, 3, "K_Ip")
-        design = _bandwidth_inputs(compensation, force_bandwidth, stiffness_estimate, {"K_Ap": K_Ap, "K_Vp": K_Vp},
-                                   "K_Ap and K_Vp")
+        design = _force_loop_design("force_bandwidth", compensation, force_bandwidth, stiffness_estimate,
+                                    {"K_Ap": K_Ap, "K_Vp": K_Vp}, "K_Ap and K_Vp")
         if design is None and force_damping_ratio is not None:
             raise ConfigError(f"force_damping_ratio: used only with force_bandwidth, got {force_damping_ratio!r} without it")
         if design is not None:

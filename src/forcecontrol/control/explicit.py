@@ -32,7 +32,7 @@ class ExplicitForceControl(Controller):
 
     summary = "explicit P, PI or PD force control along a contact normal (Ohkami et al. 1996, Table 1)"
     GAINS = {
-        "normal": Gain("1", "(3,) the contact normal n in W (normalised), along which the force is controlled", "(3,)"),
+        "normal": Gain("1", "the contact normal n in W (normalised), along which the force is controlled", "(3,)"),
         "K_f": Gain("1", "proportional force gain: the force u [N] commanded per N of force error", SCALAR),
         "K_i": Gain("1/s", "integral force gain: u += K_i ∫ e dt", SCALAR),
         "K_d": Gain("s", "derivative force gain: u += K_d ė", SCALAR),

@@ -173,6 +173,46 @@ class YieldingGain(float):
     __slots__ = ()
 
 
+def catalogue_markdown() -> str:
+    """``docs/controllers.md``: every registered controller's gain table, generated from the
+    tables (a test checks the page against this)."""
+    from .base import registered_controllers
+
+    out = [
+        "# Controllers and their gains",
+        "",
+        "Generated from each controller's gain table (`GAINS`, `forcecontrol/control/gains.py`): the",
+        "same table gives the \"Gains\" section of each class docstring and `forcecontrol list --json`",
+        "(`forcecontrol list CONTROLLER` prints one). A test fails when this page is stale; regenerate",
+        "it with `python -c \"from forcecontrol.control.gains import catalogue_markdown as m; print(m(), end='')\"",
+        "> docs/controllers.md`.",
+        "",
+        "Units are SI, those of the law as coded: `1` is a dimensionless number, `—` a choice or an",
+        "object. Where the unit depends on a mode (direct force control's static or dynamic",
+        "compensation) each mode's unit is given. A rotational stiffness that multiplies the",
+        "quaternion error ε = sin(θ/2) k (S&V 2000, eq. 22) acts as half its value per radian at",
+        "small angles; the compliant frame's quaternion impedance (eq. 57) restores the factor.",
+        "The null-space posture gains are joint accelerations [1/s², 1/s], not torques.",
+        "",
+        "Physical tuning parameters (a damping ratio, a force-loop bandwidth or crossover) set the",
+        "gains listed in their \"sets\" column; a gain and the parameter that sets it are never both",
+        "given (a ConfigError names both). The closed forms and their assumptions are in each",
+        "class docstring.",
+        "",
+        "Not gains (plumbing, not listed): " + ", ".join(f"`{p}`" for p in PLUMBING) + ".",
+    ]
+    for name, cls in registered_controllers().items():
+        summary = getattr(cls, "summary", "") or name
+        out += ["", f"## {name}", "", f"{summary}. Module `{cls.__module__}`.", "",
+                "| keyword | unit | default | meaning | sets |", "|---|---|---|---|---|"]
+        for row in gain_rows(cls):
+            cells = [f"`{row['name']}`", row["unit"], f"`{row['default']!r}`" if not isinstance(row["default"], str)
+                     or not row["default"].startswith(REQUIRED) else row["default"],
+                     row["meaning"] + (f" ({row['form']})" if row["form"] else ""), ", ".join(row.get("sets", []))]
+            out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(out) + "\n"
+
+
 # -- physical parameters -------------------------------------------------------------------
 def _sym_sqrt(A: np.ndarray) -> np.ndarray:
     w, V = np.linalg.eigh(0.5 * (A + A.T))
@@ -224,3 +264,4 @@ def ratio_damping_matrix(D: Any, D_name: str, zeta: Any, zeta_name: str, M: np.n
 
 __all__ = ["Gain", "YieldingGain", "PLUMBING", "REQUIRED", "constructor_keywords", "damping_from_ratio", "gain_or_parameter",
            "gain_rows", "gain_table", "gains_section", "ratio_damping_matrix"]
+

@@ -162,10 +162,10 @@ class HybridControl(_Decoupled):
         "K_fh": Gain("1", "proportional force gain of the force subspace", MATROWS),
         "K_ih": Gain("1/s", "integral force gain of the force subspace", MATROWS),
         "K_vh": Gain("N s/m", "velocity damping −K_vh ẋ of the force subspace", MATROWS),
-        "selection": Gain("1", "(3,) diagonal of S in the task frame after the switch: 1 position-, 0 force-controlled",
+        "selection": Gain("1", "diagonal of S in the task frame after the switch: 1 position-, 0 force-controlled",
                           "(3,)"),
         "switch_time": Gain("s", "the planned instant of contact, from which S = selection (before: S = I)", "scalar"),
-        "task_frame": Gain("1", "(3, 3) R_t, the task frame's axes in W; None: the identity", "(3, 3)"),
+        "task_frame": Gain("1", "R_t, the task frame's axes in W; None: the identity", "(3, 3)"),
     }
 
     def __init__(
