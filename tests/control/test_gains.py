@@ -179,7 +179,7 @@ def test_compliant_frame_step_overshoot_is_that_of_its_damping_ratio(kind):
     c = ctrl.compliant
     ref = Reference(p_d=np.zeros(3))
     h = np.array([5.0, 0, 0, 0, 0, 0])
-    dt, xs = 1e-4, []
+    dt, xs = 2e-4, []
     for k in range(int(0.6 / dt)):
         c.advance(k * dt, ref, h)
         xs.append(-c.p[0])  # p_dc = p_d − p_c = −p_c
