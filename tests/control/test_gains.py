@@ -19,6 +19,7 @@ from forcecontrol.cli import main
 from forcecontrol.control import (
     CATALOGUE,
     AdmittanceControl,
+    DecoupledParallelControl,
     ForceRegulation,
     ImpedanceControl,
     InnerLoopImpedance,
@@ -29,7 +30,7 @@ from forcecontrol.control import (
 from forcecontrol.control.gains import PLUMBING, REQUIRED, constructor_keywords, damping_from_ratio, gain_table
 from forcecontrol.environments import KelvinVoigt, PlaneContact
 from forcecontrol.errors import ConfigError
-from forcecontrol.robots import LinearAxis, panda
+from forcecontrol.robots import LinearAxis, chiaverini_2link, panda
 from forcecontrol.sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup, simulate
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "controllers.md"
@@ -141,6 +142,10 @@ def test_damping_ratio_gives_two_zeta_root_mk_per_row():
     np.testing.assert_allclose(np.diag(quat.K_D)[3:], 2 * 0.9 * math.sqrt(0.2 * 40.0 / 2), rtol=1e-12)
     motion = ResolvedAcceleration(panda(), "panda_hand_tcp", K_Pp=[100.0, 400.0, 900.0], damping_ratio_p=1.0)
     np.testing.assert_allclose(np.diag(motion.K_D)[:3], [20.0, 40.0, 60.0], rtol=1e-12)
+    # the decoupled arm's free-motion loop M_d ë + K_v ė + K_p e = 0 on the planar task rows x, y
+    par = DecoupledParallelControl(chiaverini_2link(), "tip", M_d=[1.0, 2.0, 3.0], K_p=[900.0, 200.0, 5.0],
+                                   damping_ratio=0.8, K_i=10.0)
+    np.testing.assert_allclose(par.K_v, np.diag(2 * 0.8 * np.sqrt([900.0, 400.0])), rtol=1e-12)
 
 
 def test_damping_ratio_of_coupled_matrix_gains_damps_every_mode_alike():
@@ -200,6 +205,8 @@ def test_compliant_frame_step_overshoot_is_that_of_its_damping_ratio(kind):
     (lambda: ForceRegulation(_axis(), "tip", compensation="dynamic", K_Pp=400.0, K_Fp=0.0, K_Ip=0.1,
                              force_crossover=4.0, stiffness_estimate=1e4), ("K_Ip", "force_crossover")),
     (lambda: ImpedanceControl(_axis(), "tip", K_Mp=1.0, K_Pp=100.0), ("K_Dp", "damping_ratio_p")),
+    (lambda: DecoupledParallelControl(chiaverini_2link(), "tip", M_d=1.0, K_p=100.0, K_v=20.0, damping_ratio=0.7,
+                                      K_i=1.0), ("K_v", "damping_ratio")),
     (lambda: ParallelForcePosition(_axis(), "tip", compensation="static", K_Pp=400.0, force_bandwidth=20.0,
                                    stiffness_estimate=1e4), ("force_bandwidth", "static")),
     (lambda: ParallelForcePosition(_axis(), "tip", K_Pp=400.0, force_bandwidth=20.0), ("stiffness_estimate",)),

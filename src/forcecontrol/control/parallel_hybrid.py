@@ -27,7 +27,7 @@ from ..robots.base import RobotModel
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController
 from .base import register_controller
-from .gains import MATROWS, Gain
+from .gains import MATROWS, SCALAR, Gain, ratio_damping_matrix
 
 
 def _rows_gain(value, field: str, rows, *, allow_zero: bool = False) -> np.ndarray:
@@ -38,22 +38,33 @@ def _rows_gain(value, field: str, rows, *, allow_zero: bool = False) -> np.ndarr
 
 
 class _Decoupled(TaskSpaceController):
-    """Task-space decoupling (eq. 9) on the position rows of a frame."""
+    """Task-space decoupling (eq. 9) on the position rows of a frame. In free motion the
+    decoupled arm's position error obeys ``M_d ë_x + K_v ė_x + K_p e_x = 0`` (eq. 15 without
+    force terms): ``damping_ratio`` = ζ in place of K_v gives each of its modes the damping
+    ratio ζ, ``K_v = 2 ζ M_d^½ (M_d^-½ K_p M_d^-½)^½ M_d^½`` on the task rows (``2 ζ √(M_d K_p)``
+    per row for diagonal gains; :func:`~.gains.damping_from_ratio`)."""
 
     GAINS = {
         "M_d": Gain("kg", "the desired (decoupled) mass of the end effector, eq. 9", MATROWS),
         "K_p": Gain("N/m", "position stiffness K_p e_x of u", MATROWS),
-        "K_v": Gain("N s/m", "position damping K_v ė_x of u", MATROWS),
+        "K_v": Gain("N s/m", "position damping K_v ė_x of u; None: set by damping_ratio", MATROWS),
+        "damping_ratio": Gain("1", "ζ of every mode of the free-motion loop M_d ë_x + K_v ė_x + K_p e_x = 0: sets "
+                              "K_v = 2 ζ √(M_d K_p) per row (the modal form for matrices)", SCALAR, sets=("K_v",)),
         "task_rows": Gain("—", "which position rows 0..2 are controlled; None: the model's default", "sequence of int"),
     }
 
-    def __init__(self, model: RobotModel, frame: str, *, M_d, K_p, K_v, task_rows=None, **task) -> None:
+    def __init__(self, model: RobotModel, frame: str, *, M_d, K_p, K_v=None, damping_ratio: float | None = None,
+                 task_rows=None, **task) -> None:
         super().__init__(model, frame, task_rows=task_rows, **task)
         if any(r >= 3 for r in self.rows):
             raise ConfigError(f"task_rows: parallel and hybrid control act on position rows 0..2, got {self.rows}")
         self.M_d = _rows_gain(M_d, "M_d", self.rows)
         self.K_p = _rows_gain(K_p, "K_p", self.rows)
-        self.K_v = _rows_gain(K_v, "K_v", self.rows)
+        if damping_ratio is None and K_v is not None:
+            self.K_v = _rows_gain(K_v, "K_v", self.rows)
+        else:
+            self.K_v = ratio_damping_matrix(K_v, "K_v", damping_ratio, "damping_ratio", self.M_d, self.K_p,
+                                            len(self.rows))
         self.M_d_inv = np.linalg.inv(self.M_d)
         self._reset(None)
 
@@ -111,7 +122,8 @@ class DecoupledParallelControl(_Decoupled):
         "K_i": Gain("1/s", "integral force gain of γ(e_f)", MATROWS),
     }
 
-    def __init__(self, model: RobotModel, frame: str, *, M_d, K_p, K_v, K_f=0.0, K_i, sensor: str | None = None, **task) -> None:
+    def __init__(self, model: RobotModel, frame: str, *, M_d, K_p, K_v=None, K_f=0.0, K_i, sensor: str | None = None,
+                 **task) -> None:
         super().__init__(model, frame, M_d=M_d, K_p=K_p, K_v=K_v, **task)
         self.K_f = _rows_gain(K_f, "K_f", self.rows, allow_zero=True)
         self.K_i = _rows_gain(K_i, "K_i", self.rows)
@@ -175,7 +187,7 @@ class HybridControl(_Decoupled):
         *,
         M_d,
         K_p,
-        K_v,
+        K_v=None,
         K_fh=0.0,
         K_ih,
         K_vh=0.0,
