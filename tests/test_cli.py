@@ -435,3 +435,9 @@ def test_sweep_runs_a_task_file_each_point_with_its_gains():
     # both reach the table; a different damping gain is a different run
     assert all(row["metrics"]["first_contact_s"] is not None for row in out["rows"])
     assert out["rows"][0]["metrics"]["peak_force_N"] != out["rows"][1]["metrics"]["peak_force_N"]
+
+
+def test_list_marks_the_scenarios_with_a_linear_model_and_only_those():
+    out = json.loads(invoke("list", "--json").output)
+    for s in out["scenarios"]:
+        assert s["linear_model"] == bool(get_scenario(s["name"]).linear_models()), s["name"]

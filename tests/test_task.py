@@ -161,3 +161,17 @@ def test_a_urdf_with_fewer_than_six_joints_controls_the_rows_its_joints_move_by_
     bare = replace(task, robot=replace(task.robot, task_rows=None))
     # arm3's joints all turn about y: the tool moves in x, z and turns about y
     assert bare._inner_controller("tool").rows == (0, 2, 4)
+
+
+def test_a_force_bandwidth_is_designed_for_the_tasks_stiffness_estimate_unless_one_is_given():
+    task = load_task(EXAMPLES / "polish_slide.yaml")  # parallel control, dynamic, on a 10 kN/m contact
+    omega_b = 30.0  # [rad/s]
+    designed = with_overrides(task, {"controller.gains.force_bandwidth": omega_b})
+    ctrl = designed._inner_controller(designed.robot.tool_frame)
+    # f/f_d = k̂/(K_Ap s² + K_Vp s + k̂) at ζ = 1 has its −3 dB point at ω_n √(√2 − 1), ω_n = √(k̂/K_Ap)
+    K_Ap = 1.0e4 * (np.sqrt(2.0) - 1.0) / omega_b**2
+    np.testing.assert_allclose(np.linalg.inv(ctrl.K_Ap_inv), K_Ap * np.eye(3), rtol=1e-12)
+    np.testing.assert_allclose(ctrl.K_Vp, 2.0 * np.sqrt(1.0e4 * K_Ap) * np.eye(3), rtol=1e-12)
+    own = with_overrides(designed, {"controller.gains.stiffness_estimate": 4.0e4})
+    np.testing.assert_allclose(np.linalg.inv(own._inner_controller(own.robot.tool_frame).K_Ap_inv), 4 * K_Ap * np.eye(3),
+                               rtol=1e-12)

@@ -77,7 +77,7 @@ def list_cmd(controller: str | None, as_json: bool) -> None:
     import textwrap
 
     from .control.gains import gain_rows
-    from .scenarios.base import scenario_classes
+    from .scenarios.base import has_linear_model, scenario_classes
 
     def entry(n: str, c: type) -> dict:
         return {"name": n, "summary": controller_summary(c), "module": c.__module__, "gains": gain_rows(c)}
@@ -98,15 +98,17 @@ def list_cmd(controller: str | None, as_json: bool) -> None:
             click.echo(textwrap.fill(g["meaning"], 96, initial_indent="      ", subsequent_indent="      "))
         return
     classes = scenario_classes()
-    scenarios = [{"name": n, "summary": c.summary, "source": c.source} for n, c in sorted(classes.items())]
+    scenarios: list[dict[str, Any]] = [
+        {"name": n, "summary": c.summary, "source": c.source, "linear_model": has_linear_model(c)}
+        for n, c in sorted(classes.items())]
     controllers = [entry(n, c) for n, c in CATALOGUE.items()]
     if as_json:
         click.echo(to_json({"scenarios": scenarios, "controllers": controllers}))
         return
     width = max(len(x["name"]) for x in scenarios + controllers)
-    click.echo("scenarios:")
+    click.echo("scenarios ([bode]: has a linear model of its loops, for forcecontrol bode):")
     for x in scenarios:
-        click.echo(f"  {x['name'].ljust(width)}  {x['summary']}")
+        click.echo(f"  {x['name'].ljust(width)}  {'[bode] ' if x['linear_model'] else ''}{x['summary']}")
     click.echo("controllers (forcecontrol list CONTROLLER: its gains with their units):")
     for x in controllers:
         click.echo(f"  {x['name'].ljust(width)}  {x['summary']}")

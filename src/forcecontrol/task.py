@@ -156,6 +156,11 @@ def gains_class(kind: str) -> type:
 _GAINS_CLASSES: dict[str, type] = {}
 
 
+def _keyword_names(cls: type) -> set[str]:
+    """The names of the keyword arguments ``cls`` accepts (:func:`_keyword_parameters`)."""
+    return {p.name for p in _keyword_parameters(cls)}
+
+
 def _keyword_parameters(cls: type) -> list[inspect.Parameter]:
     """The keyword parameters of ``cls.__init__`` and, through ``**task``, of the
     task-space base class's (task_rows, orientation, null-space gains, ...)."""
@@ -430,7 +435,10 @@ class TaskScenario(Scenario):
             if rows is None:  # a URDF's: the rows its joints move where it has fewer than six
                 q0 = model.q_home if self.robot.q0 is None else as_vector(self.robot.q0, model.nq, "robot.q0")
                 rows = default_task_rows(model, frame, q0, "robot.task_rows")
-            return CATALOGUE[kind](model, frame, task_rows=rows, **self.controller.arguments())
+            arguments = self.controller.arguments()
+            if "stiffness_estimate" in _keyword_names(CATALOGUE[kind]) and arguments.get("stiffness_estimate") is None:
+                arguments["stiffness_estimate"] = self.contact.estimate  # a force loop designed for the task's contact
+            return CATALOGUE[kind](model, frame, task_rows=rows, **arguments)
         except TypeError as exc:  # a required gain left out
             raise ConfigError(f"controller.gains: {kind}: {exc}") from None
         except ConfigError as exc:

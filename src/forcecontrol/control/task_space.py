@@ -93,7 +93,9 @@ class TaskSpaceController(Controller):
             raise ConfigError(f"task_rows: expected distinct indices in 0..5, got {rows}")
         if len(rows) > model.nq:
             raise ConfigError(
-                f"task_rows: {len(rows)} task rows exceed the {model.nq} joints of robot {model.name!r}"
+                f"task_rows: {len(rows)} task rows {list(rows)} exceed the {model.nq} joints of robot {model.name!r}; "
+                f"give task_rows, at most {model.nq} of the rows 0..5 (x, y, z, rx, ry, rz) that the robot moves "
+                "(robot.task_rows in a task file, task_rows in a demo)"
             )
         self.rows = rows
         # a contiguous run of rows indexes by a slice (a view), any other set by an index array

@@ -264,6 +264,12 @@ class Scenario:
         return {} if default is None else dict(_differences(default, self.as_data()))
 
 
+def has_linear_model(cls: type) -> bool:
+    """Whether the scenario class gives linear models of its loops (overrides
+    :meth:`Scenario.linear_models`), for ``forcecontrol bode``."""
+    return getattr(cls, "linear_models", None) is not Scenario.linear_models
+
+
 #: the claim a stopped run holds instead of its own
 STOPPED_CLAIM = "the run completes: no safety stop and no divergence"
 
