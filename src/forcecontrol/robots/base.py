@@ -7,6 +7,7 @@ from typing import Iterable
 
 import numpy as np
 
+from .._linalg import spd_solve
 from .._validation import as_vector
 from ..errors import ConfigError, ShapeError, UnknownNameError
 from .state import FrameState, RobotState
@@ -70,8 +71,14 @@ class RobotModel(ABC):
         """(3,) gravity acceleration in W [m/s²]."""
 
     @abstractmethod
-    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = ()) -> RobotState:
-        """M, h, g at (q, q̇) and the kinematics of each frame in ``frames``."""
+    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
+        """M, h, g at (q, q̇) and the kinematics of each frame in ``frames``.
+
+        The frames are computed for the names asked. ``dynamics`` says whether the caller
+        will read M, h or g: with False a model may leave them to be computed on first
+        read (:class:`RobotState`); a closed-form model computes them anyway. Either way
+        the values read are the same.
+        """
 
     # -- limits: finite, published or documented values for every model (never a silent
     # infinity). A subclass that does not state them cannot be instantiated.
@@ -132,8 +139,10 @@ class RobotModel(ABC):
         return q, qd
 
     def forward_dynamics(self, state: RobotState, tau: np.ndarray) -> np.ndarray:
-        """q̈ = M⁻¹ (τ − h) for free motion [rad/s²]."""
-        return np.linalg.solve(state.M, np.asarray(tau, dtype=float) - state.h)
+        """q̈ = M⁻¹ (τ − h) for free motion [rad/s²], τ [N m] the net joint torque (applied
+        torques and the contacts' −Σ J_iᵀ h_i). A model may compute it without M (the
+        articulated-body algorithm); the value is the same to round-off."""
+        return spd_solve(state.M, np.asarray(tau, dtype=float) - state.h, "M(q)")
 
     def kinetic_energy(self, state: RobotState) -> float:
         """½ q̇ᵀ M q̇ [J]."""
@@ -149,8 +158,8 @@ class RobotModel(ABC):
         """Gravitational potential energy [J], zero at the base height."""
 
     def frame_state(self, q: np.ndarray, qd: np.ndarray, frame: str) -> FrameState:
-        """Kinematics of one frame (computes a full state: not for a control loop)."""
-        return self.state(q, qd, (frame,)).frame(frame)
+        """Kinematics of one frame (not for a control loop: one state per call)."""
+        return self.state(q, qd, (frame,), dynamics=False).frame(frame)
 
     @property
     def default_task_rows(self) -> tuple[int, ...]:

@@ -87,7 +87,7 @@ class LinearAxis(RobotModel):
     def tau_rate_limits(self) -> np.ndarray:
         return self._tau_rate_limits.copy()
 
-    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = ()) -> RobotState:
+    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
         q, qd = self.check_q_qd(q, qd)
         names = self.check_frames(frames)
         out = {}

@@ -8,6 +8,7 @@ import os
 import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -124,7 +125,8 @@ class PinocchioRobot(RobotModel):
         self.data = model.createData()
         self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
         self._zeros = np.zeros(self.nq)
-        self._lower = np.tril_indices(self.nq, -1)
+        # the terms a state computes on first read (RobotState), from the state's own q, q̇
+        self._terms = MappingProxyType({"M": self._inertia_at, "h": self._bias_at, "g": self._gravity_at})
         lo, hi = np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit)
         joints = [model.names[i] for i in range(1, model.njoints)]
         for j, name_j in enumerate(joints):  # the URDF's text was checked; this is Pinocchio's reading
@@ -224,31 +226,62 @@ class PinocchioRobot(RobotModel):
         self.check_frames((name,))
         return self._frame_ids[name]
 
-    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = ()) -> RobotState:
+    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
+        """M, h, g at (q, q̇) and the kinematics of each frame in ``frames``.
+
+        ``dynamics=True``: M, h and g now, with the frames, from one ``computeAllTerms``
+        (one pass for everything a dynamics controller reads). ``dynamics=False``: only the
+        frames now (forward kinematics and the joint Jacobians); M (``crba``), h
+        (``nonLinearEffects`` + F q̇) and g (``computeGeneralizedGravity``) each on first read.
+        M is Pinocchio's whole symmetric matrix: its ``crba`` and ``computeAllTerms`` fill
+        both triangles (the version floor in pyproject.toml).
+        """
         q, qd = self.check_q_qd(q, qd)
         names = self.check_frames(frames)
+        q, qd = q.copy(), qd.copy()  # the state's own: the caller may change its arrays later
         model, data = self.model, self.data
-        M = pin.crba(model, data, q).reshape(self.nq, self.nq).copy()
-        M[self._lower] = M.T[self._lower]  # crba fills the upper triangle
-        h = pin.nonLinearEffects(model, data, q, qd) + self._damping * qd  # C q̇ + g + F q̇
-        g = pin.computeGeneralizedGravity(model, data, q).copy()
-        out: dict[str, FrameState] = {}
-        if names:
+        M = h = g = None
+        if dynamics:
+            # M, C q̇ + g, g, the joint placements and Jacobians, and each joint's
+            # acceleration at q̈ = 0 (what the frames' J̇q̇ below is read from)
+            pin.computeAllTerms(model, data, q, qd)
+            M = data.M.copy()
+            h = data.nle + self._damping * qd  # C q̇ + g + F q̇
+            g = data.g.copy()
+        elif names:
             pin.forwardKinematics(model, data, q, qd, self._zeros)
             pin.computeJointJacobians(model, data)
-            for fname in names:
-                fid = self._frame_ids[fname]
-                oMf = pin.updateFramePlacement(model, data, fid)
-                J = pin.getFrameJacobian(model, data, fid, _LWA).reshape(6, self.nq)
-                a = pin.getFrameClassicalAcceleration(model, data, fid, _LWA)
-                out[fname] = FrameState.frozen(
-                    p=np.array(oMf.translation),
-                    R=np.array(oMf.rotation),
-                    J=J,
-                    Jdqd=np.array(a.vector),
-                    v=J @ qd,
-                )
-        return RobotState.frozen(q=q.copy(), qd=qd.copy(), M=M, h=h, g=g, frames=out)
+        out: dict[str, FrameState] = {}
+        for fname in names:
+            fid = self._frame_ids[fname]
+            H = pin.updateFramePlacement(model, data, fid).homogeneous  # a fresh (4, 4) array
+            H.setflags(write=False)  # p and R below are read-only views of it
+            J = pin.getFrameJacobian(model, data, fid, _LWA).reshape(6, self.nq)  # (6,) for one joint
+            Jdqd = np.array(pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector)
+            v = np.dot(J, qd)
+            J.setflags(write=False)
+            Jdqd.setflags(write=False)
+            v.setflags(write=False)
+            out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, v)
+        return RobotState.frozen(q, qd, M, h, g, out, self._terms)
+
+    def _inertia_at(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """M(q) [kg m²] (CRBA; both triangles filled)."""
+        return pin.crba(self.model, self.data, q).copy()
+
+    def _bias_at(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """h(q, q̇) = C(q, q̇) q̇ + g(q) + F q̇ [N m]."""
+        return pin.nonLinearEffects(self.model, self.data, q, qd) + self._damping * qd
+
+    def _gravity_at(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """g(q) [N m]."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def forward_dynamics(self, state: RobotState, tau: np.ndarray) -> np.ndarray:
+        """q̈ = M⁻¹ (τ − h) [rad/s²] by Featherstone's articulated-body algorithm
+        (Pinocchio's ``aba`` on τ − F q̇: O(n), neither M nor h formed)."""
+        tau = np.asarray(tau, dtype=float)
+        return pin.aba(self.model, self.data, state.q, state.qd, tau - self._damping * state.qd)
 
     def scaled_inertia(self, factor: float) -> "PinocchioRobot":
         f = positive(factor, "mass scale")

@@ -196,9 +196,10 @@ class PlanarArm(RobotModel):
         or more); a single link moves its tip along y at q = 0."""
         return {1: (1,), 2: (0, 1)}.get(self.nq, (0, 1, 5))
 
-    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = ()) -> RobotState:
+    def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
         """The closed forms of the module docstring, evaluated with Python floats: for the
-        few links of a planar arm that is several times faster than small numpy arrays."""
+        few links of a planar arm that is several times faster than small numpy arrays.
+        M, h and g come out of the frames' loop at little cost: ``dynamics`` is ignored."""
         q, qd = self.check_q_qd(q, qd)
         names = self.check_frames(frames)
         n = self.nq

@@ -1,14 +1,19 @@
 """Read-only snapshots of a robot's kinematic and dynamic quantities.
 
-A :class:`RobotState` is computed once per control step by :meth:`RobotModel.state` and
-passed around read-only: both are named tuples built by their ``frozen`` constructors,
-which make every array non-writeable, so that no consumer can change what another one sees.
+A :class:`RobotState` is made by :meth:`RobotModel.state` and passed around read-only:
+every array in it is non-writeable, so that no consumer can change what another one sees.
+
+The dynamic terms M, h and g are computed on demand: a model may leave any of them to be
+computed on first read (from the state's own q and q̇, never from a model's scratch data
+that a later call could have overwritten), so that a consumer that needs only the frames
+(the plant on the articulated-body algorithm) or only g (PD plus gravity) does not pay for
+the others. The frames are computed when the state is made, for the names the caller asks.
 """
 
 from __future__ import annotations
 
 from types import MappingProxyType
-from typing import Mapping, NamedTuple
+from typing import Any, Callable, Mapping, NamedTuple, cast
 
 import numpy as np
 
@@ -42,7 +47,13 @@ class FrameState(NamedTuple):
         return cls(p, R, J, Jdqd, v)
 
 
-class RobotState(NamedTuple):
+#: computes one dynamic term of a state from the state's q and q̇ (a fresh array)
+TermFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+_NO_FRAMES: Mapping[str, FrameState] = MappingProxyType({})
+
+
+class RobotState:
     """Joint-space dynamics at (q, q̇) and the requested frames.
 
     The equation of motion is ``M(q) q̈ + h(q, q̇) = τ − Σ J_iᵀ h_i`` with h_i the wrench
@@ -57,24 +68,93 @@ class RobotState(NamedTuple):
         viscous friction and gravity.
     g: (n,) gravity torques g(q) [N m].
     frames: name → :class:`FrameState`.
+
+    M, h and g are either given (a value) or left to a function of (q, q̇) called on the
+    first read, whose result is kept and made read-only: a state is a value, the same
+    numbers whenever it is read.
     """
 
-    q: np.ndarray
-    qd: np.ndarray
-    M: np.ndarray
-    h: np.ndarray
-    g: np.ndarray
-    frames: Mapping[str, FrameState] = MappingProxyType({})
+    __slots__ = ("q", "qd", "frames", "_M", "_h", "_g", "_terms")
+
+    def __init__(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        M: np.ndarray | None = None,
+        h: np.ndarray | None = None,
+        g: np.ndarray | None = None,
+        frames: Mapping[str, FrameState] = _NO_FRAMES,
+        terms: Mapping[str, TermFunction] | None = None,
+    ) -> None:
+        self.q = q
+        self.qd = qd
+        self.frames = frames
+        self._M, self._h, self._g = M, h, g
+        self._terms = terms
+        for name, value in (("M", M), ("h", h), ("g", g)):
+            if value is None and (terms is None or name not in terms):
+                raise TypeError(f"RobotState: {name} is neither given nor computable (no function for it in terms)")
 
     @classmethod
     def frozen(
-        cls, q: np.ndarray, qd: np.ndarray, M: np.ndarray, h: np.ndarray, g: np.ndarray, frames: dict[str, FrameState]
+        cls,
+        q: np.ndarray,
+        qd: np.ndarray,
+        M: np.ndarray | None,
+        h: np.ndarray | None,
+        g: np.ndarray | None,
+        frames: dict[str, FrameState],
+        terms: Mapping[str, TermFunction] | None = None,
     ) -> "RobotState":
         """A RobotState whose arrays and frame mapping are read-only (arrays must not be
-        shared with anything that writes them)."""
+        shared with anything that writes them). A term given as None is computed on first
+        read by ``terms[name](q, q̇)``."""
         for a in (q, qd, M, h, g):
-            a.setflags(write=False)
-        return cls(q, qd, M, h, g, MappingProxyType(frames))
+            if a is not None:
+                a.setflags(write=False)
+        return cls(q, qd, M, h, g, MappingProxyType(frames) if frames else _NO_FRAMES, terms)
+
+    def _compute(self, name: str) -> np.ndarray:
+        value = cast(Mapping[str, TermFunction], self._terms)[name](self.q, self.qd)  # not None: __init__
+        value.setflags(write=False)
+        return value
+
+    @property
+    def M(self) -> np.ndarray:
+        """(n, n) joint-space inertia matrix M(q) [kg m²]."""
+        M = self._M
+        if M is None:
+            M = self._M = self._compute("M")
+        return M
+
+    @property
+    def h(self) -> np.ndarray:
+        """(n,) bias torques ``C(q, q̇) q̇ + F q̇ + g(q)`` [N m]."""
+        h = self._h
+        if h is None:
+            h = self._h = self._compute("h")
+        return h
+
+    @property
+    def g(self) -> np.ndarray:
+        """(n,) gravity torques g(q) [N m]."""
+        g = self._g
+        if g is None:
+            g = self._g = self._compute("g")
+        return g
+
+    def computed(self) -> tuple[str, ...]:
+        """Which of M, h, g hold a value now (the others are computed on first read)."""
+        return tuple(n for n, v in (("M", self._M), ("h", self._h), ("g", self._g)) if v is not None)
+
+    def _replace(self, **changes) -> "RobotState":
+        """A copy with some fields replaced (q, qd, M, h, g, frames), as a named tuple's."""
+        fields: dict[str, Any] = dict(q=self.q, qd=self.qd, M=self._M, h=self._h, g=self._g, frames=self.frames)
+        unknown = set(changes) - set(fields)
+        if unknown:
+            raise TypeError(f"RobotState._replace: unknown fields {sorted(unknown)}")
+        fields.update(changes)
+        return RobotState(terms=self._terms, **fields)
 
     def frame(self, name: str) -> FrameState:
         """The state of frame ``name``; it must have been requested when computing."""
@@ -85,3 +165,7 @@ class RobotState(NamedTuple):
                 f"frame: {name!r} was not computed in this state; "
                 f"computed frames are {sorted(self.frames)}"
             ) from None
+
+    def __repr__(self) -> str:
+        return (f"RobotState(q={self.q!r}, qd={self.qd!r}, frames={sorted(self.frames)}, "
+                f"computed={list(self.computed())})")

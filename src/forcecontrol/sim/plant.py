@@ -4,6 +4,7 @@ rigid constraints, and their integration over one physics step."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
@@ -42,21 +43,28 @@ class Evaluation:
 class Terms:
     """The torque-independent part of the plant's equations at (q, q̇, t).
 
-    bias: (n,) ``h + Σ J_iᵀ h_i`` [N m] (plus the joint friction when it is applied
-    explicitly); A, b: constraint rows ``A q̈ = b`` (None without constraints); Ds: each
-    constraint's D; phi: (m,) violations; friction: per contact with friction in contact,
-    when the step takes it implicitly, (J_v (3, n), its
+    external: (n,) ``Σ J_iᵀ h_i`` [N m], the contacts' reaction torques (plus the joint
+    friction ``f_c reg(q̇)`` when it is applied explicitly), so that the net joint torque
+    is ``τ − external``; A, b: constraint rows ``A q̈ = b`` (None without constraints);
+    Ds: each constraint's D; phi: (m,) violations; friction: per contact with friction in
+    contact, when the step takes it implicitly, (J_v (3, n), its
     :class:`~forcecontrol.environments.base.FrictionLinearisation`) (empty otherwise).
     """
 
     state: RobotState
     wrenches: np.ndarray
-    bias: np.ndarray
+    external: np.ndarray
     A: np.ndarray | None
     b: np.ndarray | None
     Ds: list | None
     phi: np.ndarray
     friction: tuple = ()
+
+    @cached_property
+    def bias(self) -> np.ndarray:
+        """(n,) ``h + Σ J_iᵀ h_i`` [N m] (plus the explicit joint friction): the torque M q̈
+        balances against τ; h is computed on this first read."""
+        return self.state.h + self.external
 
 
 _NO_LAMBDA = np.zeros(0)
@@ -212,10 +220,13 @@ class Plant:
 
         ``frames`` adds frames to compute (sensors, logging) beyond the contact frames.
         """
-        st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
-        bias = st.h.copy()
+        # only the frames now: M and h are computed if the solve reads them (RobotState)
+        st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)),
+                              dynamics=False)
         if self._joint_friction and not self._friction_in_solve():
-            bias += self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
+            external = self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
+        else:
+            external = np.zeros(self._n)
         wrenches = np.zeros((len(self.contacts), 6))
         implicit = self._friction_in_solve()
         friction = []
@@ -223,14 +234,14 @@ class Plant:
             fs = st.frames[c.frame]
             w = c.wrench(fs, t)
             wrenches[i] = w
-            bias += fs.J.T @ w
+            external += fs.J.T @ w
             if implicit:
                 lin = c.friction_linearisation(fs, t)
                 if lin is not None:
                     friction.append((fs.J[:3], lin))
         friction_t = tuple(friction)
         if not self.constraints:
-            return Terms(st, wrenches, bias, None, None, None, np.zeros(0), friction_t)
+            return Terms(st, wrenches, external, None, None, None, np.zeros(0), friction_t)
         A_rows, b_rows, phis, Ds = [], [], [], []
         wb = self.baumgarte_omega
         for rc in self.constraints:
@@ -242,7 +253,8 @@ class Plant:
             b_rows.append(-D @ fs.Jdqd[:3] - rc.gamma(fs.p, fs.v[:3], t) - 2.0 * wb * phid - wb * wb * phi)
             phis.append(phi)
             Ds.append(D)
-        return Terms(st, wrenches, bias, np.vstack(A_rows), np.concatenate(b_rows), Ds, np.concatenate(phis), friction_t)
+        return Terms(st, wrenches, external, np.vstack(A_rows), np.concatenate(b_rows), Ds, np.concatenate(phis),
+                     friction_t)
 
     def _friction_in_solve(self) -> bool:
         """Whether friction (the joints' and the contacts') is taken implicitly, in :meth:`solve`."""
@@ -256,8 +268,15 @@ class Plant:
         (in the band |v_t| < v_reg: F = β v_t, exactly linear; sliding: the law's Jacobian
         G), and a sliding contact whose new velocity would enter the band or reverse is
         solved again in the band, where the linear law holds: the step does not carry it
-        across the band (which a sliding step of Δv > 2 v_reg would)."""
+        across the band (which a sliding step of Δv > 2 v_reg would).
+
+        Without constraints and without implicit friction in this step, q̈ is the robot's
+        forward dynamics of the net torque τ − Σ J_iᵀ h_i (Pinocchio's articulated-body
+        algorithm: neither M nor its factorisation is formed); otherwise M is formed and
+        the system above solved (the same q̈ to round-off where both apply)."""
         if not terms.friction:
+            if terms.A is None and not (self._joint_friction and self._friction_in_solve()):
+                return self.robot.forward_dynamics(terms.state, tau - terms.external), _NO_LAMBDA
             return self._solve_joints(terms, tau, terms.state.M)
         dt = self._dt
         qd = terms.state.qd
@@ -351,7 +370,7 @@ class Plant:
         outward = (below & (qd < 0.0)) | (above & (qd > 0.0))
         if np.any(outward):
             S = np.flatnonzero(outward)
-            M = self.robot.state(q, qd).M
+            M = self.robot.state(q, qd, dynamics=False).M
             MinvE = spd_solve(M, np.eye(self._n)[:, S], "plant M(q) (joint stop)")
             lam = spd_solve(MinvE[S], -qd[S], "joint-stop matrix Eᵀ M⁻¹ E")
             qd = qd + MinvE @ lam
@@ -453,7 +472,7 @@ class Plant:
             d = d + self._f_c / self.joint_friction_v_reg
         if not np.any(d > 0.0):
             return 0.0
-        M = self.robot.state(q, np.zeros(self._n)).M
+        M = self.robot.state(q, np.zeros(self._n), dynamics=False).M
         r = np.sqrt(d)
         # eigenvalues of M⁻¹ D are those of the symmetric D^½ M⁻¹ D^½
         return 2.0 * float(np.max(np.linalg.eigvalsh(r[:, None] * np.linalg.inv(M) * r[None, :])))
