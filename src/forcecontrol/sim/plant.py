@@ -82,6 +82,12 @@ class Plant:
 
     which is the multiplier of Ohkami et al. 1996, eqs 15–26, in McClamroch's form.
 
+    Without rigid constraints and without friction taken implicitly in the step, q̈ is the
+    robot's forward dynamics of the net torque, ``q̈ = FD(q, q̇, τ − Σ J_iᵀ h_i)``
+    (:meth:`RobotModel.forward_dynamics`: Featherstone's articulated-body algorithm on a
+    Pinocchio model, which forms neither M nor h); the state then carries only the contact
+    frames. Constraints and implicit friction change the system's matrix and form M.
+
     Joint Coulomb friction (``joint_friction=True``; off by default). Each joint receives
 
         τ_f,i = −f_c,i reg(q̇_i),     reg(q̇) = q̇ / v_reg for |q̇| < v_reg, sign(q̇) beyond,
