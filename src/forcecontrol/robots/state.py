@@ -112,7 +112,12 @@ class RobotState:
         for a in (q, qd, M, h, g):
             if a is not None:
                 a.setflags(write=False)
-        return cls(q, qd, M, h, g, MappingProxyType(frames) if frames else _NO_FRAMES, terms)
+        if terms is None:  # every term given: nothing to check against
+            return cls(q, qd, M, h, g, MappingProxyType(frames) if frames else _NO_FRAMES)
+        st = cls.__new__(cls)  # the model's own terms: each missing one has its function (a step's hot path)
+        st.q, st.qd, st._M, st._h, st._g, st._terms = q, qd, M, h, g, terms
+        st.frames = MappingProxyType(frames) if frames else _NO_FRAMES
+        return st
 
     def _compute(self, name: str) -> np.ndarray:
         value = cast(Mapping[str, TermFunction], self._terms)[name](self.q, self.qd)  # not None: __init__
