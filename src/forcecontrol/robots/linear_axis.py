@@ -10,7 +10,13 @@ import numpy as np
 from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
+from .compiled import kernels, use_compiled
 from .state import FrameState, RobotState
+
+_IDENTITY = np.eye(3)
+_IDENTITY.setflags(write=False)
+_ZERO6 = np.zeros(6)
+_ZERO6.setflags(write=False)
 
 #: documented default limits of the axis (Ohkami et al. give none): a 1 m stroke either
 #: side of the origin, 1 kN, 2 m/s, the full force in 10 ms. The paper scenarios move it by
@@ -30,14 +36,15 @@ class LinearAxis(RobotModel):
     Parameters: mass [kg], damping [N s/m], axis (3,) in W, origin (3,) [m], gravity (3,)
     [m/s²] (default zero), name; limits (documented defaults, the constants above):
     q_limits (lower, upper) [m] (default ±1 m), tau_limits [N] (1 kN), qd_limits [m/s]
-    (2 m/s), tau_rate_limits [N/s] (1e5 N/s).
+    (2 m/s), tau_rate_limits [N/s] (1e5 N/s); compiled: the state by the compiled kernel
+    (:mod:`.compiled`; None: when numba is installed), the same values to round-off.
     """
 
     def __init__(self, mass: float, damping: float = 0.0, axis=(1.0, 0.0, 0.0), origin=(0.0, 0.0, 0.0),
                  gravity=(0.0, 0.0, 0.0), name: str = "linear axis", *,
                  q_limits: tuple = (-AXIS_TRAVEL_M, AXIS_TRAVEL_M), tau_limits: float = AXIS_FORCE_LIMIT_N,
                  qd_limits: float = AXIS_SPEED_LIMIT_M_PER_S,
-                 tau_rate_limits: float = AXIS_FORCE_RATE_LIMIT_N_PER_S) -> None:
+                 tau_rate_limits: float = AXIS_FORCE_RATE_LIMIT_N_PER_S, compiled: bool | None = None) -> None:
         self.nq = 1
         self.name = name
         self.mass = positive(mass, "mass")
@@ -57,7 +64,12 @@ class LinearAxis(RobotModel):
         self._qd_limits = limit_vector(qd_limits, 1, "qd_limits", "m/s")
         self._tau_rate_limits = limit_vector(tau_rate_limits, 1, "tau_rate_limits", "N/s")
         self._limit_args: dict[str, Any] = dict(q_limits=q_limits, tau_limits=tau_limits, qd_limits=qd_limits,
-                                tau_rate_limits=tau_rate_limits)
+                                tau_rate_limits=tau_rate_limits, compiled=compiled)
+        self._compiled = use_compiled(compiled)
+        if self._compiled:
+            self._kernel = kernels().axis_state
+            self._kernel_args = (self.mass, float(self._damping[0]), float(self._g[0]), self.axis.copy(),
+                                 self.origin.copy())
 
     @property
     def frame_names(self) -> tuple[str, ...]:
@@ -90,6 +102,13 @@ class LinearAxis(RobotModel):
     def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
         q, qd = self.check_q_qd(q, qd)
         names = self.check_frames(frames)
+        if self._compiled:
+            q, qd = q.copy(), qd.copy()  # the state's own, and always the kernel's one compiled signature
+            buf = self._kernel(*self._kernel_args, q, qd)
+            buf.setflags(write=False)  # so is every view of it
+            fs = FrameState(buf[0:3], _IDENTITY, buf[3:9].reshape(6, 1), _ZERO6, buf[9:15])
+            return RobotState.frozen(q, qd, buf[15:16].reshape(1, 1), buf[16:17], buf[17:18],
+                                     {f: fs for f in names})
         out = {}
         for f in names:
             out[f] = FrameState.frozen(self.origin + q[0] * self.axis, np.eye(3), self._J.copy(), np.zeros(6),

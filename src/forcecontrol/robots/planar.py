@@ -32,6 +32,7 @@ import numpy as np
 from .._validation import as_vector, positive
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
+from .compiled import kernels, use_compiled
 from .state import FrameState, RobotState
 
 #: documented default limits of a planar arm (no paper gives its arm's limits). The joint
@@ -70,6 +71,9 @@ class PlanarArm(RobotModel):
     tau_rate_limits: (n,) torque-rate limits [N m/s]; default 1e5 N m/s
         (:data:`PLANAR_TAU_RATE_LIMIT`).
     name: a label.
+    compiled: evaluate the state with the compiled kernel (:mod:`.compiled`, numba, the
+        extra ``forcecontrol[fast]``): None (default) when numba is installed, True to
+        demand it, False for the Python floats. Both give the same values to round-off.
 
     The default limits are documented defaults, not data of any paper's arm: physically
     plausible for the papers' 0.2–1 m laboratory arms and above everything a paper scenario
@@ -94,12 +98,13 @@ class PlanarArm(RobotModel):
         q_limits: tuple | None = None,
         qd_limits: Sequence[float] | float = PLANAR_QD_LIMIT,
         tau_rate_limits: Sequence[float] | float = PLANAR_TAU_RATE_LIMIT,
+        compiled: bool | None = None,
     ) -> None:
         # the constructor's keyword arguments, of their several types (scaled_inertia passes them on)
         self._init_args: dict[str, Any] = dict(
             lengths=lengths, masses=masses, com=com, inertias=inertias, joint_damping=joint_damping,
             gravity=gravity, extra_frames=extra_frames, tau_limits=tau_limits, name=name,
-            q_limits=q_limits, qd_limits=qd_limits, tau_rate_limits=tau_rate_limits,
+            q_limits=q_limits, qd_limits=qd_limits, tau_rate_limits=tau_rate_limits, compiled=compiled,
         )
         lengths_arr = np.atleast_1d(np.asarray(lengths, dtype=float))
         n = lengths_arr.size
@@ -160,6 +165,12 @@ class PlanarArm(RobotModel):
         self._damping_list = self._damping.tolist()
         self._gx, self._gy = float(self._gravity[0]), float(self._gravity[1])
         self._frames_list = {k: (i, tuple(r.tolist())) for k, (i, r) in frames.items()}
+        self._compiled = use_compiled(compiled)
+        if self._compiled:
+            self._kernel = kernels().planar_state
+            self._kernel_args = (self.lengths.copy(), self.masses.copy(), self.com.copy(), self.inertias.copy(),
+                                 self._damping.copy(), self._gx, self._gy)
+            self._kernel_frames: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
 
     # -- RobotModel interface ----------------------------------------------------------
     @property
@@ -202,6 +213,8 @@ class PlanarArm(RobotModel):
         M, h and g come out of the frames' loop at little cost: ``dynamics`` is ignored."""
         q, qd = self.check_q_qd(q, qd)
         names = self.check_frames(frames)
+        if self._compiled:
+            return self._compiled_state(q, qd, names)
         n = self.nq
         L, m, c_com, I = self._lengths, self._masses, self._com, self._inertias
         gx, gy = self._gx, self._gy
@@ -269,6 +282,27 @@ class PlanarArm(RobotModel):
                 v=J @ qd,
             )
         return RobotState.frozen(q=q.copy(), qd=qd.copy(), M=np.array(M), h=np.array(h), g=np.array(g), frames=out)
+
+    def _compiled_state(self, q: np.ndarray, qd: np.ndarray, names: tuple[str, ...]) -> RobotState:
+        """:meth:`state` by the compiled kernel (the same closed forms, the same values),
+        whose one flat result is cut here into read-only views."""
+        spec = self._kernel_frames.get(names)
+        if spec is None:
+            links = np.array([self._frames[f][0] for f in names], dtype=np.int64)
+            offsets = np.array([self._frames[f][1] for f in names], dtype=float).reshape(len(names), 2)
+            spec = self._kernel_frames[names] = (links, offsets)
+        q, qd = q.copy(), qd.copy()  # the state's own, and always the kernel's one compiled signature
+        buf = self._kernel(*self._kernel_args, q, qd, *spec)
+        buf.setflags(write=False)  # so is every view below
+        n = self.nq
+        o = n * n + 2 * n
+        out: dict[str, FrameState] = {}
+        for f in names:
+            out[f] = FrameState(buf[o : o + 3], buf[o + 3 : o + 12].reshape(3, 3), buf[o + 12 : o + 12 + 6 * n].reshape(6, n),
+                                buf[o + 12 + 6 * n : o + 18 + 6 * n], buf[o + 18 + 6 * n : o + 24 + 6 * n])
+            o += 24 + 6 * n
+        return RobotState.frozen(q, qd, buf[: n * n].reshape(n, n), buf[n * n : n * n + n],
+                                 buf[n * n + n : n * n + 2 * n], out)
 
     def scaled_inertia(self, factor: float) -> "PlanarArm":
         f = positive(factor, "mass scale")

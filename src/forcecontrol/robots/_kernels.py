@@ -1,0 +1,127 @@
+"""The numba kernels of :mod:`.compiled` (imported only when a model uses them)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+@njit(cache=True)
+def planar_state(L, m, c_com, I, damping, gx, gy, q, qd, links, offsets):  # pragma: no cover - compiled
+    """The planar arm's M, h, g and, for each requested frame f (link ``links[f]``, local
+    offset ``offsets[f]``), p, R, J, J̇q̇ and v = J q̇: the closed forms of
+    :mod:`forcecontrol.robots.planar`, operation for operation as
+    :meth:`PlanarArm.state` evaluates them.
+
+    Returns one flat array (one allocation, one boxed result): M (n², row-major), h (n),
+    g (n), then per frame p (3), R (9, row-major), J (6n, row-major), J̇q̇ (6), v (6).
+    """
+    n = q.shape[0]
+    cs = np.empty(n)
+    ss = np.empty(n)
+    tds = np.empty(n)
+    ox = np.zeros(n + 1)
+    oy = np.zeros(n + 1)
+    ax = np.zeros(n + 1)
+    ay = np.zeros(n + 1)
+    th = 0.0
+    td = 0.0
+    for i in range(n):
+        th += q[i]
+        td += qd[i]
+        c = math.cos(th)
+        s = math.sin(th)
+        cs[i] = c
+        ss[i] = s
+        tds[i] = td
+        ox[i + 1] = ox[i] + L[i] * c
+        oy[i + 1] = oy[i] + L[i] * s
+        w2 = L[i] * td * td
+        ax[i + 1] = ax[i] - w2 * c
+        ay[i + 1] = ay[i] - w2 * s
+    nf = links.shape[0]
+    size = n * n + 2 * n + nf * (3 + 9 + 6 * n + 6 + 6)
+    buf = np.zeros(size)
+    M = buf[: n * n].reshape((n, n))
+    h = buf[n * n : n * n + n]
+    g = buf[n * n + n : n * n + 2 * n]
+    colx = np.empty(n)
+    coly = np.empty(n)
+    for i in range(n):
+        px = ox[i] + c_com[i] * cs[i]
+        py = oy[i] + c_com[i] * ss[i]
+        w2 = c_com[i] * tds[i] * tds[i]
+        acx = ax[i] - w2 * cs[i] - gx
+        acy = ay[i] - w2 * ss[i] - gy
+        for j in range(i + 1):
+            colx[j] = oy[j] - py
+            coly[j] = px - ox[j]
+        mi = m[i]
+        Ii = I[i]
+        for j in range(i + 1):
+            jx = colx[j]
+            jy = coly[j]
+            h[j] += mi * (jx * acx + jy * acy)
+            g[j] -= mi * (jx * gx + jy * gy)
+            for k in range(j, i + 1):
+                M[j, k] += mi * (jx * colx[k] + jy * coly[k]) + Ii
+    for j in range(n):
+        h[j] += damping[j] * qd[j]
+        for k in range(j + 1, n):
+            M[k, j] = M[j, k]
+    stride = 3 + 9 + 6 * n + 6 + 6
+    for f in range(nf):
+        o = n * n + 2 * n + f * stride
+        P = buf[o : o + 3]
+        R = buf[o + 3 : o + 12].reshape((3, 3))
+        J = buf[o + 12 : o + 12 + 6 * n].reshape((6, n))
+        Jdqd = buf[o + 12 + 6 * n : o + 18 + 6 * n]
+        V = buf[o + 18 + 6 * n : o + 24 + 6 * n]
+        link = links[f]
+        rx = offsets[f, 0]
+        ry = offsets[f, 1]
+        c = cs[link]
+        s = ss[link]
+        wx = c * rx - s * ry
+        wy = s * rx + c * ry
+        px = ox[link] + wx
+        py = oy[link] + wy
+        for j in range(link + 1):
+            J[0, j] = oy[j] - py
+            J[1, j] = px - ox[j]
+            J[5, j] = 1.0
+        w2 = tds[link] * tds[link]
+        Jdqd[0] = ax[link] - w2 * wx
+        Jdqd[1] = ay[link] - w2 * wy
+        P[0] = px
+        P[1] = py
+        R[0, 0] = c
+        R[0, 1] = -s
+        R[1, 0] = s
+        R[1, 1] = c
+        R[2, 2] = 1.0
+        for r in (0, 1, 5):  # the rows a planar Jacobian fills
+            acc = 0.0
+            for j in range(n):
+                acc += J[r, j] * qd[j]
+            V[r] = acc
+    return buf
+
+
+@njit(cache=True)
+def axis_state(mass, damping, g, axis, origin, q, qd):  # pragma: no cover - compiled
+    """The linear axis's p = origin + q axis, J, v = J q̇, M = mass, h = damping q̇ + g
+    and g, as one flat array: p (3), J (6), v (6), M (1), h (1), g (1)."""
+    buf = np.zeros(18)
+    for r in range(3):
+        buf[r] = origin[r] + q[0] * axis[r]
+        buf[3 + r] = axis[r]
+        buf[9 + r] = axis[r] * qd[0]
+    buf[15] = mass
+    buf[16] = damping * qd[0] + g
+    buf[17] = g
+    return buf
+
+
+__all__ = ["planar_state", "axis_state"]

@@ -1,0 +1,50 @@
+"""Compiled state kernels for the closed-form models (numba, an optional extra).
+
+The planar arm's and the linear axis's states (:mod:`.planar`, :mod:`.linear_axis`) are
+closed forms evaluated in Python floats; these kernels are the same formulas, in the same
+order of operations, compiled to machine code by numba (``cache=True``: compiled once per
+machine, then loaded from the cache). The values equal the Python path's to round-off
+(the tests hold them to 1e-12).
+
+numba is the optional extra ``forcecontrol[fast]`` rather than a dependency: it pins numpy
+below its next release and follows new CPython versions months late, it is large
+(llvmlite), and a cold cache costs seconds of compilation on the first state; the Python
+path is complete without it. When numba is installed the closed-form models use these
+kernels by default (``compiled=None``); ``compiled=False`` keeps the Python path and
+``compiled=True`` demands the kernels.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from types import ModuleType
+
+import numpy as np
+
+from ..errors import ConfigError
+
+#: whether numba can be imported (checked without importing it)
+AVAILABLE = importlib.util.find_spec("numba") is not None
+
+
+def use_compiled(requested: bool | None, field: str = "compiled") -> bool:
+    """Whether a model uses the compiled kernels: ``requested`` True, False, or None (use
+    them when numba is installed); True without numba is a ConfigError naming the extra."""
+    if requested is None:
+        return AVAILABLE
+    if not isinstance(requested, (bool, np.bool_)):
+        raise ConfigError(f"{field}: expected True, False or None, got {requested!r}")
+    if requested and not AVAILABLE:
+        raise ConfigError(f"{field}: True needs numba, which is not installed: "
+                          "pip install 'forcecontrol[fast]' (or pass compiled=False)")
+    return bool(requested)
+
+
+def kernels() -> ModuleType:
+    """The module of compiled kernels (:mod:`._kernels`), imported on first use: importing
+    numba costs a fraction of a second that no one without a closed-form model should pay."""
+    return importlib.import_module("._kernels", __package__)
+
+
+__all__ = ["AVAILABLE", "use_compiled", "kernels"]
