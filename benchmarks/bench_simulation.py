@@ -4,7 +4,10 @@
    against its floor measured in the same run, interleaved (``_interleave.py``): forward
    kinematics, the tool frame's Jacobian, the contact force in plain floats and
    Pinocchio's ABA, then the Euler update. The ratio is the figure to read.
-2. Real-time factors (simulated seconds per wall-clock second) of the demo scenarios; each
+2. The closed-form planar arm's state (2 links, the tip frame): the compiled kernel
+   (numba, ``forcecontrol[fast]``) against the Python floats, interleaved, when numba is
+   installed.
+3. Real-time factors (simulated seconds per wall-clock second) of the demo scenarios; each
    is run once to warm up, then ``--repeat`` times, the best run reported.
 
 Run: ``python benchmarks/bench_simulation.py`` (single-threaded BLAS).
@@ -26,7 +29,7 @@ import pinocchio as pin  # noqa: E402
 
 from _interleave import interleaved_medians  # noqa: E402
 from forcecontrol.environments import KelvinVoigt, PlaneContact  # noqa: E402
-from forcecontrol.robots import panda  # noqa: E402
+from forcecontrol.robots import PlanarArm, chiaverini_2link, compiled, panda  # noqa: E402
 from forcecontrol.scenarios.base import get_scenario  # noqa: E402
 from forcecontrol.sim import Plant, simulate  # noqa: E402
 
@@ -79,6 +82,20 @@ def plant_step_rows(rounds: int, batch: int) -> list[dict]:
     ]
 
 
+def planar_state_rows(rounds: int, batch: int) -> list[dict]:
+    if not compiled.AVAILABLE:
+        return []
+    spec = dict(chiaverini_2link()._init_args)
+    fast, plain = PlanarArm(**{**spec, "compiled": True}), PlanarArm(**{**spec, "compiled": False})
+    q, qd, frames = np.array([-0.6, 1.6]), np.array([0.3, -0.2]), ("tip",)
+    res = interleaved_medians({"compiled": lambda: fast.state(q, qd, frames),
+                               "python": lambda: plain.state(q, qd, frames)}, rounds=rounds, batch=batch)
+    return [{"what": "planar arm state (2 links, tip), compiled", "median_us": round(res["compiled"]["median_us"], 2),
+             "floor_us": round(res["python"]["median_us"], 2),
+             "ratio": round(res["compiled"]["median_us"] / res["python"]["median_us"], 2),
+             "floor": "the same closed forms in Python floats"}]
+
+
 def real_time_rows(repeat: int) -> list[dict]:
     rows = []
     for name, target in TARGETS.items():
@@ -105,13 +122,13 @@ def main() -> None:
     ap.add_argument("--skip-scenarios", action="store_true", help="only the plant step")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    steps = plant_step_rows(args.rounds, args.batch)
+    steps = plant_step_rows(args.rounds, args.batch) + planar_state_rows(args.rounds, args.batch)
     rows = [] if args.skip_scenarios else real_time_rows(args.repeat)
     if args.json:
         print(json.dumps({"plant_step": steps, "scenarios": rows}))
         return
     for s in steps:
-        print(f"{s['what']}: {s['median_us']} us = {s['ratio']:.2f} x its floor ({s['floor_us']} us: {s['floor']})")
+        print(f"{s['what']}: {s['median_us']} us = {s['ratio']:.2f} x ({s['floor_us']} us: {s['floor']})")
     for r in rows:
         print(
             f"{r['scenario']}: {r['real_time_factor']}x real time (target {r['target']}x, "

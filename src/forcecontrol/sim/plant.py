@@ -39,9 +39,10 @@ class Evaluation:
     phi: np.ndarray
 
 
-@dataclass(frozen=True)
+@dataclass(eq=False)
 class Terms:
-    """The torque-independent part of the plant's equations at (q, q̇, t).
+    """The torque-independent part of the plant's equations at (q, q̇, t) (made once per
+    physics step, hence a plain dataclass, not a frozen one: treat it as read-only).
 
     external: (n,) ``Σ J_iᵀ h_i`` [N m], the contacts' reaction torques (plus the joint
     friction ``f_c reg(q̇)`` when it is applied explicitly), so that the net joint torque
@@ -67,8 +68,8 @@ class Terms:
         return self.state.h + self.external
 
 
-_NO_LAMBDA = np.zeros(0)
-_NO_LAMBDA.flags.writeable = False
+_NO_ROWS = np.zeros(0)  # no constraint rows: no multipliers λ, no violations Φ (read-only, shared)
+_NO_ROWS.flags.writeable = False
 
 
 class Plant:
@@ -247,7 +248,7 @@ class Plant:
                     friction.append((fs.J[:3], lin))
         friction_t = tuple(friction)
         if not self.constraints:
-            return Terms(st, wrenches, external, None, None, None, np.zeros(0), friction_t)
+            return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction_t)
         A_rows, b_rows, phis, Ds = [], [], [], []
         wb = self.baumgarte_omega
         for rc in self.constraints:
@@ -282,7 +283,7 @@ class Plant:
         the system above solved (the same q̈ to round-off where both apply)."""
         if not terms.friction:
             if terms.A is None and not (self._joint_friction and self._friction_in_solve()):
-                return self.robot.forward_dynamics(terms.state, tau - terms.external), _NO_LAMBDA
+                return self.robot.forward_dynamics(terms.state, tau - terms.external), _NO_ROWS
             return self._solve_joints(terms, tau, terms.state.M)
         dt = self._dt
         qd = terms.state.qd
@@ -334,7 +335,7 @@ class Plant:
     def _solve(self, terms: "Terms", rhs: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``."""
         if terms.A is None:
-            return spd_solve(M, rhs, "plant M(q)"), _NO_LAMBDA
+            return spd_solve(M, rhs, "plant M(q)"), _NO_ROWS
         sol = spd_solve(M, np.column_stack((rhs, terms.A.T)), "plant M(q)")
         Minv_rhs, Minv_AT = sol[:, 0], sol[:, 1:]
         lam = spd_solve(terms.A @ Minv_AT, terms.b - terms.A @ Minv_rhs, "constraint matrix A M⁻¹ Aᵀ (constraint rows dependent or singular)")
