@@ -4,6 +4,7 @@ forward dynamics (ABA) equal to M⁻¹(τ − h); the Pinocchio behaviour the co
 
 from __future__ import annotations
 
+import pickle
 import re
 from pathlib import Path
 
@@ -156,3 +157,16 @@ def test_pinocchio_fills_both_triangles_of_M_as_the_version_floor_says():
     for A in (M, d.M):
         assert np.abs(np.tril(A, -1)).max() > 1e-3  # the lower triangle is filled, not left zero
         np.testing.assert_array_equal(A, A.T)
+
+
+@pytest.mark.parametrize("make", [panda, chiaverini_2link])
+def test_a_model_pickles_with_its_lazy_terms(make):
+    """Robots travel to worker processes (reproduce --jobs): the copy computes the same state."""
+    robot = make()
+    copy = pickle.loads(pickle.dumps(robot))
+    q, qd = _config(robot, 6)
+    frame = robot.frame_names[-1]
+    a, b = robot.state(q, qd, (frame,), dynamics=False), copy.state(q, qd, (frame,), dynamics=False)
+    for name in ("M", "h", "g"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    np.testing.assert_array_equal(a.frame(frame).J, b.frame(frame).J)

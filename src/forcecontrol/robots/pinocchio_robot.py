@@ -8,7 +8,6 @@ import os
 import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -126,7 +125,8 @@ class PinocchioRobot(RobotModel):
         self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
         self._zeros = np.zeros(self.nq)
         # the terms a state computes on first read (RobotState), from the state's own q, q̇
-        self._terms = MappingProxyType({"M": self._inertia_at, "h": self._bias_at, "g": self._gravity_at})
+        # (a plain dict, not a mapping proxy: a robot is pickled to worker processes)
+        self._terms = {"M": self._inertia_at, "h": self._bias_at, "g": self._gravity_at}
         lo, hi = np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit)
         joints = [model.names[i] for i in range(1, model.njoints)]
         for j, name_j in enumerate(joints):  # the URDF's text was checked; this is Pinocchio's reading
