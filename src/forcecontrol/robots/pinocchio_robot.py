@@ -108,6 +108,7 @@ class PinocchioRobot(RobotModel):
             self._damping = as_vector(joint_damping, self.nq, "joint_damping")
         if np.any(self._damping < 0):
             raise ConfigError(f"joint_damping: expected non-negative values, got {self._damping.tolist()}")
+        self._damped = bool(np.any(self._damping > 0))  # else F q̇ = 0 exactly: the ABA skips it
         if coulomb_friction is None:
             self._coulomb = np.array(model.friction, dtype=float).copy()
         else:
@@ -281,7 +282,9 @@ class PinocchioRobot(RobotModel):
         """q̈ = M⁻¹ (τ − h) [rad/s²] by Featherstone's articulated-body algorithm
         (Pinocchio's ``aba`` on τ − F q̇: O(n), neither M nor h formed)."""
         tau = np.asarray(tau, dtype=float)
-        return pin.aba(self.model, self.data, state.q, state.qd, tau - self._damping * state.qd)
+        if self._damped:
+            tau = tau - self._damping * state.qd
+        return pin.aba(self.model, self.data, state.q, state.qd, tau)
 
     def scaled_inertia(self, factor: float) -> "PinocchioRobot":
         f = positive(factor, "mass scale")
