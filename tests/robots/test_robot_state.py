@@ -99,6 +99,9 @@ def test_every_array_of_a_state_is_read_only(make, dynamics):
             a[...] = 0.0
     with pytest.raises(TypeError):
         st.frames[frame] = fs  # type: ignore[index]
+    for field in ("q", "qd", "M", "h", "g", "frames"):
+        with pytest.raises(AttributeError):
+            setattr(st, field, None)
 
 
 def test_a_state_without_a_term_or_its_function_is_refused():

@@ -74,7 +74,7 @@ class RobotState:
     numbers whenever it is read.
     """
 
-    __slots__ = ("q", "qd", "frames", "_M", "_h", "_g", "_terms")
+    __slots__ = ("_q", "_qd", "_frames", "_M", "_h", "_g", "_terms")
 
     def __init__(
         self,
@@ -86,9 +86,9 @@ class RobotState:
         frames: Mapping[str, FrameState] = _NO_FRAMES,
         terms: Mapping[str, TermFunction] | None = None,
     ) -> None:
-        self.q = q
-        self.qd = qd
-        self.frames = frames
+        self._q = q
+        self._qd = qd
+        self._frames = frames
         self._M, self._h, self._g = M, h, g
         self._terms = terms
         for name, value in (("M", M), ("h", h), ("g", g)):
@@ -115,14 +115,30 @@ class RobotState:
         if terms is None:  # every term given: nothing to check against
             return cls(q, qd, M, h, g, MappingProxyType(frames) if frames else _NO_FRAMES)
         st = cls.__new__(cls)  # the model's own terms: each missing one has its function (a step's hot path)
-        st.q, st.qd, st._M, st._h, st._g, st._terms = q, qd, M, h, g, terms
-        st.frames = MappingProxyType(frames) if frames else _NO_FRAMES
+        st._q, st._qd, st._M, st._h, st._g, st._terms = q, qd, M, h, g, terms
+        st._frames = MappingProxyType(frames) if frames else _NO_FRAMES
         return st
 
     def _compute(self, name: str) -> np.ndarray:
         value = cast(Mapping[str, TermFunction], self._terms)[name](self.q, self.qd)  # not None: __init__
         value.setflags(write=False)
         return value
+
+    # every field is a read-only property: a state is never changed after it is made
+    @property
+    def q(self) -> np.ndarray:
+        """(n,) joint positions q [rad]."""
+        return self._q
+
+    @property
+    def qd(self) -> np.ndarray:
+        """(n,) joint velocities q̇ [rad/s]."""
+        return self._qd
+
+    @property
+    def frames(self) -> Mapping[str, FrameState]:
+        """name → :class:`FrameState` of the frames requested (a read-only mapping)."""
+        return self._frames
 
     @property
     def M(self) -> np.ndarray:
