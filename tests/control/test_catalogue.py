@@ -93,7 +93,7 @@ def test_impedance_without_force_has_the_coupled_apparent_inertia_of_eq_40():
     obs = Observation(0.0, q, qd)
     tau = ctrl.step(0.0, obs, ref)
     h = np.array([3.0, -2.0, 0.0, 0.0, 0.0, 0.0])
-    qdd = np.linalg.solve(st.M, tau - st.h - st.frame("tip").J.T @ h)
+    qdd = np.linalg.solve(st.M, tau - st.tau_bias - st.frame("tip").J.T @ h)
     a_task = ctrl.task_acceleration(st.frame("tip"), ref, ctrl.K_P, ctrl.K_D)
     np.testing.assert_allclose(J @ qdd + st.frame("tip").Jdqd[:2], a_task - np.linalg.solve(Lam, h[:2]), atol=1e-9)
 

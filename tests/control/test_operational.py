@@ -76,7 +76,7 @@ def _forward_dynamics(robot, q, qd, tau):
     if robot is PUMA:
         return pin.aba(robot.model, robot.model.createData(), q, qd, tau - robot.joint_damping * qd)
     st_ = robot.state(q, qd)
-    return np.linalg.solve(st_.M, tau - st_.h)
+    return np.linalg.solve(st_.M, tau - st_.tau_bias)
 
 
 @pytest.mark.parametrize("case", CASES)

@@ -168,7 +168,7 @@ def test_nan_torque_from_the_model_is_a_safe_stop_naming_the_joints():
     class NaNGravity(PlanarArm):
         def state(self, q, qd, frames=()):
             st = super().state(q, qd, frames)
-            return st._replace(h=st.h * math.nan, g=st.g)
+            return st._replace(tau_bias=st.tau_bias * math.nan, g=st.g)
 
     arm = NaNGravity([0.5, 0.5], [1.0, 1.0], name="nan arm")
     ctrl = ResolvedAcceleration(arm, "tip", K_Pp=100.0, K_Dp=20.0)

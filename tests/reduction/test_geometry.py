@@ -104,7 +104,7 @@ def test_christoffel_symbols_give_the_planar_arm_coriolis_torques():
         q, v = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-3.0, 3.0, 2)
         st = arm.state(q, v)
         np.testing.assert_allclose(np.asarray(f_G(*q), float), st.M, rtol=1e-13, atol=1e-14)
-        np.testing.assert_allclose(np.asarray(f_c(*q, *v), float).ravel(), st.h, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(np.asarray(f_c(*q, *v), float).ravel(), st.tau_bias, rtol=1e-12, atol=1e-13)
 
 
 def test_constant_metric_has_no_christoffel_symbols():
@@ -186,7 +186,7 @@ def test_constrained_geodesics_match_lagrange_multiplier_dynamics_arm():
         st = arm.state(q, v, frames=("tip",))
         w = st.frames["tip"].J[0]
         K = np.block([[st.M, -w[:, None]], [w[None, :], np.zeros((1, 1))]])
-        rhs = np.concatenate([tau - st.h, [-st.frames["tip"].Jdqd[0]]])
+        rhs = np.concatenate([tau - st.tau_bias, [-st.frames["tip"].Jdqd[0]]])
         return np.concatenate([v, np.linalg.solve(K, rhs)[:2]])
 
     q0 = np.array([0.4, 1.2])

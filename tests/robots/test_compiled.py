@@ -25,7 +25,7 @@ def _arms():
 
 
 def _assert_states_equal(a, b, frames):
-    for name in ("q", "qd", "M", "h", "g"):
+    for name in ("q", "qd", "M", "tau_bias", "g"):
         x, y = getattr(a, name), getattr(b, name)
         assert x.shape == y.shape
         np.testing.assert_allclose(x, y, rtol=0, atol=TOL * max(1.0, float(np.abs(y).max())), err_msg=name)
@@ -51,7 +51,7 @@ def test_a_compiled_state_is_read_only_and_its_own():
     arm = PlanarArm([1.0, 1.0], [1.0, 1.0], compiled=True)
     q, qd = np.array([0.3, 0.4]), np.array([0.1, -0.2])
     st = arm.state(q, qd, ("tip", "link1"))
-    for a in (st.q, st.qd, st.M, st.h, st.g, *st.frame("tip"), *st.frame("link1")):
+    for a in (st.q, st.qd, st.M, st.tau_bias, st.g, *st.frame("tip"), *st.frame("link1")):
         with pytest.raises(ValueError, match="read-only"):
             a[...] = 0.0
     p = st.frame("tip").p.copy()

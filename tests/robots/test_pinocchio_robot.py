@@ -111,7 +111,7 @@ def test_scaled_inertia_models_a_mass_error(make):
     rotor = np.diag(arm.armature) if arm is not None else 0.0
     np.testing.assert_allclose(b.M - rotor, 1.2 * (a.M - rotor), rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(b.g, 1.2 * a.g, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(b.h - robot.joint_damping * qd, 1.2 * (a.h - robot.joint_damping * qd), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(b.tau_bias - robot.joint_damping * qd, 1.2 * (a.tau_bias - robot.joint_damping * qd), rtol=1e-10, atol=1e-12)
     with pytest.raises(ConfigError, match="mass scale"):
         robot.scaled_inertia(0.0)
 
@@ -126,5 +126,5 @@ def test_joint_coulomb_friction_comes_from_the_urdf_and_stays_out_of_h():
     robot = puma560()
     np.testing.assert_array_equal(robot.scaled_inertia(1.1).joint_coulomb_friction, robot.joint_coulomb_friction)
     q, qd = robot.q_home, np.full(6, 0.3)
-    without = puma560(coulomb_friction=0.0).state(q, qd).h
-    np.testing.assert_array_equal(robot.state(q, qd).h, without)
+    without = puma560(coulomb_friction=0.0).state(q, qd).tau_bias
+    np.testing.assert_array_equal(robot.state(q, qd).tau_bias, without)

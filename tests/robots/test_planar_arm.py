@@ -41,7 +41,7 @@ def test_planar_arm_equals_pinocchio(name):
         a = arm.state(q, qd, frames)
         b = pin_arm.state(q, qd, frames)
         np.testing.assert_allclose(a.M, b.M, atol=1e-9)
-        np.testing.assert_allclose(a.h, b.h, atol=1e-9)
+        np.testing.assert_allclose(a.tau_bias, b.tau_bias, atol=1e-9)
         np.testing.assert_allclose(a.g, b.g, atol=1e-9)
         for f in frames:
             fa, fb = a.frame(f), b.frame(f)
@@ -103,7 +103,7 @@ def test_coriolis_is_christoffel_form_of_mass_matrix():
         ]
     )
     expected = Mdot @ qd - 0.5 * dKdq
-    np.testing.assert_allclose(s.h - s.g - arm.joint_damping * qd, expected, atol=1e-7)
+    np.testing.assert_allclose(s.tau_bias - s.g - arm.joint_damping * qd, expected, atol=1e-7)
 
 
 @pytest.mark.parametrize("name", ARMS)

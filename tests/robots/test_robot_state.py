@@ -42,13 +42,13 @@ def test_lazy_and_eager_terms_equal_newton_euler(make):
         frames = (robot.frame_names[-1],)
         eager = robot.state(q, qd, frames)
         lazy = robot.state(q, qd, frames, dynamics=False)
-        assert eager.computed() == ("M", "h", "g") and lazy.computed() == ()
+        assert eager.computed() == ("M", "tau_bias", "g") and lazy.computed() == ()
         for st in (eager, lazy):
             scale = max(1.0, np.abs(M).max())
             np.testing.assert_allclose(st.M, M, rtol=0, atol=1e-12 * scale)
-            np.testing.assert_allclose(st.h, h, rtol=0, atol=1e-12 * max(1.0, np.abs(h).max()))
+            np.testing.assert_allclose(st.tau_bias, h, rtol=0, atol=1e-12 * max(1.0, np.abs(h).max()))
             np.testing.assert_allclose(st.g, g, rtol=0, atol=1e-12 * max(1.0, np.abs(g).max()))
-        assert lazy.computed() == ("M", "h", "g")
+        assert lazy.computed() == ("M", "tau_bias", "g")
         for a, b in zip(eager.frame(frames[0]), lazy.frame(frames[0])):
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-13)
 
@@ -73,10 +73,10 @@ def test_a_lazy_term_belongs_to_its_own_state_not_to_the_latest_call():
     q2, qd2 = _config(robot, 3)
     first = robot.state(q1, qd1, (TCP,), dynamics=False)
     second = robot.state(q2, qd2, (TCP,))
-    _ = second.M, second.h  # the scratch data now holds (q2, q̇2)
+    _ = second.M, second.tau_bias  # the scratch data now holds (q2, q̇2)
     M1, h1, g1 = _rnea_terms(robot, q1, qd1)
     np.testing.assert_allclose(first.M, M1, rtol=0, atol=1e-12 * np.abs(M1).max())
-    np.testing.assert_allclose(first.h, h1, rtol=0, atol=1e-12 * np.abs(h1).max())
+    np.testing.assert_allclose(first.tau_bias, h1, rtol=0, atol=1e-12 * np.abs(h1).max())
     np.testing.assert_allclose(first.g, g1, rtol=0, atol=1e-12 * np.abs(g1).max())
     assert not np.allclose(first.M, second.M)
     # and the caller's arrays changed afterwards do not move the state
@@ -94,12 +94,12 @@ def test_every_array_of_a_state_is_read_only(make, dynamics):
     frame = robot.frame_names[-1]
     st = robot.state(q, qd, (frame,), dynamics=dynamics)
     fs = st.frame(frame)
-    for a in (st.q, st.qd, st.M, st.h, st.g, fs.p, fs.R, fs.J, fs.Jdqd, fs.v):
+    for a in (st.q, st.qd, st.M, st.tau_bias, st.g, fs.p, fs.R, fs.J, fs.Jdqd, fs.v):
         with pytest.raises(ValueError, match="read-only"):
             a[...] = 0.0
     with pytest.raises(TypeError):
         st.frames[frame] = fs  # type: ignore[index]
-    for field in ("q", "qd", "M", "h", "g", "frames"):
+    for field in ("q", "qd", "M", "tau_bias", "g", "frames"):
         with pytest.raises(AttributeError):
             setattr(st, field, None)
 
@@ -108,8 +108,8 @@ def test_a_state_without_a_term_or_its_function_is_refused():
     z = np.zeros(2)
     with pytest.raises(TypeError, match="M is neither given nor computable"):
         RobotState(z, z, None, z, z)
-    st = RobotState(z, z, np.eye(2), z, z)._replace(h=np.ones(2))
-    np.testing.assert_array_equal(st.h, np.ones(2))
+    st = RobotState(z, z, np.eye(2), z, z)._replace(tau_bias=np.ones(2))
+    np.testing.assert_array_equal(st.tau_bias, np.ones(2))
 
 
 @pytest.mark.parametrize("make", [panda, puma560])
@@ -132,8 +132,8 @@ def test_viscous_joint_friction_enters_the_aba_and_h_alike():
     q, qd = np.array([0.3, -0.8]), np.array([1.5, -2.0])
     st = robot.state(q, qd)
     tau = np.array([1.0, -0.5])
-    np.testing.assert_allclose(robot.forward_dynamics(st, tau), np.linalg.solve(st.M, tau - st.h), rtol=0, atol=1e-12)
-    np.testing.assert_allclose(st.h - robot._bias_at(q, np.zeros(2)), [0.7 * 1.5, -0.3 * 2.0] + _coriolis(robot, q, qd),
+    np.testing.assert_allclose(robot.forward_dynamics(st, tau), np.linalg.solve(st.M, tau - st.tau_bias), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(st.tau_bias - robot._bias_at(q, np.zeros(2)), [0.7 * 1.5, -0.3 * 2.0] + _coriolis(robot, q, qd),
                                rtol=0, atol=1e-12)
 
 
@@ -170,6 +170,6 @@ def test_a_model_pickles_with_its_lazy_terms(make):
     q, qd = _config(robot, 6)
     frame = robot.frame_names[-1]
     a, b = robot.state(q, qd, (frame,), dynamics=False), copy.state(q, qd, (frame,), dynamics=False)
-    for name in ("M", "h", "g"):
+    for name in ("M", "tau_bias", "g"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     np.testing.assert_array_equal(a.frame(frame).J, b.frame(frame).J)

@@ -52,7 +52,7 @@ def test_mass_matrix_and_bias_match_pinocchio(make, jd):
         mm.set_state(q, qd)
         s = r.state(q, qd)
         np.testing.assert_allclose(mm.mass_matrix(), s.M, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(mm.bias(), s.h, rtol=0, atol=1e-11 * max(1.0, np.abs(s.h).max()))
+        np.testing.assert_allclose(mm.bias(), s.tau_bias, rtol=0, atol=1e-11 * max(1.0, np.abs(s.tau_bias).max()))
 
 
 def test_planar_arm_from_its_urdf_text():
@@ -67,7 +67,7 @@ def test_planar_arm_from_its_urdf_text():
         mm.set_state(q, qd)
         s = r.state(q, qd, [frame])
         np.testing.assert_allclose(mm.mass_matrix(), s.M, atol=1e-13)
-        np.testing.assert_allclose(mm.bias(), s.h, atol=1e-12)
+        np.testing.assert_allclose(mm.bias(), s.tau_bias, atol=1e-12)
         np.testing.assert_allclose(mm.tool_pose()[0], s.frames[frame].p, atol=1e-14)
 
 
@@ -174,7 +174,7 @@ def test_soft_contact_adds_the_mass_m_R(robot, d):
     s = robot.state(q, np.zeros(robot.nq), ["ee"])
     J = s.frames["ee"].J[:3]
     A_t = DOWN @ J @ np.linalg.solve(s.M, J.T) @ DOWN
-    mm.data.qfrc_applied[:] = s.h
+    mm.data.qfrc_applied[:] = s.tau_bias
     mm.set_state(q, np.zeros(robot.nq))
     delta_ddot = DOWN @ J @ mm.data.qacc
     m_R = mm.added_mass("table")

@@ -55,7 +55,7 @@ def test_constraint_multiplier_matches_closed_form():
     fs = st.frame("tip")
     A = fs.J[:1]
     Minv = np.linalg.inv(st.M)
-    lam = np.linalg.solve(A @ Minv @ A.T, (sdd - fs.Jdqd[:1]) - A @ Minv @ (tau - st.h))
+    lam = np.linalg.solve(A @ Minv @ A.T, (sdd - fs.Jdqd[:1]) - A @ Minv @ (tau - st.tau_bias))
     np.testing.assert_allclose(ev.lam, lam, rtol=1e-10)
     # the acceleration keeps the constraint: ẍ_tip = s̈
     np.testing.assert_allclose(fs.J[0] @ ev.qdd + fs.Jdqd[0], sdd, atol=1e-9)
@@ -111,7 +111,7 @@ def test_rk4_free_motion_matches_an_accurate_ode_solution():
 
     def f(_t, x):
         st = arm.state(x[:2], x[2:])
-        return np.concatenate([x[2:], np.linalg.solve(st.M, tau - st.h)])
+        return np.concatenate([x[2:], np.linalg.solve(st.M, tau - st.tau_bias)])
 
     sol = solve_ivp(f, (0, r.t[-1]), np.concatenate([q0, np.zeros(2)]), rtol=1e-11, atol=1e-12)
     np.testing.assert_allclose(r["q"][-1], sol.y[:2, -1], atol=1e-8)

@@ -26,7 +26,7 @@ def _reference_step(robot, contact, q, qd, tau, t=0.0):
     st = robot.state(q, qd, (contact.frame,))
     fs = st.frame(contact.frame)
     w = contact.wrench(fs, t)
-    qdd = np.linalg.solve(st.M, tau - st.h - fs.J.T @ w)
+    qdd = np.linalg.solve(st.M, tau - st.tau_bias - fs.J.T @ w)
     qd_new = qd + DT * qdd
     return qdd, q + DT * qd_new, qd_new, w
 

@@ -72,7 +72,7 @@ def test_several_contacts_on_several_links_balance_the_joint_torques():
     q, qd = r["q"][k], r["qd"][k]
     qdd = (r["qd"][k + 1] - r["qd"][k - 1]) / (2 * r.dt)
     st = robot.state(q, qd, ["elbow", "ee"])
-    balance = st.M @ qdd + st.h + st.frame("elbow").J.T @ h1 + st.frame("ee").J.T @ h2
+    balance = st.M @ qdd + st.tau_bias + st.frame("elbow").J.T @ h1 + st.frame("ee").J.T @ h2
     # the applied torque is held over [t_k, t_k+1): compare with the command logged at k
     np.testing.assert_allclose(r["tau_cmd"][k], balance, atol=2e-3)
 

@@ -121,7 +121,7 @@ def test_the_urdf_joint_friction_is_read_and_kept_out_of_h():
     assert robot.joint_coulomb_friction.tolist() == [0.5]
     st = robot.state(np.zeros(1), np.array([0.3]))
     assert st.M[0, 0] == pytest.approx(I_JOINT, rel=1e-12)
-    assert st.h[0] == pytest.approx(0.0, abs=1e-12), "no Coulomb term in the model's bias torques"
+    assert st.tau_bias[0] == pytest.approx(0.0, abs=1e-12), "no Coulomb term in the model's bias torques"
 
 
 @pytest.mark.parametrize("integrator", ["semi-implicit-euler", "rk4"])

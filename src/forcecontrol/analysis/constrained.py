@@ -31,7 +31,7 @@ def constraint_multiplier(state: RobotState, frame: str, D: np.ndarray, tau: np.
     Minv = np.linalg.inv(state.M)
     P = V @ Minv @ V.T
     Vdqd = np.atleast_2d(D) @ fs.Jdqd[:3]
-    return np.linalg.solve(P, V @ Minv @ (state.h - tau) - Vdqd - np.atleast_1d(phi_tt))
+    return np.linalg.solve(P, V @ Minv @ (state.tau_bias - tau) - Vdqd - np.atleast_1d(phi_tt))
 
 
 def planar_two_link_ik(l1: float, l2: float, x: float, y: float, elbow: int = 1) -> np.ndarray:
@@ -93,7 +93,7 @@ def design_plane_constraint_lqr(
     n = robot.nq
     st = robot.state(q0, np.zeros(n), [frame])
     D = n_axis[None, :]
-    tau0 = st.h - (D @ st.frame(frame).J[:3]).T @ np.array([lam0])
+    tau0 = st.tau_bias - (D @ st.frame(frame).J[:3]).T @ np.array([lam0])
 
     def f(x, u, d):
         plant = Plant(robot, constraints=[PlaneConstraint("c", frame, n_axis, motion=_Held(d))])

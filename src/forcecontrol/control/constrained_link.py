@@ -86,7 +86,7 @@ class DisturbanceFeedbackForceControl(Controller):
         if abs(J_n) < 1e-9:
             raise ConfigError("normal: the link cannot press along it here (nᵀ J = 0)")
         qdd = (s_dd - float(n @ fs.Jdqd[:3])) / J_n
-        return 1.0 / J_n, -(float(st.h[0]) + float(st.M[0, 0]) * qdd) / J_n
+        return 1.0 / J_n, -(float(st.tau_bias[0]) + float(st.M[0, 0]) * qdd) / J_n
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         n = self.normal

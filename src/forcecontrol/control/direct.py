@@ -273,7 +273,7 @@ class ForceRegulation(_ForceLoop):
             T_e = euler_rate_matrix(phi_e_set, self.orientation)
             phid_e = solve(T_e, fs.v[3:], "T(φ_e)")
             a[3:] = T_e @ (-self.K_Do @ phid_e + self.K_Po @ o_ce) + euler_rate_matrix_dot(phi_e_set, phid_e, self.orientation) @ phid_e  # eq. 69
-        return st.M @ self.resolve(st, fs, a[i]) + st.h + fs.J.T @ h  # eq. 41
+        return st.M @ self.resolve(st, fs, a[i]) + st.tau_bias + fs.J.T @ h  # eq. 41
 
 
 @register_controller
@@ -452,7 +452,7 @@ class ParallelForcePosition(_ForceLoop):
                 internals.update(R_c=self._Rc.ravel().copy(), w_c=self._wc.copy())
             a[3:] = wd_r + self.K_Do @ (w_r - fs.v[3:]) + self.K_Po @ quaternion_error_world(fs.R, R_r)  # eq. 22
         self.internals = internals
-        return st.M @ self.resolve(st, fs, a[i]) + st.h + fs.J.T @ h  # eq. 41
+        return st.M @ self.resolve(st, fs, a[i]) + st.tau_bias + fs.J.T @ h  # eq. 41
 
 
 __all__ = ["ForceRegulation", "ParallelForcePosition"]

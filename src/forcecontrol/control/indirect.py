@@ -171,7 +171,7 @@ class InnerLoopImpedance(TaskSpaceController):
         st = self.model.state(obs.q, obs.qd, self.frames)
         fs = st.frames[self.frame]
         a = self.task_acceleration(fs, c.reference(ref), self.K_P, self.K_D)
-        return st.M @ self.resolve(st, fs, a) + st.h + fs.J.T @ h
+        return st.M @ self.resolve(st, fs, a) + st.tau_bias + fs.J.T @ h
 
 
 @register_controller

@@ -42,7 +42,7 @@ class JointInverseDynamics(Controller):
         qd_d = np.zeros_like(q_d) if ref.qd_d is None else ref.qd_d
         qdd_d = np.zeros_like(q_d) if ref.qdd_d is None else ref.qdd_d
         alpha = qdd_d + self.K_D @ (qd_d - st.qd) + self.K_P @ (q_d - st.q)
-        return st.M @ alpha + st.h
+        return st.M @ alpha + st.tau_bias
 
 
 @register_controller
@@ -85,7 +85,7 @@ class ResolvedAcceleration(TaskSpaceController):
         st = self.model.state(obs.q, obs.qd, self.frames)
         fs = st.frames[self.frame]
         a = self.task_acceleration(fs, ref, self.K_P, self.K_D)
-        return st.M @ self.resolve(st, fs, a) + st.h
+        return st.M @ self.resolve(st, fs, a) + st.tau_bias
 
 
 @register_controller

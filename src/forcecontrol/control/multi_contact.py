@@ -429,7 +429,7 @@ class MultiContactForceControl(Controller):
             a_0 = J_tc_pinv @ r + (np.eye(n) - J_tc_pinv @ J_tc) @ a_q
         else:
             a_0 = a_q
-        bias = st.h  # b + g: Coriolis, centrifugal, joint friction and gravity
+        bias = st.tau_bias  # b + g: Coriolis, centrifugal, joint friction and gravity
         if self.projector == "dynamic":
             tau = J_c.T @ F_c + dyn.N0T @ (st.M @ a_0 + bias)  # eq. 6
         else:

@@ -379,7 +379,7 @@ def contact_space_dynamics(
     Lambda_c = 0.5 * (Lambda_c + Lambda_c.T)
     Jbar_c = X @ Lambda_c  # eq. 9
     N0T = np.eye(n) - J_c.T @ Jbar_c.T  # eq. 10
-    b = state.h - state.g
+    b = state.tau_bias - state.g
     mu_c = Jbar_c.T @ b - Lambda_c @ Jdqd_c  # eq. 11
     p_c = Jbar_c.T @ state.g  # eq. 12
     return ContactSpaceDynamics(J_c, np.asarray(Jdqd_c, dtype=float), Lambda_c, Jbar_c, N0T, mu_c, p_c)

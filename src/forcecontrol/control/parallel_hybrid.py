@@ -90,7 +90,7 @@ class _Decoupled(TaskSpaceController):
 
     def _torque(self, st, fs, u: np.ndarray) -> np.ndarray:
         """eq. 9 in joint torques: τ = Â J⁻¹ (M_d⁻¹ u − J̇q̇) + b̂ (J⁻¹ → J^# when redundant)."""
-        return st.M @ self.resolve(st, fs, self.M_d_inv @ u) + st.h
+        return st.M @ self.resolve(st, fs, self.M_d_inv @ u) + st.tau_bias
 
 
 @register_controller

@@ -142,7 +142,7 @@ class RobotModel(ABC):
         """q̈ = M⁻¹ (τ − h) for free motion [rad/s²], τ [N m] the net joint torque (applied
         torques and the contacts' −Σ J_iᵀ h_i). A model may compute it without M (the
         articulated-body algorithm); the value is the same to round-off."""
-        return spd_solve(state.M, np.asarray(tau, dtype=float) - state.h, "M(q)")
+        return spd_solve(state.M, np.asarray(tau, dtype=float) - state.tau_bias, "M(q)")
 
     def kinetic_energy(self, state: RobotState) -> float:
         """½ q̇ᵀ M q̇ [J]."""

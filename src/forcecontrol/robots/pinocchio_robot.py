@@ -127,7 +127,7 @@ class PinocchioRobot(RobotModel):
         self._zeros = np.zeros(self.nq)
         # the terms a state computes on first read (RobotState), from the state's own q, q̇
         # (a plain dict, not a mapping proxy: a robot is pickled to worker processes)
-        self._terms = {"M": self._inertia_at, "h": self._bias_at, "g": self._gravity_at}
+        self._terms = {"M": self._inertia_at, "tau_bias": self._bias_at, "g": self._gravity_at}
         lo, hi = np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit)
         joints = [model.names[i] for i in range(1, model.njoints)]
         for j, name_j in enumerate(joints):  # the URDF's text was checked; this is Pinocchio's reading

@@ -281,7 +281,7 @@ class PlanarArm(RobotModel):
                 Jdqd=Jdqd,
                 v=J @ qd,
             )
-        return RobotState.frozen(q=q.copy(), qd=qd.copy(), M=np.array(M), h=np.array(h), g=np.array(g), frames=out)
+        return RobotState.frozen(q=q.copy(), qd=qd.copy(), M=np.array(M), tau_bias=np.array(h), g=np.array(g), frames=out)
 
     def _compiled_state(self, q: np.ndarray, qd: np.ndarray, names: tuple[str, ...]) -> RobotState:
         """:meth:`state` by the compiled kernel (the same closed forms, the same values),

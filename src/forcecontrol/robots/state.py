@@ -3,7 +3,7 @@
 A :class:`RobotState` is made by :meth:`RobotModel.state` and passed around read-only:
 every array in it is non-writeable, so that no consumer can change what another one sees.
 
-The dynamic terms M, h and g are computed on demand: a model may leave any of them to be
+The dynamic terms M, tau_bias and g are computed on demand: a model may leave any of them to be
 computed on first read (from the state's own q and q̇, never from a model's scratch data
 that a later call could have overwritten), so that a consumer that needs only the frames
 (the plant on the articulated-body algorithm) or only g (PD plus gravity) does not pay for
@@ -56,32 +56,33 @@ _NO_FRAMES: Mapping[str, FrameState] = MappingProxyType({})
 class RobotState:
     """Joint-space dynamics at (q, q̇) and the requested frames.
 
-    The equation of motion is ``M(q) q̈ + h(q, q̇) = τ − Σ J_iᵀ h_i`` with h_i the wrench
-    the robot exerts on the environment at frame i (Siciliano & Villani 2000, eq. 6).
+    The equation of motion is ``M(q) q̈ + τ_bias(q, q̇) = τ − Σ J_iᵀ h_i`` with h_i the
+    wrench the robot exerts on the environment at frame i (Siciliano & Villani 2000, eq. 6,
+    whose ``C q̇ + F q̇ + g`` is τ_bias: named so that it is never taken for a wrench h).
 
     Attributes
     ----------
     q: (n,) joint positions [rad].
     qd: (n,) joint velocities [rad/s].
     M: (n, n) joint-space inertia matrix [kg m²], symmetric positive definite.
-    h: (n,) bias torques ``C(q, q̇) q̇ + F q̇ + g(q)`` [N m]: Coriolis, centrifugal, joint
-        viscous friction and gravity.
+    tau_bias: (n,) bias torques ``C(q, q̇) q̇ + F q̇ + g(q)`` [N m]: Coriolis, centrifugal,
+        joint viscous friction and gravity.
     g: (n,) gravity torques g(q) [N m].
     frames: name → :class:`FrameState`.
 
-    M, h and g are either given (a value) or left to a function of (q, q̇) called on the
+    M, tau_bias and g are either given (a value) or left to a function of (q, q̇) called on the
     first read, whose result is kept and made read-only: a state is a value, the same
     numbers whenever it is read.
     """
 
-    __slots__ = ("_q", "_qd", "_frames", "_M", "_h", "_g", "_terms")
+    __slots__ = ("_q", "_qd", "_frames", "_M", "_tau_bias", "_g", "_terms")
 
     def __init__(
         self,
         q: np.ndarray,
         qd: np.ndarray,
         M: np.ndarray | None = None,
-        h: np.ndarray | None = None,
+        tau_bias: np.ndarray | None = None,
         g: np.ndarray | None = None,
         frames: Mapping[str, FrameState] = _NO_FRAMES,
         terms: Mapping[str, TermFunction] | None = None,
@@ -89,9 +90,9 @@ class RobotState:
         self._q = q
         self._qd = qd
         self._frames = frames
-        self._M, self._h, self._g = M, h, g
+        self._M, self._tau_bias, self._g = M, tau_bias, g
         self._terms = terms
-        for name, value in (("M", M), ("h", h), ("g", g)):
+        for name, value in (("M", M), ("tau_bias", tau_bias), ("g", g)):
             if value is None and (terms is None or name not in terms):
                 raise TypeError(f"RobotState: {name} is neither given nor computable (no function for it in terms)")
 
@@ -101,7 +102,7 @@ class RobotState:
         q: np.ndarray,
         qd: np.ndarray,
         M: np.ndarray | None,
-        h: np.ndarray | None,
+        tau_bias: np.ndarray | None,
         g: np.ndarray | None,
         frames: dict[str, FrameState],
         terms: Mapping[str, TermFunction] | None = None,
@@ -109,13 +110,13 @@ class RobotState:
         """A RobotState whose arrays and frame mapping are read-only (arrays must not be
         shared with anything that writes them). A term given as None is computed on first
         read by ``terms[name](q, q̇)``."""
-        for a in (q, qd, M, h, g):
+        for a in (q, qd, M, tau_bias, g):
             if a is not None:
                 a.setflags(write=False)
         if terms is None:  # every term given: nothing to check against
-            return cls(q, qd, M, h, g, MappingProxyType(frames) if frames else _NO_FRAMES)
+            return cls(q, qd, M, tau_bias, g, MappingProxyType(frames) if frames else _NO_FRAMES)
         st = cls.__new__(cls)  # the model's own terms: each missing one has its function (a step's hot path)
-        st._q, st._qd, st._M, st._h, st._g, st._terms = q, qd, M, h, g, terms
+        st._q, st._qd, st._M, st._tau_bias, st._g, st._terms = q, qd, M, tau_bias, g, terms
         st._frames = MappingProxyType(frames) if frames else _NO_FRAMES
         return st
 
@@ -149,12 +150,12 @@ class RobotState:
         return M
 
     @property
-    def h(self) -> np.ndarray:
+    def tau_bias(self) -> np.ndarray:
         """(n,) bias torques ``C(q, q̇) q̇ + F q̇ + g(q)`` [N m]."""
-        h = self._h
-        if h is None:
-            h = self._h = self._compute("h")
-        return h
+        tau_bias = self._tau_bias
+        if tau_bias is None:
+            tau_bias = self._tau_bias = self._compute("tau_bias")
+        return tau_bias
 
     @property
     def g(self) -> np.ndarray:
@@ -165,12 +166,12 @@ class RobotState:
         return g
 
     def computed(self) -> tuple[str, ...]:
-        """Which of M, h, g hold a value now (the others are computed on first read)."""
-        return tuple(n for n, v in (("M", self._M), ("h", self._h), ("g", self._g)) if v is not None)
+        """Which of M, tau_bias, g hold a value now (the others are computed on first read)."""
+        return tuple(n for n, v in (("M", self._M), ("tau_bias", self._tau_bias), ("g", self._g)) if v is not None)
 
     def _replace(self, **changes) -> "RobotState":
-        """A copy with some fields replaced (q, qd, M, h, g, frames), as a named tuple's."""
-        fields: dict[str, Any] = dict(q=self.q, qd=self.qd, M=self._M, h=self._h, g=self._g, frames=self.frames)
+        """A copy with some fields replaced (q, qd, M, tau_bias, g, frames), as a named tuple's."""
+        fields: dict[str, Any] = dict(q=self.q, qd=self.qd, M=self._M, tau_bias=self._tau_bias, g=self._g, frames=self.frames)
         unknown = set(changes) - set(fields)
         if unknown:
             raise TypeError(f"RobotState._replace: unknown fields {sorted(unknown)}")

@@ -355,8 +355,8 @@ class MujocoModel:
         q, qd = r.q_home, np.linspace(0.3, -0.3, r.nq)
         self.set_state(q, qd)
         s = r.state(q, qd)
-        h = s.h - (r.joint_damping - self.model.dof_damping) * qd  # the joint damping MuJoCo was given
-        for name, mj, pin_value in (("M", self.mass_matrix(), s.M), ("h", self.bias(), h)):
+        h = s.tau_bias - (r.joint_damping - self.model.dof_damping) * qd  # the joint damping MuJoCo was given
+        for name, mj, pin_value in (("M", self.mass_matrix(), s.M), ("tau_bias", self.bias(), h)):
             err = float(np.abs(mj - pin_value).max())
             if not err <= 1e-9 * max(1.0, float(np.abs(pin_value).max())):
                 raise ModelError(
@@ -427,7 +427,7 @@ class MujocoModel:
 
     def bias(self) -> np.ndarray:
         """(n,) h = C(q, q̇) q̇ + g(q) + F q̇ [N m]: MuJoCo's qfrc_bias minus its passive joint
-        damping force, the same as PinocchioRobot's ``state(q, q̇).h``."""
+        damping force, the same as PinocchioRobot's ``state(q, q̇).tau_bias``."""
         return np.array(self.data.qfrc_bias) - np.array(self.data.qfrc_damper)
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:

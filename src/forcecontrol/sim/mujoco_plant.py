@@ -175,7 +175,7 @@ class MujocoPlant:
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
         self._forward(st.q, st.qd, self._tau)
         wrenches = np.zeros((len(self.contacts), 6))
-        bias = st.h.copy()
+        bias = st.tau_bias.copy()
         for i, c in enumerate(self.contacts):
             wrenches[i] = self.model.contact_wrench(c.name)
             bias += st.frames[c.frame].J.T @ wrenches[i]

@@ -65,7 +65,7 @@ class Terms:
     def bias(self) -> np.ndarray:
         """(n,) ``h + Σ J_iᵀ h_i`` [N m] (plus the explicit joint friction): the torque M q̈
         balances against τ; h is computed on this first read."""
-        return self.state.h + self.external
+        return self.state.tau_bias + self.external
 
 
 _NO_ROWS = np.zeros(0)  # no constraint rows: no multipliers λ, no violations Φ (read-only, shared)

@@ -315,7 +315,7 @@ class OhkamiTwoLinkLQR(Scenario):
         qd_start = np.linalg.solve(arm.frame_state(q_start, np.zeros(2), "tip").J[:2], [sd, 0.0])
         # the start's force: the actuators hold the rest torque of λ_start at the start pose
         st = arm.state(q_start, qd_start, ["tip"])
-        tau_start = st.h - st.frame("tip").J[:1].T @ np.array([self.lam_start])
+        tau_start = st.tau_bias - st.frame("tip").J[:1].T @ np.array([self.lam_start])
         ctrl = ConstrainedLQR(ohkami_2link(), "tip", q0=q0, tau0=design["tau0"], lam0=self.lam0, K=design["K"],
                               motion=motion if self.exosystem_feedforward else Hold())
         wall = PlaneConstraint("wall", "tip", [1.0, 0.0, 0.0], motion=motion)

@@ -269,7 +269,7 @@ class _ParkKhatibTask(Scenario):
         # the actuators hold the rest torque Γ = g + J_cᵀ f_0 (eq. 5 at rest) until the first
         # command has gone through the delay
         J_c, _ = contact_jacobian(g["spaces"], st)
-        tau0 = st.h + J_c.T @ np.full(3, f0)
+        tau0 = st.tau_bias + J_c.T @ np.full(3, f0)
 
         cls = ActiveObserver if self.loop == "aob" else StateFeedbackLoop
         loops = {c: cls(self.design(c)) for c in CONTACTS}
