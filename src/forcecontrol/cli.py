@@ -286,7 +286,9 @@ def reproduce_cmd(names: tuple[str, ...], out: str, jobs: int | None, plant: str
         return
 
     def done(k: int, n: int, run) -> None:
-        click.echo(f"[{k}/{n}] {run.scenario.name}: {summary_text(run.counts)}", err=True)
+        seconds = run.result.metadata.get("wall_time_s")
+        took = "" if seconds is None else f" ({seconds:.1f} s)"
+        click.echo(f"[{k}/{n}] {run.scenario.name}: {summary_text(run.counts)}{took}", err=True)
         if not as_json:
             _print_run(run)
 

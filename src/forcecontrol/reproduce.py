@@ -12,6 +12,7 @@ of ``names`` whatever order they finish in.
 from __future__ import annotations
 
 import os
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +25,9 @@ from .scenarios.base import Run, get_scenario, scenario_names
 def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
     from .report import write_run
 
+    start = time.perf_counter()
     run = get_scenario(name).run()
+    run.result.metadata["wall_time_s"] = round(time.perf_counter() - start, 3)  # the run and its companions
     return run, write_run(run, Path(directory))
 
 
