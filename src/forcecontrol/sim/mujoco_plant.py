@@ -43,14 +43,14 @@ laws other than LinearSpring and KelvinVoigt, moving surfaces, contact friction.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Sequence, cast
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from .._validation import as_vector
 from ..errors import ConfigError
 from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
-from .plant import INTEGRATORS, Plant, Terms
+from .plant import INTEGRATORS, Plant, PlantInterface, Terms
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..robots.pinocchio_robot import PinocchioRobot
@@ -282,21 +282,20 @@ class MujocoPlant:
         self.model._mj.mj_forward(self.model.model, d)
 
 
-def plant_for(plant: Plant, choice: str) -> Plant:
+def plant_for(plant: PlantInterface, choice: str) -> PlantInterface:
     """The plant ``sim.plant`` asks for: ``plant`` itself for "forcecontrol", its
-    :class:`MujocoPlant` for "mujoco"; ConfigError for another choice.
-
-    A MujocoPlant is not a subclass of Plant: it has the methods and attributes
-    ``simulate`` calls on ``SimulationSetup.plant`` (structurally the same interface), and is
-    typed as a Plant here for that field."""
+    :class:`MujocoPlant` for "mujoco" (built from a project :class:`Plant`); ConfigError for
+    another choice. Both have the interface ``simulate`` calls (:class:`PlantInterface`)."""
     if choice == "forcecontrol":
         return plant
     if choice == "mujoco":
-        return cast(Plant, MujocoPlant.from_plant(plant))
+        if not isinstance(plant, Plant):
+            raise ConfigError(f"sim.plant: mujoco is built from the project's Plant, got a {type(plant).__name__}")
+        return MujocoPlant.from_plant(plant)
     raise ConfigError(f"sim.plant: expected one of {list(PLANT_CHOICES)}, got {choice!r}")
 
 
-def plant_metadata(plant: Plant) -> dict:
+def plant_metadata(plant: PlantInterface) -> dict:
     """What the plant of a run is, for its Result: :meth:`MujocoPlant.metadata`, or
     ``{"name": "forcecontrol"}`` for the project's Plant."""
     if isinstance(plant, MujocoPlant):

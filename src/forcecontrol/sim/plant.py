@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Sequence
+from typing import Any, Protocol, Sequence
 
 import numpy as np
 
@@ -15,6 +15,51 @@ from .._validation import positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from ..robots.state import RobotState
+
+
+class PlantInterface(Protocol):
+    """What :func:`~forcecontrol.sim.simulate` asks of the true robot in its environment:
+    :class:`Plant` (the project's) and :class:`~forcecontrol.sim.mujoco_plant.MujocoPlant`
+    (MuJoCo) both have it. Each method is documented on :class:`Plant`."""
+
+    @property
+    def robot(self) -> RobotModel: ...
+
+    @property
+    def contacts(self) -> tuple[Contact, ...]: ...
+
+    @property
+    def constraints(self) -> tuple[RigidConstraint, ...]: ...
+
+    @property
+    def frames(self) -> tuple[str, ...]: ...
+
+    @property
+    def joint_friction(self) -> bool: ...
+
+    @joint_friction.setter
+    def joint_friction(self, on: bool) -> None: ...
+
+    def set_step(self, dt_physics: float, integrator: str = "semi-implicit-euler") -> None: ...
+
+    def reset(self) -> None: ...
+
+    def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> "Terms": ...
+
+    def solve(self, terms: "Terms", tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def constraint_wrenches(self, terms: "Terms", lam: np.ndarray) -> np.ndarray: ...
+
+    def step(self, integrator: str, q: Any, qd: Any, t: float, dt: float, tau: Any,
+             first: "Terms | None" = None) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]: ...
+
+    def joint_rate_bound(self, q: np.ndarray) -> float: ...
+
+    def joint_friction_metadata(self) -> dict: ...
+
+    def joint_limit_metadata(self, q_log: np.ndarray) -> dict: ...
 
 
 @dataclass(frozen=True)

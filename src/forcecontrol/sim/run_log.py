@@ -13,14 +13,14 @@ from .result import Column, Result
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..control.base import Controller
-    from .plant import Plant, Terms
+    from .plant import PlantInterface, Terms
 
 _JOINT_UNITS = {"q": "rad", "qd": "rad/s", "tau_cmd": "N m", "tau_applied": "N m"}
 _XYZ = ("x", "y", "z")
 _WRENCH = ("fx", "fy", "fz", "mx", "my", "mz")
 
 
-def logged_columns(plant: "Plant", n: int, log_frames: Sequence[str], force_sensors: int, accelerometers: int,
+def logged_columns(plant: "PlantInterface", n: int, log_frames: Sequence[str], force_sensors: int, accelerometers: int,
                    internals: Mapping[str, Any]) -> int:
     """The number of float columns a run logs: t, q, q̇, the two torques, the references,
     each logged frame's position and quaternion, each contact's and constraint's wrench
@@ -46,7 +46,7 @@ class RunLog:
     internals, zero-padded before a name first appears).
     """
 
-    def __init__(self, plant: "Plant", steps: int, dt: float, log_frames: Sequence[str],
+    def __init__(self, plant: "PlantInterface", steps: int, dt: float, log_frames: Sequence[str],
                  force_sensors: Sequence[str], accelerometers: Sequence[str]) -> None:
         n = plant.robot.nq
         self.plant = plant

@@ -13,7 +13,7 @@ from ..spatial import transport_wrench
 from .sensors import Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, ForceSensor, ForceSensorSpec
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .plant import Plant, Terms
+    from .plant import PlantInterface, Terms
 
 
 class SensorBank:
@@ -32,7 +32,7 @@ class SensorBank:
     seed: the run's seed (a whole number ≥ 0).
     """
 
-    def __init__(self, plant: "Plant", encoders: EncoderSpec, force_sensors: Sequence[ForceSensorSpec],
+    def __init__(self, plant: "PlantInterface", encoders: EncoderSpec, force_sensors: Sequence[ForceSensorSpec],
                  accelerometers: Sequence[AccelerometerSpec], dt: float, seed: int) -> None:
         self.force_specs = tuple(force_sensors)
         self.acc_specs = tuple(accelerometers)

@@ -15,7 +15,7 @@ from ..control.signals import Reference
 from ..environments.base import Contact, RigidConstraint
 from ..errors import ConfigError, SafetyStop, SimulationDiverged
 from .actuators import Actuators, ActuatorSpec
-from .plant import INTEGRATORS, Plant, Terms
+from .plant import INTEGRATORS, PlantInterface, Terms
 from .result import Result
 from .run_log import RunLog, logged_columns
 from .sensor_bank import SensorBank
@@ -65,7 +65,7 @@ class SimulationSetup:
     metadata: carried into the Result.
     """
 
-    plant: Plant
+    plant: PlantInterface
     controller: Controller
     reference: Callable[[float], Reference]
     q0: Sequence[float] | np.ndarray
@@ -87,7 +87,7 @@ class SimulationSetup:
     metadata: dict[str, Any] = field(default_factory=dict)
 
 
-def choose_integrator(plant: Plant) -> str:
+def choose_integrator(plant: PlantInterface) -> str:
     """The integrator ``"auto"`` stands for: RK4 for a robot in free motion (no contact, no
     rigid constraint, no joint friction), semi-implicit Euler otherwise.
 
@@ -110,7 +110,7 @@ def _velocity_substeps(speed: float, dt: float, integrator: str) -> int:
     return int(math.ceil(speed * dt / _OMEGA_DT[integrator] - 1e-9))
 
 
-def choose_substeps(plant: Plant, q0: np.ndarray, dt: float, integrator: str) -> int:
+def choose_substeps(plant: PlantInterface, q0: np.ndarray, dt: float, integrator: str) -> int:
     """Physics steps per control step so that ω_max · dt_phys ≤ target and every damping
     rate c/m · dt_phys ≤ 0.5: the contacts' modes and damping
     (:meth:`Plant.contact_frequency_bound`) and the joints' own damping, with the joint
@@ -134,7 +134,7 @@ class _SubstepSchedule:
     raised with ``"auto"`` at each control step so that no joint turns more than the
     integrator's ω·dt target in one physics step."""
 
-    def __init__(self, plant: Plant, q0: np.ndarray, dt: float, integrator: str, substeps: int | str) -> None:
+    def __init__(self, plant: PlantInterface, q0: np.ndarray, dt: float, integrator: str, substeps: int | str) -> None:
         self.auto = substeps == "auto"
         if self.auto:
             base = choose_substeps(plant, q0, dt, integrator)
@@ -229,7 +229,7 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     return log.result(stop, _metadata(setup, schedule, integrator), ctrl)
 
 
-def _accelerations(plant: Plant, terms: Terms, tau_applied: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _accelerations(plant: PlantInterface, terms: Terms, tau_applied: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """q̈ [rad/s²] at t_k under the torque being applied, and the constraint wrenches
     (m, 6) in W from the multipliers λ of that solve (for accelerometers and constraints)."""
     qdd, lam = plant.solve(terms, tau_applied)
@@ -315,7 +315,7 @@ def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
         raise SimulationDiverged(t, f"qd[{j}]", f"|q̇| = {abs(qd[j]):.3g} rad/s exceeds {vmax:g} rad/s")
 
 
-def _check_forces(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, fstop: float, plant: Plant) -> None:
+def _check_forces(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, fstop: float, plant: PlantInterface) -> None:
     """Every contact's and constraint's wrench finite and below ``fmax`` [N] (else the run
     diverged), then below the hard bound ``fstop`` [N] (else a safety stop)."""
     _check_finite(t, wrenches, cw, fmax, plant)
@@ -323,7 +323,7 @@ def _check_forces(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, f
         _check_force_stop(t, wrenches, cw, fstop, plant)
 
 
-def _check_force_stop(t: float, wrenches: np.ndarray, cw: np.ndarray, fstop: float, plant: Plant) -> None:
+def _check_force_stop(t: float, wrenches: np.ndarray, cw: np.ndarray, fstop: float, plant: PlantInterface) -> None:
     """A SafetyStop when a contact's force exceeds the plant's hard bound ``fstop`` [N]."""
     pairs: tuple[tuple[np.ndarray, Sequence[Contact | RigidConstraint]], ...] = (
         (wrenches, plant.contacts), (cw, plant.constraints))
@@ -335,7 +335,7 @@ def _check_force_stop(t: float, wrenches: np.ndarray, cw: np.ndarray, fstop: flo
                                     f"{fstop:g} N (sim.contact_force_stop)")
 
 
-def _check_finite(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, plant: Plant) -> None:
+def _check_finite(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, plant: PlantInterface) -> None:
     pairs: tuple[tuple[np.ndarray, Sequence[Contact | RigidConstraint]], ...] = (
         (wrenches, plant.contacts), (cw, plant.constraints))
     for arr, objs in pairs:
