@@ -234,6 +234,122 @@ def run_point(scenario_name: str, index: int, overrides: Mapping[str, Any]) -> S
     return row
 
 
+def sweep_path(scenario_name: str, points: Sequence[Mapping[str, Any]], *, backend: str = "local",
+               runner: Callable | None = None) -> tuple[bool, str]:
+    """Whether the sweep runs on the batched path (:mod:`forcecontrol.sim.batched`), and
+    ``"batched"`` or ``"scalar (reason)"``.
+
+    Batched: the local backend with the default runner, a scenario whose class has the
+    batched simulator (its ``batched_variant()`` hook), points that differ only in the
+    fields of :data:`~forcecontrol.sim.batched.VARIABLE_FIELDS`, and a first point the
+    batched simulator carries. Each point is checked again where it runs (a point that
+    leaves the batched model is run on the scalar path, and said so)."""
+    from .sim.batched import plan_batches
+
+    if backend != "local":
+        return False, f"scalar (--backend {backend} runs each point alone)"
+    if runner not in (None, run_point):
+        return False, "scalar (a runner of its own)"
+    if not points:
+        return False, "scalar (no points)"
+    try:
+        first = load_scenario(scenario_name, points[0])
+    except Exception as exc:  # noqa: BLE001 - the scalar path reports the point's error
+        return False, f"scalar (point 0: {type(exc).__name__}: {exc})"
+    if getattr(type(first), "batched_variant", None) is None:
+        return False, f"scalar ({type(first).name or type(first).__name__} has no batched simulator)"
+    try:
+        plan = plan_batches([first], [dict(p) for p in points])  # the varying fields; point 0 as a variant
+    except Exception as exc:  # noqa: BLE001 - the scalar path reports the point's error
+        return False, f"scalar (point 0: {type(exc).__name__}: {exc})"
+    if not plan.batched:
+        return False, f"scalar ({plan.reason})"
+    return True, "batched"
+
+
+def run_batched_points(scenario_name: str, items: Sequence[tuple[int, Mapping[str, Any]]]) -> tuple[list[SweepRow], list[dict]]:
+    """Run the points ``items`` ((index, overrides), in a worker) on the batched path: rows
+    as :func:`run_point` gives them, and a note (index, reason) for each point run on the
+    scalar path instead (a point the batch plan refuses, or one that leaves the batched
+    model: a rejected sensor sample, a safety stop, a joint stop, a divergence)."""
+    from .sim.batched import batch_claims, plan_batches, simulate_batched
+
+    rows: dict[int, SweepRow] = {}
+    notes: list[dict] = []
+    base = load_scenario(scenario_name)
+    built: list[tuple[int, dict, Any]] = []
+    for k, point in items:
+        try:
+            built.append((k, dict(point), apply_overrides(base, point)))
+        except Exception as exc:  # noqa: BLE001 - a point's failure is data
+            rows[k] = SweepRow(k, dict(point), error=f"{type(exc).__name__}: {exc}")
+
+    def scalar(pos: int, reason: str) -> None:
+        k, point, _ = built[pos]
+        rows[k] = run_point(scenario_name, k, point)
+        notes.append({"index": k, "reason": reason})
+
+    try:
+        plan = plan_batches([sc for _, _, sc in built], [p for _, p, _ in built])
+    except Exception as exc:  # noqa: BLE001 - a point the plan cannot build: the scalar path says why
+        plan = None
+        reason = f"{type(exc).__name__}: {exc}"
+    if plan is None or not plan.batched:
+        for pos in range(len(built)):
+            scalar(pos, reason if plan is None else str(plan.reason))
+        return [rows[k] for k in sorted(rows)], notes
+    for batch in plan.batches:
+        variants = [plan.variants[pos] for pos in batch]
+        try:
+            outcome = simulate_batched(variants)
+            kept = [i for i, r in enumerate(outcome.results) if r is not None]
+            results = [outcome.results[i] for i in kept]
+            claims, why = batch_claims([variants[i] for i in kept], results)  # type: ignore[misc]
+        except Exception as exc:  # noqa: BLE001 - the scalar path is the reference
+            for pos in batch:
+                scalar(pos, f"the batched run raised {type(exc).__name__}: {exc}")
+            continue
+        for i, res, cl in zip(kept, results, claims):
+            k, point, _ = built[batch[i]]
+            rows[k] = SweepRow(k, point, metrics=res.metrics(),  # type: ignore[union-attr]
+                               claims=[(c.name, c.status) for c in cl])
+        if why is not None:
+            notes.append({"index": built[batch[0]][0], "reason": why})
+        for i, (t, reason) in sorted(outcome.escaped.items()):
+            scalar(batch[i], f"left the batched model at t = {t:.6g} s: {reason}")
+    return [rows[k] for k in sorted(rows)], notes
+
+
+def _run_batched(scenario_name: str, points: list[dict], n: int, finish: Callable[[SweepRow], None],
+                 report: dict | None) -> None:
+    """The points on the batched path, in ``n`` interleaved shares (one process each when
+    n > 1), each row passed to ``finish``; the points run on the scalar path are listed in
+    ``report["scalar_points"]``."""
+    items = list(enumerate(points))
+    shares = [items[i::n] for i in range(n)] if n > 1 else [items]
+    shares = [sh for sh in shares if sh]
+    notes: list[dict] = []
+    if len(shares) == 1:
+        rows, notes = run_batched_points(scenario_name, shares[0])
+        for row in rows:
+            finish(row)
+    else:
+        pool = ProcessPoolExecutor(max_workers=len(shares))
+        try:
+            futures = [pool.submit(run_batched_points, scenario_name, sh) for sh in shares]
+            for fut in as_completed(futures):
+                rows, share_notes = fut.result()
+                notes += share_notes
+                for row in rows:
+                    finish(row)
+        except BaseException:
+            _stop(pool)
+            raise
+        pool.shutdown(wait=True)
+    if report is not None:
+        report["scalar_points"] = sorted(notes, key=lambda x: x["index"])
+
+
 def run_sweep(
     scenario_name: str,
     points: Sequence[Mapping[str, Any]],
@@ -243,6 +359,8 @@ def run_sweep(
     progress: Callable[[float], None] | None = None,
     on_row: Callable[[SweepRow], None] | None = None,
     runner: Callable[[str, int, Mapping[str, Any]], SweepRow] = run_point,
+    batched: bool = True,
+    report: dict | None = None,
 ) -> list[SweepRow]:
     """Run every point of ``points`` (override mappings) of the scenario ``scenario_name``.
 
@@ -251,8 +369,16 @@ def run_sweep(
     the number of points; progress: called with the fraction done in [0, 1]; on_row: called
     with each row as it completes (in the order of completion), e.g. to write it at once;
     runner: the function a worker calls, ``runner(scenario_name, index, overrides) -> SweepRow``
-    (a module-level function, for pickling; :func:`run_point` by default). Returns one row
-    per point, in point order.
+    (a module-level function, for pickling; :func:`run_point` by default); batched: run on
+    the batched simulator where :func:`sweep_path` says it applies (False: always the
+    scalar path); report: a dict given ``"path"`` (``"batched"`` or ``"scalar (reason)"``)
+    before anything runs and, on the batched path, ``"scalar_points"`` (the index and the
+    reason of each point run on the scalar path after all). Returns one row per point, in
+    point order.
+
+    The batched path splits the points in ``workers`` shares, one process each, each share
+    stepped in batches of structurally identical variants; its rows equal the scalar
+    path's (tests/test_sweep.py).
 
     A worker process that dies (killed, out of memory, a crash in native code) breaks the
     local pool, and ``concurrent.futures`` then fails every point not finished: those
@@ -268,6 +394,10 @@ def run_sweep(
     if not point_list:
         return []
     n = _workers(workers, len(point_list))
+    use_batched, path = sweep_path(scenario_name, point_list, backend=backend, runner=runner) if batched \
+        else (False, "scalar (batched=False)")
+    if report is not None:
+        report["path"] = path
     if backend == "dask":
         return _run_dask(scenario_name, point_list, n, progress, on_row, runner)
     rows: list[SweepRow | None] = [None] * len(point_list)
@@ -280,6 +410,10 @@ def run_sweep(
             on_row(row)
         if progress is not None:
             progress(state["done"] / len(point_list))
+
+    if use_batched:
+        _run_batched(scenario_name, point_list, n, finish, report)
+        return [r for r in rows if r is not None]
 
     broken: list[int] = []
     pool = ProcessPoolExecutor(max_workers=n)
@@ -496,9 +630,11 @@ __all__ = [
     "parse_grid",
     "parse_values",
     "rows_to_csv",
+    "run_batched_points",
     "run_point",
     "run_sweep",
     "stop_error",
+    "sweep_path",
     "table_metrics",
     "validate_points",
 ]

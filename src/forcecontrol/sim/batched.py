@@ -47,7 +47,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
-import scipy.linalg
 
 from ..claims import Claim
 from ..errors import ForceControlError
@@ -166,8 +165,9 @@ def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None)
          "on a planar model")
     model: PlanarArm = ctrl.model  # type: ignore[assignment]
     rows = tuple(ctrl.rows)
-    need(set(rows) <= {0, 1} and len(rows) == robot.nq and ctrl.damping == 0.0,
-         f"the task rows {list(rows)} are not the arm's translations, one per joint, undamped")
+    need(rows == (0, 1) and robot.nq == 2 and ctrl.damping == 0.0,
+         f"the task rows {list(rows)} of a {robot.nq}-joint arm are not x, y of a 2-link arm, undamped")
+    _Arm(robot, ctrl.frame)  # a 2-link arm with its tool on link 2
     need(contact.frame == ctrl.frame and tuple(setup.log_frames) == (ctrl.frame,),
          "the contact, the controller and the log are not at one frame")
     need(ctrl.safety.enabled, "the controller's safety layer is disabled")
@@ -193,38 +193,27 @@ def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None)
 
     sensor = ForceSensor(fspec, dt, np.random.default_rng(0))  # validates the spec; its noise and bias
     tau0 = np.zeros(robot.nq) if setup.tau0 is None else np.asarray(setup.tau0, dtype=float)
-    if act.tau_limits == "model":
-        act_limits = robot.tau_limits
-    elif act.tau_limits is None:
-        act_limits = np.full(robot.nq, np.inf)
-    else:
-        act_limits = np.broadcast_to(np.asarray(act.tau_limits, dtype=float), (robot.nq,))
+    act_limits = _limits(act.tau_limits, robot.nq, robot.tau_limits)
     s = ctrl.safety
     kin = lambda arm: (arm.lengths.tolist(), arm.com.tolist(), arm.joint_damping.tolist(),  # noqa: E731
                        arm.gravity.tolist(), arm._frames_list[ctrl.frame])
     need(kin(model) == kin(robot), "the controller's model differs from the plant's in more than its masses")
-    key = (
+    key = repr((
         kin(robot), robot.masses.tolist(), robot.inertias.tolist(), [x.tolist() for x in robot.q_limits],
         ctrl.frame, rows, q0.tolist(), tau0.tolist(), dt, steps, integrator, schedule.base, fspec.name,
         fspec.delay_samples, contact.name, np.asarray(act_limits).tolist(), s.effort_limits.tolist(),
         s.rate_limits.tolist(), s.hard_factor, s.sensor_range, s.force_limit, s.force_rate_limit, s.jump_floor,
         setup.velocity_limit, setup.force_limit, setup.contact_force_stop,
-    )
+    ))
     reference = _reference_arrays(plan, steps, dt, reference_cache)
     return Variant(
-        scenario=scenario, setup=setup, key=_hashable(key), substeps=schedule.base,
+        scenario=scenario, setup=setup, key=(key,), substeps=schedule.base,
         K_M_inv=np.array(ctrl.K_M_inv), K_D=np.array(ctrl.K_D), K_P=np.array(ctrl.K_P),
         model_masses=model.masses.copy(), model_inertias=model.inertias.copy(),
         contact_k=float(contact.law.k), contact_d=float(contact.law.d), normal=contact.normal.copy(),
         point=contact.point.copy(), noise=sensor.noise.copy(), bias=sensor.bias.copy(), seed=int(setup.seed),
         reference=reference, schedule=schedule, integrator=integrator,
     )
-
-
-def _hashable(x: Any) -> Any:
-    if isinstance(x, (list, tuple)):
-        return tuple(_hashable(v) for v in x)
-    return x
 
 
 def _profile_samples(profile: Any, steps: int, dt: float, cache: dict) -> np.ndarray:
@@ -339,83 +328,83 @@ class BatchOutcome:
     escaped: dict[int, tuple[float, str]]
 
 
-def _arm_kinematics(q: list[np.ndarray], qd: list[np.ndarray], L: list[float], com: list[float]):
-    """The planar closed forms over B: per link i, cos θ_i, sin θ_i, θ̇_i, and the joint
-    origins o and their q̈ = 0 accelerations a (lists of n + 1 arrays (B,))."""
-    n = len(L)
-    cs, ss, tds = [], [], []
-    ox, oy, ax, ay = [0.0], [0.0], [0.0], [0.0]
-    th: Any = 0.0
-    td: Any = 0.0
-    for i in range(n):
-        th = th + q[i]
-        td = td + qd[i]
-        c, s = np.cos(th), np.sin(th)
-        cs.append(c)
-        ss.append(s)
-        tds.append(td)
-        ox.append(ox[i] + L[i] * c)
-        oy.append(oy[i] + L[i] * s)
-        w2 = L[i] * td * td
-        ax.append(ax[i] - w2 * c)
-        ay.append(ay[i] - w2 * s)
-    return cs, ss, tds, ox, oy, ax, ay
+class _Arm:
+    """The 2-link closed forms of :mod:`forcecontrol.robots.planar` over B variants, operation
+    for operation as :meth:`PlanarArm.state <forcecontrol.robots.PlanarArm.state>` evaluates
+    them (the terms that vanish exactly, a zero gravity or joint damping, left out).
+
+    With θ_1 = q_1, θ_2 = q_1 + q_2, e_i = (cos θ_i, sin θ_i), the joint origins o_1 = 0,
+    o_2 = l_1 e_1, their accelerations at q̈ = 0 a_2 = −l_1 θ̇_1² e_1, and the tool at offset r
+    on link 2: p = o_2 + R(θ_2) r, J = [ẑ × (p − o_1), ẑ × (p − o_2)],
+    J̇q̇ = a_2 − θ̇_2² R(θ_2) r."""
+
+    def __init__(self, robot: "PlanarArm", frame: str) -> None:
+        link, (rx, ry) = robot._frames_list[frame]
+        if robot.nq != 2 or link != 1:
+            raise NotBatchable("the batched arm is a 2-link arm with its tool on link 2")
+        self.L1, self.L2 = robot._lengths
+        self.c1, self.c2 = robot._com
+        self.d1, self.d2 = robot._damping_list
+        self.gx, self.gy = robot._gx, robot._gy
+        self.rx, self.ry = rx, ry
+
+    def kinematics(self, q: np.ndarray, qd: np.ndarray) -> tuple:
+        """(c_1, s_1, c_2, s_2, θ̇_1, θ̇_2, o_2, a_2) of q, q̇ (2, B)."""
+        th2 = q[0] + q[1]
+        td1, td2 = qd[0], qd[0] + qd[1]
+        c1, s1, c2, s2 = np.cos(q[0]), np.sin(q[0]), np.cos(th2), np.sin(th2)
+        w2 = self.L1 * td1 * td1
+        return c1, s1, c2, s2, td1, td2, self.L1 * c1, self.L1 * s1, -(w2 * c1), -(w2 * s1)
+
+    def tool(self, kin: tuple, qd: np.ndarray) -> tuple:
+        """The tool's p (x, y), J's rows x, y, J̇q̇ (x, y) and v = J q̇ (x, y)."""
+        c1, s1, c2, s2, td1, td2, ox2, oy2, ax2, ay2 = kin
+        wx, wy = c2 * self.rx - s2 * self.ry, s2 * self.rx + c2 * self.ry
+        px, py = ox2 + wx, oy2 + wy
+        J = ((-py, oy2 - py), (px, px - ox2))
+        w2 = td2 * td2
+        vx = J[0][0] * qd[0] + J[0][1] * qd[1]
+        vy = J[1][0] * qd[0] + J[1][1] * qd[1]
+        return px, py, J, ax2 - w2 * wx, ay2 - w2 * wy, vx, vy
+
+    def dynamics(self, kin: tuple, qd: np.ndarray, m1: Any, m2: Any, I1: Any, I2: Any) -> tuple:
+        """(M_11, M_12, M_22, τ_bias,1, τ_bias,2) for link masses m [kg] and inertias I
+        [kg m²] (floats or (B,))."""
+        c1, s1, c2, s2, td1, td2, ox2, oy2, ax2, ay2 = kin
+        gx, gy = self.gx, self.gy
+        # link 1: centre of mass c_1 e_1, Jacobian column (−p_y, p_x)
+        px, py = self.c1 * c1, self.c1 * s1
+        w2 = self.c1 * td1 * td1
+        acx, acy = -(w2 * c1), -(w2 * s1)
+        if gx or gy:
+            acx, acy = acx - gx, acy - gy
+        jx, jy = -py, px
+        h1 = m1 * (jx * acx + jy * acy)
+        M11 = m1 * (jx * jx + jy * jy) + I1
+        # link 2: centre of mass o_2 + c_2 e_2, columns (−p_y, p_x) and (o_2y − p_y, p_x − o_2x)
+        px, py = ox2 + self.c2 * c2, oy2 + self.c2 * s2
+        w2 = self.c2 * td2 * td2
+        acx, acy = ax2 - w2 * c2, ay2 - w2 * s2
+        if gx or gy:
+            acx, acy = acx - gx, acy - gy
+        jx, jy = -py, px
+        kx, ky = oy2 - py, px - ox2
+        h1 = h1 + m2 * (jx * acx + jy * acy)
+        M11 = M11 + (m2 * (jx * jx + jy * jy) + I2)
+        M12 = m2 * (jx * kx + jy * ky) + I2
+        h2 = m2 * (kx * acx + ky * acy)
+        M22 = m2 * (kx * kx + ky * ky) + I2
+        if self.d1:
+            h1 = h1 + self.d1 * qd[0]
+        if self.d2:
+            h2 = h2 + self.d2 * qd[1]
+        return M11, M12, M22, h1, h2
 
 
-def _arm_dynamics(kin, qd, com, masses, inertias, damping, gx, gy):
-    """M (n × n lists of (B,)) and τ_bias (n of (B,)) of the planar closed forms;
-    ``masses``, ``inertias``: per link, a float or (B,)."""
-    cs, ss, tds, ox, oy, ax, ay = kin
-    n = len(com)
-    M: list[list[Any]] = [[0.0] * n for _ in range(n)]
-    h: list[Any] = [0.0] * n
-    for i in range(n):
-        px = ox[i] + com[i] * cs[i]
-        py = oy[i] + com[i] * ss[i]
-        w2 = com[i] * tds[i] * tds[i]
-        acx = ax[i] - w2 * cs[i] - gx
-        acy = ay[i] - w2 * ss[i] - gy
-        cols = [(oy[j] - py, px - ox[j]) for j in range(i + 1)]
-        mi, Ii = masses[i], inertias[i]
-        for j in range(i + 1):
-            jx, jy = cols[j]
-            h[j] = h[j] + mi * (jx * acx + jy * acy)
-            for k in range(j, i + 1):
-                kx, ky = cols[k]
-                M[j][k] = M[j][k] + (mi * (jx * kx + jy * ky) + Ii)
-    for j in range(n):
-        h[j] = h[j] + damping[j] * qd[j]
-        for k in range(j + 1, n):
-            M[k][j] = M[j][k]
-    return M, h
-
-
-def _tool(kin, link: int, r: tuple[float, float], qd: list[np.ndarray]):
-    """The tool frame's p (x, y), J's rows x, y (n each), J̇q̇ (x, y) and v (x, y) over B."""
-    cs, ss, tds, ox, oy, ax, ay = kin
-    rx, ry = r
-    c, s = cs[link], ss[link]
-    wx, wy = c * rx - s * ry, s * rx + c * ry
-    px, py = ox[link] + wx, oy[link] + wy
-    n = len(qd)
-    zero = np.zeros_like(px)
-    Jx = [oy[j] - py if j <= link else zero for j in range(n)]
-    Jy = [px - ox[j] if j <= link else zero for j in range(n)]
-    w2 = tds[link] * tds[link]
-    Jdx, Jdy = ax[link] - w2 * wx, ay[link] - w2 * wy
-    vx, vy = 0.0, 0.0
-    for j in range(n):
-        vx = vx + Jx[j] * qd[j]
-        vy = vy + Jy[j] * qd[j]
-    return c, s, px, py, Jx, Jy, Jdx, Jdy, vx, vy
-
-
-def _solve(A: list[list[Any]], b: list[Any]) -> list[Any]:
-    """x with A x = b for a (1 × 1) or (2 × 2) A of (B,) entries (Cramer's rule)."""
-    if len(b) == 1:
-        return [b[0] / A[0][0]]
-    det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
-    return [(b[0] * A[1][1] - A[0][1] * b[1]) / det, (A[0][0] * b[1] - A[1][0] * b[0]) / det]
+def _solve2(a11: Any, a12: Any, a21: Any, a22: Any, b1: Any, b2: Any) -> tuple:
+    """x with [[a11, a12], [a21, a22]] x = (b1, b2), entries (B,) (Cramer's rule)."""
+    det = a11 * a22 - a12 * a21
+    return (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
 
 
 class _Escapes:
@@ -426,224 +415,198 @@ class _Escapes:
         self.log: dict[int, tuple[float, str]] = {}
 
     def mark(self, mask: np.ndarray, t: float, reason: str) -> None:
+        if not mask.any():
+            return
         new = np.flatnonzero(mask & ~self.out)
         for i in new.tolist():
             self.log[i] = (t, reason)
         self.out |= mask
 
 
+def _limits(spec: Any, n: int, model_limits: np.ndarray) -> np.ndarray:
+    """The actuators' |τ| limits [N m] of an ActuatorSpec's ``tau_limits``."""
+    if spec == "model":
+        return np.asarray(model_limits, dtype=float).copy()
+    if spec is None:
+        return np.full(n, np.inf)
+    return np.broadcast_to(np.asarray(spec, dtype=float), (n,)).copy()
+
+
 def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], None] | None = None) -> BatchOutcome:
     """Run the variants (one structure: equal ``key``) together; each Result as
     :func:`~forcecontrol.sim.simulate` returns it for the variant's set-up (module
     docstring), or an escape where the batched model ends."""
+    from .simulate import _OMEGA_DT
+
     if not variants:
         return BatchOutcome([], {})
     if len({v.key for v in variants}) != 1:
         raise NotBatchable("simulate_batched: the variants are not of one structure")
-    v0 = variants[0]
-    setup0 = v0.setup
-    robot = setup0.plant.robot
-    ctrl0 = setup0.controller
-    n, B = robot.nq, len(variants)
-    rows = list(ctrl0.rows)
-    k_rows = len(rows)
+    setup0 = variants[0].setup
+    robot, ctrl0 = setup0.plant.robot, setup0.controller
+    arm = _Arm(robot, ctrl0.frame)
+    B = len(variants)
     dt = 1.0 / float(setup0.control_rate_hz)
     steps = int(round(float(setup0.duration) * float(setup0.control_rate_hz)))
-    sub = v0.substeps
+    sub = variants[0].substeps
     dt_phys = dt / sub
-    L, com = robot._lengths, robot._com
-    damping, gx, gy = robot._damping_list, robot._gx, robot._gy
-    link, r_tool = robot._frames_list[ctrl0.frame]
-    masses, inertias = robot._masses, robot._inertias
-    m_hat = [np.array([v.model_masses[i] for v in variants]) for i in range(n)]
-    I_hat = [np.array([v.model_inertias[i] for v in variants]) for i in range(n)]
-    col = lambda f: np.array([f(v) for v in variants])  # noqa: E731
+    m1, m2 = robot._masses
+    I1, I2 = robot._inertias
+
+    def col(f: Callable[[Variant], Any]) -> np.ndarray:
+        return np.array([f(v) for v in variants])
+
+    mh1, mh2, Ih1, Ih2 = (col(lambda v, i=i, a=a: getattr(v, a)[i]) for a, i in
+                          (("model_masses", 0), ("model_masses", 1), ("model_inertias", 0), ("model_inertias", 1)))
+    same_model = bool(np.all(mh1 == m1) and np.all(mh2 == m2) and np.all(Ih1 == I1) and np.all(Ih2 == I2))
     KMi, KD, KP = col(lambda v: v.K_M_inv), col(lambda v: v.K_D), col(lambda v: v.K_P)
     k_c, d_c = col(lambda v: v.contact_k), col(lambda v: v.contact_d)
     nrm, pnt = col(lambda v: v.normal), col(lambda v: v.point)
+    n0, n1, n2 = nrm[:, 0], nrm[:, 1], nrm[:, 2]
+    pz = 0.0 - pnt[:, 2]
     noise, bias = col(lambda v: v.noise), col(lambda v: v.bias)
     p_d, v_d, a_d = (np.stack([v.reference[j] for v in variants], axis=1) for j in range(3))  # (T, B, 3)
     # the force sensor's noise: six standard normals a control step from the sensor's own stream
-    Z = np.zeros((steps, B, 6))
-    for b, v in enumerate(variants):
-        if np.any(v.noise > 0):
-            seeds = np.random.SeedSequence(v.seed).spawn(2)
-            Z[:, b, :] = np.random.default_rng(seeds[1]).normal(0.0, 1.0, (steps, 6))
+    noisy = [b for b, v in enumerate(variants) if np.any(v.noise > 0)]
+    Z = np.zeros((steps, B, 6)) if noisy else None
+    for b in noisy:
+        v = variants[b]
+        Z[:, b, :] = np.random.default_rng(np.random.SeedSequence(v.seed).spawn(2)[1]).normal(0.0, 1.0, (steps, 6))
     delay = setup0.force_sensors[0].delay_samples
     safety = ctrl0.safety
-    L_eff, R_eff = safety.effort_limits, safety.rate_limits
-    invL = np.array(safety._invL)
-    invR = np.array(safety._invR)
-    H = np.array(safety._H)
+    L_eff, R_eff = safety.effort_limits[:, None], safety.rate_limits[:, None]
+    invL, invR, H = (np.array(x)[:, None] for x in (safety._invL, safety._invR, safety._H))
     rate_on = bool(safety._rate)
     fr2, mr2, fl2 = safety._fr2, safety._mr2, safety._fl2
-    act = setup0.actuators
-    if act.tau_limits == "model":
-        act_lim = robot.tau_limits
-    elif act.tau_limits is None:
-        act_lim = np.full(n, np.inf)
-    else:
-        act_lim = np.broadcast_to(np.asarray(act.tau_limits, dtype=float), (n,)).copy()
-    q_lo, q_hi = (np.asarray(x, dtype=float) for x in robot.q_limits)
+    act_lim = _limits(setup0.actuators.tau_limits, 2, robot.tau_limits)[:, None]
+    q_lo, q_hi = (np.asarray(x, dtype=float)[:, None] for x in robot.q_limits)
     vmax, fmax = float(setup0.velocity_limit), float(setup0.force_limit)
     fstop = math.inf if setup0.contact_force_stop is None else float(setup0.contact_force_stop)
-    auto = setup0.substeps == "auto"
-    from .simulate import _OMEGA_DT, _MAX_SUBSTEPS
+    speed_cap = (sub + 1e-9) * _OMEGA_DT["semi-implicit-euler"] / dt if setup0.substeps == "auto" else math.inf
 
-    omega_dt = _OMEGA_DT["semi-implicit-euler"]
-
-    q = [np.full(B, float(x)) for x in np.asarray(setup0.q0, dtype=float)]
-    qd = [np.zeros(B) for _ in range(n)]
-    tau0 = np.zeros(n) if setup0.tau0 is None else np.asarray(setup0.tau0, dtype=float)
-    applied = [np.full(B, float(x)) for x in tau0]
-    # the logs, (T, B, ·)
-    Q, QD = np.zeros((steps, B, n)), np.zeros((steps, B, n))
-    TC, TA = np.zeros((steps, B, n)), np.zeros((steps, B, n))
-    P, CS = np.zeros((steps, B, 2)), np.zeros((steps, B, 2))
-    FN, HM = np.zeros((steps, B)), np.zeros((steps, B, 6))
-    CE, CR = np.zeros((steps, B, n), dtype=bool), np.zeros((steps, B, n), dtype=bool)
-    R_hist = np.zeros((steps, B, 6))  # the sensor's raw readings in S, for its delay line
+    q = np.repeat(np.asarray(setup0.q0, dtype=float)[:, None], B, axis=1)  # (2, B)
+    qd = np.zeros((2, B))
+    tau0 = np.zeros(2) if setup0.tau0 is None else np.asarray(setup0.tau0, dtype=float)
+    applied = np.repeat(tau0[:, None], B, axis=1)
+    # the logs, (T, ·, B)
+    Q, QD, TC, TA = (np.zeros((steps, 2, B)) for _ in range(4))
+    P, CS = np.zeros((steps, 2, B)), np.zeros((steps, 2, B))
+    FN, HM = np.zeros((steps, B)), np.zeros((steps, 6, B))
+    CE, CR = np.zeros((steps, 2, B), dtype=bool), np.zeros((steps, 2, B), dtype=bool)
+    ring = [np.zeros((6, B))] * (delay + 1)  # the sensor's raw readings in S, for its delay line
     esc = _Escapes(B)
-    prev: list[np.ndarray] | None = None
-    good: np.ndarray | None = None  # the last good reading (B, 6) and its norm
+    prev: np.ndarray | None = None
+    good: np.ndarray | None = None  # the last good reading (6, B), and its norm
     good_n = np.zeros(B)
     t_prev = -math.inf
     report_every = max(1, steps // 100)
+    biasT, noiseT = bias.T.copy(), noise.T.copy()
     with np.errstate(all="ignore"):  # an escaped variant may run to non-finite values, unread
         for k in range(steps):
             t = k * dt
-            if auto:
-                speed = np.max(np.abs(np.stack(qd)), axis=0)
-                need = np.minimum(np.ceil(speed * dt / omega_dt - 1e-9), _MAX_SUBSTEPS)
-                esc.mark(need > sub, t, "a joint this fast raises the 'auto' substeps")
-            kin = _arm_kinematics(q, qd, L, com)
-            c, s, px, py, Jx, Jy, Jdx, Jdy, vx, vy = _tool(kin, link, r_tool, qd)
+            # 'auto' substeps rise for a joint turning more than ω·dt a physics step
+            esc.mark(np.max(np.abs(qd), axis=0) > speed_cap, t, "a joint this fast raises the 'auto' substeps")
+            kin = arm.kinematics(q, qd)
+            c2, s2 = kin[2], kin[3]
+            px, py, J, Jdx, Jdy, vx, vy = arm.tool(kin, qd)
             # the contact: δ = nᵀ(p − point), δ̇ = nᵀ ṗ; f_n = max(0, k δ + d δ̇) for δ > 0
-            delta = nrm[:, 0] * (px - pnt[:, 0]) + nrm[:, 1] * (py - pnt[:, 1]) + nrm[:, 2] * (0.0 - pnt[:, 2])
-            delta_dot = nrm[:, 0] * vx + nrm[:, 1] * vy + nrm[:, 2] * 0.0
-            f_n = np.where(delta > 0.0, np.maximum(k_c * delta + d_c * delta_dot, 0.0), 0.0)
-            bad_f = ~np.isfinite(f_n) | (np.abs(f_n) > fmax)
-            esc.mark(bad_f, t, "a contact force non-finite or beyond sim.force_limit")
-            esc.mark(np.abs(f_n) > fstop, t, "a contact force beyond sim.contact_force_stop")
-            hx, hy, hz = f_n * nrm[:, 0], f_n * nrm[:, 1], f_n * nrm[:, 2]
+            delta = n0 * (px - pnt[:, 0]) + n1 * (py - pnt[:, 1]) + n2 * pz
+            f_n = np.where(delta > 0.0, np.maximum(k_c * delta + d_c * (n0 * vx + n1 * vy), 0.0), 0.0)
+            esc.mark(~(np.abs(f_n) <= fmax), t, "a contact force non-finite or beyond sim.force_limit")
+            esc.mark(f_n > fstop, t, "a contact force beyond sim.contact_force_stop")
+            hx, hy, hz = f_n * n0, f_n * n1, f_n * n2
             # the force sensor: reading r = −Rᵀ h + bias + noise in S, delayed, back to h = −R r in W
-            r = np.empty((B, 6))
-            r[:, 0] = -(c * hx + s * hy) + bias[:, 0]
-            r[:, 1] = -(-s * hx + c * hy) + bias[:, 1]
-            r[:, 2] = -hz + bias[:, 2]
-            r[:, 3:] = -0.0 + bias[:, 3:]
-            r = r + Z[k] * noise
-            R_hist[k] = r
-            rd = R_hist[max(k - delay, 0)]
-            h = np.empty((B, 6))
-            h[:, 0] = -(c * rd[:, 0] - s * rd[:, 1])
-            h[:, 1] = -(s * rd[:, 0] + c * rd[:, 1])
-            h[:, 2] = -rd[:, 2]
-            h[:, 3] = -(c * rd[:, 3] - s * rd[:, 4])
-            h[:, 4] = -(s * rd[:, 3] + c * rd[:, 4])
-            h[:, 5] = -rd[:, 5]
+            r = np.empty((6, B))
+            r[0] = -(c2 * hx + s2 * hy)
+            r[1] = -(-s2 * hx + c2 * hy)
+            r[2] = -hz
+            r[3:] = -0.0
+            r += biasT
+            if Z is not None:
+                r += Z[k].T * noiseT
+            ring = ring[1:] + [r] if delay else [r]
+            rd = ring[0] if k >= delay else ring[delay - k]
+            h = np.empty((6, B))
+            h[0] = -(c2 * rd[0] - s2 * rd[1])
+            h[1] = -(s2 * rd[0] + c2 * rd[1])
+            h[2] = -rd[2]
+            h[3] = -(c2 * rd[3] - s2 * rd[4])
+            h[4] = -(s2 * rd[3] + c2 * rd[4])
+            h[5] = -rd[5]
             # the sensor guard (a rejected sample, or a force at the limit, leaves the batch)
-            f2 = h[:, 0] * h[:, 0] + h[:, 1] * h[:, 1] + h[:, 2] * h[:, 2]
-            m2 = h[:, 3] * h[:, 3] + h[:, 4] * h[:, 4] + h[:, 5] * h[:, 5]
-            ok = (f2 <= fr2) & (m2 <= mr2)
-            hn = np.sqrt(f2 + m2)
+            hh = h * h
+            f2 = hh[0] + hh[1] + hh[2]
+            m2s = hh[3] + hh[4] + hh[5]
+            ok = (f2 <= fr2) & (m2s <= mr2)
+            hn = np.sqrt(f2 + m2s)
             if good is not None:
                 allow = safety.jump_floor + safety.force_rate_limit * (t - t_prev)
-                d2 = np.sum((h - good) ** 2, axis=1)
-                ok &= (hn + good_n <= allow) | (d2 <= allow * allow)
+                near = hn + good_n <= allow
+                if not near.all():
+                    ok &= near | (np.sum((h - good) ** 2, axis=0) <= allow * allow)
             esc.mark(~ok, t, "the sensor guard rejects a force sample")
-            esc.mark(ok & (f2 >= fl2), t, "the measured force reaches the safety layer's force limit (safety stop)")
+            esc.mark(f2 >= fl2, t, "the measured force reaches the safety layer's force limit (safety stop)")
             good, good_n = h, hn
-            # the impedance law, eqs 42, 10, 41 on the task rows
-            pos, vel = (px, py), (vx, vy)
-            e = [p_d[k, :, r_] - pos[r_] for r_ in rows]
-            ed = [v_d[k, :, r_] - vel[r_] for r_ in rows]
-            drive = []
-            for i in range(k_rows):
-                kd = KD[:, i, 0] * ed[0]
-                kp = KP[:, i, 0] * e[0]
-                for j in range(1, k_rows):
-                    kd = kd + KD[:, i, j] * ed[j]
-                    kp = kp + KP[:, i, j] * e[j]
-                drive.append(kd + kp - h[:, rows[i]])
-            Jdqd = (Jdx, Jdy)
-            rhs = []
-            for i in range(k_rows):
-                y = KMi[:, i, 0] * drive[0]
-                for j in range(1, k_rows):
-                    y = y + KMi[:, i, j] * drive[j]
-                rhs.append((a_d[k, :, rows[i]] + y) - Jdqd[rows[i]])
-            Jrows = [(Jx, Jy)[r_] for r_ in rows]
-            alpha = _solve([[Jrows[i][j] for j in range(n)] for i in range(k_rows)], rhs)
-            M_hat, h_hat = _arm_dynamics(kin, qd, com, m_hat, I_hat, damping, gx, gy)
-            tau = []
-            for j in range(n):
-                Ma = M_hat[j][0] * alpha[0]
-                for i in range(1, n):
-                    Ma = Ma + M_hat[j][i] * alpha[i]
-                Jth = Jx[j] * h[:, 0] + Jy[j] * h[:, 1] + (h[:, 5] if j <= link else 0.0)
-                tau.append(Ma + h_hat[j] + Jth)
-            T = np.stack(tau, axis=1)  # (B, n)
-            # the safety layer's command limits
-            finite = np.all(np.isfinite(T), axis=1)
-            esc.mark(~finite, t, "a non-finite torque command")
-            esc.mark(np.any(np.abs(T) > H, axis=1), t, "a torque command beyond the hard limit (safety stop)")
-            clean = np.max(np.abs(T) * invL, axis=1) <= 1.0
+            # the impedance law on the rows x, y: a = p̈_d + K_M⁻¹ (K_D ė + K_P e − f) (eq. 42)
+            e0, e1 = p_d[k, :, 0] - px, p_d[k, :, 1] - py
+            ed0, ed1 = v_d[k, :, 0] - vx, v_d[k, :, 1] - vy
+            dr0 = (KD[:, 0, 0] * ed0 + KD[:, 0, 1] * ed1) + (KP[:, 0, 0] * e0 + KP[:, 0, 1] * e1) - h[0]
+            dr1 = (KD[:, 1, 0] * ed0 + KD[:, 1, 1] * ed1) + (KP[:, 1, 0] * e0 + KP[:, 1, 1] * e1) - h[1]
+            y0 = a_d[k, :, 0] + (KMi[:, 0, 0] * dr0 + KMi[:, 0, 1] * dr1)
+            y1 = a_d[k, :, 1] + (KMi[:, 1, 0] * dr0 + KMi[:, 1, 1] * dr1)
+            # α = J⁻¹ (a − J̇q̇) (eq. 10), τ = B̂ α + ĥ + Jᵀ h (eq. 41)
+            al0, al1 = _solve2(J[0][0], J[0][1], J[1][0], J[1][1], y0 - Jdx, y1 - Jdy)
+            dyn = arm.dynamics(kin, qd, m1, m2, I1, I2)
+            M11, M12, M22, hb1, hb2 = dyn if same_model else arm.dynamics(kin, qd, mh1, mh2, Ih1, Ih2)
+            T = np.empty((2, B))
+            T[0] = (M11 * al0 + M12 * al1) + hb1 + (J[0][0] * h[0] + J[1][0] * h[1] + h[5])
+            T[1] = (M12 * al0 + M22 * al1) + hb2 + (J[0][1] * h[0] + J[1][1] * h[1] + h[5])
+            # the safety layer's command limits: hard limit, effort clip, rate limit
+            esc.mark(~np.all(np.isfinite(T), axis=0), t, "a non-finite torque command")
+            esc.mark(np.any(np.abs(T) > H, axis=0), t, "a torque command beyond the hard limit (safety stop)")
+            clean = np.max(np.abs(T) * invL, axis=0) <= 1.0
             dtk = t - t_prev
             if rate_on and prev is not None:
-                P_prev = np.stack(prev, axis=1)
-                clean &= np.max(np.abs(T - P_prev) * invR, axis=1) <= dtk
-            if not np.all(clean):
+                clean &= np.max(np.abs(T - prev) * invR, axis=0) <= dtk
+            if not clean.all():
                 X = np.clip(T, -L_eff, L_eff)
                 ce = (T > L_eff) | (T < -L_eff)
                 cr = np.zeros_like(ce)
                 if prev is not None:
-                    P_prev = np.stack(prev, axis=1)
                     d = R_eff * dtk
-                    cr = (X > P_prev + d) | (X < P_prev - d)
-                    X = np.where(X > P_prev + d, P_prev + d, np.where(X < P_prev - d, P_prev - d, X))
-                T = np.where(clean[:, None], T, X)
-                CE[k] = ce & ~clean[:, None]
-                CR[k] = cr & ~clean[:, None]
-            t_prev = t
-            prev = [T[:, j] for j in range(n)]
+                    cr = (X > prev + d) | (X < prev - d)
+                    X = np.where(X > prev + d, prev + d, np.where(X < prev - d, prev - d, X))
+                T = np.where(clean, T, X)
+                CE[k], CR[k] = ce & ~clean, cr & ~clean
+            t_prev, prev = t, T
             # the log row, then the actuators and the physics
-            for j in range(n):
-                Q[k, :, j], QD[k, :, j], TA[k, :, j] = q[j], qd[j], applied[j]
-            TC[k] = T
-            P[k, :, 0], P[k, :, 1], CS[k, :, 0], CS[k, :, 1] = px, py, c, s
+            Q[k], QD[k], TA[k], TC[k] = q, qd, applied, T
+            P[k, 0], P[k, 1], CS[k, 0], CS[k, 1] = px, py, c2, s2
             FN[k], HM[k] = f_n, h
-            applied = [np.clip(T[:, j], -act_lim[j], act_lim[j]) for j in range(n)]
-            for jstep in range(sub):
-                if jstep > 0:
-                    kin = _arm_kinematics(q, qd, L, com)
-                    c, s, px, py, Jx, Jy, Jdx, Jdy, vx, vy = _tool(kin, link, r_tool, qd)
-                    delta = nrm[:, 0] * (px - pnt[:, 0]) + nrm[:, 1] * (py - pnt[:, 1]) + nrm[:, 2] * (0.0 - pnt[:, 2])
-                    delta_dot = nrm[:, 0] * vx + nrm[:, 1] * vy + nrm[:, 2] * 0.0
-                    f_n = np.where(delta > 0.0, np.maximum(k_c * delta + d_c * delta_dot, 0.0), 0.0)
-                    hx, hy = f_n * nrm[:, 0], f_n * nrm[:, 1]
-                M, hb = _arm_dynamics(kin, qd, com, masses, inertias, damping, gx, gy)
-                net = [(applied[j] - (Jx[j] * hx + Jy[j] * hy)) - hb[j] for j in range(n)]
-                qdd = _solve(M, net) if n <= 2 else None
-                assert qdd is not None  # n ≤ 2: the task rows are the arm's translations
-                qd = [qd[j] + dt_phys * qdd[j] for j in range(n)]
-                q = [q[j] + dt_phys * qd[j] for j in range(n)]
-                out_of_range = np.zeros(B, dtype=bool)
-                for j in range(n):
-                    out_of_range |= (q[j] < q_lo[j]) | (q[j] > q_hi[j])
-                esc.mark(out_of_range, t, "a joint reaches its stop")
-            qd_arr = np.stack(qd)
-            bad = ~np.all(np.isfinite(np.stack(q)), axis=0) | ~np.all(np.isfinite(qd_arr), axis=0) \
-                | np.any(np.abs(qd_arr) > vmax, axis=0)
-            esc.mark(bad, t + dt, "the state diverges")
+            applied = np.clip(T, -act_lim, act_lim)
+            for j in range(sub):
+                if j:
+                    kin = arm.kinematics(q, qd)
+                    px, py, J, Jdx, Jdy, vx, vy = arm.tool(kin, qd)
+                    delta = n0 * (px - pnt[:, 0]) + n1 * (py - pnt[:, 1]) + n2 * pz
+                    f_n = np.where(delta > 0.0, np.maximum(k_c * delta + d_c * (n0 * vx + n1 * vy), 0.0), 0.0)
+                    hx, hy = f_n * n0, f_n * n1
+                    dyn = arm.dynamics(kin, qd, m1, m2, I1, I2)
+                M11, M12, M22, hb1, hb2 = dyn
+                # q̈ = M⁻¹ (τ − Jᵀ h − τ_bias), then semi-implicit Euler
+                b1 = (applied[0] - (J[0][0] * hx + J[1][0] * hy)) - hb1
+                b2 = (applied[1] - (J[0][1] * hx + J[1][1] * hy)) - hb2
+                qdd0, qdd1 = _solve2(M11, M12, M12, M22, b1, b2)
+                qd = np.stack((qd[0] + dt_phys * qdd0, qd[1] + dt_phys * qdd1))
+                q = q + dt_phys * qd
+                esc.mark(np.any((q < q_lo) | (q > q_hi), axis=0), t, "a joint reaches its stop")
+            esc.mark(~(np.all(np.isfinite(q), axis=0) & np.all(np.abs(qd) <= vmax, axis=0)), t + dt,
+                     "the state diverges")
             if progress is not None and (k % report_every == 0 or k == steps - 1):
                 progress((k + 1) / steps)
     results: list[Result | None] = []
     for b, v in enumerate(variants):
-        if esc.out[b]:
-            results.append(None)
-            continue
-        results.append(_result(v, b, dt, steps, Q, QD, TC, TA, P, CS, FN, HM, CE, CR))
+        results.append(None if esc.out[b] else _result(v, b, dt, steps, Q, QD, TC, TA, P, CS, FN, HM, CE, CR))
     return BatchOutcome(results, esc.log)
 
 
@@ -681,20 +644,20 @@ def _result(v: Variant, b: int, dt: float, steps: int, Q, QD, TC, TA, P, CS, FN,
     frame = ctrl.frame
     contact = plant.contacts[0]
     p = np.zeros((steps, 3))
-    p[:, :2] = P[:, b]
+    p[:, :2] = P[:, :, b]
     h_true = np.zeros((steps, 6))
     h_true[:, :3] = FN[:, b, None] * v.normal[None, :]
     p_d, _, _, h_d = v.reference
     log = {
-        "q": np.ascontiguousarray(Q[:, b]), "qd": np.ascontiguousarray(QD[:, b]),
-        "tau_cmd": np.ascontiguousarray(TC[:, b]), "tau_applied": np.ascontiguousarray(TA[:, b]),
+        "q": np.ascontiguousarray(Q[:, :, b]), "qd": np.ascontiguousarray(QD[:, :, b]),
+        "tau_cmd": np.ascontiguousarray(TC[:, :, b]), "tau_applied": np.ascontiguousarray(TA[:, :, b]),
         "p_d": np.array(p_d), "h_d": np.array(h_d),
-        f"p_{frame}": p, f"quat_{frame}": _quat_planar(CS[:, b, 0], CS[:, b, 1]),
-        f"h_true_{contact.name}": h_true, f"h_meas_{setup.force_sensors[0].name}": np.ascontiguousarray(HM[:, b]),
+        f"p_{frame}": p, f"quat_{frame}": _quat_planar(CS[:, 0, b], CS[:, 1, b]),
+        f"h_true_{contact.name}": h_true, f"h_meas_{setup.force_sensors[0].name}": np.ascontiguousarray(HM[:, :, b]),
     }
     cols = _columns(log, n)
-    ce = np.cumsum(CE[:, b], axis=0).astype(float)
-    cr = np.cumsum(CR[:, b], axis=0).astype(float)
+    ce = np.cumsum(CE[:, :, b], axis=0).astype(float)
+    cr = np.cumsum(CR[:, :, b], axis=0).astype(float)
     labels = tuple(str(i) for i in range(n))
     cols["ctrl.safety.clipped_effort"] = Column(ce, "", labels)
     cols["ctrl.safety.clipped_rate"] = Column(cr, "", labels)
@@ -710,31 +673,48 @@ def _result(v: Variant, b: int, dt: float, steps: int, Q, QD, TC, TA, P, CS, FN,
 
 
 # -- the claims -----------------------------------------------------------------------------
+def expm_stack(A: np.ndarray) -> np.ndarray:
+    """exp(A) of a stack (B, m, m) of small matrices: the Taylor series to 24 terms of
+    A / 2ˢ with ‖A / 2ˢ‖₁ ≤ 1/2, squared s times (truncation below 1e-30 relative before
+    the squarings, which ``scipy.linalg.expm``'s Padé approximant matches to round-off;
+    tests/sim/test_batched.py)."""
+    norm = np.max(np.sum(np.abs(A), axis=-2), axis=-1)
+    s = np.maximum(0, np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5))).astype(int)
+    X = A / (2.0 ** s)[:, None, None]
+    m = A.shape[-1]
+    term = np.broadcast_to(np.eye(m), A.shape).copy()
+    total = term.copy()
+    for i in range(1, 25):
+        term = term @ X / i
+        total += term
+    for b in range(A.shape[0]):
+        for _ in range(int(s[b])):
+            total[b] = total[b] @ total[b]
+    return total
+
+
 def linear_responses(t: np.ndarray, K_M: np.ndarray, K_D: np.ndarray, K_P: np.ndarray, U: np.ndarray,
                      e0: np.ndarray) -> np.ndarray:
     """(B, T) outputs e of ``K_M ë + K_D ė + K_P e = u`` from (e0, 0), for B variants at
     once: ``control.forced_response``'s discretisation (the exact exponential of the system
-    with u linear between samples, ``scipy.linalg.expm`` of the augmented matrix) and its
-    recurrence ``x_{i+1} = A_d x_i + B_d0 u_i + B_d1 u_{i+1}``.
+    with u linear between samples: the exponential of the augmented matrix, here by
+    :func:`expm_stack`) and its recurrence ``x_{i+1} = A_d x_i + B_d0 u_i + B_d1 u_{i+1}``.
 
     t: (T,) equally spaced times [s]; K_M, K_D, K_P: (B,) scalars along n [kg, N s/m, N/m];
     U: (B, T) the input [N]; e0: (B,) the initial error [m]."""
     steps = t.shape[0]
     dt = (t[-1] - t[0]) / (steps - 1)
     Bn = U.shape[0]
-    Ad = np.zeros((Bn, 2, 2))
-    Bd0 = np.zeros((Bn, 2))
-    Bd1 = np.zeros((Bn, 2))
-    cache: dict[tuple, tuple] = {}
-    for b in range(Bn):
-        key = (float(K_M[b]), float(K_D[b]), float(K_P[b]))
-        if key not in cache:
-            A = np.array([[0.0, 1.0], [-key[2] / key[0], -key[1] / key[0]]])
-            Bm = np.array([[0.0], [1.0 / key[0]]])
-            M = np.block([[A * dt, Bm * dt, np.zeros((2, 1))], [np.zeros((1, 3)), np.identity(1)], [np.zeros((1, 4))]])
-            E = scipy.linalg.expm(M)
-            cache[key] = (E[:2, :2], E[:2, 2] - E[:2, 3], E[:2, 3])
-        Ad[b], Bd0[b], Bd1[b] = cache[key]
+    # [A dt, B dt, 0; 0, 0, I; 0, 0, 0] with A = [0, 1; −K_P/K_M, −K_D/K_M], B = [0; 1/K_M]
+    Maug = np.zeros((Bn, 4, 4))
+    Maug[:, 0, 1] = 1.0 * dt
+    Maug[:, 1, 0] = (-K_P / K_M) * dt
+    Maug[:, 1, 1] = (-K_D / K_M) * dt
+    Maug[:, 1, 2] = (1.0 / K_M) * dt
+    Maug[:, 2, 3] = 1.0
+    E = expm_stack(Maug)
+    Ad, Bd1 = E[:, :2, :2], E[:, :2, 3]
+    Bd0 = E[:, :2, 2] - Bd1
     x0 = np.array(e0, dtype=float)
     x1 = np.zeros(Bn)
     out = np.zeros((Bn, steps))
@@ -834,6 +814,7 @@ __all__ = [
     "VARIABLE_FIELDS",
     "Variant",
     "batch_claims",
+    "expm_stack",
     "impedance_claims",
     "is_variable",
     "linear_responses",
