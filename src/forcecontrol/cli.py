@@ -524,7 +524,8 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
         try:
             with _progress(f"{name} ({len(points)} points)") as progress:
                 rows = run_sweep(name, points, backend=backend, workers=workers, progress=progress,
-                                 on_row=None if writer is None else writer.add)
+                                 on_row=None if writer is None else writer.add,
+                                 report=summary if writer is None else writer.summary)
         except KeyboardInterrupt:
             if writer is None:
                 _fail(f"sweep {name}: interrupted; nothing was kept (give --out DIR to keep the finished rows)", 130)
@@ -553,6 +554,9 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
                 click.echo(f"  [ERROR] point {r.index}: {r.error}")
         held = sum(r.passed for r in rows)
         click.echo(f"{name}: {held}/{len(rows)} points with every claim holding")
+        click.echo(f"path: {summary.get('path', 'scalar')}")
+        for note in summary.get("scalar_points", []):
+            click.echo(f"  point {note['index']} on the scalar path: {note['reason']}")
         for key, path in summary["artifacts"].items():
             click.echo(f"{key}: {path}")
     sys.exit(0 if ok else EXIT_CLAIM_FAILED)
