@@ -72,11 +72,13 @@ def runs():
     return scenarios, plan, batched, scalar
 
 
-def test_variants_of_different_substeps_go_in_different_batches(runs):
+def test_variants_of_different_substeps_share_a_batch(runs):
+    """The stiffer surface of point 2 needs more physics steps; each variant takes its own
+    (and equals its scalar run: below)."""
     _, plan, _, scalar = runs
-    assert sorted(map(sorted, plan.batches)) == [[0, 1], [2]]
+    assert plan.batches == [[0, 1, 2]]
     substeps = {i: scalar[i].metadata["substeps"] for i in scalar}
-    assert substeps[0] == substeps[1] != substeps[2]
+    assert substeps[0] == substeps[1] < substeps[2]
 
 
 @pytest.mark.parametrize("index", range(len(POINTS)))

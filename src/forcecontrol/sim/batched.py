@@ -20,8 +20,11 @@ Result is the scalar :func:`~forcecontrol.sim.simulate` of the same scenario, st
   draws it: ``SeedSequence(seed).spawn(2)[1]`` for the force sensor, six standard normals a
   control step.
 
-The substeps are each variant's own (:func:`~forcecontrol.sim.simulate.choose_substeps`):
-variants that need different numbers go in different batches. What the batched model does
+The substeps are each variant's own (:func:`~forcecontrol.sim.simulate.choose_substeps`,
+from its surface's stiffness and damping): variants that need different numbers share a
+batch, each taking its own number of physics steps of its own length dt / n, the batch
+iterating to the largest n with the state of the variants already done held (masked), so
+that each still equals its scalar run (not the largest n for all, which would not). What the batched model does
 not carry — a sensor sample rejected by the guard, a safety stop, a joint reaching its stop,
 a joint so fast that ``"auto"`` substeps would rise, a divergence — ends the variant's batched
 run: :func:`simulate_batched` reports it (:attr:`BatchOutcome.escaped`, with the time and the
@@ -139,7 +142,6 @@ def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None)
     from ..environments.plane import PlaneContact
     from ..profiles import Hold
     from ..robots.planar import PlanarArm
-    from .actuators import ActuatorSpec
     from .plant import Plant
     from .sensors import EncoderSpec
     from .simulate import _check_run, _SubstepSchedule
@@ -148,7 +150,8 @@ def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None)
     if scenario.companions():
         raise NotBatchable("the scenario has companion runs")
     setup = prepared_setup(scenario)
-    plant, ctrl = setup.plant, setup.controller
+    plant = setup.plant
+    ctrl: Any = setup.controller
 
     def need(ok: bool, what: str) -> None:
         if not ok:
@@ -157,7 +160,7 @@ def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None)
     need(type(plant) is Plant and isinstance(plant.robot, PlanarArm), "the plant is not a closed-form planar arm")
     robot: PlanarArm = plant.robot  # type: ignore[assignment]
     need(len(plant.contacts) == 1 and not plant.constraints, "the plant has not exactly one contact and no constraint")
-    contact = plant.contacts[0]
+    contact: Any = plant.contacts[0]
     need(type(contact) is PlaneContact and type(contact.law) is KelvinVoigt and contact.friction is None
          and type(contact.motion) is Hold and contact.motion.value == 0.0,
          "the contact is not a fixed frictionless Kelvin–Voigt plane")
@@ -182,7 +185,7 @@ def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None)
          "the force sensor is not an unfiltered, unsaturated sensor at the contact")
     act = setup.actuators
     need(act.rate_limit is None and act.delay_samples == 0 and act.lag_time_constant == 0.0
-         and np.all(np.asarray(act.torque_scale, dtype=float) == 1.0),
+         and bool(np.all(np.asarray(act.torque_scale, dtype=float) == 1.0)),
          "the actuators have a rate limit, delay, lag or torque scale")
     need(setup.qd0 is None or not np.any(np.asarray(setup.qd0, dtype=float)), "the robot does not start at rest")
     integrator, dt, steps = _check_run(setup)
@@ -200,7 +203,7 @@ def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None)
     need(kin(model) == kin(robot), "the controller's model differs from the plant's in more than its masses")
     key = repr((
         kin(robot), robot.masses.tolist(), robot.inertias.tolist(), [x.tolist() for x in robot.q_limits],
-        ctrl.frame, rows, q0.tolist(), tau0.tolist(), dt, steps, integrator, schedule.base, fspec.name,
+        ctrl.frame, rows, q0.tolist(), tau0.tolist(), dt, steps, integrator, setup.substeps == "auto", fspec.name,
         fspec.delay_samples, contact.name, np.asarray(act_limits).tolist(), s.effort_limits.tolist(),
         s.rate_limits.tolist(), s.hard_factor, s.sensor_range, s.force_limit, s.force_rate_limit, s.jump_floor,
         setup.velocity_limit, setup.force_limit, setup.contact_force_stop,
@@ -276,8 +279,8 @@ def plan_batches(scenarios: Sequence[Any], points: Sequence[dict] | None = None)
 
     Every point's scenario must have the batched structure (its class's
     ``batched_variant()`` hook); the overridden paths that differ between points must be of
-    :data:`VARIABLE_FIELDS`; points whose derived structure still differs (the substeps a
-    stiffer surface needs) go in separate batches."""
+    :data:`VARIABLE_FIELDS`; points whose derived structure still differs go in separate
+    batches (the substeps a stiffer surface needs do not: :func:`simulate_batched`)."""
     if not scenarios:
         return BatchPlan(reason="no points")
     hook = getattr(type(scenarios[0]), "batched_variant", None)
@@ -443,12 +446,16 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
     if len({v.key for v in variants}) != 1:
         raise NotBatchable("simulate_batched: the variants are not of one structure")
     setup0 = variants[0].setup
-    robot, ctrl0 = setup0.plant.robot, setup0.controller
+    robot: Any = setup0.plant.robot
+    ctrl0: Any = setup0.controller
     arm = _Arm(robot, ctrl0.frame)
     B = len(variants)
     dt = 1.0 / float(setup0.control_rate_hz)
     steps = int(round(float(setup0.duration) * float(setup0.control_rate_hz)))
-    sub = variants[0].substeps
+    # each variant its own physics steps, as many as its scalar run takes (choose_substeps),
+    # of its own length: the batch iterates to the largest number, the others' state held
+    sub = np.array([v.substeps for v in variants])
+    most = int(sub.max())
     dt_phys = dt / sub
     m1, m2 = robot._masses
     I1, I2 = robot._inertias
@@ -456,8 +463,8 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
     def col(f: Callable[[Variant], Any]) -> np.ndarray:
         return np.array([f(v) for v in variants])
 
-    mh1, mh2, Ih1, Ih2 = (col(lambda v, i=i, a=a: getattr(v, a)[i]) for a, i in
-                          (("model_masses", 0), ("model_masses", 1), ("model_inertias", 0), ("model_inertias", 1)))
+    mh1, mh2 = col(lambda v: v.model_masses[0]), col(lambda v: v.model_masses[1])
+    Ih1, Ih2 = col(lambda v: v.model_inertias[0]), col(lambda v: v.model_inertias[1])
     same_model = bool(np.all(mh1 == m1) and np.all(mh2 == m2) and np.all(Ih1 == I1) and np.all(Ih2 == I2))
     KMi, KD, KP = col(lambda v: v.K_M_inv), col(lambda v: v.K_D), col(lambda v: v.K_P)
     k_c, d_c = col(lambda v: v.contact_k), col(lambda v: v.contact_d)
@@ -468,7 +475,7 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
     p_d, v_d, a_d = (np.stack([v.reference[j] for v in variants], axis=1) for j in range(3))  # (T, B, 3)
     # the force sensor's noise: six standard normals a control step from the sensor's own stream
     noisy = [b for b, v in enumerate(variants) if np.any(v.noise > 0)]
-    Z = np.zeros((steps, B, 6)) if noisy else None
+    Z = np.zeros((steps, B, 6) if noisy else (0, B, 6))
     for b in noisy:
         v = variants[b]
         Z[:, b, :] = np.random.default_rng(np.random.SeedSequence(v.seed).spawn(2)[1]).normal(0.0, 1.0, (steps, 6))
@@ -482,7 +489,8 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
     q_lo, q_hi = (np.asarray(x, dtype=float)[:, None] for x in robot.q_limits)
     vmax, fmax = float(setup0.velocity_limit), float(setup0.force_limit)
     fstop = math.inf if setup0.contact_force_stop is None else float(setup0.contact_force_stop)
-    speed_cap = (sub + 1e-9) * _OMEGA_DT["semi-implicit-euler"] / dt if setup0.substeps == "auto" else math.inf
+    speed_cap = (sub + 1e-9) * _OMEGA_DT["semi-implicit-euler"] / dt if setup0.substeps == "auto" \
+        else np.full(B, math.inf)
 
     q = np.repeat(np.asarray(setup0.q0, dtype=float)[:, None], B, axis=1)  # (2, B)
     qd = np.zeros((2, B))
@@ -522,7 +530,7 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
             r[2] = -hz
             r[3:] = -0.0
             r += biasT
-            if Z is not None:
+            if noisy:
                 r += Z[k].T * noiseT
             ring = ring[1:] + [r] if delay else [r]
             rd = ring[0] if k >= delay else ring[delay - k]
@@ -584,7 +592,7 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
             P[k, 0], P[k, 1], CS[k, 0], CS[k, 1] = px, py, c2, s2
             FN[k], HM[k] = f_n, h
             applied = np.clip(T, -act_lim, act_lim)
-            for j in range(sub):
+            for j in range(most):
                 if j:
                     kin = arm.kinematics(q, qd)
                     px, py, J, Jdx, Jdy, vx, vy = arm.tool(kin, qd)
@@ -597,8 +605,12 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
                 b1 = (applied[0] - (J[0][0] * hx + J[1][0] * hy)) - hb1
                 b2 = (applied[1] - (J[0][1] * hx + J[1][1] * hy)) - hb2
                 qdd0, qdd1 = _solve2(M11, M12, M12, M22, b1, b2)
-                qd = np.stack((qd[0] + dt_phys * qdd0, qd[1] + dt_phys * qdd1))
-                q = q + dt_phys * qd
+                qd_new = np.stack((qd[0] + dt_phys * qdd0, qd[1] + dt_phys * qdd1))
+                q_new = q + dt_phys * qd_new
+                if j >= sub.min():  # the variants whose physics steps are done hold their state
+                    active = j < sub
+                    qd_new, q_new = np.where(active, qd_new, qd), np.where(active, q_new, q)
+                q, qd = q_new, qd_new
                 esc.mark(np.any((q < q_lo) | (q > q_hi), axis=0), t, "a joint reaches its stop")
             esc.mark(~(np.all(np.isfinite(q), axis=0) & np.all(np.abs(qd) <= vmax, axis=0)), t + dt,
                      "the state diverges")
@@ -639,7 +651,8 @@ def _result(v: Variant, b: int, dt: float, steps: int, Q, QD, TC, TA, P, CS, FN,
     from .simulate import _metadata
 
     setup = v.setup
-    plant, ctrl = setup.plant, setup.controller
+    plant = setup.plant
+    ctrl: Any = setup.controller
     n = plant.robot.nq
     frame = ctrl.frame
     contact = plant.contacts[0]

@@ -1,0 +1,71 @@
+"""A sweep of demo-impedance-planar, claims included: the scalar path against the batched one.
+
+The batched path runs every point (``--points``, default 1000: K_Pp x surface stiffness x
+seed) as ``forcecontrol sweep`` runs it, in ``--workers`` processes. The scalar path runs a
+subset (``--scalar-subset`` points spread over the grid, one process, one after the other) and
+is EXTRAPOLATED to all the points: its time per point x points / workers (the pool of the
+scalar sweep divides the work evenly; its start-up is not counted, in its favour). The
+scalar rows of the subset are compared with the batched rows of the same points: claims
+equal, and the largest relative difference of a metric.
+
+    python benchmarks/bench_sweep.py [--points 1000] [--scalar-subset 8] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+
+from forcecontrol.sweep import run_point, run_sweep
+
+NAME = "demo-impedance-planar"
+
+
+def grid(points: int) -> list[dict]:
+    """``points`` overrides: K_Pp x surface.stiffness x seed, about evenly."""
+    seeds = 10 if points >= 100 else 1
+    side = max(1, int(round(math.sqrt(points / seeds))))
+    kp = np.linspace(500.0, 2000.0, side)
+    ks = np.linspace(5e3, 2e4, max(1, points // (seeds * side)))
+    out = [{"controller.K_Pp": float(a), "surface.stiffness": float(b), "seed": s} for a in kp for b in ks
+           for s in range(seeds)]
+    return out[:points]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--points", type=int, default=1000)
+    ap.add_argument("--scalar-subset", type=int, default=8)
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    args = ap.parse_args()
+    points = grid(args.points)
+    n = len(points)
+    report: dict = {}
+    t0 = time.perf_counter()
+    rows = run_sweep(NAME, points, workers=args.workers, report=report)
+    t_batched = time.perf_counter() - t0
+    subset = sorted({int(i) for i in np.linspace(0, n - 1, min(args.scalar_subset, n))})
+    t0 = time.perf_counter()
+    scalar = [run_point(NAME, i, points[i]) for i in subset]
+    t_scalar_point = (time.perf_counter() - t0) / len(subset)
+    t_scalar = t_scalar_point * n / args.workers
+    same_claims = all(rows[i].claims == s.claims and rows[i].error == s.error for i, s in zip(subset, scalar))
+    worst = max((abs(rows[i].metrics[k] - v) / max(abs(v), 1e-300) for i, s in zip(subset, scalar)
+                 for k, v in s.metrics.items() if isinstance(v, float) and v != 0.0), default=0.0)
+    print(f"{NAME}: {n} points, {args.workers} workers, claims and metrics included")
+    print(f"  path: {report['path']}; points re-run on the scalar path: {len(report.get('scalar_points', []))}")
+    print(f"  batched, all {n} points:               {t_batched:8.1f} s")
+    print(f"  scalar, {len(subset)} points measured: {t_scalar_point:6.2f} s a point on one core, "
+          f"extrapolated to {n} points on {args.workers} workers: {t_scalar:8.1f} s")
+    print(f"  speed-up: {t_scalar / t_batched:.1f}x")
+    print(f"  the subset's rows: claims {'equal' if same_claims else 'DIFFERENT'}, largest relative metric "
+          f"difference {worst:.2g}")
+    print(f"  points with every claim holding: {sum(r.passed for r in rows)}/{n}")
+
+
+if __name__ == "__main__":
+    main()
