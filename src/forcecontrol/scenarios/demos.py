@@ -380,14 +380,14 @@ class DemoImpedancePlanar(_ImpedanceContactTask):
     def robot(self) -> RobotModel:
         return chiaverini_2link()
 
-    def batched_variant(self, reference_cache: dict | None = None):
+    def batched_variant(self, cache: dict | None = None):
         """This demo as a variant of the batched simulator, whose variants (of
         :data:`~forcecontrol.sim.batched.VARIABLE_FIELDS`) step together
         (:func:`~forcecontrol.sim.batched.planar_impedance_variant`); raises
         :class:`~forcecontrol.sim.batched.NotBatchable` with the reason where it cannot."""
         from ..sim.batched import planar_impedance_variant
 
-        return planar_impedance_variant(self, reference_cache)
+        return planar_impedance_variant(self, cache)
 
 
 def demo_summary(scenario: _ImpedanceContactTask) -> str:

@@ -134,9 +134,27 @@ def prepared_setup(scenario: Any) -> "SimulationSetup":
     return setup
 
 
-def planar_impedance_variant(scenario: Any, reference_cache: dict | None = None) -> Variant:
+def planar_impedance_variant(scenario: Any, cache: dict | None = None) -> Variant:
     """``scenario`` (a demo-impedance-planar) as a :class:`Variant`; :class:`NotBatchable`
-    naming what the batched structure lacks."""
+    naming what the batched structure lacks.
+
+    ``cache`` (a dict kept across the calls of one batch plan) holds the sampled references
+    and the variants already made: a scenario that differs from one of them in its seed
+    alone shares its set-up's models (the seed and the metadata its own), not built again."""
+    if cache is not None:
+        twin_key = ("variant", repr(dataclasses.replace(scenario, seed=0).as_data()))
+        twin = cache.get(twin_key)
+        if twin is not None:
+            setup = dataclasses.replace(twin.setup, seed=scenario.seed, metadata=dict(twin.setup.metadata))
+            setup.metadata["scenario"] = scenario.as_data()
+            return dataclasses.replace(twin, scenario=scenario, setup=setup, seed=int(scenario.seed))
+        variant = _planar_impedance_variant(scenario, cache)
+        cache[twin_key] = variant
+        return variant
+    return _planar_impedance_variant(scenario, None)
+
+
+def _planar_impedance_variant(scenario: Any, reference_cache: dict | None) -> Variant:
     from ..control.impedance import ImpedanceControl
     from ..environments.normal_laws import KelvinVoigt
     from ..environments.plane import PlaneContact
@@ -616,6 +634,10 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
                      "the state diverges")
             if progress is not None and (k % report_every == 0 or k == steps - 1):
                 progress((k + 1) / steps)
+    # each variant's logs contiguous: (B, T, ·)
+    Q, QD, TC, TA, P, CS, HM, CE, CR = (np.ascontiguousarray(np.moveaxis(x, 2, 0))
+                                        for x in (Q, QD, TC, TA, P, CS, HM, CE, CR))
+    FN = np.ascontiguousarray(FN.T)
     results: list[Result | None] = []
     for b, v in enumerate(variants):
         results.append(None if esc.out[b] else _result(v, b, dt, steps, Q, QD, TC, TA, P, CS, FN, HM, CE, CR))
@@ -657,20 +679,19 @@ def _result(v: Variant, b: int, dt: float, steps: int, Q, QD, TC, TA, P, CS, FN,
     frame = ctrl.frame
     contact = plant.contacts[0]
     p = np.zeros((steps, 3))
-    p[:, :2] = P[:, :, b]
+    p[:, :2] = P[b]
     h_true = np.zeros((steps, 6))
-    h_true[:, :3] = FN[:, b, None] * v.normal[None, :]
+    h_true[:, :3] = FN[b][:, None] * v.normal[None, :]
     p_d, _, _, h_d = v.reference
     log = {
-        "q": np.ascontiguousarray(Q[:, :, b]), "qd": np.ascontiguousarray(QD[:, :, b]),
-        "tau_cmd": np.ascontiguousarray(TC[:, :, b]), "tau_applied": np.ascontiguousarray(TA[:, :, b]),
+        "q": Q[b], "qd": QD[b], "tau_cmd": TC[b], "tau_applied": TA[b],
         "p_d": np.array(p_d), "h_d": np.array(h_d),
-        f"p_{frame}": p, f"quat_{frame}": _quat_planar(CS[:, 0, b], CS[:, 1, b]),
-        f"h_true_{contact.name}": h_true, f"h_meas_{setup.force_sensors[0].name}": np.ascontiguousarray(HM[:, :, b]),
+        f"p_{frame}": p, f"quat_{frame}": _quat_planar(CS[b, :, 0], CS[b, :, 1]),
+        f"h_true_{contact.name}": h_true, f"h_meas_{setup.force_sensors[0].name}": HM[b],
     }
     cols = _columns(log, n)
-    ce = np.cumsum(CE[:, :, b], axis=0).astype(float)
-    cr = np.cumsum(CR[:, :, b], axis=0).astype(float)
+    ce = np.cumsum(CE[b], axis=0).astype(float)
+    cr = np.cumsum(CR[b], axis=0).astype(float)
     labels = tuple(str(i) for i in range(n))
     cols["ctrl.safety.clipped_effort"] = Column(ce, "", labels)
     cols["ctrl.safety.clipped_rate"] = Column(cr, "", labels)
