@@ -1,5 +1,7 @@
 """Sweeps: one scenario run at every point of a Cartesian grid of overrides, in separate
-processes (``concurrent.futures``) or on a Dask cluster.
+processes (``concurrent.futures``) or on a Dask cluster. Where the points are structurally
+identical variants of a scenario with a batched simulator (demo-impedance-planar), they are
+stepped together (:mod:`forcecontrol.sim.batched`, :func:`sweep_path`), with the same rows.
 
 A grid axis is a dotted field path with its values: ``PATH=a:b:n`` (n points from a to b,
 ``numpy.linspace``) or ``PATH=v1,v2,...``. Every point is validated before anything runs
@@ -303,16 +305,15 @@ def run_batched_points(scenario_name: str, items: Sequence[tuple[int, Mapping[st
         try:
             outcome = simulate_batched(variants)
             kept = [i for i, r in enumerate(outcome.results) if r is not None]
-            results = [outcome.results[i] for i in kept]
-            claims, why = batch_claims([variants[i] for i in kept], results)  # type: ignore[misc]
+            results = [r for r in outcome.results if r is not None]
+            claims, why = batch_claims([variants[i] for i in kept], results)
         except Exception as exc:  # noqa: BLE001 - the scalar path is the reference
             for pos in batch:
                 scalar(pos, f"the batched run raised {type(exc).__name__}: {exc}")
             continue
         for i, res, cl in zip(kept, results, claims):
             k, point, _ = built[batch[i]]
-            rows[k] = SweepRow(k, point, metrics=res.metrics(),  # type: ignore[union-attr]
-                               claims=[(c.name, c.status) for c in cl])
+            rows[k] = SweepRow(k, point, metrics=res.metrics(), claims=[(c.name, c.status) for c in cl])
         if why is not None:
             notes.append({"index": built[batch[0]][0], "reason": why})
         for i, (t, reason) in sorted(outcome.escaped.items()):

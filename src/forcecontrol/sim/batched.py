@@ -65,7 +65,8 @@ if TYPE_CHECKING:  # pragma: no cover
 #: frames, the task rows, durations, rates, integrator, substeps, delay) is structure.
 VARIABLE_FIELDS = ("seed", "desired_force_N", "approach_time_s", "surface", "controller", "ft_noise_std_N",
                    "ft_bias_N", "model_mass_scale")
-#: the most variants stepped in one array (memory: about 0.2 MB per variant of a 3 s run)
+#: the most variants stepped in one array (memory: about 2 MB per variant of a 3 s run at 1 kHz,
+#: its logs and its Result)
 MAX_BATCH = 512
 #: the agreement of the first variant's batched claims with the scenario's own claims():
 #: relative, on every number a claim reports (each already rounded to 4 digits)
