@@ -50,6 +50,7 @@ from .robots.task_rows import default_task_rows
 from .scenarios.base import Scenario, SimSettings
 from .scenarios.demos import desired_penetration
 from .scenarios.overrides import _coerce, apply_overrides, load_yaml
+from .sensing import FTProcessing, tool_from_model
 from .sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, SimulationSetup
 from .sim.result import Result
 from .spec import Spec
@@ -276,13 +277,23 @@ class ContactSection:
 class SensorSection:
     """The wrist force sensor: noise_std_N [N] (white, per axis), bias_N [N] (per force
     axis, in the sensor frame), delay_s [s] (rounded to whole control periods), cutoff_hz
-    [Hz] (first-order low-pass; None: none), range_N [N] (saturation; None: none)."""
+    [Hz] (first-order low-pass; None: none), range_N [N] (saturation; None: none).
+
+    Its tool and its software (docs/sensing.md): mount, the link the sensor is fixed to
+    (the Panda's flange ``panda_link8``; "": none), makes it feel the weight of the links
+    beyond, read from the robot model (the plant carries that mass), its reading still
+    expressed at the tool frame; tare_samples, the bias tared over this many first samples
+    in free space (0: no tare); compensate_tool, the tool's weight removed with the robot
+    model's mass and centre of mass (needs mount)."""
 
     noise_std_N: float = 0.0
     bias_N: float = 0.0
     delay_s: float = 0.0
     cutoff_hz: Any = None
     range_N: Any = None
+    mount: str = ""
+    tare_samples: int = 0
+    compensate_tool: bool = False
 
     def __post_init__(self) -> None:
         positive(self.noise_std_N, "sensor.noise_std_N", allow_zero=True)
@@ -294,6 +305,16 @@ class SensorSection:
             positive(self.cutoff_hz, "sensor.cutoff_hz")
         if self.range_N is not None:
             positive(self.range_N, "sensor.range_N")
+        if not isinstance(self.mount, str):
+            raise ConfigError(f"sensor.mount: expected the name of a link of the robot, or \"\", got {self.mount!r}")
+        n = self.tare_samples
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise ConfigError(f"sensor.tare_samples: expected a whole number of samples >= 0, got {n!r}")
+        if not isinstance(self.compensate_tool, bool):
+            raise ConfigError(f"sensor.compensate_tool: expected true or false, got {self.compensate_tool!r}")
+        if self.compensate_tool and not self.mount:
+            raise ConfigError("sensor.compensate_tool: expected a tool to compensate: set sensor.mount (the link the "
+                              "sensor is fixed to, e.g. panda_link8), got sensor.mount = \"\"")
 
 
 @dataclass(frozen=True)
@@ -491,11 +512,18 @@ class TaskScenario(Scenario):
             depth = desired_penetration(stiffness_gain, c.estimate, n, self.desired_force_N)
         inner = self._inner_controller(frame)
         rate = self.sim.control_rate_hz
-        sensor = ForceSensorSpec("ft", frame, noise_std=(self.sensor.noise_std_N,) * 3 + (0.0,) * 3,
-                                 bias=(self.sensor.bias_N,) * 3 + (0.0,) * 3,
-                                 delay_samples=int(round(self.sensor.delay_s * rate)), cutoff_hz=self.sensor.cutoff_hz,
-                                 saturation=None if self.sensor.range_N is None else
-                                 (float(self.sensor.range_N),) * 3 + (1e9,) * 3)
+        ss = self.sensor
+        tool = tool_from_model(robot, ss.mount, frame, "sensor.mount") if ss.mount else None
+        if ss.tare_samples and not ss.tare_samples < self.sim.duration * rate:
+            raise ConfigError(f"sensor.tare_samples: expected fewer samples than the run's "
+                              f"{self.sim.duration * rate:g} control steps, got {ss.tare_samples}")
+        processing = FTProcessing(tare_samples=ss.tare_samples, tool=tool if ss.compensate_tool else None) \
+            if ss.tare_samples or ss.compensate_tool else None
+        sensor = ForceSensorSpec("ft", frame, noise_std=(ss.noise_std_N,) * 3 + (0.0,) * 3,
+                                 bias=(ss.bias_N,) * 3 + (0.0,) * 3,
+                                 delay_samples=int(round(ss.delay_s * rate)), cutoff_hz=ss.cutoff_hz,
+                                 saturation=None if ss.range_N is None else
+                                 (float(ss.range_N),) * 3 + (1e9,) * 3, tool=tool, processing=processing)
         m = self.motion
         wrench = np.concatenate([self.desired_force_N * n, np.zeros(3)]) if kind in DIRECT else np.zeros(6)
         slide = np.asarray(m.slide_m, dtype=float)

@@ -29,6 +29,7 @@ from ..profiles import Quintic
 from ..robots import PinocchioRobot, chiaverini_2link, panda
 from ..robots.base import RobotModel
 from ..robots.task_rows import ROW_NAMES, default_task_rows
+from ..sensing import FTProcessing, ToolLoad, tool_from_model
 from ..sim import (
     ForceSensorSpec,
     Plant,
@@ -147,6 +148,15 @@ class _ImpedanceContactTask(Scenario):
     # None: the robot model's default rows, or the rows its joints move when it has fewer joints
     task_rows: Any = None
     model_mass_scale: float = 1.0  # the controller's model has every link inertia times this
+    # the link the force sensor is fixed to (the Panda's flange: "panda_link8"): it then feels the
+    # weight of the links beyond it (the hand, 0.73 kg), read from the robot model, which carries
+    # that mass; its reading is still expressed at `frame`. "": no tool weight felt (off by default)
+    ft_mount: str = ""
+    # the sensor's software in the loop (off by default): the bias tared over this many first
+    # samples, in free space (0: no tare) ...
+    ft_tare_samples: int = 0
+    # ... and the tool's weight removed, with its model from the robot model (needs ft_mount)
+    ft_compensate_tool: bool = False
 
     frame: str = ""
 
@@ -158,7 +168,7 @@ class _ImpedanceContactTask(Scenario):
     def field_description(self) -> tuple[str, list[str]]:
         """:func:`demo_summary` of this instance, and the fields it reads."""
         return demo_summary(self), ["urdf", "desired_force_N", "surface.normal", "surface.stiffness", "ft_delay_s",
-                                    "ft_bias_N"]
+                                    "ft_bias_N", "ft_mount", "ft_tare_samples", "ft_compensate_tool"]
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -169,6 +179,18 @@ class _ImpedanceContactTask(Scenario):
             raise ConfigError(f"ft_bias_N: expected a finite number, got {self.ft_bias_N!r}")
         positive(self.model_mass_scale, "model_mass_scale")
         self.delay_samples  # validates ft_delay_s
+        if not isinstance(self.ft_mount, str):
+            raise ConfigError(f"ft_mount: expected the name of a link of the robot, or \"\", got {self.ft_mount!r}")
+        n = self.ft_tare_samples
+        steps = self.sim.duration * self.sim.control_rate_hz
+        if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n < steps:
+            raise ConfigError(f"ft_tare_samples: expected a whole number of samples >= 0, fewer than the run's "
+                              f"{steps:g} control steps, got {n!r}")
+        if not isinstance(self.ft_compensate_tool, bool):
+            raise ConfigError(f"ft_compensate_tool: expected true or false, got {self.ft_compensate_tool!r}")
+        if self.ft_compensate_tool and not self.ft_mount:
+            raise ConfigError("ft_compensate_tool: expected a tool to compensate: set ft_mount (the link the sensor "
+                              "is fixed to, e.g. panda_link8), got ft_mount = \"\"")
         rows = self.task_rows
         if rows is not None and (
                 not isinstance(rows, (list, tuple)) or not rows or len(set(rows)) != len(rows)
@@ -243,6 +265,18 @@ class _ImpedanceContactTask(Scenario):
         p_target = x_s + depth * n
         return robot, q0, fs.p, fs.R, n, x_s, p_target, rows
 
+    def tool(self) -> ToolLoad | None:
+        """The tool the force sensor feels: the links beyond ``ft_mount``, mass and centre of
+        mass in ``frame`` from the robot model (:func:`~forcecontrol.sensing.tool_from_model`);
+        None without ``ft_mount``."""
+        return tool_from_model(self._geometry[0], self.ft_mount, self.frame, "ft_mount") if self.ft_mount else None
+
+    def processing(self) -> FTProcessing | None:
+        """The sensor's software in the loop (tare, tool compensation), or None when off."""
+        if not (self.ft_tare_samples or self.ft_compensate_tool):
+            return None
+        return FTProcessing(tare_samples=self.ft_tare_samples, tool=self.tool() if self.ft_compensate_tool else None)
+
     def geometry(self):
         """(robot, q0, p0, R0, n, x_s, p_target): the plant robot, its start, the tool's start
         pose, the surface normal and point, and the desired rest point."""
@@ -283,7 +317,8 @@ class _ImpedanceContactTask(Scenario):
             integrator=self.sim.integrator,
             substeps=self.sim.substeps,
             force_sensors=[ForceSensorSpec("ft", self.frame, noise_std=(self.ft_noise_std_N,) * 3 + (0.0,) * 3,
-                                           bias=(self.ft_bias_N,) * 3 + (0.0,) * 3, delay_samples=self.delay_samples)],
+                                           bias=(self.ft_bias_N,) * 3 + (0.0,) * 3, delay_samples=self.delay_samples,
+                                           tool=self.tool(), processing=self.processing())],
             seed=self.seed,
             log_frames=(self.frame,),
             metadata={"primary": {"contact": "surface", "normal": n.tolist(), "frame": self.frame, "t_step": 0.0,
@@ -385,8 +420,8 @@ def demo_summary(scenario: _ImpedanceContactTask) -> str:
     """What the demo ``scenario`` does, in one line, every number read from its fields: the
     robot (its label, or the URDF's file name), the desired force [N], the surface (a table,
     a wall or a surface by its normal) and its stiffness, the law, and the force sensor's
-    delay and bias when it has them. The registered summaries are this line at the
-    defaults."""
+    delay, bias, tool and software when it has them. The registered summaries are this line
+    at the defaults."""
     urdf = getattr(scenario, "urdf", "")
     robot = f"robot {Path(urdf).name}" if urdf else scenario.robot_label
     n = np.asarray(scenario.surface.normal, dtype=float)
@@ -396,6 +431,9 @@ def demo_summary(scenario: _ImpedanceContactTask) -> str:
             f"{where} under {scenario.law_label}")
     sensor = [f"{scenario.ft_delay_s * 1e3:g} ms delay"] if scenario.ft_delay_s else []
     sensor += [f"{scenario.ft_bias_N:g} N bias"] if scenario.ft_bias_N else []
+    sensor += [f"the weight of the links beyond {scenario.ft_mount} felt"] if scenario.ft_mount else []
+    sensor += [f"tared over {scenario.ft_tare_samples} samples"] if scenario.ft_tare_samples else []
+    sensor += ["the tool's weight compensated"] if scenario.ft_compensate_tool else []
     return line + (f"; force sensor with {', '.join(sensor)}" if sensor else "")
 
 

@@ -14,11 +14,17 @@ For a raw reading r (in S, the wrench on the sensor: :mod:`.tool`), each sample:
    S's origin): ``h = −blockdiag(R_WS, R_WS) c`` (:func:`~forcecontrol.sim.sensors.wrench_from_reading`);
 5. carried to the TCP at ``p_TCP = p_S + R_WS t_S``: ``μ_TCP = μ_S + (p_S − p_TCP) × f``
    (:func:`~forcecontrol.spatial.transport_wrench`).
+
+In the loop (:class:`FTProcessing`, run by a simulated sensor through :class:`InLoopFTPipeline`):
+the bias is tared over the first ``tare_samples`` readings, taken in free space (the robot at
+rest or moving slowly toward the contact), as the mean of ``r_k − r_tool(R_WS,k)``; the
+controller is given a zero wrench over those samples, then the chain above.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -85,11 +91,19 @@ class FTPipeline:
 
     def tare(self, readings: Sequence[np.ndarray], R_WS: np.ndarray) -> np.ndarray:
         """Set and return the bias from readings (K, 6) taken at rest, out of contact, in
-        one pose R_WS: their mean less the tool's load there."""
+        one pose R_WS (3, 3): their mean less the tool's load there; or, R_WS (K, 3, 3) one
+        pose per reading, the mean of ``r_k − r_tool(R_WS,k)``."""
         r = np.asarray(readings, dtype=float)
         if r.ndim != 2 or r.shape[1] != 6 or r.shape[0] < 1 or not np.all(np.isfinite(r)):
             raise ConfigError(f"readings: expected (K, 6) finite readings, K >= 1, got shape {r.shape}")
-        self.bias = r.mean(axis=0) - self.tool.reading(R_WS, self.g_W)
+        R = np.asarray(R_WS, dtype=float)
+        if R.ndim == 3:
+            if R.shape[0] != r.shape[0]:
+                raise ConfigError(f"R_WS: expected one orientation per reading ({r.shape[0]}), got {R.shape[0]}")
+            tool = np.mean([self.tool.reading(Rk, self.g_W) for Rk in R], axis=0)
+        else:
+            tool = self.tool.reading(R, self.g_W)
+        self.bias = r.mean(axis=0) - tool
         return self.bias.copy()
 
     def compensated(self, reading_S: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
@@ -105,4 +119,78 @@ class FTPipeline:
         return transport_wrench(h_S_origin, -(R @ self.tcp_S))
 
 
-__all__ = ["FTPipeline", "deadband", "lowpass_phase_lag_deg"]
+@dataclass(frozen=True)
+class FTProcessing:
+    """The settings of a sensor's software run in the loop (:class:`InLoopFTPipeline`).
+
+    tare_samples: the bias is tared over this many first readings, in free space (0: no
+        tare, the bias taken as zero); the controller sees a zero wrench over them.
+    tool: the tool's load compensated (its model: given, or identified beforehand with
+        :func:`~forcecontrol.sensing.payload.identify_payload`); None: no compensation (a
+        tare then absorbs the tool's weight at the tare's orientation only).
+    cutoff_hz: the chain's low-pass cutoff [Hz]; None for none.
+    deadband_N, deadband_Nm: deadband widths (≥ 0) [N], [N m].
+    tcp_S: (3,) the point the wrench is carried to, in S [m] (default S's origin).
+    """
+
+    tare_samples: int = 0
+    tool: ToolLoad | None = None
+    cutoff_hz: float | None = None
+    deadband_N: float = 0.0
+    deadband_Nm: float = 0.0
+    tcp_S: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        n = self.tare_samples
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+            raise ConfigError(f"tare_samples: expected a whole number of samples >= 0, got {n!r}")
+        if self.tool is not None and not isinstance(self.tool, ToolLoad):
+            raise ConfigError(f"tool: expected a ToolLoad or None, got {type(self.tool).__name__}")
+        object.__setattr__(self, "tcp_S", tuple(float(x) for x in as_vector(self.tcp_S, 3, "tcp_S")))
+
+
+class InLoopFTPipeline:
+    """An :class:`FTPipeline` run sample by sample on a sensor's readings: the tare over the
+    first ``settings.tare_samples`` (a zero wrench out meanwhile), then the chain.
+
+    settings: the :class:`FTProcessing`; dt: sample period [s]; g_W: (3,) gravity in W
+    [m/s²]; field: the settings' name in error messages.
+    """
+
+    def __init__(self, settings: FTProcessing, dt: float, g_W: Sequence[float] | np.ndarray,
+                 field: str = "processing") -> None:
+        if not isinstance(settings, FTProcessing):
+            raise ConfigError(f"{field}: expected an FTProcessing, got {type(settings).__name__}")
+        self.settings = settings
+        s = settings
+        try:
+            self.pipeline = FTPipeline(dt, tool=s.tool, cutoff_hz=s.cutoff_hz, deadband_N=s.deadband_N,
+                                       deadband_Nm=s.deadband_Nm, tcp_S=s.tcp_S, g_W=tuple(np.asarray(g_W, dtype=float)))
+        except ConfigError as exc:
+            raise ConfigError(f"{field}.{exc}") from None
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the tare and the filter's state."""
+        self.pipeline.reset()
+        self.pipeline.bias = np.zeros(6)
+        self._readings: list[np.ndarray] = []
+        self._orientations: list[np.ndarray] = []
+
+    @property
+    def bias(self) -> np.ndarray:
+        """(6,) the bias in use, in S [N, N m] (zero until the tare is done)."""
+        return self.pipeline.bias.copy()
+
+    def __call__(self, reading_S: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
+        """(6,) h at the TCP, in W [N, N m] (zero while taring)."""
+        if len(self._readings) < self.settings.tare_samples:
+            self._readings.append(np.array(reading_S, dtype=float))
+            self._orientations.append(np.array(R_WS, dtype=float))
+            if len(self._readings) == self.settings.tare_samples:
+                self.pipeline.tare(self._readings, np.array(self._orientations))
+            return np.zeros(6)
+        return self.pipeline(reading_S, R_WS)
+
+
+__all__ = ["FTPipeline", "FTProcessing", "InLoopFTPipeline", "deadband", "lowpass_phase_lag_deg"]

@@ -41,7 +41,8 @@ class SensorBank:
             raise ConfigError("sensors: sensor names must be unique")
         seeds = np.random.SeedSequence(seed).spawn(1 + len(self.force_specs) + len(self.acc_specs))
         self.encoders = Encoders(encoders, np.random.default_rng(seeds[0]))
-        self.force_sensors = [ForceSensor(s, dt, np.random.default_rng(seeds[1 + i])) for i, s in enumerate(self.force_specs)]
+        self.force_sensors = [ForceSensor(s, dt, np.random.default_rng(seeds[1 + i]), plant.robot.gravity)
+                              for i, s in enumerate(self.force_specs)]
         first_acc = 1 + len(self.force_specs)
         self.accelerometers = [Accelerometer(s, dt, np.random.default_rng(seeds[first_acc + i]))
                                for i, s in enumerate(self.acc_specs)]

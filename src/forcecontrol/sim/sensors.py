@@ -10,13 +10,17 @@ is made.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from .._validation import as_vector, positive
 from ..errors import ConfigError
 from .signal import DelayLine, LowPass
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..sensing.pipeline import FTProcessing
+    from ..sensing.tool import ToolLoad
 
 
 def reading_from_wrench(h_W: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
@@ -70,6 +74,14 @@ class ForceSensorSpec:
     cutoff_hz: first-order low-pass cutoff [Hz]; None for none.
     saturation: (6,) range ± in S [N, N m], applied to the raw reading before the filter
         and the delay; None for none.
+    tool: the tool the sensor carries (:class:`~forcecontrol.sensing.tool.ToolLoad`: mass,
+        centre of mass in S), whose weight it feels; None for none. It must be mass the
+        plant already carries beyond the sensor (read it from the robot model with
+        :func:`~forcecontrol.sensing.tool.tool_from_model`), never an extra body.
+    processing: the sensor's software run on each reading
+        (:class:`~forcecontrol.sensing.pipeline.FTProcessing`: tare, tool gravity
+        compensation, low-pass, deadband, the wrench carried to the TCP); None: the raw
+        reading is reported.
     """
 
     name: str
@@ -80,6 +92,8 @@ class ForceSensorSpec:
     delay_samples: int = 0
     cutoff_hz: float | None = None
     saturation: float | Sequence[float] | None = None
+    tool: "ToolLoad | None" = None
+    processing: "FTProcessing | None" = None
 
 
 @dataclass(frozen=True)
@@ -116,10 +130,25 @@ class Encoders:
 
 
 class ForceSensor:
-    """Runs a :class:`ForceSensorSpec`: reaction in S, bias and noise, saturation (the
-    gauges' range, before any digital processing), low-pass, delay, then back to ``h`` in W."""
+    """Runs a :class:`ForceSensorSpec`: the raw reading in S, the contacts' reaction plus the
+    tool's weight (:mod:`forcecontrol.sensing.tool`, eq. 1, with the plant's gravity g_W),
+    bias and noise; saturation (the gauges' range, before any digital processing),
+    low-pass, delay; then either back to ``h`` in W, or through the sensor's software
+    (``spec.processing``: :class:`~forcecontrol.sensing.pipeline.InLoopFTPipeline`, which
+    uses the orientation R_WS of the present sample).
 
-    def __init__(self, spec: ForceSensorSpec, dt: float, rng: np.random.Generator) -> None:
+    Neglected: the tool's inertial load. A tool of mass m whose centre of mass accelerates
+    by a_c loads the sensor with ``m (g − a_c)``, not ``m g`` (and a moment of its rotational
+    inertia); only the weight is felt here. In the demo's approach (the Panda's hand,
+    0.73 kg; the TCP's acceleration peaks at about 0.3 m/s² in free space and at about
+    3 m/s² in the 0.1 s after the impact, docs/sensing.md) that is 0.2 N before contact and
+    up to 2 N over the impact's transient, nothing at rest, where the claims are measured.
+
+    g_W: (3,) gravity in W [m/s²] (the plant's), for the tool's weight.
+    """
+
+    def __init__(self, spec: ForceSensorSpec, dt: float, rng: np.random.Generator,
+                 g_W: Sequence[float] | np.ndarray = (0.0, 0.0, -9.81)) -> None:
         f = f"sensors.{spec.name}"
         self.spec = spec
         self.rng = rng
@@ -133,19 +162,36 @@ class ForceSensor:
         self.delay = DelayLine(spec.delay_samples, f"{f}.delay_samples")
         self.lowpass = LowPass(spec.cutoff_hz, dt, f"{f}.cutoff_hz")
         self._noisy = bool(np.any(self.noise > 0))
+        self.g_W = as_vector(g_W, 3, "g_W")
+        from ..sensing.pipeline import InLoopFTPipeline
+        from ..sensing.tool import ToolLoad
+
+        if spec.tool is not None and not isinstance(spec.tool, ToolLoad):
+            raise ConfigError(f"{f}.tool: expected a ToolLoad (mass, centre of mass in S) or None, "
+                              f"got {type(spec.tool).__name__}")
+        self.tool = spec.tool
+        self.pipeline = None if spec.processing is None else \
+            InLoopFTPipeline(spec.processing, dt, self.g_W, f"{f}.processing")
 
     def reset(self) -> None:
         self.delay.reset()
         self.lowpass.reset()
+        if self.pipeline is not None:
+            self.pipeline.reset()
 
     def measure(self, h_W: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
-        """(6,) measured h in W from the true total wrench h_W at the sensor origin."""
+        """(6,) measured h in W from the true total wrench h_W at the sensor origin: at the
+        sensor's origin, or with ``processing`` at its TCP, compensated."""
         r = reading_from_wrench(h_W, R_WS) + self.bias
+        if self.tool is not None:
+            r = r + self.tool.reading(R_WS, self.g_W)
         if self._noisy:
             r = r + self.rng.normal(0.0, 1.0, 6) * self.noise
         if self.saturation is not None:
             r = np.clip(r, -self.saturation, self.saturation)
         r = self.delay(self.lowpass(r))
+        if self.pipeline is not None:
+            return self.pipeline(r, R_WS)
         return wrench_from_reading(r, R_WS)
 
 
