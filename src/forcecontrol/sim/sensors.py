@@ -140,9 +140,11 @@ class ForceSensor:
     Neglected: the tool's inertial load. A tool of mass m whose centre of mass accelerates
     by a_c loads the sensor with ``m (g − a_c)``, not ``m g`` (and a moment of its rotational
     inertia); only the weight is felt here. In the demo's approach (the Panda's hand,
-    0.73 kg; the TCP's acceleration peaks at about 0.3 m/s² in free space and at about
-    3 m/s² in the 0.1 s after the impact, docs/sensing.md) that is 0.2 N before contact and
-    up to 2 N over the impact's transient, nothing at rest, where the claims are measured.
+    0.73 kg; the TCP's acceleration, measured on the run, peaks at 0.50 m/s² in free space,
+    2.8 m/s² in the 0.1 s after the impact and stays under 0.1 m/s² over the settle window)
+    that is 0.37 N before contact, up to 2.1 N over the impact's transient and under
+    0.07 N at rest, where the claims are measured. Including it would need q̈ at every
+    step (a second solve of the dynamics) and the tool's inertia tensor.
 
     g_W: (3,) gravity in W [m/s²] (the plant's), for the tool's weight.
     """
