@@ -24,7 +24,7 @@ class Observation:
     qd: (n,) measured joint velocities [rad/s].
     wrenches: sensor name → (6,) measured wrench h the robot exerts on the environment,
         in W, at the sensor frame's origin (at the tool point where the sensor's processing
-        carries it there: :class:`~forcecontrol.sim.sensors.FTProcessing`) [N, N m].
+        carries it there: :class:`~forcecontrol.sensing.FTProcessing`) [N, N m].
     accelerations: sensor name → (3,) measured linear acceleration in W [m/s²].
     """
 
