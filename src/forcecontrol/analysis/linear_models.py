@@ -6,8 +6,8 @@ are ``L / (1 + L)``. Each function below derives its L from the closed loop alre
 :mod:`forcecontrol.analysis` (or from the discrete design model) and says so: the closed
 loop formed from L by unity negative feedback has the same characteristic polynomial.
 
-:func:`loop_margins` reads gain margin, phase margin and the crossover frequencies with
-``control.stability_margins`` and the closed loop's poles with ``control.feedback``.
+:func:`loop_margins` finds the gains at which a closed-loop pole meets the stability boundary
+from the polynomials of L, and the closed loop's poles with ``control.feedback``.
 """
 
 from __future__ import annotations
@@ -255,18 +255,39 @@ def _is_stable(poles: np.ndarray, dt: float | None) -> bool:
 
 def loop_margins(L: ct.LTI) -> LoopMargins:
     """Gain and phase margins of the SISO open loop L and the stability of its unity
-    negative feedback closed loop ``control.feedback(L, 1)``.
+    negative feedback closed loop ``control.feedback(L, 1)``, from the polynomials of
+    L = N/D (no frequency grid).
 
-    The phase and gain crossovers are python-control's (``control.stability_margins(L,
-    returnall=True)``); for a discrete loop the phase crossover at the Nyquist frequency π/dt
-    (z = −1, where L is real) is added when L(−1) < 0: python-control 0.10 does not report a
-    crossing there (for L(z) = K/(z − 1) it gives no gain margin, where the closed-loop pole
-    1 − K leaves the unit circle at the gain 2/K). A closed-loop pole can reach the
-    stability boundary only at a gain g = 1/|L| of a phase crossover; from g = 1 the
-    gain margins are the nearest such gains above and below 1 across which the closed loop
-    of g L turns unstable (checked on its poles), so a conditionally stable loop gets both
-    bounds and an open-loop unstable L is handled without Bode's assumptions. The phase
-    margin is the one smallest in magnitude (python-control's choice).
+    Method. The closed loop of g L (g > 0 a gain) has the characteristic polynomial
+    ``p_g = D + g N``. Its roots move continuously with g, so its stability can change only
+    at a gain where a root meets the stability boundary:
+
+    - continuous time, a root s = jω (ω ≥ 0): ``g = −D(jω)/N(jω)`` real and positive, where
+      ω is a real root of ``Im(D(jω) N(−jω)) = 0`` (the phase crossovers, ω = 0 among them);
+      and a root through s = ∞, at ``g = −d_n/n_n`` when N and D have the same degree (the
+      leading coefficient of p_g vanishes: a biproper loop such as (1 − s)/(1 + s));
+    - discrete time, a root z = e^{jθ} (θ ∈ [0, π]): θ a root on the unit circle of
+      ``zⁿ (D(z) N(1/z) − D(1/z) N(z))`` (n = max degree, so the product is a polynomial;
+      z = ±1 among them), ``g = −D(z)/N(z)``.
+
+    Between consecutive candidate gains the number of unstable closed-loop poles is
+    constant; it is read from the poles of ``control.feedback(g L, 1)`` at the interval's
+    geometric midpoint (or at twice the largest candidate, half the smallest). From g = 1
+    the stable gains are followed outwards across every candidate until an interval is
+    unstable: the gain margin is the first candidate above 1 beyond which the closed loop is
+    unstable (inf: none), the gain reduction margin the last one below 1 (0: stable down to
+    zero gain; for an open-loop unstable L the gain that feedback needs to stabilise it). A
+    spurious candidate (rounding) only splits an interval. Loops with a delay go the same
+    way once rational (a Padé approximant, or the delay line z^−d).
+
+    Phase margin: at every gain crossover, the real roots ω of ``N(s)N(−s) − D(s)D(−s)`` on
+    s = jω (or the unit-circle roots of ``zⁿ (N(z)N(1/z) − D(z)D(1/z))``), the phase of
+    L + 180° wrapped into (−180°, 180°]; the one smallest in magnitude is reported, with its
+    crossover (inf: |L| never 1).
+
+    Open-loop unstable poles are counted on clusters of poles (a multiple pole at the
+    boundary, such as the triple integrator z = 1 of a discretised 1/s³, comes out of double
+    precision spread over a ring of radius ~ε^{1/3}; its centroid is exact to rounding).
     """
     if not isinstance(L, ct.LTI) or L.ninputs != 1 or L.noutputs != 1:
         raise ConfigError(f"L: expected a SISO python-control system, got {L!r}")
@@ -279,7 +300,8 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            margins = _loop_margins(L)
+            with np.errstate(over="warn", invalid="ignore", divide="ignore"):
+                margins = _loop_margins(L)
     except (np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError, FloatingPointError) as exc:
         raise NotAnalysable(f"L: cannot be analysed in double precision ({span}): {type(exc).__name__}: "
                             f"{str(exc).splitlines()[0] if str(exc) else ''}".rstrip(": ")) from None
@@ -289,8 +311,8 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
             overflow = True
         else:  # not ours to judge: shown as it would have been
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    if overflow:
-        raise NotAnalysable(f"L: cannot be analysed in double precision ({span}): the frequency response overflows")
+    if overflow or not (np.all(np.isfinite(margins.closed_loop_poles))):
+        raise NotAnalysable(f"L: cannot be analysed in double precision ({span}): the polynomials overflow")
     return margins
 
 
@@ -309,54 +331,139 @@ def _coefficients(L: ct.LTI) -> np.ndarray:
     return np.concatenate(parts) if parts else np.zeros(0)
 
 
+def _polynomials(L: ct.LTI, dt: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """(N, D), coefficients highest power first, in the variable x of the analysis: x = s in
+    continuous time; in discrete time x = w of the bilinear map z = (1 + w)/(1 − w), which
+    takes the unit circle onto the imaginary axis (z = e^{jθ} ↔ w = j tan(θ/2)) and the
+    unit disc onto the left half plane, so both cases meet the boundary on x = jν.
+
+    A continuous transfer function gives its own coefficients. Otherwise L = k Π(z − z_i) /
+    Π(z − p_j) from its poles and zeros (``control.poles``, ``control.zeros``: eigenvalue
+    problems) with k from L at one point away from them, and each factor maps as
+    ``z − a → ((1 + a) w + (1 − a)) / (1 − w)``: the poles near z = 1 of a short period stay
+    resolved, where the coefficients of a polynomial in z hold them only to rounding."""
+    if dt is None and isinstance(L, ct.TransferFunction):
+        num = np.trim_zeros(np.atleast_1d(np.asarray(L.num[0][0], dtype=float)), "f")
+        den = np.trim_zeros(np.atleast_1d(np.asarray(L.den[0][0], dtype=float)), "f")
+        return (num if num.size else np.zeros(1)) / den[0], den / den[0]
+    poles = np.asarray(ct.poles(L), dtype=complex)
+    zeros = np.asarray(ct.zeros(L), dtype=complex)
+    zeros = zeros[np.isfinite(zeros)]
+    if dt is None:
+        def factor(a: complex) -> np.ndarray:
+            return np.array([1.0, -a])
+    else:
+        def factor(a: complex) -> np.ndarray:
+            return np.array([1.0 + a, 1.0 - a])
+
+    def product(roots: np.ndarray) -> np.ndarray:
+        out = np.ones(1, dtype=complex)
+        for a in roots:
+            out = np.polymul(out, factor(a))
+        return out
+
+    num, den = product(zeros), product(poles)
+    if dt is not None and zeros.size < poles.size:  # (1 − w)^(n − m): the zeros of L at z = ∞ ↔ w = 1
+        num = np.polymul(num, np.poly(np.ones(poles.size - zeros.size)) * (-1.0) ** (poles.size - zeros.size))
+    # the gain, from L at a point of the boundary's far side from every pole and zero
+    radius = 1.0 + max([abs(r) for r in np.concatenate([poles, zeros])] + [0.0])
+    x0 = 1.3 * radius * np.exp(0.7j) if dt is None else 0.5 + 0.9j
+    point = x0 if dt is None else (1.0 + x0) / (1.0 - x0)
+    value = complex(np.asarray(L(point)).ravel()[0])
+    k = value * np.polyval(den, x0) / np.polyval(num, x0) if np.polyval(num, x0) != 0.0 else 0.0
+    num, den = np.real(k * num), np.real(den)
+    num, den = np.trim_zeros(num, "f"), np.trim_zeros(den, "f")
+    if num.size == 0:
+        num = np.zeros(1)
+    return num / den[0], den / den[0]
+
+
+def _boundary_points(P: np.ndarray) -> np.ndarray:
+    """The roots jν (ν ≥ 0) of P on the imaginary axis; a root within a rounding tolerance
+    of it counts (one too many only splits an interval of gains)."""
+    P = np.trim_zeros(P, "f")
+    if P.size < 2 or not np.any(P):
+        return np.zeros(0, dtype=complex)
+    r = np.roots(P)
+    r = r[np.isfinite(r)]
+    near = np.abs(r.real) <= 1e-6 * np.maximum(1.0, np.abs(r))
+    return 1j * np.abs(r[near].imag)
+
+
+def _mirror(p: np.ndarray) -> np.ndarray:
+    """p(−x) as coefficients."""
+    return p * (-1.0) ** np.arange(p.size - 1, -1, -1)
+
+
 def _loop_margins(L: ct.LTI) -> LoopMargins:
-    with warnings.catch_warnings():
-        # python-control falls back to its frequency-response method (and scipy warns about
-        # the conditioning of the polynomial it tried first) for loops of many states with
-        # poles clustered at z = 0 (delay lines); the margins it then returns are checked in
-        # tests/analysis/test_active_observer_loop.py against the closed-loop poles
-        warnings.filterwarnings("ignore", message="stability_margins: Falling back to 'frd'")
-        warnings.filterwarnings("ignore", message="Badly conditioned filter coefficients")
-        GM, PM, _, w_180, w_c, _ = (np.atleast_1d(np.asarray(x, dtype=float))
-                                    for x in ct.stability_margins(L, returnall=True))
     dt = None if ct.isctime(L, strict=True) else float(L.dt)
-    if dt is not None:
-        w_nyquist = math.pi / dt
-        at_nyquist = complex(L(-1.0))
-        crossed = at_nyquist.real < 0.0 and abs(at_nyquist.imag) <= 1e-9 * abs(at_nyquist)
-        if crossed and not np.any(np.isclose(w_180, w_nyquist, rtol=1e-9)):
-            GM = np.append(GM, -1.0 / at_nyquist.real)
-            w_180 = np.append(w_180, w_nyquist)
     poles = np.asarray(ct.poles(ct.feedback(L, 1)), dtype=complex)
     stable = _is_stable(poles, dt)
-    open_poles = np.asarray(ct.poles(L), dtype=complex)
-    n_unstable = int(np.sum(np.abs(open_poles) > 1.0 + 1e-9)) if dt is not None else int(np.sum(open_poles.real > 1e-9))
+    n_unstable = _unstable_count(np.asarray(ct.poles(L), dtype=complex), dt)
     nan = float("nan")
     if not stable:
         return LoopMargins(nan, nan, nan, nan, nan, nan, n_unstable, poles, False, dt)
+    N, D = _polynomials(L, dt)
+
+    def frequency(nu: float) -> float:  # [rad/s] of the boundary point x = jν
+        return nu if dt is None else 2.0 * math.atan(nu) / dt
+
+    # candidate gains g > 0 where a closed-loop root is on the boundary, with its frequency
+    points = np.concatenate([_boundary_points(np.polysub(np.polymul(D, _mirror(N)), np.polymul(_mirror(D), N))), [0j]])
+    candidates: list[tuple[float, float]] = []
+    for x in points:
+        Nx, Dx = np.polyval(N, x), np.polyval(D, x)
+        if abs(Nx) <= 1e-14 * abs(Dx) or Nx == 0.0:
+            continue
+        g = -Dx / Nx
+        if g.real > 0.0 and abs(g.imag) <= 1e-6 * abs(g):
+            candidates.append((float(g.real), frequency(float(x.imag))))
+    if N.size == D.size and N[0] != 0.0 and -D[0] / N[0] > 0.0:  # a root through x = ∞ (z = −1)
+        candidates.append((float(-D[0] / N[0]), float("inf") if dt is None else math.pi / dt))
+    candidates.sort()
 
     def stable_at(g: float) -> bool:
         return _is_stable(np.asarray(ct.poles(ct.feedback(g * L, 1)), dtype=complex), dt)
 
-    finite = np.isfinite(GM) & (GM > 0.0)
-    crossings = sorted(zip(GM[finite], w_180[finite]))
+    above = [c for c in candidates if c[0] > 1.0]
+    below = [c for c in candidates if c[0] < 1.0][::-1]
     gm, wpc = float("inf"), nan
-    for g, w in crossings:
-        if g > 1.0 and not stable_at(g * (1.0 + 1e-6)):
-            gm, wpc = float(g), float(w)
+    for i, (g, w) in enumerate(above):
+        beyond = math.sqrt(g * above[i + 1][0]) if i + 1 < len(above) else 2.0 * g
+        if not stable_at(beyond):
+            gm, wpc = g, w
             break
     g_low = 0.0
-    for g, _ in reversed(crossings):
-        if g < 1.0 and not stable_at(g * (1.0 - 1e-6)):
-            g_low = float(g)
+    for i, (g, _) in enumerate(below):
+        beyond = math.sqrt(g * below[i + 1][0]) if i + 1 < len(below) else 0.5 * g
+        if not stable_at(beyond):
+            g_low = g
             break
-    if PM.size:
-        j = int(np.argmin(np.abs(PM)))
-        pm, wgc = float(PM[j]), float(w_c[j])
-    else:
-        pm, wgc = float("inf"), nan
+    pm, wgc = float("inf"), nan  # the crossover of smallest |PM|
+    for x in _boundary_points(np.polysub(np.polymul(N, _mirror(N)), np.polymul(D, _mirror(D)))):
+        Nx, Dx = np.polyval(N, x), np.polyval(D, x)
+        if Dx == 0.0 or abs(abs(Nx / Dx) - 1.0) > 1e-4:
+            continue
+        phase_margin = float(np.remainder(np.degrees(np.angle(Nx / Dx)), 360.0) - 180.0)
+        if abs(phase_margin) < abs(pm):
+            pm, wgc = phase_margin, frequency(float(x.imag))
     gm_db = 20.0 * math.log10(gm) if math.isfinite(gm) else float("inf")
     return LoopMargins(gm, gm_db, g_low, pm, wpc, wgc, n_unstable, poles, True, dt)
+
+
+def _unstable_count(poles: np.ndarray, dt: float | None) -> int:
+    """Poles strictly outside the stability region, a cluster of nearby poles (a multiple
+    pole, spread by rounding) judged by its centroid."""
+    left = list(poles)
+    count = 0
+    while left:
+        p = left.pop(0)
+        group = [p] + [q for q in left if abs(q - p) <= 1e-4 * max(1.0, abs(p))]
+        left = [q for q in left if abs(q - p) > 1e-4 * max(1.0, abs(p))]
+        c = complex(np.mean(group))
+        outside = abs(c) > 1.0 + 1e-9 if dt is not None else c.real > 1e-9 * max(1.0, abs(c))
+        count += len(group) if outside else 0
+    return count
 
 
 __all__ = [
