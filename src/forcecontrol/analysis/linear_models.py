@@ -428,10 +428,10 @@ def _loop_margins(L: ct.LTI) -> LoopMargins:
     above = [c for c in candidates if c[0] > 1.0]
     below = [c for c in candidates if c[0] < 1.0][::-1]
     gm, wpc = float("inf"), nan
-    for i, (g, w) in enumerate(above):
+    for i, (g, _) in enumerate(above):
         beyond = math.sqrt(g * above[i + 1][0]) if i + 1 < len(above) else 2.0 * g
-        if not stable_at(beyond):
-            gm, wpc = g, w
+        if not stable_at(beyond):  # (of crossings at one gain, such as z^−d's, the lowest frequency)
+            gm, wpc = g, min(x for y, x in above if abs(y - g) <= 1e-9 * g)
             break
     g_low = 0.0
     for i, (g, _) in enumerate(below):
