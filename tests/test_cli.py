@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import control
 import pytest
 from click.testing import CliRunner
 
@@ -371,6 +372,23 @@ def test_bode_prints_margins_and_writes_figure_and_json(tmp_path):
 def test_bode_of_a_scenario_without_linear_model_is_exit_2():
     one_line_exit_2(invoke("bode", PLANAR), f"{PLANAR} has no linear model")
     one_line_exit_2(invoke("bode", "ohkami-bode", "--set", "K_f=-1"), "K_f: expected")
+    r = invoke("bode", PLANAR, "--json")  # still JSON on stdout, with no loops and why
+    one_line_exit_2(r, f"{PLANAR} has no linear model")
+    assert strict_json(r.stdout) == {"scenario": PLANAR, "models": [], "artifacts": {},
+                                     "error": f"{PLANAR} has no linear model"}
+
+
+def test_bode_tells_an_open_loop_unstable_loop_from_a_conditionally_stable_one(monkeypatch):
+    """2/(s − 1): stable for gains above 1/2 because feedback stabilises the open loop's
+    pole; 2(s + 1)²/s³: stable above 1/4 with every open-loop pole at s = 0 (Routh)."""
+    s = control.tf("s")
+    loops = {"unstable plant": 2 / (s - 1), "triple integrator": 2 * (s + 1) ** 2 / s ** 3}
+    monkeypatch.setattr(type(get_scenario("chiaverini-event-i")), "linear_models", lambda self: loops)
+    text = invoke("bode", "chiaverini-event-i").stdout
+    first, second = text.split("triple integrator")
+    assert "1 unstable pole(s)" in first and "lower gain   x0.5: unstable below this gain (the open loop is unstable" in first
+    assert "conditionally stable" not in first
+    assert "unstable pole" not in second and "lower gain   x0.25: unstable below this gain (conditionally stable)" in second
 
 
 def test_bode_overrides_reach_the_model():

@@ -496,8 +496,11 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
 
     Per loop: whether the unity-feedback closed loop is stable (its poles), and if it is the
     gain margin (dB and ratio; the lower gain bound too for a conditionally stable loop),
-    the phase margin (deg) and the crossover frequencies (rad/s). An unstable closed loop is
-    printed, not an error (exit 0). A scenario without a linear model is a usage error (exit 2).
+    the phase margin (deg) and the crossover frequencies (rad/s). The margins bound the
+    interval of gains g around 1 for which the closed loop of g L is stable, found exactly
+    from the loop's polynomials (``analysis.linear_models.loop_margins``). An unstable closed
+    loop is printed, not an error (exit 0). A scenario without a linear model is a usage error
+    (exit 2; with --json, a JSON object with no models and the "error" is printed first).
     """
     from ._io import open_new
     from .report import fresh_dir
@@ -510,7 +513,10 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
         scenario = apply_overrides(get_scenario(name), overrides)
         models = scenario.linear_models()
         if not models:
-            raise ConfigError(f"{name} has no linear model")
+            message = f"{name} has no linear model"
+            if as_json:  # the JSON still parses: no loops, and why
+                click.echo(to_json({"scenario": name, "models": [], "artifacts": {}, "error": message}))
+            raise ConfigError(message)
         margins = _all_margins(name, models, overrides)
         artifacts: dict[str, str] = {}
         if out:
@@ -529,8 +535,8 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
             extreme = max(abs(p) for p in m.closed_loop_poles) if m.dt is not None else max(p.real for p in m.closed_loop_poles)
             poles = f"({len(m.closed_loop_poles)} poles, {where} = {_fmt(float(extreme))})"
             if m.open_loop_unstable_poles:
-                click.echo(f"  open loop    {m.open_loop_unstable_poles} unstable pole(s): the margins are read from "
-                           f"where the closed-loop poles cross, not from Bode's picture")
+                click.echo(f"  open loop    {m.open_loop_unstable_poles} unstable pole(s): the margins are the gains "
+                           f"at which a closed-loop pole crosses, not Bode's reading")
             if not m.stable:
                 click.echo(f"  closed loop  UNSTABLE {poles}: no margins")
                 continue
@@ -540,8 +546,9 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
             else:
                 click.echo("  gain margin  infinite (stable at any larger gain)")
             if m.gain_reduction_margin > 0.0:
-                click.echo(f"  lower gain   x{_fmt(m.gain_reduction_margin)}: unstable below this gain "
-                           f"(conditionally stable)")
+                why = ("the open loop is unstable: feedback must be this strong to stabilise it"
+                       if m.open_loop_unstable_poles else "conditionally stable")
+                click.echo(f"  lower gain   x{_fmt(m.gain_reduction_margin)}: unstable below this gain ({why})")
             if math.isfinite(m.phase_margin_deg):
                 click.echo(f"  phase margin {_fmt(m.phase_margin_deg)} deg at the gain crossover "
                            f"{_fmt(m.gain_crossover_rad_per_s)} rad/s")

@@ -177,7 +177,7 @@ def state_feedback_open_loop(Phi: np.ndarray, Gamma: np.ndarray, L: np.ndarray, 
     return ct.ss(Phi, Gamma, K, np.zeros((1, 1)), positive(dt, "dt"))
 
 
-def force_loop_open_loop(loop, k_true: float, R: float) -> ct.StateSpace:
+def force_loop_open_loop(loop, k_true: float, R: float, acceleration_gain: float = 1.0) -> ct.StateSpace:
     """L(z) of a Kalman force loop as it runs (Park & Khatib 2005, eqs 19–31): an
     :class:`~forcecontrol.control.observers.ActiveObserver` or a
     :class:`~forcecontrol.control.observers.StateFeedbackLoop`, on a contact of stiffness
@@ -192,6 +192,12 @@ def force_loop_open_loop(loop, k_true: float, R: float) -> ct.StateSpace:
     (:func:`state_feedback_open_loop`) it contains the estimator, whose dynamics take margin
     away. R is constant here; where R_k is estimated on-line these margins hold while R_k
     stays near R (they shrink as R grows).
+
+    acceleration_gain a [1]: the contact acceleration the robot realises per unit of
+    commanded f*, ϑ̈ = a f* (delayed): 1 with an exact model; with a model inertia Λ̂_c
+    against the robot's Λ_c, eq. 13's ``F_c = Λ̂_c f* + …`` gives ϑ̈ = Λ_c⁻¹ Λ̂_c f*, and a is
+    that matrix's diagonal entry for the contact. It multiplies the loop: L = −a C(z) P(z)
+    (the same loop as on a contact a times stiffer).
     """
     from ..control.observers import _KalmanForceLoop, contact_force_model
 
@@ -202,7 +208,7 @@ def force_loop_open_loop(loop, k_true: float, R: float) -> ct.StateSpace:
     controller = ct.ss(*loop.limit_compensator(R), d.dt)
     Phi_p, Gamma_p, C_p = contact_force_model(k_true, 0.0, d.dt, d.delay_steps)
     plant = ct.ss(Phi_p, Gamma_p.reshape(-1, 1), C_p.reshape(1, -1), np.zeros((1, 1)), d.dt)
-    return ct.series(plant, -controller)
+    return ct.series(plant, -positive(acceleration_gain, "acceleration_gain") * controller)
 
 
 @dataclass(frozen=True)

@@ -194,8 +194,15 @@ class _ParkKhatibTask(Scenario):
         - full-state feedback L_r on the design model, ``L(z) = L_r (zI − Φ_r)⁻¹ Γ_r``
           (:func:`~forcecontrol.analysis.linear_models.state_feedback_open_loop`), whose
           closed loop has the poles placed by Ackermann's formula: the design's own loop,
-          with far larger margins than the loop with its estimator."""
+          with far larger margins than the loop with its estimator.
+
+        The force loop's plant is the contact coordinate as the robot realises it: with the
+        controller's model ``model_inertia_scale`` heavy, ϑ̈_i = a_i f*_i with a_i the
+        diagonal of Λ_c⁻¹ Λ̂_c at q0 (:meth:`acceleration_gains`; the off-diagonal coupling
+        between the contacts, below 2 % of the diagonal here, is left out). The design model
+        of the second loop is the controller's own, a = 1."""
         out = {}
+        gains = self.acceleration_gains()
         R = self.force_noise_std_N ** 2 if self.force_noise_std_N > 0.0 else None
         cls, what = (ActiveObserver, "AOB") if self.loop == "aob" else (StateFeedbackLoop, "plain state feedback")
         for c in CONTACTS:
@@ -204,16 +211,35 @@ class _ParkKhatibTask(Scenario):
             R_c = R if R else d.noise_variance_min
             try:
                 with np.errstate(all="ignore"):
-                    loop = force_loop_open_loop(cls(d), k_true, R_c)
+                    loop = force_loop_open_loop(cls(d), k_true, R_c, gains[c])
             except np.linalg.LinAlgError as exc:  # the limit Kalman gain's Riccati equation: Q = 1e200 or 1e-300
                 raise ConfigError(f"Q, force_noise_std_N: the {c} loop's Kalman estimator has no limit gain (its "
                                   f"discrete Riccati equation) for Q = {self.Q!r} and R = {R_c:g} N² "
                                   f"({type(exc).__name__}: {exc})") from None
+            mass = (f", model inertia x{self.model_inertia_scale:g}: contact acceleration x{gains[c]:.4g}"
+                    if self.model_inertia_scale != 1.0 else "")
             out[f"{c}: {what} force loop with its Kalman estimator (R = {R_c:g} N², true k = {k_true:g} N/m, "
-                f"{d.delay_steps} delay samples)"] = loop
+                f"{d.delay_steps} delay samples{mass})"] = loop
             out[f"{c}: full-state feedback L_r on the design model (k_s = {d.k_s:g} N/m, no estimator)"] = \
                 state_feedback_open_loop(d.Phi_r, d.Gamma_r, d.L_r, d.dt)
         return out
+
+    def acceleration_gains(self) -> dict[str, float]:
+        """Per contact, the diagonal entry a_i [1] of Λ_c⁻¹ Λ̂_c at q0: the contact
+        acceleration the robot realises per unit of commanded f*_i under eq. 13's
+        ``F_c = Λ̂_c f* + μ̂_c + p̂_c + f`` with the controller's model (``model_inertia_scale``
+        times the links' masses and inertias), Λ_c = (J_c M⁻¹ J_cᵀ)⁻¹. All 1 with an exact
+        model."""
+        if self.model_inertia_scale == 1.0:
+            return dict.fromkeys(CONTACTS, 1.0)
+        g = self.geometry()
+        J_c, _ = contact_jacobian(g["spaces"], g["state"])
+        frames = ("link3_pad", "link6", "tool_table", "tool_board")
+        M_hat = self.robot().scaled_inertia(self.model_inertia_scale).state(g["q0"], np.zeros(6), frames).M
+        inverse_inertia = J_c @ np.linalg.solve(g["state"].M, J_c.T)  # Λ_c⁻¹
+        model_inertia = np.linalg.inv(J_c @ np.linalg.solve(M_hat, J_c.T))  # Λ̂_c
+        a = np.diag(inverse_inertia @ model_inertia)
+        return {c: float(a[i]) for i, c in enumerate(CONTACTS)}
 
     def geometry(self) -> dict[str, Any]:
         """The initial pose: robot, q0, its state, the plane normals n_W per contact, the
