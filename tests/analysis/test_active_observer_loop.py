@@ -24,10 +24,11 @@ def _design() -> ActiveObserverDesign:
 
 
 class Contact:
-    """ϑ̈ = f*(t − d dt) held over each period, f = k ϑ, integrated exactly."""
+    """ϑ̈ = a f*(t − d dt) held over each period, f = k ϑ, integrated exactly (a: the
+    acceleration the robot realises per unit of f*, 1 with an exact model)."""
 
-    def __init__(self, k: float) -> None:
-        self.k, self.theta, self.theta_dot = k, 0.0, 0.0
+    def __init__(self, k: float, a: float = 1.0) -> None:
+        self.k, self.a, self.theta, self.theta_dot = k, a, 0.0, 0.0
         self.queue = deque([0.0] * DELAY)
 
     @property
@@ -36,7 +37,7 @@ class Contact:
 
     def advance(self, f_star: float) -> None:
         self.queue.append(f_star)
-        a = self.queue.popleft()
+        a = self.a * self.queue.popleft()
         self.theta += DT * self.theta_dot + 0.5 * DT * DT * a
         self.theta_dot += DT * a
 
@@ -58,18 +59,19 @@ def test_the_kalman_gain_converges_to_the_riccati_limit(cls):
 
 
 @pytest.mark.parametrize("cls", [ActiveObserver, StateFeedbackLoop])
-@pytest.mark.parametrize("stiffness_factor", [1.0, 1.5])
-def test_open_loop_pulse_response_equals_the_loop_as_it_runs(stiffness_factor, cls):
+@pytest.mark.parametrize("stiffness_factor, acceleration_gain", [(1.0, 1.0), (1.5, 1.0), (1.5, 1.031)])
+def test_open_loop_pulse_response_equals_the_loop_as_it_runs(stiffness_factor, acceleration_gain, cls):
     """Break the running loop at the plant input: a pulse ε of f* into the contact, its force
-    into the loop's command, and −(its output)/ε is L's pulse response."""
+    into the loop's command, and −(its output)/ε is L's pulse response (on a robot that
+    realises a f*, with the model's a)."""
     k = K_S * stiffness_factor
-    loop, plant = _converged_loop(cls), Contact(k)
+    loop, plant = _converged_loop(cls), Contact(k, acceleration_gain)
     eps, n = 1e-6, 400
     measured = np.empty(n)
     for i in range(n):
         measured[i] = -loop.command(plant.force, 0.0) / eps
         plant.advance(eps if i == 0 else 0.0)
-    L = force_loop_open_loop(cls(loop.design), k, R)
+    L = force_loop_open_loop(cls(loop.design), k, R, acceleration_gain)
     A, B, C, D = (np.asarray(m) for m in (L.A, L.B, L.C, L.D))
     x, model = np.zeros(A.shape[0]), np.empty(n)
     for i in range(n):

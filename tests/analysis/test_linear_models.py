@@ -164,3 +164,22 @@ def test_margins_of_an_open_loop_unstable_loop():
     m = loop_margins(ct.tf([0.5], [1.0, -1.0]))
     assert not m.stable and m.open_loop_unstable_poles == 1
     assert math.isnan(m.gain_margin) and math.isnan(m.phase_margin_deg) and math.isnan(m.gain_reduction_margin)
+
+
+def test_park_khatib_loops_carry_the_model_inertia_mismatch():
+    """With the controller's model 10 % heavier, eq. 13 realises ϑ̈ = Λ_c⁻¹ Λ̂_c f*: each
+    contact's loop gain grows by the diagonal a_i of that matrix, between 1 (the rotors and
+    the unscaled parts of M) and 1.1 (every inertia scaled), so the stable stiffness band
+    shrinks by exactly a_i against the exact model's loop (the loop is a_i L)."""
+    sc = get_scenario("park-khatib-static")
+    exact = replace(sc, model_inertia_scale=1.0)
+    assert exact.acceleration_gains() == {"link": 1.0, "table": 1.0, "board": 1.0}
+    gains = sc.acceleration_gains()
+    assert all(1.0 < a < 1.1 for a in gains.values())
+    heavy = [m for label, m in zip(sc.linear_models(), map(loop_margins, sc.linear_models().values()))
+             if "Kalman" in label]
+    light = [m for label, m in zip(exact.linear_models(), map(loop_margins, exact.linear_models().values()))
+             if "Kalman" in label]
+    for a, mh, ml in zip(gains.values(), heavy, light):
+        assert mh.gain_margin == pytest.approx(ml.gain_margin / a, rel=1e-7)
+        assert mh.gain_reduction_margin == pytest.approx(ml.gain_reduction_margin / a, rel=1e-7)

@@ -228,8 +228,9 @@ class _ParkKhatibTask(Scenario):
         """Per contact, the diagonal entry a_i [1] of Λ_c⁻¹ Λ̂_c at q0: the contact
         acceleration the robot realises per unit of commanded f*_i under eq. 13's
         ``F_c = Λ̂_c f* + μ̂_c + p̂_c + f`` with the controller's model (``model_inertia_scale``
-        times the links' masses and inertias), Λ_c = (J_c M⁻¹ J_cᵀ)⁻¹. All 1 with an exact
-        model."""
+        times the links' masses and inertias; the rotors' reflected inertia, M's armature, is
+        not scaled, so a_i lies between 1 and the scale), Λ_c = (J_c M⁻¹ J_cᵀ)⁻¹. All 1 with
+        an exact model."""
         if self.model_inertia_scale == 1.0:
             return dict.fromkeys(CONTACTS, 1.0)
         g = self.geometry()
