@@ -220,9 +220,11 @@ class LoopMargins:
     gain_margin: the factor [1] by which |L| may grow before the closed loop is marginal
     (inf: it stays stable at any larger gain); gain_margin_db [dB];
     gain_reduction_margin: the factor [1] below which a smaller |L| makes the closed loop
-    unstable (0: stable down to zero gain; > 0: conditionally stable);
+    unstable (0: stable down to zero gain; > 0: conditionally stable, or an open-loop unstable L
+    that needs at least this gain);
     phase_margin_deg [deg] (inf: no gain crossover); phase_crossover_rad_per_s (of
-    gain_margin) and gain_crossover_rad_per_s [rad/s] (nan: none);
+    gain_margin; inf where a root leaves through s = ∞, a biproper loop) and
+    gain_crossover_rad_per_s [rad/s] (nan: none);
     open_loop_unstable_poles: poles of L itself outside the stability region (Bode's reading
     of the margins assumes none; these margins are read from where the closed-loop poles
     cross instead); closed_loop_poles (s plane [1/s], or z plane); dt: the period [s], None
