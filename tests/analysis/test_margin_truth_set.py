@@ -312,7 +312,11 @@ def test_a_triple_pole_at_one_is_not_counted_unstable():
     assert loop_margins(8 / ((s - 1) * (s + 2) * (s + 3))).open_loop_unstable_poles == 1
 
 
-def test_no_warning_is_hidden_or_raised(recwarn):
-    for case in CASES[:5]:
-        loop_margins(case.L)
-    assert not [w for w in recwarn if "stability_margins" in str(w.message)]
+def test_a_warning_on_the_way_reaches_the_caller():
+    """Nothing is silenced: a numerator whose leading coefficient vanishes against the next
+    (1e-300 s + 1) makes scipy warn when the closed loop is formed, and the caller sees it."""
+    from scipy.signal import BadCoefficients
+
+    with pytest.warns(BadCoefficients, match="Badly conditioned"):
+        m = loop_margins(ct.tf([1e-300, 1.0], [1.0, 2.0, 1.0]))
+    assert m.stable and math.isinf(m.gain_margin)  # (s + 1)² + g: stable at every gain
