@@ -320,3 +320,17 @@ def test_a_warning_on_the_way_reaches_the_caller():
     with pytest.warns(BadCoefficients, match="Badly conditioned"):
         m = loop_margins(ct.tf([1e-300, 1.0], [1.0, 2.0, 1.0]))
     assert m.stable and math.isinf(m.gain_margin)  # (s + 1)² + g: stable at every gain
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c.name in ("2/(s(s+1)(s+2))", "8/((s-1)(s+2)(s+3))",
+                                                                  "0.5/(z-1)")], ids=lambda c: c.name)
+def test_a_crossing_the_root_finding_misses_is_caught_by_the_safeguard(case, monkeypatch):
+    """With no boundary root found at all, the closed loop checked at gains inside the
+    interval turns unstable, and the bounds are bisected on the closed-loop poles."""
+    from forcecontrol.analysis import linear_models
+
+    monkeypatch.setattr(linear_models, "_boundary_points", lambda P: np.zeros(0, dtype=complex))
+    m = loop_margins(case.L)
+    assert m.gain_reduction_margin == pytest.approx(case.low, rel=1e-9)
+    assert m.gain_margin == pytest.approx(case.high, rel=1e-9)
+    assert m.phase_crossover_rad_per_s == pytest.approx(case.phase_crossover, rel=1e-6)

@@ -447,6 +447,19 @@ def _loop_margins(L: ct.LTI) -> LoopMargins:
         if not stable_at(beyond):
             g_low = g
             break
+    # a safeguard, not the method: the closed loop at 24 gains inside the interval (within
+    # 1e-6..1e6); an unstable one means a crossing the root finding missed (a boundary root
+    # rounded off the axis), and the bound is then bisected on the closed-loop poles
+    checks = np.geomspace(max(g_low, 1e-6), min(gm, 1e6), 26)[1:-1]
+    for g in checks[checks > 1.0]:  # outwards from 1: the nearest unstable gain on each side
+        if not stable_at(float(g)):
+            gm = _bisect_boundary(stable_at, 1.0, float(g))
+            wpc = _boundary_frequency(L, gm, dt)
+            break
+    for g in checks[checks < 1.0][::-1]:
+        if not stable_at(float(g)):
+            g_low = _bisect_boundary(stable_at, 1.0, float(g))
+            break
     pm, wgc = float("inf"), nan  # the crossover of smallest |PM|
     for x in _boundary_points(np.polysub(np.polymul(N, _mirror(N)), np.polymul(D, _mirror(D)))):
         Nx, Dx = np.polyval(N, x), np.polyval(D, x)
@@ -457,6 +470,25 @@ def _loop_margins(L: ct.LTI) -> LoopMargins:
             pm, wgc = phase_margin, frequency(float(x.imag))
     gm_db = 20.0 * math.log10(gm) if math.isfinite(gm) else float("inf")
     return LoopMargins(gm, gm_db, g_low, pm, wpc, wgc, n_unstable, poles, True, dt)
+
+
+def _bisect_boundary(stable_at, good: float, bad: float) -> float:
+    """The gain between a stable ``good`` and an unstable ``bad`` where the closed loop turns
+    unstable, by bisection on a log scale to rounding."""
+    for _ in range(200):
+        mid = math.sqrt(good * bad)
+        if mid in (good, bad):
+            break
+        good, bad = (mid, bad) if stable_at(mid) else (good, mid)
+    return bad
+
+
+def _boundary_frequency(L: ct.LTI, g: float, dt: float | None) -> float:
+    """[rad/s] of the closed-loop pole of g L nearest the stability boundary."""
+    p = np.asarray(ct.poles(ct.feedback(g * L, 1)), dtype=complex)
+    if dt is None:
+        return float(abs(p[np.argmax(p.real)].imag))
+    return float(abs(np.angle(p[np.argmax(np.abs(p))])) / dt)
 
 
 def _unstable_count(poles: np.ndarray, dt: float | None) -> int:
