@@ -18,7 +18,7 @@ import pytest
 import sympy as sp
 from scipy.optimize import brentq
 
-from forcecontrol.analysis.linear_models import loop_margins
+from forcecontrol.analysis.linear_models import LoopMargins, loop_margins
 
 s = ct.tf("s")
 INF = math.inf
@@ -206,6 +206,16 @@ CASES = [
 ]
 
 
+_MARGINS: dict[str, LoopMargins] = {}
+
+
+def margins_of(case: Case) -> LoopMargins:
+    """loop_margins of the case's loop, computed once per process."""
+    if case.name not in _MARGINS:
+        _MARGINS[case.name] = loop_margins(case.L)
+    return _MARGINS[case.name]
+
+
 def _truth(case: Case) -> tuple[float, float]:
     low, high = case.low, case.high
     if "hurwitz" in (low, high):
@@ -224,7 +234,7 @@ def test_the_truth_set_is_large_enough():
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
 def test_the_stable_gain_range_is_the_known_one(case):
     low, high = _truth(case)
-    m = loop_margins(case.L)
+    m = margins_of(case)
     assert m.stable
     assert m.gain_reduction_margin == pytest.approx(low, rel=case.rtol, abs=0.0)
     if math.isinf(high):
@@ -240,7 +250,7 @@ def test_the_stable_gain_range_is_the_known_one(case):
 def test_a_gain_scan_of_the_closed_loop_poles_agrees(case):
     """400 log-spaced gains over 1e-3..1e3: stable strictly inside the reported range, and the
     first scanned gain beyond either bound unstable."""
-    m = loop_margins(case.L)
+    m = margins_of(case)
     gains = np.geomspace(1e-3, 1e3, 400)
     inside = gains[(gains > m.gain_reduction_margin) & (gains < m.gain_margin)]
     assert all(stable_at(case.L, g) for g in inside)
@@ -271,7 +281,7 @@ def _crossovers(L: ct.LTI) -> list[tuple[float, float]]:
 
 @pytest.mark.parametrize("case", [c for c in CASES if "Padé" not in c.name], ids=lambda c: c.name)
 def test_the_phase_margin_is_the_smallest_at_a_gain_crossover(case):
-    m = loop_margins(case.L)
+    m = margins_of(case)
     found = _crossovers(case.L)
     if not found:
         assert math.isinf(m.phase_margin_deg) and math.isnan(m.gain_crossover_rad_per_s)
