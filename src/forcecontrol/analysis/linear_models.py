@@ -313,11 +313,12 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
     except (np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError, FloatingPointError) as exc:
         raise NotAnalysable(f"L: cannot be analysed in double precision ({span}): {type(exc).__name__}: "
                             f"{str(exc).splitlines()[0] if str(exc) else ''}".rstrip(": ")) from None
-    overflow = False
+    overflow, shown = False, set()
     for w in caught:
         if issubclass(w.category, RuntimeWarning) and "overflow" in str(w.message):
             overflow = True
-        else:  # not ours to judge: shown as it would have been
+        elif (w.category, str(w.message)) not in shown:  # not ours to judge: shown, once per loop
+            shown.add((w.category, str(w.message)))
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if overflow or not (np.all(np.isfinite(margins.closed_loop_poles))):
         raise NotAnalysable(f"L: cannot be analysed in double precision ({span}): the polynomials overflow")
