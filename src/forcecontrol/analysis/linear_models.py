@@ -374,7 +374,8 @@ def _polynomials(L: ct.LTI, dt: float | None) -> tuple[np.ndarray, np.ndarray]:
     num, den = product(zeros), product(poles)
     if dt is not None and zeros.size < poles.size:  # (1 − w)^(n − m): the zeros of L at z = ∞ ↔ w = 1
         num = np.polymul(num, np.poly(np.ones(poles.size - zeros.size)) * (-1.0) ** (poles.size - zeros.size))
-    # the gain, from L at a point of the boundary's far side from every pole and zero
+    # the gain k, from L at one point off the boundary: beyond every pole and zero in s; in z,
+    # w = 0.5 + 0.9j (z ≈ −0.06 + 1.70j, outside the unit circle)
     radius = 1.0 + max([abs(r) for r in np.concatenate([poles, zeros])] + [0.0])
     x0 = 1.3 * radius * np.exp(0.7j) if dt is None else 0.5 + 0.9j
     point = x0 if dt is None else (1.0 + x0) / (1.0 - x0)
