@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 
 from ._checks import rot, scalar, vec
 from .euler import _convention, _from_matrix as _euler_from_matrix, _wrap
-from .quaternions import _from_matrix as _quat_from_matrix
+from .quaternions import _from_entries as _quat_from_entries, _from_matrix as _quat_from_matrix
 from .rotations import _log
 
 __all__ = [
@@ -107,10 +107,25 @@ def quaternion_error_world(R_e: ArrayLike, R_d: ArrayLike) -> np.ndarray:
     -------
     (3,) ε_W = R_e ε^e_de (dimensionless), in frame W.
     """
-    Re = rot(R_e, "R_e")
-    Rd = rot(R_d, "R_d")
-    _, x, y, z = _quat_from_matrix(Re.T @ Rd)
-    return Re @ np.array([x, y, z])
+    return np.array(_quaternion_error_world(rot(R_e, "R_e"), rot(R_d, "R_d")))
+
+
+def _quaternion_error_world(R_e: np.ndarray, R_d: np.ndarray) -> tuple[float, float, float]:
+    """Kernel of :func:`quaternion_error_world` (no checks), in plain floats.
+
+    ε_W is the vector part of the quaternion of ``E = R_d R_eᵀ`` (η ≥ 0), the same
+    quaternion as that of ``R_eᵀ R_d`` with its vector part rotated into W (E = R_e (R_eᵀ R_d) R_eᵀ).
+    With ``d_i`` the rows of R_d and ``c_j`` those of R_e, ``E_ij = d_i · c_j``: 27
+    products in plain floats, a few times cheaper than the two 3×3 numpy products.
+    """
+    (c00, c01, c02), (c10, c11, c12), (c20, c21, c22) = R_e.tolist()
+    (d00, d01, d02), (d10, d11, d12), (d20, d21, d22) = R_d.tolist()
+    _, x, y, z = _quat_from_entries(
+        d00 * c00 + d01 * c01 + d02 * c02, d00 * c10 + d01 * c11 + d02 * c12, d00 * c20 + d01 * c21 + d02 * c22,
+        d10 * c00 + d11 * c01 + d12 * c02, d10 * c10 + d11 * c11 + d12 * c12, d10 * c20 + d11 * c21 + d12 * c22,
+        d20 * c00 + d21 * c01 + d22 * c02, d20 * c10 + d21 * c11 + d22 * c12, d20 * c20 + d21 * c21 + d22 * c22,
+    )
+    return x, y, z
 
 
 def euler_error(R_e: ArrayLike, R_d: ArrayLike, convention: str) -> np.ndarray:

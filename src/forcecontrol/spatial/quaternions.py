@@ -39,6 +39,13 @@ __all__ = [
 def _from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
     """Shepperd's method; returns a unit (w, x, y, z) with w ≥ 0."""
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    return _from_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+
+
+def _from_entries(r00: float, r01: float, r02: float, r10: float, r11: float, r12: float,
+                  r20: float, r21: float, r22: float) -> tuple[float, float, float, float]:
+    """Shepperd's method on the entries r_ij of a rotation matrix (plain floats); returns a
+    unit (w, x, y, z) with w ≥ 0."""
     t = r00 + r11 + r22
     # pick the largest of 4w², 4x², 4y², 4z² (each ≥ 1 for the largest) to divide by
     if t >= r00 and t >= r11 and t >= r22:
