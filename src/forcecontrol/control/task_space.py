@@ -17,13 +17,22 @@ from ..spatial import (
     euler_rate_matrix,
     euler_rate_matrix_dot,
     matrix_to_euler,
-    quaternion_error_world,
 )
+from ..spatial.orientation_errors import _quaternion_error_world
 from .base import Controller
 from .gains import SCALAR, Gain, damping_from_ratio, gain_or_parameter
 from .signals import Reference
 
 ORIENTATIONS = ("quaternion",) + tuple(EULER_CONVENTIONS)
+_ZERO3 = [0.0, 0.0, 0.0]
+_ZERO6 = [0.0] * 6
+
+
+def _floats(x, n: int) -> list[float]:
+    """x, an (n,) array (or anything that broadcasts to one), as a list of n floats."""
+    if type(x) is np.ndarray and x.shape == (n,):
+        return x.tolist()
+    return np.broadcast_to(np.asarray(x, dtype=float), (n,)).tolist()
 
 
 def block_gain(translational, rotational, field: str, rows: Sequence[int], *, allow_zero: bool = False) -> np.ndarray:
@@ -101,6 +110,8 @@ class TaskSpaceController(Controller):
         # a contiguous run of rows indexes by a slice (a view), any other set by an index array
         contiguous = rows == tuple(range(rows[0], rows[0] + len(rows)))
         self._idx = slice(rows[0], rows[0] + len(rows)) if contiguous else np.asarray(rows)
+        self._rows_list = None if rows == (0, 1, 2, 3, 4, 5) else list(rows)
+        self._gain_cache: tuple | None = None
         if orientation not in ORIENTATIONS:
             raise ConfigError(f"orientation: expected one of {list(ORIENTATIONS)}, got {orientation!r}")
         self.orientation = orientation
@@ -168,37 +179,75 @@ class TaskSpaceController(Controller):
         the robot exerts [f; μ] in W; the equivalent moment is μ for the quaternion form
         and Tᵀ(φ_e) μ for the Euler form (eq. 43). Without K_M and h this is the motion law.
         """
+        if self._rot and self.orientation != "quaternion":
+            return self._euler_task_acceleration(fs, ref, K_P, K_D, K_M_inv, h)
+        # position rows and the quaternion error (eqs 15, 22, 42) in plain floats: e, ė and
+        # ẍ_d are 3-vectors and a quaternion, where numpy's per-call overhead is most of the cost
+        p, v = fs.p.tolist(), fs.v.tolist()
+        p_d, v_d, a_d = _floats(ref.p_d, 3), _floats(ref.v_d, 3), _floats(ref.a_d, 3)
+        e = [p_d[0] - p[0], p_d[1] - p[1], p_d[2] - p[2]]
+        ed = [v_d[0] - v[0], v_d[1] - v[1], v_d[2] - v[2]]
+        if self._rot:
+            R_d = ref.R_d if type(ref.R_d) is np.ndarray else np.asarray(ref.R_d, dtype=float)
+            e += _quaternion_error_world(fs.R, R_d)  # R_e ε_de in W (eq. 22)
+            w_d = _floats(ref.w_d, 3)
+            ed += [w_d[0] - v[3], w_d[1] - v[4], w_d[2] - v[5]]
+            y = a_d + _floats(ref.wd_d, 3)
+        else:
+            e += _ZERO3
+            ed += _ZERO3
+            y = a_d + _ZERO3
+        hl = _ZERO6 if h is None else _floats(h, 6)
+        rows = self._rows_list
+        if rows is None:  # all six rows
+            x = ed + e + hl + y
+        else:
+            x = [ed[r] for r in rows] + [e[r] for r in rows] + [hl[r] for r in rows] + [y[r] for r in rows]
+        # y + K_M⁻¹ (K_D ė + K_P e − h) = [K_M⁻¹K_D, K_M⁻¹K_P, −K_M⁻¹, I] [ė; e; h; ẍ_d], one product
+        return self._gain_block(K_P, K_D, K_M_inv) @ np.array(x)
+
+    def _gain_block(self, K_P: np.ndarray, K_D: np.ndarray, K_M_inv: np.ndarray | None) -> np.ndarray:
+        """The (k, 4k) block ``G = [K_M⁻¹ K_D, K_M⁻¹ K_P, −K_M⁻¹, I]`` of the law
+        ``y = ẍ_d + K_M⁻¹ (K_D ė + K_P e − h) = G [ė; e; h; ẍ_d]`` (K_M⁻¹ = I when None).
+
+        Kept for the gains last given (by identity); the gain arrays are made read-only
+        when it is built, so that changing one in place raises instead of leaving G stale
+        (assign a new gain matrix to change it).
+        """
+        cache = self._gain_cache
+        if cache is not None and cache[0] is K_P and cache[1] is K_D and cache[2] is K_M_inv:
+            return cache[3]
+        k = len(self.rows)
+        A = np.eye(k) if K_M_inv is None else K_M_inv
+        G = np.hstack((A @ K_D, A @ K_P, -A, np.eye(k)))
+        for K in (K_P, K_D, K_M_inv):
+            if isinstance(K, np.ndarray):
+                K.setflags(write=False)
+        G.setflags(write=False)
+        self._gain_cache = (K_P, K_D, K_M_inv, G)
+        return G
+
+    def _euler_task_acceleration(self, fs: FrameState, ref: Reference, K_P: np.ndarray, K_D: np.ndarray,
+                                 K_M_inv: np.ndarray | None, h: np.ndarray | None) -> np.ndarray:
+        """:meth:`task_acceleration` with the Euler-angle error (eqs 18, 43)."""
         e = np.empty(6)
         ed = np.empty(6)
         y = np.empty(6)
         e[:3] = ref.p_d - fs.p
         ed[:3] = ref.v_d - fs.v[:3]
         y[:3] = ref.a_d
-        euler = None
-        if self._rot and self.orientation == "quaternion":
-            e[3:] = quaternion_error_world(fs.R, ref.R_d)
-            ed[3:] = ref.w_d - fs.v[3:]
-            y[3:] = ref.wd_d
-        elif self._rot:
-            phi_e, phid_e, phi_d, phid_d, phidd_d, T_e, Td_e = self.euler_terms(fs, ref)
-            e[3:] = phi_d - phi_e
-            ed[3:] = phid_d - phid_e
-            y[3:] = phidd_d
-            euler = (T_e, Td_e @ phid_e)
-        else:
-            e[3:] = ed[3:] = y[3:] = 0.0
+        phi_e, phid_e, phi_d, phid_d, phidd_d, T_e, Td_e = self.euler_terms(fs, ref)
+        e[3:] = phi_d - phi_e
+        ed[3:] = phid_d - phid_e
+        y[3:] = phidd_d
         i = self._idx
         drive = K_D @ ed[i] + K_P @ e[i]
         if h is not None:
             h_eq = np.array(h, dtype=float)
-            if euler is not None:
-                h_eq[3:] = euler[0].T @ h_eq[3:]
+            h_eq[3:] = T_e.T @ h_eq[3:]
             drive = drive - h_eq[i]
-        yi = y[i] + (drive if K_M_inv is None else K_M_inv @ drive)
-        if euler is None:
-            return yi
-        y[i] = yi
-        y[3:] = euler[0] @ y[3:] + euler[1]
+        y[i] = y[i] + (drive if K_M_inv is None else K_M_inv @ drive)
+        y[3:] = T_e @ y[3:] + Td_e @ phid_e
         return y[i]
 
     def euler_terms(self, fs: FrameState, ref: Reference):
@@ -243,9 +292,11 @@ class TaskSpaceController(Controller):
         JJt = J @ J.T
         lam2 = self.damping_squared(JJt)
         if lam2:
-            JJt[np.diag_indices_from(JJt)] += lam2
+            JJt.flat[::JJt.shape[0] + 1] += lam2  # J Jᵀ + λ² I
         if self.redundant and (self.null_stiffness or self.null_damping):
             q0dd = self.null_stiffness * (self.q_null - st.q) - self.null_damping * st.qd
-            y = spd_solve(JJt, np.column_stack((r, J @ q0dd)), "J Jᵀ")
+            # (J Jᵀ + λ² I) [y_1, y_2] = [a − J̇q̇, J q̈_0]: one Cholesky, two right-hand sides
+            # (the rows of a (2, k) array are the columns of its Fortran-ordered transpose)
+            y = spd_solve(JJt, np.array((r, J @ q0dd)).T, "J Jᵀ")
             return J.T @ (y[:, 0] - y[:, 1]) + q0dd
         return J.T @ spd_solve(JJt, r, "J Jᵀ")
