@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from operator import mul as _mul, sub as _sub
+from operator import le as _le, sub as _sub
 from typing import Any, Sequence
 
 import numpy as np
@@ -156,10 +156,12 @@ class SafetyLayer:
         self.rate_limits = _limits(self._rate_spec, n, "safety.rate_limits", getattr(model, "tau_rate_limits", None))
         self._L = self.effort_limits.tolist()
         self._R = self.rate_limits.tolist()
-        # the fast test divides by the effort limit, or by the absolute hard limit where none
-        self._invL = [1.0 / x if x < _INF else 1.0 / ABSOLUTE_HARD_LIMIT for x in self._L]
+        # the fast test's bound: the effort limit, or the absolute hard limit where none
+        self._B = [x if x < _INF else ABSOLUTE_HARD_LIMIT for x in self._L]
+        self._negB = [-x for x in self._B]
         self._H = [min(self.hard_factor * x, ABSOLUTE_HARD_LIMIT) if x < _INF else ABSOLUTE_HARD_LIMIT for x in self._L]
-        self._invR = [1.0 / x for x in self._R]
+        self._rate_dt = math.nan
+        self._rate_d: list[float] = []
         self._rate = any(x < _INF for x in self._R)
         self._check = self.enabled
         self.reset()
@@ -269,9 +271,29 @@ class SafetyLayer:
         return dataclasses.replace(obs, wrenches=w, accelerations=a)
 
     # -- command limits ----------------------------------------------------------------------
+    def _rate_bound(self, dt: float) -> list[float]:
+        """τ̇_max,i dt [N m] for each joint, kept for the last dt (the control period)."""
+        if dt != self._rate_dt:
+            self._rate_dt = dt
+            self._rate_d = [r * dt if r < _INF else _INF for r in self._R]  # inf · 0 is NaN
+        return self._rate_d
+
     def limit(self, t: float, tau: np.ndarray, who: str = "controller") -> np.ndarray:
         """The command after the hard check, the effort clip and the rate limit."""
         tl = tau.tolist()
+        if self._check:
+            prev = self._prev
+            dt = t - self._t_prev
+            # fast path, all in C (NaN fails every comparison): −B_i ≤ τ_i ≤ B_i with B_i the
+            # effort limit τ_max,i (the absolute hard limit where none), and
+            # |τ_i − τ_prev,i| ≤ τ̇_max,i dt; the slow path below makes the same tests one by one
+            if all(map(_le, self._negB, tl)) and all(map(_le, tl, self._B)) and (
+                    prev is None or not self._rate or all(map(_le, map(abs, map(_sub, tl, prev)), self._rate_bound(dt)))):
+                self._t_prev = t
+                self.steps += 1
+                self._prev = tl
+                self.saturated = False
+                return tau
         if not math.isfinite(sum(tl)):  # NaN or ±inf anywhere (or beyond 1e308)
             bad = np.flatnonzero(~np.isfinite(tau)).tolist()
             raise NonFiniteCommand(t, f"{who}: non-finite torque at t = {t:.6g} s on joints {bad}")
@@ -282,14 +304,6 @@ class SafetyLayer:
         prev = self._prev
         dt = t - self._t_prev
         self._t_prev = t
-        # fast path, all in C: max |τ_i| / τ_max,i ≤ 1 and max |τ_i − τ_prev,i| / τ̇_max,i ≤ dt
-        clean = max(map(_mul, map(abs, tl), self._invL)) <= 1.0
-        if clean and self._rate and prev is not None:
-            clean = max(map(_mul, map(abs, map(_sub, tl, prev)), self._invR)) <= dt
-        if clean:
-            self._prev = tl
-            self.saturated = False
-            return tau
         if prev is None:
             prev = tl
         out = list(tl)
