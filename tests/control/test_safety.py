@@ -84,6 +84,41 @@ def test_a_joint_without_an_effort_limit_still_has_the_absolute_hard_limit():
     assert c.step(1e-3, _obs(1e-3), Reference())[0] == 0.5 * ABSOLUTE_HARD_LIMIT
 
 
+def test_an_effort_limit_above_the_absolute_hard_limit_still_stops_beyond_it():
+    strong = PlanarArm([0.5, 0.5], [1.0, 1.0], name="strong arm", tau_limits=2.0 * ABSOLUTE_HARD_LIMIT)
+    c = Constant(strong, [1.5 * ABSOLUTE_HARD_LIMIT, 0.0])  # within the effort limit, beyond the hard one
+    c.reset(_obs())
+    with pytest.raises(SafetyStop, match="joint 0 torque 150000 N m beyond the hard limit 100000 N m"):
+        c.step(0.0, _obs(), Reference())
+
+
+def test_commands_exactly_at_the_limits_pass_unclipped_and_one_ulp_beyond_are_clipped():
+    c = Constant(ARM, [LIMITS[0], -LIMITS[1]])
+    c.safety = SafetyLayer(rate_limits=[1000.0, 1000.0])
+    c.reset(_obs())
+    assert c.step(0.0, _obs(), Reference()).tolist() == [10.0, -5.0]
+    assert c.safety.report()["clipped_effort"] == [0, 0] and not c.saturated
+    c.tau = np.array([np.nextafter(LIMITS[0], 20.0), -LIMITS[1]])
+    assert c.step(1e-3, _obs(1e-3), Reference()).tolist() == [10.0, -5.0]
+    assert c.safety.report()["clipped_effort"] == [1, 0]
+    # a change of exactly τ̇_max dt = 1 N m passes the rate limit; a larger one is clipped to it
+    c.tau = np.array([9.0, -4.0])
+    assert c.step(2e-3, _obs(2e-3), Reference()).tolist() == [9.0, -4.0]
+    c.tau = np.array([6.0, -4.0])
+    assert c.step(3e-3, _obs(3e-3), Reference()) == pytest.approx([8.0, -4.0])
+    assert c.safety.report()["clipped_rate"] == [1, 0]
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_a_non_finite_torque_is_refused_on_a_joint_without_an_effort_limit(bad):
+    free = PlanarArm([0.5, 0.5], [1.0, 1.0], name="free arm", gravity=[0.0, 0.0, 0.0])
+    c = Constant(free, [0.0, bad])
+    c.reset(_obs())
+    with pytest.raises(NonFiniteCommand, match=r"on joints \[1\]"):
+        c.step(0.0, _obs(), Reference())
+    assert c.safety.report()["steps"] == 0
+
+
 def test_a_non_finite_torque_is_a_safe_stop_and_a_controller_error():
     c = Constant(ARM, [math.nan, 0.0])
     c.reset(_obs())

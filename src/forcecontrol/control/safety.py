@@ -156,10 +156,11 @@ class SafetyLayer:
         self.rate_limits = _limits(self._rate_spec, n, "safety.rate_limits", getattr(model, "tau_rate_limits", None))
         self._L = self.effort_limits.tolist()
         self._R = self.rate_limits.tolist()
-        # the fast test's bound: the effort limit, or the absolute hard limit where none
-        self._B = [x if x < _INF else ABSOLUTE_HARD_LIMIT for x in self._L]
-        self._negB = [-x for x in self._B]
         self._H = [min(self.hard_factor * x, ABSOLUTE_HARD_LIMIT) if x < _INF else ABSOLUTE_HARD_LIMIT for x in self._L]
+        # the fast test's bound B_i = min(τ_max,i, H_i): within it a command is neither
+        # clipped nor a hard breach (H_i < τ_max,i for an effort limit above 1e5 N m)
+        self._B = [min(x, h) for x, h in zip(self._L, self._H)]
+        self._negB = [-x for x in self._B]
         self._rate_dt = math.nan
         self._rate_d: list[float] = []
         self._rate = any(x < _INF for x in self._R)
@@ -284,9 +285,9 @@ class SafetyLayer:
         if self._check:
             prev = self._prev
             dt = t - self._t_prev
-            # fast path, all in C (NaN fails every comparison): −B_i ≤ τ_i ≤ B_i with B_i the
-            # effort limit τ_max,i (the absolute hard limit where none), and
-            # |τ_i − τ_prev,i| ≤ τ̇_max,i dt; the slow path below makes the same tests one by one
+            # fast path, all in C (NaN fails every comparison): −B_i ≤ τ_i ≤ B_i with
+            # B_i = min(τ_max,i, H_i), and |τ_i − τ_prev,i| ≤ τ̇_max,i dt; a command outside
+            # takes the slow path below, which makes the same tests joint by joint
             if all(map(_le, self._negB, tl)) and all(map(_le, tl, self._B)) and (
                     prev is None or not self._rate or all(map(_le, map(abs, map(_sub, tl, prev)), self._rate_bound(dt)))):
                 self._t_prev = t
