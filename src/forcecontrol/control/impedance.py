@@ -86,7 +86,10 @@ class ImpedanceControl(TaskSpaceController):
         h = obs.wrench(self.sensor)
         a = self.task_acceleration(fs, ref, self.K_P, self.K_D, self.K_M_inv, h)
         # eq. 41 compensates the whole measured wrench, on every row, whatever the task rows
-        return st.M @ self.resolve(st, fs, a) + st.tau_bias + fs.J.T @ h
+        tau = st.M @ self.resolve(st, fs, a)
+        tau += st.tau_bias
+        tau += fs.J.T @ h
+        return tau
 
 
 __all__ = ["ImpedanceControl"]

@@ -290,11 +290,12 @@ class TaskSpaceController(Controller):
         if not self.redundant and self.damping == 0.0:
             return solve(J, r, "task Jacobian")
         JJt = J @ J.T
-        lam2 = self.damping_squared(JJt)
-        if lam2:
-            JJt.flat[::JJt.shape[0] + 1] += lam2  # J Jᵀ + λ² I
+        if self.damping:
+            JJt.flat[::JJt.shape[0] + 1] += self.damping_squared(JJt)  # J Jᵀ + λ² I
         if self.redundant and (self.null_stiffness or self.null_damping):
-            q0dd = self.null_stiffness * (self.q_null - st.q) - self.null_damping * st.qd
+            # q̈_0 = K_n (q_null − q) − D_n q̇, joint by joint in plain floats
+            K_n, D_n = self.null_stiffness, self.null_damping
+            q0dd = np.array([K_n * (qn - q) - D_n * qd for qn, q, qd in zip(self.q_null.tolist(), st.q.tolist(), st.qd.tolist())])
             # (J Jᵀ + λ² I) [y_1, y_2] = [a − J̇q̇, J q̈_0]: one Cholesky, two right-hand sides
             # (the rows of a (2, k) array are the columns of its Fortran-ordered transpose)
             y = spd_solve(JJt, np.array((r, J @ q0dd)).T, "J Jᵀ")
