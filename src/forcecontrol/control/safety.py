@@ -289,7 +289,8 @@ class SafetyLayer:
             # B_i = min(τ_max,i, H_i), and |τ_i − τ_prev,i| ≤ τ̇_max,i dt; a command outside
             # takes the slow path below, which makes the same tests joint by joint
             if all(map(_le, self._negB, tl)) and all(map(_le, tl, self._B)) and (
-                    prev is None or not self._rate or all(map(_le, map(abs, map(_sub, tl, prev)), self._rate_bound(dt)))):
+                    prev is None or not self._rate or all(map(_le, map(abs, map(_sub, tl, prev)),
+                                                              self._rate_d if dt == self._rate_dt else self._rate_bound(dt)))):
                 self._t_prev = t
                 self.steps += 1
                 self._prev = tl
