@@ -178,6 +178,11 @@ class TaskSpaceController(Controller):
         with Euler angles (o_de = φ_d − φ_e, φ-rates: eqs 18, 43). ``h`` is the measured wrench
         the robot exerts [f; μ] in W; the equivalent moment is μ for the quaternion form
         and Tᵀ(φ_e) μ for the Euler form (eq. 43). Without K_M and h this is the motion law.
+
+        Computed for the quaternion error (and position-only rows) as ``y = G [ė; e; h; ẍ_d]``,
+        one product with the constant block G of :meth:`_gain_block`, the error terms formed
+        in plain floats; the Euler form is :meth:`_euler_task_acceleration`. Both equal the
+        law term by term to rounding (tests/control/test_impedance_law.py).
         """
         if self._rot and self.orientation != "quaternion":
             return self._euler_task_acceleration(fs, ref, K_P, K_D, K_M_inv, h)
