@@ -501,7 +501,8 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
     delay = setup0.force_sensors[0].delay_samples
     safety = ctrl0.safety
     L_eff, R_eff = safety.effort_limits[:, None], safety.rate_limits[:, None]
-    invL, invR, H = (np.array(x)[:, None] for x in (safety._invL, safety._invR, safety._H))
+    H = np.array(safety._H)[:, None]  # the hard limits H_i [N m]
+    B_fast = np.minimum(L_eff, H)  # the fast path's bound min(τ_max,i, H_i)
     rate_on = bool(safety._rate)
     fr2, mr2, fl2 = safety._fr2, safety._mr2, safety._fl2
     act_lim = _limits(setup0.actuators.tau_limits, 2, robot.tau_limits)[:, None]
@@ -591,10 +592,12 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
             # the safety layer's command limits: hard limit, effort clip, rate limit
             esc.mark(~np.all(np.isfinite(T), axis=0), t, "a non-finite torque command")
             esc.mark(np.any(np.abs(T) > H, axis=0), t, "a torque command beyond the hard limit (safety stop)")
-            clean = np.max(np.abs(T) * invL, axis=0) <= 1.0
+            # the layer's fast path returns τ as it is: |τ_i| ≤ min(τ_max,i, H_i) and
+            # |τ_i − τ_prev,i| ≤ τ̇_max,i dt (inf where unlimited); else it clips joint by joint
+            clean = np.all(np.abs(T) <= B_fast, axis=0)
             dtk = t - t_prev
             if rate_on and prev is not None:
-                clean &= np.max(np.abs(T - prev) * invR, axis=0) <= dtk
+                clean &= np.all(np.abs(T - prev) <= np.where(R_eff < math.inf, R_eff * dtk, math.inf), axis=0)
             if not clean.all():
                 X = np.clip(T, -L_eff, L_eff)
                 ce = (T > L_eff) | (T < -L_eff)
