@@ -21,4 +21,11 @@ def test_dask_local_cluster_gives_the_rows_of_the_local_backend_in_point_order()
     for d, loc in zip(on_dask, local):
         assert d.error is None, d.error
         assert d.claims == loc.claims
-        assert d.metrics == loc.metrics  # the same simulation, bit for bit, in another process
+        # the same simulation in another process (the local backend may take the batched path,
+        # equal to the scalar one to round-off: tests/sim/test_batched.py)
+        assert d.metrics.keys() == loc.metrics.keys()
+        for key, value in loc.metrics.items():
+            if isinstance(value, float):
+                assert d.metrics[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
+            else:
+                assert d.metrics[key] == value, key

@@ -16,11 +16,16 @@ from forcecontrol.sim import ActuatorSpec, ForceSensorSpec, Plant, ReferenceGene
 F_D, A = 20.0, 5e-5  # preload [N] and a 0.05 mm surface motion: the contact stays closed (checked)
 
 
-@pytest.mark.parametrize("kind, gains", [("P", dict(K_f=2.0)), ("PI", dict(K_f=2.0, K_i=20.0)), ("PD", dict(K_f=2.0, K_d=5e-4)),
-                                         ("P", dict(K_f=0.2, actuator_pole=TB.actuator_pole))],
-                         ids=["P", "PI", "PD", "P, third order"])
-@pytest.mark.parametrize("omega", [10.0, 100.0, 300.0])
-def test_simulated_response_is_the_transfer_function(kind, gains, omega):
+LOOPS = {"P": ("P", dict(K_f=2.0)), "PI": ("PI", dict(K_f=2.0, K_i=20.0)), "PD": ("PD", dict(K_f=2.0, K_d=5e-4)),
+         "P, third order": ("P", dict(K_f=0.2, actuator_pole=TB.actuator_pole))}
+#: every loop at 100 and 300 rad/s; at 10 rad/s (runs ten times longer) the P loop only: the
+#: scenario ohkami-bode's claims check every loop of Table 1 at its frequencies in simulation
+CASES = [(name, omega) for omega in (100.0, 300.0) for name in LOOPS] + [("P", 10.0)]
+
+
+@pytest.mark.parametrize("name, omega", CASES, ids=[f"{omega:g}-{name}" for name, omega in CASES])
+def test_simulated_response_is_the_transfer_function(name, omega):
+    kind, gains = LOOPS[name]
     tf = disturbance_transfer_function(kind, J=TB.J, b=TB.b, k_e=TB.k_e, **gains)
     # D = A sin(ωt) toward the robot is a surface motion s = −D along the pushing direction
     wall = PlaneContact("wall", "tip", [1, 0, 0], [-F_D / TB.k_e, 0, 0], LinearSpring(TB.k_e), motion=Sine(-A, omega / (2 * np.pi)))
