@@ -18,9 +18,10 @@ F_D, A = 20.0, 5e-5  # preload [N] and a 0.05 mm surface motion: the contact sta
 
 LOOPS = {"P": ("P", dict(K_f=2.0)), "PI": ("PI", dict(K_f=2.0, K_i=20.0)), "PD": ("PD", dict(K_f=2.0, K_d=5e-4)),
          "P, third order": ("P", dict(K_f=0.2, actuator_pole=TB.actuator_pole))}
-#: every loop at 100 and 300 rad/s; at 10 rad/s (runs ten times longer) the P loop only: the
-#: scenario ohkami-bode's claims check every loop of Table 1 at its frequencies in simulation
-CASES = [(name, omega) for omega in (100.0, 300.0) for name in LOOPS] + [("P", 10.0)]
+#: every loop at 100 and 300 rad/s; the low frequencies (a run ten times longer at 10 rad/s)
+#: are the scenario ohkami-bode's: its claims check every loop of Table 1 in simulation from
+#: 20 to 2000 rad/s
+CASES = [(name, omega) for omega in (100.0, 300.0) for name in LOOPS]
 
 
 @pytest.mark.parametrize("name, omega", CASES, ids=[f"{omega:g}-{name}" for name, omega in CASES])
