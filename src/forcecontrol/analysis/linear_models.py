@@ -72,18 +72,20 @@ def explicit_force_open_loop(
     K_i: float = 0.0,
     K_d: float = 0.0,
     actuator_pole: float | None = None,
+    contact_damping: float = 0.0,
 ) -> ct.TransferFunction:
     """L(s) of explicit force control of a link on a compliant contact (Ohkami, Matsunaga &
     Lakhani 1996, §3, Table 1), broken at the force error e = F_d − F.
 
     kind: "P", "PI" or "PD"; J [kg], b [N s/m] the link's effective mass and damping at the
     contact; k_e [N/m] the contact stiffness; K_f [1], K_i [1/s], K_d [s]; actuator_pole a
-    [rad/s] for G_a = a/(s + a), None for an ideal actuator.
+    [rad/s] for G_a = a/(s + a), None for an ideal actuator; contact_damping c [N s/m] of a
+    contact F = k_e X + c s X (0: Ohkami's elastic contact).
 
-    Derivation. With the surface held, ``(J s² + b s) X = G_a C E − F`` and F = k_e X give
-    F = k_e G_a C E / (J s² + b s + k_e), so
+    Derivation. With the surface held, ``(J s² + b s) X = G_a C E − F`` and F = (k_e + c s) X
+    give F = (k_e + c s) G_a C E / (J s² + (b + c) s + k_e), so
 
-        L(s) = k_e G_a(s) C(s) / (J s² + b s + k_e),   C = K_f, K_f + K_i/s, K_f + K_d s.
+        L(s) = (k_e + c s) G_a(s) C(s) / (J s² + (b + c) s + k_e),   C = K_f, K_f + K_i/s, K_f + K_d s.
 
     1 + L = 0 is the characteristic equation of Table 1's F/D
     (:func:`~forcecontrol.analysis.disturbance.disturbance_transfer_function`): the same poles.
@@ -101,7 +103,10 @@ def explicit_force_open_loop(
     else:
         C = ct.tf([K_f], [1.0])
     G_a = 1.0 if actuator_pole is None else positive(actuator_pole, "actuator_pole") / (s + actuator_pole)
-    return ct.minreal(k_e * G_a * C / (J * s * s + b * s + k_e), verbose=False)
+    c = positive(contact_damping, "contact_damping", allow_zero=True)
+    if c == 0.0:
+        return ct.minreal(k_e * G_a * C / (J * s * s + b * s + k_e), verbose=False)
+    return ct.minreal((k_e + c * s) * G_a * C / (J * s * s + (b + c) * s + k_e), verbose=False)
 
 
 def testbed_force_open_loop(
