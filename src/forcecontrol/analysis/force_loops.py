@@ -512,11 +512,47 @@ def _law_explicit(c, n6, axis: ContactAxis, dt, q) -> _Law:
                           f"got {n6[:3].tolist()}")
     if dt is None:
         raise _Continuous()
-    a = _Affine(2)
+    a, rows, out = _discrete_pid(c.K_f, c.K_i, c.K_d, dt)
+    return _Law(a.system(rows, out, dt), "f_d [N]", True, _explicit_description(c))
+
+
+def _discrete_pid(K_P: float, K_I: float, K_D: float, dt: float):
+    """(builder, next-state rows, output row) of ``K_P e + K_I I_k + K_D (e_k − e_{k−1})/T_s``
+    with e = r − f_m, ``I_k = I_{k−1} + T_s e_k``, as the explicit laws code it; a state only
+    for a non-zero gain (a zero gain's state would be a pole at z = 1 the loop never sees)."""
+    a = _Affine(int(K_I > 0.0) + int(K_D > 0.0))
     e = a.input(R) - a.input(FM)
-    I_k = a.state(0) + dt * e
-    out = c.K_f * e + c.K_i * I_k + c.K_d * (e - a.state(1)) / dt
-    return _Law(a.system([I_k, e], out, dt), "f_d [N]", True, _explicit_description(c))
+    out, rows = K_P * e, []
+    if K_I > 0.0:
+        I_k = a.state(len(rows)) + dt * e
+        out = out + K_I * I_k
+        rows.append(I_k)
+    if K_D > 0.0:
+        out = out + K_D * (e - a.state(len(rows))) / dt
+        rows.append(e)
+    return a, rows, out
+
+
+def _law_disturbance_feedback(c, n6, axis: ContactAxis, dt, q) -> _Law:
+    """DisturbanceFeedbackForceControl without the disturbance feedback (``nonlinear=False``;
+    Ohkami et al. 1996, eq. 9 with ξ̂ = 0): ``τ = (F_d + K_p e + K_i ∫e + K_d ė)/b̂_τ``,
+    b̂_τ = 1/J_n, so the force exerted along n is ``u = F_d + K_p e + K_i ∫e + K_d ė`` (the
+    feedforward F_d and explicit PI(D) control), discrete as coded. The law with ξ̂ reads the
+    accelerometer (an inner acceleration loop through the robot's own dynamics), which this
+    model does not take: ConfigError. Input f_d [N]."""
+    if c.nonlinear:
+        raise ConfigError("controller.nonlinear: the disturbance feedback ξ̂ (eq. 9, from the accelerometer) is not in "
+                          "the linear model; give nonlinear=False, or use analysis.linear_models.testbed_force_open_loop "
+                          "for Ohkami's testbed loop with it")
+    if not np.allclose(n6[:3], c.normal, atol=1e-9):
+        raise ConfigError(f"direction: the law acts along its normal {c.normal.tolist()}, got {n6[:3].tolist()}")
+    if dt is None:
+        raise ConfigError("timing.period_s: the disturbance-feedback law is modelled in discrete time only, got None")
+    a, rows, out = _discrete_pid(c.K_p, c.K_i, c.K_d, dt)
+    out = out + a.input(R)
+    return _Law(a.system(rows, out, dt), "f_d [N]", True,
+                f"PI(D) force control with the feedforward F_d, no disturbance feedback (Ohkami et al. 1996, eq. 9 "
+                f"with ξ̂ = 0), K_p = {c.K_p:g}, K_i = {c.K_i:g} 1/s, K_d = {c.K_d:g} s")
 
 
 def _explicit_description(c) -> str:
@@ -598,7 +634,8 @@ def _assemble(law: _Law, axis: ContactAxis, timing: LoopTiming) -> tuple[ct.Stat
     else:
         # no force read: its column is zero, the sensor is left out
         K_open = _named(ct.ss(K.A, K.B[:, 2:], K.C, K.D[:, 2:], K.dt), ["x", "v"], ["u"], "law")
-        parts_open += [_named(P, ["u_in"], ["f", "x", "v"], "plant"), K_open]
+        Pxv = ct.ss(P.A, P.B, P.C[1:], P.D[1:], P.dt)
+        parts_open += [_named(Pxv, ["u_in"], ["x", "v"], "plant"), K_open]
         L = ct.interconnect(parts_open, inplist=["u_in"], outlist=["u"])
         plant_in = "u"
     if law.reads_force:
@@ -617,6 +654,7 @@ def _builders() -> dict[type, Callable]:
         AdmittanceControl,
         ComplianceControl,
         DecoupledParallelControl,
+        DisturbanceFeedbackForceControl,
         ExplicitForceControl,
         ForceRegulation,
         HybridControl,
@@ -639,6 +677,7 @@ def _builders() -> dict[type, Callable]:
         DecoupledParallelControl: _law_decoupled,
         HybridControl: _law_hybrid,
         ExplicitForceControl: _law_explicit,
+        DisturbanceFeedbackForceControl: _law_disturbance_feedback,
     }
 
 

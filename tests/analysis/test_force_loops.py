@@ -1,0 +1,275 @@
+"""The linear force loops of analysis.force_loops against the simulator running the same
+controller: the step response of the model's closed loop, at the control instants, against
+the simulated contact force, on a linear axis (mass known exactly) and on a planar 2-link
+arm, with a sensor delay, a filter, a control period and an actuator lag.
+
+Tolerance: the max error over the run is within 2 % of the response's peak. Its origin is
+the simulator's plant integration, not the model: semi-implicit Euler with the actuator's
+lag read at the end of each physics step is first order in the physics step; the error
+falls as 1/substeps (0.8 %, 0.2 % at 8 and 32 substeps on these loops, measured when the
+test set was written: ``test_the_residual_is_the_integrators``), and the runs here take 8.
+The contact is the bilateral elastic plane of Chiaverini & Sciavicco (LinearElasticContact,
+K = k n nᵀ), starting at rest at zero force: the run is exactly linear, so the model must
+agree to the integrator's error, whatever the response does.
+"""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+import pytest
+
+from forcecontrol.analysis.force_loops import (
+    ContactAxis,
+    LoopTiming,
+    apparent_mass_along,
+    force_loop_model,
+    supported_schemes,
+)
+from forcecontrol.analysis.linear_models import explicit_force_open_loop, parallel_force_open_loop
+from forcecontrol.control import (
+    AdmittanceControl,
+    ComplianceControl,
+    DecoupledParallelControl,
+    DisturbanceFeedbackForceControl,
+    ExplicitForceControl,
+    ForceRegulation,
+    HybridControl,
+    ImpedanceControl,
+    ImpedanceWithoutForce,
+    InnerLoopImpedance,
+    ParallelForcePosition,
+    PDGravity,
+    Reference,
+)
+from forcecontrol.environments import KelvinVoigt, LinearElasticContact, PlaneContact
+from forcecontrol.errors import ConfigError
+from forcecontrol.robots import LinearAxis
+from forcecontrol.robots.planar import PlanarArm
+from forcecontrol.sim import ActuatorSpec, ForceSensorSpec, Plant, SimulationSetup, simulate
+
+MASS, DAMPING, K = 2.0, 80.0, 2e4  # the axis [kg, N s/m] and the plane [N/m]
+DT, DELAY, CUTOFF, LAG = 1e-3, 2, 100.0, 2e-3  # 1 kHz, 2 periods, 100 Hz, 2 ms
+SUBSTEPS = 8
+T_STEP, DURATION = 0.01, 0.2
+TOL = 0.02
+TIMING = LoopTiming(DT, DELAY * DT, CUTOFF, LAG)
+
+
+def axis_model():
+    return LinearAxis(MASS, DAMPING)
+
+
+#: name → (controller factory on a model, the input "x" (x_d step) or "f" (f_d step), step)
+SCHEMES = {
+    "impedance": (lambda m: ImpedanceControl(m, "tip", K_Mp=4.0, K_Pp=1000.0, damping_ratio_p=1.0), "x", 1e-3),
+    "impedance without force": (lambda m: ImpedanceWithoutForce(m, "tip", K_Pp=400.0, damping_ratio_p=1.0), "x", 1e-3),
+    "compliance": (lambda m: ComplianceControl(m, "tip", K_Pp=2000.0, K_D=60.0), "x", 1e-3),
+    "PD + gravity": (lambda m: PDGravity(m, "tip", K_Pp=1000.0, K_D=20.0), "x", 1e-3),
+    "inner-loop impedance": (lambda m: InnerLoopImpedance(m, "tip", M_p=4.0, K_p=500.0, damping_ratio_p=1.0,
+                                                          K_Pp=2500.0, K_Dp=100.0), "x", 1e-3),
+    "admittance, position servo": (lambda m: AdmittanceControl(m, "tip", M_p=4.0, K_p=500.0, damping_ratio_p=1.0,
+                                                               K_Pj=3000.0, K_Dj=60.0, K_ik=50.0), "x", 1e-3),
+    "admittance, velocity servo": (lambda m: AdmittanceControl(m, "tip", M_p=4.0, K_p=500.0, damping_ratio_p=1.0,
+                                                               K_Dj=100.0, K_ik=30.0, servo="velocity"), "x", 1e-3),
+    "force regulation, static": (lambda m: ForceRegulation(m, "tip", compensation="static", K_Pp=2000.0, K_D=40.0,
+                                                           K_Fp=0.2, K_Ip=20.0), "f", 1.0),
+    "force regulation, dynamic": (lambda m: ForceRegulation(m, "tip", compensation="dynamic", K_Pp=2500.0, K_Dp=100.0,
+                                                            K_Fp=0.0, force_crossover=20.0, stiffness_estimate=K),
+                                  "f", 1.0),
+    "parallel, static": (lambda m: ParallelForcePosition(m, "tip", compensation="static", K_Pp=2000.0, K_D=40.0,
+                                                         K_Fp=0.2, K_Ip=20.0), "f", 1.0),
+    "parallel, dynamic": (lambda m: ParallelForcePosition(m, "tip", K_Pp=2500.0, K_Dp=100.0, force_bandwidth=30.0,
+                                                          stiffness_estimate=K), "f", 1.0),
+    "decoupled parallel": (lambda m: DecoupledParallelControl(m, "tip", M_d=2.0, K_p=400.0, damping_ratio=1.0,
+                                                              K_f=0.0, K_i=0.3), "f", 1.0),
+    "hybrid, force subspace": (lambda m: HybridControl(m, "tip", M_d=2.0, K_p=400.0, damping_ratio=1.0, K_fh=0.3,
+                                                       K_ih=3.0, K_vh=120.0, selection=[0, 0, 0], switch_time=0.0),
+                               "f", 1.0),
+    "explicit P": (lambda m: ExplicitForceControl(m, "tip", normal=[1, 0, 0], K_f=0.2), "f", 1.0),
+    "explicit PI": (lambda m: ExplicitForceControl(m, "tip", normal=[1, 0, 0], K_f=0.2, K_i=20.0), "f", 1.0),
+    "explicit PD": (lambda m: ExplicitForceControl(m, "tip", normal=[1, 0, 0], K_f=0.1, K_d=2e-4), "f", 1.0),
+    "disturbance feedback off (PI + F_d)": (lambda m: DisturbanceFeedbackForceControl(
+        m, "tip", normal=[1, 0, 0], K_p=0.0, K_i=10.0, nonlinear=False), "f", 1.0),
+}
+
+
+def reference(kind: str, step: float, direction=(1.0, 0.0, 0.0), p0=(0.0, 0.0, 0.0)):
+    n, p0 = np.asarray(direction, dtype=float), np.asarray(p0, dtype=float)
+
+    def ref(t: float) -> Reference:
+        a = step if t >= T_STEP - 1e-12 else 0.0
+        if kind == "x":
+            return Reference(p_d=p0 + a * n)
+        return Reference(p_d=p0, h_d=np.concatenate([a * n, np.zeros(3)]))
+
+    return ref
+
+
+def run(robot, controller, ref, q0, contact, substeps=SUBSTEPS, duration=DURATION):
+    setup = SimulationSetup(plant=Plant(robot, [contact]), controller=controller, reference=ref, q0=q0,
+                            duration=duration, control_rate_hz=1.0 / DT, substeps=substeps,
+                            force_sensors=[ForceSensorSpec("ft", "tip", delay_samples=DELAY, cutoff_hz=CUTOFF)],
+                            actuators=ActuatorSpec(lag_time_constant=LAG))
+    return simulate(setup)
+
+
+def model_response(model, step: float, n: int) -> np.ndarray:
+    return step * ct.step_response(model.closed_loop, T=np.arange(n) * DT).outputs.ravel()
+
+
+def simulated_step(name: str, substeps: int = SUBSTEPS):
+    make, kind, step = SCHEMES[name]
+    wall = LinearElasticContact("wall", "tip", np.diag([K, 0.0, 0.0]), [0.0, 0.0, 0.0])
+    result = run(axis_model(), make(axis_model()), reference(kind, step), [0.0], wall, substeps)
+    k0 = int(round(T_STEP / DT))
+    return result["h_true_wall"][k0:, 0], step
+
+
+@pytest.mark.parametrize("name", list(SCHEMES))
+def test_closed_loop_is_the_simulated_step_response(name):
+    make, kind, _ = SCHEMES[name]
+    model = force_loop_model(make(axis_model()), ContactAxis(MASS, K, 0.0, DAMPING), TIMING)
+    assert model.input == ("x_d [m]" if kind == "x" else "f_d [N]")
+    f, step = simulated_step(name)
+    y = model_response(model, step, len(f))
+    peak = np.max(np.abs(y))
+    assert peak > 0.0
+    assert np.max(np.abs(f - y)) <= TOL * peak, name
+    # the loop's verdict: every gain set above was chosen stable on this loop
+    assert model.margins().stable
+    # the open loop has the closed loop's characteristic polynomial (poles of 1 + L)
+    cl = np.sort_complex(ct.poles(ct.feedback(model.open_loop, 1)))
+    assert np.max(np.abs(cl)) < 1.0
+
+
+def test_the_residual_is_the_integrators():
+    """The tolerance's origin: the model-to-simulation error falls as the physics step
+    (first order: about 4x from 8 to 32 substeps), so it is the simulator's integration."""
+    name = "parallel, static"
+    make, _, _ = SCHEMES[name]
+    model = force_loop_model(make(axis_model()), ContactAxis(MASS, K, 0.0, DAMPING), TIMING)
+    errors = []
+    for n in (8, 32):
+        f, step = simulated_step(name, n)
+        errors.append(np.max(np.abs(f - model_response(model, step, len(f)))))
+    assert 3.0 <= errors[0] / errors[1] <= 5.0
+
+
+def test_contact_damping_and_a_preloaded_unilateral_plane():
+    """f = k δ + c δ̇ on a unilateral Kelvin–Voigt plane, preloaded at F0 = 20 N: the PI law
+    with the feedforward F_d (Ohkami's eq. 9 without ξ̂) starts at rest there (τ0 = F0), and the
+    step of f_d is the difference of two runs, with and without it."""
+    c_env, F0 = 40.0, 20.0
+
+    def make():
+        return DisturbanceFeedbackForceControl(axis_model(), "tip", normal=[1, 0, 0], K_p=0.2, K_i=20.0,
+                                               nonlinear=False)
+
+    def ref(step):
+        def r(t):
+            return Reference(h_d=np.array([F0 + (step if t >= T_STEP - 1e-12 else 0.0), 0, 0, 0, 0, 0]))
+        return r
+
+    runs = []
+    for step in (0.0, 1.0):
+        wall = PlaneContact("wall", "tip", [1, 0, 0], [-F0 / K, 0, 0], KelvinVoigt(K, c_env))
+        setup = SimulationSetup(plant=Plant(axis_model(), [wall]), controller=make(), reference=ref(step), q0=[0.0],
+                                tau0=[F0], duration=DURATION, control_rate_hz=1.0 / DT, substeps=SUBSTEPS,
+                                force_sensors=[ForceSensorSpec("ft", "tip", delay_samples=DELAY, cutoff_hz=CUTOFF)],
+                                actuators=ActuatorSpec(lag_time_constant=LAG))
+        runs.append(simulate(setup)["h_true_wall"][:, 0])
+    assert min(r.min() for r in runs) > 0.0  # the contact stayed closed: the linear model applies
+    k0 = int(round(T_STEP / DT))
+    assert np.max(np.abs(runs[0] - F0)) < 1e-9 * F0  # at rest at the preload
+    f = runs[1][k0:] - runs[0][k0:]
+    model = force_loop_model(make(), ContactAxis(MASS, K, c_env, DAMPING), TIMING)
+    y = model_response(model, 1.0, len(f))
+    assert np.max(np.abs(f - y)) <= TOL * np.max(np.abs(y))
+
+
+ARM_Q0 = np.array([0.4, 1.2])
+
+
+def arm():
+    return PlanarArm([0.5, 0.4], [3.0, 2.0])
+
+
+@pytest.mark.parametrize("name, normal", [("impedance", (0.0, 1.0, 0.0)), ("parallel", (0.6, 0.8, 0.0))])
+def test_planar_arm_along_a_normal(name, normal):
+    """A 2-link arm (closed form) against a plane through its tip: the model's Λ_n from
+    apparent_mass_along; a step of 0.1 mm (impedance) or 0.5 N (parallel), small enough for
+    the arm's configuration to stay where Λ_n was computed."""
+    robot = arm()
+    n = np.asarray(normal)
+    p0 = robot.state(ARM_Q0, np.zeros(2), ("tip",)).frames["tip"].p
+    K_plane = 5e3 * np.outer(n, n)
+    wall = LinearElasticContact("wall", "tip", K_plane, p0)
+    if name == "impedance":
+        make = lambda: ImpedanceControl(robot, "tip", K_Mp=3.0, K_Pp=800.0, damping_ratio_p=1.0)  # noqa: E731
+        kind, step = "x", 1e-4
+    else:
+        make = lambda: ParallelForcePosition(robot, "tip", K_Pp=2500.0, K_Dp=100.0, force_bandwidth=25.0,  # noqa: E731
+                                             stiffness_estimate=5e3)
+        kind, step = "f", 0.5
+    result = run(robot, make(), reference(kind, step, n, p0), ARM_Q0, wall)
+    k0 = int(round(T_STEP / DT))
+    f = result["h_true_wall"][k0:, :3] @ n
+    lam = apparent_mass_along(robot, ARM_Q0, n, "tip")
+    model = force_loop_model(make(), ContactAxis(lam, 5e3), TIMING, direction=n)
+    y = model_response(model, step, len(f))
+    assert np.max(np.abs(f - y)) <= TOL * np.max(np.abs(y))
+
+
+def test_apparent_mass_of_the_linear_axis_and_of_the_arm():
+    """Λ_n of a 1-DOF axis is its mass along the axis, and ∞ across it (ConfigError); for the
+    arm, 1/(nᵀ J M⁻¹ Jᵀ n) against the closed-form J and M, and the inverse of the operational
+    inertia's quadratic form for n along x, y."""
+    assert apparent_mass_along(axis_model(), [0.0], [1, 0, 0], "tip") == pytest.approx(MASS, rel=1e-12)
+    assert apparent_mass_along(axis_model(), [0.0], [2, 0, 0], "tip") == pytest.approx(MASS, rel=1e-12)
+    with pytest.raises(ConfigError, match="cannot move"):
+        apparent_mass_along(axis_model(), [0.0], [0, 1, 0], "tip")
+    robot = arm()
+    st = robot.state(ARM_Q0, np.zeros(2), ("tip",))
+    J = st.frames["tip"].J[:2]
+    Lambda = np.linalg.inv(J @ np.linalg.solve(st.M, J.T))  # square J: Λ = J⁻ᵀ M J⁻¹
+    for n in ([1.0, 0.0], [0.0, 1.0]):
+        inv_row = np.linalg.inv(Lambda)[n.index(1.0), n.index(1.0)]
+        assert apparent_mass_along(robot, ARM_Q0, n + [0.0], "tip") == pytest.approx(1.0 / inv_row, rel=1e-10)
+
+
+def test_continuous_loops_against_the_papers_closed_forms():
+    """Continuous time, no sensor dynamics: explicit P is Ohkami's explicit_force_open_loop
+    itself; decoupled parallel control has the closed-loop poles of Chiaverini & Sciavicco's
+    eq. 15 (parallel_force_open_loop, broken at e_f where this model breaks at f_m)."""
+    axis = ContactAxis(MASS, K, 0.0, DAMPING)
+    m = force_loop_model(ExplicitForceControl(axis_model(), "tip", normal=[1, 0, 0], K_f=0.3), axis)
+    ref = explicit_force_open_loop("P", J=MASS, b=DAMPING, k_e=K, K_f=0.3)
+    w = np.logspace(0, 4, 9)
+    assert np.allclose(ct.tf(m.open_loop)(1j * w), ref(1j * w), rtol=1e-9)
+    assert np.allclose(m.closed_loop(1j * w), (ref / (1 + ref))(1j * w), rtol=1e-9)
+    ctrl = DecoupledParallelControl(axis_model(), "tip", M_d=2.0, K_p=400.0, K_v=80.0, K_f=0.1, K_i=0.3)
+    m = force_loop_model(ctrl, ContactAxis(MASS, K))
+    chiaverini = parallel_force_open_loop(M_d=2.0, K_p=400.0, K_v=80.0, K_f=0.1, K_i=0.3, k=K)
+    ours = np.poly(ct.poles(ct.feedback(m.open_loop, 1)))
+    theirs = np.poly(ct.poles(ct.feedback(chiaverini, 1)))
+    assert np.allclose(ours, theirs, rtol=1e-8)
+    assert m.closed_loop.dcgain() == pytest.approx(1.0, rel=1e-9)  # the integral: f → f_d
+
+
+def test_gains_not_along_the_normal_and_unsupported_controllers():
+    robot = arm()
+    ctrl = ImpedanceControl(robot, "tip", K_Mp=np.array([[3.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 3.0]]),
+                            K_Pp=800.0, damping_ratio_p=1.0)
+    with pytest.raises(ConfigError, match="K_M"):
+        force_loop_model(ctrl, ContactAxis(3.0, 5e3), TIMING, direction=[1, 0, 0])
+    from forcecontrol.control import JointInverseDynamics
+
+    with pytest.raises(ConfigError, match="JointInverseDynamics.*supported: .*ImpedanceControl"):
+        force_loop_model(JointInverseDynamics(robot, K_P=1.0, K_D=1.0), ContactAxis(3.0, 5e3))
+    assert "ActiveObserver" in supported_schemes()
+    with pytest.raises(ConfigError, match="sensor_delay_s"):
+        LoopTiming(1e-3, 1.5e-3)
+    with pytest.raises(ConfigError, match="not within the controller's task rows"):
+        force_loop_model(ImpedanceControl(axis_model(), "tip", K_Mp=1.0, K_Pp=1.0, K_Dp=1.0), ContactAxis(2.0, 1e3),
+                         direction=[0, 0, 1])
