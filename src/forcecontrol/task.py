@@ -555,6 +555,35 @@ class TaskScenario(Scenario):
                       "stiffness_N_per_m": k},
         )
 
+    # -- linear models ---------------------------------------------------------------------
+    def force_loop_model(self, stiffness: float | None = None):
+        """The task's force loop along ``contact.normal`` at the contact stiffness
+        ``stiffness`` [N/m] (default: the surface's, the geometric mean of a range), a
+        :class:`~forcecontrol.analysis.force_loops.ForceLoopModel`: the task's controller (the
+        law inside a guarded approach), designed as the task designs it (for
+        ``contact.stiffness_estimate``), Λ_n at q0, the contact's damping, the sensor's delay
+        and filter, the control period (:func:`~forcecontrol.analysis.force_loops.setup_force_loop_model`)."""
+        from .analysis.force_loops import setup_force_loop_model
+
+        setup = self.build()
+        frame = setup.plant.contacts[0].frame
+        return setup_force_loop_model(setup, controller=self._inner_controller(frame), stiffness=stiffness)
+
+    def force_loop_models(self) -> dict[str, Any]:
+        """label → :meth:`force_loop_model` at the surface's stiffness, or at both ends of a
+        range and at its estimate."""
+        ks = self.contact.stiffness_range
+        points = list(ks) if len(ks) == 1 else [ks[0], self.contact.estimate, ks[1]]
+        out: dict[str, Any] = {}
+        for k in dict.fromkeys(float(k) for k in points):
+            out[_stiffness_label(k)] = self.force_loop_model(k)
+        return out
+
+    def linear_models(self) -> dict[str, Any]:
+        """The open loops of :meth:`force_loop_models`, for ``forcecontrol bode``."""
+        return {f"{self.controller.kind} force loop along the contact normal at {label} (Λ_n at q0), "
+                f"{m.description.rsplit('; ', 1)[-1]}": m.open_loop for label, m in self.force_loop_models().items()}
+
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         spec = self.parsed_spec
         claims = spec.claims(result.metrics(), _stiffness_label(self._stiffness()) if companions else "")

@@ -26,7 +26,7 @@ from forcecontrol.analysis.force_loops import (
     force_loop_model,
     supported_schemes,
 )
-from forcecontrol.analysis.linear_models import explicit_force_open_loop, parallel_force_open_loop
+from forcecontrol.analysis.linear_models import explicit_force_open_loop, loop_margins, parallel_force_open_loop
 from forcecontrol.control import (
     AdmittanceControl,
     ComplianceControl,
@@ -273,3 +273,41 @@ def test_gains_not_along_the_normal_and_unsupported_controllers():
     with pytest.raises(ConfigError, match="not within the controller's task rows"):
         force_loop_model(ImpedanceControl(axis_model(), "tip", K_Mp=1.0, K_Pp=1.0, K_Dp=1.0), ContactAxis(2.0, 1e3),
                          direction=[0, 0, 1])
+
+
+def test_demo_verdict_agrees_with_simulation():
+    """demo-impedance-planar with a 10 ms sensor delay: the model says stable on a 30 kN/m
+    wall and unstable on a 100 kN/m one; the simulated force settles on the first (its
+    oscillation gone by 0.5 s) and keeps oscillating by more than 10 % of the 10 N force on
+    the second (the unilateral wall bounds the growth the linear loop predicts)."""
+    from forcecontrol.analysis.force_loops import setup_force_loop_model
+    from forcecontrol.scenarios.base import get_scenario
+    from forcecontrol.scenarios.overrides import apply_overrides
+
+    base = get_scenario("demo-impedance-planar")
+    for k, stable in ((3e4, True), (1e5, False)):
+        sc = apply_overrides(base, {"surface.stiffness": k, "ft_delay_s": 0.01, "approach_time_s": 0.2,
+                                    "sim.duration": 0.6, "ft_noise_std_N": 0.0})
+        assert setup_force_loop_model(sc.build()).margins().stable is stable
+        assert bool(sc.linear_models()) and loop_margins(next(iter(sc.linear_models().values()))).stable is stable
+        r = simulate(sc.build())
+        late = r["h_true_surface"][r.t > 0.5, 0]
+        assert (late.std() < 1e-3) if stable else (late.std() > 1.0), (k, late.std())
+
+
+def test_task_models_at_the_ends_of_its_stiffness_range():
+    """A task with a stiffness range gets a model at each end and at its estimate, each with
+    the task's sensor delay and control period."""
+    from pathlib import Path
+
+    from forcecontrol.task import load_task
+
+    task = load_task(Path(__file__).parents[2] / "examples" / "insertion.yaml")
+    models = task.force_loop_models()
+    ks = task.contact.stiffness_range
+    assert len(models) == 3 and all(f"{k / 1e3:g} kN/m" in " ".join(models) for k in ks)
+    for m in models.values():
+        assert f"T_s = {1.0 / task.sim.control_rate_hz:g} s" in m.description
+        assert f"sensor delay {round(task.sensor.delay_s * task.sim.control_rate_hz) / task.sim.control_rate_hz:g} s" \
+            in m.description
+    assert set(task.linear_models()) and len(task.linear_models()) == 3

@@ -648,6 +648,80 @@ def _assemble(law: _Law, axis: ContactAxis, timing: LoopTiming) -> tuple[ct.Stat
     return L, ct.ss(T.A, T.B, T.C, T.D, T.dt)
 
 
+def robot_damping_along(robot, q, n, frame: str) -> float:
+    """The robot's joint viscous damping D (``robot.joint_damping``) seen along the unit
+    direction n at frame ``frame``'s origin at q: ``nᵀ J⁺ᵀ D J⁺ n`` [N s/m] on the frame's
+    translational Jacobian (exact for one joint; for an arm the normal row of the coupled
+    Cartesian damping at that configuration)."""
+    q = np.asarray(q, dtype=float)
+    J = robot.state(q, np.zeros(robot.nq), (frame,)).frames[frame].J[:3]
+    P = np.linalg.pinv(J)
+    u = _six(n, "n")[:3]
+    return float(u @ P.T @ np.diag(np.asarray(robot.joint_damping, dtype=float)) @ P @ u)
+
+
+def setup_force_loop_model(setup, *, controller=None, contact: str | None = None, stiffness: float | None = None,
+                           direction=None) -> ForceLoopModel:
+    """:func:`force_loop_model` of a :class:`~forcecontrol.sim.SimulationSetup`, read off it:
+    the controller (``controller`` in its place: a wrapper's inner law), the contact (by
+    name; default the metadata's primary contact, else the first) and its normal (a
+    PlaneContact's; a LinearElasticContact's stiffest direction) unless ``direction`` is
+    given, its stiffness along n (``stiffness`` [N/m] in its place) and damping, Λ_n and the
+    robot's damping along n at q0 (:func:`apparent_mass_along`, :func:`robot_damping_along`),
+    the control period, the delay and filter of the force sensor the controller reads, and
+    the actuators' lag. Raises ConfigError for what the model does not take: an actuator
+    delay, a nonlinear contact law."""
+    from ..environments import LinearElasticContact, PlaneContact
+    from ..environments.normal_laws import KelvinVoigt, LinearSpring
+
+    plant = setup.plant
+    ctrl = setup.controller if controller is None else controller
+    primary = (setup.metadata or {}).get("primary") or {}
+    name = contact or primary.get("contact")
+    contacts = {c.name: c for c in plant.contacts}
+    if not contacts:
+        raise ConfigError("setup.plant: expected a contact (a force loop needs one), got none")
+    if name is not None and name not in contacts:
+        raise ConfigError(f"contact: expected one of {sorted(contacts)}, got {name!r}")
+    env = contacts[name] if name is not None else next(iter(contacts.values()))
+    if isinstance(env, PlaneContact):
+        law = env.law
+        if isinstance(law, KelvinVoigt):
+            k, c = law.k, law.d
+        elif isinstance(law, LinearSpring):
+            k, c = law.k, 0.0
+        else:
+            raise ConfigError(f"contact {env.name!r}: the linear model takes a LinearSpring or KelvinVoigt law, got "
+                              f"{type(law).__name__}")
+        n = env.normal if direction is None else _six(direction, "direction")[:3]
+    elif isinstance(env, LinearElasticContact):
+        w, V = np.linalg.eigh(env.K)
+        n = V[:, -1] * np.sign(V[np.argmax(np.abs(V[:, -1])), -1]) if direction is None else \
+            _six(direction, "direction")[:3]
+        k, c = float(n @ env.K @ n), 0.0
+    else:
+        raise ConfigError(f"contact {env.name!r}: the linear model takes a PlaneContact or a LinearElasticContact, got "
+                          f"{type(env).__name__}")
+    if direction is None and primary.get("normal") is not None:
+        n = np.asarray(primary["normal"], dtype=float)
+    if stiffness is not None:
+        k = positive(stiffness, "stiffness")
+    robot, q0 = plant.robot, np.asarray(setup.q0, dtype=float)
+    axis = ContactAxis(apparent_mass_along(robot, q0, n, env.frame), k, c, robot_damping_along(robot, q0, n, env.frame))
+    dt = 1.0 / setup.control_rate_hz
+    sensors = {s.name: s for s in setup.force_sensors}
+    wanted = getattr(ctrl, "sensor", None)
+    spec = sensors.get(wanted) if wanted is not None else (next(iter(sensors.values())) if len(sensors) == 1 else None)
+    if spec is None and sensors:
+        raise ConfigError(f"setup.force_sensors: expected the one the controller reads, have {sorted(sensors)}")
+    if setup.actuators.delay_samples:
+        raise ConfigError(f"actuators.delay_samples: an actuator delay is not in the linear model, got "
+                          f"{setup.actuators.delay_samples}")
+    timing = LoopTiming(dt, 0.0 if spec is None else spec.delay_samples * dt, None if spec is None else spec.cutoff_hz,
+                        setup.actuators.lag_time_constant)
+    return force_loop_model(ctrl, axis, timing, direction=n, q=q0)
+
+
 # -- dispatch ---------------------------------------------------------------------------------------
 def _builders() -> dict[type, Callable]:
     from ..control import (
@@ -805,4 +879,4 @@ def _active_observer_model(loop, axis: ContactAxis, timing: LoopTiming) -> Force
 
 
 __all__ = ["ContactAxis", "ForceLoopModel", "LoopTiming", "PADE_ORDER", "apparent_mass_along", "force_loop_model",
-           "supported_schemes"]
+           "robot_damping_along", "setup_force_loop_model", "supported_schemes"]

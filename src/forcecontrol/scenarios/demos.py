@@ -325,6 +325,18 @@ class _ImpedanceContactTask(Scenario):
                                   "desired_force_N": self.desired_force_N}},
         )
 
+    def linear_models(self) -> dict:
+        """The impedance force loop along the surface normal (S&V 2000, eqs 41–44), as
+        :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` reads it off the
+        run: the robot's apparent mass Λ_n along n at q0, the surface's stiffness and
+        damping, the control period, the sensor's delay; broken at the measured force. The
+        controller's model is taken exact (``model_mass_scale`` is not in it)."""
+        from ..analysis.force_loops import setup_force_loop_model
+
+        model = setup_force_loop_model(self.build())
+        return {f"impedance force loop along the surface normal (Λ_n at q0), {model.description.rsplit('; ', 1)[-1]}":
+                model.open_loop}
+
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         _, _, _, _, n, x_s, p_target = self.geometry()
         f_pred = predicted_contact_force(self.controller.K_Pp, self.surface.stiffness, n, p_target, x_s)

@@ -225,6 +225,17 @@ class ImpedanceSetup(Scenario):
                 "model error": wrong,
                 "model error, inner motion loop": replace(wrong, inner_loop=True)}
 
+    def linear_models(self) -> dict:
+        """The force loop of the impedance law along z: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
+        (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
+        period; an exact model)."""
+        from ...analysis.force_loops import setup_force_loop_model
+
+        setup = self.build()
+        model = setup_force_loop_model(setup)
+        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
+                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
+
     def build(self) -> SimulationSetup:
         robot = puma560()
         q0 = robot.q_home
@@ -404,6 +415,17 @@ class ForceRegulationSetup(Scenario):
     def companions(self) -> dict[str, Scenario]:
         return {"dynamic": replace(self, compensation="dynamic")} if self.compensation == "static" else {}
 
+    def linear_models(self) -> dict:
+        """The force-regulation loop along z: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
+        (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
+        period; an exact model)."""
+        from ...analysis.force_loops import setup_force_loop_model
+
+        setup = self.build()
+        model = setup_force_loop_model(setup)
+        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
+                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
+
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0 = _home()
         z = np.array([0.0, 0.0, 1.0])
@@ -485,6 +507,17 @@ class ParallelSetup(Scenario):
         if self.task != "slide" or self.compensation != "dynamic":
             return {}
         return {"static": replace(self, compensation="static"), "moment": replace(self, task="moment")}
+
+    def linear_models(self) -> dict:
+        """The parallel force loop along the table's normal: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
+        (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
+        period; an exact model)."""
+        from ...analysis.force_loops import setup_force_loop_model
+
+        setup = self.build()
+        model = setup_force_loop_model(setup)
+        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
+                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
 
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0 = _home()
@@ -576,6 +609,17 @@ class ComparisonSetup(Scenario):
         """Where the indirect schemes put p_d beyond the surface, from the estimate."""
         k = self.stiffness_estimate
         return self.desired_force_N * (self.K_P + k) / (self.K_P * k)
+
+    def linear_models(self) -> dict:
+        """The force loop of the scheme compared, along the table's normal: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
+        (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
+        period; an exact model)."""
+        from ...analysis.force_loops import setup_force_loop_model
+
+        setup = self.build()
+        model = setup_force_loop_model(setup)
+        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
+                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
 
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0 = _home()
