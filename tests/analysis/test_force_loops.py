@@ -288,9 +288,11 @@ def test_demo_verdict_agrees_with_simulation():
     for k, stable in ((3e4, True), (1e5, False)):
         sc = apply_overrides(base, {"surface.stiffness": k, "ft_delay_s": 0.01, "approach_time_s": 0.2,
                                     "sim.duration": 0.6, "ft_noise_std_N": 0.0})
-        assert setup_force_loop_model(sc.build()).margins().stable is stable
-        assert bool(sc.linear_models()) and loop_margins(next(iter(sc.linear_models().values()))).stable is stable
-        r = simulate(sc.build())
+        setup = sc.build()
+        assert setup_force_loop_model(setup).margins().stable is stable
+        (L,) = sc.linear_models().values()
+        assert loop_margins(L).stable is stable
+        r = simulate(setup)
         late = r["h_true_surface"][r.t > 0.5, 0]
         assert (late.std() < 1e-3) if stable else (late.std() > 1.0), (k, late.std())
 
