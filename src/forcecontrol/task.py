@@ -581,8 +581,15 @@ class TaskScenario(Scenario):
 
     def linear_models(self) -> dict[str, Any]:
         """The open loops of :meth:`force_loop_models`, for ``forcecontrol bode``."""
-        return {f"{self.controller.kind} force loop along the contact normal at {label} (Λ_n at q0), "
-                f"{m.description.rsplit('; ', 1)[-1]}": m.open_loop for label, m in self.force_loop_models().items()}
+        models = self.force_loop_models()
+        single = len(models) == 1  # then named without its stiffness, the same name at any stiffness
+
+        def name(label: str, m: Any) -> str:
+            where = "the surface's stiffness" if single else label
+            return (f"{self.controller.kind} force loop along the contact normal at {where} (Λ_n at q0), "
+                    f"{m.description.rsplit('; ', 1)[-1]}")
+
+        return {name(label, m): m.open_loop for label, m in models.items()}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         spec = self.parsed_spec

@@ -313,3 +313,59 @@ def test_task_models_at_the_ends_of_its_stiffness_range():
         assert f"sensor delay {round(task.sensor.delay_s * task.sim.control_rate_hz) / task.sim.control_rate_hz:g} s" \
             in m.description
     assert set(task.linear_models()) and len(task.linear_models()) == 3
+
+
+def _aob_design():
+    from forcecontrol.control import ActiveObserverDesign
+
+    # R_k from the differences of a noise-free force stays at its floor (1 N²), so the Kalman
+    # gain is the limit the model takes once P has converged (the step comes at 0.3 s)
+    return ActiveObserverDesign(6000.0, 0.0, DT, 2, 0.1, noise_variance_min=1.0, noise_variance_from="differences")
+
+
+def test_active_observer_against_simulation():
+    """The AOB (Park & Khatib 2005) in MultiContactForceControl on the linear axis, with the
+    design's 2-period input delay as an actuator delay: the simulated step of f_d against
+    the model's closed loop, within 2 % of the peak; and f → f_d at rest (eq. 24's input
+    error p cancels any constant input error)."""
+    from forcecontrol.control import ActiveObserver, ContactSpace, MultiContactForceControl
+
+    design, t_step = _aob_design(), 0.3
+    model = force_loop_model(ActiveObserver(design), ContactAxis(MASS, 6000.0),
+                             LoopTiming(DT, actuator_delay_s=2 * DT))
+    assert model.margins().stable and model.closed_loop.dcgain() == pytest.approx(1.0, rel=1e-9)
+    robot = LinearAxis(MASS)
+    ctrl = MultiContactForceControl(robot, [ContactSpace("tip", ("c",), ((1.0, 0.0, 0.0),))],
+                                    {"c": ActiveObserver(design)})
+    wall = LinearElasticContact("wall", "tip", np.diag([6000.0, 0.0, 0.0]), [0.0, 0.0, 0.0])
+
+    def ref(t):
+        return Reference(h_d=np.array([1.0 if t >= t_step - 1e-12 else 0.0, 0, 0, 0, 0, 0]))
+
+    r = simulate(SimulationSetup(plant=Plant(robot, [wall]), controller=ctrl, reference=ref, q0=[0.0], duration=0.5,
+                                 control_rate_hz=1.0 / DT, substeps=SUBSTEPS, force_sensors=[ForceSensorSpec("ft", "tip")],
+                                 actuators=ActuatorSpec(delay_samples=2)))
+    f = r["h_true_wall"][int(round(t_step / DT)):, 0]
+    y = model_response(model, 1.0, len(f))
+    assert np.max(np.abs(f - y)) <= TOL * np.max(np.abs(y))
+
+
+def test_active_observer_tends_to_the_designs_loop_as_the_mass_grows():
+    """Eq. 13's compensation of the measured force, delayed with the command, acts through
+    (f_{m,k−d} − f)/Λ_n: as Λ_n grows the loop becomes the design's own
+    (linear_models.force_loop_open_loop, ϑ̈ = f* delayed): the same closed-loop poles."""
+    from forcecontrol.analysis.linear_models import force_loop_open_loop
+    from forcecontrol.control import ActiveObserver
+
+    design = _aob_design()
+    theirs = ct.poles(ct.feedback(force_loop_open_loop(ActiveObserver(design), 6000.0, design.noise_variance_min), 1))
+
+    def distance(mass: float) -> float:
+        """The largest distance from a pole of the design's loop to the nearest of ours."""
+        ours = force_loop_model(ActiveObserver(design), ContactAxis(mass, 6000.0), LoopTiming(DT, actuator_delay_s=2 * DT))
+        p = ct.poles(ct.feedback(ours.open_loop, 1))
+        return max(float(np.min(np.abs(p - q))) for q in theirs)
+
+    # at 1e9 kg, to the rounding of the design's triple and quadruple poles (spread ~ ε^(1/3));
+    # at the axis's 2 kg the delayed compensation moves the poles by more than 1e-3
+    assert distance(1e9) < 1e-4 < 1e-3 < distance(MASS)

@@ -57,7 +57,7 @@ import numpy as np
 
 from .._validation import positive
 from ..errors import ConfigError
-from .linear_models import LoopMargins, explicit_force_open_loop, force_loop_open_loop, loop_margins
+from .linear_models import LoopMargins, explicit_force_open_loop, loop_margins
 
 #: order of the Padé approximant of a sensor delay in continuous time
 PADE_ORDER = 3
@@ -99,7 +99,10 @@ class LoopTiming:
     actuator_time_constant_s: the actuators' first-order lag T [s]
         (``ActuatorSpec.lag_time_constant``); 0: none.
     accelerometer_delay_s, accelerometer_cutoff_hz: the same for the accelerometer that
-        the disturbance feedback of Ohkami et al. reads (``AccelerometerSpec``).
+        the disturbance feedback of Ohkami et al. reads (``AccelerometerSpec``; not used by
+        the laws modelled so far).
+    actuator_delay_s: the actuators' transport delay [s] (``ActuatorSpec.delay_samples`` ×
+        T_s, whole periods in discrete time): the command reaches the plant this much later.
     """
 
     period_s: float | None = None
@@ -108,6 +111,7 @@ class LoopTiming:
     actuator_time_constant_s: float = 0.0
     accelerometer_delay_s: float = 0.0
     accelerometer_cutoff_hz: float | None = None
+    actuator_delay_s: float = 0.0
 
     def __post_init__(self) -> None:
         if self.period_s is not None:
@@ -119,7 +123,8 @@ class LoopTiming:
         if self.accelerometer_cutoff_hz is not None:
             positive(self.accelerometer_cutoff_hz, "accelerometer_cutoff_hz")
         positive(self.actuator_time_constant_s, "actuator_time_constant_s", allow_zero=True)
-        for field in ("sensor_delay_s", "accelerometer_delay_s"):
+        positive(self.actuator_delay_s, "actuator_delay_s", allow_zero=True)
+        for field in ("sensor_delay_s", "accelerometer_delay_s", "actuator_delay_s"):
             self.delay_samples(field)
 
     def delay_samples(self, field: str = "sensor_delay_s") -> int:
@@ -581,7 +586,22 @@ def _plant(axis: ContactAxis, timing: LoopTiming) -> ct.StateSpace:
     P = ct.ss(A, B, C, np.zeros((3, 1)))
     if timing.period_s is not None:
         P = ct.c2d(P, timing.period_s, "zoh")
+        d = timing.delay_samples("actuator_delay_s")
+        if d:
+            P = ct.series(_delay_line(d, timing.period_s), P)
+    elif timing.actuator_delay_s > 0.0:
+        P = ct.series(ct.ss(ct.tf(*ct.pade(timing.actuator_delay_s, PADE_ORDER))), P)
     return P
+
+
+def _delay_line(d: int, dt: float) -> ct.StateSpace:
+    """z^{−d}: y_k = x_{k−d}, as :class:`~forcecontrol.sim.signal.DelayLine` runs it."""
+    A = np.eye(d, k=-1)
+    B = np.zeros((d, 1))
+    B[0, 0] = 1.0
+    C = np.zeros((1, d))
+    C[0, -1] = 1.0
+    return ct.ss(A, B, C, np.zeros((1, 1)), dt)
 
 
 def _sensor(timing: LoopTiming) -> ct.LTI:
@@ -604,12 +624,7 @@ def _sensor(timing: LoopTiming) -> ct.LTI:
         S = ct.ss([[beta]], [[alpha]], [[beta]], [[alpha]], dt)
     d = timing.delay_samples()
     if d:
-        A = np.eye(d, k=-1)
-        B = np.zeros((d, 1))
-        B[0, 0] = 1.0
-        C = np.zeros((1, d))
-        C[0, -1] = 1.0
-        S = ct.series(S, ct.ss(A, B, C, np.zeros((1, 1)), dt))
+        S = ct.series(S, _delay_line(d, dt))
     return S
 
 
@@ -669,8 +684,8 @@ def setup_force_loop_model(setup, *, controller=None, contact: str | None = None
     given, its stiffness along n (``stiffness`` [N/m] in its place) and damping, Λ_n and the
     robot's damping along n at q0 (:func:`apparent_mass_along`, :func:`robot_damping_along`),
     the control period, the delay and filter of the force sensor the controller reads, and
-    the actuators' lag. Raises ConfigError for what the model does not take: an actuator
-    delay, a nonlinear contact law."""
+    the actuators' lag and delay. Raises ConfigError for what the model does not take: a
+    nonlinear contact law."""
     from ..environments import LinearElasticContact, PlaneContact
     from ..environments.normal_laws import KelvinVoigt, LinearSpring
 
@@ -714,11 +729,8 @@ def setup_force_loop_model(setup, *, controller=None, contact: str | None = None
     spec = sensors.get(wanted) if wanted is not None else (next(iter(sensors.values())) if len(sensors) == 1 else None)
     if spec is None and sensors:
         raise ConfigError(f"setup.force_sensors: expected the one the controller reads, have {sorted(sensors)}")
-    if setup.actuators.delay_samples:
-        raise ConfigError(f"actuators.delay_samples: an actuator delay is not in the linear model, got "
-                          f"{setup.actuators.delay_samples}")
     timing = LoopTiming(dt, 0.0 if spec is None else spec.delay_samples * dt, None if spec is None else spec.cutoff_hz,
-                        setup.actuators.lag_time_constant)
+                        setup.actuators.lag_time_constant, actuator_delay_s=setup.actuators.delay_samples * dt)
     return force_loop_model(ctrl, axis, timing, direction=n, q=q0)
 
 
@@ -817,7 +829,7 @@ def _describe(law: str, reads_force: bool, axis: ContactAxis, timing: LoopTiming
         time = f"discrete, T_s = {timing.period_s:g} s (ZOH)"
     sensing = (f"sensor delay {timing.sensor_delay_s:g} s, filter "
                f"{'none' if timing.filter_cutoff_hz is None else f'{timing.filter_cutoff_hz:g} Hz'}, "
-               f"actuator lag {timing.actuator_time_constant_s:g} s")
+               f"actuator lag {timing.actuator_time_constant_s:g} s, delay {timing.actuator_delay_s:g} s")
     return f"{law}; {plant}; {time}, {sensing}; {where}"
 
 
@@ -839,43 +851,50 @@ def _explicit_continuous(c, axis: ContactAxis, timing: LoopTiming) -> ForceLoopM
 
 
 def _active_observer_model(loop, axis: ContactAxis, timing: LoopTiming) -> ForceLoopModel:
-    """The active observer's loop (Park & Khatib 2005, eqs 19–31) on a contact of stiffness k:
-    :func:`~forcecontrol.analysis.linear_models.force_loop_open_loop` with the Kalman gain at
-    its limit for the design's smallest noise variance. Its plant is the design's contact
-    coordinate (ϑ̈ = f* delayed, f = k ϑ): the apparent mass and the actuator lag are the
-    operational-space controller's to cancel, the timing is the design's (its period and
-    delay); ``axis`` gives k. The closed loop f/f_d adds the reference path of eqs 23–26
-    (r = L_1 f_d, fed to the estimator's prediction one period later)."""
-    from ..control.observers import contact_force_model
+    """The active observer (or plain state-feedback) loop of Park & Khatib 2005 (eqs 13,
+    19–31) on the contact axis, as :class:`~forcecontrol.control.MultiContactForceControl`
+    runs it: the Kalman loop maps the measured force y = f_m and f_d to the contact
+    coordinate's acceleration f* (its Kalman gain at the limit for the design's smallest
+    noise variance R, :meth:`~forcecontrol.control.observers.ActiveObserver.limit_compensator`;
+    the reference r = L_1 f_d enters the estimator's prediction one period later, eqs 23–26),
+    and eq. 13 exerts ``F_c = Λ_n f* + f_m`` (+ b v: the model's bias, exact) along n.
 
+    The design's own model (:func:`~forcecontrol.analysis.linear_models.force_loop_open_loop`,
+    ϑ̈ = f* delayed) leaves out that eq. 13's compensation of the measured force goes through
+    the same actuator delay: with the delay, ``Λ_n ϑ̈ = Λ_n f*_{k−d} + f_{m,k−d} − f``, whose
+    difference from the design's plant is ``(f_{m,k−d} − f)/Λ_n``. This model keeps it (and
+    tends to the design's loop as Λ_n grows; tested). L is broken at f_m. The loop's period
+    must be the design's."""
     d = loop.design
-    R = float(d.noise_variance_min)
-    L = force_loop_open_loop(loop, axis.stiffness_N_per_m, R)
-    A, K, C, D = loop.limit_compensator(R)
+    if timing.period_s is None or abs(timing.period_s - d.dt) > 1e-12 * d.dt:
+        raise ConfigError(f"timing.period_s: expected the design's period {d.dt:g} s, got {timing.period_s!r}")
+    R_var = float(d.noise_variance_min)
+    A, K, C, D = loop.limit_compensator(R_var)
     Kv = K.ravel()
     G = (np.eye(len(Kv)) - np.outer(Kv, loop._C)) @ loop._Gamma  # (I − K C_m) Γ: r_{k−1} in the prediction
-    Lp = loop._L + loop._damping * loop._rate_row
+    Lp = loop._L + loop._damping * loop._rate_row  # f* = −L' x̂_k + L_1 f_d (eqs 23, 24, 18)
     n = len(Kv)
-    # states [x̂_{k−1}, r_{k−1}]; inputs [f_d, y]; output f*
+    lam, b = axis.apparent_mass_kg, axis.robot_damping_N_s_per_m
+    # states [x̂_{k−1}, r_{k−1}]; inputs [f_d, f_m, x, v]; output F_c along n
     Ac = np.zeros((n + 1, n + 1))
     Ac[:n, :n] = A
     Ac[:n, n] = G
-    Bc = np.zeros((n + 1, 2))
-    Bc[:n, 1] = Kv
-    Bc[n, 0] = d.L_1
+    Bc = np.zeros((n + 1, 4))
+    Bc[:n, FM] = Kv
+    Bc[n, R] = d.L_1
     Cc = np.zeros((1, n + 1))
-    Cc[0, :n] = -(Lp @ A)
-    Cc[0, n] = -float(Lp @ G)
-    Dc = np.array([[d.L_1, -float(Lp @ Kv)]])
-    ctrl = ct.ss(Ac, Bc, Cc, Dc, d.dt, inputs=["fd", "y"], outputs=["fstar"], name="aob")
-    Phi, Gam, Cp = contact_force_model(axis.stiffness_N_per_m, 0.0, d.dt, d.delay_steps)
-    plant = ct.ss(Phi, Gam.reshape(-1, 1), Cp.reshape(1, -1), np.zeros((1, 1)), d.dt, inputs=["fstar"],
-                  outputs=["y"], name="contact")
-    T = ct.interconnect([ctrl, plant], inplist=["fd"], outlist=["y"])
-    desc = (f"{type(loop).__name__} (Park & Khatib 2005, eqs 19-31), Kalman gain at its limit for R = {R:g} N², "
-            f"on its contact model k = {axis.stiffness_N_per_m:g} N/m, T_s = {d.dt:g} s, delay {d.delay_steps} "
-            f"period(s); broken at the plant input f*")
-    return ForceLoopModel(L, ct.ss(T.A, T.B, T.C, T.D, T.dt), "f_d [N]", desc)
+    Cc[0, :n] = -lam * (Lp @ A)
+    Cc[0, n] = -lam * float(Lp @ G)
+    Dc = np.zeros((1, 4))
+    Dc[0, R] = lam * d.L_1
+    Dc[0, FM] = -lam * float(Lp @ Kv) + 1.0
+    Dc[0, V] = b
+    law = _Law(ct.ss(Ac, Bc, Cc, Dc, d.dt), "f_d [N]", True,
+               f"{type(loop).__name__} (Park & Khatib 2005, eqs 13, 19-31), designed for k̂_s = {d.k_s:g} N/m, "
+               f"delay {d.delay_steps} period(s), settling {d.settling_time:g} s; Kalman gain at its limit for "
+               f"R = {R_var:g} N²; F_c = Λ_n f* + f_m along n")
+    L, T = _assemble(law, axis, timing)
+    return ForceLoopModel(L, T, law.input, _describe(law.description, True, axis, timing))
 
 
 __all__ = ["ContactAxis", "ForceLoopModel", "LoopTiming", "PADE_ORDER", "apparent_mass_along", "force_loop_model",
