@@ -527,7 +527,7 @@ def _discrete_pid(K_P: float, K_I: float, K_D: float, dt: float):
     for a non-zero gain (a zero gain's state would be a pole at z = 1 the loop never sees)."""
     a = _Affine(int(K_I > 0.0) + int(K_D > 0.0))
     e = a.input(R) - a.input(FM)
-    out, rows = K_P * e, []
+    out, rows = K_P * e, list[np.ndarray]()
     if K_I > 0.0:
         I_k = a.state(len(rows)) + dt * e
         out = out + K_I * I_k
