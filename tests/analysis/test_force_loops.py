@@ -369,3 +369,24 @@ def test_active_observer_tends_to_the_designs_loop_as_the_mass_grows():
     # at 1e9 kg, to the rounding of the design's triple and quadruple poles (spread ~ ε^(1/3));
     # at the axis's 2 kg the delayed compensation moves the poles by more than 1e-3
     assert distance(1e9) < 1e-4 < 1e-3 < distance(MASS)
+
+
+CONTINUOUS = [name for name in SCHEMES if name != "disturbance feedback off (PI + F_d)"]
+
+
+@pytest.mark.parametrize("name", CONTINUOUS)
+def test_continuous_model_is_the_limit_of_the_discrete_one(name):
+    """The continuous-time law of each scheme (filter and lag, no delay) is the limit of its
+    discrete law as the period shrinks: at T_s = 20 µs their step responses over 0.1 s agree
+    to 1 % of the peak (the discrete laws' integration and the ZOH are first order in T_s;
+    every mode here is below 2e3 rad/s, ω T_s < 0.04), and the continuous loop is stable
+    as the discrete one at 1 kHz is (test above)."""
+    make, _, step = SCHEMES[name]
+    axis = ContactAxis(MASS, K, 0.0, DAMPING)
+    continuous = force_loop_model(make(axis_model()), axis, LoopTiming(None, 0.0, CUTOFF, LAG))
+    discrete = force_loop_model(make(axis_model()), axis, LoopTiming(2e-5, 0.0, CUTOFF, LAG))
+    t = np.arange(0.0, 0.1, 2e-5)
+    y_c = ct.step_response(continuous.closed_loop, T=t).outputs.ravel()
+    y_d = ct.step_response(discrete.closed_loop, T=t).outputs.ravel()
+    assert np.max(np.abs(y_c - y_d)) <= 1e-2 * np.max(np.abs(y_c))
+    assert continuous.margins().stable
