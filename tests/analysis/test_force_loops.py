@@ -156,34 +156,49 @@ def test_the_residual_is_the_integrators():
     assert 3.0 <= errors[0] / errors[1] <= 5.0
 
 
-def test_contact_damping_and_a_preloaded_unilateral_plane():
-    """f = k δ + c δ̇ on a unilateral Kelvin–Voigt plane, preloaded at F0 = 20 N: the PI law
-    with the feedforward F_d (Ohkami's eq. 9 without ξ̂) starts at rest there (τ0 = F0), and the
-    step of f_d is the difference of two runs, with and without it."""
-    c_env, F0 = 40.0, 20.0
+@pytest.mark.parametrize("disturbance_feedback", [False, True], ids=["without xi", "with xi"])
+def test_contact_damping_and_a_preloaded_unilateral_plane(disturbance_feedback):
+    """f = k δ + c δ̇ on a unilateral Kelvin–Voigt plane, preloaded at F0 = 20 N, under Ohkami's
+    eq. 9: the PI law with the feedforward F_d starts at rest there (τ0 = F0), and the step
+    of f_d is the difference of two runs, with and without it. With the disturbance feedback
+    ξ̂ the law reads an accelerometer (200 Hz filter) and its own model of the axis, 80 % of
+    the true mass: on the undamped plane this positive acceleration feedback, which also
+    cancels the axis's damping, is unstable (model and simulation agree), hence the
+    contact's damping here. That case runs without the actuator lag: the acceleration
+    feedback amplifies the simulator's first-order error in the lag (the torque of each
+    physics step is the lag's value at the step's end), 8 % of the peak at 8 substeps and
+    2.2 % at 32 with a 2 ms lag when this test was written, against 1.4 % without it."""
+    from forcecontrol.sim import AccelerometerSpec
+
+    c_env, F0 = 100.0, 20.0
+    scale, K_p, K_i = (0.8, 0.0, 5.0) if disturbance_feedback else (1.0, 0.1, 10.0)
+    lag = 0.0 if disturbance_feedback else LAG
 
     def make():
-        return DisturbanceFeedbackForceControl(axis_model(), "tip", normal=[1, 0, 0], K_p=0.2, K_i=20.0,
-                                               nonlinear=False)
+        return DisturbanceFeedbackForceControl(LinearAxis(scale * MASS, DAMPING), "tip", normal=[1, 0, 0], K_p=K_p,
+                                               K_i=K_i, nonlinear=disturbance_feedback)
 
     def ref(step):
         def r(t):
             return Reference(h_d=np.array([F0 + (step if t >= T_STEP - 1e-12 else 0.0), 0, 0, 0, 0, 0]))
         return r
 
+    accelerometers = [AccelerometerSpec("acc", "tip", cutoff_hz=200.0)] if disturbance_feedback else []
     runs = []
     for step in (0.0, 1.0):
         wall = PlaneContact("wall", "tip", [1, 0, 0], [-F0 / K, 0, 0], KelvinVoigt(K, c_env))
         setup = SimulationSetup(plant=Plant(axis_model(), [wall]), controller=make(), reference=ref(step), q0=[0.0],
                                 tau0=[F0], duration=DURATION, control_rate_hz=1.0 / DT, substeps=SUBSTEPS,
                                 force_sensors=[ForceSensorSpec("ft", "tip", delay_samples=DELAY, cutoff_hz=CUTOFF)],
-                                actuators=ActuatorSpec(lag_time_constant=LAG))
+                                accelerometers=accelerometers, actuators=ActuatorSpec(lag_time_constant=lag))
         runs.append(simulate(setup)["h_true_wall"][:, 0])
     assert min(r.min() for r in runs) > 0.0  # the contact stayed closed: the linear model applies
     k0 = int(round(T_STEP / DT))
     assert np.max(np.abs(runs[0] - F0)) < 1e-9 * F0  # at rest at the preload
     f = runs[1][k0:] - runs[0][k0:]
-    model = force_loop_model(make(), ContactAxis(MASS, K, c_env, DAMPING), TIMING)
+    timing = LoopTiming(DT, DELAY * DT, CUTOFF, lag, accelerometer_cutoff_hz=200.0)
+    model = force_loop_model(make(), ContactAxis(MASS, K, c_env, DAMPING), timing)
+    assert model.margins().stable
     y = model_response(model, 1.0, len(f))
     assert np.max(np.abs(f - y)) <= TOL * np.max(np.abs(y))
 

@@ -191,41 +191,39 @@ def _six(n, field: str) -> np.ndarray:
 
 
 # -- the law as a linear system: inputs w = [r, f_m, x, v], output u ---------------------------
-R, FM, X, V = range(4)
+R, FM, X, V, AM = range(5)
 
 
 class _Affine:
     """Builds a linear law in state-space form from its update equations: every quantity is
-    a row over [s; w] (s the law's state at the sample, w = [r, f_m, x, v])."""
+    a row over [s; w] (s the law's state at the sample, w = [r, f_m, x, v] and, for a law
+    that reads the accelerometer, a_m)."""
 
-    def __init__(self, n_states: int) -> None:
-        self.ns = n_states
+    def __init__(self, n_states: int, n_inputs: int = 4) -> None:
+        self.ns, self.ni = n_states, n_inputs
 
     def state(self, i: int) -> np.ndarray:
-        e = np.zeros(self.ns + 4)
+        e = np.zeros(self.ns + self.ni)
         e[i] = 1.0
         return e
 
     def input(self, j: int) -> np.ndarray:
-        e = np.zeros(self.ns + 4)
+        e = np.zeros(self.ns + self.ni)
         e[self.ns + j] = 1.0
         return e
-
-    def zero(self) -> np.ndarray:
-        return np.zeros(self.ns + 4)
 
     def system(self, next_or_rate: list[np.ndarray], u: np.ndarray, dt: float | None) -> ct.StateSpace:
         """s_{k+1} (discrete) or ṡ (continuous) and u, each a row over [s; w]."""
         ns = self.ns
         if ns == 0:
-            return ct.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)), u[None, :], dt if dt else 0)
+            return ct.ss(np.zeros((0, 0)), np.zeros((0, self.ni)), np.zeros((1, 0)), u[None, :], dt if dt else 0)
         M = np.array(next_or_rate)
         return ct.ss(M[:, :ns], M[:, ns:], u[None, :ns], u[None, ns:], dt if dt else 0)
 
 
 @dataclass(frozen=True)
 class _Law:
-    system: ct.StateSpace  # inputs [r, f_m, x, v] → u
+    system: ct.StateSpace  # inputs [r, f_m, x, v] (+ a_m with uses_accelerometer) → u
     input: str
     reads_force: bool
     description: str
@@ -521,11 +519,11 @@ def _law_explicit(c, n6, axis: ContactAxis, dt, q) -> _Law:
     return _Law(a.system(rows, out, dt), "f_d [N]", True, _explicit_description(c))
 
 
-def _discrete_pid(K_P: float, K_I: float, K_D: float, dt: float):
+def _discrete_pid(K_P: float, K_I: float, K_D: float, dt: float, n_inputs: int = 4):
     """(builder, next-state rows, output row) of ``K_P e + K_I I_k + K_D (e_k − e_{k−1})/T_s``
     with e = r − f_m, ``I_k = I_{k−1} + T_s e_k``, as the explicit laws code it; a state only
     for a non-zero gain (a zero gain's state would be a pole at z = 1 the loop never sees)."""
-    a = _Affine(int(K_I > 0.0) + int(K_D > 0.0))
+    a = _Affine(int(K_I > 0.0) + int(K_D > 0.0), n_inputs)
     e = a.input(R) - a.input(FM)
     out, rows = K_P * e, list[np.ndarray]()
     if K_I > 0.0:
@@ -539,25 +537,29 @@ def _discrete_pid(K_P: float, K_I: float, K_D: float, dt: float):
 
 
 def _law_disturbance_feedback(c, n6, axis: ContactAxis, dt, q) -> _Law:
-    """DisturbanceFeedbackForceControl without the disturbance feedback (``nonlinear=False``;
-    Ohkami et al. 1996, eq. 9 with ξ̂ = 0): ``τ = (F_d + K_p e + K_i ∫e + K_d ė)/b̂_τ``,
-    b̂_τ = 1/J_n, so the force exerted along n is ``u = F_d + K_p e + K_i ∫e + K_d ė`` (the
-    feedforward F_d and explicit PI(D) control), discrete as coded. The law with ξ̂ reads the
-    accelerometer (an inner acceleration loop through the robot's own dynamics), which this
-    model does not take: ConfigError. Input f_d [N]."""
-    if c.nonlinear:
-        raise ConfigError("controller.nonlinear: the disturbance feedback ξ̂ (eq. 9, from the accelerometer) is not in "
-                          "the linear model; give nonlinear=False, or use analysis.linear_models.testbed_force_open_loop "
-                          "for Ohkami's testbed loop with it")
+    """DisturbanceFeedbackForceControl (Ohkami et al. 1996, eq. 9):
+    ``τ = (F_d + K_p e + K_i ∫e + K_d ė − ξ̂)/b̂_τ``, b̂_τ = 1/J_n, so the force exerted along n
+    is ``u = F_d + K_p e + K_i ∫e + K_d ė − ξ̂``, discrete as coded. With ``nonlinear`` the
+    disturbance feedback ``−ξ̂ = (ĥ + M̂ s̈_m/J_n)/J_n`` from the accelerometer's s̈_m is, along
+    n, ``b̂ v + Λ̂_n a_m`` with the controller's own model's Λ̂_n and b̂ at q (gravity and the
+    velocity terms vanish in deviations at rest): an inner loop on the measured acceleration,
+    positive feedback of gain Λ̂_n/Λ_n through the sensor and the actuator.
+    Without it, PI(D) control with the feedforward F_d. Discrete time only. Input f_d [N]."""
     if not np.allclose(n6[:3], c.normal, atol=1e-9):
         raise ConfigError(f"direction: the law acts along its normal {c.normal.tolist()}, got {n6[:3].tolist()}")
     if dt is None:
         raise ConfigError("timing.period_s: the disturbance-feedback law is modelled in discrete time only, got None")
-    a, rows, out = _discrete_pid(c.K_p, c.K_i, c.K_d, dt)
+    a, rows, out = _discrete_pid(c.K_p, c.K_i, c.K_d, dt, n_inputs=5 if c.nonlinear else 4)
     out = out + a.input(R)
+    if c.nonlinear:  # ξ̂ from the controller's own model of the link (its Λ̂_n, b̂ at q)
+        qm = c.model.q_home if q is None else np.asarray(q, dtype=float)
+        lam_hat = apparent_mass_along(c.model, qm, n6, c.frame)
+        b_hat = robot_damping_along(c.model, qm, n6, c.frame)
+        out = out + b_hat * a.input(V) + lam_hat * a.input(AM)
+    what = "with the disturbance feedback ξ̂ from the accelerometer" if c.nonlinear else "without ξ̂"
     return _Law(a.system(rows, out, dt), "f_d [N]", True,
-                f"PI(D) force control with the feedforward F_d, no disturbance feedback (Ohkami et al. 1996, eq. 9 "
-                f"with ξ̂ = 0), K_p = {c.K_p:g}, K_i = {c.K_i:g} 1/s, K_d = {c.K_d:g} s")
+                f"PI(D) force control with the feedforward F_d, {what} (Ohkami et al. 1996, eq. 9), "
+                f"K_p = {c.K_p:g}, K_i = {c.K_i:g} 1/s, K_d = {c.K_d:g} s", uses_accelerometer=c.nonlinear)
 
 
 def _explicit_description(c) -> str:
@@ -570,8 +572,13 @@ class _Continuous(Exception):
 
 
 # -- the plant, the sensor and the loop -----------------------------------------------------------
-def _plant(axis: ContactAxis, timing: LoopTiming) -> ct.StateSpace:
-    """(P) with input u [N] and outputs [f, x, v]; ZOH-discretised at the period."""
+def _plant(axis: ContactAxis, timing: LoopTiming, acceleration: bool = False) -> ct.StateSpace:
+    """(P) with input u [N] and outputs [f, x, v] (and the tip's acceleration a = v̇ [m/s²]
+    with ``acceleration``); ZOH-discretised at the period, with the actuators' delay.
+
+    The acceleration is read at the sample as the simulator's accelerometer reads it: from
+    the torque being applied at t_k (:func:`~forcecontrol.sim.simulate.simulate`), the lag's
+    state, or without a lag the command held over the period before (a state u_{k−1})."""
     lam, k, c, b = (axis.apparent_mass_kg, axis.stiffness_N_per_m, axis.damping_N_s_per_m,
                     axis.robot_damping_N_s_per_m)
     T = timing.actuator_time_constant_s
@@ -584,11 +591,29 @@ def _plant(axis: ContactAxis, timing: LoopTiming) -> ct.StateSpace:
         B = np.array([[0.0], [1.0 / lam]])
         C = np.array([[k, c], [1.0, 0.0], [0.0, 1.0]])
     P = ct.ss(A, B, C, np.zeros((3, 1)))
-    if timing.period_s is not None:
-        P = ct.c2d(P, timing.period_s, "zoh")
+    dt = timing.period_s
+    if acceleration:
+        if T > 0.0:
+            a_row = np.array([[-k / lam, -(b + c) / lam, 1.0 / lam]])
+            P = ct.ss(A, B, np.vstack([C, a_row]), np.zeros((4, 1)))
+        elif dt is None:
+            raise ConfigError("timing.actuator_time_constant_s: the continuous acceleration feedback with an ideal "
+                              "actuator is an algebraic loop; give an actuator lag or a period")
+    if dt is not None:
+        P = ct.c2d(P, dt, "zoh")
+        if acceleration and T == 0.0:  # a_k = (u_{k−1} − k x_k − (b + c) v_k)/Λ: a state holds u_{k−1}
+            n = P.nstates
+            A_d = np.zeros((n + 1, n + 1))
+            A_d[:n, :n] = P.A
+            B_d = np.vstack([P.B, [[1.0]]])
+            C_d = np.zeros((4, n + 1))
+            C_d[:3, :n] = P.C
+            C_d[3, :n] = [-k / lam, -(b + c) / lam]
+            C_d[3, n] = 1.0 / lam
+            P = ct.ss(A_d, B_d, C_d, np.zeros((4, 1)), dt)
         d = timing.delay_samples("actuator_delay_s")
         if d:
-            P = ct.series(_delay_line(d, timing.period_s), P)
+            P = ct.series(_delay_line(d, dt), P)
     elif timing.actuator_delay_s > 0.0:
         P = ct.series(ct.ss(ct.tf(*ct.pade(timing.actuator_delay_s, PADE_ORDER))), P)
     return P
@@ -604,17 +629,21 @@ def _delay_line(d: int, dt: float) -> ct.StateSpace:
     return ct.ss(A, B, C, np.zeros((1, 1)), dt)
 
 
-def _sensor(timing: LoopTiming) -> ct.LTI:
-    """f → f_m: the low-pass then the delay, as :class:`~forcecontrol.sim.sensors.ForceSensor`
-    runs them (discrete), or 1/(1 + s/2πf_c) and a Padé delay (continuous)."""
+def _sensor(timing: LoopTiming, which: str = "force") -> ct.LTI:
+    """f → f_m (or a → a_m for ``which="accelerometer"``): the low-pass then the delay, as
+    :class:`~forcecontrol.sim.sensors.ForceSensor` (and ``Accelerometer``) runs them
+    (discrete), or 1/(1 + s/2πf_c) and a Padé delay (continuous)."""
     dt = timing.period_s
-    fc = timing.filter_cutoff_hz
+    force = which == "force"
+    fc = timing.filter_cutoff_hz if force else timing.accelerometer_cutoff_hz
+    delay_field = "sensor_delay_s" if force else "accelerometer_delay_s"
+    delay = float(getattr(timing, delay_field))
     if dt is None:
         S: Any = ct.tf([1.0], [1.0])
         if fc is not None:
             S = S * ct.tf([1.0], [1.0 / (2.0 * np.pi * fc), 1.0])
-        if timing.sensor_delay_s > 0.0:
-            S = S * ct.tf(*ct.pade(timing.sensor_delay_s, PADE_ORDER))
+        if delay > 0.0:
+            S = S * ct.tf(*ct.pade(delay, PADE_ORDER))
         return ct.ss(S)
     S = ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1)), dt)
     if fc is not None:
@@ -622,7 +651,7 @@ def _sensor(timing: LoopTiming) -> ct.LTI:
         beta = 1.0 - alpha
         # y_k = β y_{k−1} + α f_k, state y_{k−1}
         S = ct.ss([[beta]], [[alpha]], [[beta]], [[alpha]], dt)
-    d = timing.delay_samples()
+    d = timing.delay_samples(delay_field)
     if d:
         S = ct.series(S, _delay_line(d, dt))
     return S
@@ -633,32 +662,40 @@ def _named(sys: ct.LTI, inputs: list[str], outputs: list[str], name: str) -> ct.
     return ct.ss(s.A, s.B, s.C, s.D, s.dt, inputs=inputs, outputs=outputs, name=name)
 
 
+def _columns(K: ct.StateSpace, keep: list[int]) -> ct.StateSpace:
+    return ct.ss(K.A, K.B[:, keep], K.C, K.D[:, keep], K.dt)
+
+
+def _rows(P: ct.StateSpace, keep: list[int]) -> ct.StateSpace:
+    return ct.ss(P.A, P.B, P.C[keep], P.D[keep], P.dt)
+
+
 def _assemble(law: _Law, axis: ContactAxis, timing: LoopTiming) -> tuple[ct.StateSpace, ct.StateSpace]:
-    """(L, f/r) from the law, the plant (P) and the sensor."""
-    P = _plant(axis, timing)
+    """(L, f/r) from the law, the plant (P) and the sensors, connected by signal name."""
+    acc = law.uses_accelerometer
+    P = _plant(axis, timing, acc)
     K = law.system
-    parts_open, parts_closed = [], []
-    plant_in = "u"
+    names = ["r", "fm", "x", "v"] + (["am"] if acc else [])
+    outputs = ["f", "x", "v"] + (["a"] if acc else [])
+    sensors = []
     if law.reads_force:
-        S = _sensor(timing)
-        parts_closed.append(_named(S, ["f"], ["fm"], "sensor"))
-        parts_open.append(_named(S, ["f"], ["fm"], "sensor"))
-        K_open = _named(ct.ss(K.A, K.B[:, 1:], K.C, K.D[:, 1:], K.dt), ["fm_in", "x", "v"], ["u"], "law")
-        parts_open += [_named(P, ["u"], ["f", "x", "v"], "plant"), K_open]
-        L = ct.interconnect(parts_open, inplist=["fm_in"], outlist=["fm"])
-    else:
-        # no force read: its column is zero, the sensor is left out
-        K_open = _named(ct.ss(K.A, K.B[:, 2:], K.C, K.D[:, 2:], K.dt), ["x", "v"], ["u"], "law")
-        Pxv = ct.ss(P.A, P.B, P.C[1:], P.D[1:], P.dt)
-        parts_open += [_named(Pxv, ["u_in"], ["x", "v"], "plant"), K_open]
-        L = ct.interconnect(parts_open, inplist=["u_in"], outlist=["u"])
-        plant_in = "u"
+        sensors.append(_named(_sensor(timing), ["f"], ["fm"], "sensor"))
+    if acc:
+        sensors.append(_named(_sensor(timing, "accelerometer"), ["a"], ["am"], "accelerometer"))
+    read = [i for i, n in enumerate(names) if n != "fm" or law.reads_force]
+    # closed loop: r → f
+    K_closed = _named(_columns(K, read), [names[i] for i in read], ["u"], "law")
+    T = ct.interconnect([_named(P, ["u"], outputs, "plant"), *sensors, K_closed], inplist=["r"], outlist=["f"])
+    # open loop, r held at zero: broken at f_m where the law reads it, else at u
+    keep = [i for i in read if i != R]
     if law.reads_force:
-        K_closed = _named(K, ["r", "fm", "x", "v"], ["u"], "law")
+        K_open = _named(_columns(K, keep), ["fm_in" if names[i] == "fm" else names[i] for i in keep], ["u"], "law")
+        L = ct.interconnect([_named(P, ["u"], outputs, "plant"), *sensors, K_open], inplist=["fm_in"], outlist=["fm"])
     else:
-        K_closed = _named(ct.ss(K.A, K.B[:, [0, 2, 3]], K.C, K.D[:, [0, 2, 3]], K.dt), ["r", "x", "v"], ["u"], "law")
-    parts_closed += [_named(P, [plant_in], ["f", "x", "v"], "plant"), K_closed]
-    T = ct.interconnect(parts_closed, inplist=["r"], outlist=["f"])
+        used = [j for j, o in enumerate(outputs) if o != "f"]  # f feeds nothing without a force reading
+        plant = _named(_rows(P, used), ["u_in"], [outputs[j] for j in used], "plant")
+        K_open = _named(_columns(K, keep), [names[i] for i in keep], ["u"], "law")
+        L = ct.interconnect([plant, *sensors, K_open], inplist=["u_in"], outlist=["u"])
     L = -ct.ss(L.A, L.B, L.C, L.D, L.dt)
     return L, ct.ss(T.A, T.B, T.C, T.D, T.dt)
 
