@@ -11,10 +11,12 @@ along n, v = ẋ [m/s], f [N] the force the robot exerts along n):
     Λ_n v̇ = u_a − b v − f,    f = k x + c v,    T u̇_a + u_a = u   (u_a = u when T = 0)   (P)
 
 The force sensor reports f_m, f low-passed by the first-order filter of cutoff f_c and
-delayed by d control periods; the law reads f_m, x and v at the sample and commands u.
+delayed by d control periods; the law reads f_m, x and v at the sample (and, for Ohkami's
+disturbance feedback, the accelerometer's a_m) and commands u, which reaches the plant
+after the actuators' delay.
 
 Continuous time (``LoopTiming.period_s`` None): (P) as is; the filter
-``1/(1 + s/(2π f_c))``; the sensor delay as a third-order Padé approximant.
+``1/(1 + s/(2π f_c))``; the delays as third-order Padé approximants.
 
 Discrete time (period T_s): the plant (P) discretised with a zero-order hold
 (``control.c2d(..., "zoh")``): the simulator holds the command over the period and
@@ -31,7 +33,10 @@ maps the reference r (f_d or x_d), f_m, x and v to u; it is derived in the docst
 builder below (``_law_*``) with the paper's equation numbers. Inverse-dynamics laws are
 taken with an exact model (Λ̂_n = Λ_n, b̂ = b, the measured wrench compensated as
 measured): what is left of the robot in their loop is the difference between the delayed,
-filtered force they compensate and the true one, divided by Λ_n.
+filtered force they compensate and the true one, divided by Λ_n. The active observer
+(Park & Khatib 2005) is modelled as :class:`~forcecontrol.control.MultiContactForceControl`
+runs it, its compensation of the measured force (eq. 13) going through the actuators'
+delay with the command (:func:`_active_observer_model`).
 
 The open loop L is broken at the measured force f_m where the law reads it (every use of
 it at once: the force error and any compensation of the contact force), or, for a law
@@ -871,8 +876,9 @@ def _describe(law: str, reads_force: bool, axis: ContactAxis, timing: LoopTiming
 
 
 def _explicit_continuous(c, axis: ContactAxis, timing: LoopTiming) -> ForceLoopModel:
-    """Continuous explicit P/PI/PD: L = explicit_force_open_loop(...) × the sensor, and
-    f/f_d = C P_f / (1 + L) with the contact's force path P_f = L / (C S)."""
+    """Continuous explicit P/PI/PD: L = explicit_force_open_loop(...) (with the contact's
+    damping and the actuator lag) × the actuator delay × the sensor, and f/f_d = L_0/(1 + L)
+    with L_0 the loop without the sensor."""
     kind = "PD" if c.K_d > 0.0 else ("PI" if c.K_i > 0.0 else "P")
     if c.K_d > 0.0 and c.K_i > 0.0:
         raise ConfigError("controller: the continuous PID loop is not modelled (give period_s for the discrete one)")
@@ -881,6 +887,8 @@ def _explicit_continuous(c, axis: ContactAxis, timing: LoopTiming) -> ForceLoopM
                                   k_e=axis.stiffness_N_per_m, K_f=c.K_f, K_i=c.K_i, K_d=c.K_d,
                                   actuator_pole=None if T == 0.0 else 1.0 / T,
                                   contact_damping=axis.damping_N_s_per_m)
+    if timing.actuator_delay_s > 0.0:
+        L0 = L0 * ct.tf(*ct.pade(timing.actuator_delay_s, PADE_ORDER))
     S = ct.tf(_sensor(timing))
     L = ct.minreal(L0 * S, verbose=False)
     closed = ct.minreal(ct.feedback(L0, S), verbose=False)
