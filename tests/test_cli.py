@@ -370,12 +370,20 @@ def test_bode_prints_margins_and_writes_figure_and_json(tmp_path):
 
 
 def test_bode_of_a_scenario_without_linear_model_is_exit_2():
-    one_line_exit_2(invoke("bode", PLANAR), f"{PLANAR} has no linear model")
+    rotational = "siciliano-euler-vs-quaternion"  # its loops are rotational: no force loop along a normal
+    one_line_exit_2(invoke("bode", rotational), f"{rotational} has no linear model")
     one_line_exit_2(invoke("bode", "ohkami-bode", "--set", "K_f=-1"), "K_f: expected")
-    r = invoke("bode", PLANAR, "--json")  # still JSON on stdout, with no loops and why
-    one_line_exit_2(r, f"{PLANAR} has no linear model")
-    assert strict_json(r.stdout) == {"scenario": PLANAR, "models": [], "artifacts": {},
-                                     "error": f"{PLANAR} has no linear model"}
+    r = invoke("bode", rotational, "--json")  # still JSON on stdout, with no loops and why
+    one_line_exit_2(r, f"{rotational} has no linear model")
+    assert strict_json(r.stdout) == {"scenario": rotational, "models": [], "artifacts": {},
+                                     "error": f"{rotational} has no linear model"}
+
+
+def test_bode_of_a_task_file_gives_its_force_loop(tmp_path):
+    r = invoke("bode", str(Path(__file__).resolve().parents[1] / "examples" / "panda_press.yaml"), "--json")
+    assert r.exit_code == 0, r.output
+    data = strict_json(r.stdout)
+    assert data["scenario"] == "panda_press" and len(data["models"]) == 1 and data["models"][0]["stable"]
 
 
 def test_bode_tells_an_open_loop_unstable_loop_from_a_conditionally_stable_one(monkeypatch):

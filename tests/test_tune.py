@@ -195,8 +195,12 @@ def test_a_loop_not_proportional_to_the_stiffness_gets_no_stiffness_bound():
     assert "not proportional to wall_stiffness" in hybrid["stiffness_bound"]
 
 
-def test_a_task_has_no_linear_model(planar_task):
-    assert loop_margins_of(load_scenario(str(planar_task))) is None
+def test_a_tasks_margins_are_its_force_loops(planar_task):
+    # the task's force loop along its normal (analysis.force_loops): one loop at its one stiffness
+    margins = loop_margins_of(load_scenario(str(planar_task)))
+    assert margins is not None and len(margins) == 1
+    (entry,) = margins.values()
+    assert entry["stable"] and entry["gain_margin"] > 1.0
 
 
 # -- the snippet ------------------------------------------------------------------------------
@@ -258,7 +262,7 @@ def test_tune_ranks_the_stiffer_better_damped_corner_first(planar_task, tmp_path
     verdict = {(row["overrides"]["controller.gains.K_Pp"], row["overrides"]["controller.gains.K_Dp"]): row["meets_spec"]
                for row in data["rows"]}
     assert verdict == {(1000.0, 20): False, (3000.0, 20): False, (1000.0, 150): True, (3000.0, 150): True}
-    assert data["meets_spec"] == 2 and data["margins"] is None
+    assert data["meets_spec"] == 2 and len(data["margins"]) == 1  # the best point's force loop
     assert yaml.safe_load(data["best_yaml"])["controller"]["gains"]["K_Pp"] == 3000.0
     folder = out / "tune-planar"
     assert Path(data["artifacts"]["figure"]) == folder / "tune.png"
@@ -275,7 +279,7 @@ def test_tune_ranks_the_stiffer_better_damped_corner_first(planar_task, tmp_path
                "--out", str(out))
     assert r2.exit_code == 0, r2.output
     assert (out / "tune-planar-2" / "tune.csv").is_file()
-    assert "margins: no linear model" in r2.stdout
+    assert "margins: " in r2.stdout and "gain margin" in r2.stdout
 
 
 def test_tune_exits_1_when_no_point_meets_the_spec(planar_task):

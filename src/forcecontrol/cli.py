@@ -569,7 +569,8 @@ def sweep_cmd(name: str, grids: tuple[str, ...], value_lists: tuple[str, ...], b
 @click.option("--out", metavar="DIR", help="Write bode.png and margins.json under DIR/bode-NAME.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: str | None, as_json: bool) -> None:
-    """Margins of the scenario's linearised open loops, and their Bode plot.
+    """Margins of the scenario's (or the task file's) linearised open loops, and their Bode
+    plot.
 
     Per loop: whether the unity-feedback closed loop is stable (its poles), and if it is the
     gain margin (dB and ratio; the lower gain bound too for a conditionally stable loop),
@@ -581,20 +582,19 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
     """
     from ._io import open_new
     from .report import fresh_dir
-    from .scenarios.base import get_scenario
-    from .scenarios.overrides import apply_overrides
 
     with _user_errors():
         _check_out(out)
         overrides = _overrides(assignments, config)
-        scenario = apply_overrides(get_scenario(name), overrides)
+        scenario = _build_scenario(name, assignments, config)
+        source, name = name, scenario.name  # a task file's loops are named by its stem
         models = scenario.linear_models()
         if not models:
             message = f"{name} has no linear model"
             if as_json:  # the JSON still parses: no loops, and why
                 click.echo(to_json({"scenario": name, "models": [], "artifacts": {}, "error": message}))
             raise ConfigError(message)
-        margins = _all_margins(name, models, overrides)
+        margins = _all_margins(source, models, overrides)
         artifacts: dict[str, str] = {}
         if out:
             directory = fresh_dir(Path(out) / f"bode-{name}")
