@@ -432,8 +432,17 @@ def _loop_margins(L: ct.LTI) -> LoopMargins:
         candidates.append((float(-D[0] / N[0]), float("inf") if dt is None else math.pi / dt))
     candidates.sort()
 
+    # the closed loop of g L from one realisation (A, B, C, D) of L:
+    # A_cl = A − B g (1 + g D)⁻¹ C, the matrix ``control.feedback(g * L, 1)`` forms
+    realisation = L if isinstance(L, ct.StateSpace) else ct.ss(L)
+    A, B, C, D_ = (np.asarray(getattr(realisation, m), dtype=float) for m in ("A", "B", "C", "D"))
+    BC = B @ C
+
     def stable_at(g: float) -> bool:
-        return _is_stable(np.asarray(ct.poles(ct.feedback(g * L, 1)), dtype=complex), dt)
+        scale = 1.0 + g * float(D_[0, 0])
+        if scale == 0.0:  # the loop's leading coefficient vanishes: a root at infinity
+            return False
+        return _is_stable(np.linalg.eigvals(A - (g / scale) * BC) if A.size else np.zeros(0, dtype=complex), dt)
 
     above = [c for c in candidates if c[0] > 1.0]
     below = [c for c in candidates if c[0] < 1.0][::-1]
