@@ -1,0 +1,510 @@
+"""Force-loop gain design over a range of contact stiffness and a sensor delay, with margins.
+
+``forcecontrol design TASK --stiffness 1e3:1e5 --delay 2ms --margins gm=2,pm=45`` chooses the
+gains of the task's force loop that maximise its bandwidth (or minimise its settling time)
+while the loop keeps the required gain and phase margins at every stiffness of the range.
+
+The problem. A set of free gains g = (g_1 … g_n), each searched on a box [low_i, high_i]
+(log-spaced: gains are scale quantities); for each g and contact stiffness k the loop's
+linear model (:func:`~forcecontrol.analysis.force_loops.force_loop_model`: the robot's
+apparent mass along the normal, the contact, the sensor's delay and filter, the control
+period, the actuator lag) gives the open loop L(g, k) and the closed loop T(g, k) = f/f_d.
+With :func:`~forcecontrol.analysis.linear_models.loop_margins` (exact: from the loop's
+polynomials),
+
+    maximise    J(g) = min over k in [k_low, k_high] of ω_b(T(g, k))      (bandwidth)
+    or minimise J(g) = max over k of t_s(T(g, k))                        (settling)
+    subject to  T(g, k) stable, GM(g, k) ≥ gm and PM(g, k) ≥ pm for every k in the range,
+
+with ω_b the −3 dB frequency of T normalised by its static gain, t_s the 2 % settling time
+of T's step response. The worst case over a continuum of k is not a finite computation; it
+is approached by an outer approximation:
+
+1. The range is represented by a finite set K of stiffnesses (``stiffness_points``
+   log-spaced points, both ends included).
+2. A coarse log grid over the box (``grid`` points per gain) is evaluated on K; the best
+   point meeting every constraint on K starts a pattern search (compass moves on the log
+   grid, halving the step when no neighbour improves, down to ``tolerance`` in log10 of
+   each gain). A point that violates a constraint is never accepted.
+3. The result is checked on a dense set (``check_points`` log-spaced stiffnesses, then a
+   bounded scalar minimisation of the normalised margin min(GM/gm, PM/pm) between the
+   dense points around its smallest value). If a constraint fails, every stiffness of the
+   check where it does joins K and the search (2) is repeated from the grid, up to
+   ``max_rounds`` times.
+
+The reported margins are the smallest found in step 3 and ``worst_stiffness`` the k where
+the normalised margin is smallest: they are guaranteed on that dense set and its
+refinement, not over every real k (the margins are continuous in k away from a change in
+the number of crossings, which the dense set resolves at its spacing).
+
+The design is then verified in simulation (:func:`verify`): the task is run with the gains
+at both ends of the range and at its geometric mean, at the delay; each run must complete
+(no divergence, no safety stop) and settle at the desired force.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from ._validation import positive
+from .errors import ConfigError
+
+#: what a loop function gives: the force loop's model at gains (name → value) and stiffness [N/m]
+LoopFunction = Callable[[Mapping[str, float], float], Any]
+
+OBJECTIVES = ("bandwidth", "settling")
+
+
+@dataclass(frozen=True)
+class Requirements:
+    """Margins every stiffness of the range must keep: gain_margin [1] (≥ 1; 2 is 6 dB),
+    phase_margin_deg [deg] (0 ≤ pm < 90)."""
+
+    gain_margin: float = 2.0
+    phase_margin_deg: float = 45.0
+
+    def __post_init__(self) -> None:
+        gm, pm = self.gain_margin, self.phase_margin_deg
+        if not isinstance(gm, (int, float)) or isinstance(gm, bool) or not math.isfinite(gm) or gm < 1.0:
+            raise ConfigError(f"margins.gm: expected a gain margin >= 1 (a factor, 2 = 6 dB), got {gm!r}")
+        if not isinstance(pm, (int, float)) or isinstance(pm, bool) or not math.isfinite(pm) or not 0.0 <= pm < 90.0:
+            raise ConfigError(f"margins.pm: expected a phase margin in degrees in [0, 90), got {pm!r}")
+
+    def normalised(self, gain_margin: float, phase_margin_deg: float) -> float:
+        """min(GM/gm, PM/pm) (a PM requirement of 0 counts as met at any PM ≥ 0): ≥ 1 where
+        both margins are met."""
+        g = gain_margin / self.gain_margin
+        if self.phase_margin_deg == 0.0:
+            p = math.inf if phase_margin_deg >= 0.0 else -math.inf
+        else:
+            p = phase_margin_deg / self.phase_margin_deg
+        return min(g, p)
+
+
+@dataclass(frozen=True)
+class GainRange:
+    """A free gain ``name`` (a keyword of the task's controller) searched on [low, high]
+    (log-spaced; both > 0, in the gain's own unit)."""
+
+    name: str
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        positive(self.low, f"gains.{self.name}.low")
+        positive(self.high, f"gains.{self.name}.high")
+        if not self.low < self.high:
+            raise ConfigError(f"gains.{self.name}: expected low < high, got {self.low!r}:{self.high!r}")
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def parse_range(text: str, what: str) -> tuple[float, float]:
+    """``"LOW:HIGH"`` → (low, high), both finite and > 0, low < high (a single value gives
+    (v, v)); ``what`` names the option in errors."""
+    parts = str(text).split(":")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if len(values) not in (1, 2) or not all(math.isfinite(v) and v > 0 for v in values):
+        raise ConfigError(f"{what}: expected LOW:HIGH (two numbers > 0) or one number > 0, got {text!r}")
+    low, high = values[0], values[-1]
+    if high < low:
+        raise ConfigError(f"{what}: expected LOW <= HIGH, got {text!r}")
+    return low, high
+
+
+_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6}
+
+
+def parse_delay(text: str) -> float:
+    """``"2ms"``, ``"0.002"``, ``"0.002s"``, ``"500us"`` → seconds (≥ 0)."""
+    m = re.fullmatch(rf"\s*({_NUMBER})\s*(s|ms|us|µs)?\s*", str(text))
+    if not m:
+        raise ConfigError(f"--delay: expected a delay such as 2ms, 0.002 or 0.002s, got {text!r}")
+    value = float(m.group(1)) * _UNITS[m.group(2) or "s"]
+    if not math.isfinite(value) or value < 0.0:
+        raise ConfigError(f"--delay: expected a delay >= 0, got {text!r}")
+    return value
+
+
+def parse_margins(text: str) -> Requirements:
+    """``"gm=2,pm=45"`` (either may be left out: its default stays) → :class:`Requirements`.
+    ``gm`` may be given in dB with a ``dB`` suffix (``gm=6dB``)."""
+    values: dict[str, float] = {}
+    for item in filter(None, (s.strip() for s in str(text).split(","))):
+        key, sep, value = item.partition("=")
+        key = key.strip().lower()
+        if not sep or key not in ("gm", "pm"):
+            raise ConfigError(f"--margins: expected gm=FACTOR and/or pm=DEGREES separated by commas, got {text!r}")
+        value = value.strip()
+        scale_db = key == "gm" and value.lower().endswith("db")
+        try:
+            number = float(value[:-2] if scale_db else value)
+        except ValueError:
+            raise ConfigError(f"--margins: {key}: expected a number, got {value!r}") from None
+        values[key] = 10.0 ** (number / 20.0) if scale_db else number
+    r = Requirements()
+    return Requirements(gain_margin=values.get("gm", r.gain_margin), phase_margin_deg=values.get("pm", r.phase_margin_deg))
+
+
+def parse_gain(text: str) -> GainRange:
+    """``"NAME=LOW:HIGH"`` → :class:`GainRange`."""
+    name, sep, rest = str(text).partition("=")
+    name = name.strip()
+    if not sep or not name.isidentifier():
+        raise ConfigError(f"--gain: expected NAME=LOW:HIGH (a gain of the controller and its search range), got {text!r}")
+    low, high = parse_range(rest, f"--gain {name}")
+    return GainRange(name, low, high)
+
+
+# -- the closed loop's figures of merit ------------------------------------------------------
+def _frequencies(T: Any) -> np.ndarray:
+    dt = T.dt if T.dt not in (None, 0, True) else None
+    poles = np.abs(np.asarray(T.poles(), dtype=complex))
+    if dt:
+        top = math.pi / float(dt) * (1.0 - 1e-9)  # Nyquist, rounded inside
+        return np.logspace(math.log10(top) - 6.0, math.log10(top), 1200)
+    finite = poles[np.isfinite(poles) & (poles > 0)]
+    hi = 100.0 * (finite.max() if finite.size else 1.0)
+    return np.logspace(math.log10(hi) - 8.0, math.log10(hi), 1600)
+
+
+def closed_loop_bandwidth(T: Any) -> float:
+    """The −3 dB frequency [rad/s] of T normalised by its static gain T(0) (T(1) in discrete
+    time): the lowest ω where |T(jω)/T(0)| falls below 1/√2 (log-linear interpolation on a
+    log grid of 1200 points per 6 decades below Nyquist). Nyquist (π/dt) where it never falls
+    below in discrete time; nan where T(0) = 0."""
+    import control as ct
+
+    omega = _frequencies(T)
+    response = np.abs(np.asarray(ct.frequency_response(T, omega).magnitude).reshape(-1))
+    static = abs(complex(np.asarray(ct.evalfr(T, 1.0 if T.isdtime() else 0.0)).reshape(-1)[0]))
+    if not static > 0.0 or not math.isfinite(static):
+        return math.nan
+    ratio = response / static
+    below = np.nonzero(ratio < 1.0 / math.sqrt(2.0))[0]
+    if below.size == 0:
+        return float(omega[-1])
+    i = int(below[0])
+    if i == 0:
+        return float(omega[0])
+    a, b = math.log10(ratio[i - 1]), math.log10(ratio[i])
+    target = math.log10(1.0 / math.sqrt(2.0))
+    w = (target - a) / (b - a) if b != a else 0.0
+    return float(10.0 ** (math.log10(omega[i - 1]) + w * (math.log10(omega[i]) - math.log10(omega[i - 1]))))
+
+
+def settling_time(T: Any, band: float = 0.02) -> float:
+    """The 2 % settling time [s] of T's unit step response (normalised by its final value),
+    from control.step_info; inf where the response does not settle within the horizon."""
+    import control as ct
+
+    info = ct.step_info(T, SettlingTimeThreshold=band)
+    value = float(info["SettlingTime"])
+    return value if math.isfinite(value) else math.inf
+
+
+# -- one point of the search -----------------------------------------------------------------
+@dataclass(frozen=True)
+class StiffnessPoint:
+    """The loop at one stiffness: stable (closed loop), gain_margin [1], phase_margin_deg
+    [deg], bandwidth_rad_per_s, settling_time_s (nan where not computed)."""
+
+    stiffness: float
+    stable: bool
+    gain_margin: float
+    phase_margin_deg: float
+    bandwidth_rad_per_s: float
+    settling_time_s: float = math.nan
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"stiffness_N_per_m": self.stiffness, "stable": self.stable, "gain_margin": self.gain_margin,
+                "phase_margin_deg": self.phase_margin_deg, "bandwidth_rad_per_s": self.bandwidth_rad_per_s,
+                "settling_time_s": self.settling_time_s}
+
+
+def evaluate_stiffness(loop_at: LoopFunction, gains: Mapping[str, float], k: float, objective: str) -> StiffnessPoint:
+    """The loop's margins and figure of merit at gains and stiffness k [N/m]."""
+    model = loop_at(gains, k)
+    m = model.margins()
+    if not m.stable:
+        return StiffnessPoint(k, False, math.nan, math.nan, math.nan)
+    bandwidth = closed_loop_bandwidth(model.closed_loop)
+    settle = settling_time(model.closed_loop) if objective == "settling" else math.nan
+    return StiffnessPoint(k, True, float(m.gain_margin), float(m.phase_margin_deg), bandwidth, settle)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Gains evaluated on a set of stiffnesses: feasible when every point is stable and
+    meets the margins; objective J (higher is better: the worst bandwidth, or minus the
+    worst settling time); margin: the smallest normalised margin (< 1 where violated, −inf
+    where unstable)."""
+
+    gains: dict[str, float]
+    points: tuple[StiffnessPoint, ...]
+    feasible: bool
+    objective: float
+    margin: float
+
+
+def evaluate(loop_at: LoopFunction, gains: Mapping[str, float], stiffnesses: Sequence[float],
+             requirements: Requirements, objective: str = "bandwidth") -> Evaluation:
+    """:class:`Evaluation` of ``gains`` on ``stiffnesses`` [N/m]."""
+    points = []
+    margin = math.inf
+    for k in stiffnesses:
+        p = evaluate_stiffness(loop_at, gains, k, objective)
+        points.append(p)
+        margin = min(margin, requirements.normalised(p.gain_margin, p.phase_margin_deg) if p.stable else -math.inf)
+        if margin < 1.0:
+            break  # infeasible: the rest cannot make it feasible
+    feasible = margin >= 1.0
+    if not feasible:
+        return Evaluation(dict(gains), tuple(points), False, -math.inf, margin)
+    if objective == "bandwidth":
+        value = min(p.bandwidth_rad_per_s for p in points)
+    else:
+        value = -max(p.settling_time_s for p in points)
+    return Evaluation(dict(gains), tuple(points), True, float(value), margin)
+
+
+# -- the search ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class DesignSettings:
+    """grid: points per gain of the coarse grid; tolerance: the pattern search's last step in
+    log10 of a gain; stiffness_points: the stiffnesses the search evaluates on (log-spaced,
+    ends included); check_points: the dense check's; max_rounds: how often a stiffness
+    failing the check is added and the search repeated."""
+
+    grid: int = 9
+    tolerance: float = 0.005
+    stiffness_points: int = 7
+    check_points: int = 41
+    max_rounds: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("grid", "stiffness_points", "check_points", "max_rounds"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < (1 if name == "max_rounds" else 2):
+                raise ConfigError(f"design.{name}: expected a whole number >= {1 if name == 'max_rounds' else 2}, got {v!r}")
+        positive(self.tolerance, "design.tolerance")
+
+
+@dataclass
+class Design:
+    """The design's outcome (module docstring): gains (name → value; None where nothing
+    meets the margins on the search set), the margins guaranteed on the check set
+    (gain_margin, phase_margin_deg: the smallest), worst_stiffness [N/m] (where the
+    normalised margin is smallest), the objective's worst-case value (bandwidth_rad_per_s,
+    settling_time_s), the check set's points (for the figure), and how many loop
+    evaluations it took."""
+
+    ranges: tuple[GainRange, ...]
+    stiffness_range: tuple[float, float]
+    requirements: Requirements
+    objective: str
+    gains: dict[str, float] | None
+    gain_margin: float = math.nan
+    phase_margin_deg: float = math.nan
+    worst_stiffness: float = math.nan
+    bandwidth_rad_per_s: float = math.nan
+    settling_time_s: float = math.nan
+    check: tuple[StiffnessPoint, ...] = ()
+    evaluations: int = 0
+    rounds: int = 0
+    best_infeasible: dict[str, Any] | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def feasible(self) -> bool:
+        return self.gains is not None
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "feasible": self.feasible, "objective": self.objective, "gains": self.gains,
+            "ranges": {r.name: [r.low, r.high] for r in self.ranges},
+            "stiffness_range_N_per_m": list(self.stiffness_range),
+            "required": {"gain_margin": self.requirements.gain_margin,
+                         "phase_margin_deg": self.requirements.phase_margin_deg},
+            "guaranteed": {"gain_margin": self.gain_margin, "phase_margin_deg": self.phase_margin_deg,
+                           "worst_stiffness_N_per_m": self.worst_stiffness,
+                           "bandwidth_rad_per_s": self.bandwidth_rad_per_s, "settling_time_s": self.settling_time_s},
+            "check": [p.as_dict() for p in self.check], "evaluations": self.evaluations, "rounds": self.rounds,
+            "best_infeasible": self.best_infeasible, "notes": list(self.notes),
+        }
+
+
+def log_points(low: float, high: float, n: int) -> list[float]:
+    """n log-spaced values from low to high, ends exact (one value where low == high)."""
+    if low == high:
+        return [float(low)]
+    values = list(np.logspace(math.log10(low), math.log10(high), n))
+    values[0], values[-1] = float(low), float(high)
+    return [float(v) for v in values]
+
+
+class _Counter:
+    def __init__(self, loop_at: LoopFunction) -> None:
+        self.loop_at, self.count = loop_at, 0
+
+    def __call__(self, gains: Mapping[str, float], k: float) -> Any:
+        self.count += 1
+        return self.loop_at(gains, k)
+
+
+def _better(a: Evaluation, b: Evaluation | None) -> bool:
+    """a improves on b: feasible over infeasible, then objective, then margin."""
+    if b is None:
+        return True
+    if a.feasible != b.feasible:
+        return a.feasible
+    if a.feasible:
+        return a.objective > b.objective + 1e-12 * abs(b.objective)
+    return a.margin > b.margin
+
+
+def _search(loop_at: LoopFunction, ranges: Sequence[GainRange], stiffnesses: Sequence[float],
+            requirements: Requirements, objective: str, settings: DesignSettings) -> tuple[Evaluation | None, Evaluation | None]:
+    """The coarse grid, then a compass search from its best feasible point: (best feasible,
+    best infeasible by margin)."""
+    lows = np.array([math.log10(r.low) for r in ranges])
+    highs = np.array([math.log10(r.high) for r in ranges])
+    axes = [np.linspace(lo, hi, settings.grid) for lo, hi in zip(lows, highs)]
+    cache: dict[tuple, Evaluation] = {}
+
+    def at(x: np.ndarray) -> Evaluation:
+        x = np.clip(x, lows, highs)
+        key = tuple(np.round(x, 9))
+        if key not in cache:
+            gains = {r.name: float(10.0 ** v) for r, v in zip(ranges, x)}
+            cache[key] = evaluate(loop_at, gains, stiffnesses, requirements, objective)
+        return cache[key]
+
+    best: Evaluation | None = None
+    best_x = None
+    worst_best: Evaluation | None = None
+    for x in np.array(np.meshgrid(*axes, indexing="ij")).reshape(len(ranges), -1).T:
+        e = at(x)
+        if e.feasible and _better(e, best):
+            best, best_x = e, x
+        if not e.feasible and (worst_best is None or e.margin > worst_best.margin):
+            worst_best = e
+    if best is None:
+        return None, worst_best
+    step = (highs - lows) / max(settings.grid - 1, 1)
+    x = np.asarray(best_x, dtype=float)
+    while np.max(step) > settings.tolerance:
+        moved = False
+        for i in range(len(ranges)):
+            for sign in (1.0, -1.0):
+                y = x.copy()
+                y[i] += sign * step[i]
+                e = at(y)
+                if e.feasible and _better(e, best):
+                    best, x, moved = e, np.clip(y, lows, highs), True
+        if not moved:
+            step = step / 2.0
+    return best, worst_best
+
+
+def _check(loop_at: LoopFunction, gains: Mapping[str, float], stiffness_range: tuple[float, float],
+           requirements: Requirements, objective: str, settings: DesignSettings
+           ) -> tuple[list[StiffnessPoint], float, float, list[float]]:
+    """The dense check (module docstring, 3): the points, the worst normalised margin, the
+    stiffness where it is (refined by a bounded minimisation between dense points), and every
+    stiffness of the check where the margins are violated."""
+    from scipy.optimize import minimize_scalar
+
+    ks = log_points(*stiffness_range, settings.check_points)
+    points = [evaluate_stiffness(loop_at, gains, k, objective) for k in ks]
+
+    def norm(p: StiffnessPoint) -> float:
+        return requirements.normalised(p.gain_margin, p.phase_margin_deg) if p.stable else -math.inf
+
+    values = [norm(p) for p in points]
+    i = int(np.argmin(values))
+    worst_k, worst = ks[i], values[i]
+    if len(ks) > 1 and math.isfinite(worst):
+        lo, hi = math.log10(ks[max(i - 1, 0)]), math.log10(ks[min(i + 1, len(ks) - 1)])
+
+        def f(u: float) -> float:
+            p = evaluate_stiffness(loop_at, gains, 10.0 ** u, objective)
+            v = norm(p)
+            return v if math.isfinite(v) else -1e300
+
+        r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
+        if r.fun < worst:
+            worst_k, worst = float(10.0 ** r.x), float(r.fun)
+            points.append(evaluate_stiffness(loop_at, gains, worst_k, objective))
+            points.sort(key=lambda p: p.stiffness)
+    violated = sorted({p.stiffness for p in points if norm(p) < 1.0} | ({worst_k} if worst < 1.0 else set()))
+    return points, worst, worst_k, violated
+
+
+def design_gains(loop_at: LoopFunction, ranges: Sequence[GainRange], stiffness_range: tuple[float, float],
+                 requirements: Requirements = Requirements(), objective: str = "bandwidth",
+                 settings: DesignSettings = DesignSettings()) -> Design:
+    """The design of the module docstring. loop_at(gains, k) → a
+    :class:`~forcecontrol.analysis.force_loops.ForceLoopModel` (``margins()``, ``closed_loop``)."""
+    if objective not in OBJECTIVES:
+        raise ConfigError(f"--objective: expected one of {list(OBJECTIVES)}, got {objective!r}")
+    if not ranges:
+        raise ConfigError("--gain: expected at least one free gain NAME=LOW:HIGH, got none")
+    names = [r.name for r in ranges]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"--gain: expected each gain once, got {names}")
+    low, high = float(stiffness_range[0]), float(stiffness_range[1])
+    positive(low, "--stiffness")
+    if high < low:
+        raise ConfigError(f"--stiffness: expected LOW <= HIGH, got {low!r}:{high!r}")
+    counter = _Counter(loop_at)
+    stiffnesses = log_points(low, high, settings.stiffness_points)
+    result = Design(tuple(ranges), (low, high), requirements, objective, None)
+    for round_ in range(1, settings.max_rounds + 1):
+        result.rounds = round_
+        best, best_infeasible = _search(counter, ranges, stiffnesses, requirements, objective, settings)
+        if best is None:
+            if best_infeasible is not None:
+                result.best_infeasible = {"gains": best_infeasible.gains, "normalised_margin": best_infeasible.margin,
+                                          "points": [p.as_dict() for p in best_infeasible.points]}
+            result.notes.append("no point of the box keeps the margins at every stiffness of the search set")
+            break
+        points, worst, worst_k, violated = _check(counter, best.gains, (low, high), requirements, objective, settings)
+        if worst >= 1.0:
+            stable = [p for p in points if p.stable]
+            result.gains = best.gains
+            result.gain_margin = min(p.gain_margin for p in stable)
+            result.phase_margin_deg = min(p.phase_margin_deg for p in stable)
+            result.worst_stiffness = worst_k
+            result.bandwidth_rad_per_s = min(p.bandwidth_rad_per_s for p in stable)
+            if objective == "settling":
+                result.settling_time_s = max(p.settling_time_s for p in stable)
+            result.check = tuple(points)
+            break
+        result.notes.append(f"round {round_}: the dense check found the margins violated at {len(violated)} "
+                            f"stiffnesses (worst: k = {worst_k:.4g} N/m, normalised margin {worst:.3g}); they join the "
+                            f"search set")
+        stiffnesses = sorted(set(stiffnesses) | set(violated))
+    else:
+        result.notes.append(f"the dense check still failed after {settings.max_rounds} rounds")
+    for r in ranges:
+        if result.gains is not None:
+            v = result.gains[r.name]
+            if math.isclose(v, r.high, rel_tol=1e-6) or math.isclose(v, r.low, rel_tol=1e-6):
+                result.notes.append(f"{r.name} = {v:.4g} lies on its search bound: widen --gain {r.name}=LOW:HIGH")
+    result.evaluations = counter.count
+    return result
+
+
+__all__ = ["DesignSettings", "Design", "Evaluation", "GainRange", "OBJECTIVES", "Requirements", "StiffnessPoint",
+           "closed_loop_bandwidth", "design_gains", "evaluate", "log_points", "parse_delay", "parse_gain",
+           "parse_margins", "parse_range", "settling_time"]
