@@ -14,10 +14,12 @@ polynomials),
 
     maximise    J(g) = min over k in [k_low, k_high] of ω_b(T(g, k))      (bandwidth)
     or minimise J(g) = max over k of t_s(T(g, k))                        (settling)
-    subject to  T(g, k) stable, GM(g, k) ≥ gm and PM(g, k) ≥ pm for every k in the range,
+    subject to  T(g, k) stable, GM(g, k) ≥ gm, PM(g, k) ≥ pm and M_T(g, k) ≤ mt
+                for every k in the range,
 
-with ω_b the −3 dB frequency of T normalised by its static gain, t_s the 2 % settling time
-of T's step response. The worst case over a continuum of k is not a finite computation; it
+with ω_b the −3 dB frequency of T normalised by its static gain, M_T the peak of |T|
+normalised the same way (:class:`Requirements`: without it a bandwidth search runs to a
+lightly damped loop), t_s the 2 % settling time of T's step response. The worst case over a continuum of k is not a finite computation; it
 is approached by an outer approximation:
 
 1. The range is represented by a finite set K of stiffnesses (``stiffness_points``
@@ -27,7 +29,7 @@ is approached by an outer approximation:
    grid, halving the step when no neighbour improves, down to ``tolerance`` in log10 of
    each gain). A point that violates a constraint is never accepted.
 3. The result is checked on a dense set (``check_points`` log-spaced stiffnesses, then a
-   bounded scalar minimisation of the normalised margin min(GM/gm, PM/pm) between the
+   bounded scalar minimisation of the normalised margin min(GM/gm, PM/pm, mt/M_T) between the
    dense points around its smallest value). If a constraint fails, every stiffness of the
    check where it does joins K and the search (2) is repeated from the grid, up to
    ``max_rounds`` times.
@@ -62,28 +64,36 @@ OBJECTIVES = ("bandwidth", "settling")
 
 @dataclass(frozen=True)
 class Requirements:
-    """Margins every stiffness of the range must keep: gain_margin [1] (≥ 1; 2 is 6 dB),
-    phase_margin_deg [deg] (0 ≤ pm < 90)."""
+    """What every stiffness of the range must keep: gain_margin [1] (≥ 1; 2 is 6 dB),
+    phase_margin_deg [deg] (0 ≤ pm < 90), and peak [1], the largest resonance peak M_T of
+    the closed loop normalised by its static gain (≥ 1; inf: no bound). Margins alone let a
+    bandwidth search run to a lightly damped loop whose margins at the loop's break point
+    stay large (an impedance with little damping: its resonance lies inside the loop, not at
+    the break); M_T ≤ 1.3 (2.3 dB) is inside the usual 1.1–1.5 recommended for servo loops."""
 
     gain_margin: float = 2.0
     phase_margin_deg: float = 45.0
+    peak: float = 1.3
 
     def __post_init__(self) -> None:
-        gm, pm = self.gain_margin, self.phase_margin_deg
+        gm, pm, mt = self.gain_margin, self.phase_margin_deg, self.peak
         if not isinstance(gm, (int, float)) or isinstance(gm, bool) or not math.isfinite(gm) or gm < 1.0:
             raise ConfigError(f"margins.gm: expected a gain margin >= 1 (a factor, 2 = 6 dB), got {gm!r}")
         if not isinstance(pm, (int, float)) or isinstance(pm, bool) or not math.isfinite(pm) or not 0.0 <= pm < 90.0:
             raise ConfigError(f"margins.pm: expected a phase margin in degrees in [0, 90), got {pm!r}")
+        if not isinstance(mt, (int, float)) or isinstance(mt, bool) or math.isnan(mt) or mt < 1.0:
+            raise ConfigError(f"margins.mt: expected a resonance peak >= 1 (a factor; inf: no bound), got {mt!r}")
 
-    def normalised(self, gain_margin: float, phase_margin_deg: float) -> float:
-        """min(GM/gm, PM/pm) (a PM requirement of 0 counts as met at any PM ≥ 0): ≥ 1 where
-        both margins are met."""
+    def normalised(self, gain_margin: float, phase_margin_deg: float, peak: float = 1.0) -> float:
+        """min(GM/gm, PM/pm, mt/M_T) (a PM requirement of 0 counts as met at any PM ≥ 0):
+        ≥ 1 where every requirement is met."""
         g = gain_margin / self.gain_margin
         if self.phase_margin_deg == 0.0:
             p = math.inf if phase_margin_deg >= 0.0 else -math.inf
         else:
             p = phase_margin_deg / self.phase_margin_deg
-        return min(g, p)
+        m = self.peak / peak if math.isfinite(peak) and peak > 0 else -math.inf
+        return min(g, p, m)
 
 
 @dataclass(frozen=True)
@@ -136,23 +146,25 @@ def parse_delay(text: str) -> float:
 
 
 def parse_margins(text: str) -> Requirements:
-    """``"gm=2,pm=45"`` (either may be left out: its default stays) → :class:`Requirements`.
-    ``gm`` may be given in dB with a ``dB`` suffix (``gm=6dB``)."""
+    """``"gm=2,pm=45,mt=1.3"`` (any may be left out: its default stays) →
+    :class:`Requirements`. ``gm`` and ``mt`` may be given in dB with a ``dB`` suffix
+    (``gm=6dB``); ``mt=inf`` lifts the peak bound."""
     values: dict[str, float] = {}
     for item in filter(None, (s.strip() for s in str(text).split(","))):
         key, sep, value = item.partition("=")
         key = key.strip().lower()
-        if not sep or key not in ("gm", "pm"):
-            raise ConfigError(f"--margins: expected gm=FACTOR and/or pm=DEGREES separated by commas, got {text!r}")
+        if not sep or key not in ("gm", "pm", "mt"):
+            raise ConfigError(f"--margins: expected gm=FACTOR, pm=DEGREES and/or mt=PEAK separated by commas, got {text!r}")
         value = value.strip()
-        scale_db = key == "gm" and value.lower().endswith("db")
+        scale_db = key in ("gm", "mt") and value.lower().endswith("db")
         try:
             number = float(value[:-2] if scale_db else value)
         except ValueError:
             raise ConfigError(f"--margins: {key}: expected a number, got {value!r}") from None
         values[key] = 10.0 ** (number / 20.0) if scale_db else number
     r = Requirements()
-    return Requirements(gain_margin=values.get("gm", r.gain_margin), phase_margin_deg=values.get("pm", r.phase_margin_deg))
+    return Requirements(gain_margin=values.get("gm", r.gain_margin), phase_margin_deg=values.get("pm", r.phase_margin_deg),
+                        peak=values.get("mt", r.peak))
 
 
 def parse_gain(text: str) -> GainRange:
@@ -177,29 +189,60 @@ def _frequencies(T: Any) -> np.ndarray:
     return np.logspace(math.log10(hi) - 8.0, math.log10(hi), 1600)
 
 
-def closed_loop_bandwidth(T: Any) -> float:
-    """The −3 dB frequency [rad/s] of T normalised by its static gain T(0) (T(1) in discrete
-    time): the lowest ω where |T(jω)/T(0)| falls below 1/√2 (log-linear interpolation on a
-    log grid of 1200 points per 6 decades below Nyquist). Nyquist (π/dt) where it never falls
-    below in discrete time; nan where T(0) = 0."""
+def frequency_magnitude(T: Any, omega: np.ndarray) -> np.ndarray:
+    """|T| at the frequencies omega [rad/s] (s = jω, or z = e^{jωT_s}), from a state-space
+    realisation by one batched solve: ``C (xI − A)⁻¹ B + D``."""
     import control as ct
 
+    sys = T if isinstance(T, ct.StateSpace) else ct.ss(T)
+    A, B, C, D = (np.asarray(getattr(sys, m), dtype=float) for m in ("A", "B", "C", "D"))
+    dt = sys.dt if sys.isdtime(strict=True) else None
+    x = np.exp(1j * omega * float(dt)) if dt else 1j * omega
+    if A.size == 0:
+        return np.full(omega.shape, abs(float(D[0, 0])))
+    n = A.shape[0]
+    M = x[:, None, None] * np.eye(n)[None, :, :] - A[None, :, :]
+    solved = np.linalg.solve(M, np.broadcast_to(B[None, :, :].astype(complex), (x.size, n, 1)))
+    H = (C[None, :, :] @ solved)[:, 0, 0] + D[0, 0]
+    return np.abs(H)
+
+
+def static_gain(T: Any) -> float:
+    """|T(0)| (|T(1)| in discrete time)."""
+    import control as ct
+
+    return abs(complex(np.asarray(ct.evalfr(T, 1.0 if T.isdtime(strict=True) else 0.0)).reshape(-1)[0]))
+
+
+def closed_loop_response(T: Any) -> tuple[float, float]:
+    """(bandwidth [rad/s], peak [1]) of T normalised by its static gain T(0) (T(1) in
+    discrete time), on a log grid (1200 points over 6 decades below Nyquist, or 1600 over 8
+    decades below 100× the largest pole): the bandwidth the lowest ω where |T(jω)/T(0)|
+    falls below 1/√2 (interpolated log-linearly; Nyquist where it never does in discrete
+    time), the peak max |T(jω)/T(0)| (the resonance peak M_T; 1 for a response that never
+    rises). (nan, nan) where T(0) = 0."""
     omega = _frequencies(T)
-    response = np.abs(np.asarray(ct.frequency_response(T, omega).magnitude).reshape(-1))
-    static = abs(complex(np.asarray(ct.evalfr(T, 1.0 if T.isdtime() else 0.0)).reshape(-1)[0]))
+    static = static_gain(T)
     if not static > 0.0 or not math.isfinite(static):
-        return math.nan
-    ratio = response / static
+        return math.nan, math.nan
+    ratio = frequency_magnitude(T, omega) / static
+    peak = float(max(1.0, np.max(ratio)))
     below = np.nonzero(ratio < 1.0 / math.sqrt(2.0))[0]
     if below.size == 0:
-        return float(omega[-1])
+        return float(omega[-1]), peak
     i = int(below[0])
     if i == 0:
-        return float(omega[0])
+        return float(omega[0]), peak
     a, b = math.log10(ratio[i - 1]), math.log10(ratio[i])
     target = math.log10(1.0 / math.sqrt(2.0))
     w = (target - a) / (b - a) if b != a else 0.0
-    return float(10.0 ** (math.log10(omega[i - 1]) + w * (math.log10(omega[i]) - math.log10(omega[i - 1]))))
+    lo, hi = math.log10(omega[i - 1]), math.log10(omega[i])
+    return float(10.0 ** (lo + w * (hi - lo))), peak
+
+
+def closed_loop_bandwidth(T: Any) -> float:
+    """The −3 dB bandwidth [rad/s] of :func:`closed_loop_response`."""
+    return closed_loop_response(T)[0]
 
 
 def settling_time(T: Any, band: float = 0.02) -> float:
@@ -223,12 +266,17 @@ class StiffnessPoint:
     gain_margin: float
     phase_margin_deg: float
     bandwidth_rad_per_s: float
+    peak: float = math.nan
     settling_time_s: float = math.nan
+
+    def normalised(self, requirements: Requirements) -> float:
+        """:meth:`Requirements.normalised` here (−inf where the closed loop is unstable)."""
+        return requirements.normalised(self.gain_margin, self.phase_margin_deg, self.peak) if self.stable else -math.inf
 
     def as_dict(self) -> dict[str, Any]:
         return {"stiffness_N_per_m": self.stiffness, "stable": self.stable, "gain_margin": self.gain_margin,
                 "phase_margin_deg": self.phase_margin_deg, "bandwidth_rad_per_s": self.bandwidth_rad_per_s,
-                "settling_time_s": self.settling_time_s}
+                "peak": self.peak, "settling_time_s": self.settling_time_s}
 
 
 def evaluate_stiffness(loop_at: LoopFunction, gains: Mapping[str, float], k: float, objective: str) -> StiffnessPoint:
@@ -237,9 +285,9 @@ def evaluate_stiffness(loop_at: LoopFunction, gains: Mapping[str, float], k: flo
     m = model.margins()
     if not m.stable:
         return StiffnessPoint(k, False, math.nan, math.nan, math.nan)
-    bandwidth = closed_loop_bandwidth(model.closed_loop)
+    bandwidth, peak = closed_loop_response(model.closed_loop)
     settle = settling_time(model.closed_loop) if objective == "settling" else math.nan
-    return StiffnessPoint(k, True, float(m.gain_margin), float(m.phase_margin_deg), bandwidth, settle)
+    return StiffnessPoint(k, True, float(m.gain_margin), float(m.phase_margin_deg), bandwidth, peak, settle)
 
 
 @dataclass(frozen=True)
@@ -264,7 +312,7 @@ def evaluate(loop_at: LoopFunction, gains: Mapping[str, float], stiffnesses: Seq
     for k in stiffnesses:
         p = evaluate_stiffness(loop_at, gains, k, objective)
         points.append(p)
-        margin = min(margin, requirements.normalised(p.gain_margin, p.phase_margin_deg) if p.stable else -math.inf)
+        margin = min(margin, p.normalised(requirements))
         if margin < 1.0:
             break  # infeasible: the rest cannot make it feasible
     feasible = margin >= 1.0
@@ -427,10 +475,7 @@ def _check(loop_at: LoopFunction, gains: Mapping[str, float], stiffness_range: t
     ks = log_points(*stiffness_range, settings.check_points)
     points = [evaluate_stiffness(loop_at, gains, k, objective) for k in ks]
 
-    def norm(p: StiffnessPoint) -> float:
-        return requirements.normalised(p.gain_margin, p.phase_margin_deg) if p.stable else -math.inf
-
-    values = [norm(p) for p in points]
+    values = [p.normalised(requirements) for p in points]
     i = int(np.argmin(values))
     worst_k, worst = ks[i], values[i]
     if len(ks) > 1 and math.isfinite(worst):
@@ -438,7 +483,7 @@ def _check(loop_at: LoopFunction, gains: Mapping[str, float], stiffness_range: t
 
         def f(u: float) -> float:
             p = evaluate_stiffness(loop_at, gains, 10.0 ** u, objective)
-            v = norm(p)
+            v = p.normalised(requirements)
             return v if math.isfinite(v) else -1e300
 
         r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
@@ -446,7 +491,7 @@ def _check(loop_at: LoopFunction, gains: Mapping[str, float], stiffness_range: t
             worst_k, worst = float(10.0 ** r.x), float(r.fun)
             points.append(evaluate_stiffness(loop_at, gains, worst_k, objective))
             points.sort(key=lambda p: p.stiffness)
-    violated = sorted({p.stiffness for p in points if norm(p) < 1.0} | ({worst_k} if worst < 1.0 else set()))
+    violated = sorted({p.stiffness for p in points if p.normalised(requirements) < 1.0} | ({worst_k} if worst < 1.0 else set()))
     return points, worst, worst_k, violated
 
 
@@ -505,6 +550,239 @@ def design_gains(loop_at: LoopFunction, ranges: Sequence[GainRange], stiffness_r
     return result
 
 
-__all__ = ["DesignSettings", "Design", "Evaluation", "GainRange", "OBJECTIVES", "Requirements", "StiffnessPoint",
-           "closed_loop_bandwidth", "design_gains", "evaluate", "log_points", "parse_delay", "parse_gain",
-           "parse_margins", "parse_range", "settling_time"]
+# -- a task's force loop -----------------------------------------------------------------------
+#: the gains each task controller's force loop is designed by, by default (the others keep the
+#: task's values): the force loop's mass and damping (impedance, admittance, inner-loop
+#: impedance), the stiffness and joint damping (compliance), the force law's K_Ap, K_Vp
+#: (parallel control, dynamic compensation: f/f_d = k/(K_Ap s² + K_Vp s + k) ideally)
+DESIGN_GAINS: dict[str, tuple[str, ...]] = {
+    "ImpedanceControl": ("K_Mp", "K_Dp"),
+    "ComplianceControl": ("K_Pp", "K_D"),
+    "AdmittanceControl": ("M_p", "D_p"),
+    "InnerLoopImpedance": ("M_p", "D_p"),
+    "ParallelForcePosition": ("K_Ap", "K_Vp"),
+}
+#: the default search box of a free gain: its task value times these factors
+DEFAULT_SPAN = (0.05, 20.0)
+
+
+@dataclass
+class TaskLoop:
+    """A task's force loop as a function of its free gains and the contact stiffness: the
+    robot's apparent mass along the contact normal at the task's start pose q0, the
+    contact's damping, the control period, the sensor's filter and the given delay (whole
+    control periods), the actuators' lag, all read from the task's own simulation set-up;
+    the controller built as the task builds it (its rows, its stiffness estimate) on one
+    model of the robot."""
+
+    task: Any
+    delay_s: float
+    axis_mass_kg: float
+    damping_N_s_per_m: float
+    timing: Any
+    normal: np.ndarray
+    q0: np.ndarray
+    model: Any
+    frame: str
+    rows: tuple[int, ...]
+    _controllers: dict = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def of(cls, task: Any, delay_s: float | None = None) -> "TaskLoop":
+        """The loop of ``task`` at the sensor delay ``delay_s`` [s] (None: the task's own)."""
+        from .analysis.force_loops import LoopTiming, apparent_mass_along
+
+        setup = task.build()
+        primary = setup.metadata["primary"]
+        frame, n = primary["frame"], np.asarray(primary["normal"], dtype=float)
+        q0 = np.asarray(setup.q0, dtype=float)
+        mass = apparent_mass_along(setup.plant.robot, q0, n, frame)
+        period = 1.0 / setup.control_rate_hz
+        sensor = setup.force_sensors[0]
+        delay = sensor.delay_samples * period if delay_s is None else float(delay_s)
+        d = round(delay / period)
+        if abs(d * period - delay) > 1e-9 * max(period, delay):
+            raise ConfigError(f"--delay: expected a whole number of control periods ({period * 1e3:g} ms at "
+                              f"{setup.control_rate_hz:g} Hz), got {delay * 1e3:g} ms")
+        lag = float(setup.actuators.lag_time_constant) if setup.actuators is not None else 0.0
+        timing = LoopTiming(period_s=period, sensor_delay_s=d * period, filter_cutoff_hz=sensor.cutoff_hz,
+                            actuator_time_constant_s=lag)
+        inner = task._inner_controller(frame)  # the task's own rows (a URDF's from its joints)
+        return cls(task, d * period, mass, float(task.contact.damping), timing, n, q0, inner.model, frame,
+                   tuple(inner.rows))
+
+    def controller(self, gains: Mapping[str, float]) -> Any:
+        """The task's controller with ``gains`` (name → scalar) replacing its own."""
+        from .control import CATALOGUE
+        from .task import _keyword_names
+
+        key = tuple(sorted(gains.items()))
+        cached = self._controllers.get(key)
+        if cached is not None:
+            return cached
+        t = self.task
+        kind = t.controller.kind
+        arguments = {**t.controller.arguments(), **{k: float(v) for k, v in gains.items()}}
+        if "stiffness_estimate" in _keyword_names(CATALOGUE[kind]) and arguments.get("stiffness_estimate") is None:
+            arguments["stiffness_estimate"] = t.contact.estimate
+        try:
+            controller = CATALOGUE[kind](self.model, self.frame, task_rows=self.rows, **arguments)
+        except (ConfigError, TypeError) as exc:
+            raise ConfigError(f"controller.gains: {kind} with {dict(gains)}: {exc}") from None
+        self._controllers.clear()  # the search moves on: one point's controller is enough
+        self._controllers[key] = controller
+        return controller
+
+    def __call__(self, gains: Mapping[str, float], k: float) -> Any:
+        from .analysis.force_loops import ContactAxis, force_loop_model
+
+        axis = ContactAxis(self.axis_mass_kg, float(k), self.damping_N_s_per_m)
+        return force_loop_model(self.controller(gains), axis, self.timing, direction=self.normal, q=self.q0)
+
+
+def default_ranges(task: Any, given: Sequence[GainRange] = ()) -> tuple[GainRange, ...]:
+    """The free gains: those given (``--gain``), else :data:`DESIGN_GAINS` of the task's
+    controller on [0.05, 20] × its value in the task (a scalar; a vector or matrix gain
+    must be given with --gain, which sets it as a scalar)."""
+    from .control import CATALOGUE
+    from .task import _keyword_names
+
+    kind = task.controller.kind
+    if given:
+        known = _keyword_names(CATALOGUE[kind])
+        for r in given:
+            if r.name not in known:
+                raise ConfigError(f"--gain {r.name}: {kind} has no such gain; expected one of {sorted(known)}")
+        return tuple(given)
+    if kind not in DESIGN_GAINS:
+        raise ConfigError(f"controller.kind: no default free gains for {kind}; give them with --gain NAME=LOW:HIGH")
+    arguments = task.controller.arguments()
+    out = []
+    for name in DESIGN_GAINS[kind]:
+        value = arguments.get(name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise ConfigError(f"controller.gains.{name}: expected a scalar gain > 0 to search around, got {value!r}; "
+                              f"give its range with --gain {name}=LOW:HIGH")
+        out.append(GainRange(name, float(value) * DEFAULT_SPAN[0], float(value) * DEFAULT_SPAN[1]))
+    return tuple(out)
+
+
+# -- verification in simulation ----------------------------------------------------------------
+#: a verified run ends within this fraction of the desired force (the metrics' 2 % band)
+SETTLE_BAND = 0.02
+
+
+@dataclass(frozen=True)
+class VerifiedRun:
+    """The task run with the designed gains at one stiffness [N/m]: completed (no
+    divergence, no safety stop), settled (a settling time into the 2 % band, and the final
+    force within it), the metrics, the force record (t [s], f [N] along the normal) for the
+    figure, and the error if any."""
+
+    stiffness: float
+    completed: bool
+    settled: bool
+    metrics: dict[str, Any]
+    t: np.ndarray
+    f: np.ndarray
+    error: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"stiffness_N_per_m": self.stiffness, "completed": self.completed, "settled": self.settled,
+                "metrics": self.metrics, "error": self.error}
+
+
+def verification_stiffnesses(low: float, high: float) -> list[float]:
+    """Both ends of the range and their geometric mean (one value where low == high)."""
+    return sorted({low, math.sqrt(low * high), high})
+
+
+def verify(task: Any, gains: Mapping[str, float], stiffnesses: Sequence[float], delay_s: float) -> list[VerifiedRun]:
+    """The task run with ``gains`` at each stiffness [N/m] and the sensor delay ``delay_s``
+    [s], its design estimate kept (an indirect scheme's depth does not follow the true k)."""
+    from .analysis.metrics import normal_force
+    from .errors import SimulationDiverged
+    from .task import with_overrides
+
+    out = []
+    for k in stiffnesses:
+        overrides: dict[str, Any] = {f"controller.gains.{name}": float(v) for name, v in gains.items()}
+        overrides.update({"contact.stiffness": float(k), "contact.stiffness_estimate": task.contact.estimate,
+                          "sensor.delay_s": float(delay_s)})
+        try:
+            result = with_overrides(task, overrides).simulate()
+        except SimulationDiverged as exc:
+            out.append(VerifiedRun(float(k), False, False, {}, np.zeros(0), np.zeros(0), str(exc)))
+            continue
+        metrics = result.metrics()
+        primary = result.metadata["primary"]
+        f = normal_force(result[f"h_true_{primary['contact']}"], np.asarray(primary["normal"]))
+        target = float(primary["desired_force_N"])
+        completed = result.stop is None
+        settling = metrics.get("force_settling_time_s")
+        settled = (completed and settling is not None and math.isfinite(float(settling))
+                   and abs(float(metrics["force_final_N"]) - target) <= SETTLE_BAND * abs(target))
+        out.append(VerifiedRun(float(k), completed, bool(settled), metrics, result.t, f,
+                               "" if completed else f"stopped: {result.stop}"))
+    return out
+
+
+# -- the figure --------------------------------------------------------------------------------
+def design_figure(design: Design, loop_at: LoopFunction | None, runs: Sequence[VerifiedRun], path: Any,
+                  title: str = "") -> Any:
+    """Margins against stiffness (the check set; the required margins dashed; the worst
+    stiffness marked), the model's closed-loop step responses at the ends of the range, and
+    the verification's simulated force records."""
+    import control as ct
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
+    stable = [p for p in design.check if p.stable]
+    ks = [p.stiffness for p in stable]
+    ax = axes[0, 0]
+    ax.semilogx(ks, [20 * math.log10(p.gain_margin) if math.isfinite(p.gain_margin) else np.nan for p in stable],
+                "o-", ms=3)
+    ax.axhline(20 * math.log10(design.requirements.gain_margin), ls="--", color="k", lw=1, label="required")
+    ax.set(xlabel="contact stiffness k [N/m]", ylabel="gain margin [dB]", title="gain margin against stiffness")
+    ax = axes[0, 1]
+    ax.semilogx(ks, [p.phase_margin_deg for p in stable], "o-", ms=3, color="C1")
+    ax.axhline(design.requirements.phase_margin_deg, ls="--", color="k", lw=1, label="required")
+    ax.set(xlabel="contact stiffness k [N/m]", ylabel="phase margin [deg]", title="phase margin against stiffness")
+    for a in axes[0]:
+        if math.isfinite(design.worst_stiffness):
+            a.axvline(design.worst_stiffness, color="C3", lw=1, label=f"worst k = {design.worst_stiffness:.4g} N/m")
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=8)
+    ax = axes[1, 0]
+    if loop_at is not None and design.gains is not None:
+        for k in sorted(set(design.stiffness_range)):
+            T = loop_at(design.gains, k).closed_loop
+            response = ct.step_response(T)
+            y = np.asarray(response.outputs).reshape(-1)
+            final = float(np.real(np.asarray(ct.dcgain(T))))
+            ax.plot(response.time, y / final if final else y, label=f"model, k = {k:.4g} N/m")
+    ax.set(xlabel="t [s]", ylabel="f / f(∞)", title="model: closed-loop step response at the ends")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    for r in runs:
+        if r.t.size:
+            ax.plot(r.t, r.f, label=f"k = {r.stiffness:.4g} N/m ({'settled' if r.settled else 'NOT settled'})")
+    ax.set(xlabel="t [s]", ylabel="contact force along n [N]", title="simulation: the task with the design")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["DEFAULT_SPAN", "DESIGN_GAINS", "Design", "DesignSettings", "Evaluation", "GainRange", "OBJECTIVES",
+           "Requirements", "StiffnessPoint", "TaskLoop", "VerifiedRun", "closed_loop_bandwidth", "default_ranges",
+           "design_figure", "design_gains", "evaluate", "log_points", "parse_delay", "parse_gain", "parse_margins",
+           "parse_range", "settling_time", "verification_stiffnesses", "verify"]
