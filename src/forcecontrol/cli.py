@@ -712,6 +712,93 @@ def _print_run(run, detailed: bool = False) -> None:
 
 
 
+@main.command("design")
+@click.argument("task")
+@click.option("--stiffness", metavar="LOW:HIGH", help="Contact stiffness range [N/m], e.g. 1e3:1e5 "
+              "[default: the task's contact.stiffness].")
+@click.option("--delay", metavar="DELAY", help="Force-sensor delay, e.g. 2ms (whole control periods) "
+              "[default: the task's sensor.delay_s].")
+@click.option("--margins", default="gm=2,pm=45,mt=1.5", show_default=True, metavar="gm=G,pm=P,mt=M",
+              help="Required gain margin (factor, or dB), phase margin [deg], closed-loop peak (factor; inf: none).")
+@click.option("--gain", "gains", multiple=True, metavar="NAME=LOW:HIGH",
+              help="A free gain and its search range [default: the controller's force-loop gains, 0.05-20x the task's].")
+@click.option("--objective", type=click.Choice(["bandwidth", "settling"]), default="bandwidth", show_default=True,
+              help="Maximise the worst-case bandwidth, or minimise the worst-case settling time.")
+@click.option("--set", "assignments", multiple=True, metavar="PATH=VALUE", help="Override a field of the task first.")
+@click.option("--grid", type=click.IntRange(min=2), default=9, show_default=True,
+              help="Points per free gain of the coarse grid (the search refines from its best point).")
+@click.option("--no-verify", is_flag=True, help="Skip the verification runs.")
+@click.option("--out", metavar="DIR", help="Write design.json and design.png under DIR/design-NAME.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def design_cmd(task: str, stiffness: str | None, delay: str | None, margins: str, gains: tuple[str, ...],
+               objective: str, assignments: tuple[str, ...], grid: int, no_verify: bool, out: str | None,
+               as_json: bool) -> None:
+    """Design TASK's force-loop gains for a stiffness range and a sensor delay, with
+    guaranteed margins: the gains that maximise the loop's worst-case bandwidth (or minimise
+    its settling) while its linear model (docs/linear-models.md) keeps the gain and phase
+    margins and the closed-loop peak at every stiffness of the range; then the task is run
+    with them at both ends of the range and inside it. Method: docs/design.md. Example:
+
+      forcecontrol design examples/panda_press.yaml --stiffness 1e3:1e5 --delay 2ms --margins gm=2,pm=45
+
+    Exit 0 when a design meets the margins and every verification run settles, 1 when none
+    meets them or a run does not settle, 2 on bad input.
+    """
+    from .design import DesignSettings, design_task, parse_delay, parse_gain, parse_margins, parse_range, write_outputs
+    from .report import fresh_dir
+    from .task import is_task_file
+
+    with _user_errors():
+        _check_out(out)
+        if not is_task_file(task):
+            raise ConfigError(f"TASK: expected a task file (.yaml), got {task!r}")
+        scenario = _build_scenario(task, assignments, None)
+        result = design_task(scenario, stiffness=parse_range(stiffness, "--stiffness") if stiffness else None,
+                             delay_s=parse_delay(delay) if delay is not None else None,
+                             requirements=parse_margins(margins), gains=[parse_gain(g) for g in gains],
+                             objective=objective, settings=DesignSettings(grid=grid), verify_runs=not no_verify)
+        artifacts: dict[str, str] = {}
+        if out:
+            artifacts = write_outputs(result, fresh_dir(Path(out) / f"design-{result.name}"))
+    d = result.design
+    ok = d.feasible and (no_verify or result.verified)
+    if as_json:
+        click.echo(to_json(result.as_dict(artifacts)))
+        sys.exit(0 if ok else EXIT_CLAIM_FAILED)
+    r = d.requirements
+    click.echo(f"{result.name}: {result.kind} over k = {_fmt(d.stiffness_range[0])}..{_fmt(d.stiffness_range[1])} N/m, "
+               f"delay {_fmt(result.delay_s * 1e3)} ms; required GM >= {_fmt(r.gain_margin)}, PM >= "
+               f"{_fmt(r.phase_margin_deg)} deg, peak <= {_fmt(r.peak)}")
+    if not d.feasible:
+        click.echo("  no gains in the search box meet the requirements at every stiffness")
+        if d.best_infeasible:
+            click.echo(f"  closest: {', '.join(f'{k} = {_fmt(v)}' for k, v in d.best_infeasible['gains'].items())} "
+                       f"(normalised margin {_fmt(d.best_infeasible['normalised_margin'])})")
+    else:
+        click.echo("  gains: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in d.gains.items()))
+        click.echo(f"  guaranteed on {len(d.check)} stiffnesses: GM {_fmt(d.gain_margin)} "
+                   f"({_fmt(20 * math.log10(d.gain_margin)) if math.isfinite(d.gain_margin) else 'inf'} dB), "
+                   f"PM {_fmt(d.phase_margin_deg)} deg; worst-case stiffness {_fmt(d.worst_stiffness)} N/m")
+        what = (f"worst-case bandwidth {_fmt(d.bandwidth_rad_per_s)} rad/s" if d.objective == "bandwidth"
+                else f"worst-case settling {_fmt(d.settling_time_s)} s")
+        click.echo(f"  {what} ({d.evaluations} loop evaluations, {d.rounds} round(s))")
+        for run in result.runs:
+            m = run.metrics
+            state = "settled" if run.settled else ("NOT settled" if run.completed else "FAILED")
+            detail = run.error or (f"overshoot {_fmt(m.get('force_overshoot', math.nan))}, settling "
+                                   f"{_fmt(m.get('force_settling_time_s', math.nan))} s, final "
+                                   f"{_fmt(m.get('force_final_N', math.nan))} N")
+            click.echo(f"  [{'ok  ' if run.settled else 'FAIL'}] simulation at k = {_fmt(run.stiffness)} N/m: {state}: {detail}")
+        click.echo("  the controller section to paste into the task file:")
+        for line in result.snippet().splitlines():
+            click.echo("    " + line)
+    for note in d.notes:
+        click.echo(f"  note: {note}")
+    if artifacts:
+        click.echo(f"figure: {artifacts['figure']}")
+    sys.exit(0 if ok else EXIT_CLAIM_FAILED)
+
+
 @main.command("tune")
 @click.argument("task")
 @click.option("--grid", "grids", multiple=True, metavar="PATH=a:b:n",

@@ -69,11 +69,12 @@ class Requirements:
     the closed loop normalised by its static gain (≥ 1; inf: no bound). Margins alone let a
     bandwidth search run to a lightly damped loop whose margins at the loop's break point
     stay large (an impedance with little damping: its resonance lies inside the loop, not at
-    the break); M_T ≤ 1.3 (2.3 dB) is inside the usual 1.1–1.5 recommended for servo loops."""
+    the break); M_T ≤ 1.5 (3.5 dB) lies in the range commonly recommended for the peak of a
+    closed loop's complementary sensitivity (about 1.2 to 2)."""
 
     gain_margin: float = 2.0
     phase_margin_deg: float = 45.0
-    peak: float = 1.3
+    peak: float = 1.5
 
     def __post_init__(self) -> None:
         gm, pm, mt = self.gain_margin, self.phase_margin_deg, self.peak
@@ -668,16 +669,22 @@ def default_ranges(task: Any, given: Sequence[GainRange] = ()) -> tuple[GainRang
 
 
 # -- verification in simulation ----------------------------------------------------------------
-#: a verified run ends within this fraction of the desired force (the metrics' 2 % band)
+#: a verified run's contact force varies by at most this fraction of the desired force over
+#: the last SETTLE_WINDOW_S of the run (the metrics' 2 % band). Not the force's distance to
+#: f_d: an indirect scheme's force is K_P k/(K_P + k) times the depth its reference was
+#: placed at for the estimate, so it settles off f_d wherever k is not the estimate
 SETTLE_BAND = 0.02
+#: [s] the window over which a run must have settled
+SETTLE_WINDOW_S = 0.2
 
 
 @dataclass(frozen=True)
 class VerifiedRun:
     """The task run with the designed gains at one stiffness [N/m]: completed (no
-    divergence, no safety stop), settled (a settling time into the 2 % band, and the final
-    force within it), the metrics, the force record (t [s], f [N] along the normal) for the
-    figure, and the error if any."""
+    divergence, no safety stop), settled (in contact at the end, the force within
+    :data:`SETTLE_BAND` of f_d peak to peak over the last :data:`SETTLE_WINDOW_S`), the
+    metrics, the force record (t [s], f [N] along the normal) for the figure, and the error
+    if any."""
 
     stiffness: float
     completed: bool
@@ -719,9 +726,9 @@ def verify(task: Any, gains: Mapping[str, float], stiffnesses: Sequence[float], 
         f = normal_force(result[f"h_true_{primary['contact']}"], np.asarray(primary["normal"]))
         target = float(primary["desired_force_N"])
         completed = result.stop is None
-        settling = metrics.get("force_settling_time_s")
-        settled = (completed and settling is not None and math.isfinite(float(settling))
-                   and abs(float(metrics["force_final_N"]) - target) <= SETTLE_BAND * abs(target))
+        tail = f[result.t >= result.t[-1] - SETTLE_WINDOW_S]
+        settled = completed and bool(tail.size) and float(tail.min()) > 0.0 and \
+            float(tail.max() - tail.min()) <= SETTLE_BAND * abs(target)
         out.append(VerifiedRun(float(k), completed, bool(settled), metrics, result.t, f,
                                "" if completed else f"stopped: {result.stop}"))
     return out
@@ -757,23 +764,26 @@ def design_figure(design: Design, loop_at: LoopFunction | None, runs: Sequence[V
         a.grid(True, which="both", alpha=0.3)
         a.legend(fontsize=8)
     ax = axes[1, 0]
+    horizon = max((float(r.t[-1]) for r in runs if r.t.size), default=None)
     if loop_at is not None and design.gains is not None:
         for k in sorted(set(design.stiffness_range)):
             T = loop_at(design.gains, k).closed_loop
-            response = ct.step_response(T)
+            response = ct.step_response(T, horizon)
             y = np.asarray(response.outputs).reshape(-1)
             final = float(np.real(np.asarray(ct.dcgain(T))))
             ax.plot(response.time, y / final if final else y, label=f"model, k = {k:.4g} N/m")
     ax.set(xlabel="t [s]", ylabel="f / f(∞)", title="model: closed-loop step response at the ends")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
     ax = axes[1, 1]
     for r in runs:
         if r.t.size:
             ax.plot(r.t, r.f, label=f"k = {r.stiffness:.4g} N/m ({'settled' if r.settled else 'NOT settled'})")
     ax.set(xlabel="t [s]", ylabel="contact force along n [N]", title="simulation: the task with the design")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -782,7 +792,79 @@ def design_figure(design: Design, loop_at: LoopFunction | None, runs: Sequence[V
     return path
 
 
-__all__ = ["DEFAULT_SPAN", "DESIGN_GAINS", "Design", "DesignSettings", "Evaluation", "GainRange", "OBJECTIVES",
+# -- a task's design, end to end ---------------------------------------------------------------
+@dataclass
+class TaskDesign:
+    """``forcecontrol design``'s outcome for a task: the design, the delay [s] it holds for,
+    the verification runs, and the gains as a task file's controller section."""
+
+    name: str
+    kind: str
+    delay_s: float
+    design: Design
+    runs: list[VerifiedRun]
+    loop: TaskLoop
+
+    @property
+    def verified(self) -> bool:
+        """Every verification run completed and settled (no runs: not verified)."""
+        return bool(self.runs) and all(r.settled for r in self.runs)
+
+    def snippet(self) -> str:
+        """The controller section with the designed gains, YAML to paste into the task file."""
+        import yaml
+
+        from ._io import plain
+        from .scenarios.base import _as_data
+        from .task import ControllerSection
+
+        section = self.loop.task.controller
+        given, default = _as_data(section.gains), _as_data(ControllerSection(kind=section.kind).gains)
+        gains = {k: v for k, v in given.items() if v is not None and v != default.get(k)}  # the task's own
+        gains.update({k: float(f"{v:.4g}") for k, v in (self.design.gains or {}).items()})
+        return yaml.safe_dump(plain({"controller": {"kind": self.kind, "gains": gains}}), default_flow_style=False,
+                              sort_keys=False)
+
+    def as_dict(self, artifacts: Mapping[str, str] | None = None) -> dict[str, Any]:
+        return {"task": self.name, "controller": self.kind, "delay_s": self.delay_s, **self.design.as_dict(),
+                "verified": self.verified, "verification": [r.as_dict() for r in self.runs],
+                "snippet": self.snippet() if self.design.feasible else None, "artifacts": dict(artifacts or {})}
+
+
+def design_task(task: Any, *, stiffness: tuple[float, float] | None = None, delay_s: float | None = None,
+                requirements: Requirements = Requirements(), gains: Sequence[GainRange] = (),
+                objective: str = "bandwidth", settings: DesignSettings = DesignSettings(),
+                verify_runs: bool = True) -> TaskDesign:
+    """The design of ``task``'s force loop (module docstring): over ``stiffness`` [N/m]
+    (default: the task's contact range, or its one stiffness), at the sensor delay
+    ``delay_s`` [s] (default: the task's), for ``requirements``, searching ``gains`` (default
+    :func:`default_ranges`); verified in simulation at the ends of the range and its
+    geometric mean unless ``verify_runs`` is False."""
+    ks = task.contact.stiffness_range
+    low, high = (ks[0], ks[-1]) if stiffness is None else (float(stiffness[0]), float(stiffness[1]))
+    loop = TaskLoop.of(task, delay_s)
+    ranges = default_ranges(task, gains)
+    design = design_gains(loop, ranges, (low, high), requirements, objective, settings)
+    runs = verify(task, design.gains, verification_stiffnesses(low, high), loop.delay_s) \
+        if verify_runs and design.gains is not None else []
+    return TaskDesign(task.name, task.controller.kind, loop.delay_s, design, runs, loop)
+
+
+def write_outputs(result: TaskDesign, directory: Any) -> dict[str, str]:
+    """design.json and design.png under ``directory`` (a fresh one: nothing overwritten)."""
+    from pathlib import Path
+
+    from ._io import to_json
+
+    directory = Path(directory)
+    figure = design_figure(result.design, result.loop if result.design.feasible else None, result.runs,
+                           directory / "design.png", f"{result.name}: {result.kind}, delay {result.delay_s * 1e3:g} ms")
+    artifacts = {"figure": str(figure), "json": str(directory / "design.json")}
+    (directory / "design.json").write_text(to_json(result.as_dict(artifacts)) + "\n")
+    return artifacts
+
+
+__all__ = ["DEFAULT_SPAN", "DESIGN_GAINS", "Design", "DesignSettings", "TaskDesign", "design_task", "write_outputs", "Evaluation", "GainRange", "OBJECTIVES",
            "Requirements", "StiffnessPoint", "TaskLoop", "VerifiedRun", "closed_loop_bandwidth", "default_ranges",
            "design_figure", "design_gains", "evaluate", "log_points", "parse_delay", "parse_gain", "parse_margins",
            "parse_range", "settling_time", "verification_stiffnesses", "verify"]
