@@ -140,3 +140,78 @@ def test_the_options_parse_and_name_the_option_on_bad_input():
                             ("gm=0.5", parse_margins, "margins.gm")]:
         with pytest.raises(ConfigError, match=word.replace(".", r"\.")):
             call(bad)
+
+
+# -- a task's design, verified in simulation ----------------------------------------------------
+
+PLANAR_TASK = {
+    "robot": {"builtin": "planar-2link", "q0": [-0.6, 1.6]},
+    "contact": {"stiffness": [2.0e3, 2.0e4], "damping": 0.0, "offset_m": 0.02, "normal": [1, 0, 0]},
+    "sensor": {"delay_s": 0.001},
+    "controller": {"kind": "ImpedanceControl",
+                   "gains": {"K_Mp": 1.0, "K_Dp": 150.0, "K_Pp": 1000.0, "null_stiffness": 0.0, "null_damping": 0.0}},
+    "motion": {"approach_time_s": 0.4},
+    "desired_force_N": 6.0,
+    "sim": {"duration": 0.8},
+}
+
+
+@pytest.fixture(scope="module")
+def planar_task_file(tmp_path_factory):
+    import yaml
+
+    path = tmp_path_factory.mktemp("design") / "planar.yaml"
+    path.write_text(yaml.safe_dump(PLANAR_TASK), encoding="utf-8")
+    return path
+
+
+def test_a_tasks_design_keeps_its_margins_on_the_check_set_and_settles_at_both_ends_and_inside(planar_task_file):
+    from forcecontrol.design import design_task
+    from forcecontrol.task import load_task
+
+    task = load_task(planar_task_file)
+    r = design_task(task, settings=DesignSettings(grid=3, tolerance=0.05, stiffness_points=2, check_points=5))
+    d = r.design
+    assert d.feasible and set(d.gains) == {"K_Mp", "K_Dp"}
+    req = d.requirements
+    assert all(p.stable and p.gain_margin >= req.gain_margin and p.phase_margin_deg >= req.phase_margin_deg
+               and p.peak <= req.peak for p in d.check)
+    assert [run.stiffness for run in r.runs] == pytest.approx([2e3, math.sqrt(2e3 * 2e4), 2e4])
+    assert r.verified, [run.as_dict() for run in r.runs]
+    assert "K_Mp:" in r.snippet() and "kind: ImpedanceControl" in r.snippet()
+
+
+def test_gains_the_model_calls_unstable_do_not_settle_in_simulation_and_stable_ones_do(planar_task_file):
+    # K_D/K_M = 1.7e4 1/s against a 1 ms period: the discrete loop is unstable (model), and
+    # the run must not settle; the task's own ratio (150 1/s) settles
+    from forcecontrol.design import TaskLoop, verify
+    from forcecontrol.task import load_task
+
+    task = load_task(planar_task_file)
+    loop = TaskLoop.of(task)
+    unstable, stable = {"K_Mp": 0.03, "K_Dp": 500.0}, {"K_Mp": 0.3, "K_Dp": 55.0}
+    assert not loop(unstable, 2e4).margins().stable and loop(stable, 2e4).margins().stable
+    bad, good = verify(task, unstable, [2e4], loop.delay_s)[0], verify(task, stable, [2e4], loop.delay_s)[0]
+    assert not bad.settled and good.settled
+
+
+def test_the_design_command_prints_json_and_names_bad_input(planar_task_file):
+    import json
+
+    from click.testing import CliRunner
+
+    from forcecontrol.cli import main
+
+    runner = CliRunner()
+    out = runner.invoke(main, ["design", str(planar_task_file), "--grid", "2", "--no-verify", "--json",
+                               "--stiffness", "3e3", "--margins", "gm=2,pm=40"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.output)
+    assert data["feasible"] and data["stiffness_range_N_per_m"] == [3e3, 3e3]
+    assert data["required"]["phase_margin_deg"] == 40 and data["guaranteed"]["gain_margin"] >= 2
+    for args, word in [(["--delay", "1.5ms"], "--delay"), (["--stiffness", "5e3:2e3"], "--stiffness"),
+                       (["--gain", "K_Zz=1:2"], "--gain K_Zz")]:
+        bad = runner.invoke(main, ["design", str(planar_task_file), "--no-verify", *args])
+        assert bad.exit_code == 2 and word in bad.output, bad.output
+    not_a_task = runner.invoke(main, ["design", "demo-impedance-planar"])
+    assert not_a_task.exit_code == 2 and "task file" in not_a_task.output

@@ -24,10 +24,12 @@ is approached by an outer approximation:
 
 1. The range is represented by a finite set K of stiffnesses (``stiffness_points``
    log-spaced points, both ends included).
-2. A coarse log grid over the box (``grid`` points per gain) is evaluated on K; the best
-   point meeting every constraint on K starts a pattern search (compass moves on the log
-   grid, halving the step when no neighbour improves, down to ``tolerance`` in log10 of
-   each gain). A point that violates a constraint is never accepted.
+2. A coarse log grid over the box (``grid`` points per gain) is evaluated on K; its best
+   point starts a pattern search (compass moves on the log grid, halving the step when no
+   neighbour improves, down to ``tolerance`` in log10 of each gain). Points are ordered
+   feasible first (meeting every constraint on K), by the objective; infeasible ones by
+   their smallest normalised margin, so that from an infeasible grid the search first
+   climbs the margin, and once feasible never leaves the feasible set.
 3. The result is checked on a dense set (``check_points`` log-spaced stiffnesses, then a
    bounded scalar minimisation of the normalised margin min(GM/gm, PM/pm, mt/M_T) between the
    dense points around its smallest value). If a constraint fails, every stiffness of the
@@ -438,31 +440,27 @@ def _search(loop_at: LoopFunction, ranges: Sequence[GainRange], stiffnesses: Seq
             cache[key] = evaluate(loop_at, gains, stiffnesses, requirements, objective)
         return cache[key]
 
-    best: Evaluation | None = None
+    best: Evaluation | None = None  # feasible first, then by objective; infeasible by margin
     best_x = None
-    worst_best: Evaluation | None = None
     for x in np.array(np.meshgrid(*axes, indexing="ij")).reshape(len(ranges), -1).T:
         e = at(x)
-        if e.feasible and _better(e, best):
+        if _better(e, best):
             best, best_x = e, x
-        if not e.feasible and (worst_best is None or e.margin > worst_best.margin):
-            worst_best = e
-    if best is None:
-        return None, worst_best
+    assert best is not None and best_x is not None
     step = (highs - lows) / max(settings.grid - 1, 1)
     x = np.asarray(best_x, dtype=float)
-    while np.max(step) > settings.tolerance:
+    while np.max(step) > settings.tolerance:  # from an infeasible start it climbs the margin first
         moved = False
         for i in range(len(ranges)):
             for sign in (1.0, -1.0):
                 y = x.copy()
                 y[i] += sign * step[i]
                 e = at(y)
-                if e.feasible and _better(e, best):
+                if _better(e, best):
                     best, x, moved = e, np.clip(y, lows, highs), True
         if not moved:
             step = step / 2.0
-    return best, worst_best
+    return (best, None) if best.feasible else (None, best)
 
 
 def _check(loop_at: LoopFunction, gains: Mapping[str, float], stiffness_range: tuple[float, float],
@@ -708,7 +706,7 @@ def verify(task: Any, gains: Mapping[str, float], stiffnesses: Sequence[float], 
     """The task run with ``gains`` at each stiffness [N/m] and the sensor delay ``delay_s``
     [s], its design estimate kept (an indirect scheme's depth does not follow the true k)."""
     from .analysis.metrics import normal_force
-    from .errors import SimulationDiverged
+    from .errors import ForceControlError, SimulationDiverged
     from .task import with_overrides
 
     out = []
@@ -718,7 +716,9 @@ def verify(task: Any, gains: Mapping[str, float], stiffnesses: Sequence[float], 
                           "sensor.delay_s": float(delay_s)})
         try:
             result = with_overrides(task, overrides).simulate()
-        except SimulationDiverged as exc:
+        except (SimulationDiverged, ForceControlError) as exc:  # a divergence, a controller that fails
+            if isinstance(exc, ConfigError):
+                raise
             out.append(VerifiedRun(float(k), False, False, {}, np.zeros(0), np.zeros(0), str(exc)))
             continue
         metrics = result.metrics()
