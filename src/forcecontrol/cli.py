@@ -778,7 +778,8 @@ def design_cmd(task: str, stiffness: str | None, delay: str | None, margins: str
         click.echo("  gains: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in d.gains.items()))
         click.echo(f"  guaranteed on {len(d.check)} stiffnesses: GM {_fmt(d.gain_margin)} "
                    f"({_fmt(20 * math.log10(d.gain_margin)) if math.isfinite(d.gain_margin) else 'inf'} dB), "
-                   f"PM {_fmt(d.phase_margin_deg)} deg; worst-case stiffness {_fmt(d.worst_stiffness)} N/m")
+                   f"PM {_fmt(d.phase_margin_deg)} deg, peak {_fmt(d.peak)}; worst-case stiffness "
+                   f"{_fmt(d.worst_stiffness)} N/m")
         what = (f"worst-case bandwidth {_fmt(d.bandwidth_rad_per_s)} rad/s" if d.objective == "bandwidth"
                 else f"worst-case settling {_fmt(d.settling_time_s)} s")
         click.echo(f"  {what} ({d.evaluations} loop evaluations, {d.rounds} round(s))")

@@ -356,7 +356,7 @@ class Design:
     meets the margins on the search set), the margins guaranteed on the check set
     (gain_margin, phase_margin_deg: the smallest), worst_stiffness [N/m] (where the
     normalised margin is smallest), the objective's worst-case value (bandwidth_rad_per_s,
-    settling_time_s), the check set's points (for the figure), and how many loop
+    settling_time_s), the largest closed-loop peak (peak), the check set's points (for the figure), and how many loop
     evaluations it took."""
 
     ranges: tuple[GainRange, ...]
@@ -369,6 +369,7 @@ class Design:
     worst_stiffness: float = math.nan
     bandwidth_rad_per_s: float = math.nan
     settling_time_s: float = math.nan
+    peak: float = math.nan
     check: tuple[StiffnessPoint, ...] = ()
     evaluations: int = 0
     rounds: int = 0
@@ -385,8 +386,8 @@ class Design:
             "ranges": {r.name: [r.low, r.high] for r in self.ranges},
             "stiffness_range_N_per_m": list(self.stiffness_range),
             "required": {"gain_margin": self.requirements.gain_margin,
-                         "phase_margin_deg": self.requirements.phase_margin_deg},
-            "guaranteed": {"gain_margin": self.gain_margin, "phase_margin_deg": self.phase_margin_deg,
+                         "phase_margin_deg": self.requirements.phase_margin_deg, "peak": self.requirements.peak},
+            "guaranteed": {"gain_margin": self.gain_margin, "phase_margin_deg": self.phase_margin_deg, "peak": self.peak,
                            "worst_stiffness_N_per_m": self.worst_stiffness,
                            "bandwidth_rad_per_s": self.bandwidth_rad_per_s, "settling_time_s": self.settling_time_s},
             "check": [p.as_dict() for p in self.check], "evaluations": self.evaluations, "rounds": self.rounds,
@@ -530,6 +531,7 @@ def design_gains(loop_at: LoopFunction, ranges: Sequence[GainRange], stiffness_r
             result.phase_margin_deg = min(p.phase_margin_deg for p in stable)
             result.worst_stiffness = worst_k
             result.bandwidth_rad_per_s = min(p.bandwidth_rad_per_s for p in stable)
+            result.peak = max(p.peak for p in stable)
             if objective == "settling":
                 result.settling_time_s = max(p.settling_time_s for p in stable)
             result.check = tuple(points)
