@@ -769,7 +769,7 @@ def design_cmd(task: str, stiffness: str | None, delay: str | None, margins: str
     click.echo(f"{result.name}: {result.kind} over k = {_fmt(d.stiffness_range[0])}..{_fmt(d.stiffness_range[1])} N/m, "
                f"delay {_fmt(result.delay_s * 1e3)} ms; required GM >= {_fmt(r.gain_margin)}, PM >= "
                f"{_fmt(r.phase_margin_deg)} deg, peak <= {_fmt(r.peak)}")
-    if not d.feasible:
+    if d.gains is None:
         click.echo("  no gains in the search box meet the requirements at every stiffness")
         if d.best_infeasible:
             click.echo(f"  closest: {', '.join(f'{k} = {_fmt(v)}' for k, v in d.best_infeasible['gains'].items())} "
