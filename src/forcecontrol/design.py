@@ -569,17 +569,17 @@ DEFAULT_SPAN = (0.05, 20.0)
 
 @dataclass
 class TaskLoop:
-    """A task's force loop as a function of its free gains and the contact stiffness: the
-    robot's apparent mass along the contact normal at the task's start pose q0, the
-    contact's damping, the control period, the sensor's filter and the given delay (whole
-    control periods), the actuators' lag, all read from the task's own simulation set-up;
-    the controller built as the task builds it (its rows, its stiffness estimate) on one
-    model of the robot."""
+    """A task's force loop as a function of its free gains and the contact stiffness, read
+    off the task's own simulation set-up as ``TaskScenario.force_loop_model`` reads it
+    (:func:`~forcecontrol.analysis.force_loops.setup_force_loop`: Λ_n and the robot's
+    damping along the contact normal at q0, the contact's damping, the control period, the
+    sensor's filter and delay, the actuators' lag and delay), at the sensor delay given (whole
+    control periods); the controller built as the task builds it (its rows, its stiffness
+    estimate) on one model of the robot."""
 
     task: Any
     delay_s: float
-    axis_mass_kg: float
-    damping_N_s_per_m: float
+    axis: Any
     timing: Any
     normal: np.ndarray
     q0: np.ndarray
@@ -591,26 +591,22 @@ class TaskLoop:
     @classmethod
     def of(cls, task: Any, delay_s: float | None = None) -> "TaskLoop":
         """The loop of ``task`` at the sensor delay ``delay_s`` [s] (None: the task's own)."""
-        from .analysis.force_loops import LoopTiming, apparent_mass_along
+        from dataclasses import replace
+
+        from .analysis.force_loops import setup_force_loop
 
         setup = task.build()
-        primary = setup.metadata["primary"]
-        frame, n = primary["frame"], np.asarray(primary["normal"], dtype=float)
-        q0 = np.asarray(setup.q0, dtype=float)
-        mass = apparent_mass_along(setup.plant.robot, q0, n, frame)
-        period = 1.0 / setup.control_rate_hz
-        sensor = setup.force_sensors[0]
-        delay = sensor.delay_samples * period if delay_s is None else float(delay_s)
+        frame = setup.metadata["primary"]["frame"]
+        inner = task._inner_controller(frame)  # the law inside a guarded approach, the task's rows
+        _, axis, timing, n, q0 = setup_force_loop(setup, controller=inner)
+        period = float(timing.period_s)
+        delay = timing.sensor_delay_s if delay_s is None else float(delay_s)
         d = round(delay / period)
         if abs(d * period - delay) > 1e-9 * max(period, delay):
             raise ConfigError(f"--delay: expected a whole number of control periods ({period * 1e3:g} ms at "
                               f"{setup.control_rate_hz:g} Hz), got {delay * 1e3:g} ms")
-        lag = float(setup.actuators.lag_time_constant) if setup.actuators is not None else 0.0
-        timing = LoopTiming(period_s=period, sensor_delay_s=d * period, filter_cutoff_hz=sensor.cutoff_hz,
-                            actuator_time_constant_s=lag)
-        inner = task._inner_controller(frame)  # the task's own rows (a URDF's from its joints)
-        return cls(task, d * period, mass, float(task.contact.damping), timing, n, q0, inner.model, frame,
-                   tuple(inner.rows))
+        timing = replace(timing, sensor_delay_s=d * period)
+        return cls(task, d * period, axis, timing, n, q0, inner.model, frame, tuple(inner.rows))
 
     def controller(self, gains: Mapping[str, float]) -> Any:
         """The task's controller with ``gains`` (name → scalar) replacing its own."""
@@ -635,9 +631,11 @@ class TaskLoop:
         return controller
 
     def __call__(self, gains: Mapping[str, float], k: float) -> Any:
-        from .analysis.force_loops import ContactAxis, force_loop_model
+        from dataclasses import replace
 
-        axis = ContactAxis(self.axis_mass_kg, float(k), self.damping_N_s_per_m)
+        from .analysis.force_loops import force_loop_model
+
+        axis = replace(self.axis, stiffness_N_per_m=float(k))
         return force_loop_model(self.controller(gains), axis, self.timing, direction=self.normal, q=self.q0)
 
 

@@ -719,7 +719,17 @@ def robot_damping_along(robot, q, n, frame: str) -> float:
 
 def setup_force_loop_model(setup, *, controller=None, contact: str | None = None, stiffness: float | None = None,
                            direction=None) -> ForceLoopModel:
-    """:func:`force_loop_model` of a :class:`~forcecontrol.sim.SimulationSetup`, read off it:
+    """:func:`force_loop_model` of a :class:`~forcecontrol.sim.SimulationSetup`, read off it
+    by :func:`setup_force_loop` (the same arguments)."""
+    ctrl, axis, timing, n, q0 = setup_force_loop(setup, controller=controller, contact=contact, stiffness=stiffness,
+                                                 direction=direction)
+    return force_loop_model(ctrl, axis, timing, direction=n, q=q0)
+
+
+def setup_force_loop(setup, *, controller=None, contact: str | None = None, stiffness: float | None = None,
+                     direction=None) -> tuple[Any, ContactAxis, LoopTiming, np.ndarray, np.ndarray]:
+    """(controller, axis, timing, n, q0) of a :class:`~forcecontrol.sim.SimulationSetup`'s
+    force loop, the arguments of :func:`force_loop_model`, read off the set-up:
     the controller (``controller`` in its place: a wrapper's inner law), the contact (by
     name; default the metadata's primary contact, else the first) and its normal (a
     PlaneContact's; a LinearElasticContact's stiffest direction) unless ``direction`` is
@@ -773,7 +783,7 @@ def setup_force_loop_model(setup, *, controller=None, contact: str | None = None
         raise ConfigError(f"setup.force_sensors: expected the one the controller reads, have {sorted(sensors)}")
     timing = LoopTiming(dt, 0.0 if spec is None else spec.delay_samples * dt, None if spec is None else spec.cutoff_hz,
                         setup.actuators.lag_time_constant, actuator_delay_s=setup.actuators.delay_samples * dt)
-    return force_loop_model(ctrl, axis, timing, direction=n, q=q0)
+    return ctrl, axis, timing, np.asarray(n, dtype=float), q0
 
 
 # -- dispatch ---------------------------------------------------------------------------------------
