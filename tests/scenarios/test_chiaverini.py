@@ -126,3 +126,87 @@ def test_event_figures_show_both_schemes_on_shared_axes():
     import matplotlib.pyplot as plt
 
     plt.close("all")
+
+
+def _simulated_growth(sc, delay_samples: int, start: float) -> float:
+    """The force oscillation's growth (analysis.stability_map.oscillation_growth) of the
+    scenario run with a force-sensor delay, on an ideal arm (no effort limit, no safety layer:
+    an unstable linear loop then shows as growth, not a limit cycle at the limits); inf if
+    the simulation diverges."""
+    from forcecontrol.analysis.stability_map import oscillation_growth
+    from forcecontrol.control.safety import SafetyLayer
+    from forcecontrol.errors import SimulationDiverged
+    from forcecontrol.sim import simulate
+
+    setup = sc.build()
+    setup.force_sensors = [replace(s, delay_samples=delay_samples) for s in setup.force_sensors]
+    setup.actuators = replace(setup.actuators, tau_limits=None)
+    setup.controller.safety = SafetyLayer.disabled()
+    try:
+        r = simulate(setup)
+    except SimulationDiverged:
+        return float("inf")
+    return oscillation_growth(r.t, r["h_true_wall"][:, :3] @ sc.normal(), start)
+
+
+def test_the_k_i_map_boundary_is_the_routh_condition():
+    """The K_i map's boundary (closed-loop poles, bisected) against eqs 18-19's Routh bound
+    K_v (K_p + K_f k) = M_d K_i k solved for k, on every row where the bound lies inside the
+    grid: within the bisection's resolution (2^-6 of a grid cell in log k)."""
+    from forcecontrol.analysis.stability_map import BOUNDARY_BISECTIONS
+    from forcecontrol.scenarios.chiaverini.figures import routh_bound_stiffness, stability_maps
+
+    sc = get_scenario("chiaverini-equilibrium")
+    m = stability_maps(sc)["K_i"]
+    bound = routh_bound_stiffness(sc, m.second)
+    inside = (bound > m.stiffness[0]) & (bound < m.stiffness[-1])
+    assert inside.sum() >= 8
+    cell = np.log(m.stiffness[1] / m.stiffness[0])
+    np.testing.assert_allclose(np.log(m.boundary[inside]), np.log(bound[inside]), atol=cell / 2 ** BOUNDARY_BISECTIONS)
+    assert np.all(np.isnan(m.boundary[m.second * sc.M_d < sc.K_v * sc.K_f]))  # below K_v K_f / M_d: stable for every k
+    # the grid itself: each cell on the Routh side it lies on
+    K, P = np.meshgrid(m.stiffness, m.second)
+    routh = sc.K_v * (sc.K_p + sc.K_f * K) > sc.M_d * P * K
+    assert np.mean(m.stable == routh) == 1.0
+    assert m.operating_margins.stable and m.operating_margins.gain_margin == np.inf  # eq. 15 at the scenario's gains
+
+
+def test_the_delay_map_starts_at_the_sampled_loop_and_its_exact_margin():
+    """Row d = 0 of the delay map is the zero-order-hold loop: its boundary is where the exact
+    gain margin (analysis.linear_models.loop_margins, an independent computation) of that
+    discrete loop reaches 1; the boundary falls as the delay grows."""
+    from forcecontrol.analysis.linear_models import loop_margins
+    from forcecontrol.analysis.stability_map import with_sensor_delay
+    from forcecontrol.scenarios.chiaverini.figures import stability_maps
+
+    sc = get_scenario("chiaverini-equilibrium")
+    m = stability_maps(sc)["delay"]
+    dt = 1.0 / sc.sim.control_rate_hz
+    for d in (0, 3):
+        k_b = m.boundary_at(d)
+        below = loop_margins(with_sensor_delay(sc.force_loop_for_delay(0.97 * k_b), d, dt))
+        above = loop_margins(with_sensor_delay(sc.force_loop_for_delay(1.03 * k_b), d, dt))
+        assert below.stable and not above.stable
+    assert np.all(np.diff(m.boundary[np.isfinite(m.boundary)]) < 0.0)
+    assert m.operating_margins.stable
+
+
+@pytest.mark.parametrize("which", ["K_i", "delay"])
+def test_the_stability_maps_agree_with_simulation(which):
+    """At the points the figures mark (0.8 and 1.25 × the boundary stiffness on one row of
+    each map), the simulated scenario settles where the map says stable and its force
+    oscillation grows where it says unstable (1.2 s runs; the growth ratio of the second half
+    of the window after the approach to the first)."""
+    from forcecontrol.scenarios.chiaverini.figures import map_check_points, stability_maps
+
+    sc = get_scenario("chiaverini-equilibrium")
+    maps = stability_maps(sc)
+    m = maps[which]
+    for pt in map_check_points(sc, maps)[which]:
+        predicted = m.stable_at(pt.k, pt.p)
+        overrides = {"wall_stiffness": pt.k, "sim.duration": 1.2 if which == "K_i" else 0.6}
+        if which == "K_i":
+            overrides["K_i"] = pt.p
+        growth = _simulated_growth(apply_overrides(sc, overrides), int(pt.p) if which == "delay" else 0, 0.2)
+        assert (growth < 1.0) == predicted, (which, pt, predicted, growth)
+    assert [m.stable_at(pt.k, pt.p) for pt in map_check_points(sc, maps)[which]] == [True, False]

@@ -9,12 +9,14 @@ from ...sim.result import Result
 
 def equilibrium_figures(sc, result: Result, companions: dict[str, Result]):
     """Stability of the parallel scheme and of hybrid control (same force gains) against
-    the wall stiffness, 10² to 10⁶ N/m (analysis.parallel)."""
+    the wall stiffness, 10² to 10⁶ N/m (analysis.parallel); the parallel loop's stability
+    maps over stiffness × K_i and stiffness × sensor delay (:func:`stability_map_figures`)."""
     from ...analysis.parallel import plot_stiffness_sweep, stiffness_sweep
 
     par = {"M_d": sc.M_d, "K_p": sc.K_p, "K_v": sc.K_v, "K_f": sc.K_f, "K_i": sc.K_i}
     hyb = {"M_d": sc.M_d, "K_fh": sc.hybrid_K_f, "K_ih": sc.K_i, "K_vh": sc.K_v}
-    return {"stiffness_stability": plot_stiffness_sweep(stiffness_sweep(np.logspace(2, 6, 81), parallel=par, hybrid=hyb))}
+    return {"stiffness_stability": plot_stiffness_sweep(stiffness_sweep(np.logspace(2, 6, 81), parallel=par, hybrid=hyb)),
+            **stability_map_figures(sc)}
 
 
 def _velocity_force(sc, runs: dict, title: str):
@@ -84,3 +86,81 @@ def impact_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     ax.legend()
     fig.tight_layout()
     return {"fig10": fig10, "impact_peaks": fig}
+
+
+#: the rows of the maps whose boundary the simulation checks (tests/scenarios/test_chiaverini.py::
+#: test_the_stability_maps_agree_with_simulation), on either side of it by these factors
+MAP_CHECK_K_I = 2000.0  # [1/s] the K_i map's row: k_b = 147 N/m, where the crossing pair grows at ±4 % damping
+MAP_CHECK_DELAY = 3  # [control periods] the delay map's row
+MAP_CHECK_FACTORS = (0.8, 1.25)
+MAP_CHECKS_BY = "tests/scenarios/test_chiaverini.py::test_the_stability_maps_agree_with_simulation"
+
+
+def routh_bound_stiffness(sc, K_i):
+    """The Routh condition of eqs 18–19 on the parallel loop's M_d s³ + K_v s² + (K_p + K_f k) s
+    + K_i k, K_v (K_p + K_f k) > M_d K_i k, solved for the stiffness [N/m]: stable below
+    ``K_v K_p / (M_d K_i − K_v K_f)`` when M_d K_i > K_v K_f, for every k otherwise (inf)."""
+    K_i = np.asarray(K_i, dtype=float)
+    excess = sc.M_d * K_i - sc.K_v * sc.K_f
+    with np.errstate(divide="ignore"):
+        return np.where(excess > 0.0, sc.K_v * sc.K_p / np.where(excess > 0.0, excess, 1.0), np.inf)
+
+
+def stability_maps(sc) -> dict:
+    """The parallel loop's stability maps along the wall normal (:mod:`forcecontrol.analysis.stability_map`):
+
+    - ``K_i``: wall stiffness × the integral gain K_i, on eq. 15's continuous loop
+      (:func:`~forcecontrol.analysis.linear_models.parallel_force_open_loop`, the scenario's
+      M_d, K_p, K_v, K_f), whose boundary is eqs 18–19's Routh condition;
+    - ``delay``: wall stiffness × a force-sensor delay of whole control periods, on the loop
+      broken at the measured force (:meth:`~.setup._WallTask.force_loop_for_delay`, with the
+      arm's own mobility at q0) discretised with a zero-order hold at the control period
+      (:func:`~forcecontrol.analysis.stability_map.with_sensor_delay`)."""
+    from ...analysis.linear_models import parallel_force_open_loop
+    from ...analysis.stability_map import delay_map, gain_map
+
+    def L(k: float, K_i: float):
+        return parallel_force_open_loop(M_d=sc.M_d, K_p=sc.K_p, K_v=sc.K_v, K_f=sc.K_f, K_i=K_i, k=k)
+
+    m = sc.arm_mobility()
+    gains = gain_map(L, np.geomspace(1e2, 1e6, 30), np.geomspace(20.0, 3000.0, 20), second_label="integral gain K_i [1/s]",
+                     operating_point=(sc.wall_stiffness, sc.K_i),
+                     description=f"eq. 15 along the normal, continuous time: M_d = {sc.M_d:g} kg, K_p = {sc.K_p:g} N/m, "
+                                 f"K_v = {sc.K_v:g} N s/m, K_f = {sc.K_f:g}")
+    delays = delay_map(lambda k: sc.force_loop_for_delay(k, mobility=m), np.geomspace(1e3, 1e6, 30), range(16),
+                       1.0 / sc.sim.control_rate_hz, operating_point=(sc.wall_stiffness, 0),
+                       description=f"eq. 15 broken at the measured force, the arm's own (M_d Λ⁻¹)_nn = {m:.3g} at q0, "
+                                   f"zero-order hold at {1e3 / sc.sim.control_rate_hz:g} ms, delay z^-d; K_i = {sc.K_i:g} 1/s")
+    return {"K_i": gains, "delay": delays}
+
+
+def map_check_points(sc, maps: dict) -> dict:
+    """The points of each map checked in simulation: on the rows MAP_CHECK_K_I and
+    MAP_CHECK_DELAY, MAP_CHECK_FACTORS times the boundary stiffness (the Routh bound on the
+    K_i map, the map's own boundary on the delay map)."""
+    from ...analysis.stability_map import MapPoint
+
+    k_i = float(routh_bound_stiffness(sc, MAP_CHECK_K_I))
+    k_d = maps["delay"].boundary_at(MAP_CHECK_DELAY)
+    return {"K_i": [MapPoint(f * k_i, MAP_CHECK_K_I, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS],
+            "delay": [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]}
+
+
+def stability_map_figures(sc) -> dict:
+    """The two maps of :func:`stability_maps` as figures, the Routh bound and the points the
+    test checks in simulation marked."""
+    from ...analysis.stability_map import plot_stability_map
+
+    maps = stability_maps(sc)
+    points = map_check_points(sc, maps)
+    caption = (f"Marked: the points {MAP_CHECKS_BY} simulates ({' and '.join(f'{f:g}' for f in MAP_CHECK_FACTORS)} × the "
+               "boundary stiffness); it asserts the run settles (circle) or its force oscillation grows (cross).")
+    return {
+        "stability_map_K_i": plot_stability_map(
+            maps["K_i"], title="Parallel force loop: stability over wall stiffness × K_i (eqs 18-19)",
+            analytic=lambda K_i: routh_bound_stiffness(sc, K_i),
+            analytic_label="Routh, eqs 18-19: K_v (K_p + K_f k) = M_d K_i k", points=points["K_i"], caption=caption),
+        "stability_map_delay": plot_stability_map(
+            maps["delay"], title="Parallel force loop: stability over wall stiffness × force-sensor delay",
+            points=points["delay"], caption=caption),
+    }

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+import control as ct
 import numpy as np
 
 from ..._validation import as_vector, positive
@@ -129,6 +130,36 @@ class _WallTask(Scenario):
         L = parallel_force_open_loop(M_d=self.M_d, K_p=self.K_p, K_v=self.K_v, K_f=self.K_f, K_i=self.K_i,
                                      k=self.wall_stiffness)
         return {"parallel force loop along the wall normal (eq. 15)": L}
+
+    def arm_mobility(self) -> float:
+        """(M_d Λ⁻¹)_nn = M_d nᵀ J A⁻¹ Jᵀ n [1] at q0: the arm's own acceleration along the
+        wall normal per unit of contact force, in the units of K_f (eq. 12's M_d Λ⁻¹ f_e,
+        which eq. 13's compensation M_d Λ̂⁻¹ f_e cancels with the measured force)."""
+        arm, q0 = chiaverini_2link(), np.asarray(self.q0, dtype=float)
+        A = arm.state(q0, np.zeros(2)).M
+        J = arm.frame_state(q0, np.zeros(2), "tip").J[:3]
+        n = self.normal()
+        return float(self.M_d * n @ J @ np.linalg.solve(A, J.T) @ n)
+
+    def force_loop_for_delay(self, k: float, *, K_i: float | None = None, mobility: float | None = None
+                             ) -> ct.TransferFunction:
+        """The parallel force loop along the normal broken at the measured force f_m, the form
+        that takes a sensor delay (continuous time, k the wall stiffness [N/m], K_i [1/s] the
+        integral gain, default the field's; mobility m [1], default :meth:`arm_mobility`): with eq. 13's compensation M_d Λ̂⁻¹ f_e computed
+        from the measured force and the arm giving way by M_d Λ⁻¹ f to the true one
+        (m = :meth:`arm_mobility`), eq. 15 along the normal reads
+        ``M_d ÿ + K_v ẏ + (K_p + m k) y = −(K_f − m) f_m − K_i ∫f_m`` (deviations, f = k y), so
+
+            L(s) = k ((K_f − m) s + K_i) / (s (M_d s² + K_v s + K_p + m k)).
+
+        With f_m = f its 1 + L has eq. 18's characteristic polynomial M_d s³ + K_v s² +
+        (K_p + K_f k) s + K_i k, the same as :meth:`linear_models`' loop; a delay of the force
+        reading multiplies this L by z⁻ᵈ (:func:`~forcecontrol.analysis.stability_map.with_sensor_delay`)
+        and leaves the arm's own term undelayed."""
+        m = self.arm_mobility() if mobility is None else positive(mobility, "mobility", allow_zero=True)
+        K_i = self.K_i if K_i is None else K_i
+        k = positive(k, "k")
+        return ct.tf([k * (self.K_f - m), k * K_i], [self.M_d, self.K_v, self.K_p + m * k, 0.0])
 
     def _stable(self) -> bool:
         return parallel_is_stable(M_d=self.M_d, K_p=self.K_p, K_v=self.K_v, K_f=self.K_f, K_i=self.K_i, k=self.wall_stiffness)
