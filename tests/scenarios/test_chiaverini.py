@@ -157,7 +157,7 @@ def test_the_k_i_map_boundary_is_the_routh_condition():
     from forcecontrol.scenarios.chiaverini.figures import routh_bound_stiffness, stability_maps
 
     sc = get_scenario("chiaverini-equilibrium")
-    m = stability_maps(sc)["K_i"]
+    m = stability_maps(sc, ("K_i",))["K_i"]
     bound = routh_bound_stiffness(sc, m.second)
     inside = (bound > m.stiffness[0]) & (bound < m.stiffness[-1])
     assert inside.sum() >= 8
@@ -180,7 +180,7 @@ def test_the_delay_map_starts_at_the_sampled_loop_and_its_exact_margin():
     from forcecontrol.scenarios.chiaverini.figures import stability_maps
 
     sc = get_scenario("chiaverini-equilibrium")
-    m = stability_maps(sc)["delay"]
+    m = stability_maps(sc, ("delay",))["delay"]
     dt = 1.0 / sc.sim.control_rate_hz
     for d in (0, 3):
         k_b = m.boundary_at(d)
@@ -200,7 +200,7 @@ def test_the_stability_maps_agree_with_simulation(which):
     from forcecontrol.scenarios.chiaverini.figures import map_check_points, stability_maps
 
     sc = get_scenario("chiaverini-equilibrium")
-    maps = stability_maps(sc)
+    maps = stability_maps(sc, (which,))
     m = maps[which]
     for pt in map_check_points(sc, maps)[which]:
         predicted = m.stable_at(pt.k, pt.p)

@@ -90,7 +90,7 @@ def test_bode_figures_show_the_simulated_points():
     sc = apply_overrides(get_scenario("ohkami-bode"), {"sim.control_rate_hz": 1000.0})
     run = sc.run()
     figs = sc.figures(run.result, run.companions)
-    assert set(figs) == {"bode_P", "bode_PI", "bode_PD", "tip_transfer"}
+    assert set(figs) == {"bode_P", "bode_PI", "bode_PD", "tip_transfer", "stability_map_K_f", "stability_map_delay"}
     for kind in ("P", "PI", "PD"):
         markers = [line for line in figs[f"bode_{kind}"].axes[0].lines if line.get_marker() == "o"]
         assert len(markers) == 1 and len(markers[0].get_xdata()) == len(sc.omegas_rad_per_s), kind
@@ -263,3 +263,72 @@ def test_ohkami_experiment_parameters_are_validated(over, field):
 def test_other_ohkami_parameters_are_validated(name, over, field):
     with pytest.raises(ConfigError, match=rf"^{field}\b"):
         apply_overrides(get_scenario(name), over)
+
+
+# --- ohkami-bode's stability maps ---------------------------------------------------------------
+
+
+def test_the_k_f_map_boundary_is_the_routh_condition():
+    """The K_f map (P with Table 3's actuator lag) against the Routh condition in closed form,
+    (b + aJ)(ab + k_e) > aJ k_e (1 + K_f): the boundary on every row where it lies inside the
+    grid, within the bisection's resolution, and every grid cell on its side; the ideal
+    actuator's loop (Table 1's J s² + b s + k_e (1 + K_f)) stable everywhere on the grid."""
+    from forcecontrol.analysis.stability_map import BOUNDARY_BISECTIONS, closed_loop_stable
+    from forcecontrol.scenarios.ohkami.figures import routh_bound_stiffness, stability_maps
+
+    sc = get_scenario("ohkami-bode")
+    m = stability_maps(sc, ("K_f",))["K_f"]
+    bound = routh_bound_stiffness(sc, m.second)
+    inside = (bound > m.stiffness[0]) & (bound < m.stiffness[-1])
+    assert inside.sum() >= 10
+    cell = np.log(m.stiffness[1] / m.stiffness[0])
+    np.testing.assert_allclose(np.log(m.boundary[inside]), np.log(bound[inside]), atol=cell / 2 ** BOUNDARY_BISECTIONS)
+    tb = sc.testbed
+    a, J, b = tb.actuator_pole, tb.J, tb.b
+    K, P = np.meshgrid(m.stiffness, m.second)
+    assert np.array_equal(m.stable, (b + a * J) * (a * b + K) > a * J * K * (1.0 + P))
+    assert all(closed_loop_stable(sc.p_force_loop(k, K_f, actuator_lag=False))
+               for k in m.stiffness[::7] for K_f in m.second[::5])
+    assert not m.operating_margins.stable  # the scenario's K_f = 2 on k_e: unstable with the lag
+
+
+def _ohkami_growth(sc, k_e: float, delay_samples: int, *, actuator_lag: bool) -> float:
+    """oscillation_growth of the P loop's contact force, the scenario on a contact of stiffness
+    k_e (J, b held) with the surface at rest, started 1 N off the P loop's equilibrium
+    F = K_f F_d / (1 + K_f) with the actuators holding its torque; actuators unlimited and no
+    safety layer; inf if it diverges."""
+    from forcecontrol.analysis.stability_map import oscillation_growth
+
+    run = apply_overrides(sc, {**sc.stiffness_overrides(k_e), "actuator_lag": actuator_lag, "surface_moves": False,
+                               "sim.duration": 0.21})
+    setup = run.build()
+    F_d, K_f = run.preload_N, run.K_f
+    F_eq = K_f * F_d / (1.0 + K_f)
+    setup.q0 = np.array([(F_eq - F_d + 1.0) / k_e])  # the surface at rest is at −F_d/k_e: F = F_d + k_e x
+    setup.tau0 = np.array([K_f * (F_d - F_eq)])
+    setup.force_sensors = [replace(s, delay_samples=delay_samples) for s in setup.force_sensors]
+    setup.actuators = replace(setup.actuators, tau_limits=None)
+    setup.controller.safety = SafetyLayer.disabled()
+    try:
+        r = simulate(setup)
+    except SimulationDiverged:
+        return float("inf")
+    return oscillation_growth(r.t, r["h_true_surface"][:, 0], 0.02)
+
+
+@pytest.mark.parametrize("which", ["K_f", "delay"])
+def test_the_stability_maps_agree_with_simulation(which):
+    """At the points the figures mark (0.8 and 1.25 × the boundary stiffness on the K_f = 2 row
+    of the actuator-lag map and the 3-sample row of the delay map), the simulated link (10 kHz,
+    0.21 s) settles where the map says stable and its force oscillation grows where it says
+    unstable."""
+    from forcecontrol.scenarios.ohkami.figures import map_check_points, stability_maps
+
+    sc = get_scenario("ohkami-bode")
+    maps = stability_maps(sc, (which,))
+    m = maps[which]
+    points = map_check_points(sc, maps)[which]
+    assert [m.stable_at(pt.k, pt.p) for pt in points] == [True, False]
+    for pt in points:
+        growth = _ohkami_growth(sc, pt.k, int(pt.p) if which == "delay" else 0, actuator_lag=which == "K_f")
+        assert (growth < 1.0) == m.stable_at(pt.k, pt.p), (which, pt, growth)

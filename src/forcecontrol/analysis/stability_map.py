@@ -327,10 +327,11 @@ class MapPoint:
 
 
 def plot_stability_map(m: StabilityMap, *, title: str, analytic: Callable[[np.ndarray], np.ndarray] | None = None,
-                       analytic_label: str = "", points: Sequence[MapPoint] = (), caption: str = ""):
+                       analytic_label: str = "", points: Sequence[MapPoint] = (), caption: str = "",
+                       operating_label: str = "the scenario"):
     """The map as a figure: the stable (green) and unstable (red) grid cells, the boundary
     (black line), the analytic bound ``analytic(second) → stiffness [N/m]`` (dashed) if given,
-    the operating point (star) and ``points`` checked in simulation (✓ stable, ✗ unstable in
+    the operating point (star, ``operating_label``, with its exact gain margin) and ``points`` checked in simulation (✓ stable, ✗ unstable in
     simulation; a circle (stable side) or a cross (unstable side) of the map where the check is
     a test's), and ``caption`` under the axes; the legend beside the axes (a fixed place:
     matplotlib's "best" costs a tenth of a second per figure). Returns the matplotlib Figure."""
@@ -367,7 +368,7 @@ def plot_stability_map(m: StabilityMap, *, title: str, analytic: Callable[[np.nd
         handles.append(Line2D([], [], color="C0", ls="--", lw=1.6, label=analytic_label or "analytic bound"))
     if m.operating_point is not None:
         gm = getattr(m.operating_margins, "gain_margin", float("nan"))
-        label = "the scenario" + (f" (gain margin {gm:.3g})" if np.isfinite(gm) else
+        label = operating_label + (f" (gain margin {gm:.3g})" if np.isfinite(gm) else
                                   " (gain margin ∞)" if gm == float("inf") else "")
         ax.plot(*m.operating_point, marker="*", color="k", ms=14, mfc="gold", ls="none", zorder=5)
         handles.append(Line2D([], [], marker="*", color="k", mfc="gold", ms=12, ls="none", label=label))

@@ -106,7 +106,7 @@ def routh_bound_stiffness(sc, K_i):
         return np.where(excess > 0.0, sc.K_v * sc.K_p / np.where(excess > 0.0, excess, 1.0), np.inf)
 
 
-def stability_maps(sc) -> dict:
+def stability_maps(sc, which: tuple[str, ...] = ("K_i", "delay")) -> dict:
     """The parallel loop's stability maps along the wall normal (:mod:`forcecontrol.analysis.stability_map`):
 
     - ``K_i``: wall stiffness × the integral gain K_i, on eq. 15's continuous loop
@@ -122,16 +122,21 @@ def stability_maps(sc) -> dict:
     def L(k: float, K_i: float):
         return parallel_force_open_loop(M_d=sc.M_d, K_p=sc.K_p, K_v=sc.K_v, K_f=sc.K_f, K_i=K_i, k=k)
 
-    m = sc.arm_mobility()
-    gains = gain_map(L, np.geomspace(1e2, 1e6, 30), np.geomspace(20.0, 3000.0, 20), second_label="integral gain K_i [1/s]",
-                     operating_point=(sc.wall_stiffness, sc.K_i),
-                     description=f"eq. 15 along the normal, continuous time: M_d = {sc.M_d:g} kg, K_p = {sc.K_p:g} N/m, "
-                                 f"K_v = {sc.K_v:g} N s/m, K_f = {sc.K_f:g}")
-    delays = delay_map(lambda k: sc.force_loop_for_delay(k, mobility=m), np.geomspace(1e3, 1e6, 30), range(16),
-                       1.0 / sc.sim.control_rate_hz, operating_point=(sc.wall_stiffness, 0),
-                       description=f"eq. 15 broken at the measured force, the arm's own (M_d Λ⁻¹)_nn = {m:.3g} at q0, "
-                                   f"zero-order hold at {1e3 / sc.sim.control_rate_hz:g} ms, delay z^-d; K_i = {sc.K_i:g} 1/s")
-    return {"K_i": gains, "delay": delays}
+    out = {}
+    if "K_i" in which:
+        out["K_i"] = gain_map(
+            L, np.geomspace(1e2, 1e6, 30), np.geomspace(20.0, 3000.0, 20), second_label="integral gain K_i [1/s]",
+            operating_point=(sc.wall_stiffness, sc.K_i),
+            description=f"eq. 15 along the normal, continuous time: M_d = {sc.M_d:g} kg, K_p = {sc.K_p:g} N/m, "
+                        f"K_v = {sc.K_v:g} N s/m, K_f = {sc.K_f:g}")
+    if "delay" in which:
+        m = sc.arm_mobility()
+        out["delay"] = delay_map(
+            lambda k: sc.force_loop_for_delay(k, mobility=m), np.geomspace(1e3, 1e6, 30), range(16),
+            1.0 / sc.sim.control_rate_hz, operating_point=(sc.wall_stiffness, 0),
+            description=f"eq. 15 broken at the measured force, the arm's own (M_d Λ⁻¹)_nn = {m:.3g} at q0, "
+                        f"zero-order hold at {1e3 / sc.sim.control_rate_hz:g} ms, delay z^-d; K_i = {sc.K_i:g} 1/s")
+    return out
 
 
 def map_check_points(sc, maps: dict) -> dict:
@@ -140,10 +145,14 @@ def map_check_points(sc, maps: dict) -> dict:
     K_i map, the map's own boundary on the delay map)."""
     from ...analysis.stability_map import MapPoint
 
-    k_i = float(routh_bound_stiffness(sc, MAP_CHECK_K_I))
-    k_d = maps["delay"].boundary_at(MAP_CHECK_DELAY)
-    return {"K_i": [MapPoint(f * k_i, MAP_CHECK_K_I, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS],
-            "delay": [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]}
+    out = {}
+    if "K_i" in maps:
+        k_i = float(routh_bound_stiffness(sc, MAP_CHECK_K_I))
+        out["K_i"] = [MapPoint(f * k_i, MAP_CHECK_K_I, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+    if "delay" in maps:
+        k_d = maps["delay"].boundary_at(MAP_CHECK_DELAY)
+        out["delay"] = [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+    return out
 
 
 def stability_map_figures(sc) -> dict:

@@ -10,7 +10,8 @@ from ...sim.result import Result
 
 def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     """Figs 4–6: |F/D| of Table 1 for the paper's gains, with the simulated loops' points
-    (markers) on the curve of their gains; Fig. 1: the tip's motion over the surface's under P."""
+    (markers) on the curve of their gains; Fig. 1: the tip's motion over the surface's under P;
+    the P loop's stability maps (:func:`stability_map_figures`)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -52,6 +53,7 @@ def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     ax.legend(fontsize=8)
     fig.tight_layout()
     figs["tip_transfer"] = fig
+    figs.update(stability_map_figures(sc))
     return figs
 
 
@@ -117,3 +119,88 @@ def nonlinear_feedback_figures(sc, result: Result, companions: dict[str, Result]
     fig.suptitle(f"Fig. 8: plate motion {sc.amplitude_m:g} m at {sc.freq_hz:g} Hz")
     fig.tight_layout()
     return {"fig8": fig}
+
+
+#: the rows of the maps whose boundary the simulation checks (tests/scenarios/test_ohkami.py::
+#: test_the_stability_maps_agree_with_simulation), on either side of it by these factors
+MAP_CHECK_K_F = 2.0  # [1] the K_f map's row: the scenario's gain
+MAP_CHECK_DELAY = 3  # [control periods] the delay map's row
+MAP_CHECK_FACTORS = (0.8, 1.25)
+MAP_CHECKS_BY = "tests/scenarios/test_ohkami.py::test_the_stability_maps_agree_with_simulation"
+
+
+def routh_bound_stiffness(sc, K_f):
+    """The Routh condition of Table 1's P loop with Table 3's actuator a/(s + a): the
+    characteristic polynomial J s³ + (b + aJ) s² + (ab + k_e) s + a k_e (1 + K_f) is stable
+    iff (b + aJ)(ab + k_e) > a J k_e (1 + K_f), i.e. below ``k_e = a b (b + aJ) / (aJ K_f − b)``
+    [N/m] when aJ K_f > b, for every k_e otherwise (inf). (Without the actuator the loop's
+    J s² + b s + k_e (1 + K_f) is stable for every k_e and K_f > −1.)"""
+    tb = sc.testbed
+    a, J, b = tb.actuator_pole, tb.J, tb.b
+    K_f = np.asarray(K_f, dtype=float)
+    excess = a * J * K_f - b
+    return np.where(excess > 0.0, a * b * (b + a * J) / np.where(excess > 0.0, excess, 1.0), np.inf)
+
+
+def stability_maps(sc, which: tuple[str, ...] = ("K_f", "delay")) -> dict:
+    """The P force loop's stability maps (:mod:`forcecontrol.analysis.stability_map`), the
+    link's J and b held as the contact stiffness varies (:meth:`~.setup.OhkamiBode.p_force_loop`):
+
+    - ``K_f``: stiffness × K_f with Table 3's actuator lag, continuous time: its boundary is
+      the Routh condition :func:`routh_bound_stiffness`;
+    - ``delay``: stiffness × a force-sensor delay of whole control periods, the scenario's
+      simulated loop (ideal actuator, K_f) held at the control period, times z⁻ᵈ."""
+    from ...analysis.stability_map import delay_map, gain_map
+
+    tb = sc.testbed
+    out = {}
+    if "K_f" in which:
+        out["K_f"] = gain_map(
+            lambda k, K_f: sc.p_force_loop(k, K_f, actuator_lag=True), np.geomspace(1e3, 1e6, 30),
+            np.geomspace(0.05, 20.0, 20), second_label="force gain K_f [1]", operating_point=(tb.k_e, sc.K_f),
+            description=f"Table 1's P loop with Table 3's actuator a/(s + a), a = {tb.actuator_pole:g} rad/s, "
+                        f"J = {tb.J:.4g} kg, b = {tb.b:.4g} N s/m; continuous time")
+    if "delay" in which:
+        out["delay"] = delay_map(
+            lambda k: sc.p_force_loop(k, sc.K_f, actuator_lag=False), np.geomspace(1e3, 1e6, 30), range(13),
+            1.0 / sc.sim.control_rate_hz, operating_point=(tb.k_e, 0),
+            description=f"Table 1's P loop, K_f = {sc.K_f:g}, ideal actuator, J = {tb.J:.4g} kg, b = {tb.b:.4g} N s/m; "
+                        f"zero-order hold at {1e3 / sc.sim.control_rate_hz:g} ms, delay z^-d")
+    return out
+
+
+def map_check_points(sc, maps: dict) -> dict:
+    """The points of each map checked in simulation: MAP_CHECK_FACTORS times the boundary
+    stiffness on row MAP_CHECK_K_F (the Routh bound) and row MAP_CHECK_DELAY (the map's)."""
+    from ...analysis.stability_map import MapPoint
+
+    out = {}
+    if "K_f" in maps:
+        k_f = float(routh_bound_stiffness(sc, MAP_CHECK_K_F))
+        out["K_f"] = [MapPoint(f * k_f, MAP_CHECK_K_F, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+    if "delay" in maps:
+        k_d = maps["delay"].boundary_at(MAP_CHECK_DELAY)
+        out["delay"] = [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+    return out
+
+
+def stability_map_figures(sc) -> dict:
+    """The two maps of :func:`stability_maps` as figures, with the Routh bound and the points
+    the test checks in simulation."""
+    from ...analysis.stability_map import plot_stability_map
+
+    maps = stability_maps(sc)
+    points = map_check_points(sc, maps)
+    caption = (f"Marked: the points {MAP_CHECKS_BY} simulates ({' and '.join(f'{f:g}' for f in MAP_CHECK_FACTORS)} × the "
+               "boundary stiffness, from rest near equilibrium); it asserts the run settles (circle) or its force "
+               "oscillation grows (cross).")
+    return {
+        "stability_map_K_f": plot_stability_map(
+            maps["K_f"], title="P force loop with the testbed's actuator lag: stability over contact stiffness × K_f",
+            analytic=lambda K_f: routh_bound_stiffness(sc, K_f),
+            analytic_label="Routh: (b + aJ)(ab + k) = aJk(1 + K_f)", points=points["K_f"], caption=caption,
+            operating_label="the scenario's k_e and K_f (simulated with the ideal actuator)"),
+        "stability_map_delay": plot_stability_map(
+            maps["delay"], title=f"P force loop (K_f = {sc.K_f:g}): stability over contact stiffness × force-sensor delay",
+            points=points["delay"], caption=caption),
+    }

@@ -218,6 +218,32 @@ class OhkamiBode(Scenario):
         return {f"force loop at the force error, {label}": explicit_force_open_loop(kind, J=tb.J, b=tb.b, k_e=tb.k_e, **g)
                 for label, kind, g, _ in self._all()}
 
+    def p_force_loop(self, k_e: float, K_f: float, *, actuator_lag: bool) -> ct.TransferFunction:
+        """The P loop of Table 1 broken at the force error on a contact of stiffness k_e [N/m],
+        the link's J and b held (the testbed's), K_f [1]; with ``actuator_lag`` Table 3's
+        actuator G_a = a/(s + a) (a = ``actuator_pole``):
+
+            L(s) = K_f k_e G_a(s) / (J s² + b s + k_e),
+
+        :func:`~forcecontrol.analysis.linear_models.explicit_force_open_loop` ("P") built from
+        its polynomials (no cancellation to do), so that a stability map can afford one per
+        grid point."""
+        tb = self.testbed
+        k_e, K_f = positive(k_e, "k_e"), positive(K_f, "K_f", allow_zero=True)
+        den = np.array([tb.J, tb.b, k_e])
+        if not actuator_lag:
+            return ct.tf([K_f * k_e], den)
+        a = tb.actuator_pole
+        return ct.tf([K_f * k_e * a], np.polymul([1.0, a], den))
+
+    def stiffness_overrides(self, k_e: float) -> dict[str, float]:
+        """The overrides that put the link on a contact of stiffness k_e [N/m] and keep its J
+        and b: ``k_e_kgf_per_m``, ``omega_n`` = √(k_e/J) and ``zeta`` = b / (2 √(k_e J))."""
+        tb = self.testbed
+        k_e = positive(k_e, "k_e")
+        return {"k_e_kgf_per_m": k_e / KGF, "omega_n": float(np.sqrt(k_e / tb.J)),
+                "zeta": float(tb.b / (2.0 * np.sqrt(k_e * tb.J)))}
+
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         return _claims.bode_claims(self, result, companions)
 
