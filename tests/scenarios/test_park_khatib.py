@@ -140,3 +140,56 @@ def test_a_torque_scale_error_is_taken_to_zero_by_the_aob_and_not_by_plain_state
     assert max(abs(b) for b in bias.values()) < 0.02, bias  # sensor noise σ = 0.05 N
     plain = replace(exact, loop="state-feedback")
     assert min(abs(b) for b in _late_bias_N(plain, 0.8).values()) > 5.0
+
+
+def test_the_stability_map_boundaries_are_the_exact_margins():
+    """The map's upper and lower boundaries on each row (closed-loop poles over the grid,
+    bisected) are k̂ times the gain margin and the gain reduction margin of the same loop at
+    k̂ (analysis.linear_models.loop_margins, from the loop's polynomials: an independent
+    computation), to the bisection's resolution; the upper one falls as the delay grows."""
+    from forcecontrol.analysis.linear_models import loop_margins
+    from forcecontrol.analysis.stability_map import BOUNDARY_BISECTIONS
+    from forcecontrol.scenarios.park_khatib.figures import MAP_CONTACT, stability_map
+
+    sc = get_scenario("park-khatib-static")
+    m = stability_map(sc)
+    k_hat = sc.estimate(MAP_CONTACT)
+    cell = np.log(m.stiffness[1] / m.stiffness[0])
+    for d in (0, 3, 5):
+        margins = loop_margins(sc.force_loop(MAP_CONTACT, k_hat, delay_samples=d))
+        assert np.log(m.boundary_at(d)) == pytest.approx(np.log(k_hat * margins.gain_margin),
+                                                         abs=cell / 2 ** BOUNDARY_BISECTIONS)
+        i = list(m.second).index(d)
+        assert np.log(m.lower_boundary[i]) == pytest.approx(np.log(k_hat * margins.gain_reduction_margin),
+                                                            abs=cell / 2 ** BOUNDARY_BISECTIONS)
+    assert np.all(np.diff(m.boundary) < 0.0)
+    assert np.log(m.operating_margins.gain_margin * sc.true_stiffness(MAP_CONTACT)) == pytest.approx(
+        np.log(m.boundary_at(sc.delay_samples)), abs=cell / 2 ** BOUNDARY_BISECTIONS)
+
+
+def test_the_stability_map_agrees_with_simulation():
+    """At the points the figure marks (0.8 and 1.25 × the upper boundary on the one-sample
+    row), the static scenario, the first contact stepped alone and the others exact, settles
+    where the map says stable and its force oscillation grows where it says unstable (0.6 s;
+    R_k from differences, which stays near the map's R = σ²; an ideal robot, as in
+    test_the_near_rigid_margin_is_the_robots)."""
+    from forcecontrol.analysis.stability_map import oscillation_growth
+    from forcecontrol.scenarios.park_khatib.figures import MAP_CONTACT, map_check_points, stability_map
+
+    sc = get_scenario("park-khatib-static")
+    m = stability_map(sc)
+    points = map_check_points(sc, m)
+    assert [m.stable_at(pt.k, pt.p) for pt in points] == [True, False]
+    for pt in points:
+        run = apply_overrides(sc, {"delay_samples": int(pt.p), "stiffness_factor": (pt.k / sc.estimate(MAP_CONTACT), 1.0, 1.0),
+                                   "stepped": (MAP_CONTACT,), "noise_variance_from": "differences",
+                                   "step_spacing_s": 0.5, "sim.duration": 0.6})
+        setup = run.build()
+        setup.actuators = replace(setup.actuators, tau_limits=None)
+        setup.controller.safety = SafetyLayer.disabled()
+        try:
+            r = simulate(setup)
+            growth = oscillation_growth(r.t, run.forces(r)[MAP_CONTACT], run.first_step_s + 0.02)
+        except SimulationDiverged:
+            growth = float("inf")
+        assert (growth < 1.0) == m.stable_at(pt.k, pt.p), (pt, growth)

@@ -183,9 +183,11 @@ class StabilityMap:
     stiffness (n,) [N/m], increasing; second (m,) the second parameter, increasing, in
     ``second_label``'s unit; stable (m, n) bool, ``stable[i, j]`` at (second[i],
     stiffness[j]); boundary (m,) [N/m]: for each second[i], the stiffness at which the loop
-    turns unstable as the stiffness grows from the grid's smallest (the first stable → unstable
-    change along the row, bisected on log k to :data:`BOUNDARY_BISECTIONS` halvings of a grid
-    cell; nan where the row has none: stable over the whole row, or unstable from its start);
+    turns unstable at the upper end of the row's first stable stretch (bisected on log k to
+    :data:`BOUNDARY_BISECTIONS` halvings of a grid cell; nan where the row has none: stable to
+    the grid's largest stiffness, or nowhere stable); lower_boundary (m,) [N/m]: the lower end
+    of that stretch, where a conditionally stable loop (one with a gain reduction margin)
+    becomes stable as the stiffness grows (nan: stable from the grid's smallest);
     operating_point (k [N/m], p) the scenario's, or None; operating_margins: the exact margins
     (:func:`~forcecontrol.analysis.linear_models.loop_margins`) of L there, or None;
     description: what is mapped (the model), for the figure."""
@@ -200,6 +202,7 @@ class StabilityMap:
     description: str = ""
     log_second: bool = True
     stable_at: Callable[[float, float], bool] | None = field(default=None, repr=False, compare=False)
+    lower_boundary: np.ndarray | None = None
 
     def boundary_at(self, second: float) -> float:
         """The boundary stiffness [N/m] for one of the grid's ``second`` values (nan: none)."""
@@ -232,33 +235,43 @@ def stability_map(
         raise ConfigError(f"second: expected increasing finite values, got {p.tolist()}")
     stable = np.array([[stable_at(float(kj), float(pi)) for kj in k] for pi in p], dtype=bool)
     boundary = np.full(p.size, np.nan)
-    for i, pi in enumerate(p):
-        row = stable[i]
-        change = np.flatnonzero(row[:-1] & ~row[1:])
-        if not row[0] or not change.size:
-            continue
-        j = int(change[0])
-        good, bad = math.log(k[j]), math.log(k[j + 1])
+    lower = np.full(p.size, np.nan)
+
+    def bisect(good: float, bad: float, pi: float) -> float:
+        good, bad = math.log(good), math.log(bad)
         for _ in range(BOUNDARY_BISECTIONS):
             mid = 0.5 * (good + bad)
-            good, bad = (mid, bad) if stable_at(math.exp(mid), float(pi)) else (good, mid)
-        boundary[i] = math.exp(0.5 * (good + bad))
+            good, bad = (mid, bad) if stable_at(math.exp(mid), pi) else (good, mid)
+        return math.exp(0.5 * (good + bad))
+
+    for i, pi in enumerate(p):
+        row = stable[i]
+        if not np.any(row):
+            continue
+        first = int(np.flatnonzero(row)[0])  # the first stable stretch: from `first` to its end
+        if first > 0:
+            lower[i] = bisect(k[first], k[first - 1], float(pi))
+        end = np.flatnonzero(~row[first:])
+        if end.size:
+            j = first + int(end[0])
+            boundary[i] = bisect(k[j - 1], k[j], float(pi))
     margins = loop_margins(operating_loop) if operating_loop is not None else None
     return StabilityMap(k, p, second_label, stable, boundary, operating_point, margins, description, log_second,
-                        stable_at)
+                        stable_at, lower)
 
 
 def gain_map(open_loop: Callable[[float, float], ct.LTI], stiffness: Sequence[float] | np.ndarray, gains: Sequence[float] | np.ndarray, *,
              second_label: str, operating_point: tuple[float, float] | None = None, description: str = "",
-             delay_samples: int = 0, dt: float | None = None) -> StabilityMap:
-    """The map of ``open_loop(k, g)`` (L at stiffness k [N/m] and gain g) over stiffness ×
-    gains, optionally with a fixed sensor delay of ``delay_samples`` periods of dt [s]."""
+             delay_samples: int = 0, dt: float | None = None, log_second: bool = True) -> StabilityMap:
+    """The map of ``open_loop(k, g)`` (L at stiffness k [N/m] and a parameter g, a gain or any
+    parameter of the design) over stiffness × gains, optionally with a fixed sensor delay of
+    ``delay_samples`` periods of dt [s]; log_second: g on a log axis in the figure."""
     d = _delay(delay_samples)
     op = open_loop(*operating_point) if operating_point is not None else None
     return stability_map(lambda k, g: closed_loop_stable(open_loop(k, g), d, dt), stiffness, gains,
                          second_label=second_label, operating_point=operating_point,
                          operating_loop=None if op is None else (with_sensor_delay(op, d, dt) if d else op),
-                         description=description, log_second=True)
+                         description=description, log_second=log_second)
 
 
 def delay_map(open_loop: Callable[[float], ct.LTI], stiffness: Sequence[float] | np.ndarray,
@@ -314,6 +327,40 @@ def oscillation_growth(t: np.ndarray, signal: np.ndarray, start: float) -> float
     return float(second.max() / first.max()) if first.max() > 0.0 else float("inf") if second.max() > 0.0 else 1.0
 
 
+def proportional_map(reference_loop: Callable[[float], ct.LTI], k_ref: float, stiffness: Sequence[float] | np.ndarray,
+                     second: Sequence[float] | np.ndarray, *, second_label: str,
+                     operating_point: tuple[float, float] | None = None, description: str = "",
+                     log_second: bool = True) -> StabilityMap:
+    """The map of a loop in which the stiffness is a factor, ``L(k, p) = (k / k_ref) L_ref(p)``
+    (a plant whose force is k times a displacement, and nothing else depending on k: the
+    active observer's contact model, eq. 15's parallel loop), from ``reference_loop(p)`` =
+    L_ref(p) at k_ref [N/m], built once per row; a grid point's closed loop is
+    ``A − g B C / (1 + g D)`` with g = k / k_ref. The row's boundaries are then k_ref times
+    the reference loop's gain margin and gain reduction margin."""
+    k0 = positive(k_ref, "k_ref")
+    rows: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, float, bool]] = {}
+
+    def row(p: float):
+        if p not in rows:
+            L = reference_loop(p)
+            rows[p] = (*_state_space(L), bool(ct.isctime(L, strict=True)))
+        return rows[p]
+
+    def stable_at(k: float, p: float) -> bool:
+        A, B, C, D, continuous = row(p)
+        g = k / k0
+        if 1.0 + g * D == 0.0:
+            return False
+        poles = np.linalg.eigvals(A - g * (B @ C) / (1.0 + g * D)) if A.size else np.zeros(0)
+        return bool(np.all(poles.real < 0.0)) if continuous else bool(np.all(np.abs(poles) < 1.0))
+
+    op = None
+    if operating_point is not None:
+        op = (operating_point[0] / k0) * reference_loop(operating_point[1])
+    return stability_map(stable_at, stiffness, second, second_label=second_label, operating_point=operating_point,
+                         operating_loop=op, description=description, log_second=log_second)
+
+
 @dataclass(frozen=True)
 class MapPoint:
     """A point of a map checked in simulation: stiffness k [N/m], the second parameter p, and
@@ -360,6 +407,9 @@ def plot_stability_map(m: StabilityMap, *, title: str, analytic: Callable[[np.nd
     if np.any(ok):
         ax.plot(m.boundary[ok], m.second[ok], "k-", lw=1.6, marker="." if not m.log_second else None)
         handles.append(Line2D([], [], color="k", lw=1.6, label="boundary (closed-loop poles)"))
+    low = np.isfinite(m.lower_boundary) if m.lower_boundary is not None else np.zeros(0, dtype=bool)
+    if np.any(low) and m.lower_boundary is not None:
+        ax.plot(m.lower_boundary[low], m.second[low], "k-", lw=1.6, marker="." if not m.log_second else None)
     if analytic is not None:
         pa = np.geomspace(m.second[0], m.second[-1], 400) if m.log_second else np.linspace(m.second[0], m.second[-1], 400)
         ka = np.asarray(analytic(pa), dtype=float)
@@ -415,6 +465,7 @@ __all__ = [
     "gain_map",
     "oscillation_growth",
     "plot_stability_map",
+    "proportional_map",
     "stability_map",
     "with_sensor_delay",
 ]

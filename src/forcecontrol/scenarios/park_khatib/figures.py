@@ -82,9 +82,64 @@ def plot_estimates(sc, result: Result, title: str, joint4: bool = False):
 _LABELS = {"link": "1st contact (link 3)", "table": "2nd contact (table)", "board": "3rd contact (board)"}
 
 
+#: the map's row whose boundary the simulation checks (tests/scenarios/test_park_khatib.py::
+#: test_the_stability_map_agrees_with_simulation), on either side of it by these factors
+MAP_CHECK_DELAY = 1  # [control periods]; the scenario's 3 is checked by test_the_near_rigid_margin_is_the_robots
+MAP_CHECK_FACTORS = (0.8, 1.25)
+MAP_CHECKS_BY = "tests/scenarios/test_park_khatib.py::test_the_stability_map_agrees_with_simulation"
+MAP_CONTACT = "link"
+MAP_DELAYS = range(6)
+
+
+def stability_map(sc):
+    """The stability map of the first contact's force loop (:mod:`forcecontrol.analysis.stability_map`):
+    the true contact stiffness × the delay T_d in control periods, the loop designed for the
+    delay it meets (eqs 18–31 with d delay states) and for the stiffness estimate k̂, its Kalman
+    gain at the limit for R = σ², on the robot's realised contact acceleration a
+    (:meth:`~.setup._ParkKhatibTask.force_loop`). The loop is proportional to the true
+    stiffness, so each row is built once at k̂ (:func:`~forcecontrol.analysis.stability_map.proportional_map`)."""
+    from ...analysis.stability_map import proportional_map
+
+    c = MAP_CONTACT
+    k_hat, a = sc.estimate(c), sc.acceleration_gains()[c]
+    return proportional_map(
+        lambda d: sc.force_loop(c, k_hat, delay_samples=int(d), acceleration_gain=a), k_hat,
+        np.geomspace(0.1 * k_hat, 10.0 * k_hat, 30), np.array([float(d) for d in MAP_DELAYS]),
+        second_label=f"delay T_d [control periods of {1e3 * sc.dt:g} ms]",
+        operating_point=(sc.true_stiffness(c), float(sc.delay_samples)), log_second=False,
+        description=(f"{c} contact: the {'AOB' if sc.loop == 'aob' else 'state-feedback'} loop designed on k̂ = {k_hat:g} N/m "
+                     f"for {sc.settling_time_s:g} s and the delay it meets, Kalman gain at R = σ² = "
+                     f"{sc.force_noise_std_N ** 2:g} N², contact acceleration x{a:.4g} (model inertia "
+                     f"x{sc.model_inertia_scale:g}); discrete, {1e3 * sc.dt:g} ms"))
+
+
+def map_check_points(sc, m) -> list:
+    """The points checked in simulation: MAP_CHECK_FACTORS times the boundary on row MAP_CHECK_DELAY."""
+    from ...analysis.stability_map import MapPoint
+
+    k_b = m.boundary_at(MAP_CHECK_DELAY)
+    return [MapPoint(f * k_b, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+
+
+def stability_map_figure(sc):
+    """The map of :func:`stability_map` with the points the test checks in simulation."""
+    from ...analysis.stability_map import plot_stability_map
+
+    m = stability_map(sc)
+    caption = (f"Marked: the points {MAP_CHECKS_BY} simulates ({' and '.join(f'{f:g}' for f in MAP_CHECK_FACTORS)} × the "
+               "upper boundary, R_k from differences, so that R_k stays near σ²); it asserts the run settles (circle) or its "
+               "force oscillation grows (cross). The scenario's own R_k, the sample variance, rises in transients and "
+               "takes margin away.")
+    return plot_stability_map(m, title=f"Active observer force loop ({MAP_CONTACT} contact): stability over true "
+                                       "stiffness × delay", points=map_check_points(sc, m), caption=caption,
+                              operating_label=f"the scenario ({sc.true_stiffness(MAP_CONTACT) / sc.estimate(MAP_CONTACT):g} k_s, "
+                                              f"{sc.delay_samples} samples)")
+
+
 class StaticFigures:
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
-        figs = {"static_estimates": plot_estimates(
+        figs = {"stability_map_delay": stability_map_figure(self),
+                "static_estimates": plot_estimates(
                     self, result, "Static contact, the paper's mismatches (Figs 5-7)"),
                 "static_forces": plot_forces(self, {"paper's mismatches and R_k": result},
                                                   "Static contact: each force steps in turn (Figs 5-7)")}

@@ -174,9 +174,11 @@ class _ParkKhatibTask(Scenario):
         """The plant's contact stiffness [N/m]."""
         return self.estimate(contact) * float(self.stiffness_factor[CONTACTS.index(contact)])
 
-    def design(self, contact: str) -> ActiveObserverDesign:
-        """The AOB design of one contact (eqs 18–31) at the paper's numbers."""
-        return ActiveObserverDesign(self.estimate(contact), self.K_2, self.dt, self.delay_samples, self.settling_time_s,
+    def design(self, contact: str, delay_samples: int | None = None) -> ActiveObserverDesign:
+        """The AOB design of one contact (eqs 18–31) at the paper's numbers; for a delay of
+        ``delay_samples`` periods (default the field's: the design knows the delay it meets)."""
+        d = self.delay_samples if delay_samples is None else delay_samples
+        return ActiveObserverDesign(self.estimate(contact), self.K_2, self.dt, d, self.settling_time_s,
                                     damping_ratio=self.damping_ratio, Q=self.Q, P0=self.P0,
                                     noise_window=self.noise_window, noise_variance_min=self.noise_variance_min,
                                     noise_variance_from=self.noise_variance_from)
@@ -223,6 +225,23 @@ class _ParkKhatibTask(Scenario):
             out[f"{c}: full-state feedback L_r on the design model (k_s = {d.k_s:g} N/m, no estimator)"] = \
                 state_feedback_open_loop(d.Phi_r, d.Gamma_r, d.L_r, d.dt)
         return out
+
+    def force_loop(self, contact: str, k_true: float, *, delay_samples: int | None = None,
+                   acceleration_gain: float | None = None) -> Any:
+        """L(z) of one contact's force loop (``loop``: the AOB or plain state feedback, with its
+        Kalman estimator at the limit gain for R = σ², ``force_noise_std_N``², or
+        ``noise_variance_min`` without noise), broken at the plant input f*, on a contact of
+        stiffness k_true [N/m] (:func:`~forcecontrol.analysis.linear_models.force_loop_open_loop`),
+        designed for and meeting a delay of ``delay_samples`` periods (default the field's);
+        acceleration_gain a [1] default :meth:`acceleration_gains`' for the contact. The first
+        loop of :meth:`linear_models`. L is proportional to k_true a (the plant's force is
+        k_true times the contact coordinate it accelerates at a f*)."""
+        d = self.design(contact, delay_samples)
+        R = self.force_noise_std_N ** 2 if self.force_noise_std_N > 0.0 else d.noise_variance_min
+        a = self.acceleration_gains()[contact] if acceleration_gain is None else acceleration_gain
+        cls = ActiveObserver if self.loop == "aob" else StateFeedbackLoop
+        with np.errstate(all="ignore"):
+            return force_loop_open_loop(cls(d), k_true, R, a)
 
     def acceleration_gains(self) -> dict[str, float]:
         """Per contact, the diagonal entry a_i [1] of Λ_c⁻¹ Λ̂_c at q0: the contact
