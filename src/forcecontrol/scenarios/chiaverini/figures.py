@@ -90,7 +90,7 @@ def impact_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
 
 #: the rows of the maps whose boundary the simulation checks (tests/scenarios/test_chiaverini.py::
 #: test_the_stability_maps_agree_with_simulation), on either side of it by these factors
-MAP_CHECK_K_I = 2000.0  # [1/s] the K_i map's row: k_b = 147 N/m, where the crossing pair grows at ±4 % damping
+MAP_CHECK_K_I = 2000.0  # [1/s] the K_i map's row: a high one, where the boundary is crossed steeply (the page says why)
 MAP_CHECK_DELAY = 3  # [control periods] the delay map's row
 MAP_CHECK_FACTORS = (0.8, 1.25)
 MAP_CHECKS_BY = "tests/scenarios/test_chiaverini.py::test_the_stability_maps_agree_with_simulation"
@@ -111,21 +111,23 @@ def stability_maps(sc, which: tuple[str, ...] = ("K_i", "delay")) -> dict:
 
     - ``K_i``: wall stiffness × the integral gain K_i, on eq. 15's continuous loop
       (:func:`~forcecontrol.analysis.linear_models.parallel_force_open_loop`, the scenario's
-      M_d, K_p, K_v, K_f), whose boundary is eqs 18–19's Routh condition;
+      M_d, K_p, K_v, K_f), whose boundary is eqs 18–19's Routh condition; L is proportional
+      to k, so each row is built once at the scenario's wall
+      (:func:`~forcecontrol.analysis.stability_map.proportional_map`);
     - ``delay``: wall stiffness × a force-sensor delay of whole control periods, on the loop
       broken at the measured force (:meth:`~.setup._WallTask.force_loop_for_delay`, with the
       arm's own mobility at q0) discretised with a zero-order hold at the control period
       (:func:`~forcecontrol.analysis.stability_map.with_sensor_delay`)."""
     from ...analysis.linear_models import parallel_force_open_loop
-    from ...analysis.stability_map import delay_map, gain_map
+    from ...analysis.stability_map import delay_map, proportional_map
 
     def L(k: float, K_i: float):
         return parallel_force_open_loop(M_d=sc.M_d, K_p=sc.K_p, K_v=sc.K_v, K_f=sc.K_f, K_i=K_i, k=k)
 
     out = {}
     if "K_i" in which:
-        out["K_i"] = gain_map(
-            L, np.geomspace(1e2, 1e6, 30), np.geomspace(20.0, 3000.0, 20), second_label="integral gain K_i [1/s]",
+        out["K_i"] = proportional_map(
+            lambda K_i: L(sc.wall_stiffness, K_i), sc.wall_stiffness, np.geomspace(1e2, 1e6, 30), np.geomspace(20.0, 3000.0, 20), second_label="integral gain K_i [1/s]",
             operating_point=(sc.wall_stiffness, sc.K_i),
             description=f"eq. 15 along the normal, continuous time: M_d = {sc.M_d:g} kg, K_p = {sc.K_p:g} N/m, "
                         f"K_v = {sc.K_v:g} N s/m, K_f = {sc.K_f:g}")
