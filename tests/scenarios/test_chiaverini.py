@@ -195,8 +195,8 @@ def test_the_delay_map_starts_at_the_sampled_loop_and_its_exact_margin():
 def test_the_stability_maps_agree_with_simulation(which):
     """At the points the figures mark (0.8 and 1.25 × the boundary stiffness on one row of
     each map), the simulated scenario settles where the map says stable and its force
-    oscillation grows where it says unstable (1.2 s runs; the growth ratio of the second half
-    of the window after the approach to the first)."""
+    oscillation grows where it says unstable (0.8 s runs on the K_i row, 0.4 s on the delay
+    row; the growth ratio of the second half of the window after the approach to the first)."""
     from forcecontrol.scenarios.chiaverini.figures import map_check_points, stability_maps
 
     sc = get_scenario("chiaverini-equilibrium")
@@ -204,7 +204,7 @@ def test_the_stability_maps_agree_with_simulation(which):
     m = maps[which]
     for pt in map_check_points(sc, maps)[which]:
         predicted = m.stable_at(pt.k, pt.p)
-        overrides = {"wall_stiffness": pt.k, "sim.duration": 1.2 if which == "K_i" else 0.6}
+        overrides = {"wall_stiffness": pt.k, "sim.duration": 0.8 if which == "K_i" else 0.4}
         if which == "K_i":
             overrides["K_i"] = pt.p
         growth = _simulated_growth(apply_overrides(sc, overrides), int(pt.p) if which == "delay" else 0, 0.2)

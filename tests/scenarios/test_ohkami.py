@@ -90,7 +90,7 @@ def test_bode_figures_show_the_simulated_points():
     sc = apply_overrides(get_scenario("ohkami-bode"), {"sim.control_rate_hz": 1000.0})
     run = sc.run()
     figs = sc.figures(run.result, run.companions)
-    assert set(figs) == {"bode_P", "bode_PI", "bode_PD", "tip_transfer", "stability_map_K_f", "stability_map_delay"}
+    assert set(figs) == {"bode_P", "bode_PI", "bode_PD", "tip_transfer", "stability_maps"}
     for kind in ("P", "PI", "PD"):
         markers = [line for line in figs[f"bode_{kind}"].axes[0].lines if line.get_marker() == "o"]
         assert len(markers) == 1 and len(markers[0].get_xdata()) == len(sc.omegas_rad_per_s), kind

@@ -170,7 +170,7 @@ def test_the_stability_map_boundaries_are_the_exact_margins():
 def test_the_stability_map_agrees_with_simulation():
     """At the points the figure marks (0.8 and 1.25 × the upper boundary on the one-sample
     row), the static scenario, the first contact stepped alone and the others exact, settles
-    where the map says stable and its force oscillation grows where it says unstable (0.6 s;
+    where the map says stable and its force oscillation grows where it says unstable (0.45 s;
     R_k from differences, which stays near the map's R = σ²; an ideal robot, as in
     test_the_near_rigid_margin_is_the_robots)."""
     from forcecontrol.analysis.stability_map import oscillation_growth
@@ -183,7 +183,7 @@ def test_the_stability_map_agrees_with_simulation():
     for pt in points:
         run = apply_overrides(sc, {"delay_samples": int(pt.p), "stiffness_factor": (pt.k / sc.estimate(MAP_CONTACT), 1.0, 1.0),
                                    "stepped": (MAP_CONTACT,), "noise_variance_from": "differences",
-                                   "step_spacing_s": 0.5, "sim.duration": 0.6})
+                                   "step_spacing_s": 0.3, "sim.duration": 0.45})
         setup = run.build()
         setup.actuators = replace(setup.actuators, tau_limits=None)
         setup.controller.safety = SafetyLayer.disabled()

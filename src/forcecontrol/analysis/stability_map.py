@@ -373,15 +373,36 @@ class MapPoint:
     checked_by: str = ""
 
 
+@dataclass(frozen=True)
+class MapPanel:
+    """One map of a figure and what to draw on it: ``title``; ``analytic(second) → stiffness
+    [N/m]``, a bound in closed form (dashed), with ``analytic_label``; ``points`` checked in
+    simulation; ``operating_label`` for the operating point (the star)."""
+
+    map: StabilityMap
+    title: str
+    analytic: Callable[[np.ndarray], np.ndarray] | None = None
+    analytic_label: str = ""
+    points: Sequence[MapPoint] = ()
+    operating_label: str = "the scenario"
+
+
 def plot_stability_map(m: StabilityMap, *, title: str, analytic: Callable[[np.ndarray], np.ndarray] | None = None,
                        analytic_label: str = "", points: Sequence[MapPoint] = (), caption: str = "",
                        operating_label: str = "the scenario"):
-    """The map as a figure: the stable (green) and unstable (red) grid cells, the boundary
-    (black line), the analytic bound ``analytic(second) → stiffness [N/m]`` (dashed) if given,
-    the operating point (star, ``operating_label``, with its exact gain margin) and ``points`` checked in simulation (✓ stable, ✗ unstable in
-    simulation; a circle (stable side) or a cross (unstable side) of the map where the check is
-    a test's), and ``caption`` under the axes; the legend beside the axes (a fixed place:
-    matplotlib's "best" costs a tenth of a second per figure). Returns the matplotlib Figure."""
+    """One map as a figure (:func:`plot_stability_maps` with one panel)."""
+    return plot_stability_maps([MapPanel(m, title, analytic, analytic_label, tuple(points), operating_label)],
+                               caption=caption)
+
+
+def plot_stability_maps(panels: Sequence[MapPanel], *, caption: str = ""):
+    """Maps as one figure, a panel each, stacked: the stable (green) and unstable (red) grid
+    cells, the boundaries (black lines), the analytic bound if given (dashed), the operating
+    point (star, with its exact gain margin) and the points checked in simulation (✓ stable,
+    ✗ unstable in simulation; a circle (stable side) or a cross (unstable side) of the map
+    where the check is a test's); under the axes each map's description and ``caption``; each
+    legend beside its axes (a fixed place: matplotlib's "best" costs a tenth of a second per
+    figure). Returns the matplotlib Figure."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -389,6 +410,9 @@ def plot_stability_map(m: StabilityMap, *, title: str, analytic: Callable[[np.nd
     from matplotlib.colors import ListedColormap
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
+
+    if not panels:
+        raise ConfigError("panels: expected at least one map, got none")
 
     def edges(v: np.ndarray, log: bool) -> np.ndarray:
         x = np.log(v) if log else v
@@ -399,65 +423,70 @@ def plot_stability_map(m: StabilityMap, *, title: str, analytic: Callable[[np.nd
             e = np.concatenate([[2 * x[0] - mid[0]], mid, [2 * x[-1] - mid[-1]]])
         return np.exp(e) if log else e
 
-    fig, ax = plt.subplots(figsize=(8.6, 4.8))
-    ax.pcolormesh(edges(m.stiffness, True), edges(m.second, m.log_second), m.stable.astype(float),
-                  cmap=ListedColormap(["#f4b6b0", "#b9e4b4"]), vmin=0.0, vmax=1.0, shading="flat")
-    handles: list = [Patch(color="#b9e4b4", label="stable"), Patch(color="#f4b6b0", label="unstable")]
-    ok = np.isfinite(m.boundary)
-    if np.any(ok):
-        ax.plot(m.boundary[ok], m.second[ok], "k-", lw=1.6, marker="." if not m.log_second else None)
-        handles.append(Line2D([], [], color="k", lw=1.6, label="boundary (closed-loop poles)"))
-    low = np.isfinite(m.lower_boundary) if m.lower_boundary is not None else np.zeros(0, dtype=bool)
-    if np.any(low) and m.lower_boundary is not None:
-        ax.plot(m.lower_boundary[low], m.second[low], "k-", lw=1.6, marker="." if not m.log_second else None)
-    if analytic is not None:
-        pa = np.geomspace(m.second[0], m.second[-1], 400) if m.log_second else np.linspace(m.second[0], m.second[-1], 400)
-        ka = np.asarray(analytic(pa), dtype=float)
-        inside = np.isfinite(ka) & (ka >= m.stiffness[0]) & (ka <= m.stiffness[-1])
-        ax.plot(np.where(inside, ka, np.nan), pa, color="C0", ls="--", lw=1.6)
-        handles.append(Line2D([], [], color="C0", ls="--", lw=1.6, label=analytic_label or "analytic bound"))
-    if m.operating_point is not None:
-        gm = getattr(m.operating_margins, "gain_margin", float("nan"))
-        label = operating_label + (f" (gain margin {gm:.3g})" if np.isfinite(gm) else
-                                  " (gain margin ∞)" if gm == float("inf") else "")
-        ax.plot(*m.operating_point, marker="*", color="k", ms=14, mfc="gold", ls="none", zorder=5)
-        handles.append(Line2D([], [], marker="*", color="k", mfc="gold", ms=12, ls="none", label=label))
-    for pt in points:
-        if pt.simulated_stable is None:
-            predicted = m.stable_at(pt.k, pt.p) if m.stable_at is not None else True
-            ax.plot(pt.k, pt.p, marker="o" if predicted else "X", ms=9, mfc="none" if predicted else "k", mec="k",
-                    ls="none", zorder=5)
-        else:
-            ax.text(pt.k, pt.p, "✓" if pt.simulated_stable else "✗", ha="center", va="center", fontsize=15,
-                    color="darkgreen" if pt.simulated_stable else "darkred", fontweight="bold")
-    if points:
-        if any(pt.simulated_stable is None for pt in points):
-            handles += [Line2D([], [], marker="o", mfc="none", mec="k", ls="none", ms=8,
-                               label="checked in simulation: settles"),
-                        Line2D([], [], marker="X", mfc="k", mec="k", ls="none", ms=8,
-                               label="checked in simulation: grows")]
-        else:
-            handles += [Line2D([], [], marker="$✓$", color="darkgreen", ls="none", ms=10, label="simulated: stable"),
-                        Line2D([], [], marker="$✗$", color="darkred", ls="none", ms=10, label="simulated: unstable")]
-    ax.set_xscale("log")
-    if m.log_second:
-        ax.set_yscale("log")
-    ex, ey = edges(m.stiffness, True), edges(m.second, m.log_second)
-    ax.set_xlim(float(ex[0]), float(ex[-1]))
-    ax.set_ylim(float(ey[0]), float(ey[-1]))
-    ax.set_xlabel("contact stiffness [N/m]")
-    ax.set_ylabel(m.second_label)
-    ax.set_title(title, fontsize=10)
-    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.85)
-    lines = [line for t in (m.description, caption) if t for line in textwrap.wrap(t, 150)]
-    fig.tight_layout(rect=(0.0, 0.02 + 0.026 * len(lines), 1.0, 1.0))
+    lines = [line for t in [p.map.description for p in panels] + [caption] if t for line in textwrap.wrap(t, 150)]
+    height = 4.0 * len(panels) + 0.13 * len(lines)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8.6, height), squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        m = panel.map
+        ax.pcolormesh(edges(m.stiffness, True), edges(m.second, m.log_second), m.stable.astype(float),
+                      cmap=ListedColormap(["#f4b6b0", "#b9e4b4"]), vmin=0.0, vmax=1.0, shading="flat")
+        handles: list = [Patch(color="#b9e4b4", label="stable"), Patch(color="#f4b6b0", label="unstable")]
+        marker = "." if not m.log_second else None
+        for bound in (m.boundary, m.lower_boundary):
+            ok = np.isfinite(bound) if bound is not None else np.zeros(0, dtype=bool)
+            if bound is not None and np.any(ok):
+                ax.plot(bound[ok], m.second[ok], "k-", lw=1.6, marker=marker)
+        if np.any(np.isfinite(m.boundary)):
+            handles.append(Line2D([], [], color="k", lw=1.6, label="boundary (closed-loop poles)"))
+        if panel.analytic is not None:
+            pa = (np.geomspace(m.second[0], m.second[-1], 400) if m.log_second
+                  else np.linspace(m.second[0], m.second[-1], 400))
+            ka = np.asarray(panel.analytic(pa), dtype=float)
+            inside = np.isfinite(ka) & (ka >= m.stiffness[0]) & (ka <= m.stiffness[-1])
+            ax.plot(np.where(inside, ka, np.nan), pa, color="C0", ls="--", lw=1.6)
+            handles.append(Line2D([], [], color="C0", ls="--", lw=1.6, label=panel.analytic_label or "analytic bound"))
+        if m.operating_point is not None:
+            gm = getattr(m.operating_margins, "gain_margin", float("nan"))
+            label = panel.operating_label + (f" (gain margin {gm:.3g})" if np.isfinite(gm) else
+                                             " (gain margin ∞)" if gm == float("inf") else "")
+            ax.plot(*m.operating_point, marker="*", color="k", ms=14, mfc="gold", ls="none", zorder=5)
+            handles.append(Line2D([], [], marker="*", color="k", mfc="gold", ms=12, ls="none", label=label))
+        for pt in panel.points:
+            if pt.simulated_stable is None:
+                predicted = m.stable_at(pt.k, pt.p) if m.stable_at is not None else True
+                ax.plot(pt.k, pt.p, marker="o" if predicted else "X", ms=9, mfc="none" if predicted else "k", mec="k",
+                        ls="none", zorder=5)
+            else:
+                ax.text(pt.k, pt.p, "✓" if pt.simulated_stable else "✗", ha="center", va="center", fontsize=15,
+                        color="darkgreen" if pt.simulated_stable else "darkred", fontweight="bold")
+        if panel.points:
+            if any(pt.simulated_stable is None for pt in panel.points):
+                handles += [Line2D([], [], marker="o", mfc="none", mec="k", ls="none", ms=8,
+                                   label="checked in simulation: settles"),
+                            Line2D([], [], marker="X", mfc="k", mec="k", ls="none", ms=8,
+                                   label="checked in simulation: grows")]
+            else:
+                handles += [Line2D([], [], marker="$✓$", color="darkgreen", ls="none", ms=10, label="simulated: stable"),
+                            Line2D([], [], marker="$✗$", color="darkred", ls="none", ms=10, label="simulated: unstable")]
+        ax.set_xscale("log")
+        if m.log_second:
+            ax.set_yscale("log")
+        ex, ey = edges(m.stiffness, True), edges(m.second, m.log_second)
+        ax.set_xlim(float(ex[0]), float(ex[-1]))
+        ax.set_ylim(float(ey[0]), float(ey[-1]))
+        ax.set_xlabel("contact stiffness [N/m]")
+        ax.set_ylabel(m.second_label)
+        ax.set_title(panel.title, fontsize=10)
+        ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.85)
+    fig.tight_layout(rect=(0.0, (0.1 + 0.13 * len(lines)) / height, 1.0, 1.0))
     if lines:
-        fig.text(0.01, 0.01, "\n".join(lines), fontsize=6.5, va="bottom", ha="left")
+        fig.text(0.01, 0.05 / height, "\n".join(lines), fontsize=6.5, va="bottom", ha="left")
     return fig
 
 
 __all__ = [
     "BOUNDARY_BISECTIONS",
+    "MapPanel",
     "MapPoint",
     "StabilityMap",
     "closed_loop_stable",
@@ -465,6 +494,7 @@ __all__ = [
     "gain_map",
     "oscillation_growth",
     "plot_stability_map",
+    "plot_stability_maps",
     "proportional_map",
     "stability_map",
     "with_sensor_delay",

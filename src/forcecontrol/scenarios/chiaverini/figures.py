@@ -158,20 +158,17 @@ def map_check_points(sc, maps: dict) -> dict:
 
 
 def stability_map_figures(sc) -> dict:
-    """The two maps of :func:`stability_maps` as figures, the Routh bound and the points the
-    test checks in simulation marked."""
-    from ...analysis.stability_map import plot_stability_map
+    """The two maps of :func:`stability_maps` as one figure (``stability_maps``), the Routh
+    bound and the points the test checks in simulation marked."""
+    from ...analysis.stability_map import MapPanel, plot_stability_maps
 
     maps = stability_maps(sc)
     points = map_check_points(sc, maps)
     caption = (f"Marked: the points {MAP_CHECKS_BY} simulates ({' and '.join(f'{f:g}' for f in MAP_CHECK_FACTORS)} × the "
                "boundary stiffness); it asserts the run settles (circle) or its force oscillation grows (cross).")
-    return {
-        "stability_map_K_i": plot_stability_map(
-            maps["K_i"], title="Parallel force loop: stability over wall stiffness × K_i (eqs 18-19)",
-            analytic=lambda K_i: routh_bound_stiffness(sc, K_i),
-            analytic_label="Routh, eqs 18-19: K_v (K_p + K_f k) = M_d K_i k", points=points["K_i"], caption=caption),
-        "stability_map_delay": plot_stability_map(
-            maps["delay"], title="Parallel force loop: stability over wall stiffness × force-sensor delay",
-            points=points["delay"], caption=caption),
-    }
+    return {"stability_maps": plot_stability_maps([
+        MapPanel(maps["K_i"], "Parallel force loop: stability over wall stiffness × K_i (eqs 18-19)",
+                 analytic=lambda K_i: routh_bound_stiffness(sc, K_i),
+                 analytic_label="Routh, eqs 18-19: K_v (K_p + K_f k) = M_d K_i k", points=tuple(points["K_i"])),
+        MapPanel(maps["delay"], "Parallel force loop: stability over wall stiffness × force-sensor delay",
+                 points=tuple(points["delay"]))], caption=caption)}

@@ -185,22 +185,19 @@ def map_check_points(sc, maps: dict) -> dict:
 
 
 def stability_map_figures(sc) -> dict:
-    """The two maps of :func:`stability_maps` as figures, with the Routh bound and the points
-    the test checks in simulation."""
-    from ...analysis.stability_map import plot_stability_map
+    """The two maps of :func:`stability_maps` as one figure (``stability_maps``), with the
+    Routh bound and the points the test checks in simulation."""
+    from ...analysis.stability_map import MapPanel, plot_stability_maps
 
     maps = stability_maps(sc)
     points = map_check_points(sc, maps)
     caption = (f"Marked: the points {MAP_CHECKS_BY} simulates ({' and '.join(f'{f:g}' for f in MAP_CHECK_FACTORS)} × the "
                "boundary stiffness, from rest near equilibrium); it asserts the run settles (circle) or its force "
                "oscillation grows (cross).")
-    return {
-        "stability_map_K_f": plot_stability_map(
-            maps["K_f"], title="P force loop with the testbed's actuator lag: stability over contact stiffness × K_f",
-            analytic=lambda K_f: routh_bound_stiffness(sc, K_f),
-            analytic_label="Routh: (b + aJ)(ab + k) = aJk(1 + K_f)", points=points["K_f"], caption=caption,
-            operating_label="the scenario's k_e and K_f (simulated with the ideal actuator)"),
-        "stability_map_delay": plot_stability_map(
-            maps["delay"], title=f"P force loop (K_f = {sc.K_f:g}): stability over contact stiffness × force-sensor delay",
-            points=points["delay"], caption=caption),
-    }
+    return {"stability_maps": plot_stability_maps([
+        MapPanel(maps["K_f"], "P force loop with the testbed's actuator lag: stability over contact stiffness × K_f",
+                 analytic=lambda K_f: routh_bound_stiffness(sc, K_f),
+                 analytic_label="Routh: (b + aJ)(ab + k) = aJk(1 + K_f)", points=tuple(points["K_f"]),
+                 operating_label="the scenario's k_e and K_f (simulated with the ideal actuator)"),
+        MapPanel(maps["delay"], f"P force loop (K_f = {sc.K_f:g}): stability over contact stiffness × force-sensor delay",
+                 points=tuple(points["delay"]))], caption=caption)}

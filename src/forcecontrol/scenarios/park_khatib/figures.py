@@ -138,7 +138,7 @@ def stability_map_figure(sc):
 
 class StaticFigures:
     def figures(self, result: Result, companions: dict[str, Result]) -> dict[str, Any]:
-        figs = {"stability_map_delay": stability_map_figure(self),
+        figs = {"stability_maps": stability_map_figure(self),
                 "static_estimates": plot_estimates(
                     self, result, "Static contact, the paper's mismatches (Figs 5-7)"),
                 "static_forces": plot_forces(self, {"paper's mismatches and R_k": result},
