@@ -425,7 +425,7 @@ def plot_stability_maps(panels: Sequence[MapPanel], *, caption: str = ""):
 
     lines = [line for t in [p.map.description for p in panels] + [caption] if t for line in textwrap.wrap(t, 150)]
     height = 4.0 * len(panels) + 0.13 * len(lines)
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8.6, height), squeeze=False)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9.2, height), squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
         m = panel.map
         ax.pcolormesh(edges(m.stiffness, True), edges(m.second, m.log_second), m.stable.astype(float),
@@ -447,8 +447,8 @@ def plot_stability_maps(panels: Sequence[MapPanel], *, caption: str = ""):
             handles.append(Line2D([], [], color="C0", ls="--", lw=1.6, label=panel.analytic_label or "analytic bound"))
         if m.operating_point is not None:
             gm = getattr(m.operating_margins, "gain_margin", float("nan"))
-            label = panel.operating_label + (f" (gain margin {gm:.3g})" if np.isfinite(gm) else
-                                             " (gain margin ∞)" if gm == float("inf") else "")
+            label = panel.operating_label + (f"\n(gain margin {gm:.3g})" if np.isfinite(gm) else
+                                             "\n(gain margin ∞)" if gm == float("inf") else "")
             ax.plot(*m.operating_point, marker="*", color="k", ms=14, mfc="gold", ls="none", zorder=5)
             handles.append(Line2D([], [], marker="*", color="k", mfc="gold", ms=12, ls="none", label=label))
         for pt in panel.points:
@@ -478,7 +478,10 @@ def plot_stability_maps(panels: Sequence[MapPanel], *, caption: str = ""):
         ax.set_ylabel(m.second_label)
         ax.set_title(panel.title, fontsize=10)
         ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.85)
-    fig.tight_layout(rect=(0.0, (0.1 + 0.13 * len(lines)) / height, 1.0, 1.0))
+    # fixed margins (tight_layout would lay the text out once more before the save draws it)
+    bottom = (0.55 + 0.13 * len(lines)) / height
+    fig.subplots_adjust(left=0.08, right=0.64, top=1.0 - 0.35 / height, bottom=bottom,
+                        hspace=0.85 / max(1.0, 4.0 - 0.85))
     if lines:
         fig.text(0.01, 0.05 / height, "\n".join(lines), fontsize=6.5, va="bottom", ha="left")
     return fig

@@ -198,6 +198,6 @@ def stability_map_figures(sc) -> dict:
         MapPanel(maps["K_f"], "P force loop with the testbed's actuator lag: stability over contact stiffness × K_f",
                  analytic=lambda K_f: routh_bound_stiffness(sc, K_f),
                  analytic_label="Routh: (b + aJ)(ab + k) = aJk(1 + K_f)", points=tuple(points["K_f"]),
-                 operating_label="the scenario's k_e and K_f (simulated with the ideal actuator)"),
+                 operating_label="the scenario's k_e and K_f\n(simulated with the ideal actuator)"),
         MapPanel(maps["delay"], f"P force loop (K_f = {sc.K_f:g}): stability over contact stiffness × force-sensor delay",
                  points=tuple(points["delay"]))], caption=caption)}

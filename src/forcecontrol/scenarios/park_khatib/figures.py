@@ -107,7 +107,7 @@ def stability_map(sc):
         np.geomspace(0.1 * k_hat, 10.0 * k_hat, 30), np.array([float(d) for d in MAP_DELAYS]),
         second_label=f"delay T_d [control periods of {1e3 * sc.dt:g} ms]",
         operating_point=(sc.true_stiffness(c), float(sc.delay_samples)), log_second=False,
-        description=(f"{c} contact: the {'AOB' if sc.loop == 'aob' else 'state-feedback'} loop designed on k̂ = {k_hat:g} N/m "
+        description=(f"{c} contact: the {'AOB' if sc.loop == 'aob' else 'state-feedback'} loop designed on k_s = {k_hat:g} N/m "
                      f"for {sc.settling_time_s:g} s and the delay it meets, Kalman gain at R = σ² = "
                      f"{sc.force_noise_std_N ** 2:g} N², contact acceleration x{a:.4g} (model inertia "
                      f"x{sc.model_inertia_scale:g}); discrete, {1e3 * sc.dt:g} ms"))
