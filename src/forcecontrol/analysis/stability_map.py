@@ -8,10 +8,11 @@ is the force loop) for a stiffness k [N/m] and the second parameter p. A grid po
 when every closed-loop pole is in the open left half plane (continuous L) or inside the unit
 circle (discrete L): the criterion of
 :func:`~forcecontrol.analysis.linear_models.loop_margins`' ``stable``, computed here from the
-closed loop's poles alone (:func:`closed_loop_stable`, a few hundred microseconds, where the
-margins take tens of milliseconds) so that a map costs a fraction of a second. The exact
-margins (:func:`~forcecontrol.analysis.linear_models.loop_margins`) are computed at the
-operating point.
+closed loop's poles alone (:func:`closed_loop_stable`: one eigenvalue problem, where the
+margins solve several polynomial problems and check the closed loop at many gains) so that a
+map of several hundred points stays cheap. The exact margins
+(:func:`~forcecontrol.analysis.linear_models.loop_margins`) are computed at the operating
+point.
 
 Delay. The simulator delays a sensor reading by whole control periods
 (:class:`~forcecontrol.sim.sensors.ForceSensorSpec` ``delay_samples``, a delay line clocked by
@@ -226,7 +227,8 @@ def stability_map(
     """Evaluate ``stable_at(k, p)`` (the closed loop's stability at stiffness k [N/m] and p)
     over the grid stiffness × second, and the boundary along each row (see
     :class:`StabilityMap`). operating_loop: L at the operating point, whose exact margins are
-    kept. Use :func:`gain_map` or :func:`delay_map` to build ``stable_at`` from open loops."""
+    kept. :func:`gain_map`, :func:`delay_map` and :func:`proportional_map` build ``stable_at``
+    from open loops."""
     k = np.asarray(stiffness, dtype=float)
     p = np.asarray(second, dtype=float)
     if k.ndim != 1 or k.size < 2 or np.any(~np.isfinite(k)) or np.any(k <= 0.0) or np.any(np.diff(k) <= 0.0):
