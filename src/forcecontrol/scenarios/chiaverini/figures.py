@@ -150,10 +150,10 @@ def map_check_points(sc, maps: dict) -> dict:
     out = {}
     if "K_i" in maps:
         k_i = float(routh_bound_stiffness(sc, MAP_CHECK_K_I))
-        out["K_i"] = [MapPoint(f * k_i, MAP_CHECK_K_I, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+        out["K_i"] = [MapPoint(f * k_i, MAP_CHECK_K_I, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS if np.isfinite(k_i)]
     if "delay" in maps:
         k_d = maps["delay"].boundary_at(MAP_CHECK_DELAY)
-        out["delay"] = [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+        out["delay"] = [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS if np.isfinite(k_d)]
     return out
 
 

@@ -177,10 +177,10 @@ def map_check_points(sc, maps: dict) -> dict:
     out = {}
     if "K_f" in maps:
         k_f = float(routh_bound_stiffness(sc, MAP_CHECK_K_F))
-        out["K_f"] = [MapPoint(f * k_f, MAP_CHECK_K_F, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+        out["K_f"] = [MapPoint(f * k_f, MAP_CHECK_K_F, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS if np.isfinite(k_f)]
     if "delay" in maps:
         k_d = maps["delay"].boundary_at(MAP_CHECK_DELAY)
-        out["delay"] = [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+        out["delay"] = [MapPoint(f * k_d, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS if np.isfinite(k_d)]
     return out
 
 

@@ -118,7 +118,7 @@ def map_check_points(sc, m) -> list:
     from ...analysis.stability_map import MapPoint
 
     k_b = m.boundary_at(MAP_CHECK_DELAY)
-    return [MapPoint(f * k_b, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS]
+    return [MapPoint(f * k_b, MAP_CHECK_DELAY, None, MAP_CHECKS_BY) for f in MAP_CHECK_FACTORS if np.isfinite(k_b)]
 
 
 def stability_map_figure(sc):
