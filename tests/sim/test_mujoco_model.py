@@ -164,6 +164,29 @@ def test_damping_maps_to_a_velocity_proportional_force(robot, k, c):
         assert f_n == pytest.approx(k * depth + c * rate, rel=1e-9)
 
 
+def test_a_moving_plane_keeps_the_law_with_its_velocity_in_the_damping(robot):
+    """A plane moving along its normal at ṡ = −0.02 m/s (toward the robot; a Ramp s(t)), the
+    tool translating at nᵀṗ, MuJoCo's inverse dynamics at q̈ = 0: f = k (nᵀ(p − point) − s(t))
+    + c (nᵀṗ − ṡ), the PlaneContact law, to 1e-9, at three times and tool speeds. Without the
+    mocap body's shift (c/k) ṡ (eq. 5) the force would miss c ṡ = −0.6 N."""
+    from forcecontrol.profiles import Ramp
+
+    q, k, c, rate = PANDA_Q_OTHER, 1e4, 30.0, -0.02
+    fs = robot.state(q, np.zeros(robot.nq), ["ee"]).frames["ee"]
+    plane = MujocoPlane("table", DOWN, fs.p - 1e-3 * DOWN, k, c, motion=Ramp(rate=rate))
+    mm = MujocoModel(robot, "ee", [plane])
+    assert mm.contact_diag_approx("table") == pytest.approx(mm.model.body_invweight0[mm.body_id, 0])  # mocap: 0
+    for t, v in ((0.05, 0.0), (0.1, 0.01), (0.2, -0.005)):
+        qd = np.linalg.pinv(fs.J) @ np.r_[v * DOWN, np.zeros(3)]
+        mm.set_time(t)
+        mm.set_state(q, qd)
+        mm.data.qacc[:] = 0.0
+        mujoco.mj_inverse(mm.model, mm.data)
+        delta = 1e-3 - rate * t
+        assert mm.penetration("table") == pytest.approx(delta, abs=1e-15)
+        assert float(DOWN @ mm.contact_wrench()[:3]) == pytest.approx(k * delta + c * (v - rate), rel=1e-9)
+
+
 @pytest.mark.parametrize("d", [0.9, 0.01])
 def test_soft_contact_adds_the_mass_m_R(robot, d):
     """In contact at rest, gravity compensated and no push, MuJoCo's forward dynamics give

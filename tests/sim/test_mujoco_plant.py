@@ -20,7 +20,7 @@ from forcecontrol.cli import main  # noqa: E402
 from forcecontrol.environments import Coulomb, CoulombViscous, KelvinVoigt, PlaneContact  # noqa: E402
 from forcecontrol.environments.normal_laws import HuntCrossley  # noqa: E402
 from forcecontrol.errors import ConfigError  # noqa: E402
-from forcecontrol.profiles import Hold  # noqa: E402
+from forcecontrol.profiles import Ramp  # noqa: E402
 from forcecontrol.robots.builtin import panda, puma560  # noqa: E402
 from forcecontrol.scenarios import get_scenario  # noqa: E402
 from forcecontrol.scenarios.demos import predicted_contact_force  # noqa: E402
@@ -69,6 +69,39 @@ def test_static_press_gives_the_contacts_stiffness(robot, k):
     assert 0.5e-4 < delta * (k / 1e4) < 2e-3  # pressed in: about 1 mm at 1e4 N/m
     assert f_n / delta == pytest.approx(k, rel=1e-6)
     np.testing.assert_allclose(f, contact.wrench(fs, 2.0), rtol=0, atol=1e-7 * f_n)
+
+
+def _held_against(contact, mujoco_plant: bool, steps: int = 1000, dt: float = 1e-3):
+    """The normal force [N] along a run of the Panda held at its home pose by
+    τ = g + K_q (q₀ − q) − D_q q̇ with ``contact``, on the project's Plant or on MuJoCo."""
+    robot = panda()
+    plant = Plant(robot, [contact])
+    if mujoco_plant:
+        plant = MujocoPlant(plant)
+    plant.set_step(dt, "semi-implicit-euler")
+    plant.reset()
+    q, qd = robot.q_home.copy(), np.zeros(robot.nq)
+    force = np.empty(steps)
+    for i in range(steps):
+        terms = plant.terms(q, qd, i * dt)
+        force[i] = terms.wrenches[0][:3] @ contact.normal
+        tau = terms.state.g + 50.0 * (robot.q_home - q) - 5.0 * qd
+        q, qd = plant.step("semi-implicit-euler", q, qd, i * dt, dt, tau)
+    return force
+
+
+def test_a_plane_moving_at_constant_velocity_presses_as_on_the_projects_plant(robot):
+    """A plane through the tool at t = 0 moving into it at 2 cm/s (s(t) = −0.02 t: a Ramp
+    against the normal; k = 1e4 N/m, c = 300 N s/m), the Panda held by a joint PD: the normal
+    force on MuJoCo (the mocap plane, eq. 5 of MujocoModel.surface_shift) is the project's
+    plant's to 1e-4 N over 0.5–1 s (measured 5.0e-5 N, 2.8e-5 of the 1.7–3.3 N; the largest
+    gap, 0.069 N, is at the first step, where MuJoCo's m_R δ̈ sees the torque zero), and to
+    0.1 N all along. Leaving out the shift (c/k) ṡ would be off by c ṡ = 6 N."""
+    contact = _table(robot, 1e4, 300.0, motion=Ramp(rate=-0.02))  # against n = down: the table rises
+    ours, theirs = _held_against(contact, False), _held_against(contact, True)
+    assert 1.5 < ours[500] < ours[-1] < 3.5  # the force grows as the plane advances
+    assert np.abs(theirs - ours)[500:].max() < 1e-4
+    assert np.abs(theirs - ours).max() < 0.1
 
 
 # -- (2) free motion: the same joints as the project's plant ------------------------------------------
@@ -198,19 +231,19 @@ def test_an_unknown_plant_is_refused():
         dataclasses.replace(get_scenario("demo-impedance-panda").sim, plant="drake")
 
 
-@pytest.mark.parametrize(
-    "kwargs, fragment",
-    [
-        ({"motion": Hold(0.01)}, r"table\.motion: a moving plane"),
-        ({"law": HuntCrossley(1e5, 0.2, 1.5)}, r"table\.law: MuJoCo expresses LinearSpring or KelvinVoigt"),
-    ],
-)
-def test_moving_and_non_linear_surfaces_are_refused(robot, kwargs, fragment):
+def test_a_non_linear_surface_is_refused(robot):
     contact = _table(robot, 1e4)
-    contact = PlaneContact("table", TCP, contact.normal, contact.point, kwargs.get("law", contact.law),
-                           motion=kwargs.get("motion"))
-    with pytest.raises(ConfigError, match=rf"^sim\.plant: mujoco cannot express {fragment}"):
+    contact = PlaneContact("table", TCP, contact.normal, contact.point, HuntCrossley(1e5, 0.2, 1.5))
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express table\.law: MuJoCo expresses "
+                                          r"LinearSpring or KelvinVoigt"):
         MujocoPlant(Plant(robot, [contact]))
+
+
+def test_a_moving_plane_with_rk4_is_refused(robot):
+    """The mocap body holds its pose over a step; RK4's stages would need it at t + dt/2."""
+    mp = MujocoPlant(Plant(robot, [_table(robot, 1e4, motion=Ramp(rate=0.01))]))
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express a moving plane with sim\.integrator=rk4"):
+        mp.set_step(1e-3, "rk4")
 
 
 def test_the_model_maps_a_pure_coulomb_mu_only():

@@ -142,6 +142,9 @@ class MujocoPlane:
     stick_damping: c_t [N s/m], the tangential force per sliding speed inside the friction
         cone, F_t = c_t v_t while |F_t| < μ f_n (MuJoCo's stick is this viscous
         regularisation); default c. Needed with friction: c_t = 0 gives no friction at all.
+    motion: the plane's displacement s(t) along ``normal`` [m] (a :class:`~forcecontrol.profiles.Profile`,
+        as :class:`PlaneContact`'s): the plane passes through ``point + s(t) normal``. None
+        (default) for a plane at rest; a moving plane is a mocap body (:class:`MujocoModel`).
     """
 
     name: str
@@ -151,6 +154,7 @@ class MujocoPlane:
     c: float = 0.0
     mu: float | None = None
     stick_damping: float | None = None
+    motion: Any = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "normal", unit_vector(self.normal, f"{self.name}.normal"))
@@ -161,6 +165,14 @@ class MujocoPlane:
             object.__setattr__(self, "mu", positive(self.mu, f"{self.name}.mu"))
         c_t = self.c if self.stick_damping is None else positive(self.stick_damping, f"{self.name}.stick_damping")
         object.__setattr__(self, "stick_damping", c_t)
+        if self.motion is not None:
+            from ..profiles import Hold, Profile
+
+            if not isinstance(self.motion, Profile):
+                raise ConfigError(f"{self.name}.motion: expected a Profile s(t) [m] or None, got "
+                                  f"{type(self.motion).__name__}")
+            if isinstance(self.motion, Hold) and self.motion.value == 0.0:
+                object.__setattr__(self, "motion", None)  # at rest
         if self.mu is not None and not c_t > 0:
             raise ConfigError(
                 f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with friction "
@@ -169,10 +181,10 @@ class MujocoPlane:
 
     @classmethod
     def from_contact(cls, contact: "PlaneContact", stick_damping: float | None = None) -> "MujocoPlane":
-        """From a :class:`PlaneContact` with a LinearSpring or KelvinVoigt law, at rest
-        (``Hold(0)`` motion), frictionless or with a pure Coulomb friction law (``Coulomb``,
-        or ``CoulombViscous`` with b = 0): its μ; ``stick_damping`` c_t [N s/m] as in the
-        class (default c). Any other law raises ConfigError naming it."""
+        """From a :class:`PlaneContact` with a LinearSpring or KelvinVoigt law, at rest or
+        moving (its ``motion`` s(t)), frictionless or with a pure Coulomb friction law
+        (``Coulomb``, or ``CoulombViscous`` with b = 0): its μ; ``stick_damping`` c_t [N s/m]
+        as in the class (default c). Any other law raises ConfigError naming it."""
         from ..environments.friction import Coulomb, CoulombViscous
         from ..environments.normal_laws import KelvinVoigt, LinearSpring
         from ..profiles import Hold
@@ -184,8 +196,7 @@ class MujocoPlane:
             k, c = law.k, 0.0
         else:
             raise ConfigError(f"{contact.name}.law: MuJoCo expresses LinearSpring or KelvinVoigt, got {type(law).__name__}")
-        if not (isinstance(contact.motion, Hold) and contact.motion.value == 0.0):
-            raise ConfigError(f"{contact.name}.motion: a moving plane (a mocap body) is not built yet, got {contact.motion!r}")
+        motion = None if isinstance(contact.motion, Hold) and contact.motion.value == 0.0 else contact.motion
         mu = None
         fr = contact.friction
         if fr is not None:
@@ -195,7 +206,8 @@ class MujocoPlane:
                     f"with b = 0), got {fr!r}"
                 )
             mu = fr.mu if fr.mu > 0.0 else None  # μ = 0 is frictionless
-        return cls(contact.name, contact.normal, contact.point, k, c, mu, stick_damping if mu is not None else None)
+        return cls(contact.name, contact.normal, contact.point, k, c, mu, stick_damping if mu is not None else None,
+                   motion)
 
 
 def _quat_z_to(axis: np.ndarray) -> np.ndarray:
@@ -309,9 +321,14 @@ class MujocoModel:
                 raise ConfigError(f"planes: expected MujocoPlane items, got {type(p).__name__}")
             # MuJoCo's plane normal (+z of the geom) points out of the environment: −n; the
             # plane lies ρ deeper so the sphere's penetration equals its centre's (module doc)
-            spec.worldbody.add_geom(name=p.name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
-                                    pos=p.point + self.tool_radius * p.normal, quat=_quat_z_to(-p.normal),
-                                    contype=0, conaffinity=0)
+            pose = dict(pos=p.point + self.tool_radius * p.normal, quat=_quat_z_to(-p.normal))
+            if p.motion is None:
+                spec.worldbody.add_geom(name=p.name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                                        contype=0, conaffinity=0, **pose)
+            else:  # a mocap body carries it; set_time moves it
+                surface = spec.worldbody.add_body(name=f"{p.name}_surface", mocap=True, **pose)
+                surface.add_geom(name=p.name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                                 contype=0, conaffinity=0)
             condim = 1 if p.mu is None else 3
             spec.add_pair(name=p.name, geomname1=f"{tool_frame}_sphere", geomname2=p.name, condim=condim,
                           friction=[p.mu or 0.0, p.mu or 0.0, 0.0, 0.0, 0.0],
@@ -341,6 +358,10 @@ class MujocoModel:
         self.body_id = int(model.geom_bodyid[self.geom_id])
         self.pair_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, p.name) for p in self.planes}
         self.plane_geom_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, p.name) for p in self.planes}
+        self.mocap_ids = {p.name: int(model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY,
+                                                                            f"{p.name}_surface")])
+                          for p in self.planes if p.motion is not None}
+        self.time = 0.0
         self.data = mujoco.MjData(model)
         for p in self.planes:
             self.set_plane_law(p.name, p.k, p.c, p.stick_damping)
@@ -364,6 +385,38 @@ class MujocoModel:
                     f"after loading its URDF, e.g. scaled_inertia, cannot be loaded from the URDF)"
                 )
         self.data = self._mj.MjData(self.model)
+        self.set_time(0.0)
+
+    # -- moving planes -------------------------------------------------------------------
+    def surface_shift(self, plane: str, t: float) -> float:
+        """s_M(t) [m]: where the MuJoCo plane of ``plane`` lies along its normal at t,
+
+            s_M = s(t) + (c/k) ṡ(t),                                               (5)
+
+        for the plane s(t) (``MujocoPlane.motion``; 0 at rest). A mocap body has no degree of
+        freedom, so MuJoCo's contact velocity is the robot's alone, ṙ = −nᵀṗ: its law gives
+        f = k δ_M + c nᵀṗ with δ_M = nᵀ(p − point) − s_M. With (5), k δ_M + c nᵀṗ =
+        k (nᵀ(p − point) − s) + c (nᵀṗ − ṡ) = k δ + c δ̇: the project's law with the plane's
+        velocity in δ̇, exactly, wherever the contact is active (MuJoCo switches it on at
+        δ_M > 0, i.e. at δ > (c/k) ṡ instead of δ > 0: a band of (c/k)|ṡ|, 3 µm at
+        c/k = 3 ms and 1 mm/s). The added mass m_R acts on the robot's normal acceleration
+        nᵀ J q̈, not on the plane's (module docstring)."""
+        p = next((pl for pl in self.planes if pl.name == plane), None)
+        if p is None:
+            raise ConfigError(f"plane: expected one of {sorted(self.pair_ids)}, got {plane!r}")
+        if p.motion is None:
+            return 0.0
+        s, sd, _ = p.motion(float(t))
+        return float(s) + p.c / p.k * float(sd)
+
+    def set_time(self, t: float) -> None:
+        """Put each moving plane's mocap body at time t [s] (eq. 5 of :meth:`surface_shift`),
+        for the coming mj_forward or mj_step; it stays there during a step."""
+        self.time = float(t)
+        for p in self.planes:
+            if p.motion is not None:
+                self.data.mocap_pos[self.mocap_ids[p.name]] = (p.point + self.tool_radius * p.normal
+                                                               + self.surface_shift(p.name, t) * p.normal)
 
     def added_mass(self, plane: str) -> float:
         """m_R = d/((1 − d) A) [kg]: the mass MuJoCo's soft contact adds to the tool's apparent
@@ -478,10 +531,12 @@ class MujocoModel:
         return h
 
     def penetration(self, plane: str) -> float:
-        """δ [m] of the tool frame origin into ``plane`` (positive inside), from MuJoCo's pose."""
+        """δ [m] of the tool frame origin into ``plane`` (positive inside), from MuJoCo's pose,
+        at the model's time (:meth:`set_time`): δ = nᵀ(p − point) − s(t)."""
         self._pair(plane)
         p = next(pl for pl in self.planes if pl.name == plane)
-        return float(p.normal @ (self.tool_pose()[0] - p.point))
+        s = 0.0 if p.motion is None else float(p.motion(self.time)[0])
+        return float(p.normal @ (self.tool_pose()[0] - p.point)) - s
 
 
 def _pin_body_type() -> Any:

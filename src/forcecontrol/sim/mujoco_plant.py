@@ -150,6 +150,9 @@ class MujocoPlant:
             raise ConfigError(f"sim.integrator: expected one of {list(INTEGRATORS)}, got {integrator!r}")
         mj = self.model._mj
         opt = self.model.model.opt
+        if integrator == "rk4" and any(p.motion is not None for p in self.model.planes):
+            raise _refuse("a moving plane with sim.integrator=rk4: its mocap body stays where it is during a step, "
+                          "where RK4's stages need it at t + dt/2 and t + dt")
         opt.timestep = float(dt_physics)
         opt.integrator = (mj.mjtIntegrator.mjINT_EULER if integrator == "semi-implicit-euler"
                           else mj.mjtIntegrator.mjINT_RK4)
@@ -162,6 +165,7 @@ class MujocoPlant:
         record cleared."""
         self._plant.reset()
         self.model._mj.mj_resetData(self.model.model, self.model.data)
+        self.model.set_time(0.0)
         self._tau = np.zeros(self.robot.nq)
 
     def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> Terms:
@@ -173,6 +177,7 @@ class MujocoPlant:
         frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
         solves its own dynamics); no constraint rows."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
+        self.model.set_time(t)
         self._forward(st.q, st.qd, self._tau)
         wrenches = np.zeros((len(self.contacts), 6))
         bias = st.tau_bias.copy()
@@ -203,6 +208,7 @@ class MujocoPlant:
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
         self._tau = np.array(tau, dtype=float)
+        self.model.set_time(t)
         mj.mj_step(m, d)
         q_new, qd_new = np.array(d.qpos), np.array(d.qvel)
         if self._plant.joint_stops:
