@@ -34,7 +34,7 @@ def test_claims_agree_only_where_both_plants_give_the_same_status():
 def test_a_scenario_the_other_plant_cannot_express_is_reported_with_its_reason():
     pytest.importorskip("mujoco")
     (cmp,) = compare_plants(["chiaverini-equilibrium"], "mujoco", jobs=1)
-    assert cmp.theirs is None and "needs a robot loaded from a URDF" in cmp.refused
+    assert cmp.theirs is None and "(LinearElasticContact)" in cmp.refused
     assert cmp.claims() == [] and cmp.agrees and cmp.ours.claims
 
 

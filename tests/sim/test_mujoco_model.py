@@ -16,13 +16,16 @@ from forcecontrol.environments.normal_laws import HuntCrossley, KelvinVoigt  # n
 from forcecontrol.environments.plane import PlaneContact  # noqa: E402
 from forcecontrol.errors import ConfigError, ModelError  # noqa: E402
 from forcecontrol.robots.builtin import chiaverini_2link, panda, puma560  # noqa: E402
+from forcecontrol.robots.linear_axis import LinearAxis  # noqa: E402
 from forcecontrol.robots.pinocchio_robot import PinocchioRobot  # noqa: E402
+from forcecontrol.robots.planar import PlanarArm  # noqa: E402
 from forcecontrol.sim.mujoco_model import (  # noqa: E402
     MujocoModel,
     MujocoPlane,
     kelvin_voigt_from_solref,
     solref_solimp,
 )
+from forcecontrol.sim.mujoco_robots import pinocchio_twin  # noqa: E402
 
 DOWN = np.array([0.0, 0.0, -1.0])
 #: a second Panda pose, elbow and wrist away from the home pose [rad]
@@ -53,6 +56,34 @@ def test_mass_matrix_and_bias_match_pinocchio(make, jd):
         s = r.state(q, qd)
         np.testing.assert_allclose(mm.mass_matrix(), s.M, rtol=0, atol=1e-12)
         np.testing.assert_allclose(mm.bias(), s.tau_bias, rtol=0, atol=1e-11 * max(1.0, np.abs(s.tau_bias).max()))
+
+
+@pytest.mark.parametrize("arm", [
+    PlanarArm([0.5, 0.4], [3.0, 2.0], name="point masses"),
+    PlanarArm([0.5, 0.4, 0.3], [3.0, 2.0, 1.0], com=[0.2, 0.15, 0.1], inertias=[0.06, 0.03, 0.008],
+              joint_damping=[0.5, 0.2, 0.1], gravity=(0.0, -9.81, 0.0), name="rods, vertical"),
+    LinearAxis(0.15, 1.2),
+    LinearAxis(2.0, 0.5, axis=(0.0, 0.6, 0.8), origin=(0.1, 0.2, 0.3), gravity=(0.0, 0.0, -9.81)),
+], ids=["planar-2", "planar-3-gravity", "axis", "axis-tilted-gravity"])
+def test_closed_form_robots_twin_gives_their_mass_matrix_and_bias(arm):
+    """A PlanarArm's or a LinearAxis's URDF twin, compiled by MuJoCo: M(q), h(q, q̇) and the
+    tip's position are the closed form's (M = Σ m_i J_ciᵀ J_ci + I_i j_i j_iᵀ; M = m,
+    h = b q̇ − m gᵀ a) to 1e-10 at five random states (measured ≤ 2.3e-16; a point mass's
+    link carries the twin's least inertia, 1e-12 kg m²)."""
+    mm = MujocoModel(pinocchio_twin(arm), "tip", joint_damping=True)
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q, qd = rng.uniform(-0.9, 0.9, arm.nq), rng.uniform(-2.0, 2.0, arm.nq)
+        mm.set_state(q, qd)
+        s = arm.state(q, qd, ["tip"])
+        np.testing.assert_allclose(mm.mass_matrix(), s.M, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(mm.bias(), s.tau_bias, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(mm.tool_pose()[0], s.frames["tip"].p, rtol=0, atol=1e-12)
+
+
+def test_a_robot_without_a_urdf_twin_is_refused():
+    with pytest.raises(ConfigError, match=r"^robot: expected a PinocchioRobot, a PlanarArm or a LinearAxis, got str"):
+        pinocchio_twin("a robot")
 
 
 def test_planar_arm_from_its_urdf_text():

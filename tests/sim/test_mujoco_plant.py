@@ -94,14 +94,45 @@ def test_a_plane_moving_at_constant_velocity_presses_as_on_the_projects_plant(ro
     """A plane through the tool at t = 0 moving into it at 2 cm/s (s(t) = −0.02 t: a Ramp
     against the normal; k = 1e4 N/m, c = 300 N s/m), the Panda held by a joint PD: the normal
     force on MuJoCo (the mocap plane, eq. 5 of MujocoModel.surface_shift) is the project's
-    plant's to 1e-4 N over 0.5–1 s (measured 5.0e-5 N, 2.8e-5 of the 1.7–3.3 N; the largest
-    gap, 0.069 N, is at the first step, where MuJoCo's m_R δ̈ sees the torque zero), and to
-    0.1 N all along. Leaving out the shift (c/k) ṡ would be off by c ṡ = 6 N."""
+    plant's to 1e-5 N over 0.5–1 s (measured 5.0e-7 N of the 1.7–3.3 N; the largest gap,
+    6.9e-4 N, is at the first step, where MuJoCo's m_R δ̈ sees the torque zero), and to
+    2e-3 N all along. Leaving out the shift (c/k) ṡ would be off by c ṡ = 6 N."""
     contact = _table(robot, 1e4, 300.0, motion=Ramp(rate=-0.02))  # against n = down: the table rises
     ours, theirs = _held_against(contact, False), _held_against(contact, True)
     assert 1.5 < ours[500] < ours[-1] < 3.5  # the force grows as the plane advances
-    assert np.abs(theirs - ours)[500:].max() < 1e-4
-    assert np.abs(theirs - ours).max() < 0.1
+    assert np.abs(theirs - ours)[500:].max() < 1e-5
+    assert np.abs(theirs - ours).max() < 2e-3
+
+
+def test_a_linear_axis_on_an_oscillating_surface_feels_the_projects_force():
+    """ohkami-bode's testbed (a LinearAxis, J = 0.1535 kg, b = 16.78 N s/m, through its URDF
+    twin) pushed with 20 N on a Kelvin–Voigt surface (k_e = 17 828 N/m, c = 5 N s/m) that
+    oscillates along its normal, s(t) = −50 µm sin(600 t): over 0.2 s at 10 kHz the contact
+    force (about 18.8 to 21.6 N) is the project's plant's to 1e-3 N (measured 2.5e-4 N after the first
+    sample, 2.0e-3 N at it, where m_R δ̈ sees the torque zero). The residue is m_R nᵀẍ, the
+    added mass (1e-4 J) on the axis's acceleration (MujocoModel.surface_shift)."""
+    from forcecontrol.environments.normal_laws import KelvinVoigt as KV
+    from forcecontrol.profiles import Sine
+    from forcecontrol.robots.linear_axis import LinearAxis
+
+    J, b, k_e = 0.15350247501735764, 16.782216830281687, 17828.4897
+    surface = PlaneContact("surface", "tip", [1, 0, 0], [-20.0 / k_e, 0, 0], KV(k_e, 5.0),
+                           motion=Sine(-5e-5, 600.0 / (2 * np.pi)))
+    forces = []
+    for on_mujoco in (False, True):
+        plant = Plant(LinearAxis(J, b, compiled=False), [surface])  # no numba load for 1 dof
+        plant = MujocoPlant(plant) if on_mujoco else plant
+        dt = 1e-4
+        plant.set_step(dt, "semi-implicit-euler")
+        plant.reset()
+        q, qd, f = np.zeros(1), np.zeros(1), np.empty(2000)
+        for i in range(2000):
+            f[i] = plant.terms(q, qd, i * dt).wrenches[0][0]
+            q, qd = plant.step("semi-implicit-euler", q, qd, i * dt, dt, np.array([20.0]))
+        forces.append(f)
+    assert 18.0 < forces[0].min() and forces[0].max() < 22.0 and np.ptp(forces[0][1000:]) > 1.0
+    assert np.abs(forces[1] - forces[0])[1:].max() < 1e-3
+    assert np.abs(forces[1] - forces[0]).max() < 3e-3
 
 
 # -- (2) free motion: the same joints as the project's plant ------------------------------------------
@@ -172,8 +203,8 @@ def _rest_force(result, n) -> float:
 
 def test_demo_on_mujoco_holds_its_claims_and_settles_at_the_projects_force():
     """demo-impedance-panda for 1.5 s on MuJoCo: its three claims hold; the settled force is
-    the project's plant's to 1e-4 N (measured −5.8e-5 N over 1.0–1.5 s, the transient's
-    residue; −1.1e-7 N over 2.5–3 s of the full run: the exact mapping makes the rest force
+    the project's plant's to 1e-5 N (measured −5.7e-7 N over 1.0–1.5 s, the transient's
+    residue; 4.6e-10 N over 2.5–3 s of the full run: the exact mapping makes the rest force
     k δ on both, MuJoCo's added mass m_R δ̈ vanishing at rest); the plant is recorded."""
     run_mj = _demo("mujoco").run()
     assert run_mj.passed, [c.as_dict() for c in run_mj.claims]
@@ -182,8 +213,23 @@ def test_demo_on_mujoco_holds_its_claims_and_settles_at_the_projects_force():
     ours = _demo("forcecontrol").simulate()
     n = DOWN
     f_mj, f_ours = _rest_force(run_mj.result, n), _rest_force(ours, n)
-    assert f_mj == pytest.approx(f_ours, abs=1e-4)
+    assert f_mj == pytest.approx(f_ours, abs=1e-5)
     assert f_mj == pytest.approx(10.0, rel=2e-3)  # eq. 44
+
+
+def test_the_planar_demo_runs_on_mujoco_through_the_arms_urdf_twin():
+    """demo-impedance-planar (the 2-link arm, a PlanarArm) for 1 s on MuJoCo, which loads the
+    arm's URDF twin: the rest force is the project's plant's to 1e-4 N (measured 7.7e-6 N of
+    11.74 N over 0.7–1 s) and the force along the run to 0.01 N (measured 2.3e-3 N)."""
+    sc = get_scenario("demo-impedance-planar")
+    runs = [dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant=p, duration=1.0)).simulate()
+            for p in ("forcecontrol", "mujoco")]
+    assert runs[1].metadata["plant"]["name"] == "mujoco"
+    f = [r["h_true_surface"][:, :3] @ np.array(r.metadata["primary"]["normal"]) for r in runs]
+    rest = [float(np.mean(x[runs[0].t >= 0.7])) for x in f]
+    assert 11.0 < rest[0] < 12.5
+    assert rest[1] == pytest.approx(rest[0], abs=1e-4)
+    assert np.abs(f[1] - f[0]).max() < 0.01
 
 
 def test_a_solref_written_in_n_per_m_is_the_issues_stiffer_contact():
@@ -206,17 +252,13 @@ def test_a_solref_written_in_n_per_m_is_the_issues_stiffer_contact():
 
 
 # -- (4) what MuJoCo cannot express ---------------------------------------------------------------
-def test_a_planar_arm_is_refused_naming_sim_plant():
-    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express the robot .*URDF"):
-        sc = get_scenario("demo-impedance-planar")
-        dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant="mujoco", duration=1.0)).run()
-
-
-def test_the_cli_refuses_it_in_one_line_with_exit_2():
-    r = CliRunner().invoke(main, ["run", "demo-impedance-planar", "--set", "sim.plant=mujoco"], catch_exceptions=False)
+def test_the_cli_refuses_what_mujoco_cannot_express_in_one_line_with_exit_2():
+    """chiaverini-equilibrium's wall is a LinearElasticContact (a 6-D spring), not a plane."""
+    r = CliRunner().invoke(main, ["run", "chiaverini-equilibrium", "--set", "sim.plant=mujoco"], catch_exceptions=False)
     assert r.exit_code == 2
     (line,) = r.stderr.strip().splitlines()
-    assert line.startswith("forcecontrol: error: sim.plant: mujoco cannot express the robot 'chiaverini-2link'")
+    assert line.startswith("forcecontrol: error: sim.plant: mujoco cannot express the contact 'wall' "
+                           "(LinearElasticContact)")
 
 
 def test_joint_friction_is_refused_naming_sim_plant():

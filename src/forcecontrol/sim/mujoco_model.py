@@ -68,9 +68,11 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..robots.pinocchio_robot import PinocchioRobot
 
 #: the impedance d = d_min = d_max of every contact built here [1]. Small, so that MuJoCo's
-#: added mass m_R = d/((1 − d) A) is about 1 % of the tool's apparent mass 1/(J M⁻¹ Jᵀ) ≈ 1/A:
-#: d = 0.9 (the issue's tuning) adds 39 kg to the Panda's 4 kg along the normal (docs/mujoco.md)
-DEFAULT_IMPEDANCE = 0.01
+#: added mass m_R = d/((1 − d) A) is about 1e-4 of the tool's apparent mass 1/(J M⁻¹ Jᵀ) ≈ 1/A
+#: (0.4 g on the Panda): d = 0.9 (the issue's tuning) adds 39 kg to the Panda's 4 kg along the
+#: normal; d = 0.01 adds 1 %, which moved ohkami-bode's resonance enough to fail its
+#: 600 rad/s point by 13 % (docs/mujoco.md)
+DEFAULT_IMPEDANCE = 1e-4
 #: radius of the tool's contact sphere [m]; its value does not change δ (the plane is offset)
 DEFAULT_TOOL_RADIUS = 0.002
 

@@ -50,10 +50,11 @@ import numpy as np
 from .._validation import as_vector
 from ..errors import ConfigError
 from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
+from .mujoco_robots import pinocchio_twin
 from .plant import INTEGRATORS, Plant, PlantInterface, Terms
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..robots.pinocchio_robot import PinocchioRobot
+    from ..robots.base import RobotModel
 
 #: the ``sim.plant`` choices: the project's own plant and MuJoCo
 PLANT_CHOICES = ("forcecontrol", "mujoco")
@@ -88,14 +89,16 @@ class MujocoPlant:
 
     def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> None:
         from ..environments.plane import PlaneContact
+        from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
+        from ..robots.planar import PlanarArm
 
         if not isinstance(plant, Plant):
             raise ConfigError(f"plant: expected the project's Plant to replace, got {type(plant).__name__}")
         robot = plant.robot
-        if not isinstance(robot, PinocchioRobot):
+        if not isinstance(robot, (PinocchioRobot, PlanarArm, LinearAxis)):
             raise _refuse(f"the robot {robot.name!r} ({type(robot).__name__}): it needs a robot loaded from a URDF "
-                          "(PinocchioRobot)")
+                          "(PinocchioRobot) or one whose URDF it writes (PlanarArm, LinearAxis)")
         if plant.constraints:
             raise _refuse(f"rigid constraints ({', '.join(c.name for c in plant.constraints)}): its constraints are "
                           "soft, the project's are exact")
@@ -118,12 +121,13 @@ class MujocoPlant:
             except ConfigError as exc:
                 raise _refuse(str(exc)) from None
         self._plant = plant
-        self.robot: "PinocchioRobot" = robot
+        self.robot: "RobotModel" = robot
         self.contacts = plant.contacts
         self.constraints = ()
         self.frames = plant.frames
         self.tool_frame = frames[0] if frames else robot.frame_names[-1]
-        self.model = MujocoModel(robot, self.tool_frame, planes, impedance=impedance, joint_damping=True)
+        self.urdf_robot = pinocchio_twin(robot)  # the robot itself, or the twin of a closed form
+        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True)
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
 
