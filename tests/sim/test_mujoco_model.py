@@ -307,3 +307,78 @@ def test_sliding_on_the_soft_elliptic_cone_raises_the_normal_force(robot, v):
     f_n = float(DOWN @ h[:3])
     assert f_n == pytest.approx((k * depth + mu * c_t * v) / (1 + mu**2), rel=1e-9)
     assert h[0] == pytest.approx(mu * f_n, rel=1e-9)
+
+
+# -- the wrist force/torque sensor from MuJoCo's site sensors ----------------------------------------
+def _project_sensor_reading(robot, S, h_W, R_WS):
+    """The project's sensor (sim.sensors.ForceSensor with the tool beyond panda_link8 read from
+    the robot model): h in W from the contact wrench h_W about S's origin."""
+    from forcecontrol.sensing.tool import tool_from_model
+    from forcecontrol.sim.sensors import ForceSensor, ForceSensorSpec
+
+    spec = ForceSensorSpec("ft", S, tool=tool_from_model(robot, "panda_link8", S))
+    return ForceSensor(spec, 1e-3, np.random.default_rng(0), robot.gravity).measure(h_W, R_WS)
+
+
+@pytest.mark.parametrize("q", [None, PANDA_Q_OTHER], ids=["home", "other"])
+def test_site_sensor_at_rest_reads_the_tools_weight(robot, q):
+    """In free space at rest (τ = h, so q̈ = 0), MuJoCo's force/torque site sensor at the
+    TCP, on the hand beyond the flange panda_link8, converted to the project's convention
+    (MujocoModel.ft_reading, then back to W), is the project's sensor's reading of the tool's
+    weight (0.73 kg, its centre of mass from the model; eq. 1 of sensing.tool) to 1e-9 N and
+    N m, at two orientations of the hand (measured 2e-15)."""
+    from forcecontrol.sim.sensors import wrench_from_reading
+
+    q = robot.q_home if q is None else q
+    mm = MujocoModel(robot, "panda_hand_tcp", ft_mount="panda_link8")
+    mm.data.qfrc_applied[:] = robot.state(q, np.zeros(robot.nq)).tau_bias
+    mm.set_state(q, np.zeros(robot.nq))
+    assert np.abs(mm.data.qacc).max() < 1e-9
+    p_S, R_WS = mm.ft_pose()
+    fs = robot.state(q, np.zeros(robot.nq), ["panda_hand_tcp"]).frames["panda_hand_tcp"]
+    np.testing.assert_allclose(p_S, fs.p, atol=1e-12)
+    np.testing.assert_allclose(R_WS, fs.R, atol=1e-12)
+    ours = _project_sensor_reading(robot, "panda_hand_tcp", np.zeros(6), R_WS)
+    assert np.linalg.norm(ours[:3]) == pytest.approx(0.73 * 9.81, rel=1e-12)
+    np.testing.assert_allclose(wrench_from_reading(mm.ft_reading(), R_WS), ours, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("S", ["panda_link8", "panda_hand_tcp"])
+def test_site_sensor_in_a_static_press_reads_the_contact_and_the_tool(robot, S):
+    """The Panda held 2 s against a plane (10 N, k = 1e4 N/m; contact at the frame ``ee`` on
+    the hand, the tool unfused): MuJoCo's site sensor at S (the flange or the TCP) is the
+    project's sensor's reading of the contact wrench carried to S plus the tool's weight
+    to 2e-4 N and N m (measured 4.4e-5: the tool's inertial load, 0.73 kg times the press's
+    residual settling, which the project's sensor neglects); the contact still gives k."""
+    from forcecontrol.sim.sensors import wrench_from_reading
+
+    q0, k = PANDA_Q_OTHER, 1e4
+    p = robot.state(q0, np.zeros(robot.nq), ["ee"]).frames["ee"].p
+    mm = MujocoModel(robot, "ee", [MujocoPlane("table", DOWN, p, k, 400.0)], ft_mount="panda_link8", ft_frame=S)
+    m, d = mm.model, mm.data
+    d.qpos[:] = q0
+    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    for _ in range(2000):
+        mujoco.mj_forward(m, d)
+        mujoco.mj_jacSite(m, d, jacp, jacr, mm.site_id)
+        d.qfrc_applied[:] = d.qfrc_bias + jacp.T @ (10.0 * DOWN) + 100.0 * (q0 - d.qpos) - 10.0 * d.qvel
+        mujoco.mj_step(m, d)
+    mujoco.mj_forward(m, d)
+    h = mm.contact_wrench("table")
+    assert float(DOWN @ h[:3]) / mm.penetration("table") == pytest.approx(k, rel=1e-3)
+    p_S, R_WS = mm.ft_pose()
+    h_S = np.r_[h[:3], h[3:] + np.cross(mm.tool_pose()[0] - p_S, h[:3])]  # the moment about S's origin
+    ours = _project_sensor_reading(robot, S, h_S, R_WS)
+    assert np.linalg.norm(ours[:3] - h[:3]) == pytest.approx(0.73 * 9.81, rel=1e-12)  # the contact and the weight
+    np.testing.assert_allclose(wrench_from_reading(mm.ft_reading(), R_WS), ours, rtol=0, atol=2e-4)
+
+
+def test_site_sensor_needs_a_tool_beyond_the_mount(robot):
+    with pytest.raises(ConfigError, match=r"^ft_mount: expected a link of robot"):
+        MujocoModel(robot, "ee", ft_mount="flange")
+    with pytest.raises(ConfigError, match=r"^tool_frame: expected a frame on the tool beyond ft_mount"):
+        MujocoModel(robot, "panda_link6", ft_mount="panda_link8", ft_frame="panda_hand_tcp")
+    with pytest.raises(ConfigError, match=r"^ft_frame: expected a frame on the tool beyond 'panda_link8'"):
+        MujocoModel(robot, "ee", ft_mount="panda_link8", ft_frame="panda_link6")
+    with pytest.raises(ConfigError, match=r"^ft_mount: this model has no force/torque sensor"):
+        MujocoModel(robot, "ee").ft_reading()

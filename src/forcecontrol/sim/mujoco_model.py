@@ -274,6 +274,8 @@ class MujocoModel:
         joint_limits: bool = False,
         joint_damping: bool = False,
         joint_friction: bool = False,
+        ft_mount: str | None = None,
+        ft_frame: str | None = None,
     ) -> None:
         mujoco = _import_mujoco()
         self._mj = mujoco
@@ -299,18 +301,32 @@ class MujocoModel:
                 j.limited = mujoco.mjtLimited.mjLIMITED_FALSE
             j.damping = _zero(j.damping)
             j.frictionloss = 0.0
-        # the tool frame on the body of its parent joint's child link
-        fid = robot.frame_id(tool_frame)
-        frame = pmodel.frames[fid]
-        child = [f for f in pmodel.frames if f.parentJoint == frame.parentJoint and f.type == _pin_body_type()
-                 and pmodel.frames[f.parentFrame].type == _pin_joint_type()]
-        if not child:
-            raise ConfigError(f"tool_frame: no link found for the parent joint of {tool_frame!r}")
-        body = spec.body(child[0].name)
-        R = np.array(frame.placement.rotation)
-        quat = np.empty(4)
-        mujoco.mju_mat2Quat(quat, R.reshape(-1))
-        pos = np.array(frame.placement.translation)
+        self.ft_mount = ft_mount
+        self.ft_frame = None if ft_mount is None else (tool_frame if ft_frame is None else ft_frame)
+        if ft_mount is None:
+            # the tool frame on the body of its parent joint's child link
+            fid = robot.frame_id(tool_frame)
+            frame = pmodel.frames[fid]
+            child = [f for f in pmodel.frames if f.parentJoint == frame.parentJoint and f.type == _pin_body_type()
+                     and pmodel.frames[f.parentFrame].type == _pin_joint_type()]
+            if not child:
+                raise ConfigError(f"tool_frame: no link found for the parent joint of {tool_frame!r}")
+            body = spec.body(child[0].name)
+            R = np.array(frame.placement.rotation)
+            quat = np.empty(4)
+            mujoco.mju_mat2Quat(quat, R.reshape(-1))
+            pos = np.array(frame.placement.translation)
+        else:
+            # the sensor's cut is a body of its own: the tool beyond the mount stays unfused
+            spec.compiler.fusestatic = False
+            tool_root = self._add_ft_sensor(spec, ft_mount, self.ft_frame)
+            body, pos, quat = self._frame_on_its_link(spec, tool_frame)
+            b = body
+            while b is not None and b.name != tool_root and b.name != "world":
+                b = b.parent
+            if b is None or b.name != tool_root:
+                raise ConfigError(f"tool_frame: expected a frame on the tool beyond ft_mount {ft_mount!r} (the "
+                                  f"sensor feels only the contacts there), got {tool_frame!r}")
         body.add_site(name=tool_frame, pos=pos, quat=quat)
         body.add_geom(name=f"{tool_frame}_sphere", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[self.tool_radius, 0, 0],
                       pos=pos, quat=quat, contype=0, conaffinity=0, mass=0.0)
@@ -368,6 +384,75 @@ class MujocoModel:
         for p in self.planes:
             self.set_plane_law(p.name, p.k, p.c, p.stick_damping)
         self._check_dynamics()
+
+    # -- the wrist force/torque sensor ----------------------------------------------------
+    def _frame_on_its_link(self, spec: Any, frame_name: str) -> tuple[Any, np.ndarray, np.ndarray]:
+        """(the MjSpec body of the URDF link carrying Pinocchio frame ``frame_name``, the
+        frame's position and quaternion in that link's frame). Pinocchio places every frame
+        in its parent joint's frame: the pose in the link is placement_link⁻¹ placement_frame."""
+        pmodel = self.robot.model
+        if frame_name not in [f.name for f in pmodel.frames]:
+            raise ConfigError(f"frame: expected a frame of robot {self.robot.name!r}, got {frame_name!r}")
+        frame = pmodel.frames[self.robot.frame_id(frame_name)]
+        link = frame
+        while link.type != _pin_body_type():
+            link = pmodel.frames[link.parentFrame]
+        rel = link.placement.actInv(frame.placement)
+        quat = np.empty(4)
+        self._mj.mju_mat2Quat(quat, np.array(rel.rotation).reshape(-1))
+        return spec.body(link.name), np.array(rel.translation), quat
+
+    def _add_ft_sensor(self, spec: Any, mount: str, frame: str) -> str:
+        """A site ``ft_sensor`` at the sensor frame S on the tool's root body (the one link
+        fixed beyond ``mount``) and MuJoCo ``force`` and ``torque`` sensors on it; returns the
+        root body's name. S must lie on the tool (the rigid body beyond the mount)."""
+        mj = self._mj
+        mount_body = spec.body(mount)
+        if mount_body is None:
+            raise ConfigError(f"ft_mount: expected a link of robot {self.robot.name!r}, got {mount!r}")
+        children = list(mount_body.bodies)
+        if len(children) != 1 or list(children[0].joints):
+            raise ConfigError(f"ft_mount: expected one link fixed beyond {mount!r} (the tool), got "
+                              f"{[c.name for c in children]}")
+        root = children[0]
+        if frame not in [f.name for f in self.robot.model.frames]:
+            raise ConfigError(f"ft_frame: expected a frame of robot {self.robot.name!r}, got {frame!r}")
+        # S's pose in the root body's frame: both lie on one rigid tool (same parent joint)
+        pin = self.robot.model
+        if pin.frames[self.robot.frame_id(frame)].parentJoint != pin.frames[self.robot.frame_id(root.name)].parentJoint:
+            raise ConfigError(f"ft_frame: expected a frame on the tool beyond {mount!r}, got {frame!r}")
+        root_pl = pin.frames[self.robot.frame_id(root.name)].placement
+        rel = root_pl.actInv(pin.frames[self.robot.frame_id(frame)].placement)
+        quat = np.empty(4)
+        mj.mju_mat2Quat(quat, np.array(rel.rotation).reshape(-1))
+        root.add_site(name="ft_sensor", pos=np.array(rel.translation), quat=quat)
+        spec.add_sensor(name="ft_force", type=mj.mjtSensor.mjSENS_FORCE, objtype=mj.mjtObj.mjOBJ_SITE,
+                        objname="ft_sensor")
+        spec.add_sensor(name="ft_torque", type=mj.mjtSensor.mjSENS_TORQUE, objtype=mj.mjtObj.mjOBJ_SITE,
+                        objname="ft_sensor")
+        return str(root.name)
+
+    def ft_reading(self) -> np.ndarray:
+        """(6,) r_S = [f; μ] the wrist sensor reads, in the project's convention
+        (:mod:`forcecontrol.sim.sensors`): the wrench that the tool beyond ``ft_mount`` (its
+        weight, its inertial load and the contacts on it) exerts on the sensor, in the sensor
+        frame S, the moment about S's origin [N, N m]; from MuJoCo's ``force`` and ``torque``
+        site sensors at the last mj_forward / mj_step, which report the opposite (the
+        interaction wrench on the tool's side of the cut): r_S = −(MuJoCo's reading)."""
+        if self.ft_mount is None:
+            raise ConfigError("ft_mount: this model has no force/torque sensor (build it with ft_mount=)")
+        m, d = self.model, self.data
+        out = np.empty(6)
+        for i, name in enumerate(("ft_force", "ft_torque")):
+            sid = self._mj.mj_name2id(m, self._mj.mjtObj.mjOBJ_SENSOR, name)
+            adr = int(m.sensor_adr[sid])
+            out[3 * i:3 * i + 3] = -np.array(d.sensordata[adr:adr + 3])
+        return out
+
+    def ft_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """(p_WS (3,) [m], R_WS (3, 3)) of the sensor frame S at the current state."""
+        sid = self._mj.mj_name2id(self.model, self._mj.mjtObj.mjOBJ_SITE, "ft_sensor")
+        return np.array(self.data.site_xpos[sid]), np.array(self.data.site_xmat[sid]).reshape(3, 3)
 
     def _check_dynamics(self) -> None:
         """Refuse a model whose M or h (less the joint damping left out) differ from the

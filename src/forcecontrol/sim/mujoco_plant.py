@@ -80,6 +80,10 @@ class MujocoPlant:
         friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
         grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
+    ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
+        ``ft_frame`` (default the tool frame) on the tool beyond the link ``ft_mount``
+        (:class:`~forcecontrol.sim.mujoco_model.MujocoModel`); read by :meth:`ft_reading`.
+        None: no sensor (the tool's fixed links are then fused into their parent).
 
     Attributes
     ----------
@@ -87,7 +91,8 @@ class MujocoPlant:
     model: the MujocoModel; its ``data`` holds MuJoCo's state, the truth of the run.
     """
 
-    def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> None:
+    def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE, ft_mount: str | None = None,
+                 ft_frame: str | None = None) -> None:
         from ..environments.plane import PlaneContact
         from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
@@ -127,7 +132,8 @@ class MujocoPlant:
         self.frames = plant.frames
         self.tool_frame = frames[0] if frames else robot.frame_names[-1]
         self.urdf_robot = pinocchio_twin(robot)  # the robot itself, or the twin of a closed form
-        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True)
+        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
+                                 ft_mount=ft_mount, ft_frame=ft_frame)
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
 
@@ -195,6 +201,14 @@ class MujocoPlant:
         self._tau = as_vector(tau, self.robot.nq, "tau").copy()
         self._forward(terms.state.q, terms.state.qd, self._tau)
         return np.array(self.model.data.qacc), _NO_LAMBDA
+
+    def ft_reading(self) -> np.ndarray:
+        """(6,) the wrist sensor's reading [N, N m] at the state of the last :meth:`terms`,
+        :meth:`solve` or :meth:`step`, in the project's convention (the wrench the tool exerts on
+        the sensor, in its frame S: :meth:`MujocoModel.ft_reading`); ConfigError without
+        ``ft_mount``. The project's :class:`~forcecontrol.sim.sensors.ForceSensor` in
+        ``simulate`` still reads the contact wrench and the tool's weight (docs/mujoco.md)."""
+        return self.model.ft_reading()
 
     def constraint_wrenches(self, terms: Terms, lam: np.ndarray) -> np.ndarray:
         """(0, 6): no rigid constraint."""
