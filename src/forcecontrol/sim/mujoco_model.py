@@ -302,7 +302,7 @@ class MujocoModel:
             j.damping = _zero(j.damping)
             j.frictionloss = 0.0
         self.ft_mount = ft_mount
-        self.ft_frame = None if ft_mount is None else (tool_frame if ft_frame is None else ft_frame)
+        self.ft_frame: str | None = None if ft_mount is None else (tool_frame if ft_frame is None else ft_frame)
         if ft_mount is None:
             # the tool frame on the body of its parent joint's child link
             fid = robot.frame_id(tool_frame)
@@ -319,7 +319,7 @@ class MujocoModel:
         else:
             # the sensor's cut is a body of its own: the tool beyond the mount stays unfused
             spec.compiler.fusestatic = False
-            tool_root = self._add_ft_sensor(spec, ft_mount, self.ft_frame)
+            tool_root = self._add_ft_sensor(spec, ft_mount, tool_frame if ft_frame is None else ft_frame)
             body, pos, quat = self._frame_on_its_link(spec, tool_frame)
             b = body
             while b is not None and b.name != tool_root and b.name != "world":
