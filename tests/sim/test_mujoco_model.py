@@ -292,21 +292,50 @@ def test_bad_inputs_name_their_field(robot):
         MujocoModel(robot.scaled_inertia(2.0), "ee")
 
 
-@pytest.mark.parametrize("v", [0.01, 0.1])
-def test_sliding_on_the_soft_elliptic_cone_raises_the_normal_force(robot, v):
+@pytest.mark.parametrize("impratio, v", [(1.0, 0.01), (1.0, 0.1), (100.0, 0.1)])
+def test_sliding_on_the_soft_elliptic_cone_raises_the_normal_force(robot, impratio, v):
     """Beyond the cone (c_t v > μ k δ), MuJoCo's inverse dynamics project (k δ, c_t v) onto the
-    cone: f_n = (k δ + μ c_t v)/(1 + μ²), f_t = μ f_n, to 1e-9 — a normal force that grows with
-    the sliding speed (12 N and 48 N for k δ = 10 N here), which Coulomb's law does not have."""
+    cone: f_n = (k δ + (μ/ι) c_t v)/(1 + μ²/ι), f_t = μ f_n, to 1e-9 (ι = impratio) — a normal
+    force that grows with the sliding speed (12 N and 48 N for k δ = 10 N at ι = 1), which
+    Coulomb's law does not have, and whose excess falls as 1/ι (10.40 N at ι = 100)."""
     q, k, depth, mu, c_t = robot.q_home, 1e4, 1e-3, 0.5, 1e3
-    mm = _model(robot, q, k, depth=depth, mu=mu, c_t=c_t)
+    mm = _model(robot, q, k, depth=depth, mu=mu, c_t=c_t, impratio=impratio)
     J = robot.state(q, np.zeros(robot.nq), ["ee"]).frames["ee"].J
     mm.set_state(q, np.linalg.pinv(J) @ np.r_[v, 0.0, 0.0, 0.0, 0.0, 0.0])
     mm.data.qacc[:] = 0.0
     mujoco.mj_inverse(mm.model, mm.data)
     h = mm.contact_wrench()
     f_n = float(DOWN @ h[:3])
-    assert f_n == pytest.approx((k * depth + mu * c_t * v) / (1 + mu**2), rel=1e-9)
+    assert f_n == pytest.approx((k * depth + mu / impratio * c_t * v) / (1 + mu**2 / impratio), rel=1e-9)
     assert h[0] == pytest.approx(mu * f_n, rel=1e-9)
+
+
+@pytest.mark.parametrize("v", [0.005, 0.015, 0.05])
+def test_the_stick_slope_mu_f_n_over_v_reg_is_the_projects_regularised_coulomb(robot, v):
+    """With c_t = μ k δ / v_reg (what MujocoPlant sets each step) and the default impratio of
+    a model with friction (100): inside the band (v < v_reg = 0.02 m/s) f_t = μ f_n v/v_reg and
+    f_n = k δ, the project's Coulomb law, to 1e-9; beyond it f_t = μ f_n with f_n above k δ
+    by (μ²/ι)(v/v_reg − 1) k δ/(1 + μ²/ι) (0.13 % at 2.5 v_reg), the closed form to 1e-9."""
+    from forcecontrol.environments.friction import Coulomb
+
+    q, k, depth, mu, v_reg = robot.q_home, 1e4, 1e-3, 0.3, 0.02
+    mm = _model(robot, q, k, depth=depth, mu=mu, c_t=1.0)
+    iota = mm.model.opt.impratio
+    assert iota == 100.0
+    mm.set_stick_damping("table", mu * k * depth / v_reg)
+    J = robot.state(q, np.zeros(robot.nq), ["ee"]).frames["ee"].J
+    mm.set_state(q, np.linalg.pinv(J) @ np.r_[v, 0.0, 0.0, 0.0, 0.0, 0.0])
+    mm.data.qacc[:] = 0.0
+    mujoco.mj_inverse(mm.model, mm.data)
+    h = mm.contact_wrench()
+    f_n = float(DOWN @ h[:3])
+    if v < v_reg:
+        assert f_n == pytest.approx(k * depth, rel=1e-9)
+        ours = Coulomb(mu=mu, v_reg=v_reg).force(np.array([v, 0.0, 0.0]), k * depth)
+        np.testing.assert_allclose(h[:3] - f_n * DOWN, ours, rtol=0, atol=1e-9)
+    else:
+        assert f_n == pytest.approx(k * depth * (1 + mu**2 / iota * v / v_reg) / (1 + mu**2 / iota), rel=1e-9)
+        assert h[0] == pytest.approx(mu * f_n, rel=1e-9)
 
 
 # -- the wrist force/torque sensor from MuJoCo's site sensors ----------------------------------------

@@ -304,11 +304,46 @@ def test_contacts_at_two_frames_are_refused(robot):
         MujocoPlant(Plant(robot, [a, b]))
 
 
-def test_contact_friction_is_refused_naming_sim_plant(robot):
-    """MuJoCo's soft cone raises the normal force with the sliding speed (docs/mujoco.md)."""
-    contact = _table(robot, 1e4, 50.0, friction=Coulomb(mu=0.3, v_reg=0.02))
-    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express the friction of contact 'table'"):
+def test_a_friction_law_other_than_coulomb_is_refused_naming_sim_plant(robot):
+    """A viscous term (CoulombViscous b > 0): MuJoCo's cone expresses a Coulomb μ only."""
+    contact = _table(robot, 1e4, 50.0, friction=CoulombViscous(mu=0.3, b=2.0))
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express table\.friction: MuJoCo expresses "
+                                          r"a pure Coulomb"):
         MujocoPlant(Plant(robot, [contact]))
+
+
+def test_a_push_from_stick_to_slide_feels_the_projects_coulomb_friction(robot):
+    """The Panda pressed with 10 N on a Kelvin–Voigt table (1e4 N/m, 300 N s/m) with Coulomb
+    friction (μ = 0.3, v_reg = 0.02 m/s) and pushed along x by a force ramping to 6 N in
+    0.4 s against a joint PD, for 0.8 s: the tool creeps in the regularised band, then slides
+    past v_reg (0.025 m/s). On MuJoCo (c_t = μ f_n/v_reg set each step, impratio 100) the normal
+    force is the project's plant's to 0.03 N (measured 0.015 N, 0.15 %: the cone's (μ²/ι)
+    excess while sliding), the friction force to 0.01 N after 0.3 s (measured 5.8e-3 N;
+    7.4e-2 N earlier, in the band's first touch), the tool's speed to 3e-4 m/s (1.4e-4)."""
+    contact = _table(robot, 1e4, 300.0, friction=Coulomb(mu=0.3, v_reg=0.02))
+    x = np.array([1.0, 0.0, 0.0])
+    runs = []
+    for on_mujoco in (False, True):
+        plant = Plant(robot, [contact])
+        plant = MujocoPlant(plant) if on_mujoco else plant
+        dt = 1e-3
+        plant.set_step(dt, "semi-implicit-euler")
+        plant.reset()
+        q, qd, out = robot.q_home.copy(), np.zeros(robot.nq), np.empty((800, 3))
+        for i in range(800):
+            terms = plant.terms(q, qd, i * dt)
+            fs = terms.state.frames[TCP]
+            out[i] = terms.wrenches[0][:3] @ DOWN, terms.wrenches[0][0], fs.v[0]
+            push = min(i * dt / 0.4, 1.0) * 6.0
+            tau = terms.state.g + fs.J[:3].T @ (10.0 * DOWN + push * x) + 20.0 * (robot.q_home - q) - 5.0 * qd
+            q, qd = plant.step("semi-implicit-euler", q, qd, i * dt, dt, tau)
+        runs.append(out)
+    ours, theirs = runs
+    assert ours[:, 2].max() > 0.02 > ours[100, 2] > 0.0  # in the band, then sliding
+    assert 2.5 < ours[400, 1] < 3.1
+    assert np.abs(theirs[:, 0] - ours[:, 0]).max() < 0.03
+    assert np.abs(theirs[300:, 1] - ours[300:, 1]).max() < 0.01
+    assert np.abs(theirs[:, 2] - ours[:, 2]).max() < 3e-4
 
 
 def test_a_scenario_that_steps_its_own_model_is_refused():

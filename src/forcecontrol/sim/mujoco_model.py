@@ -42,6 +42,14 @@ softness: along the normal the tool moves as if its apparent mass 1/(J M⁻¹ J�
 (1/(J M⁻¹ Jᵀ) + m_R) δ̈ = F − k δ − c δ̇ (test), so transients are slower than the Kelvin–Voigt
 contact's unless d ≪ 1 (DEFAULT_IMPEDANCE; docs/mujoco.md).
 
+A moving plane (``MujocoPlane.motion`` s(t)) is a plane geom on a mocap body, which has no
+degree of freedom: its velocity does not enter ṙ, so the body is put at s(t) + (c/k) ṡ(t)
+(:meth:`MujocoModel.surface_shift`, eq. 5), which restores f = k δ + c δ̇ with δ̇ = nᵀṗ − ṡ.
+
+A wrist force/torque sensor (``ft_mount``): MuJoCo ``force``/``torque`` sensors on a site at the
+sensor frame on the tool beyond the mount, fixed links left unfused so that the cut exists;
+:meth:`MujocoModel.ft_reading` returns them in the project's sign convention.
+
 The penetration δ is that of the tool frame's ORIGIN, as in :class:`~forcecontrol.environments.PlaneContact`:
 the sphere of radius ρ centred at the tool frame touches a MuJoCo plane that lies ρ deeper
 into the environment than the project's plane (r_sphere = r_origin exactly).
@@ -73,6 +81,12 @@ if TYPE_CHECKING:  # pragma: no cover
 #: normal; d = 0.01 adds 1 %, which moved ohkami-bode's resonance enough to fail its
 #: 600 rad/s point by 13 % (docs/mujoco.md)
 DEFAULT_IMPEDANCE = 1e-4
+#: MuJoCo's impratio (friction rows' R_t = R/impratio) of a model with friction. Sliding, the
+#: soft elliptic cone projects the unconstrained (k δ, c_t v_t) onto the cone, which gives
+#: f_n = (k δ + (μ/ι) c_t |v_t|)/(1 + μ²/ι) (tested): the normal force's excess over k δ falls as
+#: 1/ι. The friction rows' own added mass, ι d/((1 − d) A), grows as ι (0.044 kg on the Panda at
+#: ι = 100, d = 1e-4): 100 keeps both near 1 % (docs/mujoco.md)
+FRICTION_IMPRATIO = 100.0
 #: radius of the tool's contact sphere [m]; its value does not change δ (the plane is offset)
 DEFAULT_TOOL_RADIUS = 0.002
 
@@ -144,6 +158,10 @@ class MujocoPlane:
     stick_damping: c_t [N s/m], the tangential force per sliding speed inside the friction
         cone, F_t = c_t v_t while |F_t| < μ f_n (MuJoCo's stick is this viscous
         regularisation); default c. Needed with friction: c_t = 0 gives no friction at all.
+    v_reg: the friction law's regularisation speed [m/s] (``Coulomb.v_reg``), below which the
+        project's Coulomb force is the chord μ f_n |v_t|/v_reg: the plant then sets c_t =
+        μ f_n/v_reg each step from the current normal force (:class:`MujocoPlant`). None: c_t
+        fixed.
     motion: the plane's displacement s(t) along ``normal`` [m] (a :class:`~forcecontrol.profiles.Profile`,
         as :class:`PlaneContact`'s): the plane passes through ``point + s(t) normal``. None
         (default) for a plane at rest; a moving plane is a mocap body (:class:`MujocoModel`).
@@ -157,6 +175,7 @@ class MujocoPlane:
     mu: float | None = None
     stick_damping: float | None = None
     motion: Any = None
+    v_reg: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "normal", unit_vector(self.normal, f"{self.name}.normal"))
@@ -175,6 +194,8 @@ class MujocoPlane:
                                   f"{type(self.motion).__name__}")
             if isinstance(self.motion, Hold) and self.motion.value == 0.0:
                 object.__setattr__(self, "motion", None)  # at rest
+        if self.v_reg is not None:
+            object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
         if self.mu is not None and not c_t > 0:
             raise ConfigError(
                 f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with friction "
@@ -208,8 +229,9 @@ class MujocoPlane:
                     f"with b = 0), got {fr!r}"
                 )
             mu = fr.mu if fr.mu > 0.0 else None  # μ = 0 is frictionless
+        v_reg = float(fr.v_reg) if mu is not None and fr is not None else None
         return cls(contact.name, contact.normal, contact.point, k, c, mu, stick_damping if mu is not None else None,
-                   motion)
+                   motion, v_reg)
 
 
 def _quat_z_to(axis: np.ndarray) -> np.ndarray:
@@ -253,12 +275,17 @@ class MujocoModel:
     integrator: "euler", "implicitfast", "implicit" or "rk4".
     joint_limits, joint_damping, joint_friction: keep the URDF's limits, the robot's viscous
         joint damping [N m s/rad] and its Coulomb joint friction [N m] (MuJoCo frictionloss).
+    ft_mount: a wrist force/torque sensor between this link and the one link fixed beyond it
+        (the tool's root): MuJoCo's fixed links are then not fused, and the tool frame must
+        lie on the tool (the sensor feels only its contacts). None: no sensor.
+    ft_frame: the sensor frame S, on the tool (default ``tool_frame``).
 
     Attributes
     ----------
     model, data: the MjModel and an MjData. spec: the MjSpec it was compiled from.
     site_id, geom_id, body_id: the tool site, sphere and the body carrying them.
     pair_ids: plane name → MuJoCo contact-pair id. plane_geom_ids: plane name → its geom id.
+    mocap_ids: moving plane name → its mocap index. time: the time [s] the moving planes are at.
     """
 
     def __init__(
@@ -274,6 +301,7 @@ class MujocoModel:
         joint_limits: bool = False,
         joint_damping: bool = False,
         joint_friction: bool = False,
+        impratio: float | None = None,
         ft_mount: str | None = None,
         ft_frame: str | None = None,
     ) -> None:
@@ -358,6 +386,9 @@ class MujocoModel:
             raise ConfigError(f"integrator: expected one of {sorted(integrators)}, got {integrator!r}")
         spec.option.integrator = integrators[integrator]
         spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        if impratio is None:
+            impratio = FRICTION_IMPRATIO if any(p.mu is not None for p in self.planes) else 1.0
+        spec.option.impratio = positive(impratio, "impratio")
         spec.option.gravity = robot.gravity
         self.spec = spec
         model = spec.compile()
@@ -536,6 +567,15 @@ class MujocoModel:
         if c_t > 0:
             self.model.pair_solreffriction[pid] = [solref[0], -c_t * (1.0 - self.impedance) * A / self.model.opt.impratio]
 
+    def set_stick_damping(self, plane: str, stick_damping: float) -> None:
+        """The tangential slope c_t [N s/m] inside the friction cone of the tool–``plane``
+        contact (:meth:`set_plane_law`'s solreffriction), the normal law unchanged; c_t = 0
+        gives no friction."""
+        pid = self._pair(plane)
+        c_t = positive(stick_damping, "stick_damping", allow_zero=True)
+        A = self.contact_diag_approx(plane)
+        self.model.pair_solreffriction[pid, 1] = -c_t * (1.0 - self.impedance) * A / self.model.opt.impratio
+
     def plane_law(self, plane: str) -> tuple[float, float]:
         """(k [N/m], c [N s/m]) that the contact's current solref/solimp express."""
         pid = self._pair(plane)
@@ -641,6 +681,7 @@ def _pin_joint_type() -> Any:
 __all__ = [
     "DEFAULT_IMPEDANCE",
     "DEFAULT_TOOL_RADIUS",
+    "FRICTION_IMPRATIO",
     "MujocoModel",
     "MujocoPlane",
     "kelvin_voigt_from_solref",

@@ -5,11 +5,13 @@ A :class:`MujocoPlant` replaces a :class:`~forcecontrol.sim.Plant` that a scenar
 (``sim.plant = "mujoco"``; :meth:`MujocoPlant.from_plant`). It holds two descriptions of the
 same robot:
 
-- the project's :class:`~forcecontrol.robots.PinocchioRobot`, for the kinematics the sensors,
-  the log and the controller's observation need (frame poses, Jacobians, M and h reported in
-  :class:`~forcecontrol.sim.plant.Terms`);
-- a :class:`~forcecontrol.sim.mujoco_model.MujocoModel` compiled from the robot's URDF, which
-  is the truth: the joint state evolves by MuJoCo's equations
+- the project's robot (a :class:`~forcecontrol.robots.PinocchioRobot`, a
+  :class:`~forcecontrol.robots.PlanarArm` or a :class:`~forcecontrol.robots.LinearAxis`), for
+  the kinematics the sensors, the log and the controller's observation need (frame poses,
+  Jacobians, M and h reported in :class:`~forcecontrol.sim.plant.Terms`);
+- a :class:`~forcecontrol.sim.mujoco_model.MujocoModel` compiled from the robot's URDF (a
+  closed-form robot's URDF twin, :mod:`~forcecontrol.sim.mujoco_robots`), which is the truth:
+  the joint state evolves by MuJoCo's equations
 
       M(q) q̈ + c(q, q̇) = τ + Jᵀ f_c,    f_c = MuJoCo's soft contact,
 
@@ -18,7 +20,9 @@ same robot:
 The contact law (docs/mujoco.md, :mod:`~forcecontrol.sim.mujoco_model`): each compliant
 plane's normal law f_n = k δ + c δ̇ is mapped exactly onto solref/solimp, so that MuJoCo
 gives ``f_n = k δ + c δ̇ + m_R δ̈`` with m_R = d/((1 − d) A) the added mass of its soft
-constraint (0.044 kg on the Panda at the default d = 0.01). Contact friction is refused:
+constraint (0.4 g on the Panda at the default d = 1e-4). A moving plane rides a mocap body
+placed at s(t) + (c/k) ṡ(t), so that the plane's velocity enters δ̇
+(:meth:`~forcecontrol.sim.mujoco_model.MujocoModel.surface_shift`). Contact friction is refused:
 MuJoCo's soft elliptic cone, with the Coulomb μ and a viscous stick, raises the normal force
 with the sliding speed (f_n = (k δ + μ c_t |v_t|)/(1 + μ²) in inverse dynamics,
 :mod:`~forcecontrol.sim.mujoco_model`), and in the sliding task examples/polish_slide.yaml
@@ -37,8 +41,9 @@ the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_p
 
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
-robots not loaded from a URDF (the planar arms), contacts at more than one frame, contact
-laws other than LinearSpring and KelvinVoigt, moving surfaces, contact friction.
+robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contacts at more than one
+frame, contact laws other than LinearSpring and KelvinVoigt, a moving plane under RK4,
+contact friction.
 """
 
 from __future__ import annotations
@@ -75,7 +80,8 @@ class MujocoPlant:
 
     Parameters
     ----------
-    plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF),
+    plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF, or a
+        PlanarArm or LinearAxis, loaded through its URDF twin),
         its compliant plane contacts (all at one frame), no rigid constraint, no joint
         friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
@@ -117,10 +123,8 @@ class MujocoPlant:
         if len(frames) > 1:
             raise _refuse(f"contacts at several frames ({', '.join(frames)}): one tool frame touches the surfaces")
         planes = []
-        for c in (c for c in plant.contacts if isinstance(c, PlaneContact)):  # all of them (above)
-            if c.friction is not None:
-                raise _refuse(f"the friction of contact {c.name!r} ({c.friction!r}): MuJoCo's soft friction cone "
-                              "raises the normal force with the sliding speed (docs/mujoco.md)")
+        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # all of them (above)
+        for c in plane_contacts:
             try:
                 planes.append(MujocoPlane.from_contact(c))
             except ConfigError as exc:
@@ -136,6 +140,8 @@ class MujocoPlant:
                                  ft_mount=ft_mount, ft_frame=ft_frame)
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
+        # the contacts with a regularised Coulomb friction: their stick slope follows f_n
+        self._friction = [(c, p) for c, p in zip(plane_contacts, planes) if p.mu is not None and p.v_reg is not None]
 
     @classmethod
     def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> "MujocoPlant":
@@ -188,6 +194,7 @@ class MujocoPlant:
         solves its own dynamics); no constraint rows."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
         self.model.set_time(t)
+        self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
         wrenches = np.zeros((len(self.contacts), 6))
         bias = st.tau_bias.copy()
@@ -227,6 +234,8 @@ class MujocoPlant:
         d.qfrc_applied[:] = tau
         self._tau = np.array(tau, dtype=float)
         self.model.set_time(t)
+        if self._friction:
+            self._set_stick(self.robot.state(q, qd, self.frames, dynamics=False), t)
         mj.mj_step(m, d)
         q_new, qd_new = np.array(d.qpos), np.array(d.qvel)
         if self._plant.joint_stops:
@@ -240,8 +249,9 @@ class MujocoPlant:
     def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
         """(ω [rad/s], c/m [1/s]) of the stiffest contact as :meth:`Plant.contact_frequency_bound`
         (factor 2 of margin), on the apparent mass along the stiffest direction plus MuJoCo's
-        added mass m_R: ω = √(2 k / (m + m_R)), rate 2 c / (m + m_R) (no contact friction:
-        refused)."""
+        added mass m_R: ω = √(2 k / (m + m_R)), rate 2 c / (m + m_R) with c the contact's
+        damping bound, the friction's steepest slope μ f_max / v_reg included (MuJoCo's stick
+        is a viscous row explicit in the velocity, where our plant takes friction implicitly)."""
         if not self.contacts:
             return 0.0, 0.0
         st = self.robot.state(q, np.zeros(self.robot.nq), self.frames)
@@ -252,7 +262,7 @@ class MujocoPlant:
             m_app = 1.0 / float(np.max(np.linalg.eigvalsh(Jv @ Minv @ Jv.T)))
             mass = m_app + self.model.added_mass(c.name)
             omega = max(omega, float(np.sqrt(2.0 * c.stiffness_bound() / mass)))
-            rate = max(rate, 2.0 * c.normal_damping_bound() / mass)
+            rate = max(rate, 2.0 * c.damping_bound() / mass)
         return omega, rate
 
     def joint_rate_bound(self, q: np.ndarray) -> float:
@@ -298,6 +308,17 @@ class MujocoPlant:
         }
 
     # -- helpers --------------------------------------------------------------------------
+    def _set_stick(self, st: Any, t: float) -> None:
+        """Each friction contact's stick slope c_t = μ f_n / v_reg [N s/m], f_n = max(0,
+        f(δ, δ̇)) the normal law at the state ``st`` (the project's regularised Coulomb force
+        μ f_n |v_t|/v_reg below v_reg, which MuJoCo's cone then caps at μ f_n)."""
+        for c, p in self._friction:
+            fs = st.frames[c.frame]
+            delta, delta_dot = c.penetration(fs.p, fs.v[:3], t)
+            f_n = max(0.0, float(c.law(delta, delta_dot))) if delta > 0.0 else 0.0
+            mu, v_reg = p.mu or 0.0, p.v_reg or 1.0  # both set for the contacts of _friction
+            self.model.set_stick_damping(p.name, mu * f_n / v_reg)
+
     def _forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> None:
         d = self.model.data
         d.qpos[:] = q
