@@ -56,9 +56,11 @@ into the environment than the project's plane (r_sphere = r_origin exactly).
 
 Friction: with a Coulomb μ the contact has condim 3 and the model uses an ELLIPTIC cone, in
 which, inside the cone, the normal row still obeys (2) with its own A (a pyramidal cone mixes
-the normal force into its edges and would not). Beyond the cone the rows couple: MuJoCo
-projects (k δ, c_t v_t) onto the cone, f_n = (k δ + μ c_t |v_t|)/(1 + μ²) in inverse dynamics
-(test), a normal force that grows with the sliding speed. Torsional and rolling friction are off.
+the normal force into its edges and would not), and the friction is a viscous stick c_t v_t.
+Beyond the cone the rows couple: MuJoCo projects (k δ, c_t v_t) onto the cone,
+f_n = (k δ + (μ/ι) c_t |v_t|)/(1 + μ²/ι) in inverse dynamics with ι = impratio (test), a normal
+force that grows with the sliding speed, less the larger ι (:data:`FRICTION_IMPRATIO`).
+Torsional and rolling friction are off.
 """
 
 from __future__ import annotations

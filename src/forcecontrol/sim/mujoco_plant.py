@@ -22,12 +22,12 @@ plane's normal law f_n = k δ + c δ̇ is mapped exactly onto solref/solimp, so 
 gives ``f_n = k δ + c δ̇ + m_R δ̈`` with m_R = d/((1 − d) A) the added mass of its soft
 constraint (0.4 g on the Panda at the default d = 1e-4). A moving plane rides a mocap body
 placed at s(t) + (c/k) ṡ(t), so that the plane's velocity enters δ̇
-(:meth:`~forcecontrol.sim.mujoco_model.MujocoModel.surface_shift`). Contact friction is refused:
-MuJoCo's soft elliptic cone, with the Coulomb μ and a viscous stick, raises the normal force
-with the sliding speed (f_n = (k δ + μ c_t |v_t|)/(1 + μ²) in inverse dynamics,
-:mod:`~forcecontrol.sim.mujoco_model`), and in the sliding task examples/polish_slide.yaml
-the tool's normal force climbed to 15 N and the tool bounced off the table (0 N) where the
-project's plant holds 10.0 N (docs/mujoco.md). Joint position limits
+(:meth:`~forcecontrol.sim.mujoco_model.MujocoModel.surface_shift`). A Coulomb
+friction (μ, regularised below v_reg) is MuJoCo's soft elliptic cone with impratio ι = 100
+and a stick slope c_t = μ f_n / v_reg set before each step from the normal law at the step's
+state: inside the band F_t = μ f_n |v_t|/v_reg, the project's chord, and beyond it |F_t| = μ f_n
+with f_n = (k δ + (μ/ι) c_t |v_t|)/(1 + μ²/ι), an excess over k δ of (μ²/ι)(|v_t|/v_reg − 1)
+k δ/(1 + μ²/ι) while sliding (0.13 % at μ = 0.3, 2.5 v_reg; docs/mujoco.md). Joint position limits
 are the project's inelastic stops (:class:`~forcecontrol.sim.Plant`), applied to MuJoCo's
 state after each step; MuJoCo's own soft limits are off.
 
@@ -43,7 +43,7 @@ What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``,
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
 robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contacts at more than one
 frame, contact laws other than LinearSpring and KelvinVoigt, a moving plane under RK4,
-contact friction.
+friction laws other than Coulomb.
 """
 
 from __future__ import annotations
