@@ -225,6 +225,7 @@ def test_the_planar_demo_runs_on_mujoco_through_the_arms_urdf_twin():
     runs = [dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant=p, duration=1.0)).simulate()
             for p in ("forcecontrol", "mujoco")]
     assert runs[1].metadata["plant"]["name"] == "mujoco"
+    assert runs[1].metadata["plant"]["robot_description"] == "the closed form's URDF twin"
     f = [r["h_true_surface"][:, :3] @ np.array(r.metadata["primary"]["normal"]) for r in runs]
     rest = [float(np.mean(x[runs[0].t >= 0.7])) for x in f]
     assert 11.0 < rest[0] < 12.5

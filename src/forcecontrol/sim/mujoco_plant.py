@@ -283,8 +283,9 @@ class MujocoPlant:
         return self._plant.joint_limit_metadata(q_log)
 
     def metadata(self) -> dict:
-        """What this plant is, for a Result: MuJoCo's version, the integrator, and per
-        contact the law asked, the solref/solimp that express it, A and m_R."""
+        """What this plant is, for a Result: MuJoCo's version, the integrator, the robot's
+        description, and per contact the law asked, the solref/solimp that express it, A, m_R,
+        whether it moves and its friction."""
         mm, mj = self.model, self.model._mj
         contacts = {}
         for p in mm.planes:
@@ -293,13 +294,18 @@ class MujocoPlant:
                 "k_N_per_m": p.k, "c_N_s_per_m": p.c,
                 "solref": mm.model.pair_solref[pid].tolist(), "solimp": mm.model.pair_solimp[pid].tolist(),
                 "diag_approx_per_kg": mm.contact_diag_approx(p.name), "added_mass_kg": mm.added_mass(p.name),
+                "moving": p.motion is not None,
             }
+            if p.mu is not None:
+                entry.update(mu=p.mu, v_reg_m_per_s=p.v_reg, impratio=float(mm.model.opt.impratio),
+                             stick_damping="mu f_n / v_reg, set each step" if p.v_reg is not None else p.stick_damping)
             contacts[p.name] = entry
         return {
             "name": "mujoco",
             "mujoco": mj.__version__,
-            "integrator": {"semi-implicit-euler": "MuJoCo Euler (semi-implicit; joint damping implicit)",
+            "integrator": {"semi-implicit-euler": "MuJoCo Euler (semi-implicit; joint damping explicit: mjDSBL_EULERDAMP)",
                            "rk4": "MuJoCo RK4"},
+            "robot_description": "the URDF" if self.urdf_robot is self.robot else "the closed form's URDF twin",
             "tool_frame": self.tool_frame,
             "tool_radius_m": mm.tool_radius,
             "impedance_d": mm.impedance,
