@@ -16,13 +16,16 @@ from forcecontrol.environments.normal_laws import HuntCrossley, KelvinVoigt  # n
 from forcecontrol.environments.plane import PlaneContact  # noqa: E402
 from forcecontrol.errors import ConfigError, ModelError  # noqa: E402
 from forcecontrol.robots.builtin import chiaverini_2link, panda, puma560  # noqa: E402
+from forcecontrol.robots.linear_axis import LinearAxis  # noqa: E402
 from forcecontrol.robots.pinocchio_robot import PinocchioRobot  # noqa: E402
+from forcecontrol.robots.planar import PlanarArm  # noqa: E402
 from forcecontrol.sim.mujoco_model import (  # noqa: E402
     MujocoModel,
     MujocoPlane,
     kelvin_voigt_from_solref,
     solref_solimp,
 )
+from forcecontrol.sim.mujoco_robots import pinocchio_twin  # noqa: E402
 
 DOWN = np.array([0.0, 0.0, -1.0])
 #: a second Panda pose, elbow and wrist away from the home pose [rad]
@@ -53,6 +56,34 @@ def test_mass_matrix_and_bias_match_pinocchio(make, jd):
         s = r.state(q, qd)
         np.testing.assert_allclose(mm.mass_matrix(), s.M, rtol=0, atol=1e-12)
         np.testing.assert_allclose(mm.bias(), s.tau_bias, rtol=0, atol=1e-11 * max(1.0, np.abs(s.tau_bias).max()))
+
+
+@pytest.mark.parametrize("arm", [
+    PlanarArm([0.5, 0.4], [3.0, 2.0], name="point masses"),
+    PlanarArm([0.5, 0.4, 0.3], [3.0, 2.0, 1.0], com=[0.2, 0.15, 0.1], inertias=[0.06, 0.03, 0.008],
+              joint_damping=[0.5, 0.2, 0.1], gravity=(0.0, -9.81, 0.0), name="rods, vertical"),
+    LinearAxis(0.15, 1.2),
+    LinearAxis(2.0, 0.5, axis=(0.0, 0.6, 0.8), origin=(0.1, 0.2, 0.3), gravity=(0.0, 0.0, -9.81)),
+], ids=["planar-2", "planar-3-gravity", "axis", "axis-tilted-gravity"])
+def test_closed_form_robots_twin_gives_their_mass_matrix_and_bias(arm):
+    """A PlanarArm's or a LinearAxis's URDF twin, compiled by MuJoCo: M(q), h(q, q̇) and the
+    tip's position are the closed form's (M = Σ m_i J_ciᵀ J_ci + I_i j_i j_iᵀ; M = m,
+    h = b q̇ − m gᵀ a) to 1e-10 at five random states (measured ≤ 2.3e-16; a point mass's
+    link carries the twin's least inertia, 1e-12 kg m²)."""
+    mm = MujocoModel(pinocchio_twin(arm), "tip", joint_damping=True)
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q, qd = rng.uniform(-0.9, 0.9, arm.nq), rng.uniform(-2.0, 2.0, arm.nq)
+        mm.set_state(q, qd)
+        s = arm.state(q, qd, ["tip"])
+        np.testing.assert_allclose(mm.mass_matrix(), s.M, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(mm.bias(), s.tau_bias, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(mm.tool_pose()[0], s.frames["tip"].p, rtol=0, atol=1e-12)
+
+
+def test_a_robot_without_a_urdf_twin_is_refused():
+    with pytest.raises(ConfigError, match=r"^robot: expected a PinocchioRobot, a PlanarArm or a LinearAxis, got str"):
+        pinocchio_twin("a robot")
 
 
 def test_planar_arm_from_its_urdf_text():
@@ -164,6 +195,29 @@ def test_damping_maps_to_a_velocity_proportional_force(robot, k, c):
         assert f_n == pytest.approx(k * depth + c * rate, rel=1e-9)
 
 
+def test_a_moving_plane_keeps_the_law_with_its_velocity_in_the_damping(robot):
+    """A plane moving along its normal at ṡ = −0.02 m/s (toward the robot; a Ramp s(t)), the
+    tool translating at nᵀṗ, MuJoCo's inverse dynamics at q̈ = 0: f = k (nᵀ(p − point) − s(t))
+    + c (nᵀṗ − ṡ), the PlaneContact law, to 1e-9, at three times and tool speeds. Without the
+    mocap body's shift (c/k) ṡ (eq. 5) the force would miss c ṡ = −0.6 N."""
+    from forcecontrol.profiles import Ramp
+
+    q, k, c, rate = PANDA_Q_OTHER, 1e4, 30.0, -0.02
+    fs = robot.state(q, np.zeros(robot.nq), ["ee"]).frames["ee"]
+    plane = MujocoPlane("table", DOWN, fs.p - 1e-3 * DOWN, k, c, motion=Ramp(rate=rate))
+    mm = MujocoModel(robot, "ee", [plane])
+    assert mm.contact_diag_approx("table") == pytest.approx(mm.model.body_invweight0[mm.body_id, 0])  # mocap: 0
+    for t, v in ((0.05, 0.0), (0.1, 0.01), (0.2, -0.005)):
+        qd = np.linalg.pinv(fs.J) @ np.r_[v * DOWN, np.zeros(3)]
+        mm.set_time(t)
+        mm.set_state(q, qd)
+        mm.data.qacc[:] = 0.0
+        mujoco.mj_inverse(mm.model, mm.data)
+        delta = 1e-3 - rate * t
+        assert mm.penetration("table") == pytest.approx(delta, abs=1e-15)
+        assert float(DOWN @ mm.contact_wrench()[:3]) == pytest.approx(k * delta + c * (v - rate), rel=1e-9)
+
+
 @pytest.mark.parametrize("d", [0.9, 0.01])
 def test_soft_contact_adds_the_mass_m_R(robot, d):
     """In contact at rest, gravity compensated and no push, MuJoCo's forward dynamics give
@@ -238,18 +292,122 @@ def test_bad_inputs_name_their_field(robot):
         MujocoModel(robot.scaled_inertia(2.0), "ee")
 
 
-@pytest.mark.parametrize("v", [0.01, 0.1])
-def test_sliding_on_the_soft_elliptic_cone_raises_the_normal_force(robot, v):
+@pytest.mark.parametrize("impratio, v", [(1.0, 0.01), (1.0, 0.1), (100.0, 0.1)])
+def test_sliding_on_the_soft_elliptic_cone_raises_the_normal_force(robot, impratio, v):
     """Beyond the cone (c_t v > μ k δ), MuJoCo's inverse dynamics project (k δ, c_t v) onto the
-    cone: f_n = (k δ + μ c_t v)/(1 + μ²), f_t = μ f_n, to 1e-9 — a normal force that grows with
-    the sliding speed (12 N and 48 N for k δ = 10 N here), which Coulomb's law does not have."""
+    cone: f_n = (k δ + (μ/ι) c_t v)/(1 + μ²/ι), f_t = μ f_n, to 1e-9 (ι = impratio) — a normal
+    force that grows with the sliding speed (12 N and 48 N for k δ = 10 N at ι = 1), which
+    Coulomb's law does not have, and whose excess falls as 1/ι (10.40 N at ι = 100)."""
     q, k, depth, mu, c_t = robot.q_home, 1e4, 1e-3, 0.5, 1e3
-    mm = _model(robot, q, k, depth=depth, mu=mu, c_t=c_t)
+    mm = _model(robot, q, k, depth=depth, mu=mu, c_t=c_t, impratio=impratio)
     J = robot.state(q, np.zeros(robot.nq), ["ee"]).frames["ee"].J
     mm.set_state(q, np.linalg.pinv(J) @ np.r_[v, 0.0, 0.0, 0.0, 0.0, 0.0])
     mm.data.qacc[:] = 0.0
     mujoco.mj_inverse(mm.model, mm.data)
     h = mm.contact_wrench()
     f_n = float(DOWN @ h[:3])
-    assert f_n == pytest.approx((k * depth + mu * c_t * v) / (1 + mu**2), rel=1e-9)
+    assert f_n == pytest.approx((k * depth + mu / impratio * c_t * v) / (1 + mu**2 / impratio), rel=1e-9)
     assert h[0] == pytest.approx(mu * f_n, rel=1e-9)
+
+
+@pytest.mark.parametrize("v", [0.005, 0.015, 0.05])
+def test_the_stick_slope_mu_f_n_over_v_reg_is_the_projects_regularised_coulomb(robot, v):
+    """With c_t = μ k δ / v_reg (what MujocoPlant sets each step) and the default impratio of
+    a model with friction (100): inside the band (v < v_reg = 0.02 m/s) f_t = μ f_n v/v_reg and
+    f_n = k δ, the project's Coulomb law, to 1e-9; beyond it f_t = μ f_n with f_n above k δ
+    by (μ²/ι)(v/v_reg − 1) k δ/(1 + μ²/ι) (0.13 % at 2.5 v_reg), the closed form to 1e-9."""
+    from forcecontrol.environments.friction import Coulomb
+
+    q, k, depth, mu, v_reg = robot.q_home, 1e4, 1e-3, 0.3, 0.02
+    mm = _model(robot, q, k, depth=depth, mu=mu, c_t=1.0)
+    iota = mm.model.opt.impratio
+    assert iota == 100.0
+    mm.set_stick_damping("table", mu * k * depth / v_reg)
+    J = robot.state(q, np.zeros(robot.nq), ["ee"]).frames["ee"].J
+    mm.set_state(q, np.linalg.pinv(J) @ np.r_[v, 0.0, 0.0, 0.0, 0.0, 0.0])
+    mm.data.qacc[:] = 0.0
+    mujoco.mj_inverse(mm.model, mm.data)
+    h = mm.contact_wrench()
+    f_n = float(DOWN @ h[:3])
+    if v < v_reg:
+        assert f_n == pytest.approx(k * depth, rel=1e-9)
+        ours = Coulomb(mu=mu, v_reg=v_reg).force(np.array([v, 0.0, 0.0]), k * depth)
+        np.testing.assert_allclose(h[:3] - f_n * DOWN, ours, rtol=0, atol=1e-9)
+    else:
+        assert f_n == pytest.approx(k * depth * (1 + mu**2 / iota * v / v_reg) / (1 + mu**2 / iota), rel=1e-9)
+        assert h[0] == pytest.approx(mu * f_n, rel=1e-9)
+
+
+# -- the wrist force/torque sensor from MuJoCo's site sensors ----------------------------------------
+def _project_sensor_reading(robot, S, h_W, R_WS):
+    """The project's sensor (sim.sensors.ForceSensor with the tool beyond panda_link8 read from
+    the robot model): h in W from the contact wrench h_W about S's origin."""
+    from forcecontrol.sensing.tool import tool_from_model
+    from forcecontrol.sim.sensors import ForceSensor, ForceSensorSpec
+
+    spec = ForceSensorSpec("ft", S, tool=tool_from_model(robot, "panda_link8", S))
+    return ForceSensor(spec, 1e-3, np.random.default_rng(0), robot.gravity).measure(h_W, R_WS)
+
+
+@pytest.mark.parametrize("q", [None, PANDA_Q_OTHER], ids=["home", "other"])
+def test_site_sensor_at_rest_reads_the_tools_weight(robot, q):
+    """In free space at rest (τ = h, so q̈ = 0), MuJoCo's force/torque site sensor at the
+    TCP, on the hand beyond the flange panda_link8, converted to the project's convention
+    (MujocoModel.ft_reading, then back to W), is the project's sensor's reading of the tool's
+    weight (0.73 kg, its centre of mass from the model; eq. 1 of sensing.tool) to 1e-9 N and
+    N m, at two orientations of the hand (measured 2e-15)."""
+    from forcecontrol.sim.sensors import wrench_from_reading
+
+    q = robot.q_home if q is None else q
+    mm = MujocoModel(robot, "panda_hand_tcp", ft_mount="panda_link8")
+    mm.data.qfrc_applied[:] = robot.state(q, np.zeros(robot.nq)).tau_bias
+    mm.set_state(q, np.zeros(robot.nq))
+    assert np.abs(mm.data.qacc).max() < 1e-9
+    p_S, R_WS = mm.ft_pose()
+    fs = robot.state(q, np.zeros(robot.nq), ["panda_hand_tcp"]).frames["panda_hand_tcp"]
+    np.testing.assert_allclose(p_S, fs.p, atol=1e-12)
+    np.testing.assert_allclose(R_WS, fs.R, atol=1e-12)
+    ours = _project_sensor_reading(robot, "panda_hand_tcp", np.zeros(6), R_WS)
+    assert np.linalg.norm(ours[:3]) == pytest.approx(0.73 * 9.81, rel=1e-12)
+    np.testing.assert_allclose(wrench_from_reading(mm.ft_reading(), R_WS), ours, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("S", ["panda_link8", "panda_hand_tcp"])
+def test_site_sensor_in_a_static_press_reads_the_contact_and_the_tool(robot, S):
+    """The Panda held 2 s against a plane (10 N, k = 1e4 N/m; contact at the frame ``ee`` on
+    the hand, the tool unfused): MuJoCo's site sensor at S (the flange or the TCP) is the
+    project's sensor's reading of the contact wrench carried to S plus the tool's weight
+    to 2e-4 N and N m (measured 4.4e-5: the tool's inertial load, 0.73 kg times the press's
+    residual settling, which the project's sensor neglects); the contact still gives k."""
+    from forcecontrol.sim.sensors import wrench_from_reading
+
+    q0, k = PANDA_Q_OTHER, 1e4
+    p = robot.state(q0, np.zeros(robot.nq), ["ee"]).frames["ee"].p
+    mm = MujocoModel(robot, "ee", [MujocoPlane("table", DOWN, p, k, 400.0)], ft_mount="panda_link8", ft_frame=S)
+    m, d = mm.model, mm.data
+    d.qpos[:] = q0
+    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    for _ in range(2000):
+        mujoco.mj_forward(m, d)
+        mujoco.mj_jacSite(m, d, jacp, jacr, mm.site_id)
+        d.qfrc_applied[:] = d.qfrc_bias + jacp.T @ (10.0 * DOWN) + 100.0 * (q0 - d.qpos) - 10.0 * d.qvel
+        mujoco.mj_step(m, d)
+    mujoco.mj_forward(m, d)
+    h = mm.contact_wrench("table")
+    assert float(DOWN @ h[:3]) / mm.penetration("table") == pytest.approx(k, rel=1e-3)
+    p_S, R_WS = mm.ft_pose()
+    h_S = np.r_[h[:3], h[3:] + np.cross(mm.tool_pose()[0] - p_S, h[:3])]  # the moment about S's origin
+    ours = _project_sensor_reading(robot, S, h_S, R_WS)
+    assert np.linalg.norm(ours[:3] - h[:3]) == pytest.approx(0.73 * 9.81, rel=1e-12)  # the contact and the weight
+    np.testing.assert_allclose(wrench_from_reading(mm.ft_reading(), R_WS), ours, rtol=0, atol=2e-4)
+
+
+def test_site_sensor_needs_a_tool_beyond_the_mount(robot):
+    with pytest.raises(ConfigError, match=r"^ft_mount: expected a link of robot"):
+        MujocoModel(robot, "ee", ft_mount="flange")
+    with pytest.raises(ConfigError, match=r"^tool_frame: expected a frame on the tool beyond ft_mount"):
+        MujocoModel(robot, "panda_link6", ft_mount="panda_link8", ft_frame="panda_hand_tcp")
+    with pytest.raises(ConfigError, match=r"^ft_frame: expected a frame on the tool beyond 'panda_link8'"):
+        MujocoModel(robot, "ee", ft_mount="panda_link8", ft_frame="panda_link6")
+    with pytest.raises(ConfigError, match=r"^ft_mount: this model has no force/torque sensor"):
+        MujocoModel(robot, "ee").ft_reading()

@@ -42,15 +42,25 @@ softness: along the normal the tool moves as if its apparent mass 1/(J M⁻¹ J�
 (1/(J M⁻¹ Jᵀ) + m_R) δ̈ = F − k δ − c δ̇ (test), so transients are slower than the Kelvin–Voigt
 contact's unless d ≪ 1 (DEFAULT_IMPEDANCE; docs/mujoco.md).
 
+A moving plane (``MujocoPlane.motion`` s(t)) is a plane geom on a mocap body, which has no
+degree of freedom: its velocity does not enter ṙ, so the body is put at s(t) + (c/k) ṡ(t)
+(:meth:`MujocoModel.surface_shift`, eq. 5), which restores f = k δ + c δ̇ with δ̇ = nᵀṗ − ṡ.
+
+A wrist force/torque sensor (``ft_mount``): MuJoCo ``force``/``torque`` sensors on a site at the
+sensor frame on the tool beyond the mount, fixed links left unfused so that the cut exists;
+:meth:`MujocoModel.ft_reading` returns them in the project's sign convention.
+
 The penetration δ is that of the tool frame's ORIGIN, as in :class:`~forcecontrol.environments.PlaneContact`:
 the sphere of radius ρ centred at the tool frame touches a MuJoCo plane that lies ρ deeper
 into the environment than the project's plane (r_sphere = r_origin exactly).
 
 Friction: with a Coulomb μ the contact has condim 3 and the model uses an ELLIPTIC cone, in
 which, inside the cone, the normal row still obeys (2) with its own A (a pyramidal cone mixes
-the normal force into its edges and would not). Beyond the cone the rows couple: MuJoCo
-projects (k δ, c_t v_t) onto the cone, f_n = (k δ + μ c_t |v_t|)/(1 + μ²) in inverse dynamics
-(test), a normal force that grows with the sliding speed. Torsional and rolling friction are off.
+the normal force into its edges and would not), and the friction is a viscous stick c_t v_t.
+Beyond the cone the rows couple: MuJoCo projects (k δ, c_t v_t) onto the cone,
+f_n = (k δ + (μ/ι) c_t |v_t|)/(1 + μ²/ι) in inverse dynamics with ι = impratio (test), a normal
+force that grows with the sliding speed, less the larger ι (:data:`FRICTION_IMPRATIO`).
+Torsional and rolling friction are off.
 """
 
 from __future__ import annotations
@@ -68,9 +78,17 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..robots.pinocchio_robot import PinocchioRobot
 
 #: the impedance d = d_min = d_max of every contact built here [1]. Small, so that MuJoCo's
-#: added mass m_R = d/((1 − d) A) is about 1 % of the tool's apparent mass 1/(J M⁻¹ Jᵀ) ≈ 1/A:
-#: d = 0.9 (the issue's tuning) adds 39 kg to the Panda's 4 kg along the normal (docs/mujoco.md)
-DEFAULT_IMPEDANCE = 0.01
+#: added mass m_R = d/((1 − d) A) is about 1e-4 of the tool's apparent mass 1/(J M⁻¹ Jᵀ) ≈ 1/A
+#: (0.4 g on the Panda): d = 0.9 (the issue's tuning) adds 39 kg to the Panda's 4 kg along the
+#: normal; d = 0.01 adds 1 %, which moved ohkami-bode's resonance enough to fail its
+#: 600 rad/s point by 13 % (docs/mujoco.md)
+DEFAULT_IMPEDANCE = 1e-4
+#: MuJoCo's impratio (friction rows' R_t = R/impratio) of a model with friction. Sliding, the
+#: soft elliptic cone projects the unconstrained (k δ, c_t v_t) onto the cone, which gives
+#: f_n = (k δ + (μ/ι) c_t |v_t|)/(1 + μ²/ι) (tested): the normal force's excess over k δ falls as
+#: 1/ι. The friction rows' own added mass, ι d/((1 − d) A), grows as ι (0.044 kg on the Panda at
+#: ι = 100, d = 1e-4): 100 keeps both near 1 % (docs/mujoco.md)
+FRICTION_IMPRATIO = 100.0
 #: radius of the tool's contact sphere [m]; its value does not change δ (the plane is offset)
 DEFAULT_TOOL_RADIUS = 0.002
 
@@ -142,6 +160,13 @@ class MujocoPlane:
     stick_damping: c_t [N s/m], the tangential force per sliding speed inside the friction
         cone, F_t = c_t v_t while |F_t| < μ f_n (MuJoCo's stick is this viscous
         regularisation); default c. Needed with friction: c_t = 0 gives no friction at all.
+    v_reg: the friction law's regularisation speed [m/s] (``Coulomb.v_reg``), below which the
+        project's Coulomb force is the chord μ f_n |v_t|/v_reg: the plant then sets c_t =
+        μ f_n/v_reg each step from the current normal force (:class:`MujocoPlant`). None: c_t
+        fixed.
+    motion: the plane's displacement s(t) along ``normal`` [m] (a :class:`~forcecontrol.profiles.Profile`,
+        as :class:`PlaneContact`'s): the plane passes through ``point + s(t) normal``. None
+        (default) for a plane at rest; a moving plane is a mocap body (:class:`MujocoModel`).
     """
 
     name: str
@@ -151,6 +176,8 @@ class MujocoPlane:
     c: float = 0.0
     mu: float | None = None
     stick_damping: float | None = None
+    motion: Any = None
+    v_reg: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "normal", unit_vector(self.normal, f"{self.name}.normal"))
@@ -161,6 +188,16 @@ class MujocoPlane:
             object.__setattr__(self, "mu", positive(self.mu, f"{self.name}.mu"))
         c_t = self.c if self.stick_damping is None else positive(self.stick_damping, f"{self.name}.stick_damping")
         object.__setattr__(self, "stick_damping", c_t)
+        if self.motion is not None:
+            from ..profiles import Hold, Profile
+
+            if not isinstance(self.motion, Profile):
+                raise ConfigError(f"{self.name}.motion: expected a Profile s(t) [m] or None, got "
+                                  f"{type(self.motion).__name__}")
+            if isinstance(self.motion, Hold) and self.motion.value == 0.0:
+                object.__setattr__(self, "motion", None)  # at rest
+        if self.v_reg is not None:
+            object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
         if self.mu is not None and not c_t > 0:
             raise ConfigError(
                 f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with friction "
@@ -169,10 +206,10 @@ class MujocoPlane:
 
     @classmethod
     def from_contact(cls, contact: "PlaneContact", stick_damping: float | None = None) -> "MujocoPlane":
-        """From a :class:`PlaneContact` with a LinearSpring or KelvinVoigt law, at rest
-        (``Hold(0)`` motion), frictionless or with a pure Coulomb friction law (``Coulomb``,
-        or ``CoulombViscous`` with b = 0): its μ; ``stick_damping`` c_t [N s/m] as in the
-        class (default c). Any other law raises ConfigError naming it."""
+        """From a :class:`PlaneContact` with a LinearSpring or KelvinVoigt law, at rest or
+        moving (its ``motion`` s(t)), frictionless or with a pure Coulomb friction law
+        (``Coulomb``, or ``CoulombViscous`` with b = 0): its μ; ``stick_damping`` c_t [N s/m]
+        as in the class (default c). Any other law raises ConfigError naming it."""
         from ..environments.friction import Coulomb, CoulombViscous
         from ..environments.normal_laws import KelvinVoigt, LinearSpring
         from ..profiles import Hold
@@ -184,8 +221,7 @@ class MujocoPlane:
             k, c = law.k, 0.0
         else:
             raise ConfigError(f"{contact.name}.law: MuJoCo expresses LinearSpring or KelvinVoigt, got {type(law).__name__}")
-        if not (isinstance(contact.motion, Hold) and contact.motion.value == 0.0):
-            raise ConfigError(f"{contact.name}.motion: a moving plane (a mocap body) is not built yet, got {contact.motion!r}")
+        motion = None if isinstance(contact.motion, Hold) and contact.motion.value == 0.0 else contact.motion
         mu = None
         fr = contact.friction
         if fr is not None:
@@ -195,7 +231,9 @@ class MujocoPlane:
                     f"with b = 0), got {fr!r}"
                 )
             mu = fr.mu if fr.mu > 0.0 else None  # μ = 0 is frictionless
-        return cls(contact.name, contact.normal, contact.point, k, c, mu, stick_damping if mu is not None else None)
+        v_reg = float(fr.v_reg) if mu is not None and fr is not None else None
+        return cls(contact.name, contact.normal, contact.point, k, c, mu, stick_damping if mu is not None else None,
+                   motion, v_reg)
 
 
 def _quat_z_to(axis: np.ndarray) -> np.ndarray:
@@ -239,12 +277,17 @@ class MujocoModel:
     integrator: "euler", "implicitfast", "implicit" or "rk4".
     joint_limits, joint_damping, joint_friction: keep the URDF's limits, the robot's viscous
         joint damping [N m s/rad] and its Coulomb joint friction [N m] (MuJoCo frictionloss).
+    ft_mount: a wrist force/torque sensor between this link and the one link fixed beyond it
+        (the tool's root): MuJoCo's fixed links are then not fused, and the tool frame must
+        lie on the tool (the sensor feels only its contacts). None: no sensor.
+    ft_frame: the sensor frame S, on the tool (default ``tool_frame``).
 
     Attributes
     ----------
     model, data: the MjModel and an MjData. spec: the MjSpec it was compiled from.
     site_id, geom_id, body_id: the tool site, sphere and the body carrying them.
     pair_ids: plane name → MuJoCo contact-pair id. plane_geom_ids: plane name → its geom id.
+    mocap_ids: moving plane name → its mocap index. time: the time [s] the moving planes are at.
     """
 
     def __init__(
@@ -260,6 +303,9 @@ class MujocoModel:
         joint_limits: bool = False,
         joint_damping: bool = False,
         joint_friction: bool = False,
+        impratio: float | None = None,
+        ft_mount: str | None = None,
+        ft_frame: str | None = None,
     ) -> None:
         mujoco = _import_mujoco()
         self._mj = mujoco
@@ -285,18 +331,32 @@ class MujocoModel:
                 j.limited = mujoco.mjtLimited.mjLIMITED_FALSE
             j.damping = _zero(j.damping)
             j.frictionloss = 0.0
-        # the tool frame on the body of its parent joint's child link
-        fid = robot.frame_id(tool_frame)
-        frame = pmodel.frames[fid]
-        child = [f for f in pmodel.frames if f.parentJoint == frame.parentJoint and f.type == _pin_body_type()
-                 and pmodel.frames[f.parentFrame].type == _pin_joint_type()]
-        if not child:
-            raise ConfigError(f"tool_frame: no link found for the parent joint of {tool_frame!r}")
-        body = spec.body(child[0].name)
-        R = np.array(frame.placement.rotation)
-        quat = np.empty(4)
-        mujoco.mju_mat2Quat(quat, R.reshape(-1))
-        pos = np.array(frame.placement.translation)
+        self.ft_mount = ft_mount
+        self.ft_frame: str | None = None if ft_mount is None else (tool_frame if ft_frame is None else ft_frame)
+        if ft_mount is None:
+            # the tool frame on the body of its parent joint's child link
+            fid = robot.frame_id(tool_frame)
+            frame = pmodel.frames[fid]
+            child = [f for f in pmodel.frames if f.parentJoint == frame.parentJoint and f.type == _pin_body_type()
+                     and pmodel.frames[f.parentFrame].type == _pin_joint_type()]
+            if not child:
+                raise ConfigError(f"tool_frame: no link found for the parent joint of {tool_frame!r}")
+            body = spec.body(child[0].name)
+            R = np.array(frame.placement.rotation)
+            quat = np.empty(4)
+            mujoco.mju_mat2Quat(quat, R.reshape(-1))
+            pos = np.array(frame.placement.translation)
+        else:
+            # the sensor's cut is a body of its own: the tool beyond the mount stays unfused
+            spec.compiler.fusestatic = False
+            tool_root = self._add_ft_sensor(spec, ft_mount, tool_frame if ft_frame is None else ft_frame)
+            body, pos, quat = self._frame_on_its_link(spec, tool_frame)
+            b = body
+            while b is not None and b.name != tool_root and b.name != "world":
+                b = b.parent
+            if b is None or b.name != tool_root:
+                raise ConfigError(f"tool_frame: expected a frame on the tool beyond ft_mount {ft_mount!r} (the "
+                                  f"sensor feels only the contacts there), got {tool_frame!r}")
         body.add_site(name=tool_frame, pos=pos, quat=quat)
         body.add_geom(name=f"{tool_frame}_sphere", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[self.tool_radius, 0, 0],
                       pos=pos, quat=quat, contype=0, conaffinity=0, mass=0.0)
@@ -309,9 +369,14 @@ class MujocoModel:
                 raise ConfigError(f"planes: expected MujocoPlane items, got {type(p).__name__}")
             # MuJoCo's plane normal (+z of the geom) points out of the environment: −n; the
             # plane lies ρ deeper so the sphere's penetration equals its centre's (module doc)
-            spec.worldbody.add_geom(name=p.name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
-                                    pos=p.point + self.tool_radius * p.normal, quat=_quat_z_to(-p.normal),
-                                    contype=0, conaffinity=0)
+            pose = dict(pos=p.point + self.tool_radius * p.normal, quat=_quat_z_to(-p.normal))
+            if p.motion is None:
+                spec.worldbody.add_geom(name=p.name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                                        contype=0, conaffinity=0, **pose)
+            else:  # a mocap body carries it; set_time moves it
+                surface = spec.worldbody.add_body(name=f"{p.name}_surface", mocap=True, **pose)
+                surface.add_geom(name=p.name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                                 contype=0, conaffinity=0)
             condim = 1 if p.mu is None else 3
             spec.add_pair(name=p.name, geomname1=f"{tool_frame}_sphere", geomname2=p.name, condim=condim,
                           friction=[p.mu or 0.0, p.mu or 0.0, 0.0, 0.0, 0.0],
@@ -323,6 +388,9 @@ class MujocoModel:
             raise ConfigError(f"integrator: expected one of {sorted(integrators)}, got {integrator!r}")
         spec.option.integrator = integrators[integrator]
         spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        if impratio is None:
+            impratio = FRICTION_IMPRATIO if any(p.mu is not None for p in self.planes) else 1.0
+        spec.option.impratio = positive(impratio, "impratio")
         spec.option.gravity = robot.gravity
         self.spec = spec
         model = spec.compile()
@@ -341,10 +409,83 @@ class MujocoModel:
         self.body_id = int(model.geom_bodyid[self.geom_id])
         self.pair_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, p.name) for p in self.planes}
         self.plane_geom_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, p.name) for p in self.planes}
+        self.mocap_ids = {p.name: int(model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY,
+                                                                            f"{p.name}_surface")])
+                          for p in self.planes if p.motion is not None}
+        self.time = 0.0
         self.data = mujoco.MjData(model)
         for p in self.planes:
             self.set_plane_law(p.name, p.k, p.c, p.stick_damping)
         self._check_dynamics()
+
+    # -- the wrist force/torque sensor ----------------------------------------------------
+    def _frame_on_its_link(self, spec: Any, frame_name: str) -> tuple[Any, np.ndarray, np.ndarray]:
+        """(the MjSpec body of the URDF link carrying Pinocchio frame ``frame_name``, the
+        frame's position and quaternion in that link's frame). Pinocchio places every frame
+        in its parent joint's frame: the pose in the link is placement_link⁻¹ placement_frame."""
+        pmodel = self.robot.model
+        if frame_name not in [f.name for f in pmodel.frames]:
+            raise ConfigError(f"frame: expected a frame of robot {self.robot.name!r}, got {frame_name!r}")
+        frame = pmodel.frames[self.robot.frame_id(frame_name)]
+        link = frame
+        while link.type != _pin_body_type():
+            link = pmodel.frames[link.parentFrame]
+        rel = link.placement.actInv(frame.placement)
+        quat = np.empty(4)
+        self._mj.mju_mat2Quat(quat, np.array(rel.rotation).reshape(-1))
+        return spec.body(link.name), np.array(rel.translation), quat
+
+    def _add_ft_sensor(self, spec: Any, mount: str, frame: str) -> str:
+        """A site ``ft_sensor`` at the sensor frame S on the tool's root body (the one link
+        fixed beyond ``mount``) and MuJoCo ``force`` and ``torque`` sensors on it; returns the
+        root body's name. S must lie on the tool (the rigid body beyond the mount)."""
+        mj = self._mj
+        mount_body = spec.body(mount)
+        if mount_body is None:
+            raise ConfigError(f"ft_mount: expected a link of robot {self.robot.name!r}, got {mount!r}")
+        children = list(mount_body.bodies)
+        if len(children) != 1 or list(children[0].joints):
+            raise ConfigError(f"ft_mount: expected one link fixed beyond {mount!r} (the tool), got "
+                              f"{[c.name for c in children]}")
+        root = children[0]
+        if frame not in [f.name for f in self.robot.model.frames]:
+            raise ConfigError(f"ft_frame: expected a frame of robot {self.robot.name!r}, got {frame!r}")
+        # S's pose in the root body's frame: both lie on one rigid tool (same parent joint)
+        pin = self.robot.model
+        if pin.frames[self.robot.frame_id(frame)].parentJoint != pin.frames[self.robot.frame_id(root.name)].parentJoint:
+            raise ConfigError(f"ft_frame: expected a frame on the tool beyond {mount!r}, got {frame!r}")
+        root_pl = pin.frames[self.robot.frame_id(root.name)].placement
+        rel = root_pl.actInv(pin.frames[self.robot.frame_id(frame)].placement)
+        quat = np.empty(4)
+        mj.mju_mat2Quat(quat, np.array(rel.rotation).reshape(-1))
+        root.add_site(name="ft_sensor", pos=np.array(rel.translation), quat=quat)
+        spec.add_sensor(name="ft_force", type=mj.mjtSensor.mjSENS_FORCE, objtype=mj.mjtObj.mjOBJ_SITE,
+                        objname="ft_sensor")
+        spec.add_sensor(name="ft_torque", type=mj.mjtSensor.mjSENS_TORQUE, objtype=mj.mjtObj.mjOBJ_SITE,
+                        objname="ft_sensor")
+        return str(root.name)
+
+    def ft_reading(self) -> np.ndarray:
+        """(6,) r_S = [f; μ] the wrist sensor reads, in the project's convention
+        (:mod:`forcecontrol.sim.sensors`): the wrench that the tool beyond ``ft_mount`` (its
+        weight, its inertial load and the contacts on it) exerts on the sensor, in the sensor
+        frame S, the moment about S's origin [N, N m]; from MuJoCo's ``force`` and ``torque``
+        site sensors at the last mj_forward / mj_step, which report the opposite (the
+        interaction wrench on the tool's side of the cut): r_S = −(MuJoCo's reading)."""
+        if self.ft_mount is None:
+            raise ConfigError("ft_mount: this model has no force/torque sensor (build it with ft_mount=)")
+        m, d = self.model, self.data
+        out = np.empty(6)
+        for i, name in enumerate(("ft_force", "ft_torque")):
+            sid = self._mj.mj_name2id(m, self._mj.mjtObj.mjOBJ_SENSOR, name)
+            adr = int(m.sensor_adr[sid])
+            out[3 * i:3 * i + 3] = -np.array(d.sensordata[adr:adr + 3])
+        return out
+
+    def ft_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """(p_WS (3,) [m], R_WS (3, 3)) of the sensor frame S at the current state."""
+        sid = self._mj.mj_name2id(self.model, self._mj.mjtObj.mjOBJ_SITE, "ft_sensor")
+        return np.array(self.data.site_xpos[sid]), np.array(self.data.site_xmat[sid]).reshape(3, 3)
 
     def _check_dynamics(self) -> None:
         """Refuse a model whose M or h (less the joint damping left out) differ from the
@@ -364,6 +505,38 @@ class MujocoModel:
                     f"after loading its URDF, e.g. scaled_inertia, cannot be loaded from the URDF)"
                 )
         self.data = self._mj.MjData(self.model)
+        self.set_time(0.0)
+
+    # -- moving planes -------------------------------------------------------------------
+    def surface_shift(self, plane: str, t: float) -> float:
+        """s_M(t) [m]: where the MuJoCo plane of ``plane`` lies along its normal at t,
+
+            s_M = s(t) + (c/k) ṡ(t),                                               (5)
+
+        for the plane s(t) (``MujocoPlane.motion``; 0 at rest). A mocap body has no degree of
+        freedom, so MuJoCo's contact velocity is the robot's alone, ṙ = −nᵀṗ: its law gives
+        f = k δ_M + c nᵀṗ with δ_M = nᵀ(p − point) − s_M. With (5), k δ_M + c nᵀṗ =
+        k (nᵀ(p − point) − s) + c (nᵀṗ − ṡ) = k δ + c δ̇: the project's law with the plane's
+        velocity in δ̇, exactly, wherever the contact is active (MuJoCo switches it on at
+        δ_M > 0, i.e. at δ > (c/k) ṡ instead of δ > 0: a band of (c/k)|ṡ|, 3 µm at
+        c/k = 3 ms and 1 mm/s). The added mass m_R acts on the robot's normal acceleration
+        nᵀ J q̈, not on the plane's (module docstring)."""
+        p = next((pl for pl in self.planes if pl.name == plane), None)
+        if p is None:
+            raise ConfigError(f"plane: expected one of {sorted(self.pair_ids)}, got {plane!r}")
+        if p.motion is None:
+            return 0.0
+        s, sd, _ = p.motion(float(t))
+        return float(s) + p.c / p.k * float(sd)
+
+    def set_time(self, t: float) -> None:
+        """Put each moving plane's mocap body at time t [s] (eq. 5 of :meth:`surface_shift`),
+        for the coming mj_forward or mj_step; it stays there during a step."""
+        self.time = float(t)
+        for p in self.planes:
+            if p.motion is not None:
+                self.data.mocap_pos[self.mocap_ids[p.name]] = (p.point + self.tool_radius * p.normal
+                                                               + self.surface_shift(p.name, t) * p.normal)
 
     def added_mass(self, plane: str) -> float:
         """m_R = d/((1 − d) A) [kg]: the mass MuJoCo's soft contact adds to the tool's apparent
@@ -395,6 +568,15 @@ class MujocoModel:
         c_t = c if stick_damping is None else positive(stick_damping, "stick_damping", allow_zero=True)
         if c_t > 0:
             self.model.pair_solreffriction[pid] = [solref[0], -c_t * (1.0 - self.impedance) * A / self.model.opt.impratio]
+
+    def set_stick_damping(self, plane: str, stick_damping: float) -> None:
+        """The tangential slope c_t [N s/m] inside the friction cone of the tool–``plane``
+        contact (:meth:`set_plane_law`'s solreffriction), the normal law unchanged; c_t = 0
+        gives no friction."""
+        pid = self._pair(plane)
+        c_t = positive(stick_damping, "stick_damping", allow_zero=True)
+        A = self.contact_diag_approx(plane)
+        self.model.pair_solreffriction[pid, 1] = -c_t * (1.0 - self.impedance) * A / self.model.opt.impratio
 
     def plane_law(self, plane: str) -> tuple[float, float]:
         """(k [N/m], c [N s/m]) that the contact's current solref/solimp express."""
@@ -478,10 +660,12 @@ class MujocoModel:
         return h
 
     def penetration(self, plane: str) -> float:
-        """δ [m] of the tool frame origin into ``plane`` (positive inside), from MuJoCo's pose."""
+        """δ [m] of the tool frame origin into ``plane`` (positive inside), from MuJoCo's pose,
+        at the model's time (:meth:`set_time`): δ = nᵀ(p − point) − s(t)."""
         self._pair(plane)
         p = next(pl for pl in self.planes if pl.name == plane)
-        return float(p.normal @ (self.tool_pose()[0] - p.point))
+        s = 0.0 if p.motion is None else float(p.motion(self.time)[0])
+        return float(p.normal @ (self.tool_pose()[0] - p.point)) - s
 
 
 def _pin_body_type() -> Any:
@@ -499,6 +683,7 @@ def _pin_joint_type() -> Any:
 __all__ = [
     "DEFAULT_IMPEDANCE",
     "DEFAULT_TOOL_RADIUS",
+    "FRICTION_IMPRATIO",
     "MujocoModel",
     "MujocoPlane",
     "kelvin_voigt_from_solref",

@@ -5,11 +5,13 @@ A :class:`MujocoPlant` replaces a :class:`~forcecontrol.sim.Plant` that a scenar
 (``sim.plant = "mujoco"``; :meth:`MujocoPlant.from_plant`). It holds two descriptions of the
 same robot:
 
-- the project's :class:`~forcecontrol.robots.PinocchioRobot`, for the kinematics the sensors,
-  the log and the controller's observation need (frame poses, Jacobians, M and h reported in
-  :class:`~forcecontrol.sim.plant.Terms`);
-- a :class:`~forcecontrol.sim.mujoco_model.MujocoModel` compiled from the robot's URDF, which
-  is the truth: the joint state evolves by MuJoCo's equations
+- the project's robot (a :class:`~forcecontrol.robots.PinocchioRobot`, a
+  :class:`~forcecontrol.robots.PlanarArm` or a :class:`~forcecontrol.robots.LinearAxis`), for
+  the kinematics the sensors, the log and the controller's observation need (frame poses,
+  Jacobians, M and h reported in :class:`~forcecontrol.sim.plant.Terms`);
+- a :class:`~forcecontrol.sim.mujoco_model.MujocoModel` compiled from the robot's URDF (a
+  closed-form robot's URDF twin, :mod:`~forcecontrol.sim.mujoco_robots`), which is the truth:
+  the joint state evolves by MuJoCo's equations
 
       M(q) q̈ + c(q, q̇) = τ + Jᵀ f_c,    f_c = MuJoCo's soft contact,
 
@@ -18,12 +20,14 @@ same robot:
 The contact law (docs/mujoco.md, :mod:`~forcecontrol.sim.mujoco_model`): each compliant
 plane's normal law f_n = k δ + c δ̇ is mapped exactly onto solref/solimp, so that MuJoCo
 gives ``f_n = k δ + c δ̇ + m_R δ̈`` with m_R = d/((1 − d) A) the added mass of its soft
-constraint (0.044 kg on the Panda at the default d = 0.01). Contact friction is refused:
-MuJoCo's soft elliptic cone, with the Coulomb μ and a viscous stick, raises the normal force
-with the sliding speed (f_n = (k δ + μ c_t |v_t|)/(1 + μ²) in inverse dynamics,
-:mod:`~forcecontrol.sim.mujoco_model`), and in the sliding task examples/polish_slide.yaml
-the tool's normal force climbed to 15 N and the tool bounced off the table (0 N) where the
-project's plant holds 10.0 N (docs/mujoco.md). Joint position limits
+constraint (0.4 g on the Panda at the default d = 1e-4). A moving plane rides a mocap body
+placed at s(t) + (c/k) ṡ(t), so that the plane's velocity enters δ̇
+(:meth:`~forcecontrol.sim.mujoco_model.MujocoModel.surface_shift`). A Coulomb
+friction (μ, regularised below v_reg) is MuJoCo's soft elliptic cone with impratio ι = 100
+and a stick slope c_t = μ f_n / v_reg set before each step from the normal law at the step's
+state: inside the band F_t = μ f_n |v_t|/v_reg, the project's chord, and beyond it |F_t| = μ f_n
+with f_n = (k δ + (μ/ι) c_t |v_t|)/(1 + μ²/ι), an excess over k δ of (μ²/ι)(|v_t|/v_reg − 1)
+k δ/(1 + μ²/ι) while sliding (0.13 % at μ = 0.3, 2.5 v_reg; docs/mujoco.md). Joint position limits
 are the project's inelastic stops (:class:`~forcecontrol.sim.Plant`), applied to MuJoCo's
 state after each step; MuJoCo's own soft limits are off.
 
@@ -37,8 +41,9 @@ the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_p
 
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
-robots not loaded from a URDF (the planar arms), contacts at more than one frame, contact
-laws other than LinearSpring and KelvinVoigt, moving surfaces, contact friction.
+robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contacts at more than one
+frame, contact laws other than LinearSpring and KelvinVoigt, a moving plane under RK4,
+friction laws other than Coulomb.
 """
 
 from __future__ import annotations
@@ -50,10 +55,11 @@ import numpy as np
 from .._validation import as_vector
 from ..errors import ConfigError
 from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
+from .mujoco_robots import pinocchio_twin
 from .plant import INTEGRATORS, Plant, PlantInterface, Terms
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..robots.pinocchio_robot import PinocchioRobot
+    from ..robots.base import RobotModel
 
 #: the ``sim.plant`` choices: the project's own plant and MuJoCo
 PLANT_CHOICES = ("forcecontrol", "mujoco")
@@ -74,11 +80,16 @@ class MujocoPlant:
 
     Parameters
     ----------
-    plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF),
+    plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF, or a
+        PlanarArm or LinearAxis, loaded through its URDF twin),
         its compliant plane contacts (all at one frame), no rigid constraint, no joint
         friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
         grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
+    ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
+        ``ft_frame`` (default the tool frame) on the tool beyond the link ``ft_mount``
+        (:class:`~forcecontrol.sim.mujoco_model.MujocoModel`); read by :meth:`ft_reading`.
+        None: no sensor (the tool's fixed links are then fused into their parent).
 
     Attributes
     ----------
@@ -86,16 +97,19 @@ class MujocoPlant:
     model: the MujocoModel; its ``data`` holds MuJoCo's state, the truth of the run.
     """
 
-    def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> None:
+    def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE, ft_mount: str | None = None,
+                 ft_frame: str | None = None) -> None:
         from ..environments.plane import PlaneContact
+        from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
+        from ..robots.planar import PlanarArm
 
         if not isinstance(plant, Plant):
             raise ConfigError(f"plant: expected the project's Plant to replace, got {type(plant).__name__}")
         robot = plant.robot
-        if not isinstance(robot, PinocchioRobot):
+        if not isinstance(robot, (PinocchioRobot, PlanarArm, LinearAxis)):
             raise _refuse(f"the robot {robot.name!r} ({type(robot).__name__}): it needs a robot loaded from a URDF "
-                          "(PinocchioRobot)")
+                          "(PinocchioRobot) or one whose URDF it writes (PlanarArm, LinearAxis)")
         if plant.constraints:
             raise _refuse(f"rigid constraints ({', '.join(c.name for c in plant.constraints)}): its constraints are "
                           "soft, the project's are exact")
@@ -109,23 +123,25 @@ class MujocoPlant:
         if len(frames) > 1:
             raise _refuse(f"contacts at several frames ({', '.join(frames)}): one tool frame touches the surfaces")
         planes = []
-        for c in (c for c in plant.contacts if isinstance(c, PlaneContact)):  # all of them (above)
-            if c.friction is not None:
-                raise _refuse(f"the friction of contact {c.name!r} ({c.friction!r}): MuJoCo's soft friction cone "
-                              "raises the normal force with the sliding speed (docs/mujoco.md)")
+        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # all of them (above)
+        for c in plane_contacts:
             try:
                 planes.append(MujocoPlane.from_contact(c))
             except ConfigError as exc:
                 raise _refuse(str(exc)) from None
         self._plant = plant
-        self.robot: "PinocchioRobot" = robot
+        self.robot: "RobotModel" = robot
         self.contacts = plant.contacts
         self.constraints = ()
         self.frames = plant.frames
         self.tool_frame = frames[0] if frames else robot.frame_names[-1]
-        self.model = MujocoModel(robot, self.tool_frame, planes, impedance=impedance, joint_damping=True)
+        self.urdf_robot = pinocchio_twin(robot)  # the robot itself, or the twin of a closed form
+        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
+                                 ft_mount=ft_mount, ft_frame=ft_frame)
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
+        # the contacts with a regularised Coulomb friction: their stick slope follows f_n
+        self._friction = [(c, p) for c, p in zip(plane_contacts, planes) if p.mu is not None and p.v_reg is not None]
 
     @classmethod
     def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> "MujocoPlant":
@@ -150,6 +166,9 @@ class MujocoPlant:
             raise ConfigError(f"sim.integrator: expected one of {list(INTEGRATORS)}, got {integrator!r}")
         mj = self.model._mj
         opt = self.model.model.opt
+        if integrator == "rk4" and any(p.motion is not None for p in self.model.planes):
+            raise _refuse("a moving plane with sim.integrator=rk4: its mocap body stays where it is during a step, "
+                          "where RK4's stages need it at t + dt/2 and t + dt")
         opt.timestep = float(dt_physics)
         opt.integrator = (mj.mjtIntegrator.mjINT_EULER if integrator == "semi-implicit-euler"
                           else mj.mjtIntegrator.mjINT_RK4)
@@ -162,6 +181,7 @@ class MujocoPlant:
         record cleared."""
         self._plant.reset()
         self.model._mj.mj_resetData(self.model.model, self.model.data)
+        self.model.set_time(0.0)
         self._tau = np.zeros(self.robot.nq)
 
     def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> Terms:
@@ -173,6 +193,8 @@ class MujocoPlant:
         frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
         solves its own dynamics); no constraint rows."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
+        self.model.set_time(t)
+        self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
         wrenches = np.zeros((len(self.contacts), 6))
         bias = st.tau_bias.copy()
@@ -186,6 +208,14 @@ class MujocoPlant:
         self._tau = as_vector(tau, self.robot.nq, "tau").copy()
         self._forward(terms.state.q, terms.state.qd, self._tau)
         return np.array(self.model.data.qacc), _NO_LAMBDA
+
+    def ft_reading(self) -> np.ndarray:
+        """(6,) the wrist sensor's reading [N, N m] at the state of the last :meth:`terms`,
+        :meth:`solve` or :meth:`step`, in the project's convention (the wrench the tool exerts on
+        the sensor, in its frame S: :meth:`MujocoModel.ft_reading`); ConfigError without
+        ``ft_mount``. The project's :class:`~forcecontrol.sim.sensors.ForceSensor` in
+        ``simulate`` still reads the contact wrench and the tool's weight (docs/mujoco.md)."""
+        return self.model.ft_reading()
 
     def constraint_wrenches(self, terms: Terms, lam: np.ndarray) -> np.ndarray:
         """(0, 6): no rigid constraint."""
@@ -203,6 +233,9 @@ class MujocoPlant:
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
         self._tau = np.array(tau, dtype=float)
+        self.model.set_time(t)
+        if self._friction:
+            self._set_stick(self.robot.state(q, qd, self.frames, dynamics=False), t)
         mj.mj_step(m, d)
         q_new, qd_new = np.array(d.qpos), np.array(d.qvel)
         if self._plant.joint_stops:
@@ -216,8 +249,9 @@ class MujocoPlant:
     def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
         """(ω [rad/s], c/m [1/s]) of the stiffest contact as :meth:`Plant.contact_frequency_bound`
         (factor 2 of margin), on the apparent mass along the stiffest direction plus MuJoCo's
-        added mass m_R: ω = √(2 k / (m + m_R)), rate 2 c / (m + m_R) (no contact friction:
-        refused)."""
+        added mass m_R: ω = √(2 k / (m + m_R)), rate 2 c / (m + m_R) with c the contact's
+        damping bound, the friction's steepest slope μ f_max / v_reg included (MuJoCo's stick
+        is a viscous row explicit in the velocity, where our plant takes friction implicitly)."""
         if not self.contacts:
             return 0.0, 0.0
         st = self.robot.state(q, np.zeros(self.robot.nq), self.frames)
@@ -228,7 +262,7 @@ class MujocoPlant:
             m_app = 1.0 / float(np.max(np.linalg.eigvalsh(Jv @ Minv @ Jv.T)))
             mass = m_app + self.model.added_mass(c.name)
             omega = max(omega, float(np.sqrt(2.0 * c.stiffness_bound() / mass)))
-            rate = max(rate, 2.0 * c.normal_damping_bound() / mass)
+            rate = max(rate, 2.0 * c.damping_bound() / mass)
         return omega, rate
 
     def joint_rate_bound(self, q: np.ndarray) -> float:
@@ -249,8 +283,9 @@ class MujocoPlant:
         return self._plant.joint_limit_metadata(q_log)
 
     def metadata(self) -> dict:
-        """What this plant is, for a Result: MuJoCo's version, the integrator, and per
-        contact the law asked, the solref/solimp that express it, A and m_R."""
+        """What this plant is, for a Result: MuJoCo's version, the integrator, the robot's
+        description, and per contact the law asked, the solref/solimp that express it, A, m_R,
+        whether it moves and its friction."""
         mm, mj = self.model, self.model._mj
         contacts = {}
         for p in mm.planes:
@@ -259,13 +294,18 @@ class MujocoPlant:
                 "k_N_per_m": p.k, "c_N_s_per_m": p.c,
                 "solref": mm.model.pair_solref[pid].tolist(), "solimp": mm.model.pair_solimp[pid].tolist(),
                 "diag_approx_per_kg": mm.contact_diag_approx(p.name), "added_mass_kg": mm.added_mass(p.name),
+                "moving": p.motion is not None,
             }
+            if p.mu is not None:
+                entry.update(mu=p.mu, v_reg_m_per_s=p.v_reg, impratio=float(mm.model.opt.impratio),
+                             stick_damping="mu f_n / v_reg, set each step" if p.v_reg is not None else p.stick_damping)
             contacts[p.name] = entry
         return {
             "name": "mujoco",
             "mujoco": mj.__version__,
-            "integrator": {"semi-implicit-euler": "MuJoCo Euler (semi-implicit; joint damping implicit)",
+            "integrator": {"semi-implicit-euler": "MuJoCo Euler (semi-implicit; joint damping explicit: mjDSBL_EULERDAMP)",
                            "rk4": "MuJoCo RK4"},
+            "robot_description": "the URDF" if self.urdf_robot is self.robot else "the closed form's URDF twin",
             "tool_frame": self.tool_frame,
             "tool_radius_m": mm.tool_radius,
             "impedance_d": mm.impedance,
@@ -274,6 +314,17 @@ class MujocoPlant:
         }
 
     # -- helpers --------------------------------------------------------------------------
+    def _set_stick(self, st: Any, t: float) -> None:
+        """Each friction contact's stick slope c_t = μ f_n / v_reg [N s/m], f_n = max(0,
+        f(δ, δ̇)) the normal law at the state ``st`` (the project's regularised Coulomb force
+        μ f_n |v_t|/v_reg below v_reg, which MuJoCo's cone then caps at μ f_n)."""
+        for c, p in self._friction:
+            fs = st.frames[c.frame]
+            delta, delta_dot = c.penetration(fs.p, fs.v[:3], t)
+            f_n = max(0.0, float(c.law(delta, delta_dot))) if delta > 0.0 else 0.0
+            mu, v_reg = p.mu or 0.0, p.v_reg or 1.0  # both set for the contacts of _friction
+            self.model.set_stick_damping(p.name, mu * f_n / v_reg)
+
     def _forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> None:
         d = self.model.data
         d.qpos[:] = q
