@@ -25,8 +25,10 @@ from forcecontrol.robots.builtin import panda, puma560  # noqa: E402
 from forcecontrol.scenarios import get_scenario  # noqa: E402
 from forcecontrol.scenarios.demos import predicted_contact_force  # noqa: E402
 from forcecontrol.sim import Plant  # noqa: E402
-from forcecontrol.sim.mujoco_model import MujocoPlane  # noqa: E402
-from forcecontrol.sim.mujoco_plant import MujocoPlant  # noqa: E402
+from forcecontrol.sensing.tool import ToolLoad, tool_from_model  # noqa: E402
+from forcecontrol.sim.mujoco_model import MujocoModel, MujocoPlane  # noqa: E402
+from forcecontrol.sim.mujoco_plant import MujocoPlant, plant_for, plant_metadata  # noqa: E402
+from forcecontrol.sim.sensors import ForceSensorSpec  # noqa: E402
 from forcecontrol.sim.simulate import simulate  # noqa: E402
 
 TCP = "panda_hand_tcp"
@@ -352,3 +354,89 @@ def test_a_scenario_that_steps_its_own_model_is_refused():
     sc = get_scenario("murphey-actuator-array")
     with pytest.raises(ConfigError, match=r"^sim\.plant: murphey-actuator-array steps its own model"):
         dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, plant="mujoco")).run()
+
+
+# -- (4) the wrist sensor read from MuJoCo's site sensors in simulate ---------------------------------
+def _demo_with_tool(compensate: bool):
+    sc = get_scenario("demo-impedance-panda")
+    return dataclasses.replace(sc, ft_mount="panda_link8", ft_compensate_tool=compensate,
+                               sim=dataclasses.replace(sc.sim, duration=1.5))
+
+
+def _run_on(sc, plant: str):
+    """The scenario's run on ``plant``, the sensors passed to plant_for (what Scenario.simulate
+    does, with the force sensors), and its claims."""
+    setup = sc.build()
+    setup.plant = plant_for(setup.plant, plant, setup.force_sensors)
+    setup.metadata["plant"] = plant_metadata(setup.plant)
+    result = simulate(setup)
+    return result, sc.claims(result, {})
+
+
+@pytest.mark.parametrize("compensate", [True, False])
+def test_the_demos_wrist_sensor_reads_mujocos_site_sensors_the_tools_inertial_load_included(compensate):
+    """demo-impedance-panda with the sensor on the flange (ft_mount = panda_link8: the hand,
+    0.73 kg, beyond it), 1.5 s, on both plants. The same seed gives both the same noise, so
+    the part of the measured wrench the contact does not explain,
+    e = (h_meas − h_true)_MuJoCo − (h_meas − h_true)_ours, is what MuJoCo's sensor adds to
+    ours: the tool's inertial load m a_c (h is the wrench on the environment: +m a_c; tool
+    compensation, when on, removes the same modelled weight on both). Regressed on the TCP's
+    acceleration (second differences of the logged TCP, independent of either sensor; the
+    centre of mass lies off the TCP, hence the error) it gives the tool's mass to 5 %
+    (measured 0.727 and 0.713 kg); over the last 0.5 s the measured forces agree to 0.07 N,
+    ForceSensor's stated neglect at rest (measured 0.035 N). The claims' statuses are the
+    same (all reproduced with the tool compensated; all failing without, the 7.2 N tool
+    weight read as contact force), and the run records where its F/T came from."""
+    sc = _demo_with_tool(compensate)
+    sc = dataclasses.replace(sc, ft_noise_std_N=0.05)
+    ours, claims_ours = _run_on(sc, "forcecontrol")
+    mj, claims_mj = _run_on(sc, "mujoco")
+    assert [c.status for c in claims_mj] == [c.status for c in claims_ours]
+    assert {c.status for c in claims_ours} == ({"reproduced"} if compensate else {"fails"})
+    meta = mj.metadata["plant"]["force_sensor"]
+    assert meta["name"] == "ft" and meta["mount"] == "panda_link8" and "site sensors" in meta["source"]
+    tool_mass = tool_from_model(panda(), "panda_link8", TCP).mass_kg
+    e = (mj["h_meas_ft"] - mj["h_true_surface"]) - (ours["h_meas_ft"] - ours["h_true_surface"])
+    p, dt = mj[f"p_{TCP}"], mj.dt
+    a = (p[2:] - 2.0 * p[1:-1] + p[:-2]) / dt**2  # at samples 1 .. T-2
+    A, E = a.reshape(-1), e[1:-1, :3].reshape(-1)
+    assert float(A @ E / (A @ A)) == pytest.approx(tool_mass, rel=0.05)
+    late = mj.t >= mj.t[-1] - 0.5
+    assert np.abs(mj["h_meas_ft"][late, :3] - ours["h_meas_ft"][late, :3]).max() < 0.07
+
+
+def test_the_sensor_reads_the_state_of_the_control_instant_not_the_last_steps(robot):
+    """After a step, MuJoCo's data holds the step's start; the plant's reading after
+    terms(q₁, q̇₁) is that of a fresh MuJoCo model put at (q₁, q̇₁) under the held torque
+    (to 1e-12), and differs from the stale one (the arm is moving, falling under a fraction of
+    its gravity torque); the project's Plant has no such hook (the sensor bank sums contacts)."""
+    spec = ForceSensorSpec("ft", TCP, tool=tool_from_model(robot, "panda_link8", TCP))
+    table = _table(robot, 1e4, 30.0)
+    mp = MujocoPlant.from_plant(Plant(robot, [table]), force_sensors=[spec])
+    assert mp.model.ft_mount == "panda_link8" and mp.ft_sensor == "ft"
+    dt = 1e-3
+    mp.set_step(dt, "semi-implicit-euler")
+    mp.reset()
+    q, qd = robot.q_home.copy(), np.zeros(robot.nq)
+    for i in range(20):
+        terms = mp.terms(q, qd, i * dt)
+        tau = 0.5 * terms.state.g
+        q, qd = mp.step("semi-implicit-euler", q, qd, i * dt, dt, tau)
+    stale = mp.ft_reading()
+    with pytest.raises(ValueError, match="last terms"):
+        mp.sensor_wrench(spec, terms)  # the data moved on with the step
+    terms = mp.terms(q, qd, 20 * dt)
+    reading = mp.sensor_wrench(spec, terms)
+    fresh = MujocoModel(robot, TCP, [MujocoPlane.from_contact(table)], joint_damping=True, ft_mount="panda_link8")
+    fresh.data.qfrc_applied[:] = tau
+    fresh.set_state(q, qd)
+    np.testing.assert_allclose(reading, fresh.ft_reading(), rtol=0, atol=1e-12)
+    assert np.abs(reading - stale).max() > 1e-3
+    assert mp.sensor_wrench(ForceSensorSpec("other", TCP), terms) is None
+    assert not hasattr(Plant(robot, []), "sensor_wrench")
+
+
+def test_a_sensor_tool_that_is_not_the_robots_load_is_refused(robot):
+    spec = ForceSensorSpec("ft", TCP, tool=ToolLoad(1.0, (0.0, 0.0, 0.05)))
+    with pytest.raises(ConfigError, match=r"sim\.plant: mujoco cannot express the tool of the force sensor 'ft'"):
+        MujocoPlant.from_plant(Plant(robot, [_table(robot, 1e4, 30.0)]), force_sensors=[spec])

@@ -60,6 +60,7 @@ from .plant import INTEGRATORS, Plant, PlantInterface, Terms
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..robots.base import RobotModel
+    from .sensors import ForceSensorSpec
 
 #: the ``sim.plant`` choices: the project's own plant and MuJoCo
 PLANT_CHOICES = ("forcecontrol", "mujoco")
@@ -89,7 +90,15 @@ class MujocoPlant:
     ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
         ``ft_frame`` (default the tool frame) on the tool beyond the link ``ft_mount``
         (:class:`~forcecontrol.sim.mujoco_model.MujocoModel`); read by :meth:`ft_reading`.
-        None: no sensor (the tool's fixed links are then fused into their parent).
+        None: no sensor (the tool's fixed links are then fused into their parent), unless
+        ``force_sensors`` has one with a tool.
+    force_sensors: the run's :class:`~forcecontrol.sim.sensors.ForceSensorSpec` list. The one
+        whose ``tool`` is set (a wrist sensor fixed to a link, the tool the links beyond it)
+        is built as MuJoCo's site sensors at its frame, beyond the link whose
+        :func:`~forcecontrol.sensing.tool.tool_from_model` load is its tool (the mount is
+        found from the tool: the spec names no link), and ``simulate``'s sensor bank reads its
+        raw wrench from MuJoCo (:meth:`sensor_wrench`). At most one (one site is built); not
+        with ``ft_mount``.
 
     Attributes
     ----------
@@ -98,7 +107,7 @@ class MujocoPlant:
     """
 
     def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE, ft_mount: str | None = None,
-                 ft_frame: str | None = None) -> None:
+                 ft_frame: str | None = None, force_sensors: Sequence["ForceSensorSpec"] = ()) -> None:
         from ..environments.plane import PlaneContact
         from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
@@ -136,18 +145,32 @@ class MujocoPlant:
         self.frames = plant.frames
         self.tool_frame = frames[0] if frames else robot.frame_names[-1]
         self.urdf_robot = pinocchio_twin(robot)  # the robot itself, or the twin of a closed form
+        #: the name of the force sensor read from MuJoCo's site sensors (:meth:`sensor_wrench`), or None
+        self.ft_sensor: str | None = None
+        with_tool = [s for s in force_sensors if s.tool is not None]
+        if with_tool:
+            if ft_mount is not None:
+                raise ConfigError("ft_mount: give either ft_mount or a force sensor with a tool, not both")
+            if len(with_tool) > 1:
+                raise _refuse(f"several force sensors with a tool ({', '.join(s.name for s in with_tool)}): one "
+                              "wrist sensor is built from its site sensors")
+            ft_mount, ft_frame = _tool_mount(robot, with_tool[0]), with_tool[0].frame
+            self.ft_sensor = with_tool[0].name
         self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
                                  ft_mount=ft_mount, ft_frame=ft_frame)
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
         # the contacts with a regularised Coulomb friction: their stick slope follows f_n
         self._friction = [(c, p) for c, p in zip(plane_contacts, planes) if p.mu is not None and p.v_reg is not None]
+        self._terms: Terms | None = None  # the Terms of the last terms(): MuJoCo's data is at its state
 
     @classmethod
-    def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE) -> "MujocoPlant":
-        """The MuJoCo plant of the Plant a scenario built (class docstring); ConfigError
-        naming ``sim.plant`` for what MuJoCo does not express."""
-        return cls(plant, impedance=impedance)
+    def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE,
+                   force_sensors: Sequence["ForceSensorSpec"] = ()) -> "MujocoPlant":
+        """The MuJoCo plant of the Plant a scenario built, with the wrist sensor of
+        ``force_sensors`` that carries a tool (class docstring); ConfigError naming
+        ``sim.plant`` for what MuJoCo does not express."""
+        return cls(plant, impedance=impedance, force_sensors=force_sensors)
 
     # -- the plant interface -------------------------------------------------------------
     @property
@@ -201,7 +224,8 @@ class MujocoPlant:
         for i, c in enumerate(self.contacts):
             wrenches[i] = self.model.contact_wrench(c.name)
             bias += st.frames[c.frame].J.T @ wrenches[i]
-        return Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
+        self._terms = Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
+        return self._terms
 
     def solve(self, terms: Terms, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q̈ [rad/s²], λ = (0,)) MuJoCo's forward dynamics at the state of ``terms`` under τ [N m]."""
@@ -215,6 +239,27 @@ class MujocoPlant:
         the sensor, in its frame S: :meth:`MujocoModel.ft_reading`); ConfigError without
         ``ft_mount``. The project's :class:`~forcecontrol.sim.sensors.ForceSensor` in
         ``simulate`` still reads the contact wrench and the tool's weight (docs/mujoco.md)."""
+        return self.model.ft_reading()
+
+    def sensor_wrench(self, spec: "ForceSensorSpec", terms: Terms) -> np.ndarray | None:
+        """(6,) the raw reading r_S [N, N m] of the force sensor ``spec`` at the state of
+        ``terms`` (the control instant the controller sees): MuJoCo's site sensors
+        (:meth:`ft_reading`), the wrench the tool exerts on the sensor in S, about S's origin,
+        its weight, its inertial load and the contacts on it included, under the torque being
+        applied. None for a sensor not built from MuJoCo's (:attr:`ft_sensor`): the sensor bank
+        then sums the contacts and the modelled tool itself (the optional hook of
+        :class:`~forcecontrol.sim.plant.PlantInterface`).
+
+        ``terms`` must be those of the last :meth:`terms` call (MuJoCo's data, after
+        :meth:`terms` and :meth:`solve` at that state under the held torque, is there; after a
+        :meth:`step` it would hold the step's start); ValueError otherwise."""
+        if spec.name != self.ft_sensor:
+            return None
+        d = self.model.data
+        if terms is not self._terms or not (np.array_equal(d.qpos, terms.state.q)
+                                            and np.array_equal(d.qvel, terms.state.qd)):
+            raise ValueError("sensor_wrench: expected the Terms of the plant's last terms() call, with MuJoCo's "
+                             "state still there")
         return self.model.ft_reading()
 
     def constraint_wrenches(self, terms: Terms, lam: np.ndarray) -> np.ndarray:
@@ -310,6 +355,11 @@ class MujocoPlant:
             "tool_radius_m": mm.tool_radius,
             "impedance_d": mm.impedance,
             "contacts": contacts,
+            "force_sensor": None if self.model.ft_mount is None else {
+                "name": self.ft_sensor, "mount": self.model.ft_mount, "frame": self.model.ft_frame,
+                "source": ("MuJoCo's force and torque site sensors (the tool's weight and inertial load included), "
+                           "then the sensor bank's noise, bias, saturation, filter, delay and processing")
+                if self.ft_sensor is not None else "MuJoCo's site sensors, read by ft_reading() only"},
             "joint_limits": "the project's inelastic stops after each MuJoCo step (MuJoCo's limits off)",
         }
 
@@ -333,17 +383,49 @@ class MujocoPlant:
         self.model._mj.mj_forward(self.model.model, d)
 
 
-def plant_for(plant: PlantInterface, choice: str) -> PlantInterface:
+def plant_for(plant: PlantInterface, choice: str, force_sensors: Sequence["ForceSensorSpec"] = ()) -> PlantInterface:
     """The plant ``sim.plant`` asks for: ``plant`` itself for "forcecontrol", its
-    :class:`MujocoPlant` for "mujoco" (built from a project :class:`Plant`); ConfigError for
-    another choice. Both have the interface ``simulate`` calls (:class:`PlantInterface`)."""
+    :class:`MujocoPlant` for "mujoco" (built from a project :class:`Plant`, with the wrist
+    sensor of ``force_sensors`` that carries a tool read from MuJoCo's site sensors);
+    ConfigError for another choice. Both have the interface ``simulate`` calls
+    (:class:`PlantInterface`)."""
     if choice == "forcecontrol":
         return plant
     if choice == "mujoco":
         if not isinstance(plant, Plant):
             raise ConfigError(f"sim.plant: mujoco is built from the project's Plant, got a {type(plant).__name__}")
-        return MujocoPlant.from_plant(plant)
+        return MujocoPlant.from_plant(plant, force_sensors=force_sensors)
     raise ConfigError(f"sim.plant: expected one of {list(PLANT_CHOICES)}, got {choice!r}")
+
+
+def _tool_mount(robot: "RobotModel", spec: "ForceSensorSpec") -> str:
+    """The link a sensor with a tool is fixed to: of the links on the rigid body of its frame,
+    the outermost whose :func:`~forcecontrol.sensing.tool.tool_from_model` load is the spec's
+    tool (mass to 1e-12 kg, centre of mass to 1e-12 m; links in between carry no mass, so
+    any of them gives the same cut). ConfigError naming ``sim.plant`` when none is: the tool
+    is then not the mass the robot carries beyond a link, and MuJoCo cannot feel it."""
+    from ..sensing.tool import tool_from_model
+
+    assert spec.tool is not None
+    model = getattr(robot, "model", None)
+    mount = None
+    if model is not None and hasattr(model, "frames") and spec.frame in [f.name for f in model.frames]:
+        names = [f.name for f in model.frames]
+        joint = model.frames[names.index(spec.frame)].parentJoint
+        for f in model.frames:
+            if str(f.type) != "BODY" or f.parentJoint != joint:
+                continue
+            try:
+                load = tool_from_model(robot, f.name, spec.frame)
+            except ConfigError:
+                continue
+            if abs(load.mass_kg - spec.tool.mass_kg) <= 1e-12 and \
+                    np.allclose(load.com_S, spec.tool.com_S, rtol=0.0, atol=1e-12):
+                mount = f.name
+    if mount is None:
+        raise _refuse(f"the tool of the force sensor {spec.name!r} ({spec.tool.mass_kg:g} kg): it is not the load "
+                      f"of the links beyond a link of the robot at {spec.frame!r} (tool_from_model)")
+    return mount
 
 
 def plant_metadata(plant: PlantInterface) -> dict:

@@ -20,7 +20,15 @@ from ..robots.state import RobotState
 class PlantInterface(Protocol):
     """What :func:`~forcecontrol.sim.simulate` asks of the true robot in its environment:
     :class:`Plant` (the project's) and :class:`~forcecontrol.sim.mujoco_plant.MujocoPlant`
-    (MuJoCo) both have it. Each method is documented on :class:`Plant`."""
+    (MuJoCo) both have it. Each method is documented on :class:`Plant`.
+
+    Optional (not a member: :class:`Plant` has none, and the
+    :class:`~forcecontrol.sim.sensor_bank.SensorBank` looks it up): ``sensor_wrench(spec,
+    terms) -> (6,) array or None``, the raw reading r_S [N, N m] of the force sensor ``spec``
+    at the state of ``terms``, the wrench on the sensor in its frame S about S's origin (the
+    tool's weight included), or None where the plant has no sensor of its own for it; the
+    bank then sums the contacts it feels and the modelled tool's weight
+    (:class:`~forcecontrol.sim.sensors.ForceSensor`)."""
 
     @property
     def robot(self) -> RobotModel: ...

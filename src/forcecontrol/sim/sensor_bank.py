@@ -10,7 +10,8 @@ import numpy as np
 from ..control.signals import Observation
 from ..errors import ConfigError
 from ..spatial import transport_wrench
-from .sensors import Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, ForceSensor, ForceSensorSpec
+from .sensors import (Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, ForceSensor, ForceSensorSpec,
+                      wrench_from_reading)
 
 if TYPE_CHECKING:  # pragma: no cover
     from .plant import PlantInterface, Terms
@@ -48,6 +49,7 @@ class SensorBank:
                                for i, s in enumerate(self.acc_specs)]
         sources = {c.name: (c.frame, i, "contact") for i, c in enumerate(plant.contacts)}
         sources.update({c.name: (c.frame, i, "constraint") for i, c in enumerate(plant.constraints)})
+        self._plant_reading = getattr(plant, "sensor_wrench", None)
         self._sources = []
         for s in self.force_specs:
             chosen = s.contacts if s.contacts is not None else tuple(k for k, v in sources.items() if v[0] == s.frame)
@@ -76,6 +78,11 @@ class SensorBank:
         wrenches = {}
         for spec, sensor, srcs in zip(self.force_specs, self.force_sensors, self._sources):
             fs = st.frames[spec.frame]
+            r_S = None if self._plant_reading is None else self._plant_reading(spec, terms)
+            if r_S is not None:  # the plant's raw reading; ForceSensor adds the tool's weight back
+                tool = np.zeros(6) if sensor.tool is None else sensor.tool.reading(fs.R, sensor.g_W)
+                wrenches[spec.name] = sensor.measure(wrench_from_reading(r_S - tool, fs.R), fs.R)
+                continue
             total = np.zeros(6)
             for frame, i, kind in srcs:
                 w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
