@@ -44,6 +44,12 @@ approximated: rigid constraints, the project's joint Coulomb friction (``sim.joi
 robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contacts at more than one
 frame, contact laws other than LinearSpring and KelvinVoigt, a moving plane under RK4,
 friction laws other than Coulomb.
+
+A wrist force/torque sensor with a tool (``ForceSensorSpec.tool``, passed in
+``force_sensors``) is MuJoCo's force and torque site sensors beyond the link that carries the
+tool: ``simulate``'s sensor bank takes its raw reading (:meth:`MujocoPlant.sensor_wrench`: the
+tool's weight and inertial load included, at the control instant's state) and runs the rest of
+the sensor's chain on it, so that the F/T is MuJoCo's, not the project's sensor model.
 """
 
 from __future__ import annotations
@@ -237,8 +243,8 @@ class MujocoPlant:
         """(6,) the wrist sensor's reading [N, N m] at the state of the last :meth:`terms`,
         :meth:`solve` or :meth:`step`, in the project's convention (the wrench the tool exerts on
         the sensor, in its frame S: :meth:`MujocoModel.ft_reading`); ConfigError without
-        ``ft_mount``. The project's :class:`~forcecontrol.sim.sensors.ForceSensor` in
-        ``simulate`` still reads the contact wrench and the tool's weight (docs/mujoco.md)."""
+        ``ft_mount``. ``simulate``'s sensor bank reads it through :meth:`sensor_wrench` for a
+        sensor built from ``force_sensors`` (docs/mujoco.md)."""
         return self.model.ft_reading()
 
     def sensor_wrench(self, spec: "ForceSensorSpec", terms: Terms) -> np.ndarray | None:
