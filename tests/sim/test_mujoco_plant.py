@@ -300,11 +300,37 @@ def test_the_model_maps_a_pure_coulomb_mu_only():
         MujocoPlane.from_contact(viscous)
 
 
-def test_contacts_at_two_frames_are_refused(robot):
-    a = _table(robot, 1e4)
-    b = PlaneContact("wall", "panda_link6", DOWN, a.point, KelvinVoigt(1e4))
-    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express contacts at several frames"):
-        MujocoPlant(Plant(robot, [a, b]))
+def test_contacts_at_three_frames_on_two_links_press_as_on_the_projects_plant():
+    """park-khatib's contacts (the PUMA 560's link 3 pad and two tool points on the flange,
+    three LinearSpring planes pre-loaded with f₀ = 5 N at its rest pose), held by its rest
+    torque τ₀ = h + J_cᵀ f₀ for 0.05 s on both plants: each contact's normal force is f₀
+    (k δ = f₀ by construction) to 1e-9 N on both (measured 1.7e-12 N on MuJoCo), each on its
+    own frame's sphere, each mapped with its own pair's A. MuJoCo's first instant is left
+    out: its terms there are under the zero torque of a fresh plant (m_R δ̈ ≈ 2e-3 N), the
+    MujocoPlant.terms convention."""
+    sc = get_scenario("park-khatib-static")
+    setup = sc.build()
+    robot = setup.plant.robot
+    ours, mj = setup.plant, MujocoPlant(setup.plant)
+    assert set(mj.model.contact_frames) == {"link3_pad", "tool_table", "tool_board"}
+    for c in ours.contacts:
+        assert mj.model.plane_law(c.name) == pytest.approx((c.law.k, 0.0), rel=1e-12, abs=1e-9)
+    dt = 1e-3
+    forces = {}
+    for name, plant in (("ours", ours), ("mujoco", mj)):
+        plant.set_step(dt, "semi-implicit-euler")
+        plant.reset()
+        q, qd = np.array(setup.q0, dtype=float), np.zeros(robot.nq)
+        out = []
+        for i in range(50):
+            terms = plant.terms(q, qd, i * dt)
+            out.append([w[:3] @ c.normal for w, c in zip(terms.wrenches, plant.contacts)])
+            q, qd = plant.step("semi-implicit-euler", q, qd, i * dt, dt, setup.tau0)
+        forces[name] = np.array(out)
+    f0 = sc.initial_force_N
+    np.testing.assert_allclose(forces["ours"], f0, rtol=0, atol=1e-9)
+    # from the first step on, MuJoCo holds τ₀ too: each force f₀ (measured to 1.7e-12 N)
+    np.testing.assert_allclose(forces["mujoco"][1:], f0, rtol=0, atol=1e-9)
 
 
 def test_a_friction_law_other_than_coulomb_is_refused_naming_sim_plant(robot):

@@ -281,6 +281,10 @@ class MujocoModel:
         (the tool's root): MuJoCo's fixed links are then not fused, and the tool frame must
         lie on the tool (the sensor feels only its contacts). None: no sensor.
     ft_frame: the sensor frame S, on the tool (default ``tool_frame``).
+    plane_frames: plane name → the robot frame that touches it (default every plane
+        ``tool_frame``): each frame gets its own site and sphere, placed as the tool frame's,
+        and each plane is paired with its frame's sphere (contacts on several links; the
+        mapping of each contact reads A of its own pair).
 
     Attributes
     ----------
@@ -306,6 +310,7 @@ class MujocoModel:
         impratio: float | None = None,
         ft_mount: str | None = None,
         ft_frame: str | None = None,
+        plane_frames: "dict[str, str] | None" = None,
     ) -> None:
         mujoco = _import_mujoco()
         self._mj = mujoco
@@ -333,34 +338,32 @@ class MujocoModel:
             j.frictionloss = 0.0
         self.ft_mount = ft_mount
         self.ft_frame: str | None = None if ft_mount is None else (tool_frame if ft_frame is None else ft_frame)
-        if ft_mount is None:
-            # the tool frame on the body of its parent joint's child link
-            fid = robot.frame_id(tool_frame)
-            frame = pmodel.frames[fid]
-            child = [f for f in pmodel.frames if f.parentJoint == frame.parentJoint and f.type == _pin_body_type()
-                     and pmodel.frames[f.parentFrame].type == _pin_joint_type()]
-            if not child:
-                raise ConfigError(f"tool_frame: no link found for the parent joint of {tool_frame!r}")
-            body = spec.body(child[0].name)
-            R = np.array(frame.placement.rotation)
-            quat = np.empty(4)
-            mujoco.mju_mat2Quat(quat, R.reshape(-1))
-            pos = np.array(frame.placement.translation)
-        else:
+        if ft_mount is not None:
             # the sensor's cut is a body of its own: the tool beyond the mount stays unfused
             spec.compiler.fusestatic = False
             tool_root = self._add_ft_sensor(spec, ft_mount, tool_frame if ft_frame is None else ft_frame)
-            body, pos, quat = self._frame_on_its_link(spec, tool_frame)
+            body, _, _ = self._frame_on_its_link(spec, tool_frame)
             b = body
             while b is not None and b.name != tool_root and b.name != "world":
                 b = b.parent
             if b is None or b.name != tool_root:
                 raise ConfigError(f"tool_frame: expected a frame on the tool beyond ft_mount {ft_mount!r} (the "
                                   f"sensor feels only the contacts there), got {tool_frame!r}")
-        body.add_site(name=tool_frame, pos=pos, quat=quat)
-        body.add_geom(name=f"{tool_frame}_sphere", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[self.tool_radius, 0, 0],
-                      pos=pos, quat=quat, contype=0, conaffinity=0, mass=0.0)
         self.planes = tuple(planes)
+        self.plane_frames = {p.name: tool_frame for p in self.planes}
+        if plane_frames is not None:
+            for name, f in plane_frames.items():
+                if name not in self.plane_frames:
+                    raise ConfigError(f"plane_frames: {name!r} is not a plane; have {sorted(self.plane_frames)}")
+                self.plane_frames[name] = f
+        #: the frames that touch the surfaces (the tool frame first), each a site and a sphere
+        self.contact_frames = tuple(dict.fromkeys([tool_frame, *self.plane_frames.values()]))
+        for f in self.contact_frames:
+            body, pos, quat = (self._frame_on_its_link(spec, f) if ft_mount is not None
+                               else self._frame_on_its_joint_body(spec, f))
+            body.add_site(name=f, pos=pos, quat=quat)
+            body.add_geom(name=f"{f}_sphere", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[self.tool_radius, 0, 0],
+                          pos=pos, quat=quat, contype=0, conaffinity=0, mass=0.0)
         names = [p.name for p in self.planes]
         if len(set(names)) != len(names):
             raise ConfigError(f"planes: expected distinct names, got {names}")
@@ -378,7 +381,7 @@ class MujocoModel:
                 surface.add_geom(name=p.name, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
                                  contype=0, conaffinity=0)
             condim = 1 if p.mu is None else 3
-            spec.add_pair(name=p.name, geomname1=f"{tool_frame}_sphere", geomname2=p.name, condim=condim,
+            spec.add_pair(name=p.name, geomname1=f"{self.plane_frames[p.name]}_sphere", geomname2=p.name, condim=condim,
                           friction=[p.mu or 0.0, p.mu or 0.0, 0.0, 0.0, 0.0],
                           solref=[-1.0, -1.0], solimp=[self.impedance, self.impedance, 1e-3, 0.5, 2.0])
         spec.option.timestep = positive(timestep, "timestep")
@@ -407,6 +410,9 @@ class MujocoModel:
         self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, tool_frame)
         self.geom_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{tool_frame}_sphere")
         self.body_id = int(model.geom_bodyid[self.geom_id])
+        self._frame_ids = {f: (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f),
+                               mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{f}_sphere"))
+                           for f in self.contact_frames}
         self.pair_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, p.name) for p in self.planes}
         self.plane_geom_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, p.name) for p in self.planes}
         self.mocap_ids = {p.name: int(model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY,
@@ -417,6 +423,20 @@ class MujocoModel:
         for p in self.planes:
             self.set_plane_law(p.name, p.k, p.c, p.stick_damping)
         self._check_dynamics()
+
+    def _frame_on_its_joint_body(self, spec: Any, frame_name: str) -> tuple[Any, np.ndarray, np.ndarray]:
+        """(the MjSpec body of the link that is the child of ``frame_name``'s parent joint
+        (which MuJoCo's fusing of fixed links never removes), the frame's position and
+        quaternion in that joint's frame, Pinocchio's placement)."""
+        pmodel = self.robot.model
+        frame = pmodel.frames[self.robot.frame_id(frame_name)]  # an unknown frame: ConfigError listing them
+        child = [f for f in pmodel.frames if f.parentJoint == frame.parentJoint and f.type == _pin_body_type()
+                 and pmodel.frames[f.parentFrame].type == _pin_joint_type()]
+        if not child:
+            raise ConfigError(f"tool_frame: no link found for the parent joint of {frame_name!r}")
+        quat = np.empty(4)
+        self._mj.mju_mat2Quat(quat, np.array(frame.placement.rotation).reshape(-1))
+        return spec.body(child[0].name), np.array(frame.placement.translation), quat
 
     # -- the wrist force/torque sensor ----------------------------------------------------
     def _frame_on_its_link(self, spec: Any, frame_name: str) -> tuple[Any, np.ndarray, np.ndarray]:
@@ -619,8 +639,9 @@ class MujocoModel:
     # -- contact wrench ------------------------------------------------------------------
     def contact_wrench(self, plane: str | None = None) -> np.ndarray:
         """(6,) h = [f; μ]: the wrench the robot exerts on the environment through the tool
-        sphere's contacts (with ``plane`` only, when given), in W, the moment about the tool
-        frame origin [N, N m].
+        sphere's contacts, in W, the moment about the tool frame origin [N, N m]; with
+        ``plane``, through that plane's contact only, at the sphere of its frame
+        (``plane_frames``), the moment about that frame's origin.
 
         From ``mj_contactForce`` of each active contact involving the tool sphere: the force
         in the contact frame (rows of ``contact.frame``, the first the normal, which points
@@ -631,20 +652,22 @@ class MujocoModel:
         included: that is the F/T pipeline's input, not the contact's truth."""
         mj, m, d = self._mj, self.model, self.data
         other = None
+        site_id, geom_id = self.site_id, self.geom_id
         if plane is not None:
             self._pair(plane)  # a known plane, or ConfigError
             other = self.plane_geom_ids[plane]
-        p_E = d.site_xpos[self.site_id]
+            site_id, geom_id = self._frame_ids[self.plane_frames[plane]]
+        p_E = d.site_xpos[site_id]
         h = np.zeros(6)
         c6 = np.zeros(6)
         for i in range(d.ncon):
             con = d.contact[i]
             if con.efc_address < 0:
                 continue
-            if con.geom1 == self.geom_id:
+            if con.geom1 == geom_id:
                 sign = 1.0  # MuJoCo's force acts on geom2 along the normal (geom1 → geom2)
                 partner = con.geom2
-            elif con.geom2 == self.geom_id:
+            elif con.geom2 == geom_id:
                 sign = -1.0
                 partner = con.geom1
             else:
@@ -660,12 +683,13 @@ class MujocoModel:
         return h
 
     def penetration(self, plane: str) -> float:
-        """δ [m] of the tool frame origin into ``plane`` (positive inside), from MuJoCo's pose,
+        """δ [m] of the origin of ``plane``'s frame into it (positive inside), from MuJoCo's pose,
         at the model's time (:meth:`set_time`): δ = nᵀ(p − point) − s(t)."""
         self._pair(plane)
         p = next(pl for pl in self.planes if pl.name == plane)
         s = 0.0 if p.motion is None else float(p.motion(self.time)[0])
-        return float(p.normal @ (self.tool_pose()[0] - p.point)) - s
+        return float(p.normal @ (np.array(self.data.site_xpos[self._frame_ids[self.plane_frames[plane]][0]])
+                                 - p.point)) - s
 
 
 def _pin_body_type() -> Any:

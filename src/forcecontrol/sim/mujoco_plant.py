@@ -41,9 +41,9 @@ the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_p
 
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
-robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contacts at more than one
-frame, contact laws other than LinearSpring and KelvinVoigt, a moving plane under RK4,
-friction laws other than Coulomb.
+robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contact laws other than
+LinearSpring and KelvinVoigt, a moving plane under RK4, friction laws other than Coulomb.
+Contacts may be at several frames (on several links): each frame has its own sphere.
 
 A wrist force/torque sensor with a tool (``ForceSensorSpec.tool``, passed in
 ``force_sensors``) is MuJoCo's force and torque site sensors beyond the link that carries the
@@ -89,8 +89,8 @@ class MujocoPlant:
     ----------
     plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF, or a
         PlanarArm or LinearAxis, loaded through its URDF twin),
-        its compliant plane contacts (all at one frame), no rigid constraint, no joint
-        friction.
+        its compliant plane contacts (at one frame or several: each frame touches through its
+        own sphere), no rigid constraint, no joint friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
         grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
     ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
@@ -134,9 +134,7 @@ class MujocoPlant:
         for contact in plant.contacts:
             if not isinstance(contact, PlaneContact):
                 raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane contacts are built")
-        frames = sorted({c.frame for c in plant.contacts})
-        if len(frames) > 1:
-            raise _refuse(f"contacts at several frames ({', '.join(frames)}): one tool frame touches the surfaces")
+        frames = list(dict.fromkeys(c.frame for c in plant.contacts))
         planes = []
         plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # all of them (above)
         for c in plane_contacts:
@@ -163,7 +161,8 @@ class MujocoPlant:
             ft_mount, ft_frame = _tool_mount(robot, with_tool[0]), with_tool[0].frame
             self.ft_sensor = with_tool[0].name
         self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
-                                 ft_mount=ft_mount, ft_frame=ft_frame)
+                                 ft_mount=ft_mount, ft_frame=ft_frame,
+                                 plane_frames={c.name: c.frame for c in plane_contacts})
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
         # the contacts with a regularised Coulomb friction: their stick slope follows f_n
