@@ -466,3 +466,18 @@ def test_a_sensor_tool_that_is_not_the_robots_load_is_refused(robot):
     spec = ForceSensorSpec("ft", TCP, tool=ToolLoad(1.0, (0.0, 0.0, 0.05)))
     with pytest.raises(ConfigError, match=r"sim\.plant: mujoco cannot express the tool of the force sensor 'ft'"):
         MujocoPlant.from_plant(Plant(robot, [_table(robot, 1e4, 30.0)]), force_sensors=[spec])
+
+
+def test_a_sensor_that_does_not_feel_every_contact_on_its_tool_is_refused(robot):
+    """MuJoCo's cut feels every contact on the tool; a sensor naming none of them (or a
+    contact off the tool) would read another wrench than the project's: refused."""
+    tool = tool_from_model(robot, "panda_link8", TCP)
+    plant = Plant(robot, [_table(robot, 1e4, 30.0)])
+    with pytest.raises(ConfigError, match=r"feeling the contacts \[\]: MuJoCo's site sensor beyond 'panda_link8' "
+                                          r"feels those on the tool, \['table'\]"):
+        MujocoPlant.from_plant(plant, force_sensors=[ForceSensorSpec("ft", TCP, contacts=(), tool=tool)])
+    wall = PlaneContact("wall", "panda_link6", DOWN, robot.frame_state(robot.q_home, np.zeros(7), "panda_link6").p,
+                        KelvinVoigt(1e4))
+    with pytest.raises(ConfigError, match=r"feeling the contacts \['table', 'wall'\]"):
+        MujocoPlant.from_plant(Plant(robot, [_table(robot, 1e4, 30.0), wall]),
+                               force_sensors=[ForceSensorSpec("ft", TCP, contacts=("table", "wall"), tool=tool)])

@@ -338,10 +338,12 @@ class MujocoModel:
             j.frictionloss = 0.0
         self.ft_mount = ft_mount
         self.ft_frame: str | None = None if ft_mount is None else (tool_frame if ft_frame is None else ft_frame)
+        self.ft_root = None  # the tool's root body beyond ft_mount
         if ft_mount is not None:
             # the sensor's cut is a body of its own: the tool beyond the mount stays unfused
             spec.compiler.fusestatic = False
             tool_root = self._add_ft_sensor(spec, ft_mount, tool_frame if ft_frame is None else ft_frame)
+            self.ft_root = tool_root
             body, _, _ = self._frame_on_its_link(spec, tool_frame)
             b = body
             while b is not None and b.name != tool_root and b.name != "world":
@@ -501,6 +503,22 @@ class MujocoModel:
             adr = int(m.sensor_adr[sid])
             out[3 * i:3 * i + 3] = -np.array(d.sensordata[adr:adr + 3])
         return out
+
+    def ft_felt_planes(self) -> tuple[str, ...]:
+        """The planes whose contacts the wrist sensor feels: those paired with a sphere on the
+        tool (the subtree of the body beyond ``ft_mount``); empty without a sensor."""
+        if self.ft_root is None:
+            return ()
+        m, mj = self.model, self._mj
+        root = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, self.ft_root)
+        felt = []
+        for p in self.planes:
+            b = int(m.geom_bodyid[self._frame_ids[self.plane_frames[p.name]][1]])
+            while b not in (0, root):
+                b = int(m.body_parentid[b])
+            if b == root:
+                felt.append(p.name)
+        return tuple(felt)
 
     def ft_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(p_WS (3,) [m], R_WS (3, 3)) of the sensor frame S at the current state."""

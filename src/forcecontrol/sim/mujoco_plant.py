@@ -163,6 +163,14 @@ class MujocoPlant:
         self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
                                  ft_mount=ft_mount, ft_frame=ft_frame,
                                  plane_frames={c.name: c.frame for c in plane_contacts})
+        if with_tool:  # MuJoCo's cut feels every contact on the tool, the project's sensor those it names
+            sensor = with_tool[0]
+            chosen = set(sensor.contacts) if sensor.contacts is not None else \
+                {c.name for c in plant.contacts if c.frame == sensor.frame}
+            felt = set(self.model.ft_felt_planes())
+            if chosen != felt:
+                raise _refuse(f"the force sensor {sensor.name!r} feeling the contacts {sorted(chosen)}: MuJoCo's site "
+                              f"sensor beyond {ft_mount!r} feels those on the tool, {sorted(felt)}")
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
         # the contacts with a regularised Coulomb friction: their stick slope follows f_n
