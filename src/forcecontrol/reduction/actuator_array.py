@@ -70,6 +70,8 @@ class ActuatorArray:
     positions: np.ndarray
     axis_angles: np.ndarray
     groups: tuple
+    _e: np.ndarray = field(init=False, repr=False, compare=False)  # the axes e_i (n, 2), set once
+    _n: np.ndarray = field(init=False, repr=False, compare=False)  # the laterals n_i (n, 2), set once
 
     def __post_init__(self) -> None:
         p = np.asarray(self.positions, dtype=float)
@@ -82,6 +84,9 @@ class ActuatorArray:
         object.__setattr__(self, "positions", p)
         object.__setattr__(self, "axis_angles", a)
         object.__setattr__(self, "groups", tuple(int(g) for g in self.groups))
+        # e_i and n_i, read by jacobians() at every step: computed once
+        object.__setattr__(self, "_e", np.stack([np.cos(a), np.sin(a)], axis=1))
+        object.__setattr__(self, "_n", _rot90(self._e))
 
     @classmethod
     def murphey_2x2(cls, half_pitch: float = 1.0) -> "ActuatorArray":
@@ -139,7 +144,7 @@ class ActuatorArray:
         of the chip at pose q = (x, y, θ)."""
         r = self.positions - q[:2]
         rp = _rot90(r)
-        e, nrm = self.axes, self.laterals
+        e, nrm = self._e, self._n
         A = np.column_stack([e, np.sum(e * rp, axis=1)])
         B = np.column_stack([nrm, np.sum(nrm * rp, axis=1)])
         return A, B
@@ -446,6 +451,10 @@ class ChipOnArray:
 # -- the chip carried by the lattice, time-stepped --------------------------------------------
 
 
+#: arrays of at most this many supports get their normal forces in plain floats (the 2 x 2 array)
+_FEW_SUPPORTS = 8
+
+
 def support_weights(positions: np.ndarray, p: np.ndarray, half_pitch: float) -> np.ndarray:
     """(n,) share of the chip's weight carried by each support of a square lattice of pitch
     2h when the chip's centre of mass is at p (2,) [m] in W: the bilinear "hat" weights
@@ -558,6 +567,8 @@ class SupportedChip:
         self.load = self.mass * self.gravity if load is None else positive(load, "chip.load")
         self.M = np.diag([self.mass, self.mass, self.inertia])
         self._box = (array.positions.min(axis=0), array.positions.max(axis=0))
+        self._box_floats = (tuple(self._box[0].tolist()), tuple(self._box[1].tolist()))
+        self._positions_floats = tuple(tuple(p) for p in array.positions.tolist())
 
     def normal_forces(self, q) -> np.ndarray:
         """(n,) N_i [N] at the chip pose q (x, y, θ): W φ_i(x, y) (W = ``load``, m g by default); with
@@ -568,6 +579,14 @@ class SupportedChip:
         if self.normal_force is not None:
             return np.full(self.array.n, self.normal_force)
         p = np.asarray(q, dtype=float)[:2]
+        if self.array.n <= _FEW_SUPPORTS:  # the same operations in plain floats (called every step)
+            x, y = float(p[0]), float(p[1])
+            if self.clamp_to_supports:
+                (x0, y0), (x1, y1) = self._box_floats
+                x, y = min(max(x, x0), x1), min(max(y, y0), y1)
+            two_h, load = 2.0 * self.half_pitch, self.load
+            return np.array([load * (max(1.0 - abs(px - x) / two_h, 0.0) * max(1.0 - abs(py - y) / two_h, 0.0))
+                             for px, py in self._positions_floats])
         if self.clamp_to_supports:
             p = np.clip(p, self._box[0], self._box[1])
         return self.load * support_weights(self.array.positions, p, self.half_pitch)
@@ -579,8 +598,8 @@ class SupportedChip:
         slips w = B(q_k) q̇⁺ [m/s]."""
         N = self.normal_forces(q)
         on = N > 0.0
-        A, B = self.array.jacobians(q)
-        A, B = A[on], B[on]
+        A_all, B_all = self.array.jacobians(q)
+        A, B = A_all[on], B_all[on]
         K = self.K
         H = self.M + h * K * (A.T @ A)
         r = self.M @ qd + h * K * (A.T @ v_bar[on])
@@ -597,7 +616,6 @@ class SupportedChip:
             lam[on] = lam_on
         else:
             qd_new = np.linalg.solve(H, r)
-        A_all, B_all = self.array.jacobians(q)
         w = np.where(on, B_all @ qd_new, 0.0)
         v = A_all @ qd_new
         u = np.where(on, -K * (v - v_bar), 0.0)

@@ -76,41 +76,80 @@ class ReducedChip:
             raise ConfigError(f"reduced.mu_s: expected >= mu_d = {self.mu_d}, got {self.mu_s}")
         self.F_v = positive(F_v, "reduced.F_v", allow_zero=True)
         self._g = (array.groups.index(0), array.groups.index(1))
+        # plain-float geometry for the per-step kinematics (:meth:`_line`): (e_x, e_y, p_x, p_y)
+        # of one actuator per group, and (n_x, n_y, p_x, p_y) of every contact
+        e, nrm, p = array.axes.tolist(), array.laterals.tolist(), array.positions.tolist()
+        self._axial = tuple((e[i][0], e[i][1], p[i][0], p[i][1]) for i in self._g)
+        self._lateral = tuple((nrm[i][0], nrm[i][1], p[i][0], p[i][1]) for i in range(4))
 
     def velocity_line(self, q, u_bar):
         """(q̇_p (3,), d (3,), a (4,), b (4,)): the line of velocities the actuators allow at
         pose q under commands ū (2,) [m/s], and the slips s = a + ω b along it."""
-        A, B = self.array.jacobians(as_vector(q, 3, "q"))
-        Ag = A[list(self._g)]
-        rhs = SQRT2 * as_vector(u_bar, 2, "u_bar")
-        d = np.cross(Ag[0], Ag[1])
-        d = d / np.linalg.norm(d)
-        qd_p = np.linalg.lstsq(Ag, rhs, rcond=None)[0]
-        return qd_p, d, B @ qd_p, B @ d
+        q = as_vector(q, 3, "q")
+        u_bar = as_vector(u_bar, 2, "u_bar")
+        qd_p, d, a, b = self._line(float(q[0]), float(q[1]), SQRT2 * float(u_bar[0]), SQRT2 * float(u_bar[1]))
+        return np.array(qd_p), np.array(d), np.array(a), np.array(b)
 
-    def _potential(self, s, N):
-        return float(np.sum(self.mu_d * N * np.abs(s) + 0.5 * self.F_v * s * s))
+    def _line(self, x: float, y: float, r0: float, r1: float):
+        """:meth:`velocity_line` in plain floats at (x, y) with the axial speeds r = √2 ū.
+
+        The axial row of actuator i is A_i = (e_x, e_y, e · r_i^⊥), r_i = p_i − (x, y); the
+        line's direction is d = A_g0 × A_g1 / |A_g0 × A_g1| and its point q̇_p the least-norm
+        solution of A_g q̇ = r, q̇_p = A_gᵀ (A_g A_gᵀ)⁻¹ r."""
+        (e0x, e0y, p0x, p0y), (e1x, e1y, p1x, p1y) = self._axial
+        c0 = e0x * (-(p0y - y)) + e0y * (p0x - x)
+        c1 = e1x * (-(p1y - y)) + e1y * (p1x - x)
+        dx = e0y * c1 - c0 * e1y
+        dy = c0 * e1x - e0x * c1
+        dz = e0x * e1y - e0y * e1x
+        nd = math.sqrt(dx * dx + dy * dy + dz * dz)
+        dx, dy, dz = dx / nd, dy / nd, dz / nd
+        g00 = e0x * e0x + e0y * e0y + c0 * c0
+        g01 = e0x * e1x + e0y * e1y + c0 * c1
+        g11 = e1x * e1x + e1y * e1y + c1 * c1
+        det = g00 * g11 - g01 * g01
+        m0 = (g11 * r0 - g01 * r1) / det
+        m1 = (g00 * r1 - g01 * r0) / det
+        px, py, pz = m0 * e0x + m1 * e1x, m0 * e0y + m1 * e1y, m0 * c0 + m1 * c1
+        a = []
+        b = []
+        for nx, ny, cx, cy in self._lateral:
+            bz = nx * (-(cy - y)) + ny * (cx - x)
+            a.append(nx * px + ny * py + bz * pz)
+            b.append(nx * dx + ny * dy + bz * dz)
+        return (px, py, pz), (dx, dy, dz), a, b
 
     def velocity(self, q, u_bar, stuck: int = 0):
         """(q̇ (3,), σ, s (4,)) at pose q under commands ū (2,); ``stuck`` is the contact
         state of the previous instant (1..4 or 0), used only for the static hysteresis."""
-        qd_p, d, a, b = self.velocity_line(q, u_bar)
-        N = np.asarray(self.normal_forces(q), dtype=float)[:4]
-        tol = 1e-12 * (1.0 + float(np.max(np.abs(a))))
-        if stuck in (1, 2, 3, 4) and self.mu_s > self.mu_d:
+        q = as_vector(q, 3, "q")
+        u_bar = as_vector(u_bar, 2, "u_bar")
+        qd, sigma, s = self._velocity(q, float(u_bar[0]), float(u_bar[1]), stuck)
+        return np.array(qd), sigma, np.array(s)
+
+    def _velocity(self, q, u0: float, u1: float, stuck: int):
+        """:meth:`velocity` in plain floats: (q̇ (3-tuple), σ, s (4-list)) at the pose q (3,)."""
+        x, y = float(q[0]), float(q[1])
+        (px, py, pz), (dx, dy, dz), a, b = self._line(x, y, SQRT2 * u0, SQRT2 * u1)
+        N = np.asarray(self.normal_forces(np.array(q, dtype=float)), dtype=float)[:4].tolist()
+        mu_d, F_v = self.mu_d, self.F_v
+        tol = 1e-12 * (1.0 + max(abs(v) for v in a))
+        if stuck in (1, 2, 3, 4) and self.mu_s > mu_d:
             i = stuck - 1
             if abs(b[i]) > 1e-12:
                 om = -a[i] / b[i]
-                s = a + om * b
-                others = [j for j in range(4) if j != i]
-                g = sum((self.mu_d * N[j] * math.copysign(1.0, s[j]) + self.F_v * s[j]) * b[j] for j in others if abs(s[j]) > tol)
+                s = [a[j] + om * b[j] for j in range(4)]
+                g = sum((mu_d * N[j] * math.copysign(1.0, s[j]) + F_v * s[j]) * b[j] for j in range(4)
+                        if j != i and abs(s[j]) > tol)
                 if abs(g) <= self.mu_s * N[i] * abs(b[i]):
                     s[i] = 0.0
-                    return qd_p + om * d, stuck, s
+                    return (px + om * dx, py + om * dy, pz + om * dz), stuck, s
         cands = [-a[i] / b[i] for i in range(4) if abs(b[i]) > 1e-12]
-        if self.F_v > 0.0:
+        if F_v > 0.0:
             pts = sorted(cands)
             edges = [-math.inf] + pts + [math.inf]
+            ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+            bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2] + b[3] * b[3]
             for lo, hi in zip(edges[:-1], edges[1:]):
                 if not math.isfinite(lo) and not math.isfinite(hi):
                     mid = 0.0
@@ -120,20 +159,31 @@ class ReducedChip:
                     mid = lo + 1.0
                 else:
                     mid = 0.5 * (lo + hi)
-                sgn = np.sign(a + mid * b)
-                om = -(float(np.sum(self.mu_d * N * sgn * b)) + self.F_v * float(a @ b)) / (self.F_v * float(b @ b))
+                pull = 0.0
+                for j in range(4):
+                    sj = a[j] + mid * b[j]
+                    pull += mu_d * N[j] * (1.0 if sj > 0.0 else (-1.0 if sj < 0.0 else 0.0)) * b[j]
+                om = -(pull + F_v * ab) / (F_v * bb)
                 if lo < om < hi:
                     cands.append(om)
         if not cands:  # pragma: no cover - b = 0 for every contact is impossible on this array
             cands = [0.0]
-        phis = [self._potential(a + om * b, N) for om in cands]
-        om = cands[int(np.argmin(phis))]
-        s = a + om * b
-        zero = np.flatnonzero(np.abs(s) <= 1e-9 * (1.0 + float(np.max(np.abs(s)))))
-        sigma = int(zero[0]) + 1 if zero.size == 1 else 0
-        if zero.size == 1:
+        best, best_phi = 0, math.inf
+        for k, om in enumerate(cands):  # the first least potential (np.argmin)
+            phi = 0.0
+            for j in range(4):
+                sj = a[j] + om * b[j]
+                phi += mu_d * N[j] * abs(sj) + 0.5 * F_v * sj * sj
+            if phi < best_phi or k == 0:
+                best, best_phi = k, phi
+        om = cands[best]
+        s = [a[j] + om * b[j] for j in range(4)]
+        floor = 1e-9 * (1.0 + max(abs(v) for v in s))
+        zero = [j for j in range(4) if abs(s[j]) <= floor]
+        sigma = zero[0] + 1 if len(zero) == 1 else 0
+        if len(zero) == 1:
             s[zero[0]] = 0.0
-        return qd_p + om * d, sigma, s
+        return (px + om * dx, py + om * dy, pz + om * dz), sigma, s
 
     def simulate(self, q0, duration: float, command: Callable[[float, np.ndarray], np.ndarray], *,
                  dt: float = 1e-3, control_period: float = 0.01, log_every: int = 10) -> ReducedTrajectory:
@@ -145,29 +195,38 @@ class ReducedChip:
         if per < 1 or abs(per * dt - control_period) > 1e-9 * control_period:
             raise ConfigError(f"control_period: expected a whole number of steps dt = {dt}, got {control_period}")
         steps = int(round(duration / dt))
-        A0, _ = self.array.jacobians(q)
-        u = np.zeros(2)
-        sigma = 0
-        rows = []
-        qd, sigma, s = self.velocity(q, u, sigma)
-        rows.append((0.0, q.copy(), qd, A0 @ qd, s, sigma))
+        u0 = u1 = 0.0
+        last: list = [None, None]  # the previous call's (q, ū, stuck) and its value
+
+        def velocity(qq, stuck):
+            # a step's first evaluation is the previous step's last at the same pose, commands
+            # and state (between samples, unless σ changed): the value is reused, not recomputed
+            key = (qq, u0, u1, stuck)
+            if key != last[0]:
+                last[0], last[1] = key, self._velocity(qq, u0, u1, stuck)
+            return last[1]
+
+        h = 0.5 * dt
+        qt = tuple(float(v) for v in q)
+        qd, sigma, s = velocity(qt, 0)
+        rows = [(0.0, qt, qd, s, sigma)]
         for k in range(steps):
             t = k * dt
             if k % per == 0:
-                u = as_vector(command(t, q.copy()), 2, "command")
-            qd1, sig1, _ = self.velocity(q, u, sigma)
-            qd2, _, _ = self.velocity(q + 0.5 * dt * qd1, u, sig1)
-            q = q + dt * qd2
-            if not np.all(np.isfinite(q)):
+                u0, u1 = (float(v) for v in as_vector(command(t, np.array(qt)), 2, "command"))
+            qd1, sig1, _ = velocity(qt, sigma)
+            qd2, _, _ = velocity((qt[0] + h * qd1[0], qt[1] + h * qd1[1], qt[2] + h * qd1[2]), sig1)
+            qt = (qt[0] + dt * qd2[0], qt[1] + dt * qd2[1], qt[2] + dt * qd2[2])
+            if not all(math.isfinite(v) for v in qt):
                 raise SimulationDiverged(t + dt, "chip state", "non-finite pose")
-            qd, sigma, s = self.velocity(q, u, sig1)
+            qd, sigma, s = velocity(qt, sig1)
             if (k + 1) % log_every == 0:
-                A, _ = self.array.jacobians(q)
-                rows.append((t + dt, q.copy(), qd, A @ qd, s, sigma))
-        return ReducedTrajectory(
-            t=np.array([r[0] for r in rows]), q=np.array([r[1] for r in rows]), qd=np.array([r[2] for r in rows]),
-            v=np.array([r[3] for r in rows]), w=np.array([r[4] for r in rows]), sigma=np.array([r[5] for r in rows]),
-        )
+                rows.append((t + dt, qt, qd, s, sigma))
+        Q = np.array([r[1] for r in rows])
+        QD = np.array([r[2] for r in rows])
+        V = np.array([self.array.jacobians(qq)[0] @ qdd for qq, qdd in zip(Q, QD)])  # A(q) q̇ at the logged poses
+        return ReducedTrajectory(t=np.array([r[0] for r in rows]), q=Q, qd=QD, v=V,
+                                 w=np.array([r[3] for r in rows]), sigma=np.array([r[4] for r in rows]))
 
 
 __all__ = ["ReducedChip", "ReducedTrajectory"]
