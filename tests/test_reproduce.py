@@ -55,3 +55,20 @@ def test_every_scenario_reproduces_and_the_documents_quote_this_run(tmp_path):
              for p in stale_measured(page.read_text(encoding="utf-8"), report, str(page.relative_to(ROOT)))]
     assert not stale, ("marked numbers are stale or name nothing (regenerate with "
                        "`python -m forcecontrol.docs REPRODUCE.json`):\n" + "\n".join(stale))
+
+
+def test_the_workers_get_the_longest_scenarios_first_and_the_costs_name_scenarios():
+    """Scheduling only: the expected-cost table names registered scenarios, the order handed
+    to the workers is by decreasing expected cost with unlisted scenarios (a typical cost)
+    in their given order; the runs' order is the one asked for (the test above)."""
+    from forcecontrol.reproduce import _EXPECTED_SECONDS, _TYPICAL_SECONDS, _longest_first
+
+    names = scenario_names()
+    assert set(_EXPECTED_SECONDS) <= set(names)
+    order = _longest_first(names)
+    assert sorted(order) == sorted(names)
+    costs = [_EXPECTED_SECONDS.get(n, _TYPICAL_SECONDS) for n in order]
+    assert costs == sorted(costs, reverse=True)
+    assert order[0] == max(_EXPECTED_SECONDS, key=_EXPECTED_SECONDS.__getitem__)
+    unlisted = [n for n in names if n not in _EXPECTED_SECONDS]
+    assert [n for n in order if n in unlisted] == unlisted

@@ -2,8 +2,9 @@
 artifacts, and return the runs in the order asked for.
 
 Each scenario runs in its own worker process with its defaults; its artifacts are written by
-the worker into a fresh directory under ``root``; the runs come back (pickled) in the order
-of ``names`` whatever order they finish in.
+the worker into a fresh directory under ``root``. The scenarios are handed to the workers
+longest first (by their measured cost, :data:`_EXPECTED_SECONDS`); the runs come back
+(pickled) in the order of ``names`` whatever order they ran and finished in.
 
 :func:`compare_plants` runs each scenario on the project's plant and on another
 (``sim.plant=mujoco``) and compares them claim by claim.
@@ -29,6 +30,25 @@ def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
     run = get_scenario(name).run()
     run.result.metadata["wall_time_s"] = round(time.perf_counter() - start, 3)  # the run and its companions
     return run, write_run(run, Path(directory))
+
+
+#: measured seconds of one scenario's run and artifacts (one core), used only to hand the
+#: longest to the workers first (longest-processing-time scheduling: the last to finish is then
+#: a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures change
+#: the order of the work, never its results or the order of the output.
+_EXPECTED_SECONDS = {
+    "ohkami-experiment": 11.0, "ohkami-feedback-robustness": 10.5, "siciliano-parallel": 7.0,
+    "park-khatib-static": 6.0, "chiaverini-event-ii": 6.0, "ohkami-bode": 5.0, "murphey-actuator-array": 5.0,
+    "siciliano-comparison": 5.0, "chiaverini-drift": 4.0, "ohkami-2link-lqr": 4.0, "siciliano-impedance": 4.0,
+    "chiaverini-impact": 4.0, "chiaverini-equilibrium": 3.5, "park-khatib-moving": 3.5,
+}
+_TYPICAL_SECONDS = 2.0
+
+
+def _longest_first(names: Sequence[str]) -> list[str]:
+    """``names`` in the order to hand them to the workers: expected longest first, ties in
+    the order given (a stable sort)."""
+    return sorted(names, key=lambda n: -_EXPECTED_SECONDS.get(n, _TYPICAL_SECONDS))
 
 
 def _check_names(names: Sequence[str] | None, jobs: int | None) -> list[str]:
@@ -74,7 +94,7 @@ def reproduce(
                 on_done(k, len(names), done[name][0])
     else:
         with ProcessPoolExecutor(max_workers=n_jobs) as pool:
-            futures = {pool.submit(_one, name, dirs[name]): name for name in names}
+            futures = {pool.submit(_one, name, dirs[name]): name for name in _longest_first(names)}
             for k, fut in enumerate(as_completed(futures), 1):
                 name = futures[fut]
                 done[name] = fut.result()
@@ -156,7 +176,7 @@ def compare_plants(
                 on_done(k, len(names), done[name])
     else:
         with ProcessPoolExecutor(max_workers=n_jobs) as pool:
-            futures = {pool.submit(_pair, name, plant): name for name in names}
+            futures = {pool.submit(_pair, name, plant): name for name in _longest_first(names)}
             for k, fut in enumerate(as_completed(futures), 1):
                 done[futures[fut]] = fut.result()
                 if on_done is not None:

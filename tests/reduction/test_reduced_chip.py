@@ -112,3 +112,35 @@ def test_stiction_keeps_the_stuck_contact_while_its_reaction_is_within_mu_s_N():
     sticky = ReducedChip(arr, lambda q: N, 1.0, mu_s=5.0).velocity(q, u, stuck=other)
     assert sticky[1] == other and sticky[2][other - 1] == 0.0
     assert ReducedChip(arr, lambda q: N, 1.0, mu_s=1.0).velocity(q, u, stuck=other)[1] == free
+
+
+def test_the_velocity_line_is_the_least_norm_solution_of_the_axial_constraints():
+    """At random poses and commands (lattice spacing 0.7 m): q̇_p is the least-norm solution
+    of A_g q̇ = √2 ū (numpy's lstsq on the array's own Jacobian), d a unit vector of its null
+    space, and a, b the slips B q̇_p, B d: the plain-float kinematics against the matrices."""
+    arr = ActuatorArray.murphey_2x2(0.7)
+    red = ReducedChip(arr, lambda q: np.full(4, 2.45), 1.0)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, u = rng.uniform(-2.0, 2.0, 3), rng.uniform(-5.0, 5.0, 2)
+        A, B = arr.jacobians(q)
+        Ag = A[[arr.groups.index(0), arr.groups.index(1)]]
+        qd_p, d, a, b = red.velocity_line(q, u)
+        np.testing.assert_allclose(qd_p, np.linalg.lstsq(Ag, math.sqrt(2.0) * u, rcond=None)[0], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(Ag @ d, 0.0, atol=1e-12)
+        assert np.linalg.norm(d) == pytest.approx(1.0, abs=1e-12)
+        np.testing.assert_allclose(a, B @ qd_p, atol=1e-12)
+        np.testing.assert_allclose(b, B @ d, atol=1e-12)
+
+
+def test_the_numeric_modules_load_without_sympy():
+    """``forcecontrol.reduction``'s SymPy modules load on first use: the scenario's numeric
+    modules do not import SymPy, and the package's names still resolve."""
+    import subprocess
+    import sys
+
+    code = ("import sys; import forcecontrol.reduction as r; import forcecontrol.reduction.array_control, "
+            "forcecontrol.reduction.reduced_chip, forcecontrol.reduction.sigma_estimator; "
+            "assert 'sympy' not in sys.modules; "
+            "assert all(getattr(r, n) is not None for n in r.__all__) and 'sympy' in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)

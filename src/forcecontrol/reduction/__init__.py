@@ -28,26 +28,57 @@ Modules:
 
 from __future__ import annotations
 
-from .examples import ACTUATOR_POSITIONS, TABLE_I_STICKING, actuator_array_system, planar_force_one_form, planar_rigid_body
-from .geometry import (
-    ContactState,
-    SimpleMechanicalSystem,
-    StickSlipSystem,
-    christoffel_symbols,
-    constrained_christoffel_symbols,
-    covariant_derivative,
-    orthogonal_projectors,
-    symmetric_product,
-)
-from .reducibility import (
-    NumericCheck,
-    NumericReducibility,
-    ReducibilityVerdict,
-    SpanCheck,
-    StateVerdict,
-    is_kinematically_reducible,
-    numeric_reducibility_check,
-)
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .examples import ACTUATOR_POSITIONS, TABLE_I_STICKING, actuator_array_system, planar_force_one_form, planar_rigid_body
+    from .geometry import (
+        ContactState,
+        SimpleMechanicalSystem,
+        StickSlipSystem,
+        christoffel_symbols,
+        constrained_christoffel_symbols,
+        covariant_derivative,
+        orthogonal_projectors,
+        symmetric_product,
+    )
+    from .reducibility import (
+        NumericCheck,
+        NumericReducibility,
+        ReducibilityVerdict,
+        SpanCheck,
+        StateVerdict,
+        is_kinematically_reducible,
+        numeric_reducibility_check,
+    )
+
+#: where each name of ``__all__`` is defined: the SymPy modules (geometry, reducibility,
+#: examples) are imported on first use, so that the numeric modules (the actuator array, its
+#: control, the σ estimator) load without SymPy
+_HOME = {
+    **dict.fromkeys(("ACTUATOR_POSITIONS", "TABLE_I_STICKING", "actuator_array_system", "planar_force_one_form",
+                     "planar_rigid_body"), "examples"),
+    **dict.fromkeys(("ContactState", "SimpleMechanicalSystem", "StickSlipSystem", "christoffel_symbols",
+                     "constrained_christoffel_symbols", "covariant_derivative", "orthogonal_projectors",
+                     "symmetric_product"), "geometry"),
+    **dict.fromkeys(("NumericCheck", "NumericReducibility", "ReducibilityVerdict", "SpanCheck", "StateVerdict",
+                     "is_kinematically_reducible", "numeric_reducibility_check"), "reducibility"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{home}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
     "ACTUATOR_POSITIONS",
