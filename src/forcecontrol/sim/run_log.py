@@ -68,33 +68,40 @@ class RunLog:
             log[f"a_meas_{s}"] = np.zeros((steps, 3))
         self.log = log
         self.internals: dict[str, list[np.ndarray]] = {}
+        # the arrays each row writes into, looked up once (record() runs every control step)
+        self._frame_logs = tuple((f, log[f"p_{f}"], log[f"quat_{f}"]) for f in self.log_frames)
+        self._contact_logs = tuple(log[f"h_true_{c.name}"] for c in plant.contacts)
+        self._constraint_logs = tuple((log[f"h_true_{rc.name}"], log[f"phi_{rc.name}"], rc.rows) for rc in plant.constraints)
+        self._joint_logs = (log["q"], log["qd"], log["tau_cmd"], log["tau_applied"], log["p_d"], log["h_d"])
 
     def record(self, k: int, q: np.ndarray, qd: np.ndarray, tau_cmd: np.ndarray, tau_applied: np.ndarray,
                ref: Reference, terms: "Terms", constraint_wrenches: np.ndarray, obs: Observation,
                internals: Mapping[str, Any]) -> None:
         """Row ``k``: the true state, the torques, the reference, the frames, the true
         wrenches, the readings and the controller's internals at that instant."""
-        log, st, plant = self.log, terms.state, self.plant
-        log["q"][k], log["qd"][k] = q, qd
-        log["tau_cmd"][k], log["tau_applied"][k] = tau_cmd, tau_applied
-        log["p_d"][k], log["h_d"][k] = ref.p_d, ref.h_d
-        for f in self.log_frames:
-            log[f"p_{f}"][k] = st.frames[f].p
-            log[f"quat_{f}"][k] = quat_from_matrix(st.frames[f].R)
-        for i, c in enumerate(plant.contacts):
-            log[f"h_true_{c.name}"][k] = terms.wrenches[i]
+        log, st = self.log, terms.state
+        lq, lqd, ltc, lta, lpd, lhd = self._joint_logs
+        lq[k], lqd[k], ltc[k], lta[k], lpd[k], lhd[k] = q, qd, tau_cmd, tau_applied, ref.p_d, ref.h_d
+        for f, lp, lquat in self._frame_logs:
+            fs = st.frames[f]
+            lp[k] = fs.p
+            lquat[k] = quat_from_matrix(fs.R)
+        for i, lh in enumerate(self._contact_logs):
+            lh[k] = terms.wrenches[i]
         j = 0
-        for i, rc in enumerate(plant.constraints):
-            log[f"h_true_{rc.name}"][k] = constraint_wrenches[i]
-            log[f"phi_{rc.name}"][k] = terms.phi[j : j + rc.rows]
-            j += rc.rows
+        for i, (lh, lphi, rows) in enumerate(self._constraint_logs):
+            lh[k] = constraint_wrenches[i]
+            lphi[k] = terms.phi[j : j + rows]
+            j += rows
         for name, w in obs.wrenches.items():
             log[f"h_meas_{name}"][k] = w
         for name, a in obs.accelerations.items():
             log[f"a_meas_{name}"][k] = a
         for name, val in internals.items():
-            self.internals.setdefault(name, [np.zeros_like(np.atleast_1d(val))] * k).append(
-                np.array(val, dtype=float).ravel())
+            past = self.internals.get(name)
+            if past is None:  # a name first given at row k: zeros before it
+                past = self.internals[name] = [np.zeros_like(np.atleast_1d(val))] * k
+            past.append(np.array(val, dtype=float).ravel())
         self.rows = k + 1
 
     def result(self, stop: dict | None, metadata: dict[str, Any], ctrl: "Controller") -> Result:

@@ -318,9 +318,29 @@ def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
 def _check_forces(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, fstop: float, plant: PlantInterface) -> None:
     """Every contact's and constraint's wrench finite and below ``fmax`` [N] (else the run
     diverged), then below the hard bound ``fstop`` [N] (else a safety stop)."""
-    _check_finite(t, wrenches, cw, fmax, plant)
-    if fstop < math.inf:
+    bound = _force_bound(wrenches, cw, plant)
+    if not bound < fmax:  # a contact may be non-finite or above fmax: checked one by one
+        _check_finite(t, wrenches, cw, fmax, plant)
+    if fstop < math.inf and not bound < fstop:
         _check_force_stop(t, wrenches, cw, fstop, plant)
+
+
+#: |f| ≤ √3 max_j |f_j| for a 3-vector, with room for the rounding of the norm
+_NORM_OF_3 = math.sqrt(3.0) * (1.0 + 1e-12)
+
+
+def _force_bound(wrenches: np.ndarray, cw: np.ndarray, plant: PlantInterface) -> float:
+    """An upper bound [N] on every contact's and constraint's force magnitude |f|, NaN when
+    a wrench is not finite: where it is below a limit, no contact can be above it, and the
+    checks one by one (which name the contact) are skipped."""
+    worst = 0.0
+    for arr, objs in ((wrenches, plant.contacts), (cw, plant.constraints)):
+        if len(objs):
+            rows = np.asarray(arr, dtype=float)[: len(objs)]
+            if rows.ndim != 2 or rows.shape[0] != len(objs) or not np.isfinite(rows).all():
+                return math.nan  # not one finite wrench per object: the checks one by one decide
+            worst = max(worst, float(np.abs(rows[:, :3]).max()))
+    return _NORM_OF_3 * worst
 
 
 def _check_force_stop(t: float, wrenches: np.ndarray, cw: np.ndarray, fstop: float, plant: PlantInterface) -> None:
