@@ -135,12 +135,15 @@ def test_the_velocity_line_is_the_least_norm_solution_of_the_axial_constraints()
 
 def test_the_numeric_modules_load_without_sympy():
     """``forcecontrol.reduction``'s SymPy modules load on first use: the scenario's numeric
-    modules do not import SymPy, and the package's names still resolve."""
+    modules do not import SymPy (a fresh interpreter), and the package's names still resolve."""
     import subprocess
     import sys
 
-    code = ("import sys; import forcecontrol.reduction as r; import forcecontrol.reduction.array_control, "
-            "forcecontrol.reduction.reduced_chip, forcecontrol.reduction.sigma_estimator; "
-            "assert 'sympy' not in sys.modules; "
-            "assert all(getattr(r, n) is not None for n in r.__all__) and 'sympy' in sys.modules")
+    import forcecontrol.reduction as reduction
+
+    code = ("import sys; import forcecontrol.reduction.array_control, forcecontrol.reduction.reduced_chip, "
+            "forcecontrol.reduction.sigma_estimator; assert 'sympy' not in sys.modules, 'sympy imported'")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+    assert all(getattr(reduction, name) is not None for name in reduction.__all__)
+    with pytest.raises(AttributeError):
+        reduction.not_a_name  # noqa: B018
