@@ -64,7 +64,6 @@ import math
 from collections import deque
 from typing import Any
 
-import control
 import numpy as np
 from scipy.optimize import brentq
 
@@ -244,6 +243,8 @@ class ActiveObserverDesign:
         self.Phi_a, self.Gamma_a, self.C_a = augment_input_error(self.Phi_r, self.Gamma_r, self.C_r)
         self.poles = settling_poles(self.settling_time, self.dt, self.delay_steps, self.damping_ratio)
         self.omega_n = normalized_settling_time(self.damping_ratio) / (self.settling_time - self.delay_steps * self.dt)
+        import control  # python-control (with SciPy's signal module) only where a pole placement is made
+
         self.L_r = np.asarray(control.acker(self.Phi_r, self.Gamma_r[:, None], self.poles), dtype=float).ravel()
         self.L_a = np.append(self.L_r, 1.0)
         closed = self.Phi_r - np.outer(self.Gamma_r, self.L_r)
