@@ -599,6 +599,7 @@ class TaskLoop:
         frame = setup.metadata["primary"]["frame"]
         inner = task._inner_controller(frame)  # the law inside a guarded approach, the task's rows
         _, axis, timing, n, q0 = setup_force_loop(setup, controller=inner)
+        assert timing.period_s is not None  # a simulation set-up's loop is discrete
         period = float(timing.period_s)
         delay = timing.sensor_delay_s if delay_s is None else float(delay_s)
         d = round(delay / period)

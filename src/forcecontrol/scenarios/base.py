@@ -195,7 +195,7 @@ class Scenario:
         if self.sim.plant != "forcecontrol":  # after joint_friction: MuJoCo refuses it by name
             from ..sim.mujoco_plant import plant_for, plant_metadata
 
-            setup.plant = plant_for(setup.plant, self.sim.plant)
+            setup.plant = plant_for(setup.plant, self.sim.plant, setup.force_sensors)  # a wrist sensor: MuJoCo's site
             setup.metadata["plant"] = plant_metadata(setup.plant)
         setup.metadata["ideal_actuators"] = self.sim.ideal_actuators
         setup.metadata.setdefault("scenario_name", self.name)
