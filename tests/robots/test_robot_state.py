@@ -13,6 +13,7 @@ import pinocchio as pin
 import pytest
 
 from forcecontrol.robots import PinocchioRobot, chiaverini_2link, panda, puma560
+from forcecontrol.errors import ShapeError, UnknownNameError
 from forcecontrol.robots.state import RobotState
 
 TCP = "panda_hand_tcp"
@@ -173,3 +174,53 @@ def test_a_model_pickles_with_its_lazy_terms(make):
     for name in ("M", "tau_bias", "g"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     np.testing.assert_array_equal(a.frame(frame).J, b.frame(frame).J)
+
+
+def test_eager_states_taken_in_sequence_keep_their_own_values():
+    """Pinocchio writes M, C q̇ + g and g into the same buffers at every call: a state made
+    from them must hold its own copies, and its frames their own arrays, so that the next
+    state (at another configuration) leaves the first one as it was."""
+    robot = panda()
+    q1, qd1 = _config(robot, 5)
+    q2, qd2 = _config(robot, 6)
+    first = robot.state(q1, qd1, (TCP,))
+    kept = {k: np.array(getattr(first, k)) for k in ("q", "qd", "M", "tau_bias", "g")}
+    kept_frame = [np.array(a) for a in first.frame(TCP)]
+    second = robot.state(q2, qd2, (TCP,))
+    robot.state(q2 + 0.1, qd2, [TCP])  # and a third, the frames given as a list
+    for k, v in kept.items():
+        assert np.array_equal(getattr(first, k), v), k
+    for a, b in zip(first.frame(TCP), kept_frame):
+        assert np.array_equal(a, b)
+    # each is the state of its own configuration: Newton–Euler, and a fresh Pinocchio data
+    for st, q, qd in ((first, q1, qd1), (second, q2, qd2)):
+        M, h, g = _rnea_terms(robot, q, qd)
+        np.testing.assert_allclose(st.M, M, rtol=0, atol=1e-12 * np.abs(M).max())
+        np.testing.assert_allclose(st.tau_bias, h, rtol=0, atol=1e-12 * np.abs(h).max())
+        np.testing.assert_allclose(st.g, g, rtol=0, atol=1e-12 * np.abs(g).max())
+        m, d = robot.model, robot.model.createData()
+        fid = robot.frame_id(TCP)
+        pin.forwardKinematics(m, d, q)
+        pin.computeJointJacobians(m, d, q)
+        placement = pin.updateFramePlacement(m, d, fid)
+        J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        fs = st.frame(TCP)
+        np.testing.assert_allclose(fs.p, placement.translation, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(fs.R, placement.rotation, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(fs.J, J, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(fs.v, J @ qd, rtol=0, atol=1e-13)
+
+
+def test_a_state_asked_with_unknown_frames_or_wrong_shapes_is_refused_every_time():
+    """The frames tuple last checked is remembered: another tuple, or a list, is checked anew."""
+    robot = panda()
+    q, qd = _config(robot, 7)
+    robot.state(q, qd, (TCP,))
+    frames = [TCP]
+    robot.state(q, qd, frames)
+    frames.append("no_such_frame")
+    for bad in (frames, (TCP, "no_such_frame")):
+        with pytest.raises(UnknownNameError, match="no_such_frame"):
+            robot.state(q, qd, bad)
+    with pytest.raises(ShapeError, match=r"q, qd: expected vectors of 7 entries"):
+        robot.state(q[:6], qd, (TCP,))

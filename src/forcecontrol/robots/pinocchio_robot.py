@@ -125,6 +125,7 @@ class PinocchioRobot(RobotModel):
         self.data = model.createData()
         self._frame_ids = {f.name: i for i, f in enumerate(model.frames)}
         self._zeros = np.zeros(self.nq)
+        self._last_frames: object = None  # the frames tuple last checked by state()
         # the terms a state computes on first read (RobotState), from the state's own q, q̇
         # (a plain dict, not a mapping proxy: a robot is pickled to worker processes)
         self._terms = {"M": self._inertia_at, "tau_bias": self._bias_at, "g": self._gravity_at}
@@ -237,34 +238,56 @@ class PinocchioRobot(RobotModel):
         M is Pinocchio's whole symmetric matrix: its ``crba`` and ``computeAllTerms`` fill
         both triangles (the version floor in pyproject.toml).
         """
-        q, qd = self.check_q_qd(q, qd)
-        names = self.check_frames(frames)
-        q, qd = q.copy(), qd.copy()  # the state's own: the caller may change its arrays later
+        n = self.nq
+        # the state's own q, q̇ as floats (one copy each: the caller may change its arrays later)
+        q, qd = np.array(q, dtype=float), np.array(qd, dtype=float)
+        if q.shape != (n,) or qd.shape != (n,):
+            self.check_q_qd(q, qd)  # the ShapeError naming both shapes
+        names = frames if frames is self._last_frames else self._remember_frames(frames)
         model, data = self.model, self.data
         M = h = g = None
         if dynamics:
             # M, C q̇ + g, g, the joint placements and Jacobians, and each joint's
             # acceleration at q̈ = 0 (what the frames' J̇q̇ below is read from)
             pin.computeAllTerms(model, data, q, qd)
+            # data.M, data.nle and data.g are views of Pinocchio's own buffers, which the next
+            # call on this model overwrites in place: the state keeps copies
             M = data.M.copy()
-            h = data.nle + self._damping * qd  # C q̇ + g + F q̇
+            h = data.nle + self._damping * qd if self._damped else data.nle.copy()  # C q̇ + g + F q̇
             g = data.g.copy()
+            M.setflags(write=False)
+            h.setflags(write=False)
+            g.setflags(write=False)
         elif names:
             pin.forwardKinematics(model, data, q, qd, self._zeros)
             pin.computeJointJacobians(model, data)
+        q.setflags(write=False)
+        qd.setflags(write=False)
         out: dict[str, FrameState] = {}
         for fname in names:
             fid = self._frame_ids[fname]
-            H = pin.updateFramePlacement(model, data, fid).homogeneous  # a fresh (4, 4) array
+            # the placement's homogeneous matrix and the frame Jacobian are fresh arrays that
+            # own their memory (returned by value): kept without a copy, made read-only. The
+            # classical acceleration's ``.vector`` is a view of a temporary Motion: copied.
+            H = pin.updateFramePlacement(model, data, fid).homogeneous
             H.setflags(write=False)  # p and R below are read-only views of it
-            J = pin.getFrameJacobian(model, data, fid, _LWA).reshape(6, self.nq)  # (6,) for one joint
-            Jdqd = np.array(pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector)
-            v = np.dot(J, qd)
+            J = pin.getFrameJacobian(model, data, fid, _LWA)
+            if n == 1:
+                J = J.reshape(6, 1)  # (6,) for one joint
             J.setflags(write=False)
+            Jdqd = np.array(pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector)
             Jdqd.setflags(write=False)
+            v = np.dot(J, qd)
             v.setflags(write=False)
             out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, v)
-        return RobotState.frozen(q, qd, M, h, g, out, self._terms)
+        return RobotState.own(q, qd, M, h, g, out, self._terms)
+
+    def _remember_frames(self, frames: Iterable[str]) -> tuple[str, ...]:
+        """``frames`` checked (:meth:`check_frames`); the tuple is remembered, so that the
+        same tuple asked again (a controller's ``frames``, every step) is not checked again."""
+        names = self.check_frames(frames)
+        self._last_frames = names
+        return names
 
     def _inertia_at(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """M(q) [kg m²] (CRBA; both triangles filled)."""

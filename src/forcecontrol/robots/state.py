@@ -120,6 +120,26 @@ class RobotState:
         st._frames = MappingProxyType(frames) if frames else _NO_FRAMES
         return st
 
+    @classmethod
+    def own(
+        cls,
+        q: np.ndarray,
+        qd: np.ndarray,
+        M: np.ndarray | None,
+        tau_bias: np.ndarray | None,
+        g: np.ndarray | None,
+        frames: dict[str, FrameState],
+        terms: Mapping[str, TermFunction],
+    ) -> "RobotState":
+        """A RobotState of arrays that the caller has already made read-only and shares with
+        nothing that writes them, each term given as None computable by ``terms[name](q, q̇)``
+        (a model's :meth:`~forcecontrol.robots.RobotModel.state`, every control step:
+        nothing is checked or copied here)."""
+        st = cls.__new__(cls)
+        st._q, st._qd, st._M, st._tau_bias, st._g, st._terms = q, qd, M, tau_bias, g, terms
+        st._frames = MappingProxyType(frames) if frames else _NO_FRAMES
+        return st
+
     def _compute(self, name: str) -> np.ndarray:
         value = cast(Mapping[str, TermFunction], self._terms)[name](self.q, self.qd)  # not None: __init__
         value.setflags(write=False)
