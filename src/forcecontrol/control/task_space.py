@@ -289,9 +289,11 @@ class TaskSpaceController(Controller):
         """α = J^# (a − J̇q̇) + (I − J^# J) q̈_0 (eq. 10; pseudo-inverse and null-space term
         when redundant; damped least squares ``J^# = Jᵀ (J Jᵀ + λ² I)⁻¹`` with ``damping``
         λ > 0)."""
-        i = self._idx
-        J = fs.J[i]
-        r = a_task - fs.Jdqd[i]
+        if self._rows_list is None:  # all six rows: J and J̇q̇ as they are
+            J, r = fs.J, a_task - fs.Jdqd
+        else:
+            i = self._idx
+            J, r = fs.J[i], a_task - fs.Jdqd[i]
         if not self.redundant and self.damping == 0.0:
             return solve(J, r, "task Jacobian")
         JJt = J @ J.T
