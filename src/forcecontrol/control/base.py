@@ -164,7 +164,8 @@ class Controller(ABC):
             if field is not None:
                 raise ConfigError(f"reference.{field}: expected finite values, got {getattr(ref, field)!r} at t = {t:.6g} s") from None
             raise
-        if safety.enabled:
+        if safety.enabled and self.internals.get("safety.rejected") is not safety.rejected_count:
+            # the layer's counters are arrays it updates in place: entered once after each reset
             self.internals.update(safety.internals)
         return tau
 

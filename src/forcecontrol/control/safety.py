@@ -160,7 +160,6 @@ class SafetyLayer:
         # the fast test's bound B_i = min(τ_max,i, H_i): within it a command is neither
         # clipped nor a hard breach (H_i < τ_max,i for an effort limit above 1e5 N m)
         self._B = [min(x, h) for x, h in zip(self._L, self._H)]
-        self._negB = [-x for x in self._B]
         self._rate_dt = math.nan
         self._rate_d: list[float] = []
         self._rate = any(x < _INF for x in self._R)
@@ -285,10 +284,10 @@ class SafetyLayer:
         if self._check:
             prev = self._prev
             dt = t - self._t_prev
-            # fast path, all in C (NaN fails every comparison): −B_i ≤ τ_i ≤ B_i with
+            # fast path, all in C (NaN fails every comparison): |τ_i| ≤ B_i with
             # B_i = min(τ_max,i, H_i), and |τ_i − τ_prev,i| ≤ τ̇_max,i dt; a command outside
             # takes the slow path below, which makes the same tests joint by joint
-            if all(map(_le, self._negB, tl)) and all(map(_le, tl, self._B)) and (
+            if all(map(_le, map(abs, tl), self._B)) and (
                     prev is None or not self._rate or all(map(_le, map(abs, map(_sub, tl, prev)),
                                                               self._rate_d if dt == self._rate_dt else self._rate_bound(dt)))):
                 self._t_prev = t
