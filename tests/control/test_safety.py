@@ -187,3 +187,34 @@ def test_anti_windup_holds_the_integral_while_the_command_saturates():
     k_star = math.floor(1.0 / (K_i * f_d * dt * r)) + 1
     assert c.internals["force_integral"][0] == pytest.approx(f_d * dt * k_star, rel=1e-9)
     assert c.safety.report()["integrator_holds"] == 300 - 1 - k_star
+
+
+def test_the_counters_in_internals_are_the_current_layers_after_a_reset_or_a_new_layer():
+    """step enters the layer's counter arrays in ``internals`` once (they are updated in
+    place): after a reset, a new layer, or a law that rebuilds its internals, the entries
+    must be the live counters again, not those of a layer that is gone."""
+    c = Constant(ARM, [12.0, -4.0])
+    c.reset(_obs())
+    c.step(0.0, _obs(), Reference())
+    c.step(1e-3, _obs(1e-3), Reference())
+    assert c.internals["safety.clipped_effort"].tolist() == [2.0, 0.0]
+    c.reset(_obs())  # new counters
+    c.step(2e-3, _obs(2e-3), Reference())
+    assert c.internals["safety.clipped_effort"].tolist() == [1.0, 0.0]
+    c.safety = SafetyLayer(effort_limits=[11.0, 5.0])
+    c.reset(_obs())
+    c.step(0.0, _obs(), Reference())
+    assert c.internals["safety.clipped_effort"].tolist() == [1.0, 0.0]
+    assert c.internals["safety.clipped_effort"] is c.safety.clipped_effort
+    c.internals = {"law": np.zeros(1)}  # a law that replaces its internals each step
+    c.step(1e-3, _obs(1e-3), Reference())
+    assert sorted(c.internals) == ["law", "safety.clipped_effort", "safety.clipped_rate", "safety.rejected"]
+    assert c.internals["safety.clipped_effort"].tolist() == [2.0, 0.0]
+
+
+@pytest.mark.parametrize("tau", [[10.0, -5.0], [-10.0, 5.0], [0.0, -0.0]])
+def test_a_command_at_the_effort_limit_passes_unclipped(tau):
+    c = Constant(ARM, tau)
+    c.reset(_obs())
+    out = c.step(0.0, _obs(), Reference())
+    assert out.tolist() == tau and c.safety.report()["clipped_effort"] == [0, 0] and not c.safety.saturated
