@@ -253,7 +253,8 @@ class PinocchioRobot(RobotModel):
             # data.M, data.nle and data.g are views of Pinocchio's own buffers, which the next
             # call on this model overwrites in place: the state keeps copies
             M = data.M.copy()
-            h = data.nle + self._damping * qd if self._damped else data.nle.copy()  # C q̇ + g + F q̇
+            # C q̇ + g + F q̇; without joint damping F q̇ is exactly zero (for a finite q̇)
+            h = data.nle + self._damping * qd if self._damped else data.nle.copy()
             g = data.g.copy()
             M.setflags(write=False)
             h.setflags(write=False)
