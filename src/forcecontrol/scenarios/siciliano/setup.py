@@ -53,6 +53,19 @@ def _unit(v) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def _own_force_loop(scenario: Scenario) -> dict:
+    """The linear force loop of ``scenario``'s own run, named by its controller:
+    :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the set-up (Λ_n along
+    the contact normal at q0, the contact's stiffness and damping, the control period; an
+    exact model)."""
+    from ...analysis.force_loops import setup_force_loop_model
+
+    setup = scenario.build()
+    model = setup_force_loop_model(setup)
+    return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
+            f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
+
+
 def _home():
     """The Panda, its home configuration and the tool's pose there."""
     robot = panda()
@@ -229,12 +242,7 @@ class ImpedanceSetup(Scenario):
         """The force loop of the impedance law along z: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
         (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
         period; an exact model)."""
-        from ...analysis.force_loops import setup_force_loop_model
-
-        setup = self.build()
-        model = setup_force_loop_model(setup)
-        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
-                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
+        return _own_force_loop(self)
 
     def build(self) -> SimulationSetup:
         robot = puma560()
@@ -419,12 +427,7 @@ class ForceRegulationSetup(Scenario):
         """The force-regulation loop along z: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
         (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
         period; an exact model)."""
-        from ...analysis.force_loops import setup_force_loop_model
-
-        setup = self.build()
-        model = setup_force_loop_model(setup)
-        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
-                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
+        return _own_force_loop(self)
 
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0 = _home()
@@ -512,12 +515,7 @@ class ParallelSetup(Scenario):
         """The parallel force loop along the table's normal: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
         (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
         period; an exact model)."""
-        from ...analysis.force_loops import setup_force_loop_model
-
-        setup = self.build()
-        model = setup_force_loop_model(setup)
-        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
-                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
+        return _own_force_loop(self)
 
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0 = _home()
@@ -614,12 +612,7 @@ class ComparisonSetup(Scenario):
         """The force loop of the scheme compared, along the table's normal: :func:`~forcecontrol.analysis.force_loops.setup_force_loop_model` of the run
         (Λ_n along the contact normal at q0, the contact's stiffness and damping, the control
         period; an exact model)."""
-        from ...analysis.force_loops import setup_force_loop_model
-
-        setup = self.build()
-        model = setup_force_loop_model(setup)
-        return {f"{setup.controller.name} force loop along the contact normal (Λ_n at q0), "
-                f"{model.description.rsplit('; ', 1)[-1]}": model.open_loop}
+        return _own_force_loop(self)
 
     def build(self) -> SimulationSetup:
         robot, q0, p0, R0 = _home()
