@@ -175,3 +175,17 @@ def test_a_force_bandwidth_is_designed_for_the_tasks_stiffness_estimate_unless_o
     own = with_overrides(designed, {"controller.gains.stiffness_estimate": 4.0e4})
     np.testing.assert_allclose(np.linalg.inv(own._inner_controller(own.robot.tool_frame).K_Ap_inv), 4 * K_Ap * np.eye(3),
                                rtol=1e-12)
+
+
+def test_ideal_actuators_lift_the_limits_of_a_guarded_approachs_inner_law_too() -> None:
+    # the guard and the law it wraps each have a safety layer; ideal actuators lift both
+    from forcecontrol.control.guarded import GuardedApproach
+    from forcecontrol.scenarios.base import lift_safety_limits
+
+    controller = TaskScenario(motion={"approach": "guarded"}).build().controller  # the Panda
+    assert isinstance(controller, GuardedApproach)
+    assert np.all(np.isfinite(controller.inner.safety.effort_limits))  # the robot's, as built
+    assert np.all(np.isfinite(controller.inner.safety.rate_limits))
+    lift_safety_limits(controller)
+    for layer in (controller.safety, controller.inner.safety):
+        assert np.all(np.isinf(layer.effort_limits)) and np.all(np.isinf(layer.rate_limits))

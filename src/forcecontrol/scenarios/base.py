@@ -188,10 +188,8 @@ class Scenario:
         if self.sim.joint_friction:
             setup.plant.joint_friction = True
         if self.sim.ideal_actuators:
-            from ..control.safety import SafetyLayer
-
             setup.actuators = dataclasses.replace(setup.actuators, tau_limits=None)
-            setup.controller.safety = SafetyLayer(effort_limits=None, rate_limits=None)
+            lift_safety_limits(setup.controller)
         if self.sim.plant != "forcecontrol":  # after joint_friction: MuJoCo refuses it by name
             from ..sim.mujoco_plant import plant_for, plant_metadata
 
@@ -271,6 +269,17 @@ def has_linear_model(cls: type) -> bool:
 
 
 #: the claim a stopped run holds instead of its own
+def lift_safety_limits(controller: Any) -> None:
+    """``sim.ideal_actuators``: the controller's safety layer without effort or torque-rate
+    limits, and so the layer of every law it wraps (a guarded approach's inner law has its
+    own, which would otherwise still clip and rate-limit the torque)."""
+    from ..control.safety import SafetyLayer
+
+    while controller is not None:
+        controller.safety = SafetyLayer(effort_limits=None, rate_limits=None)
+        controller = getattr(controller, "inner", None)
+
+
 STOPPED_CLAIM = "the run completes: no safety stop and no divergence"
 
 
