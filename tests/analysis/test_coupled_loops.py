@@ -10,10 +10,11 @@ sensor delayed 2 periods and filtered at 100 Hz, 1 kHz. The normal n is chosen w
 couples most, [Λ⁻¹]_nt/[Λ⁻¹]_nn = 0.75 along the sliding direction, so κ [Λ⁻¹]_nt/[Λ⁻¹]_nn =
 0.375: the residual the normal loop sees is 37.5 % larger than the normal-only model's. The
 response to a step of 0.1 mm of x_d,n is the difference of two runs (with and without it).
-Tolerance: 2 % of the peak (measured 0.8 % when the test was written; the normal-only model
-misses by 13 %). Its origin: the simulator's first-order integration, as in
-tests/analysis/test_force_loops.py, and the configuration's drift along the 7.5 mm slide
-(Λ_nt is taken at q0).
+Tolerance: 2 % of the peak (measured 0.82 % when the test was written; the normal-only model
+misses by 13 %). Its origin, measured then: the simulator's first-order integration, as in
+tests/analysis/test_force_loops.py (0.32 % at 32 substeps), and the configuration's drift
+along the 7.5 mm slide, Λ_nt being taken at q0 (0.19 % at 32 substeps and V = 1 cm/s, 0.50 %
+at 10 cm/s).
 """
 
 from __future__ import annotations
