@@ -133,7 +133,10 @@ def test_with_an_ideal_sensor_the_loop_is_the_decoupled_impedance():
     np.testing.assert_allclose(np.array([model.normal.closed_loop(si) for si in s]).ravel(), T_n, rtol=1e-8)
 
 
-def test_sliding_the_normal_loop_is_the_scalar_loop_with_the_effective_mass():
+@pytest.mark.parametrize("timing", [TIMING, LoopTiming(DT, DELAY * DT, CUTOFF, 2e-3, actuator_delay_s=DT),
+                                    LoopTiming(None, 2e-3, CUTOFF, 2e-3)],
+                         ids=["sensor", "sensor and actuators", "continuous"])
+def test_sliding_the_normal_loop_is_the_scalar_loop_with_the_effective_mass(timing):
     """Eq. C: at g = 0 the coupled closed loop f_n/x_d,n is force_loops' scalar loop with
     1/Λ_eff = [Λ⁻¹]_nn + κ [Λ⁻¹]_nt, not with the normal apparent mass 1/[Λ⁻¹]_nn. (The open
     loops differ: broken at f_m,n, the tangential compensation still reads the true f_m,t.)"""
@@ -145,10 +148,11 @@ def test_sliding_the_normal_loop_is_the_scalar_loop_with_the_effective_mass():
     lam_eff = 1.0 / (W[0, 0] + MU * W[0, 1])
     assert contact.effective_normal_mass() == pytest.approx(lam_eff, rel=1e-12)
     assert abs(lam_eff * W[0, 0] - 1.0) > 0.05  # this plane couples
-    coupled = coupled_impedance_model(controller(robot), contact, TIMING, normal=n, tangent=t)
-    scalar = force_loop_model(controller(robot), ContactAxis(lam_eff, K_ENV, 50.0), TIMING, direction=n)
-    plain = force_loop_model(controller(robot), ContactAxis(1.0 / W[0, 0], K_ENV, 50.0), TIMING, direction=n)
-    z = np.exp(1j * np.logspace(-1, np.log10(np.pi * 0.99), 9))
+    coupled = coupled_impedance_model(controller(robot), contact, timing, normal=n, tangent=t)
+    scalar = force_loop_model(controller(robot), ContactAxis(lam_eff, K_ENV, 50.0), timing, direction=n)
+    plain = force_loop_model(controller(robot), ContactAxis(1.0 / W[0, 0], K_ENV, 50.0), timing, direction=n)
+    w = np.logspace(-1, np.log10(np.pi * 0.99), 9)
+    z = np.exp(1j * w) if timing.period_s else 1j * w / DT
     def response(sys):
         return np.array([sys(zi) for zi in z]).ravel()
 
@@ -180,6 +184,8 @@ def test_bad_input_names_the_field():
         coupled_impedance_model(controller(robot), SlidingContact(lam, 1e4), normal=[1, 0, 0], tangent=[1, 1, 0])
     with pytest.raises(ConfigError, match="apparent_mass_kg"):
         SlidingContact(np.array([[1.0, 2.0], [2.0, 1.0]]), 1e4)
+    with pytest.raises(ConfigError, match="tangent: .* not within the controller's task rows"):
+        coupled_impedance_model(controller(robot), SlidingContact(lam, 1e4), normal=[1, 0, 0], tangent=[0, 0, 1])
     with pytest.raises(ConfigError, match="controller"):
         coupled_impedance_model(object(), SlidingContact(lam, 1e4), normal=[1, 0, 0], tangent=[0, 1, 0])
     with pytest.raises(ConfigError, match="friction"):

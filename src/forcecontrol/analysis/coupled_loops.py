@@ -81,7 +81,6 @@ from .force_loops import (
     _delay_line,
     _describe,
     _named,
-    _rows_vector,
     _sensor,
     _six,
     ContactAxis,
@@ -250,7 +249,10 @@ def coupled_impedance_model(controller, contact: SlidingContact, timing: LoopTim
     n, t = _plane(normal, tangent)
     gains = {}
     for name, e in (("n", n), ("t", t)):
-        u = _rows_vector(controller, np.concatenate([e, np.zeros(3)]))
+        u = np.concatenate([e, np.zeros(3)])[list(controller.rows)]
+        if abs(np.linalg.norm(u) - 1.0) > 1e-9:
+            raise ConfigError(f"{'normal' if name == 'n' else 'tangent'}: {e.tolist()} is not within the "
+                              f"controller's task rows {list(controller.rows)}")
         gains[name] = tuple(_along(K, u, name) for K, name in ((controller.K_M, "K_M"), (controller.K_D, "K_D"),
                                                                  (controller.K_P, "K_P")))
     dt = timing.period_s
