@@ -66,6 +66,7 @@ branch of the law), the unilateral contact, model errors, noise.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import control as ct
@@ -75,15 +76,16 @@ from .._validation import positive
 from ..errors import ConfigError
 from .force_loops import (
     PADE_ORDER,
+    ContactAxis,
     ForceLoopModel,
     LoopTiming,
-    _along,
+    _builders,
+    _columns,
     _delay_line,
     _describe,
     _named,
     _sensor,
     _six,
-    ContactAxis,
 )
 
 
@@ -220,26 +222,81 @@ def _static(D: np.ndarray, dt: float | None) -> ct.StateSpace:
     return ct.ss(np.zeros((0, 0)), np.zeros((0, cols)), np.zeros((rows, 0)), D, dt if dt else 0)
 
 
-def coupled_impedance_model(controller, contact: SlidingContact, timing: LoopTiming | None = None, *, normal,
-                            tangent) -> CoupledLoopModel:
-    """The loop of ``controller`` (an :class:`~forcecontrol.control.ImpedanceControl`) in the
-    plane (n, t) of a sliding contact (module docstring: (P2), (42), the contact's
-    linearisation, the sensor on both axes, the break at f_m,n).
+def _covered() -> dict[type, Callable]:
+    """The schemes whose law is u = Λ a + f_m along both axes, with force_loops' law builder."""
+    from ..control import (
+        DecoupledParallelControl,
+        ForceRegulation,
+        HybridControl,
+        ImpedanceControl,
+        InnerLoopImpedance,
+        ParallelForcePosition,
+    )
 
-    normal, tangent: (3,) unit vectors in W, orthogonal: the contact normal (into the
-        environment) and the sliding direction; both within the controller's task rows, its
-        gains K_M, K_D, K_P acting along each alone.
+    builders = _builders()
+    return {cls: builders[cls] for cls in (ImpedanceControl, InnerLoopImpedance, ForceRegulation,
+                                           ParallelForcePosition, DecoupledParallelControl, HybridControl)}
+
+
+def coupled_schemes() -> list[str]:
+    """The class names :func:`coupled_force_loop_model` models."""
+    return [cls.__name__ for cls in _covered()]
+
+
+def _acceleration_law(builder, controller, e6: np.ndarray, field: str, contact: SlidingContact,
+                      dt: float | None) -> tuple[ct.StateSpace, str, str]:
+    """(the law's a along e, its input's label, its description) from force_loops' builder.
+
+    The builder gives the scalar law ``u = λ a + b v + f_m`` for the apparent mass λ and robot
+    damping b of a :class:`ContactAxis`; built at λ = 1 and λ = 2 with b = 0, a = u₂ − u₁ and
+    2u₁ − u₂ must be f_m alone (checked: a law of another form, e.g. a static compensation, is
+    refused). a is a system with inputs [r, f_m, x, v] along e."""
+    laws = []
+    for lam in (1.0, 2.0):
+        try:
+            laws.append(builder(controller, e6, ContactAxis(lam, contact.stiffness_N_per_m,
+                                                            contact.damping_N_s_per_m), dt, None))
+        except ConfigError as err:
+            text = str(err)
+            raise ConfigError(field + text[len("direction"):] if text.startswith("direction") else text) from None
+    one, two = laws[0].system, laws[1].system
+    a = ct.ss(one.A, one.B, two.C - one.C, two.D - one.D, one.dt)
+    rest_C, rest_D = 2.0 * one.C - two.C, 2.0 * one.D - two.D
+    scale = max(1.0, float(np.max(np.abs(two.D))))
+    if (not np.allclose(one.A, two.A) or not np.allclose(one.B, two.B) or not laws[0].reads_force
+            or np.max(np.abs(rest_C), initial=0.0) > 1e-9 * scale
+            or np.max(np.abs(rest_D - np.array([[0.0, 1.0, 0.0, 0.0]]))) > 1e-9 * scale):
+        raise ConfigError(f"controller: {type(controller).__name__} as configured ({laws[0].description}) does not "
+                          f"command u = Λ a + f_m; coupled models: {', '.join(coupled_schemes())}")
+    return a, laws[0].input, laws[0].description
+
+
+def coupled_force_loop_model(controller, contact: SlidingContact, timing: LoopTiming | None = None, *, normal,
+                             tangent) -> CoupledLoopModel:
+    """The force loop of ``controller`` in the plane (n, t) of a sliding contact (module
+    docstring: (P2), the law along each axis, the contact's linearisation, the sensor on both
+    axes, the break at f_m,n).
+
+    controller: one of :func:`coupled_schemes` whose law is u = Λ a + f_m (a dynamic
+        compensation; HybridControl with n and t both force-controlled); its gains must act
+        along n and t alone. The law along each axis is force_loops' (its ``_law_*``), so its
+        reference r is x_d or f_d as there.
     contact: Λ_nt and the linearised contact (:class:`SlidingContact`).
+    normal, tangent: (3,) unit vectors in W, orthogonal: the contact normal (into the
+        environment) and the sliding direction; both within the controller's task rows.
     timing: the control period (None: continuous), the force sensor's delay and filter (on
-        f_n and f_t alike), the actuators' lag and delay; default ``LoopTiming()`` (continuous,
-        an ideal sensor).
+        f_n and f_t alike), the actuators' lag and delay; default ``LoopTiming()``.
 
-    Returns the normal loop as a :class:`ForceLoopModel` (input x_d,n [m]; ``margins()``
-    applies) and the closed loop in (n, t)."""
-    from ..control import ImpedanceControl
-
-    if not isinstance(controller, ImpedanceControl):
-        raise ConfigError(f"controller: expected an ImpedanceControl, got {type(controller).__name__}")
+    Returns the normal loop as a :class:`ForceLoopModel` (input r_n; ``margins()`` applies)
+    and the closed loop in (n, t), inputs [r_n, r_t]. Raises ConfigError naming the class for
+    a scheme not covered (listing the covered ones)."""
+    covered = _covered()
+    builder = covered.get(type(controller))
+    if builder is None:
+        builder = next((fn for cls, fn in covered.items() if isinstance(controller, cls)), None)
+    if builder is None:
+        raise ConfigError(f"controller: no coupled (n, t) force-loop model for {type(controller).__name__}; "
+                          f"covered: {', '.join(coupled_schemes())}")
     if not isinstance(contact, SlidingContact):
         raise ConfigError(f"contact: expected a SlidingContact, got {type(contact).__name__}")
     if timing is None:
@@ -247,47 +304,52 @@ def coupled_impedance_model(controller, contact: SlidingContact, timing: LoopTim
     if not isinstance(timing, LoopTiming):
         raise ConfigError(f"timing: expected a LoopTiming, got {type(timing).__name__}")
     n, t = _plane(normal, tangent)
-    gains = {}
-    for name, e in (("n", n), ("t", t)):
-        u = np.concatenate([e, np.zeros(3)])[list(controller.rows)]
-        if abs(np.linalg.norm(u) - 1.0) > 1e-9:
-            raise ConfigError(f"{'normal' if name == 'n' else 'tangent'}: {e.tolist()} is not within the "
-                              f"controller's task rows {list(controller.rows)}")
-        gains[name] = tuple(_along(K, u, name) for K, name in ((controller.K_M, "K_M"), (controller.K_D, "K_D"),
-                                                                 (controller.K_P, "K_P")))
     dt = timing.period_s
     lam = contact.apparent_mass_kg
-    # the law: inputs [x_d,n, x_d,t, f_m,n, f_m,t, x_n, x_t, v_n, v_t] → u = Λ_nt a + f_m
-    Da = np.zeros((2, 8))
-    for i, name in enumerate(("n", "t")):
-        K_M, K_D, K_P = gains[name]
-        Da[i, i], Da[i, 2 + i], Da[i, 4 + i], Da[i, 6 + i] = K_P / K_M, -1.0 / K_M, -K_P / K_M, -K_D / K_M
-    Du = lam @ Da
-    Du[:, 2:4] += np.eye(2)
-    law_in = ["xd_n", "xd_t", "fm_n", "fm_t", "x_n", "x_t", "v_n", "v_t"]
+    accel, descriptions = [], []
+    for axis_name, field, e in (("n", "normal", n), ("t", "tangent", t)):
+        a_sys, label, text = _acceleration_law(builder, controller, np.concatenate([e, np.zeros(3)]), field,
+                                               contact, dt)
+        accel.append(_named(a_sys, [f"r_{axis_name}", f"fm_{axis_name}", f"x_{axis_name}", f"v_{axis_name}"],
+                            [f"a_{axis_name}"], f"law_{axis_name}"))
+        descriptions.append(text if axis_name == "n" else text.removesuffix("along n") + "along t")
+    # u = Λ_nt a + f_m (41 and its analogues): inputs [a_n, a_t, f_m,n, f_m,t]
+    mix_in = ["a_n", "a_t", "fm_n", "fm_t"]
+    mix_D = np.hstack([lam, np.eye(2)])
     plant = _named(_plant_plane(contact, timing), ["u_n", "u_t"], ["f_n", "f_t", "x_n", "x_t", "v_n", "v_t"], "plant")
     sensors = [_named(_sensor(timing), [f"f_{a}"], [f"fm_{a}"], f"sensor_{a}") for a in ("n", "t")]
-    law = _named(_static(Du, dt), law_in, ["u_n", "u_t"], "law")
-    plane = ct.interconnect([plant, *sensors, law], inplist=["xd_n", "xd_t"], outlist=["f_n", "f_t", "x_n", "x_t"])
-    plane = ct.ss(plane.A, plane.B, plane.C, plane.D, plane.dt, inputs=["x_d,n", "x_d,t"],
+    mix = _named(_static(mix_D, dt), mix_in, ["u_n", "u_t"], "mix")
+    plane = ct.interconnect([plant, *sensors, *accel, mix], inplist=["r_n", "r_t"],
+                            outlist=["f_n", "f_t", "x_n", "x_t"])
+    symbol = label.split()[0]
+    plane = ct.ss(plane.A, plane.B, plane.C, plane.D, plane.dt, inputs=[f"{symbol},n", f"{symbol},t"],
                   outputs=["f_n", "f_t", "x_n", "x_t"], name="plane")
-    keep = [j for j in range(8) if j >= 2]
-    open_names = ["fm_n_in" if law_in[j] == "fm_n" else law_in[j] for j in keep]
-    law_open = _named(_static(Du[:, keep], dt), open_names, ["u_n", "u_t"], "law")
-    L = ct.interconnect([plant, *sensors, law_open], inplist=["fm_n_in"], outlist=["fm_n"])
+    # open loop: r held at zero, broken at f_m,n where the law reads it (a_n and the compensation)
+    law_n_open = _named(_columns(accel[0], [1, 2, 3]), ["fm_n_in", "x_n", "v_n"], ["a_n"], "law_n")
+    law_t_open = _named(_columns(accel[1], [1, 2, 3]), ["fm_t", "x_t", "v_t"], ["a_t"], "law_t")
+    mix_open = _named(mix, ["a_n", "a_t", "fm_n_in", "fm_t"], ["u_n", "u_t"], "mix")
+    L = ct.interconnect([plant, *sensors, law_n_open, law_t_open, mix_open], inplist=["fm_n_in"], outlist=["fm_n"])
     L = -ct.ss(L.A, L.B, L.C, L.D, L.dt)
     T = ct.ss(plane.A, plane.B[:, :1], plane.C[:1], plane.D[:1, :1], plane.dt)
-    K_Mn, K_Dn, K_Pn = gains["n"]
-    K_Mt, K_Dt, K_Pt = gains["t"]
-    law_text = (f"impedance control with force measurement in (n, t) of a sliding contact (S&V 2000, eqs 41-44), "
-                f"K_M = {K_Mn:g}/{K_Mt:g} kg, K_D = {K_Dn:g}/{K_Dt:g} N s/m, K_P = {K_Pn:g}/{K_Pt:g} N/m along n/t; "
+    law_text = (f"{descriptions[0]}; {descriptions[1]}; in (n, t) of a sliding contact with u = Λ_nt a + f_m, "
                 f"Λ_nt = {np.round(lam, 4).tolist()} kg, friction κ = {contact.friction_gain:g}, "
                 f"g = {contact.friction_slope_N_s_per_m:g} N s/m; tangential loop closed")
     axis = ContactAxis(float(1.0 / np.linalg.inv(lam)[0, 0]), contact.stiffness_N_per_m, contact.damping_N_s_per_m)
     description = _describe(law_text, True, axis, timing).replace("broken at the measured force f_m",
                                                                  "broken at the measured normal force f_m,n")
-    return CoupledLoopModel(ForceLoopModel(L, T, "x_d [m]", description), plane)
+    return CoupledLoopModel(ForceLoopModel(L, T, label, description), plane)
 
 
-__all__ = ["CoupledLoopModel", "SlidingContact", "apparent_mass_in_plane", "coupled_impedance_model",
-           "sliding_linearisation"]
+def coupled_impedance_model(controller, contact: SlidingContact, timing: LoopTiming | None = None, *, normal,
+                            tangent) -> CoupledLoopModel:
+    """:func:`coupled_force_loop_model` for an :class:`~forcecontrol.control.ImpedanceControl`
+    (Siciliano & Villani 2000, eqs 41, 42; input x_d [m]); ConfigError for any other class."""
+    from ..control import ImpedanceControl
+
+    if not isinstance(controller, ImpedanceControl):
+        raise ConfigError(f"controller: expected an ImpedanceControl, got {type(controller).__name__}")
+    return coupled_force_loop_model(controller, contact, timing, normal=normal, tangent=tangent)
+
+
+__all__ = ["CoupledLoopModel", "SlidingContact", "apparent_mass_in_plane", "coupled_force_loop_model",
+           "coupled_impedance_model", "coupled_schemes", "sliding_linearisation"]
