@@ -26,11 +26,21 @@ import pytest
 from forcecontrol.analysis.coupled_loops import (
     SlidingContact,
     apparent_mass_in_plane,
+    coupled_force_loop_model,
     coupled_impedance_model,
     sliding_linearisation,
 )
 from forcecontrol.analysis.force_loops import ContactAxis, LoopTiming, apparent_mass_along, force_loop_model
-from forcecontrol.control import ImpedanceControl, Reference
+from forcecontrol.control import (
+    DecoupledParallelControl,
+    ForceRegulation,
+    HybridControl,
+    ImpedanceControl,
+    InnerLoopImpedance,
+    ParallelForcePosition,
+    PDGravity,
+    Reference,
+)
 from forcecontrol.environments import KelvinVoigt, PlaneContact
 from forcecontrol.environments.friction import Coulomb
 from forcecontrol.errors import ConfigError
@@ -192,3 +202,110 @@ def test_bad_input_names_the_field():
         sliding_linearisation(object(), 1.0, 1.0)
     with pytest.raises(ConfigError, match="friction_gain"):
         SlidingContact(np.array([[1.0, 0.9], [0.9, 1.0]]), 1e4, friction_gain=3.0).effective_normal_mass()
+
+
+# -- the other schemes whose law is u = Λ a + f_m ------------------------------------------------
+K_AP, K_VP = 3.0, 490.0  # the parallel force loop K_Ap p̈_c + K_Vp ṗ_c + k p_c = f_d: ζ ≈ 1 at k = 2e4 N/m
+
+SCHEMES = {
+    "ParallelForcePosition": lambda r: ParallelForcePosition(r, "tip", K_Pp=400.0, K_Dp=40.0, K_Ap=K_AP, K_Vp=K_VP),
+    "ForceRegulation": lambda r: ForceRegulation(r, "tip", compensation="dynamic", K_Pp=400.0, K_Dp=40.0,
+                                                 K_Fp=0.01, K_Ip=0.8),
+    "HybridControl": lambda r: HybridControl(r, "tip", M_d=2.0, K_p=100.0, K_v=20.0, K_fh=0.5, K_ih=5.0, K_vh=30.0,
+                                             selection=(0, 0, 1), switch_time=0.0),
+    "DecoupledParallelControl": lambda r: DecoupledParallelControl(r, "tip", M_d=2.0, K_p=100.0, K_v=60.0, K_f=0.5,
+                                                                   K_i=5.0),
+    "InnerLoopImpedance": lambda r: InnerLoopImpedance(r, "tip", M_p=2.0, D_p=120.0, K_p=500.0),
+}
+
+
+@pytest.mark.parametrize("scheme", sorted(SCHEMES))
+def test_each_schemes_normal_loop_is_its_scalar_loop_with_the_effective_mass(scheme):
+    """Eq. C for every covered scheme: built from the same per-axis law as force_loops, sliding
+    at g = 0 the coupled f_n/r_n is the scalar loop with 1/Λ_eff = [Λ⁻¹]_nn + κ [Λ⁻¹]_nt (a
+    discrete sensor, delayed and filtered), and it is not the normal-only loop."""
+    robot = chiaverini_2link()
+    n, t = np.array([0.6, 0.8, 0.0]), np.array([0.8, -0.6, 0.0])
+    lam = apparent_mass_in_plane(robot, Q0, n, t, "tip")
+    W = np.linalg.inv(lam)
+    contact = SlidingContact(lam, K_ENV, 50.0, MU, 0.0)
+    lam_eff = 1.0 / (W[0, 0] + MU * W[0, 1])
+    coupled = coupled_force_loop_model(SCHEMES[scheme](robot), contact, TIMING, normal=n, tangent=t)
+    scalar = force_loop_model(SCHEMES[scheme](robot), ContactAxis(lam_eff, K_ENV, 50.0), TIMING, direction=n)
+    plain = force_loop_model(SCHEMES[scheme](robot), ContactAxis(1.0 / W[0, 0], K_ENV, 50.0), TIMING, direction=n)
+    assert coupled.normal.input == scalar.input
+    z = np.exp(1j * np.logspace(-1, np.log10(np.pi * 0.99), 9))
+
+    def response(sys):
+        return np.array([sys(zi) for zi in z]).ravel()
+
+    np.testing.assert_allclose(response(coupled.normal.closed_loop), response(scalar.closed_loop), rtol=1e-7)
+    gap = np.max(np.abs(response(coupled.normal.closed_loop) - response(plain.closed_loop)))
+    assert gap > 1e-3 * np.max(np.abs(response(plain.closed_loop)))
+
+
+def test_the_parallel_slide_is_the_coupled_models_and_not_the_normal_only_ones():
+    """ParallelForcePosition (dynamic) on the slide of the impedance check above (the same arm,
+    plane, friction, sensor and rate), x_d at the contact point moving at V along t and
+    h_d = F n + μ F t (the friction's share along t, so that the tangential force error is zero
+    while sliding); the response of f_n to a step of 0.1 N of f_d,n, the difference of two
+    runs. Same tolerance as the impedance check, 2 % of the peak (measured 0.64 % when the test
+    was written; the normal-only model misses by 7.1 %: the residual's share of this loop,
+    whose force term is K_Ap p̈_c + K_Vp ṗ_c = e, is smaller than in the impedance loop's)."""
+    robot = chiaverini_2link()
+    n, t = most_coupled_plane(robot, Q0)
+    st = robot.state(Q0, np.zeros(2), ("tip",))
+    p0, J = st.frames["tip"].p, st.frames["tip"].J[:2]
+    qd0 = np.linalg.solve(J, (V * t)[:2])
+    step_f = 0.1
+
+    def ref(step):
+        def r(time):
+            f_n = F0 + (step if time >= T_STEP - 1e-12 else 0.0)
+            return Reference(p_d=p0 + t * V * time, v_d=V * t,
+                             h_d=np.concatenate([n * f_n + t * MU * F0, np.zeros(3)]))
+        return r
+
+    runs = []
+    for step in (0.0, step_f):
+        wall = PlaneContact("wall", "tip", n, p0 - n * F0 / K_ENV, KelvinVoigt(K_ENV, 0.0),
+                            friction=Coulomb(mu=MU, v_reg=V_REG))
+        setup = SimulationSetup(plant=Plant(robot, [wall]), controller=SCHEMES["ParallelForcePosition"](robot),
+                                reference=ref(step), q0=Q0, qd0=qd0, duration=DURATION, control_rate_hz=1.0 / DT,
+                                substeps=SUBSTEPS,
+                                force_sensors=[ForceSensorSpec("ft", "tip", delay_samples=DELAY, cutoff_hz=CUTOFF)])
+        runs.append(simulate(setup))
+    for res in runs:  # closed contact, sliding on the Coulomb branch throughout
+        h = res["h_true_wall"][:, :3]
+        assert np.min(h @ n) > 0.9 * F0
+        np.testing.assert_allclose(h @ t, MU * (h @ n), rtol=1e-9)
+    k0 = int(round(T_STEP / DT))
+    df = (runs[1]["h_true_wall"][k0:, :3] - runs[0]["h_true_wall"][k0:, :3]) @ n
+    time = np.arange(len(df)) * DT
+
+    kappa, g = sliding_linearisation(Coulomb(mu=MU, v_reg=V_REG), F0, V)
+    contact = SlidingContact(apparent_mass_in_plane(robot, Q0, n, t, "tip"), K_ENV, 0.0, kappa, g)
+    coupled = coupled_force_loop_model(SCHEMES["ParallelForcePosition"](robot), contact, TIMING, normal=n, tangent=t)
+    y = step_f * ct.step_response(coupled.normal.closed_loop, T=time).outputs.ravel()
+    normal_only = force_loop_model(SCHEMES["ParallelForcePosition"](robot),
+                                   ContactAxis(apparent_mass_along(robot, Q0, n, "tip"), K_ENV), TIMING, direction=n)
+    y0 = step_f * ct.step_response(normal_only.closed_loop, T=time).outputs.ravel()
+    peak = np.max(np.abs(y))
+    err, err0 = np.max(np.abs(df - y)) / peak, np.max(np.abs(df - y0)) / peak
+    assert err <= 0.02
+    assert err0 >= 0.05 and err0 >= 5.0 * err  # the coupling is real: the normal-only model misses it
+
+
+def test_a_scheme_not_covered_is_named_with_the_covered_ones():
+    robot = chiaverini_2link()
+    contact = SlidingContact(np.eye(2), 1e4)
+    with pytest.raises(ConfigError, match="PDGravity.*covered: .*ParallelForcePosition"):
+        coupled_force_loop_model(PDGravity(robot, "tip", K_Pp=100.0, K_D=5.0), contact, normal=[1, 0, 0],
+                                 tangent=[0, 1, 0])
+    static = ForceRegulation(robot, "tip", K_Pp=2000.0, K_Fp=0.0, K_Ip=10.0, K_D=10.0)
+    with pytest.raises(ConfigError, match="ForceRegulation .* does not command u = Λ a \\+ f_m"):
+        coupled_force_loop_model(static, contact, normal=[1, 0, 0], tangent=[0, 1, 0])
+    hybrid = HybridControl(robot, "tip", M_d=1.0, K_p=100.0, K_v=20.0, K_ih=1.0, selection=(0, 1, 1),
+                          switch_time=0.0)
+    with pytest.raises(ConfigError, match="tangent: .* not a force-controlled axis"):
+        coupled_force_loop_model(hybrid, contact, normal=[1, 0, 0], tangent=[0, 1, 0])
