@@ -1,6 +1,6 @@
-"""The force loop of impedance control with force measurement in the plane (n, t) of a sliding
-contact: the normal loop coupled with the tangential one through friction and the robot's
-apparent mass.
+"""The force loop in the plane (n, t) of a sliding contact of the schemes whose law, with an
+exact model, is u = Λ a + f_m along both axes: the normal loop coupled with the tangential
+one through friction and the robot's apparent mass.
 
 Frame. n is the unit contact normal (into the environment, the way the robot pushes), t a
 unit tangent of the contact plane along the sliding velocity (v_t > 0), both in W; the rows
@@ -24,6 +24,17 @@ that in (n, t), with u = Λ_nt a + f_m the force it exerts through the torque,
 (the gains acting along n and t alone, the robot's own damping compensated exactly). With
 f_m = f (no delay, no filter, continuous time) the loop is the decoupled impedance (44) on
 each axis; with a delayed, filtered f_m the residual Λ_nt⁻¹ (f_m − f) couples the axes.
+
+The other schemes of :func:`coupled_schemes` command the same u = Λ_nt a + f_m with their own
+a_i (a function of axis i's reference, f_m,i, x_i, v_i and the law's state):
+InnerLoopImpedance (S&V 2000, eqs 49, 50), ForceRegulation and ParallelForcePosition with
+dynamic compensation (eqs 64, 68; 73–76), DecoupledParallelControl (Chiaverini & Sciavicco
+1988, eq. 13, whose M_d Λ̂⁻¹ f_m term is the compensation) and HybridControl with n and t
+both force-controlled (its position subspace compensates no force, another structure). a_i
+is read off the scalar law of :mod:`forcecontrol.analysis.force_loops` (its ``_law_*``,
+``u = λ a + b v + f_m``): built at λ = 1 and 2 with b = 0, a = u₂ − u₁, and the rest
+2u₁ − u₂ is checked to be f_m alone, so a law of another form (a static compensation) is
+refused.
 
 The contact. Along n a spring and damper, f_n = k δ + c δ̇. Along t the regularised Coulomb
 law of :class:`~forcecontrol.environments.friction.Coulomb`: the robot exerts
@@ -54,10 +65,16 @@ position and velocity do not reach f_n. The normal-only model takes 1/Λ_n = [Λ
 the relative error of its residual gain is κ [Λ_nt⁻¹]_nt/[Λ_nt⁻¹]_nn. (C) is not used to
 build the model (the loop is assembled in (n, t) from (P2) and the contact); it is a check.
 
-The open loop is broken at the measured normal force f_m,n where the law reads it (in the
-force term of a_n and the compensation of u_n at once), with the tangential loop closed
-inside and x_d held: ``L = −(the return of f_m,n)``, so ``control.feedback(L, 1)`` has the
+The open loop is broken at the measured normal force f_m,n where the law reads it (in a_n
+and in the compensation of u at once), with the tangential loop closed inside and the
+references (x_d or f_d) held: ``L = −(the return of f_m,n)``, so ``control.feedback(L, 1)`` has the
 closed loop's characteristic polynomial and :func:`loop_margins` applies.
+
+A law that integrates the tangential force error (ForceRegulation, ParallelForcePosition,
+DecoupledParallelControl, HybridControl) meets no tangential stiffness on friction at g = 0:
+that integrator is a closed-loop pole at z = 1 (s = 0) of ``plane`` that f_n does not see (a
+perturbation of f_n changes the sliding for good), and ``normal.margins().stable`` may count
+it as unstable although f_n's own loop is that of (C).
 
 Not modelled: the configuration's drift while sliding (Λ_nt is taken at one q), rotation,
 the rows out of the plane (n, t), stick (the linearisation holds while v_t stays on one
@@ -179,8 +196,9 @@ class SlidingContact:
 @dataclass(frozen=True)
 class CoupledLoopModel:
     """The coupled loop: ``normal`` the loop along n (open loop broken at f_m,n, closed loop
-    f_n/x_d,n), ``plane`` the closed loop in (n, t), inputs [x_d,n, x_d,t] [m], outputs
-    [f_n, f_t] [N] and [x_n, x_t] [m] (deviations from the sliding state)."""
+    f_n/r_n), ``plane`` the closed loop in (n, t), inputs [r_n, r_t] (x_d [m] or f_d [N], as
+    the scheme's scalar loop), outputs [f_n, f_t] [N] and [x_n, x_t] [m] (deviations from the
+    sliding state)."""
 
     normal: ForceLoopModel
     plane: ct.StateSpace
