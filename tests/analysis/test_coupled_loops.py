@@ -1,7 +1,9 @@
-"""The coupled (n, t) loop of impedance control on a sliding contact (analysis.coupled_loops):
+"""The coupled (n, t) loop on a sliding contact (analysis.coupled_loops) of impedance control:
 against the simulator (a 2-link arm sliding along a Coulomb wall), against the decoupled
 impedance of eq. 44 in the limit of an ideal sensor, against its scalar equivalent (the
-effective normal mass, eq. C), and against the friction law it linearises.
+effective normal mass, eq. C), and against the friction law it linearises; of the other
+schemes with u = Λ a + f_m: eq. C for each, and parallel control against the simulator on
+the same slide.
 
 The simulated check: the chiaverini-2link arm at q0 = (0.3, 1.6) rad, its tip pressed with
 F = 10 N on a Kelvin-Voigt plane (k = 2e4 N/m) with Coulomb friction μ = 0.5, sliding along
@@ -241,7 +243,7 @@ def test_each_schemes_normal_loop_is_its_scalar_loop_with_the_effective_mass(sch
 
     np.testing.assert_allclose(response(coupled.normal.closed_loop), response(scalar.closed_loop), rtol=1e-7)
     gap = np.max(np.abs(response(coupled.normal.closed_loop) - response(plain.closed_loop)))
-    assert gap > 1e-3 * np.max(np.abs(response(plain.closed_loop)))
+    assert gap > 0.05 * np.max(np.abs(response(plain.closed_loop)))  # as for impedance control: this plane couples
 
 
 def test_the_parallel_slide_is_the_coupled_models_and_not_the_normal_only_ones():
