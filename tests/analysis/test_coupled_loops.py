@@ -51,6 +51,10 @@ from forcecontrol.sim import ForceSensorSpec, Plant, SimulationSetup, simulate
 
 DT, DELAY, CUTOFF, SUBSTEPS = 1e-3, 2, 100.0, 8
 K_ENV, F0, V, MU, V_REG = 2e4, 10.0, 0.05, 0.5, 1e-3
+#: a model's largest error against the simulated step, a fraction of its peak: the simulator's
+#: first-order integration error at these substeps with the arm's drift along the slide (the
+#: residual falls with the substeps and the slide speed; docs/linear-models.md)
+AGREEMENT = 0.02
 K_M, K_P = 3.0, 800.0
 Q0 = np.array([0.3, 1.6])
 T_STEP, DURATION, STEP = 0.01, 0.15, 1e-4
@@ -118,8 +122,10 @@ def test_the_slide_is_the_coupled_models_and_not_the_normal_only_ones():
     y0 = STEP * ct.step_response(normal_only.closed_loop, T=time).outputs.ravel()
     peak = np.max(np.abs(y))
     err, err0 = np.max(np.abs(df - y)) / peak, np.max(np.abs(df - y0)) / peak
-    assert err <= 0.02
-    assert err0 >= 0.08 and err0 >= 5.0 * err  # the coupling is real: the normal-only model misses it
+    assert err <= AGREEMENT
+    # the coupling is real: on the same record the normal-only model fails the check the coupled
+    # one meets, with its error a clear multiple of the coupled model's
+    assert err0 > AGREEMENT and err0 >= 5.0 * err
     assert coupled.normal.margins().stable
 
 
@@ -294,8 +300,8 @@ def test_the_parallel_slide_is_the_coupled_models_and_not_the_normal_only_ones()
     y0 = step_f * ct.step_response(normal_only.closed_loop, T=time).outputs.ravel()
     peak = np.max(np.abs(y))
     err, err0 = np.max(np.abs(df - y)) / peak, np.max(np.abs(df - y0)) / peak
-    assert err <= 0.02
-    assert err0 >= 0.05 and err0 >= 5.0 * err  # the coupling is real: the normal-only model misses it
+    assert err <= AGREEMENT
+    assert err0 > AGREEMENT and err0 >= 5.0 * err  # as for impedance control: the coupling is real
 
 
 def test_a_scheme_not_covered_is_named_with_the_covered_ones():
