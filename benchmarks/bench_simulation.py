@@ -33,7 +33,7 @@ from forcecontrol.robots import PlanarArm, chiaverini_2link, compiled, panda  # 
 from forcecontrol.scenarios.base import get_scenario  # noqa: E402
 from forcecontrol.sim import Plant, simulate  # noqa: E402
 
-TARGETS = {"demo-impedance-panda": 10.0, "demo-impedance-planar": 50.0}
+TARGETS = {"demo-impedance-panda": 20.0, "demo-impedance-planar": 200.0}  # issue 16
 FRAME = "panda_hand_tcp"
 DT = 1e-4  # [s]
 K, D = 1e4, 50.0  # [N/m], [N s/m]
