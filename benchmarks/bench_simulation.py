@@ -7,8 +7,11 @@
 2. The closed-form planar arm's state (2 links, the tip frame): the compiled kernel
    (numba, ``forcecontrol[fast]``) against the Python floats, interleaved, when numba is
    installed.
-3. Real-time factors (simulated seconds per wall-clock second) of the demo scenarios; each
-   is run once to warm up, then ``--repeat`` times, the best run reported.
+3. Real-time factors (simulated seconds per wall-clock second) of the demo scenarios, by the
+   reference loop ``simulate(setup)`` and by ``Scenario.simulate()`` (what ``forcecontrol
+   run`` does, the set-up's build included: the compiled closed loop of ``sim.batched``
+   where the structure is carried); each run once to warm up, then ``--repeat`` times, the
+   best run reported.
 
 Run: ``python benchmarks/bench_simulation.py`` (single-threaded BLAS).
 """
@@ -97,20 +100,30 @@ def planar_state_rows(rounds: int, batch: int) -> list[dict]:
 
 
 def real_time_rows(repeat: int) -> list[dict]:
+    """Each demo two ways: ``simulate(setup)``, the reference loop (the set-up built outside
+    the timing), and ``Scenario.simulate()``, what ``forcecontrol run`` does (build included;
+    the compiled closed loop where the scenario's structure is carried)."""
     rows = []
     for name, target in TARGETS.items():
         sc = get_scenario(name)
-        simulate(sc.build())
-        best = float("inf")
-        for _ in range(repeat):
-            setup = sc.build()
-            t0 = time.perf_counter()
-            result = simulate(setup)
-            best = min(best, time.perf_counter() - t0)
-        factor = sc.sim.duration / best
-        rows.append({"scenario": name, "simulated_s": sc.sim.duration, "wall_s": round(best, 3),
-                     "real_time_factor": round(factor, 1), "target": target, "met": factor >= target,
-                     "substeps": result.metadata["substeps"]})
+        for how in ("simulate(setup)", "Scenario.simulate()"):
+            def once():
+                if how == "Scenario.simulate()":
+                    t0 = time.perf_counter()
+                    return sc.simulate(), time.perf_counter() - t0
+                setup = sc.build()
+                t0 = time.perf_counter()
+                return simulate(setup), time.perf_counter() - t0
+            once()
+            best = float("inf")
+            for _ in range(repeat):
+                result, wall = once()
+                best = min(best, wall)
+            factor = sc.sim.duration / best
+            rows.append({"scenario": name, "how": how, "loop": result.metadata.get("simulator", "reference"),
+                         "simulated_s": sc.sim.duration, "wall_s": round(best, 4),
+                         "real_time_factor": round(factor, 1), "target": target, "met": factor >= target,
+                         "substeps": result.metadata["substeps"]})
     return rows
 
 
@@ -130,10 +143,11 @@ def main() -> None:
     for s in steps:
         print(f"{s['what']}: {s['median_us']} us = {s['ratio']:.2f} x ({s['floor_us']} us: {s['floor']})")
     for r in rows:
+        loop = "" if r["loop"] == "reference" else ", the compiled closed loop"
         print(
-            f"{r['scenario']}: {r['real_time_factor']}x real time (target {r['target']}x, "
+            f"{r['scenario']} by {r['how']}: {r['real_time_factor']}x real time (target {r['target']}x, "
             f"{'met' if r['met'] else 'not met'}; {r['simulated_s']} s simulated in {r['wall_s']} s, "
-            f"{r['substeps']} physics steps per control step)"
+            f"{r['substeps']} physics steps per control step{loop})"
         )
 
 

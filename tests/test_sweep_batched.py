@@ -29,12 +29,14 @@ def _same_rows(a, b):
                 assert x.metrics[key] == value, key
 
 
-def test_the_batched_rows_are_the_scalar_rows():
+def test_the_batched_rows_are_the_scalar_rows(monkeypatch):
     report: dict = {}
     rows = run_sweep(NAME, POINTS, workers=1, report=report)
     assert report == {"path": "batched", "scalar_points": []}
     scalar_report: dict = {}
-    scalar = run_sweep(NAME, POINTS, workers=2, batched=False, report=scalar_report)
+    # each point alone on the reference loop (not Scenario.simulate's compiled one), in this process
+    monkeypatch.setattr(batched, "compiled_run", lambda scenario, setup: None)
+    scalar = run_sweep(NAME, POINTS, workers=1, batched=False, report=scalar_report)
     assert scalar_report == {"path": "scalar (batched=False)"}
     _same_rows(rows, scalar)
     assert all(r.claims for r in rows)
@@ -54,10 +56,11 @@ def test_the_path_says_why_it_is_scalar():
 def test_a_point_that_leaves_the_batch_runs_on_the_scalar_path(monkeypatch):
     real = batched.simulate_batched
 
-    def escaping(variants, progress=None):  # the batched model "loses" the batch's second variant
-        out = real(variants, progress)
-        out.results[1] = None
-        out.escaped[1] = (0.25, "a test escape")
+    def escaping(variants, progress=None, **kwargs):  # the batched model "loses" the batch's second variant
+        out = real(variants, progress, **kwargs)
+        if len(variants) > 1:  # not a point's own run (Scenario.simulate's compiled loop)
+            out.results[1] = None
+            out.escaped[1] = (0.25, "a test escape")
         return out
 
     monkeypatch.setattr(batched, "simulate_batched", escaping)

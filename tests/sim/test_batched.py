@@ -14,8 +14,11 @@ from forcecontrol.control.safety import SafetyLayer
 from forcecontrol.scenarios.base import get_scenario
 from forcecontrol.scenarios.overrides import apply_overrides
 from forcecontrol.sim import simulate
+from forcecontrol.robots.compiled import AVAILABLE
 from forcecontrol.sim.batched import (
+    COMPILED_LOOP,
     NotBatchable,
+    compiled_run,
     batch_claims,
     expm_stack,
     linear_responses,
@@ -68,7 +71,7 @@ def runs():
         assert why is None
         for i, res, cl in zip(batch, out.results, claims):
             batched[i] = (res, cl)
-    scalar = {i: sc.simulate() for i, sc in enumerate(scenarios)}
+    scalar = {i: sc.simulate(compiled_loop=False) for i, sc in enumerate(scenarios)}
     return scenarios, plan, batched, scalar
 
 
@@ -117,17 +120,60 @@ def test_the_clipping_of_the_safety_layer_is_the_scalar_one():
         _assert_equal_results(res, ref)
 
 
-def test_a_variant_the_sensor_guard_rejects_leaves_the_batch():
+@pytest.mark.parametrize("compiled", [False, True] if AVAILABLE else [False])
+def test_a_variant_the_sensor_guard_rejects_leaves_the_batch(compiled):
     points = [{"seed": 1}, {"seed": 2, "desired_force_N": 60.0}]
     scenarios = _scenarios(points)
     plan = plan_batches(scenarios, points)
     variants = [plan.variants[i] for i in plan.batches[0]]
     for v in variants:  # readings beyond 55 N are implausible to this guard (the 10 N run peaks at 40 N at impact)
         v.setup.controller.safety = SafetyLayer(sensor_range=(55.0, 400.0), force_limit=1e4)
-    out = simulate_batched(variants)
+    out = simulate_batched(variants, compiled=compiled)
     assert list(out.escaped) == [1] and out.results[0] is not None and out.results[1] is None
     t, reason = out.escaped[1]
     assert "sensor guard" in reason and 0.0 < t < 0.6
+    # the scalar run of the same set-up meets the guard's rejection at that instant
+    setup = prepared_setup(scenarios[1])
+    setup.controller.safety = SafetyLayer(sensor_range=(55.0, 400.0), force_limit=1e4)
+    ref = simulate(setup)
+    first = int(np.flatnonzero(ref.columns["ctrl.safety.rejected"].values[:, 0] > 0)[0])
+    assert ref.t[first] == pytest.approx(t, abs=1e-12)
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
+def test_the_compiled_loop_is_the_array_loop(runs):
+    """The compiled loop (numba, per variant in scalar floats) against the array loop on the
+    batch of POINTS (different substeps, a bias, noise, a mass error): every column to 1e-12
+    of its scale, the metadata equal."""
+    scenarios, plan, _, _ = runs
+    variants = [plan.variants[i] for i in plan.batches[0]]
+    arrays = simulate_batched(variants, compiled=False)
+    kernel = simulate_batched(variants, compiled=True)
+    assert arrays.escaped == kernel.escaped == {}
+    for a, k in zip(arrays.results, kernel.results):
+        assert a.metadata == k.metadata
+        for name, col in a.columns.items():
+            scale = max(float(np.max(np.abs(col.values))), 1e-12)
+            assert float(np.max(np.abs(k.columns[name].values - col.values))) <= 1e-12 * scale, name
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
+def test_a_scenario_run_takes_the_compiled_loop_where_it_applies(runs):
+    """Scenario.simulate of a batched structure runs the compiled loop and says so; its Result
+    is the reference loop's; a structure it does not carry (RK4) runs the reference loop; a
+    run that leaves the model is left to the reference loop (compiled_run gives None)."""
+    scenarios, _, _, scalar = runs
+    fast = scenarios[0].simulate()
+    assert fast.metadata.pop("simulator") == COMPILED_LOOP
+    _assert_equal_results(fast, scalar[0])
+    rk4 = apply_overrides(scenarios[0], {"sim.integrator": "rk4"})
+    assert "simulator" not in rk4.simulate().metadata
+    # a run the sensor guard would hold (readings beyond 55 N rejected) leaves the compiled loop
+    strong = apply_overrides(scenarios[0], {"desired_force_N": 60.0})
+    setup = prepared_setup(strong)
+    setup.controller.safety = SafetyLayer(sensor_range=(55.0, 400.0), force_limit=1e4)
+    assert compiled_run(strong, setup) is None
+    assert compiled_run(strong, prepared_setup(strong)) is not None
 
 
 def test_the_noise_of_a_run_is_its_sensor_streams():

@@ -182,8 +182,14 @@ class Scenario:
             return None
         return {p: lookup(defaults, p) for p in overrides}
 
-    def simulate(self, progress: Callable[[float], None] | None = None) -> Result:
-        """Build and simulate this scenario alone."""
+    def simulate(self, progress: Callable[[float], None] | None = None, *, compiled_loop: bool = True) -> Result:
+        """Build and simulate this scenario alone.
+
+        ``compiled_loop``: where the built set-up has the structure the batched simulator
+        carries and numba is installed, run it through the compiled closed loop
+        (:func:`~forcecontrol.sim.batched.compiled_run`: the same Result to round-off, its
+        ``metadata["simulator"]`` saying so); False, or any other set-up, runs
+        :func:`~forcecontrol.sim.simulate`, the reference loop."""
         setup = self.build()
         if self.sim.joint_friction:
             setup.plant.joint_friction = True
@@ -198,6 +204,14 @@ class Scenario:
         setup.metadata["ideal_actuators"] = self.sim.ideal_actuators
         setup.metadata.setdefault("scenario_name", self.name)
         setup.metadata["scenario"] = self.as_data()
+        if compiled_loop and self.sim.plant == "forcecontrol":
+            from ..sim.batched import compiled_run
+
+            fast = compiled_run(self, setup)
+            if fast is not None:
+                if progress is not None:
+                    progress(1.0)
+                return fast
         return simulate(setup, progress)
 
     def run(self, progress: Callable[[float], None] | None = None) -> "Run":

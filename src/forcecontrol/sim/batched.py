@@ -35,6 +35,14 @@ only the parameters of :data:`VARIABLE_FIELDS` may differ within a batch; a poin
 differs from the others elsewhere, or a scenario without the batched structure, is refused
 with the reason (:class:`NotBatchable`) and runs on the scalar path.
 
+The loop runs compiled where numba is installed (:mod:`._batched_kernel`: per variant, in
+scalar floats, the same operations in the same order; equal to the array loop below to
+round-off, tested to 1e-12) and as arrays otherwise (``simulate_batched(compiled=)``). A
+scenario's own run takes the compiled loop too where its set-up has this structure
+(:func:`compiled_run`, called by :meth:`Scenario.simulate
+<forcecontrol.scenarios.base.Scenario.simulate>`): one variant, its Result the reference
+loop's to round-off and ``metadata["simulator"]`` saying which loop ran.
+
 The claims are the scenario's own, measured on each variant's Result; the linear-impedance
 response that :meth:`~forcecontrol.scenarios.demos.DemoImpedancePlanar.claims` computes with
 ``control.forced_response`` is computed here for the whole batch at once with the same
@@ -155,7 +163,35 @@ def planar_impedance_variant(scenario: Any, cache: dict | None = None) -> Varian
     return _planar_impedance_variant(scenario, None)
 
 
-def _planar_impedance_variant(scenario: Any, reference_cache: dict | None) -> Variant:
+def compiled_run(scenario: Any, setup: "SimulationSetup") -> Result | None:
+    """``scenario``'s own run through the compiled closed loop, when numba is installed and
+    its built, prepared ``setup`` has the batched structure (module docstring); None
+    otherwise, and where the run leaves the batched model (a rejected sensor sample, a
+    safety stop, a divergence, …): the caller then runs :func:`~forcecontrol.sim.simulate`,
+    the reference, which reports those events as it always does. The Result equals the
+    reference loop's (tests: every column to 1e-9 of its scale, the metadata equal) and
+    says which loop ran (``metadata["simulator"]``)."""
+    from ..robots.compiled import AVAILABLE
+
+    if not AVAILABLE:
+        return None
+    try:
+        variant = _planar_impedance_variant(scenario, None, setup)
+    except NotBatchable:
+        return None
+    out = simulate_batched([variant], compiled=True)
+    result = out.results[0]
+    if result is not None:
+        result.metadata["simulator"] = COMPILED_LOOP
+    return result
+
+
+#: ``metadata["simulator"]`` of a Result that :func:`compiled_run` produced
+COMPILED_LOOP = "the compiled closed loop of forcecontrol.sim.batched (equal to simulate's to round-off)"
+
+
+def _planar_impedance_variant(scenario: Any, reference_cache: dict | None,
+                              setup: "SimulationSetup | None" = None) -> Variant:
     from ..control.impedance import ImpedanceControl
     from ..environments.normal_laws import KelvinVoigt
     from ..environments.plane import PlaneContact
@@ -166,9 +202,10 @@ def _planar_impedance_variant(scenario: Any, reference_cache: dict | None) -> Va
     from .simulate import _check_run, _SubstepSchedule
     from .trajectories import ReferenceGenerator
 
-    if scenario.companions():
-        raise NotBatchable("the scenario has companion runs")
-    setup = prepared_setup(scenario)
+    if setup is None:
+        if scenario.companions():
+            raise NotBatchable("the scenario has companion runs")
+        setup = prepared_setup(scenario)
     plant = setup.plant
     ctrl: Any = setup.controller
 
@@ -454,10 +491,18 @@ def _limits(spec: Any, n: int, model_limits: np.ndarray) -> np.ndarray:
     return np.broadcast_to(np.asarray(spec, dtype=float), (n,)).copy()
 
 
-def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], None] | None = None) -> BatchOutcome:
+def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], None] | None = None,
+                     compiled: bool | None = None) -> BatchOutcome:
     """Run the variants (one structure: equal ``key``) together; each Result as
     :func:`~forcecontrol.sim.simulate` returns it for the variant's set-up (module
-    docstring), or an escape where the batched model ends."""
+    docstring), or an escape where the batched model ends.
+
+    ``compiled``: run the loop compiled (:mod:`._batched_kernel`, numba: the same
+    operations per variant in scalar floats, equal to the array path to round-off), the
+    array path (False), or the compiled one when numba is installed (None). ``progress``
+    is called with the fraction done (by control step on the array path, by variant on
+    the compiled one)."""
+    from ..robots.compiled import use_compiled
     from .simulate import _OMEGA_DT
 
     if not variants:
@@ -528,6 +573,41 @@ def simulate_batched(variants: Sequence[Variant], progress: Callable[[float], No
     good_n = np.zeros(B)
     t_prev = -math.inf
     report_every = max(1, steps // 100)
+    if use_compiled(compiled, "simulate_batched.compiled"):
+        from . import _batched_kernel as kern
+
+        arm_params = np.array([arm.L1, arm.c1, arm.c2, arm.d1, arm.d2, arm.gx, arm.gy, arm.rx, arm.ry], dtype=float)
+        contact = np.column_stack((k_c, d_c, n0, n1, n2, pnt[:, 0], pnt[:, 1], pz, speed_cap)).astype(float)
+        model = np.column_stack((mh1, mh2, Ih1, Ih2)).astype(float)
+        Qb, QDb, TCb, TAb, Pb, CSb = (np.zeros((B, steps, 2)) for _ in range(6))
+        FNb, HMb = np.zeros((B, steps)), np.zeros((B, steps, 6))
+        CEb, CRb = np.zeros((B, steps, 2), dtype=bool), np.zeros((B, steps, 2), dtype=bool)
+        esc_step, esc_code = np.zeros(B, dtype=np.int64), np.zeros(B, dtype=np.int64)
+        flags = np.array([b in noisy for b in range(B)])
+        safety_params = np.array([1.0 if rate_on else 0.0, fr2, mr2, fl2, safety.jump_floor,
+                                  safety.force_rate_limit], dtype=float)
+        run: Any = kern.run_variants
+        with np.errstate(all="ignore"):
+            run(arm_params, np.array([m1, m2, I1, I2], dtype=float), model, KMi.astype(float), KD.astype(float),
+                KP.astype(float), contact, noise.astype(float), bias.astype(float), Z, flags,
+                np.ascontiguousarray(p_d), np.ascontiguousarray(v_d), np.ascontiguousarray(a_d),
+                sub.astype(np.int64), dt, int(delay), safety_params, L_eff[:, 0].copy(), R_eff[:, 0].copy(),
+                H[:, 0].copy(), B_fast[:, 0].copy(), act_lim[:, 0].copy(), q_lo[:, 0].copy(), q_hi[:, 0].copy(),
+                np.array([vmax, fmax, fstop]), q[:, 0].copy(), tau0.astype(float).copy(),
+                Qb, QDb, TCb, TAb, Pb, CSb, FNb, HMb, CEb, CRb, esc_step, esc_code)
+        escaped: dict[int, tuple[float, str]] = {}
+        results_c: list[Result | None] = []
+        for b, v in enumerate(variants):
+            code = int(esc_code[b])
+            if code:
+                k = int(esc_step[b])
+                escaped[b] = (k * dt + dt if code in kern.ESCAPE_AFTER_STEP else k * dt, kern.REASONS[code - 1])
+                results_c.append(None)
+            else:
+                results_c.append(_result(v, b, dt, steps, Qb, QDb, TCb, TAb, Pb, CSb, FNb, HMb, CEb, CRb))
+            if progress is not None:
+                progress((b + 1) / B)
+        return BatchOutcome(results_c, escaped)
     biasT, noiseT = bias.T.copy(), noise.T.copy()
     with np.errstate(all="ignore"):  # an escaped variant may run to non-finite values, unread
         for k in range(steps):

@@ -187,9 +187,10 @@ class MurpheyActuatorArray(Scenario):
         return out
 
     # -- the run ---------------------------------------------------------------------------
-    def simulate(self, progress: Callable[[float], None] | None = None) -> Result:
+    def simulate(self, progress: Callable[[float], None] | None = None, *, compiled_loop: bool = True) -> Result:
         """The time-stepped chip under the σ̂-switched Table I law (module docstring), as a
-        Result with the columns of Fig. 6. Values for which the chip's step has no finite
+        Result with the columns of Fig. 6 (``compiled_loop`` has no use here: the chip is its
+        own model). Values for which the chip's step has no finite
         solution (K = 1e300: the implicit step's matrix overflows) are a ConfigError naming
         the fields changed from their defaults."""
         try:
