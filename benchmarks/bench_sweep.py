@@ -6,7 +6,9 @@ subset (``--scalar-subset`` points spread over the grid, one process, one after 
 is EXTRAPOLATED to all the points: its time per point x points / workers (the pool of the
 scalar sweep divides the work evenly; its start-up is not counted, in its favour). The
 scalar rows of the subset are compared with the batched rows of the same points: claims
-equal, and the largest relative difference of a metric.
+equal, and the largest relative difference of a metric. The scalar points run on the
+reference loop, ``simulate``'s (a point alone would otherwise take the compiled loop of
+``sim.batched``, where the batched path's rows come from).
 
     python benchmarks/bench_sweep.py [--points 1000] [--scalar-subset 8] [--workers 2]
 """
@@ -49,6 +51,11 @@ def main() -> None:
     rows = run_sweep(NAME, points, workers=args.workers, report=report)
     t_batched = time.perf_counter() - t0
     subset = sorted({int(i) for i in np.linspace(0, n - 1, min(args.scalar_subset, n))})
+    # the scalar reference: each point alone on the reference loop (not Scenario.simulate's
+    # compiled one, which is the batched loop for a single variant)
+    import forcecontrol.sim.batched as batched
+
+    batched.compiled_run = lambda scenario, setup: None
     t0 = time.perf_counter()
     scalar = [run_point(NAME, i, points[i]) for i in subset]
     t_scalar_point = (time.perf_counter() - t0) / len(subset)
