@@ -1,6 +1,7 @@
 """Environments that push back: compliant contacts, friction and rigid constraints."""
 
 from .base import Contact, RigidConstraint
+from .box import BoxContact
 from .constraint import PlaneConstraint
 from .elastic import LinearElasticContact
 from .friction import Coulomb, CoulombViscous, FrictionLaw, Stiction, Viscous
@@ -11,6 +12,7 @@ __all__ = [
     "Contact",
     "RigidConstraint",
     "PlaneContact",
+    "BoxContact",
     "LinearElasticContact",
     "PlaneConstraint",
     "NormalLaw",
