@@ -111,17 +111,7 @@ class BoxContact(Contact):
     def depth_and_normal(self, p: np.ndarray) -> tuple[float, np.ndarray]:
         """(δ [m], n (3,) in W) of a point p (3,) in W [m]: eq. 1 outside the box, eq. 2
         inside (module docstring); δ ≤ 0 means no contact, n is defined anyway."""
-        R, h = self.R_WB, self.half_extents
-        p_B = R.T @ (np.asarray(p, dtype=float) - self.center)
-        q_B = np.clip(p_B, -h, h)
-        gap = p_B - q_B
-        d = float(np.linalg.norm(gap))
-        if d > 0.0:
-            return self.radius - d, -(R @ (gap / d))
-        depths = h - np.abs(p_B)
-        i = int(np.argmin(depths))
-        sigma = 1.0 if p_B[i] >= 0.0 else -1.0
-        return self.radius + float(depths[i]), -sigma * R[:, i]
+        return box_depth_and_normal(p, self.center, self.R_WB, self.half_extents, self.radius)
 
     def penetration(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float]:
         """(δ [m], δ̇ = nᵀ ṗ [m/s]) of a point p [m] with velocity ṗ [m/s], both in W (the
@@ -188,4 +178,23 @@ class BoxContact(Contact):
         return d
 
 
-__all__ = ["BoxContact"]
+def box_depth_and_normal(p: np.ndarray, center: np.ndarray, R_WB: np.ndarray, half_extents: np.ndarray,
+                         radius: float) -> tuple[float, np.ndarray]:
+    """(δ [m], n (3,) in W) of a sphere of radius ρ = ``radius`` [m] centred at p (3,) [m, W]
+    against the box of centre ``center`` [m, W], orientation ``R_WB`` and ``half_extents`` h
+    [m]: eq. 1 outside the box, eq. 2 inside (module docstring); n points into the box, and
+    δ ≤ 0 means no contact (n is defined anyway)."""
+    R, h = R_WB, half_extents
+    p_B = R.T @ (np.asarray(p, dtype=float) - center)
+    q_B = np.clip(p_B, -h, h)
+    gap = p_B - q_B
+    d = float(np.linalg.norm(gap))
+    if d > 0.0:
+        return radius - d, -(R @ (gap / d))
+    depths = h - np.abs(p_B)
+    i = int(np.argmin(depths))
+    sigma = 1.0 if p_B[i] >= 0.0 else -1.0
+    return radius + float(depths[i]), -sigma * R[:, i]
+
+
+__all__ = ["BoxContact", "box_depth_and_normal"]

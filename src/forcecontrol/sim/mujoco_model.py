@@ -74,6 +74,7 @@ from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError, ModelError
 
 if TYPE_CHECKING:  # pragma: no cover
+    from ..environments.box import BoxContact
     from ..environments.plane import PlaneContact
     from ..robots.pinocchio_robot import PinocchioRobot
 
@@ -236,6 +237,122 @@ class MujocoPlane:
                    motion, v_reg)
 
 
+@dataclass(frozen=True)
+class MujocoBox:
+    """A box contact surface for MuJoCo, in the convention of :class:`~forcecontrol.environments.BoxContact`:
+    a box geom at rest paired with the tool sphere of radius ρ, whose sphere–box collision
+    (the distance to the box less ρ outside it, the face of least penetration inside) is
+    BoxContact's law with that ρ (tests/sim/test_mujoco_box.py); solref/solimp from eq. (4)
+    with A read from the compiled model, friction as :class:`MujocoPlane`'s.
+
+    name: label; the MuJoCo geom is named ``name``.
+    center: (3,) the box's centre in W [m]. half_extents: (3,) its half lengths [m], > 0.
+    R_WB: (3, 3) its orientation in W (default the identity).
+    radius: ρ [m], the tool sphere's radius BoxContact's law assumes; it must be the model's
+        ``tool_radius`` (:class:`MujocoModel` refuses another).
+    k, c, mu, stick_damping, v_reg: as :class:`MujocoPlane`'s.
+    """
+
+    name: str
+    center: Any
+    half_extents: Any
+    k: float
+    c: float = 0.0
+    R_WB: Any = None
+    radius: float = DEFAULT_TOOL_RADIUS
+    mu: float | None = None
+    stick_damping: float | None = None
+    v_reg: float | None = None
+
+    def __post_init__(self) -> None:
+        from ..spatial import check_rotation
+
+        object.__setattr__(self, "center", as_vector(self.center, 3, f"{self.name}.center"))
+        h = as_vector(self.half_extents, 3, f"{self.name}.half_extents")
+        if not np.all(h > 0.0):
+            raise ConfigError(f"{self.name}.half_extents: expected three positive half lengths [m], got {h.tolist()}")
+        object.__setattr__(self, "half_extents", h)
+        object.__setattr__(self, "R_WB", np.eye(3) if self.R_WB is None else check_rotation(self.R_WB, f"{self.name}.R_WB"))
+        object.__setattr__(self, "radius", positive(self.radius, f"{self.name}.radius"))
+        object.__setattr__(self, "k", positive(self.k, f"{self.name}.k"))
+        object.__setattr__(self, "c", positive(self.c, f"{self.name}.c", allow_zero=True))
+        if self.mu is not None:
+            object.__setattr__(self, "mu", positive(self.mu, f"{self.name}.mu"))
+        c_t = self.c if self.stick_damping is None else positive(self.stick_damping, f"{self.name}.stick_damping")
+        object.__setattr__(self, "stick_damping", c_t)
+        if self.v_reg is not None:
+            object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
+        if self.mu is not None and not c_t > 0:
+            raise ConfigError(f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with "
+                              f"friction, got {c_t}")
+
+    @property
+    def motion(self) -> None:
+        """None: a box is at rest."""
+        return None
+
+    def penetration(self, p: np.ndarray) -> float:
+        """δ [m] of the sphere of radius ρ centred at p (3,) [m, W] into the box (positive
+        inside): BoxContact's eq. 1 and 2."""
+        from ..environments.box import box_depth_and_normal
+
+        return box_depth_and_normal(p, self.center, self.R_WB, self.half_extents, self.radius)[0]
+
+    @classmethod
+    def from_contact(cls, contact: "BoxContact", stick_damping: float | None = None) -> "MujocoBox":
+        """From a :class:`~forcecontrol.environments.BoxContact` with a sphere (radius ρ > 0),
+        a LinearSpring or KelvinVoigt law, frictionless or with a pure Coulomb μ (as
+        :meth:`MujocoPlane.from_contact`); ConfigError naming what it cannot express."""
+        if not contact.radius > 0.0:
+            raise ConfigError(f"{contact.name}.radius: MuJoCo's tool is a sphere; expected the BoxContact's radius "
+                              f"ρ > 0 [m] (its law is then MuJoCo's sphere-box contact), got {contact.radius}")
+        k, c, mu, v_reg = _normal_law_and_coulomb(contact)
+        return cls(contact.name, contact.center, contact.half_extents, k, c, contact.R_WB, contact.radius, mu,
+                   stick_damping if mu is not None else None, v_reg)
+
+
+def _normal_law_and_coulomb(contact: Any) -> tuple[float, float, float | None, float | None]:
+    """(k [N/m], c [N s/m], μ or None, v_reg [m/s] or None) of a contact's LinearSpring or
+    KelvinVoigt law and pure Coulomb friction (``Coulomb``, or ``CoulombViscous`` with b = 0);
+    ConfigError naming any other law."""
+    from ..environments.friction import Coulomb, CoulombViscous
+    from ..environments.normal_laws import KelvinVoigt, LinearSpring
+
+    law = contact.law
+    if isinstance(law, KelvinVoigt):
+        k, c = law.k, law.d
+    elif isinstance(law, LinearSpring):
+        k, c = law.k, 0.0
+    else:
+        raise ConfigError(f"{contact.name}.law: MuJoCo expresses LinearSpring or KelvinVoigt, got {type(law).__name__}")
+    fr = contact.friction
+    mu = None
+    if fr is not None:
+        if not (type(fr) is Coulomb or (type(fr) is CoulombViscous and fr.b == 0.0)):
+            raise ConfigError(f"{contact.name}.friction: MuJoCo expresses a pure Coulomb μ only (Coulomb, or "
+                              f"CoulombViscous with b = 0), got {fr!r}")
+        mu = fr.mu if fr.mu > 0.0 else None
+    v_reg = float(fr.v_reg) if mu is not None and fr is not None else None
+    return float(k), float(c), mu, v_reg
+
+
+def _add_box(spec: Any, mj: Any, box: "MujocoBox", sphere: str, impedance: float, tool_radius: float) -> None:
+    """A box geom for ``box`` in the world body and its contact pair with the geom ``sphere``
+    (solref/solimp placeholders, set by :meth:`MujocoModel.set_plane_law`)."""
+    if not isinstance(box, MujocoBox):
+        raise ConfigError(f"boxes: expected MujocoBox items, got {type(box).__name__}")
+    if box.radius != tool_radius:
+        raise ConfigError(f"{box.name}.radius: expected the tool sphere's radius {tool_radius} m (the law it "
+                          f"expresses is that sphere's), got {box.radius}")
+    quat = np.empty(4)
+    mj.mju_mat2Quat(quat, np.asarray(box.R_WB, dtype=float).reshape(-1))
+    spec.worldbody.add_geom(name=box.name, type=mj.mjtGeom.mjGEOM_BOX, size=np.asarray(box.half_extents, dtype=float),
+                            pos=np.asarray(box.center, dtype=float), quat=quat, contype=0, conaffinity=0)
+    spec.add_pair(name=box.name, geomname1=sphere, geomname2=box.name, condim=1 if box.mu is None else 3,
+                  friction=[box.mu or 0.0, box.mu or 0.0, 0.0, 0.0, 0.0],
+                  solref=[-1.0, -1.0], solimp=[impedance, impedance, 1e-3, 0.5, 2.0])
+
+
 def _quat_z_to(axis: np.ndarray) -> np.ndarray:
     """(4,) the scalar-first unit quaternion of the shortest rotation taking +z to ``axis``."""
     z = np.array([0.0, 0.0, 1.0])
@@ -284,7 +401,11 @@ class MujocoModel:
     plane_frames: plane name → the robot frame that touches it (default every plane
         ``tool_frame``): each frame gets its own site and sphere, placed as the tool frame's,
         and each plane is paired with its frame's sphere (contacts on several links; the
-        mapping of each contact reads A of its own pair).
+        mapping of each contact reads A of its own pair); boxes are named here too.
+    boxes: box surfaces (:class:`MujocoBox`, at rest), each a box geom paired with its
+        frame's sphere like a plane (the methods that take a plane's name take a box's:
+        its law, A, m_R, contact wrench, penetration); their ``radius`` must be
+        ``tool_radius``.
 
     Attributes
     ----------
@@ -311,6 +432,7 @@ class MujocoModel:
         ft_mount: str | None = None,
         ft_frame: str | None = None,
         plane_frames: "dict[str, str] | None" = None,
+        boxes: Sequence[MujocoBox] = (),
     ) -> None:
         mujoco = _import_mujoco()
         self._mj = mujoco
@@ -352,7 +474,8 @@ class MujocoModel:
                 raise ConfigError(f"tool_frame: expected a frame on the tool beyond ft_mount {ft_mount!r} (the "
                                   f"sensor feels only the contacts there), got {tool_frame!r}")
         self.planes = tuple(planes)
-        self.plane_frames = {p.name: tool_frame for p in self.planes}
+        self.boxes = tuple(boxes)  # paired like planes: pair_ids, plane_frames and the laws hold both
+        self.plane_frames = {p.name: tool_frame for p in self.surfaces}
         if plane_frames is not None:
             for name, f in plane_frames.items():
                 if name not in self.plane_frames:
@@ -366,7 +489,7 @@ class MujocoModel:
             body.add_site(name=f, pos=pos, quat=quat)
             body.add_geom(name=f"{f}_sphere", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[self.tool_radius, 0, 0],
                           pos=pos, quat=quat, contype=0, conaffinity=0, mass=0.0)
-        names = [p.name for p in self.planes]
+        names = [p.name for p in self.surfaces]
         if len(set(names)) != len(names):
             raise ConfigError(f"planes: expected distinct names, got {names}")
         for p in self.planes:
@@ -386,6 +509,8 @@ class MujocoModel:
             spec.add_pair(name=p.name, geomname1=f"{self.plane_frames[p.name]}_sphere", geomname2=p.name, condim=condim,
                           friction=[p.mu or 0.0, p.mu or 0.0, 0.0, 0.0, 0.0],
                           solref=[-1.0, -1.0], solimp=[self.impedance, self.impedance, 1e-3, 0.5, 2.0])
+        for b in self.boxes:
+            _add_box(spec, mujoco, b, f"{self.plane_frames[b.name]}_sphere", self.impedance, self.tool_radius)
         spec.option.timestep = positive(timestep, "timestep")
         integrators = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
                        "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
@@ -394,7 +519,7 @@ class MujocoModel:
         spec.option.integrator = integrators[integrator]
         spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
         if impratio is None:
-            impratio = FRICTION_IMPRATIO if any(p.mu is not None for p in self.planes) else 1.0
+            impratio = FRICTION_IMPRATIO if any(p.mu is not None for p in self.surfaces) else 1.0
         spec.option.impratio = positive(impratio, "impratio")
         spec.option.gravity = robot.gravity
         self.spec = spec
@@ -415,16 +540,21 @@ class MujocoModel:
         self._frame_ids = {f: (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f),
                                mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{f}_sphere"))
                            for f in self.contact_frames}
-        self.pair_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, p.name) for p in self.planes}
-        self.plane_geom_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, p.name) for p in self.planes}
+        self.pair_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_PAIR, p.name) for p in self.surfaces}
+        self.plane_geom_ids = {p.name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, p.name) for p in self.surfaces}
         self.mocap_ids = {p.name: int(model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY,
                                                                             f"{p.name}_surface")])
                           for p in self.planes if p.motion is not None}
         self.time = 0.0
         self.data = mujoco.MjData(model)
-        for p in self.planes:
-            self.set_plane_law(p.name, p.k, p.c, p.stick_damping)
+        for surface in self.surfaces:
+            self.set_plane_law(surface.name, surface.k, surface.c, surface.stick_damping)
         self._check_dynamics()
+
+    @property
+    def surfaces(self) -> "tuple[MujocoPlane | MujocoBox, ...]":
+        """The planes, then the boxes: every surface paired with a sphere."""
+        return (*self.planes, *self.boxes)
 
     def _frame_on_its_joint_body(self, spec: Any, frame_name: str) -> tuple[Any, np.ndarray, np.ndarray]:
         """(the MjSpec body of the link that is the child of ``frame_name``'s parent joint
@@ -512,7 +642,7 @@ class MujocoModel:
         m, mj = self.model, self._mj
         root = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, self.ft_root)
         felt = []
-        for p in self.planes:
+        for p in self.surfaces:
             b = int(m.geom_bodyid[self._frame_ids[self.plane_frames[p.name]][1]])
             while b not in (0, root):
                 b = int(m.body_parentid[b])
@@ -704,6 +834,9 @@ class MujocoModel:
         """δ [m] of the origin of ``plane``'s frame into it (positive inside), from MuJoCo's pose,
         at the model's time (:meth:`set_time`): δ = nᵀ(p − point) − s(t)."""
         self._pair(plane)
+        box = next((b for b in self.boxes if b.name == plane), None)
+        if box is not None:  # the sphere's penetration into the box (BoxContact's δ)
+            return box.penetration(np.array(self.data.site_xpos[self._frame_ids[self.plane_frames[plane]][0]]))
         p = next(pl for pl in self.planes if pl.name == plane)
         s = 0.0 if p.motion is None else float(p.motion(self.time)[0])
         return float(p.normal @ (np.array(self.data.site_xpos[self._frame_ids[self.plane_frames[plane]][0]])
@@ -726,6 +859,7 @@ __all__ = [
     "DEFAULT_IMPEDANCE",
     "DEFAULT_TOOL_RADIUS",
     "FRICTION_IMPRATIO",
+    "MujocoBox",
     "MujocoModel",
     "MujocoPlane",
     "kelvin_voigt_from_solref",

@@ -60,7 +60,7 @@ import numpy as np
 
 from .._validation import as_vector
 from ..errors import ConfigError
-from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
+from .mujoco_model import DEFAULT_IMPEDANCE, DEFAULT_TOOL_RADIUS, MujocoBox, MujocoModel, MujocoPlane
 from .mujoco_robots import pinocchio_twin
 from .plant import INTEGRATORS, Plant, PlantInterface, Terms
 
@@ -114,6 +114,7 @@ class MujocoPlant:
 
     def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE, ft_mount: str | None = None,
                  ft_frame: str | None = None, force_sensors: Sequence["ForceSensorSpec"] = ()) -> None:
+        from ..environments.box import BoxContact
         from ..environments.plane import PlaneContact
         from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
@@ -132,16 +133,18 @@ class MujocoPlant:
             raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
                           "than the project's regularised one")
         for contact in plant.contacts:
-            if not isinstance(contact, PlaneContact):
-                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane contacts are built")
+            if not isinstance(contact, (PlaneContact, BoxContact)):
+                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane and box contacts "
+                              "are built")
         frames = list(dict.fromkeys(c.frame for c in plant.contacts))
         planes = []
-        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # all of them (above)
+        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # the rest are boxes (above)
         for c in plane_contacts:
             try:
                 planes.append(MujocoPlane.from_contact(c))
             except ConfigError as exc:
                 raise _refuse(str(exc)) from None
+        box_contacts, boxes = _boxes(plant.contacts)
         self._plant = plant
         self.robot: "RobotModel" = robot
         self.contacts = plant.contacts
@@ -162,7 +165,8 @@ class MujocoPlant:
             self.ft_sensor = with_tool[0].name
         self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
                                  ft_mount=ft_mount, ft_frame=ft_frame,
-                                 plane_frames={c.name: c.frame for c in plane_contacts})
+                                 plane_frames={c.name: c.frame for c in (*plane_contacts, *box_contacts)},
+                                 boxes=boxes, tool_radius=boxes[0].radius if boxes else DEFAULT_TOOL_RADIUS)
         if with_tool:  # MuJoCo's cut feels every contact on the tool, the project's sensor those it names
             sensor = with_tool[0]
             chosen = set(sensor.contacts) if sensor.contacts is not None else \
@@ -174,7 +178,8 @@ class MujocoPlant:
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
         # the contacts with a regularised Coulomb friction: their stick slope follows f_n
-        self._friction = [(c, p) for c, p in zip(plane_contacts, planes) if p.mu is not None and p.v_reg is not None]
+        pairs: list[tuple[Any, Any]] = [*zip(plane_contacts, planes), *zip(box_contacts, boxes)]
+        self._friction = [(c, p) for c, p in pairs if p.mu is not None and p.v_reg is not None]
         self._terms: Terms | None = None  # the Terms of the last terms(): MuJoCo's data is at its state
 
     @classmethod
@@ -346,7 +351,7 @@ class MujocoPlant:
         whether it moves and its friction."""
         mm, mj = self.model, self.model._mj
         contacts = {}
-        for p in mm.planes:
+        for p in mm.surfaces:
             pid = mm.pair_ids[p.name]
             entry: dict[str, Any] = {
                 "k_N_per_m": p.k, "c_N_s_per_m": p.c,
@@ -394,6 +399,25 @@ class MujocoPlant:
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
         self.model._mj.mj_forward(self.model.model, d)
+
+
+def _boxes(contacts: Sequence[Any]) -> tuple[list[Any], list[MujocoBox]]:
+    """(the BoxContacts among ``contacts``, their MujocoBoxes): each a box geom paired with the
+    tool sphere of the contact's radius ρ, which must be the same for every box (one sphere
+    radius per model); ConfigError naming ``sim.plant`` for what MuJoCo cannot express."""
+    from ..environments.box import BoxContact
+
+    box_contacts = [c for c in contacts if isinstance(c, BoxContact)]
+    boxes = []
+    for c in box_contacts:
+        try:
+            boxes.append(MujocoBox.from_contact(c))
+        except ConfigError as exc:
+            raise _refuse(str(exc)) from None
+    radii = sorted({b.radius for b in boxes})
+    if len(radii) > 1:
+        raise _refuse(f"boxes touched by spheres of different radii {radii} m: the model has one tool sphere radius")
+    return box_contacts, boxes
 
 
 def plant_for(plant: PlantInterface, choice: str, force_sensors: Sequence["ForceSensorSpec"] = ()) -> PlantInterface:
