@@ -14,7 +14,10 @@ keeps its default, and every field can then be overridden by dotted path like a 
     spec: {force_overshoot: "< 0.10", settling_time_s: "< 0.5", peak_force_N: "< 25"}
 
 The surface is a Kelvin–Voigt plane ``contact.offset_m`` ahead of the tool's start point
-along ``contact.normal`` (pointing into the surface). ``contact.stiffness`` may be a range
+along ``contact.normal`` (pointing into the surface), or, with ``contact.shape: box``, the
+face of a block there (:class:`~forcecontrol.environments.BoxContact`, touched by a tool
+sphere of radius ``contact.tool_radius_m``), its centre moved along the surface by
+``contact.box_center_offset_m`` so that edges lie where the task wants them. ``contact.stiffness`` may be a range
 ``[low, high]``: the run is then made at the geometric mean and at both ends, and the spec
 is checked at each. The spec (:mod:`forcecontrol.spec`) is the task's claims.
 
@@ -41,7 +44,7 @@ from ._validation import as_vector, positive, unit_vector
 from .claims import Claim
 from .control import CATALOGUE, Controller
 from .control.guarded import GuardedApproach
-from .environments import Coulomb, KelvinVoigt, PlaneContact
+from .environments import BoxContact, Contact, Coulomb, KelvinVoigt, PlaneContact
 from .errors import ConfigError
 from .profiles import Quintic
 from .robots import PinocchioRobot, chiaverini_2link, panda
@@ -230,7 +233,16 @@ class ContactSection:
     friction_mu [1] (0: none), regularised below friction_v_reg [m/s]. stiffness_estimate
     [N/m]: what the user knows of the stiffness, from which an indirect scheme's depth is
     placed (default: the stiffness, or the geometric mean of its range); the surface itself
-    has ``stiffness``."""
+    has ``stiffness``.
+
+    shape: "plane" or "box". A box (:class:`~forcecontrol.environments.BoxContact`, the same
+    law and friction) has half extents box_half_extents_m (3,) [m] along its axes, its +z
+    face the one the tool meets, facing it: z_B = −normal (x_B, y_B the shortest rotation
+    of W's axes that takes z to −normal: W's own for a normal of (0, 0, −1)); that face lies
+    where the plane would (the tool's sphere of radius tool_radius_m [m] touching it when the
+    tool origin reaches the plane: over the face, δ is the plane's), and the box's centre is
+    box_center_offset_m (3,) [m, in W, along the surface] from the point under the tool's
+    start. tool_radius_m matters only near the box's edges and corners."""
 
     normal: tuple = (0.0, 0.0, -1.0)
     offset_m: float = 0.05
@@ -239,9 +251,23 @@ class ContactSection:
     friction_mu: float = 0.0
     friction_v_reg: float = 0.02
     stiffness_estimate: Any = None
+    shape: str = "plane"
+    box_half_extents_m: tuple = (0.05, 0.05, 0.05)
+    box_center_offset_m: tuple = (0.0, 0.0, 0.0)
+    tool_radius_m: float = 0.002
 
     def __post_init__(self) -> None:
-        unit_vector(self.normal, "contact.normal")
+        n = unit_vector(self.normal, "contact.normal")
+        if self.shape not in ("plane", "box"):
+            raise ConfigError(f"contact.shape: expected 'plane' or 'box', got {self.shape!r}")
+        h = as_vector(self.box_half_extents_m, 3, "contact.box_half_extents_m")
+        if not np.all(h > 0.0):
+            raise ConfigError(f"contact.box_half_extents_m: expected three positive half lengths [m], got {h.tolist()}")
+        along = float(as_vector(self.box_center_offset_m, 3, "contact.box_center_offset_m") @ n)
+        if abs(along) > 1e-9:
+            raise ConfigError(f"contact.box_center_offset_m: expected an offset along the surface (normal to "
+                              f"{tuple(n)}), got {along:.3g} m along the normal")
+        positive(self.tool_radius_m, "contact.tool_radius_m", allow_zero=True)
         if self.stiffness_estimate is not None:
             positive(self.stiffness_estimate, "contact.stiffness_estimate")
         positive(self.offset_m, "contact.offset_m", allow_zero=True)
@@ -500,8 +526,7 @@ class TaskScenario(Scenario):
         k = self._stiffness()
         x_s = fs.p + self.contact.offset_m * n
         c = self.contact
-        contact = PlaneContact("surface", frame, normal=n, point=x_s, law=KelvinVoigt(k, c.damping),
-                               friction=Coulomb(mu=c.friction_mu, v_reg=c.friction_v_reg) if c.friction_mu else None)
+        contact = _surface(c, frame, n, x_s, k)
         args = self.controller.arguments()
         kind = self.controller.kind
         depth = 0.0
@@ -565,9 +590,20 @@ class TaskScenario(Scenario):
         and filter, the control period (:func:`~forcecontrol.analysis.force_loops.setup_force_loop_model`)."""
         from .analysis.force_loops import setup_force_loop_model
 
-        setup = self.build()
+        setup = self._face_plane(self.build())
         frame = setup.plant.contacts[0].frame
         return setup_force_loop_model(setup, controller=self._inner_controller(frame), stiffness=stiffness)
+
+    def _face_plane(self, setup: SimulationSetup) -> SimulationSetup:
+        """``setup`` with a box surface replaced by its face's plane (over the face's interior
+        the box's law is that plane's: BoxContact's module docstring), for the linear models."""
+        contact = setup.plant.contacts[0]
+        if not isinstance(contact, BoxContact):
+            return setup
+        n = unit_vector(self.contact.normal, "contact.normal")
+        face = contact.center - (contact.half_extents[2] + contact.radius) * n  # the plane's x_s
+        plane = PlaneContact(contact.name, contact.frame, n, face, contact.law, friction=contact.friction)
+        return replace(setup, plant=Plant(setup.plant.robot, [plane]))
 
     def force_loop_models(self) -> dict[str, Any]:
         """label → :meth:`force_loop_model` at the surface's stiffness, or at both ends of a
@@ -597,6 +633,32 @@ class TaskScenario(Scenario):
         for label, r in companions.items():
             claims += spec.claims(r.metrics(), label)
         return claims
+
+
+def _surface(c: ContactSection, frame: str, n: np.ndarray, x_s: np.ndarray, k: float) -> Contact:
+    """The task's surface "surface" (:class:`ContactSection`): the Kelvin–Voigt plane through
+    x_s [m, W] with normal n, or the box whose +z face lies there (the tool sphere's
+    radius ρ deeper, so that over the face δ = nᵀ(p − x_s) as on the plane)."""
+    law = KelvinVoigt(k, c.damping)
+    friction = Coulomb(mu=c.friction_mu, v_reg=c.friction_v_reg) if c.friction_mu else None
+    if c.shape == "plane":
+        return PlaneContact("surface", frame, normal=n, point=x_s, law=law, friction=friction)
+    h = as_vector(c.box_half_extents_m, 3, "contact.box_half_extents_m")
+    R_WB = _rotation_z_to(-n)  # z_B = −n: the box's +z face meets the tool
+    centre = x_s + (c.tool_radius_m + h[2]) * n + as_vector(c.box_center_offset_m, 3, "contact.box_center_offset_m")
+    return BoxContact("surface", frame, centre, h, law, R_WB=R_WB, radius=c.tool_radius_m, friction=friction)
+
+
+def _rotation_z_to(axis: np.ndarray) -> np.ndarray:
+    """(3, 3) the shortest rotation taking +z to the unit vector ``axis`` (a half turn about x
+    for −z)."""
+    from .spatial import axis_angle_to_matrix, rot_x
+
+    z = np.array([0.0, 0.0, 1.0])
+    v, cos = np.cross(z, axis), float(z @ axis)
+    if np.linalg.norm(v) < 1e-12:
+        return np.eye(3) if cos > 0 else rot_x(np.pi)
+    return axis_angle_to_matrix(v / np.linalg.norm(v), float(np.arccos(np.clip(cos, -1.0, 1.0))))
 
 
 def _stiffness_label(k: float) -> str:

@@ -134,3 +134,47 @@ def test_bad_input_names_the_field() -> None:
         BoxContact("b", "ee", C, H, law=1e4)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"b\.R_WB"):
         BoxContact("b", "ee", C, H, LinearSpring(1e4), R_WB=np.diag([1.0, 1.0, -1.0]))
+
+
+# -- the task file's box surface ---------------------------------------------------------------
+def _task(**contact):
+    from forcecontrol.task import TaskScenario
+
+    return TaskScenario(contact={"offset_m": 0.01, **contact})
+
+
+def test_a_task_box_has_its_face_where_the_plane_would_be() -> None:
+    """contact.shape: box puts the block's +z face (z_B = −normal) ρ beyond the plane, so that
+    over the face δ is the plane task's; its centre offset along the surface as given."""
+    offset = (-0.03, 0.01, 0.0)
+    box = _task(shape="box", box_half_extents_m=[0.04, 0.05, 0.03], box_center_offset_m=list(offset),
+                tool_radius_m=RHO).build().plant.contacts[0]
+    plane = _task().build().plant.contacts[0]
+    assert isinstance(box, BoxContact) and isinstance(plane, PlaneContact)
+    np.testing.assert_array_equal(box.R_WB, np.eye(3))
+    np.testing.assert_allclose(box.center, plane.point + (RHO + 0.03) * plane.normal + np.array(offset), atol=1e-15)
+    assert box.radius == RHO and box.law == plane.law
+    for dp in ([0.0, 0.0, -0.012], [0.01, -0.02, -0.011], [0.0, 0.0, -0.009]):  # 2 and 1 mm in, 1 mm short
+        p = plane.point + np.array(dp) + [0.0, 0.0, 0.01]
+        assert box.penetration(p, np.zeros(3), 0.0)[0] == pytest.approx(plane.penetration(p, np.zeros(3), 0.0)[0],
+                                                                         abs=1e-15)
+    tilted = _task(shape="box", normal=[1.0, 0.0, 0.0]).build().plant.contacts[0]
+    np.testing.assert_allclose(tilted.R_WB[:, 2], [-1.0, 0.0, 0.0], atol=1e-15)  # z_B = −n
+
+
+def test_a_task_box_has_the_force_loop_of_its_face() -> None:
+    box, plane = _task(shape="box").force_loop_model(), _task().force_loop_model()
+    for w in (1.0, 30.0, 300.0):
+        assert complex(box.open_loop(1j * w)) == pytest.approx(complex(plane.open_loop(1j * w)), rel=1e-12)
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("shape", "sphere", r"contact\.shape: expected 'plane' or 'box', got 'sphere'"),
+    ("box_half_extents_m", [0.1, 0.0, 0.1], r"contact\.box_half_extents_m: expected three positive"),
+    ("box_half_extents_m", [0.1, 0.1], r"contact\.box_half_extents_m"),
+    ("box_center_offset_m", [0.0, 0.01, 0.02], r"contact\.box_center_offset_m: expected an offset along the surface"),
+    ("tool_radius_m", -0.001, r"contact\.tool_radius_m"),
+])
+def test_a_task_box_refuses_bad_fields_naming_them(field, value, message) -> None:
+    with pytest.raises(ConfigError, match=message):
+        _task(**{"shape": "box", field: value})
