@@ -45,6 +45,37 @@ def _block(robot, k, c=0.0, p_B=(0.0, 0.0, H[2] + RHO), R_WB=None, **kwargs) -> 
                       **kwargs)
 
 
+@pytest.mark.parametrize("p_B", [(0.01, 0.02, H[2] + RHO - 0.001), (H[0] + 0.0008, 0.01, H[2] + 0.0011)],
+                         ids=["face", "edge"])
+def test_coulomb_friction_in_its_band_is_the_projects_on_a_face_and_an_edge(robot, p_B):
+    """A Coulomb μ = 0.3 (v_reg = 0.02 m/s) on the block, the tool sliding at 0.01 m/s in the
+    tangent plane of its local normal (on the edge, tilted), MuJoCo's inverse dynamics at
+    q̈ = 0 with the stick slope c_t = μ f_n/v_reg that MujocoPlant sets: the contact force is
+    BoxContact's, friction included (μ f_n v_t/v_reg inside the band), to 1e-9 relative
+    (measured 6e-14 and 2e-13: inside the elliptic cone the rows are exact)."""
+    from forcecontrol.environments import Coulomb
+
+    q = robot.q_home
+    R = rot_z(-0.5)
+    p = _tcp(robot, q)
+    contact = BoxContact("block", TCP, p - R @ np.array(p_B), H, KelvinVoigt(1e4, 30.0), R_WB=R, radius=RHO,
+                         friction=Coulomb(0.3, 0.02))
+    delta, n = contact.depth_and_normal(p)
+    t = np.cross(n, [0.0, 1.0, 0.0])
+    v = 0.01 * t / np.linalg.norm(t)  # tangential: δ̇ = 0
+    mm = MujocoModel(robot, TCP, [], boxes=[MujocoBox.from_contact(contact)])
+    mm.set_stick_damping("block", 0.3 * 1e4 * delta / 0.02)
+    J = robot.frame_state(q, np.zeros(robot.nq), TCP).J
+    qd = np.linalg.pinv(J) @ np.r_[v, np.zeros(3)]
+    fs = robot.frame_state(q, qd, TCP)
+    mm.set_state(q, qd)
+    mm.data.qacc[:] = 0.0
+    mujoco.mj_inverse(mm.model, mm.data)
+    expected = contact.wrench(fs, 0.0)[:3]
+    assert np.linalg.norm(expected - (expected @ n) * n) > 0.5  # friction acts
+    np.testing.assert_allclose(mm.contact_wrench("block")[:3], expected, rtol=0, atol=1e-9 * np.linalg.norm(expected))
+
+
 def _pulled(plant, robot, target, steps, *, K, D, dt=1e-3):
     """The TCP pulled by a Cartesian spring (K [N/m], D [N s/m], (3, 3) in W; its orientation
     held by 30 N m/rad, 3 N m s/rad; joint damping 2 N m s/rad) toward ``target(t)`` [m, W]
