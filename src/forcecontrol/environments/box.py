@@ -29,9 +29,10 @@ gradient ∂δ/∂p = n is continuous outside the box (the distance to a convex 
 and across a face's interior, but not everywhere inside: n jumps on the medial planes where
 two faces are equally deep (|p_B,i| − h_i = |p_B,j| − h_j), and at the box's surface on an
 edge or a corner, where the outward normals of the edge's quarter circle meet the two faces'
-(2). A tool that stays within ρ of the surface outside the box (δ < ρ) never meets the jump;
-one pushed deeper than the distance to the medial plane of an edge (half the smaller face
-extent) flips to the other face. The choice of (2) is MuJoCo's, so that both plants agree.
+(2). A sphere whose centre stays outside the box (δ < ρ) never meets the jump; a centre
+pushed into the box near an edge flips to the other face where its depth below one face
+exceeds its distance to the other (the medial plane, running from the edge into the box at
+45°). The choice of (2) is MuJoCo's, so that both plants agree.
 
 Law. The penetration rate is δ̇ = nᵀ ṗ in both regions (the box is at rest; outside, the
 closest point moves only along the edge or face, perpendicular to u). The wrench the robot

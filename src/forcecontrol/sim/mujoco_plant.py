@@ -42,7 +42,8 @@ the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_p
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
 robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contact laws other than
-LinearSpring and KelvinVoigt, a moving plane under RK4, friction laws other than Coulomb.
+LinearSpring and KelvinVoigt, a moving plane under RK4, friction laws other than Coulomb, a
+BoxContact without a sphere (ρ = 0) or boxes of different radii.
 Contacts may be at several frames (on several links): each frame has its own sphere.
 
 A wrist force/torque sensor with a tool (``ForceSensorSpec.tool``, passed in
@@ -89,8 +90,10 @@ class MujocoPlant:
     ----------
     plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF, or a
         PlanarArm or LinearAxis, loaded through its URDF twin),
-        its compliant plane contacts (at one frame or several: each frame touches through its
-        own sphere), no rigid constraint, no joint friction.
+        its compliant plane contacts and boxes (at one frame or several: each frame touches
+        through its own sphere; a BoxContact's radius ρ > 0 is the spheres' radius, a box
+        geom pairs with it: :class:`~forcecontrol.sim.mujoco_model.MujocoBox`), no rigid
+        constraint, no joint friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
         grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
     ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
