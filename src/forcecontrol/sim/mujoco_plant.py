@@ -42,7 +42,8 @@ the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_p
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
 approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
 robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contact laws other than
-LinearSpring and KelvinVoigt, a moving plane under RK4, friction laws other than Coulomb.
+LinearSpring and KelvinVoigt, a moving plane under RK4, friction laws other than Coulomb, a
+BoxContact without a sphere (ρ = 0) or boxes of different radii.
 Contacts may be at several frames (on several links): each frame has its own sphere.
 
 A wrist force/torque sensor with a tool (``ForceSensorSpec.tool``, passed in
@@ -60,7 +61,7 @@ import numpy as np
 
 from .._validation import as_vector
 from ..errors import ConfigError
-from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
+from .mujoco_model import DEFAULT_IMPEDANCE, DEFAULT_TOOL_RADIUS, MujocoBox, MujocoModel, MujocoPlane
 from .mujoco_robots import pinocchio_twin
 from .plant import INTEGRATORS, Plant, PlantInterface, Terms
 
@@ -89,8 +90,10 @@ class MujocoPlant:
     ----------
     plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF, or a
         PlanarArm or LinearAxis, loaded through its URDF twin),
-        its compliant plane contacts (at one frame or several: each frame touches through its
-        own sphere), no rigid constraint, no joint friction.
+        its compliant plane contacts and boxes (at one frame or several: each frame touches
+        through its own sphere; a BoxContact's radius ρ > 0 is the spheres' radius, a box
+        geom pairs with it: :class:`~forcecontrol.sim.mujoco_model.MujocoBox`), no rigid
+        constraint, no joint friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
         grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
     ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
@@ -114,6 +117,7 @@ class MujocoPlant:
 
     def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE, ft_mount: str | None = None,
                  ft_frame: str | None = None, force_sensors: Sequence["ForceSensorSpec"] = ()) -> None:
+        from ..environments.box import BoxContact
         from ..environments.plane import PlaneContact
         from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
@@ -132,16 +136,18 @@ class MujocoPlant:
             raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
                           "than the project's regularised one")
         for contact in plant.contacts:
-            if not isinstance(contact, PlaneContact):
-                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane contacts are built")
+            if not isinstance(contact, (PlaneContact, BoxContact)):
+                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane and box contacts "
+                              "are built")
         frames = list(dict.fromkeys(c.frame for c in plant.contacts))
         planes = []
-        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # all of them (above)
+        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # the rest are boxes (above)
         for c in plane_contacts:
             try:
                 planes.append(MujocoPlane.from_contact(c))
             except ConfigError as exc:
                 raise _refuse(str(exc)) from None
+        box_contacts, boxes = _boxes(plant.contacts)
         self._plant = plant
         self.robot: "RobotModel" = robot
         self.contacts = plant.contacts
@@ -162,7 +168,8 @@ class MujocoPlant:
             self.ft_sensor = with_tool[0].name
         self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
                                  ft_mount=ft_mount, ft_frame=ft_frame,
-                                 plane_frames={c.name: c.frame for c in plane_contacts})
+                                 plane_frames={c.name: c.frame for c in (*plane_contacts, *box_contacts)},
+                                 boxes=boxes, tool_radius=boxes[0].radius if boxes else DEFAULT_TOOL_RADIUS)
         if with_tool:  # MuJoCo's cut feels every contact on the tool, the project's sensor those it names
             sensor = with_tool[0]
             chosen = set(sensor.contacts) if sensor.contacts is not None else \
@@ -174,7 +181,8 @@ class MujocoPlant:
         self._tau = np.zeros(robot.nq)  # the torque of the last solve or step [N m]
         self._integrator = "semi-implicit-euler"
         # the contacts with a regularised Coulomb friction: their stick slope follows f_n
-        self._friction = [(c, p) for c, p in zip(plane_contacts, planes) if p.mu is not None and p.v_reg is not None]
+        pairs: list[tuple[Any, Any]] = [*zip(plane_contacts, planes), *zip(box_contacts, boxes)]
+        self._friction = [(c, p) for c, p in pairs if p.mu is not None and p.v_reg is not None]
         self._terms: Terms | None = None  # the Terms of the last terms(): MuJoCo's data is at its state
 
     @classmethod
@@ -346,7 +354,7 @@ class MujocoPlant:
         whether it moves and its friction."""
         mm, mj = self.model, self.model._mj
         contacts = {}
-        for p in mm.planes:
+        for p in mm.surfaces:
             pid = mm.pair_ids[p.name]
             entry: dict[str, Any] = {
                 "k_N_per_m": p.k, "c_N_s_per_m": p.c,
@@ -394,6 +402,25 @@ class MujocoPlant:
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
         self.model._mj.mj_forward(self.model.model, d)
+
+
+def _boxes(contacts: Sequence[Any]) -> tuple[list[Any], list[MujocoBox]]:
+    """(the BoxContacts among ``contacts``, their MujocoBoxes): each a box geom paired with the
+    tool sphere of the contact's radius ρ, which must be the same for every box (one sphere
+    radius per model); ConfigError naming ``sim.plant`` for what MuJoCo cannot express."""
+    from ..environments.box import BoxContact
+
+    box_contacts = [c for c in contacts if isinstance(c, BoxContact)]
+    boxes = []
+    for c in box_contacts:
+        try:
+            boxes.append(MujocoBox.from_contact(c))
+        except ConfigError as exc:
+            raise _refuse(str(exc)) from None
+    radii = sorted({b.radius for b in boxes})
+    if len(radii) > 1:
+        raise _refuse(f"boxes touched by spheres of different radii {radii} m: the model has one tool sphere radius")
+    return box_contacts, boxes
 
 
 def plant_for(plant: PlantInterface, choice: str, force_sensors: Sequence["ForceSensorSpec"] = ()) -> PlantInterface:
