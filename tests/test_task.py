@@ -14,7 +14,7 @@ from forcecontrol.task import TaskScenario, load_task, with_overrides
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 #: a run just past first contact and the ramp, per example: enough to exercise every part
-SHORT = {"panda_press": 1.0, "own_urdf": 0.8, "polish_slide": 0.8, "insertion": 0.9}
+SHORT = {"panda_press": 1.0, "own_urdf": 0.8, "polish_slide": 0.8, "insertion": 0.9, "press_box": 1.0}
 
 
 def _write(tmp_path: Path, text: str) -> Path:
