@@ -85,6 +85,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import cast
 
 import control as ct
 import numpy as np
@@ -92,6 +93,7 @@ import numpy as np
 from .._validation import positive
 from ..errors import ConfigError
 from .force_loops import (
+    JOINT_GAIN_PROBE,
     PADE_ORDER,
     ContactAxis,
     ForceLoopModel,
@@ -100,9 +102,11 @@ from .force_loops import (
     _columns,
     _delay_line,
     _describe,
+    _law_hybrid_position,
     _named,
     _sensor,
     _six,
+    joint_gain_between,
 )
 
 
@@ -123,6 +127,20 @@ def apparent_mass_in_plane(robot, q, normal, tangent, frame: str) -> np.ndarray:
         raise ConfigError(f"tangent: the robot cannot move frame {frame!r} in the plane of n = {n.tolist()} and "
                           f"t = {t.tolist()} at q = {q.tolist()} (P J_p M⁻¹ J_pᵀ Pᵀ singular)")
     return np.linalg.inv(inv)
+
+
+def robot_damping_in_plane(robot, q, normal, tangent, frame: str) -> np.ndarray:
+    """D_nt = P J_p⁺ᵀ F J_p⁺ Pᵀ [N s/m] (2 × 2), P = [nᵀ; tᵀ]: the robot's joint viscous damping
+    F (``robot.joint_damping``) seen in (n, t) at frame ``frame``'s origin at q [rad], on the
+    frame's translational Jacobian J_p (the plane's generalisation of
+    :func:`~forcecontrol.analysis.force_loops.robot_damping_along`; exact when J_p restricted
+    to the plane is square, as on a planar 2-link arm)."""
+    n, t = _plane(normal, tangent)
+    q = np.asarray(q, dtype=float)
+    Jp = robot.state(q, np.zeros(robot.nq), (frame,)).frames[frame].J[:3]
+    Pinv = np.linalg.pinv(Jp)
+    P = np.vstack([n, t])
+    return P @ Pinv.T @ np.diag(np.asarray(robot.joint_damping, dtype=float)) @ Pinv @ P.T
 
 
 def _plane(normal, tangent) -> tuple[np.ndarray, np.ndarray]:
@@ -161,6 +179,8 @@ class SlidingContact:
     stiffness_N_per_m, damping_N_s_per_m: the normal law f_n = k δ + c δ̇.
     friction_gain: κ = ∂f_t/∂f_n [1] (μ while sliding; :func:`sliding_linearisation`).
     friction_slope_N_s_per_m: g = ∂f_t/∂v_t [N s/m] (0 while sliding on Coulomb friction).
+    robot_damping_N_s_per_m: D_nt (2 × 2) [N s/m], the robot's joint viscous damping seen in
+        (n, t) (:func:`robot_damping_in_plane`), symmetric positive semi-definite; None: zero.
     """
 
     apparent_mass_kg: np.ndarray
@@ -168,6 +188,7 @@ class SlidingContact:
     damping_N_s_per_m: float = 0.0
     friction_gain: float = 0.0
     friction_slope_N_s_per_m: float = 0.0
+    robot_damping_N_s_per_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         lam = np.asarray(self.apparent_mass_kg, dtype=float)
@@ -177,10 +198,22 @@ class SlidingContact:
         if np.min(np.linalg.eigvalsh(lam)) <= 0.0:
             raise ConfigError(f"apparent_mass_kg: expected a positive definite matrix, got {lam.tolist()}")
         object.__setattr__(self, "apparent_mass_kg", lam)
+        D = np.zeros((2, 2)) if self.robot_damping_N_s_per_m is None else np.asarray(self.robot_damping_N_s_per_m,
+                                                                                     dtype=float)
+        if (D.shape != (2, 2) or not np.all(np.isfinite(D)) or abs(D[0, 1] - D[1, 0]) > 1e-9 * max(1.0, np.max(np.abs(D)))
+                or np.min(np.linalg.eigvalsh(D)) < -1e-12 * max(1.0, np.max(np.abs(D)))):
+            raise ConfigError(f"robot_damping_N_s_per_m: expected a symmetric positive semi-definite (2, 2) matrix, "
+                              f"got {np.asarray(self.robot_damping_N_s_per_m).tolist()}")
+        object.__setattr__(self, "robot_damping_N_s_per_m", D)
         positive(self.stiffness_N_per_m, "stiffness_N_per_m")
         positive(self.damping_N_s_per_m, "damping_N_s_per_m", allow_zero=True)
         positive(self.friction_gain, "friction_gain", allow_zero=True)
         positive(self.friction_slope_N_s_per_m, "friction_slope_N_s_per_m", allow_zero=True)
+
+    @property
+    def robot_damping(self) -> np.ndarray:
+        """D_nt (2 × 2) [N s/m], zero if none was given."""
+        return cast(np.ndarray, self.robot_damping_N_s_per_m)
 
     def effective_normal_mass(self) -> float:
         """Λ_eff of eq. (C) [kg]: 1/([Λ_nt⁻¹]_nn + κ [Λ_nt⁻¹]_nt); exact for the normal loop at
@@ -205,7 +238,7 @@ class CoupledLoopModel:
 
 
 def _plant_plane(contact: SlidingContact, timing: LoopTiming) -> ct.StateSpace:
-    """(P2) with the linearised contact: states [x_n, x_t, v_n, v_t] (+ the lag's u_a),
+    """(P2) with the linearised contact and the robot's damping, ``Λ_nt v̇ = u − f − D_nt v``: states [x_n, x_t, v_n, v_t] (+ the lag's u_a),
     inputs u = [u_n, u_t] [N], outputs [f_n, f_t, x_n, x_t, v_n, v_t]; ZOH-discretised, with
     the actuators' delay on both inputs."""
     W = np.linalg.inv(contact.apparent_mass_kg)
@@ -215,6 +248,7 @@ def _plant_plane(contact: SlidingContact, timing: LoopTiming) -> ct.StateSpace:
     A = np.zeros((4, 4))
     A[0:2, 2:4] = np.eye(2)
     A[2:4, :] = -W @ F
+    A[2:4, 2:4] -= W @ contact.robot_damping
     B = np.vstack([np.zeros((2, 2)), W])
     C = np.vstack([F, np.eye(4)])
     T = timing.actuator_time_constant_s
@@ -235,25 +269,32 @@ def _plant_plane(contact: SlidingContact, timing: LoopTiming) -> ct.StateSpace:
     return P
 
 
+def _rows_of(P: ct.StateSpace, keep: list[int]) -> ct.StateSpace:
+    return ct.ss(P.A, P.B, P.C[keep], P.D[keep], P.dt)
+
+
 def _static(D: np.ndarray, dt: float | None) -> ct.StateSpace:
     rows, cols = D.shape
     return ct.ss(np.zeros((0, 0)), np.zeros((0, cols)), np.zeros((rows, 0)), D, dt if dt else 0)
 
 
 def _covered() -> dict[type, Callable]:
-    """The schemes whose law is u = Λ a + f_m along both axes, with force_loops' law builder."""
-    from ..control import (
-        DecoupledParallelControl,
-        ForceRegulation,
-        HybridControl,
-        ImpedanceControl,
-        InnerLoopImpedance,
-        ParallelForcePosition,
-    )
+    """The schemes modelled in (n, t), with force_loops' law builder (every scheme force_loops
+    dispatches on, less :func:`_refused`'s)."""
+    refused = _refused()
+    return {cls: fn for cls, fn in _builders().items() if cls not in refused}
 
-    builders = _builders()
-    return {cls: builders[cls] for cls in (ImpedanceControl, InnerLoopImpedance, ForceRegulation,
-                                           ParallelForcePosition, DecoupledParallelControl, HybridControl)}
+
+def _refused() -> dict[type, str]:
+    """The schemes force_loops models along a normal that have no (n, t) loop here, and why."""
+    from ..control import DisturbanceFeedbackForceControl, ExplicitForceControl
+
+    return {
+        ExplicitForceControl: "its law exerts u n along its normal alone (τ = Jᵀ [u n; 0] + g): nothing drives or "
+                              "holds the tangent, so there is no steady slide to linearise about",
+        DisturbanceFeedbackForceControl: "it controls a one-joint link (Ohkami et al. 1996, §4), which has no "
+                                         "motion in a plane (n, t)",
+    }
 
 
 def coupled_schemes() -> list[str]:
@@ -261,53 +302,143 @@ def coupled_schemes() -> list[str]:
     return [cls.__name__ for cls in _covered()]
 
 
-def _acceleration_law(builder, controller, e6: np.ndarray, field: str, contact: SlidingContact,
-                      dt: float | None) -> tuple[ct.StateSpace, str, str]:
-    """(the law's a along e, its input's label, its description) from force_loops' builder.
+#: the parameters of an axis's law that are matrices in (n, t): the apparent mass Λ (the law's
+#: inverse dynamics) and the robot's damping D (its compensation); the joint-space gains are
+#: named by their field ("K_D", "K_Pj", "K_Dj")
+MASS, DAMPING = "Λ", "D"
 
-    The builder gives the scalar law ``u = λ a + b v + f_m`` for the apparent mass λ and robot
-    damping b of a :class:`ContactAxis`; built at λ = 1 and λ = 2 with b = 0, a = u₂ − u₁ and
-    2u₁ − u₂ must be f_m alone (checked: a law of another form, e.g. a static compensation, is
-    refused). a is a system with inputs [r, f_m, x, v] along e."""
-    laws = []
-    for lam in (1.0, 2.0):
+
+@dataclass(frozen=True)
+class _AxisLaw:
+    """One axis's law split by the matrix parameters it is linear in: outputs
+    ``[s_p for p in parameters] + [rest]`` over inputs [r, f_m, x, v] along the axis, so that
+    the scalar law is ``u = Σ_p θ_p s_p + rest`` (θ_Λ = λ, θ_D = b, a joint gain's projection)."""
+
+    system: ct.StateSpace
+    parameters: tuple[str, ...]
+    gains: dict[str, np.ndarray]  # a joint gain's field → its (n_q, n_q) matrix
+    input: str
+    reads_force: bool
+    description: str
+
+
+def _axis_law(builder, controller, e6: np.ndarray, field: str, contact: SlidingContact, dt: float | None,
+              q) -> _AxisLaw:
+    """The law along e read off force_loops' builder (module docstring): built with λ, b and
+    each joint gain's projection set one at a time, the differences are the signals they
+    multiply; affinity in them is checked at a further point (a law of another form is
+    refused)."""
+    fields: dict[str, np.ndarray] = {}
+
+    def build(lam: float, b: float, values: dict[str, float]):
+        def probe(name: str, K: np.ndarray) -> float:
+            fields.setdefault(name, K)
+            return values.get(name, 0.0)
+
+        token = JOINT_GAIN_PROBE.set(probe)
         try:
-            laws.append(builder(controller, e6, ContactAxis(lam, contact.stiffness_N_per_m,
-                                                            contact.damping_N_s_per_m), dt, None))
+            return builder(controller, e6, ContactAxis(lam, contact.stiffness_N_per_m, contact.damping_N_s_per_m, b),
+                           dt, q)
         except ConfigError as err:
             text = str(err)
             raise ConfigError(field + text[len("direction"):] if text.startswith("direction") else text) from None
-    one, two = laws[0].system, laws[1].system
-    a = ct.ss(one.A, one.B, two.C - one.C, two.D - one.D, one.dt)
-    rest_C, rest_D = 2.0 * one.C - two.C, 2.0 * one.D - two.D
-    scale = max(1.0, float(np.max(np.abs(two.D))))
-    if (not np.allclose(one.A, two.A) or not np.allclose(one.B, two.B) or not laws[0].reads_force
-            or np.max(np.abs(rest_C), initial=0.0) > 1e-9 * scale
-            or np.max(np.abs(rest_D - np.array([[0.0, 1.0, 0.0, 0.0]]))) > 1e-9 * scale):
-        raise ConfigError(f"controller: {type(controller).__name__} as configured ({laws[0].description}) does not "
-                          f"command u = Λ a + f_m; coupled models: {', '.join(coupled_schemes())}")
-    return a, laws[0].input, laws[0].description
+        finally:
+            JOINT_GAIN_PROBE.reset(token)
+
+    base = build(1.0, 0.0, {})
+    names = [MASS, DAMPING, *fields]
+    one = {MASS: build(2.0, 0.0, {}), DAMPING: build(1.0, 1.0, {})}
+    one.update({name: build(1.0, 0.0, {name: 1.0}) for name in fields})
+    point = {MASS: 2.5, DAMPING: 1.5, **{name: 0.7 + 0.1 * i for i, name in enumerate(fields)}}
+    check = build(point[MASS], point[DAMPING], {name: point[name] for name in fields})
+    B0 = base.system
+    C = {p: one[p].system.C - B0.C for p in names}
+    D = {p: one[p].system.D - B0.D for p in names}
+    rest_C, rest_D = B0.C - C[MASS], B0.D - D[MASS]
+    pred_C = rest_C + sum(point[p] * C[p] for p in names)
+    pred_D = rest_D + sum(point[p] * D[p] for p in names)
+    scale = max(1.0, float(np.max(np.abs(check.system.D))), float(np.max(np.abs(check.system.C), initial=0.0)))
+    same = all(np.allclose(law.system.A, B0.A) and np.allclose(law.system.B, B0.B) for law in (*one.values(), check))
+    if (not same or np.max(np.abs(check.system.C - pred_C), initial=0.0) > 1e-9 * scale
+            or np.max(np.abs(check.system.D - pred_D)) > 1e-9 * scale):
+        raise ConfigError(f"controller: {type(controller).__name__} as configured ({base.description}) is not affine "
+                          f"in its apparent mass, robot damping and joint gains; no (n, t) model")
+    used = [p for p in names if np.max(np.abs(C[p]), initial=0.0) > 0.0 or np.max(np.abs(D[p])) > 0.0]
+    system = ct.ss(B0.A, B0.B, np.vstack([*(C[p] for p in used), rest_C]), np.vstack([*(D[p] for p in used), rest_D]),
+                   B0.dt)
+    return _AxisLaw(system, tuple(used), {p: fields[p] for p in used if p in fields}, base.input, base.reads_force,
+                    base.description)
+
+
+def _builder_along(builder, controller, e6: np.ndarray):
+    """force_loops' builder for ``controller`` along e: HybridControl's force-subspace law on a
+    force-controlled axis, its position-subspace law on a position-controlled one."""
+    from ..control import HybridControl
+
+    if isinstance(controller, HybridControl):
+        rows = list(controller.rows)
+        u = e6[rows]
+        if abs(np.linalg.norm(u) - 1.0) < 1e-9 and np.linalg.norm(controller.S_after @ u - u) < 1e-9:
+            return _law_hybrid_position
+    return builder
+
+
+def _compensation(controller, laws: list[_AxisLaw], lam: np.ndarray, e: list[np.ndarray]) -> np.ndarray | None:
+    """HybridControl's compensation ``(I − S_W) M_d Λ̂⁻¹ f_m`` inside u (its eq. 9 then exerts
+    ``Λ M_d⁻¹ u``): in (n, t) the force ``Λ_nt F Λ_nt⁻¹ f_m``, F = diag(1 on a force axis, 0 on
+    a position axis), which the scalar law (where it is λ λ⁻¹ f_m = f_m) cannot show. Returns
+    that 2 × 2 (the f_m term then taken out of each axis's rest), or None for the other laws,
+    whose f_m terms act along their own axis."""
+    from ..control import HybridControl
+
+    if not isinstance(controller, HybridControl):
+        return None
+    F = np.diag([1.0 if law.reads_force else 0.0 for law in laws])
+    return lam @ F @ np.linalg.inv(lam)
+
+
+def _plane_gain(name: str, controller, gains: dict[str, np.ndarray], contact: SlidingContact,
+                e6: list[np.ndarray], q) -> np.ndarray:
+    """Θ_p (2 × 2) in (n, t): Λ_nt, D_nt, or a joint gain's ``E K_x Eᵀ``."""
+    if name == MASS:
+        return contact.apparent_mass_kg
+    if name == DAMPING:
+        return contact.robot_damping
+    return joint_gain_between(controller, gains[name], np.vstack(e6), q)
 
 
 def coupled_force_loop_model(controller, contact: SlidingContact, timing: LoopTiming | None = None, *, normal,
-                             tangent) -> CoupledLoopModel:
+                             tangent, q=None) -> CoupledLoopModel:
     """The force loop of ``controller`` in the plane (n, t) of a sliding contact (module
-    docstring: (P2), the law along each axis, the contact's linearisation, the sensor on both
-    axes, the break at f_m,n).
+    docstring: (P2), the law along each axis in the structure (U), the contact's
+    linearisation, the sensor on both axes, the break point).
 
-    controller: one of :func:`coupled_schemes` whose law is u = Λ a + f_m (a dynamic
-        compensation; HybridControl with n and t both force-controlled); its gains must act
-        along n and t alone. The law along each axis is force_loops' (its ``_law_*``), so its
-        reference r is x_d or f_d as there.
-    contact: Λ_nt and the linearised contact (:class:`SlidingContact`).
+    controller: one of :func:`coupled_schemes`; its Cartesian gains must act along n and t
+        alone (a joint-space gain is taken with its coupling, ``E K_x Eᵀ``). The law along
+        each axis is force_loops' (its ``_law_*``), so its reference r is x_d or f_d as there
+        (HybridControl: f_d on a force axis, x_d on a position one).
+    contact: Λ_nt, the robot's damping D_nt and the linearised contact (:class:`SlidingContact`).
     normal, tangent: (3,) unit vectors in W, orthogonal: the contact normal (into the
         environment) and the sliding direction; both within the controller's task rows.
     timing: the control period (None: continuous), the force sensor's delay and filter (on
         f_n and f_t alike), the actuators' lag and delay; default ``LoopTiming()``.
+    q: (n,) the configuration [rad] at which a joint-space gain is seen in (n, t) (the one
+        Λ_nt is taken at); default the controller model's home.
 
-    Returns the normal loop as a :class:`ForceLoopModel` (input r_n; ``margins()`` applies)
-    and the closed loop in (n, t), inputs [r_n, r_t]. Raises ConfigError naming the class for
-    a scheme not covered (listing the covered ones)."""
+    Returns the normal loop as a :class:`ForceLoopModel` (input r_n; ``margins()`` applies;
+    broken at f_m,n, or at u_n for a law that reads no force) and the closed loop in (n, t),
+    inputs [r_n, r_t]. Raises ConfigError naming the class for a scheme not covered (and
+    why, or listing the covered ones)."""
+    refused = _refused()
+    why = next((text for cls, text in refused.items() if isinstance(controller, cls)), None)
+    if why is not None:
+        raise ConfigError(f"controller: no coupled (n, t) force-loop model for {type(controller).__name__}: {why}")
+    from ..control.observers import _KalmanForceLoop
+
+    if isinstance(controller, _KalmanForceLoop):
+        raise ConfigError(f"controller: no coupled (n, t) force-loop model for {type(controller).__name__}: it is a "
+                          f"loop on one contact coordinate (Park & Khatib 2005, eqs 17-31) and carries no law along "
+                          f"the tangent (MultiContactForceControl's frame task, which force_loops does not read)")
     covered = _covered()
     builder = covered.get(type(controller))
     if builder is None:
@@ -324,38 +455,84 @@ def coupled_force_loop_model(controller, contact: SlidingContact, timing: LoopTi
     n, t = _plane(normal, tangent)
     dt = timing.period_s
     lam = contact.apparent_mass_kg
-    accel, descriptions = [], []
-    for axis_name, field, e in (("n", "normal", n), ("t", "tangent", t)):
-        a_sys, label, text = _acceleration_law(builder, controller, np.concatenate([e, np.zeros(3)]), field,
-                                               contact, dt)
-        accel.append(_named(a_sys, [f"r_{axis_name}", f"fm_{axis_name}", f"x_{axis_name}", f"v_{axis_name}"],
-                            [f"a_{axis_name}"], f"law_{axis_name}"))
-        descriptions.append(text if axis_name == "n" else text.removesuffix("along n") + "along t")
-    # u = Λ_nt a + f_m (41 and its analogues): inputs [a_n, a_t, f_m,n, f_m,t]
-    mix_in = ["a_n", "a_t", "fm_n", "fm_t"]
-    mix_D = np.hstack([lam, np.eye(2)])
+    e6 = [np.concatenate([e, np.zeros(3)]) for e in (n, t)]
+    axes = ("n", "t")
+    laws = [_axis_law(_builder_along(builder, controller, e), controller, e, field, contact, dt, q)
+            for e, field in zip(e6, ("normal", "tangent"))]
+    compensation = _compensation(controller, laws, lam, e6)
+    reads_force = any(law.reads_force for law in laws)
+    if not laws[0].reads_force and reads_force:
+        raise ConfigError("normal: the law reads no force along the normal while it does along the tangent; "
+                          "expected a force-controlled normal")
+    params = list(dict.fromkeys(p for law in laws for p in law.parameters))
+    gains = {k: v for law in laws for k, v in law.gains.items()}
+    blocks = []
+    for law, a in zip(laws, axes):
+        outs = [f"{p}_{a}" for p in law.parameters] + [f"rest_{a}"]
+        sys = law.system
+        if compensation is not None and law.reads_force:  # the compensation f_m taken out of rest
+            D = sys.D.copy()
+            D[-1, 1] -= 1.0
+            sys = ct.ss(sys.A, sys.B, sys.C, D, sys.dt)
+        if not reads_force:  # no f_m read on either axis: the sensor is out of the loop
+            blocks.append(_named(_columns(sys, [0, 2, 3]), [f"r_{a}", f"x_{a}", f"v_{a}"], outs, f"law_{a}"))
+        else:
+            blocks.append(_named(sys, [f"r_{a}", f"fm_{a}", f"x_{a}", f"v_{a}"], outs, f"law_{a}"))
+    # (U): u = Σ_p Θ_p [s_p,n; s_p,t] + [rest_n; rest_t] (+ HybridControl's compensation)
+    mix_in, mix_cols = [], []
+    for p in params:
+        theta = _plane_gain(p, controller, gains, contact, e6, q)
+        for j, (law, a) in enumerate(zip(laws, axes)):
+            if p in law.parameters:
+                mix_in.append(f"{p}_{a}")
+                mix_cols.append(theta[:, j])
+    for j, a in enumerate(axes):
+        mix_in.append(f"rest_{a}")
+        mix_cols.append(np.eye(2)[:, j])
+    if compensation is not None:
+        for j, a in enumerate(axes):
+            mix_in.append(f"fm_{a}")
+            mix_cols.append(compensation[:, j])
+    mix = _named(_static(np.column_stack(mix_cols), dt), mix_in, ["u_n", "u_t"], "mix")
     plant = _named(_plant_plane(contact, timing), ["u_n", "u_t"], ["f_n", "f_t", "x_n", "x_t", "v_n", "v_t"], "plant")
-    sensors = [_named(_sensor(timing), [f"f_{a}"], [f"fm_{a}"], f"sensor_{a}") for a in ("n", "t")]
-    mix = _named(_static(mix_D, dt), mix_in, ["u_n", "u_t"], "mix")
-    plane = ct.interconnect([plant, *sensors, *accel, mix], inplist=["r_n", "r_t"],
-                            outlist=["f_n", "f_t", "x_n", "x_t"])
-    symbol = label.split()[0]
-    plane = ct.ss(plane.A, plane.B, plane.C, plane.D, plane.dt, inputs=[f"{symbol},n", f"{symbol},t"],
+    sensors = ([_named(_sensor(timing), [f"f_{a}"], [f"fm_{a}"], f"sensor_{a}") for a in axes] if reads_force
+               else [])
+    systems = [plant, *sensors, *blocks, mix]
+    plane = ct.interconnect(systems, inplist=["r_n", "r_t"], outlist=["f_n", "f_t", "x_n", "x_t"])
+    symbols = [law.input.split()[0] for law in laws]
+    plane = ct.ss(plane.A, plane.B, plane.C, plane.D, plane.dt, inputs=[f"{symbols[0]},n", f"{symbols[1]},t"],
                   outputs=["f_n", "f_t", "x_n", "x_t"], name="plane")
-    # open loop: r held at zero, broken at f_m,n where the law reads it (a_n and the compensation)
-    law_n_open = _named(_columns(accel[0], [1, 2, 3]), ["fm_n_in", "x_n", "v_n"], ["a_n"], "law_n")
-    law_t_open = _named(_columns(accel[1], [1, 2, 3]), ["fm_t", "x_t", "v_t"], ["a_t"], "law_t")
-    mix_open = _named(mix, ["a_n", "a_t", "fm_n_in", "fm_t"], ["u_n", "u_t"], "mix")
-    L = ct.interconnect([plant, *sensors, law_n_open, law_t_open, mix_open], inplist=["fm_n_in"], outlist=["fm_n"])
+    # open loop, the references held at zero: broken at f_m,n where the law reads it (a_n and
+    # any compensation), or at the command u_n for a law that reads no force
+    if reads_force:
+        def rename(sig: str) -> str:
+            return "fm_n_in" if sig == "fm_n" else sig
+
+        open_blocks = [_named(_columns(b, [1, 2, 3]), [rename(x) for x in b.input_labels[1:]], b.output_labels,
+                              b.name) for b in blocks]
+        open_mix = _named(mix, [rename(x) for x in mix.input_labels], mix.output_labels, "mix")
+        L = ct.interconnect([plant, *sensors, *open_blocks, open_mix], inplist=["fm_n_in"], outlist=["fm_n"])
+    else:
+        open_blocks = [_named(_columns(b, [1, 2]), b.input_labels[1:], b.output_labels, b.name) for b in blocks]
+        open_mix = _named(mix, mix.input_labels, ["u_n_out", "u_t"], "mix")
+        open_plant = _named(_rows_of(plant, [2, 3, 4, 5]), ["u_n_in", "u_t"], plant.output_labels[2:], "plant")
+        L = ct.interconnect([open_plant, *open_blocks, open_mix], inplist=["u_n_in"], outlist=["u_n_out"])
     L = -ct.ss(L.A, L.B, L.C, L.D, L.dt)
     T = ct.ss(plane.A, plane.B[:, :1], plane.C[:1], plane.D[:1, :1], plane.dt)
-    law_text = (f"{descriptions[0]}; {descriptions[1]}; in (n, t) of a sliding contact with u = Λ_nt a + f_m, "
-                f"Λ_nt = {np.round(lam, 4).tolist()} kg, friction κ = {contact.friction_gain:g}, "
-                f"g = {contact.friction_slope_N_s_per_m:g} N s/m; tangential loop closed")
-    axis = ContactAxis(float(1.0 / np.linalg.inv(lam)[0, 0]), contact.stiffness_N_per_m, contact.damping_N_s_per_m)
-    description = _describe(law_text, True, axis, timing).replace("broken at the measured force f_m",
-                                                                 "broken at the measured normal force f_m,n")
-    return CoupledLoopModel(ForceLoopModel(L, T, label, description), plane)
+    descriptions = [laws[0].description, laws[1].description.removesuffix("along n") + "along t"]
+    D_nt = contact.robot_damping
+    law_text = (f"{descriptions[0]}; {descriptions[1]}; in (n, t) of a sliding contact, "
+                f"Λ_nt = {np.round(lam, 4).tolist()} kg, D_nt = {np.round(D_nt, 4).tolist()} N s/m, friction "
+                f"κ = {contact.friction_gain:g}, g = {contact.friction_slope_N_s_per_m:g} N s/m; tangential loop "
+                f"closed")
+    W = np.linalg.inv(lam)
+    axis = ContactAxis(float(1.0 / W[0, 0]), contact.stiffness_N_per_m, contact.damping_N_s_per_m,
+                       float(D_nt[0, 0]))
+    description = _describe(law_text, reads_force, axis, timing).replace("broken at the measured force f_m",
+                                                                        "broken at the measured normal force f_m,n")
+    description = description.replace("broken at the command u (no force is read)",
+                                      "broken at the normal command u_n (no force is read)")
+    return CoupledLoopModel(ForceLoopModel(L, T, laws[0].input, description), plane)
 
 
 def coupled_impedance_model(controller, contact: SlidingContact, timing: LoopTiming | None = None, *, normal,
@@ -370,4 +547,4 @@ def coupled_impedance_model(controller, contact: SlidingContact, timing: LoopTim
 
 
 __all__ = ["CoupledLoopModel", "SlidingContact", "apparent_mass_in_plane", "coupled_force_loop_model",
-           "coupled_impedance_model", "coupled_schemes", "sliding_linearisation"]
+           "coupled_impedance_model", "coupled_schemes", "robot_damping_in_plane", "sliding_linearisation"]

@@ -54,6 +54,7 @@ hold while the contact stays closed), noise and quantisation.
 
 from __future__ import annotations
 
+from contextvars import ContextVar
 from dataclasses import dataclass, replace
 from typing import Any, Callable
 
@@ -267,10 +268,31 @@ def _along(K, u: np.ndarray, field: str) -> float:
     return value
 
 
+#: a caller that reads how a law depends on its joint-space gains (the coupled loops of
+#: :mod:`forcecontrol.analysis.coupled_loops`) sets this to a function (field, K) → the value
+#: :func:`_joint_gain_along` returns for the gain named ``field`` in place of its projection
+JOINT_GAIN_PROBE: ContextVar[Callable[[str, np.ndarray], float] | None] = ContextVar("JOINT_GAIN_PROBE",
+                                                                                     default=None)
+
+
 def _joint_gain_along(controller, K, n6: np.ndarray, q, field: str) -> float:
     """A joint-space gain K (torque per joint coordinate) seen along n at q: ``K_x = J⁺ᵀ K J⁺``
     on the task rows (J the frame's Jacobian there), ``uᵀ K_x u``. Exact for one joint; for an
     arm, the normal row of a coupled Cartesian gain at one configuration."""
+    probe = JOINT_GAIN_PROBE.get()
+    if probe is not None:
+        return probe(field, np.atleast_2d(np.asarray(K, dtype=float)))
+    directions = n6[None, :]
+    K_x = joint_gain_between(controller, K, directions, q)
+    return float(K_x[0, 0]) if K_x.size else 0.0
+
+
+def joint_gain_between(controller, K, directions: np.ndarray, q) -> np.ndarray:
+    """``E K_x Eᵀ`` [N/m, N s/m]: the joint-space gain K (torque per joint coordinate, (n, n))
+    seen on the unit (6,) directions in W that are the rows of ``directions`` (m × 6), at the
+    configuration q [rad] (default the controller model's home), ``K_x = J⁺ᵀ K J⁺`` on the
+    controller's task rows (J the frame's Jacobian there). Its diagonal is
+    :func:`_joint_gain_along` on each direction, its off-diagonal how the gain couples them."""
     model = controller.model
     q = model.q_home if q is None else np.asarray(q, dtype=float)
     J = model.state(q, np.zeros(model.nq), (controller.frame,)).frames[controller.frame].J
@@ -278,8 +300,10 @@ def _joint_gain_along(controller, K, n6: np.ndarray, q, field: str) -> float:
     Jt = J[rows]
     P = np.linalg.pinv(Jt)
     K_x = P.T @ np.atleast_2d(np.asarray(K, dtype=float)) @ P
-    u = n6[rows]
-    return float(u @ K_x @ u) if K_x.size else 0.0
+    E = np.atleast_2d(directions)[:, rows]
+    if not K_x.size:
+        return np.zeros((E.shape[0], E.shape[0]))
+    return E @ K_x @ E.T
 
 
 def _normal(controller, direction) -> np.ndarray:
@@ -506,6 +530,26 @@ def _law_hybrid(c, n6, axis: ContactAxis, dt, q) -> _Law:
     return _Law(a.system([row], out, dt), "f_d [N]", True,
                 f"hybrid control, force subspace after the switch, M_d = {M_d:g} kg, K_fh = {K_fh:g}, "
                 f"K_ih = {K_ih:g} 1/s, K_vh = {K_vh:g} N s/m along n")
+
+
+def _law_hybrid_position(c, n6, axis: ContactAxis, dt, q) -> _Law:
+    """HybridControl's position subspace after the switch (Chiaverini & Sciavicco 1988, eq. 11
+    as coded), along a position-controlled axis e (S_W e = e) with x_d held:
+    ``u_c = K_v ė_x + K_p e_x = K_p (x_d − x) − K_v v``, exerted as ``u = Λ_e M_d⁻¹ u_c + b v``
+    (eq. 9): no force is read or compensated along e. Not a force loop on its own (not
+    dispatched by :func:`force_loop_model`): the tangential law of the coupled (n, t) loop of
+    :mod:`forcecontrol.analysis.coupled_loops`. Input x_d [m]."""
+    u = _rows_vector(c, n6)
+    if np.linalg.norm(c.S_after @ u - u) > 1e-9:
+        raise ConfigError(f"direction: {n6[:3].tolist()} is not a position-controlled axis of the hybrid scheme "
+                          f"(selection after the switch {np.diag(c.S_after).tolist()})")
+    M_d, K_p, K_v = (_along(K, u, name) for K, name in ((c.M_d, "M_d"), (c.K_p, "K_p"), (c.K_v, "K_v")))
+    lam, b = axis.apparent_mass_kg, axis.robot_damping_N_s_per_m
+    a = _Affine(0)
+    out = lam / M_d * (K_p * (a.input(R) - a.input(X)) - K_v * a.input(V)) + b * a.input(V)
+    return _Law(a.system([], out, dt), "x_d [m]", False,
+                f"hybrid control, position subspace after the switch, M_d = {M_d:g} kg, K_p = {K_p:g} N/m, "
+                f"K_v = {K_v:g} N s/m along n")
 
 
 def _law_explicit(c, n6, axis: ContactAxis, dt, q) -> _Law:
