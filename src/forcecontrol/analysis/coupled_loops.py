@@ -371,8 +371,9 @@ def _axis_law(builder, controller, e6: np.ndarray, field: str, contact: SlidingC
 
 
 def _builder_along(builder, controller, e6: np.ndarray):
-    """force_loops' builder for ``controller`` along e: HybridControl's force-subspace law on a
-    force-controlled axis, its position-subspace law on a position-controlled one."""
+    """force_loops' builder for ``controller`` along the tangent e: HybridControl's
+    force-subspace law on a force-controlled axis, its position-subspace law on a
+    position-controlled one (the normal must be force-controlled: force_loops' law says so)."""
     from ..control import HybridControl
 
     if isinstance(controller, HybridControl):
@@ -457,8 +458,8 @@ def coupled_force_loop_model(controller, contact: SlidingContact, timing: LoopTi
     lam = contact.apparent_mass_kg
     e6 = [np.concatenate([e, np.zeros(3)]) for e in (n, t)]
     axes = ("n", "t")
-    laws = [_axis_law(_builder_along(builder, controller, e), controller, e, field, contact, dt, q)
-            for e, field in zip(e6, ("normal", "tangent"))]
+    laws = [_axis_law(builder, controller, e6[0], "normal", contact, dt, q),
+            _axis_law(_builder_along(builder, controller, e6[1]), controller, e6[1], "tangent", contact, dt, q)]
     compensation = _compensation(controller, laws, lam, e6)
     reads_force = any(law.reads_force for law in laws)
     if not laws[0].reads_force and reads_force:
