@@ -275,7 +275,7 @@ def _crossovers(L: ct.LTI) -> list[tuple[float, float]]:
     out = []
     for i in np.nonzero(np.sign(mag[:-1]) * np.sign(mag[1:]) < 0)[0]:
         wc = brentq(lambda x: abs(value(x)) - 1.0, w[i], w[i + 1], xtol=1e-14, rtol=1e-13)
-        out.append((wc, float(np.remainder(np.degrees(np.angle(value(wc))), 360.0) - 180.0)))
+        out.append((wc, float(180.0 - np.remainder(-np.degrees(np.angle(value(wc))), 360.0))))  # (−180, 180]
     return out
 
 
@@ -302,6 +302,54 @@ def test_phase_margins_in_closed_form():
     # |0.5 (1 − s)/(1 + s)| = 0.5 everywhere: no gain crossover
     m = loop_margins(0.5 * (1 - s) / (1 + s))
     assert math.isinf(m.phase_margin_deg) and math.isnan(m.gain_crossover_rad_per_s)
+
+
+def test_a_gain_crossover_at_zero_frequency_has_the_margin_plus_180():
+    """|L(0)| = 1 with L(0) = +1: a crossing at 0 rad/s where L's phase is 0, so 180° + 0
+    wrapped into (−180°, 180°] is +180° (it was reported −180°, a negative margin for a
+    stable loop). 1/(s + 1) (closed loop 1/(s + 2)) and its ZOH discretisation (L(z = 1) = 1)
+    cross only there; so does explicit P force control with K_f = 1 broken at f_m, on a
+    contact whose robot damping keeps |L| below 1 elsewhere: L = K_f k/(Λ s² + b s + k),
+    L(0) = K_f (here b = 500 N s/m > √(2Λk) ≈ 141, so |L(jω)| < 1 for ω > 0)."""
+    from forcecontrol.analysis.force_loops import ContactAxis, LoopTiming, force_loop_model
+    from forcecontrol.control import ExplicitForceControl
+    from forcecontrol.robots.builtin import ohkami_testbed
+
+    loops = [1 / (s + 1), ct.c2d(1 / (s + 1), 1e-3, "zoh")]
+    law = ExplicitForceControl(ohkami_testbed(), "tip", normal=[0, 1, 0], K_f=1.0)
+    for timing in (LoopTiming(), LoopTiming(1e-3)):
+        loops.append(force_loop_model(law, ContactAxis(1.0, 1e4, 0.0, 500.0), timing, direction=[0, 1, 0]).open_loop)
+    for L in loops:
+        m = loop_margins(L)
+        assert m.stable
+        assert abs(complex(np.asarray(L(1.0 if ct.isdtime(L, strict=True) else 0.0)).ravel()[0]) - 1.0) < 1e-9
+        assert m.gain_crossover_rad_per_s == 0.0
+        assert m.phase_margin_deg == 180.0
+
+
+def test_a_stable_loop_broken_at_a_compensated_force_has_a_negative_phase_margin():
+    """The negative margin is genuine where L(0) < 0: L = −a ω₀²/(s² + 2ζω₀ s + ω₀²), the shape
+    of a loop broken at a force the law compensates (positive feedback a through the contact's
+    resonance). Closed loop s² + 2ζω₀ s + (1 − a) ω₀²: stable for a < 1. The phase crossover is
+    at 0 rad/s, GM = 1/a; |L| = 1 where (ω₀² − x)² + 4ζ²ω₀² x = a² ω₀⁴ (x = ω²), and there the
+    margin is the phase of G = ω₀²/(s² + 2ζω₀ s + ω₀²) itself (L = −a G), negative: the smaller
+    root x in magnitude of margin. With a = 0.8, ζ = 0.2, ω₀ = 100 rad/s (python-control's
+    stability_margins gives the same −13.64° at 47.18 rad/s)."""
+    a, zeta, w0 = 0.8, 0.2, 100.0
+    L = -a * w0**2 / (s**2 + 2 * zeta * w0 * s + w0**2)
+    roots = np.sqrt(np.roots([1.0, -2.0 * w0**2 + 4.0 * zeta**2 * w0**2, (1.0 - a**2) * w0**4]))
+
+    def phase_of_G(w):
+        return math.degrees(np.angle(w0**2 / ((1j * w) ** 2 + 2 * zeta * w0 * 1j * w + w0**2)))
+
+    wc = min(roots, key=lambda w: abs(phase_of_G(w)))
+    m = loop_margins(L)
+    assert m.stable
+    assert m.gain_margin == pytest.approx(1.0 / a, rel=1e-12) and m.phase_crossover_rad_per_s == 0.0
+    assert m.gain_crossover_rad_per_s == pytest.approx(wc, rel=1e-10)
+    assert m.phase_margin_deg == pytest.approx(phase_of_G(wc), abs=1e-9)
+    assert -90.0 < m.phase_margin_deg < 0.0
+    assert stable_at(L, 0.99 / a) and not stable_at(L, 1.01 / a)
 
 
 def test_loops_unstable_at_unit_gain_have_no_margins():

@@ -294,9 +294,14 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
     way once rational (a Padé approximant, or the delay line z^−d).
 
     Phase margin: at every gain crossover, the real roots ω of ``N(s)N(−s) − D(s)D(−s)`` on
-    s = jω (or the unit-circle roots of ``zⁿ (N(z)N(1/z) − D(z)D(1/z))``), the phase of
-    L + 180° wrapped into (−180°, 180°]; the one smallest in magnitude is reported, with its
-    crossover (inf: |L| never 1).
+    s = jω (or the unit-circle roots of ``zⁿ (N(z)N(1/z) − D(z)D(1/z))``), ω = 0 among them,
+    the phase of L + 180° wrapped into (−180°, 180°] (+180° where L = +1, as at a crossing
+    at 0 rad/s with L(0) = 1); the one smallest in magnitude is reported, with its crossover
+    (inf: |L| never 1). A negative margin of a stable loop is genuine: L passes |L| = 1
+    beyond −180°, and a phase lead of |PM| there (or a lag of 360° − |PM|) would put it on
+    −1. It is what a loop broken at a measured force that the law also compensates shows:
+    the compensation is positive feedback, L(0) < 0 (a phase crossover at 0 rad/s, the gain
+    margin 1/|L(0)|), and L leaves the negative real axis inside the unit circle.
 
     Open-loop unstable poles are counted on clusters of poles (a multiple pole at the
     boundary, such as the triple integrator z = 1 of a discretised 1/s³, comes out of double
@@ -481,11 +486,21 @@ def _loop_margins(L: ct.LTI) -> LoopMargins:
         Nx, Dx = np.polyval(N, x), np.polyval(D, x)
         if Dx == 0.0 or abs(abs(Nx / Dx) - 1.0) > 1e-4:
             continue
-        phase_margin = float(np.remainder(np.degrees(np.angle(Nx / Dx)), 360.0) - 180.0)
+        phase_margin = _wrapped_phase_margin(float(np.degrees(np.angle(Nx / Dx))))
         if abs(phase_margin) < abs(pm):
             pm, wgc = phase_margin, frequency(float(x.imag))
     gm_db = 20.0 * math.log10(gm) if math.isfinite(gm) else float("inf")
     return LoopMargins(gm, gm_db, g_low, pm, wpc, wgc, n_unstable, poles, True, dt)
+
+
+def _wrapped_phase_margin(phase_deg: float) -> float:
+    """180° + the phase of L [deg] wrapped into (−180°, 180°]: at a crossover where L = +1
+    (phase 0, e.g. |L(0)| = 1 with L(0) > 0) the margin is +180°, not −180°. A negative
+    margin is the phase *lead* at that crossover that would put L on −1 (a lag of 360° − |PM|
+    would too): a genuine property of a stable loop whose L sits beyond −180° there, such as
+    a loop broken where a measured force is both compared and compensated (L(0) < 0)."""
+    pm = 180.0 - float(np.remainder(-phase_deg, 360.0))
+    return 180.0 if pm <= -180.0 + 1e-9 else pm
 
 
 def _bisect_boundary(stable_at, good: float, bad: float) -> float:
