@@ -1,6 +1,6 @@
-"""The force loop in the plane (n, t) of a sliding contact of the schemes whose law, with an
-exact model, is u = Λ a + f_m along both axes: the normal loop coupled with the tangential
-one through friction and the robot's apparent mass.
+"""The force loop in the plane (n, t) of a sliding contact, for every scheme whose law acts
+on the frame's translation: the normal loop coupled with the tangential one through
+friction, the robot's apparent mass and damping, and the law's own joint-space gains.
 
 Frame. n is the unit contact normal (into the environment, the way the robot pushes), t a
 unit tangent of the contact plane along the sliding velocity (v_t > 0), both in W; the rows
@@ -13,28 +13,56 @@ robot's apparent mass in (n, t) at a configuration q is the 2 × 2
 
     Λ_nt = (P J_p M⁻¹ J_pᵀ Pᵀ)⁻¹      (:func:`apparent_mass_in_plane`),
 
-whose off-diagonal term is the coupling: a force along t accelerates the tip along n.
-:class:`~forcecontrol.control.ImpedanceControl` (Siciliano & Villani 2000, eqs 41, 42,
-exact model) commands ``τ = M α + C q̇ + F q̇ + g + Jᵀ h_m`` with ``α = J⁻¹(a − J̇ q̇)``, so
-that in (n, t), with u = Λ_nt a + f_m the force it exerts through the torque,
+whose off-diagonal term is the coupling: a force along t accelerates the tip along n; its
+joint viscous damping F is ``D_nt = P J_p⁺ᵀ F J_p⁺ Pᵀ`` (:func:`robot_damping_in_plane`).
+u = [u_n; u_t] [N] is the force the commanded torque exerts in (n, t) (τ = J_pᵀ Pᵀ u), and
 
-    Λ_nt v̇ = u − f,       v̇ = a + Λ_nt⁻¹ (f_m − f),                                  (P2)
-    a_i = K_M,i⁻¹ (K_P,i (x_d,i − x_i) − K_D,i v_i − f_m,i),    i ∈ {n, t}          (42)
+    Λ_nt v̇ = u − f − D_nt v.                                                           (P2)
 
-(the gains acting along n and t alone, the robot's own damping compensated exactly). With
-f_m = f (no delay, no filter, continuous time) the loop is the decoupled impedance (44) on
-each axis; with a delayed, filtered f_m the residual Λ_nt⁻¹ (f_m − f) couples the axes.
+The laws, one structure. Every law of :mod:`forcecontrol.analysis.force_loops` (its
+``_law_*``) is, along one axis e, linear in a few scalars that are matrices in the plane:
+the apparent mass λ of its inverse dynamics, the robot damping b it compensates, and the
+projection ``eᵀ J⁺ᵀ K J⁺ e`` of each joint-space gain K it reads (PD + gravity's K_D, the
+admittance servo's K_Pj and K_Dj, the static compensations' K_D). Written u = Σ_p θ_p s_p +
+rest, with s_p (the signal θ_p multiplies) and rest LTI in the axis's own [r, f_m, x, v] and
+the law's state, the law in the plane is
 
-The other schemes of :func:`coupled_schemes` command the same u = Λ_nt a + f_m with their own
-a_i (a function of axis i's reference, f_m,i, x_i, v_i and the law's state):
-InnerLoopImpedance (S&V 2000, eqs 49, 50), ForceRegulation and ParallelForcePosition with
-dynamic compensation (eqs 64, 68; 73–76), DecoupledParallelControl (Chiaverini & Sciavicco
-1988, eq. 13, whose M_d Λ̂⁻¹ f_m term is the compensation) and HybridControl with n and t
-both force-controlled (its position subspace compensates no force, another structure). a_i
-is read off the scalar law of :mod:`forcecontrol.analysis.force_loops` (its ``_law_*``,
-``u = λ a + b v + f_m``): built at λ = 1 and 2 with b = 0, a = u₂ − u₁, and the rest
-2u₁ − u₂ is checked to be f_m alone, so a law of another form (a static compensation) is
-refused.
+    u = Σ_p Θ_p [s_p,n; s_p,t] + [rest_n; rest_t],                                    (U)
+
+Θ_Λ = Λ_nt, Θ_D = D_nt and Θ_K = E J⁺ᵀ K J⁺ Eᵀ (E = [n; t] on the controller's task rows,
+:func:`~forcecontrol.analysis.force_loops.joint_gain_between`). The s_p are read off the
+builder (:func:`_axis_law`): built at λ = 1, 2, b = 0, 1 and each projection 0, 1 in turn
+(force_loops' ``JOINT_GAIN_PROBE`` sets them), the differences are the s_p, and affinity is
+checked at a further point. Examples, with an exact model:
+
+- ImpedanceControl (Siciliano & Villani 2000, eqs 41, 42): ``u = Λ a + D v + f_m``,
+  ``a_i = K_M,i⁻¹ (K_P,i (x_d,i − x_i) − K_D,i v_i − f_m,i)``, so v̇ = a + Λ⁻¹ (f_m − f);
+  InnerLoopImpedance (eqs 49, 50), ForceRegulation and ParallelForcePosition with dynamic
+  compensation (eqs 64, 68; 73–76), DecoupledParallelControl (Chiaverini & Sciavicco 1988,
+  eq. 13, M_d Λ̂⁻¹ f_m its compensation) alike;
+- ImpedanceWithoutForce (eqs 37–40): ``u = Λ a + D v``, v̇ = a − Λ⁻¹ f (eq. 38 with the
+  coupled apparent mass of eq. 40);
+- PDGravity / ComplianceControl (eqs 24–35): ``u = K_P (x_d − x) − K_Dx v``, the robot's
+  Λ_nt and D_nt left in the loop, the joint damping seen as K_Dx = E J⁺ᵀ K_D J⁺ Eᵀ (its
+  off-diagonal couples the axes even without friction);
+- AdmittanceControl: the compliant frame of eq. 49 per axis, the closed-loop inverse
+  kinematics, and the joint servo ``u = K_Px (x_r − x) + K_Dx (q̇_r − v)`` (position) or
+  ``K_Dx (q̇_r − v)`` (velocity), both matrices in the plane;
+- ForceRegulation / ParallelForcePosition with static compensation (eqs 60, 64, 71, 72):
+  ``u = K_Pp (p_c − x) + f_d − K_Dx v`` per axis but for K_Dx;
+- HybridControl (Raibert & Craig 1981, as coded after Chiaverini & Sciavicco): on a
+  force-controlled axis its force-subspace law, on a position-controlled tangent its
+  position-subspace law ``u_c = K_p (x_d − x) − K_v v`` (force_loops'
+  ``_law_hybrid_position``), both exerted as Λ M_d⁻¹ u_c + D v; its compensation
+  ``(I − S_W) M_d Λ̂⁻¹ f_m`` inside u_c is, in the plane, the force ``Λ_nt F Λ_nt⁻¹ f_m``
+  (F = diag(1 on a force axis, 0 on a position axis)), which the scalar law (λ λ⁻¹ f_m = f_m)
+  cannot show: it is put in (U) as such (:func:`_compensation`; = f_m when both axes are
+  force-controlled).
+
+Refused with a ConfigError naming the scheme and why: ExplicitForceControl (it exerts u n
+along its normal alone: nothing drives or holds the tangent, no steady slide to linearise
+about), DisturbanceFeedbackForceControl (a one-joint link: no plane), and the active
+observer / state-feedback loops (a loop on one contact coordinate, with no law along t).
 
 The contact. Along n a spring and damper, f_n = k δ + c δ̇. Along t the regularised Coulomb
 law of :class:`~forcecontrol.environments.friction.Coulomb`: the robot exerts
@@ -46,39 +74,60 @@ f_n = F (:func:`sliding_linearisation`):
     κ = ∂f_t/∂f_n = μ,          g = ∂f_t/∂v_t = 0       (sliding, V ≥ v_reg),
     κ = μ V/v_reg,              g = μ F/v_reg           (in the band, V < v_reg).
 
-A perturbation of the normal force enters the tangential axis through κ; the tangential
-motion feeds back into f_n only through the arm (Λ_nt⁻¹'s off-diagonal on the tangential
-residual f_m,t − f_t) and, with g ≠ 0, through the slip velocity.
-
 Sensor, period, actuators: as :mod:`forcecontrol.analysis.force_loops` models them, on each
 axis: the force sensor's first-order low-pass and its delay of d control periods on f_n
 and f_t; the plant discretised with a zero-order hold at the control period; the actuators'
 first-order lag and transport delay on u (both components).
 
-Sliding at g = 0 the normal loop is the scalar loop of force_loops with the normal
-apparent mass replaced by an effective one,
+Closed forms. (C) Where the law carries the apparent mass and its normal part reads the
+normal only — u = Λ a + D v + c f_m with a_n a function of the normal quantities (the
+inverse-dynamics laws, c = 1; ImpedanceWithoutForce, c = 0; HybridControl with a position
+tangent, whose normal row is v̇_n = u_c,n/M_d + [Λ⁻¹]_n· (f_m − f)) — sliding at g = 0 the
+normal loop is the scalar loop of force_loops with the normal apparent mass replaced by
 
     1/Λ_eff = [Λ_nt⁻¹]_nn + κ [Λ_nt⁻¹]_nt,                                             (C)
 
-since f_t − f_m,t = κ (f_n − f_m,n) (the same sensor on both axes) and the tangential
+since f_t − c f_m,t = κ (f_n − c f_m,n) (the same sensor on both axes) and the tangential
 position and velocity do not reach f_n. The normal-only model takes 1/Λ_n = [Λ_nt⁻¹]_nn:
-the relative error of its residual gain is κ [Λ_nt⁻¹]_nt/[Λ_nt⁻¹]_nn. (C) is not used to
-build the model (the loop is assembled in (n, t) from (P2) and the contact); it is a check.
+the relative error of its residual gain is κ [Λ_nt⁻¹]_nt/[Λ_nt⁻¹]_nn. For the laws that
+leave the robot in the loop (compliance, admittance, static compensations) there is no
+scalar equivalent: the tangential position loop feeds back through Λ_nt⁻¹'s and K_x's
+off-diagonals. Their closed form is the 2 × 2 matrix one, in continuous time and with
+f = F(s) x, ``F(s) = [[k + c s, 0], [κ (k + c s), g s]]``:
 
-The open loop is broken at the measured normal force f_m,n where the law reads it (in a_n
-and in the compensation of u at once), with the tangential loop closed inside and the
-references (x_d or f_d) held: ``L = −(the return of f_m,n)``, so ``control.feedback(L, 1)`` has the
-closed loop's characteristic polynomial and :func:`loop_margins` applies.
+    compliance:   (Λ s² + (K_Dx + D) s + K_P + F(s)) x = K_P x_d,
+    admittance:   (Λ s² + D s + Σ + (I + Σ Φ S(s)) F(s)) x = Σ Φ K_p x_d
+                  (Σ = K_Px + s K_Dx, the inverse kinematics giving x_r = p_c; Φ the
+                  compliant frame 1/(M_p s² + D_p s + K_p); S(s) the sensor),
+    static force regulation:  (Λ s² + (K_Dx + D) s + K_Pp + Π F(s)) x = Π f_d,
+                  Π = 1 + K_Fp + K_Ip/s,
+
+and, with an ideal sensor, the position-tangent hybrid is decoupled along n:
+v̇ = M_d⁻¹ u_c − S Λ⁻¹ f, so f_n/f_d,n is the scalar force-subspace loop whatever Λ.
+None of these is used to build the model (the loop is assembled from (P2), (U) and the
+contact); they are its checks.
+
+The break. The open loop is broken at the measured normal force f_m,n where the law reads
+it (every use at once: a_n, any compensation), with the tangential loop closed inside and
+the references held: ``L = −(the return of f_m,n)``; for a law that reads no force
+(compliance, impedance without force) at the normal command u_n. ``control.feedback(L, 1)``
+has the closed loop's characteristic polynomial and :func:`loop_margins` applies.
 
 A law that integrates the tangential force error (ForceRegulation, ParallelForcePosition,
-DecoupledParallelControl, HybridControl) meets no tangential stiffness on friction at g = 0:
-that integrator is a closed-loop pole at z = 1 (s = 0) of ``plane`` that f_n does not see (a
-perturbation of f_n changes the sliding for good), and ``normal.margins().stable`` may count
-it as unstable although f_n's own loop is that of (C).
+DecoupledParallelControl, HybridControl with a force tangent) meets no tangential
+stiffness on friction at g = 0: that integrator is a closed-loop pole at z = 1 (s = 0) of
+``plane`` (the sliding speed is neutral: a perturbation of f_n changes it for good), and
+``normal.margins().stable`` may count it as unstable although f_n's own loop is stable.
+With the static compensations the neutral speed reaches f_n through K_Dx's and D_nt's
+off-diagonals.
 
-Not modelled: the configuration's drift while sliding (Λ_nt is taken at one q), rotation,
-the rows out of the plane (n, t), stick (the linearisation holds while v_t stays on one
-branch of the law), the unilateral contact, model errors, noise.
+Not modelled: the configuration's drift while sliding (Λ_nt, D_nt and K_x are taken at one
+q) and, with it, the first-order terms of a law whose matrix parameters multiply a non-zero
+steady signal: ImpedanceWithoutForce's Λ(q) a₀ with a₀ = Λ⁻¹ f₀ (the preload), which costs
+its slide check 5 % at 10 N and 0.6 % at 2 N, and the static compensations' K_Dx(q) v₀,
+D(q) v₀ whose δq grows with the neutral speed; rotation, the rows out of the plane (n, t),
+stick (the linearisation holds while v_t stays on one branch of the law), the unilateral
+contact, model errors, noise.
 """
 
 from __future__ import annotations
@@ -384,7 +433,7 @@ def _builder_along(builder, controller, e6: np.ndarray):
     return builder
 
 
-def _compensation(controller, laws: list[_AxisLaw], lam: np.ndarray, e: list[np.ndarray]) -> np.ndarray | None:
+def _compensation(controller, laws: list[_AxisLaw], lam: np.ndarray) -> np.ndarray | None:
     """HybridControl's compensation ``(I − S_W) M_d Λ̂⁻¹ f_m`` inside u (its eq. 9 then exerts
     ``Λ M_d⁻¹ u``): in (n, t) the force ``Λ_nt F Λ_nt⁻¹ f_m``, F = diag(1 on a force axis, 0 on
     a position axis), which the scalar law (where it is λ λ⁻¹ f_m = f_m) cannot show. Returns
@@ -460,7 +509,7 @@ def coupled_force_loop_model(controller, contact: SlidingContact, timing: LoopTi
     axes = ("n", "t")
     laws = [_axis_law(builder, controller, e6[0], "normal", contact, dt, q),
             _axis_law(_builder_along(builder, controller, e6[1]), controller, e6[1], "tangent", contact, dt, q)]
-    compensation = _compensation(controller, laws, lam, e6)
+    compensation = _compensation(controller, laws, lam)
     reads_force = any(law.reads_force for law in laws)
     if not laws[0].reads_force and reads_force:
         raise ConfigError("normal: the law reads no force along the normal while it does along the tangent; "
