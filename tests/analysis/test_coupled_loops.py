@@ -3,7 +3,10 @@ against the simulator (a 2-link arm sliding along a Coulomb wall), against the d
 impedance of eq. 44 in the limit of an ideal sensor, against its scalar equivalent (the
 effective normal mass, eq. C), and against the friction law it linearises; of the other
 schemes with u = Λ a + f_m: eq. C for each, and parallel control against the simulator on
-the same slide.
+the same slide; of the schemes of the general structure (U) (compliance/PD + gravity,
+impedance without force, admittance, static compensations, hybrid with a position tangent):
+their 2 × 2 matrix closed forms, eq. C where it applies, and five of them on the slide of an
+arm with joint damping (one shared fixture, :class:`Slide`); the refused schemes by name.
 
 The simulated check: the chiaverini-2link arm at q0 = (0.3, 1.6) rad, its tip pressed with
 F = 10 N on a Kelvin-Voigt plane (k = 2e4 N/m) with Coulomb friction μ = 0.5, sliding along
