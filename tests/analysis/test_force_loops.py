@@ -405,3 +405,38 @@ def test_continuous_model_is_the_limit_of_the_discrete_one(name):
     y_d = ct.step_response(discrete.closed_loop, T=t).outputs.ravel()
     assert np.max(np.abs(y_c - y_d)) <= 1e-2 * np.max(np.abs(y_c))
     assert continuous.margins().stable
+
+
+def test_a_box_face_gives_the_model_of_its_plane():
+    """A BoxContact whose face is demo-impedance-planar's wall (the box beyond it, large
+    enough that the tool at q0 faces the face's interior) gives the wall's normal, stiffness
+    and model; a box whose nearest feature at q0 is an edge gives the edge's normal."""
+    from forcecontrol.analysis.force_loops import setup_force_loop, setup_force_loop_model
+    from forcecontrol.environments import BoxContact
+    from forcecontrol.scenarios.base import get_scenario
+    from forcecontrol.sim import Plant
+
+    setup = get_scenario("demo-impedance-planar").build()
+    setup.metadata["primary"].pop("normal")  # the normal read off the contact, not the scenario's statement
+    wall = setup.plant.contacts[0]
+    plane_model = setup_force_loop_model(setup)
+    h = 0.5
+    setup.plant = Plant(setup.plant.robot, [BoxContact(wall.name, wall.frame, center=wall.point + h * wall.normal,
+                                                       half_extents=(h, 1.0, 1.0), law=wall.law)])
+    _, axis, _, n, _ = setup_force_loop(setup)
+    np.testing.assert_allclose(n, wall.normal, atol=1e-15)
+    assert (axis.stiffness_N_per_m, axis.damping_N_s_per_m) == (wall.law.k, wall.law.d)
+    box_model = setup_force_loop_model(setup)
+    assert box_model.margins().gain_margin == pytest.approx(plane_model.margins().gain_margin, rel=1e-12)
+    # the box moved down so that its +x face ends below the tool: the nearest feature is the edge
+    p0 = robot_tip(setup)
+    setup.plant = Plant(setup.plant.robot, [BoxContact(wall.name, wall.frame,
+                                                       center=(p0[0] + 0.1 + h, p0[1] - 0.1 - 1.0, 0.0),
+                                                       half_extents=(h, 1.0, 1.0), law=wall.law)])
+    _, _, _, n_edge, _ = setup_force_loop(setup)
+    np.testing.assert_allclose(n_edge, np.array([1.0, -1.0, 0.0]) / np.sqrt(2.0), atol=1e-12)
+
+
+def robot_tip(setup):
+    robot = setup.plant.robot
+    return robot.state(np.asarray(setup.q0, dtype=float), np.zeros(robot.nq), ("tip",), dynamics=False).frames["tip"].p

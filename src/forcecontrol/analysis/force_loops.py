@@ -776,13 +776,14 @@ def setup_force_loop(setup, *, controller=None, contact: str | None = None, stif
     force loop, the arguments of :func:`force_loop_model`, read off the set-up:
     the controller (``controller`` in its place: a wrapper's inner law), the contact (by
     name; default the metadata's primary contact, else the first) and its normal (a
-    PlaneContact's; a LinearElasticContact's stiffest direction) unless ``direction`` is
+    PlaneContact's; a BoxContact's at the face, edge or corner nearest the contact frame at
+    q0; a LinearElasticContact's stiffest direction) unless ``direction`` is
     given, its stiffness along n (``stiffness`` [N/m] in its place) and damping, Λ_n and the
     robot's damping along n at q0 (:func:`apparent_mass_along`, :func:`robot_damping_along`),
     the control period, the delay and filter of the force sensor the controller reads, and
     the actuators' lag and delay. Raises ConfigError for what the model does not take: a
     nonlinear contact law."""
-    from ..environments import LinearElasticContact, PlaneContact
+    from ..environments import BoxContact, LinearElasticContact, PlaneContact
     from ..environments.normal_laws import KelvinVoigt, LinearSpring
 
     plant = setup.plant
@@ -795,7 +796,7 @@ def setup_force_loop(setup, *, controller=None, contact: str | None = None, stif
     if name is not None and name not in contacts:
         raise ConfigError(f"contact: expected one of {sorted(contacts)}, got {name!r}")
     env = contacts[name] if name is not None else next(iter(contacts.values()))
-    if isinstance(env, PlaneContact):
+    if isinstance(env, (PlaneContact, BoxContact)):
         law = env.law
         if isinstance(law, KelvinVoigt):
             k, c = law.k, law.d
@@ -804,14 +805,22 @@ def setup_force_loop(setup, *, controller=None, contact: str | None = None, stif
         else:
             raise ConfigError(f"contact {env.name!r}: the linear model takes a LinearSpring or KelvinVoigt law, got "
                               f"{type(law).__name__}")
-        n = env.normal if direction is None else _six(direction, "direction")[:3]
+        if direction is not None:
+            n = _six(direction, "direction")[:3]
+        elif isinstance(env, BoxContact):  # the normal of the box's face (edge, corner) nearest the frame at q0
+            p0 = plant.robot.state(np.asarray(setup.q0, dtype=float), np.zeros(plant.robot.nq), (env.frame,),
+                                   dynamics=False).frames[env.frame].p
+            n = env.depth_and_normal(p0)[1]
+        else:
+            n = env.normal
     elif isinstance(env, LinearElasticContact):
         w, V = np.linalg.eigh(env.K)
         n = V[:, -1] * np.sign(V[np.argmax(np.abs(V[:, -1])), -1]) if direction is None else \
             _six(direction, "direction")[:3]
         k, c = float(n @ env.K @ n), 0.0
     else:
-        raise ConfigError(f"contact {env.name!r}: the linear model takes a PlaneContact or a LinearElasticContact, got "
+        raise ConfigError(f"contact {env.name!r}: the linear model takes a PlaneContact, a BoxContact or a "
+                          f"LinearElasticContact, got "
                           f"{type(env).__name__}")
     if direction is None and primary.get("normal") is not None:
         n = np.asarray(primary["normal"], dtype=float)
