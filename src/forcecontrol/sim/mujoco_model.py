@@ -285,6 +285,8 @@ class MujocoModel:
         ``tool_frame``): each frame gets its own site and sphere, placed as the tool frame's,
         and each plane is paired with its frame's sphere (contacts on several links; the
         mapping of each contact reads A of its own pair).
+    site_frames: more robot frames that get a site (and an idle sphere) placed as the tool
+        frame's: where a wrench computed outside MuJoCo acts (:mod:`~forcecontrol.sim.mujoco_elastic`).
 
     Attributes
     ----------
@@ -311,6 +313,7 @@ class MujocoModel:
         ft_mount: str | None = None,
         ft_frame: str | None = None,
         plane_frames: "dict[str, str] | None" = None,
+        site_frames: Sequence[str] = (),
     ) -> None:
         mujoco = _import_mujoco()
         self._mj = mujoco
@@ -359,7 +362,7 @@ class MujocoModel:
                     raise ConfigError(f"plane_frames: {name!r} is not a plane; have {sorted(self.plane_frames)}")
                 self.plane_frames[name] = f
         #: the frames that touch the surfaces (the tool frame first), each a site and a sphere
-        self.contact_frames = tuple(dict.fromkeys([tool_frame, *self.plane_frames.values()]))
+        self.contact_frames = tuple(dict.fromkeys([tool_frame, *self.plane_frames.values(), *site_frames]))
         for f in self.contact_frames:
             body, pos, quat = (self._frame_on_its_link(spec, f) if ft_mount is not None
                                else self._frame_on_its_joint_body(spec, f))

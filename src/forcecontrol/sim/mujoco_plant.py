@@ -60,6 +60,7 @@ import numpy as np
 
 from .._validation import as_vector
 from ..errors import ConfigError
+from .mujoco_elastic import MujocoElasticWrenches
 from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
 from .mujoco_robots import pinocchio_twin
 from .plant import INTEGRATORS, Plant, PlantInterface, Terms
@@ -114,6 +115,7 @@ class MujocoPlant:
 
     def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE, ft_mount: str | None = None,
                  ft_frame: str | None = None, force_sensors: Sequence["ForceSensorSpec"] = ()) -> None:
+        from ..environments.elastic import LinearElasticContact
         from ..environments.plane import PlaneContact
         from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
@@ -132,11 +134,13 @@ class MujocoPlant:
             raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
                           "than the project's regularised one")
         for contact in plant.contacts:
-            if not isinstance(contact, PlaneContact):
-                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane contacts are built")
+            if not isinstance(contact, (PlaneContact, LinearElasticContact)):
+                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): plane contacts and "
+                              "LinearElasticContact are built")
+        elastic = [c for c in plant.contacts if isinstance(c, LinearElasticContact)]
         frames = list(dict.fromkeys(c.frame for c in plant.contacts))
         planes = []
-        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # all of them (above)
+        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]
         for c in plane_contacts:
             try:
                 planes.append(MujocoPlane.from_contact(c))
@@ -162,12 +166,20 @@ class MujocoPlant:
             self.ft_sensor = with_tool[0].name
         self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
                                  ft_mount=ft_mount, ft_frame=ft_frame,
-                                 plane_frames={c.name: c.frame for c in plane_contacts})
+                                 plane_frames={c.name: c.frame for c in plane_contacts},
+                                 site_frames=[c.frame for c in elastic])
+        #: the LinearElasticContacts, applied as MuJoCo external wrenches (mujoco_elastic)
+        self._elastic = MujocoElasticWrenches(self.model, elastic) if elastic else None
+        #: the project's Plant of those contacts alone: their step bound is the same law's
+        self._elastic_plant = Plant(robot, elastic) if elastic else None
+        self._elastic_index = [plant.contacts.index(c) for c in elastic]
         if with_tool:  # MuJoCo's cut feels every contact on the tool, the project's sensor those it names
             sensor = with_tool[0]
             chosen = set(sensor.contacts) if sensor.contacts is not None else \
                 {c.name for c in plant.contacts if c.frame == sensor.frame}
             felt = set(self.model.ft_felt_planes())
+            if self._elastic is not None and self.model.ft_root is not None:
+                felt |= set(self._elastic.on_subtree(self.model.ft_root))
             if chosen != felt:
                 raise _refuse(f"the force sensor {sensor.name!r} feeling the contacts {sorted(chosen)}: MuJoCo's site "
                               f"sensor beyond {ft_mount!r} feels those on the tool, {sorted(felt)}")
@@ -205,6 +217,10 @@ class MujocoPlant:
         if integrator == "rk4" and any(p.motion is not None for p in self.model.planes):
             raise _refuse("a moving plane with sim.integrator=rk4: its mocap body stays where it is during a step, "
                           "where RK4's stages need it at t + dt/2 and t + dt")
+        if integrator == "rk4" and self._elastic is not None:
+            raise _refuse(f"a LinearElasticContact ({', '.join(c.name for c in self._elastic.contacts)}) with "
+                          "sim.integrator=rk4: its wrench is applied from the state at the step's start and held over "
+                          "the step, where RK4's stages need it at their own states")
         opt.timestep = float(dt_physics)
         opt.integrator = (mj.mjtIntegrator.mjINT_EULER if integrator == "semi-implicit-euler"
                           else mj.mjtIntegrator.mjINT_RK4)
@@ -233,9 +249,12 @@ class MujocoPlant:
         self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
         wrenches = np.zeros((len(self.contacts), 6))
+        if self._elastic is not None:
+            wrenches[self._elastic_index] = self._elastic.last
         bias = st.tau_bias.copy()
         for i, c in enumerate(self.contacts):
-            wrenches[i] = self.model.contact_wrench(c.name)
+            if i not in self._elastic_index:
+                wrenches[i] = self.model.contact_wrench(c.name)
             bias += st.frames[c.frame].J.T @ wrenches[i]
         self._terms = Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
         return self._terms
@@ -294,7 +313,12 @@ class MujocoPlant:
         self.model.set_time(t)
         if self._friction:
             self._set_stick(self.robot.state(q, qd, self.frames, dynamics=False), t)
-        mj.mj_step(m, d)
+        if self._elastic is None:
+            mj.mj_step(m, d)
+        else:  # Euler (RK4 is refused): the elastic wrench at MuJoCo's kinematics of the step's start
+            mj.mj_step1(m, d)
+            self._elastic.apply(t)
+            mj.mj_step2(m, d)
         q_new, qd_new = np.array(d.qpos), np.array(d.qvel)
         if self._plant.joint_stops:
             lo, hi = self.robot.q_limits
@@ -315,7 +339,11 @@ class MujocoPlant:
         st = self.robot.state(q, np.zeros(self.robot.nq), self.frames)
         Minv = np.linalg.inv(st.M)
         omega, rate = 0.0, 0.0
+        if self._elastic_plant is not None:  # the same explicit law as in the Plant: the same bound
+            omega, rate = self._elastic_plant.contact_frequency_bound(q)
         for c in self.contacts:
+            if c.name not in self.model.pair_ids:
+                continue
             Jv = st.frames[c.frame].J[:3]
             m_app = 1.0 / float(np.max(np.linalg.eigvalsh(Jv @ Minv @ Jv.T)))
             mass = m_app + self.model.added_mass(c.name)
@@ -358,6 +386,8 @@ class MujocoPlant:
                 entry.update(mu=p.mu, v_reg_m_per_s=p.v_reg, impratio=float(mm.model.opt.impratio),
                              stick_damping="mu f_n / v_reg, set each step" if p.v_reg is not None else p.stick_damping)
             contacts[p.name] = entry
+        if self._elastic is not None:
+            contacts.update(self._elastic.metadata())
         return {
             "name": "mujoco",
             "mujoco": mj.__version__,
@@ -389,11 +419,17 @@ class MujocoPlant:
             self.model.set_stick_damping(p.name, mu * f_n / v_reg)
 
     def _forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> None:
-        d = self.model.data
+        """mj_forward at (q, q̇) under τ, the elastic contacts' wrenches from MuJoCo's
+        kinematics there (at the model's time)."""
+        mj, m, d = self.model._mj, self.model.model, self.model.data
         d.qpos[:] = q
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
-        self.model._mj.mj_forward(self.model.model, d)
+        if self._elastic is not None:
+            mj.mj_kinematics(m, d)
+            mj.mj_comPos(m, d)
+            self._elastic.apply(self.model.time)
+        mj.mj_forward(m, d)
 
 
 def plant_for(plant: PlantInterface, choice: str, force_sensors: Sequence["ForceSensorSpec"] = ()) -> PlantInterface:

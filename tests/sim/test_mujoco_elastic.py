@@ -1,0 +1,138 @@
+"""The project's 6-D elastic environment (LinearElasticContact) on MuJoCo: its wrench from
+MuJoCo's own kinematics, applied as an external wrench (sim.mujoco_elastic).
+
+Independent truth: the law f = K (p − x_o), μ = K_o log(R R_oᵀ) evaluated at Pinocchio's pose
+of the joints MuJoCo reached; the statics Jᵀ h = M ω² (q₀ − q) of a joint spring holding the arm
+against it; the project's Plant integrating the same equations with the same scheme; why MuJoCo
+has no constraint for it (one solref per weld, scaled per row by its diagApprox).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from forcecontrol.environments import LinearElasticContact  # noqa: E402
+from forcecontrol.errors import ConfigError  # noqa: E402
+from forcecontrol.robots.builtin import panda  # noqa: E402
+from forcecontrol.sim import Plant  # noqa: E402
+from forcecontrol.sim.mujoco_plant import MujocoPlant  # noqa: E402
+from forcecontrol.spatial import axis_angle_to_matrix, log_so3  # noqa: E402
+
+TCP = "panda_hand_tcp"
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return panda()
+
+
+def _rot(axis, angle):
+    return axis_angle_to_matrix(np.asarray(axis, dtype=float) / np.linalg.norm(axis), angle)
+
+
+def _environment(robot) -> LinearElasticContact:
+    """An anisotropic, rank-deficient spring at the TCP, stretched at the home pose: K with
+    eigenvalues (3000, 1000, 0) N/m about tilted axes, K_o with (20, 5, 0) N m/rad about others,
+    its rest 6 mm off the TCP and turned 0.03 rad from it."""
+    fs = robot.state(robot.q_home, np.zeros(robot.nq), [TCP]).frames[TCP]
+    U, V = _rot([1, 2, 3], 0.7), _rot([-2, 1, 0.5], 1.1)
+    K = U @ np.diag([3000.0, 1000.0, 0.0]) @ U.T
+    K_o = V @ np.diag([20.0, 5.0, 0.0]) @ V.T
+    return LinearElasticContact("spring", TCP, K=K, x_o=fs.p + np.array([0.004, -0.003, 0.0035]),
+                                K_o=K_o, R_o=_rot([0.3, -1, 0.2], 0.03) @ fs.R)
+
+
+def test_a_static_hold_against_an_anisotropic_spring_gives_our_plants_wrench_and_the_statics(robot):
+    """The Panda held by a joint spring τ = h(q, q̇) + M(q) (ω² (q₀ − q) − 2 ω q̇) (ω = 30 rad/s,
+    each plant's own M and h) against the spring of :func:`_environment`, 1.5 s at 1 ms on MujocoPlant
+    and on the project's Plant, both semi-implicit Euler from the same state:
+
+    - along the run MuJoCo's wrench is ours to 1e-9 N and N m (the same law on two independent
+      kinematics and integrators; measured 3e-12);
+    - at the end it is the law at Pinocchio's pose of MuJoCo's joints to 1e-12 (MuJoCo's site
+      is Pinocchio's frame), f lies in R(K) and μ in R(K_o) (the null directions push nothing),
+      and the statics Jᵀ h = M(q) ω² (q₀ − q) hold to 1e-6 N m (the residual settling, q̇ < 1e-6)."""
+    env = _environment(robot)
+    ours = Plant(robot, [env])
+    mp = MujocoPlant(Plant(robot, [env]))
+    dt, omega, q0 = 1e-3, 30.0, robot.q_home
+    for p in (ours, mp):
+        p.set_step(dt, "semi-implicit-euler")
+        p.reset()
+    states = [(q0.copy(), np.zeros(robot.nq)), (q0.copy(), np.zeros(robot.nq))]
+    worst = 0.0
+    for k in range(1500):
+        h = []
+        for i, p in enumerate((ours, mp)):
+            q, qd = states[i]
+            terms = p.terms(q, qd, k * dt)
+            h.append(terms.wrenches[0])
+            tau = terms.state.tau_bias + terms.state.M @ (omega**2 * (q0 - q) - 2.0 * omega * qd)
+            states[i] = p.step("semi-implicit-euler", q, qd, k * dt, dt, tau)
+        worst = max(worst, float(np.abs(h[0] - h[1]).max()))
+    assert worst < 1e-9
+    q, qd = states[1]
+    assert np.abs(qd).max() < 1e-6
+    h_mj = mp.terms(q, qd, 1.5).wrenches[0]
+    fs = robot.state(q, qd, [TCP]).frames[TCP]
+    law = np.r_[env.K @ (fs.p - env.x_o), env.K_o @ log_so3(fs.R @ env.R_o.T)]
+    np.testing.assert_allclose(h_mj, law, rtol=0, atol=1e-12)
+    assert np.linalg.norm(h_mj[:3]) > 1.0 and np.linalg.norm(h_mj[3:]) > 0.05  # a real press, both parts
+    for M, part in ((env.K, h_mj[:3]), (env.K_o, h_mj[3:])):
+        w, U = np.linalg.eigh(M)
+        assert abs(float(U[:, 0] @ part)) < 1e-12 * np.linalg.norm(part) + 1e-15  # nothing along N(K)
+    np.testing.assert_allclose(fs.J.T @ h_mj, robot.state(q, qd).M @ (omega**2 * (q0 - q)), rtol=0, atol=1e-6)
+
+
+def test_the_wrist_site_sensor_feels_the_elastic_wrench(robot):
+    """At a deflected pose held at rest (τ = h + Jᵀ h_env, MuJoCo's q̈ = 0 to 1e-9), MuJoCo's
+    force/torque site sensor at the TCP beyond panda_link8 reads the project's sensor of the
+    spring's wrench plus the tool's weight (0.73 kg) to 1e-9 N and N m: the wrench applied as
+    xfrc_applied is an external force on the hand, which the cut feels."""
+    from forcecontrol.sensing.tool import tool_from_model
+    from forcecontrol.sim.sensors import ForceSensor, ForceSensorSpec, wrench_from_reading
+
+    env = _environment(robot)
+    mp = MujocoPlant(Plant(robot, [env]), ft_mount="panda_link8")
+    q = robot.q_home + np.linspace(0.02, -0.03, robot.nq)
+    terms = mp.terms(q, np.zeros(robot.nq), 0.0)
+    h = terms.wrenches[0]
+    assert np.linalg.norm(h[:3]) > 5.0
+    J = terms.state.frames[TCP].J
+    qdd, _ = mp.solve(terms, terms.state.tau_bias + J.T @ h)
+    assert np.abs(qdd).max() < 1e-9
+    _, R_WS = mp.model.ft_pose()
+    spec = ForceSensorSpec("ft", TCP, tool=tool_from_model(robot, "panda_link8", TCP))
+    project = ForceSensor(spec, 1e-3, np.random.default_rng(0), robot.gravity).measure(h, R_WS)
+    np.testing.assert_allclose(wrench_from_reading(mp.ft_reading(), R_WS), project, rtol=0, atol=1e-9)
+
+
+def test_rk4_with_an_elastic_contact_is_refused(robot):
+    mp = MujocoPlant(Plant(robot, [_environment(robot)]))
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express a LinearElasticContact \(spring\) "
+                                          r"with sim\.integrator=rk4"):
+        mp.set_step(1e-3, "rk4")
+
+
+def test_a_weld_has_one_solref_for_its_six_rows_scaled_by_each_rows_diag_approx():
+    """Why the spring is not a MuJoCo constraint: a weld's six rows share one solref, and each
+    row's regulariser is R = (1 − d)/d · A_row with A_row the body's translational invweight0 on
+    the position rows and its rotational one on the orientation rows, so its stiffness
+    S/((1 − d) A_row) is one isotropic value per part (their ratio fixed by the body), never an
+    anisotropic or rank-deficient K."""
+    xml = """<mujoco><option gravity="0 0 0"/><worldbody><body name="b"><joint type="free"/>
+    <geom type="box" size="0.1 0.2 0.05" mass="2"/></body></worldbody>
+    <equality><weld body1="b" solref="-1000 -10" solimp="0.5 0.5 0.001 0.5 2"/></equality></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.qpos[:3] = [0.01, 0.0, 0.0]
+    mujoco.mj_forward(m, d)
+    assert m.eq_solref.shape == (1, 2) and d.nefc == 6
+    A = np.array(d.efc_diagA if hasattr(d, "efc_diagA") else d.efc_diagApprox)
+    np.testing.assert_allclose(A[:3], m.body_invweight0[1, 0], rtol=1e-12)
+    np.testing.assert_allclose(A[3:], m.body_invweight0[1, 1], rtol=1e-12)
+    np.testing.assert_allclose(d.efc_R, (1 - 0.5) / 0.5 * A, rtol=1e-12)
+    assert abs(A[3] / A[0] - 1.0) > 10.0  # the rotational rows' stiffness is another, not a free choice
