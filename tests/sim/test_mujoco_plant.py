@@ -256,12 +256,12 @@ def test_a_solref_written_in_n_per_m_is_the_issues_stiffer_contact():
 
 # -- (4) what MuJoCo cannot express ---------------------------------------------------------------
 def test_the_cli_refuses_what_mujoco_cannot_express_in_one_line_with_exit_2():
-    """chiaverini-equilibrium's wall is a LinearElasticContact (a 6-D spring), not a plane."""
-    r = CliRunner().invoke(main, ["run", "chiaverini-equilibrium", "--set", "sim.plant=mujoco"], catch_exceptions=False)
+    """park-khatib-moving's link contact has a Stiction friction (μ_s > μ_d), not a Coulomb μ."""
+    r = CliRunner().invoke(main, ["run", "park-khatib-moving", "--set", "sim.plant=mujoco"], catch_exceptions=False)
     assert r.exit_code == 2
     (line,) = r.stderr.strip().splitlines()
-    assert line.startswith("forcecontrol: error: sim.plant: mujoco cannot express the contact 'wall' "
-                           "(LinearElasticContact)")
+    assert line.startswith("forcecontrol: error: sim.plant: mujoco cannot express link.friction: MuJoCo expresses a "
+                           "pure Coulomb")
 
 
 def test_joint_friction_is_refused_naming_sim_plant():

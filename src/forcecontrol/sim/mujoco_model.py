@@ -66,7 +66,7 @@ Torsional and rolling friction are off.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
@@ -159,7 +159,8 @@ class MujocoPlane:
     mu: Coulomb coefficient [1]; None for a frictionless contact (condim 1).
     stick_damping: c_t [N s/m], the tangential force per sliding speed inside the friction
         cone, F_t = c_t v_t while |F_t| < μ f_n (MuJoCo's stick is this viscous
-        regularisation); default c. Needed with friction: c_t = 0 gives no friction at all.
+        regularisation); default c. Needed with friction unless ``v_reg`` is given: c_t = 0 gives
+        no friction at all.
     v_reg: the friction law's regularisation speed [m/s] (``Coulomb.v_reg``), below which the
         project's Coulomb force is the chord μ f_n |v_t|/v_reg: the plant then sets c_t =
         μ f_n/v_reg each step from the current normal force (:class:`MujocoPlant`). None: c_t
@@ -198,7 +199,7 @@ class MujocoPlane:
                 object.__setattr__(self, "motion", None)  # at rest
         if self.v_reg is not None:
             object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
-        if self.mu is not None and not c_t > 0:
+        if self.mu is not None and self.v_reg is None and not c_t > 0:  # with v_reg the plant sets c_t each step
             raise ConfigError(
                 f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with friction "
                 f"(MuJoCo's friction rows have no other reference), got {c_t}"
@@ -287,6 +288,8 @@ class MujocoModel:
         mapping of each contact reads A of its own pair).
     site_frames: more robot frames that get a site (and an idle sphere) placed as the tool
         frame's: where a wrench computed outside MuJoCo acts (:mod:`~forcecontrol.sim.mujoco_elastic`).
+    extend: called with the MjSpec before it is compiled, the sites placed, to add elements
+        (:mod:`~forcecontrol.sim.mujoco_constraint`'s tendons and equalities).
 
     Attributes
     ----------
@@ -314,6 +317,7 @@ class MujocoModel:
         ft_frame: str | None = None,
         plane_frames: "dict[str, str] | None" = None,
         site_frames: Sequence[str] = (),
+        extend: "Callable[[Any], None] | None" = None,
     ) -> None:
         mujoco = _import_mujoco()
         self._mj = mujoco
@@ -400,6 +404,8 @@ class MujocoModel:
             impratio = FRICTION_IMPRATIO if any(p.mu is not None for p in self.planes) else 1.0
         spec.option.impratio = positive(impratio, "impratio")
         spec.option.gravity = robot.gravity
+        if extend is not None:  # more elements built by the caller (mujoco_constraint), sites in place
+            extend(spec)
         self.spec = spec
         model = spec.compile()
         self.model = model

@@ -60,6 +60,7 @@ import numpy as np
 
 from .._validation import as_vector
 from ..errors import ConfigError
+from .mujoco_constraint import MujocoPlaneConstraints
 from .mujoco_elastic import MujocoElasticWrenches
 from .mujoco_model import DEFAULT_IMPEDANCE, MujocoModel, MujocoPlane
 from .mujoco_robots import pinocchio_twin
@@ -127,9 +128,12 @@ class MujocoPlant:
         if not isinstance(robot, (PinocchioRobot, PlanarArm, LinearAxis)):
             raise _refuse(f"the robot {robot.name!r} ({type(robot).__name__}): it needs a robot loaded from a URDF "
                           "(PinocchioRobot) or one whose URDF it writes (PlanarArm, LinearAxis)")
-        if plant.constraints:
-            raise _refuse(f"rigid constraints ({', '.join(c.name for c in plant.constraints)}): its constraints are "
-                          "soft, the project's are exact")
+        from ..environments.constraint import PlaneConstraint
+
+        for rc in plant.constraints:
+            if not isinstance(rc, PlaneConstraint):
+                raise _refuse(f"the rigid constraint {rc.name!r} ({type(rc).__name__}): only PlaneConstraint is built "
+                              "(as two facing stiff contacts)")
         if plant.joint_friction:
             raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
                           "than the project's regularised one")
@@ -149,7 +153,7 @@ class MujocoPlant:
         self._plant = plant
         self.robot: "RobotModel" = robot
         self.contacts = plant.contacts
-        self.constraints = ()
+        self.constraints = plant.constraints
         self.frames = plant.frames
         self.tool_frame = frames[0] if frames else robot.frame_names[-1]
         self.urdf_robot = pinocchio_twin(robot)  # the robot itself, or the twin of a closed form
@@ -164,10 +168,16 @@ class MujocoPlant:
                               "wrist sensor is built from its site sensors")
             ft_mount, ft_frame = _tool_mount(robot, with_tool[0]), with_tool[0].frame
             self.ft_sensor = with_tool[0].name
-        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
-                                 ft_mount=ft_mount, ft_frame=ft_frame,
+        #: the PlaneConstraints, as stiff tendon equalities (mujoco_constraint)
+        self._plane_constraints = [rc for rc in plant.constraints if isinstance(rc, PlaneConstraint)]  # all (above)
+        self._rigid = MujocoPlaneConstraints(self._plane_constraints) if plant.constraints else None
+        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance,
+                                 joint_damping=True, ft_mount=ft_mount, ft_frame=ft_frame,
                                  plane_frames={c.name: c.frame for c in plane_contacts},
-                                 site_frames=[c.frame for c in elastic])
+                                 site_frames=[c.frame for c in elastic] + [c.frame for c in self._plane_constraints],
+                                 extend=None if self._rigid is None else self._rigid.extend)
+        if self._rigid is not None:
+            self._rigid.attach(self.model, float(self.model.model.opt.timestep))
         #: the LinearElasticContacts, applied as MuJoCo external wrenches (mujoco_elastic)
         self._elastic = MujocoElasticWrenches(self.model, elastic) if elastic else None
         #: the project's Plant of those contacts alone: their step bound is the same law's
@@ -178,6 +188,8 @@ class MujocoPlant:
             chosen = set(sensor.contacts) if sensor.contacts is not None else \
                 {c.name for c in plant.contacts if c.frame == sensor.frame}
             felt = set(self.model.ft_felt_planes())
+            if self._rigid is not None:  # an equality's force acts on the frame's body
+                felt |= {rc.name for rc in plant.constraints if rc.frame == sensor.frame}
             if self._elastic is not None and self.model.ft_root is not None:
                 felt |= set(self._elastic.on_subtree(self.model.ft_root))
             if chosen != felt:
@@ -222,6 +234,8 @@ class MujocoPlant:
                           "sim.integrator=rk4: its wrench is applied from the state at the step's start and held over "
                           "the step, where RK4's stages need it at their own states")
         opt.timestep = float(dt_physics)
+        if self._rigid is not None:
+            self._rigid.set_step(dt_physics)
         opt.integrator = (mj.mjtIntegrator.mjINT_EULER if integrator == "semi-implicit-euler"
                           else mj.mjtIntegrator.mjINT_RK4)
         opt.disableflags |= mj.mjtDisableBit.mjDSBL_EULERDAMP  # joint damping explicit, as ours
@@ -233,7 +247,7 @@ class MujocoPlant:
         record cleared."""
         self._plant.reset()
         self.model._mj.mj_resetData(self.model.model, self.model.data)
-        self.model.set_time(0.0)
+        self._set_time(0.0)
         self._tau = np.zeros(self.robot.nq)
 
     def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> Terms:
@@ -245,7 +259,7 @@ class MujocoPlant:
         frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
         solves its own dynamics); no constraint rows."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
-        self.model.set_time(t)
+        self._set_time(t)
         self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
         wrenches = np.zeros((len(self.contacts), 6))
@@ -256,14 +270,19 @@ class MujocoPlant:
             if i not in self._elastic_index:
                 wrenches[i] = self.model.contact_wrench(c.name)
             bias += st.frames[c.frame].J.T @ wrenches[i]
-        self._terms = Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
+        if self._rigid is None:
+            self._terms = Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
+        else:  # the rows' violations at MuJoCo's site (A, b: MuJoCo solves its own constraint)
+            self._terms = Terms(st, wrenches, bias, None, None, [rc.normal[None, :] for rc in self._plane_constraints],
+                                self._rigid.violations(t), ())
         return self._terms
 
     def solve(self, terms: Terms, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q̈ [rad/s²], λ = (0,)) MuJoCo's forward dynamics at the state of ``terms`` under τ [N m]."""
         self._tau = as_vector(tau, self.robot.nq, "tau").copy()
         self._forward(terms.state.q, terms.state.qd, self._tau)
-        return np.array(self.model.data.qacc), _NO_LAMBDA
+        lam = self._rigid.multipliers() if self._rigid is not None else _NO_LAMBDA
+        return np.array(self.model.data.qacc), lam
 
     def ft_reading(self) -> np.ndarray:
         """(6,) the wrist sensor's reading [N, N m] at the state of the last :meth:`terms`,
@@ -295,8 +314,12 @@ class MujocoPlant:
         return self.model.ft_reading()
 
     def constraint_wrenches(self, terms: Terms, lam: np.ndarray) -> np.ndarray:
-        """(0, 6): no rigid constraint."""
-        return np.zeros((0, 6))
+        """(k, 6) the wrench the robot exerts at each PlaneConstraint, ``[−n λ; 0]`` in W, λ from
+        :meth:`solve` (MuJoCo's two contact pairs of the constraint)."""
+        cw = np.zeros((len(self.constraints), 6))
+        for i, rc in enumerate(self._plane_constraints):
+            cw[i, :3] = -rc.normal * lam[i]
+        return cw
 
     def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: Terms | None = None):
         """Advance (q [rad], q̇ [rad/s]) by dt [s] under τ [N m] held over the step: one
@@ -310,7 +333,7 @@ class MujocoPlant:
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
         self._tau = np.array(tau, dtype=float)
-        self.model.set_time(t)
+        self._set_time(t)
         if self._friction:
             self._set_stick(self.robot.state(q, qd, self.frames, dynamics=False), t)
         if self._elastic is None:
@@ -403,10 +426,17 @@ class MujocoPlant:
                 "source": ("MuJoCo's force and torque site sensors (the tool's weight and inertial load included), "
                            "then the sensor bank's noise, bias, saturation, filter, delay and processing")
                 if self.ft_sensor is not None else "MuJoCo's site sensors, read by ft_reading() only"},
+            "constraints": {} if self._rigid is None else self._rigid.metadata(),
             "joint_limits": "the project's inelastic stops after each MuJoCo step (MuJoCo's limits off)",
         }
 
     # -- helpers --------------------------------------------------------------------------
+    def _set_time(self, t: float) -> None:
+        """The moving planes (contacts and constraints) at time t [s]."""
+        self.model.set_time(t)
+        if self._rigid is not None:
+            self._rigid.set_time(t)
+
     def _set_stick(self, st: Any, t: float) -> None:
         """Each friction contact's stick slope c_t = μ f_n / v_reg [N s/m], f_n = max(0,
         f(δ, δ̇)) the normal law at the state ``st`` (the project's regularised Coulomb force
