@@ -136,3 +136,53 @@ def test_a_weld_has_one_solref_for_its_six_rows_scaled_by_each_rows_diag_approx(
     np.testing.assert_allclose(A[3:], m.body_invweight0[1, 1], rtol=1e-12)
     np.testing.assert_allclose(d.efc_R, (1 - 0.5) / 0.5 * A, rtol=1e-12)
     assert abs(A[3] / A[0] - 1.0) > 10.0  # the rotational rows' stiffness is another, not a free choice
+
+
+# -- the rigid PlaneConstraint: a stiff tendon equality ---------------------------------------------
+@pytest.mark.parametrize("F", [3.0, -3.0], ids=["pushing", "pulling"])
+def test_a_plane_constraint_holds_both_ways_giving_its_stated_soft_give(F):
+    """A 2 kg axis pushed along the plane's normal by a constant F, held by a PlaneConstraint
+    (both signs: the constraint is bilateral): after 0.5 s at 1 ms MuJoCo's λ = −F to 1e-4 N and
+    its violation Φ = F (1 − d) A timeconst² (the equality's steady give, 6e-8 m; A = 1/m) to
+    1e-10 m. Measured: 5.8e-5 N and 1.3e-11 m, the rounding of the tendon's length L ≈ 1e6 m
+    (ε L = 2e-10 m; with the anchor 1e3 m away the error is 5.7e-8 N)."""
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.robots.linear_axis import LinearAxis
+    from forcecontrol.sim.mujoco_constraint import CONSTRAINT_IMPEDANCE, TIMECONST_STEPS
+
+    n = np.array([0.0, 0.0, 1.0])
+    axis = LinearAxis(2.0, 0.0, axis=n, gravity=(0.0, 0.0, 0.0))
+    mp = MujocoPlant(Plant(axis, constraints=[PlaneConstraint("plate", "tip", n)]))
+    dt = 1e-3
+    mp.set_step(dt, "semi-implicit-euler")
+    mp.reset()
+    q, qd = np.zeros(1), np.zeros(1)
+    for k in range(500):
+        q, qd = mp.step("semi-implicit-euler", q, qd, k * dt, dt, np.array([F]))
+    terms = mp.terms(q, qd, 0.5)
+    _, lam = mp.solve(terms, np.array([F]))
+    assert lam[0] == pytest.approx(-F, abs=1e-4)
+    give = F * (1.0 - CONSTRAINT_IMPEDANCE) * 0.5 * (TIMECONST_STEPS * dt) ** 2
+    assert terms.phi[0] == pytest.approx(give, abs=1e-10)
+    assert mp.constraint_wrenches(terms, lam)[0, 2] == pytest.approx(F, abs=1e-4)  # what the axis exerts
+
+
+def test_ohkami_plate_on_mujoco_follows_our_constraint_force():
+    """ohkami-nonlinear-feedback's 1-link testbed on its plate moving as 0.05 sin(2π t) m, 0.3 s
+    on both plants: MuJoCo's constraint force is ours to 0.03 N (measured 0.016 N, at the first
+    sample after the start) and its violation stays under 1e-5 m (ours, Baumgarte's drift, 9e-6
+    at most over the full run)."""
+    from forcecontrol.scenarios import get_scenario
+    from forcecontrol.sim.mujoco_plant import plant_for
+    from forcecontrol.sim.simulate import simulate
+
+    runs = []
+    for choice in ("forcecontrol", "mujoco"):
+        setup = get_scenario("ohkami-nonlinear-feedback").build()
+        setup.duration = 0.3
+        setup.plant = plant_for(setup.plant, choice)  # type: ignore[assignment]
+        runs.append(simulate(setup))
+    f = [r["h_true_plate"][:, 1] for r in runs]
+    assert np.abs(f[0]).max() > 4.0
+    assert np.abs(f[1] - f[0]).max() < 0.03
+    assert np.abs(runs[1]["phi_plate"]).max() < 1e-5
