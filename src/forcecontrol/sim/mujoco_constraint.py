@@ -101,6 +101,40 @@ class MujocoPlaneConstraints:
             self._ids.append((eq, ten, int(m.body_mocapid[body])))
         self.set_step(dt)
 
+    def set_mobility(self) -> None:
+        """Each row's A [1/kg], the tendon's ``tendon_invweight0``, set to its mobility
+        ℓ M⁻¹ ℓᵀ (ℓ = ``ten_J``, the length's gradient) at MuJoCo's current state, which must
+        have had a forward pass: :class:`~forcecontrol.sim.mujoco_plant.MujocoPlant` calls it at
+        the first state of each run, so that A is a constant of the run, as a contact's is of
+        the model. MuJoCo's own value, computed at qpos0, is 0 where the zero pose cannot move
+        the frame along n (the 2-link arm stretched along the wall's normal): R then is MuJoCo's
+        floor 1e-15, a hard row that turns the rounding of L (ε D = 2e-10 m) into kN of force."""
+        m = self.model
+        assert m is not None
+        mm, d = m.model, m.data
+        M = np.zeros((mm.nv, mm.nv))
+        try:  # MuJoCo >= 4: mj_fullM(m, d, dst)
+            m._mj.mj_fullM(mm, d, M)
+        except TypeError:  # MuJoCo 3: mj_fullM(m, dst, qM)
+            m._mj.mj_fullM(mm, M, d.qM)
+        for _, ten, _ in self._ids:
+            ell = self._length_gradient(ten)
+            mm.tendon_invweight0[ten] = float(ell @ np.linalg.solve(M, ell))
+
+    def _length_gradient(self, ten: int) -> np.ndarray:
+        """(n,) ∂L/∂q of tendon ``ten`` at MuJoCo's last forward pass (``ten_J``, dense, or
+        MuJoCo's sparse rows when it stores them so)."""
+        m = self.model
+        assert m is not None
+        mm, d = m.model, m.data
+        J = np.array(d.ten_J).reshape(-1)
+        if J.size == mm.ntendon * mm.nv:
+            return J.reshape(mm.ntendon, mm.nv)[ten].copy()
+        ell = np.zeros(mm.nv)  # sparse: row ``ten`` from its start and column indices
+        adr, nnz = int(d.ten_J_rowadr[ten]), int(d.ten_J_rownnz[ten])
+        ell[np.array(d.ten_J_colind[adr:adr + nnz], dtype=int)] = J[adr:adr + nnz]
+        return ell
+
     def set_step(self, dt: float) -> None:
         """solref = (TIMECONST_STEPS · dt, 1) and solimp = (d, d, 1e-3, 0.5, 2) on every equality."""
         m = self.model

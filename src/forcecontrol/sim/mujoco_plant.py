@@ -200,6 +200,7 @@ class MujocoPlant:
         # the contacts with a regularised Coulomb friction: their stick slope follows f_n
         self._friction = [(c, p) for c, p in zip(plane_contacts, planes) if p.mu is not None and p.v_reg is not None]
         self._terms: Terms | None = None  # the Terms of the last terms(): MuJoCo's data is at its state
+        self._fresh = True  # no terms() since the last reset: the run's first state is next
 
     @classmethod
     def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE,
@@ -249,6 +250,7 @@ class MujocoPlant:
         self.model._mj.mj_resetData(self.model.model, self.model.data)
         self._set_time(0.0)
         self._tau = np.zeros(self.robot.nq)
+        self._fresh = True
 
     def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> Terms:
         """The frames' kinematics (Pinocchio) and the contact wrenches MuJoCo finds at
@@ -262,6 +264,10 @@ class MujocoPlant:
         self._set_time(t)
         self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
+        if self._rigid is not None and self._fresh:  # the constraints' A at the run's first state
+            self._rigid.set_mobility()
+            self._forward(st.q, st.qd, self._tau)
+        self._fresh = False
         wrenches = np.zeros((len(self.contacts), 6))
         if self._elastic is not None:
             wrenches[self._elastic_index] = self._elastic.last
