@@ -167,22 +167,30 @@ def test_a_plane_constraint_holds_both_ways_giving_its_stated_soft_give(F):
     assert mp.constraint_wrenches(terms, lam)[0, 2] == pytest.approx(F, abs=1e-4)  # what the axis exerts
 
 
-def test_ohkami_plate_on_mujoco_follows_our_constraint_force():
-    """ohkami-nonlinear-feedback's 1-link testbed on its plate moving as 0.05 sin(2π t) m, 0.3 s
-    on both plants: MuJoCo's constraint force is ours to 0.03 N (measured 0.016 N, at the first
-    sample after the start) and its violation stays under 1e-5 m (ours, Baumgarte's drift, 9e-6
-    at most over the full run)."""
+def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_share():
+    """ohkami-2link-lqr's arm pressing its wall (λ0 = 6 N, the LQR bringing λ from 5.5 N), 0.1 s on
+    both plants. MuJoCo's own A of the tendon row, computed at the zero pose (the arm stretched
+    along the wall's normal), is 0; the plant sets it to the row's mobility at the first state
+    (0.688 1/kg). From the second sample on MuJoCo's λ is ours to 1.5 % (measured 1.19 %: the soft
+    row's share R/(A + R) = 1 % of the force while the constraint accelerates the arm; 6 % at the
+    first sample, under the torque of the first instant), and Φ stays within 2e-6 m."""
     from forcecontrol.scenarios import get_scenario
     from forcecontrol.sim.mujoco_plant import plant_for
     from forcecontrol.sim.simulate import simulate
 
     runs = []
     for choice in ("forcecontrol", "mujoco"):
-        setup = get_scenario("ohkami-nonlinear-feedback").build()
-        setup.duration = 0.3
+        setup = get_scenario("ohkami-2link-lqr").build()
+        setup.duration = 0.1
         setup.plant = plant_for(setup.plant, choice)  # type: ignore[assignment]
+        if choice == "mujoco":
+            assert setup.plant.model.model.tendon_invweight0[0] == 0.0  # type: ignore[attr-defined]
         runs.append(simulate(setup))
-    f = [r["h_true_plate"][:, 1] for r in runs]
-    assert np.abs(f[0]).max() > 4.0
-    assert np.abs(f[1] - f[0]).max() < 0.03
-    assert np.abs(runs[1]["phi_plate"]).max() < 1e-5
+        if choice == "mujoco":
+            A = setup.plant._rigid.diag_approx(0)  # type: ignore[attr-defined]
+            assert 0.6 < A < 0.8
+    lam = [-r["h_true_wall"][:, 0] for r in runs]
+    assert np.abs(lam[0] - 6.0).max() > 2.0  # a transient, not a rest
+    rel = np.abs(lam[1] - lam[0])[1:] / np.abs(lam[0][1:])
+    assert rel.max() < 0.015
+    assert np.abs(runs[1]["phi_wall"]).max() < 2e-6
