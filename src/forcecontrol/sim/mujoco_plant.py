@@ -39,11 +39,21 @@ difference between the two plants is one of the model (contact, constraint solve
 the integrator: an open-loop torque sequence gives the same joints to 5e-14 rad over 1 s on
 the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_plant.py).
 
+A :class:`~forcecontrol.environments.LinearElasticContact` (a 6-D spring MuJoCo has no
+constraint for) is applied as an external wrench from MuJoCo's own kinematics of the contact
+site, explicit over each step (:mod:`~forcecontrol.sim.mujoco_elastic`). A rigid
+:class:`~forcecontrol.environments.PlaneConstraint` is a stiff, bilateral tendon equality to a
+mocap anchor far behind the plane, solref (2 dt, 1), impedance 0.99
+(:mod:`~forcecontrol.sim.mujoco_constraint`): MuJoCo's constraint is soft, and gives way by
+(1 − d) A timeconst² per newton.
+
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
-approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
-robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contact laws other than
-LinearSpring and KelvinVoigt, a moving plane under RK4, friction laws other than Coulomb.
-Contacts may be at several frames (on several links): each frame has its own sphere.
+approximated: rigid constraints other than PlaneConstraint, the project's joint Coulomb
+friction (``sim.joint_friction``), robots other than a PinocchioRobot, a PlanarArm or a
+LinearAxis, plane contact laws other than LinearSpring and KelvinVoigt, contacts other than
+planes and LinearElasticContact, a moving plane or a LinearElasticContact under RK4, friction
+laws other than Coulomb. Contacts may be at several frames (on several links): each frame has
+its own sphere.
 
 A wrist force/torque sensor with a tool (``ForceSensorSpec.tool``, passed in
 ``force_sensors``) is MuJoCo's force and torque site sensors beyond the link that carries the
@@ -92,7 +102,7 @@ class MujocoPlant:
     plant: the project's Plant it replaces: its robot (a PinocchioRobot loaded from a URDF, or a
         PlanarArm or LinearAxis, loaded through its URDF twin),
         its compliant plane contacts (at one frame or several: each frame touches through its
-        own sphere), no rigid constraint, no joint friction.
+        own sphere) and LinearElasticContacts, PlaneConstraints, no joint friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
         grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
     ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
@@ -110,7 +120,7 @@ class MujocoPlant:
 
     Attributes
     ----------
-    robot, contacts, constraints, frames: as the Plant's (constraints always empty).
+    robot, contacts, constraints, frames: as the Plant's.
     model: the MujocoModel; its ``data`` holds MuJoCo's state, the truth of the run.
     """
 
@@ -188,8 +198,9 @@ class MujocoPlant:
             chosen = set(sensor.contacts) if sensor.contacts is not None else \
                 {c.name for c in plant.contacts if c.frame == sensor.frame}
             felt = set(self.model.ft_felt_planes())
-            if self._rigid is not None:  # an equality's force acts on the frame's body
-                felt |= {rc.name for rc in plant.constraints if rc.frame == sensor.frame}
+            if self._rigid is not None and self.model.ft_root is not None:  # an equality acts on its site's body
+                felt |= {rc.name for rc in self._plane_constraints
+                         if _site_on_subtree(self.model, rc.frame, self.model.ft_root)}
             if self._elastic is not None and self.model.ft_root is not None:
                 felt |= set(self._elastic.on_subtree(self.model.ft_root))
             if chosen != felt:
@@ -259,7 +270,10 @@ class MujocoPlant:
 
         ``wrenches[i]``: the wrench the robot exerts on contact i, in W, about the contact
         frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
-        solves its own dynamics); no constraint rows."""
+        solves its own dynamics); ``phi``: each PlaneConstraint's violation Φ [m] at MuJoCo's
+        site (no rows A, b: MuJoCo solves its own constraint). The first call after a reset
+        sets the constraints' row A to its mobility there
+        (:meth:`~forcecontrol.sim.mujoco_constraint.MujocoPlaneConstraints.set_mobility`)."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
         self._set_time(t)
         self._set_stick(st, t)
@@ -284,7 +298,9 @@ class MujocoPlant:
         return self._terms
 
     def solve(self, terms: Terms, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q̈ [rad/s²], λ = (0,)) MuJoCo's forward dynamics at the state of ``terms`` under τ [N m]."""
+        """(q̈ [rad/s²], λ [N]) MuJoCo's forward dynamics at the state of ``terms`` under τ [N m];
+        λ (m,) each PlaneConstraint's force on the robot along +n from its equality row
+        (empty without constraints)."""
         self._tau = as_vector(tau, self.robot.nq, "tau").copy()
         self._forward(terms.state.q, terms.state.qd, self._tau)
         lam = self._rigid.multipliers() if self._rigid is not None else _NO_LAMBDA
@@ -511,6 +527,17 @@ def _tool_mount(robot: "RobotModel", spec: "ForceSensorSpec") -> str:
         raise _refuse(f"the tool of the force sensor {spec.name!r} ({spec.tool.mass_kg:g} kg): it is not the load "
                       f"of the links beyond a link of the robot at {spec.frame!r} (tool_from_model)")
     return mount
+
+
+def _site_on_subtree(model: MujocoModel, frame: str, root_body: str) -> bool:
+    """Whether the site at ``frame`` lies on a body of the subtree of ``root_body`` (what a site
+    sensor beyond that body feels)."""
+    mj, m = model._mj, model.model
+    root = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, root_body)
+    b = int(m.site_bodyid[model._frame_ids[frame][0]])
+    while b not in (0, root):
+        b = int(m.body_parentid[b])
+    return b == root
 
 
 def plant_metadata(plant: PlantInterface) -> dict:
