@@ -171,9 +171,11 @@ def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_sha
     """ohkami-2link-lqr's arm pressing its wall (λ0 = 6 N, the LQR bringing λ from 5.5 N), 0.1 s on
     both plants. MuJoCo's own A of the tendon row, computed at the zero pose (the arm stretched
     along the wall's normal), is 0; the plant sets it to the row's mobility at the first state
-    (0.688 1/kg). From the second sample on MuJoCo's λ is ours to 1.5 % (measured 1.19 %: the soft
-    row's share R/(A + R) = 1 % of the force while the constraint accelerates the arm; 6 % at the
-    first sample, under the torque of the first instant), and Φ stays within 2e-6 m."""
+    (0.688 1/kg). At the first sample, the arm at rest on the wall under the torque that holds
+    5.5 N, MuJoCo's row gives d λ: short of ours by exactly 1 − d = 1 % (its regulariser's share,
+    R/(A + R) with R = (1 − d)/d · A; to 1e-5), then within 0.5 % (measured 0.29 %); at the end
+    Φ = −λ (1 − d) A timeconst², the row's give (1.66e-7 m at 6 N), to 5e-9 m (the plane's
+    curvature over the tip's travel along it)."""
     from forcecontrol.scenarios import get_scenario
     from forcecontrol.sim.mujoco_plant import plant_for
     from forcecontrol.sim.simulate import simulate
@@ -188,9 +190,14 @@ def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_sha
         runs.append(simulate(setup))
         if choice == "mujoco":
             A = setup.plant._rigid.diag_approx(0)  # type: ignore[attr-defined]
+            timeconst = setup.plant._rigid.timeconst  # type: ignore[attr-defined]
             assert 0.6 < A < 0.8
     lam = [-r["h_true_wall"][:, 0] for r in runs]
     assert np.abs(lam[0] - 6.0).max() > 2.0  # a transient, not a rest
-    rel = np.abs(lam[1] - lam[0])[1:] / np.abs(lam[0][1:])
-    assert rel.max() < 0.015
-    assert np.abs(runs[1]["phi_wall"]).max() < 2e-6
+    from forcecontrol.sim.mujoco_constraint import CONSTRAINT_IMPEDANCE
+
+    rel = np.abs(lam[1] - lam[0]) / np.abs(lam[0])
+    assert lam[1][0] == pytest.approx(CONSTRAINT_IMPEDANCE * lam[0][0], rel=1e-5)
+    assert rel[1:].max() < 0.005
+    give = (1.0 - CONSTRAINT_IMPEDANCE) * A * timeconst**2  # [m/N]
+    assert runs[1]["phi_wall"][-1, 0] == pytest.approx(-give * lam[1][-1], abs=5e-9)

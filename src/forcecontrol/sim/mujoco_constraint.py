@@ -13,7 +13,8 @@ ohkami-nonlinear-feedback's plate: MuJoCo's force fell to 0 against our 5 N).
 So each constraint is a **tendon equality**: a spatial tendon from the frame's site to an
 anchor site on a mocap body D = :data:`ANCHOR_DISTANCE` behind the plane along −n, held at
 length D. Its length L = |p − a| = D + Φ + |y|²/(2D) + O(|y|⁴/D³) (y the offset along the
-plane from the anchor's foot): the plane, to |y|²/(2D) = 5e-7 m at |y| = 1 m. An equality is
+plane from the anchor's foot, the frame's place at the run's start): the plane, to
+|y|²/(2D) = 5e-7 m at |y| = 1 m of travel along it. An equality is
 bilateral and always active. Its soft law, in MuJoCo's own terms with
 solref = (timeconst, 1), timeconst = :data:`TIMECONST_STEPS` · dt, and a constant impedance
 d = :data:`CONSTRAINT_IMPEDANCE`:
@@ -24,7 +25,8 @@ r = L − D, a = r̈ without J̇q̇, A the row's diagApprox: a critically damped
 1/timeconst, which under a steady force f gives way by f R/(K d) = f (1 − d) A timeconst².
 
 The anchor is a mocap body, whose motion MuJoCo's row does not see (ṙ and a are the robot's
-alone). It is put at ``point + (s_M(t) − D) n`` with
+alone). It is put at ``foot + (s_M(t) − D) n``, the foot the frame's projection on the plane
+at the run's first state, with
 
     s_M(t) = s(t) + 2 timeconst ṡ(t) + d timeconst² s̈(t)
 
@@ -67,6 +69,8 @@ class MujocoPlaneConstraints:
         self.timeconst = 0.0
         self.impedance = CONSTRAINT_IMPEDANCE
         self.model: "MujocoModel | None" = None
+        #: where each anchor's line meets the plane at rest [m] in W (:meth:`first_state`)
+        self._feet = [np.array(c.point, dtype=float) for c in self.constraints]
 
     @property
     def frames(self) -> list[str]:
@@ -101,17 +105,28 @@ class MujocoPlaneConstraints:
             self._ids.append((eq, ten, int(m.body_mocapid[body])))
         self.set_step(dt)
 
-    def set_mobility(self) -> None:
-        """Each row's A [1/kg], the tendon's ``tendon_invweight0``, set to its mobility
-        ℓ M⁻¹ ℓᵀ (ℓ = ``ten_J``, the length's gradient) at MuJoCo's current state, which must
-        have had a forward pass: :class:`~forcecontrol.sim.mujoco_plant.MujocoPlant` calls it at
-        the first state of each run, so that A is a constant of the run, as a contact's is of
-        the model. MuJoCo's own value, computed at qpos0, is 0 where the zero pose cannot move
-        the frame along n (the 2-link arm stretched along the wall's normal): R then is MuJoCo's
-        floor 1e-15, a hard row that turns the rounding of L (ε D = 2e-10 m) into kN of force."""
+    def first_state(self, t: float) -> None:
+        """At the first state of a run (MuJoCo's current one, after a forward pass; t [s]):
+
+        - each anchor's foot is put at the frame's projection on the plane, so that the
+          plane's curvature |y|²/(2D) counts from where the run starts (from the plane's
+          ``point`` it was 8.5e-7 m at ohkami-2link-lqr's start, 0.3 N through K d / A);
+        - each row's A [1/kg], the tendon's ``tendon_invweight0``, is set to its mobility
+          ℓ M⁻¹ ℓᵀ (ℓ = ``ten_J``, the length's gradient) there, a constant of the run as a
+          contact's is of the model. MuJoCo's own value, computed at qpos0, is 0 where the zero
+          pose cannot move the frame along n (the 2-link arm stretched along the wall's
+          normal): R then is MuJoCo's floor 1e-15, a hard row that turns the rounding of L
+          (ε D = 2e-10 m) into kN of force.
+
+        :class:`~forcecontrol.sim.mujoco_plant.MujocoPlant` calls it from its first ``terms``
+        after a reset, then runs the forward pass again."""
         m = self.model
         assert m is not None
         mm, d = m.model, m.data
+        for i, c in enumerate(self.constraints):
+            p = np.array(d.site_xpos[m._frame_ids[c.frame][0]])
+            self._feet[i] = p - c.normal * float(c.normal @ (p - c.point))
+        self.set_time(t)
         M = np.zeros((mm.nv, mm.nv))
         try:  # MuJoCo >= 4: mj_fullM(m, d, dst)
             m._mj.mj_fullM(mm, d, M)
@@ -146,14 +161,15 @@ class MujocoPlaneConstraints:
         self.set_time(m.time)
 
     def set_time(self, t: float) -> None:
-        """Each anchor at point + (s_M(t) − D) n (module docstring)."""
+        """Each anchor at foot + (s_M(t) − D) n (module docstring; the foot on the plane at
+        rest, :meth:`first_state`)."""
         m = self.model
         assert m is not None
         tc, d = self.timeconst, self.impedance
-        for c, (_, _, mocap) in zip(self.constraints, self._ids):
+        for c, foot, (_, _, mocap) in zip(self.constraints, self._feet, self._ids):
             s, sd, sdd = c.motion(float(t))
             s_M = float(s) + 2.0 * tc * float(sd) + d * tc * tc * float(sdd)
-            m.data.mocap_pos[mocap] = c.point + (s_M - ANCHOR_DISTANCE) * c.normal
+            m.data.mocap_pos[mocap] = foot + (s_M - ANCHOR_DISTANCE) * c.normal
 
     def multipliers(self) -> np.ndarray:
         """(m,) λ [N] of each constraint at MuJoCo's last forward pass: the force on the robot

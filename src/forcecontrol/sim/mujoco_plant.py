@@ -272,14 +272,14 @@ class MujocoPlant:
         frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
         solves its own dynamics); ``phi``: each PlaneConstraint's violation Φ [m] at MuJoCo's
         site (no rows A, b: MuJoCo solves its own constraint). The first call after a reset
-        sets the constraints' row A to its mobility there
-        (:meth:`~forcecontrol.sim.mujoco_constraint.MujocoPlaneConstraints.set_mobility`)."""
+        sets the constraints' row A to its mobility there and their anchors' feet
+        (:meth:`~forcecontrol.sim.mujoco_constraint.MujocoPlaneConstraints.first_state`)."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
         self._set_time(t)
         self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
         if self._rigid is not None and self._fresh:  # the constraints' A at the run's first state
-            self._rigid.set_mobility()
+            self._rigid.first_state(t)
             self._forward(st.q, st.qd, self._tau)
         self._fresh = False
         wrenches = np.zeros((len(self.contacts), 6))
