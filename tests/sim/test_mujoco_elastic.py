@@ -201,3 +201,15 @@ def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_sha
     assert rel[1:].max() < 0.005
     give = (1.0 - CONSTRAINT_IMPEDANCE) * A * timeconst**2  # [m/N]
     assert runs[1]["phi_wall"][-1, 0] == pytest.approx(-give * lam[1][-1], abs=5e-9)
+
+
+def test_rk4_with_a_moving_plane_constraint_is_refused():
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.profiles import Sine
+    from forcecontrol.robots.linear_axis import LinearAxis
+
+    n = np.array([0.0, 0.0, 1.0])
+    mp = MujocoPlant(Plant(LinearAxis(2.0, axis=n), constraints=[PlaneConstraint("plate", "tip", n, motion=Sine(0.01))]))
+    with pytest.raises(ConfigError, match=r"^sim\.plant: mujoco cannot express a moving PlaneConstraint with "
+                                          r"sim\.integrator=rk4"):
+        mp.set_step(1e-3, "rk4")

@@ -72,9 +72,11 @@ class MujocoPlaneConstraints:
         #: where each anchor's line meets the plane at rest [m] in W (:meth:`first_state`)
         self._feet = [np.array(c.point, dtype=float) for c in self.constraints]
 
-    @property
-    def frames(self) -> list[str]:
-        return [c.frame for c in self.constraints]
+    def moving(self) -> bool:
+        """Whether a constraint's plane moves (its anchor then rides a mocap body per step)."""
+        from ..profiles import Hold
+
+        return any(not (isinstance(c.motion, Hold) and c.motion.value == 0.0) for c in self.constraints)
 
     def extend(self, spec: Any) -> None:
         """Add to the MjSpec, per constraint: a mocap body ``<name>_anchor`` with its site,

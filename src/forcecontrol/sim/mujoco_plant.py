@@ -143,7 +143,7 @@ class MujocoPlant:
         for rc in plant.constraints:
             if not isinstance(rc, PlaneConstraint):
                 raise _refuse(f"the rigid constraint {rc.name!r} ({type(rc).__name__}): only PlaneConstraint is built "
-                              "(as two facing stiff contacts)")
+                              "(as a stiff tendon equality)")
         if plant.joint_friction:
             raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
                           "than the project's regularised one")
@@ -241,6 +241,9 @@ class MujocoPlant:
         if integrator == "rk4" and any(p.motion is not None for p in self.model.planes):
             raise _refuse("a moving plane with sim.integrator=rk4: its mocap body stays where it is during a step, "
                           "where RK4's stages need it at t + dt/2 and t + dt")
+        if integrator == "rk4" and self._rigid is not None and self._rigid.moving():
+            raise _refuse("a moving PlaneConstraint with sim.integrator=rk4: its mocap anchor stays where it is during "
+                          "a step, where RK4's stages need it at t + dt/2 and t + dt")
         if integrator == "rk4" and self._elastic is not None:
             raise _refuse(f"a LinearElasticContact ({', '.join(c.name for c in self._elastic.contacts)}) with "
                           "sim.integrator=rk4: its wrench is applied from the state at the step's start and held over "
