@@ -33,8 +33,8 @@ def test_claims_agree_only_where_both_plants_give_the_same_status():
 
 def test_a_scenario_the_other_plant_cannot_express_is_reported_with_its_reason():
     pytest.importorskip("mujoco")
-    (cmp,) = compare_plants(["chiaverini-equilibrium"], "mujoco", jobs=1)
-    assert cmp.theirs is None and "(LinearElasticContact)" in cmp.refused
+    (cmp,) = compare_plants(["murphey-actuator-array"], "mujoco", jobs=1)
+    assert cmp.theirs is None and "steps its own model" in cmp.refused
     assert cmp.claims() == [] and cmp.agrees and cmp.ours.claims
 
 
@@ -49,5 +49,5 @@ def test_cli_writes_the_comparison_and_exits_0_when_nothing_differs(tmp_path):
                                   "--out", str(tmp_path), "--json"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
-    assert out["counts"] == {"claims_agree": 0, "claims_differ": 0, "scenarios_refused": 1}
+    assert out["counts"] == {"claims_agree": 2, "claims_differ": 0, "scenarios_refused": 0}
     assert json.loads((tmp_path / "reproduce-mujoco" / "comparison.json").read_text())["plant"] == "mujoco"

@@ -39,12 +39,22 @@ difference between the two plants is one of the model (contact, constraint solve
 the integrator: an open-loop torque sequence gives the same joints to 5e-14 rad over 1 s on
 the Panda, 1e-16 on the PUMA 560 with its joint damping (tests/sim/test_mujoco_plant.py).
 
+A :class:`~forcecontrol.environments.LinearElasticContact` (a 6-D spring MuJoCo has no
+constraint for) is applied as an external wrench from MuJoCo's own kinematics of the contact
+site, explicit over each step (:mod:`~forcecontrol.sim.mujoco_elastic`). A rigid
+:class:`~forcecontrol.environments.PlaneConstraint` is a stiff, bilateral tendon equality to a
+mocap anchor far behind the plane, solref (2 dt, 1), impedance 0.99
+(:mod:`~forcecontrol.sim.mujoco_constraint`): MuJoCo's constraint is soft, and gives way by
+(1 − d) A timeconst² per newton.
+
 What MuJoCo does not express is refused with a ConfigError naming ``sim.plant``, never
-approximated: rigid constraints, the project's joint Coulomb friction (``sim.joint_friction``),
-robots other than a PinocchioRobot, a PlanarArm or a LinearAxis, contact laws other than
-LinearSpring and KelvinVoigt, a moving plane under RK4, friction laws other than Coulomb, a
-BoxContact without a sphere (ρ = 0) or boxes of different radii.
-Contacts may be at several frames (on several links): each frame has its own sphere.
+approximated: rigid constraints other than PlaneConstraint, the project's joint Coulomb
+friction (``sim.joint_friction``), robots other than a PinocchioRobot, a PlanarArm or a
+LinearAxis, plane and box contact laws other than LinearSpring and KelvinVoigt, contacts other
+than planes, boxes and LinearElasticContact, a moving plane or a LinearElasticContact under
+RK4, friction laws other than Coulomb, a BoxContact without a sphere (ρ = 0) or boxes of
+different radii. Contacts may be at several frames (on several links): each frame has its
+own sphere.
 
 A wrist force/torque sensor with a tool (``ForceSensorSpec.tool``, passed in
 ``force_sensors``) is MuJoCo's force and torque site sensors beyond the link that carries the
@@ -61,6 +71,8 @@ import numpy as np
 
 from .._validation import as_vector
 from ..errors import ConfigError
+from .mujoco_constraint import MujocoPlaneConstraints
+from .mujoco_elastic import MujocoElasticWrenches
 from .mujoco_model import DEFAULT_IMPEDANCE, DEFAULT_TOOL_RADIUS, MujocoBox, MujocoModel, MujocoPlane
 from .mujoco_robots import pinocchio_twin
 from .plant import INTEGRATORS, Plant, PlantInterface, Terms
@@ -92,8 +104,8 @@ class MujocoPlant:
         PlanarArm or LinearAxis, loaded through its URDF twin),
         its compliant plane contacts and boxes (at one frame or several: each frame touches
         through its own sphere; a BoxContact's radius ρ > 0 is the spheres' radius, a box
-        geom pairs with it: :class:`~forcecontrol.sim.mujoco_model.MujocoBox`), no rigid
-        constraint, no joint friction.
+        geom pairs with it: :class:`~forcecontrol.sim.mujoco_model.MujocoBox`),
+        LinearElasticContacts and PlaneConstraints, no joint friction.
     impedance: MuJoCo's constant solimp d of every contact, in (0, 1) (the added mass m_R
         grows with it: :data:`~forcecontrol.sim.mujoco_model.DEFAULT_IMPEDANCE`).
     ft_mount, ft_frame: a wrist force/torque sensor, MuJoCo's site sensors at the frame
@@ -111,13 +123,14 @@ class MujocoPlant:
 
     Attributes
     ----------
-    robot, contacts, constraints, frames: as the Plant's (constraints always empty).
+    robot, contacts, constraints, frames: as the Plant's.
     model: the MujocoModel; its ``data`` holds MuJoCo's state, the truth of the run.
     """
 
     def __init__(self, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE, ft_mount: str | None = None,
                  ft_frame: str | None = None, force_sensors: Sequence["ForceSensorSpec"] = ()) -> None:
         from ..environments.box import BoxContact
+        from ..environments.elastic import LinearElasticContact
         from ..environments.plane import PlaneContact
         from ..robots.linear_axis import LinearAxis
         from ..robots.pinocchio_robot import PinocchioRobot
@@ -129,19 +142,23 @@ class MujocoPlant:
         if not isinstance(robot, (PinocchioRobot, PlanarArm, LinearAxis)):
             raise _refuse(f"the robot {robot.name!r} ({type(robot).__name__}): it needs a robot loaded from a URDF "
                           "(PinocchioRobot) or one whose URDF it writes (PlanarArm, LinearAxis)")
-        if plant.constraints:
-            raise _refuse(f"rigid constraints ({', '.join(c.name for c in plant.constraints)}): its constraints are "
-                          "soft, the project's are exact")
+        from ..environments.constraint import PlaneConstraint
+
+        for rc in plant.constraints:
+            if not isinstance(rc, PlaneConstraint):
+                raise _refuse(f"the rigid constraint {rc.name!r} ({type(rc).__name__}): only PlaneConstraint is built "
+                              "(as a stiff tendon equality)")
         if plant.joint_friction:
             raise _refuse("the joint Coulomb friction (sim.joint_friction=true): MuJoCo's frictionloss is another law "
                           "than the project's regularised one")
         for contact in plant.contacts:
-            if not isinstance(contact, (PlaneContact, BoxContact)):
-                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): only plane and box contacts "
-                              "are built")
+            if not isinstance(contact, (PlaneContact, BoxContact, LinearElasticContact)):
+                raise _refuse(f"the contact {contact.name!r} ({type(contact).__name__}): plane and box contacts and "
+                              "LinearElasticContact are built")
+        elastic = [c for c in plant.contacts if isinstance(c, LinearElasticContact)]
         frames = list(dict.fromkeys(c.frame for c in plant.contacts))
         planes = []
-        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]  # the rest are boxes (above)
+        plane_contacts = [c for c in plant.contacts if isinstance(c, PlaneContact)]
         for c in plane_contacts:
             try:
                 planes.append(MujocoPlane.from_contact(c))
@@ -151,7 +168,7 @@ class MujocoPlant:
         self._plant = plant
         self.robot: "RobotModel" = robot
         self.contacts = plant.contacts
-        self.constraints = ()
+        self.constraints = plant.constraints
         self.frames = plant.frames
         self.tool_frame = frames[0] if frames else robot.frame_names[-1]
         self.urdf_robot = pinocchio_twin(robot)  # the robot itself, or the twin of a closed form
@@ -166,15 +183,32 @@ class MujocoPlant:
                               "wrist sensor is built from its site sensors")
             ft_mount, ft_frame = _tool_mount(robot, with_tool[0]), with_tool[0].frame
             self.ft_sensor = with_tool[0].name
-        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance, joint_damping=True,
-                                 ft_mount=ft_mount, ft_frame=ft_frame,
+        #: the PlaneConstraints, as stiff tendon equalities (mujoco_constraint)
+        self._plane_constraints = [rc for rc in plant.constraints if isinstance(rc, PlaneConstraint)]  # all (above)
+        self._rigid = MujocoPlaneConstraints(self._plane_constraints) if plant.constraints else None
+        self.model = MujocoModel(self.urdf_robot, self.tool_frame, planes, impedance=impedance,
+                                 joint_damping=True, ft_mount=ft_mount, ft_frame=ft_frame,
                                  plane_frames={c.name: c.frame for c in (*plane_contacts, *box_contacts)},
-                                 boxes=boxes, tool_radius=boxes[0].radius if boxes else DEFAULT_TOOL_RADIUS)
+                                 boxes=boxes, tool_radius=boxes[0].radius if boxes else DEFAULT_TOOL_RADIUS,
+                                 site_frames=[c.frame for c in elastic] + [c.frame for c in self._plane_constraints],
+                                 extend=None if self._rigid is None else self._rigid.extend)
+        if self._rigid is not None:
+            self._rigid.attach(self.model, float(self.model.model.opt.timestep))
+        #: the LinearElasticContacts, applied as MuJoCo external wrenches (mujoco_elastic)
+        self._elastic = MujocoElasticWrenches(self.model, elastic) if elastic else None
+        #: the project's Plant of those contacts alone: their step bound is the same law's
+        self._elastic_plant = Plant(robot, elastic) if elastic else None
+        self._elastic_index = [plant.contacts.index(c) for c in elastic]
         if with_tool:  # MuJoCo's cut feels every contact on the tool, the project's sensor those it names
             sensor = with_tool[0]
             chosen = set(sensor.contacts) if sensor.contacts is not None else \
                 {c.name for c in plant.contacts if c.frame == sensor.frame}
             felt = set(self.model.ft_felt_planes())
+            if self._rigid is not None and self.model.ft_root is not None:  # an equality acts on its site's body
+                felt |= {rc.name for rc in self._plane_constraints
+                         if _site_on_subtree(self.model, rc.frame, self.model.ft_root)}
+            if self._elastic is not None and self.model.ft_root is not None:
+                felt |= set(self._elastic.on_subtree(self.model.ft_root))
             if chosen != felt:
                 raise _refuse(f"the force sensor {sensor.name!r} feeling the contacts {sorted(chosen)}: MuJoCo's site "
                               f"sensor beyond {ft_mount!r} feels those on the tool, {sorted(felt)}")
@@ -184,6 +218,7 @@ class MujocoPlant:
         pairs: list[tuple[Any, Any]] = [*zip(plane_contacts, planes), *zip(box_contacts, boxes)]
         self._friction = [(c, p) for c, p in pairs if p.mu is not None and p.v_reg is not None]
         self._terms: Terms | None = None  # the Terms of the last terms(): MuJoCo's data is at its state
+        self._fresh = True  # no terms() since the last reset: the run's first state is next
 
     @classmethod
     def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE,
@@ -213,7 +248,16 @@ class MujocoPlant:
         if integrator == "rk4" and any(p.motion is not None for p in self.model.planes):
             raise _refuse("a moving plane with sim.integrator=rk4: its mocap body stays where it is during a step, "
                           "where RK4's stages need it at t + dt/2 and t + dt")
+        if integrator == "rk4" and self._rigid is not None and self._rigid.moving():
+            raise _refuse("a moving PlaneConstraint with sim.integrator=rk4: its mocap anchor stays where it is during "
+                          "a step, where RK4's stages need it at t + dt/2 and t + dt")
+        if integrator == "rk4" and self._elastic is not None:
+            raise _refuse(f"a LinearElasticContact ({', '.join(c.name for c in self._elastic.contacts)}) with "
+                          "sim.integrator=rk4: its wrench is applied from the state at the step's start and held over "
+                          "the step, where RK4's stages need it at their own states")
         opt.timestep = float(dt_physics)
+        if self._rigid is not None:
+            self._rigid.set_step(dt_physics)
         opt.integrator = (mj.mjtIntegrator.mjINT_EULER if integrator == "semi-implicit-euler"
                           else mj.mjtIntegrator.mjINT_RK4)
         opt.disableflags |= mj.mjtDisableBit.mjDSBL_EULERDAMP  # joint damping explicit, as ours
@@ -225,8 +269,9 @@ class MujocoPlant:
         record cleared."""
         self._plant.reset()
         self.model._mj.mj_resetData(self.model.model, self.model.data)
-        self.model.set_time(0.0)
+        self._set_time(0.0)
         self._tau = np.zeros(self.robot.nq)
+        self._fresh = True
 
     def terms(self, q: np.ndarray, qd: np.ndarray, t: float, frames: Sequence[str] = ()) -> Terms:
         """The frames' kinematics (Pinocchio) and the contact wrenches MuJoCo finds at
@@ -235,24 +280,41 @@ class MujocoPlant:
 
         ``wrenches[i]``: the wrench the robot exerts on contact i, in W, about the contact
         frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
-        solves its own dynamics); no constraint rows."""
+        solves its own dynamics); ``phi``: each PlaneConstraint's violation Φ [m] at MuJoCo's
+        site (no rows A, b: MuJoCo solves its own constraint). The first call after a reset
+        sets the constraints' row A to its mobility there and their anchors' feet
+        (:meth:`~forcecontrol.sim.mujoco_constraint.MujocoPlaneConstraints.first_state`)."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
-        self.model.set_time(t)
+        self._set_time(t)
         self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
+        if self._rigid is not None and self._fresh:  # the constraints' A at the run's first state
+            self._rigid.first_state(t)
+            self._forward(st.q, st.qd, self._tau)
+        self._fresh = False
         wrenches = np.zeros((len(self.contacts), 6))
+        if self._elastic is not None:
+            wrenches[self._elastic_index] = self._elastic.last
         bias = st.tau_bias.copy()
         for i, c in enumerate(self.contacts):
-            wrenches[i] = self.model.contact_wrench(c.name)
+            if i not in self._elastic_index:
+                wrenches[i] = self.model.contact_wrench(c.name)
             bias += st.frames[c.frame].J.T @ wrenches[i]
-        self._terms = Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
+        if self._rigid is None:
+            self._terms = Terms(st, wrenches, bias, None, None, None, np.zeros(0), ())
+        else:  # the rows' violations at MuJoCo's site (A, b: MuJoCo solves its own constraint)
+            self._terms = Terms(st, wrenches, bias, None, None, [rc.normal[None, :] for rc in self._plane_constraints],
+                                self._rigid.violations(t), ())
         return self._terms
 
     def solve(self, terms: Terms, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q̈ [rad/s²], λ = (0,)) MuJoCo's forward dynamics at the state of ``terms`` under τ [N m]."""
+        """(q̈ [rad/s²], λ [N]) MuJoCo's forward dynamics at the state of ``terms`` under τ [N m];
+        λ (m,) each PlaneConstraint's force on the robot along +n from its equality row
+        (empty without constraints)."""
         self._tau = as_vector(tau, self.robot.nq, "tau").copy()
         self._forward(terms.state.q, terms.state.qd, self._tau)
-        return np.array(self.model.data.qacc), _NO_LAMBDA
+        lam = self._rigid.multipliers() if self._rigid is not None else _NO_LAMBDA
+        return np.array(self.model.data.qacc), lam
 
     def ft_reading(self) -> np.ndarray:
         """(6,) the wrist sensor's reading [N, N m] at the state of the last :meth:`terms`,
@@ -284,8 +346,12 @@ class MujocoPlant:
         return self.model.ft_reading()
 
     def constraint_wrenches(self, terms: Terms, lam: np.ndarray) -> np.ndarray:
-        """(0, 6): no rigid constraint."""
-        return np.zeros((0, 6))
+        """(k, 6) the wrench the robot exerts at each PlaneConstraint, ``[−n λ; 0]`` in W, λ from
+        :meth:`solve` (MuJoCo's two contact pairs of the constraint)."""
+        cw = np.zeros((len(self.constraints), 6))
+        for i, rc in enumerate(self._plane_constraints):
+            cw[i, :3] = -rc.normal * lam[i]
+        return cw
 
     def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: Terms | None = None):
         """Advance (q [rad], q̇ [rad/s]) by dt [s] under τ [N m] held over the step: one
@@ -299,10 +365,15 @@ class MujocoPlant:
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
         self._tau = np.array(tau, dtype=float)
-        self.model.set_time(t)
+        self._set_time(t)
         if self._friction:
             self._set_stick(self.robot.state(q, qd, self.frames, dynamics=False), t)
-        mj.mj_step(m, d)
+        if self._elastic is None:
+            mj.mj_step(m, d)
+        else:  # Euler (RK4 is refused): the elastic wrench at MuJoCo's kinematics of the step's start
+            mj.mj_step1(m, d)
+            self._elastic.apply(t)
+            mj.mj_step2(m, d)
         q_new, qd_new = np.array(d.qpos), np.array(d.qvel)
         if self._plant.joint_stops:
             lo, hi = self.robot.q_limits
@@ -323,7 +394,11 @@ class MujocoPlant:
         st = self.robot.state(q, np.zeros(self.robot.nq), self.frames)
         Minv = np.linalg.inv(st.M)
         omega, rate = 0.0, 0.0
+        if self._elastic_plant is not None:  # the same explicit law as in the Plant: the same bound
+            omega, rate = self._elastic_plant.contact_frequency_bound(q)
         for c in self.contacts:
+            if c.name not in self.model.pair_ids:
+                continue
             Jv = st.frames[c.frame].J[:3]
             m_app = 1.0 / float(np.max(np.linalg.eigvalsh(Jv @ Minv @ Jv.T)))
             mass = m_app + self.model.added_mass(c.name)
@@ -366,6 +441,8 @@ class MujocoPlant:
                 entry.update(mu=p.mu, v_reg_m_per_s=p.v_reg, impratio=float(mm.model.opt.impratio),
                              stick_damping="mu f_n / v_reg, set each step" if p.v_reg is not None else p.stick_damping)
             contacts[p.name] = entry
+        if self._elastic is not None:
+            contacts.update(self._elastic.metadata())
         return {
             "name": "mujoco",
             "mujoco": mj.__version__,
@@ -381,10 +458,17 @@ class MujocoPlant:
                 "source": ("MuJoCo's force and torque site sensors (the tool's weight and inertial load included), "
                            "then the sensor bank's noise, bias, saturation, filter, delay and processing")
                 if self.ft_sensor is not None else "MuJoCo's site sensors, read by ft_reading() only"},
+            "constraints": {} if self._rigid is None else self._rigid.metadata(),
             "joint_limits": "the project's inelastic stops after each MuJoCo step (MuJoCo's limits off)",
         }
 
     # -- helpers --------------------------------------------------------------------------
+    def _set_time(self, t: float) -> None:
+        """The moving planes (contacts and constraints) at time t [s]."""
+        self.model.set_time(t)
+        if self._rigid is not None:
+            self._rigid.set_time(t)
+
     def _set_stick(self, st: Any, t: float) -> None:
         """Each friction contact's stick slope c_t = μ f_n / v_reg [N s/m], f_n = max(0,
         f(δ, δ̇)) the normal law at the state ``st`` (the project's regularised Coulomb force
@@ -397,11 +481,17 @@ class MujocoPlant:
             self.model.set_stick_damping(p.name, mu * f_n / v_reg)
 
     def _forward(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> None:
-        d = self.model.data
+        """mj_forward at (q, q̇) under τ, the elastic contacts' wrenches from MuJoCo's
+        kinematics there (at the model's time)."""
+        mj, m, d = self.model._mj, self.model.model, self.model.data
         d.qpos[:] = q
         d.qvel[:] = qd
         d.qfrc_applied[:] = tau
-        self.model._mj.mj_forward(self.model.model, d)
+        if self._elastic is not None:
+            mj.mj_kinematics(m, d)
+            mj.mj_comPos(m, d)
+            self._elastic.apply(self.model.time)
+        mj.mj_forward(m, d)
 
 
 def _boxes(contacts: Sequence[Any]) -> tuple[list[Any], list[MujocoBox]]:
@@ -466,6 +556,17 @@ def _tool_mount(robot: "RobotModel", spec: "ForceSensorSpec") -> str:
         raise _refuse(f"the tool of the force sensor {spec.name!r} ({spec.tool.mass_kg:g} kg): it is not the load "
                       f"of the links beyond a link of the robot at {spec.frame!r} (tool_from_model)")
     return mount
+
+
+def _site_on_subtree(model: MujocoModel, frame: str, root_body: str) -> bool:
+    """Whether the site at ``frame`` lies on a body of the subtree of ``root_body`` (what a site
+    sensor beyond that body feels)."""
+    mj, m = model._mj, model.model
+    root = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, root_body)
+    b = int(m.site_bodyid[model._frame_ids[frame][0]])
+    while b not in (0, root):
+        b = int(m.body_parentid[b])
+    return b == root
 
 
 def plant_metadata(plant: PlantInterface) -> dict:
