@@ -63,6 +63,7 @@ class PlaneContact(Contact):
         self.motion = motion if motion is not None else Hold()
         self.friction = friction
         self._P_t = np.eye(3) - np.outer(self.normal, self.normal)
+        self._n, self._c = tuple(self.normal.tolist()), tuple(self.point.tolist())  # for penetration()
         self.max_normal_force = (
             law.stiffness_bound() * 0.01 if max_normal_force is None else positive(max_normal_force, f"{name}.max_normal_force")
         )
@@ -70,8 +71,12 @@ class PlaneContact(Contact):
     def penetration(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float]:
         """(δ [m], δ̇ [m/s]) of a point p with velocity ṗ, both in W."""
         s, sd, _ = self.motion(t)
-        n = self.normal
-        return float(n @ (p - self.point)) - s, float(n @ pd) - sd
+        # nᵀ (p − point) and nᵀ ṗ in Python floats, summed in the order of numpy's 3-vector dot
+        n0, n1, n2 = self._n
+        c0, c1, c2 = self._c
+        p0, p1, p2 = p.tolist()
+        v0, v1, v2 = pd.tolist()
+        return n0 * (p0 - c0) + n1 * (p1 - c1) + n2 * (p2 - c2) - s, n0 * v0 + n1 * v1 + n2 * v2 - sd
 
     def surface_point(self, t: float) -> np.ndarray:
         """(3,) the plane's reference point at time t, in W [m]."""
@@ -80,11 +85,11 @@ class PlaneContact(Contact):
     def wrench(self, fs: FrameState, t: float) -> np.ndarray:
         pd = fs.v[:3]
         delta, delta_dot = self.penetration(fs.p, pd, t)
-        h = np.zeros(6)
         if delta <= 0.0:
-            return h
+            return np.zeros(6)
         f_n = self.law(delta, delta_dot)
-        h[:3] = f_n * self.normal
+        n0, n1, n2 = self._n
+        h = np.array((f_n * n0, f_n * n1, f_n * n2, 0.0, 0.0, 0.0))
         if self.friction is not None and f_n > 0.0:
             h[:3] += self.friction.force(self._P_t @ pd, f_n)
         return h

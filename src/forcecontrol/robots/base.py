@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Iterable
+from typing import Iterable, Mapping
 
 import numpy as np
 
@@ -143,6 +143,21 @@ class RobotModel(ABC):
         torques and the contacts' −Σ J_iᵀ h_i). A model may compute it without M (the
         articulated-body algorithm); the value is the same to round-off."""
         return spd_solve(state.M, np.asarray(tau, dtype=float) - state.tau_bias, "M(q)")
+
+    #: whether :meth:`step_frames` and :meth:`forward_dynamics_at` are cheaper than a
+    #: :meth:`state` (the plant then steps on them where nothing else reads the state)
+    lean_step: bool = False
+
+    def step_frames(self, q: np.ndarray, qd: np.ndarray, frames: tuple[str, ...]) -> Mapping[str, FrameState]:
+        """The kinematics of ``frames`` (checked names) at (q [rad], q̇ [rad/s]), the same
+        numbers as ``state(q, qd, frames).frames``, for the plant's use within one physics
+        step (a model may skip copies and read-only flags). Default: a state's frames."""
+        return self.state(q, qd, frames, dynamics=False).frames
+
+    def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """:meth:`forward_dynamics` at (q [rad], q̇ [rad/s]) of the net torque τ [N m]
+        [rad/s²]. Default: on a state made here."""
+        return self.forward_dynamics(self.state(q, qd, dynamics=False), tau)
 
     def kinetic_energy(self, state: RobotState) -> float:
         """½ q̇ᵀ M q̇ [J]."""

@@ -68,6 +68,8 @@ class PinocchioRobot(RobotModel):
     ModelError naming the link or the joint and the value.
     """
 
+    lean_step = True
+
     def __init__(
         self,
         urdf: str | Path,
@@ -282,6 +284,32 @@ class PinocchioRobot(RobotModel):
             v.setflags(write=False)
             out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, v)
         return RobotState.own(q, qd, M, h, g, out, self._terms)
+
+    def step_frames(self, q: np.ndarray, qd: np.ndarray, frames: tuple[str, ...]) -> dict[str, FrameState]:
+        """The kinematics of ``frames`` (checked names) at (q, q̇), the same numbers as
+        :meth:`state`'s frames, for the plant's own use within one physics step: nothing is
+        copied or made read-only, and nothing else is computed (no M, h, g, no state)."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, qd, self._zeros)
+        pin.computeJointJacobians(model, data)
+        out: dict[str, FrameState] = {}
+        for fname in frames:
+            fid = self._frame_ids[fname]
+            H = pin.updateFramePlacement(model, data, fid).homogeneous
+            J = pin.getFrameJacobian(model, data, fid, _LWA)
+            if self.nq == 1:
+                J = J.reshape(6, 1)
+            Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
+            out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, np.dot(J, qd))
+        return out
+
+    def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """:meth:`forward_dynamics` at (q [rad], q̇ [rad/s]) without a state: q̈ [rad/s²] of
+        the net joint torque τ [N m] (float vectors of n entries) by the articulated-body
+        algorithm on τ − F q̇."""
+        if self._damped:
+            tau = tau - self._damping * qd
+        return pin.aba(self.model, self.data, q, qd, tau)
 
     def _remember_frames(self, frames: Iterable[str]) -> tuple[str, ...]:
         """``frames`` checked (:meth:`check_frames`); the tuple is remembered, so that the

@@ -123,6 +123,7 @@ class Terms:
 
 _NO_ROWS = np.zeros(0)  # no constraint rows: no multipliers λ, no violations Φ (read-only, shared)
 _NO_ROWS.flags.writeable = False
+_F64 = np.dtype(float)
 
 
 class Plant:
@@ -242,6 +243,8 @@ class Plant:
                               f"got {lo.tolist()}, {hi.tolist()}")
         self._q_lo, self._q_hi = lo, hi
         self._q_lo_list, self._q_hi_list = lo.tolist(), hi.tolist()
+        # the physics step on the robot's frames alone where it may (:meth:`_qdd`)
+        self._lean = bool(getattr(robot, "lean_step", False)) and not self.constraints
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
         self._stop_depth = np.zeros(robot.nq)  # largest penetration a step would have made [rad]
 
@@ -464,13 +467,36 @@ class Plant:
         return out
 
     # -- one physics step --------------------------------------------------------------
+    def _qdd(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
+        """q̈ [rad/s²] at (q, q̇, t) under τ, for a physics step that keeps nothing else:
+        :meth:`solve` on :meth:`terms`, or, where the step is the robot's forward dynamics
+        of ``τ − Σ J_iᵀ h_i`` (no constraint, no friction taken implicitly) and the robot
+        computes it without a state (``robot.lean_step``), the same operations on the
+        frames alone (:meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`):
+        the same numbers, without the state and the terms."""
+        if (not self._lean or (self._joint_friction and self._friction_in_solve())
+                or type(q) is not np.ndarray or type(qd) is not np.ndarray or q.dtype != _F64 or qd.dtype != _F64):
+            return self.solve(self.terms(q, qd, t), tau)[0]
+        robot = self.robot
+        frames = robot.step_frames(q, qd, self.frames)
+        if self._joint_friction:
+            external = self._f_c * np.clip(qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
+        else:
+            external = np.zeros(self._n)
+        implicit = self._friction_in_solve()
+        for c in self.contacts:
+            fs = frames[c.frame]
+            external += fs.J.T @ c.wrench(fs, t)
+            if implicit and c.friction_linearisation(fs, t) is not None:  # a contact's friction in the solve
+                return self.solve(self.terms(q, qd, t), tau)[0]
+        return robot.forward_dynamics_at(q, qd, tau - external)
+
     def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: "Terms | None" = None):
         """Advance (q, q̇) by dt under a torque held constant over the step.
 
         ``first``: the torque-independent terms at (q, q̇, t), if already computed.
         """
-        terms = first if first is not None else self.terms(q, qd, t)
-        k1 = self.solve(terms, tau)[0]
+        k1 = self.solve(first, tau)[0] if first is not None else self._qdd(q, qd, t, tau)
         if integrator == "semi-implicit-euler":
             qd_new = qd + dt * k1
             q_new = q + dt * qd_new
@@ -481,11 +507,11 @@ class Plant:
             return q_new, qd_new
         # classical Runge–Kutta 4 on x = (q, q̇)
         qd2 = qd + 0.5 * dt * k1
-        k2 = self.solve(self.terms(q + 0.5 * dt * qd, qd2, t + 0.5 * dt), tau)[0]
+        k2 = self._qdd(q + 0.5 * dt * qd, qd2, t + 0.5 * dt, tau)
         qd3 = qd + 0.5 * dt * k2
-        k3 = self.solve(self.terms(q + 0.5 * dt * qd2, qd3, t + 0.5 * dt), tau)[0]
+        k3 = self._qdd(q + 0.5 * dt * qd2, qd3, t + 0.5 * dt, tau)
         qd4 = qd + dt * k3
-        k4 = self.solve(self.terms(q + dt * qd3, qd4, t + dt), tau)[0]
+        k4 = self._qdd(q + dt * qd3, qd4, t + dt, tau)
         q_new = q + dt / 6.0 * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
         qd_new = qd + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if self.joint_stops:
