@@ -100,3 +100,26 @@ def test_implicit_friction_and_constraints_keep_the_inertia_solve():
     assert lam.shape == (1,) and "M" in terms.state.computed()
     fs = terms.state.frame("panda_hand_tcp")
     assert abs(fs.J[2] @ qdd + fs.Jdqd[2]) < 1e-8  # the constraint's acceleration row holds
+
+
+@pytest.mark.parametrize("integrator, joint_friction, friction", [
+    ("semi-implicit-euler", False, None),
+    ("rk4", True, None),  # the joint friction applied explicitly
+    ("semi-implicit-euler", True, None),  # the joint friction taken implicitly: the general path
+    ("semi-implicit-euler", False, Coulomb(0.5)),  # the contact's friction in the solve: the general path
+])
+def test_a_step_without_terms_is_the_step_on_the_terms(integrator, joint_friction, friction):
+    """The physics step on the frames alone (no state, no terms: Plant._qdd) gives the same
+    numbers, bit for bit, as the solve on the plant's terms it stands for, in contact."""
+    robot = panda()
+    rng = np.random.default_rng(13)
+    q, qd, tau = robot.q_home + rng.normal(0, 0.05, 7), rng.normal(0, 0.3, 7), rng.normal(0, 3.0, 7)
+    plant = Plant(robot, [_pressing(robot, "panda_hand_tcp", q, qd, (0.0, 0.0, -1.0), friction=friction)],
+                  joint_friction=joint_friction)
+    plant.set_step(DT, integrator)
+    terms = plant.terms(q, qd, 0.0)
+    assert np.linalg.norm(terms.wrenches[0, :3]) > 10.0  # in contact
+    assert np.array_equal(plant._qdd(q, qd, 0.0, tau), plant.solve(terms, tau)[0])
+    if integrator == "semi-implicit-euler":  # the step on the frames alone, and on the terms given
+        x_lean, x_terms = plant.step(integrator, q, qd, 0.0, DT, tau), plant.step(integrator, q, qd, 0.0, DT, tau, terms)
+        assert np.array_equal(x_lean[0], x_terms[0]) and np.array_equal(x_lean[1], x_terms[1])

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from operator import gt as _gt, lt as _lt
 from typing import Any, Protocol, Sequence
 
 import numpy as np
@@ -474,16 +475,17 @@ class Plant:
         computes it without a state (``robot.lean_step``), the same operations on the
         frames alone (:meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`):
         the same numbers, without the state and the terms."""
-        if (not self._lean or (self._joint_friction and self._friction_in_solve())
-                or type(q) is not np.ndarray or type(qd) is not np.ndarray or q.dtype != _F64 or qd.dtype != _F64):
+        if not (self._lean and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype):
             return self.solve(self.terms(q, qd, t), tau)[0]
-        robot = self.robot
-        frames = robot.step_frames(q, qd, self.frames)
+        implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
         if self._joint_friction:
+            if implicit:
+                return self.solve(self.terms(q, qd, t), tau)[0]
             external = self._f_c * np.clip(qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         else:
             external = np.zeros(self._n)
-        implicit = self._friction_in_solve()
+        robot = self.robot
+        frames = robot.step_frames(q, qd, self.frames)
         for c in self.contacts:
             fs = frames[c.frame]
             external += fs.J.T @ c.wrench(fs, t)
@@ -501,9 +503,9 @@ class Plant:
             qd_new = qd + dt * k1
             q_new = q + dt * qd_new
             if self.joint_stops:  # the hard stops: inline, this runs every physics step
-                for a, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
-                    if a < lo or a > hi:
-                        return self._joint_stops(q_new, qd_new)
+                a = q_new.tolist()
+                if any(map(_lt, a, self._q_lo_list)) or any(map(_gt, a, self._q_hi_list)):
+                    return self._joint_stops(q_new, qd_new)
             return q_new, qd_new
         # classical Runge–Kutta 4 on x = (q, q̇)
         qd2 = qd + 0.5 * dt * k1
@@ -515,9 +517,9 @@ class Plant:
         q_new = q + dt / 6.0 * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
         qd_new = qd + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if self.joint_stops:
-            for a, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
-                if a < lo or a > hi:
-                    return self._joint_stops(q_new, qd_new)
+            a = q_new.tolist()
+            if any(map(_lt, a, self._q_lo_list)) or any(map(_gt, a, self._q_hi_list)):
+                return self._joint_stops(q_new, qd_new)
         return q_new, qd_new
 
     def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
