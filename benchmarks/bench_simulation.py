@@ -25,10 +25,12 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import math  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
+from scipy.linalg import lapack  # noqa: E402
 
 from _interleave import interleaved_medians  # noqa: E402
 from forcecontrol.environments import KelvinVoigt, PlaneContact  # noqa: E402
@@ -37,6 +39,7 @@ from forcecontrol.scenarios.base import get_scenario  # noqa: E402
 from forcecontrol.sim import Plant, simulate  # noqa: E402
 
 TARGETS = {"demo-impedance-panda": 20.0, "demo-impedance-planar": 200.0}  # issue 16
+LEAN_PEERS = {"demo-impedance-panda": lambda name: lean_panda_peer(name)}
 FRAME = "panda_hand_tcp"
 DT = 1e-4  # [s]
 K, D = 1e4, 50.0  # [N/m], [N s/m]
@@ -99,6 +102,86 @@ def planar_state_rows(rounds: int, batch: int) -> list[dict]:
              "floor": "the same closed forms in Python floats"}]
 
 
+def lean_panda_peer(name: str):
+    """The lean peer of a Panda impedance demo: the same control steps, physics steps per
+    control step, contact and law, written as the floor of the plant step (forward
+    kinematics, the frame Jacobian, the contact force in plain floats, ABA, Euler) and the
+    lean law of ``bench_control_step.py`` (quaternion error, pseudo-inverse with the null-space
+    posture term) on the set-up's reference, the true contact wrench as the measurement: no
+    sensor model (noise), no actuator model (the effort clip), no safety layer, no log.
+    Returns ``run() -> (wall [s], mean normal force over the last half [N])``."""
+    setup = get_scenario(name).build()
+    robot, ctrl = setup.plant.robot, setup.controller
+    (contact,) = setup.plant.contacts
+    law = contact.law
+    if not (isinstance(contact, PlaneContact) and isinstance(law, KelvinVoigt) and contact.friction is None
+            and contact.motion(0.0) == (0.0, 0.0, 0.0) and ctrl.orientation == "quaternion" and ctrl.rows == tuple(range(6))
+            and not robot._damped and not ctrl.model._damped and ctrl.damping == 0.0):
+        raise SystemExit(f"{name}: the lean peer covers a fixed frictionless Kelvin-Voigt plane and the full quaternion law")
+    k_c, d_c = law.k, law.d
+    nx, ny, nz = contact.normal.tolist()
+    cx, cy, cz = contact.point.tolist()
+    model, data, fid = robot.model, robot.data, robot.frame_id(contact.frame)
+    cmodel, cdata, cfid = ctrl.model.model, ctrl.model.data, ctrl.model.frame_id(ctrl.frame)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    K_M_inv, K_D, K_P = ctrl.K_M_inv, ctrl.K_D, ctrl.K_P
+    K_n, D_n, q_null = ctrl.null_stiffness, ctrl.null_damping, np.asarray(ctrl.q_null, dtype=float)
+    nvec = contact.normal
+    dt = 1.0 / setup.control_rate_hz
+    steps = int(round(setup.duration * setup.control_rate_hz))
+    sub = simulate(get_scenario(name).build()).metadata["substeps"]
+    h_phys = dt / sub
+
+    def contact_force(q, qd):
+        """(f_n [N], J (6, n)) at (q, q̇): the frame's kinematics and the normal law."""
+        pin.forwardKinematics(model, data, q, qd)
+        pin.computeJointJacobians(model, data)
+        px, py, pz = pin.updateFramePlacement(model, data, fid).translation.tolist()
+        J = pin.getFrameJacobian(model, data, fid, lwa)
+        vx, vy, vz = (J[:3] @ qd).tolist()
+        delta = nx * (px - cx) + ny * (py - cy) + nz * (pz - cz)
+        f = k_c * delta + d_c * (nx * vx + ny * vy + nz * vz) if delta > 0.0 else 0.0
+        return (f if f > 0.0 else 0.0), J
+
+    def euler(q, qd, tau, f, J):
+        qdd = pin.aba(model, data, q, qd, tau - f * (J[:3].T @ nvec))
+        qd = qd + h_phys * qdd
+        return q + h_phys * qd, qd
+
+    def law_torque(q, qd, h, ref):
+        pin.computeAllTerms(cmodel, cdata, q, qd)
+        oMf = pin.updateFramePlacement(cmodel, cdata, cfid)
+        J = pin.getFrameJacobian(cmodel, cdata, cfid, lwa)
+        Jdqd = pin.getFrameClassicalAcceleration(cmodel, cdata, cfid, lwa).vector
+        E = ref.R_d @ oMf.rotation.T
+        w4 = 2.0 * math.sqrt(1.0 + E[0, 0] + E[1, 1] + E[2, 2])
+        e = np.empty(6)
+        e[:3] = ref.p_d - oMf.translation
+        e[3], e[4], e[5] = (E[2, 1] - E[1, 2]) / w4, (E[0, 2] - E[2, 0]) / w4, (E[1, 0] - E[0, 1]) / w4
+        a = np.concatenate((ref.a_d, ref.wd_d)) + K_M_inv @ (K_D @ (np.concatenate((ref.v_d, ref.w_d)) - J @ qd)
+                                                            + K_P @ e - h)
+        q0dd = K_n * (q_null - q) - D_n * qd
+        _, y, _ = lapack.dposv(J @ J.T, np.column_stack((a - Jdqd, J @ q0dd)))
+        return cdata.M @ (J.T @ (y[:, 0] - y[:, 1]) + q0dd) + cdata.nle + J.T @ h
+
+    def run():
+        q, qd = np.array(setup.q0, dtype=float), np.zeros(robot.nq)
+        h = np.zeros(6)
+        forces = np.empty(steps)
+        t0 = time.perf_counter()
+        for k in range(steps):
+            f, J = contact_force(q, qd)
+            forces[k] = f
+            h[:3] = f * nvec
+            tau = law_torque(q, qd, h, setup.reference(k * dt))
+            q, qd = euler(q, qd, tau, f, J)
+            for _ in range(sub - 1):
+                q, qd = euler(q, qd, tau, *contact_force(q, qd))
+        return time.perf_counter() - t0, float(np.mean(forces[steps // 2:]))
+
+    return run
+
+
 def real_time_rows(repeat: int) -> list[dict]:
     """Each demo two ways: ``simulate(setup)``, the reference loop (the set-up built outside
     the timing), and ``Scenario.simulate()``, what ``forcecontrol run`` does (build included;
@@ -124,6 +207,22 @@ def real_time_rows(repeat: int) -> list[dict]:
                          "simulated_s": sc.sim.duration, "wall_s": round(best, 4),
                          "real_time_factor": round(factor, 1), "target": target, "met": factor >= target,
                          "substeps": result.metadata["substeps"]})
+            if how == "simulate(setup)":
+                ours_force = float(np.mean(np.linalg.norm(result[f"h_true_{result.metadata['contacts'][0]}"][:, :3],
+                                                          axis=1)[len(result.t) // 2:]))
+        if name in LEAN_PEERS:
+            peer = LEAN_PEERS[name](name)
+            peer()
+            wall, force = min(peer() for _ in range(repeat))
+            if not abs(force - ours_force) <= 0.02 * abs(ours_force):
+                raise SystemExit(f"{name}: the lean peer's mean contact force {force:.4g} N is not the run's "
+                                 f"{ours_force:.4g} N (within 2 %): it is not the same run")
+            peer_factor = sc.sim.duration / wall
+            rows.append({"scenario": name, "how": "lean peer", "loop": "lean", "simulated_s": sc.sim.duration,
+                         "wall_s": round(wall, 4), "real_time_factor": round(peer_factor, 1), "target": target,
+                         "met": peer_factor >= target, "substeps": rows[-2]["substeps"]})
+            for r in rows[-3:-1]:
+                r["ratio_to_lean_peer"] = round(peer_factor / r["real_time_factor"], 2)
     return rows
 
 
@@ -143,11 +242,12 @@ def main() -> None:
     for s in steps:
         print(f"{s['what']}: {s['median_us']} us = {s['ratio']:.2f} x ({s['floor_us']} us: {s['floor']})")
     for r in rows:
-        loop = "" if r["loop"] == "reference" else ", the compiled closed loop"
+        loop = {"reference": "", "lean": ", lean plant + lean law"}.get(r["loop"], ", the compiled closed loop")
+        peer = f"; the lean peer is {r['ratio_to_lean_peer']:.2f} x faster" if "ratio_to_lean_peer" in r else ""
         print(
             f"{r['scenario']} by {r['how']}: {r['real_time_factor']}x real time (target {r['target']}x, "
             f"{'met' if r['met'] else 'not met'}; {r['simulated_s']} s simulated in {r['wall_s']} s, "
-            f"{r['substeps']} physics steps per control step{loop})"
+            f"{r['substeps']} physics steps per control step{loop}{peer})"
         )
 
 

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 import numpy as np
 
 from ..control.signals import Observation, Reference
-from ..spatial import quat_from_matrix
+from ..spatial.quaternions import _from_matrix
 from .result import Column, Result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -85,7 +85,7 @@ class RunLog:
         for f, lp, lquat in self._frame_logs:
             fs = st.frames[f]
             lp[k] = fs.p
-            lquat[k] = quat_from_matrix(fs.R)
+            lquat[k] = _from_matrix(fs.R)  # quat_from_matrix without its check: R is the state's, finite
         for i, lh in enumerate(self._contact_logs):
             lh[k] = terms.wrenches[i]
         j = 0

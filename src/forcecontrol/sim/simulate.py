@@ -336,10 +336,14 @@ def _force_bound(wrenches: np.ndarray, cw: np.ndarray, plant: PlantInterface) ->
     worst = 0.0
     for arr, objs in ((wrenches, plant.contacts), (cw, plant.constraints)):
         if len(objs):
-            rows = np.asarray(arr, dtype=float)[: len(objs)]
-            if rows.ndim != 2 or rows.shape[0] != len(objs) or not np.isfinite(rows).all():
-                return math.nan  # not one finite wrench per object: the checks one by one decide
-            worst = max(worst, float(np.abs(rows[:, :3]).max()))
+            if type(arr) is not np.ndarray or arr.ndim != 2 or arr.shape[0] < len(objs) or arr.shape[1] != 6:
+                return math.nan  # not one wrench per object: the checks one by one decide
+            for f0, f1, f2, m0, m1, m2 in arr[: len(objs)].tolist():
+                # a sum of the six that is not finite: a NaN or an infinity among them (or a
+                # sum beyond 1e308), where the checks one by one decide
+                if not math.isfinite(f0 + f1 + f2 + m0 + m1 + m2):
+                    return math.nan
+                worst = max(worst, abs(f0), abs(f1), abs(f2))
     return _NORM_OF_3 * worst
 
 
