@@ -244,6 +244,8 @@ class Plant:
                               f"got {lo.tolist()}, {hi.tolist()}")
         self._q_lo, self._q_hi = lo, hi
         self._q_lo_list, self._q_hi_list = lo.tolist(), hi.tolist()
+        self._frames_asked: object = None  # the extra frames last given to terms(), and the frames computed
+        self._frames_with: tuple[str, ...] = self.frames
         # the physics step on the robot's frames alone where it may (:meth:`_qdd`)
         self._lean = bool(getattr(robot, "lean_step", False)) and not self.constraints
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
@@ -285,8 +287,15 @@ class Plant:
         ``frames`` adds frames to compute (sensors, logging) beyond the contact frames.
         """
         # only the frames now: M and h are computed if the solve reads them (RobotState)
-        st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)),
-                              dynamics=False)
+        if not frames:
+            names = self.frames
+        elif frames is self._frames_asked:  # the same tuple of extra frames as last time (simulate's, every step)
+            names = self._frames_with
+        else:
+            names = tuple(dict.fromkeys(self.frames + tuple(frames)))
+            if type(frames) is tuple:  # immutable: remembered with the frames it adds
+                self._frames_asked, self._frames_with = frames, names
+        st = self.robot.state(q, qd, names, dynamics=False)
         if self._joint_friction and not self._friction_in_solve():
             external = self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         else:
