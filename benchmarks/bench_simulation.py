@@ -11,7 +11,9 @@
    reference loop ``simulate(setup)`` and by ``Scenario.simulate()`` (what ``forcecontrol
    run`` does, the set-up's build included: the compiled closed loop of ``sim.batched``
    where the structure is carried); each run once to warm up, then ``--repeat`` times, the
-   best run reported.
+   best run reported. demo-impedance-panda also against its lean peer in the same run
+   (:func:`lean_panda_peer`: the floor of the plant step and the lean law, the same steps,
+   checked on its mean contact force), the ratio printed with each run.
 
 Run: ``python benchmarks/bench_simulation.py`` (single-threaded BLAS).
 """
