@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from operator import gt as _gt, lt as _lt
 from typing import Any, Protocol, Sequence
 
 import numpy as np
@@ -123,6 +124,7 @@ class Terms:
 
 _NO_ROWS = np.zeros(0)  # no constraint rows: no multipliers λ, no violations Φ (read-only, shared)
 _NO_ROWS.flags.writeable = False
+_F64 = np.dtype(float)
 
 
 class Plant:
@@ -242,6 +244,10 @@ class Plant:
                               f"got {lo.tolist()}, {hi.tolist()}")
         self._q_lo, self._q_hi = lo, hi
         self._q_lo_list, self._q_hi_list = lo.tolist(), hi.tolist()
+        self._frames_asked: object = None  # the extra frames last given to terms(), and the frames computed
+        self._frames_with: tuple[str, ...] = self.frames
+        # the physics step on the robot's frames alone where it may (:meth:`_qdd`)
+        self._lean = bool(getattr(robot, "lean_step", False)) and not self.constraints
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
         self._stop_depth = np.zeros(robot.nq)  # largest penetration a step would have made [rad]
 
@@ -281,8 +287,15 @@ class Plant:
         ``frames`` adds frames to compute (sensors, logging) beyond the contact frames.
         """
         # only the frames now: M and h are computed if the solve reads them (RobotState)
-        st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)),
-                              dynamics=False)
+        if not frames:
+            names = self.frames
+        elif frames is self._frames_asked:  # the same tuple of extra frames as last time (simulate's, every step)
+            names = self._frames_with
+        else:
+            names = tuple(dict.fromkeys(self.frames + tuple(frames)))
+            if type(frames) is tuple:  # immutable: remembered with the frames it adds
+                self._frames_asked, self._frames_with = frames, names
+        st = self.robot.state(q, qd, names, dynamics=False)
         if self._joint_friction and not self._friction_in_solve():
             external = self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         else:
@@ -464,34 +477,58 @@ class Plant:
         return out
 
     # -- one physics step --------------------------------------------------------------
+    def _qdd(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
+        """q̈ [rad/s²] at (q, q̇, t) under τ, for a physics step that keeps nothing else:
+        :meth:`solve` on :meth:`terms`, or, where the step is the robot's forward dynamics
+        of ``τ − Σ J_iᵀ h_i`` (no constraint, no friction taken implicitly) and the robot
+        computes it without a state (``robot.lean_step``), the same operations on the
+        frames alone (:meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`):
+        the same numbers, without the state and the terms."""
+        if not (self._lean and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype):
+            return self.solve(self.terms(q, qd, t), tau)[0]
+        implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
+        if self._joint_friction:
+            if implicit:
+                return self.solve(self.terms(q, qd, t), tau)[0]
+            external = self._f_c * np.clip(qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
+        else:
+            external = np.zeros(self._n)
+        robot = self.robot
+        frames = robot.step_frames(q, qd, self.frames)
+        for c in self.contacts:
+            fs = frames[c.frame]
+            external += fs.J.T @ c.wrench(fs, t)
+            if implicit and c.friction_linearisation(fs, t) is not None:  # a contact's friction in the solve
+                return self.solve(self.terms(q, qd, t), tau)[0]
+        return robot.forward_dynamics_at(q, qd, tau - external)
+
     def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: "Terms | None" = None):
         """Advance (q, q̇) by dt under a torque held constant over the step.
 
         ``first``: the torque-independent terms at (q, q̇, t), if already computed.
         """
-        terms = first if first is not None else self.terms(q, qd, t)
-        k1 = self.solve(terms, tau)[0]
+        k1 = self.solve(first, tau)[0] if first is not None else self._qdd(q, qd, t, tau)
         if integrator == "semi-implicit-euler":
             qd_new = qd + dt * k1
             q_new = q + dt * qd_new
             if self.joint_stops:  # the hard stops: inline, this runs every physics step
-                for a, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
-                    if a < lo or a > hi:
-                        return self._joint_stops(q_new, qd_new)
+                a = q_new.tolist()
+                if any(map(_lt, a, self._q_lo_list)) or any(map(_gt, a, self._q_hi_list)):
+                    return self._joint_stops(q_new, qd_new)
             return q_new, qd_new
         # classical Runge–Kutta 4 on x = (q, q̇)
         qd2 = qd + 0.5 * dt * k1
-        k2 = self.solve(self.terms(q + 0.5 * dt * qd, qd2, t + 0.5 * dt), tau)[0]
+        k2 = self._qdd(q + 0.5 * dt * qd, qd2, t + 0.5 * dt, tau)
         qd3 = qd + 0.5 * dt * k2
-        k3 = self.solve(self.terms(q + 0.5 * dt * qd2, qd3, t + 0.5 * dt), tau)[0]
+        k3 = self._qdd(q + 0.5 * dt * qd2, qd3, t + 0.5 * dt, tau)
         qd4 = qd + dt * k3
-        k4 = self.solve(self.terms(q + dt * qd3, qd4, t + dt), tau)[0]
+        k4 = self._qdd(q + dt * qd3, qd4, t + dt, tau)
         q_new = q + dt / 6.0 * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
         qd_new = qd + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if self.joint_stops:
-            for a, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
-                if a < lo or a > hi:
-                    return self._joint_stops(q_new, qd_new)
+            a = q_new.tolist()
+            if any(map(_lt, a, self._q_lo_list)) or any(map(_gt, a, self._q_hi_list)):
+                return self._joint_stops(q_new, qd_new)
         return q_new, qd_new
 
     def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
