@@ -64,6 +64,8 @@ class PlaneContact(Contact):
         self.friction = friction
         self._P_t = np.eye(3) - np.outer(self.normal, self.normal)
         self._n, self._c = tuple(self.normal.tolist()), tuple(self.point.tolist())  # for penetration()
+        self.normal.setflags(write=False)  # read-only: penetration() and wrench() use the float copies above
+        self.point.setflags(write=False)
         self.max_normal_force = (
             law.stiffness_bound() * 0.01 if max_normal_force is None else positive(max_normal_force, f"{name}.max_normal_force")
         )
