@@ -74,10 +74,19 @@ def plot_result(result: "Result", path: str | Path | None = None):
 
 
 def save_figure(fig, path: str | Path) -> None:
-    """Write ``fig`` as PNG to a new file (never overwriting) and close it."""
+    """Write ``fig`` as PNG to a new file (never overwriting) and close it.
+
+    A figure laid out once by ``tight_layout`` keeps a placeholder layout engine, for which
+    ``savefig`` would draw the whole figure once more (without output) before drawing it;
+    that placeholder lays nothing out, so it is removed first: the same pixels, one draw."""
+    import matplotlib
     import matplotlib.pyplot as plt
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
     try:
+        if (isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine) and not matplotlib.rcParams["figure.autolayout"]
+                and not matplotlib.rcParams["figure.constrained_layout.use"]):
+            fig.set_layout_engine(None)  # with both rcParams off: no engine at all
         with open_new(path, "xb") as fh:
             fig.savefig(fh, format="png", dpi=110)
     finally:
