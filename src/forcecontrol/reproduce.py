@@ -12,6 +12,7 @@ longest first (by their measured cost, :data:`_EXPECTED_SECONDS`); the runs come
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -43,6 +44,28 @@ _EXPECTED_SECONDS = {
     "chiaverini-impact": 4.0, "chiaverini-equilibrium": 3.5, "park-khatib-moving": 3.5,
 }
 _TYPICAL_SECONDS = 2.0
+
+
+#: modules nearly every scenario's run, claims or artifacts import (python-control for the
+#: linear models, matplotlib for the figures, pyarrow for result.parquet): imported once by
+#: :func:`_share_imports` before the workers are forked, rather than once by each worker
+_SHARED_MODULES = ("control", "matplotlib.pyplot", "pyarrow.parquet")
+
+
+def _share_imports(context: Any) -> None:
+    """Import :data:`_SHARED_MODULES` in this process when the workers are forked from it
+    (``context``'s start method is "fork"), so that they inherit them; a module that is not
+    installed is skipped (the run that needs it says so). Other start methods re-import in
+    each worker anyway: nothing is done."""
+    import importlib
+
+    if context.get_start_method() != "fork":
+        return
+    for module in _SHARED_MODULES:  # pyplot chooses no backend on import: each figure's code does
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            pass
 
 
 def _longest_first(names: Sequence[str]) -> list[str]:
@@ -93,7 +116,9 @@ def reproduce(
             if on_done is not None:
                 on_done(k, len(names), done[name][0])
     else:
-        with ProcessPoolExecutor(max_workers=n_jobs) as pool:
+        context = multiprocessing.get_context()
+        _share_imports(context)
+        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=context) as pool:
             futures = {pool.submit(_one, name, dirs[name]): name for name in _longest_first(names)}
             for k, fut in enumerate(as_completed(futures), 1):
                 name = futures[fut]

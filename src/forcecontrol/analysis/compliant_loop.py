@@ -4,7 +4,6 @@ transfer function F/X_e, as a python-control transfer function."""
 
 from __future__ import annotations
 
-import control as ct
 import numpy as np
 
 from .disturbance import ContactTestbed
@@ -38,6 +37,7 @@ def compliant_disturbance_loop(
     accelerometer and encoder, eq. 9 is positive feedback of the link's inertia and
     damping, which removes the damping of the contact mode.
     """
+    import control as ct
     tb = testbed
     s = ct.tf("s")
     P = tb.J * s * s + tb.b * s

@@ -22,12 +22,15 @@ which for G_a = 1 is Table 1: P ``k_e (Js² + bs)/(Js² + bs + k_e(1 + K_f))``, 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from .._validation import positive
 from ..errors import ConfigError
+
+if TYPE_CHECKING:  # pragma: no cover - python-control is imported where a function needs it
+    import control as ct
 
 KGF = 9.80665  # [N] per kilogram-force
 
@@ -76,6 +79,7 @@ def disturbance_transfer_function(
     kind: "P", "PI" or "PD"; J [kg], b [N s/m], k_e [N/m]; gains K_f [1], K_i [1/s],
     K_d [s]; actuator_pole a [rad/s] for G_a = a/(s + a), None for an ideal actuator.
     """
+    import control as ct
     if kind not in KINDS:
         raise ConfigError(f"kind: expected one of {list(KINDS)}, got {kind!r}")
     J, k_e = positive(J, "J"), positive(k_e, "k_e")
@@ -112,6 +116,7 @@ def ramp_steady_state_force_error(tf: ct.TransferFunction, rate: float = 1.0) ->
     """The steady force deviation [N] under a surface ramp of ``rate`` [m/s] toward the
     robot: by the final value theorem, ``lim_{s→0} s · F/D(s) · rate/s² = rate · lim F/D(s)/s``
     (0 for a type-II response, finite for type I)."""
+    import control as ct
     num, den = (np.asarray(c, dtype=float) for c in ct.tfdata(tf)[0:2])
     num, den = num.ravel(), den.ravel()
     num = np.trim_zeros(num, "f")

@@ -15,12 +15,15 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from .._validation import positive
 from ..errors import ConfigError
+
+if TYPE_CHECKING:  # pragma: no cover - python-control is imported where a function needs it
+    import control as ct
 
 
 def parallel_force_open_loop(*, M_d: float, K_p: float, K_v: float, K_f: float, K_i: float, k: float) -> ct.TransferFunction:
@@ -38,6 +41,7 @@ def parallel_force_open_loop(*, M_d: float, K_p: float, K_v: float, K_f: float, 
     + K_i k), which is :func:`~forcecontrol.analysis.parallel.parallel_force_transfer_function`.
     Continuous time: the sampling of the controller is not in this model.
     """
+    import control as ct
     M_d, K_p, K_v, K_i, k = (positive(v, n) for v, n in ((M_d, "M_d"), (K_p, "K_p"), (K_v, "K_v"), (K_i, "K_i"), (k, "k")))
     K_f = positive(K_f, "K_f", allow_zero=True)
     return ct.tf([k * K_f, k * K_i], [M_d, K_v, K_p, 0.0])
@@ -57,6 +61,7 @@ def hybrid_force_open_loop(*, M_d: float, K_fh: float, K_ih: float, K_vh: float,
     whose unity-feedback closed loop is
     :func:`~forcecontrol.analysis.parallel.hybrid_force_transfer_function`.
     """
+    import control as ct
     M_d, K_ih, K_vh, k = (positive(v, n) for v, n in ((M_d, "M_d"), (K_ih, "K_ih"), (K_vh, "K_vh"), (k, "k")))
     K_fh = positive(K_fh, "K_fh", allow_zero=True)
     return ct.tf([k * K_fh, k * K_ih], [M_d, K_vh, 0.0, 0.0])
@@ -90,6 +95,7 @@ def explicit_force_open_loop(
     1 + L = 0 is the characteristic equation of Table 1's F/D
     (:func:`~forcecontrol.analysis.disturbance.disturbance_transfer_function`): the same poles.
     """
+    import control as ct
     if kind not in ("P", "PI", "PD"):
         raise ConfigError(f"kind: expected one of ['P', 'PI', 'PD'], got {kind!r}")
     J, k_e = positive(J, "J"), positive(k_e, "k_e")
@@ -142,6 +148,7 @@ def testbed_force_open_loop(
     F = G_a τ and ``L(s) = G_a C L_f``, the limit of the compliant L as k_e → ∞ (ξ̂ then
     acts on the plate's motion only, outside the loop).
     """
+    import control as ct
     J = positive(J, "J")
     b = positive(b, "b", allow_zero=True)
     a = positive(actuator_pole, "actuator_pole")
@@ -173,6 +180,7 @@ def state_feedback_open_loop(Phi: np.ndarray, Gamma: np.ndarray, L: np.ndarray, 
     and L = L_r; the input-error state p is not driven by u, so ``L_a (zI − Φ_a)⁻¹ Γ_a`` is
     the same loop.
     """
+    import control as ct
     Phi = np.asarray(Phi, dtype=float)
     n = Phi.shape[0]
     if Phi.shape != (n, n):
@@ -204,6 +212,7 @@ def force_loop_open_loop(loop, k_true: float, R: float, acceleration_gain: float
     that matrix's diagonal entry for the contact. It multiplies the loop: L = −a C(z) P(z)
     (the same loop as on a contact a times stiffer).
     """
+    import control as ct
     from ..control.observers import _KalmanForceLoop, contact_force_model
 
     if not isinstance(loop, _KalmanForceLoop):
@@ -302,6 +311,7 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
     boundary, such as the triple integrator z = 1 of a discretised 1/s³, comes out of double
     precision spread over a ring of radius ~ε^{1/3}; its centroid is exact to rounding).
     """
+    import control as ct
     if not isinstance(L, ct.LTI) or L.ninputs != 1 or L.noutputs != 1:
         raise ConfigError(f"L: expected a SISO python-control system, got {L!r}")
     coefficients = _coefficients(L)
@@ -338,6 +348,7 @@ class NotAnalysable(ConfigError):
 
 def _coefficients(L: ct.LTI) -> np.ndarray:
     """Every coefficient of L (numerator and denominator, or A, B, C, D) as one flat array."""
+    import control as ct
     if isinstance(L, ct.TransferFunction):
         parts = [np.ravel(np.asarray(c, dtype=float)) for c in (L.num[0][0], L.den[0][0])]
     else:
@@ -356,6 +367,7 @@ def _polynomials(L: ct.LTI, dt: float | None) -> tuple[np.ndarray, np.ndarray]:
     problems) with k from L at one point away from them, and each factor maps as
     ``z − a → ((1 + a) w + (1 − a)) / (1 − w)``: the poles near z = 1 of a short period stay
     resolved, where the coefficients of a polynomial in z hold them only to rounding."""
+    import control as ct
     if dt is None and isinstance(L, ct.TransferFunction):
         num = np.trim_zeros(np.atleast_1d(np.asarray(L.num[0][0], dtype=float)), "f")
         den = np.trim_zeros(np.atleast_1d(np.asarray(L.den[0][0], dtype=float)), "f")
@@ -411,6 +423,7 @@ def _mirror(p: np.ndarray) -> np.ndarray:
 
 
 def _loop_margins(L: ct.LTI) -> LoopMargins:
+    import control as ct
     dt = None if ct.isctime(L, strict=True) else float(L.dt)
     poles = np.asarray(ct.poles(ct.feedback(L, 1)), dtype=complex)
     stable = _is_stable(poles, dt)
@@ -501,6 +514,7 @@ def _bisect_boundary(stable_at, good: float, bad: float) -> float:
 
 def _boundary_frequency(L: ct.LTI, g: float, dt: float | None) -> float:
     """[rad/s] of the closed-loop pole of g L nearest the stability boundary."""
+    import control as ct
     p = np.asarray(ct.poles(ct.feedback(g * L, 1)), dtype=complex)
     if dt is None:
         return float(abs(p[np.argmax(p.real)].imag))

@@ -30,14 +30,16 @@ from __future__ import annotations
 import math
 import textwrap
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
-import control as ct
 import numpy as np
 
 from .._validation import positive
 from ..errors import ConfigError
 from .linear_models import loop_margins
+
+if TYPE_CHECKING:  # pragma: no cover - python-control is imported where a function needs it
+    import control as ct
 
 #: bisection steps on log k between a stable and an unstable grid point: the boundary to
 #: 2⁻⁶ of a grid cell
@@ -47,6 +49,7 @@ BOUNDARY_BISECTIONS = 6
 def _state_space(L: ct.LTI) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """(A, B, C, D) of the SISO L as arrays; a transfer function in controllable canonical
     form (numerator and denominator normalised by the leading denominator coefficient)."""
+    import control as ct
     if isinstance(L, ct.TransferFunction):
         num = np.atleast_1d(np.asarray(L.num[0][0], dtype=float))
         den = np.atleast_1d(np.asarray(L.den[0][0], dtype=float))
@@ -124,6 +127,7 @@ def closed_loop_stable(L: ct.LTI, delay_samples: int = 0, dt: float | None = Non
     L: a SISO python-control system; delay_samples d [control periods] ≥ 0; dt [s] the
     period: the discretisation period of a continuous L with d > 0 (zero-order hold, see the
     module docstring), ignored for a discrete L (its own period)."""
+    import control as ct
     if not isinstance(L, ct.LTI) or L.ninputs != 1 or L.noutputs != 1:
         raise ConfigError(f"L: expected a SISO python-control system, got {L!r}")
     d = _delay(delay_samples)
@@ -146,6 +150,7 @@ def with_sensor_delay(L: ct.LTI, delay_samples: int, dt: float | None = None) ->
     """L(z) z⁻ᵈ as a discrete state-space system: a discrete L delayed by d of its periods;
     a continuous L discretised with a zero-order hold at dt [s] first (the module docstring
     says why). Its unity-feedback closed loop is the one :func:`closed_loop_stable` judges."""
+    import control as ct
     d = _delay(delay_samples)
     A, B, C, D = _state_space(L)
     if ct.isctime(L, strict=True):
@@ -283,6 +288,7 @@ def delay_map(open_loop: Callable[[float], ct.LTI], stiffness: Sequence[float] |
     stiffness × delays (whole control periods of dt [s]; a continuous L is discretised with a
     zero-order hold at dt, :func:`with_sensor_delay`). The discretisation is done once per
     stiffness."""
+    import control as ct
     period = positive(dt, "dt")
     ds = [_delay(d) for d in delays]
     cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, float]] = {}
@@ -339,6 +345,7 @@ def proportional_map(reference_loop: Callable[[float], ct.LTI], k_ref: float, st
     L_ref(p) at k_ref [N/m], built once per row; a grid point's closed loop is
     ``A − g B C / (1 + g D)`` with g = k / k_ref. The row's boundaries are then k_ref times
     the reference loop's gain margin and gain reduction margin."""
+    import control as ct
     k0 = positive(k_ref, "k_ref")
     rows: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, float, bool]] = {}
 

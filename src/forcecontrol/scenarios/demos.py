@@ -16,7 +16,6 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any, ClassVar
 
-import control as ct
 import numpy as np
 
 from .._format import si_text
@@ -338,6 +337,7 @@ class _ImpedanceContactTask(Scenario):
                 model.open_loop}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
+        import control as ct
         _, _, _, _, n, x_s, p_target = self.geometry()
         f_pred = predicted_contact_force(self.controller.K_Pp, self.surface.stiffness, n, p_target, x_s)
         sel = result.t >= result.t[-1] - SETTLE_WINDOW_S

@@ -18,9 +18,8 @@ inertia does, against the paper's "the force control loop ... reduces the contac
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 
 from ..._validation import as_vector, positive
@@ -36,6 +35,9 @@ from ...sim.result import Result
 from ..base import Claim, Scenario, SimSettings, register
 from . import claims as claims_mod
 from . import figures as figures_mod
+
+if TYPE_CHECKING:  # pragma: no cover - python-control is imported where a function needs it
+    import control as ct
 
 SOURCE = "Chiaverini & Sciavicco 1988"
 
@@ -156,6 +158,7 @@ class _WallTask(Scenario):
         (K_p + K_f k) s + K_i k, the same as :meth:`linear_models`' loop; a delay of the force
         reading multiplies this L by z⁻ᵈ (:func:`~forcecontrol.analysis.stability_map.with_sensor_delay`)
         and leaves the arm's own term undelayed."""
+        import control as ct
         m = self.arm_mobility() if mobility is None else positive(mobility, "mobility", allow_zero=True)
         K_i = self.K_i if K_i is None else K_i
         k = positive(k, "k")

@@ -9,9 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
-from typing import ClassVar, TypedDict
+from typing import TYPE_CHECKING, ClassVar, TypedDict
 
-import control as ct
 import numpy as np
 
 from ..._validation import positive
@@ -42,6 +41,9 @@ from ...sim.result import Result
 from ..base import Claim, Scenario, SimSettings, register
 from . import claims as _claims
 from . import figures as _figures
+
+if TYPE_CHECKING:  # pragma: no cover - python-control is imported where a function needs it
+    import control as ct
 
 SOURCE = "Ohkami, Matsunaga & Lakhani 1996"
 
@@ -228,6 +230,7 @@ class OhkamiBode(Scenario):
         :func:`~forcecontrol.analysis.linear_models.explicit_force_open_loop` ("P") built from
         its polynomials (no cancellation to do), so that a stability map can afford one per
         grid point."""
+        import control as ct
         tb = self.testbed
         k_e, K_f = positive(k_e, "k_e"), positive(K_f, "K_f", allow_zero=True)
         den = np.array([tb.J, tb.b, k_e])

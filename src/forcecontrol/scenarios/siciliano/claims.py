@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
-import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
@@ -144,6 +143,7 @@ REJECTION_RATIO = 2.0
 def _linear_deviation(t, e, u, K_M, K_D, K_P) -> np.ndarray:
     """Per axis, max |e − e_lin| over the range of e, where e_lin is the response of
     ``K_M ë + K_D ė + K_P e = u`` (diagonal gains) from the initial error at rest."""
+    import control as ct
     K_M, K_D, K_P = (np.diag(gain_matrix(g, 3, "gain")) for g in (K_M, K_D, K_P))
     out = np.zeros(3)
     for i in range(3):
