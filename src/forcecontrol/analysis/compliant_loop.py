@@ -38,6 +38,7 @@ def compliant_disturbance_loop(
     damping, which removes the damping of the contact mode.
     """
     import control as ct
+
     tb = testbed
     s = ct.tf("s")
     P = tb.J * s * s + tb.b * s

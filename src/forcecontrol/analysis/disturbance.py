@@ -80,6 +80,7 @@ def disturbance_transfer_function(
     K_d [s]; actuator_pole a [rad/s] for G_a = a/(s + a), None for an ideal actuator.
     """
     import control as ct
+
     if kind not in KINDS:
         raise ConfigError(f"kind: expected one of {list(KINDS)}, got {kind!r}")
     J, k_e = positive(J, "J"), positive(k_e, "k_e")
@@ -117,6 +118,7 @@ def ramp_steady_state_force_error(tf: ct.TransferFunction, rate: float = 1.0) ->
     robot: by the final value theorem, ``lim_{s→0} s · F/D(s) · rate/s² = rate · lim F/D(s)/s``
     (0 for a type-II response, finite for type I)."""
     import control as ct
+
     num, den = (np.asarray(c, dtype=float) for c in ct.tfdata(tf)[0:2])
     num, den = num.ravel(), den.ravel()
     num = np.trim_zeros(num, "f")

@@ -42,6 +42,7 @@ def parallel_force_open_loop(*, M_d: float, K_p: float, K_v: float, K_f: float, 
     Continuous time: the sampling of the controller is not in this model.
     """
     import control as ct
+
     M_d, K_p, K_v, K_i, k = (positive(v, n) for v, n in ((M_d, "M_d"), (K_p, "K_p"), (K_v, "K_v"), (K_i, "K_i"), (k, "k")))
     K_f = positive(K_f, "K_f", allow_zero=True)
     return ct.tf([k * K_f, k * K_i], [M_d, K_v, K_p, 0.0])
@@ -62,6 +63,7 @@ def hybrid_force_open_loop(*, M_d: float, K_fh: float, K_ih: float, K_vh: float,
     :func:`~forcecontrol.analysis.parallel.hybrid_force_transfer_function`.
     """
     import control as ct
+
     M_d, K_ih, K_vh, k = (positive(v, n) for v, n in ((M_d, "M_d"), (K_ih, "K_ih"), (K_vh, "K_vh"), (k, "k")))
     K_fh = positive(K_fh, "K_fh", allow_zero=True)
     return ct.tf([k * K_fh, k * K_ih], [M_d, K_vh, 0.0, 0.0])
@@ -96,6 +98,7 @@ def explicit_force_open_loop(
     (:func:`~forcecontrol.analysis.disturbance.disturbance_transfer_function`): the same poles.
     """
     import control as ct
+
     if kind not in ("P", "PI", "PD"):
         raise ConfigError(f"kind: expected one of ['P', 'PI', 'PD'], got {kind!r}")
     J, k_e = positive(J, "J"), positive(k_e, "k_e")
@@ -149,6 +152,7 @@ def testbed_force_open_loop(
     acts on the plate's motion only, outside the loop).
     """
     import control as ct
+
     J = positive(J, "J")
     b = positive(b, "b", allow_zero=True)
     a = positive(actuator_pole, "actuator_pole")
@@ -181,6 +185,7 @@ def state_feedback_open_loop(Phi: np.ndarray, Gamma: np.ndarray, L: np.ndarray, 
     the same loop.
     """
     import control as ct
+
     Phi = np.asarray(Phi, dtype=float)
     n = Phi.shape[0]
     if Phi.shape != (n, n):
@@ -312,6 +317,7 @@ def loop_margins(L: ct.LTI) -> LoopMargins:
     precision spread over a ring of radius ~ε^{1/3}; its centroid is exact to rounding).
     """
     import control as ct
+
     if not isinstance(L, ct.LTI) or L.ninputs != 1 or L.noutputs != 1:
         raise ConfigError(f"L: expected a SISO python-control system, got {L!r}")
     coefficients = _coefficients(L)
@@ -349,6 +355,7 @@ class NotAnalysable(ConfigError):
 def _coefficients(L: ct.LTI) -> np.ndarray:
     """Every coefficient of L (numerator and denominator, or A, B, C, D) as one flat array."""
     import control as ct
+
     if isinstance(L, ct.TransferFunction):
         parts = [np.ravel(np.asarray(c, dtype=float)) for c in (L.num[0][0], L.den[0][0])]
     else:
@@ -368,6 +375,7 @@ def _polynomials(L: ct.LTI, dt: float | None) -> tuple[np.ndarray, np.ndarray]:
     ``z − a → ((1 + a) w + (1 − a)) / (1 − w)``: the poles near z = 1 of a short period stay
     resolved, where the coefficients of a polynomial in z hold them only to rounding."""
     import control as ct
+
     if dt is None and isinstance(L, ct.TransferFunction):
         num = np.trim_zeros(np.atleast_1d(np.asarray(L.num[0][0], dtype=float)), "f")
         den = np.trim_zeros(np.atleast_1d(np.asarray(L.den[0][0], dtype=float)), "f")
@@ -424,6 +432,7 @@ def _mirror(p: np.ndarray) -> np.ndarray:
 
 def _loop_margins(L: ct.LTI) -> LoopMargins:
     import control as ct
+
     dt = None if ct.isctime(L, strict=True) else float(L.dt)
     poles = np.asarray(ct.poles(ct.feedback(L, 1)), dtype=complex)
     stable = _is_stable(poles, dt)
@@ -515,6 +524,7 @@ def _bisect_boundary(stable_at, good: float, bad: float) -> float:
 def _boundary_frequency(L: ct.LTI, g: float, dt: float | None) -> float:
     """[rad/s] of the closed-loop pole of g L nearest the stability boundary."""
     import control as ct
+
     p = np.asarray(ct.poles(ct.feedback(g * L, 1)), dtype=complex)
     if dt is None:
         return float(abs(p[np.argmax(p.real)].imag))

@@ -30,6 +30,7 @@ def parallel_force_transfer_function(*, M_d: float, K_p: float, K_v: float, K_f:
     """F/F_d along the normal of an elastic plane of stiffness k [N/m], as python-control
     transfer function (module docstring)."""
     import control as ct
+
     M_d, K_p, K_v, K_i, k = (positive(v, n) for v, n in ((M_d, "M_d"), (K_p, "K_p"), (K_v, "K_v"), (K_i, "K_i"), (k, "k")))
     K_f = positive(K_f, "K_f", allow_zero=True)
     return ct.tf([k * K_f, k * K_i], [M_d, K_v, K_p + K_f * k, K_i * k])
@@ -63,6 +64,7 @@ def hybrid_force_transfer_function(*, M_d: float, K_fh: float, K_ih: float, K_vh
 
     stable iff ``K_vh K_fh > M_d K_ih`` (Routh–Hurwitz), independently of k > 0."""
     import control as ct
+
     M_d, K_ih, K_vh, k = (positive(v, n) for v, n in ((M_d, "M_d"), (K_ih, "K_ih"), (K_vh, "K_vh"), (k, "k")))
     K_fh = positive(K_fh, "K_fh", allow_zero=True)
     return ct.tf([k * K_fh, k * K_ih], [M_d, K_vh, K_fh * k, K_ih * k])
@@ -72,6 +74,7 @@ def stiffness_sweep(stiffnesses, *, parallel: dict, hybrid: dict) -> dict[str, n
     """The largest real part of the closed-loop poles [1/s] of both schemes over wall
     stiffnesses [N/m] (continuous time): negative means stable."""
     import control as ct
+
     k = np.asarray(stiffnesses, dtype=float)
     par = np.array([max(ct.poles(parallel_force_transfer_function(**parallel, k=ki)).real) for ki in k])
     hyb = np.array([max(ct.poles(hybrid_force_transfer_function(**hybrid, k=ki)).real) for ki in k])

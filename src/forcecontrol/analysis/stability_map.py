@@ -50,6 +50,7 @@ def _state_space(L: ct.LTI) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """(A, B, C, D) of the SISO L as arrays; a transfer function in controllable canonical
     form (numerator and denominator normalised by the leading denominator coefficient)."""
     import control as ct
+
     if isinstance(L, ct.TransferFunction):
         num = np.atleast_1d(np.asarray(L.num[0][0], dtype=float))
         den = np.atleast_1d(np.asarray(L.den[0][0], dtype=float))
@@ -128,6 +129,7 @@ def closed_loop_stable(L: ct.LTI, delay_samples: int = 0, dt: float | None = Non
     period: the discretisation period of a continuous L with d > 0 (zero-order hold, see the
     module docstring), ignored for a discrete L (its own period)."""
     import control as ct
+
     if not isinstance(L, ct.LTI) or L.ninputs != 1 or L.noutputs != 1:
         raise ConfigError(f"L: expected a SISO python-control system, got {L!r}")
     d = _delay(delay_samples)
@@ -151,6 +153,7 @@ def with_sensor_delay(L: ct.LTI, delay_samples: int, dt: float | None = None) ->
     a continuous L discretised with a zero-order hold at dt [s] first (the module docstring
     says why). Its unity-feedback closed loop is the one :func:`closed_loop_stable` judges."""
     import control as ct
+
     d = _delay(delay_samples)
     A, B, C, D = _state_space(L)
     if ct.isctime(L, strict=True):
@@ -289,6 +292,7 @@ def delay_map(open_loop: Callable[[float], ct.LTI], stiffness: Sequence[float] |
     zero-order hold at dt, :func:`with_sensor_delay`). The discretisation is done once per
     stiffness."""
     import control as ct
+
     period = positive(dt, "dt")
     ds = [_delay(d) for d in delays]
     cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, float]] = {}
@@ -346,6 +350,7 @@ def proportional_map(reference_loop: Callable[[float], ct.LTI], k_ref: float, st
     ``A − g B C / (1 + g D)`` with g = k / k_ref. The row's boundaries are then k_ref times
     the reference loop's gain margin and gain reduction margin."""
     import control as ct
+
     k0 = positive(k_ref, "k_ref")
     rows: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, float, bool]] = {}
 

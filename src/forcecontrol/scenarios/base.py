@@ -211,6 +211,8 @@ class Scenario:
         run. A companion that stops ends the Run the same way, its stop naming it
         (``stop["run"]``). A divergence raises :class:`SimulationDiverged` as ever, with
         ``.partial`` (the Result up to the event) and ``.run``, the stopped Run to write.
+        A companion equal to the scenario or to an earlier companion (the same class and
+        fields, :meth:`as_data`) is not simulated again: it is given that run's Result.
         """
         if self.sim.plant != "forcecontrol" and type(self).simulate is not Scenario.simulate:
             raise ConfigError(f"sim.plant: {self.name} steps its own model, not a robot plant; expected "
@@ -235,7 +237,16 @@ class Scenario:
         if result.stop is not None:
             return Run(self, result, [stopped_claim(result.stop)], {}, overrides, stop=result.stop)
         companions: dict[str, Result] = {}
+        simulated: list[tuple[type, dict[str, Any], Result]] = [(type(self), self.as_data(), result)]
         for k, (name, sc) in enumerate(others.items()):
+            data = sc.as_data()  # a companion equal to a run already made (same class, same fields) is that run
+            same = next((r for cls, d, r in simulated if cls is type(sc) and d == data), None)
+            if same is not None:
+                companions[name] = same
+                report = part(k + 1)
+                if report is not None:
+                    report(1.0)
+                continue
             try:
                 companions[name] = sc.simulate(part(k + 1))
             except SimulationDiverged as exc:
@@ -250,6 +261,7 @@ class Scenario:
             if stopped is not None:
                 stop = dict(stopped, run=name)
                 return Run(self, result, [stopped_claim(stop)], companions, overrides, stop=stop)
+            simulated.append((type(sc), data, companions[name]))
         claims = self.claims(result, companions)
         if overrides:
             claims = [dataclasses.replace(c, overridden=True) for c in claims]

@@ -338,6 +338,7 @@ class _ImpedanceContactTask(Scenario):
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
         import control as ct
+
         _, _, _, _, n, x_s, p_target = self.geometry()
         f_pred = predicted_contact_force(self.controller.K_Pp, self.surface.stiffness, n, p_target, x_s)
         sel = result.t >= result.t[-1] - SETTLE_WINDOW_S

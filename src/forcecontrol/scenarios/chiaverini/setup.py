@@ -159,6 +159,7 @@ class _WallTask(Scenario):
         reading multiplies this L by z⁻ᵈ (:func:`~forcecontrol.analysis.stability_map.with_sensor_delay`)
         and leaves the arm's own term undelayed."""
         import control as ct
+
         m = self.arm_mobility() if mobility is None else positive(mobility, "mobility", allow_zero=True)
         K_i = self.K_i if K_i is None else K_i
         k = positive(k, "k")

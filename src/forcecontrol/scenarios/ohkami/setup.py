@@ -231,6 +231,7 @@ class OhkamiBode(Scenario):
         its polynomials (no cancellation to do), so that a stability map can afford one per
         grid point."""
         import control as ct
+
         tb = self.testbed
         k_e, K_f = positive(k_e, "k_e"), positive(K_f, "K_f", allow_zero=True)
         den = np.array([tb.J, tb.b, k_e])

@@ -144,6 +144,7 @@ def _linear_deviation(t, e, u, K_M, K_D, K_P) -> np.ndarray:
     """Per axis, max |e − e_lin| over the range of e, where e_lin is the response of
     ``K_M ë + K_D ė + K_P e = u`` (diagonal gains) from the initial error at rest."""
     import control as ct
+
     K_M, K_D, K_P = (np.diag(gain_matrix(g, 3, "gain")) for g in (K_M, K_D, K_P))
     out = np.zeros(3)
     for i in range(3):
