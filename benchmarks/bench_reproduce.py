@@ -1,11 +1,13 @@
 """`forcecontrol reproduce` as a user runs it: the command's wall time and where it goes.
 
 Runs ``python -m forcecontrol.cli reproduce --jobs N --json --out TMP`` as a subprocess and
-prints its wall time, the CPU time of it and its workers, each scenario's own time (the run
-and its companions, from the command's progress lines), their sum over N workers, and what
-is beyond that sum (the interpreter's start and imports, the artifacts and figures each
-worker writes, the report, the wait for the last scenario). The start-up is also measured
-alone: a fresh interpreter that imports the command and registers every scenario.
+prints its wall time, the CPU time of it and its workers, each scenario's own time (the run,
+its companions and claims: wall from the command's progress lines, CPU from its
+``summary.json``, ``metadata.cpu_time_s``), their sums, and what is beyond them (the
+interpreter's start and imports, the artifacts and figures each worker writes, the report,
+the wait for the last scenario). The start-up is also measured alone: a fresh interpreter
+that imports the command and registers every scenario. Other work on the machine inflates
+the wall times; the CPU times are the figures to compare between runs.
 
     python benchmarks/bench_reproduce.py [--jobs 2] [--top 12]
 """
@@ -50,18 +52,32 @@ def main() -> None:
         r = subprocess.run([sys.executable, "-m", "forcecontrol.cli", "reproduce", "--jobs", str(args.jobs),
                             "--out", out, "--json"], capture_output=True, text=True, env=env)
         wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
-    if r.returncode not in (0, 1):
-        sys.exit(f"reproduce failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
-    counts = json.loads(r.stdout)["counts"]
+        if r.returncode not in (0, 1):
+            sys.exit(f"reproduce failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
+        report = json.loads(r.stdout)
+        cpus = {s["scenario"]: _run_cpu(s["artifacts"].get("summary")) for s in report["scenarios"]}
+    counts = report["counts"]
     times = {m.group(3): float(m.group(4)) for m in map(LINE.match, r.stderr.splitlines()) if m}
-    total = sum(times.values())
+    total, total_cpu = sum(times.values()), sum(c for c in cpus.values() if c is not None)
     print(f"forcecontrol reproduce --jobs {args.jobs}: {wall:.1f} s wall, {cpu:.1f} s CPU "
           f"({counts['reproduced']} reproduced, {counts['deviates']} deviate, {counts['fails']} fail)")
-    print(f"  scenarios' own time: {total:.1f} s in all, {total / args.jobs:.1f} s over {args.jobs} workers; "
-          f"beyond it: {wall - total / args.jobs:.1f} s")
+    print(f"  scenarios' own time (run, companions, claims): {total:.1f} s wall in all, {total / args.jobs:.1f} s "
+          f"over {args.jobs} workers, beyond it: {wall - total / args.jobs:.1f} s; {total_cpu:.1f} s CPU in all, "
+          f"beyond it (start-up, artifacts and figures, report): {cpu - total_cpu:.1f} s CPU")
     print(f"  start-up alone (interpreter, imports, every scenario registered): {start:.1f} s")
+    print(f"  {'scenario':36s} {'wall':>8s} {'CPU':>8s}")
     for name, s in sorted(times.items(), key=lambda kv: -kv[1])[: args.top]:
-        print(f"  {name:36s} {s:6.1f} s")
+        c = cpus.get(name)
+        print(f"  {name:36s} {s:6.1f} s {'—' if c is None else f'{c:6.1f} s':>8s}")
+
+
+def _run_cpu(summary: str | None) -> float | None:
+    """The CPU seconds of a scenario's run, companions and claims from its summary.json."""
+    if summary is None or not os.path.exists(summary):
+        return None
+    with open(summary, encoding="utf-8") as fh:
+        value = json.load(fh).get("metadata", {}).get("cpu_time_s")
+    return None if value is None else float(value)
 
 
 if __name__ == "__main__":

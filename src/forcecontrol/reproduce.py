@@ -27,21 +27,23 @@ from .scenarios.base import Run, get_scenario, scenario_names
 def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
     from .report import write_run
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     run = get_scenario(name).run()
-    run.result.metadata["wall_time_s"] = round(time.perf_counter() - start, 3)  # the run and its companions
+    run.result.metadata["wall_time_s"] = round(time.perf_counter() - start, 3)  # the run, its companions, claims
+    run.result.metadata["cpu_time_s"] = round(time.process_time() - cpu, 3)  # the same, this process's CPU
     return run, write_run(run, Path(directory))
 
 
-#: measured seconds of one scenario's run and artifacts (one core), used only to hand the
-#: longest to the workers first (longest-processing-time scheduling: the last to finish is then
-#: a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures change
-#: the order of the work, never its results or the order of the output.
+#: measured seconds of one scenario's run and artifacts (CPU of one process), used only to hand
+#: the longest to the workers first (longest-processing-time scheduling: the last to finish is
+#: then a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures
+#: change the order of the work, never its results or the order of the output.
 _EXPECTED_SECONDS = {
-    "ohkami-experiment": 11.0, "ohkami-feedback-robustness": 10.5, "siciliano-parallel": 7.0,
-    "park-khatib-static": 6.0, "chiaverini-event-ii": 6.0, "ohkami-bode": 5.0, "murphey-actuator-array": 5.0,
-    "siciliano-comparison": 5.0, "chiaverini-drift": 4.0, "ohkami-2link-lqr": 4.0, "siciliano-impedance": 4.0,
-    "chiaverini-impact": 4.0, "chiaverini-equilibrium": 3.5, "park-khatib-moving": 3.5,
+    "ohkami-experiment": 11.0, "ohkami-feedback-robustness": 9.5, "ohkami-bode": 8.0, "siciliano-parallel": 7.5,
+    "murphey-actuator-array": 7.5, "park-khatib-static": 7.0, "ohkami-2link-lqr": 6.0, "chiaverini-event-ii": 5.0,
+    "siciliano-comparison": 5.0, "park-khatib-moving": 4.8, "chiaverini-equilibrium": 4.5, "siciliano-force-regulation": 3.9,
+    "siciliano-impedance": 3.7, "chiaverini-drift": 3.5, "siciliano-euler-vs-quaternion": 3.1, "chiaverini-event-iii": 2.8,
+    "ohkami-nonlinear-feedback": 2.7, "chiaverini-impact": 2.7,
 }
 _TYPICAL_SECONDS = 2.0
 
