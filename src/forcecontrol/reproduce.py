@@ -12,6 +12,7 @@ longest first (by their measured cost, :data:`_EXPECTED_SECONDS`); the runs come
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -26,23 +27,47 @@ from .scenarios.base import Run, get_scenario, scenario_names
 def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
     from .report import write_run
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     run = get_scenario(name).run()
-    run.result.metadata["wall_time_s"] = round(time.perf_counter() - start, 3)  # the run and its companions
+    run.result.metadata["wall_time_s"] = round(time.perf_counter() - start, 3)  # the run, its companions, claims
+    run.result.metadata["cpu_time_s"] = round(time.process_time() - cpu, 3)  # the same, this process's CPU
     return run, write_run(run, Path(directory))
 
 
-#: measured seconds of one scenario's run and artifacts (one core), used only to hand the
-#: longest to the workers first (longest-processing-time scheduling: the last to finish is then
-#: a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures change
-#: the order of the work, never its results or the order of the output.
+#: measured seconds of one scenario's run and artifacts (CPU of one process), used only to hand
+#: the longest to the workers first (longest-processing-time scheduling: the last to finish is
+#: then a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures
+#: change the order of the work, never its results or the order of the output.
 _EXPECTED_SECONDS = {
-    "ohkami-experiment": 11.0, "ohkami-feedback-robustness": 10.5, "siciliano-parallel": 7.0,
-    "park-khatib-static": 6.0, "chiaverini-event-ii": 6.0, "ohkami-bode": 5.0, "murphey-actuator-array": 5.0,
-    "siciliano-comparison": 5.0, "chiaverini-drift": 4.0, "ohkami-2link-lqr": 4.0, "siciliano-impedance": 4.0,
-    "chiaverini-impact": 4.0, "chiaverini-equilibrium": 3.5, "park-khatib-moving": 3.5,
+    "ohkami-experiment": 11.0, "ohkami-feedback-robustness": 9.5, "ohkami-bode": 8.0, "siciliano-parallel": 7.5,
+    "murphey-actuator-array": 7.5, "park-khatib-static": 7.0, "ohkami-2link-lqr": 6.0, "chiaverini-event-ii": 5.0,
+    "siciliano-comparison": 5.0, "park-khatib-moving": 4.8, "chiaverini-equilibrium": 4.5, "siciliano-force-regulation": 3.9,
+    "siciliano-impedance": 3.7, "chiaverini-drift": 3.5, "siciliano-euler-vs-quaternion": 3.1, "chiaverini-event-iii": 2.8,
+    "ohkami-nonlinear-feedback": 2.7, "chiaverini-impact": 2.7,
 }
 _TYPICAL_SECONDS = 2.0
+
+
+#: modules nearly every scenario's run, claims or artifacts import (python-control for the
+#: linear models, matplotlib for the figures, pyarrow for result.parquet): imported once by
+#: :func:`_share_imports` before the workers are forked, rather than once by each worker
+_SHARED_MODULES = ("control", "matplotlib.pyplot", "pyarrow.parquet")
+
+
+def _share_imports(context: Any) -> None:
+    """Import :data:`_SHARED_MODULES` in this process when the workers are forked from it
+    (``context``'s start method is "fork"), so that they inherit them; a module that is not
+    installed is skipped (the run that needs it says so). Other start methods re-import in
+    each worker anyway: nothing is done."""
+    import importlib
+
+    if context.get_start_method() != "fork":
+        return
+    for module in _SHARED_MODULES:  # pyplot chooses no backend on import: each figure's code does
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            pass
 
 
 def _longest_first(names: Sequence[str]) -> list[str]:
@@ -93,7 +118,9 @@ def reproduce(
             if on_done is not None:
                 on_done(k, len(names), done[name][0])
     else:
-        with ProcessPoolExecutor(max_workers=n_jobs) as pool:
+        context = multiprocessing.get_context()
+        _share_imports(context)
+        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=context) as pool:
             futures = {pool.submit(_one, name, dirs[name]): name for name in _longest_first(names)}
             for k, fut in enumerate(as_completed(futures), 1):
                 name = futures[fut]
