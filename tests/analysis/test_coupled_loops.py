@@ -663,3 +663,33 @@ def test_each_new_schemes_slide_is_the_coupled_models_and_not_the_normal_only_on
     assert err <= AGREEMENT
     assert err0 > AGREEMENT and err0 >= 5.0 * err  # the coupling is real
     assert coupled.normal.margins().stable
+
+
+def test_a_law_of_another_form_is_refused():
+    """_axis_law refuses a law not affine in its parameters: an output quadratic in the
+    apparent mass, and state dynamics that depend on it however weakly (its signals would
+    be wrong)."""
+    from forcecontrol.analysis import coupled_loops as cl
+    from forcecontrol.analysis.force_loops import _Law
+
+    contact = cl.SlidingContact(np.eye(2) * 2.0, 1e4)
+    e6 = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+    def quadratic(controller, e, axis, dt, q):
+        lam = axis.apparent_mass_kg
+        return _Law(ct.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)), [[lam ** 2, 0.0, 0.0, 0.0]]),
+                    "x_d [m]", False, "quadratic")
+
+    def weak_state(controller, e, axis, dt, q):
+        lam = axis.apparent_mass_kg
+        return _Law(ct.ss([[-1.0 - 1e-9 * lam]], [[1.0, 0.0, 0.0, 0.0]], [[lam]], [[0.0, 0.0, 0.0, 0.0]]),
+                    "x_d [m]", False, "weak state")
+
+    def affine(controller, e, axis, dt, q):  # the accepted form: λ only in the output
+        lam = axis.apparent_mass_kg
+        return _Law(ct.ss([[-1.0]], [[1.0, 0.0, 0.0, 0.0]], [[lam]], [[0.0, 0.0, 0.0, 0.0]]), "x_d [m]", False, "affine")
+
+    for builder in (quadratic, weak_state):
+        with pytest.raises(ConfigError, match="is not affine"):
+            cl._axis_law(builder, None, e6, "normal", contact, None, None)
+    assert cl._axis_law(affine, None, e6, "normal", contact, None, None).parameters

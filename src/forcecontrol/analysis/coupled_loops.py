@@ -407,7 +407,10 @@ def _axis_law(builder, controller, e6: np.ndarray, field: str, contact: SlidingC
     pred_C = rest_C + sum(point[p] * C[p] for p in names)
     pred_D = rest_D + sum(point[p] * D[p] for p in names)
     scale = max(1.0, float(np.max(np.abs(check.system.D))), float(np.max(np.abs(check.system.C), initial=0.0)))
-    same = all(np.allclose(law.system.A, B0.A) and np.allclose(law.system.B, B0.B) for law in (*one.values(), check))
+    # the state equations must not depend on the parameters at all (force_loops' builders form
+    # them from the gains alone, by the same operations, so equal means bit for bit)
+    same = all(np.array_equal(law.system.A, B0.A) and np.array_equal(law.system.B, B0.B)
+               for law in (*one.values(), check))
     if (not same or np.max(np.abs(check.system.C - pred_C), initial=0.0) > 1e-9 * scale
             or np.max(np.abs(check.system.D - pred_D)) > 1e-9 * scale):
         raise ConfigError(f"controller: {type(controller).__name__} as configured ({base.description}) is not affine "
