@@ -100,17 +100,19 @@ def test_each_variant_equals_its_scalar_run(runs, index):
             assert mine[key] == pytest.approx(value, rel=RTOL, abs=1e-12), key
 
 
-def test_the_clipping_of_the_safety_layer_is_the_scalar_one():
-    """Effort and rate limits low enough to clip: the clipped commands, the counts logged
-    each step and the safety report equal the scalar run's."""
-    points = [{"seed": 1}, {"seed": 2, "controller.K_Pp": 1500.0}]
+@pytest.mark.parametrize("compiled", [False, True] if AVAILABLE else [False])
+def test_the_clipping_of_the_safety_layer_is_the_scalar_one(compiled):
+    """Effort and rate limits low enough to clip, and a sensor delay of 3 samples: the
+    clipped commands, the counts logged each step and the safety report equal the scalar
+    run's, on the array loop and on the compiled one."""
+    points = [{"seed": 1, "ft_delay_s": 0.003}, {"seed": 2, "controller.K_Pp": 1500.0, "ft_delay_s": 0.003}]
     scenarios = _scenarios(points)
     plan = plan_batches(scenarios, points)
     variants = [plan.variants[i] for i in plan.batches[0]]
-    assert len(variants) == 2
+    assert len(variants) == 2 and variants[0].setup.force_sensors[0].delay_samples == 3
     for v in variants:
         v.setup.controller.safety = SafetyLayer(effort_limits=1.0, rate_limits=50.0)
-    out = simulate_batched(variants)
+    out = simulate_batched(variants, compiled=compiled)
     assert out.escaped == {}
     for sc, res in zip(scenarios, out.results):
         setup = prepared_setup(sc)

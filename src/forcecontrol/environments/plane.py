@@ -76,8 +76,12 @@ class PlaneContact(Contact):
         # nᵀ (p − point) and nᵀ ṗ in Python floats, summed in the order of numpy's 3-vector dot
         n0, n1, n2 = self._n
         c0, c1, c2 = self._c
-        p0, p1, p2 = p.tolist()
-        v0, v1, v2 = pd.tolist()
+        try:  # arrays (every caller in the loop); any 3-sequence below
+            p0, p1, p2 = p.tolist()
+            v0, v1, v2 = pd.tolist()
+        except AttributeError:
+            p0, p1, p2 = (float(x) for x in as_vector(p, 3, f"{self.name}.penetration: p"))
+            v0, v1, v2 = (float(x) for x in as_vector(pd, 3, f"{self.name}.penetration: pd"))
         return n0 * (p0 - c0) + n1 * (p1 - c1) + n2 * (p2 - c2) - s, n0 * v0 + n1 * v1 + n2 * v2 - sd
 
     def surface_point(self, t: float) -> np.ndarray:
