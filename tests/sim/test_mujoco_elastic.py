@@ -167,6 +167,49 @@ def test_a_plane_constraint_holds_both_ways_giving_its_stated_soft_give(F):
     assert mp.constraint_wrenches(terms, lam)[0, 2] == pytest.approx(F, abs=1e-4)  # what the axis exerts
 
 
+def _axis_on_a_moving_plate(on_mujoco: bool, F: float = 3.0, dt: float = 1e-3, steps: int = 500) -> np.ndarray:
+    """λ [N] along a run of a 2 kg axis pushed by F [N] against a PlaneConstraint plate moving
+    as s(t) = 0.05 sin(π t) m, from Φ = 0 moving with the plate (q̇ = ṡ(0)), on our plant or
+    on MuJoCo (semi-implicit Euler at dt [s])."""
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.profiles import Sine
+    from forcecontrol.robots.linear_axis import LinearAxis
+
+    n = np.array([0.0, 0.0, 1.0])
+    axis = LinearAxis(2.0, 0.0, axis=n, gravity=(0.0, 0.0, 0.0))
+    plant = Plant(axis, constraints=[PlaneConstraint("plate", "tip", n, motion=Sine(0.05, 0.5))])
+    p = MujocoPlant(plant) if on_mujoco else plant
+    p.set_step(dt, "semi-implicit-euler")
+    p.reset()
+    q, qd = np.zeros(1), np.array([0.05 * np.pi])
+    lam = np.empty(steps)
+    for k in range(steps):
+        terms = p.terms(q, qd, k * dt)
+        lam[k] = p.solve(terms, np.array([F]))[1][0]
+        q, qd = p.step("semi-implicit-euler", q, qd, k * dt, dt, np.array([F]), first=terms)
+    return lam
+
+
+def test_a_moving_plane_constraint_gives_our_force_through_the_anchors_shift(monkeypatch):
+    """The plate of :func:`_axis_on_a_moving_plate` (λ = m s̈ − F, from −3 N to −3.99 N), 0.5 s:
+    MuJoCo's λ is ours to 2e-3 N after the first 5 ms (measured 1.7e-3 N at 5 ms, the start's
+    transient, 2e-4 N from 20 ms). The anchor's shift s_M = s + 2 timeconst ṡ + d timeconst² s̈
+    makes MuJoCo's reference the moving plane's; with the anchor at s itself (shift 0, the
+    witness) MuJoCo's row sees the plate's motion as a violation and λ is 25 N off."""
+    from forcecontrol.sim import mujoco_constraint as mc
+
+    ours = _axis_on_a_moving_plate(False)
+    assert np.ptp(ours) > 0.9  # the plate's acceleration is felt
+    assert np.abs(_axis_on_a_moving_plate(True) - ours)[5:].max() < 2e-3
+
+    def unshifted(self, t):
+        for c, foot, (_, _, mocap) in zip(self.constraints, self._feet, self._ids):
+            self.model.data.mocap_pos[mocap] = foot + (float(c.motion(float(t))[0]) - mc.ANCHOR_DISTANCE) * c.normal
+
+    monkeypatch.setattr(mc.MujocoPlaneConstraints, "set_time", unshifted)
+    assert np.abs(_axis_on_a_moving_plate(True) - ours)[5:].max() > 10.0
+
+
 def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_share():
     """ohkami-2link-lqr's arm pressing its wall (λ0 = 6 N, the LQR bringing λ from 5.5 N), 0.1 s on
     both plants. MuJoCo's own A of the tendon row, computed at the zero pose (the arm stretched
