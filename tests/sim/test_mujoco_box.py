@@ -45,21 +45,25 @@ def _block(robot, k, c=0.0, p_B=(0.0, 0.0, H[2] + RHO), R_WB=None, **kwargs) -> 
                       **kwargs)
 
 
+@pytest.mark.parametrize("law", [KelvinVoigt(1e4, 30.0), LinearSpring(1e4)], ids=["kelvin-voigt", "linear-spring"])
 @pytest.mark.parametrize("p_B", [(0.01, 0.02, H[2] + RHO - 0.001), (H[0] + 0.0008, 0.01, H[2] + 0.0011)],
                          ids=["face", "edge"])
-def test_coulomb_friction_in_its_band_is_the_projects_on_a_face_and_an_edge(robot, p_B):
+def test_coulomb_friction_in_its_band_is_the_projects_on_a_face_and_an_edge(robot, p_B, law):
     """A Coulomb μ = 0.3 (v_reg = 0.02 m/s) on the block, the tool sliding at 0.01 m/s in the
     tangent plane of its local normal (on the edge, tilted), MuJoCo's inverse dynamics at
     q̈ = 0 with the stick slope c_t = μ f_n/v_reg that MujocoPlant sets: the contact force is
     BoxContact's, friction included (μ f_n v_t/v_reg inside the band), to 1e-9 relative
-    (measured 6e-14 and 2e-13: inside the elliptic cone the rows are exact)."""
+    (measured 6e-14 and 2e-13: inside the elliptic cone the rows are exact). A law without
+    damping (LinearSpring) is accepted as a plane's is: with v_reg the stick slope comes from
+    f_n, not from the law's damping."""
     from forcecontrol.environments import Coulomb
 
     q = robot.q_home
     R = rot_z(-0.5)
     p = _tcp(robot, q)
-    contact = BoxContact("block", TCP, p - R @ np.array(p_B), H, KelvinVoigt(1e4, 30.0), R_WB=R, radius=RHO,
+    contact = BoxContact("block", TCP, p - R @ np.array(p_B), H, law, R_WB=R, radius=RHO,
                          friction=Coulomb(0.3, 0.02))
+    assert MujocoPlant(Plant(robot, [contact]))._friction  # the plant sets its stick slope each step
     delta, n = contact.depth_and_normal(p)
     t = np.cross(n, [0.0, 1.0, 0.0])
     v = 0.01 * t / np.linalg.norm(t)  # tangential: δ̇ = 0

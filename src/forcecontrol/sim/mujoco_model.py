@@ -283,9 +283,9 @@ class MujocoBox:
         object.__setattr__(self, "stick_damping", c_t)
         if self.v_reg is not None:
             object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
-        if self.mu is not None and not c_t > 0:
+        if self.mu is not None and self.v_reg is None and not c_t > 0:  # with v_reg the plant sets c_t each step
             raise ConfigError(f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with "
-                              f"friction, got {c_t}")
+                              f"friction (MuJoCo's friction rows have no other reference), got {c_t}")
 
     @property
     def motion(self) -> None:
