@@ -246,6 +246,35 @@ def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_sha
     assert runs[1]["phi_wall"][-1, 0] == pytest.approx(-give * lam[1][-1], abs=5e-9)
 
 
+def _lqr_arm_on_mujoco(terms_first: bool, steps: int = 20, dt: float = 1e-3) -> np.ndarray:
+    """(steps, 4) (q, q̇) of ohkami-2link-lqr's arm on MuJoCo from its start under its rest
+    torque τ0, each step preceded by ``terms`` and ``solve``, except the first one when not
+    ``terms_first``."""
+    from forcecontrol.scenarios import get_scenario
+
+    setup = get_scenario("ohkami-2link-lqr").build()
+    mp = MujocoPlant(setup.plant)
+    mp.set_step(dt, "semi-implicit-euler")
+    mp.reset()
+    q, qd, tau = setup.q0.copy(), setup.qd0.copy(), np.asarray(setup.tau0, dtype=float)
+    out = np.empty((steps, 4))
+    for k in range(steps):
+        if terms_first or k > 0:
+            mp.solve(mp.terms(q, qd, k * dt), tau)
+        q, qd = mp.step("semi-implicit-euler", q, qd, k * dt, dt, tau)
+        out[k] = np.r_[q, qd]
+    return out
+
+
+def test_a_step_before_any_terms_sets_the_constraints_first_state():
+    """The constraint row's A and the anchor's foot are set at the run's first state by the
+    first of ``terms`` and ``step`` after a reset: a run whose first call is ``step`` is the
+    run whose first call is ``terms`` (to 1e-12; measured identical). Set only by ``terms``,
+    the first step took MuJoCo's A = 0 of the zero pose (a hard row) and the second state's
+    A and foot: 9e-5 off after one step."""
+    np.testing.assert_allclose(_lqr_arm_on_mujoco(False), _lqr_arm_on_mujoco(True), rtol=0, atol=1e-12)
+
+
 def test_rk4_with_a_moving_plane_constraint_is_refused():
     from forcecontrol.environments import PlaneConstraint
     from forcecontrol.profiles import Sine

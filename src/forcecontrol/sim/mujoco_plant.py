@@ -218,7 +218,7 @@ class MujocoPlant:
         pairs: list[tuple[Any, Any]] = [*zip(plane_contacts, planes), *zip(box_contacts, boxes)]
         self._friction = [(c, p) for c, p in pairs if p.mu is not None and p.v_reg is not None]
         self._terms: Terms | None = None  # the Terms of the last terms(): MuJoCo's data is at its state
-        self._fresh = True  # no terms() since the last reset: the run's first state is next
+        self._fresh = True  # no terms() or step() since the last reset: the run's first state is next
 
     @classmethod
     def from_plant(cls, plant: Plant, *, impedance: float = DEFAULT_IMPEDANCE,
@@ -282,16 +282,14 @@ class MujocoPlant:
         frame's origin [N, N m]; ``bias``: h + Σ Jᵀ h_i [N m] (reported, not used: MuJoCo
         solves its own dynamics); ``phi``: each PlaneConstraint's violation Φ [m] at MuJoCo's
         site (no rows A, b: MuJoCo solves its own constraint). The first call after a reset
-        sets the constraints' row A to its mobility there and their anchors' feet
-        (:meth:`~forcecontrol.sim.mujoco_constraint.MujocoPlaneConstraints.first_state`)."""
+        (of this and :meth:`step`) sets the constraints' row A to its mobility there and their
+        anchors' feet (:meth:`~forcecontrol.sim.mujoco_constraint.MujocoPlaneConstraints.first_state`)."""
         st = self.robot.state(q, qd, self.frames if not frames else dict.fromkeys(self.frames + tuple(frames)))
         self._set_time(t)
         self._set_stick(st, t)
         self._forward(st.q, st.qd, self._tau)
-        if self._rigid is not None and self._fresh:  # the constraints' A at the run's first state
-            self._rigid.first_state(t)
+        if self._first_state(t):
             self._forward(st.q, st.qd, self._tau)
-        self._fresh = False
         wrenches = np.zeros((len(self.contacts), 6))
         if self._elastic is not None:
             wrenches[self._elastic_index] = self._elastic.last
@@ -357,7 +355,8 @@ class MujocoPlant:
         """Advance (q [rad], q̇ [rad/s]) by dt [s] under τ [N m] held over the step: one
         ``mj_step`` with τ as ``qfrc_applied``, MuJoCo's integrator for ``integrator``,
         then the joint stops (class docstring). ``first`` is not needed (MuJoCo computes its
-        own forward pass)."""
+        own forward pass). The first call after a reset, if no :meth:`terms` came before it,
+        sets the constraints' row A and anchors' feet at (q, q̇), as :meth:`terms` would."""
         if integrator != self._integrator or dt != self.model.model.opt.timestep:
             self.set_step(dt, integrator)
         mj, m, d = self.model._mj, self.model.model, self.model.data
@@ -366,6 +365,9 @@ class MujocoPlant:
         d.qfrc_applied[:] = tau
         self._tau = np.array(tau, dtype=float)
         self._set_time(t)
+        if self._rigid is not None and self._fresh:  # a step before any terms(): the run's first state is here
+            self._forward(np.asarray(q, dtype=float), np.asarray(qd, dtype=float), self._tau)
+            self._first_state(t)
         if self._friction:
             self._set_stick(self.robot.state(q, qd, self.frames, dynamics=False), t)
         if self._elastic is None:
@@ -468,6 +470,17 @@ class MujocoPlant:
         self.model.set_time(t)
         if self._rigid is not None:
             self._rigid.set_time(t)
+
+    def _first_state(self, t: float) -> bool:
+        """On the first :meth:`terms` or :meth:`step` after a reset (MuJoCo's data after a forward
+        pass at the run's first state, t [s]): the constraints' row A and anchors' feet there
+        (:meth:`~forcecontrol.sim.mujoco_constraint.MujocoPlaneConstraints.first_state`). Whether
+        they were set (the caller then runs the forward pass again)."""
+        fresh, self._fresh = self._fresh, False
+        if self._rigid is None or not fresh:
+            return False
+        self._rigid.first_state(t)
+        return True
 
     def _set_stick(self, st: Any, t: float) -> None:
         """Each friction contact's stick slope c_t = μ f_n / v_reg [N s/m], f_n = max(0,
