@@ -161,7 +161,23 @@ def test_inverse_dynamics_gives_the_law_at_faces_edges_and_corners(robot, p_B):
     expected = contact.wrench(fs, 0.0)[:3]
     assert np.linalg.norm(expected) > 1.0
     np.testing.assert_allclose(mm.contact_wrench("block")[:3], expected, rtol=0, atol=1e-9 * np.linalg.norm(expected))
-    assert mm.penetration("block") == pytest.approx(contact.depth_and_normal(fs.p)[0], rel=1e-12)
+    # MuJoCo's own sphere–box collision: its contact distance (between the sphere's surface and
+    # the box, margin 0) is −δ, its normal (sphere → box) is n, BoxContact's with the same ρ
+    delta, n = contact.depth_and_normal(fs.p)
+    delta_mj, n_mj = _mujoco_depth_and_normal(mm, "block")
+    assert delta_mj == pytest.approx(delta, rel=0, abs=1e-12)
+    np.testing.assert_allclose(n_mj, n, rtol=0, atol=1e-12)
+
+
+def _mujoco_depth_and_normal(mm: MujocoModel, box: str) -> tuple[float, np.ndarray]:
+    """(δ [m], n (3,) in W) of the one contact MuJoCo's collision found between the tool
+    sphere and the box geom ``box`` at its last forward pass: δ = margin − dist (the
+    contact's distance between the surfaces, the sphere's radius inside it) and n the
+    contact frame's first row (from geom1, the sphere, to geom2, the box)."""
+    found = [mm.data.contact[i] for i in range(mm.data.ncon) if mm.data.contact[i].geom2 == mm.plane_geom_ids[box]]
+    assert len(found) == 1 and found[0].geom1 == mm.geom_id
+    con = found[0]
+    return float(con.includemargin - con.dist), np.array(con.frame[:3])
 
 
 def _slide_over_the_edge(robot, on_mujoco: bool, steps=900):
