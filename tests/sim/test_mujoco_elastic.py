@@ -275,6 +275,31 @@ def test_a_step_before_any_terms_sets_the_constraints_first_state():
     np.testing.assert_allclose(_lqr_arm_on_mujoco(False), _lqr_arm_on_mujoco(True), rtol=0, atol=1e-12)
 
 
+def test_a_plane_constraint_held_at_an_offset_does_not_move_and_runs_under_rk4():
+    """A PlaneConstraint whose plate is held at s = 10 mm (``Hold(0.01)``) does not move: RK4
+    is accepted (it is refused only for a plate in motion, below), and the 2 kg axis pushed by
+    3 N stays on the plate at s, MuJoCo's λ = −F to 1e-4 N after 0.2 s and Φ the equality's
+    steady give F (1 − d) A timeconst² to 1e-10 m (as on a plate at s = 0: above)."""
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.profiles import Hold
+    from forcecontrol.robots.linear_axis import LinearAxis
+    from forcecontrol.sim.mujoco_constraint import CONSTRAINT_IMPEDANCE, TIMECONST_STEPS
+
+    n, F, dt = np.array([0.0, 0.0, 1.0]), 3.0, 1e-3
+    axis = LinearAxis(2.0, 0.0, axis=n, gravity=(0.0, 0.0, 0.0))
+    mp = MujocoPlant(Plant(axis, constraints=[PlaneConstraint("plate", "tip", n, motion=Hold(0.01))]))
+    mp.set_step(dt, "rk4")
+    mp.reset()
+    q, qd = np.array([0.01]), np.zeros(1)
+    for k in range(200):
+        q, qd = mp.step("rk4", q, qd, k * dt, dt, np.array([F]))
+    terms = mp.terms(q, qd, 0.2)
+    _, lam = mp.solve(terms, np.array([F]))
+    assert lam[0] == pytest.approx(-F, abs=1e-4)
+    give = F * (1.0 - CONSTRAINT_IMPEDANCE) * 0.5 * (TIMECONST_STEPS * dt) ** 2
+    assert terms.phi[0] == pytest.approx(give, abs=1e-10)
+
+
 def test_rk4_with_a_moving_plane_constraint_is_refused():
     from forcecontrol.environments import PlaneConstraint
     from forcecontrol.profiles import Sine

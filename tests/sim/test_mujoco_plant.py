@@ -291,6 +291,27 @@ def test_a_moving_plane_with_rk4_is_refused(robot):
         mp.set_step(1e-3, "rk4")
 
 
+def test_a_plane_held_at_an_offset_is_at_rest_there_and_runs_under_rk4(robot):
+    """A plane held 1 mm into the tool (``Hold(−0.001)`` along its normal −z) does not move: it
+    is a static plane through point + s n (no mocap body), RK4 is accepted, and MuJoCo's
+    contact distance at the home pose is −δ = −1 mm (PlaneContact's δ = nᵀ(p − point) − s), to
+    1e-12 m."""
+    from forcecontrol.profiles import Hold
+
+    contact = _table(robot, 1e4, motion=Hold(-0.001))
+    mp = MujocoPlant(Plant(robot, [contact]))
+    assert mp.model.planes[0].motion is None
+    mp.set_step(1e-3, "rk4")
+    mp.reset()
+    q = robot.q_home
+    mp.terms(q, np.zeros(robot.nq), 0.0)
+    fs = robot.frame_state(q, np.zeros(robot.nq), TCP)
+    assert contact.penetration(fs.p, fs.v[:3], 0.0)[0] == pytest.approx(0.001, abs=1e-15)
+    d = mp.model.data
+    assert d.ncon == 1 and d.contact[0].includemargin == 0.0
+    assert d.contact[0].dist == pytest.approx(-0.001, abs=1e-12)
+
+
 def test_the_model_maps_a_pure_coulomb_mu_only():
     """MujocoPlane.from_contact: Coulomb → μ; a viscous term (CoulombViscous b > 0) refused."""
     plane = PlaneContact("t", TCP, DOWN, [0.0, 0.0, 0.0], KelvinVoigt(1e4, 30.0), friction=Coulomb(mu=0.3))

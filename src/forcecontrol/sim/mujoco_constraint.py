@@ -73,10 +73,12 @@ class MujocoPlaneConstraints:
         self._feet = [np.array(c.point, dtype=float) for c in self.constraints]
 
     def moving(self) -> bool:
-        """Whether a constraint's plane moves (its anchor then rides a mocap body per step)."""
+        """Whether a constraint's plane moves (its anchor is then moved before each step): any
+        motion but a :class:`~forcecontrol.profiles.Hold`, which holds the plane at its value
+        (zero or not) for all t."""
         from ..profiles import Hold
 
-        return any(not (isinstance(c.motion, Hold) and c.motion.value == 0.0) for c in self.constraints)
+        return any(not isinstance(c.motion, Hold) for c in self.constraints)
 
     def extend(self, spec: Any) -> None:
         """Add to the MjSpec, per constraint: a mocap body ``<name>_anchor`` with its site,

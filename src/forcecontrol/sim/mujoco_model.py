@@ -169,6 +169,8 @@ class MujocoPlane:
     motion: the plane's displacement s(t) along ``normal`` [m] (a :class:`~forcecontrol.profiles.Profile`,
         as :class:`PlaneContact`'s): the plane passes through ``point + s(t) normal``. None
         (default) for a plane at rest; a moving plane is a mocap body (:class:`MujocoModel`).
+        A :class:`~forcecontrol.profiles.Hold` does not move: it becomes ``point + value
+        normal`` and None.
     """
 
     name: str
@@ -196,8 +198,9 @@ class MujocoPlane:
             if not isinstance(self.motion, Profile):
                 raise ConfigError(f"{self.name}.motion: expected a Profile s(t) [m] or None, got "
                                   f"{type(self.motion).__name__}")
-            if isinstance(self.motion, Hold) and self.motion.value == 0.0:
-                object.__setattr__(self, "motion", None)  # at rest
+            if isinstance(self.motion, Hold):  # at rest, at its value: the plane through point + s n
+                object.__setattr__(self, "point", self.point + float(self.motion.value) * self.normal)
+                object.__setattr__(self, "motion", None)
         if self.v_reg is not None:
             object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
         if self.mu is not None and self.v_reg is None and not c_t > 0:  # with v_reg the plant sets c_t each step
@@ -214,7 +217,6 @@ class MujocoPlane:
         as in the class (default c). Any other law raises ConfigError naming it."""
         from ..environments.friction import Coulomb, CoulombViscous
         from ..environments.normal_laws import KelvinVoigt, LinearSpring
-        from ..profiles import Hold
 
         law = contact.law
         if isinstance(law, KelvinVoigt):
@@ -223,7 +225,7 @@ class MujocoPlane:
             k, c = law.k, 0.0
         else:
             raise ConfigError(f"{contact.name}.law: MuJoCo expresses LinearSpring or KelvinVoigt, got {type(law).__name__}")
-        motion = None if isinstance(contact.motion, Hold) and contact.motion.value == 0.0 else contact.motion
+        motion = contact.motion  # a Hold (at rest, at any value) is folded into the point (__post_init__)
         mu = None
         fr = contact.friction
         if fr is not None:
