@@ -300,6 +300,17 @@ def test_a_plane_constraint_held_at_an_offset_does_not_move_and_runs_under_rk4()
     assert terms.phi[0] == pytest.approx(give, abs=1e-10)
 
 
+def test_plane_constraints_used_before_attach_say_what_to_call_first():
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.sim.mujoco_constraint import MujocoPlaneConstraints
+
+    rigid = MujocoPlaneConstraints([PlaneConstraint("plate", "tip", [0.0, 0.0, 1.0])])
+    with pytest.raises(RuntimeError, match=r"^MujocoPlaneConstraints\.set_time: call attach\(model, dt\) first"):
+        rigid.set_time(0.0)
+    with pytest.raises(RuntimeError, match=r"^MujocoPlaneConstraints\.multipliers: call attach"):
+        rigid.multipliers()
+
+
 def test_rk4_with_a_moving_plane_constraint_is_refused():
     from forcecontrol.environments import PlaneConstraint
     from forcecontrol.profiles import Sine

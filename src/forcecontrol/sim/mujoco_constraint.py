@@ -72,6 +72,13 @@ class MujocoPlaneConstraints:
         #: where each anchor's line meets the plane at rest [m] in W (:meth:`first_state`)
         self._feet = [np.array(c.point, dtype=float) for c in self.constraints]
 
+    def _attached(self, method: str) -> "MujocoModel":
+        """The model :meth:`attach` gave; RuntimeError naming ``method`` before it."""
+        if self.model is None:
+            raise RuntimeError(f"MujocoPlaneConstraints.{method}: call attach(model, dt) first, with the "
+                               "MujocoModel built with extend=")
+        return self.model
+
     def moving(self) -> bool:
         """Whether a constraint's plane moves (its anchor is then moved before each step): any
         motion but a :class:`~forcecontrol.profiles.Hold`, which holds the plane at its value
@@ -124,8 +131,7 @@ class MujocoPlaneConstraints:
 
         :class:`~forcecontrol.sim.mujoco_plant.MujocoPlant` calls it from its first ``terms``
         after a reset, then runs the forward pass again."""
-        m = self.model
-        assert m is not None
+        m = self._attached("first_state")
         mm, d = m.model, m.data
         for i, c in enumerate(self.constraints):
             p = np.array(d.site_xpos[m._frame_ids[c.frame][0]])
@@ -143,8 +149,7 @@ class MujocoPlaneConstraints:
     def _length_gradient(self, ten: int) -> np.ndarray:
         """(n,) ∂L/∂q of tendon ``ten`` at MuJoCo's last forward pass (``ten_J``, dense, or
         MuJoCo's sparse rows when it stores them so)."""
-        m = self.model
-        assert m is not None
+        m = self._attached("_length_gradient")
         mm, d = m.model, m.data
         J = np.array(d.ten_J).reshape(-1)
         if J.size == mm.ntendon * mm.nv:
@@ -156,8 +161,7 @@ class MujocoPlaneConstraints:
 
     def set_step(self, dt: float) -> None:
         """solref = (TIMECONST_STEPS · dt, 1) and solimp = (d, d, 1e-3, 0.5, 2) on every equality."""
-        m = self.model
-        assert m is not None
+        m = self._attached("set_step")
         self.timeconst = TIMECONST_STEPS * float(dt)
         for eq, _, _ in self._ids:
             m.model.eq_solref[eq] = [self.timeconst, 1.0]
@@ -167,8 +171,7 @@ class MujocoPlaneConstraints:
     def set_time(self, t: float) -> None:
         """Each anchor at foot + (s_M(t) − D) n (module docstring; the foot on the plane at
         rest, :meth:`first_state`)."""
-        m = self.model
-        assert m is not None
+        m = self._attached("set_time")
         tc, d = self.timeconst, self.impedance
         for c, foot, (_, _, mocap) in zip(self.constraints, self._feet, self._ids):
             s, sd, sdd = c.motion(float(t))
@@ -179,8 +182,7 @@ class MujocoPlaneConstraints:
         """(m,) λ [N] of each constraint at MuJoCo's last forward pass: the force on the robot
         along +n, f nᵀ(p − a)/L with f the equality row's ``efc_force`` (its force along the
         tendon's length, on the robot)."""
-        m = self.model
-        assert m is not None
+        m = self._attached("multipliers")
         d = m.data
         lam = np.zeros(len(self.constraints))
         rows = {int(d.efc_id[i]): i for i in range(d.nefc) if int(d.efc_type[i]) == int(m._mj.mjtConstraint.mjCNSTR_EQUALITY)}
@@ -194,19 +196,16 @@ class MujocoPlaneConstraints:
 
     def violations(self, t: float) -> np.ndarray:
         """(m,) Φ = nᵀ(p − point) − s(t) [m] at MuJoCo's site of each constraint's frame."""
-        m = self.model
-        assert m is not None
+        m = self._attached("violations")
         return np.array([c.phi(np.array(m.data.site_xpos[m._frame_ids[c.frame][0]]), t)[0] for c in self.constraints])
 
     def diag_approx(self, i: int) -> float:
         """A [1/kg] of constraint i's row: the tendon's ``tendon_invweight0``."""
-        assert self.model is not None
-        return float(self.model.model.tendon_invweight0[self._ids[i][1]])
+        return float(self._attached("diag_approx").model.tendon_invweight0[self._ids[i][1]])
 
     def metadata(self) -> dict[str, Any]:
         """Per constraint, how it is built on MuJoCo, for a Result."""
-        m = self.model
-        assert m is not None
+        m = self._attached("metadata")
         out: dict[str, Any] = {}
         for i, (c, (eq, _, _)) in enumerate(zip(self.constraints, self._ids)):
             out[c.name] = {
