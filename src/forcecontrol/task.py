@@ -442,6 +442,10 @@ class TaskScenario(Scenario):
                 object.__setattr__(self, f.name, _build(f.default_factory(), value, f.name + "."))
         super().__post_init__()
         positive(self.desired_force_N, "desired_force_N")
+        if self.sim.plant == "mujoco" and self.contact.shape == "box" and not self.contact.tool_radius_m > 0.0:
+            # MujocoPlant would refuse the BoxContact's radius; name the task's own field
+            raise ConfigError(f"contact.tool_radius_m: expected a radius > 0 [m] with sim.plant=mujoco (MuJoCo touches "
+                              f"a box with the tool's sphere), got {self.contact.tool_radius_m}")
         self.parsed_spec  # noqa: B018 - validates the spec now
         self._check_motion()
         self._inner_controller(self._tool_frame(self.robot.model()))  # the gains, checked at load

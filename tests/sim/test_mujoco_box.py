@@ -262,3 +262,19 @@ def test_the_press_box_example_holds_its_spec_on_both_plants():
     box = load_task(path).build().plant.contacts[0]
     p_B = box.R_WB.T @ (theirs["p_panda_hand_tcp"][-1] - box.center)
     assert p_B[0] == pytest.approx(box.half_extents[0] - 0.002, abs=1e-4)
+
+
+def test_a_task_box_without_a_tool_radius_is_refused_on_mujoco_naming_the_task_field():
+    """A task's box touched by a bare point (``contact.tool_radius_m: 0``) runs on the project's
+    plant; on MuJoCo, whose tool is a sphere, the refusal names the task's field, not the
+    BoxContact's radius the task builds from it."""
+    from pathlib import Path
+
+    from forcecontrol.task import load_task
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "press_box.yaml"
+    assert load_task(path, {"contact.tool_radius_m": 0.0}).contact.tool_radius_m == 0.0
+    # (an override's error is prefixed with its path: "sim.plant: contact.tool_radius_m: ...")
+    with pytest.raises(ConfigError, match=r"^(sim\.plant: )?contact\.tool_radius_m: expected a radius > 0 \[m\] with "
+                                          r"sim\.plant=mujoco \(MuJoCo touches a box with the tool's sphere\), got 0\.0$"):
+        load_task(path, {"contact.tool_radius_m": 0.0, "sim.plant": "mujoco"})
