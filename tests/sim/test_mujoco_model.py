@@ -338,6 +338,29 @@ def test_the_stick_slope_mu_f_n_over_v_reg_is_the_projects_regularised_coulomb(r
         assert h[0] == pytest.approx(mu * f_n, rel=1e-9)
 
 
+def test_mujocos_friction_acts_at_the_contact_point_so_a_turning_tool_slips(robot):
+    """MuJoCo's friction acts at its contact point, (ρ − δ/2) n from the tool origin, so its
+    slip velocity is ṗ + ω × (ρ − δ/2) n, where PlaneContact's v_t = P ṗ leaves the turn out.
+    The tool turning at ω = 1 rad/s about x with ṗ = 0, 1 mm into the plane (f_n = 10 N), with
+    the stick slope c_t = μ f_n/v_reg (μ = 0.3, v_reg = 0.02 m/s), inverse dynamics: F_t =
+    c_t ω × (ρ − δ/2) n to 1e-9 N (0.225 N, 7.5 % of μ f_n; ours is 0)."""
+    q, k, depth, mu, v_reg = robot.q_home, 1e4, 1e-3, 0.3, 0.02
+    mm = _model(robot, q, k, depth=depth, mu=mu, c_t=1.0)
+    c_t = mu * k * depth / v_reg
+    mm.set_stick_damping("table", c_t)
+    J = robot.state(q, np.zeros(robot.nq), ["ee"]).frames["ee"].J
+    omega = np.array([1.0, 0.0, 0.0])
+    mm.set_state(q, np.linalg.pinv(J) @ np.r_[0.0, 0.0, 0.0, omega])
+    mm.data.qacc[:] = 0.0
+    mujoco.mj_inverse(mm.model, mm.data)
+    h = mm.contact_wrench()
+    f_n = float(DOWN @ h[:3])
+    assert f_n == pytest.approx(k * depth, rel=1e-9)
+    expected = c_t * np.cross(omega, (mm.tool_radius - depth / 2.0) * DOWN)
+    assert np.linalg.norm(expected) > 0.2
+    np.testing.assert_allclose(h[:3] - f_n * DOWN, expected, rtol=0, atol=1e-9)
+
+
 # -- the wrist force/torque sensor from MuJoCo's site sensors ----------------------------------------
 def _project_sensor_reading(robot, S, h_W, R_WS):
     """The project's sensor (sim.sensors.ForceSensor with the tool beyond panda_link8 read from
