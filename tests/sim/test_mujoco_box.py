@@ -45,21 +45,25 @@ def _block(robot, k, c=0.0, p_B=(0.0, 0.0, H[2] + RHO), R_WB=None, **kwargs) -> 
                       **kwargs)
 
 
+@pytest.mark.parametrize("law", [KelvinVoigt(1e4, 30.0), LinearSpring(1e4)], ids=["kelvin-voigt", "linear-spring"])
 @pytest.mark.parametrize("p_B", [(0.01, 0.02, H[2] + RHO - 0.001), (H[0] + 0.0008, 0.01, H[2] + 0.0011)],
                          ids=["face", "edge"])
-def test_coulomb_friction_in_its_band_is_the_projects_on_a_face_and_an_edge(robot, p_B):
+def test_coulomb_friction_in_its_band_is_the_projects_on_a_face_and_an_edge(robot, p_B, law):
     """A Coulomb μ = 0.3 (v_reg = 0.02 m/s) on the block, the tool sliding at 0.01 m/s in the
     tangent plane of its local normal (on the edge, tilted), MuJoCo's inverse dynamics at
     q̈ = 0 with the stick slope c_t = μ f_n/v_reg that MujocoPlant sets: the contact force is
     BoxContact's, friction included (μ f_n v_t/v_reg inside the band), to 1e-9 relative
-    (measured 6e-14 and 2e-13: inside the elliptic cone the rows are exact)."""
+    (measured 6e-14 and 2e-13: inside the elliptic cone the rows are exact). A law without
+    damping (LinearSpring) is accepted as a plane's is: with v_reg the stick slope comes from
+    f_n, not from the law's damping."""
     from forcecontrol.environments import Coulomb
 
     q = robot.q_home
     R = rot_z(-0.5)
     p = _tcp(robot, q)
-    contact = BoxContact("block", TCP, p - R @ np.array(p_B), H, KelvinVoigt(1e4, 30.0), R_WB=R, radius=RHO,
+    contact = BoxContact("block", TCP, p - R @ np.array(p_B), H, law, R_WB=R, radius=RHO,
                          friction=Coulomb(0.3, 0.02))
+    assert MujocoPlant(Plant(robot, [contact]))._friction  # the plant sets its stick slope each step
     delta, n = contact.depth_and_normal(p)
     t = np.cross(n, [0.0, 1.0, 0.0])
     v = 0.01 * t / np.linalg.norm(t)  # tangential: δ̇ = 0
@@ -157,7 +161,23 @@ def test_inverse_dynamics_gives_the_law_at_faces_edges_and_corners(robot, p_B):
     expected = contact.wrench(fs, 0.0)[:3]
     assert np.linalg.norm(expected) > 1.0
     np.testing.assert_allclose(mm.contact_wrench("block")[:3], expected, rtol=0, atol=1e-9 * np.linalg.norm(expected))
-    assert mm.penetration("block") == pytest.approx(contact.depth_and_normal(fs.p)[0], rel=1e-12)
+    # MuJoCo's own sphere–box collision: its contact distance (between the sphere's surface and
+    # the box, margin 0) is −δ, its normal (sphere → box) is n, BoxContact's with the same ρ
+    delta, n = contact.depth_and_normal(fs.p)
+    delta_mj, n_mj = _mujoco_depth_and_normal(mm, "block")
+    assert delta_mj == pytest.approx(delta, rel=0, abs=1e-12)
+    np.testing.assert_allclose(n_mj, n, rtol=0, atol=1e-12)
+
+
+def _mujoco_depth_and_normal(mm: MujocoModel, box: str) -> tuple[float, np.ndarray]:
+    """(δ [m], n (3,) in W) of the one contact MuJoCo's collision found between the tool
+    sphere and the box geom ``box`` at its last forward pass: δ = margin − dist (the
+    contact's distance between the surfaces, the sphere's radius inside it) and n the
+    contact frame's first row (from geom1, the sphere, to geom2, the box)."""
+    found = [mm.data.contact[i] for i in range(mm.data.ncon) if mm.data.contact[i].geom2 == mm.plane_geom_ids[box]]
+    assert len(found) == 1 and found[0].geom1 == mm.geom_id
+    con = found[0]
+    return float(con.includemargin - con.dist), np.array(con.frame[:3])
 
 
 def _slide_over_the_edge(robot, on_mujoco: bool, steps=900):
@@ -242,3 +262,19 @@ def test_the_press_box_example_holds_its_spec_on_both_plants():
     box = load_task(path).build().plant.contacts[0]
     p_B = box.R_WB.T @ (theirs["p_panda_hand_tcp"][-1] - box.center)
     assert p_B[0] == pytest.approx(box.half_extents[0] - 0.002, abs=1e-4)
+
+
+def test_a_task_box_without_a_tool_radius_is_refused_on_mujoco_naming_the_task_field():
+    """A task's box touched by a bare point (``contact.tool_radius_m: 0``) runs on the project's
+    plant; on MuJoCo, whose tool is a sphere, the refusal names the task's field, not the
+    BoxContact's radius the task builds from it."""
+    from pathlib import Path
+
+    from forcecontrol.task import load_task
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "press_box.yaml"
+    assert load_task(path, {"contact.tool_radius_m": 0.0}).contact.tool_radius_m == 0.0
+    # (an override's error is prefixed with its path: "sim.plant: contact.tool_radius_m: ...")
+    with pytest.raises(ConfigError, match=r"^(sim\.plant: )?contact\.tool_radius_m: expected a radius > 0 \[m\] with "
+                                          r"sim\.plant=mujoco \(MuJoCo touches a box with the tool's sphere\), got 0\.0$"):
+        load_task(path, {"contact.tool_radius_m": 0.0, "sim.plant": "mujoco"})

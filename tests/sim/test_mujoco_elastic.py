@@ -167,6 +167,49 @@ def test_a_plane_constraint_holds_both_ways_giving_its_stated_soft_give(F):
     assert mp.constraint_wrenches(terms, lam)[0, 2] == pytest.approx(F, abs=1e-4)  # what the axis exerts
 
 
+def _axis_on_a_moving_plate(on_mujoco: bool, F: float = 3.0, dt: float = 1e-3, steps: int = 500) -> np.ndarray:
+    """λ [N] along a run of a 2 kg axis pushed by F [N] against a PlaneConstraint plate moving
+    as s(t) = 0.05 sin(π t) m, from Φ = 0 moving with the plate (q̇ = ṡ(0)), on our plant or
+    on MuJoCo (semi-implicit Euler at dt [s])."""
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.profiles import Sine
+    from forcecontrol.robots.linear_axis import LinearAxis
+
+    n = np.array([0.0, 0.0, 1.0])
+    axis = LinearAxis(2.0, 0.0, axis=n, gravity=(0.0, 0.0, 0.0))
+    plant = Plant(axis, constraints=[PlaneConstraint("plate", "tip", n, motion=Sine(0.05, 0.5))])
+    p = MujocoPlant(plant) if on_mujoco else plant
+    p.set_step(dt, "semi-implicit-euler")
+    p.reset()
+    q, qd = np.zeros(1), np.array([0.05 * np.pi])
+    lam = np.empty(steps)
+    for k in range(steps):
+        terms = p.terms(q, qd, k * dt)
+        lam[k] = p.solve(terms, np.array([F]))[1][0]
+        q, qd = p.step("semi-implicit-euler", q, qd, k * dt, dt, np.array([F]), first=terms)
+    return lam
+
+
+def test_a_moving_plane_constraint_gives_our_force_through_the_anchors_shift(monkeypatch):
+    """The plate of :func:`_axis_on_a_moving_plate` (λ = m s̈ − F, from −3 N to −3.99 N), 0.5 s:
+    MuJoCo's λ is ours to 2e-3 N after the first 5 ms (measured 1.7e-3 N at 5 ms, the start's
+    transient, 2e-4 N from 20 ms). The anchor's shift s_M = s + 2 timeconst ṡ + d timeconst² s̈
+    makes MuJoCo's reference the moving plane's; with the anchor at s itself (shift 0, the
+    witness) MuJoCo's row sees the plate's motion as a violation and λ is 25 N off."""
+    from forcecontrol.sim import mujoco_constraint as mc
+
+    ours = _axis_on_a_moving_plate(False)
+    assert np.ptp(ours) > 0.9  # the plate's acceleration is felt
+    assert np.abs(_axis_on_a_moving_plate(True) - ours)[5:].max() < 2e-3
+
+    def unshifted(self, t):
+        for c, foot, (_, _, mocap) in zip(self.constraints, self._feet, self._ids):
+            self.model.data.mocap_pos[mocap] = foot + (float(c.motion(float(t))[0]) - mc.ANCHOR_DISTANCE) * c.normal
+
+    monkeypatch.setattr(mc.MujocoPlaneConstraints, "set_time", unshifted)
+    assert np.abs(_axis_on_a_moving_plate(True) - ours)[5:].max() > 10.0
+
+
 def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_share():
     """ohkami-2link-lqr's arm pressing its wall (λ0 = 6 N, the LQR bringing λ from 5.5 N), 0.1 s on
     both plants. MuJoCo's own A of the tendon row, computed at the zero pose (the arm stretched
@@ -201,6 +244,71 @@ def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_sha
     assert rel[1:].max() < 0.005
     give = (1.0 - CONSTRAINT_IMPEDANCE) * A * timeconst**2  # [m/N]
     assert runs[1]["phi_wall"][-1, 0] == pytest.approx(-give * lam[1][-1], abs=5e-9)
+
+
+def _lqr_arm_on_mujoco(terms_first: bool, steps: int = 20, dt: float = 1e-3) -> np.ndarray:
+    """(steps, 4) (q, q̇) of ohkami-2link-lqr's arm on MuJoCo from its start under its rest
+    torque τ0, each step preceded by ``terms`` and ``solve``, except the first one when not
+    ``terms_first``."""
+    from forcecontrol.scenarios import get_scenario
+
+    setup = get_scenario("ohkami-2link-lqr").build()
+    mp = MujocoPlant(setup.plant)
+    mp.set_step(dt, "semi-implicit-euler")
+    mp.reset()
+    q, qd, tau = setup.q0.copy(), setup.qd0.copy(), np.asarray(setup.tau0, dtype=float)
+    out = np.empty((steps, 4))
+    for k in range(steps):
+        if terms_first or k > 0:
+            mp.solve(mp.terms(q, qd, k * dt), tau)
+        q, qd = mp.step("semi-implicit-euler", q, qd, k * dt, dt, tau)
+        out[k] = np.r_[q, qd]
+    return out
+
+
+def test_a_step_before_any_terms_sets_the_constraints_first_state():
+    """The constraint row's A and the anchor's foot are set at the run's first state by the
+    first of ``terms`` and ``step`` after a reset: a run whose first call is ``step`` is the
+    run whose first call is ``terms`` (to 1e-12; measured identical). Set only by ``terms``,
+    the first step took MuJoCo's A = 0 of the zero pose (a hard row) and the second state's
+    A and foot: 9e-5 off after one step."""
+    np.testing.assert_allclose(_lqr_arm_on_mujoco(False), _lqr_arm_on_mujoco(True), rtol=0, atol=1e-12)
+
+
+def test_a_plane_constraint_held_at_an_offset_does_not_move_and_runs_under_rk4():
+    """A PlaneConstraint whose plate is held at s = 10 mm (``Hold(0.01)``) does not move: RK4
+    is accepted (it is refused only for a plate in motion, below), and the 2 kg axis pushed by
+    3 N stays on the plate at s, MuJoCo's λ = −F to 1e-4 N after 0.2 s and Φ the equality's
+    steady give F (1 − d) A timeconst² to 1e-10 m (as on a plate at s = 0: above)."""
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.profiles import Hold
+    from forcecontrol.robots.linear_axis import LinearAxis
+    from forcecontrol.sim.mujoco_constraint import CONSTRAINT_IMPEDANCE, TIMECONST_STEPS
+
+    n, F, dt = np.array([0.0, 0.0, 1.0]), 3.0, 1e-3
+    axis = LinearAxis(2.0, 0.0, axis=n, gravity=(0.0, 0.0, 0.0))
+    mp = MujocoPlant(Plant(axis, constraints=[PlaneConstraint("plate", "tip", n, motion=Hold(0.01))]))
+    mp.set_step(dt, "rk4")
+    mp.reset()
+    q, qd = np.array([0.01]), np.zeros(1)
+    for k in range(200):
+        q, qd = mp.step("rk4", q, qd, k * dt, dt, np.array([F]))
+    terms = mp.terms(q, qd, 0.2)
+    _, lam = mp.solve(terms, np.array([F]))
+    assert lam[0] == pytest.approx(-F, abs=1e-4)
+    give = F * (1.0 - CONSTRAINT_IMPEDANCE) * 0.5 * (TIMECONST_STEPS * dt) ** 2
+    assert terms.phi[0] == pytest.approx(give, abs=1e-10)
+
+
+def test_plane_constraints_used_before_attach_say_what_to_call_first():
+    from forcecontrol.environments import PlaneConstraint
+    from forcecontrol.sim.mujoco_constraint import MujocoPlaneConstraints
+
+    rigid = MujocoPlaneConstraints([PlaneConstraint("plate", "tip", [0.0, 0.0, 1.0])])
+    with pytest.raises(RuntimeError, match=r"^MujocoPlaneConstraints\.set_time: call attach\(model, dt\) first"):
+        rigid.set_time(0.0)
+    with pytest.raises(RuntimeError, match=r"^MujocoPlaneConstraints\.multipliers: call attach"):
+        rigid.multipliers()
 
 
 def test_rk4_with_a_moving_plane_constraint_is_refused():
