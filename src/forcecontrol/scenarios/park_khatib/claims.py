@@ -88,14 +88,16 @@ class StaticClaims:
         def companions(self) -> dict[str, Scenario]: ...
 
     #: a shorter run: only the first contact (link 3) steps; its window is the scenario's own
-    witness_base: ClassVar[dict[str, Any]] = {"stepped": ("link",)}
+    #: one stepped contact, in its own 1 s window (the run's claims are the default run's: the
+    #: witnesses' own runs are a third as long)
+    witness_base: ClassVar[dict[str, Any]] = {"stepped": ("link",), "sim.duration": 1.1}
     witnesses: ClassVar[tuple[Witness, ...]] = (
         Witness("with an exact model and R_k from differences the stepped contact settles at the designed time",
                 {"force_noise_std_N": 0.5},
                 "a sensor ten times noisier: R_k = σ² rises a hundredfold, the Kalman gain drops and the "
                 "estimate, hence the step, lags the design's 0.23 s"),
         Witness("with an exact model the held contacts are decoupled",
-                {"projector": "kinematic", "stepped": CONTACTS},
+                {"projector": "kinematic", "stepped": CONTACTS, "sim.duration": 3.1},
                 "the kinematic projector I − J_c⁺J_c lets the posture and orientation torques accelerate the "
                 "contact coordinates (eq. 10 needs N_0ᵀ); on the scenario's own schedule (every contact steps: "
                 "the board's step moves the table 0.31 N, the link's alone 0.17 N)"),
