@@ -127,3 +127,16 @@ def test_reset_sets_initial_torque() -> None:
 def test_bad_parameters_raise(kw, field) -> None:
     with pytest.raises(ConfigError, match=field):
         act(**kw)
+
+
+@pytest.mark.parametrize("scale", [1.0, (0.9, 1.0, 1.1)])
+def test_saturation_is_np_clip_of_the_scaled_command_to_the_bit(scale):
+    """The saturated target is np.clip(s τ, −τ_max, τ_max) bit for bit, zeros' signs and a
+    NaN (which the controller refuses before it gets here) passed through."""
+    a = act(torque_scale=scale)
+    s = np.broadcast_to(np.asarray(scale, dtype=float), 3)
+    for tau in ([12.0, -25.0, 4.0], [-0.0, 0.0, -5.0000001], [3.0, np.nan, -1e300]):
+        a.command(np.array(tau))
+        want = np.clip(s * np.array(tau), -MODEL, MODEL)
+        assert np.array_equal(a.target, want, equal_nan=True)
+        assert np.array_equal(np.signbit(a.target), np.signbit(want))

@@ -169,3 +169,25 @@ def test_joint_reference() -> None:
     assert r.q_d == pytest.approx([0.1 + 1.0, -0.2 + 2.0], abs=1e-15)
     assert r.qd_d == pytest.approx([0.5, 1.0], abs=1e-15)
     assert np.all(r.qdd_d == 0)
+
+
+def test_sum_of_terms_is_the_term_by_term_sum_to_the_bit():
+    """Each of p_d, v_d, a_d (and h_d) is origin + Σ d_i s_i(t), accumulated in the order of
+    the terms, as a loop over the terms written here gives it, zeros' signs included; a plan
+    without wrench terms gives its origin and zeros, read-only."""
+    plan = ReferencePlan(position_origin=A, position_terms=((B - A, Quintic(1.0, T)), (SINE_DIR, Sine(1.0, F)),
+                                                            (-SINE_DIR, Ramp(0.7, start=0.1))),
+                         wrench_origin=(0.0, 0.0, -10.0, 0.0, 0.0, 0.0))
+    gen = ReferenceGenerator(plan)
+    for t in (0.0, 0.05, 0.37, T, 2.5):
+        x, xd, xdd = A.copy(), np.zeros(3), np.zeros(3)
+        for d, prof in plan.position_terms:
+            s, sd, sdd = prof(t)
+            x += np.asarray(d) * s
+            xd += np.asarray(d) * sd
+            xdd += np.asarray(d) * sdd
+        ref = gen(t)
+        for got, want in ((ref.p_d, x), (ref.v_d, xd), (ref.a_d, xdd)):
+            assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
+        assert np.array_equal(ref.h_d, [0.0, 0.0, -10.0, 0.0, 0.0, 0.0]) and not np.any(np.signbit(ref.hd_d))
+        assert not ref.h_d.flags.writeable and not ref.hd_d.flags.writeable

@@ -52,6 +52,8 @@ class Actuators:
             raise ConfigError(f"actuators.torque_scale: expected positive factors, got {self.scale.tolist()}")
         self.dt = dt
         self.n = n
+        self._low, self._high = -self.limits, self.limits.copy()  # the saturation's bounds [N m]
+        self._scaled = bool(np.any(self.scale != 1.0))  # s τ is τ itself (to the bit) where every s is 1
         self.target = np.zeros(n)
         self.applied = np.zeros(n)
 
@@ -64,11 +66,14 @@ class Actuators:
 
     def command(self, tau_cmd: np.ndarray) -> None:
         """Take a new command at a control instant."""
-        tau = self.scale * self.delay(tau_cmd)
+        tau = self.delay(tau_cmd)
+        if self._scaled:
+            tau = self.scale * tau
         if self.rate is not None:
             step = self.rate * self.dt
             tau = np.clip(tau, self.target - step, self.target + step)
-        self.target = np.clip(tau, -self.limits, self.limits)
+        # clip(τ, −τ_max, τ_max) as min(max(τ, −τ_max), τ_max), what np.clip computes, without its wrappers
+        self.target = np.minimum(np.maximum(tau, self._low), self._high)
         if self.T == 0.0:
             self.applied = self.target
 

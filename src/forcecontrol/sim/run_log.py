@@ -8,7 +8,6 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 import numpy as np
 
 from ..control.signals import Observation, Reference
-from ..spatial.quaternions import _from_matrix
 from .result import Column, Result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -67,25 +66,30 @@ class RunLog:
         for s in accelerometers:
             log[f"a_meas_{s}"] = np.zeros((steps, 3))
         self.log = log
+        # each logged frame's orientation matrix, row by row; its quaternion is formed for the
+        # whole run at once when the Result is assembled (:func:`_quats_from_matrices`)
+        self._R = {f: np.zeros((steps, 3, 3)) for f in self.log_frames}
         self.internals: dict[str, list[np.ndarray]] = {}
         # the arrays each row writes into, looked up once (record() runs every control step)
-        self._frame_logs = tuple((f, log[f"p_{f}"], log[f"quat_{f}"]) for f in self.log_frames)
+        self._frame_logs = tuple((f, log[f"p_{f}"], self._R[f]) for f in self.log_frames)
         self._contact_logs = tuple(log[f"h_true_{c.name}"] for c in plant.contacts)
         self._constraint_logs = tuple((log[f"h_true_{rc.name}"], log[f"phi_{rc.name}"], rc.rows) for rc in plant.constraints)
         self._joint_logs = (log["q"], log["qd"], log["tau_cmd"], log["tau_applied"], log["p_d"], log["h_d"])
+        self._reading_logs = {name: log[f"h_meas_{name}"] for name in force_sensors}
+        self._reading_logs.update({name: log[f"a_meas_{name}"] for name in accelerometers})
 
     def record(self, k: int, q: np.ndarray, qd: np.ndarray, tau_cmd: np.ndarray, tau_applied: np.ndarray,
                ref: Reference, terms: "Terms", constraint_wrenches: np.ndarray, obs: Observation,
                internals: Mapping[str, Any]) -> None:
         """Row ``k``: the true state, the torques, the reference, the frames, the true
         wrenches, the readings and the controller's internals at that instant."""
-        log, st = self.log, terms.state
+        st = terms.state
         lq, lqd, ltc, lta, lpd, lhd = self._joint_logs
         lq[k], lqd[k], ltc[k], lta[k], lpd[k], lhd[k] = q, qd, tau_cmd, tau_applied, ref.p_d, ref.h_d
-        for f, lp, lquat in self._frame_logs:
+        for f, lp, lR in self._frame_logs:
             fs = st.frames[f]
             lp[k] = fs.p
-            lquat[k] = _from_matrix(fs.R)  # quat_from_matrix without its check: R is the state's, finite
+            lR[k] = fs.R
         for i, lh in enumerate(self._contact_logs):
             lh[k] = terms.wrenches[i]
         j = 0
@@ -93,10 +97,11 @@ class RunLog:
             lh[k] = constraint_wrenches[i]
             lphi[k] = terms.phi[j : j + rows]
             j += rows
+        readings = self._reading_logs
         for name, w in obs.wrenches.items():
-            log[f"h_meas_{name}"][k] = w
+            readings[name][k] = w
         for name, a in obs.accelerations.items():
-            log[f"a_meas_{name}"][k] = a
+            readings[name][k] = a
         for name, val in internals.items():
             past = self.internals.get(name)
             if past is None:  # a name first given at row k: zeros before it
@@ -109,6 +114,8 @@ class RunLog:
         (None, or the event that ended the run) and ``metadata`` (the run's, completed here
         with the joint limits' record and the controller's safety report)."""
         rows, plant = self.rows, self.plant
+        for f in self.log_frames:  # the quaternions of the rows filled
+            self.log[f"quat_{f}"][:rows] = _quats_from_matrices(self._R[f][:rows])
         part = self.log if rows == len(self.t) else {name: values[:rows] for name, values in self.log.items()}
         cols = _columns(part, plant.robot.nq)
         for name, vals in self.internals.items():
@@ -126,6 +133,43 @@ class RunLog:
         if stop is not None:
             meta["stop"] = dict(stop)
         return Result(t=self.t[:rows], columns=cols, metadata=meta, stop=None if stop is None else dict(stop))
+
+
+def _quats_from_matrices(R: np.ndarray) -> np.ndarray:
+    """(T, 4) unit quaternions (w, x, y, z), w ≥ 0, of the rotation matrices R (T, 3, 3) by
+    Shepperd's method, branch for branch and operation for operation as
+    :func:`~forcecontrol.spatial.quat_from_matrix` forms each one (so the same floats): of
+    4w², 4x², 4y², 4z² the largest is square-rooted, the other three components follow from
+    the off-diagonal sums and differences, and the four are divided by their norm."""
+    r00, r01, r02 = R[:, 0, 0], R[:, 0, 1], R[:, 0, 2]
+    r10, r11, r12 = R[:, 1, 0], R[:, 1, 1], R[:, 1, 2]
+    r20, r21, r22 = R[:, 2, 0], R[:, 2, 1], R[:, 2, 2]
+    t = r00 + r11 + r22
+    on_w = (t >= r00) & (t >= r11) & (t >= r22)
+    on_x = ~on_w & (r00 >= r11) & (r00 >= r22)
+    on_y = ~on_w & ~on_x & (r11 >= r22)
+    on_z = ~(on_w | on_x | on_y)
+    out = np.empty((len(t), 4))
+    with np.errstate(divide="ignore", invalid="ignore"):  # a branch's rows are kept only where it applies
+        w = 0.5 * np.sqrt(np.maximum(1.0 + t, 0.0))
+        f = 0.25 / w
+        branch_w = (w, (r21 - r12) * f, (r02 - r20) * f, (r10 - r01) * f)
+        x = 0.5 * np.sqrt(np.maximum(1.0 + r00 - r11 - r22, 0.0))
+        f = 0.25 / x
+        branch_x = ((r21 - r12) * f, x, (r01 + r10) * f, (r02 + r20) * f)
+        y = 0.5 * np.sqrt(np.maximum(1.0 - r00 + r11 - r22, 0.0))
+        f = 0.25 / y
+        branch_y = ((r02 - r20) * f, (r01 + r10) * f, y, (r12 + r21) * f)
+        z = 0.5 * np.sqrt(np.maximum(1.0 - r00 - r11 + r22, 0.0))
+        f = 0.25 / z
+        branch_z = ((r10 - r01) * f, (r02 + r20) * f, (r12 + r21) * f, z)
+    for mask, branch in ((on_w, branch_w), (on_x, branch_x), (on_y, branch_y), (on_z, branch_z)):
+        for i in range(4):
+            out[mask, i] = branch[i][mask]
+    W, X, Y, Z = out.T
+    n = np.sqrt(W * W + X * X + Y * Y + Z * Z)  # 1 for an exact rotation
+    n = np.where(W < 0.0, -n, n)
+    return out / n[:, None]
 
 
 def _columns(log: dict[str, np.ndarray], n: int) -> dict[str, Column]:

@@ -41,16 +41,23 @@ class _Sum:
         self.origin = as_vector(origin, size, f"{field}.origin")
         self.terms = _check_terms(terms, size, f"{field}.terms")
         self.size = size
+        # the rows (x, ẋ, ẍ) at the start of each sum: the origin and zeros
+        self._start = np.zeros((3, size))
+        self._start[0] = self.origin
+        # without terms the sum is constant: the same read-only rows at every t
+        self._constant = self._start.copy()
+        self._constant.flags.writeable = False
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        x = self.origin.copy()
-        xd = np.zeros(self.size)
-        xdd = np.zeros(self.size)
+        """(x, ẋ, ẍ) at t: rows of one (3, size) array, each term's ``d s``, ``d ṡ``, ``d s̈``
+        added to them in the order of the terms (read-only rows without terms)."""
+        if not self.terms:
+            x, xd, xdd = self._constant
+            return x, xd, xdd
+        out = self._start.copy()
         for d, prof in self.terms:
-            s, sd, sdd = prof(t)
-            x += d * s
-            xd += d * sd
-            xdd += d * sdd
+            out += np.multiply.outer(prof(t), d)
+        x, xd, xdd = out
         return x, xd, xdd
 
 
