@@ -225,3 +225,29 @@ def test_accelerometer_delay_and_noise() -> None:
     acc = Accelerometer(AccelerometerSpec("imu", "tool", noise_std=0.5), 1e-3, np.random.default_rng(1))
     e = np.array([acc.measure(np.zeros(3)) for _ in range(10000)]).ravel()
     assert abs(e.std(ddof=1) / 0.5 - 1) < 5 / math.sqrt(2 * (e.size - 1))
+
+
+def test_conversions_are_the_per_block_products_negated_to_the_bit() -> None:
+    """reading_from_wrench is −(Rᵀ f), −(Rᵀ m) and wrench_from_reading −(R f), −(R m),
+    block by block, bit for bit (zeros' signs included)."""
+    rng = np.random.default_rng(4)
+    for R in rotations(5, 200):
+        h = rng.normal(size=6) * rng.choice([1e-3, 1.0, 1e3])
+        h[rng.random(6) < 0.3] = rng.choice([0.0, -0.0])
+        for got, want in ((reading_from_wrench(h, R), np.concatenate((-(R.T @ h[:3]), -(R.T @ h[3:])))),
+                          (wrench_from_reading(h, R), np.concatenate((-(R @ h[:3]), -(R @ h[3:]))))):
+            assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
+
+
+def test_noise_is_one_draw_of_six_per_reading_to_the_bit() -> None:
+    """The sensor's noise, drawn many readings at a time, is the stream of one standard
+    normal draw of six per reading from the sensor's generator, over more readings than
+    one batch holds."""
+    noise = np.array([0.05, 0.1, 0.2, 0.0, 0.01, 0.02])
+    s = sensor(seed=7, noise_std=noise)
+    rng = np.random.default_rng(7)
+    h = np.array([1.0, -2.0, 3.0, 0.1, -0.2, 0.3])
+    for _ in range(600):
+        want = wrench_from_reading(reading_from_wrench(h, RZ90) + 0.0 + rng.normal(0.0, 1.0, 6) * noise, RZ90)
+        got = s.measure(h, RZ90)
+        assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))

@@ -57,6 +57,12 @@ class SensorBank:
                 if key not in sources:
                     raise ConfigError(f"sensors.{s.name}.contacts: {key!r} is not a contact; have {sorted(sources)}")
             self._sources.append(tuple(sources[k] for k in chosen))
+        # per force sensor, what measure() reads: its name and frame, the sensor, its
+        # sources, and the index of its one contact where that is all it feels, at its frame
+        self._plans = tuple(
+            (spec.name, spec.frame, sensor, srcs,
+             srcs[0][1] if len(srcs) == 1 and srcs[0][0] == spec.frame and srcs[0][2] == "contact" else None)
+            for spec, sensor, srcs in zip(self.force_specs, self.force_sensors, self._sources))
 
     @property
     def frames(self) -> list[str]:
@@ -76,18 +82,21 @@ class SensorBank:
         st = terms.state
         qm, qdm = self.encoders.measure(q, qd)
         wrenches = {}
-        for spec, sensor, srcs in zip(self.force_specs, self.force_sensors, self._sources):
-            fs = st.frames[spec.frame]
+        for (name, frame_S, sensor, srcs, only), spec in zip(self._plans, self.force_specs):
+            fs = st.frames[frame_S]
             r_S = None if self._plant_reading is None else self._plant_reading(spec, terms)
             if r_S is not None:  # the plant's raw reading; ForceSensor adds the tool's weight back
                 tool = np.zeros(6) if sensor.tool is None else sensor.tool.reading(fs.R, sensor.g_W)
-                wrenches[spec.name] = sensor.measure(wrench_from_reading(r_S - tool, fs.R), fs.R)
+                wrenches[name] = sensor.measure(wrench_from_reading(r_S - tool, fs.R), fs.R)
                 continue
-            total = np.zeros(6)
-            for frame, i, kind in srcs:
-                w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
-                total += transport_wrench(w, st.frames[frame].p - fs.p) if frame != spec.frame else w
-            wrenches[spec.name] = sensor.measure(total, fs.R)
+            if only is not None:  # one contact, at the sensor's frame: 0 + h, the sum below
+                total = terms.wrenches[only] + 0.0
+            else:
+                total = np.zeros(6)
+                for frame, i, kind in srcs:
+                    w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
+                    total += transport_wrench(w, st.frames[frame].p - fs.p) if frame != frame_S else w
+            wrenches[name] = sensor.measure(total, fs.R)
         accels = {}
         if self.accelerometers:
             assert qdd is not None, "accelerometers need q̈"

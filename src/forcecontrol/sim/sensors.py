@@ -26,19 +26,16 @@ if TYPE_CHECKING:  # pragma: no cover
 def reading_from_wrench(h_W: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
     """(6,) what a sensor in frame S reads when the robot exerts h (in W) on the environment:
     the reaction ``−h``, expressed in S."""
-    out = np.empty(6)
-    out[:3] = -(R_WS.T @ h_W[:3])
-    out[3:] = -(R_WS.T @ h_W[3:])
-    return out
+    R_SW = R_WS.T
+    out = np.concatenate((R_SW @ h_W[:3], R_SW @ h_W[3:]))
+    return np.negative(out, out=out)
 
 
 def wrench_from_reading(r_S: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
     """(6,) the wrench h the robot exerts on the environment, in W, from a sensor reading
     r_S (the wrench on the sensor, in S). The inverse of :func:`reading_from_wrench`."""
-    out = np.empty(6)
-    out[:3] = -(R_WS @ r_S[:3])
-    out[3:] = -(R_WS @ r_S[3:])
-    return out
+    out = np.concatenate((R_WS @ r_S[:3], R_WS @ r_S[3:]))
+    return np.negative(out, out=out)
 
 
 @dataclass(frozen=True)
@@ -129,6 +126,10 @@ class Encoders:
         return qm.copy(), qdm.copy()
 
 
+#: readings of a force sensor's noise drawn at once
+_NOISE_ROWS = 256
+
+
 class ForceSensor:
     """Runs a :class:`ForceSensorSpec`: the raw reading in S, the contacts' reaction plus the
     tool's weight (:mod:`forcecontrol.sensing.tool`, eq. 1, with the plant's gravity g_W),
@@ -164,6 +165,10 @@ class ForceSensor:
         self.delay = DelayLine(spec.delay_samples, f"{f}.delay_samples")
         self.lowpass = LowPass(spec.cutoff_hz, dt, f"{f}.cutoff_hz")
         self._noisy = bool(np.any(self.noise > 0))
+        # the standard normal samples of the noise, drawn _NOISE_ROWS readings at a time: the
+        # same numbers, in the same order, as one draw of six per reading
+        self._unit_noise = np.empty((0, 6))
+        self._noise_row = 0
         self.g_W = as_vector(g_W, 3, "g_W")
         from ..sensing.pipeline import InLoopFTPipeline
         from ..sensing.tool import ToolLoad
@@ -188,7 +193,10 @@ class ForceSensor:
         if self.tool is not None:
             r = r + self.tool.reading(R_WS, self.g_W)
         if self._noisy:
-            r = r + self.rng.normal(0.0, 1.0, 6) * self.noise
+            if self._noise_row == len(self._unit_noise):
+                self._unit_noise, self._noise_row = self.rng.normal(0.0, 1.0, (_NOISE_ROWS, 6)), 0
+            r = r + self._unit_noise[self._noise_row] * self.noise
+            self._noise_row += 1
         if self.saturation is not None:
             r = np.clip(r, -self.saturation, self.saturation)
         r = self.delay(self.lowpass(r))

@@ -45,20 +45,26 @@ class _Sum:
         self._start = np.zeros((3, size))
         self._start[0] = self.origin
         # without terms the sum is constant: the same read-only rows at every t
-        self._constant = self._start.copy()
-        self._constant.flags.writeable = False
+        constant = self._start.copy()
+        constant.flags.writeable = False
+        self._constant = (constant[0], constant[1], constant[2])
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(x, ẋ, ẍ) at t: rows of one (3, size) array, each term's ``d s``, ``d ṡ``, ``d s̈``
-        added to them in the order of the terms (read-only rows without terms)."""
+        """(x, ẋ, ẍ) at t: rows of one (3, size) array, the origin and zeros with each term's
+        ``d s``, ``d ṡ``, ``d s̈`` added in the order of the terms (without terms, the same
+        read-only rows at every t)."""
         if not self.terms:
-            x, xd, xdd = self._constant
-            return x, xd, xdd
-        out = self._start.copy()
+            return self._constant
+        out: np.ndarray | None = None
         for d, prof in self.terms:
-            out += np.multiply.outer(prof(t), d)
-        x, xd, xdd = out
-        return x, xd, xdd
+            step = np.array(prof(t), dtype=float).reshape(3, 1) * d  # rows d s, d ṡ, d s̈
+            if out is None:
+                out = step
+                out += self._start  # start + step, the same floats as step + start
+            else:
+                out += step
+        assert out is not None
+        return out[0], out[1], out[2]
 
 
 @dataclass(frozen=True)
