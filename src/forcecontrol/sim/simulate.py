@@ -149,10 +149,14 @@ class _SubstepSchedule:
 
     def update(self, qd: np.ndarray) -> None:
         """Re-plan for the joint speeds q̇ [rad/s] at the start of a control step."""
+        if self.auto:
+            self.update_for_speed(max(map(abs, qd.tolist())))
+
+    def update_for_speed(self, speed: float) -> None:
+        """Re-plan for the fastest joint speed max |q̇_i| [rad/s] at the start of a control step."""
         if not self.auto:
             return
-        need = max(self.base, min(_velocity_substeps(max(map(abs, qd.tolist())), self.dt, self.integrator),
-                                  _MAX_SUBSTEPS))
+        need = max(self.base, min(_velocity_substeps(speed, self.dt, self.integrator), _MAX_SUBSTEPS))
         if need != self.n:
             self.n, self.dt_phys = need, self.dt / need
             self.plant.set_step(self.dt_phys, self.integrator)
@@ -198,10 +202,11 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     force_stop = math.inf if setup.contact_force_stop is None else setup.contact_force_stop
     report_every = max(1, steps // 100)
     stop: dict[str, Any] | None = None
+    speed = max(map(abs, qd.tolist()))  # max |q̇_i| [rad/s], then _check_state's at each step's end
     try:
         for k in range(steps):
             t = k * dt
-            schedule.update(qd)
+            schedule.update_for_speed(speed)
             terms = plant.terms(q, qd, t, frames)
             qdd, cw = _accelerations(plant, terms, tau_applied) if need_accelerations else (None, _NO_CONSTRAINTS)
             _check_forces(t, terms.wrenches, cw, setup.force_limit, force_stop, plant)
@@ -217,7 +222,7 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
                 tau_applied = actuators.advance(schedule.dt_phys)
                 q, qd = plant.step(integrator, q, qd, t + j * schedule.dt_phys, schedule.dt_phys, tau_applied, first)
                 first = None
-            _check_state(t + dt, q, qd, setup.velocity_limit)
+            speed = _check_state(t + dt, q, qd, setup.velocity_limit)
             if progress is not None and (k % report_every == 0 or k == steps - 1):
                 progress((k + 1) / steps)
     except SafetyStop as exc:  # the controller's (or the plant's) safe stop ends the run
@@ -301,10 +306,13 @@ def _bytes(size: float) -> str:
     return f"{size:g} B"
 
 
-def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
+def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> float:
+    """The fastest joint speed max |q̇_i| [rad/s], once q and q̇ are checked finite and every
+    |q̇_i| within ``vmax`` [rad/s] (else :class:`SimulationDiverged` naming the quantity)."""
     speeds = qd.tolist()
-    if math.isfinite(sum(q.tolist())) and math.isfinite(sum(speeds)) and max(map(abs, speeds)) <= vmax:
-        return  # the common case, cheaply
+    speed = max(map(abs, speeds))
+    if math.isfinite(sum(q.tolist())) and math.isfinite(sum(speeds)) and speed <= vmax:
+        return speed  # the common case, cheaply
     if not np.all(np.isfinite(q)):
         raise SimulationDiverged(t, "q", "non-finite joint position")
     if not np.all(np.isfinite(qd)):
@@ -313,6 +321,7 @@ def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
     if np.any(big):
         j = int(np.flatnonzero(big)[0])
         raise SimulationDiverged(t, f"qd[{j}]", f"|q̇| = {abs(qd[j]):.3g} rad/s exceeds {vmax:g} rad/s")
+    return speed  # finite entries whose sum overflowed
 
 
 def _check_forces(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, fstop: float, plant: PlantInterface) -> None:
