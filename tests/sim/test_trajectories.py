@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from forcecontrol.control.signals import Reference
 from forcecontrol.errors import ConfigError
 from forcecontrol.profiles import Quintic, Ramp, Sine
 from forcecontrol.sim.trajectories import ReferenceGenerator, ReferencePlan
@@ -191,3 +192,19 @@ def test_sum_of_terms_is_the_term_by_term_sum_to_the_bit():
             assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
         assert np.array_equal(ref.h_d, [0.0, 0.0, -10.0, 0.0, 0.0, 0.0]) and not np.any(np.signbit(ref.hd_d))
         assert not ref.h_d.flags.writeable and not ref.hd_d.flags.writeable
+
+
+def test_samples_are_the_references_one_by_one_to_the_bit():
+    """ReferenceGenerator.samples(times) is [gen(t) for t in times], every field bit for bit,
+    with position, orientation, wrench and joint terms (and with none)."""
+    plan = ReferencePlan(position_origin=A, position_terms=((B - A, Quintic(1.0, T)), (SINE_DIR, Sine(1.0, F))),
+                         R0=R0, orientation_terms=((U, Quintic(0.4, T)), (2.0 * U, Sine(0.1, F))),
+                         wrench_origin=(0.0, 0.0, -10.0, 0.0, 0.0, 0.0),
+                         wrench_terms=(((0.0, 0.0, -2.0, 0.0, 0.1, 0.0), Ramp(1.0, start=0.2)),),
+                         joint_origin=(0.1, -0.2), joint_terms=(((1.0, -0.5), Sine(0.3, F)),))
+    times = [k * 1e-3 for k in range(0, 1500, 7)]
+    for gen in (ReferenceGenerator(plan), ReferenceGenerator(ReferencePlan(position_origin=A))):
+        for got, want in zip(gen.samples(times), [gen(t) for t in times], strict=True):
+            for name in Reference.__slots__:
+                a, b = getattr(got, name), getattr(want, name)
+                assert (a is None and b is None) or (np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b)))

@@ -20,6 +20,7 @@ from .result import Result
 from .run_log import RunLog, logged_columns
 from .sensor_bank import SensorBank
 from .sensors import AccelerometerSpec, EncoderSpec, ForceSensorSpec
+from .trajectories import ReferenceGenerator
 
 #: target ω·dt of the fastest contact mode, per integrator: well inside stability (2 for
 #: semi-implicit Euler, 2.8 for RK4), and small enough that a contact transient agrees with a
@@ -30,6 +31,8 @@ _OMEGA_DT = {"semi-implicit-euler": 0.1, "rk4": 0.3}
 #: the choices of ``sim.integrator``; "auto" is resolved by :func:`choose_integrator`
 INTEGRATOR_CHOICES = ("auto",) + INTEGRATORS
 _MAX_SUBSTEPS = 1000
+#: control instants whose references are sampled at once (ReferenceGenerator.samples)
+_REFERENCE_CHUNK = 256
 _NO_CONSTRAINTS = np.zeros((0, 6))
 #: the most memory the logs of one run may take [bytes]: control steps × logged columns × 8
 #: bytes, sized before anything is allocated (writing the CSV of a run of this size takes
@@ -203,6 +206,10 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     report_every = max(1, steps // 100)
     stop: dict[str, Any] | None = None
     speed = max(map(abs, qd.tolist()))  # max |q̇_i| [rad/s], then _check_state's at each step's end
+    # a ReferenceGenerator (not a subclass) is sampled _REFERENCE_CHUNK control instants at a time (the same
+    # references, bit for bit); any other reference is called at each instant
+    generator = setup.reference if type(setup.reference) is ReferenceGenerator else None
+    refs: list[Reference] = []
     try:
         for k in range(steps):
             t = k * dt
@@ -213,7 +220,12 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
             obs = sensors.measure(t, q, qd, terms, cw, qdd)
             if k == 0:
                 ctrl.reset(obs)
-            ref = setup.reference(t)
+            if generator is not None:
+                if k % _REFERENCE_CHUNK == 0:
+                    refs = generator.samples([j * dt for j in range(k, min(k + _REFERENCE_CHUNK, steps))])
+                ref = refs[k % _REFERENCE_CHUNK]
+            else:
+                ref = setup.reference(t)
             tau_cmd = ctrl.step(t, obs, ref)
             log.record(k, q, qd, tau_cmd, tau_applied, ref, terms, cw, obs, ctrl.internals)
             actuators.command(tau_cmd)

@@ -66,6 +66,26 @@ class _Sum:
         assert out is not None
         return out[0], out[1], out[2]
 
+    def rows(self, times: Sequence[float]) -> tuple[Sequence[np.ndarray], Sequence[np.ndarray], Sequence[np.ndarray]]:
+        """(x, ẋ, ẍ) at each of ``times``, each an (m, size) array whose row k is what
+        ``self(times[k])`` gives, bit for bit: the same products and sums, for all m at once
+        (without terms, the same read-only rows m times)."""
+        if not self.terms:
+            x, xd, xdd = self._constant
+            m = len(times)
+            return [x] * m, [xd] * m, [xdd] * m
+        out: np.ndarray | None = None
+        for d, prof in self.terms:
+            samples = np.array([prof(t) for t in times], dtype=float)  # (m, 3): s, ṡ, s̈
+            step = samples.T[:, :, None] * d  # (3, m, size): d s, d ṡ, d s̈
+            if out is None:
+                out = step
+                out += self._start[:, None, :]
+            else:
+                out += step
+        assert out is not None
+        return out[0], out[1], out[2]
+
 
 @dataclass(frozen=True)
 class ReferencePlan:
@@ -121,3 +141,19 @@ class ReferenceGenerator:
             return Reference(p_d=p, v_d=v, a_d=a, R_d=R, w_d=w, wd_d=wd, h_d=h, hd_d=hd)
         q, qd, qdd = self._q(t)
         return Reference(p_d=p, v_d=v, a_d=a, R_d=R, w_d=w, wd_d=wd, h_d=h, hd_d=hd, q_d=q, qd_d=qd, qdd_d=qdd)
+
+    def samples(self, times: Sequence[float]) -> list[Reference]:
+        """The references at each of ``times`` [s]: ``[self(t) for t in times]`` bit for bit,
+        the sums' products and additions done for all of them at once (row k of each array
+        is the reference at ``times[k]``)."""
+        P, V, A = self._p.rows(times)
+        H, HD, _ = self._w.rows(times)
+        r, W, WD = self._rot.rows(times)
+        m = len(times)
+        Rs = [exp_so3(r[k]) @ self._R0 for k in range(m)] if self._rot.terms else [self._R0] * m
+        if self._q is None:
+            return [Reference(p_d=P[k], v_d=V[k], a_d=A[k], R_d=Rs[k], w_d=W[k], wd_d=WD[k], h_d=H[k], hd_d=HD[k])
+                    for k in range(m)]
+        Q, QD, QDD = self._q.rows(times)
+        return [Reference(p_d=P[k], v_d=V[k], a_d=A[k], R_d=Rs[k], w_d=W[k], wd_d=WD[k], h_d=H[k], hd_d=HD[k],
+                          q_d=Q[k], qd_d=QD[k], qdd_d=QDD[k]) for k in range(m)]
