@@ -20,6 +20,7 @@ from .result import Result
 from .run_log import RunLog, logged_columns
 from .sensor_bank import SensorBank
 from .sensors import AccelerometerSpec, EncoderSpec, ForceSensorSpec
+from .trajectories import ReferenceGenerator
 
 #: target ω·dt of the fastest contact mode, per integrator: well inside stability (2 for
 #: semi-implicit Euler, 2.8 for RK4), and small enough that a contact transient agrees with a
@@ -30,6 +31,8 @@ _OMEGA_DT = {"semi-implicit-euler": 0.1, "rk4": 0.3}
 #: the choices of ``sim.integrator``; "auto" is resolved by :func:`choose_integrator`
 INTEGRATOR_CHOICES = ("auto",) + INTEGRATORS
 _MAX_SUBSTEPS = 1000
+#: control instants whose references are sampled at once (ReferenceGenerator.samples)
+_REFERENCE_CHUNK = 256
 _NO_CONSTRAINTS = np.zeros((0, 6))
 #: the most memory the logs of one run may take [bytes]: control steps × logged columns × 8
 #: bytes, sized before anything is allocated (writing the CSV of a run of this size takes
@@ -149,10 +152,14 @@ class _SubstepSchedule:
 
     def update(self, qd: np.ndarray) -> None:
         """Re-plan for the joint speeds q̇ [rad/s] at the start of a control step."""
+        if self.auto:
+            self.update_for_speed(max(map(abs, qd.tolist())))
+
+    def update_for_speed(self, speed: float) -> None:
+        """Re-plan for the fastest joint speed max |q̇_i| [rad/s] at the start of a control step."""
         if not self.auto:
             return
-        need = max(self.base, min(_velocity_substeps(max(map(abs, qd.tolist())), self.dt, self.integrator),
-                                  _MAX_SUBSTEPS))
+        need = max(self.base, min(_velocity_substeps(speed, self.dt, self.integrator), _MAX_SUBSTEPS))
         if need != self.n:
             self.n, self.dt_phys = need, self.dt / need
             self.plant.set_step(self.dt_phys, self.integrator)
@@ -198,17 +205,27 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     force_stop = math.inf if setup.contact_force_stop is None else setup.contact_force_stop
     report_every = max(1, steps // 100)
     stop: dict[str, Any] | None = None
+    speed = max(map(abs, qd.tolist()))  # max |q̇_i| [rad/s], then _check_state's at each step's end
+    # a ReferenceGenerator (not a subclass) is sampled _REFERENCE_CHUNK control instants at a time (the same
+    # references, bit for bit); any other reference is called at each instant
+    generator = setup.reference if type(setup.reference) is ReferenceGenerator else None
+    refs: list[Reference] = []
     try:
         for k in range(steps):
             t = k * dt
-            schedule.update(qd)
+            schedule.update_for_speed(speed)
             terms = plant.terms(q, qd, t, frames)
             qdd, cw = _accelerations(plant, terms, tau_applied) if need_accelerations else (None, _NO_CONSTRAINTS)
             _check_forces(t, terms.wrenches, cw, setup.force_limit, force_stop, plant)
             obs = sensors.measure(t, q, qd, terms, cw, qdd)
             if k == 0:
                 ctrl.reset(obs)
-            ref = setup.reference(t)
+            if generator is not None:
+                if k % _REFERENCE_CHUNK == 0:
+                    refs = generator.samples([j * dt for j in range(k, min(k + _REFERENCE_CHUNK, steps))])
+                ref = refs[k % _REFERENCE_CHUNK]
+            else:
+                ref = setup.reference(t)
             tau_cmd = ctrl.step(t, obs, ref)
             log.record(k, q, qd, tau_cmd, tau_applied, ref, terms, cw, obs, ctrl.internals)
             actuators.command(tau_cmd)
@@ -217,7 +234,7 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
                 tau_applied = actuators.advance(schedule.dt_phys)
                 q, qd = plant.step(integrator, q, qd, t + j * schedule.dt_phys, schedule.dt_phys, tau_applied, first)
                 first = None
-            _check_state(t + dt, q, qd, setup.velocity_limit)
+            speed = _check_state(t + dt, q, qd, setup.velocity_limit)
             if progress is not None and (k % report_every == 0 or k == steps - 1):
                 progress((k + 1) / steps)
     except SafetyStop as exc:  # the controller's (or the plant's) safe stop ends the run
@@ -301,10 +318,13 @@ def _bytes(size: float) -> str:
     return f"{size:g} B"
 
 
-def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
+def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> float:
+    """The fastest joint speed max |q̇_i| [rad/s], once q and q̇ are checked finite and every
+    |q̇_i| within ``vmax`` [rad/s] (else :class:`SimulationDiverged` naming the quantity)."""
     speeds = qd.tolist()
-    if math.isfinite(sum(q.tolist())) and math.isfinite(sum(speeds)) and max(map(abs, speeds)) <= vmax:
-        return  # the common case, cheaply
+    speed = max(map(abs, speeds))
+    if math.isfinite(sum(q.tolist())) and math.isfinite(sum(speeds)) and speed <= vmax:
+        return speed  # the common case, cheaply
     if not np.all(np.isfinite(q)):
         raise SimulationDiverged(t, "q", "non-finite joint position")
     if not np.all(np.isfinite(qd)):
@@ -313,6 +333,7 @@ def _check_state(t: float, q: np.ndarray, qd: np.ndarray, vmax: float) -> None:
     if np.any(big):
         j = int(np.flatnonzero(big)[0])
         raise SimulationDiverged(t, f"qd[{j}]", f"|q̇| = {abs(qd[j]):.3g} rad/s exceeds {vmax:g} rad/s")
+    return speed  # finite entries whose sum overflowed
 
 
 def _check_forces(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, fstop: float, plant: PlantInterface) -> None:

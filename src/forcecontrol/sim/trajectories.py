@@ -41,17 +41,50 @@ class _Sum:
         self.origin = as_vector(origin, size, f"{field}.origin")
         self.terms = _check_terms(terms, size, f"{field}.terms")
         self.size = size
+        # the rows (x, ẋ, ẍ) at the start of each sum: the origin and zeros
+        self._start = np.zeros((3, size))
+        self._start[0] = self.origin
+        # without terms the sum is constant: the same read-only rows at every t
+        constant = self._start.copy()
+        constant.flags.writeable = False
+        self._constant = (constant[0], constant[1], constant[2])
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        x = self.origin.copy()
-        xd = np.zeros(self.size)
-        xdd = np.zeros(self.size)
+        """(x, ẋ, ẍ) at t: rows of one (3, size) array, the origin and zeros with each term's
+        ``d s``, ``d ṡ``, ``d s̈`` added in the order of the terms (without terms, the same
+        read-only rows at every t)."""
+        if not self.terms:
+            return self._constant
+        out: np.ndarray | None = None
         for d, prof in self.terms:
-            s, sd, sdd = prof(t)
-            x += d * s
-            xd += d * sd
-            xdd += d * sdd
-        return x, xd, xdd
+            step = np.array(prof(t), dtype=float).reshape(3, 1) * d  # rows d s, d ṡ, d s̈
+            if out is None:
+                out = step
+                out += self._start  # start + step, the same floats as step + start
+            else:
+                out += step
+        assert out is not None
+        return out[0], out[1], out[2]
+
+    def rows(self, times: Sequence[float]) -> tuple[Sequence[np.ndarray], Sequence[np.ndarray], Sequence[np.ndarray]]:
+        """(x, ẋ, ẍ) at each of ``times``, each an (m, size) array whose row k is what
+        ``self(times[k])`` gives, bit for bit: the same products and sums, for all m at once
+        (without terms, the same read-only rows m times)."""
+        if not self.terms:
+            x, xd, xdd = self._constant
+            m = len(times)
+            return [x] * m, [xd] * m, [xdd] * m
+        out: np.ndarray | None = None
+        for d, prof in self.terms:
+            samples = np.array([prof(t) for t in times], dtype=float)  # (m, 3): s, ṡ, s̈
+            step = samples.T[:, :, None] * d  # (3, m, size): d s, d ṡ, d s̈
+            if out is None:
+                out = step
+                out += self._start[:, None, :]
+            else:
+                out += step
+        assert out is not None
+        return out[0], out[1], out[2]
 
 
 @dataclass(frozen=True)
@@ -108,3 +141,19 @@ class ReferenceGenerator:
             return Reference(p_d=p, v_d=v, a_d=a, R_d=R, w_d=w, wd_d=wd, h_d=h, hd_d=hd)
         q, qd, qdd = self._q(t)
         return Reference(p_d=p, v_d=v, a_d=a, R_d=R, w_d=w, wd_d=wd, h_d=h, hd_d=hd, q_d=q, qd_d=qd, qdd_d=qdd)
+
+    def samples(self, times: Sequence[float]) -> list[Reference]:
+        """The references at each of ``times`` [s]: ``[self(t) for t in times]`` bit for bit,
+        the sums' products and additions done for all of them at once (row k of each array
+        is the reference at ``times[k]``)."""
+        P, V, A = self._p.rows(times)
+        H, HD, _ = self._w.rows(times)
+        r, W, WD = self._rot.rows(times)
+        m = len(times)
+        Rs = [exp_so3(r[k]) @ self._R0 for k in range(m)] if self._rot.terms else [self._R0] * m
+        if self._q is None:
+            return [Reference(p_d=P[k], v_d=V[k], a_d=A[k], R_d=Rs[k], w_d=W[k], wd_d=WD[k], h_d=H[k], hd_d=HD[k])
+                    for k in range(m)]
+        Q, QD, QDD = self._q.rows(times)
+        return [Reference(p_d=P[k], v_d=V[k], a_d=A[k], R_d=Rs[k], w_d=W[k], wd_d=WD[k], h_d=H[k], hd_d=HD[k],
+                          q_d=Q[k], qd_d=QD[k], qdd_d=QDD[k]) for k in range(m)]
