@@ -1,6 +1,6 @@
 """Environments that push back: compliant contacts, friction and rigid constraints."""
 
-from .base import Contact, RigidConstraint
+from .base import Contact, RigidConstraint, SurfaceContact
 from .box import BoxContact
 from .constraint import PlaneConstraint
 from .elastic import LinearElasticContact
@@ -11,6 +11,7 @@ from .plane import PlaneContact
 __all__ = [
     "Contact",
     "RigidConstraint",
+    "SurfaceContact",
     "PlaneContact",
     "BoxContact",
     "LinearElasticContact",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -74,6 +75,40 @@ class Contact(ABC):
 
     def reset(self) -> None:
         """Forget internal contact state."""
+
+
+class SurfaceContact(Contact):
+    """A contact of a surface with a normal law and an optional friction law (PlaneContact,
+    BoxContact): their step bounds and the friction's linearisation on a tangent plane.
+
+    Attributes (set by the subclass): law (a NormalLaw), friction (a FrictionLaw or None),
+    max_normal_force [N] (bounds the friction law's slope for the step choice).
+    """
+
+    law: Any
+    friction: Any
+    max_normal_force: float
+
+    def _tangent_linearisation(self, P: np.ndarray, pd: np.ndarray, f_n: float) -> FrictionLinearisation:
+        """The friction's linearisation at the frame velocity ṗ (3,) [m/s] in W, on the tangent
+        plane of the projector P (3, 3), at the normal force f_n > 0 [N]: ``G = P G_law P``
+        (G_law the law's Jacobian at v_t = P ṗ) and the law's linear band."""
+        v_t = P @ pd
+        return FrictionLinearisation(P, v_t, self.friction.force(v_t, f_n), P @ self.friction.jacobian(v_t, f_n) @ P,
+                                     self.friction.band_slope(f_n), self.friction.band_edge)
+
+    def stiffness_bound(self) -> float:
+        return self.law.stiffness_bound()
+
+    def normal_damping_bound(self) -> float:
+        return self.law.damping_bound()
+
+    def damping_bound(self) -> float:
+        """The normal law's damping and, tangentially, the friction law's steepest slope."""
+        d = self.law.damping_bound()
+        if self.friction is not None:
+            d = max(d, self.friction.slope_bound(self.max_normal_force))
+        return d
 
 
 class RigidConstraint(ABC):

@@ -52,12 +52,12 @@ from .._validation import as_vector, positive
 from ..errors import ConfigError
 from ..robots.state import FrameState
 from ..spatial import check_rotation
-from .base import Contact, FrictionLinearisation
+from .base import FrictionLinearisation, SurfaceContact
 from .friction import FrictionLaw
 from .normal_laws import NormalLaw
 
 
-class BoxContact(Contact):
+class BoxContact(SurfaceContact):
     """A point (or sphere) contact between the origin of a robot frame and a box at rest
     (module docstring: eq. 1 outside, eq. 2 inside, eq. 3 the wrench).
 
@@ -160,23 +160,7 @@ class BoxContact(Contact):
         f_n, n, pd = self._normal_force(fs)
         if f_n <= 0.0:
             return None
-        P = np.eye(3) - np.outer(n, n)
-        v_t = P @ pd
-        return FrictionLinearisation(P, v_t, self.friction.force(v_t, f_n), P @ self.friction.jacobian(v_t, f_n) @ P,
-                                     self.friction.band_slope(f_n), self.friction.band_edge)
-
-    def stiffness_bound(self) -> float:
-        return self.law.stiffness_bound()
-
-    def normal_damping_bound(self) -> float:
-        return self.law.damping_bound()
-
-    def damping_bound(self) -> float:
-        """The normal law's damping and, tangentially, the friction law's steepest slope."""
-        d = self.law.damping_bound()
-        if self.friction is not None:
-            d = max(d, self.friction.slope_bound(self.max_normal_force))
-        return d
+        return self._tangent_linearisation(np.eye(3) - np.outer(n, n), pd, f_n)
 
 
 def box_depth_and_normal(p: np.ndarray, center: np.ndarray, R_WB: np.ndarray, half_extents: np.ndarray,

@@ -8,12 +8,12 @@ from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError
 from ..profiles import Hold, Profile
 from ..robots.state import FrameState
-from .base import Contact, FrictionLinearisation
+from .base import FrictionLinearisation, SurfaceContact
 from .friction import FrictionLaw
 from .normal_laws import NormalLaw
 
 
-class PlaneContact(Contact):
+class PlaneContact(SurfaceContact):
     """A point contact between the origin of a robot frame and a plane.
 
     The plane passes through ``point`` + ``normal`` · s(t), where s is the ``motion`` profile
@@ -115,23 +115,7 @@ class PlaneContact(Contact):
         f_n = self.law(delta, delta_dot)
         if f_n <= 0.0:
             return None
-        P = self._P_t
-        v_t = P @ pd
-        return FrictionLinearisation(P, v_t, self.friction.force(v_t, f_n), P @ self.friction.jacobian(v_t, f_n) @ P,
-                                     self.friction.band_slope(f_n), self.friction.band_edge)
-
-    def stiffness_bound(self) -> float:
-        return self.law.stiffness_bound()
-
-    def normal_damping_bound(self) -> float:
-        return self.law.damping_bound()
-
-    def damping_bound(self) -> float:
-        """The normal law's damping and, tangentially, the friction law's steepest slope."""
-        d = self.law.damping_bound()
-        if self.friction is not None:
-            d = max(d, self.friction.slope_bound(self.max_normal_force))
-        return d
+        return self._tangent_linearisation(self._P_t, pd, f_n)
 
 
 __all__ = ["PlaneContact"]

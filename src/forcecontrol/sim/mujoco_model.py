@@ -149,6 +149,25 @@ def kelvin_voigt_from_solref(solref: Sequence[float], solimp: Sequence[float], d
 
 
 # -- the surfaces -------------------------------------------------------------------------
+def _check_surface_law(surface: Any) -> None:
+    """Validate (and normalise in place) the contact-law fields a MujocoPlane and a MujocoBox
+    share: k > 0, c ≥ 0, μ > 0 or None, the stick damping c_t (default c), v_reg > 0 or
+    None; with friction and no v_reg, c_t must be positive (with v_reg the plant sets
+    c_t = μ f_n / v_reg each step)."""
+    name = surface.name
+    object.__setattr__(surface, "k", positive(surface.k, f"{name}.k"))
+    object.__setattr__(surface, "c", positive(surface.c, f"{name}.c", allow_zero=True))
+    if surface.mu is not None:
+        object.__setattr__(surface, "mu", positive(surface.mu, f"{name}.mu"))
+    c_t = surface.c if surface.stick_damping is None else positive(surface.stick_damping, f"{name}.stick_damping")
+    object.__setattr__(surface, "stick_damping", c_t)
+    if surface.v_reg is not None:
+        object.__setattr__(surface, "v_reg", positive(surface.v_reg, f"{name}.v_reg"))
+    if surface.mu is not None and surface.v_reg is None and not c_t > 0:
+        raise ConfigError(f"{name}.stick_damping: expected a positive tangential damping [N s/m] with friction "
+                          f"(MuJoCo's friction rows have no other reference), got {c_t}")
+
+
 @dataclass(frozen=True)
 class MujocoPlane:
     """A plane contact surface for MuJoCo, in the convention of :class:`PlaneContact`.
@@ -186,12 +205,7 @@ class MujocoPlane:
     def __post_init__(self) -> None:
         object.__setattr__(self, "normal", unit_vector(self.normal, f"{self.name}.normal"))
         object.__setattr__(self, "point", as_vector(self.point, 3, f"{self.name}.point"))
-        object.__setattr__(self, "k", positive(self.k, f"{self.name}.k"))
-        object.__setattr__(self, "c", positive(self.c, f"{self.name}.c", allow_zero=True))
-        if self.mu is not None:
-            object.__setattr__(self, "mu", positive(self.mu, f"{self.name}.mu"))
-        c_t = self.c if self.stick_damping is None else positive(self.stick_damping, f"{self.name}.stick_damping")
-        object.__setattr__(self, "stick_damping", c_t)
+        _check_surface_law(self)
         if self.motion is not None:
             from ..profiles import Hold, Profile
 
@@ -201,13 +215,6 @@ class MujocoPlane:
             if isinstance(self.motion, Hold):  # at rest, at its value: the plane through point + s n
                 object.__setattr__(self, "point", self.point + float(self.motion.value) * self.normal)
                 object.__setattr__(self, "motion", None)
-        if self.v_reg is not None:
-            object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
-        if self.mu is not None and self.v_reg is None and not c_t > 0:  # with v_reg the plant sets c_t each step
-            raise ConfigError(
-                f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with friction "
-                f"(MuJoCo's friction rows have no other reference), got {c_t}"
-            )
 
     @classmethod
     def from_contact(cls, contact: "PlaneContact", stick_damping: float | None = None) -> "MujocoPlane":
@@ -277,17 +284,7 @@ class MujocoBox:
         object.__setattr__(self, "half_extents", h)
         object.__setattr__(self, "R_WB", np.eye(3) if self.R_WB is None else check_rotation(self.R_WB, f"{self.name}.R_WB"))
         object.__setattr__(self, "radius", positive(self.radius, f"{self.name}.radius"))
-        object.__setattr__(self, "k", positive(self.k, f"{self.name}.k"))
-        object.__setattr__(self, "c", positive(self.c, f"{self.name}.c", allow_zero=True))
-        if self.mu is not None:
-            object.__setattr__(self, "mu", positive(self.mu, f"{self.name}.mu"))
-        c_t = self.c if self.stick_damping is None else positive(self.stick_damping, f"{self.name}.stick_damping")
-        object.__setattr__(self, "stick_damping", c_t)
-        if self.v_reg is not None:
-            object.__setattr__(self, "v_reg", positive(self.v_reg, f"{self.name}.v_reg"))
-        if self.mu is not None and self.v_reg is None and not c_t > 0:  # with v_reg the plant sets c_t each step
-            raise ConfigError(f"{self.name}.stick_damping: expected a positive tangential damping [N s/m] with "
-                              f"friction (MuJoCo's friction rows have no other reference), got {c_t}")
+        _check_surface_law(self)
 
     @property
     def motion(self) -> None:
