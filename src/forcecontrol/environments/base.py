@@ -13,7 +13,11 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import positive
+from ..errors import ConfigError
 from ..robots.state import FrameState
+from .friction import FrictionLaw
+from .normal_laws import NormalLaw
 
 
 @dataclass(frozen=True)
@@ -88,6 +92,19 @@ class SurfaceContact(Contact):
     law: Any
     friction: Any
     max_normal_force: float
+
+    def _set_laws(self, name: str, law: Any, friction: Any, max_normal_force: float | None) -> None:
+        """Check and keep the normal law, the friction law and the largest expected normal
+        force (default the law's stiffness bound times 1 cm of penetration) [N]; ConfigError
+        naming the field otherwise."""
+        if not isinstance(law, NormalLaw):
+            raise ConfigError(f"{name}.law: expected a NormalLaw, got {type(law).__name__}")
+        if friction is not None and not isinstance(friction, FrictionLaw):
+            raise ConfigError(f"{name}.friction: expected a FrictionLaw or None, got {type(friction).__name__}")
+        self.law = law
+        self.friction = friction
+        self.max_normal_force = (law.stiffness_bound() * 0.01 if max_normal_force is None
+                                 else positive(max_normal_force, f"{name}.max_normal_force"))
 
     def _tangent_linearisation(self, P: np.ndarray, pd: np.ndarray, f_n: float) -> FrictionLinearisation:
         """The friction's linearisation at the frame velocity ṗ (3,) [m/s] in W, on the tangent

@@ -89,10 +89,7 @@ class BoxContact(SurfaceContact):
         friction: FrictionLaw | None = None,
         max_normal_force: float | None = None,
     ) -> None:
-        if not isinstance(law, NormalLaw):
-            raise ConfigError(f"{name}.law: expected a NormalLaw, got {type(law).__name__}")
-        if friction is not None and not isinstance(friction, FrictionLaw):
-            raise ConfigError(f"{name}.friction: expected a FrictionLaw or None, got {type(friction).__name__}")
+        self._set_laws(name, law, friction, max_normal_force)
         self.name = name
         self.frame = frame
         self.center = as_vector(center, 3, f"{name}.center")
@@ -102,11 +99,6 @@ class BoxContact(SurfaceContact):
         self.half_extents = h
         self.R_WB = np.eye(3) if R_WB is None else check_rotation(R_WB, f"{name}.R_WB")
         self.radius = positive(radius, f"{name}.radius", allow_zero=True)
-        self.law = law
-        self.friction = friction
-        self.max_normal_force = (
-            law.stiffness_bound() * 0.01 if max_normal_force is None else positive(max_normal_force, f"{name}.max_normal_force")
-        )
 
     # -- geometry -------------------------------------------------------------------------
     def depth_and_normal(self, p: np.ndarray) -> tuple[float, np.ndarray]:

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import as_vector, positive, unit_vector
-from ..errors import ConfigError
+from .._validation import as_vector, unit_vector
 from ..profiles import Hold, Profile
 from ..robots.state import FrameState
 from .base import FrictionLinearisation, SurfaceContact
@@ -51,24 +50,16 @@ class PlaneContact(SurfaceContact):
         friction: FrictionLaw | None = None,
         max_normal_force: float | None = None,
     ) -> None:
-        if not isinstance(law, NormalLaw):
-            raise ConfigError(f"{name}.law: expected a NormalLaw, got {type(law).__name__}")
-        if friction is not None and not isinstance(friction, FrictionLaw):
-            raise ConfigError(f"{name}.friction: expected a FrictionLaw or None, got {type(friction).__name__}")
+        self._set_laws(name, law, friction, max_normal_force)
         self.name = name
         self.frame = frame
         self.normal = unit_vector(normal, f"{name}.normal")
         self.point = as_vector(point, 3, f"{name}.point")
-        self.law = law
         self.motion = motion if motion is not None else Hold()
-        self.friction = friction
         self._P_t = np.eye(3) - np.outer(self.normal, self.normal)
         self._n, self._c = tuple(self.normal.tolist()), tuple(self.point.tolist())  # for penetration()
         self.normal.setflags(write=False)  # read-only: penetration() and wrench() use the float copies above
         self.point.setflags(write=False)
-        self.max_normal_force = (
-            law.stiffness_bound() * 0.01 if max_normal_force is None else positive(max_normal_force, f"{name}.max_normal_force")
-        )
 
     def penetration(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float]:
         """(δ [m], δ̇ [m/s]) of a point p with velocity ṗ, both in W."""

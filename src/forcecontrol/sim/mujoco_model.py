@@ -222,27 +222,8 @@ class MujocoPlane:
         moving (its ``motion`` s(t)), frictionless or with a pure Coulomb friction law
         (``Coulomb``, or ``CoulombViscous`` with b = 0): its μ; ``stick_damping`` c_t [N s/m]
         as in the class (default c). Any other law raises ConfigError naming it."""
-        from ..environments.friction import Coulomb, CoulombViscous
-        from ..environments.normal_laws import KelvinVoigt, LinearSpring
-
-        law = contact.law
-        if isinstance(law, KelvinVoigt):
-            k, c = law.k, law.d
-        elif isinstance(law, LinearSpring):
-            k, c = law.k, 0.0
-        else:
-            raise ConfigError(f"{contact.name}.law: MuJoCo expresses LinearSpring or KelvinVoigt, got {type(law).__name__}")
+        k, c, mu, v_reg = _normal_law_and_coulomb(contact)
         motion = contact.motion  # a Hold (at rest, at any value) is folded into the point (__post_init__)
-        mu = None
-        fr = contact.friction
-        if fr is not None:
-            if not (type(fr) is Coulomb or (type(fr) is CoulombViscous and fr.b == 0.0)):
-                raise ConfigError(
-                    f"{contact.name}.friction: MuJoCo expresses a pure Coulomb μ only (Coulomb, or CoulombViscous "
-                    f"with b = 0), got {fr!r}"
-                )
-            mu = fr.mu if fr.mu > 0.0 else None  # μ = 0 is frictionless
-        v_reg = float(fr.v_reg) if mu is not None and fr is not None else None
         return cls(contact.name, contact.normal, contact.point, k, c, mu, stick_damping if mu is not None else None,
                    motion, v_reg)
 
