@@ -3,7 +3,9 @@
 1. One plant step of the Panda pressing on a plane (Kelvin–Voigt, semi-implicit Euler),
    against its floor measured in the same run, interleaved (``_interleave.py``): forward
    kinematics, the tool frame's Jacobian, the contact force in plain floats and
-   Pinocchio's ABA, then the Euler update. The ratio is the figure to read.
+   Pinocchio's ABA, then the Euler update. The ratio is the figure to read. Where MuJoCo is
+   installed, also against its peer, interleaved: MuJoCo's ``mj_step`` of the same robot
+   pressing the same plane (the exact solref mapping, Euler, the same dt) from the same state.
 2. The closed-form planar arm's state (2 links, the tip frame): the compiled kernel
    (numba, ``forcecontrol[fast]``) against the Python floats, interleaved, when numba is
    installed.
@@ -37,6 +39,7 @@ from scipy.linalg import lapack  # noqa: E402
 from _interleave import interleaved_medians  # noqa: E402
 from forcecontrol.environments import KelvinVoigt, PlaneContact  # noqa: E402
 from forcecontrol.robots import PlanarArm, chiaverini_2link, compiled, panda  # noqa: E402
+from forcecontrol.scenarios import apply_overrides  # noqa: E402
 from forcecontrol.scenarios.base import get_scenario  # noqa: E402
 from forcecontrol.sim import Plant, simulate  # noqa: E402
 
@@ -82,12 +85,47 @@ def plant_step_rows(rounds: int, batch: int) -> list[dict]:
         "plant step": lambda: plant.step("semi-implicit-euler", q, qd, 0.0, DT, tau),
         "floor": lambda: floor(q, qd, tau),
     }, rounds=rounds, batch=batch)
-    return [
+    rows = [
         {"what": "Panda plant step in contact", "median_us": round(res["plant step"]["median_us"], 2),
          "floor_us": round(res["floor"]["median_us"], 2),
          "ratio": round(res["plant step"]["median_us"] / res["floor"]["median_us"], 2),
          "floor": "FK + frame Jacobian + contact force + ABA + Euler update"},
     ]
+    peer = _mujoco_step(robot, n, point, q, qd, tau)
+    if peer is not None:
+        res = interleaved_medians({
+            "plant step": lambda: plant.step("semi-implicit-euler", q, qd, 0.0, DT, tau),
+            "mj_step": peer,
+        }, rounds=rounds, batch=batch)
+        rows.append({"what": "Panda plant step in contact, against MuJoCo",
+                     "median_us": round(res["plant step"]["median_us"], 2),
+                     "floor_us": round(res["mj_step"]["median_us"], 2),
+                     "ratio": round(res["plant step"]["median_us"] / res["mj_step"]["median_us"], 2),
+                     "floor": "MuJoCo's mj_step of the same robot pressing the same plane (Euler, the same dt)"})
+    return rows
+
+
+def _mujoco_step(robot, n, point, q, qd, tau):
+    """One MuJoCo step of the Panda on the same Kelvin–Voigt plane from the same state (the
+    state and torque set before each step), or None without MuJoCo."""
+    try:
+        from forcecontrol.sim.mujoco_model import MujocoModel, MujocoPlane
+    except ImportError:  # pragma: no cover - MuJoCo is optional
+        return None
+    try:
+        mm = MujocoModel(robot, FRAME, [MujocoPlane("table", n, point, K, D)], timestep=DT)
+    except Exception as exc:  # noqa: BLE001 - MuJoCo not installed or too old: no peer
+        print(f"(no MuJoCo peer: {exc})")
+        return None
+    mj, m, d = mm._mj, mm.model, mm.data
+
+    def step():
+        d.qpos[:] = q
+        d.qvel[:] = qd
+        d.qfrc_applied[:] = tau
+        mj.mj_step(m, d)
+
+    return step
 
 
 def planar_state_rows(rounds: int, batch: int) -> list[dict]:
@@ -191,8 +229,15 @@ def real_time_rows(repeat: int) -> list[dict]:
     rows = []
     for name, target in TARGETS.items():
         sc = get_scenario(name)
-        for how in ("simulate(setup)", "Scenario.simulate()"):
+        hows = ["simulate(setup)", "Scenario.simulate()"]
+        if name == "demo-impedance-panda" and _has_mujoco():
+            hows.append("sim.plant=mujoco")
+        for how in hows:
             def once():
+                if how == "sim.plant=mujoco":
+                    on_mujoco = apply_overrides(sc, {"sim.plant": "mujoco"})
+                    t0 = time.perf_counter()
+                    return on_mujoco.simulate(), time.perf_counter() - t0
                 if how == "Scenario.simulate()":
                     t0 = time.perf_counter()
                     return sc.simulate(), time.perf_counter() - t0
@@ -226,6 +271,12 @@ def real_time_rows(repeat: int) -> list[dict]:
             for r in rows[-3:-1]:
                 r["ratio_to_lean_peer"] = round(peer_factor / r["real_time_factor"], 2)
     return rows
+
+
+def _has_mujoco() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("mujoco") is not None
 
 
 def main() -> None:
