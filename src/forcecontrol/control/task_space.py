@@ -209,7 +209,8 @@ class TaskSpaceController(Controller):
         else:
             x = [ed[r] for r in rows] + [e[r] for r in rows] + [hl[r] for r in rows] + [y[r] for r in rows]
         # y + K_M⁻¹ (K_D ė + K_P e − h) = [K_M⁻¹K_D, K_M⁻¹K_P, −K_M⁻¹, I] [ė; e; h; ẍ_d], one product
-        return self._gain_block(K_P, K_D, K_M_inv) @ np.array(x)
+        # (ndarray.dot: the BLAS product of @, with less overhead per call)
+        return self._gain_block(K_P, K_D, K_M_inv).dot(np.array(x))
 
     def _gain_block(self, K_P: np.ndarray, K_D: np.ndarray, K_M_inv: np.ndarray | None) -> np.ndarray:
         """The (k, 4k) block ``G = [K_M⁻¹ K_D, K_M⁻¹ K_P, −K_M⁻¹, I]`` of the law
@@ -296,15 +297,17 @@ class TaskSpaceController(Controller):
             J, r = fs.J[i], a_task - fs.Jdqd[i]
         if not self.redundant and self.damping == 0.0:
             return solve(J, r, "task Jacobian")
-        JJt = J @ J.T
+        # ndarray.dot in this method: the BLAS products of @ (J Jᵀ by syrk), cheaper per call
+        JJt = J.dot(J.T)
         if self.damping:
             JJt.flat[::JJt.shape[0] + 1] += self.damping_squared(JJt)  # J Jᵀ + λ² I
         if self.redundant and (self.null_stiffness or self.null_damping):
-            # q̈_0 = K_n (q_null − q) − D_n q̇, joint by joint in plain floats
-            K_n, D_n = self.null_stiffness, self.null_damping
-            q0dd = np.array([K_n * (qn - q) - D_n * qd for qn, q, qd in zip(self.q_null.tolist(), st.q.tolist(), st.qd.tolist())])
+            # q̈_0 = K_n (q_null − q) − D_n q̇
+            q0dd = self.null_stiffness * (self.q_null - st.q) - self.null_damping * st.qd
             # (J Jᵀ + λ² I) [y_1, y_2] = [a − J̇q̇, J q̈_0]: one Cholesky, two right-hand sides
             # (the rows of a (2, k) array are the columns of its Fortran-ordered transpose)
-            y = spd_solve(JJt, np.array((r, J @ q0dd)).T, "J Jᵀ")
-            return J.T @ (y[:, 0] - y[:, 1]) + q0dd
-        return J.T @ spd_solve(JJt, r, "J Jᵀ")
+            y = spd_solve(JJt, np.array((r, J.dot(q0dd))).T, "J Jᵀ")
+            alpha = J.T.dot(y[:, 0] - y[:, 1])
+            alpha += q0dd
+            return alpha
+        return J.T.dot(spd_solve(JJt, r, "J Jᵀ"))

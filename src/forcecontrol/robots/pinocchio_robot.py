@@ -278,12 +278,67 @@ class PinocchioRobot(RobotModel):
             if n == 1:
                 J = J.reshape(6, 1)  # (6,) for one joint
             J.setflags(write=False)
-            Jdqd = np.array(pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector)
+            Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
             Jdqd.setflags(write=False)
             v = np.dot(J, qd)
             v.setflags(write=False)
             out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, v)
         return RobotState.own(q, qd, M, h, g, out, self._terms)
+
+    def control_state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = ()) -> RobotState:
+        """:meth:`state` at (q, q̇) (``dynamics=True``), the same numbers, for a control law's
+        own use within one control step (``ImpedanceControl.compute``): nothing is copied
+        or made read-only. M and g are views of Pinocchio's buffers, which the next call on
+        this model overwrites in place; q and q̇ are the caller's arrays (when they are
+        float vectors). Read it at once and keep nothing of it; :meth:`state` makes a state
+        that can be kept.
+        """
+        n = self.nq
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        if q.shape != (n,) or qd.shape != (n,):
+            self.check_q_qd(q, qd)  # the ShapeError naming both shapes
+        names = frames if frames is self._last_frames else self._remember_frames(frames)
+        model, data = self.model, self.data
+        pin.computeAllTerms(model, data, q, qd)
+        # data.M is Eigen's column-major M; M is exactly symmetric (computeAllTerms copies
+        # one triangle onto the other, tests/test_panda_speed_state.py), so its transpose
+        # view is M with the row-major layout of state()'s copy: the same bytes and strides,
+        # hence the same BLAS kernel and bits in M @ x
+        M = data.M.T
+        h = data.nle + self._damping * qd if self._damped else data.nle
+        out: dict[str, FrameState] = {}
+        for fname in names:
+            out[fname] = self._frame_now(model, data, self._frame_ids[fname], qd)
+        return RobotState.own(q, qd, M, h, data.g, out, self._terms)
+
+    def law_arrays(self, q: np.ndarray, qd: np.ndarray, frame: str) -> tuple[np.ndarray, ...]:
+        """Pinocchio's arrays at (q [rad], q̇ [rad/s]) (float vectors of n entries) for a
+        compiled law's immediate use (``ImpedanceControl.compiled``): (M [kg m²], C q̇ + g
+        [N m], F (n,) the joint damping [N m s/rad] (τ_bias = C q̇ + g + F q̇), H (4, 4) the
+        placement of ``frame`` (a checked name) in W [m], J (6, n), J̇q̇ (6,) [m/s², rad/s²]),
+        the numbers of :meth:`state`'s M, τ_bias and frame. M and C q̇ + g are views of
+        Pinocchio's buffers, which the next call on this model overwrites, F the model's own
+        (not to be written); nothing else is computed."""
+        model, data = self.model, self.data
+        fid = self._frame_ids[frame]
+        pin.computeAllTerms(model, data, q, qd)
+        H = pin.updateFramePlacement(model, data, fid).homogeneous
+        J = pin.getFrameJacobian(model, data, fid, _LWA)
+        if self.nq == 1:
+            J = J.reshape(6, 1)
+        Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
+        return data.M, data.nle, self._damping, H, J, Jdqd
+
+    def _frame_now(self, model, data, fid: int, qd: np.ndarray) -> FrameState:
+        """The kinematics of frame ``fid`` from ``data`` (joint placements, Jacobians and
+        accelerations computed): the placement's matrix and the Jacobian are fresh arrays
+        (returned by value), the classical acceleration a copy of a temporary's view."""
+        H = pin.updateFramePlacement(model, data, fid).homogeneous
+        J = pin.getFrameJacobian(model, data, fid, _LWA)
+        if self.nq == 1:
+            J = J.reshape(6, 1)  # (6,) for one joint
+        Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
+        return FrameState(H[:3, 3], H[:3, :3], J, Jdqd, np.dot(J, qd))
 
     def step_frames(self, q: np.ndarray, qd: np.ndarray, frames: tuple[str, ...]) -> dict[str, FrameState]:
         """The kinematics of ``frames`` (checked names) at (q, q̇), the same numbers as
@@ -292,16 +347,7 @@ class PinocchioRobot(RobotModel):
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q, qd, self._zeros)
         pin.computeJointJacobians(model, data)
-        out: dict[str, FrameState] = {}
-        for fname in frames:
-            fid = self._frame_ids[fname]
-            H = pin.updateFramePlacement(model, data, fid).homogeneous
-            J = pin.getFrameJacobian(model, data, fid, _LWA)
-            if self.nq == 1:
-                J = J.reshape(6, 1)
-            Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
-            out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, np.dot(J, qd))
-        return out
+        return {fname: self._frame_now(model, data, self._frame_ids[fname], qd) for fname in frames}
 
     def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """:meth:`forward_dynamics` at (q [rad], q̇ [rad/s]) without a state: q̈ [rad/s²] of
