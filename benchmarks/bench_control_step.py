@@ -6,13 +6,19 @@ Candidates, interleaved in one process (``_interleave.py``), medians of per-call
 
 - ``step``: ``ImpedanceControl.step`` (safety screen and limits, the robot's state, the law);
 - ``compute``: the law alone (``ImpedanceControl.compute``: state + law, no safety layer);
+- ``compiled step``, ``compiled compute``: the same with ``compiled = True`` (the law in
+  one numba kernel on Pinocchio's arrays; checked equal to 1e-12 before timing), where
+  numba is installed;
 - ``lean floor``: the same torque in lean numpy (checked equal to 1e-9 before timing);
-- ``state``: ``PinocchioRobot.state`` with the tool frame (M, h, g, pose, J, J̇q̇, twist);
+- ``state``: ``PinocchioRobot.state`` with the tool frame (M, τ_bias, g, pose, J, J̇q̇,
+  twist: read-only copies, a state that can be kept);
+- ``control state``: ``PinocchioRobot.control_state``, the same numbers without copies or
+  read-only flags (what ``compute`` reads);
 - ``pin calls``: the Pinocchio calls alone that the state needs (``computeAllTerms`` and
   the frame's placement, Jacobian and classical acceleration).
 
 Each figure is printed with its ratio to its floor (step and compute to the lean floor,
-state to the Pinocchio calls): the machine's speed cancels in the ratio.
+the states to the Pinocchio calls): the machine's speed cancels in the ratio.
 
 Run: ``python benchmarks/bench_control_step.py`` (single-threaded BLAS).
 """
@@ -36,6 +42,7 @@ from _interleave import interleaved_medians  # noqa: E402
 from forcecontrol.control import ImpedanceControl, Reference  # noqa: E402
 from forcecontrol.control.signals import Observation  # noqa: E402
 from forcecontrol.robots import panda  # noqa: E402
+from forcecontrol.robots.compiled import AVAILABLE as NUMBA_AVAILABLE  # noqa: E402
 
 FRAME = "panda_hand_tcp"
 GAINS = dict(K_Mp=2.0, K_Dp=200.0, K_Pp=1000.0, K_Mo=0.2, K_Do=8.0, K_Po=40.0)
@@ -114,14 +121,28 @@ def main() -> None:
     if not gap <= 1e-9 * max(1.0, float(np.max(np.abs(floor)))):
         raise SystemExit(f"the lean floor is not the same law: |tau - tau_floor| = {gap:g} N m")
     frames = (FRAME,)
-    res = interleaved_medians({
+    candidates = {
         "step": lambda: ctrl.step(0.0, obs, ref),
         "compute": lambda: ctrl.compute(0.0, obs, ref),
+    }
+    if NUMBA_AVAILABLE:  # the compiled path too
+        fast = ImpedanceControl(robot, FRAME, null_stiffness=NULL_STIFFNESS, null_damping=NULL_DAMPING, **GAINS)
+        fast.compiled = True
+        fast.reset(obs)
+        gap_c = float(np.max(np.abs(fast.compute(0.0, obs, ref) - ours)))
+        if not gap_c <= 1e-12 * max(1.0, float(np.max(np.abs(ours)))):
+            raise SystemExit(f"the compiled law is not the numpy law: |tau_c - tau| = {gap_c:g} N m")
+        candidates["compiled step"] = lambda: fast.step(0.0, obs, ref)
+        candidates["compiled compute"] = lambda: fast.compute(0.0, obs, ref)
+    candidates.update({
         "lean floor": lambda: lean(q, qd, h),
         "state": lambda: robot.state(q, qd, frames),
+        "control state": lambda: robot.control_state(q, qd, frames),
         "pin calls": lambda: calls(q, qd),
-    }, rounds=args.rounds, batch=args.batch)
-    floor_of = {"step": "lean floor", "compute": "lean floor", "state": "pin calls"}
+    })
+    res = interleaved_medians(candidates, rounds=args.rounds, batch=args.batch)
+    floor_of = {"step": "lean floor", "compute": "lean floor", "compiled step": "lean floor",
+                "compiled compute": "lean floor", "state": "pin calls", "control state": "pin calls"}
     rows = []
     for name, r in res.items():
         row = {"what": name, "median_us": round(r["median_us"], 2), "p99_us": round(r["p99_us"], 2)}
@@ -135,7 +156,7 @@ def main() -> None:
     print("Panda impedance step (S&V 2000, eqs 41-45), medians interleaved in one run")
     for row in rows:
         ratio = f"  = {row['ratio']:.2f} x {row['to']}" if "ratio" in row else ""
-        print(f"  {row['what']:<11} {row['median_us']:7.2f} us (p99 {row['p99_us']:7.2f}){ratio}")
+        print(f"  {row['what']:<16} {row['median_us']:7.2f} us (p99 {row['p99_us']:7.2f}){ratio}")
 
 
 if __name__ == "__main__":

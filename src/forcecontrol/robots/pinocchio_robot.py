@@ -231,12 +231,14 @@ class PinocchioRobot(RobotModel):
         return self._frame_ids[name]
 
     def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
-        """M, h, g at (q, q̇) and the kinematics of each frame in ``frames``.
+        """M, τ_bias, g at (q, q̇) and the kinematics of each frame in ``frames``.
 
-        ``dynamics=True``: M, h and g now, with the frames, from one ``computeAllTerms``
+        ``dynamics=True``: M, τ_bias and g now, with the frames, from one ``computeAllTerms``
         (one pass for everything a dynamics controller reads). ``dynamics=False``: only the
-        frames now (forward kinematics and the joint Jacobians); M (``crba``), h
+        frames now (forward kinematics and the joint Jacobians); M (``crba``), τ_bias
         (``nonLinearEffects`` + F q̇) and g (``computeGeneralizedGravity``) each on first read.
+        Every array is a read-only copy: the state can be kept (:meth:`control_state` is
+        the same numbers for a law's immediate use, without the copies).
         M is Pinocchio's whole symmetric matrix: its ``crba`` and ``computeAllTerms`` fill
         both triangles (the version floor in pyproject.toml).
         """

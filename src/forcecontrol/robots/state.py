@@ -2,6 +2,9 @@
 
 A :class:`RobotState` is made by :meth:`RobotModel.state` and passed around read-only:
 every array in it is non-writeable, so that no consumer can change what another one sees.
+(:meth:`PinocchioRobot.control_state <forcecontrol.robots.PinocchioRobot.control_state>`
+makes the one exception, for a control law that reads the state at once and keeps nothing
+of it: the same numbers as views of the model's buffers, neither copied nor read-only.)
 
 The dynamic terms M, tau_bias and g are computed on demand: a model may leave any of them to be
 computed on first read (from the state's own q and q̇, never from a model's scratch data
@@ -134,7 +137,8 @@ class RobotState:
         """A RobotState of arrays that the caller has already made read-only and shares with
         nothing that writes them, each term given as None computable by ``terms[name](q, q̇)``
         (a model's :meth:`~forcecontrol.robots.RobotModel.state`, every control step:
-        nothing is checked or copied here)."""
+        nothing is checked or copied here). ``PinocchioRobot.control_state`` passes views of
+        its model's buffers instead, for a law's immediate use (the module docstring)."""
         st = cls.__new__(cls)
         st._q, st._qd, st._M, st._tau_bias, st._g, st._terms = q, qd, M, tau_bias, g, terms
         st._frames = MappingProxyType(frames) if frames else _NO_FRAMES
