@@ -46,8 +46,9 @@ class ImpedanceControl(TaskSpaceController):
     for eq. 45 (with the quaternion error, the small-angle stiffness K_Po/2).
 
     ``controller.compiled = True`` computes the same law (eqs 41, 42, 10) compiled by numba
-    (:func:`_law_kernel`): one call past Pinocchio's, several times cheaper than the numpy
-    path's two dozen small array operations. It is optional, not the default: its sums run
+    (:func:`_law_kernel`): one call past Pinocchio's in place of the numpy path's two dozen
+    small array operations, about 2.5 times cheaper per step on the Panda
+    (``benchmarks/bench_control_step.py``). It is optional, not the default: its sums run
     in another order than numpy's BLAS calls, so its torques equal the numpy path's to
     1e-12 rather than bit for bit (and every reproduced result is defined on the numpy
     path); numba is the optional extra ``forcecontrol[fast]``, and a cold cache costs
@@ -151,12 +152,13 @@ class ImpedanceControl(TaskSpaceController):
             fs = st.frames[self.frame]
             H = np.eye(4)
             H[:3, :3], H[:3, 3] = fs.R, fs.p
-            q, qd, M, c, J, Jdqd, damping = st.q, st.qd, st.M, st.tau_bias, fs.J, fs.Jdqd, np.zeros(model.nq)
+            # the state's τ_bias as C q̇ + g with F = 0
+            q, qd, M, nle, J, Jdqd, F = st.q, st.qd, st.M, st.tau_bias, fs.J, fs.Jdqd, np.zeros(model.nq)
         else:
             q, qd = model.check_q_qd(obs.q, obs.qd)
-            M, c, damping, H, J, Jdqd = law_arrays(q, qd, self.frame)
+            M, nle, F, H, J, Jdqd = law_arrays(q, qd, self.frame)
         tau, status = _compiled_law_kernel()(
-            q, qd, M, c, damping, H, J, Jdqd, _vector(obs.wrench(self.sensor), 6),
+            q, qd, M, nle, F, H, J, Jdqd, _vector(obs.wrench(self.sensor), 6),
             _vector(ref.p_d, 3), _vector(ref.v_d, 3), _vector(ref.a_d, 3), _rotation(ref.R_d), _vector(ref.w_d, 3),
             _vector(ref.wd_d, 3), self._gain_block(self.K_P, self.K_D, self.K_M_inv), *self._kernel_params())
         if status:
@@ -183,11 +185,12 @@ def _law_kernel(q, qd, M, nle, damping, H, J, Jdqd, h, p_d, v_d, a_d, R_d, w_d, 
     :meth:`ImpedanceControl.compute` in loops for numba: (τ, 0), or (τ unset, 1) when the
     square task Jacobian is singular, (τ unset, 2) when J Jᵀ + λ² I is not positive definite.
 
-    The state: q, q̇ (n,), M (n, n), nle = C q̇ + g (n,) and the joint damping F (n,) (τ_bias =
-    nle + F q̇), the frame's placement H (4, 4) in W, J (6, n) and J̇q̇ (6,); h (6,) the
-    measured wrench; the reference in W. ``G`` is the gain block of
-    :meth:`TaskSpaceController._gain_block` on the task rows ``rows``; ``params`` = (K_n, D_n,
-    λ², has-rotation-rows). Round-off differs from the
+    The state: q [rad], q̇ [rad/s] (n,), M (n, n) [kg m²], nle = C q̇ + g (n,) [N m] and the
+    joint damping F (n,) [N m s/rad] (τ_bias = nle + F q̇), the frame's placement H (4, 4) in
+    W [m], J (6, n) and J̇q̇ (6,) in W; h (6,) the measured wrench [N, N m] in W; the
+    reference in W. ``G`` is the gain block of :meth:`TaskSpaceController._gain_block` on
+    the task rows ``rows``; ``q_null`` (n,) the posture [rad]; ``params`` = (K_n [1/s²],
+    D_n [1/s], λ², 1 if a rotational row is controlled else 0). Round-off differs from the
     numpy path (BLAS sums in another order): equal to 1e-12, not bit for bit.
     """
     n = qd.shape[0]
