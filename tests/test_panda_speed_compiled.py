@@ -23,7 +23,10 @@ def _cases():
     yield "panda-null-space", panda(), "panda_hand_tcp", dict(null_stiffness=25.0, null_damping=10.0)
     yield "panda-position-rows-damped", panda(), "panda_hand_tcp", dict(task_rows=(0, 1, 2), damping=0.05)
     yield "panda-undamped-joints", panda(joint_damping=0.0), "panda_hand_tcp", dict(task_rows=(0, 1, 2, 5))
+    yield "panda-null-space-damped", panda(), "panda_hand_tcp", dict(null_stiffness=25.0, null_damping=10.0,
+                                                                      damping=0.05)
     yield "puma-square", puma560(), "ee", {}
+    yield "puma-square-damped", puma560(), "ee", dict(damping=0.05)
     yield "planar-state", _planar(), "tip", dict(K_Mo=1.0, K_Po=1.0)
 
 
@@ -85,5 +88,72 @@ def test_the_choice_is_checked():
     ctrl.compiled = True
     q = robot.q_home
     obs = Observation(0.0, q, np.zeros(7), {"ft": np.zeros(6)})
-    with pytest.raises(ShapeError, match=r"\(3,\) vector"):
+    with pytest.raises(ShapeError, match=r"reference.p_d: expected a \(3,\) vector"):
         ctrl.compute(0.0, obs, Reference(p_d=np.zeros(4)))
+    # the settings are public attributes: changed after compiled = True, the step refuses them
+    ref = Reference(p_d=robot.frame_state(q, np.zeros(7), "panda_hand_tcp").p)
+    ctrl.orientation = "ZYX"
+    with pytest.raises(ConfigError, match="compiled: the compiled law takes the quaternion orientation error"):
+        ctrl.compute(0.0, obs, ref)
+    ctrl.orientation, ctrl.damping, ctrl.singular_region = "quaternion", 0.1, 0.05
+    with pytest.raises(ConfigError, match="compiled: the compiled law takes a constant damping"):
+        ctrl.compute(0.0, obs, ref)
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_each_branch_of_the_quaternion_extraction(axis):
+    """E = R_d R_eᵀ turned by 179° about x, y or z: the trace is not E's largest diagonal
+    entry, so Shepperd's method takes the x, y or z branch (the random cases take w)."""
+    robot = panda()
+    ctrl = ImpedanceControl(robot, "panda_hand_tcp", **GAINS)
+    q, qd = robot.q_home, np.zeros(7)
+    fs = robot.frame_state(q, qd, "panda_hand_tcp")
+    half = np.deg2rad(179.0) / 2.0
+    Q = np.array([np.cos(half), 0.0, 0.0, 0.0])
+    Q[1 + axis] = np.sin(half)
+    Q[1 + (axis + 1) % 3] = 0.05  # off the principal axis: every entry of the error is nonzero
+    ref = Reference(p_d=fs.p, R_d=matrix_from_quat(Q / np.linalg.norm(Q)) @ fs.R)
+    obs = Observation(0.0, q, qd, {"ft": np.zeros(6)})
+    tau_numpy = ctrl.compute(0.0, obs, ref)
+    ctrl.compiled = True
+    tau = ctrl.compute(0.0, obs, ref)
+    assert np.max(np.abs(tau - tau_numpy)) <= TOL * max(1.0, float(np.max(np.abs(tau_numpy))))
+
+
+def test_a_subclass_that_redefines_state_is_read_on_both_paths():
+    """A model error or a fault injected by redefining state() (here a bias torque off by 1 N m)
+    reaches the law: the fast arrays of PinocchioRobot would bypass it."""
+    base = panda()
+
+    class Biased(type(base)):  # type: ignore[misc]
+        def state(self, q, qd, frames=(), *, dynamics=True):
+            st = super().state(q, qd, frames, dynamics=dynamics)
+            return st._replace(tau_bias=st.tau_bias + 1.0, g=st.g)
+
+    robot = panda()
+    robot.__class__ = Biased  # panda() builds a PinocchioRobot: the same robot, state() redefined
+    q, qd = robot.q_home, np.zeros(7)
+    ref = Reference(p_d=base.frame_state(q, qd, "panda_hand_tcp").p)
+    obs = Observation(0.0, q, qd, {"ft": np.zeros(6)})
+    tau_true = ImpedanceControl(base, "panda_hand_tcp", **GAINS).compute(0.0, obs, ref)
+    biased = ImpedanceControl(robot, "panda_hand_tcp", **GAINS)
+    for compiled in (False, True):
+        biased.compiled = compiled
+        assert np.allclose(biased.compute(0.0, obs, ref) - tau_true, 1.0, rtol=0.0, atol=1e-9)
+
+
+def test_a_nan_state_is_a_non_finite_torque_on_both_paths():
+    from forcecontrol.errors import NonFiniteCommand
+
+    robot = panda()
+    ctrl = ImpedanceControl(robot, "panda_hand_tcp", **GAINS)
+    q = robot.q_home.copy()
+    obs0 = Observation(0.0, q, np.zeros(7), {"ft": np.zeros(6)})
+    ref = Reference(p_d=robot.frame_state(q, np.zeros(7), "panda_hand_tcp").p)
+    q_bad = q.copy()
+    q_bad[3] = np.nan
+    for compiled in (False, True):
+        ctrl.compiled = compiled
+        ctrl.reset(obs0)
+        with pytest.raises(NonFiniteCommand):
+            ctrl.step(0.0, Observation(0.0, q_bad, np.zeros(7), {"ft": np.zeros(6)}), ref)

@@ -111,27 +111,27 @@ class ImpedanceControl(TaskSpaceController):
         if not isinstance(value, (bool, np.bool_)):
             raise ConfigError(f"compiled: expected True or False, got {value!r}")
         if value:
-            if self._rot and self.orientation != "quaternion":
-                raise ConfigError(f"compiled: the compiled law takes the quaternion orientation error, got "
-                                  f"orientation = {self.orientation!r} (set compiled = False)")
-            if self.singular_region:
-                raise ConfigError(f"compiled: the compiled law takes a constant damping, got singular_region = "
-                                  f"{self.singular_region:g} (set singular_region = 0 or compiled = False)")
+            self._check_compilable()
             use_compiled(True, "compiled")  # a ConfigError naming the extra without numba
             _compiled_law_kernel()
         self._compiled = bool(value)
 
+    def _check_compilable(self) -> None:
+        """The law's settings the compiled kernel computes (checked when ``compiled`` is set
+        and at each compiled step: they are public attributes)."""
+        if self._rot and self.orientation != "quaternion":
+            raise ConfigError(f"compiled: the compiled law takes the quaternion orientation error, got "
+                              f"orientation = {self.orientation!r} (set compiled = False)")
+        if self.singular_region:
+            raise ConfigError(f"compiled: the compiled law takes a constant damping, got singular_region = "
+                              f"{self.singular_region:g} (set singular_region = 0 or compiled = False)")
+
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         if self._compiled:
             return self._compute_compiled(obs, ref)
-        model = self.model
-        # the law reads its state at once and keeps nothing of it: a model's control_state
-        # (PinocchioRobot's), where it has one, skips the copies and read-only flags
-        control_state = getattr(model, "control_state", None)
-        if control_state is None:
-            st = model.state(obs.q, obs.qd, self.frames)
-        else:
-            st = control_state(obs.q, obs.qd, self.frames)
+        # the law reads its state at once and keeps nothing of it: the model's control_state
+        # (PinocchioRobot's skips the copies and read-only flags of state())
+        st = self.model.control_state(obs.q, obs.qd, self.frames)
         fs = st.frames[self.frame]
         h = obs.wrench(self.sensor)
         a = self.task_acceleration(fs, ref, self.K_P, self.K_D, self.K_M_inv, h)
@@ -145,22 +145,25 @@ class ImpedanceControl(TaskSpaceController):
     def _compute_compiled(self, obs: Observation, ref: Reference) -> np.ndarray:
         """:meth:`compute` by the numba kernel (``compiled = True``), on Pinocchio's own
         arrays where the model is a PinocchioRobot (``law_arrays``), else on its state."""
+        self._check_compilable()
         model = self.model
-        law_arrays = getattr(model, "law_arrays", None)
-        if law_arrays is None:
-            st = model.state(obs.q, obs.qd, self.frames)
+        q, qd = model.check_q_qd(obs.q, obs.qd)
+        arrays = model.law_arrays(q, qd, self.frame)
+        if arrays is None:
+            st = model.state(q, qd, self.frames)
             fs = st.frames[self.frame]
             H = np.eye(4)
             H[:3, :3], H[:3, 3] = fs.R, fs.p
             # the state's τ_bias as C q̇ + g with F = 0
             q, qd, M, nle, J, Jdqd, F = st.q, st.qd, st.M, st.tau_bias, fs.J, fs.Jdqd, np.zeros(model.nq)
         else:
-            q, qd = model.check_q_qd(obs.q, obs.qd)
-            M, nle, F, H, J, Jdqd = law_arrays(q, qd, self.frame)
+            M, nle, F, H, J, Jdqd = arrays
         tau, status = _compiled_law_kernel()(
-            q, qd, M, nle, F, H, J, Jdqd, _vector(obs.wrench(self.sensor), 6),
-            _vector(ref.p_d, 3), _vector(ref.v_d, 3), _vector(ref.a_d, 3), _rotation(ref.R_d), _vector(ref.w_d, 3),
-            _vector(ref.wd_d, 3), self._gain_block(self.K_P, self.K_D, self.K_M_inv), *self._kernel_params())
+            q, qd, M, nle, F, H, J, Jdqd, _vector(obs.wrench(self.sensor), 6, "measured wrench"),
+            _vector(ref.p_d, 3, "reference.p_d"), _vector(ref.v_d, 3, "reference.v_d"),
+            _vector(ref.a_d, 3, "reference.a_d"), _rotation(ref.R_d), _vector(ref.w_d, 3, "reference.w_d"),
+            _vector(ref.wd_d, 3, "reference.wd_d"), self._gain_block(self.K_P, self.K_D, self.K_M_inv),
+            *self._kernel_params())
         if status:
             raise SingularMatrixError("task Jacobian: expected an invertible matrix (singular)" if status == 1 else
                                       "J Jᵀ: expected a symmetric positive definite matrix (Cholesky failed)")
@@ -175,10 +178,10 @@ class ImpedanceControl(TaskSpaceController):
             K_n, D_n, lam = key
             params = np.array([K_n, D_n, lam * lam, 1.0 if self._rot else 0.0])
             cached = self._params = (key, params)
-        return self._rows_array, _vector(self.q_null, self.model.nq), cached[1]
+        return self._rows_array, _vector(self.q_null, self.model.nq, "q_null"), cached[1]
 
 
-# -- the compiled path (numba, optional: ImpedanceControl(compiled=True)) ----------------------
+# -- the compiled path (numba, optional: controller.compiled = True) ----------------------
 def _law_kernel(q, qd, M, nle, damping, H, J, Jdqd, h, p_d, v_d, a_d, R_d, w_d, wd_d, G, rows, q_null,
                 params):  # pragma: no cover - compiled by numba (tests/test_panda_speed_compiled.py)
     """Eqs 41, 42, 10 with the quaternion error (eq. 22), the law of
@@ -297,7 +300,7 @@ def _law_kernel(q, qd, M, nle, damping, H, J, Jdqd, h, p_d, v_d, a_d, R_d, w_d, 
                 for c in range(j):
                     s -= L[i, c] * L[j, c]
                 if i == j:
-                    if not s > 0.0:
+                    if s <= 0.0:  # (a NaN passes on: the safety layer names the non-finite torque)
                         return tau, 2
                     L[i, i] = math.sqrt(s)
                 else:
@@ -351,15 +354,15 @@ def _compiled_law_kernel():
     return njit(signature, cache=True)(_law_kernel)
 
 
-def _vector(x, n: int) -> np.ndarray:
+def _vector(x, n: int, field: str) -> np.ndarray:
     """x as an (n,) float array for the kernel (not copied when it is one; scalars broadcast,
-    as the numpy path's; a wrong shape is a ShapeError naming it)."""
+    as the numpy path's; a wrong shape is a ShapeError naming ``field``)."""
     if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
         return x
     try:
         return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (n,)))
     except ValueError:
-        raise ShapeError(f"expected a ({n},) vector for the compiled law, got shape {np.shape(x)}") from None
+        raise ShapeError(f"{field}: expected a ({n},) vector, got shape {np.shape(x)}") from None
 
 
 def _rotation(R) -> np.ndarray:

@@ -80,6 +80,18 @@ class RobotModel(ABC):
         the values read are the same.
         """
 
+    def control_state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = ()) -> RobotState:
+        """:meth:`state` at (q, q̇) with its dynamics, for a control law that reads it at once
+        and keeps nothing of it. A model may return it without copies or read-only flags
+        (:meth:`PinocchioRobot.control_state`); by default it is :meth:`state`."""
+        return self.state(q, qd, frames)
+
+    def law_arrays(self, q: np.ndarray, qd: np.ndarray, frame: str) -> tuple[np.ndarray, ...] | None:
+        """The model's own arrays of :meth:`state` for a compiled law
+        (:meth:`PinocchioRobot.law_arrays`), or None (the default) when it has none: the
+        law then reads :meth:`state`."""
+        return None
+
     # -- limits: finite, published or documented values for every model (never a silent
     # infinity). A subclass that does not state them cannot be instantiated.
     @property

@@ -37,7 +37,7 @@ def use_compiled(requested: bool | None, field: str = "compiled") -> bool:
         raise ConfigError(f"{field}: expected True, False or None, got {requested!r}")
     if requested and not AVAILABLE:
         raise ConfigError(f"{field}: True needs numba, which is not installed: "
-                          "pip install 'forcecontrol[fast]' (or pass compiled=False)")
+                          "pip install 'forcecontrol[fast]' (or set it to False)")
     return bool(requested)
 
 

@@ -274,14 +274,9 @@ class PinocchioRobot(RobotModel):
             # the placement's homogeneous matrix and the frame Jacobian are fresh arrays that
             # own their memory (returned by value): kept without a copy, made read-only. The
             # classical acceleration's ``.vector`` is a view of a temporary Motion: copied.
-            H = pin.updateFramePlacement(model, data, fid).homogeneous
-            H.setflags(write=False)  # p and R below are read-only views of it
-            J = pin.getFrameJacobian(model, data, fid, _LWA)
-            if n == 1:
-                J = J.reshape(6, 1)  # (6,) for one joint
-            J.setflags(write=False)
-            Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
-            Jdqd.setflags(write=False)
+            H, J, Jdqd = self._frame_arrays(model, data, fid)
+            for a in (H, J, Jdqd):  # H: p and R below are read-only views of it
+                a.setflags(write=False)
             v = np.dot(J, qd)
             v.setflags(write=False)
             out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, v)
@@ -293,8 +288,11 @@ class PinocchioRobot(RobotModel):
         or made read-only. M, g (and τ_bias without joint damping) are views of Pinocchio's
         buffers, which the next call on this model overwrites in place; q and q̇ are the
         caller's arrays (when they are float vectors). Read it at once and keep nothing of
-        it; :meth:`state` makes a state that can be kept.
+        it; :meth:`state` makes a state that can be kept. A subclass that redefines
+        :meth:`state` gets its :meth:`state`.
         """
+        if type(self).state is not PinocchioRobot.state:  # a subclass's model error or fault
+            return self.state(q, qd, frames)
         n = self.nq
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
         if q.shape != (n,) or qd.shape != (n,):
@@ -313,34 +311,38 @@ class PinocchioRobot(RobotModel):
             out[fname] = self._frame_now(model, data, self._frame_ids[fname], qd)
         return RobotState.own(q, qd, M, h, data.g, out, self._terms)
 
-    def law_arrays(self, q: np.ndarray, qd: np.ndarray, frame: str) -> tuple[np.ndarray, ...]:
+    def law_arrays(self, q: np.ndarray, qd: np.ndarray, frame: str) -> tuple[np.ndarray, ...] | None:
         """Pinocchio's arrays at (q [rad], q̇ [rad/s]) (float vectors of n entries) for a
         compiled law's immediate use (``ImpedanceControl.compiled``): (M [kg m²], C q̇ + g
         [N m], F (n,) the joint damping [N m s/rad] (τ_bias = C q̇ + g + F q̇), H (4, 4) the
         placement of ``frame`` (a checked name) in W [m], J (6, n), J̇q̇ (6,) [m/s², rad/s²]),
         the numbers of :meth:`state`'s M, τ_bias and frame. M and C q̇ + g are views of
         Pinocchio's buffers, which the next call on this model overwrites, F the model's own
-        (not to be written); nothing else is computed."""
+        (not to be written); nothing else is computed. None for a subclass that redefines
+        :meth:`state` (the law reads its state)."""
+        if type(self).state is not PinocchioRobot.state:  # a subclass's model error or fault
+            return None
         model, data = self.model, self.data
-        fid = self._frame_ids[frame]
         pin.computeAllTerms(model, data, q, qd)
-        H = pin.updateFramePlacement(model, data, fid).homogeneous
-        J = pin.getFrameJacobian(model, data, fid, _LWA)
-        if self.nq == 1:
-            J = J.reshape(6, 1)
-        Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
+        H, J, Jdqd = self._frame_arrays(model, data, self._frame_ids[frame])
         return data.M, data.nle, self._damping, H, J, Jdqd
 
     def _frame_now(self, model, data, fid: int, qd: np.ndarray) -> FrameState:
         """The kinematics of frame ``fid`` from ``data`` (joint placements, Jacobians and
-        accelerations computed): the placement's matrix and the Jacobian are fresh arrays
-        (returned by value), the classical acceleration a copy of a temporary's view."""
+        accelerations computed), of :meth:`_frame_arrays`."""
+        H, J, Jdqd = self._frame_arrays(model, data, fid)
+        return FrameState(H[:3, 3], H[:3, :3], J, Jdqd, np.dot(J, qd))
+
+    def _frame_arrays(self, model, data, fid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(H (4, 4), J (6, n), J̇q̇ (6,)) of frame ``fid`` in W from ``data``: the placement's
+        matrix and the Jacobian are fresh arrays (returned by value), the classical
+        acceleration a copy of a temporary's view."""
         H = pin.updateFramePlacement(model, data, fid).homogeneous
         J = pin.getFrameJacobian(model, data, fid, _LWA)
         if self.nq == 1:
             J = J.reshape(6, 1)  # (6,) for one joint
         Jdqd = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector.copy()
-        return FrameState(H[:3, 3], H[:3, :3], J, Jdqd, np.dot(J, qd))
+        return H, J, Jdqd
 
     def step_frames(self, q: np.ndarray, qd: np.ndarray, frames: tuple[str, ...]) -> dict[str, FrameState]:
         """The kinematics of ``frames`` (checked names) at (q, q̇), the same numbers as
