@@ -20,7 +20,7 @@ from ._format import MISSING, flatten, lookup, metric_text, metric_unit, value_t
 from .claims import summarise, summary_text
 from .scenarios.base import Run
 from ._io import atomic_new, fresh_name, open_new, staged_dir, to_json
-from .analysis.plots import save_figure
+from .analysis.plots import drawn_at_png_dpi, save_figure
 
 
 def fresh_dir(base: str | Path) -> Path:
@@ -79,17 +79,18 @@ def _write_run_files(run: Run, staging: Path, final: Path, report_title: str | N
         if "pyarrow" not in str(exc):
             raise
     notes: dict[str, str] = {}
-    if run.stop is None:
-        result.plot(staging / names["figure"])
-        for name, fig in run.scenario.figures(result, run.companions).items():
-            names[f"figure:{name}"] = f"{name}.png"
-            save_figure(fig, staging / names[f"figure:{name}"])
-    else:  # the data up to the event: the standard figure if it can be drawn, no scenario figures
-        try:
+    with drawn_at_png_dpi():
+        if run.stop is None:
             result.plot(staging / names["figure"])
-        except Exception as exc:  # noqa: BLE001 - a truncated record may have nothing to plot
-            del names["figure"]
-            notes["figure"] = f"not drawn for the stopped run: {type(exc).__name__}: {exc}"
+            for name, fig in run.scenario.figures(result, run.companions).items():
+                names[f"figure:{name}"] = f"{name}.png"
+                save_figure(fig, staging / names[f"figure:{name}"])
+        else:  # the data up to the event: the standard figure if it can be drawn, no scenario figures
+            try:
+                result.plot(staging / names["figure"])
+            except Exception as exc:  # noqa: BLE001 - a truncated record may have nothing to plot
+                del names["figure"]
+                notes["figure"] = f"not drawn for the stopped run: {type(exc).__name__}: {exc}"
     artifacts = {k: str(final / v) for k, v in names.items()}
     if report_title is not None:
         artifacts["report"] = str(final / "report.html")

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Iterator
 
 import numpy as np
 
@@ -25,7 +26,8 @@ def plot_result(result: "Result", path: str | Path | None = None):
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    # made at the resolution it is saved at: see drawn_at_png_dpi
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True, dpi=None if path is None else PNG_DPI)
     t = result.t
     prim = result.metadata.get("primary") or {}
     ax = axes[0]
@@ -73,6 +75,27 @@ def plot_result(result: "Result", path: str | Path | None = None):
     return fig
 
 
+#: [dots per inch] the resolution of every PNG the project writes
+PNG_DPI = 110
+
+
+@contextlib.contextmanager
+def drawn_at_png_dpi() -> Iterator[None]:
+    """Figures made within are made at :data:`PNG_DPI` (the rcParam ``figure.dpi``, restored
+    on exit), the resolution :func:`save_figure` writes them at.
+
+    Why: a figure laid out at one resolution and saved at another is measured twice, text by
+    text: the text extents ``tight_layout`` measured (and the mathtext of log-axis tick labels
+    it parsed) are cached per renderer and resolution, and ``savefig`` at another resolution
+    makes a new renderer and measures (and parses) them all again. Made at the resolution it
+    is saved at, a figure is laid out with the extents it is drawn with, which the drawing
+    reuses: the same figure, laid out for the pixels it has, for about a sixth less time."""
+    import matplotlib
+
+    with matplotlib.rc_context({"figure.dpi": PNG_DPI}):
+        yield
+
+
 def save_figure(fig, path: str | Path) -> None:
     """Write ``fig`` as PNG to a new file (never overwriting) and close it.
 
@@ -88,6 +111,6 @@ def save_figure(fig, path: str | Path) -> None:
                 and not matplotlib.rcParams["figure.constrained_layout.use"]):
             fig.set_layout_engine(None)  # with both rcParams off: no engine at all
         with open_new(path, "xb") as fh:
-            fig.savefig(fh, format="png", dpi=110)
+            fig.savefig(fh, format="png", dpi=PNG_DPI)
     finally:
         plt.close(fig)

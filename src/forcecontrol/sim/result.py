@@ -107,7 +107,10 @@ class Result:
         with open_new(path, "x", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(header)
-            w.writerows(data.tolist())
+            if data.dtype.kind == "f":
+                _write_float_rows(fh, data)
+            else:  # pragma: no cover - every column of a simulation is real
+                w.writerows(data.tolist())
         return path
 
     def to_npz(self, path: str | Path) -> Path:
@@ -160,3 +163,19 @@ class Result:
             "stop": plain(self.stop),
             "metadata": plain(self.metadata),
         }
+
+
+#: rows of result.csv formatted and written at a time by :func:`_write_float_rows`
+_CSV_ROWS_PER_WRITE = 2000
+
+
+def _write_float_rows(fh, data: np.ndarray) -> None:
+    """The rows of the real array ``data`` (T, n) to ``fh`` as ``csv.writer`` writes them,
+    byte for byte, in about two thirds of its time: csv.writer writes a float as its
+    ``repr`` (the shortest digits that read back to the same double: ``nan``, ``inf``,
+    ``-0.0``, ``1e-05`` included), never quoted (no repr holds a comma, quote or line
+    break), fields joined by "," and each row ended by "\\r\\n"; here those strings are
+    joined directly, a block of rows per write."""
+    rows = data.tolist()
+    for start in range(0, len(rows), _CSV_ROWS_PER_WRITE):
+        fh.write("".join([",".join(map(repr, row)) + "\r\n" for row in rows[start:start + _CSV_ROWS_PER_WRITE]]))
