@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -115,8 +116,7 @@ class Result:
 
     def to_npz(self, path: str | Path) -> Path:
         path = Path(path)
-        # Any: savez_compressed's stub would match these arrays against allow_pickle: bool
-        arrays: dict[str, Any] = {"t": self.t}
+        arrays: dict[str, np.ndarray] = {"t": self.t}
         arrays.update({name: col.values for name, col in self.columns.items()})
         meta = {
             "units": {n: c.unit for n, c in self.columns.items()},
@@ -125,7 +125,7 @@ class Result:
             "stop": self.stop,
         }
         with open_new(path, "xb") as fh:
-            np.savez_compressed(fh, **arrays, __meta__=np.array(to_json(meta)))
+            _write_npz(fh, {**arrays, "__meta__": np.array(to_json(meta))})
         return path
 
     @classmethod
@@ -179,3 +179,18 @@ def _write_float_rows(fh, data: np.ndarray) -> None:
     rows = data.tolist()
     for start in range(0, len(rows), _CSV_ROWS_PER_WRITE):
         fh.write("".join([",".join(map(repr, row)) + "\r\n" for row in rows[start:start + _CSV_ROWS_PER_WRITE]]))
+
+
+#: zlib's level for result.npz (numpy's savez_compressed uses 6): on the runs of
+#: ``forcecontrol reproduce`` level 1 writes them in 56 % of the time for files 1 % larger
+#: (their doubles hardly compress at any level)
+_NPZ_COMPRESS_LEVEL = 1
+
+
+def _write_npz(fh, arrays: dict[str, np.ndarray]) -> None:
+    """``arrays`` to ``fh`` as the archive ``numpy.savez_compressed`` writes (a deflated zip
+    of one ``<name>.npy`` per array, read by ``numpy.load``), at :data:`_NPZ_COMPRESS_LEVEL`."""
+    with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=_NPZ_COMPRESS_LEVEL) as archive:
+        for name, values in arrays.items():
+            with archive.open(f"{name}.npy", "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asanyarray(values), allow_pickle=False)
