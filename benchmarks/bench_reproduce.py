@@ -9,7 +9,12 @@ the wait for the last scenario). The start-up is also measured alone: a fresh in
 that imports the command and registers every scenario. Other work on the machine inflates
 the wall times; the CPU times are the figures to compare between runs.
 
+With ``--artifacts NAME ...`` it runs those scenarios in this process instead and splits
+what writing each run's directory costs (CPU): result.npz, result.csv, result.parquet, the
+standard figure, the scenario's figures (made, then saved) and summary.json's text.
+
     python benchmarks/bench_reproduce.py [--jobs 2] [--top 12]
+    python benchmarks/bench_reproduce.py --artifacts ohkami-bode siciliano-parallel
 """
 
 from __future__ import annotations
@@ -44,7 +49,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--top", type=int, default=12, help="scenarios to list, longest first")
+    ap.add_argument("--artifacts", nargs="+", metavar="NAME", help="split the artifacts' CPU of these scenarios")
     args = ap.parse_args()
+    if args.artifacts:
+        artifacts(args.artifacts)
+        return
     env = {**os.environ, "MPLBACKEND": "Agg"}
     start = startup_seconds()
     with tempfile.TemporaryDirectory() as out:
@@ -69,6 +78,44 @@ def main() -> None:
     for name, s in sorted(times.items(), key=lambda kv: -kv[1])[: args.top]:
         c = cpus.get(name)
         print(f"  {name:36s} {s:6.1f} s {'—' if c is None else f'{c:6.1f} s':>8s}")
+
+
+def artifacts(names: list[str]) -> None:
+    """Per scenario, the CPU seconds of each file its run's directory gets, as report.write_run
+    writes them (the run itself is not counted)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from forcecontrol._io import to_json
+    from forcecontrol.analysis.plots import drawn_at_png_dpi, save_figure
+    from forcecontrol.scenarios.base import get_scenario
+
+    parts = ("npz", "csv", "parquet", "figure", "figures made", "saved", "summary")
+    print(f"  {'scenario':32s}" + "".join(f"{p:>14s}" for p in parts) + f"{'all':>9s}")
+    totals = dict.fromkeys(parts, 0.0)
+    with tempfile.TemporaryDirectory() as out:
+        for name in names:
+            run, folder, cpu = get_scenario(name).run(), os.path.join(out, name), {}
+            os.mkdir(folder)
+
+            def timed(part, write):
+                start = time.process_time()
+                value = write()
+                cpu[part] = time.process_time() - start
+                return value
+
+            timed("npz", lambda: run.result.to_npz(os.path.join(folder, "result.npz")))
+            timed("csv", lambda: run.result.to_csv(os.path.join(folder, "result.csv")))
+            timed("parquet", lambda: run.result.to_parquet(os.path.join(folder, "result.parquet")))
+            with drawn_at_png_dpi():
+                timed("figure", lambda: run.result.plot(os.path.join(folder, "figure.png")))
+                figs = timed("figures made", lambda: run.scenario.figures(run.result, run.companions))
+                timed("saved", lambda: [save_figure(f, os.path.join(folder, f"{k}.png")) for k, f in figs.items()])
+            timed("summary", lambda: to_json(run.as_dict({}), indent=2))
+            for part in parts:
+                totals[part] += cpu[part]
+            print(f"  {name:32s}" + "".join(f"{cpu[p]:12.2f} s" for p in parts) + f"{sum(cpu.values()):7.2f} s")
+    print(f"  {'all':32s}" + "".join(f"{totals[p]:12.2f} s" for p in parts) + f"{sum(totals.values()):7.2f} s")
 
 
 def _run_cpu(summary: str | None) -> float | None:
