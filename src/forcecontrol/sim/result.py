@@ -171,7 +171,7 @@ _CSV_ROWS_PER_WRITE = 2000
 
 def _write_float_rows(fh, data: np.ndarray) -> None:
     """The rows of the real array ``data`` (T, n) to ``fh`` as ``csv.writer`` writes them,
-    byte for byte, in about two thirds of its time: csv.writer writes a float as its
+    byte for byte, in about 70 % of its time: csv.writer writes a float as its
     ``repr`` (the shortest digits that read back to the same double: ``nan``, ``inf``,
     ``-0.0``, ``1e-05`` included), never quoted (no repr holds a comma, quote or line
     break), fields joined by "," and each row ended by "\\r\\n"; here those strings are
