@@ -60,6 +60,7 @@ response (with the hold zero of the plant) delayed by d samples.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from typing import Any
@@ -87,7 +88,15 @@ def normalized_settling_time(damping_ratio: float, band: float = SETTLING_BAND) 
     band = float(band)
     if not 0.0 < band < 1.0:
         raise ConfigError(f"band: expected a number in (0, 1), got {band!r}")
+    return _settling_time_of(zeta, band)
 
+
+# every design of a loop asks for it (a scenario builds dozens, all at the same ζ): the scan
+# below costs ~20 ms, so each (ζ, band) is computed once per process; the value is a float
+@functools.lru_cache(maxsize=64)
+def _settling_time_of(zeta: float, band: float) -> float:
+    """:func:`normalized_settling_time` of validated arguments: the last grid point outside the
+    band, then the crossing by Brent's method."""
     if zeta == 1.0:
         def error(x: float) -> float:
             return (1.0 + x) * math.exp(-x)
