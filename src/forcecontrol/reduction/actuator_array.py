@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from itertools import combinations, product
+from operator import mul
 from typing import Callable
 
 import numpy as np
@@ -499,7 +500,7 @@ def solve_box_friction(W: np.ndarray, w_free: np.ndarray, bound: np.ndarray, lam
         change = 0.0
         for i in range(k):
             row = Wl[i]
-            wi = wf[i] - sum(row[j] * lm[j] for j in range(k))
+            wi = wf[i] - sum(map(mul, row, lm))  # Σ_j W_ij λ_j, in order
             new = lm[i] + wi / diag[i]
             new = b[i] if new > b[i] else (-b[i] if new < -b[i] else new)
             change = max(change, abs(new - lm[i]) * diag[i])
@@ -580,16 +581,31 @@ class SupportedChip:
             return np.full(self.array.n, self.normal_force)
         p = np.asarray(q, dtype=float)[:2]
         if self.array.n <= _FEW_SUPPORTS:  # the same operations in plain floats (called every step)
-            x, y = float(p[0]), float(p[1])
-            if self.clamp_to_supports:
-                (x0, y0), (x1, y1) = self._box_floats
-                x, y = min(max(x, x0), x1), min(max(y, y0), y1)
-            two_h, load = 2.0 * self.half_pitch, self.load
-            return np.array([load * (max(1.0 - abs(px - x) / two_h, 0.0) * max(1.0 - abs(py - y) / two_h, 0.0))
-                             for px, py in self._positions_floats])
+            return np.array(self.normal_force_list(float(p[0]), float(p[1])))
         if self.clamp_to_supports:
             p = np.clip(p, self._box[0], self._box[1])
         return self.load * support_weights(self.array.positions, p, self.half_pitch)
+
+    @property
+    def has_float_normal_forces(self) -> bool:
+        """Whether :meth:`normal_force_list` gives :meth:`normal_forces` (a fixed normal
+        force, or at most ``_FEW_SUPPORTS`` supports, whose weights are taken in plain floats)."""
+        return self.normal_force is not None or self.array.n <= _FEW_SUPPORTS
+
+    def normal_force_list(self, x: float, y: float) -> list[float]:
+        """:meth:`normal_forces` at a centre of mass (x, y) [m] as a list of floats [N], for
+        the callers that step in plain floats (:class:`~.reduced_chip.ReducedChip`); the same
+        operations, so the same numbers, where :attr:`has_float_normal_forces`."""
+        if self.normal_force is not None:
+            return [self.normal_force] * self.array.n
+        if not self.has_float_normal_forces:
+            return self.normal_forces((x, y, 0.0)).tolist()
+        if self.clamp_to_supports:
+            (x0, y0), (x1, y1) = self._box_floats
+            x, y = min(max(x, x0), x1), min(max(y, y0), y1)
+        two_h, load = 2.0 * self.half_pitch, self.load
+        return [load * (max(1.0 - abs(px - x) / two_h, 0.0) * max(1.0 - abs(py - y) / two_h, 0.0))
+                for px, py in self._positions_floats]
 
     def step(self, q: np.ndarray, qd: np.ndarray, v_bar: np.ndarray, h: float, stuck: np.ndarray, lam0: np.ndarray):
         """One step of the scheme (class docstring). Returns (q⁺, q̇⁺, u (n,), v (n,), f (n,),

@@ -38,7 +38,7 @@ import numpy as np
 
 from .._validation import as_vector, positive
 from ..errors import ConfigError, SimulationDiverged
-from .actuator_array import ActuatorArray
+from .actuator_array import ActuatorArray, SupportedChip
 
 SQRT2 = math.sqrt(2.0)
 
@@ -70,6 +70,12 @@ class ReducedChip:
             raise ConfigError("reduced.array: expected the 2 x 2 ActuatorArray of four actuators")
         self.array = array
         self.normal_forces = normal_forces
+        # a SupportedChip's own normal forces are read in plain floats at every evaluation of
+        # the velocity (the same numbers as its normal_forces, without two array round trips)
+        chip = getattr(normal_forces, "__self__", None)
+        self._normal_force_list = (chip.normal_force_list if isinstance(chip, SupportedChip)
+                                   and getattr(normal_forces, "__func__", None) is SupportedChip.normal_forces
+                                   and chip.has_float_normal_forces else None)
         self.mu_d = positive(mu_d, "reduced.mu_d")
         self.mu_s = self.mu_d if mu_s is None else positive(mu_s, "reduced.mu_s")
         if self.mu_s < self.mu_d:
@@ -131,15 +137,20 @@ class ReducedChip:
         """:meth:`velocity` in plain floats: (q̇ (3-tuple), σ, s (4-list)) at the pose q (3,)."""
         x, y = float(q[0]), float(q[1])
         (px, py, pz), (dx, dy, dz), a, b = self._line(x, y, SQRT2 * u0, SQRT2 * u1)
-        N = np.asarray(self.normal_forces(np.array(q, dtype=float)), dtype=float)[:4].tolist()
+        if self._normal_force_list is not None:
+            N = self._normal_force_list(x, y)[:4]
+        else:
+            N = np.asarray(self.normal_forces(np.array(q, dtype=float)), dtype=float)[:4].tolist()
         mu_d, F_v = self.mu_d, self.F_v
-        tol = 1e-12 * (1.0 + max(abs(v) for v in a))
+        mN = [mu_d * n for n in N]  # μ_d N_j, the leading product of every term below
+        half_F_v = 0.5 * F_v
+        tol = 1e-12 * (1.0 + max(map(abs, a)))
         if stuck in (1, 2, 3, 4) and self.mu_s > mu_d:
             i = stuck - 1
             if abs(b[i]) > 1e-12:
                 om = -a[i] / b[i]
                 s = [a[j] + om * b[j] for j in range(4)]
-                g = sum((mu_d * N[j] * math.copysign(1.0, s[j]) + F_v * s[j]) * b[j] for j in range(4)
+                g = sum((mN[j] * math.copysign(1.0, s[j]) + F_v * s[j]) * b[j] for j in range(4)
                         if j != i and abs(s[j]) > tol)
                 if abs(g) <= self.mu_s * N[i] * abs(b[i]):
                     s[i] = 0.0
@@ -160,9 +171,9 @@ class ReducedChip:
                 else:
                     mid = 0.5 * (lo + hi)
                 pull = 0.0
-                for j in range(4):
-                    sj = a[j] + mid * b[j]
-                    pull += mu_d * N[j] * (1.0 if sj > 0.0 else (-1.0 if sj < 0.0 else 0.0)) * b[j]
+                for aj, bj, mj in zip(a, b, mN):
+                    sj = aj + mid * bj
+                    pull += mj * (1.0 if sj > 0.0 else (-1.0 if sj < 0.0 else 0.0)) * bj
                 om = -(pull + F_v * ab) / (F_v * bb)
                 if lo < om < hi:
                     cands.append(om)
@@ -171,14 +182,14 @@ class ReducedChip:
         best, best_phi = 0, math.inf
         for k, om in enumerate(cands):  # the first least potential (np.argmin)
             phi = 0.0
-            for j in range(4):
-                sj = a[j] + om * b[j]
-                phi += mu_d * N[j] * abs(sj) + 0.5 * F_v * sj * sj
+            for aj, bj, mj in zip(a, b, mN):
+                sj = aj + om * bj
+                phi += mj * abs(sj) + half_F_v * sj * sj
             if phi < best_phi or k == 0:
                 best, best_phi = k, phi
         om = cands[best]
         s = [a[j] + om * b[j] for j in range(4)]
-        floor = 1e-9 * (1.0 + max(abs(v) for v in s))
+        floor = 1e-9 * (1.0 + max(map(abs, s)))
         zero = [j for j in range(4) if abs(s[j]) <= floor]
         sigma = zero[0] + 1 if len(zero) == 1 else 0
         if len(zero) == 1:
