@@ -36,6 +36,7 @@ from ..spatial import (
     matrix_to_euler,
     quaternion_error_full,
 )
+from ..spatial.skew import cross
 from .signals import Reference
 
 
@@ -118,7 +119,7 @@ class CompliantFrame:
         w_dc = ref.w_d - self.w
         c_w_dc = Rc.T @ w_dc
         c_wd_dc = self.M_o_inv @ (Rc.T @ mu - self.D_o @ c_w_dc - K_o_prime @ eps)  # eq. 56
-        self.wd = ref.wd_d - Rc @ c_wd_dc - np.cross(self.w, w_dc)
+        self.wd = ref.wd_d - Rc @ c_wd_dc - cross(self.w, w_dc)  # np.cross's products, without its axis handling
         self.w = self.w + dt * self.wd
         self.R = exp_so3(dt * self.w) @ Rc
 

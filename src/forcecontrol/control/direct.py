@@ -16,6 +16,7 @@ from .._validation import gain_matrix, positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from ..spatial import euler_rate_matrix, euler_rate_matrix_dot, exp_so3, matrix_to_euler, quaternion_error_world
+from ..spatial.skew import cross
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, wrap_angle
 from .base import register_controller
@@ -448,7 +449,7 @@ class ParallelForcePosition(_ForceLoop):
                 self._Rc = exp_so3(dt * self._wc) @ self._Rc
                 Rw = self._Rc @ ref.w_d
                 R_r, w_r = self._Rc @ ref.R_d, self._wc + Rw
-                wd_r = wdc + self._Rc @ ref.wd_d + np.cross(self._wc, Rw)
+                wd_r = wdc + self._Rc @ ref.wd_d + cross(self._wc, Rw)  # np.cross's products, without its axis handling
                 internals.update(R_c=self._Rc.ravel().copy(), w_c=self._wc.copy())
             a[3:] = wd_r + self.K_Do @ (w_r - fs.v[3:]) + self.K_Po @ quaternion_error_world(fs.R, R_r)  # eq. 22
         self.internals = internals

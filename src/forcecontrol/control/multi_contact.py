@@ -60,10 +60,10 @@ from .gains import MATN, Gain
 from .operational import (
     ContactSpace,
     check_contact_spaces,
-    contact_jacobian,
     contact_names,
     contact_space_dynamics,
     kinematic_null_space_projector,
+    stacked_contact_jacobian,
 )
 from .signals import Observation, Reference
 
@@ -281,6 +281,7 @@ class MultiContactForceControl(Controller):
             raise ConfigError(f"projector: expected one of {list(_PROJECTORS)}, got {projector!r}")
         self.projector = projector
         self.loops = self._check_loops(loops, names)
+        self._internal_names = {c: (f"{c}.f", f"{c}.f_d", f"{c}.f_star", f"{c}.theta_dot") for c in names}
         self.desired_forces = self._check_desired(desired_forces, names)
         self.sensors = self._check_sensors(sensors, spaces)
         n = model.nq
@@ -344,12 +345,15 @@ class MultiContactForceControl(Controller):
     def measured_forces(self, st: RobotState, obs: Observation) -> np.ndarray:
         """(m,) contact forces f̂_c [N]: per control point ``N_c^l⁺ h`` (least squares, by the
         normal equations N_cᵀ N_c f = N_cᵀ h; N_c has independent columns)."""
+        return self._forces_along([s.normal_space(st.frames[s.frame].R) for s in self.contacts], obs)
+
+    def _forces_along(self, normal_spaces: list[np.ndarray], obs: Observation) -> np.ndarray:
+        """:meth:`measured_forces` from each contact space's N_c^l in W (in stacking order)."""
         out = []
-        for s in self.contacts:
+        for s, N in zip(self.contacts, normal_spaces):
             h = np.asarray(obs.wrench(self.sensors[s.frame]), dtype=float)
             if h.shape != (6,):
                 raise ShapeError(f"sensor {self.sensors[s.frame]!r}: expected a (6,) wrench, got shape {h.shape}")
-            N = s.normal_space(st.frames[s.frame].R)
             out.append(spd_solve(N.T @ N, N.T @ h, f"normal space of {s.frame!r}"))
         return np.concatenate(out)
 
@@ -402,9 +406,11 @@ class MultiContactForceControl(Controller):
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         st = self.model.state(obs.q, obs.qd, self.frames)
-        J_c, Jdqd_c = contact_jacobian(self.contacts, st)
+        # each N_c^l once a step, for J_c (eqs 3-4) and for the measured forces
+        normals = [s.normal_space_and_offsets(st.frames[s.frame].R) for s in self.contacts]
+        J_c, Jdqd_c = stacked_contact_jacobian(self.contacts, st, normals)
         dyn = contact_space_dynamics(st, J_c, Jdqd_c, self.contact_names)
-        f = self.measured_forces(st, obs)
+        f = self._forces_along([N for N, _ in normals], obs)
         f_d = self.desired(t, st, ref)
         if self.sample_ok and not self.saturated:
             f_star = np.array([loop.command(float(fi), float(fdi)) for loop, fi, fdi in zip(self.loops.values(), f, f_d)])
@@ -436,17 +442,21 @@ class MultiContactForceControl(Controller):
             N = kinematic_null_space_projector(J_c)
             tau = J_c.T @ F_c + dyn.N0T @ bias + N.T @ (st.M @ a_0)
 
+        self.internals = self._internals(f, f_d, f_star, J_c @ st.qd)
+        return tau
+
+    def _internals(self, f: np.ndarray, f_d: np.ndarray, f_star: np.ndarray, theta_dot: np.ndarray) -> dict[str, np.ndarray]:
+        """The logged internals (class docstring): per contact its forces, f*, ϑ̇ and its loop's own."""
         internals: dict[str, np.ndarray] = {}
-        theta_dot = J_c @ st.qd
         for i, (name, loop) in enumerate(self.loops.items()):
-            internals[f"{name}.f"] = np.array([f[i]])
-            internals[f"{name}.f_d"] = np.array([f_d[i]])
-            internals[f"{name}.f_star"] = np.array([f_star[i]])
-            internals[f"{name}.theta_dot"] = np.array([theta_dot[i]])
+            k_f, k_fd, k_star, k_theta = self._internal_names[name]
+            internals[k_f] = np.array([f[i]])
+            internals[k_fd] = np.array([f_d[i]])
+            internals[k_star] = np.array([f_star[i]])
+            internals[k_theta] = np.array([theta_dot[i]])
             for key, value in (getattr(loop, "internals", None) or {}).items():
                 internals[f"{name}.{key}"] = np.atleast_1d(np.asarray(value, dtype=float))
-        self.internals = internals
-        return tau
+        return internals
 
 
 __all__ = ["ForceLoop", "ForcePDLoop", "FrameTask", "MultiContactForceControl"]

@@ -201,10 +201,17 @@ class ContactSpace:
 
     def normal_space(self, R_WF: np.ndarray) -> np.ndarray:
         """(6, r) N_c^l in W, given the control point's orientation R_WF (eq. 2)."""
+        return self.normal_space_and_offsets(R_WF)[0]
+
+    def normal_space_and_offsets(self, R_WF: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """(N_c^l (6, r) in W, the contact points r_W (r, 3) relative to the control point in
+        W [m], or None without offsets): :meth:`normal_space` and :meth:`offsets_in_world`
+        at one orientation R_WF, the offsets rotated once for both."""
         N = self._N_local if self.expressed_in == "world" else _rotate_columns(R_WF, self._N_local)
         if self._r_local is None:
-            return N
-        return _with_offsets(N, self._r_local, R_WF)
+            return N, None
+        r_W = self._r_local @ R_WF.T
+        return _with_offsets_in_world(N, r_W), r_W
 
     def free_motion_space(self, R_WF: np.ndarray) -> np.ndarray:
         """(6, 6 − r) T_t^l in W, given the control point's orientation R_WF (eq. 1)."""
@@ -215,8 +222,13 @@ class ContactSpace:
 
 def _with_offsets(N: np.ndarray, r_local: np.ndarray, R_WF: np.ndarray) -> np.ndarray:
     """Columns [n; (R r_i) × n] from force columns [n; 0] and link-fixed points r_i."""
+    return _with_offsets_in_world(N, r_local @ R_WF.T)
+
+
+def _with_offsets_in_world(N: np.ndarray, r_W: np.ndarray) -> np.ndarray:
+    """Columns [n; r_W,i × n] from force columns [n; 0] and the points r_W,i in W."""
     out = N.copy()
-    out[3:] = cross(r_local @ R_WF.T, N[:3].T).T
+    out[3:] = cross(r_W, N[:3].T).T
     return out
 
 
@@ -286,19 +298,25 @@ def contact_jacobian(spaces: Sequence[ContactSpace], state: RobotState) -> tuple
 
     ``state`` must hold every control point's frame.
     """
+    return stacked_contact_jacobian(spaces, state, [s.normal_space_and_offsets(state.frame(s.frame).R) for s in spaces])
+
+
+def stacked_contact_jacobian(spaces: Sequence[ContactSpace], state: RobotState,
+                             normals: Sequence[tuple[np.ndarray, np.ndarray | None]]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`contact_jacobian` from each space's ``normal_space_and_offsets`` at the state's
+    orientation of its control point (``normals``, in the order of ``spaces``): for a caller
+    that needs N_c^l for more than J_c in the same step (the measured forces)."""
     rows, drifts = [], []
-    for s in spaces:
+    for s, (N, r_W) in zip(spaces, normals):
         fs = state.frame(s.frame)
-        N = s.normal_space(fs.R)
         rows.append(N.T @ fs.J)
         drift = N.T @ fs.Jdqd
         v, w = fs.v[:3], fs.v[3:]
-        if s._r_local is not None:  # n_Wᵀ (ω × (ω × r_W)): the centripetal part at the points
-            r_W = s.offsets_in_world(fs.R)
+        if r_W is not None:  # n_Wᵀ (ω × (ω × r_W)): the centripetal part at the points
             drift = drift + np.einsum("ij,ij->i", N[:3].T, cross(w, cross(w, r_W)))
         if s.expressed_in == "frame":  # ṅ_W = ω × n_W: (ω × n_W)ᵀ v_P, v_P = v + ω × r_W
-            r_W = s.offsets_in_world(fs.R)
-            v_P = v + cross(w, r_W)
+            # without offsets every point is the control point's origin: v_P = v on each row
+            v_P = np.broadcast_to(v, (s.size, 3)) if r_W is None else v + cross(w, r_W)
             drift = drift + np.einsum("ij,ij->i", cross(w, N[:3].T), v_P)
         drifts.append(drift)
     return np.vstack(rows), np.concatenate(drifts)
@@ -404,4 +422,5 @@ __all__ = [
     "contact_space_dynamics",
     "kinematic_null_space_projector",
     "point_contact_column",
+    "stacked_contact_jacobian",
 ]
