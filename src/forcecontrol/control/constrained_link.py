@@ -28,6 +28,7 @@ import numpy as np
 from .._validation import positive, unit_vector
 from ..errors import ConfigError
 from ..robots.base import RobotModel
+from ..robots.state import RobotState
 from .base import Controller, register_controller
 from .gains import SCALAR, Gain
 from .signals import Observation, Reference
@@ -80,13 +81,20 @@ class DisturbanceFeedbackForceControl(Controller):
     def force_model(self, q, qd, s_dd: float) -> tuple[float, float]:
         """(b_τ, ξ) of F = b_τ τ + ξ at (q, q̇) for the plate acceleration s̈ [m/s²]."""
         st = self.model.state(q, qd, self.frames)
-        fs = st.frames[self.frame]
-        n = self.normal
-        J_n = float(n @ fs.J[:3, 0])
+        J_n = self._pressing_jacobian(st)
+        return 1.0 / J_n, self._disturbance(st, J_n, s_dd)
+
+    def _pressing_jacobian(self, st: RobotState) -> float:
+        """J_n = nᵀ J_v [m/rad], checked non-zero (the link can press along n)."""
+        J_n = float(self.normal @ st.frames[self.frame].J[:3, 0])
         if abs(J_n) < 1e-9:
             raise ConfigError("normal: the link cannot press along it here (nᵀ J = 0)")
-        qdd = (s_dd - float(n @ fs.Jdqd[:3])) / J_n
-        return 1.0 / J_n, -(float(st.tau_bias[0]) + float(st.M[0, 0]) * qdd) / J_n
+        return J_n
+
+    def _disturbance(self, st: RobotState, J_n: float, s_dd: float) -> float:
+        """ξ = −[h + M (s̈ − nᵀ J̇q̇) / J_n] / J_n [N] (eqs 2-8)."""
+        qdd = (s_dd - float(self.normal @ st.frames[self.frame].Jdqd[:3])) / J_n
+        return -(float(st.tau_bias[0]) + float(st.M[0, 0]) * qdd) / J_n
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         n = self.normal
@@ -100,9 +108,9 @@ class DisturbanceFeedbackForceControl(Controller):
             de = (e - self._e_prev) / dt if dt > 0.0 else 0.0
         self._t_prev, self._e_prev = t, e
         self._integral += self.integration_step(dt) * e
-        s_dd = float(n @ obs.acceleration(self.accelerometer)) if self.nonlinear else 0.0
-        b_tau, xi = self.force_model(obs.q, obs.qd, s_dd)
-        if not self.nonlinear:
-            xi = 0.0
+        st = self.model.state(obs.q, obs.qd, self.frames)
+        J_n = self._pressing_jacobian(st)
+        b_tau = 1.0 / J_n  # (b_τ, ξ) as force_model; ξ only where it is fed back
+        xi = self._disturbance(st, J_n, float(n @ obs.acceleration(self.accelerometer))) if self.nonlinear else 0.0
         self.internals = {"force_integral": np.array([self._integral]), "xi": np.array([xi])}
         return np.array([(F_d + self.K_p * e + self.K_i * self._integral + self.K_d * de - xi) / b_tau])

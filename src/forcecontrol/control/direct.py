@@ -245,8 +245,9 @@ class ForceRegulation(_ForceLoop):
         di = self.integration_step(dt)  # 0 on a rejected sample or a saturated command
         self._If = self._If + di * df
         self._Io = self._Io + di * dmu
-        p_c = np.linalg.solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If)  # eq. 64
-        phi_c = np.linalg.solve(self.K_Po, self.K_Fo @ dmu + self.K_Io @ self._Io)  # eq. 65
+        # LAPACK's gesv, as np.linalg.solve calls it, without its Python-level checks
+        p_c = solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If, "K_Pp")  # eq. 64
+        phi_c = solve(self.K_Po, self.K_Fo @ dmu + self.K_Io @ self._Io, "K_Po")  # eq. 65
         self.internals = {"p_c": p_c, "phi_c": phi_c}
         p_ce = p_c - fs.p
         i = self._idx
@@ -426,7 +427,7 @@ class ParallelForcePosition(_ForceLoop):
         dt = self.integration_step(dt)  # 0 on a rejected sample or a saturated command
         if self.compensation == "static":
             self._If = self._If + dt * df
-            p_c = np.linalg.solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If)  # eq. 64
+            p_c = solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If, "K_Pp")  # eq. 64 (LAPACK's gesv)
             self.internals = {"p_c": p_c}
             gamma = np.zeros(6)
             gamma[:3] = self.K_Pp @ (p_c + ref.p_d - fs.p) + ref.h_d[:3]  # eqs 70, 71
