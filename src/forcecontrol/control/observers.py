@@ -82,7 +82,7 @@ def normalized_settling_time(damping_ratio: float, band: float = SETTLING_BAND) 
     """ω_n t_s of the unit step response of ``ω_n² / (s² + 2ζω_n s + ω_n²)`` [–]: the last time
     it is outside ``1 ± band``.
 
-    For ζ = 1 the response is 1 − (1 + x) e^{−x} (x = ω_n t), and ω_n t_s = 5.8335 at 2 %.
+    For ζ = 1 the response is 1 − (1 + x) e^{−x} (x = ω_n t), and ω_n t_s = 5.8339 at 2 %.
     """
     zeta = _damping_ratio(damping_ratio)
     band = float(band)
