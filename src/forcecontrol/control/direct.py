@@ -16,6 +16,7 @@ from .._validation import gain_matrix, positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from ..spatial import euler_rate_matrix, euler_rate_matrix_dot, exp_so3, matrix_to_euler, quaternion_error_world
+from ..spatial.skew import cross
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, wrap_angle
 from .base import register_controller
@@ -244,8 +245,9 @@ class ForceRegulation(_ForceLoop):
         di = self.integration_step(dt)  # 0 on a rejected sample or a saturated command
         self._If = self._If + di * df
         self._Io = self._Io + di * dmu
-        p_c = np.linalg.solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If)  # eq. 64
-        phi_c = np.linalg.solve(self.K_Po, self.K_Fo @ dmu + self.K_Io @ self._Io)  # eq. 65
+        # LAPACK's gesv, as np.linalg.solve calls it, without its Python-level checks
+        p_c = solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If, "K_Pp")  # eq. 64
+        phi_c = solve(self.K_Po, self.K_Fo @ dmu + self.K_Io @ self._Io, "K_Po")  # eq. 65
         self.internals = {"p_c": p_c, "phi_c": phi_c}
         p_ce = p_c - fs.p
         i = self._idx
@@ -425,7 +427,7 @@ class ParallelForcePosition(_ForceLoop):
         dt = self.integration_step(dt)  # 0 on a rejected sample or a saturated command
         if self.compensation == "static":
             self._If = self._If + dt * df
-            p_c = np.linalg.solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If)  # eq. 64
+            p_c = solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If, "K_Pp")  # eq. 64 (LAPACK's gesv)
             self.internals = {"p_c": p_c}
             gamma = np.zeros(6)
             gamma[:3] = self.K_Pp @ (p_c + ref.p_d - fs.p) + ref.h_d[:3]  # eqs 70, 71
@@ -448,7 +450,7 @@ class ParallelForcePosition(_ForceLoop):
                 self._Rc = exp_so3(dt * self._wc) @ self._Rc
                 Rw = self._Rc @ ref.w_d
                 R_r, w_r = self._Rc @ ref.R_d, self._wc + Rw
-                wd_r = wdc + self._Rc @ ref.wd_d + np.cross(self._wc, Rw)
+                wd_r = wdc + self._Rc @ ref.wd_d + cross(self._wc, Rw)  # np.cross's products, without its axis handling
                 internals.update(R_c=self._Rc.ravel().copy(), w_c=self._wc.copy())
             a[3:] = wd_r + self.K_Do @ (w_r - fs.v[3:]) + self.K_Po @ quaternion_error_world(fs.R, R_r)  # eq. 22
         self.internals = internals

@@ -60,6 +60,7 @@ response (with the hold zero of the plant) delayed by d samples.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from typing import Any
@@ -81,13 +82,21 @@ def normalized_settling_time(damping_ratio: float, band: float = SETTLING_BAND) 
     """ω_n t_s of the unit step response of ``ω_n² / (s² + 2ζω_n s + ω_n²)`` [–]: the last time
     it is outside ``1 ± band``.
 
-    For ζ = 1 the response is 1 − (1 + x) e^{−x} (x = ω_n t), and ω_n t_s = 5.8335 at 2 %.
+    For ζ = 1 the response is 1 − (1 + x) e^{−x} (x = ω_n t), and ω_n t_s = 5.8339 at 2 %.
     """
     zeta = _damping_ratio(damping_ratio)
     band = float(band)
     if not 0.0 < band < 1.0:
         raise ConfigError(f"band: expected a number in (0, 1), got {band!r}")
+    return _settling_time_of(zeta, band)
 
+
+# every design of a loop asks for it (a scenario builds dozens, all at the same ζ): the scan
+# below costs ~20 ms, so each (ζ, band) is computed once per process; the value is a float
+@functools.lru_cache(maxsize=64)
+def _settling_time_of(zeta: float, band: float) -> float:
+    """:func:`normalized_settling_time` of validated arguments: the last grid point outside the
+    band, then the crossing by Brent's method."""
     if zeta == 1.0:
         def error(x: float) -> float:
             return (1.0 + x) * math.exp(-x)
