@@ -159,3 +159,9 @@ class RigidConstraint(ABC):
     @abstractmethod
     def gamma(self, p: np.ndarray, pd: np.ndarray, t: float) -> np.ndarray:
         """(m,) the part of Φ̈ that does not multiply p̈: Φ̈ = D p̈ + γ(p, ṗ, t) [m/s²]."""
+
+    def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(D, Φ, ∂Φ/∂t, γ) at the frame origin's position p [m] and velocity ṗ [m/s] in W and
+        time t [s], the values of :meth:`D`, :meth:`phi`, :meth:`phi_t` and :meth:`gamma`
+        (what the plant reads every physics step; a subclass may evaluate them together)."""
+        return self.D(p, t), self.phi(p, t), self.phi_t(p, t), self.gamma(p, pd, t)

@@ -48,5 +48,10 @@ class PlaneConstraint(RigidConstraint):
     def gamma(self, p: np.ndarray, pd: np.ndarray, t: float) -> np.ndarray:
         return np.array([-self.motion(t)[2]])
 
+    def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(D, Φ, ∂Φ/∂t, γ) as the four methods give them, the motion s(t) evaluated once."""
+        s, sd, sdd = self.motion(t)
+        return self._D, np.array([self.normal @ (p - self.point) - s]), np.array([-sd]), np.array([-sdd])
+
 
 __all__ = ["PlaneConstraint"]

@@ -112,15 +112,18 @@ def planar_state(L, m, c_com, I, damping, gx, gy, q, qd, links, offsets):  # pra
 @njit(cache=True)
 def axis_state(mass, damping, g, axis, origin, q, qd):  # pragma: no cover - compiled
     """The linear axis's p = origin + q axis, J, v = J q̇, M = mass, h = damping q̇ + g
-    and g, as one flat array: p (3), J (6), v (6), M (1), h (1), g (1)."""
-    buf = np.zeros(18)
+    and g at the displacement q [m] and its rate q̇ [m/s] (floats), as one flat array:
+    p (3), J (6), v (6), M (1), h (1), g (1), q (1), q̇ (1)."""
+    buf = np.zeros(20)
     for r in range(3):
-        buf[r] = origin[r] + q[0] * axis[r]
+        buf[r] = origin[r] + q * axis[r]
         buf[3 + r] = axis[r]
-        buf[9 + r] = axis[r] * qd[0]
+        buf[9 + r] = axis[r] * qd
     buf[15] = mass
-    buf[16] = damping * qd[0] + g
+    buf[16] = damping * qd + g
     buf[17] = g
+    buf[18] = q
+    buf[19] = qd
     return buf
 
 

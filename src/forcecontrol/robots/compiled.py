@@ -18,14 +18,18 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
-from types import ModuleType
+from types import MappingProxyType, ModuleType
+from typing import Mapping
 
 import numpy as np
 
 from ..errors import ConfigError
+from .state import TermFunction
 
 #: whether numba can be imported (checked without importing it)
 AVAILABLE = importlib.util.find_spec("numba") is not None
+#: the terms of a compiled state (:meth:`RobotState.own`): none, every one is given
+NO_TERMS: Mapping[str, TermFunction] = MappingProxyType({})
 
 
 def use_compiled(requested: bool | None, field: str = "compiled") -> bool:
@@ -47,4 +51,4 @@ def kernels() -> ModuleType:
     return importlib.import_module("._kernels", __package__)
 
 
-__all__ = ["AVAILABLE", "use_compiled", "kernels"]
+__all__ = ["AVAILABLE", "NO_TERMS", "use_compiled", "kernels"]

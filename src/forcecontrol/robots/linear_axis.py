@@ -10,7 +10,7 @@ import numpy as np
 from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
-from .compiled import kernels, use_compiled
+from .compiled import NO_TERMS, kernels, use_compiled
 from .state import FrameState, RobotState
 
 _IDENTITY = np.eye(3)
@@ -103,12 +103,12 @@ class LinearAxis(RobotModel):
         q, qd = self.check_q_qd(q, qd)
         names = self.check_frames(frames)
         if self._compiled:
-            q, qd = q.copy(), qd.copy()  # the state's own, and always the kernel's one compiled signature
-            buf = self._kernel(*self._kernel_args, q, qd)
-            buf.setflags(write=False)  # so is every view of it
+            # one flat array of every field, q and q̇ copied in (the state's own), made read-only with its views
+            buf = self._kernel(*self._kernel_args, q.item(), qd.item())
+            buf.setflags(write=False)
             fs = FrameState(buf[0:3], _IDENTITY, buf[3:9].reshape(6, 1), _ZERO6, buf[9:15])
-            return RobotState.frozen(q, qd, buf[15:16].reshape(1, 1), buf[16:17], buf[17:18],
-                                     {f: fs for f in names})
+            return RobotState.own(buf[18:19], buf[19:20], buf[15:16].reshape(1, 1), buf[16:17], buf[17:18],
+                                  {f: fs for f in names}, NO_TERMS)
         out = {}
         for f in names:
             out[f] = FrameState.frozen(self.origin + q[0] * self.axis, np.eye(3), self._J.copy(), np.zeros(6),

@@ -32,7 +32,7 @@ import numpy as np
 from .._validation import as_vector, positive
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
-from .compiled import kernels, use_compiled
+from .compiled import NO_TERMS, kernels, use_compiled
 from .state import FrameState, RobotState
 
 #: documented default limits of a planar arm (no paper gives its arm's limits). The joint
@@ -293,7 +293,8 @@ class PlanarArm(RobotModel):
             spec = self._kernel_frames[names] = (links, offsets)
         q, qd = q.copy(), qd.copy()  # the state's own, and always the kernel's one compiled signature
         buf = self._kernel(*self._kernel_args, q, qd, *spec)
-        buf.setflags(write=False)  # so is every view below
+        for a in (buf, q, qd):  # read-only, as is every view of buf below: the state owns them
+            a.setflags(write=False)
         n = self.nq
         o = n * n + 2 * n
         out: dict[str, FrameState] = {}
@@ -301,8 +302,8 @@ class PlanarArm(RobotModel):
             out[f] = FrameState(buf[o : o + 3], buf[o + 3 : o + 12].reshape(3, 3), buf[o + 12 : o + 12 + 6 * n].reshape(6, n),
                                 buf[o + 12 + 6 * n : o + 18 + 6 * n], buf[o + 18 + 6 * n : o + 24 + 6 * n])
             o += 24 + 6 * n
-        return RobotState.frozen(q, qd, buf[: n * n].reshape(n, n), buf[n * n : n * n + n],
-                                 buf[n * n + n : n * n + 2 * n], out)
+        return RobotState.own(q, qd, buf[: n * n].reshape(n, n), buf[n * n : n * n + n],
+                              buf[n * n + n : n * n + 2 * n], out, NO_TERMS)
 
     def scaled_inertia(self, factor: float) -> "PlanarArm":
         f = positive(factor, "mass scale")

@@ -3,8 +3,7 @@ rigid constraints, and their integration over one physics step."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
+from dataclasses import dataclass, field
 from operator import gt as _gt, lt as _lt
 from typing import Any, Protocol, Sequence
 
@@ -15,7 +14,7 @@ from .._linalg import spd_solve
 from .._validation import positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
-from ..robots.state import RobotState
+from ..robots.state import FrameState, RobotState
 
 
 class PlantInterface(Protocol):
@@ -114,16 +113,23 @@ class Terms:
     Ds: list | None
     phi: np.ndarray
     friction: tuple = ()
+    _bias: np.ndarray | None = field(default=None, init=False, repr=False)
 
-    @cached_property
+    @property
     def bias(self) -> np.ndarray:
         """(n,) ``h + Σ J_iᵀ h_i`` [N m] (plus the explicit joint friction): the torque M q̈
-        balances against τ; h is computed on this first read."""
-        return self.state.tau_bias + self.external
+        balances against τ; h is computed on this first read, and the sum kept (a plain
+        attribute, not a ``cached_property``, whose lock costs more than the sum)."""
+        bias = self._bias
+        if bias is None:
+            bias = self._bias = self.state.tau_bias + self.external
+        return bias
 
 
 _NO_ROWS = np.zeros(0)  # no constraint rows: no multipliers λ, no violations Φ (read-only, shared)
 _NO_ROWS.flags.writeable = False
+_NO_WRENCHES = np.zeros((0, 6))  # no contacts: no contact wrenches (read-only, shared)
+_NO_WRENCHES.flags.writeable = False
 _F64 = np.dtype(float)
 
 
@@ -296,12 +302,28 @@ class Plant:
             if type(frames) is tuple:  # immutable: remembered with the frames it adds
                 self._frames_asked, self._frames_with = frames, names
         st = self.robot.state(q, qd, names, dynamics=False)
-        if self._joint_friction and not self._friction_in_solve():
+        implicit = self._friction_in_solve()
+        if self._joint_friction and not implicit:
             external = self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         else:
             external = np.zeros(self._n)
+        wrenches, friction = self._contact_terms(st, t, external, implicit) if self.contacts else (_NO_WRENCHES, ())
+        if not self.constraints:
+            return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction)
+        wb = self.baumgarte_omega
+        rows = [_constraint_rows(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
+        if len(rows) == 1:  # the one constraint's rows are the system's, fresh arrays (vstack would copy them)
+            D, A, b, phi = rows[0]
+            return Terms(st, wrenches, external, A, b, [D], np.array(phi, dtype=float), friction)
+        Ds, A_rows, b_rows, phis = zip(*rows)
+        return Terms(st, wrenches, external, np.vstack(A_rows), np.concatenate(b_rows), list(Ds), np.concatenate(phis),
+                     friction)
+
+    def _contact_terms(self, st: RobotState, t: float, external: np.ndarray,
+                       implicit: bool) -> tuple[np.ndarray, tuple]:
+        """The contacts' wrenches (c, 6) in W, their reaction torques added into ``external``
+        (n,) [N m], and the friction linearisations the step takes implicitly (``implicit``)."""
         wrenches = np.zeros((len(self.contacts), 6))
-        implicit = self._friction_in_solve()
         friction = []
         for i, c in enumerate(self.contacts):
             fs = st.frames[c.frame]
@@ -312,22 +334,7 @@ class Plant:
                 lin = c.friction_linearisation(fs, t)
                 if lin is not None:
                     friction.append((fs.J[:3], lin))
-        friction_t = tuple(friction)
-        if not self.constraints:
-            return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction_t)
-        A_rows, b_rows, phis, Ds = [], [], [], []
-        wb = self.baumgarte_omega
-        for rc in self.constraints:
-            fs = st.frames[rc.frame]
-            D = rc.D(fs.p, t)
-            phi = rc.phi(fs.p, t)
-            phid = D @ fs.v[:3] + rc.phi_t(fs.p, t)
-            A_rows.append(D @ fs.J[:3])
-            b_rows.append(-D @ fs.Jdqd[:3] - rc.gamma(fs.p, fs.v[:3], t) - 2.0 * wb * phid - wb * wb * phi)
-            phis.append(phi)
-            Ds.append(D)
-        return Terms(st, wrenches, external, np.vstack(A_rows), np.concatenate(b_rows), Ds, np.concatenate(phis),
-                     friction_t)
+        return wrenches, tuple(friction)
 
     def _friction_in_solve(self) -> bool:
         """Whether friction (the joints' and the contacts') is taken implicitly, in :meth:`solve`."""
@@ -402,7 +409,9 @@ class Plant:
         """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``."""
         if terms.A is None:
             return spd_solve(M, rhs, "plant M(q)"), _NO_ROWS
-        sol = spd_solve(M, np.column_stack((rhs, terms.A.T)), "plant M(q)")
+        rhs_AT = np.empty((self._n, 1 + terms.A.shape[0]))  # [rhs, Aᵀ], what np.column_stack builds, without its checks
+        rhs_AT[:, 0], rhs_AT[:, 1:] = rhs, terms.A.T
+        sol = spd_solve(M, rhs_AT, "plant M(q)")
         Minv_rhs, Minv_AT = sol[:, 0], sol[:, 1:]
         lam = spd_solve(terms.A @ Minv_AT, terms.b - terms.A @ Minv_rhs, "constraint matrix A M⁻¹ Aᵀ (constraint rows dependent or singular)")
         return Minv_rhs + Minv_AT @ lam, lam
@@ -573,6 +582,18 @@ class Plant:
         r = np.sqrt(d)
         # eigenvalues of M⁻¹ D are those of the symmetric D^½ M⁻¹ D^½
         return 2.0 * float(np.max(np.linalg.eigvalsh(r[:, None] * np.linalg.inv(M) * r[None, :])))
+
+
+def _constraint_rows(rc: RigidConstraint, fs: FrameState, t: float,
+                     wb: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(D, A, b, Φ) of the rigid constraint ``rc`` at its frame's state ``fs`` and time t [s]:
+    its rows ``A q̈ = b`` with Baumgarte's rate ω_b = ``wb`` [1/s] (the :class:`Plant`
+    docstring), ``A = D J_v``, ``b = −D J̇q̇ − γ − 2 ω_b Φ̇ − ω_b² Φ``, ``Φ̇ = D ṗ + ∂Φ/∂t``."""
+    D, phi, phi_t, gamma = rc.evaluate(fs.p, fs.v[:3], t)
+    phid = D @ fs.v[:3] + phi_t
+    A = D @ fs.J[:3]
+    b = -D @ fs.Jdqd[:3] - gamma - 2.0 * wb * phid - wb * wb * phi
+    return D, A, b, phi
 
 
 INTEGRATORS = ("semi-implicit-euler", "rk4")
