@@ -63,6 +63,7 @@ class SensorBank:
             (spec.name, spec.frame, sensor, srcs,
              srcs[0][1] if len(srcs) == 1 and srcs[0][0] == spec.frame and srcs[0][2] == "contact" else None)
             for spec, sensor, srcs in zip(self.force_specs, self.force_sensors, self._sources))
+        self._acc_plans = tuple((spec.name, spec.frame, acc) for spec, acc in zip(self.acc_specs, self.accelerometers))
 
     @property
     def frames(self) -> list[str]:
@@ -79,11 +80,11 @@ class SensorBank:
         """Every sensor's reading at ``t`` of the true state (q [rad], q̇ [rad/s]), the
         plant's terms there (contact wrenches, frame kinematics), the constraint wrenches
         (m, 6) in W and, with accelerometers, q̈ [rad/s²]."""
-        st = terms.state
+        frames = terms.state.frames
         qm, qdm = self.encoders.measure(q, qd)
         wrenches = {}
         for (name, frame_S, sensor, srcs, only), spec in zip(self._plans, self.force_specs):
-            fs = st.frames[frame_S]
+            fs = frames[frame_S]
             r_S = None if self._plant_reading is None else self._plant_reading(spec, terms)
             if r_S is not None:  # the plant's raw reading; ForceSensor adds the tool's weight back
                 tool = np.zeros(6) if sensor.tool is None else sensor.tool.reading(fs.R, sensor.g_W)
@@ -95,15 +96,15 @@ class SensorBank:
                 total = np.zeros(6)
                 for frame, i, kind in srcs:
                     w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
-                    total += transport_wrench(w, st.frames[frame].p - fs.p) if frame != frame_S else w
+                    total += transport_wrench(w, frames[frame].p - fs.p) if frame != frame_S else w
             wrenches[name] = sensor.measure(total, fs.R)
         accels = {}
-        if self.accelerometers:
+        if self._acc_plans:
             assert qdd is not None, "accelerometers need q̈"
-            for acc_spec, acc in zip(self.acc_specs, self.accelerometers):
-                fs = st.frames[acc_spec.frame]
-                accels[acc_spec.name] = acc.measure(fs.J[:3] @ qdd + fs.Jdqd[:3])
-        return Observation(t=t, q=qm, qd=qdm, wrenches=wrenches, accelerations=accels)
+            for name, frame, acc in self._acc_plans:
+                fs = frames[frame]
+                accels[name] = acc.measure(fs.J[:3] @ qdd + fs.Jdqd[:3])
+        return Observation(t, qm, qdm, wrenches, accels)
 
 
 __all__ = ["SensorBank"]

@@ -26,16 +26,27 @@ if TYPE_CHECKING:  # pragma: no cover
 def reading_from_wrench(h_W: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
     """(6,) what a sensor in frame S reads when the robot exerts h (in W) on the environment:
     the reaction ``−h``, expressed in S."""
-    R_SW = R_WS.T
-    out = np.concatenate((R_SW @ h_W[:3], R_SW @ h_W[3:]))
-    return np.negative(out, out=out)
+    return _rotated_negated(R_WS.T, h_W)
 
 
 def wrench_from_reading(r_S: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
     """(6,) the wrench h the robot exerts on the environment, in W, from a sensor reading
     r_S (the wrench on the sensor, in S). The inverse of :func:`reading_from_wrench`."""
-    out = np.concatenate((R_WS @ r_S[:3], R_WS @ r_S[3:]))
-    return np.negative(out, out=out)
+    return _rotated_negated(R_WS, r_S)
+
+
+_matmul, _negative, _empty = np.matmul, np.negative, np.empty
+
+
+def _rotated_negated(R: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """(6,) ``−[R w_f; R w_μ]`` for a (3, 3) rotation R and a wrench w = [w_f; w_μ] (6,):
+    each half rotated by its own product, written in place (the numbers of
+    ``−concatenate((R @ w[:3], R @ w[3:]))``, without its temporaries; run twice per force
+    sensor and control step)."""
+    out = _empty(6)
+    _matmul(R, w[:3], out[:3])
+    _matmul(R, w[3:], out[3:])
+    return _negative(out, out)
 
 
 @dataclass(frozen=True)
@@ -112,8 +123,12 @@ class Encoders:
     def __init__(self, spec: EncoderSpec, rng: np.random.Generator) -> None:
         self.spec = spec
         self.rng = rng
+        # ideal encoders (the default): the readings are copies of q and q̇
+        self._ideal = not (spec.noise_std_rad > 0 or spec.resolution_rad > 0 or spec.velocity_noise_std > 0)
 
     def measure(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self._ideal:
+            return q.copy(), qd.copy()
         s = self.spec
         qm = q
         if s.noise_std_rad > 0:
@@ -189,7 +204,8 @@ class ForceSensor:
     def measure(self, h_W: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
         """(6,) measured h in W from the true total wrench h_W at the sensor origin: at the
         sensor's origin, or with ``processing`` at its TCP, compensated."""
-        r = reading_from_wrench(h_W, R_WS) + self.bias
+        r = reading_from_wrench(h_W, R_WS)
+        r += self.bias  # in the fresh reading: the numbers of r + bias
         if self.tool is not None:
             r = r + self.tool.reading(R_WS, self.g_W)
         if self._noisy:
