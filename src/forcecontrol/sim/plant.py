@@ -254,6 +254,7 @@ class Plant:
         self._frames_with: tuple[str, ...] = self.frames
         # the physics step on the robot's frames alone where it may (:meth:`_qdd`)
         self._lean = bool(getattr(robot, "lean_step", False)) and not self.constraints
+        self._friction_last_step = False  # whether the last such step had a contact's friction in its solve
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
         self._stop_depth = np.zeros(robot.nq)  # largest penetration a step would have made [rad]
 
@@ -435,6 +436,7 @@ class Plant:
     def reset(self) -> None:
         for c in self.contacts:
             c.reset()
+        self._friction_last_step = False
         self._stop_steps[:] = 0
         self._stop_depth[:] = 0.0
 
@@ -489,27 +491,42 @@ class Plant:
     def _qdd(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
         """q̈ [rad/s²] at (q, q̇, t) under τ, for a physics step that keeps nothing else:
         :meth:`solve` on :meth:`terms`, or, where the step is the robot's forward dynamics
-        of ``τ − Σ J_iᵀ h_i`` (no constraint, no friction taken implicitly) and the robot
-        computes it without a state (``robot.lean_step``), the same operations on the
-        frames alone (:meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`):
-        the same numbers, without the state and the terms."""
-        if not (self._lean and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype):
-            return self.solve(self.terms(q, qd, t), tau)[0]
+        of ``τ − Σ J_iᵀ h_i`` (no constraint, no friction taken implicitly), the same
+        operations on the frames alone: the same numbers, without the terms (and, where the
+        robot computes them without a state, ``robot.lean_step``, without the state:
+        :meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`).
+
+        A contact's friction taken implicitly is found on the frames (its linearisation),
+        and the step then goes to :meth:`solve`; after such a step the next one goes there
+        at once (a contact stays stuck or sliding for many steps; either way q̈ is the
+        same, and the frames are not computed twice)."""
         implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
-        if self._joint_friction:
-            if implicit:
-                return self.solve(self.terms(q, qd, t), tau)[0]
+        if self.constraints or (implicit and (self._joint_friction or self._friction_last_step)):
+            return self._qdd_of_terms(q, qd, t, tau)
+        robot = self.robot
+        lean = self._lean and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype
+        if lean:
+            frames = robot.step_frames(q, qd, self.frames)
+        else:
+            st = robot.state(q, qd, self.frames, dynamics=False)
+            frames, qd = st.frames, st.qd  # checked float arrays
+        if self._joint_friction:  # explicit here (implicit: above)
             external = self._f_c * np.clip(qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         else:
             external = np.zeros(self._n)
-        robot = self.robot
-        frames = robot.step_frames(q, qd, self.frames)
         for c in self.contacts:
             fs = frames[c.frame]
             external += fs.J.T @ c.wrench(fs, t)
             if implicit and c.friction_linearisation(fs, t) is not None:  # a contact's friction in the solve
-                return self.solve(self.terms(q, qd, t), tau)[0]
-        return robot.forward_dynamics_at(q, qd, tau - external)
+                return self._qdd_of_terms(q, qd, t, tau)
+        return robot.forward_dynamics_at(q, qd, tau - external) if lean else robot.forward_dynamics(st, tau - external)
+
+    def _qdd_of_terms(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
+        """q̈ [rad/s²] by :meth:`solve` on :meth:`terms` at (q, q̇, t) under τ, remembering
+        whether a contact's friction was in the solve (:meth:`_qdd`)."""
+        terms = self.terms(q, qd, t)
+        self._friction_last_step = bool(terms.friction)
+        return self.solve(terms, tau)[0]
 
     def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: "Terms | None" = None):
         """Advance (q, q̇) by dt under a torque held constant over the step.
