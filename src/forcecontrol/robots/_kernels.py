@@ -8,13 +8,14 @@ import numpy as np
 from numba import njit
 
 @njit(cache=True)
-def planar_state(L, m, c_com, I, damping, gx, gy, q, qd, links, offsets):  # pragma: no cover - compiled
+def planar_state(L, m, c_com, I, damping, gx, gy, q, qd, links, offsets, buf):  # pragma: no cover - compiled
     """The planar arm's M, h, g and, for each requested frame f (link ``links[f]``, local
     offset ``offsets[f]``), p, R, J, J̇q̇ and v = J q̇: the closed forms of
     :mod:`forcecontrol.robots.planar`, operation for operation as
     :meth:`PlanarArm.state` evaluates them.
 
-    Returns one flat array (one allocation, one boxed result): M (n², row-major), h (n),
+    Written into the one flat array ``buf`` of n² + 2n + 24 n_f + 6 n n_f entries (made
+    by the caller: no array is returned, hence none boxed): M (n², row-major), h (n),
     g (n), then per frame p (3), R (9, row-major), J (6n, row-major), J̇q̇ (6), v (6).
     """
     n = q.shape[0]
@@ -41,8 +42,7 @@ def planar_state(L, m, c_com, I, damping, gx, gy, q, qd, links, offsets):  # pra
         ax[i + 1] = ax[i] - w2 * c
         ay[i + 1] = ay[i] - w2 * s
     nf = links.shape[0]
-    size = n * n + 2 * n + nf * (3 + 9 + 6 * n + 6 + 6)
-    buf = np.zeros(size)
+    buf[:] = 0.0
     M = buf[: n * n].reshape((n, n))
     h = buf[n * n : n * n + n]
     g = buf[n * n + n : n * n + 2 * n]
@@ -106,15 +106,15 @@ def planar_state(L, m, c_com, I, damping, gx, gy, q, qd, links, offsets):  # pra
             for j in range(n):
                 acc += J[r, j] * qd[j]
             V[r] = acc
-    return buf
 
 
 @njit(cache=True)
-def axis_state(mass, damping, g, axis, origin, q, qd):  # pragma: no cover - compiled
+def axis_state(mass, damping, g, axis, origin, q, qd, buf):  # pragma: no cover - compiled
     """The linear axis's p = origin + q axis, J, v = J q̇, M = mass, h = damping q̇ + g
-    and g at the displacement q [m] and its rate q̇ [m/s] (floats), as one flat array:
-    p (3), J (6), v (6), M (1), h (1), g (1), q (1), q̇ (1)."""
-    buf = np.zeros(20)
+    and g at the displacement q [m] and its rate q̇ [m/s] (floats), written into the flat
+    array ``buf`` of 20 entries (made by the caller: none returned, none boxed): p (3),
+    J (6), v (6), M (1), h (1), g (1), q (1), q̇ (1)."""
+    buf[:] = 0.0
     for r in range(3):
         buf[r] = origin[r] + q * axis[r]
         buf[3 + r] = axis[r]
@@ -124,7 +124,6 @@ def axis_state(mass, damping, g, axis, origin, q, qd):  # pragma: no cover - com
     buf[17] = g
     buf[18] = q
     buf[19] = qd
-    return buf
 
 
 __all__ = ["planar_state", "axis_state"]

@@ -104,7 +104,8 @@ class LinearAxis(RobotModel):
         names = self.check_frames(frames)
         if self._compiled:
             # one flat array of every field, q and q̇ copied in (the state's own), made read-only with its views
-            buf = self._kernel(*self._kernel_args, q.item(), qd.item())
+            buf = np.empty(20)
+            self._kernel(*self._kernel_args, q.item(), qd.item(), buf)
             buf.setflags(write=False)
             fs = FrameState(buf[0:3], _IDENTITY, buf[3:9].reshape(6, 1), _ZERO6, buf[9:15])
             return RobotState.own(buf[18:19], buf[19:20], buf[15:16].reshape(1, 1), buf[16:17], buf[17:18],

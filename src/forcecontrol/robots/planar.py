@@ -170,7 +170,7 @@ class PlanarArm(RobotModel):
             self._kernel = kernels().planar_state
             self._kernel_args = (self.lengths.copy(), self.masses.copy(), self.com.copy(), self.inertias.copy(),
                                  self._damping.copy(), self._gx, self._gy)
-            self._kernel_frames: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
+            self._kernel_frames: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, int]] = {}
 
     # -- RobotModel interface ----------------------------------------------------------
     @property
@@ -287,15 +287,17 @@ class PlanarArm(RobotModel):
         """:meth:`state` by the compiled kernel (the same closed forms, the same values),
         whose one flat result is cut here into read-only views."""
         spec = self._kernel_frames.get(names)
+        n = self.nq
         if spec is None:
             links = np.array([self._frames[f][0] for f in names], dtype=np.int64)
             offsets = np.array([self._frames[f][1] for f in names], dtype=float).reshape(len(names), 2)
-            spec = self._kernel_frames[names] = (links, offsets)
+            spec = self._kernel_frames[names] = (links, offsets, n * n + 2 * n + len(names) * (24 + 6 * n))
         q, qd = q.copy(), qd.copy()  # the state's own, and always the kernel's one compiled signature
-        buf = self._kernel(*self._kernel_args, q, qd, *spec)
+        links, offsets, size = spec
+        buf = np.empty(size)
+        self._kernel(*self._kernel_args, q, qd, links, offsets, buf)
         for a in (buf, q, qd):  # read-only, as is every view of buf below: the state owns them
             a.setflags(write=False)
-        n = self.nq
         o = n * n + 2 * n
         out: dict[str, FrameState] = {}
         for f in names:
