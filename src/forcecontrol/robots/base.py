@@ -114,8 +114,10 @@ class RobotModel(ABC):
         """``frames`` as a tuple, each checked to exist on this model (tuples already
         checked once are remembered: this runs every control step)."""
         names = frames if type(frames) is tuple else tuple(frames)
-        checked = self.__dict__.setdefault("_checked_frames", set())
-        if names in checked:
+        checked = self.__dict__.get("_checked_frames")
+        if checked is None:
+            checked = self.__dict__["_checked_frames"] = set()
+        elif names in checked:
             return names
         known = self.frame_names
         for f in names:
