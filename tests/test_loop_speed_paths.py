@@ -142,3 +142,26 @@ def test_the_axis_state_is_its_own_read_only_copy_and_the_closed_form():
     q += 1.0
     qd += 1.0
     assert st.q[0] == 0.12 and st.qd[0] == -0.4
+
+
+def test_the_controllers_internals_are_assembled_row_by_row_zero_padded():
+    from types import SimpleNamespace
+
+    from forcecontrol.sim.run_log import RunLog
+
+    plant = Plant(LinearAxis(2.0))
+    log = RunLog(plant, 4, 1e-3, (), (), ())
+    q = np.zeros(1)
+    terms = plant.terms(q, q, 0.0)
+    ref, obs = SimpleNamespace(p_d=np.zeros(3), h_d=np.zeros(6)), SimpleNamespace(wrenches={}, accelerations={})
+    rows = [{"a": [1.0], "c": np.array([1.0, 2.0])},
+            {"a": [2.0], "b": np.array([[1.0, 2.0], [3.0, 4.0]]), "c": np.array([3.0, 4.0])},
+            {"a": [3.0, 4.0], "b": np.eye(2), "c": np.array([5.0, 6.0])},
+            {"a": 5.0, "b": np.ones((2, 2)), "c": np.array([7.0, 8.0])}]
+    for k, internals in enumerate(rows):
+        log.record(k, q, q, q, q, ref, terms, np.zeros((0, 6)), obs, internals)
+    result = log.result(None, {}, SimpleNamespace())
+    assert np.array_equal(result["ctrl.a"], [[1.0, 0.0], [2.0, 0.0], [3.0, 4.0], [5.0, 0.0]])  # widened at row 2
+    assert np.array_equal(result["ctrl.b"], [[0.0] * 4, [1.0, 2.0, 3.0, 4.0], [1.0, 0.0, 0.0, 1.0], [1.0] * 4])
+    assert np.array_equal(result["ctrl.c"], [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 8.0]])
+    assert result.columns["ctrl.b"].labels == ("0", "1", "2", "3")

@@ -105,7 +105,7 @@ class RunLog:
         for name, val in internals.items():
             past = self.internals.get(name)
             if past is None:  # a name first given at row k: zeros before it
-                past = self.internals[name] = [np.zeros_like(np.atleast_1d(val))] * k
+                past = self.internals[name] = [np.zeros(np.size(val))] * k
             past.append(np.array(val, dtype=float).ravel())
         self.rows = k + 1
 
@@ -120,10 +120,14 @@ class RunLog:
         cols = _columns(part, plant.robot.nq)
         for name, vals in self.internals.items():
             vals = vals[:rows]
-            width = max((r.size for r in vals), default=0)
-            arr = np.zeros((rows, width))
-            for i, r in enumerate(vals):
-                arr[i, : r.size] = r
+            sizes = [r.size for r in vals]
+            width = max(sizes, default=0)
+            if rows and sizes.count(width) == rows:  # every row as wide: stacked at once
+                arr = np.array(vals, dtype=float).reshape(rows, width)
+            else:  # rows narrower than the widest, zero-padded
+                arr = np.zeros((rows, width))
+                for i, r in enumerate(vals):
+                    arr[i, : r.size] = r
             cols[f"ctrl.{name}"] = Column(arr, "", tuple(str(i) for i in range(width)))
         meta = dict(metadata)
         meta["joint_limits"] = plant.joint_limit_metadata(part["q"])
