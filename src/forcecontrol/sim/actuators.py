@@ -56,6 +56,7 @@ class Actuators:
         self._scaled = bool(np.any(self.scale != 1.0))  # s τ is τ itself (to the bit) where every s is 1
         self.target = np.zeros(n)
         self.applied = np.zeros(n)
+        self._lag_dt, self._lag_gain = math.nan, math.nan  # the physics step the lag's gain is for [s]
 
     def reset(self, tau0: np.ndarray | None = None) -> None:
         """Start from τ0 (default zero): the delay line outputs τ0 until the first command
@@ -80,5 +81,7 @@ class Actuators:
     def advance(self, dt_physics: float) -> np.ndarray:
         """The torque applied over the next physics step (lag advanced exactly)."""
         if self.T > 0.0:
-            self.applied = self.applied + (1.0 - math.exp(-dt_physics / self.T)) * (self.target - self.applied)
+            if dt_physics != self._lag_dt:  # the lag's gain 1 − e^(−Δt/T), formed once per physics step size
+                self._lag_dt, self._lag_gain = dt_physics, 1.0 - math.exp(-dt_physics / self.T)
+            self.applied = self.applied + self._lag_gain * (self.target - self.applied)
         return self.applied
