@@ -3,8 +3,7 @@ rigid constraints, and their integration over one physics step."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
+from dataclasses import dataclass, field
 from operator import gt as _gt, lt as _lt
 from typing import Any, Protocol, Sequence
 
@@ -15,7 +14,7 @@ from .._linalg import spd_solve
 from .._validation import positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
-from ..robots.state import RobotState
+from ..robots.state import FrameState, RobotState
 
 
 class PlantInterface(Protocol):
@@ -114,16 +113,23 @@ class Terms:
     Ds: list | None
     phi: np.ndarray
     friction: tuple = ()
+    _bias: np.ndarray | None = field(default=None, init=False, repr=False)
 
-    @cached_property
+    @property
     def bias(self) -> np.ndarray:
         """(n,) ``h + Σ J_iᵀ h_i`` [N m] (plus the explicit joint friction): the torque M q̈
-        balances against τ; h is computed on this first read."""
-        return self.state.tau_bias + self.external
+        balances against τ; h is computed on this first read, and the sum kept (a plain
+        attribute, not a ``cached_property``, whose lock costs more than the sum)."""
+        bias = self._bias
+        if bias is None:
+            bias = self._bias = self.state.tau_bias + self.external
+        return bias
 
 
 _NO_ROWS = np.zeros(0)  # no constraint rows: no multipliers λ, no violations Φ (read-only, shared)
 _NO_ROWS.flags.writeable = False
+_NO_WRENCHES = np.zeros((0, 6))  # no contacts: no contact wrenches (read-only, shared)
+_NO_WRENCHES.flags.writeable = False
 _F64 = np.dtype(float)
 
 
@@ -248,6 +254,7 @@ class Plant:
         self._frames_with: tuple[str, ...] = self.frames
         # the physics step on the robot's frames alone where it may (:meth:`_qdd`)
         self._lean = bool(getattr(robot, "lean_step", False)) and not self.constraints
+        self._friction_last_step = False  # whether the last such step had a contact's friction in its solve
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
         self._stop_depth = np.zeros(robot.nq)  # largest penetration a step would have made [rad]
 
@@ -296,12 +303,28 @@ class Plant:
             if type(frames) is tuple:  # immutable: remembered with the frames it adds
                 self._frames_asked, self._frames_with = frames, names
         st = self.robot.state(q, qd, names, dynamics=False)
-        if self._joint_friction and not self._friction_in_solve():
+        implicit = self._friction_in_solve()
+        if self._joint_friction and not implicit:
             external = self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         else:
             external = np.zeros(self._n)
+        wrenches, friction = self._contact_terms(st, t, external, implicit) if self.contacts else (_NO_WRENCHES, ())
+        if not self.constraints:
+            return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction)
+        wb = self.baumgarte_omega
+        rows = [_constraint_rows(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
+        if len(rows) == 1:  # the one constraint's rows are the system's, fresh arrays (vstack would copy them)
+            D, A, b, phi = rows[0]
+            return Terms(st, wrenches, external, A, b, [D], np.array(phi, dtype=float), friction)
+        Ds, A_rows, b_rows, phis = zip(*rows)
+        return Terms(st, wrenches, external, np.vstack(A_rows), np.concatenate(b_rows), list(Ds), np.concatenate(phis),
+                     friction)
+
+    def _contact_terms(self, st: RobotState, t: float, external: np.ndarray,
+                       implicit: bool) -> tuple[np.ndarray, tuple]:
+        """The contacts' wrenches (c, 6) in W, their reaction torques added into ``external``
+        (n,) [N m], and the friction linearisations the step takes implicitly (``implicit``)."""
         wrenches = np.zeros((len(self.contacts), 6))
-        implicit = self._friction_in_solve()
         friction = []
         for i, c in enumerate(self.contacts):
             fs = st.frames[c.frame]
@@ -312,22 +335,7 @@ class Plant:
                 lin = c.friction_linearisation(fs, t)
                 if lin is not None:
                     friction.append((fs.J[:3], lin))
-        friction_t = tuple(friction)
-        if not self.constraints:
-            return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction_t)
-        A_rows, b_rows, phis, Ds = [], [], [], []
-        wb = self.baumgarte_omega
-        for rc in self.constraints:
-            fs = st.frames[rc.frame]
-            D = rc.D(fs.p, t)
-            phi = rc.phi(fs.p, t)
-            phid = D @ fs.v[:3] + rc.phi_t(fs.p, t)
-            A_rows.append(D @ fs.J[:3])
-            b_rows.append(-D @ fs.Jdqd[:3] - rc.gamma(fs.p, fs.v[:3], t) - 2.0 * wb * phid - wb * wb * phi)
-            phis.append(phi)
-            Ds.append(D)
-        return Terms(st, wrenches, external, np.vstack(A_rows), np.concatenate(b_rows), Ds, np.concatenate(phis),
-                     friction_t)
+        return wrenches, tuple(friction)
 
     def _friction_in_solve(self) -> bool:
         """Whether friction (the joints' and the contacts') is taken implicitly, in :meth:`solve`."""
@@ -402,7 +410,9 @@ class Plant:
         """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``."""
         if terms.A is None:
             return spd_solve(M, rhs, "plant M(q)"), _NO_ROWS
-        sol = spd_solve(M, np.column_stack((rhs, terms.A.T)), "plant M(q)")
+        rhs_AT = np.empty((self._n, 1 + terms.A.shape[0]))  # [rhs, Aᵀ], what np.column_stack builds, without its checks
+        rhs_AT[:, 0], rhs_AT[:, 1:] = rhs, terms.A.T
+        sol = spd_solve(M, rhs_AT, "plant M(q)")
         Minv_rhs, Minv_AT = sol[:, 0], sol[:, 1:]
         lam = spd_solve(terms.A @ Minv_AT, terms.b - terms.A @ Minv_rhs, "constraint matrix A M⁻¹ Aᵀ (constraint rows dependent or singular)")
         return Minv_rhs + Minv_AT @ lam, lam
@@ -426,6 +436,7 @@ class Plant:
     def reset(self) -> None:
         for c in self.contacts:
             c.reset()
+        self._friction_last_step = False
         self._stop_steps[:] = 0
         self._stop_depth[:] = 0.0
 
@@ -480,27 +491,42 @@ class Plant:
     def _qdd(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
         """q̈ [rad/s²] at (q, q̇, t) under τ, for a physics step that keeps nothing else:
         :meth:`solve` on :meth:`terms`, or, where the step is the robot's forward dynamics
-        of ``τ − Σ J_iᵀ h_i`` (no constraint, no friction taken implicitly) and the robot
-        computes it without a state (``robot.lean_step``), the same operations on the
-        frames alone (:meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`):
-        the same numbers, without the state and the terms."""
-        if not (self._lean and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype):
-            return self.solve(self.terms(q, qd, t), tau)[0]
+        of ``τ − Σ J_iᵀ h_i`` (no constraint, no friction taken implicitly), the same
+        operations on the frames alone: the same numbers, without the terms (and, where the
+        robot computes them without a state, ``robot.lean_step``, without the state:
+        :meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`).
+
+        A contact's friction taken implicitly is found on the frames (its linearisation),
+        and the step then goes to :meth:`solve`; after such a step the next one goes there
+        at once (a contact stays stuck or sliding for many steps; either way q̈ is the
+        same, and the frames are not computed twice)."""
         implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
-        if self._joint_friction:
-            if implicit:
-                return self.solve(self.terms(q, qd, t), tau)[0]
+        if self.constraints or (implicit and (self._joint_friction or self._friction_last_step)):
+            return self._qdd_of_terms(q, qd, t, tau)
+        robot = self.robot
+        lean = self._lean and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype
+        if lean:
+            frames = robot.step_frames(q, qd, self.frames)
+        else:
+            st = robot.state(q, qd, self.frames, dynamics=False)
+            frames, qd = st.frames, st.qd  # checked float arrays
+        if self._joint_friction:  # explicit here (implicit: above)
             external = self._f_c * np.clip(qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
         else:
             external = np.zeros(self._n)
-        robot = self.robot
-        frames = robot.step_frames(q, qd, self.frames)
         for c in self.contacts:
             fs = frames[c.frame]
             external += fs.J.T @ c.wrench(fs, t)
             if implicit and c.friction_linearisation(fs, t) is not None:  # a contact's friction in the solve
-                return self.solve(self.terms(q, qd, t), tau)[0]
-        return robot.forward_dynamics_at(q, qd, tau - external)
+                return self._qdd_of_terms(q, qd, t, tau)
+        return robot.forward_dynamics_at(q, qd, tau - external) if lean else robot.forward_dynamics(st, tau - external)
+
+    def _qdd_of_terms(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
+        """q̈ [rad/s²] by :meth:`solve` on :meth:`terms` at (q, q̇, t) under τ, remembering
+        whether a contact's friction was in the solve (:meth:`_qdd`)."""
+        terms = self.terms(q, qd, t)
+        self._friction_last_step = bool(terms.friction)
+        return self.solve(terms, tau)[0]
 
     def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: "Terms | None" = None):
         """Advance (q, q̇) by dt under a torque held constant over the step.
@@ -573,6 +599,18 @@ class Plant:
         r = np.sqrt(d)
         # eigenvalues of M⁻¹ D are those of the symmetric D^½ M⁻¹ D^½
         return 2.0 * float(np.max(np.linalg.eigvalsh(r[:, None] * np.linalg.inv(M) * r[None, :])))
+
+
+def _constraint_rows(rc: RigidConstraint, fs: FrameState, t: float,
+                     wb: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(D, A, b, Φ) of the rigid constraint ``rc`` at its frame's state ``fs`` and time t [s]:
+    its rows ``A q̈ = b`` with Baumgarte's rate ω_b = ``wb`` [1/s] (the :class:`Plant`
+    docstring), ``A = D J_v``, ``b = −D J̇q̇ − γ − 2 ω_b Φ̇ − ω_b² Φ``, ``Φ̇ = D ṗ + ∂Φ/∂t``."""
+    D, phi, phi_t, gamma = rc.evaluate(fs.p, fs.v[:3], t)
+    phid = D @ fs.v[:3] + phi_t
+    A = D @ fs.J[:3]
+    b = -D @ fs.Jdqd[:3] - gamma - 2.0 * wb * phid - wb * wb * phi
+    return D, A, b, phi
 
 
 INTEGRATORS = ("semi-implicit-euler", "rk4")
