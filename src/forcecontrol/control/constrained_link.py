@@ -108,7 +108,7 @@ class DisturbanceFeedbackForceControl(Controller):
             de = (e - self._e_prev) / dt if dt > 0.0 else 0.0
         self._t_prev, self._e_prev = t, e
         self._integral += self.integration_step(dt) * e
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         J_n = self._pressing_jacobian(st)
         b_tau = 1.0 / J_n  # (b_τ, ξ) as force_model; ξ only where it is fed back
         xi = self._disturbance(st, J_n, float(n @ obs.acceleration(self.accelerometer))) if self.nonlinear else 0.0

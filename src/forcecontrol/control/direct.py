@@ -229,7 +229,7 @@ class ForceRegulation(_ForceLoop):
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         dt = self._period(t)
         h = obs.wrench(self.sensor)
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
         df, dmu = ref.h_d[:3] - h[:3], ref.h_d[3:] - h[3:]
         quat = self.orientation == "quaternion"
@@ -420,7 +420,7 @@ class ParallelForcePosition(_ForceLoop):
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         dt = self._period(t)
         h = obs.wrench(self.sensor)
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
         df, dmu = ref.h_d[:3] - h[:3], ref.h_d[3:] - h[3:]
         i = self._idx

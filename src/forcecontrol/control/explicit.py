@@ -66,5 +66,5 @@ class ExplicitForceControl(Controller):
         self._integral += self.integration_step(dt) * e
         self.internals = {"force_integral": np.array([self._integral])}
         u = self.K_f * e + self.K_i * self._integral + self.K_d * de
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         return st.frames[self.frame].J[:3].T @ (u * n) + st.g

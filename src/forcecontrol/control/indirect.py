@@ -168,7 +168,7 @@ class InnerLoopImpedance(TaskSpaceController):
         c = self.compliant
         c.advance(t, ref, h, self.sample_ok)  # c holds still on a rejected sample
         self.internals = c.as_internals()
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
         a = self.task_acceleration(fs, c.reference(ref), self.K_P, self.K_D)
         return st.M @ self.resolve(st, fs, a) + st.tau_bias + fs.J.T @ h
@@ -246,6 +246,8 @@ class AdmittanceControl(TaskSpaceController):
         h = obs.wrench(self.sensor)
         c = self.compliant
         dt = c.advance(t, ref, h, self.sample_ok)  # c holds still on a rejected sample
+        # state(), not control_state(): the state at q_r below is a second call on the model,
+        # which would overwrite a control state's g before the servo reads it
         st = self.model.state(obs.q, obs.qd, self.frames)
         # closed-loop inverse kinematics on the controller's own model: from the kinematic
         # reference q_r (position servo) or from the measured q (velocity servo)

@@ -37,7 +37,7 @@ class JointInverseDynamics(Controller):
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         if ref.q_d is None:
             raise ControllerError(f"{self.name}: needs a joint reference q_d (the plan has no joint_origin), at t = {t:.6g} s")
-        st = self.model.state(obs.q, obs.qd)
+        st = self.model.control_state(obs.q, obs.qd)  # read at once, nothing kept
         q_d = ref.q_d
         qd_d = np.zeros_like(q_d) if ref.qd_d is None else ref.qd_d
         qdd_d = np.zeros_like(q_d) if ref.qdd_d is None else ref.qdd_d
@@ -82,7 +82,7 @@ class ResolvedAcceleration(TaskSpaceController):
         self.K_D = self.task_damping(K_Dp, K_Do, damping_ratio_p, damping_ratio_o, np.eye(len(self.rows)), self.K_P)
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
         a = self.task_acceleration(fs, ref, self.K_P, self.K_D)
         return st.M @ self.resolve(st, fs, a) + st.tau_bias
@@ -117,7 +117,7 @@ class PDGravity(TaskSpaceController):
         self.K_D = gain_matrix(K_D, model.nq, "K_D")
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
         gamma = np.zeros(6)
         gamma[:3] = self.K_Pp @ (ref.p_d - fs.p)  # eq. 26

@@ -405,7 +405,7 @@ class MultiContactForceControl(Controller):
         return S @ fs.J, a_t - S @ fs.Jdqd
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         # each N_c^l once a step, for J_c (eqs 3-4) and for the measured forces
         normals = [s.normal_space_and_offsets(st.frames[s.frame].R) for s in self.contacts]
         J_c, Jdqd_c = stacked_contact_jacobian(self.contacts, st, normals)

@@ -78,8 +78,9 @@ class _Decoupled(TaskSpaceController):
         return dt
 
     def _terms(self, obs: Observation, ref: Reference):
-        """State, frame, task Jacobian, Λ̂⁻¹ = J Â⁻¹ Jᵀ, and the errors e, ė on the rows."""
-        st = self.model.state(obs.q, obs.qd, self.frames)
+        """State, frame, task Jacobian, Λ̂⁻¹ = J Â⁻¹ Jᵀ, and the errors e, ė on the rows. The state
+        is the model's control_state: for this step's :meth:`_torque` only, nothing kept."""
+        st = self.model.control_state(obs.q, obs.qd, self.frames)
         fs = st.frames[self.frame]
         i = self._idx
         J = fs.J[i]
