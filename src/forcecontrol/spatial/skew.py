@@ -59,10 +59,18 @@ def unskew(S: ArrayLike) -> np.ndarray:
     return 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
 
 
+#: (a × b)_i = a_{i+1} b_{i+2} − a_{i+2} b_{i+1}, indices mod 3: the rolled components
+_NEXT = np.array([1, 2, 0])
+_AFTER_NEXT = np.array([2, 0, 1])
+
+
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a × b over the last axis, for (3,) or (k, 3) arrays broadcast against each other (rows
     of vectors in one frame): ``np.cross`` without its axis handling, which dominates its cost
-    at these sizes. Unchecked: for hot paths whose inputs are already validated arrays."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    at these sizes. Unchecked: for hot paths whose inputs are already validated arrays.
+
+    The products and differences are np.cross's, ``[a₁b₂ − a₂b₁, a₂b₀ − a₀b₂, a₀b₁ − a₁b₀]``
+    (the same bits), computed on the rolled components: four ``take`` and three
+    elementwise operations in all, about half the time of computing each component apart
+    and stacking them."""
+    return a.take(_NEXT, -1) * b.take(_AFTER_NEXT, -1) - a.take(_AFTER_NEXT, -1) * b.take(_NEXT, -1)
