@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import string
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
 from .._format import lookup, si_text, value_text
@@ -171,12 +172,21 @@ class Scenario:
         except Exception:  # noqa: BLE001 - a scenario class that cannot be built bare
             return None
 
+    @cached_property
+    def _defaults_once(self) -> dict[str, Any] | None:
+        """:meth:`defaults_data`, computed on first use and kept (read, never changed): a
+        run asks for its overrides and describes itself in the summary, the report and the
+        JSON, and each would otherwise build the default scenario again (Park–Khatib's
+        designs included). A frozen scenario's defaults do not change; a scenario made by
+        ``dataclasses.replace`` computes its own."""
+        return self.defaults_data()
+
     def override_defaults(self) -> dict[str, Any] | None:
         """The default of each overridden path (path → value; :data:`~forcecontrol._format.MISSING`
         where the defaults have no such path), or None when the defaults are not known: no
         :meth:`defaults_data`, or one from which the overrides do not follow (a scenario
         that counts them from elsewhere without saying from what)."""
-        defaults = self.defaults_data()
+        defaults = self._defaults_once
         overrides = self.overridden_fields()
         if defaults is None or dict(_differences(defaults, self.as_data())).keys() != overrides.keys():
             return None
@@ -284,7 +294,7 @@ class Scenario:
     def overridden_fields(self) -> dict[str, Any]:
         """The dotted paths whose values differ from the scenario's defaults (path → value):
         the claims of such a run are not measured on the scenario's own condition."""
-        default = self.defaults_data()
+        default = self._defaults_once
         return {} if default is None else dict(_differences(default, self.as_data()))
 
 
