@@ -165,3 +165,28 @@ def test_the_controllers_internals_are_assembled_row_by_row_zero_padded():
     assert np.array_equal(result["ctrl.b"], [[0.0] * 4, [1.0, 2.0, 3.0, 4.0], [1.0, 0.0, 0.0, 1.0], [1.0] * 4])
     assert np.array_equal(result["ctrl.c"], [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 8.0]])
     assert result.columns["ctrl.b"].labels == ("0", "1", "2", "3")
+
+
+def test_a_plane_constraint_subclass_keeps_its_own_methods():
+    class Tilted(PlaneConstraint):  # Φ offset by 1 cm: evaluate must call the redefined phi
+        def phi(self, p, t):
+            return super().phi(p, t) + 0.01
+
+    rc = Tilted("wall", "tip", normal=(0.0, 1.0, 0.0), point=(0.0, 0.0, 0.0), motion=Sine(0.05, 0.5))
+    p, pd = np.array([0.1, 0.2, 0.3]), np.array([0.0, 1.0, 0.0])
+    assert _same(rc.evaluate(p, pd, 0.3)[1], rc.phi(p, 0.3))
+
+
+def test_the_lag_gain_follows_its_time_constant():
+    import math
+
+    from forcecontrol.sim.actuators import ActuatorSpec, Actuators
+
+    act = Actuators(ActuatorSpec(lag_time_constant=0.01), 1, np.array([100.0]), 1e-3)
+    act.reset(np.zeros(1))
+    act.command(np.array([10.0]))
+    act.advance(1e-3)
+    act.T = 0.02  # changed between steps: the next step's gain is 1 − e^(−Δt/T) of the new T
+    before = act.applied.copy()
+    after = act.advance(1e-3)
+    assert after[0] == before[0] + (1.0 - math.exp(-1e-3 / 0.02)) * (10.0 - before[0])

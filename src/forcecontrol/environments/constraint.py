@@ -49,7 +49,10 @@ class PlaneConstraint(RigidConstraint):
         return np.array([-self.motion(t)[2]])
 
     def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(D, Φ, ∂Φ/∂t, γ) as the four methods give them, the motion s(t) evaluated once."""
+        """(D, Φ, ∂Φ/∂t, γ) as the four methods give them, the motion s(t) evaluated once (a
+        subclass that redefines any of the four gets them called, as the base class does)."""
+        if type(self) is not PlaneConstraint:
+            return super().evaluate(p, pd, t)
         s, sd, sdd = self.motion(t)
         return self._D, np.array([self.normal @ (p - self.point) - s]), np.array([-sd]), np.array([-sdd])
 

@@ -284,7 +284,7 @@ class PinocchioRobot(RobotModel):
 
     def control_state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = ()) -> RobotState:
         """:meth:`state` at (q, q̇) (``dynamics=True``), the same numbers, for a control law's
-        own use within one control step (``ImpedanceControl.compute``): nothing is copied
+        own use within one control step (the control laws' ``compute``): nothing is copied
         or made read-only. M, g (and τ_bias without joint damping) are views of Pinocchio's
         buffers, which the next call on this model overwrites in place; q and q̇ are the
         caller's arrays (when they are float vectors). Read it at once and keep nothing of

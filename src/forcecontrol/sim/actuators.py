@@ -56,7 +56,8 @@ class Actuators:
         self._scaled = bool(np.any(self.scale != 1.0))  # s τ is τ itself (to the bit) where every s is 1
         self.target = np.zeros(n)
         self.applied = np.zeros(n)
-        self._lag_dt, self._lag_gain = math.nan, math.nan  # the physics step the lag's gain is for [s]
+        self._lag_dt: tuple[float, float] | None = None  # the (physics step [s], T [s]) the lag's gain is for
+        self._lag_gain = math.nan
 
     def reset(self, tau0: np.ndarray | None = None) -> None:
         """Start from τ0 (default zero): the delay line outputs τ0 until the first command
@@ -81,7 +82,7 @@ class Actuators:
     def advance(self, dt_physics: float) -> np.ndarray:
         """The torque applied over the next physics step (lag advanced exactly)."""
         if self.T > 0.0:
-            if dt_physics != self._lag_dt:  # the lag's gain 1 − e^(−Δt/T), formed once per physics step size
-                self._lag_dt, self._lag_gain = dt_physics, 1.0 - math.exp(-dt_physics / self.T)
+            if (dt_physics, self.T) != self._lag_dt:  # the lag's gain 1 − e^(−Δt/T), formed once per (Δt, T)
+                self._lag_dt, self._lag_gain = (dt_physics, self.T), 1.0 - math.exp(-dt_physics / self.T)
             self.applied = self.applied + self._lag_gain * (self.target - self.applied)
         return self.applied
