@@ -59,6 +59,22 @@ class Contact(ABC):
         takes implicitly; None (the default) for none, or out of contact."""
         return None
 
+    @property
+    def origin_only(self) -> bool:
+        """Whether :meth:`wrench` and :meth:`friction_linearisation` read the frame only
+        through its origin's position p and velocity ṗ, and :meth:`evaluate` gives both from
+        them: the plant then steps without the frame's rotation and J̇q̇. False (the
+        default): the plant calls the two methods on the whole :class:`FrameState`."""
+        return False
+
+    def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float,
+                 linearise: bool = False) -> tuple[np.ndarray | None, FrictionLinearisation | None]:
+        """(h, linearisation) at the frame origin's position p (3,) [m] and velocity ṗ (3,)
+        [m/s], both in W, at time t [s], for a contact that is :attr:`origin_only`: h the
+        (6,) wrench of :meth:`wrench` [N, N m] (None where it is zero out of contact), and,
+        when ``linearise``, :meth:`friction_linearisation`'s value (None otherwise)."""
+        raise NotImplementedError(f"{type(self).__name__} reads its whole frame state: call wrench(fs, t)")
+
     def normal_damping_bound(self) -> float:
         """The damping [N s/m] the contact presents without its friction (what bounds an
         explicit step when the friction is taken implicitly); default the whole
@@ -105,6 +121,33 @@ class SurfaceContact(Contact):
         self.friction = friction
         self.max_normal_force = (law.stiffness_bound() * 0.01 if max_normal_force is None
                                  else positive(max_normal_force, f"{name}.max_normal_force"))
+
+    @property
+    def origin_only(self) -> bool:
+        """True where :meth:`wrench` and :meth:`friction_linearisation` are this class's,
+        both read from :meth:`evaluate` (a subclass that redefines either reads its whole
+        frame, as a :class:`Contact` does)."""
+        cls = type(self)
+        return cls.wrench is SurfaceContact.wrench and cls.friction_linearisation is SurfaceContact.friction_linearisation
+
+    @abstractmethod
+    def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float,
+                 linearise: bool = False) -> tuple[np.ndarray | None, FrictionLinearisation | None]:
+        """(h, linearisation) at the frame origin's p [m] and ṗ [m/s] in W (:meth:`Contact.evaluate`),
+        the penetration and the normal force computed once for both."""
+
+    def wrench(self, fs: FrameState, t: float) -> np.ndarray:
+        """(6,) h the robot exerts on the environment [N, N m] in W: :meth:`evaluate`'s at
+        the frame origin (zero out of contact)."""
+        h = self.evaluate(fs.p, fs.v[:3], t)[0]
+        return np.zeros(6) if h is None else h
+
+    def friction_linearisation(self, fs: FrameState, t: float) -> FrictionLinearisation | None:
+        """:meth:`evaluate`'s linearisation at the frame origin; None without friction or out
+        of contact."""
+        if self.friction is None:
+            return None
+        return self.evaluate(fs.p, fs.v[:3], t, True)[1]
 
     def _tangent_linearisation(self, P: np.ndarray, pd: np.ndarray, f_n: float) -> FrictionLinearisation:
         """The friction's linearisation at the frame velocity ṗ (3,) [m/s] in W, on the tangent

@@ -50,7 +50,6 @@ import numpy as np
 
 from .._validation import as_vector, positive
 from ..errors import ConfigError
-from ..robots.state import FrameState
 from ..spatial import check_rotation
 from .base import FrictionLinearisation, SurfaceContact
 from .friction import FrictionLaw
@@ -124,35 +123,30 @@ class BoxContact(SurfaceContact):
         return self.center + R @ q_B
 
     # -- the contact ----------------------------------------------------------------------
-    def _normal_force(self, fs: FrameState) -> tuple[float, np.ndarray, np.ndarray]:
-        """(f_n [N], n, ṗ) at the frame state; f_n = 0 out of contact."""
-        pd = fs.v[:3]
-        delta, n = self.depth_and_normal(fs.p)
-        if delta <= 0.0:
-            return 0.0, n, pd
-        return self.law(delta, float(n @ pd)), n, pd
+    def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float,
+                 linearise: bool = False) -> tuple[np.ndarray | None, FrictionLinearisation | None]:
+        """(h, linearisation) at the frame origin's position p [m] and velocity ṗ [m/s] in W
+        (the box is at rest: t [s] does not enter), the depth, the normal n (eq. 1 or 2) and
+        the normal force computed once:
 
-    def wrench(self, fs: FrameState, t: float) -> np.ndarray:
-        """(6,) h = [f_n n + F_t; 0] the robot exerts on the box [N, N m], in W, at the frame
-        origin (eq. 3)."""
-        f_n, n, pd = self._normal_force(fs)
-        h = np.zeros(6)
+        - h = [f_n n + F_t; 0] [N, N m] (eq. 3) with F_t = friction.force(ṗ − (nᵀṗ) n, f_n);
+          None where f_n = 0 (out of contact, or a law that does not push);
+        - when ``linearise``, with friction and f_n > 0, as PlaneContact's on the tangent
+          plane of the local normal: ``G = P_t G_law P_t`` with P_t = I − n nᵀ; else None."""
+        delta, n = self.depth_and_normal(p)
+        if delta <= 0.0:
+            return None, None
+        f_n = self.law(delta, float(n @ pd))
         if f_n <= 0.0:
-            return h
+            return None, None
+        h = np.zeros(6)
         h[:3] = f_n * n
+        lin = None
         if self.friction is not None:
             h[:3] += self.friction.force(pd - (n @ pd) * n, f_n)
-        return h
-
-    def friction_linearisation(self, fs: FrameState, t: float) -> FrictionLinearisation | None:
-        """As PlaneContact's, on the tangent plane of the local normal n (eq. 1 or 2):
-        ``G = P_t G_law P_t`` with P_t = I − n nᵀ; None out of contact or without friction."""
-        if self.friction is None:
-            return None
-        f_n, n, pd = self._normal_force(fs)
-        if f_n <= 0.0:
-            return None
-        return self._tangent_linearisation(np.eye(3) - np.outer(n, n), pd, f_n)
+            if linearise:
+                lin = self._tangent_linearisation(np.eye(3) - np.outer(n, n), pd, f_n)
+        return h, lin
 
 
 def box_depth_and_normal(p: np.ndarray, center: np.ndarray, R_WB: np.ndarray, half_extents: np.ndarray,

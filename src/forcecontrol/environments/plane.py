@@ -6,7 +6,6 @@ import numpy as np
 
 from .._validation import as_vector, unit_vector
 from ..profiles import Hold, Profile
-from ..robots.state import FrameState
 from .base import FrictionLinearisation, SurfaceContact
 from .friction import FrictionLaw
 from .normal_laws import NormalLaw
@@ -79,34 +78,31 @@ class PlaneContact(SurfaceContact):
         """(3,) the plane's reference point at time t, in W [m]."""
         return self.point + self.normal * self.motion(t)[0]
 
-    def wrench(self, fs: FrameState, t: float) -> np.ndarray:
-        pd = fs.v[:3]
-        delta, delta_dot = self.penetration(fs.p, pd, t)
+    def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float,
+                 linearise: bool = False) -> tuple[np.ndarray | None, FrictionLinearisation | None]:
+        """(h, linearisation) at the frame origin's position p [m] and velocity ṗ [m/s] in W
+        and time t [s], the penetration δ and the normal force f_n(δ, δ̇) computed once:
+
+        - h = [f_n n + F_t; 0] [N, N m] (class docstring), the friction's F_t where f_n > 0;
+          None out of contact (δ ≤ 0), where the wrench is zero;
+        - when ``linearise`` and the friction acts (in contact, f_n > 0): how the friction
+          force changes with ṗ, ``G = P_t G_law P_t`` (G_law: :meth:`FrictionLaw.jacobian` at
+          v_t = P_t ṗ and f_n), and the law's linear band, with which the plant takes the
+          friction implicitly (:class:`~forcecontrol.sim.Plant`); None otherwise. Its F is
+          the F_t of h (one evaluation of the law for both)."""
+        delta, delta_dot = self.penetration(p, pd, t)
         if delta <= 0.0:
-            return np.zeros(6)
+            return None, None
         f_n = self.law(delta, delta_dot)
         n0, n1, n2 = self._n
         h = np.array((f_n * n0, f_n * n1, f_n * n2, 0.0, 0.0, 0.0))
-        if self.friction is not None and f_n > 0.0:
-            h[:3] += self.friction.force(self._P_t @ pd, f_n)
-        return h
-
-    def friction_linearisation(self, fs: FrameState, t: float) -> FrictionLinearisation | None:
-        """How the friction force the robot exerts changes with the frame origin's velocity,
-        in W: ``G = P_t G_law P_t`` (G_law: :meth:`FrictionLaw.jacobian` at the sliding
-        velocity v_t = P_t ṗ and the normal force), and the law's linear band; None out of
-        contact or without friction. The plant takes friction implicitly with it
-        (:class:`~forcecontrol.sim.Plant`)."""
-        if self.friction is None:
-            return None
-        pd = fs.v[:3]
-        delta, delta_dot = self.penetration(fs.p, pd, t)
-        if delta <= 0.0:
-            return None
-        f_n = self.law(delta, delta_dot)
-        if f_n <= 0.0:
-            return None
-        return self._tangent_linearisation(self._P_t, pd, f_n)
+        lin = None
+        if self.friction is not None:
+            if linearise and not f_n <= 0.0:
+                lin = self._tangent_linearisation(self._P_t, pd, f_n)
+            if f_n > 0.0:
+                h[:3] += lin.F if lin is not None else self.friction.force(self._P_t @ pd, f_n)
+        return h, lin
 
 
 __all__ = ["PlaneContact"]

@@ -168,6 +168,16 @@ class RobotModel(ABC):
         step (a model may skip copies and read-only flags). Default: a state's frames."""
         return self.state(q, qd, frames, dynamics=False).frames
 
+    def step_origins(self, q: np.ndarray, qd: np.ndarray,
+                     frames: tuple[str, ...]) -> Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """name → (p (3,) [m], J (6, n), v (6,) = J q̇ [m/s, rad/s]) of each of ``frames``
+        (checked names) at (q [rad], q̇ [rad/s]): the origin's position, the Jacobian and the
+        twist of :meth:`step_frames`, the same numbers, for a physics step whose contacts read
+        nothing else (:attr:`Contact.origin_only
+        <forcecontrol.environments.base.Contact.origin_only>`): a model may skip the
+        rotation and J̇q̇. Default: :meth:`step_frames`'."""
+        return {name: (fs.p, fs.J, fs.v) for name, fs in self.step_frames(q, qd, frames).items()}
+
     def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """:meth:`forward_dynamics` at (q [rad], q̇ [rad/s]) of the net torque τ [N m]
         [rad/s²]. Default: on a state made here."""

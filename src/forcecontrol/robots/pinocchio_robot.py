@@ -353,6 +353,26 @@ class PinocchioRobot(RobotModel):
         pin.computeJointJacobians(model, data)
         return {fname: self._frame_now(model, data, self._frame_ids[fname], qd) for fname in frames}
 
+    def step_origins(self, q: np.ndarray, qd: np.ndarray,
+                     frames: tuple[str, ...]) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """name → (p, J, v = J q̇) of ``frames`` (checked names) at (q, q̇), :meth:`step_frames`'
+        numbers, for the plant's own use within one physics step: the joint placements and
+        Jacobians alone (``computeJointJacobians`` at q: neither the joint velocities nor
+        their accelerations, which only J̇q̇ reads; its placements are forward kinematics'
+        own, the same operations), then each frame's placement and Jacobian."""
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        out = {}
+        for fname in frames:
+            fid = self._frame_ids[fname]
+            # the placement's homogeneous matrix: a fresh array, as in _frame_arrays
+            p = pin.updateFramePlacement(model, data, fid).homogeneous[:3, 3]
+            J = pin.getFrameJacobian(model, data, fid, _LWA)
+            if self.nq == 1:
+                J = J.reshape(6, 1)  # (6,) for one joint
+            out[fname] = (p, J, np.dot(J, qd))
+        return out
+
     def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """:meth:`forward_dynamics` at (q [rad], q̇ [rad/s]) without a state: q̈ [rad/s²] of
         the net joint torque τ [N m] (float vectors of n entries) by the articulated-body

@@ -131,6 +131,8 @@ _NO_ROWS.flags.writeable = False
 _NO_WRENCHES = np.zeros((0, 6))  # no contacts: no contact wrenches (read-only, shared)
 _NO_WRENCHES.flags.writeable = False
 _F64 = np.dtype(float)
+_ZERO_WRENCH = np.zeros(6)  # a contact's wrench out of contact (read-only, shared)
+_ZERO_WRENCH.flags.writeable = False
 
 
 class Plant:
@@ -254,6 +256,10 @@ class Plant:
         self._frames_with: tuple[str, ...] = self.frames
         # the physics step on the robot's frames alone where it may (:meth:`_qdd`)
         self._lean = bool(getattr(robot, "lean_step", False)) and not self.constraints
+        # each contact's wrench (and friction linearisation) from its frame origin's p, ṗ alone
+        # (Contact.evaluate); where all of them are, the lean step forms no rotation nor J̇q̇
+        self._at_origin = tuple(bool(c.origin_only) for c in self.contacts)
+        self._origins_only = self._lean and all(self._at_origin)
         self._friction_last_step = False  # whether the last such step had a contact's friction in its solve
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
         self._stop_depth = np.zeros(robot.nq)  # largest penetration a step would have made [rad]
@@ -328,14 +334,32 @@ class Plant:
         friction = []
         for i, c in enumerate(self.contacts):
             fs = st.frames[c.frame]
-            w = c.wrench(fs, t)
-            wrenches[i] = w
-            external += fs.J.T @ w
-            if implicit:
-                lin = c.friction_linearisation(fs, t)
-                if lin is not None:
-                    friction.append((fs.J[:3], lin))
+            if self._at_origin[i]:  # the wrench and the linearisation from one evaluation
+                w, lin = c.evaluate(fs.p, fs.v[:3], t, implicit)
+                if w is not None:
+                    wrenches[i] = w
+                self._add_reaction(external, fs.J, w)
+            else:
+                w = c.wrench(fs, t)
+                wrenches[i] = w
+                external += fs.J.T @ w
+                lin = c.friction_linearisation(fs, t) if implicit else None
+            if lin is not None:
+                friction.append((fs.J[:3], lin))
         return wrenches, tuple(friction)
+
+    def _add_reaction(self, external: np.ndarray, J: np.ndarray, h: np.ndarray | None) -> None:
+        """``external += Jᵀ h`` [N m] for a contact's wrench h (6,) [N, N m] (or None: no
+        wrench, out of contact) at a frame of Jacobian J (6, n).
+
+        A zero wrench's torques are ±0: adding them changes nothing but a −0 of ``external``
+        (into +0), which only the explicit joint friction can hold (``f_c reg(q̇)`` of a
+        joint without friction); there they are added, elsewhere skipped (the same bits).
+        ``np.dot(J.T, h)`` is the same BLAS product as ``J.T @ h`` with less overhead."""
+        if h is not None:
+            external += np.dot(J.T, h)
+        elif self._joint_friction:
+            external += np.dot(J.T, _ZERO_WRENCH)
 
     def _friction_in_solve(self) -> bool:
         """Whether friction (the joints' and the contacts') is taken implicitly, in :meth:`solve`."""
@@ -505,6 +529,8 @@ class Plant:
             return self._qdd_of_terms(q, qd, t, tau)
         robot = self.robot
         lean = self._lean and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype
+        if lean and self._origins_only:
+            return self._qdd_at_origins(q, qd, t, tau, implicit)
         if lean:
             frames = robot.step_frames(q, qd, self.frames)
         else:
@@ -520,6 +546,24 @@ class Plant:
             if implicit and c.friction_linearisation(fs, t) is not None:  # a contact's friction in the solve
                 return self._qdd_of_terms(q, qd, t, tau)
         return robot.forward_dynamics_at(q, qd, tau - external) if lean else robot.forward_dynamics(st, tau - external)
+
+    def _qdd_at_origins(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray, implicit: bool) -> np.ndarray:
+        """:meth:`_qdd` on a lean robot whose contacts read their frame's origin alone
+        (:attr:`Contact.origin_only <forcecontrol.environments.base.Contact.origin_only>`):
+        each frame's p, J and twist (:meth:`RobotModel.step_origins`), each contact's wrench
+        and friction linearisation from one :meth:`Contact.evaluate`, the same numbers."""
+        origins = self.robot.step_origins(q, qd, self.frames)
+        if self._joint_friction:  # explicit here (implicit: in _qdd_of_terms)
+            external = self._f_c * np.clip(qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
+        else:
+            external = np.zeros(self._n)
+        for c in self.contacts:
+            p, J, v = origins[c.frame]
+            h, lin = c.evaluate(p, v[:3], t, implicit)
+            if lin is not None:  # a contact's friction in the solve
+                return self._qdd_of_terms(q, qd, t, tau)
+            self._add_reaction(external, J, h)
+        return self.robot.forward_dynamics_at(q, qd, tau - external)
 
     def _qdd_of_terms(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
         """q̈ [rad/s²] by :meth:`solve` on :meth:`terms` at (q, q̇, t) under τ, remembering
