@@ -248,3 +248,13 @@ def test_a_contact_that_redefines_its_wrench_is_stepped_on_its_frames(robot):
     fs = robot.frame_state(q, qd, FRAME)
     expected = robot.forward_dynamics_at(q, qd, tau - fs.J.T @ (2.0 * plain.wrench(fs, 0.0)))
     assert _same(plant._qdd(q, qd, 0.0, tau), expected)
+
+
+def test_a_free_step_computes_no_frames_and_is_the_step_on_frames(robot):
+    rng = np.random.default_rng(12)
+    q, qd, tau = robot.q_home + rng.normal(0, 0.05, 7), rng.normal(0, 0.3, 7), rng.normal(0, 2.0, 7)
+    assert robot.step_origins(q, qd, ()) == {}
+    plant = Plant(robot)
+    plant.set_step(DT)
+    fast, slow = _both_paths(plant, lambda p: p.step("semi-implicit-euler", q, qd, 0.0, DT, tau))
+    assert _same(fast[0], slow[0]) and _same(fast[1], slow[1])

@@ -359,10 +359,13 @@ class PinocchioRobot(RobotModel):
         numbers, for the plant's own use within one physics step: the joint placements and
         Jacobians alone (``computeJointJacobians`` at q: neither the joint velocities nor
         their accelerations, which only J̇q̇ reads; its placements are forward kinematics'
-        own, the same operations), then each frame's placement and Jacobian."""
+        own, the same operations), then each frame's placement and Jacobian; nothing for no
+        frames (a robot in free motion: the articulated-body algorithm computes its own)."""
+        out: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        if not frames:
+            return out
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)
-        out = {}
         for fname in frames:
             fid = self._frame_ids[fname]
             # the placement's homogeneous matrix: a fresh array, as in _frame_arrays
