@@ -258,3 +258,20 @@ def test_a_free_step_computes_no_frames_and_is_the_step_on_frames(robot):
     plant.set_step(DT)
     fast, slow = _both_paths(plant, lambda p: p.step("semi-implicit-euler", q, qd, 0.0, DT, tau))
     assert _same(fast[0], slow[0]) and _same(fast[1], slow[1])
+
+
+def test_a_plane_at_rest_penetrates_as_through_its_profile():
+    """Hold's (value, 0, 0) read without the profile's call: the same (δ, δ̇) as the call
+    gives (a subclass of Hold takes the call)."""
+    from forcecontrol.profiles import Hold
+
+    class CalledHold(Hold):
+        pass
+
+    rng = np.random.default_rng(13)
+    for value in (0.0, -0.0, 3e-3, -1.7e-2):
+        fast = PlaneContact("a", "tip", (0.3, -0.2, -0.9), (0.1, 0.2, 0.3), LinearSpring(1e4), motion=Hold(value))
+        called = PlaneContact("b", "tip", (0.3, -0.2, -0.9), (0.1, 0.2, 0.3), LinearSpring(1e4), motion=CalledHold(value))
+        for _ in range(50):
+            p, v, t = rng.normal(0, 0.5, 3), rng.normal(0, 0.5, 3), float(rng.uniform(0, 5))
+            assert all(_same(a, b) for a, b in zip(fast.penetration(p, v, t), called.penetration(p, v, t)))

@@ -62,7 +62,11 @@ class PlaneContact(SurfaceContact):
 
     def penetration(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float]:
         """(δ [m], δ̇ [m/s]) of a point p with velocity ṗ, both in W."""
-        s, sd, _ = self.motion(t)
+        motion = self.motion
+        if type(motion) is Hold:  # a plane at rest: Hold's (value, 0, 0) without the call (every physics step)
+            s, sd = float(motion.value), 0.0
+        else:
+            s, sd, _ = motion(t)
         # nᵀ (p − point) and nᵀ ṗ in Python floats, summed in the order of numpy's 3-vector dot
         n0, n1, n2 = self._n
         c0, c1, c2 = self._c

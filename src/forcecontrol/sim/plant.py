@@ -4,7 +4,6 @@ rigid constraints, and their integration over one physics step."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from operator import gt as _gt, lt as _lt
 from typing import Any, Protocol, Sequence
 
 import numpy as np
@@ -581,10 +580,10 @@ class Plant:
         if integrator == "semi-implicit-euler":
             qd_new = qd + dt * k1
             q_new = q + dt * qd_new
-            if self.joint_stops:  # the hard stops: inline, this runs every physics step
-                a = q_new.tolist()
-                if any(map(_lt, a, self._q_lo_list)) or any(map(_gt, a, self._q_hi_list)):
-                    return self._joint_stops(q_new, qd_new)
+            if self.joint_stops:  # the hard stops: inline, one pass over Python floats (every physics step)
+                for x, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
+                    if x < lo or x > hi:
+                        return self._joint_stops(q_new, qd_new)
             return q_new, qd_new
         # classical Runge–Kutta 4 on x = (q, q̇)
         qd2 = qd + 0.5 * dt * k1
@@ -596,9 +595,9 @@ class Plant:
         q_new = q + dt / 6.0 * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
         qd_new = qd + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if self.joint_stops:
-            a = q_new.tolist()
-            if any(map(_lt, a, self._q_lo_list)) or any(map(_gt, a, self._q_hi_list)):
-                return self._joint_stops(q_new, qd_new)
+            for x, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
+                if x < lo or x > hi:
+                    return self._joint_stops(q_new, qd_new)
         return q_new, qd_new
 
     def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
