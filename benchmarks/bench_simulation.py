@@ -3,7 +3,8 @@
 1. One plant step of the Panda pressing on a plane (Kelvin–Voigt, semi-implicit Euler),
    against its floor measured in the same run, interleaved (``_interleave.py``): forward
    kinematics, the tool frame's Jacobian, the contact force in plain floats and
-   Pinocchio's ABA, then the Euler update. The ratio is the figure to read. Where MuJoCo is
+   Pinocchio's ABA, then the Euler update. The ratio is the figure to read; then the step's
+   parts, each timed alone against the same floor (:func:`_plant_step_parts`). Where MuJoCo is
    installed, also against its peer, interleaved: MuJoCo's ``mj_step`` of the same robot
    pressing the same plane (the exact solref mapping, Euler, the same dt) from the same state.
 2. The closed-form planar arm's state (2 links, the tip frame): the compiled kernel
@@ -91,6 +92,7 @@ def plant_step_rows(rounds: int, batch: int) -> list[dict]:
          "ratio": round(res["plant step"]["median_us"] / res["floor"]["median_us"], 2),
          "floor": "FK + frame Jacobian + contact force + ABA + Euler update"},
     ]
+    rows.append(_plant_step_parts(plant, q, qd, tau, floor, rounds, batch))
     peer = _mujoco_step(robot, n, point, q, qd, tau)
     if peer is not None:
         res = interleaved_medians({
@@ -103,6 +105,39 @@ def plant_step_rows(rounds: int, batch: int) -> list[dict]:
                      "ratio": round(res["plant step"]["median_us"] / res["mj_step"]["median_us"], 2),
                      "floor": "MuJoCo's mj_step of the same robot pressing the same plane (Euler, the same dt)"})
     return rows
+
+
+def _plant_step_parts(plant, q, qd, tau, floor, rounds: int, batch: int) -> dict:
+    """Where the plant step's time goes, each part timed alone, interleaved with the floor:
+    the contact frame's origin, Jacobian and twist (``step_origins``), the contact's
+    evaluation (``Contact.evaluate``), the reaction torque τ − Jᵀh, the articulated-body
+    algorithm (``forward_dynamics_at``); the rest of the step is the plant's dispatch, the
+    Euler update and the hard-stop test."""
+    robot, (contact,) = plant.robot, plant.contacts
+    frames = plant.frames
+    p, J, v = robot.step_origins(q, qd, frames)[contact.frame]
+    h, _ = contact.evaluate(p, v[:3], 0.0)
+
+    def reaction():
+        external = np.zeros(robot.nq)
+        external += np.dot(J.T, h)
+        return tau - external
+
+    parts = {
+        "step_origins": lambda: robot.step_origins(q, qd, frames),
+        "evaluate": lambda: contact.evaluate(p, v[:3], 0.0, True),
+        "reaction": reaction,
+        "ABA": lambda: robot.forward_dynamics_at(q, qd, tau),
+    }
+    res = interleaved_medians({"plant step": lambda: plant.step("semi-implicit-euler", q, qd, 0.0, DT, tau),
+                               **parts, "floor": lambda: floor(q, qd, tau)}, rounds=rounds, batch=batch)
+    floor_us = res["floor"]["median_us"]
+    shares = {name: round(res[name]["median_us"] / floor_us, 2) for name in parts}
+    rest = res["plant step"]["median_us"] / floor_us - sum(res[name]["median_us"] for name in parts) / floor_us
+    return {"what": "Panda plant step in contact, its parts", "median_us": round(res["plant step"]["median_us"], 2),
+            "floor_us": round(floor_us, 2), "ratio": round(res["plant step"]["median_us"] / floor_us, 2),
+            "floor": "the floor; parts in floors: " + ", ".join(f"{k} {x:.2f}" for k, x in shares.items())
+                     + f", the rest (dispatch, Euler, hard stops) {rest:.2f}"}
 
 
 def _mujoco_step(robot, n, point, q, qd, tau):
