@@ -120,7 +120,7 @@ def _plant_step_parts(plant, q, qd, tau, floor, rounds: int, batch: int) -> dict
 
     def reaction():
         external = np.zeros(robot.nq)
-        external += np.dot(J.T, h)
+        external += J.T.dot(h)  # as the plant adds it
         return tau - external
 
     parts = {

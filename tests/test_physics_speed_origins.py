@@ -275,3 +275,20 @@ def test_a_plane_at_rest_penetrates_as_through_its_profile():
         for _ in range(50):
             p, v, t = rng.normal(0, 0.5, 3), rng.normal(0, 0.5, 3), float(rng.uniform(0, 5))
             assert all(_same(a, b) for a, b in zip(fast.penetration(p, v, t), called.penetration(p, v, t)))
+
+
+def test_the_reaction_and_twist_products_are_the_matmuls():
+    """``J.T.dot(h)`` and ``J.dot(q̇)`` (the step's products) against ``J.T @ h`` and
+    ``J @ q̇``, signed zeros included, on random Jacobians (some with −0 entries) and wrenches
+    (some with one nonzero entry, a frictionless plane on a coordinate axis)."""
+    rng = np.random.default_rng(14)
+    for k in range(2000):
+        J = rng.normal(0, 1, (6, 7))
+        J[rng.integers(0, 6), rng.integers(0, 7)] = -0.0
+        h = np.zeros(6)
+        if k % 2:
+            h[2] = -rng.uniform(1, 9)
+        else:
+            h[:3] = rng.normal(0, 50, 3)
+        qd = rng.normal(0, 1, 7)
+        assert _same(J.T.dot(h), J.T @ h) and _same(J.dot(qd), J @ qd)

@@ -373,7 +373,7 @@ class PinocchioRobot(RobotModel):
             J = pin.getFrameJacobian(model, data, fid, _LWA)
             if self.nq == 1:
                 J = J.reshape(6, 1)  # (6,) for one joint
-            out[fname] = (p, J, np.dot(J, qd))
+            out[fname] = (p, J, J.dot(qd))  # np.dot's product without its dispatch
         return out
 
     def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:

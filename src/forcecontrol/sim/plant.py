@@ -354,11 +354,12 @@ class Plant:
         A zero wrench's torques are ±0: adding them changes nothing but a −0 of ``external``
         (into +0), which only the explicit joint friction can hold (``f_c reg(q̇)`` of a
         joint without friction); there they are added, elsewhere skipped (the same bits).
-        ``np.dot(J.T, h)`` is the same BLAS product as ``J.T @ h`` with less overhead."""
+        ``J.T.dot(h)`` is the same BLAS product as ``J.T @ h`` (and ``np.dot``) with less
+        overhead."""
         if h is not None:
-            external += np.dot(J.T, h)
+            external += J.T.dot(h)
         elif self._joint_friction:
-            external += np.dot(J.T, _ZERO_WRENCH)
+            external += J.T.dot(_ZERO_WRENCH)
 
     def _friction_in_solve(self) -> bool:
         """Whether friction (the joints' and the contacts') is taken implicitly, in :meth:`solve`."""
@@ -517,7 +518,9 @@ class Plant:
         of ``τ − Σ J_iᵀ h_i`` (no constraint, no friction taken implicitly), the same
         operations on the frames alone: the same numbers, without the terms (and, where the
         robot computes them without a state, ``robot.lean_step``, without the state:
-        :meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`).
+        :meth:`RobotModel.step_frames`, :meth:`RobotModel.forward_dynamics_at`; and where
+        every contact reads its frame's origin alone, on the origins:
+        :meth:`_qdd_at_origins`).
 
         A contact's friction taken implicitly is found on the frames (its linearisation),
         and the step then goes to :meth:`solve`; after such a step the next one goes there
