@@ -71,7 +71,7 @@ class Contact(ABC):
                  linearise: bool = False) -> tuple[np.ndarray | None, FrictionLinearisation | None]:
         """(h, linearisation) at the frame origin's position p (3,) [m] and velocity ṗ (3,)
         [m/s], both in W, at time t [s], for a contact that is :attr:`origin_only`: h the
-        (6,) wrench of :meth:`wrench` [N, N m] (None where it is zero out of contact), and,
+        (6,) wrench of :meth:`wrench` [N, N m] (None where it is zero: out of contact), and,
         when ``linearise``, :meth:`friction_linearisation`'s value (None otherwise)."""
         raise NotImplementedError(f"{type(self).__name__} reads its whole frame state: call wrench(fs, t)")
 
