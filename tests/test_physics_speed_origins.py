@@ -292,3 +292,35 @@ def test_the_reaction_and_twist_products_are_the_matmuls():
             h[:3] = rng.normal(0, 50, 3)
         qd = rng.normal(0, 1, 7)
         assert _same(J.T.dot(h), J.T @ h) and _same(J.dot(qd), J @ qd)
+
+
+def test_a_surface_contact_of_its_own_wrench_alone_is_made_and_stepped_on_its_frames(robot):
+    """A SurfaceContact subclass written as a Contact is (its own wrench, no evaluate) is made
+    and stepped through its wrench; one that defines neither says so when its wrench is read."""
+    from forcecontrol.environments import SurfaceContact
+
+    class Pushing(SurfaceContact):  # a constant push along -z at the frame, as a user may write it
+        def __init__(self):
+            self.name, self.frame = "push", FRAME
+            self._set_laws("push", LinearSpring(1e3), None, None)
+
+        def wrench(self, fs, t):
+            return np.array([0.0, 0.0, -3.0, 0.0, 0.0, 0.0])
+
+    class Bare(SurfaceContact):
+        def __init__(self):
+            self.name, self.frame = "bare", FRAME
+            self._set_laws("bare", LinearSpring(1e3), None, None)
+
+    q, qd, tau = robot.q_home, np.zeros(7), np.zeros(7)
+    push = Pushing()
+    assert not push.origin_only
+    plant = Plant(robot, [push])
+    assert not plant._origins_only
+    fs = robot.frame_state(q, qd, FRAME)
+    expected = robot.forward_dynamics_at(q, qd, tau - fs.J.T @ push.wrench(fs, 0.0))
+    assert _same(plant._qdd(q, qd, 0.0, tau), expected)
+    bare = Bare()
+    assert not bare.origin_only
+    with pytest.raises(NotImplementedError, match="Bare defines neither evaluate"):
+        bare.wrench(fs, 0.0)

@@ -124,17 +124,21 @@ class SurfaceContact(Contact):
 
     @property
     def origin_only(self) -> bool:
-        """True where :meth:`wrench` and :meth:`friction_linearisation` are this class's,
-        both read from :meth:`evaluate` (a subclass that redefines either reads its whole
-        frame, as a :class:`Contact` does)."""
+        """True where the subclass defines :meth:`evaluate` and keeps this class's
+        :meth:`wrench` and :meth:`friction_linearisation`, both read from it (a subclass
+        that redefines either reads its whole frame, as a :class:`Contact` does)."""
         cls = type(self)
-        return cls.wrench is SurfaceContact.wrench and cls.friction_linearisation is SurfaceContact.friction_linearisation
+        return (cls.evaluate is not SurfaceContact.evaluate and cls.wrench is SurfaceContact.wrench
+                and cls.friction_linearisation is SurfaceContact.friction_linearisation)
 
-    @abstractmethod
     def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float,
                  linearise: bool = False) -> tuple[np.ndarray | None, FrictionLinearisation | None]:
         """(h, linearisation) at the frame origin's p [m] and ṗ [m/s] in W (:meth:`Contact.evaluate`),
-        the penetration and the normal force computed once for both."""
+        the penetration and the normal force computed once for both. A subclass defines it
+        (PlaneContact, BoxContact), or else its own :meth:`wrench` (and, with friction,
+        :meth:`friction_linearisation`), as a :class:`Contact` does."""
+        raise NotImplementedError(f"{type(self).__name__} defines neither evaluate(p, pd, t, linearise) "
+                                  "nor wrench(fs, t)")
 
     def wrench(self, fs: FrameState, t: float) -> np.ndarray:
         """(6,) h the robot exerts on the environment [N, N m] in W: :meth:`evaluate`'s at
