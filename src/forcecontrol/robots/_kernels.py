@@ -109,21 +109,18 @@ def planar_state(L, m, c_com, I, damping, gx, gy, q, qd, links, offsets, buf):  
 
 
 @njit(cache=True)
-def axis_state(mass, damping, g, axis, origin, q, qd, buf):  # pragma: no cover - compiled
-    """The linear axis's p = origin + q axis, J, v = J q̇, M = mass, h = damping q̇ + g
-    and g at the displacement q [m] and its rate q̇ [m/s] (floats), written into the flat
-    array ``buf`` of 20 entries (made by the caller: none returned, none boxed): p (3),
-    J (6), v (6), M (1), h (1), g (1), q (1), q̇ (1)."""
-    buf[:] = 0.0
+def axis_state(damping, g, axis, origin, q, qd, buf):  # pragma: no cover - compiled
+    """The linear axis's entries that vary with the displacement q [m] and its rate q̇ [m/s]
+    (floats): p = origin + q axis, v = J q̇ = [q̇ axis; 0], h = damping q̇ + g, q and q̇,
+    written into the flat array ``buf`` of 12 entries (made by the caller: none returned,
+    none boxed): p (3), v (6), h (1), q (1), q̇ (1). Its J, M and g do not vary."""
     for r in range(3):
         buf[r] = origin[r] + q * axis[r]
-        buf[3 + r] = axis[r]
-        buf[9 + r] = axis[r] * qd
-    buf[15] = mass
-    buf[16] = damping * qd + g
-    buf[17] = g
-    buf[18] = q
-    buf[19] = qd
+        buf[3 + r] = axis[r] * qd
+        buf[6 + r] = 0.0
+    buf[9] = damping * qd + g
+    buf[10] = q
+    buf[11] = qd
 
 
 __all__ = ["planar_state", "axis_state"]

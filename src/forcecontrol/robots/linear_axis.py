@@ -7,6 +7,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from .._linalg import spd_solve
 from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
@@ -65,11 +66,17 @@ class LinearAxis(RobotModel):
         self._tau_rate_limits = limit_vector(tau_rate_limits, 1, "tau_rate_limits", "N/s")
         self._limit_args: dict[str, Any] = dict(q_limits=q_limits, tau_limits=tau_limits, qd_limits=qd_limits,
                                 tau_rate_limits=tau_rate_limits, compiled=compiled)
+        # what every state shares (read-only): J = [axis; 0], M = mass, g; and the floats of
+        # the closed form of the rest (:meth:`_varying`)
+        self._J_shared, self._M_shared, self._g_shared = self._J.copy(), np.array([[self.mass]]), self._g.copy()
+        for a in (self._J_shared, self._M_shared, self._g_shared):
+            a.setflags(write=False)
+        self._damping_float, self._g_float = float(self._damping[0]), float(self._g[0])
+        self._axis_floats, self._origin_floats = tuple(self.axis.tolist()), tuple(self.origin.tolist())
         self._compiled = use_compiled(compiled)
         if self._compiled:
             self._kernel = kernels().axis_state
-            self._kernel_args = (self.mass, float(self._damping[0]), float(self._g[0]), self.axis.copy(),
-                                 self.origin.copy())
+            self._kernel_args = (self._damping_float, self._g_float, self.axis.copy(), self.origin.copy())
 
     @property
     def frame_names(self) -> tuple[str, ...]:
@@ -102,20 +109,44 @@ class LinearAxis(RobotModel):
     def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
         q, qd = self.check_q_qd(q, qd)
         names = self.check_frames(frames)
+        p, v, h, q_own, qd_own = self._varying(q.item(), qd.item())
+        fs = FrameState(p, _IDENTITY, self._J_shared, _ZERO6, v)
+        return RobotState.own(q_own, qd_own, self._M_shared, h, self._g_shared, {f: fs for f in names}, NO_TERMS)
+
+    def _varying(self, x: float, xd: float) -> tuple[np.ndarray, ...]:
+        """The state's entries that vary with (q, q̇) = (x [m], ẋ [m/s]): p = origin + x axis
+        (3,) [m], v = [ẋ axis; 0] (6,) [m/s], h = damping ẋ + g (1,) [N], q (1,), q̇ (1,), read-only
+        views of one fresh array, by the kernel or in Python floats (the same operations,
+        hence the same floats). R, J, J̇q̇ = 0, M and g are the same for every state: one
+        read-only array each, shared (:meth:`__init__`)."""
         if self._compiled:
-            # one flat array of every field, q and q̇ copied in (the state's own), made read-only with its views
-            buf = np.empty(20)
-            self._kernel(*self._kernel_args, q.item(), qd.item(), buf)
-            buf.setflags(write=False)
-            fs = FrameState(buf[0:3], _IDENTITY, buf[3:9].reshape(6, 1), _ZERO6, buf[9:15])
-            return RobotState.own(buf[18:19], buf[19:20], buf[15:16].reshape(1, 1), buf[16:17], buf[17:18],
-                                  {f: fs for f in names}, NO_TERMS)
-        out = {}
-        for f in names:
-            out[f] = FrameState.frozen(self.origin + q[0] * self.axis, np.eye(3), self._J.copy(), np.zeros(6),
-                                       self._J @ qd)
-        return RobotState.frozen(q.copy(), qd.copy(), np.array([[self.mass]]), self._damping * qd + self._g,
-                                 self._g.copy(), out)
+            buf = np.empty(12)
+            self._kernel(*self._kernel_args, x, xd, buf)
+        else:
+            (o0, o1, o2), (a0, a1, a2) = self._origin_floats, self._axis_floats
+            buf = np.array((o0 + x * a0, o1 + x * a1, o2 + x * a2, a0 * xd, a1 * xd, a2 * xd, 0.0, 0.0, 0.0,
+                            self._damping_float * xd + self._g_float, x, xd))
+        buf.setflags(write=False)  # and with it every view below
+        return buf[0:3], buf[3:9], buf[9:10], buf[10:11], buf[11:12]
+
+    #: the plant steps on :meth:`step_frames` and :meth:`forward_dynamics_at` (no state made)
+    lean_step = True
+
+    def step_frames(self, q: np.ndarray, qd: np.ndarray, frames: tuple[str, ...]) -> dict[str, FrameState]:
+        """The frames of :meth:`state` at (q [m], q̇ [m/s]) (float arrays), the same numbers."""
+        if q.shape != (1,) or qd.shape != (1,):
+            self.check_q_qd(q, qd)  # the ShapeError naming both shapes
+        p, v, _, _, _ = self._varying(q.item(), qd.item())
+        fs = FrameState(p, _IDENTITY, self._J_shared, _ZERO6, v)
+        return {f: fs for f in frames}
+
+    def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """q̈ = M⁻¹ (τ − h) [m/s²] at (q [m], q̇ [m/s]) of the net force τ [N]: the operations
+        of :meth:`forward_dynamics` on :meth:`state` (h = damping q̇ + g formed as there)."""
+        if q.shape != (1,) or qd.shape != (1,):
+            self.check_q_qd(q, qd)
+        h = self._damping_float * qd.item() + self._g_float
+        return spd_solve(self._M_shared, np.asarray(tau, dtype=float) - h, "M(q)")
 
     def scaled_inertia(self, factor: float) -> "LinearAxis":
         f = positive(factor, "mass scale")
