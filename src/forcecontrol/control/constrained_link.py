@@ -66,6 +66,8 @@ class DisturbanceFeedbackForceControl(Controller):
         super().__init__(model, (frame,))
         self.frame = frame
         self.normal = unit_vector(normal, "normal")
+        # a normal along a world axis (its entries 0 and ±1): nᵀ x in Python floats (_along_normal)
+        self._axis_normal = tuple(self.normal.tolist()) if set(self.normal.tolist()) <= {0.0, 1.0, -1.0} else None
         self.K_p = positive(K_p, "K_p", allow_zero=True)
         self.K_i = positive(K_i, "K_i", allow_zero=True)
         self.K_d = positive(K_d, "K_d", allow_zero=True)
@@ -84,22 +86,34 @@ class DisturbanceFeedbackForceControl(Controller):
         J_n = self._pressing_jacobian(st)
         return 1.0 / J_n, self._disturbance(st, J_n, s_dd)
 
+    def _along_normal(self, x: np.ndarray) -> float:
+        """nᵀ x[:3] [x's unit] of a vector x (3,) or (6,) in W, the float of ``n @ x[:3]``.
+
+        For a normal along a world axis (entries 0 and ±1) every product n_i x_i is exact,
+        so the sum has one non-zero term whatever the order or fusing of the dot product's
+        kernel; summed here from +0.0, as that kernel's accumulator starts, it is the same
+        float (a zero's sign, an infinity and a NaN included), without the array call."""
+        n = self._axis_normal
+        if n is None:
+            return float(self.normal @ x[:3])
+        a, b, c = x.tolist()[:3]
+        return 0.0 + n[0] * a + n[1] * b + n[2] * c
+
     def _pressing_jacobian(self, st: RobotState) -> float:
         """J_n = nᵀ J_v [m/rad], checked non-zero (the link can press along n)."""
-        J_n = float(self.normal @ st.frames[self.frame].J[:3, 0])
+        J_n = self._along_normal(st.frames[self.frame].J[:, 0])
         if abs(J_n) < 1e-9:
             raise ConfigError("normal: the link cannot press along it here (nᵀ J = 0)")
         return J_n
 
     def _disturbance(self, st: RobotState, J_n: float, s_dd: float) -> float:
         """ξ = −[h + M (s̈ − nᵀ J̇q̇) / J_n] / J_n [N] (eqs 2-8)."""
-        qdd = (s_dd - float(self.normal @ st.frames[self.frame].Jdqd[:3])) / J_n
-        return -(float(st.tau_bias[0]) + float(st.M[0, 0]) * qdd) / J_n
+        qdd = (s_dd - self._along_normal(st.frames[self.frame].Jdqd)) / J_n
+        return -(st.tau_bias.item() + st.M.item() * qdd) / J_n
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
-        n = self.normal
-        F = float(n @ obs.wrench(self.sensor)[:3])
-        F_d = float(n @ ref.h_d[:3])
+        F = self._along_normal(obs.wrench(self.sensor))
+        F_d = self._along_normal(ref.h_d)
         e = F_d - F
         if self._t_prev is None:
             dt, de = 0.0, 0.0
@@ -111,6 +125,6 @@ class DisturbanceFeedbackForceControl(Controller):
         st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         J_n = self._pressing_jacobian(st)
         b_tau = 1.0 / J_n  # (b_τ, ξ) as force_model; ξ only where it is fed back
-        xi = self._disturbance(st, J_n, float(n @ obs.acceleration(self.accelerometer))) if self.nonlinear else 0.0
+        xi = self._disturbance(st, J_n, self._along_normal(obs.acceleration(self.accelerometer))) if self.nonlinear else 0.0
         self.internals = {"force_integral": np.array([self._integral]), "xi": np.array([xi])}
         return np.array([(F_d + self.K_p * e + self.K_i * self._integral + self.K_d * de - xi) / b_tau])
