@@ -12,10 +12,8 @@ from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
 from .compiled import NO_TERMS, kernels, use_compiled
-from .state import FrameState, RobotState
+from .state import IDENTITY_ROTATION as _IDENTITY, FrameState, RobotState
 
-_IDENTITY = np.eye(3)
-_IDENTITY.setflags(write=False)
 _ZERO6 = np.zeros(6)
 _ZERO6.setflags(write=False)
 

@@ -50,6 +50,13 @@ class FrameState(NamedTuple):
         return cls(p, R, J, Jdqd, v)
 
 
+#: R_WF = I, the orientation of a frame aligned with the world: one read-only array shared by
+#: every such frame of a model that knows it (the linear axis's tip), so that a consumer can
+#: tell it by identity (``R is IDENTITY_ROTATION``) and skip rotating by it
+#: (:func:`~forcecontrol.sim.sensors.reading_from_wrench`)
+IDENTITY_ROTATION = np.eye(3)
+IDENTITY_ROTATION.setflags(write=False)
+
 #: computes one dynamic term of a state from the state's q and q̇ (a fresh array)
 TermFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
 

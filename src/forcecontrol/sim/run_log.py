@@ -3,7 +3,7 @@ into a :class:`~forcecontrol.sim.result.Result` (whole, or up to the event that 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence, cast
 
 import numpy as np
 
@@ -17,6 +17,7 @@ if TYPE_CHECKING:  # pragma: no cover
 _JOINT_UNITS = {"q": "rad", "qd": "rad/s", "tau_cmd": "N m", "tau_applied": "N m"}
 _XYZ = ("x", "y", "z")
 _WRENCH = ("fx", "fy", "fz", "mx", "my", "mz")
+_F64 = np.dtype(float)
 
 
 def logged_columns(plant: "PlantInterface", n: int, log_frames: Sequence[str], force_sensors: int, accelerometers: int,
@@ -69,7 +70,13 @@ class RunLog:
         # each logged frame's orientation matrix, row by row; its quaternion is formed for the
         # whole run at once when the Result is assembled (:func:`_quats_from_matrices`)
         self._R = {f: np.zeros((steps, 3, 3)) for f in self.log_frames}
-        self.internals: dict[str, list[np.ndarray]] = {}
+        # the controller's internals, each name in the order it first appears: name → [rows
+        # (steps, width), rows filled] written in place while every value of the name has one
+        # width (the common case), else name → its list of rows (_ragged)
+        self.steps = steps
+        self._names: dict[str, None] = {}
+        self._dense: dict[str, list] = {}
+        self._ragged: dict[str, list[np.ndarray]] = {}
         # the arrays each row writes into, looked up once (record() runs every control step)
         self._frame_logs = tuple((f, log[f"p_{f}"], self._R[f]) for f in self.log_frames)
         self._contact_logs = tuple(log[f"h_true_{c.name}"] for c in plant.contacts)
@@ -102,12 +109,35 @@ class RunLog:
             readings[name][k] = w
         for name, a in obs.accelerations.items():
             readings[name][k] = a
+        dense = self._dense
         for name, val in internals.items():
-            past = self.internals.get(name)
-            if past is None:  # a name first given at row k: zeros before it
-                past = self.internals[name] = [np.zeros(np.size(val))] * k
-            past.append(np.array(val, dtype=float).ravel())
+            slot = dense.get(name)
+            if slot is not None and type(val) is np.ndarray and val.dtype == _F64 and val.shape == slot[0].shape[1:]:
+                slot[0][slot[1]] = val  # the common case: the row in place, as np.array(val, dtype=float)
+                slot[1] += 1
+            else:
+                self._record_internal(k, name, val)
         self.rows = k + 1
+
+    def _record_internal(self, k: int, name: str, val: Any) -> None:
+        """The controller's internal ``name`` at row k, given anew or in another width than
+        its rows so far. Each name's values fill its rows in order, the first at the row
+        where the name first appears (zeros before it); a name whose widths differ keeps a
+        list of its rows, zero-padded to the widest when the Result is assembled."""
+        row = np.array(val, dtype=float).ravel()
+        slot = self._dense.get(name)
+        past = self._ragged.get(name)
+        if slot is None and past is None:  # first given at row k: zeros before it
+            self._names[name] = None
+            slot = self._dense[name] = [np.zeros((self.steps, row.size)), k]
+        if slot is not None and row.size == slot[0].shape[1]:
+            slot[0][slot[1]] = row
+            slot[1] += 1
+            return
+        if slot is not None:  # another width: its rows so far become a list
+            rows, filled = self._dense.pop(name)
+            past = self._ragged[name] = list(rows[:filled])
+        cast(list, past).append(row)
 
     def result(self, stop: dict | None, metadata: dict[str, Any], ctrl: "Controller") -> Result:
         """The Result of the rows filled (all of them for a complete run) with ``stop``
@@ -118,8 +148,12 @@ class RunLog:
             self.log[f"quat_{f}"][:rows] = _quats_from_matrices(self._R[f][:rows])
         part = self.log if rows == len(self.t) else {name: values[:rows] for name, values in self.log.items()}
         cols = _columns(part, plant.robot.nq)
-        for name, vals in self.internals.items():
-            vals = vals[:rows]
+        for name in self._names:
+            if name in self._dense:  # rows of one width, zeros where none was given
+                arr = self._dense[name][0][:rows]
+                cols[f"ctrl.{name}"] = Column(arr, "", tuple(str(i) for i in range(arr.shape[1])))
+                continue
+            vals = self._ragged[name][:rows]
             sizes = [r.size for r in vals]
             width = max(sizes, default=0)
             if rows and sizes.count(width) == rows:  # every row as wide: stacked at once

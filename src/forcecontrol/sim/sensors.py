@@ -9,6 +9,7 @@ is made.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
@@ -16,6 +17,7 @@ import numpy as np
 
 from .._validation import as_vector, positive
 from ..errors import ConfigError
+from ..robots.state import IDENTITY_ROTATION
 from .signal import DelayLine, LowPass
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -26,7 +28,7 @@ if TYPE_CHECKING:  # pragma: no cover
 def reading_from_wrench(h_W: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
     """(6,) what a sensor in frame S reads when the robot exerts h (in W) on the environment:
     the reaction ``−h``, expressed in S."""
-    return _rotated_negated(R_WS.T, h_W)
+    return _rotated_negated(R_WS if R_WS is IDENTITY_ROTATION else R_WS.T, h_W)  # Iᵀ = I, kept recognisable
 
 
 def wrench_from_reading(r_S: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
@@ -35,14 +37,23 @@ def wrench_from_reading(r_S: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
     return _rotated_negated(R_WS, r_S)
 
 
-_matmul, _negative, _empty = np.matmul, np.negative, np.empty
+_matmul, _negative, _empty, _isfinite = np.matmul, np.negative, np.empty, math.isfinite
 
 
 def _rotated_negated(R: np.ndarray, w: np.ndarray) -> np.ndarray:
     """(6,) ``−[R w_f; R w_μ]`` for a (3, 3) rotation R and a wrench w = [w_f; w_μ] (6,):
     each half rotated by its own product, written in place (the numbers of
     ``−concatenate((R @ w[:3], R @ w[3:]))``, without its temporaries; run twice per force
-    sensor and control step)."""
+    sensor and control step).
+
+    R the shared identity (:data:`~forcecontrol.robots.state.IDENTITY_ROTATION`, a frame
+    aligned with the world) and w finite: ``−(w + 0.0)``, the product's floats without it.
+    Each entry of ``I @ x`` is x_i plus products 0 · x_j, exact zeros, on the product's +0
+    accumulator: x_i + 0.0 whatever the kernel's order or fusing (−0 becomes +0; tested bit
+    for bit). A non-finite w takes the product (0 · ∞ is NaN there)."""
+    if R is IDENTITY_ROTATION and type(w) is np.ndarray and w.shape == (6,) and _isfinite(sum(w.tolist())):
+        out = w + 0.0
+        return _negative(out, out)
     out = _empty(6)
     _matmul(R, w[:3], out[:3])
     _matmul(R, w[3:], out[3:])
