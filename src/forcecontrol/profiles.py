@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import Any, Tuple
 
 import numpy as np
@@ -245,6 +246,11 @@ class RoundedTriangle(Profile):
                 f"blend_time: expected a duration in (0, period / 2] = (0, {0.5 * self.period:g}] s, got {self.blend_time!r}"
             )
 
+    @cached_property
+    def _constants(self) -> tuple[float, float, float]:
+        """(v, a_pk / 2, t_b / 2π) of every sample, formed once (the same floats each call)."""
+        return self.ramp_velocity, 0.5 * self.peak_acceleration, self.blend_time / (2.0 * math.pi)
+
     @property
     def ramp_velocity(self) -> float:
         """v, the speed of the ramps [unit/s]."""
@@ -260,9 +266,7 @@ class RoundedTriangle(Profile):
         A, half, tb = self.amplitude, 0.5 * self.period, self.blend_time
         if t <= self.start:
             return (self.offset - A, 0.0, 0.0)
-        v = self.ramp_velocity
-        k = 0.5 * self.peak_acceleration
-        c = tb / (2.0 * math.pi)
+        v, k, c = self._constants
         u = math.fmod(t - self.start, self.period)
         sign = 1.0
         if u >= half:  # the falling half mirrors the rising one about the offset

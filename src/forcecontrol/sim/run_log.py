@@ -71,7 +71,7 @@ class RunLog:
         # whole run at once when the Result is assembled (:func:`_quats_from_matrices`)
         self._R = {f: np.zeros((steps, 3, 3)) for f in self.log_frames}
         # the controller's internals, each name in the order it first appears: name → [rows
-        # (steps, width), rows filled] written in place while every value of the name has one
+        # (steps, width), rows filled, the flat column of a width of one or None] written in place while every value of the name has one
         # width (the common case), else name → its list of rows (_ragged)
         self.steps = steps
         self._names: dict[str, None] = {}
@@ -80,8 +80,14 @@ class RunLog:
         # the arrays each row writes into, looked up once (record() runs every control step)
         self._frame_logs = tuple((f, log[f"p_{f}"], self._R[f]) for f in self.log_frames)
         self._contact_logs = tuple(log[f"h_true_{c.name}"] for c in plant.contacts)
-        self._constraint_logs = tuple((log[f"h_true_{rc.name}"], log[f"phi_{rc.name}"], rc.rows) for rc in plant.constraints)
+        # each constraint's wrench, its violation's rows, their number and, for one row, its flat column
+        self._constraint_logs = tuple((log[f"h_true_{rc.name}"], log[f"phi_{rc.name}"], rc.rows,
+                                       log[f"phi_{rc.name}"].reshape(-1) if rc.rows == 1 else None)
+                                      for rc in plant.constraints)
         self._joint_logs = (log["q"], log["qd"], log["tau_cmd"], log["tau_applied"], log["p_d"], log["h_d"])
+        # one joint: each joint row is one float, written into the flat column as such (a row
+        # of one written as an array costs about three times as much)
+        self._joint_columns = tuple(log[name].reshape(-1) for name in _JOINT_UNITS) if n == 1 else None
         self._reading_logs = {name: log[f"h_meas_{name}"] for name in force_sensors}
         self._reading_logs.update({name: log[f"a_meas_{name}"] for name in accelerometers})
 
@@ -92,7 +98,12 @@ class RunLog:
         wrenches, the readings and the controller's internals at that instant."""
         st = terms.state
         lq, lqd, ltc, lta, lpd, lhd = self._joint_logs
-        lq[k], lqd[k], ltc[k], lta[k], lpd[k], lhd[k] = q, qd, tau_cmd, tau_applied, ref.p_d, ref.h_d
+        if self._joint_columns is not None:
+            cq, cqd, ctc, cta = self._joint_columns
+            cq[k], cqd[k], ctc[k], cta[k] = q.item(), qd.item(), tau_cmd.item(), tau_applied.item()
+        else:
+            lq[k], lqd[k], ltc[k], lta[k] = q, qd, tau_cmd, tau_applied
+        lpd[k], lhd[k] = ref.p_d, ref.h_d
         for f, lp, lR in self._frame_logs:
             fs = st.frames[f]
             lp[k] = fs.p
@@ -100,9 +111,12 @@ class RunLog:
         for i, lh in enumerate(self._contact_logs):
             lh[k] = terms.wrenches[i]
         j = 0
-        for i, (lh, lphi, rows) in enumerate(self._constraint_logs):
+        for i, (lh, lphi, rows, phi_column) in enumerate(self._constraint_logs):
             lh[k] = constraint_wrenches[i]
-            lphi[k] = terms.phi[j : j + rows]
+            if phi_column is not None:
+                phi_column[k] = terms.phi[j]
+            else:
+                lphi[k] = terms.phi[j : j + rows]
             j += rows
         readings = self._reading_logs
         for name, w in obs.wrenches.items():
@@ -113,7 +127,12 @@ class RunLog:
         for name, val in internals.items():
             slot = dense.get(name)
             if slot is not None and type(val) is np.ndarray and val.dtype == _F64 and val.shape == slot[0].shape[1:]:
-                slot[0][slot[1]] = val  # the common case: the row in place, as np.array(val, dtype=float)
+                # the common case: the row in place (the floats of np.array(val, dtype=float)); a
+                # row of one as its float
+                if slot[2] is None:
+                    slot[0][slot[1]] = val
+                else:
+                    slot[2][slot[1]] = val.item()
                 slot[1] += 1
             else:
                 self._record_internal(k, name, val)
@@ -129,13 +148,14 @@ class RunLog:
         past = self._ragged.get(name)
         if slot is None and past is None:  # first given at row k: zeros before it
             self._names[name] = None
-            slot = self._dense[name] = [np.zeros((self.steps, row.size)), k]
+            rows = np.zeros((self.steps, row.size))
+            slot = self._dense[name] = [rows, k, rows.reshape(-1) if row.size == 1 else None]
         if slot is not None and row.size == slot[0].shape[1]:
             slot[0][slot[1]] = row
             slot[1] += 1
             return
         if slot is not None:  # another width: its rows so far become a list
-            rows, filled = self._dense.pop(name)
+            rows, filled, _ = self._dense.pop(name)
             past = self._ragged[name] = list(rows[:filled])
         cast(list, past).append(row)
 
