@@ -58,11 +58,10 @@ class SensorBank:
                     raise ConfigError(f"sensors.{s.name}.contacts: {key!r} is not a contact; have {sorted(sources)}")
             self._sources.append(tuple(sources[k] for k in chosen))
         # per force sensor, what measure() reads: its name and frame, the sensor, its
-        # sources, and (kind, index) of its one contact or constraint where that is all it
-        # feels, at its frame
+        # sources, and the index of its one contact where that is all it feels, at its frame
         self._plans = tuple(
             (spec.name, spec.frame, sensor, srcs,
-             (srcs[0][2], srcs[0][1]) if len(srcs) == 1 and srcs[0][0] == spec.frame else None)
+             srcs[0][1] if len(srcs) == 1 and srcs[0][0] == spec.frame and srcs[0][2] == "contact" else None)
             for spec, sensor, srcs in zip(self.force_specs, self.force_sensors, self._sources))
         self._acc_plans = tuple((spec.name, spec.frame, acc) for spec, acc in zip(self.acc_specs, self.accelerometers))
 
@@ -91,14 +90,19 @@ class SensorBank:
                 tool = np.zeros(6) if sensor.tool is None else sensor.tool.reading(fs.R, sensor.g_W)
                 wrenches[name] = sensor.measure(wrench_from_reading(r_S - tool, fs.R), fs.R)
                 continue
-            if only is not None:  # one contact or constraint, at the sensor's frame: h + 0, the sum below
-                kind, i = only
-                total = (terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]) + 0.0
-            else:
-                total = np.zeros(6)
+            if only is not None:  # one contact, at the sensor's frame: 0 + h, the sum below
+                total = terms.wrenches[only] + 0.0
+            else:  # 0 + h_1 + h_2 + …, the first sum formed as h_1 + 0 (the same floats, one array less)
+                total = None
                 for frame, i, kind in srcs:
                     w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
-                    total += transport_wrench(w, frames[frame].p - fs.p) if frame != frame_S else w
+                    w = transport_wrench(w, frames[frame].p - fs.p) if frame != frame_S else w
+                    if total is None:
+                        total = w + 0.0
+                    else:
+                        total += w
+                if total is None:  # it feels nothing
+                    total = np.zeros(6)
             wrenches[name] = sensor.measure(total, fs.R)
         accels = {}
         if self._acc_plans:
