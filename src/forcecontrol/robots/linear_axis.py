@@ -36,7 +36,12 @@ class LinearAxis(RobotModel):
     [m/s²] (default zero), name; limits (documented defaults, the constants above):
     q_limits (lower, upper) [m] (default ±1 m), tau_limits [N] (1 kN), qd_limits [m/s]
     (2 m/s), tau_rate_limits [N/s] (1e5 N/s); compiled: the state by the compiled kernel
-    (:mod:`.compiled`; None: when numba is installed), the same values to round-off.
+    (:mod:`.compiled`; None: when numba is installed), the same floats as the Python path.
+
+    Only p, v and h vary with (q, q̇): every state shares one read-only R = I
+    (:data:`~forcecontrol.robots.state.IDENTITY_ROTATION`), J, J̇q̇ = 0, M and g. The plant
+    steps on :meth:`step_frames` and :meth:`forward_dynamics_at` (``lean_step``), the
+    numbers of a state without making one.
     """
 
     def __init__(self, mass: float, damping: float = 0.0, axis=(1.0, 0.0, 0.0), origin=(0.0, 0.0, 0.0),
