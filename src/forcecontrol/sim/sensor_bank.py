@@ -92,11 +92,17 @@ class SensorBank:
                 continue
             if only is not None:  # one contact, at the sensor's frame: 0 + h, the sum below
                 total = terms.wrenches[only] + 0.0
-            else:
-                total = np.zeros(6)
+            else:  # 0 + h_1 + h_2 + …, the first sum formed as h_1 + 0 (the same floats, one array less)
+                total = None
                 for frame, i, kind in srcs:
                     w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
-                    total += transport_wrench(w, frames[frame].p - fs.p) if frame != frame_S else w
+                    w = transport_wrench(w, frames[frame].p - fs.p) if frame != frame_S else w
+                    if total is None:
+                        total = w + 0.0
+                    else:
+                        total += w
+                if total is None:  # it feels nothing
+                    total = np.zeros(6)
             wrenches[name] = sensor.measure(total, fs.R)
         accels = {}
         if self._acc_plans:
