@@ -8,8 +8,9 @@ frame W. The plant applies ``−Jᵀ h`` to the robot.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Callable
 
 import numpy as np
 
@@ -25,17 +26,24 @@ class FrictionLinearisation:
     """What an implicit physics step needs of a contact's friction at one state, in W.
 
     P_t: (3, 3) the projector on the tangent plane; v_t: (3,) the sliding velocity [m/s];
-    F: (3,) the friction force the robot exerts at this state [N]; G: (3, 3) ∂F/∂ṗ at this
-    state [N s/m]; band_slope: β [N s/m] and band_edge: v_reg [m/s], with F = β P_t ṗ
-    exactly while |v_t| < v_reg (the regularising chord).
+    F: (3,) the friction force the robot exerts at this state [N]; band_slope: β [N s/m]
+    and band_edge: v_reg [m/s], with F = β P_t ṗ exactly while |v_t| < v_reg (the
+    regularising chord); jacobian: the function (no argument) that gives :attr:`G`.
     """
 
     P_t: np.ndarray
     v_t: np.ndarray
     F: np.ndarray
-    G: np.ndarray
     band_slope: float
     band_edge: float
+    jacobian: Callable[[], np.ndarray] = field(repr=False, compare=False)
+
+    @cached_property
+    def G(self) -> np.ndarray:
+        """(3, 3) ∂F/∂ṗ at this state [N s/m], computed on first read: a step reads it only
+        for a contact that starts it sliding (|v_t| ≥ v_reg); in the band F = β P_t ṗ
+        stands in for it (about half the steps of a contact held in place)."""
+        return self.jacobian()
 
 
 class Contact(ABC):
@@ -156,10 +164,11 @@ class SurfaceContact(Contact):
     def _tangent_linearisation(self, P: np.ndarray, pd: np.ndarray, f_n: float) -> FrictionLinearisation:
         """The friction's linearisation at the frame velocity ṗ (3,) [m/s] in W, on the tangent
         plane of the projector P (3, 3), at the normal force f_n > 0 [N]: ``G = P G_law P``
-        (G_law the law's Jacobian at v_t = P ṗ) and the law's linear band."""
+        (G_law the law's Jacobian at v_t = P ṗ, formed on first read) and the law's linear band."""
         v_t = P @ pd
-        return FrictionLinearisation(P, v_t, self.friction.force(v_t, f_n), P @ self.friction.jacobian(v_t, f_n) @ P,
-                                     self.friction.band_slope(f_n), self.friction.band_edge)
+        law = self.friction
+        return FrictionLinearisation(P, v_t, law.force(v_t, f_n), law.band_slope(f_n), law.band_edge,
+                                     lambda: P @ law.jacobian(v_t, f_n) @ P)
 
     def stiffness_bound(self) -> float:
         return self.law.stiffness_bound()

@@ -1,0 +1,64 @@
+"""The implicit friction step's linearisation with G formed on first read
+(``FrictionLinearisation.G``): the matrix the eager ``P G_law P`` gives, bit for bit, and a
+step that starts a contact in its band never forms it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from forcecontrol.environments import KelvinVoigt, PlaneContact
+from forcecontrol.environments.friction import RegularisedFriction, SetValuedFriction
+from forcecontrol.robots import panda
+from forcecontrol.sim import Plant
+
+FRAME = "panda_hand_tcp"
+DT = 1e-4
+
+
+def _same(a, b) -> bool:
+    """Equal bit for bit, the signs of zeros included."""
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and bool(np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b)))
+
+
+def _plane(point, friction) -> PlaneContact:
+    return PlaneContact("table", FRAME, normal=(0.0, 0.0, -1.0), point=point, law=KelvinVoigt(1e4, 50.0),
+                        friction=friction)
+
+
+def test_the_lazy_G_is_the_eager_product():
+    rng = np.random.default_rng(11)
+    law = RegularisedFriction(SetValuedFriction(mu=0.3), v_reg=1e-3)
+    c = PlaneContact("plane", "tip", normal=(0.3, -0.2, -0.9), point=(0.1, 0.2, 0.3), law=KelvinVoigt(2e4, 80.0),
+                     friction=law)
+    P = np.eye(3) - np.outer(c.normal, c.normal)
+    for speed in (0.0, 2e-4, 5e-2, 1.0):  # zero, in the band, sliding
+        for _ in range(5):
+            pd = speed * rng.normal(0, 1.0, 3)
+            pd[rng.integers(3)] = -0.0
+            f_n = float(rng.uniform(1.0, 50.0))
+            lin = c._tangent_linearisation(P, pd, f_n)
+            v_t = P @ pd
+            assert _same(lin.v_t, v_t) and _same(lin.F, law.force(v_t, f_n))
+            assert _same(lin.G, P @ law.jacobian(v_t, f_n) @ P)
+            assert lin.G is lin.G  # formed once
+
+
+def test_a_step_in_the_band_does_not_form_G_and_a_sliding_one_does():
+    robot = panda()
+    q, qd = robot.q_home, np.zeros(7)
+    p = robot.frame_state(q, qd, FRAME).p
+    tau = np.zeros(7)
+    law = RegularisedFriction(SetValuedFriction(mu=0.3), v_reg=1e-3)
+    plant = Plant(robot, [_plane(p - 2e-3 * np.array([0.0, 0.0, -1.0]), law)])
+    plant.set_step(DT, "semi-implicit-euler")
+    at_rest = plant.terms(q, qd, 0.0)
+    (_, lin), = at_rest.friction
+    plant.solve(at_rest, tau)
+    assert "G" not in vars(lin)  # at rest: in the band
+    J = robot.frame_state(q, qd, FRAME).J
+    qd_sliding = np.linalg.lstsq(J[:3], np.array([0.05, 0.0, 0.0]), rcond=None)[0]
+    sliding = plant.terms(q, qd_sliding, 0.0)
+    (_, lin), = sliding.friction
+    plant.solve(sliding, tau)
+    assert "G" in vars(lin)
