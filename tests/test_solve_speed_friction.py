@@ -62,3 +62,33 @@ def test_a_step_in_the_band_does_not_form_G_and_a_sliding_one_does():
     (_, lin), = sliding.friction
     plant.solve(sliding, tau)
     assert "G" in vars(lin)
+
+
+def test_the_terms_on_origins_are_the_terms_on_frames():
+    """The implicit friction step's terms on the frame origins (``Plant._terms_at_origins``)
+    against :meth:`Plant.terms` on whole frame states: the same wrenches, reaction torques,
+    friction rows and linearisations, M and τ_bias, and the same q̈ bit for bit, sliding and
+    in the band, with and without the joint friction taken implicitly."""
+    rng = np.random.default_rng(12)
+    law = RegularisedFriction(SetValuedFriction(mu=0.3), v_reg=1e-3)
+    for joint_friction in (False, True):
+        robot = panda(coulomb_friction=[0.5, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0]) if joint_friction else panda()
+        q = robot.q_home + rng.normal(0, 0.05, 7)
+        p = robot.frame_state(q, np.zeros(7), FRAME).p
+        plant = Plant(robot, [_plane(p + np.array([0.0, 0.0, 2e-3]), law)], joint_friction=joint_friction)
+        plant.set_step(DT, "semi-implicit-euler")
+        assert plant._origins_only
+        for scale in (0.0, 1e-4, 0.3):
+            qd = scale * rng.normal(0, 1.0, 7)
+            qd[1] = -0.0
+            tau = rng.normal(0, 2.0, 7)
+            fast, slow = plant._terms_at_origins(q, qd, 0.0), plant.terms(q, qd, 0.0)
+            assert _same(fast.wrenches, slow.wrenches) and _same(fast.external, slow.external)
+            assert len(fast.friction) == len(slow.friction) == 1
+            (Jf, lf), (Js, ls) = fast.friction[0], slow.friction[0]
+            assert _same(Jf, Js)
+            for a, b in zip((lf.P_t, lf.v_t, lf.F, lf.G, lf.band_slope, lf.band_edge),
+                            (ls.P_t, ls.v_t, ls.F, ls.G, ls.band_slope, ls.band_edge)):
+                assert _same(a, b)
+            assert _same(fast.state.M, slow.state.M) and _same(fast.state.tau_bias, slow.state.tau_bias)
+            assert _same(plant.solve(fast, tau)[0], plant.solve(slow, tau)[0])

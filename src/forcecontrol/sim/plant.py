@@ -568,11 +568,38 @@ class Plant:
         return self.robot.forward_dynamics_at(q, qd, tau - external)
 
     def _qdd_of_terms(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
-        """q̈ [rad/s²] by :meth:`solve` on :meth:`terms` at (q, q̇, t) under τ, remembering
-        whether a contact's friction was in the solve (:meth:`_qdd`)."""
-        terms = self.terms(q, qd, t)
+        """q̈ [rad/s²] by :meth:`solve` on :meth:`terms` at (q, q̇, t) under τ (on a lean robot
+        whose contacts read their frame's origin alone: :meth:`_terms_at_origins`, the same
+        numbers), remembering whether a contact's friction was in the solve (:meth:`_qdd`)."""
+        lean = self._origins_only and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype
+        terms = self._terms_at_origins(q, qd, t) if lean else self.terms(q, qd, t)
         self._friction_last_step = bool(terms.friction)
         return self.solve(terms, tau)[0]
+
+    def _terms_at_origins(self, q: np.ndarray, qd: np.ndarray, t: float) -> "Terms":
+        """:meth:`terms` at (q, q̇, t) (float vectors) for a physics step of a lean robot without
+        constraints whose contacts read their frame's origin alone (``_origins_only``): the
+        frames' p, J and twist of :meth:`RobotModel.step_origins` (not their rotation and
+        J̇q̇, which neither the contacts nor the solve read), the state of q and q̇ alone (M
+        and τ_bias computed on first read, as in :meth:`terms`' state); the same numbers."""
+        origins = self.robot.step_origins(q, qd, self.frames)
+        st = self.robot.state(q, qd, (), dynamics=False)  # no frame: nothing is computed now
+        implicit = self._friction_in_solve()
+        if self._joint_friction and not implicit:
+            external = self._f_c * np.clip(st.qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
+        else:
+            external = np.zeros(self._n)
+        wrenches = np.zeros((len(self.contacts), 6))
+        friction = []
+        for i, c in enumerate(self.contacts):  # _contact_terms' loop, on the origins
+            p, J, v = origins[c.frame]
+            w, lin = c.evaluate(p, v[:3], t, implicit)
+            if w is not None:
+                wrenches[i] = w
+            self._add_reaction(external, J, w)
+            if lin is not None:
+                friction.append((J[:3], lin))
+        return Terms(st, wrenches, external, None, None, None, _NO_ROWS, tuple(friction))
 
     def step(self, integrator: str, q, qd, t: float, dt: float, tau, first: "Terms | None" = None):
         """Advance (q, q̇) by dt under a torque held constant over the step.
