@@ -92,3 +92,26 @@ def test_the_terms_on_origins_are_the_terms_on_frames():
                 assert _same(a, b)
             assert _same(fast.state.M, slow.state.M) and _same(fast.state.tau_bias, slow.state.tau_bias)
             assert _same(plant.solve(fast, tau)[0], plant.solve(slow, tau)[0])
+
+
+def _jacobian_as_before(law, v_t, f_n):
+    """FrictionLaw.jacobian as it was written with np.outer and np.eye (the replaced code)."""
+    f_n = max(f_n, 0.0)
+    speed = float(np.sqrt(float(v_t @ v_t)))
+    phi = law.coefficient(speed, f_n)
+    h = 1e-7 * speed
+    slope = max((law.coefficient(speed + h, f_n) - law.coefficient(max(speed - h, 0.0), f_n)) / (2.0 * h), 0.0)
+    u = v_t / speed
+    uu = np.outer(u, u)
+    return (phi / speed) * (np.eye(3) - uu) + slope * uu
+
+
+def test_the_law_jacobian_is_the_one_of_np_outer():
+    rng = np.random.default_rng(13)
+    law = RegularisedFriction(SetValuedFriction(mu=0.3), v_reg=1e-3)
+    for speed in (2e-4, 5e-2, 1.0):
+        for _ in range(10):
+            v_t = speed * rng.normal(0, 1.0, 3)
+            v_t[rng.integers(3)] = float(rng.choice([0.0, -0.0]))
+            f_n = float(rng.uniform(0.0, 50.0))
+            assert _same(law.jacobian(v_t, f_n), _jacobian_as_before(law, v_t, f_n))

@@ -427,8 +427,12 @@ class FrictionLaw:
         h = 1e-7 * speed
         slope = max((self.coefficient(speed + h, f_n) - self.coefficient(max(speed - h, 0.0), f_n)) / (2.0 * h), 0.0)
         u = v_t / speed
-        uu = np.outer(u, u)
-        return (phi / speed) * (np.eye(3) - uu) + slope * uu
+        uu = u[:, None] * u  # np.outer(u, u): its very product, without its call
+        return (phi / speed) * (_I3 - uu) + slope * uu
+
+
+_I3 = np.eye(3)  # read-only: the identity of the Jacobians above (every sliding physics step)
+_I3.setflags(write=False)
 
 
 def _reg(speed: float, v_reg: float) -> float:
