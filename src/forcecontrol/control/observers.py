@@ -378,7 +378,7 @@ class _KalmanForceLoop:
         PCt = P1 @ self._C
         K = PCt / (float(self._C @ PCt) + self._R)  # eq. 29
         self._x = x_pred + K * (y - float(self._C @ x_pred))  # eqs 25, 28
-        P = P1 - np.outer(K, self._C @ P1)  # eq. 31
+        P = P1 - K[:, None] * (self._C @ P1)  # eq. 31 (np.outer's very product, without its call)
         self._P = 0.5 * (P + P.T)
         self._K = K
 
