@@ -5,6 +5,7 @@ step that starts a contact in its band never forms it."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from forcecontrol.environments import KelvinVoigt, PlaneContact
 from forcecontrol.environments.friction import RegularisedFriction, SetValuedFriction
@@ -115,3 +116,16 @@ def test_the_law_jacobian_is_the_one_of_np_outer():
             v_t[rng.integers(3)] = float(rng.choice([0.0, -0.0]))
             f_n = float(rng.uniform(0.0, 50.0))
             assert _same(law.jacobian(v_t, f_n), _jacobian_as_before(law, v_t, f_n))
+
+
+def test_a_linearisation_given_a_matrix_for_its_jacobian_function_is_refused():
+    """The fields' order (P_t, v_t, F, band_slope, band_edge, jacobian): G given as a matrix
+    in the old place of the fourth field leaves a float as the jacobian, which is refused."""
+    from forcecontrol.environments.base import FrictionLinearisation
+    from forcecontrol.errors import ConfigError
+
+    P, v, F, G = np.eye(3), np.zeros(3), np.zeros(3), np.eye(3)
+    with pytest.raises(ConfigError, match="FrictionLinearisation.jacobian: expected a function"):
+        FrictionLinearisation(P, v, F, G, 2.0, 1e-3)
+    lin = FrictionLinearisation(P, v, F, 2.0, 1e-3, lambda: 3.0 * G)
+    assert np.array_equal(lin.G, 3.0 * G)

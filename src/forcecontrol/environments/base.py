@@ -38,6 +38,11 @@ class FrictionLinearisation:
     band_edge: float
     jacobian: Callable[[], np.ndarray] = field(repr=False, compare=False)
 
+    def __post_init__(self) -> None:
+        if not callable(self.jacobian):  # e.g. G given as a matrix, in the place of band_slope
+            raise ConfigError("FrictionLinearisation.jacobian: expected a function () -> G (3, 3) [N s/m] "
+                              f"after (P_t, v_t, F, band_slope, band_edge), got {type(self.jacobian).__name__}")
+
     @cached_property
     def G(self) -> np.ndarray:
         """(3, 3) ∂F/∂ṗ at this state [N s/m], computed on first read: a step reads it only
