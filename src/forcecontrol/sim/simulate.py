@@ -4,6 +4,7 @@ plant integration at an integer multiple of it."""
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
@@ -393,17 +394,28 @@ def _check_finite(t: float, wrenches: np.ndarray, cw: np.ndarray, fmax: float, p
                 raise SimulationDiverged(t, f"contact force {c.name}", f"|f| = {mag:.3g} N exceeds {fmax:g} N")
 
 
+#: (key in metadata["versions"], module, its distribution's name on the package index)
+_VERSIONED = (("scipy", "scipy", "scipy"), ("pinocchio", "pinocchio", "pin"), ("control", "control", "control"))
+
+
 def _versions() -> dict[str, str]:
-    import control
-    import pinocchio
-    import scipy
+    """The versions of forcecontrol and the libraries a run's numbers depend on.
+
+    A library already imported gives its ``__version__``; else its installed distribution's
+    metadata does (the same string), without importing it: python-control and Pinocchio
+    cost a second or more to import, which a run on a closed-form robot would pay for the
+    string alone. A library found neither way is imported (and says why it cannot be)."""
+    from importlib import import_module, metadata
 
     from .. import __version__
 
-    return {
-        "forcecontrol": __version__,
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "pinocchio": pinocchio.__version__,
-        "control": control.__version__,
-    }
+    out = {"forcecontrol": __version__, "numpy": np.__version__}
+    for key, module, distribution in _VERSIONED:
+        if module in sys.modules:
+            out[key] = sys.modules[module].__version__
+            continue
+        try:
+            out[key] = metadata.version(distribution)
+        except metadata.PackageNotFoundError:  # installed otherwise (e.g. from source)
+            out[key] = import_module(module).__version__
+    return out
