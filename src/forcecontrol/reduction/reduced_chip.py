@@ -26,10 +26,19 @@ viscous part (F_v > 0) the minimiser may lie between vertices (every contact sli
 Stiction (μ_s > μ_d): a sticking contact stays stuck while its reaction |λ_σ| =
 |Σ_{i≠σ} φ_i'(s_i) b_i| / |b_σ| is within μ_s N_σ (the hysteresis of the static
 coefficient); otherwise the least-dissipation vertex is taken with the sliding level μ_d.
+
+Compiled path
+-------------
+:meth:`ReducedChip.simulate` integrates in plain Python floats, or, where numba is
+installed (the optional extra ``forcecontrol[fast]``, :mod:`forcecontrol.robots.compiled`)
+and the normal forces are a :class:`SupportedChip`'s in plain floats, in the kernel of
+:mod:`._chip_kernel`: the same operations in the same order, so the same trajectory bit for
+bit, run between two command samples (the command stays a Python callable).
 """
 
 from __future__ import annotations
 
+import importlib
 import math
 from dataclasses import dataclass
 from typing import Callable
@@ -38,6 +47,7 @@ import numpy as np
 
 from .._validation import as_vector, positive
 from ..errors import ConfigError, SimulationDiverged
+from ..robots.compiled import use_compiled
 from .actuator_array import ActuatorArray, SupportedChip
 
 SQRT2 = math.sqrt(2.0)
@@ -61,11 +71,15 @@ class ReducedChip:
     """The reduced model (module docstring) on :meth:`ActuatorArray.murphey_2x2`.
 
     normal_forces: callable q -> (4,) N_i [N] (e.g. ``SupportedChip.normal_forces``).
-    mu_d, mu_s: sliding and static coefficients; F_v: viscous coefficient [N s/m].
+    mu_d, mu_s: sliding and static coefficients; F_v: viscous coefficient [N s/m];
+    compiled: :meth:`simulate` by the compiled kernel (module docstring; None: when numba is
+    installed, False: the Python path), taken only where the normal forces are a
+    :class:`SupportedChip`'s in plain floats (``has_float_normal_forces``), elsewhere the
+    Python path.
     """
 
     def __init__(self, array: ActuatorArray, normal_forces: Callable[[np.ndarray], np.ndarray], mu_d: float,
-                 mu_s: float | None = None, F_v: float = 0.0) -> None:
+                 mu_s: float | None = None, F_v: float = 0.0, compiled: bool | None = None) -> None:
         if not isinstance(array, ActuatorArray) or array.n != 4:
             raise ConfigError("reduced.array: expected the 2 x 2 ActuatorArray of four actuators")
         self.array = array
@@ -73,14 +87,17 @@ class ReducedChip:
         # a SupportedChip's own normal forces are read in plain floats at every evaluation of
         # the velocity (the same numbers as its normal_forces, without two array round trips)
         chip = getattr(normal_forces, "__self__", None)
-        self._normal_force_list = (chip.normal_force_list if isinstance(chip, SupportedChip)
-                                   and getattr(normal_forces, "__func__", None) is SupportedChip.normal_forces
-                                   and chip.has_float_normal_forces else None)
+        self._float_chip = (chip if isinstance(chip, SupportedChip)
+                            and getattr(normal_forces, "__func__", None) is SupportedChip.normal_forces
+                            and chip.has_float_normal_forces else None)
+        self._normal_force_list = None if self._float_chip is None else self._float_chip.normal_force_list
         self.mu_d = positive(mu_d, "reduced.mu_d")
         self.mu_s = self.mu_d if mu_s is None else positive(mu_s, "reduced.mu_s")
         if self.mu_s < self.mu_d:
             raise ConfigError(f"reduced.mu_s: expected >= mu_d = {self.mu_d}, got {self.mu_s}")
         self.F_v = positive(F_v, "reduced.F_v", allow_zero=True)
+        self._compiled = (use_compiled(compiled, "reduced.compiled") and self._float_chip is not None
+                          and self._float_chip.array.n >= 4)
         self._g = (array.groups.index(0), array.groups.index(1))
         # plain-float geometry for the per-step kinematics (:meth:`_line`): (e_x, e_y, p_x, p_y)
         # of one actuator per group, and (n_x, n_y, p_x, p_y) of every contact
@@ -206,6 +223,13 @@ class ReducedChip:
         if per < 1 or abs(per * dt - control_period) > 1e-9 * control_period:
             raise ConfigError(f"control_period: expected a whole number of steps dt = {dt}, got {control_period}")
         steps = int(round(duration / dt))
+        run = self._run_compiled if self._compiled else self._run_python
+        t, Q, QD, W, sigma = run(q, steps, command, dt, per, log_every)
+        V = np.array([self.array.jacobians(qq)[0] @ qdd for qq, qdd in zip(Q, QD)])  # A(q) q̇ at the logged poses
+        return ReducedTrajectory(t=t, q=Q, qd=QD, v=V, w=W, sigma=sigma)
+
+    def _run_python(self, q: np.ndarray, steps: int, command, dt: float, per: int, log_every: int):
+        """:meth:`simulate`'s loop in plain floats (the reference): the logged (t, q, q̇, s, σ)."""
         u0 = u1 = 0.0
         last: list = [None, None]  # the previous call's (q, ū, stuck) and its value
 
@@ -233,11 +257,42 @@ class ReducedChip:
             qd, sigma, s = velocity(qt, sig1)
             if (k + 1) % log_every == 0:
                 rows.append((t + dt, qt, qd, s, sigma))
-        Q = np.array([r[1] for r in rows])
-        QD = np.array([r[2] for r in rows])
-        V = np.array([self.array.jacobians(qq)[0] @ qdd for qq, qdd in zip(Q, QD)])  # A(q) q̇ at the logged poses
-        return ReducedTrajectory(t=np.array([r[0] for r in rows]), q=Q, qd=QD, v=V,
-                                 w=np.array([r[3] for r in rows]), sigma=np.array([r[4] for r in rows]))
+        return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
+                np.array([r[3] for r in rows]), np.array([r[4] for r in rows]))
+
+    def _run_compiled(self, q: np.ndarray, steps: int, command, dt: float, per: int, log_every: int):
+        """:meth:`_run_python` by :func:`._chip_kernel.advance`, one control period per call."""
+        kernel = importlib.import_module("._chip_kernel", __package__)
+        args = self._kernel_constants()
+        n_rows = 1 + steps // log_every
+        T, Q, QD, S = np.empty(n_rows), np.empty((n_rows, 3)), np.empty((n_rows, 3)), np.empty((n_rows, 4))
+        SIG = np.empty(n_rows, dtype=np.int64)
+        pose = np.array(q, dtype=float)
+        memo = np.zeros(14)
+        memo[5] = -1.0  # a key that matches no call
+        sigma, u0, u1 = 0, 0.0, 0.0
+        for k0 in range(0, max(steps, 1), per):  # the first call also logs the initial row, even for no step
+            if k0 < steps:
+                u0, u1 = (float(v) for v in as_vector(command(k0 * dt, pose.copy()), 2, "command"))
+            sigma, bad = kernel.advance(*args, pose, sigma, u0, u1, k0, min(k0 + per, steps), dt, log_every, memo,
+                                        T, Q, QD, S, SIG)
+            if bad >= 0:
+                raise SimulationDiverged(bad * dt + dt, "chip state", "non-finite pose")
+        return T, Q, QD, S, SIG
+
+    def _kernel_constants(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(geometry (6, 4), friction (3,), support (17,)): the kernel's constants
+        (:mod:`._chip_kernel`), read from this model and its SupportedChip now."""
+        chip = self._float_chip
+        assert chip is not None  # the compiled path is taken only with a SupportedChip's normal forces
+        geometry = np.array(self._axial + self._lateral, dtype=float)
+        friction = np.array([self.mu_d, self.mu_s, self.F_v])
+        lo, hi = chip.array.positions.min(axis=0).tolist(), chip.array.positions.max(axis=0).tolist()
+        fixed = chip.normal_force is not None
+        support = np.array([float(fixed), chip.normal_force if fixed else 0.0, float(chip.clamp_to_supports),
+                            lo[0], lo[1], hi[0], hi[1], 2.0 * chip.half_pitch, chip.load,
+                            *chip.array.positions[:4].ravel().tolist()])
+        return geometry, friction, support
 
 
 __all__ = ["ReducedChip", "ReducedTrajectory"]
