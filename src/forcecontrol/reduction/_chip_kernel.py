@@ -20,9 +20,9 @@ The constants come in three arrays made by the caller:
   bounding box (x_0, y_0, x_1, y_1) [m], 2 h [m], the load W [N], then the four contacts'
   support points (p_x, p_y) [m].
 
-The memo (14,) holds the last evaluation, as the Python loop's cache does: its key
-(x, y, θ, ū_0, ū_1, stuck) and its value (q̇ (3), σ, s (4)); a key with stuck = −1 matches
-nothing.
+The memo (3, 6) holds the last evaluation, as the Python loop's cache does: row 0 its key
+(x, y, θ, ū_0, ū_1, stuck), row 1 its value (q̇ (3), σ), row 2 its slips s (4); a key with
+stuck = −1 matches nothing.
 """
 
 from __future__ import annotations
@@ -66,7 +66,8 @@ def _line(geometry, x, y, r0, r1, a, b):  # pragma: no cover - compiled
 def _normal_forces(support, x, y, N):  # pragma: no cover - compiled
     """SupportedChip.normal_force_list at (x, y), its first four entries, into N (4,)."""
     if support[0] != 0.0:
-        N[:] = support[1]
+        for i in range(4):
+            N[i] = support[1]
         return
     if support[2] != 0.0:  # min(max(x, x0), x1), in Python's order of comparisons
         x = support[3] if support[3] > x else x
@@ -97,8 +98,7 @@ def _velocity(geometry, friction, support, x, y, u0, u1, stuck, s, work):  # pra
     """ReducedChip._velocity at (x, y): (q̇_x, q̇_y, q̇_θ, σ), the slips into s (4,).
     ``work`` (30,) is scratch: a, b, N, μ_d N (4 each), the candidates (9), the sorted
     vertices (4)."""
-    a, b, N, mN = work[0:4], work[4:8], work[8:12], work[12:16]
-    cands, pts = work[16:25], work[25:29]
+    a, b, N, mN, cands, pts = work[0], work[1], work[2], work[3], work[4], work[5]
     sq2 = math.sqrt(2.0)
     px, py, pz, dx, dy, dz = _line(geometry, x, y, sq2 * u0, sq2 * u1, a, b)
     _normal_forces(support, x, y, N)
@@ -184,14 +184,14 @@ def _velocity(geometry, friction, support, x, y, u0, u1, stuck, s, work):  # pra
 
 @njit(cache=True)
 def _memo_velocity(geometry, friction, support, x, y, th, u0, u1, stuck, memo, work):  # pragma: no cover - compiled
-    """The loop's cached velocity: memo[6:14] (q̇, σ, s) at the key (x, y, θ, ū, stuck),
-    evaluated unless the key is the last one's."""
-    if not (memo[0] == x and memo[1] == y and memo[2] == th and memo[3] == u0 and memo[4] == u1
-            and memo[5] == stuck):
-        qx, qy, qt, sigma = _velocity(geometry, friction, support, x, y, u0, u1, stuck, memo[10:14], work)
-        memo[0], memo[1], memo[2], memo[3], memo[4], memo[5] = x, y, th, u0, u1, stuck
-        memo[6], memo[7], memo[8], memo[9] = qx, qy, qt, sigma
-    return memo[6], memo[7], memo[8], int(memo[9])
+    """The loop's cached velocity: (q̇, σ) of memo[1] (its slips in memo[2]) at the key
+    memo[0] = (x, y, θ, ū, stuck), evaluated anew unless the key is the last one's."""
+    key, value = memo[0], memo[1]
+    if not (key[0] == x and key[1] == y and key[2] == th and key[3] == u0 and key[4] == u1 and key[5] == stuck):
+        qx, qy, qt, sigma = _velocity(geometry, friction, support, x, y, u0, u1, stuck, memo[2], work)
+        key[0], key[1], key[2], key[3], key[4], key[5] = x, y, th, u0, u1, stuck
+        value[0], value[1], value[2], value[3] = qx, qy, qt, sigma
+    return value[0], value[1], value[2], int(value[3])
 
 
 @njit(cache=True)
@@ -203,14 +203,15 @@ def advance(geometry, friction, support, q, sigma, u0, u1, k0, k1, dt, log_every
     first makes the loop's first evaluation, at ū = 0 and the σ = 0 it is given (a variable,
     not a literal 0: numba would compile the velocity a second time for a literal), and
     logs it as row 0. Returns (σ, the step whose pose came out non-finite, or −1)."""
-    work = np.empty(30)
+    work = np.empty((6, 9))
     h = 0.5 * dt
     x, y, th = q[0], q[1], q[2]
     if k0 == 0:
         qx, qy, qt, sigma = _memo_velocity(geometry, friction, support, x, y, th, 0.0, 0.0, sigma, memo, work)
         T[0], Q[0, 0], Q[0, 1], Q[0, 2], SIG[0] = 0.0, x, y, th, sigma
         QD[0, 0], QD[0, 1], QD[0, 2] = qx, qy, qt
-        S[0, :] = memo[10:14]
+        for j in range(4):
+            S[0, j] = memo[2, j]
     for k in range(k0, k1):
         t = k * dt
         q1x, q1y, q1t, sig1 = _memo_velocity(geometry, friction, support, x, y, th, u0, u1, sigma, memo, work)
@@ -225,5 +226,6 @@ def advance(geometry, friction, support, q, sigma, u0, u1, k0, k1, dt, log_every
             r = (k + 1) // log_every
             T[r], Q[r, 0], Q[r, 1], Q[r, 2], SIG[r] = t + dt, x, y, th, sigma
             QD[r, 0], QD[r, 1], QD[r, 2] = qx, qy, qt
-            S[r, :] = memo[10:14]
+            for j in range(4):
+                S[r, j] = memo[2, j]
     return sigma, -1

@@ -268,8 +268,8 @@ class ReducedChip:
         T, Q, QD, S = np.empty(n_rows), np.empty((n_rows, 3)), np.empty((n_rows, 3)), np.empty((n_rows, 4))
         SIG = np.empty(n_rows, dtype=np.int64)
         pose = np.array(q, dtype=float)
-        memo = np.zeros(14)
-        memo[5] = -1.0  # a key that matches no call
+        memo = np.zeros((3, 6))
+        memo[0, 5] = -1.0  # a key that matches no call
         sigma, u0, u1 = 0, 0.0, 0.0
         for k0 in range(0, max(steps, 1), per):  # the first call also logs the initial row, even for no step
             if k0 < steps:
