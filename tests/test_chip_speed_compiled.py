@@ -1,0 +1,88 @@
+"""The reduced chip's loop compiled by numba (``ReducedChip(compiled=...)``): the Python
+path's trajectory bit for bit on every branch of the velocity (stiction held and broken,
+vertices and the viscous minima between them, clamped and fixed normal forces), the same
+divergence error, and where each path is taken."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from forcecontrol.environments.friction import coulomb, coulomb_viscous, stiction
+from forcecontrol.errors import ConfigError, SimulationDiverged
+from forcecontrol.reduction.actuator_array import ActuatorArray, SupportedChip
+from forcecontrol.reduction.reduced_chip import ReducedChip
+
+pytest.importorskip("numba")
+
+FIELDS = ("t", "q", "qd", "v", "w", "sigma")
+Q0 = (0.2, -0.1, 0.05)
+
+
+def _command(t, q):
+    """Commands [m/s] that sweep the contact states: a slow rotation of ū plus a pull to the origin."""
+    return np.array([np.sin(3.0 * t) - 0.3 * q[0], np.cos(2.0 * t) - 0.5 * q[1]])
+
+
+def _reduced(law, compiled, **chip_options) -> ReducedChip:
+    chip = SupportedChip(ActuatorArray.murphey_2x2(1.0), 1.0, 0.1, law, **chip_options)
+    return ReducedChip(ActuatorArray.murphey_2x2(1.0), chip.normal_forces, law.mu, mu_s=law.mu_s, F_v=law.F_v,
+                       compiled=compiled)
+
+
+def _assert_same(a, b) -> None:
+    for name in FIELDS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        assert np.array_equal(x, y), name
+        assert x.tobytes() == y.tobytes(), name  # signed zeros included
+
+
+@pytest.mark.parametrize("law, chip_options, held_states", [
+    (stiction(0.3, 0.5), {}, True),                                  # hysteresis held and broken
+    (stiction(0.3, 0.5, F_v=0.4), {"clamp_to_supports": True}, True),  # hysteresis with a viscous part
+    (coulomb_viscous(0.3, 0.4), {}, False),                          # minima between vertices
+    (coulomb(0.3), {"normal_force": 2.0}, False),                    # equal normal forces: ties of the argmin
+], ids=["stiction", "stiction-viscous-clamped", "viscous", "coulomb-fixed-normal"])
+def test_compiled_trajectory_is_the_python_one_bit_for_bit(law, chip_options, held_states):
+    python, compiled = _reduced(law, False, **chip_options), _reduced(law, True, **chip_options)
+    assert not python._compiled and compiled._compiled
+    a = python.simulate(Q0, 1.0, _command, log_every=1)
+    b = compiled.simulate(Q0, 1.0, _command, log_every=1)
+    _assert_same(a, b)
+    assert len(np.unique(a.sigma)) >= 2  # the run changes contact state: more than one branch taken
+    if held_states:  # a contact stuck over consecutive steps: the static hysteresis held it
+        assert np.any((a.sigma[1:] == a.sigma[:-1]) & (a.sigma[1:] != 0))
+
+
+def test_command_sampling_and_logging_match_at_odd_periods():
+    """A control period that does not divide the duration, and logging off the period."""
+    law = stiction(0.3, 0.5, F_v=0.2)
+    a = _reduced(law, False).simulate(Q0, 0.237, _command, dt=1e-3, control_period=0.007, log_every=3)
+    b = _reduced(law, True).simulate(Q0, 0.237, _command, dt=1e-3, control_period=0.007, log_every=3)
+    _assert_same(a, b)
+    assert len(a.t) == 1 + 237 // 3
+
+
+def test_divergence_is_the_same_error_at_the_same_time():
+    law = stiction(0.3, 0.5)
+    messages = []
+    for compiled in (False, True):
+        with pytest.raises(SimulationDiverged) as err:
+            _reduced(law, compiled).simulate(Q0, 0.1, lambda t, q: np.array([1e308, 1e308]))
+        messages.append(str(err.value))
+    assert messages[0] == messages[1] and "0.001" in messages[0]
+
+
+def test_the_python_path_where_the_normal_forces_are_not_a_supported_chips():
+    law = stiction(0.3, 0.5)
+    chip = SupportedChip(ActuatorArray.murphey_2x2(1.0), 1.0, 0.1, law)
+    red = ReducedChip(ActuatorArray.murphey_2x2(1.0), lambda q: chip.normal_forces(q), law.mu, mu_s=law.mu_s,
+                      compiled=True)
+    assert not red._compiled
+    _assert_same(red.simulate(Q0, 0.2, _command), _reduced(law, True).simulate(Q0, 0.2, _command))
+
+
+def test_compiled_must_be_a_bool_or_none():
+    with pytest.raises(ConfigError, match="reduced.compiled"):
+        _reduced(stiction(0.3, 0.5), "yes")
