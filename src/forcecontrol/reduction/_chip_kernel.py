@@ -113,7 +113,7 @@ def _velocity(geometry, friction, support, x, y, u0, u1, stuck, s, work):  # pra
             om = -a[i] / b[i]
             for j in range(4):
                 s[j] = a[j] + om * b[j]
-            g = 0.0  # Python's sum starts from 0: 0 + x is x
+            g = 0.0  # left to right, as the Python path's loop
             for j in range(4):
                 if j != i and abs(s[j]) > tol:
                     g += (mN[j] * math.copysign(1.0, s[j]) + F_v * s[j]) * b[j]

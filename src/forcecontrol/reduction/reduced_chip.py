@@ -167,8 +167,12 @@ class ReducedChip:
             if abs(b[i]) > 1e-12:
                 om = -a[i] / b[i]
                 s = [a[j] + om * b[j] for j in range(4)]
-                g = sum((mN[j] * math.copysign(1.0, s[j]) + F_v * s[j]) * b[j] for j in range(4)
-                        if j != i and abs(s[j]) > tol)
+                # the reaction's sum, left to right (an explicit loop, not sum(): Python 3.12's
+                # sum() of floats is compensated, and the compiled path adds as this loop does)
+                g = 0.0
+                for j in range(4):
+                    if j != i and abs(s[j]) > tol:
+                        g += (mN[j] * math.copysign(1.0, s[j]) + F_v * s[j]) * b[j]
                 if abs(g) <= self.mu_s * N[i] * abs(b[i]):
                     s[i] = 0.0
                     return (px + om * dx, py + om * dy, pz + om * dz), stuck, s
