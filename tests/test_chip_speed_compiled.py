@@ -86,3 +86,10 @@ def test_the_python_path_where_the_normal_forces_are_not_a_supported_chips():
 def test_compiled_must_be_a_bool_or_none():
     with pytest.raises(ConfigError, match="reduced.compiled"):
         _reduced(stiction(0.3, 0.5), "yes")
+
+
+@pytest.mark.parametrize("log_every", [0, -3, 2.5])
+def test_log_every_must_be_a_whole_number_of_steps(log_every):
+    for compiled in (False, True):
+        with pytest.raises(ConfigError, match="log_every"):
+            _reduced(stiction(0.3, 0.5), compiled).simulate(Q0, 0.01, _command, log_every=log_every)

@@ -220,12 +220,15 @@ class ReducedChip:
     def simulate(self, q0, duration: float, command: Callable[[float, np.ndarray], np.ndarray], *,
                  dt: float = 1e-3, control_period: float = 0.01, log_every: int = 10) -> ReducedTrajectory:
         """Integrate q̇ = q̇(q, ū) (explicit midpoint, step dt [s]) under ``command(t_k, q) -> ū``
-        (2,) [m/s], called every ``control_period`` [s] and held in between."""
+        (2,) [m/s], called every ``control_period`` [s] and held in between; logged every
+        ``log_every`` steps (a whole number >= 1)."""
         q = as_vector(q0, 3, "q0")
         duration, dt = positive(duration, "duration"), positive(dt, "dt")
         per = int(round(positive(control_period, "control_period") / dt))
         if per < 1 or abs(per * dt - control_period) > 1e-9 * control_period:
             raise ConfigError(f"control_period: expected a whole number of steps dt = {dt}, got {control_period}")
+        if isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or log_every < 1:
+            raise ConfigError(f"log_every: expected a whole number of steps >= 1, got {log_every!r}")
         steps = int(round(duration / dt))
         run = self._run_compiled if self._compiled else self._run_python
         t, Q, QD, W, sigma = run(q, steps, command, dt, per, log_every)
