@@ -10,7 +10,7 @@ import pytest
 
 from forcecontrol.environments.friction import coulomb, coulomb_viscous, stiction
 from forcecontrol.errors import ConfigError, SimulationDiverged
-from forcecontrol.reduction.actuator_array import ActuatorArray, SupportedChip
+from forcecontrol.reduction.actuator_array import ActuatorArray, SupportedChip, solve_box_friction
 from forcecontrol.reduction.reduced_chip import ReducedChip
 
 pytest.importorskip("numba")
@@ -93,3 +93,30 @@ def test_log_every_must_be_a_whole_number_of_steps(log_every):
     for compiled in (False, True):
         with pytest.raises(ConfigError, match="log_every"):
             _reduced(stiction(0.3, 0.5), compiled).simulate(Q0, 0.01, _command, log_every=log_every)
+
+
+@pytest.mark.parametrize("k", [1, 3, 6])
+def test_compiled_box_friction_is_the_python_sweep_bit_for_bit(k):
+    rng = np.random.default_rng(k)
+    G = rng.normal(size=(k, max(k - 2, 1)))  # W = G Gᵀ + 1e-3 I: near-singular where G has rank k − 2
+    W = G @ G.T + 1e-3 * np.eye(k)
+    w_free, bound, lam0 = rng.normal(size=k), rng.uniform(0.1, 1.0, k), rng.normal(size=k)
+    for start in (None, lam0):
+        a = solve_box_friction(W, w_free, bound, start, compiled=False)
+        b = solve_box_friction(W, w_free, bound, start, compiled=True)
+        assert a.dtype == b.dtype and a.tobytes() == b.tobytes()
+        assert np.all(np.abs(b) <= bound)
+
+
+def test_supported_chip_with_the_compiled_friction_sweep_is_the_python_run():
+    law = stiction(0.3, 0.5, F_v=0.2)
+    runs = []
+    for compiled in (False, True):
+        chip = SupportedChip(ActuatorArray.murphey_2x2(1.0), 1.0, 0.1, law, compiled=compiled)
+        runs.append(chip.simulate(Q0, (0.0, 0.0, 0.0), 0.3, lambda t, q, qd: np.array([0.4, -0.3, 0.2, -0.1]),
+                                  log_every=1))
+    a, b = runs
+    for name in ("t", "q", "qd", "u", "v", "w", "f", "modes", "work", "dissipation"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+    assert a.events == b.events
+    assert np.any(a.modes == 0) and np.any(np.abs(a.modes) == 1)  # stick and slip both met

@@ -1,5 +1,7 @@
-"""The numba kernel of :meth:`ReducedChip.simulate <.reduced_chip.ReducedChip.simulate>`
-(imported only when a reduced chip takes the compiled path).
+"""The numba kernels of the chip models: :meth:`ReducedChip.simulate
+<.reduced_chip.ReducedChip.simulate>`'s loop (:func:`advance`) and the friction LCP of
+:class:`SupportedChip <.actuator_array.SupportedChip>`'s step (:func:`box_friction`),
+imported only when a model takes the compiled path.
 
 :func:`advance` integrates the reduced chip between two command samples: the explicit
 midpoint steps of the Python loop, each velocity the least-dissipation contact state of
@@ -229,3 +231,25 @@ def advance(geometry, friction, support, q, sigma, u0, u1, k0, k1, dt, log_every
             for j in range(4):
                 S[r, j] = memo[2, j]
     return sigma, -1
+
+
+@njit(cache=True)
+def box_friction(W, w_free, bound, lam, scale, max_iter):  # pragma: no cover - compiled
+    """solve_box_friction's projected Gauss–Seidel sweeps on λ (k,), in place, from the
+    clipped start λ and the stopping level ``scale`` its caller computed: the Python
+    loop's operations in its order (Σ_j W_ij λ_j left to right; max(c, d) is d if d > c)."""
+    k = w_free.shape[0]
+    for _ in range(max_iter):
+        change = 0.0
+        for i in range(k):
+            acc = 0.0
+            for j in range(k):
+                acc += W[i, j] * lam[j]
+            wi = w_free[i] - acc
+            new = lam[i] + wi / W[i, i]
+            new = bound[i] if new > bound[i] else (-bound[i] if new < -bound[i] else new)
+            d = abs(new - lam[i]) * W[i, i]
+            change = d if d > change else change
+            lam[i] = new
+        if change <= scale:
+            break

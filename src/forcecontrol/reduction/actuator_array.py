@@ -37,10 +37,10 @@ dissipation are integrated alongside, so that the energy balance can be checked.
 
 from __future__ import annotations
 
+import importlib
 import math
 from dataclasses import dataclass, field
 from itertools import combinations, product
-from operator import mul
 from typing import Callable
 
 import numpy as np
@@ -50,6 +50,7 @@ from scipy.linalg import cho_factor, cho_solve
 from .._validation import as_vector, positive
 from ..environments.friction import ScalarFriction
 from ..errors import ConfigError, ShapeError, SimulationDiverged
+from ..robots.compiled import use_compiled
 
 STICK = 0
 
@@ -475,8 +476,14 @@ def support_weights(positions: np.ndarray, p: np.ndarray, half_pitch: float) -> 
     return np.prod(np.clip(1.0 - d, 0.0, None), axis=1)
 
 
+def _chip_kernel():
+    """The chip's compiled kernels (:mod:`._chip_kernel`), imported on first use (numba's
+    import is paid only by a compiled run)."""
+    return importlib.import_module("._chip_kernel", __package__)
+
+
 def solve_box_friction(W: np.ndarray, w_free: np.ndarray, bound: np.ndarray, lam0: np.ndarray | None = None,
-                       tol: float = 1e-12, max_iter: int = 500) -> np.ndarray:
+                       tol: float = 1e-12, max_iter: int = 500, compiled: bool | None = None) -> np.ndarray:
     """λ (k,) of the box-constrained linear complementarity problem of one implicit step with
     Coulomb friction at k contacts: with slips w = w_free − W λ (W symmetric positive
     semi-definite, positive diagonal) find |λ_i| ≤ b_i with
@@ -487,20 +494,34 @@ def solve_box_friction(W: np.ndarray, w_free: np.ndarray, bound: np.ndarray, lam
     the optimality conditions of min ½ λᵀWλ − λᵀ w_free over the box; solved by projected
     Gauss–Seidel from ``lam0`` (the previous step's λ), which converges for W ⪰ 0 with a
     positive diagonal. The slips w are unique even where λ is not (W singular: more
-    contacts than degrees of freedom)."""
+    contacts than degrees of freedom).
+
+    compiled: the sweeps by the compiled kernel (:func:`._chip_kernel.box_friction`, the
+    same operations in the same order, so the same λ bit for bit; None: when numba is
+    installed, :mod:`forcecontrol.robots.compiled`), False: in plain Python floats."""
     k = w_free.size
     lam = np.zeros(k) if lam0 is None else np.clip(lam0, -bound, bound)
-    Wl = W.tolist()
     wf = w_free.tolist()
+    scale = tol * (1.0 + max(abs(x) for x in wf))
+    if use_compiled(compiled):
+        lam = np.array(lam, dtype=float)  # a contiguous copy, swept in place
+        _chip_kernel().box_friction(np.ascontiguousarray(W, dtype=float), np.ascontiguousarray(w_free, dtype=float),
+                                    np.ascontiguousarray(bound, dtype=float), lam, scale, max_iter)
+        return lam
+    Wl = W.tolist()
     b = bound.tolist()
     lm = lam.tolist()
     diag = [Wl[i][i] for i in range(k)]
-    scale = tol * (1.0 + max(abs(x) for x in wf))
     for _ in range(max_iter):
         change = 0.0
         for i in range(k):
             row = Wl[i]
-            wi = wf[i] - sum(map(mul, row, lm))  # Σ_j W_ij λ_j, in order
+            # Σ_j W_ij λ_j, left to right (an explicit loop, not sum(): Python 3.12's sum()
+            # of floats is compensated, and the compiled sweep adds as this loop does)
+            acc = 0.0
+            for w_ij, lam_j in zip(row, lm):
+                acc += w_ij * lam_j
+            wi = wf[i] - acc
             new = lm[i] + wi / diag[i]
             new = b[i] if new > b[i] else (-b[i] if new < -b[i] else new)
             change = max(change, abs(new - lm[i]) * diag[i])
@@ -541,12 +562,14 @@ class SupportedChip:
     normal_force: None (the contacts carry the weight, as above), or a fixed normal force
     [N] at every contact of the array, whatever the pose (gravity then does not enter);
     load: the total normal load W [N] the supports share, N_i = W φ_i (default m g): a
-    quasi-static chip (m, J → 0) pressed by the load of the paper's m = 1 kg chip.
+    quasi-static chip (m, J → 0) pressed by the load of the paper's m = 1 kg chip;
+    compiled: the friction LCP's sweeps by the compiled kernel (:func:`solve_box_friction`;
+    None: when numba is installed; False: in plain Python floats), the same numbers.
     """
 
     def __init__(self, array: ActuatorArray, mass: float, inertia: float, friction, gravity: float = 9.81,
                  K: float = 10.0, half_pitch: float = 1.0, clamp_to_supports: bool = False,
-                 normal_force: float | None = None, load: float | None = None) -> None:
+                 normal_force: float | None = None, load: float | None = None, compiled: bool | None = None) -> None:
         from ..environments.friction import SetValuedFriction
 
         if not isinstance(array, ActuatorArray):
@@ -566,6 +589,7 @@ class SupportedChip:
         self.clamp_to_supports = bool(clamp_to_supports)
         self.normal_force = None if normal_force is None else positive(normal_force, "chip.normal_force")
         self.load = self.mass * self.gravity if load is None else positive(load, "chip.load")
+        self.compiled = use_compiled(compiled, "chip.compiled")
         self.M = np.diag([self.mass, self.mass, self.inertia])
         self._box = (array.positions.min(axis=0), array.positions.max(axis=0))
         self._box_floats = (tuple(self._box[0].tolist()), tuple(self._box[1].tolist()))
@@ -627,7 +651,7 @@ class SupportedChip:
             HB = cho_solve(H_chol, B.T)
             qd_free = cho_solve(H_chol, r)
             bound = np.where(stuck[on], self.friction.mu_s, self.friction.mu) * N[on]
-            lam_on = solve_box_friction(h * (B @ HB), B @ qd_free, bound, lam0[on])
+            lam_on = solve_box_friction(h * (B @ HB), B @ qd_free, bound, lam0[on], compiled=self.compiled)
             qd_new = qd_free - h * (HB @ lam_on)
             lam[on] = lam_on
         else:
