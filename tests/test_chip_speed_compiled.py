@@ -85,7 +85,9 @@ def test_the_python_path_where_the_normal_forces_are_not_a_supported_chips():
 
 def test_compiled_must_be_a_bool_or_none():
     with pytest.raises(ConfigError, match="reduced.compiled"):
-        _reduced(stiction(0.3, 0.5), "yes")
+        ReducedChip(ActuatorArray.murphey_2x2(1.0), lambda q: np.ones(4), 0.3, compiled="yes")
+    with pytest.raises(ConfigError, match="chip.compiled"):
+        SupportedChip(ActuatorArray.murphey_2x2(1.0), 1.0, 0.1, stiction(0.3, 0.5), compiled="yes")
 
 
 @pytest.mark.parametrize("log_every", [0, -3, 2.5])

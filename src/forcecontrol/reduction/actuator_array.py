@@ -589,7 +589,7 @@ class SupportedChip:
         self.clamp_to_supports = bool(clamp_to_supports)
         self.normal_force = None if normal_force is None else positive(normal_force, "chip.normal_force")
         self.load = self.mass * self.gravity if load is None else positive(load, "chip.load")
-        self.compiled = use_compiled(compiled, "chip.compiled")
+        self._compiled = use_compiled(compiled, "chip.compiled")
         self.M = np.diag([self.mass, self.mass, self.inertia])
         self._box = (array.positions.min(axis=0), array.positions.max(axis=0))
         self._box_floats = (tuple(self._box[0].tolist()), tuple(self._box[1].tolist()))
@@ -651,7 +651,7 @@ class SupportedChip:
             HB = cho_solve(H_chol, B.T)
             qd_free = cho_solve(H_chol, r)
             bound = np.where(stuck[on], self.friction.mu_s, self.friction.mu) * N[on]
-            lam_on = solve_box_friction(h * (B @ HB), B @ qd_free, bound, lam0[on], compiled=self.compiled)
+            lam_on = solve_box_friction(h * (B @ HB), B @ qd_free, bound, lam0[on], compiled=self._compiled)
             qd_new = qd_free - h * (HB @ lam_on)
             lam[on] = lam_on
         else:
