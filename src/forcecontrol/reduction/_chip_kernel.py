@@ -98,8 +98,8 @@ def _max_abs(v):  # pragma: no cover - compiled
 @njit(cache=True)
 def _velocity(geometry, friction, support, x, y, u0, u1, stuck, s, work):  # pragma: no cover - compiled
     """ReducedChip._velocity at (x, y): (q̇_x, q̇_y, q̇_θ, σ), the slips into s (4,).
-    ``work`` (30,) is scratch: a, b, N, μ_d N (4 each), the candidates (9), the sorted
-    vertices (4)."""
+    ``work`` (6, 9) is scratch, a row each: a, b, N, μ_d N (4 entries each), the candidates
+    (up to 9), the sorted vertices (up to 4)."""
     a, b, N, mN, cands, pts = work[0], work[1], work[2], work[3], work[4], work[5]
     sq2 = math.sqrt(2.0)
     px, py, pz, dx, dy, dz = _line(geometry, x, y, sq2 * u0, sq2 * u1, a, b)
