@@ -11,10 +11,12 @@ the wall times; the CPU times are the figures to compare between runs.
 
 With ``--artifacts NAME ...`` it runs those scenarios in this process instead and splits
 what writing each run's directory costs (CPU): result.npz, result.csv, result.parquet, the
-standard figure, the scenario's figures (made, then saved) and summary.json's text.
+standard figure, the scenario's figures (made, then saved) and summary.json's text; with
+``--repeat N`` each is written N times and the least CPU kept (other work on the machine
+only ever adds time: the minimum is the figure to compare between code versions).
 
     python benchmarks/bench_reproduce.py [--jobs 2] [--top 12]
-    python benchmarks/bench_reproduce.py --artifacts ohkami-bode siciliano-parallel
+    python benchmarks/bench_reproduce.py --artifacts ohkami-bode siciliano-parallel [--repeat 3]
 """
 
 from __future__ import annotations
@@ -50,9 +52,12 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--top", type=int, default=12, help="scenarios to list, longest first")
     ap.add_argument("--artifacts", nargs="+", metavar="NAME", help="split the artifacts' CPU of these scenarios")
+    ap.add_argument("--repeat", type=int, default=1, help="with --artifacts: writes of each file, the least CPU kept")
     args = ap.parse_args()
+    if args.repeat < 1:
+        sys.exit(f"--repeat: expected a whole number of at least 1, got {args.repeat}")
     if args.artifacts:
-        artifacts(args.artifacts)
+        artifacts(args.artifacts, args.repeat)
         return
     env = {**os.environ, "MPLBACKEND": "Agg"}
     start = startup_seconds()
@@ -80,9 +85,9 @@ def main() -> None:
         print(f"  {name:36s} {s:6.1f} s {'—' if c is None else f'{c:6.1f} s':>8s}")
 
 
-def artifacts(names: list[str]) -> None:
+def artifacts(names: list[str], repeat: int = 1) -> None:
     """Per scenario, the CPU seconds of each file its run's directory gets, as report.write_run
-    writes them (the run itself is not counted)."""
+    writes them (the run itself is not counted): the least of ``repeat`` writes."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -95,23 +100,25 @@ def artifacts(names: list[str]) -> None:
     totals = dict.fromkeys(parts, 0.0)
     with tempfile.TemporaryDirectory() as out:
         for name in names:
-            run, folder, cpu = get_scenario(name).run(), os.path.join(out, name), {}
-            os.mkdir(folder)
+            run, cpu = get_scenario(name).run(), {}
 
             def timed(part, write):
                 start = time.process_time()
                 value = write()
-                cpu[part] = time.process_time() - start
+                cpu[part] = min(cpu.get(part, float("inf")), time.process_time() - start)
                 return value
 
-            timed("npz", lambda: run.result.to_npz(os.path.join(folder, "result.npz")))
-            timed("csv", lambda: run.result.to_csv(os.path.join(folder, "result.csv")))
-            timed("parquet", lambda: run.result.to_parquet(os.path.join(folder, "result.parquet")))
-            with drawn_at_png_dpi():
-                timed("figure", lambda: run.result.plot(os.path.join(folder, "figure.png")))
-                figs = timed("figures made", lambda: run.scenario.figures(run.result, run.companions))
-                timed("saved", lambda: [save_figure(f, os.path.join(folder, f"{k}.png")) for k, f in figs.items()])
-            timed("summary", lambda: to_json(run.as_dict({}), indent=2))
+            for attempt in range(repeat):  # each write into a folder of its own: the writers never overwrite
+                folder = os.path.join(out, name, str(attempt))
+                os.makedirs(folder)
+                timed("npz", lambda: run.result.to_npz(os.path.join(folder, "result.npz")))
+                timed("csv", lambda: run.result.to_csv(os.path.join(folder, "result.csv")))
+                timed("parquet", lambda: run.result.to_parquet(os.path.join(folder, "result.parquet")))
+                with drawn_at_png_dpi():
+                    timed("figure", lambda: run.result.plot(os.path.join(folder, "figure.png")))
+                    figs = timed("figures made", lambda: run.scenario.figures(run.result, run.companions))
+                    timed("saved", lambda: [save_figure(f, os.path.join(folder, f"{k}.png")) for k, f in figs.items()])
+                timed("summary", lambda: to_json(run.as_dict({}), indent=2))
             for part in parts:
                 totals[part] += cpu[part]
             print(f"  {name:32s}" + "".join(f"{cpu[p]:12.2f} s" for p in parts) + f"{sum(cpu.values()):7.2f} s")
