@@ -320,7 +320,53 @@ def test_a_surface_contact_of_its_own_wrench_alone_is_made_and_stepped_on_its_fr
     fs = robot.frame_state(q, qd, FRAME)
     expected = robot.forward_dynamics_at(q, qd, tau - fs.J.T @ push.wrench(fs, 0.0))
     assert _same(plant._qdd(q, qd, 0.0, tau), expected)
-    bare = Bare()
-    assert not bare.origin_only
-    with pytest.raises(NotImplementedError, match="Bare defines neither evaluate"):
-        bare.wrench(fs, 0.0)
+    with pytest.raises(TypeError, match="Bare: a SurfaceContact defines evaluate"):
+        Bare()
+
+
+def test_a_surface_contact_of_its_own_wrench_and_a_friction_law_steps_with_no_linearisation(robot):
+    """Its friction is in its own wrench (explicit), as for a Contact: no linearisation,
+    whatever the integrator (before: friction_linearisation read a missing evaluate)."""
+    from forcecontrol.environments import SurfaceContact
+
+    class Floor(SurfaceContact):
+        def __init__(self):
+            self.name, self.frame = "floor", FRAME
+            self._set_laws("floor", LinearSpring(1e4), Coulomb(0.3), None)
+
+        def wrench(self, fs, t):
+            return np.array([0.0, 0.0, -3.0, 0.0, 0.0, 0.0])
+
+    q, qd, tau = robot.q_home, np.zeros(7), np.zeros(7)
+    floor = Floor()
+    plant = Plant(robot, [floor])
+    plant.set_step(1e-3, "semi-implicit-euler")
+    fs = robot.frame_state(q, qd, FRAME)
+    assert floor.friction_linearisation(fs, 0.0) is None
+    terms = plant.terms(q, qd, 0.0)
+    assert terms.friction == ()
+    expected = robot.forward_dynamics_at(q, qd, tau - fs.J.T @ floor.wrench(fs, 0.0))
+    assert _same(plant._qdd(q, qd, 0.0, tau), expected)
+
+
+def test_a_robot_subclass_that_redefines_its_state_is_stepped_on_it():
+    """The lean step (step_frames, step_origins, forward_dynamics_at) stands in for state and
+    forward_dynamics only where the class that says lean_step redefines none of them: a
+    subclass of the linear axis with its own state (here, shifted by 5 mm into the wall) is
+    stepped on that state (before: the lean step bypassed it)."""
+    from forcecontrol.robots import LinearAxis
+    from forcecontrol.robots.base import takes_lean_step
+
+    class Shifted(LinearAxis):
+        def state(self, q, qd, frames=(), *, dynamics=True):
+            return super().state(np.asarray(q) + 0.005, qd, frames, dynamics=dynamics)
+
+    class Lean(LinearAxis):  # redefines nothing: lean
+        pass
+
+    wall = PlaneContact("wall", "tip", (1.0, 0.0, 0.0), (0.0, 0.0, 0.0), LinearSpring(1e4))
+    assert takes_lean_step(LinearAxis(1.0)) and takes_lean_step(Lean(1.0)) and not takes_lean_step(Shifted(1.0))
+    plant = Plant(Shifted(1.0), [wall], joint_stops=False)
+    z = np.zeros(1)
+    assert plant._qdd(z, z, 0.0, z)[0] == -50.0  # k δ / m = 1e4 · 0.005 / 1, away from the wall
+    assert plant.solve(plant.terms(z, z, 0.0), z)[0][0] == -50.0

@@ -118,14 +118,19 @@ def test_the_law_jacobian_is_the_one_of_np_outer():
             assert _same(law.jacobian(v_t, f_n), _jacobian_as_before(law, v_t, f_n))
 
 
-def test_a_linearisation_given_a_matrix_for_its_jacobian_function_is_refused():
-    """The fields' order (P_t, v_t, F, band_slope, band_edge, jacobian): G given as a matrix
-    in the old place of the fourth field leaves a float as the jacobian, which is refused."""
+def test_a_linearisation_is_made_as_before_or_with_its_jacobian_function():
+    """The fields' order (P_t, v_t, F, G, band_slope, band_edge), positional or by keyword,
+    as before G could be left to a function; G None needs the function."""
     from forcecontrol.environments.base import FrictionLinearisation
     from forcecontrol.errors import ConfigError
 
-    P, v, F, G = np.eye(3), np.zeros(3), np.zeros(3), np.eye(3)
-    with pytest.raises(ConfigError, match="FrictionLinearisation.jacobian: expected a function"):
-        FrictionLinearisation(P, v, F, G, 2.0, 1e-3)
-    lin = FrictionLinearisation(P, v, F, 2.0, 1e-3, lambda: 3.0 * G)
-    assert np.array_equal(lin.G, 3.0 * G)
+    P, v, F, G = np.eye(3), np.zeros(3), np.zeros(3), 2.0 * np.eye(3)
+    for lin in (FrictionLinearisation(P, v, F, G, 2.0, 1e-3),
+                FrictionLinearisation(P_t=P, v_t=v, F=F, G=G, band_slope=2.0, band_edge=1e-3)):
+        assert lin.G is G and lin.band_slope == 2.0 and lin.band_edge == 1e-3
+    lazy = FrictionLinearisation(P, v, F, None, 2.0, 1e-3, jacobian=lambda: 3.0 * G)
+    assert np.array_equal(lazy.G, 3.0 * G) and lazy.band_slope == 2.0
+    with pytest.raises(ConfigError, match="FrictionLinearisation.G: expected a"):
+        FrictionLinearisation(P, v, F, None, 2.0, 1e-3)
+    with pytest.raises(ConfigError, match="expected band_slope"):
+        FrictionLinearisation(P, v, F, G)

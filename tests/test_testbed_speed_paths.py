@@ -143,3 +143,20 @@ def test_the_internals_keep_their_order_and_rows_when_written_in_place():
     assert _same(result["ctrl.dense"], [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 8.0]])
     assert _same(result["ctrl.ragged"], [[1.0, 0.0], [2.0, 3.0], [4.0, 0.0], [5.0, 0.0]])
     assert _same(result["ctrl.late"], [[0.0], [7.0], [8.0], [0.0]])  # zeros before it and after
+
+
+def test_the_law_reads_a_reference_or_reading_given_as_a_list():
+    """A Reference's h_d (or a reading) given as a list is read as its floats, as the dot
+    product read it: the same torque as for the arrays."""
+    from forcecontrol.control.signals import Observation, Reference
+
+    def torque(h_d, h):
+        law = DisturbanceFeedbackForceControl(LinearAxis(1.0), "tip", normal=(1.0, 0.0, 0.0), K_p=0.1, K_i=0.0,
+                                              nonlinear=False)
+        obs = Observation(0.0, np.zeros(1), np.zeros(1), wrenches={"ft": h})
+        law.reset(obs)
+        return law.step(0.0, obs, Reference(h_d=h_d))
+
+    arrays = torque(np.array([10.0, 0, 0, 0, 0, 0]), np.array([9.0, 0, 0, 0, 0, 0]))
+    lists = torque([10.0, 0, 0, 0, 0, 0], [9.0, 0, 0, 0, 0, 0])
+    assert _same(lists, arrays) and arrays[0] == 10.0 + 0.1 * 1.0

@@ -96,7 +96,7 @@ class DisturbanceFeedbackForceControl(Controller):
         n = self._axis_normal
         if n is None:
             return float(self.normal @ x[:3])
-        a, b, c = x.tolist()[:3]
+        a, b, c = (x if type(x) is np.ndarray else np.asarray(x, dtype=float)).tolist()[:3]
         return 0.0 + n[0] * a + n[1] * b + n[2] * c
 
     def _pressing_jacobian(self, st: RobotState) -> float:

@@ -21,14 +21,15 @@ from .friction import FrictionLaw
 from .normal_laws import NormalLaw
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class FrictionLinearisation:
     """What an implicit physics step needs of a contact's friction at one state, in W.
 
     P_t: (3, 3) the projector on the tangent plane; v_t: (3,) the sliding velocity [m/s];
-    F: (3,) the friction force the robot exerts at this state [N]; band_slope: β [N s/m]
-    and band_edge: v_reg [m/s], with F = β P_t ṗ exactly while |v_t| < v_reg (the
-    regularising chord); jacobian: the function (no argument) that gives :attr:`G`.
+    F: (3,) the friction force the robot exerts at this state [N]; G: (3, 3) ∂F/∂ṗ
+    [N s/m], given, or None with ``jacobian``, the function (no argument) that gives it on
+    first read; band_slope: β [N s/m] and band_edge: v_reg [m/s], with F = β P_t ṗ exactly
+    while |v_t| < v_reg (the regularising chord).
     """
 
     P_t: np.ndarray
@@ -36,19 +37,32 @@ class FrictionLinearisation:
     F: np.ndarray
     band_slope: float
     band_edge: float
-    jacobian: Callable[[], np.ndarray] = field(repr=False, compare=False)
+    _jacobian: Callable[[], np.ndarray] | None = field(default=None, repr=False, compare=False)
 
-    def __post_init__(self) -> None:
-        if not callable(self.jacobian):  # e.g. G given as a matrix, in the place of band_slope
-            raise ConfigError("FrictionLinearisation.jacobian: expected a function () -> G (3, 3) [N s/m] "
-                              f"after (P_t, v_t, F, band_slope, band_edge), got {type(self.jacobian).__name__}")
+    def __init__(self, P_t: np.ndarray, v_t: np.ndarray, F: np.ndarray, G: np.ndarray | None = None,
+                 band_slope: float | None = None, band_edge: float | None = None, *,
+                 jacobian: Callable[[], np.ndarray] | None = None) -> None:
+        if band_slope is None or band_edge is None:
+            raise ConfigError("FrictionLinearisation: expected band_slope [N s/m] and band_edge [m/s], "
+                              f"got {band_slope!r} and {band_edge!r}")
+        if G is None and not callable(jacobian):
+            raise ConfigError("FrictionLinearisation.G: expected a (3, 3) matrix [N s/m] or a jacobian "
+                              f"function () -> G, got neither (jacobian={jacobian!r})")
+        for name, value in (("P_t", P_t), ("v_t", v_t), ("F", F), ("band_slope", band_slope), ("band_edge", band_edge)):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "_jacobian", jacobian)
+        if G is not None:
+            self.__dict__["G"] = G  # given: what G reads
 
     @cached_property
     def G(self) -> np.ndarray:
-        """(3, 3) ∂F/∂ṗ at this state [N s/m], computed on first read: a step reads it only
-        for a contact that starts it sliding (|v_t| ≥ v_reg); in the band F = β P_t ṗ
-        stands in for it (about half the steps of a contact held in place)."""
-        return self.jacobian()
+        """(3, 3) ∂F/∂ṗ at this state [N s/m]: given, or computed on first read by the
+        jacobian function: a step reads it only for a contact that starts it sliding
+        (|v_t| ≥ v_reg); in the band F = β P_t ṗ stands in for it (about half the steps of a
+        contact held in place)."""
+        jacobian = self._jacobian
+        assert jacobian is not None  # __init__: G given, or the function
+        return jacobian()
 
 
 class Contact(ABC):
@@ -126,6 +140,9 @@ class SurfaceContact(Contact):
         """Check and keep the normal law, the friction law and the largest expected normal
         force (default the law's stiffness bound times 1 cm of penetration) [N]; ConfigError
         naming the field otherwise."""
+        cls = type(self)
+        if cls.evaluate is SurfaceContact.evaluate and cls.wrench is SurfaceContact.wrench:
+            raise TypeError(f"{cls.__name__}: a SurfaceContact defines evaluate(p, pd, t, linearise) or wrench(fs, t)")
         if not isinstance(law, NormalLaw):
             raise ConfigError(f"{name}.law: expected a NormalLaw, got {type(law).__name__}")
         if friction is not None and not isinstance(friction, FrictionLaw):
@@ -162,8 +179,8 @@ class SurfaceContact(Contact):
     def friction_linearisation(self, fs: FrameState, t: float) -> FrictionLinearisation | None:
         """:meth:`evaluate`'s linearisation at the frame origin; None without friction or out
         of contact."""
-        if self.friction is None:
-            return None
+        if self.friction is None or type(self).evaluate is SurfaceContact.evaluate:
+            return None  # a subclass of its own wrench and no evaluate: none, as a Contact's default
         return self.evaluate(fs.p, fs.v[:3], t, True)[1]
 
     def _tangent_linearisation(self, P: np.ndarray, pd: np.ndarray, f_n: float) -> FrictionLinearisation:
@@ -172,8 +189,8 @@ class SurfaceContact(Contact):
         (G_law the law's Jacobian at v_t = P ṗ, formed on first read) and the law's linear band."""
         v_t = P @ pd
         law = self.friction
-        return FrictionLinearisation(P, v_t, law.force(v_t, f_n), law.band_slope(f_n), law.band_edge,
-                                     lambda: P @ law.jacobian(v_t, f_n) @ P)
+        return FrictionLinearisation(P, v_t, law.force(v_t, f_n), None, law.band_slope(f_n), law.band_edge,
+                                     jacobian=lambda: P @ law.jacobian(v_t, f_n) @ P)
 
     def stiffness_bound(self) -> float:
         return self.law.stiffness_bound()

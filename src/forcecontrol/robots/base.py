@@ -159,7 +159,8 @@ class RobotModel(ABC):
         return spd_solve(state.M, np.asarray(tau, dtype=float) - state.tau_bias, "M(q)")
 
     #: whether :meth:`step_frames` and :meth:`forward_dynamics_at` are cheaper than a
-    #: :meth:`state` (the plant then steps on them where nothing else reads the state)
+    #: :meth:`state` (the plant then steps on them where nothing else reads the state; see
+    #: :func:`takes_lean_step`)
     lean_step: bool = False
 
     def step_frames(self, q: np.ndarray, qd: np.ndarray, frames: tuple[str, ...]) -> Mapping[str, FrameState]:
@@ -204,3 +205,22 @@ class RobotModel(ABC):
     def default_task_rows(self) -> tuple[int, ...]:
         """Rows of ``[ṗ; ω]`` a task-space controller uses by default: all six."""
         return (0, 1, 2, 3, 4, 5)
+
+
+#: the methods whose numbers a lean physics step gives without calling them (the plant's)
+_LEAN_STEP_METHODS = ("state", "forward_dynamics", "step_frames", "step_origins", "forward_dynamics_at")
+
+
+def takes_lean_step(robot: RobotModel) -> bool:
+    """Whether the plant may step ``robot`` on :meth:`~RobotModel.step_frames`,
+    :meth:`~RobotModel.step_origins` and :meth:`~RobotModel.forward_dynamics_at` instead of
+    its :meth:`~RobotModel.state` and :meth:`~RobotModel.forward_dynamics`: its class (or the
+    nearest base) says ``lean_step = True`` and no class below that one redefines any of
+    those methods. A subclass that redefines ``state`` or ``forward_dynamics`` (a model
+    error, a fault, an added spring) is thus stepped on them, as it asks; one that also
+    keeps the lean methods equal to them says ``lean_step = True`` itself."""
+    cls = type(robot)
+    owner = next((c for c in cls.__mro__ if "lean_step" in c.__dict__), None)
+    if owner is None or not owner.__dict__["lean_step"]:
+        return False
+    return all(getattr(cls, name) is getattr(owner, name) for name in _LEAN_STEP_METHODS)

@@ -12,7 +12,7 @@ from ..environments.base import Contact, RigidConstraint
 from .._linalg import spd_solve
 from .._validation import positive
 from ..errors import ConfigError
-from ..robots.base import RobotModel
+from ..robots.base import RobotModel, takes_lean_step
 from ..robots.state import FrameState, RobotState
 
 
@@ -254,7 +254,7 @@ class Plant:
         self._frames_asked: object = None  # the extra frames last given to terms(), and the frames computed
         self._frames_with: tuple[str, ...] = self.frames
         # the physics step on the robot's frames alone where it may (:meth:`_qdd`)
-        self._lean = bool(getattr(robot, "lean_step", False)) and not self.constraints
+        self._lean = takes_lean_step(robot) and not self.constraints
         # each contact's wrench (and friction linearisation) from its frame origin's p, ṗ alone
         # (Contact.evaluate); where all of them are, the lean step forms no rotation nor J̇q̇
         self._at_origin = tuple(bool(c.origin_only) for c in self.contacts)
