@@ -13,6 +13,7 @@ from forcecontrol.environments import KelvinVoigt, LinearSpring, PlaneContact
 from forcecontrol.errors import ConfigError
 from forcecontrol.profiles import Sine
 from forcecontrol.robots import PlanarArm, puma560
+from forcecontrol.sim.result import Column
 from forcecontrol.sim import (
     AccelerometerSpec,
     ActuatorSpec,
@@ -170,6 +171,29 @@ def test_result_files_round_trip_and_are_never_overwritten(tmp_path):
         r.to_npz(tmp_path / "r.npz")
     with pytest.raises(ConfigError, match="already exists"):
         r.plot(tmp_path / "r.csv")
+
+
+def test_parquet_file_is_that_of_a_table_made_from_the_columns_and_needs_no_pandas(tmp_path):
+    """result.parquet is the file pyarrow writes for pa.table({name: column}), byte for byte
+    (NaN and ±inf kept as values, not nulls); writing it does not import pandas."""
+    import subprocess
+    import sys
+
+    pa = pytest.importorskip("pyarrow")
+    pq = pytest.importorskip("pyarrow.parquet")
+    values = np.array([[1.0, -0.0], [np.nan, 2.5], [np.inf, -np.inf], [1e-300, 3.0], [4.0, 5.0]])
+    r = Result(t=np.arange(5) * 0.1, columns={"x": Column(values, "m", ("a", "b"))}, metadata={"k": 1})
+    ours = pq.read_table(r.to_parquet(tmp_path / "ours.parquet"))
+    assert ours.column_names == ["t", "x[a]", "x[b]"] and all(str(f.type) == "double" for f in ours.schema)
+    assert ours.column("x[a]").null_count == 0
+    table = pa.table({"t": r.t, "x[a]": values[:, 0], "x[b]": values[:, 1]})
+    pq.write_table(table.replace_schema_metadata(ours.schema.metadata), tmp_path / "theirs.parquet")
+    assert (tmp_path / "ours.parquet").read_bytes() == (tmp_path / "theirs.parquet").read_bytes()
+    code = ("import sys, numpy as np; from forcecontrol.sim.result import Result, Column; "
+            "Result(t=np.zeros(2), columns={'x': Column(np.ones((2, 1)), 'm', ('a',))}, metadata={})"
+            f".to_parquet({str(tmp_path / 'sub.parquet')!r}); print('pandas' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
 
 
 class LateInternal(SineTorque):

@@ -148,7 +148,12 @@ class Result:
         path = Path(path)
         names, data = self._flat()
         units = ["s"] + [col.unit for col in self.columns.values() for _ in col.labels]
-        table = pa.table({n: data[:, i] for i, n in enumerate(names)})
+        # each column an Arrow float64 array on a contiguous copy of its values: the table
+        # pa.table({name: data[:, i]}) makes, the same file byte for byte, without pyarrow's
+        # check of each column for a pandas object, which imports pandas (≈ 0.35 s) unasked
+        columns = np.ascontiguousarray(data.T, dtype=np.float64)
+        table = pa.Table.from_arrays(
+            [pa.Array.from_buffers(pa.float64(), len(col), [None, pa.py_buffer(col)]) for col in columns], names=names)
         meta = {b"forcecontrol": to_json({"units": dict(zip(names, units)), "metadata": self.metadata}).encode()}
         with open_new(path, "xb") as fh:
             pq.write_table(table.replace_schema_metadata(meta), fh)
