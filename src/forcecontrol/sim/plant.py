@@ -9,7 +9,7 @@ from typing import Any, Protocol, Sequence
 import numpy as np
 
 from ..environments.base import Contact, RigidConstraint
-from .._linalg import spd_solve
+from .._linalg import spd_inverse_root, spd_solve
 from .._validation import positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel, takes_lean_step
@@ -232,6 +232,7 @@ class Plant:
         self.frames = robot.check_frames(dict.fromkeys(frames))
         self.baumgarte_omega = 0.0
         self._n = robot.nq
+        self._one_joint = robot.nq == 1  # the solve in Python floats (_solve_one_joint)
         self.joint_friction = joint_friction
         self.joint_friction_v_reg = positive(joint_friction_v_reg, "plant.joint_friction_v_reg")
         f_c = np.asarray(robot.joint_coulomb_friction, dtype=float)
@@ -431,7 +432,11 @@ class Plant:
         return qdd, lam  # pragma: no cover - the active set settles in a few switches
 
     def _solve(self, terms: "Terms", rhs: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``."""
+        """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``: Cholesky
+        solves of M for rhs and Aᵀ, then ``A M⁻¹ Aᵀ λ = b − A M⁻¹ rhs`` (one joint and at most
+        one row: :func:`_solve_one_joint`, the same operations in Python floats)."""
+        if self._one_joint and (terms.A is None or terms.A.shape[0] == 1):
+            return _solve_one_joint(rhs.item(), M.item(), terms.A, terms.b)
         if terms.A is None:
             return spd_solve(M, rhs, "plant M(q)"), _NO_ROWS
         rhs_AT = np.empty((self._n, 1 + terms.A.shape[0]))  # [rhs, Aᵀ], what np.column_stack builds, without its checks
@@ -672,6 +677,25 @@ class Plant:
         r = np.sqrt(d)
         # eigenvalues of M⁻¹ D are those of the symmetric D^½ M⁻¹ D^½
         return 2.0 * float(np.max(np.linalg.eigvalsh(r[:, None] * np.linalg.inv(M) * r[None, :])))
+
+
+def _solve_one_joint(rhs: float, m: float, A: np.ndarray | None,
+                     b: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """(q̈, λ) of :meth:`Plant._solve` for one joint, M = [m] [kg m²], ``rhs`` [N m], and no
+    constraint (A None) or one row A (1, 1), b (1,): the general path's operations in Python
+    floats, which on 1×1 arrays cost a fraction of numpy's and LAPACK's calls. Each Cholesky
+    solve of LAPACK is ``(y r) r``, r = 1/√(matrix) (:func:`~forcecontrol._linalg.spd_inverse_root`),
+    each 1×1 product one multiply; the order of the operations is kept, so the numbers are
+    the general path's (to round-off on another LAPACK), its errors the same."""
+    r = spd_inverse_root(m, "plant M(q)")
+    Minv_rhs = rhs * r * r
+    if A is None or b is None:
+        return np.array([Minv_rhs]), _NO_ROWS
+    a = A.item()
+    Minv_AT = a * r * r
+    s = spd_inverse_root(a * Minv_AT, "constraint matrix A M⁻¹ Aᵀ (constraint rows dependent or singular)")
+    lam = (b.item() - a * Minv_rhs) * s * s
+    return np.array([Minv_rhs + Minv_AT * lam]), np.array([lam])
 
 
 def _constraint_rows(rc: RigidConstraint, fs: FrameState, t: float,
