@@ -9,6 +9,7 @@ from typing import Any, Protocol, Sequence
 import numpy as np
 
 from ..environments.base import Contact, RigidConstraint
+from ..environments.constraint import PlaneConstraint
 from .._linalg import spd_inverse_root, spd_solve
 from .._validation import positive
 from ..errors import ConfigError
@@ -233,6 +234,8 @@ class Plant:
         self.baumgarte_omega = 0.0
         self._n = robot.nq
         self._one_joint = robot.nq == 1  # the solve in Python floats (_solve_one_joint)
+        # the constraint's row in Python floats (_plane_row_one_joint)
+        self._plane_one_joint = self._one_joint and len(self.constraints) == 1 and type(self.constraints[0]) is PlaneConstraint
         self.joint_friction = joint_friction
         self.joint_friction_v_reg = positive(joint_friction_v_reg, "plant.joint_friction_v_reg")
         f_c = np.asarray(robot.joint_coulomb_friction, dtype=float)
@@ -318,7 +321,8 @@ class Plant:
         if not self.constraints:
             return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction)
         wb = self.baumgarte_omega
-        rows = [_constraint_rows(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
+        rows_of = _plane_row_one_joint if self._plane_one_joint else _constraint_rows
+        rows = [rows_of(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
         if len(rows) == 1:  # the one constraint's rows are the system's, fresh arrays (vstack would copy them)
             D, A, b, phi = rows[0]
             return Terms(st, wrenches, external, A, b, [D], np.array(phi, dtype=float), friction)
@@ -708,6 +712,24 @@ def _constraint_rows(rc: RigidConstraint, fs: FrameState, t: float,
     A = D @ fs.J[:3]
     b = -D @ fs.Jdqd[:3] - gamma - 2.0 * wb * phid - wb * wb * phi
     return D, A, b, phi
+
+
+def _plane_row_one_joint(rc: RigidConstraint, fs: FrameState, t: float,
+                         wb: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_constraint_rows` of a :class:`PlaneConstraint` (its one row D (1, 3), Φ, ∂Φ/∂t,
+    γ (1,)) on a robot of one joint, the same operations in Python floats: each product of D
+    by a 3-vector x is the dot product ``0 + d₀x₀ + d₁x₁ + d₂x₂`` summed in this order (as
+    numpy's matmul and BLAS sum it here, without fused multiply-adds; elsewhere the last bit
+    may differ), the rest elementwise in the general path's order."""
+    D, phi, phi_t, gamma = rc.evaluate(fs.p, fs.v[:3], t)
+    d0, d1, d2 = D[0].tolist()
+    v0, v1, v2 = fs.v[:3].tolist()
+    J0, J1, J2 = fs.J[:3, 0].tolist()
+    c0, c1, c2 = fs.Jdqd[:3].tolist()
+    phid = (0.0 + d0 * v0 + d1 * v1 + d2 * v2) + phi_t.item()
+    A = 0.0 + d0 * J0 + d1 * J1 + d2 * J2
+    b = (0.0 + -d0 * c0 + -d1 * c1 + -d2 * c2) - gamma.item() - 2.0 * wb * phid - wb * wb * phi.item()  # −D J̇q̇ − γ − …
+    return D, np.array([[A]]), np.array([b]), phi
 
 
 INTEGRATORS = ("semi-implicit-euler", "rk4")
