@@ -31,12 +31,12 @@ def spd_inverse_root(a: float, what: str = "matrix") -> float:
     """r = 1/√a for the 1×1 symmetric positive definite matrix [a]: :func:`spd_solve` of
     [a] x = b in Python floats is ``x = (b * r) * r``.
 
-    That is dposv's arithmetic: the Cholesky factor is l = √a, and each of its two
-    triangular solves multiplies by the factor's reciprocal 1/l (OpenBLAS's kernels, the
-    LAPACK this library is built on, invert the diagonal once), not divides by l. On another
-    LAPACK the last bit may differ (x then equals spd_solve's to round-off). As in
-    OpenBLAS's factorisation, a ≤ 0 raises :func:`spd_solve`'s SingularMatrixError and a NaN
-    passes (its x is NaN)."""
+    That is dposv's arithmetic in OpenBLAS, the LAPACK numpy and scipy ship with: the
+    Cholesky factor is l = √a, and each of its two triangular solves multiplies by 1/l (its
+    kernels invert the diagonal once) rather than divide by l; (b / l) / l and b / a can
+    differ from it in the last bit. On another LAPACK the last bit may differ (x then equals
+    spd_solve's to round-off). As in OpenBLAS's factorisation, a ≤ 0 raises
+    :func:`spd_solve`'s SingularMatrixError and a NaN passes (x is NaN)."""
     if a <= 0.0:
         raise _not_spd(what, 1)
     return 1.0 / math.sqrt(a)

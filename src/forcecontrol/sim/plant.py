@@ -692,7 +692,7 @@ def _solve_one_joint(rhs: float, m: float, A: np.ndarray | None,
     each 1×1 product one multiply; the order of the operations is kept, so the numbers are
     the general path's (to round-off on another LAPACK), its errors the same."""
     r = spd_inverse_root(m, "plant M(q)")
-    Minv_rhs = rhs * r * r
+    Minv_rhs = rhs * r * r  # (rhs r) r, left to right, as each solve below
     if A is None or b is None:
         return np.array([Minv_rhs]), _NO_ROWS
     a = A.item()
@@ -726,6 +726,7 @@ def _plane_row_one_joint(rc: RigidConstraint, fs: FrameState, t: float,
     v0, v1, v2 = fs.v[:3].tolist()
     J0, J1, J2 = fs.J[:3, 0].tolist()
     c0, c1, c2 = fs.Jdqd[:3].tolist()
+    # the leading 0 is the dot product's accumulator: it makes a sum of −0 products +0, as there
     phid = (0.0 + d0 * v0 + d1 * v1 + d2 * v2) + phi_t.item()
     A = 0.0 + d0 * J0 + d1 * J1 + d2 * J2
     b = (0.0 + -d0 * c0 + -d1 * c1 + -d2 * c2) - gamma.item() - 2.0 * wb * phid - wb * wb * phi.item()  # −D J̇q̇ − γ − …
