@@ -9,7 +9,8 @@ from typing import Any, Protocol, Sequence
 import numpy as np
 
 from ..environments.base import Contact, RigidConstraint
-from .._linalg import spd_solve
+from ..environments.constraint import PlaneConstraint
+from .._linalg import spd_inverse_root, spd_solve
 from .._validation import positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel, takes_lean_step
@@ -232,6 +233,9 @@ class Plant:
         self.frames = robot.check_frames(dict.fromkeys(frames))
         self.baumgarte_omega = 0.0
         self._n = robot.nq
+        self._one_joint = robot.nq == 1  # the solve in Python floats (_solve_one_joint)
+        # the constraint's row in Python floats (_plane_row_one_joint)
+        self._plane_one_joint = self._one_joint and len(self.constraints) == 1 and type(self.constraints[0]) is PlaneConstraint
         self.joint_friction = joint_friction
         self.joint_friction_v_reg = positive(joint_friction_v_reg, "plant.joint_friction_v_reg")
         f_c = np.asarray(robot.joint_coulomb_friction, dtype=float)
@@ -317,7 +321,8 @@ class Plant:
         if not self.constraints:
             return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction)
         wb = self.baumgarte_omega
-        rows = [_constraint_rows(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
+        rows_of = _plane_row_one_joint if self._plane_one_joint else _constraint_rows
+        rows = [rows_of(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
         if len(rows) == 1:  # the one constraint's rows are the system's, fresh arrays (vstack would copy them)
             D, A, b, phi = rows[0]
             return Terms(st, wrenches, external, A, b, [D], np.array(phi, dtype=float), friction)
@@ -431,7 +436,11 @@ class Plant:
         return qdd, lam  # pragma: no cover - the active set settles in a few switches
 
     def _solve(self, terms: "Terms", rhs: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``."""
+        """(q̈, λ) of ``M q̈ = rhs + Aᵀ λ`` with the constraint rows of ``terms``: Cholesky
+        solves of M for rhs and Aᵀ, then ``A M⁻¹ Aᵀ λ = b − A M⁻¹ rhs`` (one joint and at most
+        one row: :func:`_solve_one_joint`, the same operations in Python floats)."""
+        if self._one_joint and (terms.A is None or terms.A.shape[0] == 1):
+            return _solve_one_joint(rhs.item(), M.item(), terms.A, terms.b)
         if terms.A is None:
             return spd_solve(M, rhs, "plant M(q)"), _NO_ROWS
         rhs_AT = np.empty((self._n, 1 + terms.A.shape[0]))  # [rhs, Aᵀ], what np.column_stack builds, without its checks
@@ -674,6 +683,25 @@ class Plant:
         return 2.0 * float(np.max(np.linalg.eigvalsh(r[:, None] * np.linalg.inv(M) * r[None, :])))
 
 
+def _solve_one_joint(rhs: float, m: float, A: np.ndarray | None,
+                     b: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """(q̈, λ) of :meth:`Plant._solve` for one joint, M = [m] [kg m²], ``rhs`` [N m], and no
+    constraint (A None) or one row A (1, 1), b (1,): the general path's operations in Python
+    floats, which on 1×1 arrays cost a fraction of numpy's and LAPACK's calls. Each Cholesky
+    solve of LAPACK is ``(y r) r``, r = 1/√(matrix) (:func:`~forcecontrol._linalg.spd_inverse_root`),
+    each 1×1 product one multiply; the order of the operations is kept, so the numbers are
+    the general path's (to round-off on another LAPACK), its errors the same."""
+    r = spd_inverse_root(m, "plant M(q)")
+    Minv_rhs = rhs * r * r  # (rhs r) r, left to right, as each solve below
+    if A is None or b is None:
+        return np.array([Minv_rhs]), _NO_ROWS
+    a = A.item()
+    Minv_AT = a * r * r
+    s = spd_inverse_root(a * Minv_AT, "constraint matrix A M⁻¹ Aᵀ (constraint rows dependent or singular)")
+    lam = (b.item() - a * Minv_rhs) * s * s
+    return np.array([Minv_rhs + Minv_AT * lam]), np.array([lam])
+
+
 def _constraint_rows(rc: RigidConstraint, fs: FrameState, t: float,
                      wb: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(D, A, b, Φ) of the rigid constraint ``rc`` at its frame's state ``fs`` and time t [s]:
@@ -684,6 +712,25 @@ def _constraint_rows(rc: RigidConstraint, fs: FrameState, t: float,
     A = D @ fs.J[:3]
     b = -D @ fs.Jdqd[:3] - gamma - 2.0 * wb * phid - wb * wb * phi
     return D, A, b, phi
+
+
+def _plane_row_one_joint(rc: RigidConstraint, fs: FrameState, t: float,
+                         wb: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_constraint_rows` of a :class:`PlaneConstraint` (its one row D (1, 3), Φ, ∂Φ/∂t,
+    γ (1,)) on a robot of one joint, the same operations in Python floats: each product of D
+    by a 3-vector x is the dot product ``0 + d₀x₀ + d₁x₁ + d₂x₂`` summed in this order (as
+    numpy's matmul and BLAS sum it here, without fused multiply-adds; elsewhere the last bit
+    may differ), the rest elementwise in the general path's order."""
+    D, phi, phi_t, gamma = rc.evaluate(fs.p, fs.v[:3], t)
+    d0, d1, d2 = D[0].tolist()
+    v0, v1, v2 = fs.v[:3].tolist()
+    J0, J1, J2 = fs.J[:3, 0].tolist()
+    c0, c1, c2 = fs.Jdqd[:3].tolist()
+    # the leading 0 is the dot product's accumulator: it makes a sum of −0 products +0, as there
+    phid = (0.0 + d0 * v0 + d1 * v1 + d2 * v2) + phi_t.item()
+    A = 0.0 + d0 * J0 + d1 * J1 + d2 * J2
+    b = (0.0 + -d0 * c0 + -d1 * c1 + -d2 * c2) - gamma.item() - 2.0 * wb * phid - wb * wb * phi.item()  # −D J̇q̇ − γ − …
+    return D, np.array([[A]]), np.array([b]), phi
 
 
 INTEGRATORS = ("semi-implicit-euler", "rk4")
