@@ -37,16 +37,18 @@ class PlaneConstraint(RigidConstraint):
         return 1
 
     def phi(self, p: np.ndarray, t: float) -> np.ndarray:
-        return np.array([self.normal @ (p - self.point) - self.motion(t)[0]])
+        # nᵀ (p − point) by ndarray.dot: the same BLAS ddot as ``@`` on two vectors (the same
+        # float), at half its overhead
+        return np.array((self.normal.dot(p - self.point) - self.motion(t)[0],))
 
     def D(self, p: np.ndarray, t: float) -> np.ndarray:
         return self._D
 
     def phi_t(self, p: np.ndarray, t: float) -> np.ndarray:
-        return np.array([-self.motion(t)[1]])
+        return np.array((-self.motion(t)[1],))
 
     def gamma(self, p: np.ndarray, pd: np.ndarray, t: float) -> np.ndarray:
-        return np.array([-self.motion(t)[2]])
+        return np.array((-self.motion(t)[2],))
 
     def evaluate(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(D, Φ, ∂Φ/∂t, γ) as the four methods give them, the motion s(t) evaluated once (a
@@ -54,7 +56,7 @@ class PlaneConstraint(RigidConstraint):
         if type(self) is not PlaneConstraint:
             return super().evaluate(p, pd, t)
         s, sd, sdd = self.motion(t)
-        return self._D, np.array([self.normal @ (p - self.point) - s]), np.array([-sd]), np.array([-sdd])
+        return self._D, np.array((self.normal.dot(p - self.point) - s,)), np.array((-sd,)), np.array((-sdd,))
 
 
 __all__ = ["PlaneConstraint"]

@@ -12,6 +12,10 @@ from .._validation import as_vector
 from ..errors import ConfigError, ShapeError, UnknownNameError
 from .state import FrameState, RobotState
 
+#: the dtype of a float64 array in native byte order (numpy keeps one such object: an array
+#: whose ``dtype is _FLOAT64`` is what ``np.asarray(a, dtype=float)`` returns unchanged)
+_FLOAT64 = np.dtype(np.float64)
+
 
 def limit_vector(value, n: int, field: str, unit: str) -> np.ndarray:
     """``value`` (a scalar or n entries) as an (n,) vector of finite positive limits
@@ -143,6 +147,9 @@ class RobotModel(ABC):
 
     def check_q_qd(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) as float vectors of n entries (not copied when they already are)."""
+        if (type(q) is np.ndarray and type(qd) is np.ndarray and q.dtype is _FLOAT64 and qd.dtype is _FLOAT64
+                and q.shape == qd.shape == (self.nq,)):
+            return q, qd  # what np.asarray returns for them, told in a few reads (every state, every step)
         q = np.asarray(q, dtype=float)
         qd = np.asarray(qd, dtype=float)
         if q.shape != (self.nq,) or qd.shape != (self.nq,):

@@ -79,7 +79,9 @@ class LinearAxis(RobotModel):
         self._compiled = use_compiled(compiled)
         if self._compiled:
             self._kernel = kernels().axis_state
-            self._kernel_args = (self._damping_float, self._g_float, self.axis.copy(), self.origin.copy())
+            # the kernel's one array of constants: damping, g, axis (3), origin (3)
+            self._kernel_params = np.concatenate(((self._damping_float, self._g_float), self.axis, self.origin))
+            self._kernel_params.setflags(write=False)
 
     @property
     def frame_names(self) -> tuple[str, ...]:
@@ -114,7 +116,7 @@ class LinearAxis(RobotModel):
         names = self.check_frames(frames)
         p, v, h, q_own, qd_own = self._varying(q.item(), qd.item())
         fs = FrameState(p, _IDENTITY, self._J_shared, _ZERO6, v)
-        return RobotState.own(q_own, qd_own, self._M_shared, h, self._g_shared, {f: fs for f in names}, NO_TERMS)
+        return RobotState.own(q_own, qd_own, self._M_shared, h, self._g_shared, dict.fromkeys(names, fs), NO_TERMS)
 
     def _varying(self, x: float, xd: float) -> tuple[np.ndarray, ...]:
         """The state's entries that vary with (q, q̇) = (x [m], ẋ [m/s]): p = origin + x axis
@@ -124,7 +126,7 @@ class LinearAxis(RobotModel):
         read-only array each, shared (:meth:`__init__`)."""
         if self._compiled:
             buf = np.empty(12)
-            self._kernel(*self._kernel_args, x, xd, buf)
+            self._kernel(self._kernel_params, x, xd, buf)
         else:
             (o0, o1, o2), (a0, a1, a2) = self._origin_floats, self._axis_floats
             buf = np.array((o0 + x * a0, o1 + x * a1, o2 + x * a2, a0 * xd, a1 * xd, a2 * xd, 0.0, 0.0, 0.0,
@@ -140,8 +142,7 @@ class LinearAxis(RobotModel):
         if q.shape != (1,) or qd.shape != (1,):
             self.check_q_qd(q, qd)  # the ShapeError naming both shapes
         p, v, _, _, _ = self._varying(q.item(), qd.item())
-        fs = FrameState(p, _IDENTITY, self._J_shared, _ZERO6, v)
-        return {f: fs for f in frames}
+        return dict.fromkeys(frames, FrameState(p, _IDENTITY, self._J_shared, _ZERO6, v))
 
     def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """q̈ = M⁻¹ (τ − h) [m/s²] at (q [m], q̇ [m/s]) of the net force τ [N]: the operations

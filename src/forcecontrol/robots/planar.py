@@ -168,8 +168,10 @@ class PlanarArm(RobotModel):
         self._compiled = use_compiled(compiled)
         if self._compiled:
             self._kernel = kernels().planar_state
-            self._kernel_args = (self.lengths.copy(), self.masses.copy(), self.com.copy(), self.inertias.copy(),
-                                 self._damping.copy(), self._gx, self._gy)
+            # the kernel's one array of constants: L, m, c, I, joint damping, gx, gy
+            self._kernel_params = np.concatenate((self.lengths, self.masses, self.com, self.inertias, self._damping,
+                                                  (self._gx, self._gy)))
+            self._kernel_params.setflags(write=False)
             self._kernel_frames: dict[tuple[str, ...], tuple] = {}  # the frames' kernel plans (_kernel_plan)
 
     # -- RobotModel interface ----------------------------------------------------------
@@ -285,39 +287,40 @@ class PlanarArm(RobotModel):
 
     def _compiled_state(self, q: np.ndarray, qd: np.ndarray, names: tuple[str, ...]) -> RobotState:
         """:meth:`state` by the compiled kernel (the same closed forms, the same values),
-        whose one flat result is cut here into read-only views (by the cuts of
-        :meth:`_kernel_plan`, made once per tuple of frames)."""
+        whose one flat result, q and q̇ copied in, is cut here into read-only views (by the
+        cuts of :meth:`_kernel_plan`, made once per tuple of frames)."""
         plan = self._kernel_frames.get(names)
         if plan is None:
             plan = self._kernel_frames[names] = self._kernel_plan(names)
-        links, offsets, size, (cM, sq, ch, cg), frame_cuts = plan
-        q, qd = q.copy(), qd.copy()  # the state's own, and always the kernel's one compiled signature
+        links, offsets, size, (cq, cqd, cM, sq, ch, cg), frame_cuts = plan
         buf = np.empty(size)
-        self._kernel(*self._kernel_args, q, qd, links, offsets, buf)
-        for a in (buf, q, qd):  # read-only, as is every view of buf below: the state owns them
-            a.setflags(write=False)
+        self._kernel(self._kernel_params, links, offsets, q, qd, buf)
+        buf.setflags(write=False)  # and with it every view below: the state owns them
         out: dict[str, FrameState] = {}
         for f, (cp, cR, s3, cJ, sJ, cJdqd, cv) in zip(names, frame_cuts):
             out[f] = FrameState(buf[cp], buf[cR].reshape(s3), buf[cJ].reshape(sJ), buf[cJdqd], buf[cv])
-        return RobotState.own(q, qd, buf[cM].reshape(sq), buf[ch], buf[cg], out, NO_TERMS)
+        return RobotState.own(buf[cq], buf[cqd], buf[cM].reshape(sq), buf[ch], buf[cg], out, NO_TERMS)
 
     def _kernel_plan(self, names: tuple[str, ...]) -> tuple:
         """For the frames ``names``: the kernel's links (int64) and offsets (n_f, 2), the size
-        of its flat result, and where each array lies in it: (M's slice, (n, n), h's, g's)
-        and per frame (p's slice, R's, (3, 3), J's, (6, n), J̇q̇'s, v's). The slices and
-        shapes are made here once: cutting a view by them costs about half of forming them
-        at each state."""
+        of its flat result, and where each array lies in it: (q's slice, q̇'s, M's, (n, n),
+        h's, g's) and per frame (p's slice, R's, (3, 3), J's, (6, n), J̇q̇'s, v's), in the
+        order of :func:`._kernels.planar_state`. The slices and shapes are made here once:
+        cutting a view by them costs about half of forming them at each state."""
         n = self.nq
         links = np.array([self._frames[f][0] for f in names], dtype=np.int64)
         offsets = np.array([self._frames[f][1] for f in names], dtype=float).reshape(len(names), 2)
-        o = n * n + 2 * n
+        for a in (links, offsets):
+            a.setflags(write=False)
+        o = 2 * n + n * n + 2 * n
         frame_cuts = []
         for _ in names:
             frame_cuts.append((slice(o, o + 3), slice(o + 3, o + 12), (3, 3), slice(o + 12, o + 12 + 6 * n), (6, n),
                                slice(o + 12 + 6 * n, o + 18 + 6 * n), slice(o + 18 + 6 * n, o + 24 + 6 * n)))
             o += 24 + 6 * n
-        dynamics = (slice(0, n * n), (n, n), slice(n * n, n * n + n), slice(n * n + n, n * n + 2 * n))
-        return links, offsets, o, dynamics, tuple(frame_cuts)
+        m = 2 * n + n * n  # where h begins, after q, q̇ and M
+        head = (slice(0, n), slice(n, 2 * n), slice(2 * n, m), (n, n), slice(m, m + n), slice(m + n, m + 2 * n))
+        return links, offsets, o, head, tuple(frame_cuts)
 
     def scaled_inertia(self, factor: float) -> "PlanarArm":
         f = positive(factor, "mass scale")
