@@ -214,9 +214,9 @@ class PlanarArm(RobotModel):
         few links of a planar arm that is several times faster than small numpy arrays.
         M, h and g come out of the frames' loop at little cost: ``dynamics`` is ignored."""
         q, qd = self.check_q_qd(q, qd)
-        names = self.check_frames(frames)
         if self._compiled:
-            return self._compiled_state(q, qd, names)
+            return self._compiled_state(q, qd, frames)
+        names = self.check_frames(frames)
         n = self.nq
         L, m, c_com, I = self._lengths, self._masses, self._com, self._inertias
         gx, gy = self._gx, self._gy
@@ -285,14 +285,18 @@ class PlanarArm(RobotModel):
             )
         return RobotState.frozen(q=q.copy(), qd=qd.copy(), M=np.array(M), tau_bias=np.array(h), g=np.array(g), frames=out)
 
-    def _compiled_state(self, q: np.ndarray, qd: np.ndarray, names: tuple[str, ...]) -> RobotState:
+    def _compiled_state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str]) -> RobotState:
         """:meth:`state` by the compiled kernel (the same closed forms, the same values),
         whose one flat result, q and q̇ copied in, is cut here into read-only views (by the
-        cuts of :meth:`_kernel_plan`, made once per tuple of frames)."""
-        plan = self._kernel_frames.get(names)
+        cuts of :meth:`_kernel_plan`, made once per tuple of frames, after their names are
+        checked: a tuple with a plan is one checked before)."""
+        plan = self._kernel_frames.get(frames) if type(frames) is tuple else None
         if plan is None:
-            plan = self._kernel_frames[names] = self._kernel_plan(names)
-        links, offsets, size, (cq, cqd, cM, sq, ch, cg), frame_cuts = plan
+            names = self.check_frames(frames)
+            plan = self._kernel_frames.get(names)
+            if plan is None:
+                plan = self._kernel_frames[names] = self._kernel_plan(names)
+        names, links, offsets, size, (cq, cqd, cM, sq, ch, cg), frame_cuts = plan
         buf = np.empty(size)
         self._kernel(self._kernel_params, links, offsets, q, qd, buf)
         buf.setflags(write=False)  # and with it every view below: the state owns them
@@ -302,9 +306,9 @@ class PlanarArm(RobotModel):
         return RobotState.own(buf[cq], buf[cqd], buf[cM].reshape(sq), buf[ch], buf[cg], out, NO_TERMS)
 
     def _kernel_plan(self, names: tuple[str, ...]) -> tuple:
-        """For the frames ``names``: the kernel's links (int64) and offsets (n_f, 2), the size
-        of its flat result, and where each array lies in it: (q's slice, q̇'s, M's, (n, n),
-        h's, g's) and per frame (p's slice, R's, (3, 3), J's, (6, n), J̇q̇'s, v's), in the
+        """For the frames ``names`` (checked): the names, the kernel's links (int64) and
+        offsets (n_f, 2), the size of its flat result, and where each array lies in it: (q's
+        slice, q̇'s, M's, (n, n), h's, g's) and per frame (p's slice, R's, (3, 3), J's, (6, n), J̇q̇'s, v's), in the
         order of :func:`._kernels.planar_state`. The slices and shapes are made here once:
         cutting a view by them costs about half of forming them at each state."""
         n = self.nq
@@ -320,7 +324,7 @@ class PlanarArm(RobotModel):
             o += 24 + 6 * n
         m = 2 * n + n * n  # where h begins, after q, q̇ and M
         head = (slice(0, n), slice(n, 2 * n), slice(2 * n, m), (n, n), slice(m, m + n), slice(m + n, m + 2 * n))
-        return links, offsets, o, head, tuple(frame_cuts)
+        return names, links, offsets, o, head, tuple(frame_cuts)
 
     def scaled_inertia(self, factor: float) -> "PlanarArm":
         f = positive(factor, "mass scale")
