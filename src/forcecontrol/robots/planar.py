@@ -165,6 +165,7 @@ class PlanarArm(RobotModel):
         self._damping_list = self._damping.tolist()
         self._gx, self._gy = float(self._gravity[0]), float(self._gravity[1])
         self._frames_list = {k: (i, tuple(r.tolist())) for k, (i, r) in frames.items()}
+        self._plans: dict[tuple[str, ...], tuple] = {}  # the state's layout per tuple of frames (_plan)
         self._compiled = use_compiled(compiled)
         if self._compiled:
             self._kernel = kernels().planar_state
@@ -172,7 +173,6 @@ class PlanarArm(RobotModel):
             self._kernel_params = np.concatenate((self.lengths, self.masses, self.com, self.inertias, self._damping,
                                                   (self._gx, self._gy)))
             self._kernel_params.setflags(write=False)
-            self._kernel_frames: dict[tuple[str, ...], tuple] = {}  # the frames' kernel plans (_kernel_plan)
 
     # -- RobotModel interface ----------------------------------------------------------
     @property
@@ -210,17 +210,38 @@ class PlanarArm(RobotModel):
         return {1: (1,), 2: (0, 1)}.get(self.nq, (0, 1, 5))
 
     def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
-        """The closed forms of the module docstring, evaluated with Python floats: for the
-        few links of a planar arm that is several times faster than small numpy arrays.
-        M, h and g come out of the frames' loop at little cost: ``dynamics`` is ignored."""
+        """The closed forms of the module docstring, by the compiled kernel or in Python
+        floats (:meth:`_closed_forms`: for the few links of a planar arm several times faster
+        than small numpy arrays), the same operations in the same order. M, h and g come out
+        of the frames' loop at little cost: ``dynamics`` is ignored.
+
+        Every array of the state is a read-only view of one fresh flat array, cut by the
+        frames' plan (:meth:`_plan`: made once per tuple of frames, after their names are
+        checked; a tuple with a plan is one checked before)."""
         q, qd = self.check_q_qd(q, qd)
+        plan = self._plans.get(frames) if type(frames) is tuple else None
+        if plan is None:
+            names = self.check_frames(frames)
+            plan = self._plans.get(names) or self._plan(names)
+        names, links, offsets, size, (cq, cqd, cM, sq, ch, cg), frame_cuts = plan
         if self._compiled:
-            return self._compiled_state(q, qd, frames)
-        names = self.check_frames(frames)
+            buf = np.empty(size)
+            self._kernel(self._kernel_params, links, offsets, q, qd, buf)
+        else:
+            buf = np.array(self._closed_forms(q.tolist(), qd.tolist(), names))
+        buf.setflags(write=False)  # and with it every view below: the state owns them
+        out: dict[str, FrameState] = {}
+        for f, (cp, cR, s3, cJ, sJ, cJdqd, cv) in zip(names, frame_cuts):
+            out[f] = FrameState(buf[cp], buf[cR].reshape(s3), buf[cJ].reshape(sJ), buf[cJdqd], buf[cv])
+        return RobotState.own(buf[cq], buf[cqd], buf[cM].reshape(sq), buf[ch], buf[cg], out, NO_TERMS)
+
+    def _closed_forms(self, qs: list[float], qds: list[float], names: tuple[str, ...]) -> list[float]:
+        """The state at (q, q̇) = (``qs``, ``qds``) [rad, rad/s] with the frames ``names``,
+        in Python floats, laid out as :func:`._kernels.planar_state` writes it (q, q̇, M, h,
+        g, then per frame p, R, J, J̇q̇, v), operation for operation as it computes it."""
         n = self.nq
         L, m, c_com, I = self._lengths, self._masses, self._com, self._inertias
         gx, gy = self._gx, self._gy
-        qs, qds = q.tolist(), qd.tolist()
         # absolute angles, rates, link directions, joint origins and their q̈ = 0 accelerations
         th = td = 0.0
         cs, ss, tds = [], [], []
@@ -261,56 +282,43 @@ class PlanarArm(RobotModel):
             h[j] += self._damping_list[j] * qds[j]
             for k in range(j + 1, n):
                 M[k][j] = M[j][k]
-        out: dict[str, FrameState] = {}
+        values = qs + qds
+        for row in M:
+            values += row
+        values += h
+        values += g
+        zeros = [0.0] * (3 * n)  # J's rows 2-4 (z, ωx, ωy): a planar chain moves none of them
         for fname in names:
             link, (rx, ry) = self._frames_list[fname]
             c, s = cs[link], ss[link]
             wx, wy = c * rx - s * ry, s * rx + c * ry
             px, py = ox[link] + wx, oy[link] + wy
-            J = np.zeros((6, n))
-            for j in range(link + 1):
-                J[0, j] = oy[j] - py
-                J[1, j] = px - ox[j]
-                J[5, j] = 1.0
+            rest = [0.0] * (n - link - 1)  # the joints beyond the frame's link do not move it
+            Jx = [oy[j] - py for j in range(link + 1)] + rest
+            Jy = [px - ox[j] for j in range(link + 1)] + rest
+            Jw = [1.0] * (link + 1) + rest
             w2 = tds[link] * tds[link]
-            Jdqd = np.zeros(6)
-            Jdqd[0] = ax[link] - w2 * wx
-            Jdqd[1] = ay[link] - w2 * wy
-            out[fname] = FrameState.frozen(
-                p=np.array((px, py, 0.0)),
-                R=np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))),
-                J=J,
-                Jdqd=Jdqd,
-                v=J @ qd,
-            )
-        return RobotState.frozen(q=q.copy(), qd=qd.copy(), M=np.array(M), tau_bias=np.array(h), g=np.array(g), frames=out)
+            v = []
+            for row in (Jx, Jy, Jw):  # v = J q̇ on the rows a planar Jacobian fills, summed as the kernel sums
+                acc = 0.0
+                for j in range(n):
+                    acc += row[j] * qds[j]
+                v.append(acc)
+            values += (px, py, 0.0, c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+            values += Jx
+            values += Jy
+            values += zeros
+            values += Jw
+            values += (ax[link] - w2 * wx, ay[link] - w2 * wy, 0.0, 0.0, 0.0, 0.0, v[0], v[1], 0.0, 0.0, 0.0, v[2])
+        return values
 
-    def _compiled_state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str]) -> RobotState:
-        """:meth:`state` by the compiled kernel (the same closed forms, the same values),
-        whose one flat result, q and q̇ copied in, is cut here into read-only views (by the
-        cuts of :meth:`_kernel_plan`, made once per tuple of frames, after their names are
-        checked: a tuple with a plan is one checked before)."""
-        plan = self._kernel_frames.get(frames) if type(frames) is tuple else None
-        if plan is None:
-            names = self.check_frames(frames)
-            plan = self._kernel_frames.get(names)
-            if plan is None:
-                plan = self._kernel_frames[names] = self._kernel_plan(names)
-        names, links, offsets, size, (cq, cqd, cM, sq, ch, cg), frame_cuts = plan
-        buf = np.empty(size)
-        self._kernel(self._kernel_params, links, offsets, q, qd, buf)
-        buf.setflags(write=False)  # and with it every view below: the state owns them
-        out: dict[str, FrameState] = {}
-        for f, (cp, cR, s3, cJ, sJ, cJdqd, cv) in zip(names, frame_cuts):
-            out[f] = FrameState(buf[cp], buf[cR].reshape(s3), buf[cJ].reshape(sJ), buf[cJdqd], buf[cv])
-        return RobotState.own(buf[cq], buf[cqd], buf[cM].reshape(sq), buf[ch], buf[cg], out, NO_TERMS)
-
-    def _kernel_plan(self, names: tuple[str, ...]) -> tuple:
-        """For the frames ``names`` (checked): the names, the kernel's links (int64) and
-        offsets (n_f, 2), the size of its flat result, and where each array lies in it: (q's
-        slice, q̇'s, M's, (n, n), h's, g's) and per frame (p's slice, R's, (3, 3), J's, (6, n), J̇q̇'s, v's), in the
-        order of :func:`._kernels.planar_state`. The slices and shapes are made here once:
-        cutting a view by them costs about half of forming them at each state."""
+    def _plan(self, names: tuple[str, ...]) -> tuple:
+        """The layout of a state with the frames ``names`` (checked), kept for the tuple:
+        the names, the kernel's links (int64) and offsets (n_f, 2), the size of the flat
+        result, and where each array lies in it: (q's slice, q̇'s, M's, (n, n), h's, g's)
+        and per frame (p's slice, R's, (3, 3), J's, (6, n), J̇q̇'s, v's), in the order of
+        :func:`._kernels.planar_state`. The slices and shapes are made here once: cutting a
+        view by them costs about half of forming them at each state."""
         n = self.nq
         links = np.array([self._frames[f][0] for f in names], dtype=np.int64)
         offsets = np.array([self._frames[f][1] for f in names], dtype=float).reshape(len(names), 2)
@@ -324,7 +332,8 @@ class PlanarArm(RobotModel):
             o += 24 + 6 * n
         m = 2 * n + n * n  # where h begins, after q, q̇ and M
         head = (slice(0, n), slice(n, 2 * n), slice(2 * n, m), (n, n), slice(m, m + n), slice(m + n, m + 2 * n))
-        return names, links, offsets, o, head, tuple(frame_cuts)
+        plan = self._plans[names] = (names, links, offsets, o, head, tuple(frame_cuts))
+        return plan
 
     def scaled_inertia(self, factor: float) -> "PlanarArm":
         f = positive(factor, "mass scale")
