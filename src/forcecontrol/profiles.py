@@ -68,10 +68,11 @@ class Sine(Profile):
         if t < self.start:
             return (self.offset + self.amplitude * math.sin(self.phase_rad), 0.0, 0.0)
         arg = w * (t - self.start) + self.phase_rad
+        sin_arg = math.sin(arg)  # once for s and s̈ (the same float either time)
         return (
-            self.offset + self.amplitude * math.sin(arg),
+            self.offset + self.amplitude * sin_arg,
             self.amplitude * w * math.cos(arg),
-            -self.amplitude * w * w * math.sin(arg),
+            -self.amplitude * w * w * sin_arg,
         )
 
 
