@@ -32,11 +32,12 @@ class _Vector(np.ndarray):
 
 
 def _layouts(x: np.ndarray):
-    """x as a fresh vector, read-only, a strided view, big-endian, a subclass and a list."""
+    """x as a fresh vector, read-only, a strided view, unaligned, big-endian, a subclass and a list."""
     ro = x.copy()
     ro.setflags(write=False)
     strided = np.repeat(x, 2)[::2]
-    return [x.copy(), ro, strided, x.astype(">f8"), x.copy().view(_Vector), x.tolist()]
+    unaligned = np.frombuffer(b"\0" + x.tobytes(), dtype=np.float64, offset=1)
+    return [x.copy(), ro, strided, unaligned, x.astype(">f8"), x.copy().view(_Vector), x.tolist()]
 
 
 def test_every_layout_of_q_gives_the_same_compiled_state_by_one_compiled_function():
