@@ -150,3 +150,28 @@ def test_a_constrained_one_joint_run_is_the_general_path_run(make):
         np.testing.assert_allclose(x, y, rtol=0.0, atol=1e-12 * scale, err_msg=name)
     force = np.asarray(fast["h_true_plate"], dtype=float)
     assert np.ptp(np.linalg.norm(force, axis=1)) > 0.1  # the plate moves the constraint force: a run that tests something
+
+
+def test_one_joint_forward_dynamics_is_the_cholesky_solve():
+    """The free-motion q̈ = M⁻¹ (τ − h) of a robot of one joint (the base model's
+    ``forward_dynamics`` on a one-link arm, the linear axis's ``forward_dynamics_at``) in
+    floats: LAPACK's solve and the closed form (τ − h) / m, to round-off."""
+    from forcecontrol._linalg import spd_solve
+    from forcecontrol.robots import PlanarArm
+    from forcecontrol.robots.base import RobotModel
+
+    rng = np.random.default_rng(7)
+    arm = PlanarArm([0.4], [1.3], com=[0.2], inertias=[0.01], joint_damping=[0.3])
+    axis = LinearAxis(0.3, 2.0, axis=(0.0, 0.0, 1.0))
+    for _ in range(200):
+        q, qd, tau = rng.normal(size=1), rng.normal(size=1), rng.normal(size=1) * 10.0 ** rng.uniform(-6, 6)
+        st = arm.state(q, qd)
+        qdd = RobotModel.forward_dynamics(arm, st, tau)
+        lapack = spd_solve(st.M, tau - st.tau_bias)
+        np.testing.assert_allclose(qdd, lapack, rtol=ROUND_OFF, atol=0.0)
+        np.testing.assert_allclose(qdd, (tau - st.tau_bias) / st.M[0, 0], rtol=4 * ROUND_OFF, atol=0.0)
+        ast = axis.state(q, qd)
+        np.testing.assert_allclose(axis.forward_dynamics_at(q, qd, tau), spd_solve(ast.M, tau - ast.tau_bias),
+                                   rtol=ROUND_OFF, atol=0.0)
+        np.testing.assert_allclose(axis.forward_dynamics_at(q, qd, tau), (tau - ast.tau_bias) / 0.3,
+                                   rtol=4 * ROUND_OFF, atol=0.0)

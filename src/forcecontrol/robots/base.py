@@ -7,7 +7,7 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from .._linalg import spd_solve
+from .._linalg import spd_inverse_root, spd_solve
 from .._validation import as_vector
 from ..errors import ConfigError, ShapeError, UnknownNameError
 from .state import FrameState, RobotState
@@ -162,8 +162,13 @@ class RobotModel(ABC):
     def forward_dynamics(self, state: RobotState, tau: np.ndarray) -> np.ndarray:
         """q̈ = M⁻¹ (τ − h) for free motion [rad/s²], τ [N m] the net joint torque (applied
         torques and the contacts' −Σ J_iᵀ h_i). A model may compute it without M (the
-        articulated-body algorithm); the value is the same to round-off."""
-        return spd_solve(state.M, np.asarray(tau, dtype=float) - state.tau_bias, "M(q)")
+        articulated-body algorithm); the value is the same to round-off. One joint: LAPACK's
+        arithmetic in floats, ``(τ − h) r r`` with r = 1/√M (:func:`~.._linalg.spd_inverse_root`)."""
+        net = np.asarray(tau, dtype=float) - state.tau_bias
+        if state.M.shape == (1, 1):
+            r = spd_inverse_root(state.M.item(), "M(q)")
+            return net * r * r
+        return spd_solve(state.M, net, "M(q)")
 
     #: whether :meth:`step_frames` and :meth:`forward_dynamics_at` are cheaper than a
     #: :meth:`state` (the plant then steps on them where nothing else reads the state; see

@@ -7,7 +7,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .._linalg import spd_solve
+from .._linalg import spd_inverse_root
 from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
@@ -72,6 +72,7 @@ class LinearAxis(RobotModel):
         # what every state shares (read-only): J = [axis; 0], M = mass, g; and the floats of
         # the closed form of the rest (:meth:`_varying`)
         self._J_shared, self._M_shared, self._g_shared = self._J.copy(), np.array([[self.mass]]), self._g.copy()
+        self._inverse_root_mass = spd_inverse_root(self.mass, "mass")  # r = 1/√m of forward_dynamics_at
         for a in (self._J_shared, self._M_shared, self._g_shared):
             a.setflags(write=False)
         self._damping_float, self._g_float = float(self._damping[0]), float(self._g[0])
@@ -150,7 +151,8 @@ class LinearAxis(RobotModel):
         if q.shape != (1,) or qd.shape != (1,):
             self.check_q_qd(q, qd)
         h = self._damping_float * qd.item() + self._g_float
-        return spd_solve(self._M_shared, np.asarray(tau, dtype=float) - h, "M(q)")
+        # spd_solve's arithmetic on the constant [m]: (τ − h) r r, r = 1/√m (the same bits)
+        return (np.asarray(tau, dtype=float) - h) * self._inverse_root_mass * self._inverse_root_mass
 
     def scaled_inertia(self, factor: float) -> "LinearAxis":
         f = positive(factor, "mass scale")
