@@ -34,6 +34,21 @@ class Observation:
     wrenches: Mapping[str, np.ndarray] = field(default_factory=lambda: _EMPTY)
     accelerations: Mapping[str, np.ndarray] = field(default_factory=lambda: _EMPTY)
 
+    @classmethod
+    def of_readings(cls, t: float, q: np.ndarray, qd: np.ndarray, wrenches: Mapping[str, np.ndarray],
+                    accelerations: Mapping[str, np.ndarray]) -> "Observation":
+        """``Observation(t, q, qd, wrenches, accelerations)``, the same frozen object, made
+        without the frozen constructor's ``object.__setattr__`` per field (the sensor bank
+        makes one at every control step; this takes about half the time). The fields are
+        written into the new instance's ``__dict__``, where the constructor puts them."""
+        if cls is not Observation:  # a subclass may have fields or checks of its own
+            return cls(t, q, qd, wrenches, accelerations)
+        obs = object.__new__(cls)
+        fields = obs.__dict__
+        fields["t"], fields["q"], fields["qd"] = t, q, qd
+        fields["wrenches"], fields["accelerations"] = wrenches, accelerations
+        return obs
+
     def wrench(self, sensor: str | None = None) -> np.ndarray:
         """The reading of ``sensor``; with None, the only force sensor's reading."""
         return _pick(self.wrenches, sensor, "force sensor")

@@ -53,6 +53,9 @@ class Actuators:
         self.dt = dt
         self.n = n
         self._low, self._high = -self.limits, self.limits.copy()  # the saturation's bounds [N m]
+        # no effort limit on any joint: the saturation min(max(τ, −∞), ∞) is τ itself, bit for
+        # bit, for every τ but NaN (which a controller never sends: its safety layer refuses it)
+        self._unlimited = bool(np.all(self.limits == np.inf))
         self._scaled = bool(np.any(self.scale != 1.0))  # s τ is τ itself (to the bit) where every s is 1
         self.target = np.zeros(n)
         self.applied = np.zeros(n)
@@ -74,15 +77,26 @@ class Actuators:
         if self.rate is not None:
             step = self.rate * self.dt
             tau = np.clip(tau, self.target - step, self.target + step)
-        # clip(τ, −τ_max, τ_max) as min(max(τ, −τ_max), τ_max), what np.clip computes, without its wrappers
-        self.target = np.minimum(np.maximum(tau, self._low), self._high)
+        if self._unlimited:  # a copy: the target is the actuators' own, whatever the caller does with τ
+            self.target = np.array(tau, dtype=float)
+        else:  # clip(τ, −τ_max, τ_max) as min(max(τ, −τ_max), τ_max), what np.clip computes, without its wrappers
+            self.target = np.minimum(np.maximum(tau, self._low), self._high)
         if self.T == 0.0:
             self.applied = self.target
 
     def advance(self, dt_physics: float) -> np.ndarray:
-        """The torque applied over the next physics step (lag advanced exactly)."""
+        """The torque applied over the next physics step: the lag advanced exactly,
+        ``τ_a ← τ_a + γ (τ_t − τ_a)`` with γ = 1 − e^(−Δt/T) towards the target τ_t [N m].
+        One joint's in Python floats, without three array operations on one entry (a third
+        of their cost, at every physics step); several joints' as arrays (there a loop of
+        floats costs about as much)."""
         if self.T > 0.0:
             if (dt_physics, self.T) != self._lag_dt:  # the lag's gain 1 − e^(−Δt/T), formed once per (Δt, T)
                 self._lag_dt, self._lag_gain = (dt_physics, self.T), 1.0 - math.exp(-dt_physics / self.T)
-            self.applied = self.applied + self._lag_gain * (self.target - self.applied)
+            gain = self._lag_gain
+            if self.n == 1:  # in Python floats: the same three IEEE operations, in the same order
+                a = self.applied.item()
+                self.applied = np.array([a + gain * (self.target.item() - a)])
+            else:
+                self.applied = self.applied + gain * (self.target - self.applied)
         return self.applied

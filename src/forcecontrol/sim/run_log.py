@@ -71,8 +71,9 @@ class RunLog:
         # whole run at once when the Result is assembled (:func:`_quats_from_matrices`)
         self._R = {f: np.zeros((steps, 3, 3)) for f in self.log_frames}
         # the controller's internals, each name in the order it first appears: name → [rows
-        # (steps, width), rows filled, the flat column of a width of one or None] written in place while every value of the name has one
-        # width (the common case), else name → its list of rows (_ragged)
+        # (steps, width), rows filled, the flat column of a width of one or None, the row's
+        # shape (width,)] written in place while every value of the name has one width (the
+        # common case), else name → its list of rows (_ragged)
         self.steps = steps
         self._names: dict[str, None] = {}
         self._dense: dict[str, list] = {}
@@ -126,9 +127,10 @@ class RunLog:
         dense = self._dense
         for name, val in internals.items():
             slot = dense.get(name)
-            if slot is not None and type(val) is np.ndarray and val.dtype == _F64 and val.shape == slot[0].shape[1:]:
+            if slot is not None and type(val) is np.ndarray and val.dtype is _F64 and val.shape == slot[3]:
                 # the common case: the row in place (the floats of np.array(val, dtype=float)); a
-                # row of one as its float
+                # row of one as its float (a float64 array whose dtype is another object, or
+                # of another shape, takes _record_internal: the same floats, found slower)
                 if slot[2] is None:
                     slot[0][slot[1]] = val
                 else:
@@ -149,13 +151,13 @@ class RunLog:
         if slot is None and past is None:  # first given at row k: zeros before it
             self._names[name] = None
             rows = np.zeros((self.steps, row.size))
-            slot = self._dense[name] = [rows, k, rows.reshape(-1) if row.size == 1 else None]
+            slot = self._dense[name] = [rows, k, rows.reshape(-1) if row.size == 1 else None, (row.size,)]
         if slot is not None and row.size == slot[0].shape[1]:
             slot[0][slot[1]] = row
             slot[1] += 1
             return
         if slot is not None:  # another width: its rows so far become a list
-            rows, filled, _ = self._dense.pop(name)
+            rows, filled, _, _ = self._dense.pop(name)
             past = self._ragged[name] = list(rows[:filled])
         cast(list, past).append(row)
 

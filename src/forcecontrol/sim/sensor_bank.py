@@ -10,7 +10,7 @@ import numpy as np
 from ..control.signals import Observation
 from ..errors import ConfigError
 from ..spatial import transport_wrench
-from .sensors import (Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, ForceSensor, ForceSensorSpec,
+from .sensors import (ZEROS6, Accelerometer, AccelerometerSpec, EncoderSpec, Encoders, ForceSensor, ForceSensorSpec,
                       wrench_from_reading)
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -91,14 +91,14 @@ class SensorBank:
                 wrenches[name] = sensor.measure(wrench_from_reading(r_S - tool, fs.R), fs.R)
                 continue
             if only is not None:  # one contact, at the sensor's frame: 0 + h, the sum below
-                total = terms.wrenches[only] + 0.0
+                total = terms.wrenches[only] + ZEROS6
             else:  # 0 + h_1 + h_2 + …, the first sum formed as h_1 + 0 (the same floats, one array less)
                 total = None
                 for frame, i, kind in srcs:
                     w = terms.wrenches[i] if kind == "contact" else constraint_wrenches[i]
                     w = transport_wrench(w, frames[frame].p - fs.p) if frame != frame_S else w
                     if total is None:
-                        total = w + 0.0
+                        total = w + ZEROS6
                     else:
                         total += w
                 if total is None:  # it feels nothing
@@ -110,7 +110,8 @@ class SensorBank:
             for name, frame, acc in self._acc_plans:
                 fs = frames[frame]
                 accels[name] = acc.measure(fs.J[:3] @ qdd + fs.Jdqd[:3])
-        return Observation(t, qm, qdm, wrenches, accels)
+        return Observation.of_readings(t, qm, qdm, wrenches, accels)
+
 
 
 __all__ = ["SensorBank"]

@@ -37,7 +37,16 @@ def wrench_from_reading(r_S: np.ndarray, R_WS: np.ndarray) -> np.ndarray:
     return _rotated_negated(R_WS, r_S)
 
 
-_matmul, _negative, _empty, _isfinite = np.matmul, np.negative, np.empty, math.isfinite
+_matmul, _dot, _negative, _empty, _isfinite = np.matmul, np.dot, np.negative, np.empty, math.isfinite
+#: the strides [bytes] of a float (3, 3) matrix in C and in Fortran order, and of a float vector
+#: in one block: the layouts in which ``np.dot`` and ``np.matmul`` make the same BLAS call
+_BLAS_MATRIX_STRIDES = frozenset({(24, 8), (8, 24)})
+_UNIT_STRIDE = (8,)
+_F64 = np.dtype(float)
+#: six zeros, read-only: ``x + ZEROS6`` is ``x + 0.0`` entry for entry (the same IEEE sums)
+#: without numpy's handling of a Python scalar operand (a third of the addition's cost)
+ZEROS6 = np.zeros(6)
+ZEROS6.setflags(write=False)
 
 
 def _rotated_negated(R: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -46,17 +55,28 @@ def _rotated_negated(R: np.ndarray, w: np.ndarray) -> np.ndarray:
     ``−concatenate((R @ w[:3], R @ w[3:]))``, without its temporaries; run twice per force
     sensor and control step).
 
+    Each product is ``R @ x`` written into ``out``. For a float R in C or Fortran order and
+    a float w in one block (every reading here) it is formed by ``np.dot(R, x, out)``, which
+    makes the same BLAS call as ``np.matmul`` (dgemv, one transposition flag for each memory
+    order of R: the same kernel once the CBLAS layer has turned a row-major call into its
+    column-major twin) with less of the ufunc machinery around it; other layouts, for which
+    matmul may take its own loop, keep matmul (both tested bit for bit).
+
     R the shared identity (:data:`~forcecontrol.robots.state.IDENTITY_ROTATION`, a frame
-    aligned with the world) and w finite: ``−(w + 0.0)``, the product's floats without it.
+    aligned with the world) and w finite: ``−(w + 0.0)``, the product's floats without it
+    (0.0 added as an array of zeros, :data:`ZEROS6`).
     Each entry of ``I @ x`` is x_i plus products 0 · x_j, exact zeros, on the product's +0
     accumulator: x_i + 0.0 whatever the kernel's order or fusing (−0 becomes +0; tested bit
     for bit). A non-finite w takes the product (0 · ∞ is NaN there)."""
-    if R is IDENTITY_ROTATION and type(w) is np.ndarray and w.shape == (6,) and _isfinite(sum(w.tolist())):
-        out = w + 0.0
+    if R is IDENTITY_ROTATION and type(w) is np.ndarray and w.shape == (6,) and w.dtype is _F64 \
+            and _isfinite(sum(w.tolist())):
+        out = w + ZEROS6
         return _negative(out, out)
     out = _empty(6)
-    _matmul(R, w[:3], out[:3])
-    _matmul(R, w[3:], out[3:])
+    product = _dot if (type(w) is np.ndarray and type(R) is np.ndarray and w.strides == _UNIT_STRIDE
+                       and R.strides in _BLAS_MATRIX_STRIDES and w.dtype is R.dtype is _F64) else _matmul
+    product(R, w[:3], out[:3])
+    product(R, w[3:], out[3:])
     return _negative(out, out)
 
 
@@ -190,6 +210,8 @@ class ForceSensor:
             raise ConfigError(f"{f}.saturation: expected positive ranges, got {self.saturation.tolist()}")
         self.delay = DelayLine(spec.delay_samples, f"{f}.delay_samples")
         self.lowpass = LowPass(spec.cutoff_hz, dt, f"{f}.cutoff_hz")
+        # whether the filter or the delay changes a reading (both pass it through otherwise)
+        self._filtered = self.lowpass.alpha != 1.0 or self.delay.samples > 0
         self._noisy = bool(np.any(self.noise > 0))
         # the standard normal samples of the noise, drawn _NOISE_ROWS readings at a time: the
         # same numbers, in the same order, as one draw of six per reading
@@ -226,7 +248,8 @@ class ForceSensor:
             self._noise_row += 1
         if self.saturation is not None:
             r = np.clip(r, -self.saturation, self.saturation)
-        r = self.delay(self.lowpass(r))
+        if self._filtered:
+            r = self.delay(self.lowpass(r))
         if self.pipeline is not None:
             return self.pipeline(r, R_WS)
         return wrench_from_reading(r, R_WS)

@@ -1,0 +1,98 @@
+"""The loop's cheaper paths for its sensors, actuators and log give the numbers of the
+expressions they stand for, bit for bit: a force sensor's rotation by ``np.dot`` and by
+``np.matmul`` in every memory layout, a one-joint lag step in floats and as arrays, the
+unlimited saturation and the clip, an observation assembled field by field and by its
+constructor."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from forcecontrol.control.signals import Observation
+from forcecontrol.sim.actuators import ActuatorSpec, Actuators
+from forcecontrol.sim.sensors import reading_from_wrench, wrench_from_reading
+
+
+def _same(a, b) -> bool:
+    """Equal bit for bit, the signs of zeros included."""
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+def _rotation(rng: np.random.Generator) -> np.ndarray:
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    return Q * np.sign(np.linalg.det(Q))
+
+
+def _layouts(R: np.ndarray):
+    """R in C order, in Fortran order, as a view with a row stride of 4 and with steps of 2
+    (the last two outside the BLAS layouts of the fast product)."""
+    big = np.zeros((4, 4))
+    big[:3, :3] = R
+    wide = np.zeros((6, 6))
+    wide[::2, ::2] = R
+    return R, np.asfortranarray(R), big[:3, :3], wide[::2, ::2]
+
+
+def test_a_sensors_rotation_in_every_layout_is_the_matmul_concatenation():
+    rng = np.random.default_rng(3)
+    for k in range(40):
+        R = _rotation(rng)
+        h = rng.normal(size=6) * 10.0 ** rng.uniform(-3, 3)
+        if k % 4 == 0:
+            h[[0, 5]] = (-0.0, 0.0)  # zeros of both signs
+        strided = np.zeros(12)
+        strided[::2] = h
+        for M in _layouts(R):
+            for w in (h, strided[::2]):  # in one block, and with a stride of two
+                expected = -np.concatenate((np.matmul(M, w[:3]), np.matmul(M, w[3:])))
+                assert _same(wrench_from_reading(w, M), expected)
+                expected = -np.concatenate((np.matmul(M.T, w[:3]), np.matmul(M.T, w[3:])))
+                assert _same(reading_from_wrench(w, M), expected)
+
+
+def _lagged(n: int, limits, gain_T: float = 0.01):
+    act = Actuators(ActuatorSpec(tau_limits=limits, lag_time_constant=gain_T), n, np.full(n, 5.0), 1e-3)
+    act.reset(np.linspace(-1.0, 1.0, n))
+    return act
+
+
+@pytest.mark.parametrize("tau", [7.25, -0.0, 1e-300, -3.5e8])
+def test_a_one_joint_lag_step_in_floats_is_the_array_expression(tau):
+    act = _lagged(1, None)
+    act.command(np.array([tau]))
+    gain = 1.0 - math.exp(-2.5e-4 / act.T)
+    applied = act.applied.copy()
+    for _ in range(5):
+        expected = applied + gain * (act.target - applied)
+        applied = act.advance(2.5e-4)
+        assert _same(applied, expected)
+
+
+def test_an_unlimited_saturation_is_the_clip_and_the_target_is_the_actuators_own():
+    tau = np.array([3.0, -0.0, -1e300, 0.0, 2.5])
+    unlimited = Actuators(ActuatorSpec(tau_limits=None), 5, np.zeros(5), 1e-3)
+    unlimited.reset()
+    unlimited.command(tau)
+    assert _same(unlimited.target, np.minimum(np.maximum(tau, -np.inf), np.inf))
+    tau[0] = 99.0  # the caller's array changed afterwards: the target is not
+    assert unlimited.target[0] == 3.0
+    limited = Actuators(ActuatorSpec(tau_limits=[1.0, 1.0, 1.0, np.inf, 2.0]), 5, np.zeros(5), 1e-3)
+    limited.reset()
+    limited.command(tau)
+    assert _same(limited.target, [1.0, -0.0, -1.0, 0.0, 2.0])
+
+
+def test_an_observation_of_its_readings_is_the_constructors():
+    q, qd = np.array([0.1, 0.2]), np.array([-0.3, 0.4])
+    w, a = {"ft": np.arange(6.0)}, {"acc": np.ones(3)}
+    fast, made = Observation.of_readings(0.5, q, qd, w, a), Observation(0.5, q, qd, w, a)
+    assert fast == made and repr(fast) == repr(made)
+    assert all(getattr(fast, f.name) is getattr(made, f.name) for f in dataclasses.fields(Observation))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fast.t = 1.0  # type: ignore[misc]
+    assert dataclasses.replace(fast, t=0.6).t == 0.6 and fast.wrench() is w["ft"]
