@@ -96,3 +96,28 @@ def test_an_observation_of_its_readings_is_the_constructors():
     with pytest.raises(dataclasses.FrozenInstanceError):
         fast.t = 1.0  # type: ignore[misc]
     assert dataclasses.replace(fast, t=0.6).t == 0.6 and fast.wrench() is w["ft"]
+
+
+def test_a_one_joint_command_takes_the_same_limits_as_each_joint_of_two():
+    """The one-joint test of the effort and rate bounds against the joint-by-joint maps: a
+    command at a limit passes as it is, one ulp beyond is clipped, on one joint as on two."""
+    from forcecontrol.control.safety import SafetyLayer
+    from forcecontrol.robots import PlanarArm
+
+    def layer(n):
+        arm = PlanarArm([0.5] * n, [1.0] * n, tau_limits=[10.0] * n, gravity=[0.0, 0.0, 0.0])
+        return SafetyLayer(rate_limits=[8.0] * n).bind(arm)  # 8 N m/s × 0.125 s: 1 N m a step
+
+    one, two = layer(1), layer(2)
+    commands = [10.0, np.nextafter(10.0, 20.0), 9.0, 10.0, 8.0, np.nextafter(7.0, 0.0), -0.0, 1e-3]
+    for k, x in enumerate(commands):
+        t = k * 0.125
+        tau1, tau2 = np.array([x]), np.array([x, 0.0])
+        out1, out2 = one.limit(t, tau1), two.limit(t, tau2)
+        assert _same(out1, out2[:1]) and (out1 is tau1) == (out2 is tau2)
+        assert one.saturated == two.saturated
+    assert one.report()["clipped_effort"] == two.report()["clipped_effort"][:1] == [1]
+    # 10 → 10 (the first), 10⁺ → 10 (effort), 9 and 10 (a change of exactly 1 N m), then
+    # 8, 7⁻, −0 and 0.001 each clipped to 1 N m below the last: 9, 8, 7, 6
+    assert one.report()["clipped_rate"] == two.report()["clipped_rate"][:1] == [4]
+    assert out1.tolist() == [6.0]

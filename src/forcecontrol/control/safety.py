@@ -70,6 +70,9 @@ MAX_BAD_SAMPLES = 20
 ROTATION_TOL = 1e-6
 
 _INF = math.inf
+_F64 = np.dtype(float)
+#: the rate limit's bounds kept, one per control step seen (:meth:`SafetyLayer._rate_bound`)
+_RATE_BOUNDS_KEPT = 16
 _sqrt = math.sqrt
 _I3_LIST = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 
@@ -160,8 +163,9 @@ class SafetyLayer:
         # the fast test's bound B_i = min(τ_max,i, H_i): within it a command is neither
         # clipped nor a hard breach (H_i < τ_max,i for an effort limit above 1e5 N m)
         self._B = [min(x, h) for x, h in zip(self._L, self._H)]
-        self._rate_dt = math.nan
-        self._rate_d: list[float] = []
+        # τ̇_max,i dt for each step dt seen lately: t_k − t_{k−1} of t_k = k T takes a few values
+        # a few ulps apart, so one kept bound would be formed anew about every other step
+        self._rate_bounds: dict[float, list[float]] = {}
         self._rate = any(x < _INF for x in self._R)
         self._check = self.enabled
         self.reset()
@@ -232,14 +236,16 @@ class SafetyLayer:
         accel_bad: dict[str, np.ndarray] | None = None
         accelerations = obs.accelerations
         for name, a in (accelerations.items() if accelerations else ()):
-            a = np.asarray(a, dtype=float)
-            if a.shape != (3,):
-                raise ShapeError(f"observation.accelerations[{name!r}]: expected a (3,) acceleration [m/s²], got shape {a.shape}")
+            if type(a) is not np.ndarray or a.dtype is not _F64 or a.shape != (3,):  # else asarray is a itself
+                a = np.asarray(a, dtype=float)
+                if a.shape != (3,):
+                    raise ShapeError(f"observation.accelerations[{name!r}]: expected a (3,) acceleration [m/s²], got shape {a.shape}")
             key = f"accelerometer {name}"
             v = a.tolist()
             if math.isfinite(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]):
-                self._good[key] = (v, t, 0.0)
-                self._bad_run.pop(key, None)
+                goods[key] = (v, t, 0.0)
+                if self._bad_run:
+                    self._bad_run.pop(key, None)
                 continue
             good = self._good.get(key)
             if accel_bad is None:
@@ -272,11 +278,13 @@ class SafetyLayer:
 
     # -- command limits ----------------------------------------------------------------------
     def _rate_bound(self, dt: float) -> list[float]:
-        """τ̇_max,i dt [N m] for each joint, kept for the last dt (the control period)."""
-        if dt != self._rate_dt:
-            self._rate_dt = dt
-            self._rate_d = [r * dt if r < _INF else _INF for r in self._R]  # inf · 0 is NaN
-        return self._rate_d
+        """τ̇_max,i dt [N m] for each joint, kept for each of the last few dt [s] seen."""
+        bound = self._rate_bounds.get(dt)
+        if bound is None:
+            if len(self._rate_bounds) >= _RATE_BOUNDS_KEPT:
+                self._rate_bounds.clear()
+            bound = self._rate_bounds[dt] = [r * dt if r < _INF else _INF for r in self._R]  # inf · 0 is NaN
+        return bound
 
     def limit(self, t: float, tau: np.ndarray, who: str = "controller") -> np.ndarray:
         """The command after the hard check, the effort clip and the rate limit."""
@@ -286,10 +294,17 @@ class SafetyLayer:
             dt = t - self._t_prev
             # fast path, all in C (NaN fails every comparison): |τ_i| ≤ B_i with
             # B_i = min(τ_max,i, H_i), and |τ_i − τ_prev,i| ≤ τ̇_max,i dt; a command outside
-            # takes the slow path below, which makes the same tests joint by joint
-            if all(map(_le, map(abs, tl), self._B)) and (
+            # takes the slow path below, which makes the same tests joint by joint. One joint:
+            # the same two comparisons on its floats, without building the maps
+            if len(tl) == 1 == self.n:
+                x = tl[0]
+                within = abs(x) <= self._B[0] and (prev is None or not self._rate or abs(x - prev[0]) <= (
+                    self._rate_bounds.get(dt) or self._rate_bound(dt))[0])
+            else:
+                within = all(map(_le, map(abs, tl), self._B)) and (
                     prev is None or not self._rate or all(map(_le, map(abs, map(_sub, tl, prev)),
-                                                              self._rate_d if dt == self._rate_dt else self._rate_bound(dt)))):
+                                                              self._rate_bounds.get(dt) or self._rate_bound(dt))))
+            if within:
                 self._t_prev = t
                 self.steps += 1
                 self._prev = tl
