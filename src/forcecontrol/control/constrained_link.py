@@ -96,8 +96,9 @@ class DisturbanceFeedbackForceControl(Controller):
         n = self._axis_normal
         if n is None:
             return float(self.normal @ x[:3])
+        n0, n1, n2 = n
         a, b, c = (x if type(x) is np.ndarray else np.asarray(x, dtype=float)).tolist()[:3]
-        return 0.0 + n[0] * a + n[1] * b + n[2] * c
+        return 0.0 + n0 * a + n1 * b + n2 * c
 
     def _pressing_jacobian(self, st: RobotState) -> float:
         """J_n = nᵀ J_v [m/rad], checked non-zero (the link can press along n)."""

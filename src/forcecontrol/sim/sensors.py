@@ -73,8 +73,8 @@ def _rotated_negated(R: np.ndarray, w: np.ndarray) -> np.ndarray:
         out = w + ZEROS6
         return _negative(out, out)
     out = _empty(6)
-    product = _dot if (type(w) is np.ndarray and type(R) is np.ndarray and w.strides == _UNIT_STRIDE
-                       and R.strides in _BLAS_MATRIX_STRIDES and w.dtype is R.dtype is _F64) else _matmul
+    product = _dot if (type(R) is np.ndarray and R.strides in _BLAS_MATRIX_STRIDES and type(w) is np.ndarray
+                       and w.strides == _UNIT_STRIDE and w.dtype is R.dtype is _F64) else _matmul
     product(R, w[:3], out[:3])
     product(R, w[3:], out[3:])
     return _negative(out, out)
