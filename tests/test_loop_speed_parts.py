@@ -2,7 +2,7 @@
 expressions they stand for, bit for bit: a force sensor's rotation by ``np.dot`` and by
 ``np.matmul`` in every memory layout, a one-joint lag step in floats and as arrays, the
 unlimited saturation and the clip, an observation assembled field by field and by its
-constructor."""
+constructor, one joint's command limits, an explicit loop's torque on one joint."""
 
 from __future__ import annotations
 
@@ -121,3 +121,38 @@ def test_a_one_joint_command_takes_the_same_limits_as_each_joint_of_two():
     # 8, 7⁻, −0 and 0.001 each clipped to 1 N m below the last: 9, 8, 7, 6
     assert one.report()["clipped_rate"] == two.report()["clipped_rate"][:1] == [4]
     assert out1.tolist() == [6.0]
+
+
+@pytest.mark.parametrize("normal", [(1, 0, 0), (0, -1, 0), (0, 0, 1), (0.0, 0.6, 0.8)])
+def test_an_explicit_loops_torque_on_one_joint_is_the_array_product(normal):
+    from types import SimpleNamespace
+
+    from forcecontrol.control import ExplicitForceControl
+    from forcecontrol.robots import LinearAxis
+
+    ctrl = ExplicitForceControl(LinearAxis(2.0, 0.5), "tip", normal=normal, K_f=0.3)
+    assert ctrl._float_torque == (normal != (0.0, 0.6, 0.8))
+    n = ctrl.normal
+    rng = np.random.default_rng(5)
+    for k in range(300):
+        J = rng.normal(size=(6, 1)) * 10.0 ** rng.uniform(-150, 150, (6, 1))
+        J[rng.integers(0, 3, (6, 1)) == 1] = (0.0, -0.0)[k % 2]  # zeros of both signs
+        g = np.array([(0.0, -0.0, rng.normal())[k % 3]])
+        u = {0: 0.0, 1: -0.0}.get(k % 7, rng.normal() * 10.0 ** rng.uniform(-150, 150))
+        st = SimpleNamespace(frames={"tip": SimpleNamespace(J=J)}, g=g)
+        assert _same(ctrl._torque(st, u), J[:3].T @ (u * n) + g)
+
+
+def test_an_explicit_loop_on_two_joints_keeps_the_array_product():
+    from forcecontrol.control import ExplicitForceControl
+    from forcecontrol.robots import PlanarArm
+
+    ctrl = ExplicitForceControl(PlanarArm([0.5, 0.5], [1.0, 1.0]), "tip", normal=(1, 0, 0), K_f=0.3)
+    assert not ctrl._float_torque
+    q, qd = np.array([-0.6, 1.6]), np.zeros(2)
+    obs = Observation(0.0, q, qd, {"ft": np.array([2.0, 0.0, 0.0, 0.0, 0.0, 0.0])})
+    from forcecontrol.control import Reference
+
+    tau = ctrl.compute(0.0, obs, Reference(h_d=np.array([5.0, 0.0, 0.0, 0.0, 0.0, 0.0])))
+    st = ctrl.model.state(q, qd, ("tip",))
+    assert _same(tau, st.frames["tip"].J[:3].T @ (0.3 * 3.0 * ctrl.normal) + st.g)

@@ -31,7 +31,7 @@ from ..robots.base import RobotModel
 from ..robots.state import RobotState
 from .base import Controller, register_controller
 from .gains import SCALAR, Gain
-from .signals import Observation, Reference
+from .signals import NormalComponent, Observation, Reference
 
 
 @register_controller
@@ -66,8 +66,9 @@ class DisturbanceFeedbackForceControl(Controller):
         super().__init__(model, (frame,))
         self.frame = frame
         self.normal = unit_vector(normal, "normal")
-        # a normal along a world axis (its entries 0 and ±1): nᵀ x in Python floats (_along_normal)
-        self._axis_normal = tuple(self.normal.tolist()) if set(self.normal.tolist()) <= {0.0, 1.0, -1.0} else None
+        #: x ↦ nᵀ x[:3], the float of ``n @ x[:3]`` (in Python floats for a normal along a world axis)
+        self._along_normal = NormalComponent(self.normal)
+        self._axis_normal = self._along_normal.axis
         self.K_p = positive(K_p, "K_p", allow_zero=True)
         self.K_i = positive(K_i, "K_i", allow_zero=True)
         self.K_d = positive(K_d, "K_d", allow_zero=True)
@@ -85,20 +86,6 @@ class DisturbanceFeedbackForceControl(Controller):
         st = self.model.state(q, qd, self.frames)
         J_n = self._pressing_jacobian(st)
         return 1.0 / J_n, self._disturbance(st, J_n, s_dd)
-
-    def _along_normal(self, x: np.ndarray) -> float:
-        """nᵀ x[:3] [x's unit] of a vector x (3,) or (6,) in W, the float of ``n @ x[:3]``.
-
-        For a normal along a world axis (entries 0 and ±1) every product n_i x_i is exact,
-        so the sum has one non-zero term whatever the order or fusing of the dot product's
-        kernel; summed here from +0.0, as that kernel's accumulator starts, it is the same
-        float (a zero's sign, an infinity and a NaN included), without the array call."""
-        n = self._axis_normal
-        if n is None:
-            return float(self.normal @ x[:3])
-        n0, n1, n2 = n
-        a, b, c = (x if type(x) is np.ndarray else np.asarray(x, dtype=float)).tolist()[:3]
-        return 0.0 + n0 * a + n1 * b + n2 * c
 
     def _pressing_jacobian(self, st: RobotState) -> float:
         """J_n = nᵀ J_v [m/rad], checked non-zero (the link can press along n)."""

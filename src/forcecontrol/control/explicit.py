@@ -7,9 +7,10 @@ import numpy as np
 
 from .._validation import positive, unit_vector
 from ..robots.base import RobotModel
+from ..robots.state import RobotState
 from .base import Controller, register_controller
 from .gains import SCALAR, Gain
-from .signals import Observation, Reference
+from .signals import NormalComponent, Observation, Reference
 
 
 @register_controller
@@ -43,6 +44,10 @@ class ExplicitForceControl(Controller):
         super().__init__(model, (frame,))
         self.frame = frame
         self.normal = unit_vector(normal, "normal")
+        #: x ↦ nᵀ x[:3], the float of ``n @ x[:3]`` (in Python floats for a normal along a world axis)
+        self._along_normal = NormalComponent(self.normal)
+        # one joint and a normal along a world axis: τ in Python floats (_torque)
+        self._float_torque = model.nq == 1 and self._along_normal.axis is not None
         self.K_f = positive(K_f, "K_f", allow_zero=True)
         self.K_i = positive(K_i, "K_i", allow_zero=True)
         self.K_d = positive(K_d, "K_d", allow_zero=True)
@@ -55,8 +60,7 @@ class ExplicitForceControl(Controller):
         self._integral = 0.0
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
-        n = self.normal
-        e = float(n @ ref.h_d[:3] - n @ obs.wrench(self.sensor)[:3])
+        e = self._along_normal(ref.h_d) - self._along_normal(obs.wrench(self.sensor))
         if self._t_prev is None:
             dt, de = 0.0, 0.0
         else:
@@ -67,4 +71,20 @@ class ExplicitForceControl(Controller):
         self.internals = {"force_integral": np.array([self._integral])}
         u = self.K_f * e + self.K_i * self._integral + self.K_d * de
         st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
-        return st.frames[self.frame].J[:3].T @ (u * n) + st.g
+        return self._torque(st, u)
+
+    def _torque(self, st: RobotState, u: float) -> np.ndarray:
+        """τ = J_vᵀ (u n) + g(q) [N m], the floats of ``J[:3].T @ (u * n) + g``, for the force
+        u [N] along n.
+
+        One joint and a normal along a world axis, in Python floats: each u n_i is exact (u,
+        −u or a zero), so J_vᵀ (u n), numpy's dot product of three added to 0.0, has one
+        non-zero term J_k (u n_k) whatever its kernel's order or fusing; summed from +0.0 here
+        it is the same float, without four array operations (tested bit for bit)."""
+        J = st.frames[self.frame].J
+        axis = self._along_normal.axis
+        if self._float_torque and axis is not None:
+            n0, n1, n2 = axis
+            (j0,), (j1,), (j2,) = J.tolist()[:3]
+            return np.array([(0.0 + j0 * (u * n0) + j1 * (u * n1) + j2 * (u * n2)) + st.g.item()])
+        return J[:3].T @ (u * self.normal) + st.g

@@ -1,4 +1,5 @@
-"""What a controller receives: the sensors' observation and the reference at time t."""
+"""What a controller receives: the sensors' observation and the reference at time t, and
+the component of a reading along a normal (:class:`NormalComponent`)."""
 
 from __future__ import annotations
 
@@ -68,6 +69,33 @@ def _pick(readings: Mapping[str, np.ndarray], name: str | None, kind: str) -> np
         return readings[name]
     except KeyError:
         raise UnknownNameError(f"sensor: no {kind} named {name!r}; have {sorted(readings)}") from None
+
+
+class NormalComponent:
+    """x ↦ nᵀ x[:3] [x's unit]: the component along a unit normal n (3,) in W of a vector x,
+    (3,) or (6,) in W, the float of ``float(n @ x[:3])`` bit for bit.
+
+    For a normal along a world axis (entries 0 and ±1, kept in ``axis``) every product
+    n_i x_i is exact, so the sum has one non-zero term whatever the order or fusing of the dot
+    product's kernel; summed from +0.0, as numpy's dot starts (it adds the kernel's sum to
+    0.0), it is the same float (a zero's sign, an infinity and a NaN included), formed in
+    Python floats without the array call. Any other normal takes the dot product."""
+
+    __slots__ = ("normal", "axis")
+
+    def __init__(self, normal: np.ndarray) -> None:
+        self.normal = normal
+        entries = tuple(normal.tolist())
+        #: n's entries where n lies along a world axis, else None
+        self.axis = entries if set(entries) <= {0.0, 1.0, -1.0} else None
+
+    def __call__(self, x: np.ndarray) -> float:
+        n = self.axis
+        if n is None:
+            return float(self.normal @ x[:3])
+        n0, n1, n2 = n
+        a, b, c = (x if type(x) is np.ndarray else np.asarray(x, dtype=float)).tolist()[:3]
+        return 0.0 + n0 * a + n1 * b + n2 * c
 
 
 _Z3 = np.zeros(3)
