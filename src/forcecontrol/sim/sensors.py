@@ -263,6 +263,8 @@ class Accelerometer:
         self.noise = positive(spec.noise_std, f"{f}.noise_std", allow_zero=True)
         self.delay = DelayLine(spec.delay_samples, f"{f}.delay_samples")
         self.lowpass = LowPass(spec.cutoff_hz, dt, f"{f}.cutoff_hz")
+        # whether the filter or the delay changes a reading (both pass it through otherwise)
+        self._filtered = self.lowpass.alpha != 1.0 or self.delay.samples > 0
 
     def reset(self) -> None:
         self.delay.reset()
@@ -272,4 +274,6 @@ class Accelerometer:
         a = a_W
         if self.noise > 0:
             a = a + self.rng.normal(0.0, self.noise, 3)
-        return self.delay(self.lowpass(a)).copy()
+        if self._filtered:
+            a = self.delay(self.lowpass(a))
+        return a.copy()
