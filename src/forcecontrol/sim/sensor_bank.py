@@ -113,5 +113,4 @@ class SensorBank:
         return Observation.of_readings(t, qm, qdm, wrenches, accels)
 
 
-
 __all__ = ["SensorBank"]
