@@ -66,8 +66,24 @@ from .operational import (
     stacked_contact_jacobian,
 )
 from .signals import Observation, Reference
+from .task_space import _floats
 
 _PROJECTORS = ("dynamic", "kinematic")
+_F64 = np.dtype(np.float64)
+_ZERO6 = [0.0] * 6
+
+
+def pseudo_inverse(a: np.ndarray, rcond: float) -> np.ndarray:
+    """(n, k) the Moore–Penrose inverse a⁺ of a (k, n) float array, singular values at or
+    below ``rcond`` times the largest discarded: ``np.linalg.pinv(a, rcond=rcond)``'s very
+    computation (its SVD, cutoff, reciprocals and product, hence its bits), without the
+    wrapper's handling of stacks, complex input and tolerance forms, which costs about as
+    much as the SVD itself for the (k ≤ 6, n) task Jacobians of a control step."""
+    u, s, vt = np.linalg.svd(a, full_matrices=False)
+    values = s.tolist()
+    cutoff = rcond * max(values)
+    inverse = np.array([[1.0 / x] if x > cutoff else [0.0] for x in values])
+    return vt.T @ (inverse * u.T)
 
 
 @runtime_checkable
@@ -293,6 +309,8 @@ class MultiContactForceControl(Controller):
         self.D_q = gain_matrix(D_q, n, "D_q", allow_zero=True)
         self._q_hold = model.q_home
         self._pose_hold: tuple[np.ndarray, np.ndarray] | None = None
+        self._identity = np.eye(n)  # the I of I − J_{t|c}⁺ J_{t|c}, read only
+        self._identity.setflags(write=False)
 
     # -- validation ----------------------------------------------------------------------
     @staticmethod
@@ -394,14 +412,18 @@ class MultiContactForceControl(Controller):
             if self._pose_hold is None:
                 self._pose_hold = (fs.p.copy(), fs.R.copy())
             p_d, R_d = self._pose_hold
-            v_d, a_d = np.zeros(6), np.zeros(6)
+            v_d = a_d = _ZERO6
         else:
             p_d, R_d = np.asarray(ref.p_d, dtype=float), np.asarray(ref.R_d, dtype=float)
-            v_d = np.concatenate([ref.v_d, ref.w_d])
-            a_d = np.concatenate([ref.a_d, ref.wd_d])
-        e = np.concatenate([p_d - fs.p, quaternion_error_world(fs.R, R_d)])
+            v_d = _floats(ref.v_d, 3) + _floats(ref.w_d, 3)
+            a_d = _floats(ref.a_d, 3) + _floats(ref.wd_d, 3)
+        # [a_d + K_D (v_d − v) + K_P e] entry by entry in plain floats: numpy's elementwise
+        # operations on these 6-vectors, in the same order (the same bits), without a call each
+        e = (p_d - fs.p).tolist() + quaternion_error_world(fs.R, R_d).tolist()
+        v, K_D, K_P = fs.v.tolist(), task.K_D, task.K_P
+        drive = np.array([a_d[i] + K_D * (v_d[i] - v[i]) + K_P * e[i] for i in range(6)])
         S = task.selection(fs.R)
-        a_t = S @ (a_d + task.K_D * (v_d - fs.v) + task.K_P * e)
+        a_t = S @ drive
         return S @ fs.J, a_t - S @ fs.Jdqd
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
@@ -424,15 +446,14 @@ class MultiContactForceControl(Controller):
         F_c = dyn.Lambda_c @ f_star + dyn.mu_c + dyn.p_c + f  # eq. 13
 
         # null-space motion: frame task first, posture in what it leaves free
-        n = self.model.nq
         a_q = self._posture_acceleration(st, ref)
         if self.frame_task is not None:
             J_t, r_t = self._frame_task_terms(st, ref)
             N0 = dyn.N0T.T
             J_tc = J_t @ N0
             r = r_t - J_t @ (dyn.Jbar_c @ (f_star - Jdqd_c))
-            J_tc_pinv = np.linalg.pinv(J_tc, rcond=1e-6)
-            a_0 = J_tc_pinv @ r + (np.eye(n) - J_tc_pinv @ J_tc) @ a_q
+            J_tc_pinv = pseudo_inverse(J_tc, rcond=1e-6)
+            a_0 = J_tc_pinv @ r + (self._identity - J_tc_pinv @ J_tc) @ a_q
         else:
             a_0 = a_q
         bias = st.tau_bias  # b + g: Coriolis, centrifugal, joint friction and gravity
@@ -455,7 +476,9 @@ class MultiContactForceControl(Controller):
             internals[k_star] = np.array([f_star[i]])
             internals[k_theta] = np.array([theta_dot[i]])
             for key, value in (getattr(loop, "internals", None) or {}).items():
-                internals[f"{name}.{key}"] = np.atleast_1d(np.asarray(value, dtype=float))
+                if not (type(value) is np.ndarray and value.dtype == _F64 and value.ndim):  # else as is, as
+                    value = np.atleast_1d(np.asarray(value, dtype=float))  # asarray, atleast_1d return it
+                internals[f"{name}.{key}"] = value
         return internals
 
 

@@ -343,6 +343,12 @@ class _KalmanForceLoop:
         if input_error:
             self._Phi_closed[:-1, -1] = 0.0
             self._Phi_closed[-1, -1] = 1.0
+        # the measurement is the force, the first state (y = C x̂ with C = e_0, eq. 19):
+        # :meth:`command` reads x̂[0] and the first column and row of P_1k for the products
+        # with C
+        if self._C[0] != 1.0 or np.any(self._C[1:]):
+            raise ConfigError(f"design.C_r: expected the force row e_0 (y = f), got {self._C.tolist()}")
+        self._PhiT = self._Phi.T
         self._Q = design.Q[:n, :n]
         self._P0 = design.P0[:n, :n]
         self._rate_row = design.predict_rate[:n]
@@ -374,11 +380,14 @@ class _KalmanForceLoop:
 
         # Kalman estimator (eqs 25–31)
         x_pred = self._Phi_closed @ self._x + self._Gamma * self._r_prev  # eq. 26
-        P1 = self._Phi @ self._P @ self._Phi.T + self._Q  # eq. 30
-        PCt = P1 @ self._C
-        K = PCt / (float(self._C @ PCt) + self._R)  # eq. 29
-        self._x = x_pred + K * (y - float(self._C @ x_pred))  # eqs 25, 28
-        P = P1 - K[:, None] * (self._C @ P1)  # eq. 31 (np.outer's very product, without its call)
+        P1 = self._Phi @ self._P @ self._PhiT + self._Q  # eq. 30
+        # the products with C = e_0 read the first entries: "+ 0.0" is what BLAS's products
+        # return for them (a zero accumulator plus 1·v_0 and exact zeros 0·v_j: v_0 itself,
+        # a −0 turned +0), the same bits for finite entries (tests/test_law_speed_paths.py)
+        PCt = P1[:, 0] + 0.0  # P_1k C_aᵀ
+        K = PCt / ((float(PCt[0]) + 0.0) + self._R)  # eq. 29
+        self._x = x_pred + K * (y - (float(x_pred[0]) + 0.0))  # eqs 25, 28
+        P = P1 - K[:, None] * (P1[0] + 0.0)  # eq. 31, C P_1k (np.outer's very product, without its call)
         self._P = 0.5 * (P + P.T)
         self._K = K
 
@@ -402,7 +411,7 @@ class _KalmanForceLoop:
         if not math.isfinite(f_d):
             raise ControllerError(f"{type(self).__name__}: non-finite force input (f_desired = {f_d!r})")
         self._x = self._Phi_closed @ self._x + self._Gamma * self._r_prev  # eq. 26
-        P = self._Phi @ self._P @ self._Phi.T + self._Q  # eq. 30
+        P = self._Phi @ self._P @ self._PhiT + self._Q  # eq. 30
         self._P = 0.5 * (P + P.T)
         r = self.design.L_1 * f_d
         u = r - float(self._L @ self._x)

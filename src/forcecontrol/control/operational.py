@@ -37,6 +37,7 @@ wrench and twist columns are ordered linear first, ``[f; μ]`` and ``[ṗ; ω]``
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, NamedTuple, Sequence
 
@@ -379,10 +380,10 @@ def contact_space_dynamics(
     Lambda_inv = J_c @ X  # eq. 8
     Lambda_inv = 0.5 * (Lambda_inv + Lambda_inv.T)
     c_L, info = lapack.dpotrf(Lambda_inv, lower=1)
-    if info == 0:
-        pivots = np.diag(c_L) ** 2 / np.maximum(np.diag(Lambda_inv), 1e-300)
-        weak = np.flatnonzero(pivots < DEPENDENCE_TOL)
-        k = int(weak[0]) if weak.size else -1
+    if info == 0:  # the first relative pivot below the tolerance (m ≤ a few: plain floats)
+        diag = Lambda_inv.diagonal().tolist()
+        k = next((i for i, c in enumerate(c_L.diagonal().tolist()) if c * c / max(diag[i], 1e-300) < DEPENDENCE_TOL),
+                 -1)
     else:
         k = info - 1
     if k >= 0:
@@ -393,14 +394,22 @@ def contact_space_dynamics(
         raise DependentContactsError(
             f"contact {names[k]!r}: the stacked contact Jacobian J_c is rank deficient at this configuration; {why}"
         )
-    Lambda_c, _ = lapack.dpotrs(c_L, np.eye(m), lower=1)  # eq. 8
+    Lambda_c, _ = lapack.dpotrs(c_L, _identity(m), lower=1)  # eq. 8 (dpotrs solves on a copy of I)
     Lambda_c = 0.5 * (Lambda_c + Lambda_c.T)
     Jbar_c = X @ Lambda_c  # eq. 9
-    N0T = np.eye(n) - J_c.T @ Jbar_c.T  # eq. 10
+    N0T = _identity(n) - J_c.T @ Jbar_c.T  # eq. 10
     b = state.tau_bias - state.g
     mu_c = Jbar_c.T @ b - Lambda_c @ Jdqd_c  # eq. 11
     p_c = Jbar_c.T @ state.g  # eq. 12
     return ContactSpaceDynamics(J_c, np.asarray(Jdqd_c, dtype=float), Lambda_c, Jbar_c, N0T, mu_c, p_c)
+
+
+@functools.lru_cache(maxsize=16)
+def _identity(n: int) -> np.ndarray:
+    """The (n, n) identity, one read-only array per size (a control step needs two)."""
+    eye = np.eye(n)
+    eye.setflags(write=False)
+    return eye
 
 
 def kinematic_null_space_projector(J_c: np.ndarray) -> np.ndarray:
