@@ -124,3 +124,52 @@ def test_the_frame_task_drive_is_the_numpy_expression():
         S = task.selection(fs.R)
         a_t = S @ (a_d + task.K_D * (v_d - fs.v) + task.K_P * e)
         assert _same(J_t, S @ fs.J) and _same(r_t, a_t - S @ fs.Jdqd)
+
+
+def test_the_float_cross_product_is_numpys():
+    from forcecontrol.spatial.skew import cross
+
+    rng = np.random.default_rng(20)
+    shapes = [((3,), (3,)), ((1, 3), (3,)), ((3,), (2, 3)), ((2, 3), (2, 3)), ((1, 3), (4, 3)), ((4, 3), (1, 3)),
+              ((12, 3), (3,)), ((0, 3), (3,))]
+    for k in range(800):
+        sa, sb = shapes[k % len(shapes)]
+        a = rng.normal(size=sa) * 10.0 ** rng.integers(-150, 150, size=sa)
+        b = rng.normal(size=sb) * 10.0 ** rng.integers(-150, 150, size=sb)
+        if k % 3 == 0:
+            a[rng.random(sa) < 0.3] = -0.0
+            b[rng.random(sb) < 0.3] = -0.0
+        if k % 7 == 0:
+            b[rng.random(sb) < 0.2] = np.inf
+        if k % 5 == 0 and a.ndim == 2:
+            a = np.asfortranarray(a)  # a column slice of a wrench matrix, N[:3].T
+        with np.errstate(all="ignore"):
+            got, expected = cross(a, b), np.cross(a, b)
+        assert _same(np.nan_to_num(got, nan=7.0), np.nan_to_num(expected, nan=7.0)) and got.flags.c_contiguous
+
+
+def test_the_rotation_axis_is_normalised_as_np_linalg_norm_does():
+    from forcecontrol.spatial.rotations import _axis_angle, axis_angle_to_matrix
+
+    rng = np.random.default_rng(21)
+    for k in range(300):
+        axis = rng.normal(size=3) * 10.0 ** rng.integers(-10, 150, size=3)
+        axis[rng.random(3) < 0.2] = -0.0
+        if not np.any(axis):
+            axis[1] = 3.0
+        angle = float(rng.normal()) if k % 4 else (0.0, -0.0, np.pi)[k % 3]
+        expected = _axis_angle(*(axis / np.linalg.norm(axis)).tolist(), angle)
+        assert _same(axis_angle_to_matrix(axis, angle), expected)
+
+
+def test_the_park_khatib_reference_keeps_its_arrays_only_while_their_numbers_hold():
+    from forcecontrol.scenarios import get_scenario
+
+    scenario = get_scenario("park-khatib-moving")
+    kept = scenario.build().reference
+    for t in (0.0, 0.0, 1.0, 1.3, 1.3, 1.0, 2.0):  # the turn moves from 0.8 s to 1.8 s
+        a = kept(t)
+        b = scenario.build().reference(t)  # made at its first call
+        for name in ("R_d", "w_d", "wd_d", "h_d"):
+            assert _same(getattr(a, name), getattr(b, name)), (t, name)
+            assert not getattr(a, name).flags.writeable

@@ -317,7 +317,8 @@ def stacked_contact_jacobian(spaces: Sequence[ContactSpace], state: RobotState,
             drift = drift + np.einsum("ij,ij->i", N[:3].T, cross(w, cross(w, r_W)))
         if s.expressed_in == "frame":  # ṅ_W = ω × n_W: (ω × n_W)ᵀ v_P, v_P = v + ω × r_W
             # without offsets every point is the control point's origin: v_P = v on each row
-            v_P = np.broadcast_to(v, (s.size, 3)) if r_W is None else v + cross(w, r_W)
+            # (a (1, 3) view that einsum broadcasts over the rows, as np.broadcast_to would)
+            v_P = v[None, :] if r_W is None else v + cross(w, r_W)
             drift = drift + np.einsum("ij,ij->i", cross(w, N[:3].T), v_P)
         drifts.append(drift)
     return np.vstack(rows), np.concatenate(drifts)

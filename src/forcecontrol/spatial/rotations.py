@@ -16,7 +16,6 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import unit_vector
 from ..errors import ConfigError
 from ._checks import mat3, owned, rot, scalar, vec
 
@@ -143,9 +142,8 @@ def _log(R: np.ndarray) -> np.ndarray:
     return np.array([k * nx, k * ny, k * nz])
 
 
-def _axis_angle(n: np.ndarray, angle: float) -> np.ndarray:
-    """``cos a I + sin a S(n) + (1 − cos a) n nᵀ`` for a unit vector n."""
-    x, y, z = n.tolist()
+def _axis_angle(x: float, y: float, z: float, angle: float) -> np.ndarray:
+    """``cos a I + sin a S(n) + (1 − cos a) n nᵀ`` for a unit vector n = (x, y, z)."""
     c, s = math.cos(angle), math.sin(angle)
     h = math.sin(0.5 * angle)
     v = 2.0 * h * h  # 1 − cos a
@@ -233,8 +231,12 @@ def axis_angle_to_matrix(axis: ArrayLike, angle: float) -> np.ndarray:
     -------
     (3, 3) ``R_AB``.
     """
-    n = unit_vector(vec(axis, 3, "axis"), "axis")
-    return _axis_angle(n, scalar(angle, "angle"))
+    v = vec(axis, 3, "axis")
+    norm = math.sqrt(float(v.dot(v)))  # np.linalg.norm's √(v·v), without its dispatch
+    if norm < 1e-12:
+        raise ConfigError(f"axis: expected a non-zero direction, got {v.tolist()}")
+    x, y, z = (c / norm for c in v.tolist())  # the elementwise v / ‖v‖ in floats
+    return _axis_angle(x, y, z, scalar(angle, "angle"))
 
 
 def is_rotation(R: ArrayLike, tol: float = 1e-9) -> bool:

@@ -39,8 +39,9 @@ margins and the measured numbers.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
-from typing import Any, ClassVar
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 
@@ -334,11 +335,27 @@ class _ParkKhatibTask(Scenario):
         n_primary = normals[primary]
         f_primary = desired[primary]
 
+        # the set points change only while the turn moves and at the force steps: each array
+        # is kept, read only, while the number it is made from is the same float (its sign
+        # included, so that the very array of that number is reused)
+        kept: dict[str, tuple[float, np.ndarray]] = {}
+
+        def made(key: str, x: float, make: Callable[[float], np.ndarray]) -> np.ndarray:
+            entry = kept.get(key)
+            if entry is not None and entry[0] == x and math.copysign(1.0, entry[0]) == math.copysign(1.0, x):
+                return entry[1]
+            value = make(x)
+            value.setflags(write=False)
+            kept[key] = (x, value)
+            return value
+
         def reference(t: float) -> Reference:
             th, thd, thdd = turn(t)
             fd = f_primary(t)[0]
-            return Reference(R_d=axis_angle_to_matrix(axis, th) @ R0, w_d=axis * thd, wd_d=axis * thdd,
-                             h_d=np.concatenate([fd * n_primary, np.zeros(3)]))
+            return Reference(R_d=made("R_d", th, lambda th: axis_angle_to_matrix(axis, th) @ R0),
+                             w_d=made("w_d", thd, lambda thd: axis * thd),
+                             wd_d=made("wd_d", thdd, lambda thdd: axis * thdd),
+                             h_d=made("h_d", fd, lambda fd: np.concatenate([fd * n_primary, np.zeros(3)])))
 
         return SimulationSetup(
             plant=Plant(robot, plant_contacts), controller=ctrl, reference=reference, q0=q0, tau0=tau0,
