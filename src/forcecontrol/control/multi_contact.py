@@ -309,8 +309,10 @@ class MultiContactForceControl(Controller):
         self.D_q = gain_matrix(D_q, n, "D_q", allow_zero=True)
         self._q_hold = model.q_home
         self._pose_hold: tuple[np.ndarray, np.ndarray] | None = None
-        self._identity = np.eye(n)  # the I of I − J_{t|c}⁺ J_{t|c}, read only
+        # constants of the step, read only: the I of I − J_{t|c}⁺ J_{t|c}, the held posture's q̇_d, q̈_d
+        self._identity, self._zeros = np.eye(n), np.zeros(n)
         self._identity.setflags(write=False)
+        self._zeros.setflags(write=False)
 
     # -- validation ----------------------------------------------------------------------
     @staticmethod
@@ -395,13 +397,12 @@ class MultiContactForceControl(Controller):
             self._pose_hold = (fs.p.copy(), fs.R.copy())
 
     def _posture_acceleration(self, st: RobotState, ref: Reference) -> np.ndarray:
-        n = self.model.nq
         if ref.q_d is not None:
             q_d = np.asarray(ref.q_d, dtype=float)
-            qd_d = np.zeros(n) if ref.qd_d is None else np.asarray(ref.qd_d, dtype=float)
-            qdd_d = np.zeros(n) if ref.qdd_d is None else np.asarray(ref.qdd_d, dtype=float)
+            qd_d = self._zeros if ref.qd_d is None else np.asarray(ref.qd_d, dtype=float)
+            qdd_d = self._zeros if ref.qdd_d is None else np.asarray(ref.qdd_d, dtype=float)
         else:
-            q_d, qd_d, qdd_d = self._q_hold, np.zeros(n), np.zeros(n)
+            q_d, qd_d, qdd_d = self._q_hold, self._zeros, self._zeros
         return qdd_d + self.D_q @ (qd_d - st.qd) + self.K_q @ (q_d - st.q)
 
     def _frame_task_terms(self, st: RobotState, ref: Reference) -> tuple[np.ndarray, np.ndarray]:
@@ -469,12 +470,14 @@ class MultiContactForceControl(Controller):
     def _internals(self, f: np.ndarray, f_d: np.ndarray, f_star: np.ndarray, theta_dot: np.ndarray) -> dict[str, np.ndarray]:
         """The logged internals (class docstring): per contact its forces, f*, ϑ̇ and its loop's own."""
         internals: dict[str, np.ndarray] = {}
+        # (1,) views of the four (m,) arrays, made for this step and never written after
         for i, (name, loop) in enumerate(self.loops.items()):
             k_f, k_fd, k_star, k_theta = self._internal_names[name]
-            internals[k_f] = np.array([f[i]])
-            internals[k_fd] = np.array([f_d[i]])
-            internals[k_star] = np.array([f_star[i]])
-            internals[k_theta] = np.array([theta_dot[i]])
+            one = slice(i, i + 1)
+            internals[k_f] = f[one]
+            internals[k_fd] = f_d[one]
+            internals[k_star] = f_star[one]
+            internals[k_theta] = theta_dot[one]
             for key, value in (getattr(loop, "internals", None) or {}).items():
                 if not (type(value) is np.ndarray and value.dtype == _F64 and value.ndim):  # else as is, as
                     value = np.atleast_1d(np.asarray(value, dtype=float))  # asarray, atleast_1d return it
