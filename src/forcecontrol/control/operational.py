@@ -235,7 +235,7 @@ def _with_offsets_in_world(N: np.ndarray, r_W: np.ndarray) -> np.ndarray:
 
 def _rotate_columns(R: np.ndarray, X: np.ndarray) -> np.ndarray:
     """blockdiag(R, R) X: wrench or twist columns taken from a frame to W."""
-    return np.vstack([R @ X[:3], R @ X[3:]])
+    return np.concatenate([R @ X[:3], R @ X[3:]])  # np.vstack of two (3, k) blocks, without its atleast_2d
 
 
 def _check_independent(N: np.ndarray, names: Sequence[str], label: str) -> None:
@@ -321,7 +321,7 @@ def stacked_contact_jacobian(spaces: Sequence[ContactSpace], state: RobotState,
             v_P = v[None, :] if r_W is None else v + cross(w, r_W)
             drift = drift + np.einsum("ij,ij->i", cross(w, N[:3].T), v_P)
         drifts.append(drift)
-    return np.vstack(rows), np.concatenate(drifts)
+    return np.concatenate(rows), np.concatenate(drifts)  # the (r, n) row blocks stacked (np.vstack)
 
 
 class ContactSpaceDynamics(NamedTuple):
