@@ -378,9 +378,10 @@ class _KalmanForceLoop:
             raise ControllerError(f"{type(self).__name__}: non-finite force input (f_measured = {y!r}, f_desired = {f_d!r})")
         self._R = self._noise_variance(y)
 
-        # Kalman estimator (eqs 25–31)
-        x_pred = self._Phi_closed @ self._x + self._Gamma * self._r_prev  # eq. 26
-        P1 = self._Phi @ self._P @ self._PhiT + self._Q  # eq. 30
+        # Kalman estimator (eqs 25–31); ndarray.dot in this method and in hold: the BLAS
+        # products of @ (the same bits), at half its cost per call on these 6-vectors
+        x_pred = self._Phi_closed.dot(self._x) + self._Gamma * self._r_prev  # eq. 26
+        P1 = self._Phi.dot(self._P).dot(self._PhiT) + self._Q  # eq. 30
         # the products with C = e_0 read the first entries: "+ 0.0" is what BLAS's products
         # return for them (a zero accumulator plus 1·v_0 and exact zeros 0·v_j: v_0 itself,
         # a −0 turned +0), the same bits for finite entries (tests/test_law_speed_paths.py)
@@ -393,8 +394,8 @@ class _KalmanForceLoop:
 
         # control (eqs 23–24) and the inner damping of eq. 18
         r = self.design.L_1 * f_d
-        u = r - float(self._L @ self._x)
-        f_star = u - self._damping * float(self._rate_row @ self._x)
+        u = r - float(self._L.dot(self._x))
+        f_star = u - self._damping * float(self._rate_row.dot(self._x))
         if not math.isfinite(f_star):
             raise ControllerError(f"{type(self).__name__}: non-finite command f* from f_measured = {y!r}, f_desired = {f_d!r}")
         self._r_prev, self._u, self._f_star = r, u, f_star
@@ -410,12 +411,12 @@ class _KalmanForceLoop:
         f_d = float(f_desired)
         if not math.isfinite(f_d):
             raise ControllerError(f"{type(self).__name__}: non-finite force input (f_desired = {f_d!r})")
-        self._x = self._Phi_closed @ self._x + self._Gamma * self._r_prev  # eq. 26
-        P = self._Phi @ self._P @ self._PhiT + self._Q  # eq. 30
+        self._x = self._Phi_closed.dot(self._x) + self._Gamma * self._r_prev  # eq. 26
+        P = self._Phi.dot(self._P).dot(self._PhiT) + self._Q  # eq. 30
         self._P = 0.5 * (P + P.T)
         r = self.design.L_1 * f_d
-        u = r - float(self._L @ self._x)
-        f_star = u - self._damping * float(self._rate_row @ self._x)
+        u = r - float(self._L.dot(self._x))
+        f_star = u - self._damping * float(self._rate_row.dot(self._x))
         self._r_prev, self._u, self._f_star = r, u, f_star
         self._publish()
         return f_star
