@@ -54,7 +54,8 @@ from ..errors import ConfigError, ShapeError
 from ..profiles import Profile
 from ..robots.base import RobotModel
 from ..robots.state import RobotState
-from ..spatial import quaternion_error_world
+from ..spatial._checks import rot
+from ..spatial.orientation_errors import _quaternion_error_world
 from .base import Controller, register_controller
 from .gains import MATN, Gain
 from .operational import (
@@ -420,7 +421,9 @@ class MultiContactForceControl(Controller):
             a_d = _floats(ref.a_d, 3) + _floats(ref.wd_d, 3)
         # [a_d + K_D (v_d − v) + K_P e] entry by entry in plain floats: numpy's elementwise
         # operations on these 6-vectors, in the same order (the same bits), without a call each
-        e = (p_d - fs.p).tolist() + quaternion_error_world(fs.R, R_d).tolist()
+        # ε = R_e ε_de (eq. 22) by quaternion_error_world's kernel: the desired R_d checked as
+        # it checks it, the model's own R_e as it is
+        e = (p_d - fs.p).tolist() + list(_quaternion_error_world(fs.R, rot(R_d, "R_d")))
         v, K_D, K_P = fs.v.tolist(), task.K_D, task.K_P
         drive = np.array([a_d[i] + K_D * (v_d[i] - v[i]) + K_P * e[i] for i in range(6)])
         S = task.selection(fs.R)
