@@ -336,8 +336,8 @@ class _ParkKhatibTask(Scenario):
         f_primary = desired[primary]
 
         # the set points change only while the turn moves and at the force steps: each array
-        # is kept, read only, while the number it is made from is the same float (its sign
-        # included, so that the very array of that number is reused)
+        # is kept (read only) and reused while the number it is made from is the same float,
+        # its sign included (a −0 and a +0 may make arrays that differ in the signs of zeros)
         kept: dict[str, tuple[float, np.ndarray]] = {}
 
         def made(key: str, x: float, make: Callable[[float], np.ndarray]) -> np.ndarray:
