@@ -156,3 +156,29 @@ def test_an_explicit_loop_on_two_joints_keeps_the_array_product():
     tau = ctrl.compute(0.0, obs, Reference(h_d=np.array([5.0, 0.0, 0.0, 0.0, 0.0, 0.0])))
     st = ctrl.model.state(q, qd, ("tip",))
     assert _same(tau, st.frames["tip"].J[:3].T @ (0.3 * 3.0 * ctrl.normal) + st.g)
+
+
+@pytest.mark.parametrize("law", ["explicit", "disturbance feedback"])
+def test_a_normal_assigned_after_construction_is_the_one_the_law_projects_on(law):
+    """The projection on the normal is made from it once; a normal assigned later is
+    validated and projected on, and the normal in use cannot be written in place."""
+    from forcecontrol.control import DisturbanceFeedbackForceControl, ExplicitForceControl, Reference
+    from forcecontrol.errors import ConfigError
+    from forcecontrol.robots import LinearAxis
+
+    axis = LinearAxis(2.0, 0.5, axis=(0.0, 0.0, 1.0))
+    if law == "explicit":
+        ctrl = ExplicitForceControl(axis, "tip", normal=(1, 0, 0), K_f=0.5)
+    else:
+        ctrl = DisturbanceFeedbackForceControl(axis, "tip", normal=(1, 0, 0), K_p=0.5, K_i=0.0, nonlinear=False)
+    ctrl.normal = (0, 0, 1)
+    obs = Observation(0.0, np.zeros(1), np.zeros(1), {"ft": np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])})
+    ref = Reference(h_d=np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]))
+    assert ctrl._along_normal(obs.wrench()) == 2.0 and ctrl._along_normal(ref.h_d) == 10.0
+    if law == "explicit":  # u = K_f (10 − 2) N along z, the axis: τ = J_vᵀ (u n) + g(q) = u + g
+        st = axis.state(np.zeros(1), np.zeros(1), ("tip",))
+        assert ctrl.compute(0.0, obs, ref).tolist() == [0.5 * 8.0 + st.g.item()]
+    with pytest.raises(ValueError, match="read-only"):
+        ctrl.normal[0] = 1.0
+    with pytest.raises(ConfigError, match="normal"):
+        ctrl.normal = (0, 0, 0)

@@ -175,3 +175,16 @@ def test_one_joint_forward_dynamics_is_the_cholesky_solve():
                                    rtol=ROUND_OFF, atol=0.0)
         np.testing.assert_allclose(axis.forward_dynamics_at(q, qd, tau), (tau - ast.tau_bias) / 0.3,
                                    rtol=4 * ROUND_OFF, atol=0.0)
+
+
+def test_one_joint_forward_dynamics_refuses_a_torque_of_another_length():
+    from forcecontrol.errors import ShapeError
+    from forcecontrol.robots import PlanarArm
+    from forcecontrol.robots.base import RobotModel
+
+    axis = LinearAxis(0.3, 2.0)
+    with pytest.raises(ShapeError, match=r"tau: expected .* shape \(1,\), got shape \(2,\)"):
+        axis.forward_dynamics_at(np.zeros(1), np.zeros(1), np.ones(2))
+    arm = PlanarArm([0.4], [1.3])
+    with pytest.raises(ValueError):  # LAPACK's own shape error, as before the float path
+        RobotModel.forward_dynamics(arm, arm.state(np.zeros(1), np.zeros(1)), np.ones(2))

@@ -40,7 +40,7 @@ def _vectors(rng, size, count):
 @pytest.mark.parametrize("normal", [(1, 0, 0), (0, 1, 0), (0, 0, -1), (0.0, 0.6, 0.8)])
 def test_the_projection_on_the_normal_is_the_dot_product(normal):
     ctrl = DisturbanceFeedbackForceControl(LinearAxis(1.0, axis=normal), "tip", normal=normal, K_p=0.1, K_i=0.0)
-    assert (ctrl._axis_normal is None) == (normal == (0.0, 0.6, 0.8))
+    assert (ctrl._along_normal.axis is None) == (normal == (0.0, 0.6, 0.8))
     n = ctrl.normal
     for x in _vectors(np.random.default_rng(1), 6, 300):
         assert _same(ctrl._along_normal(x), float(n @ x[:3]))

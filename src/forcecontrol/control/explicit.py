@@ -43,16 +43,26 @@ class ExplicitForceControl(Controller):
                  sensor: str | None = None) -> None:
         super().__init__(model, (frame,))
         self.frame = frame
-        self.normal = unit_vector(normal, "normal")
-        #: x ↦ nᵀ x[:3], the float of ``n @ x[:3]`` (in Python floats for a normal along a world axis)
-        self._along_normal = NormalComponent(self.normal)
-        # one joint and a normal along a world axis: τ in Python floats (_torque)
-        self._float_torque = model.nq == 1 and self._along_normal.axis is not None
+        self.normal = normal  # validated, read-only, and its projection made (the property's setter)
         self.K_f = positive(K_f, "K_f", allow_zero=True)
         self.K_i = positive(K_i, "K_i", allow_zero=True)
         self.K_d = positive(K_d, "K_d", allow_zero=True)
         self.sensor = sensor
         self._reset(None)
+
+    @property
+    def normal(self) -> np.ndarray:
+        """n (3,), the unit contact normal in W, read-only: assign a new one to change it."""
+        return self._along_normal.normal
+
+    @normal.setter
+    def normal(self, value) -> None:
+        n = unit_vector(value, "normal")
+        n.setflags(write=False)
+        #: x ↦ nᵀ x[:3], the float of ``n @ x[:3]`` (in Python floats for a normal along a world axis)
+        self._along_normal = NormalComponent(n)
+        # one joint and a normal along a world axis: τ in Python floats (_torque)
+        self._float_torque = self.model.nq == 1 and self._along_normal.axis is not None
 
     def _reset(self, obs: Observation | None) -> None:
         self._t_prev: float | None = None

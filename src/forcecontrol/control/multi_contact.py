@@ -419,9 +419,9 @@ class MultiContactForceControl(Controller):
             p_d, R_d = np.asarray(ref.p_d, dtype=float), np.asarray(ref.R_d, dtype=float)
             v_d = _floats(ref.v_d, 3) + _floats(ref.w_d, 3)
             a_d = _floats(ref.a_d, 3) + _floats(ref.wd_d, 3)
-        # e = [p_d − p; ε], ε = R_e ε_de (eq. 22) by quaternion_error_world's kernel: the
-        # desired R_d checked as it checks it, the model's own R_e as it is
-        e = (p_d - fs.p).tolist() + list(_quaternion_error_world(fs.R, rot(R_d, "R_d")))
+        # e = [p_d − p; ε], ε = R_e ε_de (eq. 22) by quaternion_error_world's kernel, R_d and
+        # the model's R_e checked as it checks them (finite (3, 3): a ConfigError naming them)
+        e = (p_d - fs.p).tolist() + list(_quaternion_error_world(rot(fs.R, "R_e"), rot(R_d, "R_d")))
         # a_d + K_D (v_d − v) + K_P e entry by entry in plain floats: numpy's elementwise
         # operations on these 6-vectors, in the same order (the same bits), without a call each
         v, K_D, K_P = fs.v.tolist(), task.K_D, task.K_P

@@ -347,7 +347,8 @@ class _KalmanForceLoop:
         # :meth:`command` reads x̂[0] and the first column and row of P_1k for the products
         # with C
         if self._C[0] != 1.0 or np.any(self._C[1:]):
-            raise ConfigError(f"design.C_r: expected the force row e_0 (y = f), got {self._C.tolist()}")
+            raise ConfigError(f"design.{'C_a' if input_error else 'C_r'}: expected the force row e_0 (y = f), "
+                              f"got {self._C.tolist()}")
         self._PhiT = self._Phi.T
         self._Q = design.Q[:n, :n]
         self._P0 = design.P0[:n, :n]

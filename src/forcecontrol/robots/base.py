@@ -165,7 +165,7 @@ class RobotModel(ABC):
         articulated-body algorithm); the value is the same to round-off. One joint: LAPACK's
         arithmetic in floats, ``(τ − h) r r`` with r = 1/√M (:func:`~.._linalg.spd_inverse_root`)."""
         net = np.asarray(tau, dtype=float) - state.tau_bias
-        if state.M.shape == (1, 1):
+        if state.M.shape == (1, 1) and net.shape == (1,):  # (another τ: spd_solve's shape error)
             r = spd_inverse_root(state.M.item(), "M(q)")
             return net * r * r
         return spd_solve(state.M, net, "M(q)")

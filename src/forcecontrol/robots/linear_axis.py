@@ -9,7 +9,7 @@ import numpy as np
 
 from .._linalg import spd_inverse_root
 from .._validation import as_vector, positive, unit_vector
-from ..errors import ConfigError
+from ..errors import ConfigError, ShapeError
 from .base import RobotModel, limit_vector, position_limits
 from .compiled import NO_TERMS, kernels, use_compiled
 from .state import IDENTITY_ROTATION as _IDENTITY, FrameState, RobotState
@@ -151,8 +151,11 @@ class LinearAxis(RobotModel):
         if q.shape != (1,) or qd.shape != (1,):
             self.check_q_qd(q, qd)
         h = self._damping_float * qd.item() + self._g_float
+        net = np.asarray(tau, dtype=float) - h
+        if net.shape != (1,):
+            raise ShapeError(f"tau: expected the net force on the axis, shape (1,), got shape {net.shape}")
         # spd_solve's arithmetic on the constant [m]: (τ − h) r r, r = 1/√m (the same bits)
-        return (np.asarray(tau, dtype=float) - h) * self._inverse_root_mass * self._inverse_root_mass
+        return net * self._inverse_root_mass * self._inverse_root_mass
 
     def scaled_inertia(self, factor: float) -> "LinearAxis":
         f = positive(factor, "mass scale")

@@ -54,7 +54,7 @@ class Actuators:
         self.n = n
         self._low, self._high = -self.limits, self.limits.copy()  # the saturation's bounds [N m]
         # no effort limit on any joint: the saturation min(max(τ, −∞), ∞) is τ itself, bit for
-        # bit, for every τ but NaN (which a controller never sends: its safety layer refuses it)
+        # bit (NaN included: np.maximum and np.minimum pass it on)
         self._unlimited = bool(np.all(self.limits == np.inf))
         self._scaled = bool(np.any(self.scale != 1.0))  # s τ is τ itself (to the bit) where every s is 1
         self.target = np.zeros(n)
