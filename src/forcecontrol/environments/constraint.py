@@ -58,5 +58,24 @@ class PlaneConstraint(RigidConstraint):
         s, sd, sdd = self.motion(t)
         return self._D, np.array((self.normal.dot(p - self.point) - s,)), np.array((-sd,)), np.array((-sdd,))
 
+    def row_scalars(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float, float]:
+        """(Φ [m], ∂Φ/∂t [m/s], γ [m/s²]) of :meth:`evaluate` for the frame origin at p (3,)
+        [m] moving at ṗ = pd (3,) [m/s] in W, at time t [s], as Python floats (the plane has one row): for a caller that
+        works in floats, without the three one-entry arrays.
+
+        The same operations: Φ's dot product ``nᵀ (p − point)`` is summed
+        ``0 + n₀x₀ + n₁x₁ + n₂x₂`` in this order, as ndarray.dot (BLAS ddot, without fused
+        multiply-adds) sums three entries here; elsewhere the last bit may differ. A subclass
+        gets the entries of its :meth:`evaluate`."""
+        if type(self) is not PlaneConstraint:
+            _, phi, phi_t, gamma = self.evaluate(p, pd, t)
+            return float(phi[0]), float(phi_t[0]), float(gamma[0])
+        s, sd, sdd = self.motion(t)
+        x0, x1, x2 = p.tolist()
+        n0, n1, n2 = self.normal.tolist()
+        o0, o1, o2 = self.point.tolist()
+        # the leading 0 is ddot's accumulator: a sum of −0 products is +0, as there
+        return (0.0 + n0 * (x0 - o0) + n1 * (x1 - o1) + n2 * (x2 - o2)) - s, -sd, -sdd
+
 
 __all__ = ["PlaneConstraint"]

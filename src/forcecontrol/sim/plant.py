@@ -236,6 +236,8 @@ class Plant:
         self._one_joint = robot.nq == 1  # the solve in Python floats (_solve_one_joint)
         # the constraint's row in Python floats (_plane_row_one_joint)
         self._plane_one_joint = self._one_joint and len(self.constraints) == 1 and type(self.constraints[0]) is PlaneConstraint
+        plane = self.constraints[0] if self._plane_one_joint else None
+        self._plane = plane if isinstance(plane, PlaneConstraint) else None  # that plane (the type for the checker)
         self.joint_friction = joint_friction
         self.joint_friction_v_reg = positive(joint_friction_v_reg, "plant.joint_friction_v_reg")
         f_c = np.asarray(robot.joint_coulomb_friction, dtype=float)
@@ -321,8 +323,10 @@ class Plant:
         if not self.constraints:
             return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction)
         wb = self.baumgarte_omega
-        rows_of = _plane_row_one_joint if self._plane_one_joint else _constraint_rows
-        rows = [rows_of(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
+        if self._plane is not None:  # one plane on one joint: its row in floats, in fresh arrays (no copy)
+            D, A, b, phi = _plane_row_one_joint(self._plane, st.frames[self._plane.frame], t, wb)
+            return Terms(st, wrenches, external, A, b, [D], phi, friction)
+        rows = [_constraint_rows(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
         if len(rows) == 1:  # the one constraint's rows are the system's, fresh arrays (vstack would copy them)
             D, A, b, phi = rows[0]
             return Terms(st, wrenches, external, A, b, [D], np.array(phi, dtype=float), friction)
@@ -451,7 +455,13 @@ class Plant:
         return Minv_rhs + Minv_AT @ lam, lam
 
     def constraint_wrenches(self, terms: "Terms", lam: np.ndarray) -> np.ndarray:
-        """(k, 6) wrench the robot exerts at each rigid constraint, ``[−Dᵀ λ; 0]`` in W."""
+        """(k, 6) wrench the robot exerts at each rigid constraint, ``[−Dᵀ λ; 0]`` in W (one
+        plane on one joint: its one row in Python floats, each entry ``0 + (−d_i) λ`` as
+        numpy's matmul of D (1, 3) by λ (1,) forms it, a −0 product made +0)."""
+        if self._plane_one_joint and terms.Ds is not None and len(terms.Ds) == 1:
+            d0, d1, d2 = terms.Ds[0][0].tolist()
+            lam0 = lam.item()
+            return np.array([[0.0 + -d0 * lam0, 0.0 + -d1 * lam0, 0.0 + -d2 * lam0, 0.0, 0.0, 0.0]])
         cw = np.zeros((len(self.constraints), 6))
         k = 0
         for i, D in enumerate(terms.Ds or ()):
@@ -617,6 +627,8 @@ class Plant:
         """
         k1 = self.solve(first, tau)[0] if first is not None else self._qdd(q, qd, t, tau)
         if integrator == "semi-implicit-euler":
+            if self._one_joint and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype:
+                return self._euler_one_joint(q.item(), qd.item(), dt, k1.item())
             qd_new = qd + dt * k1
             q_new = q + dt * qd_new
             if self.joint_stops:  # the hard stops: inline, one pass over Python floats (every physics step)
@@ -638,6 +650,16 @@ class Plant:
                 if x < lo or x > hi:
                     return self._joint_stops(q_new, qd_new)
         return q_new, qd_new
+
+    def _euler_one_joint(self, q: float, qd: float, dt: float, qdd: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`step`'s semi-implicit Euler on one joint, ``q̇' = q̇ + Δt q̈``, ``q' = q + Δt q̇'``
+        (q [rad], q̇ [rad/s], Δt [s], q̈ [rad/s²]), in Python floats: the same elementwise
+        operations as on the (1,) arrays, without four of them; the hard stops as there."""
+        qd_new = qd + dt * qdd
+        q_new = q + dt * qd_new
+        if self.joint_stops and (q_new < self._q_lo_list[0] or q_new > self._q_hi_list[0]):  # a NaN passes, as there
+            return self._joint_stops(np.array([q_new]), np.array([qd_new]))
+        return np.array([q_new]), np.array([qd_new])
 
     def contact_frequency_bound(self, q: np.ndarray) -> tuple[float, float]:
         """(ω [rad/s], c/m [1/s]): the fastest contact mode and damping rate expected.
@@ -714,23 +736,26 @@ def _constraint_rows(rc: RigidConstraint, fs: FrameState, t: float,
     return D, A, b, phi
 
 
-def _plane_row_one_joint(rc: RigidConstraint, fs: FrameState, t: float,
+def _plane_row_one_joint(rc: PlaneConstraint, fs: FrameState, t: float,
                          wb: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`_constraint_rows` of a :class:`PlaneConstraint` (its one row D (1, 3), Φ, ∂Φ/∂t,
-    γ (1,)) on a robot of one joint, the same operations in Python floats: each product of D
-    by a 3-vector x is the dot product ``0 + d₀x₀ + d₁x₁ + d₂x₂`` summed in this order (as
-    numpy's matmul and BLAS sum it here, without fused multiply-adds; elsewhere the last bit
-    may differ), the rest elementwise in the general path's order."""
-    D, phi, phi_t, gamma = rc.evaluate(fs.p, fs.v[:3], t)
+    γ: :meth:`PlaneConstraint.row_scalars`, in floats) on a robot of one joint, the same
+    operations in Python floats: each product of D by a 3-vector x is the dot product
+    ``0 + d₀x₀ + d₁x₁ + d₂x₂`` summed in this order (as numpy's matmul and BLAS sum it here,
+    without fused multiply-adds; elsewhere the last bit may differ), the rest elementwise in
+    the general path's order. A, b and Φ are fresh arrays (the Terms' own)."""
+    p, v = fs.p, fs.v[:3]
+    phi, phi_t, gamma = rc.row_scalars(p, v, t)
+    D = rc.D(p, t)
     d0, d1, d2 = D[0].tolist()
-    v0, v1, v2 = fs.v[:3].tolist()
+    v0, v1, v2 = v.tolist()
     J0, J1, J2 = fs.J[:3, 0].tolist()
     c0, c1, c2 = fs.Jdqd[:3].tolist()
     # the leading 0 is the dot product's accumulator: it makes a sum of −0 products +0, as there
-    phid = (0.0 + d0 * v0 + d1 * v1 + d2 * v2) + phi_t.item()
+    phid = (0.0 + d0 * v0 + d1 * v1 + d2 * v2) + phi_t
     A = 0.0 + d0 * J0 + d1 * J1 + d2 * J2
-    b = (0.0 + -d0 * c0 + -d1 * c1 + -d2 * c2) - gamma.item() - 2.0 * wb * phid - wb * wb * phi.item()  # −D J̇q̇ − γ − …
-    return D, np.array([[A]]), np.array([b]), phi
+    b = (0.0 + -d0 * c0 + -d1 * c1 + -d2 * c2) - gamma - 2.0 * wb * phid - wb * wb * phi  # −D J̇q̇ − γ − …
+    return D, np.array([[A]]), np.array([b]), np.array([phi])
 
 
 INTEGRATORS = ("semi-implicit-euler", "rk4")
