@@ -420,6 +420,9 @@ class Plant:
         """(q̈, λ) with the inertia M0 (M plus the implicit contact friction), the joint
         friction taken implicitly when it is applied (class docstring)."""
         if not (self._joint_friction and self._friction_in_solve()):
+            if self._one_joint and type(tau) is np.ndarray and tau.size == 1 and (terms.A is None or terms.A.shape[0] == 1):
+                # one joint: τ − bias in floats (the same subtraction, without its array), then _solve's path
+                return _solve_one_joint(tau.item() - terms.bias.item(), M0.item(), terms.A, terms.b)
             return self._solve(terms, tau - terms.bias, M0)
         qd, dt, v_reg, f_c = terms.state.qd, self._dt, self.joint_friction_v_reg, self._f_c
         mode = np.where(np.abs(qd) < v_reg, 0.0, np.sign(qd))  # 0: in the band, ±1: sliding
