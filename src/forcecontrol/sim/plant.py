@@ -237,7 +237,7 @@ class Plant:
         # the constraint's row in Python floats (_plane_row_one_joint)
         self._plane_one_joint = self._one_joint and len(self.constraints) == 1 and type(self.constraints[0]) is PlaneConstraint
         plane = self.constraints[0] if self._plane_one_joint else None
-        self._plane = plane if isinstance(plane, PlaneConstraint) else None  # that plane (the type for the checker)
+        self._plane = plane if isinstance(plane, PlaneConstraint) else None  # that plane (typed as one)
         self.joint_friction = joint_friction
         self.joint_friction_v_reg = positive(joint_friction_v_reg, "plant.joint_friction_v_reg")
         f_c = np.asarray(robot.joint_coulomb_friction, dtype=float)
@@ -323,7 +323,7 @@ class Plant:
         if not self.constraints:
             return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction)
         wb = self.baumgarte_omega
-        if self._plane is not None:  # one plane on one joint: its row in floats, in fresh arrays (no copy)
+        if self._plane_one_joint and self._plane is not None:  # one plane on one joint: its row in floats, fresh arrays
             D, A, b, phi = _plane_row_one_joint(self._plane, st.frames[self._plane.frame], t, wb)
             return Terms(st, wrenches, external, A, b, [D], phi, friction)
         rows = [_constraint_rows(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]

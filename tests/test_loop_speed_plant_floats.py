@@ -1,0 +1,118 @@
+"""One plane on a robot of one joint, in Python floats: the plane's (Φ, ∂Φ/∂t, γ)
+(:meth:`PlaneConstraint.row_scalars`), the one row's constraint wrench, the solve's τ − bias
+and the semi-implicit Euler step give the numbers of the array paths they replace (the row's
+dot product to round-off, being BLAS specific; the elementwise operations exactly), the hard
+stops and a diverging run act as there."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from forcecontrol.environments import PlaneConstraint
+from forcecontrol.errors import SimulationDiverged
+from forcecontrol.profiles import Hold, Sine
+from forcecontrol.robots import LinearAxis
+from forcecontrol.scenarios.base import get_scenario
+from forcecontrol.sim import Plant, simulate
+
+ROUND_OFF = 1e-15  # relative to the magnitudes of the terms summed: a few roundings of 1.1e-16
+
+
+def _axis_plant(normal=(1.0, 0.0, 0.0), motion=None) -> Plant:
+    robot = LinearAxis(0.3, 2.0, axis=(1.0, 0.0, 0.0))
+    return Plant(robot, constraints=[PlaneConstraint("plate", "tip", normal, motion=motion or Hold())])
+
+
+def _array_paths(plant: Plant) -> Plant:
+    """``plant`` forced onto the numpy paths of any number of joints."""
+    plant._one_joint = plant._plane_one_joint = False
+    return plant
+
+
+def test_the_planes_scalars_are_its_evaluation():
+    rng = np.random.default_rng(3)
+    normals = [(1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.6, 0.8), (0.3, -0.2, 0.9)]
+    for i in range(2000):
+        rc = PlaneConstraint("w", "tip", normals[i % 4], point=rng.normal(size=3), motion=Sine(0.05, 0.5))
+        p = rng.normal(size=3) * 10.0 ** rng.uniform(-4, 2, 3)
+        pd, t = rng.normal(size=3), rng.uniform(0.0, 4.0)
+        phi, phi_t, gamma = rc.row_scalars(p, pd, t)
+        _, phi_a, phi_t_a, gamma_a = rc.evaluate(p, pd, t)
+        assert type(phi) is type(phi_t) is type(gamma) is float
+        assert phi_t == phi_t_a[0] and gamma == gamma_a[0]  # −ṡ, −s̈: the same negations
+        # Φ = nᵀ (p − point) − s: round-off relative to the terms summed
+        scale = float(np.abs(rc.normal) @ np.abs(p - rc.point)) + 0.05
+        assert abs(phi - phi_a[0]) <= 4 * ROUND_OFF * scale
+
+
+def test_a_subclass_of_the_plane_gets_the_scalars_of_its_own_evaluation():
+    class Tilted(PlaneConstraint):
+        def gamma(self, p, pd, t):  # a γ that reads ṗ: the scalars must be given it
+            return np.array((float(pd[1]) + t,))
+
+    rc = Tilted("w", "tip", (1.0, 0.0, 0.0), motion=Sine(0.05, 0.5))
+    p, pd = np.array([0.1, 0.2, 0.3]), np.array([0.0, 4.0, 0.0])
+    _, phi, phi_t, gamma = rc.evaluate(p, pd, 0.5)
+    assert rc.row_scalars(p, pd, 0.5) == (phi[0], phi_t[0], gamma[0]) and gamma[0] == 4.5
+
+
+def test_the_one_rows_constraint_wrench_is_the_general_one():
+    rng = np.random.default_rng(4)
+    fast = _axis_plant(normal=(0.6, 0.0, -0.8))
+    slow = _array_paths(_axis_plant(normal=(0.6, 0.0, -0.8)))
+    assert fast._plane_one_joint
+    for _ in range(500):
+        q, qd, t = rng.normal(size=1) * 0.1, rng.normal(size=1), rng.uniform(0.0, 2.0)
+        terms = fast.terms(q, qd, t)
+        lam = rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-6, 6, 1)
+        cw, cw_a = fast.constraint_wrenches(terms, lam), slow.constraint_wrenches(terms, lam)
+        assert cw.shape == cw_a.shape == (1, 6)
+        assert np.array_equal(cw, cw_a)  # each entry one product: exact
+        np.testing.assert_array_equal(cw[0, :3], -fast.constraints[0].normal * lam[0])
+
+
+def test_one_joints_solve_and_step_are_the_array_paths():
+    rng = np.random.default_rng(5)
+    fast = _axis_plant(motion=Sine(2e-3, 3.0))
+    slow = _array_paths(_axis_plant(motion=Sine(2e-3, 3.0)))
+    for plant in (fast, slow):
+        plant.set_step(5e-4)
+    for _ in range(500):
+        q, qd, t = rng.normal(size=1) * 0.1, rng.normal(size=1), rng.uniform(0.0, 2.0)
+        tau = rng.normal(size=1) * 10.0 ** rng.uniform(-3, 3)
+        terms = fast.terms(q, qd, t)  # one Terms for both: the solve and the step alone differ
+        for got, want in zip(fast.solve(terms, tau), slow.solve(terms, tau)):
+            assert np.array_equal(got, want)
+        for first in (terms, None):
+            got_q, got_qd = fast.step("semi-implicit-euler", q, qd, t, 5e-4, tau, first)
+            want_q, want_qd = slow.step("semi-implicit-euler", q, qd, t, 5e-4, tau, first)
+            assert got_q.shape == got_qd.shape == (1,)
+            assert np.array_equal(got_q, want_q) and np.array_equal(got_qd, want_qd)
+
+
+def test_one_joints_step_meets_the_hard_stop_as_the_array_path():
+    """The free axis 0.1 mm before its stop at 10 mm, moving at 0.5 m/s: one step of 1 ms passes it."""
+    fast = Plant(LinearAxis(0.3, 2.0, q_limits=(-0.01, 0.01)))
+    slow = _array_paths(Plant(LinearAxis(0.3, 2.0, q_limits=(-0.01, 0.01))))
+    for plant in (fast, slow):
+        plant.set_step(1e-3)
+    q, qd, tau = np.array([0.0099]), np.array([0.5]), np.array([0.0])
+    got = fast.step("semi-implicit-euler", q, qd, 0.0, 1e-3, tau)
+    want = slow.step("semi-implicit-euler", q, qd, 0.0, 1e-3, tau)
+    assert got[0].tolist() == want[0].tolist() == [0.01] and got[1].tolist() == want[1].tolist() == [0.0]
+    assert fast.joint_limit_metadata(np.zeros((0, 1)))["stop_engagements"] == [1]
+    # a NaN passes the stops (the run's check names it), on both paths
+    nan = fast.step("semi-implicit-euler", q, np.array([np.nan]), 0.0, 1e-3, tau)
+    assert np.isnan(nan[0][0]) and np.isnan(nan[1][0])
+    assert fast.joint_limit_metadata(np.zeros((0, 1)))["stop_engagements"] == [1]
+
+
+def test_a_diverging_one_joint_run_names_the_time_and_the_quantity():
+    """The one-link arm on the moving plate, with a velocity limit its first motion exceeds."""
+    setup = get_scenario("ohkami-feedback-robustness").build()
+    setup.duration, setup.velocity_limit = 0.05, 1e-9
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(setup)
+    assert info.value.quantity == "qd[0]" and 0.0 < info.value.time <= 0.05
+    assert f"{setup.velocity_limit:g} rad/s" in str(info.value)
