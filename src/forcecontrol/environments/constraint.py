@@ -60,8 +60,8 @@ class PlaneConstraint(RigidConstraint):
 
     def row_scalars(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float, float]:
         """(Φ [m], ∂Φ/∂t [m/s], γ [m/s²]) of :meth:`evaluate` for the frame origin at p (3,)
-        [m] moving at ṗ = pd (3,) [m/s] in W, at time t [s], as Python floats (the plane has one row): for a caller that
-        works in floats, without the three one-entry arrays.
+        [m] moving at ṗ = pd (3,) [m/s] in W, at time t [s], as Python floats (the plane has
+        one row): for a caller that works in floats, without the three one-entry arrays.
 
         The same operations: Φ's dot product ``nᵀ (p − point)`` is summed
         ``0 + n₀x₀ + n₁x₁ + n₂x₂`` in this order, as ndarray.dot (BLAS ddot, without fused

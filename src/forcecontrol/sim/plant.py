@@ -323,7 +323,9 @@ class Plant:
         if not self.constraints:
             return Terms(st, wrenches, external, None, None, None, _NO_ROWS, friction)
         wb = self.baumgarte_omega
-        if self._plane_one_joint and self._plane is not None:  # one plane on one joint: its row in floats, fresh arrays
+        # one plane on one joint: its row in floats, in fresh arrays (no copy of Φ); the flag is the
+        # switch (tests turn it off for the general path), the second test types the plane
+        if self._plane_one_joint and self._plane is not None:
             D, A, b, phi = _plane_row_one_joint(self._plane, st.frames[self._plane.frame], t, wb)
             return Terms(st, wrenches, external, A, b, [D], phi, friction)
         rows = [_constraint_rows(rc, st.frames[rc.frame], t, wb) for rc in self.constraints]
@@ -418,7 +420,8 @@ class Plant:
 
     def _solve_joints(self, terms: "Terms", tau: np.ndarray, M0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q̈, λ) with the inertia M0 (M plus the implicit contact friction), the joint
-        friction taken implicitly when it is applied (class docstring)."""
+        friction taken implicitly when it is applied (class docstring); one joint without
+        joint friction in the solve: ``τ − bias`` in floats, then :func:`_solve_one_joint`."""
         if not (self._joint_friction and self._friction_in_solve()):
             if self._one_joint and type(tau) is np.ndarray and tau.size == 1 and (terms.A is None or terms.A.shape[0] == 1):
                 # one joint: τ − bias in floats (the same subtraction, without its array), then _solve's path
