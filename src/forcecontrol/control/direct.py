@@ -3,6 +3,11 @@ static or dynamic model-based compensation (eqs 60–69), and parallel force/pos
 static and dynamic (eqs 70–76), with moment/orientation parallel control (Fig. 6).
 
 Errors: Δf = f_d − f, Δμ = μ_d − μ (eqs 62–63), from the measured wrench the robot exerts.
+
+Every step's matrix–vector products are ``A.dot(x)``, the BLAS product (gemv) that ``A @ x``
+calls for a whole C- or F-ordered A (a gain, M, J or their transposes), with less overhead
+per call; a product with a strided view (R_e, a row block of J) keeps ``@``, whose result
+can differ from ``dot``'s in the last bit there.
 """
 
 from __future__ import annotations
@@ -15,12 +20,22 @@ from .._linalg import solve
 from .._validation import gain_matrix, positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
-from ..spatial import euler_rate_matrix, euler_rate_matrix_dot, exp_so3, matrix_to_euler, quaternion_error_world
+from ..spatial import euler_rate_matrix, euler_rate_matrix_dot, exp_so3, matrix_to_euler
+from ..spatial.orientation_errors import _quaternion_error_world
 from ..spatial.skew import cross
 from .signals import Observation, Reference
 from .task_space import TaskSpaceController, wrap_angle
 from .base import register_controller
 from .gains import MAT3, MATN, SCALAR, Gain, gain_or_parameter
+
+
+def _orientation_error(R_e: np.ndarray, R_r) -> np.ndarray:
+    """(3,) R_e ε_re in W (eqs 22, 28): :func:`~forcecontrol.spatial.quaternion_error_world`'s
+    kernel, for R_e of the model's kinematics and R_r a reference that ``Controller.step``
+    has checked, or this law's product of one (the function's checks are for other callers;
+    a non-finite entry gives a non-finite torque, which the torque check refuses)."""
+    R = R_r if type(R_r) is np.ndarray else np.asarray(R_r, dtype=float)
+    return np.array(_quaternion_error_world(R_e, R))
 
 
 def _compensation(value: str) -> str:
@@ -231,11 +246,14 @@ class ForceRegulation(_ForceLoop):
         h = obs.wrench(self.sensor)
         st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
-        df, dmu = ref.h_d[:3] - h[:3], ref.h_d[3:] - h[3:]
+        dh = ref.h_d - h  # [Δf; Δμ] (eqs 62, 63)
+        df, dmu = dh[:3], dh[3:]
         quat = self.orientation == "quaternion"
         phi_e = None if (quat or not self._rot) else matrix_to_euler(fs.R, self.orientation)
-        if phi_e is not None:  # the moment error in Euler-angle coordinates (see the docstring)
-            dmu = euler_rate_matrix(phi_e, self.orientation).T @ dmu
+        # T(φ_e), once a step: the moment error's coordinates here, eq. 61 or 69 below
+        T_e = None if phi_e is None else euler_rate_matrix(phi_e, self.orientation)
+        if T_e is not None:  # the moment error in Euler-angle coordinates (see the docstring)
+            dmu = T_e.T.dot(dmu)
         if not self._started:  # integrators start so that c coincides with e
             self._started = True
             self._If = np.linalg.solve(self.K_Ip, self.K_Pp @ fs.p - self.K_Fp @ df)
@@ -246,36 +264,34 @@ class ForceRegulation(_ForceLoop):
         self._If = self._If + di * df
         self._Io = self._Io + di * dmu
         # LAPACK's gesv, as np.linalg.solve calls it, without its Python-level checks
-        p_c = solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If, "K_Pp")  # eq. 64
-        phi_c = solve(self.K_Po, self.K_Fo @ dmu + self.K_Io @ self._Io, "K_Po")  # eq. 65
+        p_c = solve(self.K_Pp, self.K_Fp.dot(df) + self.K_Ip.dot(self._If), "K_Pp")  # eq. 64
+        phi_c = solve(self.K_Po, self.K_Fo.dot(dmu) + self.K_Io.dot(self._Io), "K_Po")  # eq. 65
         self.internals = {"p_c": p_c, "phi_c": phi_c}
         p_ce = p_c - fs.p
         i = self._idx
         if quat:
-            o_ce = quaternion_error_world(fs.R, exp_so3(phi_c) @ self._R0)
+            o_ce = _orientation_error(fs.R, exp_so3(phi_c) @ self._R0)
         elif self._rot:
             o_ce = wrap_angle(phi_c - phi_e)
         else:
             o_ce = np.zeros(3)
         if self.compensation == "static":
             gamma = np.zeros(6)
-            gamma[:3] = self.K_Pp @ p_ce + ref.h_d[:3]  # eq. 60
+            gamma[:3] = self.K_Pp.dot(p_ce) + ref.h_d[:3]  # eq. 60
             if quat:
-                gamma[3:] = self.K_Po @ o_ce + ref.h_d[3:]
-            elif self._rot:  # Euler angles: phi_e is set
-                T_e = euler_rate_matrix(cast(np.ndarray, phi_e), self.orientation)
-                gamma[3:] = solve(T_e.T, self.K_Po @ o_ce, "T(φ_e)") + ref.h_d[3:]  # eq. 61
-            return fs.J[i].T @ gamma[i] - self.K_D @ st.qd + st.g  # eq. 24
+                gamma[3:] = self.K_Po.dot(o_ce) + ref.h_d[3:]
+            elif T_e is not None:  # Euler angles
+                gamma[3:] = solve(T_e.T, self.K_Po.dot(o_ce), "T(φ_e)") + ref.h_d[3:]  # eq. 61
+            return fs.J[i].T @ gamma[i] - self.K_D.dot(st.qd) + st.g  # eq. 24
         a = np.zeros(6)
-        a[:3] = -self.K_Dp @ fs.v[:3] + self.K_Pp @ p_ce  # eq. 68
+        a[:3] = -self.K_Dp @ fs.v[:3] + self.K_Pp.dot(p_ce)  # eq. 68
         if quat:
-            a[3:] = -self.K_Do @ fs.v[3:] + self.K_Po @ o_ce
-        elif self._rot:  # Euler angles: phi_e is set
+            a[3:] = -self.K_Do @ fs.v[3:] + self.K_Po.dot(o_ce)
+        elif T_e is not None:  # Euler angles: phi_e is set
             phi_e_set = cast(np.ndarray, phi_e)
-            T_e = euler_rate_matrix(phi_e_set, self.orientation)
             phid_e = solve(T_e, fs.v[3:], "T(φ_e)")
-            a[3:] = T_e @ (-self.K_Do @ phid_e + self.K_Po @ o_ce) + euler_rate_matrix_dot(phi_e_set, phid_e, self.orientation) @ phid_e  # eq. 69
-        return st.M @ self.resolve(st, fs, a[i]) + st.tau_bias + fs.J.T @ h  # eq. 41
+            a[3:] = T_e.dot((-self.K_Do).dot(phid_e) + self.K_Po.dot(o_ce)) + euler_rate_matrix_dot(phi_e_set, phid_e, self.orientation).dot(phid_e)  # eq. 69
+        return st.M.dot(self.resolve(st, fs, a[i])) + st.tau_bias + fs.J.T.dot(h)  # eq. 41
 
 
 @register_controller
@@ -422,39 +438,40 @@ class ParallelForcePosition(_ForceLoop):
         h = obs.wrench(self.sensor)
         st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
-        df, dmu = ref.h_d[:3] - h[:3], ref.h_d[3:] - h[3:]
+        dh = ref.h_d - h  # [Δf; Δμ]
+        df, dmu = dh[:3], dh[3:]
         i = self._idx
         dt = self.integration_step(dt)  # 0 on a rejected sample or a saturated command
         if self.compensation == "static":
             self._If = self._If + dt * df
-            p_c = solve(self.K_Pp, self.K_Fp @ df + self.K_Ip @ self._If, "K_Pp")  # eq. 64 (LAPACK's gesv)
+            p_c = solve(self.K_Pp, self.K_Fp.dot(df) + self.K_Ip.dot(self._If), "K_Pp")  # eq. 64 (LAPACK's gesv)
             self.internals = {"p_c": p_c}
             gamma = np.zeros(6)
-            gamma[:3] = self.K_Pp @ (p_c + ref.p_d - fs.p) + ref.h_d[:3]  # eqs 70, 71
+            gamma[:3] = self.K_Pp.dot(p_c + ref.p_d - fs.p) + ref.h_d[:3]  # eqs 70, 71
             if self._rot:
-                gamma[3:] = self.K_Po @ quaternion_error_world(fs.R, ref.R_d)  # eq. 28
-            return fs.J[i].T @ gamma[i] - self.K_D @ st.qd + st.g  # eq. 72
+                gamma[3:] = self.K_Po.dot(_orientation_error(fs.R, ref.R_d))  # eq. 28
+            return fs.J[i].T @ gamma[i] - self.K_D.dot(st.qd) + st.g  # eq. 72
         # eq. 76, semi-implicit Euler over the control period
-        ac = self.K_Ap_inv @ (df - self.K_Vp @ self._vc)
+        ac = self.K_Ap_inv.dot(df - self.K_Vp.dot(self._vc))
         self._vc = self._vc + dt * ac
         self._pc = self._pc + dt * self._vc
         p_r, v_r, a_r = self._pc + ref.p_d, self._vc + ref.v_d, ac + ref.a_d  # eqs 70, 74, 75
         a = np.zeros(6)
-        a[:3] = a_r + self.K_Dp @ (v_r - fs.v[:3]) + self.K_Pp @ (p_r - fs.p)  # eq. 73
+        a[:3] = a_r + self.K_Dp.dot(v_r - fs.v[:3]) + self.K_Pp.dot(p_r - fs.p)  # eq. 73
         internals = {"p_c": self._pc.copy(), "v_c": self._vc.copy()}
         if self._rot:
             R_r, w_r, wd_r = ref.R_d, ref.w_d, ref.wd_d
             if self.K_Ao_inv is not None:  # Fig. 6
-                wdc = self.K_Ao_inv @ (dmu - self.K_Vo @ self._wc)
+                wdc = self.K_Ao_inv.dot(dmu - self.K_Vo.dot(self._wc))
                 self._wc = self._wc + dt * wdc
                 self._Rc = exp_so3(dt * self._wc) @ self._Rc
-                Rw = self._Rc @ ref.w_d
+                Rw = self._Rc.dot(ref.w_d)
                 R_r, w_r = self._Rc @ ref.R_d, self._wc + Rw
-                wd_r = wdc + self._Rc @ ref.wd_d + cross(self._wc, Rw)  # np.cross's products, without its axis handling
+                wd_r = wdc + self._Rc.dot(ref.wd_d) + cross(self._wc, Rw)  # np.cross's products, without its axis handling
                 internals.update(R_c=self._Rc.ravel().copy(), w_c=self._wc.copy())
-            a[3:] = wd_r + self.K_Do @ (w_r - fs.v[3:]) + self.K_Po @ quaternion_error_world(fs.R, R_r)  # eq. 22
+            a[3:] = wd_r + self.K_Do.dot(w_r - fs.v[3:]) + self.K_Po.dot(_orientation_error(fs.R, R_r))  # eq. 22
         self.internals = internals
-        return st.M @ self.resolve(st, fs, a[i]) + st.tau_bias + fs.J.T @ h  # eq. 41
+        return st.M.dot(self.resolve(st, fs, a[i])) + st.tau_bias + fs.J.T.dot(h)  # eq. 41
 
 
 __all__ = ["ForceRegulation", "ParallelForcePosition"]
