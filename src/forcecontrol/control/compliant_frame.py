@@ -103,8 +103,10 @@ class CompliantFrame:
     def step(self, dt: float, ref: Reference, h: np.ndarray) -> None:
         """Advance c by dt [s] under the measured wrench h = [f; μ] (in W)."""
         # translation, eq. 49: p̈_c = p̈_d − M_p⁻¹ (f − D_p ṗ_dc − K_p p_dc)
+        # (ndarray.dot here and below: the BLAS product (gemv) of @ on whole arrays, the gains,
+        # R_c and T, with less overhead per call)
         p_dc, v_dc = ref.p_d - self.p, ref.v_d - self.v
-        self.a = ref.a_d - self.M_p_inv @ (h[:3] - self.D_p @ v_dc - self.K_p @ p_dc)
+        self.a = ref.a_d - self.M_p_inv.dot(h[:3] - self.D_p.dot(v_dc) - self.K_p.dot(p_dc))
         self.v = self.v + dt * self.a
         self.p = self.p + dt * self.v
         if self.orientation == "quaternion":
@@ -117,9 +119,9 @@ class CompliantFrame:
         eta, eps = quaternion_error_full(Rc, ref.R_d)
         K_o_prime = 2.0 * E_matrix(eta, eps).T @ self.K_o  # eq. 57
         w_dc = ref.w_d - self.w
-        c_w_dc = Rc.T @ w_dc
-        c_wd_dc = self.M_o_inv @ (Rc.T @ mu - self.D_o @ c_w_dc - K_o_prime @ eps)  # eq. 56
-        self.wd = ref.wd_d - Rc @ c_wd_dc - cross(self.w, w_dc)  # np.cross's products, without its axis handling
+        c_w_dc = Rc.T.dot(w_dc)
+        c_wd_dc = self.M_o_inv.dot(Rc.T.dot(mu) - self.D_o.dot(c_w_dc) - K_o_prime.dot(eps))  # eq. 56
+        self.wd = ref.wd_d - Rc.dot(c_wd_dc) - cross(self.w, w_dc)  # np.cross's products, without its axis handling
         self.w = self.w + dt * self.wd
         self.R = exp_so3(dt * self.w) @ Rc
 
@@ -129,16 +131,16 @@ class CompliantFrame:
         phi_d = self.phi + (phi_d - self.phi + np.pi) % (2 * np.pi) - np.pi
         T_d = euler_rate_matrix(phi_d, conv)
         phid_d = solve(T_d, ref.w_d, "T(φ_d)")
-        phidd_d = solve(T_d, ref.wd_d - euler_rate_matrix_dot(phi_d, phid_d, conv) @ phid_d, "T(φ_d)")
+        phidd_d = solve(T_d, ref.wd_d - euler_rate_matrix_dot(phi_d, phid_d, conv).dot(phid_d), "T(φ_d)")
         T_c = euler_rate_matrix(self.phi, conv)
-        phidd_c = phidd_d - self.M_o_inv @ (
-            T_c.T @ mu - self.D_o @ (phid_d - self.phid) - self.K_o @ (phi_d - self.phi)
+        phidd_c = phidd_d - self.M_o_inv.dot(
+            T_c.T.dot(mu) - self.D_o.dot(phid_d - self.phid) - self.K_o.dot(phi_d - self.phi)
         )  # eq. 52
-        self.wd = T_c @ phidd_c + euler_rate_matrix_dot(self.phi, self.phid, conv) @ self.phid
+        self.wd = T_c.dot(phidd_c) + euler_rate_matrix_dot(self.phi, self.phid, conv).dot(self.phid)
         self.phid = self.phid + dt * phidd_c
         self.phi = self.phi + dt * self.phid
         self.R = euler_to_matrix(self.phi, conv)
-        self.w = euler_rate_matrix(self.phi, conv) @ self.phid
+        self.w = euler_rate_matrix(self.phi, conv).dot(self.phid)
 
     def reference(self, ref: Reference) -> Reference:
         """The compliant frame as the motion reference of the inner loop."""

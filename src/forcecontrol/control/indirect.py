@@ -171,7 +171,8 @@ class InnerLoopImpedance(TaskSpaceController):
         st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         fs = st.frames[self.frame]
         a = self.task_acceleration(fs, c.reference(ref), self.K_P, self.K_D)
-        return st.M @ self.resolve(st, fs, a) + st.tau_bias + fs.J.T @ h
+        # ndarray.dot: the BLAS product of @ on these whole arrays, with less overhead per call
+        return st.M.dot(self.resolve(st, fs, a)) + st.tau_bias + fs.J.T.dot(h)
 
 
 @register_controller

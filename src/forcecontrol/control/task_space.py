@@ -247,13 +247,14 @@ class TaskSpaceController(Controller):
         ed[3:] = phid_d - phid_e
         y[3:] = phidd_d
         i = self._idx
-        drive = K_D @ ed[i] + K_P @ e[i]
+        # ndarray.dot: the BLAS product (gemv) of @ on these whole arrays, with less overhead per call
+        drive = K_D.dot(ed[i]) + K_P.dot(e[i])
         if h is not None:
             h_eq = np.array(h, dtype=float)
-            h_eq[3:] = T_e.T @ h_eq[3:]
+            h_eq[3:] = T_e.T.dot(h_eq[3:])
             drive = drive - h_eq[i]
-        y[i] = y[i] + (drive if K_M_inv is None else K_M_inv @ drive)
-        y[3:] = T_e @ y[3:] + Td_e @ phid_e
+        y[i] = y[i] + (drive if K_M_inv is None else K_M_inv.dot(drive))
+        y[3:] = T_e.dot(y[3:]) + Td_e.dot(phid_e)
         return y[i]
 
     def euler_terms(self, fs: FrameState, ref: Reference):
@@ -269,7 +270,7 @@ class TaskSpaceController(Controller):
         T_d = euler_rate_matrix(phi_d, conv)
         phid_d = solve(T_d, ref.w_d, "T(φ_d) (Euler representation singularity)")
         Td_d = euler_rate_matrix_dot(phi_d, phid_d, conv)
-        phidd_d = solve(T_d, ref.wd_d - Td_d @ phid_d, "T(φ_d) (Euler representation singularity)")
+        phidd_d = solve(T_d, ref.wd_d - Td_d.dot(phid_d), "T(φ_d) (Euler representation singularity)")
         Td_e = euler_rate_matrix_dot(phi_e, phid_e, conv)
         return phi_e, phid_e, phi_d, phid_d, phidd_d, T_e, Td_e
 
