@@ -54,6 +54,17 @@ class FrictionLinearisation:
         if G is not None:
             self.__dict__["G"] = G  # given: what G reads
 
+    @classmethod
+    def of_law(cls, P_t: np.ndarray, v_t: np.ndarray, F: np.ndarray, band_slope: float, band_edge: float,
+               jacobian: Callable[[], np.ndarray]) -> "FrictionLinearisation":
+        """One made by a contact from its friction law, every physics step in contact
+        (:meth:`SurfaceContact._tangent_linearisation`): the fields as __init__ keeps them,
+        G by ``jacobian`` on first read, without __init__'s checks of what a caller may
+        omit (here each field is given, made from the law)."""
+        lin = cls.__new__(cls)
+        lin.__dict__.update(P_t=P_t, v_t=v_t, F=F, band_slope=band_slope, band_edge=band_edge, _jacobian=jacobian)
+        return lin
+
     @cached_property
     def G(self) -> np.ndarray:
         """(3, 3) ∂F/∂ṗ at this state [N s/m]: given, or computed on first read by the
@@ -187,10 +198,10 @@ class SurfaceContact(Contact):
         """The friction's linearisation at the frame velocity ṗ (3,) [m/s] in W, on the tangent
         plane of the projector P (3, 3), at the normal force f_n > 0 [N]: ``G = P G_law P``
         (G_law the law's Jacobian at v_t = P ṗ, formed on first read) and the law's linear band."""
-        v_t = P @ pd
+        v_t = P.dot(pd)  # ndarray.dot: the BLAS product (gemv) of @ on a whole P, with less overhead
         law = self.friction
-        return FrictionLinearisation(P, v_t, law.force(v_t, f_n), None, law.band_slope(f_n), law.band_edge,
-                                     jacobian=lambda: P @ law.jacobian(v_t, f_n) @ P)
+        return FrictionLinearisation.of_law(P, v_t, law.force(v_t, f_n), law.band_slope(f_n), law.band_edge,
+                                            lambda: P @ law.jacobian(v_t, f_n) @ P)
 
     def stiffness_bound(self) -> float:
         return self.law.stiffness_bound()

@@ -39,9 +39,10 @@ class LinearElasticContact(Contact):
 
     def wrench(self, fs: FrameState, t: float) -> np.ndarray:
         h = np.zeros(6)
-        h[:3] = self.K @ (fs.p - self.x_o)
+        # ndarray.dot: the BLAS product (gemv) of @ on the whole K, K_o, with less overhead per call
+        h[:3] = self.K.dot(fs.p - self.x_o)
         if self._has_moment:
-            h[3:] = self.K_o @ log_so3(fs.R @ self.R_o.T)
+            h[3:] = self.K_o.dot(log_so3(fs.R @ self.R_o.T))
         return h
 
     def stiffness_bound(self) -> float:

@@ -392,7 +392,7 @@ class FrictionLaw:
         raise NotImplementedError
 
     def force(self, v_t: np.ndarray, f_n: float) -> np.ndarray:
-        speed = math.sqrt(float(v_t @ v_t))
+        speed = math.sqrt(float(v_t.dot(v_t)))  # ndarray.dot: @'s BLAS dot, with less overhead
         if speed == 0.0:
             return np.zeros(3)
         return (self.coefficient(speed, max(f_n, 0.0)) / speed) * v_t
@@ -419,7 +419,7 @@ class FrictionLaw:
         (φ' < 0, Stribeck) enters as 0, so that G stays positive semi-definite: its negative
         damping is left to the explicit force."""
         f_n = max(f_n, 0.0)
-        speed = math.sqrt(float(v_t @ v_t))
+        speed = math.sqrt(float(v_t.dot(v_t)))
         if speed == 0.0:
             eps = 1e-12
             return (self.coefficient(eps, f_n) / eps) * np.eye(3)

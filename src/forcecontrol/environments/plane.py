@@ -105,7 +105,7 @@ class PlaneContact(SurfaceContact):
             if linearise and not f_n <= 0.0:
                 lin = self._tangent_linearisation(self._P_t, pd, f_n)
             if f_n > 0.0:
-                h[:3] += lin.F if lin is not None else self.friction.force(self._P_t @ pd, f_n)
+                h[:3] += lin.F if lin is not None else self.friction.force(self._P_t.dot(pd), f_n)
         return h, lin
 
 
