@@ -277,7 +277,7 @@ class PinocchioRobot(RobotModel):
             H, J, Jdqd = self._frame_arrays(model, data, fid)
             for a in (H, J, Jdqd):  # H: p and R below are read-only views of it
                 a.setflags(write=False)
-            v = np.dot(J, qd)
+            v = J.dot(qd)  # np.dot(J, qd), the same function, without its dispatch
             v.setflags(write=False)
             out[fname] = FrameState(H[:3, 3], H[:3, :3], J, Jdqd, v)
         return RobotState.own(q, qd, M, h, g, out, self._terms)
@@ -331,7 +331,7 @@ class PinocchioRobot(RobotModel):
         """The kinematics of frame ``fid`` from ``data`` (joint placements, Jacobians and
         accelerations computed), of :meth:`_frame_arrays`."""
         H, J, Jdqd = self._frame_arrays(model, data, fid)
-        return FrameState(H[:3, 3], H[:3, :3], J, Jdqd, np.dot(J, qd))
+        return FrameState(H[:3, 3], H[:3, :3], J, Jdqd, J.dot(qd))  # np.dot(J, qd) without its dispatch
 
     def _frame_arrays(self, model, data, fid: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(H (4, 4), J (6, n), J̇q̇ (6,)) of frame ``fid`` in W from ``data``: the placement's
