@@ -25,17 +25,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import positive, unit_vector
+from .._validation import positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from ..robots.state import RobotState
 from .base import Controller, register_controller
 from .gains import SCALAR, Gain
-from .signals import NormalComponent, Observation, Reference
+from .signals import Observation, ProjectsOnNormal, Reference
 
 
 @register_controller
-class DisturbanceFeedbackForceControl(Controller):
+class DisturbanceFeedbackForceControl(ProjectsOnNormal, Controller):
     """PI(D) force control of a constrained 1-DOF link with or without the nonlinear
     disturbance feedback of Ohkami et al. 1996, eq. 9 (module docstring).
 
@@ -65,25 +65,13 @@ class DisturbanceFeedbackForceControl(Controller):
             raise ConfigError(f"model: expected a one-joint link, got {model.nq} joints")
         super().__init__(model, (frame,))
         self.frame = frame
-        self.normal = normal  # validated, read-only, and its projection made (the property's setter)
+        self.normal = normal  # validated, read-only, and its projection made (ProjectsOnNormal)
         self.K_p = positive(K_p, "K_p", allow_zero=True)
         self.K_i = positive(K_i, "K_i", allow_zero=True)
         self.K_d = positive(K_d, "K_d", allow_zero=True)
         self.nonlinear = bool(nonlinear)
         self.sensor, self.accelerometer = sensor, accelerometer
         self._reset(None)
-
-    @property
-    def normal(self) -> np.ndarray:
-        """n (3,), the unit normal of the plate in W, read-only: assign a new one to change it."""
-        return self._along_normal.normal
-
-    @normal.setter
-    def normal(self, value) -> None:
-        n = unit_vector(value, "normal")
-        n.setflags(write=False)
-        #: x ↦ nᵀ x[:3], the float of ``n @ x[:3]`` (in Python floats for a normal along a world axis)
-        self._along_normal = NormalComponent(n)
 
     def _reset(self, obs: Observation | None) -> None:
         self._t_prev: float | None = None

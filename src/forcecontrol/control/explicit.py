@@ -5,16 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import positive, unit_vector
+from .._validation import positive
 from ..robots.base import RobotModel
 from ..robots.state import RobotState
 from .base import Controller, register_controller
 from .gains import SCALAR, Gain
-from .signals import NormalComponent, Observation, Reference
+from .signals import Observation, ProjectsOnNormal, Reference
 
 
 @register_controller
-class ExplicitForceControl(Controller):
+class ExplicitForceControl(ProjectsOnNormal, Controller):
     """``u = K_f e + K_i ∫ e dt + K_d ė``, e = F_d − F along the normal n, applied as the
     force u n at the frame: ``τ = Jᵀ [u n; 0] + g(q)`` (with the model's gravity).
 
@@ -43,7 +43,8 @@ class ExplicitForceControl(Controller):
                  sensor: str | None = None) -> None:
         super().__init__(model, (frame,))
         self.frame = frame
-        self.normal = normal  # validated, read-only, and its projection made (the property's setter)
+        self.normal = normal  # validated, read-only, and its projection made (ProjectsOnNormal)
+        self._one_joint = model.nq == 1
         self.K_f = positive(K_f, "K_f", allow_zero=True)
         self.K_i = positive(K_i, "K_i", allow_zero=True)
         self.K_d = positive(K_d, "K_d", allow_zero=True)
@@ -51,18 +52,9 @@ class ExplicitForceControl(Controller):
         self._reset(None)
 
     @property
-    def normal(self) -> np.ndarray:
-        """n (3,), the unit contact normal in W, read-only: assign a new one to change it."""
-        return self._along_normal.normal
-
-    @normal.setter
-    def normal(self, value) -> None:
-        n = unit_vector(value, "normal")
-        n.setflags(write=False)
-        #: x ↦ nᵀ x[:3], the float of ``n @ x[:3]`` (in Python floats for a normal along a world axis)
-        self._along_normal = NormalComponent(n)
-        # one joint and a normal along a world axis: τ in Python floats (_torque)
-        self._float_torque = self.model.nq == 1 and self._along_normal.axis is not None
+    def _float_torque(self) -> bool:
+        """One joint and a normal along a world axis: τ in Python floats (:meth:`_torque`)."""
+        return self._one_joint and self._along_normal.axis is not None
 
     def _reset(self, obs: Observation | None) -> None:
         self._t_prev: float | None = None

@@ -9,6 +9,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .._validation import unit_vector
 from ..errors import UnknownNameError
 
 _EMPTY: Mapping[str, np.ndarray] = MappingProxyType({})
@@ -97,6 +98,25 @@ class NormalComponent:
         a, b, c = (x if type(x) is np.ndarray else np.asarray(x, dtype=float)).tolist()[:3]
         return 0.0 + n0 * a + n1 * b + n2 * c
 
+
+
+class ProjectsOnNormal:
+    """A law's contact normal ``normal``: n (3,), a unit vector in W, read-only (assign a new
+    one to change it: it is validated, and the projection on it remade), and
+    ``_along_normal``, its :class:`NormalComponent`, which the law projects readings with.
+    Made once per normal, the projection would otherwise go on with a normal written over."""
+
+    _along_normal: NormalComponent
+
+    @property
+    def normal(self) -> np.ndarray:
+        return self._along_normal.normal
+
+    @normal.setter
+    def normal(self, value) -> None:
+        n = unit_vector(value, "normal")
+        n.setflags(write=False)
+        self._along_normal = NormalComponent(n)
 
 _Z3 = np.zeros(3)
 _Z6 = np.zeros(6)
