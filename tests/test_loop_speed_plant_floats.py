@@ -68,7 +68,7 @@ def test_the_one_rows_constraint_wrench_is_the_general_one():
         lam = rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-6, 6, 1)
         cw, cw_a = fast.constraint_wrenches(terms, lam), slow.constraint_wrenches(terms, lam)
         assert cw.shape == cw_a.shape == (1, 6)
-        assert np.array_equal(cw, cw_a)  # each entry one product: exact
+        assert np.array_equal(cw, cw_a) and np.array_equal(np.signbit(cw), np.signbit(cw_a))  # one product each: exact, zeros' signs too
         np.testing.assert_array_equal(cw[0, :3], -fast.constraints[0].normal * lam[0])
 
 
@@ -116,3 +116,35 @@ def test_a_diverging_one_joint_run_names_the_time_and_the_quantity():
         simulate(setup)
     assert info.value.quantity == "qd[0]" and 0.0 < info.value.time <= 0.05
     assert f"{setup.velocity_limit:g} rad/s" in str(info.value)
+
+
+def test_one_joints_euler_step_takes_a_numpy_float32_dt_as_the_array_path_does():
+    """dt as a numpy float32: the (1,) float64 arrays widen it, so does the float step."""
+    fast, slow = Plant(LinearAxis(0.3, 2.0)), _array_paths(Plant(LinearAxis(0.3, 2.0)))
+    q, qd, tau, dt = np.array([0.001234567891234]), np.array([0.1]), np.array([1.0]), np.float32(1e-3)
+    for plant in (fast, slow):
+        plant.set_step(1e-3)
+    q1, qd1 = fast.step("semi-implicit-euler", q, qd, 0.0, dt, tau)
+    q2, qd2 = slow.step("semi-implicit-euler", q, qd, 0.0, dt, tau)
+    assert q1.dtype == qd1.dtype == np.float64
+    assert q1.tolist() == q2.tolist() and qd1.tolist() == qd2.tolist()
+
+
+def test_a_friction_law_without_a_band_is_refused_by_name():
+    """A user's friction law whose band slope is None: the contact's linearisation refuses it
+    with the ConfigError naming the fields (not a TypeError later, in the solve)."""
+    from forcecontrol.environments import KelvinVoigt, PlaneContact
+    from forcecontrol.environments.friction import Coulomb
+    from forcecontrol.errors import ConfigError
+
+    class NoBand(Coulomb):
+        def band_slope(self, f_n):
+            return None
+
+    n = np.array([-0.8, 0.0, 0.6])
+    wall = PlaneContact("wall", "tip", normal=n, point=(0.05, 0.0, 0.0), law=KelvinVoigt(2e4, 40.0),
+                        friction=NoBand(mu=0.3, v_reg=1e-3))
+    plant = Plant(LinearAxis(0.3, 2.0, axis=(1.0, 0.0, 0.0)), contacts=[wall])
+    plant.set_step(1e-4)
+    with pytest.raises(ConfigError, match="band_slope"):
+        plant.step("semi-implicit-euler", np.array([0.01]), np.array([1e-5]), 0.0, 1e-4, np.array([0.0]))

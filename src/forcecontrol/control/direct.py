@@ -7,8 +7,9 @@ Errors: Δf = f_d − f, Δμ = μ_d − μ (eqs 62–63), from the measured wre
 Every step's matrix–vector products are ``A.dot(x)``, the BLAS product (gemv) that ``A @ x``
 calls for a whole C- or F-ordered A (a gain, M, J or their transposes), with less overhead
 per call (tests/test_six_dof_speed_paths.py). Products on other views (the task rows' block
-of J) and the negated gains keep ``@``: on a strided view ``@`` and ``dot`` can differ in the
-last bit, and ``(−K) x`` and ``−(K x)`` in the sign of a zero.
+of J) keep ``@``: on a strided view ``@`` and ``dot`` can differ in the last bit; a negated
+gain stays ``(−K) x`` (``(−K).dot(x)`` or ``−K @ x``), never ``−(K x)``, which can differ in the
+sign of a zero.
 """
 
 from __future__ import annotations

@@ -60,7 +60,10 @@ class FrictionLinearisation:
         """One made by a contact from its friction law, every physics step in contact
         (:meth:`SurfaceContact._tangent_linearisation`): the fields as __init__ keeps them,
         G by ``jacobian`` on first read, without __init__'s checks of what a caller may
-        omit (here each field is given, made from the law)."""
+        omit; a law whose band (a user's override) gives None goes through them (the
+        ConfigError naming the fields)."""
+        if band_slope is None or band_edge is None:
+            return cls(P_t, v_t, F, None, band_slope, band_edge, jacobian=jacobian)
         lin = cls.__new__(cls)
         lin.__dict__.update(P_t=P_t, v_t=v_t, F=F, band_slope=band_slope, band_edge=band_edge, _jacobian=jacobian)
         return lin

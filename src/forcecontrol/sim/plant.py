@@ -463,7 +463,7 @@ class Plant:
     def constraint_wrenches(self, terms: "Terms", lam: np.ndarray) -> np.ndarray:
         """(k, 6) wrench the robot exerts at each rigid constraint, ``[−Dᵀ λ; 0]`` in W (one
         plane on one joint: its one row in Python floats, each entry ``0 + (−d_i) λ`` as
-        numpy's matmul of D (1, 3) by λ (1,) forms it, a −0 product made +0)."""
+        numpy's matmul of −Dᵀ (3, 1) by λ (1,) forms it, a −0 product made +0)."""
         if self._plane_one_joint and terms.Ds is not None and len(terms.Ds) == 1:
             d0, d1, d2 = terms.Ds[0][0].tolist()
             lam0 = lam.item()
@@ -634,7 +634,7 @@ class Plant:
         k1 = self.solve(first, tau)[0] if first is not None else self._qdd(q, qd, t, tau)
         if integrator == "semi-implicit-euler":
             if self._one_joint and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype:
-                return self._euler_one_joint(q.item(), qd.item(), dt, k1.item())
+                return self._euler_one_joint(q.item(), qd.item(), float(dt), k1.item())  # dt widened, as there
             qd_new = qd + dt * k1
             q_new = q + dt * qd_new
             if self.joint_stops:  # the hard stops: inline, one pass over Python floats (every physics step)
