@@ -148,3 +148,22 @@ def test_a_friction_law_without_a_band_is_refused_by_name():
     plant.set_step(1e-4)
     with pytest.raises(ConfigError, match="band_slope"):
         plant.step("semi-implicit-euler", np.array([0.01]), np.array([1e-5]), 0.0, 1e-4, np.array([0.0]))
+
+
+def test_a_planes_normal_or_point_assigned_later_is_the_one_its_row_and_force_use():
+    """The plane's cached row D (constraint) and floats and tangent projector (contact) follow a
+    normal or point assigned after construction; the arrays in use are read-only."""
+    from forcecontrol.environments import KelvinVoigt, PlaneContact
+
+    rc = PlaneConstraint("plate", "tip", (1.0, 0.0, 0.0))
+    rc.normal = (0.0, 0.0, 2.0)
+    p, v = np.array([0.1, 0.2, 0.3]), np.zeros(3)
+    D, phi, _, _ = rc.evaluate(p, v, 0.0)
+    assert D.tolist() == [[0.0, 0.0, 1.0]] and phi.tolist() == [0.3] == [rc.row_scalars(p, v, 0.0)[0]]
+    wall = PlaneContact("wall", "tip", normal=(1.0, 0.0, 0.0), point=(0.0, 0.0, 0.0), law=KelvinVoigt(1e3, 0.0))
+    wall.normal, wall.point = (0.0, 0.0, -1.0), (0.0, 0.0, 0.5)
+    assert wall.penetration(p, np.array([0.0, 0.0, 1.0]), 0.0) == (0.2, -1.0)  # −(0.3 − 0.5); −ż
+    np.testing.assert_array_equal(wall._P_t, np.diag([1.0, 1.0, 0.0]))
+    for a in (rc.normal, wall.normal, wall.point):
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 1.0

@@ -27,10 +27,20 @@ class PlaneConstraint(RigidConstraint):
     def __init__(self, name: str, frame: str, normal, point=(0.0, 0.0, 0.0), motion: Profile | None = None) -> None:
         self.name = name
         self.frame = frame
-        self.normal = unit_vector(normal, f"{name}.normal")
+        self.normal = normal  # validated and read-only, its row D made (the property's setter)
         self.point = as_vector(point, 3, f"{name}.point")
         self.motion = motion if motion is not None else Hold()
-        self._D = self.normal[None, :].copy()
+
+    @property
+    def normal(self) -> np.ndarray:
+        """(3,) the unit normal in W, read-only: assign a new one to change it (D follows)."""
+        return self._normal
+
+    @normal.setter
+    def normal(self, value) -> None:
+        n = unit_vector(value, f"{self.name}.normal")
+        n.setflags(write=False)
+        self._normal, self._D = n, n[None, :].copy()
 
     @property
     def rows(self) -> int:

@@ -52,13 +52,34 @@ class PlaneContact(SurfaceContact):
         self._set_laws(name, law, friction, max_normal_force)
         self.name = name
         self.frame = frame
-        self.normal = unit_vector(normal, f"{name}.normal")
-        self.point = as_vector(point, 3, f"{name}.point")
+        # read-only, each with its floats for penetration() and the tangent projector P_t,
+        # remade when a new one is assigned (the properties' setters)
+        self.normal = normal
+        self.point = point
         self.motion = motion if motion is not None else Hold()
-        self._P_t = np.eye(3) - np.outer(self.normal, self.normal)
-        self._n, self._c = tuple(self.normal.tolist()), tuple(self.point.tolist())  # for penetration()
-        self.normal.setflags(write=False)  # read-only: penetration() and wrench() use the float copies above
-        self.point.setflags(write=False)
+
+    @property
+    def normal(self) -> np.ndarray:
+        """(3,) the unit normal in W, read-only: assign a new one to change it."""
+        return self._normal
+
+    @normal.setter
+    def normal(self, value) -> None:
+        n = unit_vector(value, f"{self.name}.normal")
+        n.setflags(write=False)
+        self._normal, self._n = n, tuple(n.tolist())
+        self._P_t = np.eye(3) - np.outer(n, n)
+
+    @property
+    def point(self) -> np.ndarray:
+        """(3,) a point of the plane at rest [m] in W, read-only: assign a new one to change it."""
+        return self._point
+
+    @point.setter
+    def point(self, value) -> None:
+        c = as_vector(value, 3, f"{self.name}.point")
+        c.setflags(write=False)
+        self._point, self._c = c, tuple(c.tolist())
 
     def penetration(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float]:
         """(δ [m], δ̇ [m/s]) of a point p with velocity ṗ, both in W."""
