@@ -34,16 +34,17 @@ def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
     return run, write_run(run, Path(directory))
 
 
-#: measured seconds of one scenario's run and artifacts (CPU of one process), used only to hand
+#: measured seconds of one scenario's run and artifacts (a worker's, in `reproduce --jobs 2`), used only to hand
 #: the longest to the workers first (longest-processing-time scheduling: the last to finish is
 #: then a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures
 #: change the order of the work, never its results or the order of the output.
 _EXPECTED_SECONDS = {
-    "ohkami-experiment": 11.0, "ohkami-feedback-robustness": 9.5, "ohkami-bode": 8.0, "siciliano-parallel": 7.5,
-    "murphey-actuator-array": 7.5, "park-khatib-static": 7.0, "ohkami-2link-lqr": 6.0, "chiaverini-event-ii": 5.0,
-    "siciliano-comparison": 5.0, "park-khatib-moving": 4.8, "chiaverini-equilibrium": 4.5, "siciliano-force-regulation": 3.9,
-    "siciliano-impedance": 3.7, "chiaverini-drift": 3.5, "siciliano-euler-vs-quaternion": 3.1, "chiaverini-event-iii": 2.8,
-    "ohkami-nonlinear-feedback": 2.7, "chiaverini-impact": 2.7,
+    "ohkami-experiment": 4.6, "ohkami-feedback-robustness": 4.4, "park-khatib-static": 4.2, "ohkami-bode": 4.1,
+    "siciliano-parallel": 3.8, "siciliano-comparison": 3.0, "siciliano-impedance": 2.7, "murphey-actuator-array": 2.7,
+    "chiaverini-event-ii": 2.6, "ohkami-2link-lqr": 2.5, "siciliano-force-regulation": 2.2, "park-khatib-moving": 2.1,
+    "siciliano-euler-vs-quaternion": 2.1, "chiaverini-equilibrium": 2.0, "siciliano-compliance": 2.0,
+    "chiaverini-impact": 1.8, "chiaverini-event-i": 1.6, "park-khatib-nullspace": 1.5, "chiaverini-event-iii": 1.5,
+    "ohkami-nonlinear-feedback": 1.5, "chiaverini-drift": 1.4, "demo-impedance-panda": 1.1, "demo-impedance-planar": 0.4,
 }
 _TYPICAL_SECONDS = 2.0
 

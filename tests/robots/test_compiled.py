@@ -82,3 +82,41 @@ def test_the_choice_of_path_is_checked(monkeypatch):
     with pytest.raises(ConfigError, match=r"compiled: True needs numba.*forcecontrol\[fast\]"):
         PlanarArm([1.0], [1.0], compiled=True)
     assert PlanarArm([1.0], [1.0])._compiled is False  # the default without numba: the Python path
+
+
+@pytest.mark.parametrize("make", [lambda: PlanarArm(lengths=[1.0, 1.0], masses=[1.0, 1.0], compiled=True),
+                                  lambda: LinearAxis(mass=2.0, damping=0.5, compiled=True)],
+                         ids=["planar", "axis"])
+def test_a_compiled_model_pickles_and_copies_without_its_kernel(make):
+    """The pickled state leaves numba's dispatcher out (unpickled, numba compiles one afresh,
+    past its cache); the copy looks the kernel up again on first use and gives the same state,
+    bit for bit, and a process that only unpickles the model never imports numba."""
+    import copy
+    import pickle
+    import subprocess
+    import sys
+
+    robot = make()
+    data = pickle.dumps(robot)
+    assert b"numba" not in data
+    q = np.linspace(0.3, 0.7, robot.nq)
+    qd = np.linspace(-0.2, 0.4, robot.nq)
+    for twin in (pickle.loads(data), copy.deepcopy(robot), copy.copy(robot)):
+        assert "_kernel" not in vars(twin) or twin is robot
+        a, b = robot.state(q, qd, robot.frame_names), twin.state(q, qd, robot.frame_names)
+        _assert_states_equal(a, b, robot.frame_names)
+        for f in robot.frame_names:
+            np.testing.assert_array_equal(a.frame(f).J, b.frame(f).J)
+        np.testing.assert_array_equal(a.M, b.M)
+        assert twin._kernel is robot._kernel  # the one dispatcher, looked up by name
+    code = ("import pickle, sys; m = pickle.loads(sys.stdin.buffer.read()); "
+            "assert m._compiled and 'numba' not in sys.modules, sorted(k for k in sys.modules if 'numba' in k)")
+    subprocess.run([sys.executable, "-c", code], input=data, check=True)
+
+
+def test_a_model_without_its_kernel_says_which_attribute_is_missing():
+    robot = PlanarArm(lengths=[1.0], masses=[1.0], compiled=False)
+    with pytest.raises(AttributeError, match="'PlanarArm' object has no attribute '_kernel'"):
+        robot._kernel
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        robot.nothing

@@ -19,7 +19,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 from types import MappingProxyType, ModuleType
-from typing import Mapping
+from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
@@ -51,4 +51,30 @@ def kernels() -> ModuleType:
     return importlib.import_module("._kernels", __package__)
 
 
-__all__ = ["AVAILABLE", "NO_TERMS", "use_compiled", "kernels"]
+class KernelByName:
+    """A model that keeps a compiled kernel of :mod:`._kernels` as ``self._kernel`` (when
+    ``self._compiled``), held by its name across pickling and copying.
+
+    numba pickles a dispatcher by its Python source, and the process that unpickles it
+    compiles it afresh, past the cache: a run of ``forcecontrol reproduce`` sent back from
+    its worker cost the parent about 2 s of CPU for the planar demo's robot. So the pickled
+    state leaves the kernel out, and the first read of ``_kernel`` after unpickling looks it
+    up again (the cached compilation, in a process that uses it); a process that only reads
+    the model's data never imports numba."""
+
+    #: the kernel's name in :mod:`._kernels`
+    _KERNEL_NAME: ClassVar[str]
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state.pop("_kernel", None)
+        return state
+
+    def __getattr__(self, name: str) -> Any:  # only called when the attribute is not found
+        if name == "_kernel" and self.__dict__.get("_compiled", False):
+            kernel = self.__dict__["_kernel"] = getattr(kernels(), self._KERNEL_NAME)
+            return kernel
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+
+__all__ = ["AVAILABLE", "NO_TERMS", "use_compiled", "kernels", "KernelByName"]

@@ -11,7 +11,7 @@ from .._linalg import spd_inverse_root
 from .._validation import as_vector, positive, unit_vector
 from ..errors import ConfigError, ShapeError
 from .base import RobotModel, limit_vector, position_limits
-from .compiled import NO_TERMS, kernels, use_compiled
+from .compiled import NO_TERMS, KernelByName, kernels, use_compiled
 from .state import IDENTITY_ROTATION as _IDENTITY, FrameState, RobotState
 
 _ZERO6 = np.zeros(6)
@@ -26,7 +26,7 @@ AXIS_SPEED_LIMIT_M_PER_S = 2.0
 AXIS_FORCE_RATE_LIMIT_N_PER_S = 1e5
 
 
-class LinearAxis(RobotModel):
+class LinearAxis(KernelByName, RobotModel):
     """A point of mass ``mass`` [kg] sliding along ``axis`` from ``origin`` with viscous
     damping ``damping`` [N s/m]: q [m] is the displacement, the frame ``tip`` sits at
     ``origin + q axis`` with the world's orientation, and ``M = mass``, ``h = damping q̇ + g``
@@ -43,6 +43,8 @@ class LinearAxis(RobotModel):
     steps on :meth:`step_frames` and :meth:`forward_dynamics_at` (``lean_step``), the
     numbers of a state without making one.
     """
+
+    _KERNEL_NAME = "axis_state"
 
     def __init__(self, mass: float, damping: float = 0.0, axis=(1.0, 0.0, 0.0), origin=(0.0, 0.0, 0.0),
                  gravity=(0.0, 0.0, 0.0), name: str = "linear axis", *,
@@ -79,7 +81,7 @@ class LinearAxis(RobotModel):
         self._axis_floats, self._origin_floats = tuple(self.axis.tolist()), tuple(self.origin.tolist())
         self._compiled = use_compiled(compiled)
         if self._compiled:
-            self._kernel = kernels().axis_state
+            self._kernel = getattr(kernels(), self._KERNEL_NAME)
             # the kernel's one array of constants: damping, g, axis (3), origin (3)
             self._kernel_params = np.concatenate(((self._damping_float, self._g_float), self.axis, self.origin))
             self._kernel_params.setflags(write=False)

@@ -32,7 +32,7 @@ import numpy as np
 from .._validation import as_vector, positive
 from ..errors import ConfigError
 from .base import RobotModel, limit_vector, position_limits
-from .compiled import NO_TERMS, kernels, use_compiled
+from .compiled import NO_TERMS, KernelByName, kernels, use_compiled
 from .state import FrameState, RobotState
 
 #: documented default limits of a planar arm (no paper gives its arm's limits). The joint
@@ -50,7 +50,7 @@ PLANAR_QD_LIMIT = 10.0
 PLANAR_TAU_RATE_LIMIT = 1e5
 
 
-class PlanarArm(RobotModel):
+class PlanarArm(KernelByName, RobotModel):
     """An n-link planar arm in closed form.
 
     Parameters
@@ -82,6 +82,8 @@ class PlanarArm(RobotModel):
     Frames: ``link1`` … ``linkn`` at the distal end of each link, ``tip`` (= ``linkn``),
     and the ``extra_frames``. Frame axes: x along the link, z = z_W.
     """
+
+    _KERNEL_NAME = "planar_state"
 
     def __init__(
         self,
@@ -168,7 +170,7 @@ class PlanarArm(RobotModel):
         self._plans: dict[tuple[str, ...], tuple] = {}  # the state's layout per tuple of frames (_plan)
         self._compiled = use_compiled(compiled)
         if self._compiled:
-            self._kernel = kernels().planar_state
+            self._kernel = getattr(kernels(), self._KERNEL_NAME)
             # the kernel's one array of constants: L, m, c, I, joint damping, gx, gy
             self._kernel_params = np.concatenate((self.lengths, self.masses, self.com, self.inertias, self._damping,
                                                   (self._gx, self._gy)))
