@@ -55,3 +55,16 @@ def test_to_csv_is_the_header_then_the_csv_modules_rows(tmp_path):
     writer.writerows(np.column_stack([t, result["q"], result["flag"]]).tolist())
     path = result.to_csv(tmp_path / "r.csv")
     assert path.read_bytes() == expected.getvalue().encode()
+
+
+def test_columns_of_one_value_are_written_as_every_other_column():
+    """A column of one double, bit for bit, is formatted once: signed zeros, NaN and a
+    column whose values differ only in the sign of zero or in a NaN's payload included."""
+    quiet, payload = np.float64(np.nan), np.array([0x7FF8000000000001], dtype=np.uint64).view(np.float64)[0]
+    columns = [np.full(5, -0.0), np.full(5, 0.0), np.array([0.0, -0.0, 0.0, 0.0, 0.0]), np.full(5, np.nan),
+               np.array([quiet, payload, quiet, quiet, quiet]), np.full(5, 1e-05), np.arange(5.0) / 3.0,
+               np.full(5, -np.inf)]
+    rows = np.column_stack(columns)
+    assert _written(rows) == _csv_module(rows)
+    assert _written(rows[:1]) == _csv_module(rows[:1])
+    assert _written(np.zeros((3, 0))) == _csv_module(np.zeros((3, 0))) == "\r\n" * 3

@@ -53,3 +53,40 @@ def test_figures_made_within_are_at_png_dpi_and_the_resolution_is_restored_after
         assert matplotlib.rcParams["figure.dpi"] == before
     finally:
         plt.close(fig)
+
+
+def _laid_out(lay_out, outside_legend: bool):
+    """A figure of three axes with legends inside them ("best" and fixed places) and, if
+    asked, one anchored outside its axes, laid out by ``lay_out``: the axes' positions."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(6, 6), dpi=PNG_DPI)
+    t = np.linspace(0.0, 1.0, 200)
+    for k, (ax, loc) in enumerate(zip(axes, ("best", "upper right", "lower left"))):
+        for i in range(3):
+            ax.plot(t, np.sin((k + 1) * (i + 1) * t), label=f"line {i} of a long label")
+        ax.set_ylabel("a quantity [unit]")
+        ax.legend(loc=loc, fontsize=8)
+    if outside_legend:
+        axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    lay_out(fig)
+    try:
+        return [ax.get_position().bounds for ax in axes], [ax.get_legend().get_in_layout() for ax in axes]
+    finally:
+        plt.close(fig)
+
+
+def test_the_layout_leaves_out_legends_inside_their_axes_and_measures_one_outside():
+    """plots.tight_layout gives the axes the positions matplotlib's tight_layout gives them,
+    to the last bit, and leaves every legend in the layout after; a legend anchored outside
+    its axes is measured (the axes make room for it)."""
+    from forcecontrol.analysis.plots import tight_layout
+
+    for outside in (False, True):
+        ours, in_layout = _laid_out(tight_layout, outside)
+        theirs, _ = _laid_out(lambda fig: fig.tight_layout(), outside)
+        assert ours == theirs
+        assert in_layout == [True, True, True]
+    no_room, _ = _laid_out(tight_layout, False)
+    room, _ = _laid_out(tight_layout, True)
+    assert room[0][2] < no_room[0][2] - 0.05  # the first axes narrower by the outside legend's width

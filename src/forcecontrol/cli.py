@@ -651,7 +651,7 @@ def _bode_figure(models: dict, path: Path, title: str) -> Path:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from .analysis.plots import save_figure
+    from .analysis.plots import save_figure, tight_layout
 
     ranges = [np.asarray(control.frequency_response(L).omega) for L in models.values()]
     w_all = np.logspace(np.log10(min(r[0] for r in ranges)), np.log10(max(r[-1] for r in ranges)), 1000)
@@ -674,7 +674,7 @@ def _bode_figure(models: dict, path: Path, title: str) -> Path:
         ax.grid(True, which="both", alpha=0.3)
     ax_mag.legend(fontsize=6)
     ax_mag.set_title(f"{title}: open loops")
-    fig.tight_layout()
+    tight_layout(fig)
     save_figure(fig, path)
     return path
 

@@ -747,6 +747,8 @@ def design_figure(design: Design, loop_at: LoopFunction | None, runs: Sequence[V
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .analysis.plots import tight_layout
+
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
     stable = [p for p in design.check if p.stable]
     ks = [p.stiffness for p in stable]
@@ -787,7 +789,7 @@ def design_figure(design: Design, loop_at: LoopFunction | None, runs: Sequence[V
         ax.legend(fontsize=8)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    tight_layout(fig)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

@@ -521,7 +521,7 @@ def tune_figure(result: TuneResult, path: Path) -> Path:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from .analysis.plots import save_figure
+    from .analysis.plots import save_figure, tight_layout
 
     axes, bounds = result.axes, result.spec.bounds
     best_key = tuple(result.best.overrides[ax.path] for ax in axes)
@@ -576,7 +576,7 @@ def tune_figure(result: TuneResult, path: Path) -> Path:
         title = f"{result.name}: spec metrics over the grid" + (
             "; each axis with the others at the best point's values" if fixed else "")
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    tight_layout(fig)
     save_figure(fig, path)
     return path
 

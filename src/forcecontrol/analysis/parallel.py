@@ -89,6 +89,8 @@ def plot_stiffness_sweep(sweep: dict[str, np.ndarray], path=None):
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from .plots import tight_layout
+
     from .plots import save_figure
 
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -100,7 +102,7 @@ def plot_stiffness_sweep(sweep: dict[str, np.ndarray], path=None):
     ax.set_title("stability against wall stiffness (negative: stable)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
-    fig.tight_layout()
+    tight_layout(fig)
     if path is not None:
         save_figure(fig, path)
     return fig

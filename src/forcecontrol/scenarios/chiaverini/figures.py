@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...analysis.plots import tight_layout
 from ...sim.result import Result
 
 
@@ -40,7 +41,7 @@ def _velocity_force(sc, runs: dict, title: str):
     ax_v.legend(loc="upper right")
     ax_f.legend(loc="upper right")
     ax_v.set_title(title)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig
 
 
@@ -84,7 +85,7 @@ def impact_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     ax.set_title(f"impact peaks, wall {abs(sc.wall_shift_m) * 1e3:g} mm nearer than planned, K_f = {sc.K_f:g}")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
+    tight_layout(fig)
     return {"fig10": fig10, "impact_peaks": fig}
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ...analysis.plots import tight_layout
 from ...sim.result import Result
 from .claims import runs_of
 
@@ -51,5 +52,5 @@ def figures(self: "MurpheyActuatorArray", result: Result, companions: dict[str, 
         for ax in row:
             ax.grid(True, alpha=0.3)
     fig.suptitle("Murphey 2006, Fig. 6: chip on an actuator array")
-    fig.tight_layout()
+    tight_layout(fig)
     return {"fig6": fig}

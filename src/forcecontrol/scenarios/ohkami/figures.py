@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...analysis.plots import tight_layout
 from ...sim.result import Result
 
 
@@ -39,7 +40,7 @@ def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
         ax.set_title(f"{title}: surface motion to contact force")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
+        tight_layout(fig)
         figs[f"bode_{kind}"] = fig
     fig, ax = plt.subplots(figsize=(7, 4))
     wt = np.logspace(-2, 4, 2000)
@@ -51,7 +52,7 @@ def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     ax.set_title(f"Fig. 1: the tip follows the surface (P, K_f = {sc.K_f:g})")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    tight_layout(fig)
     figs["tip_transfer"] = fig
     figs.update(stability_map_figures(sc))
     return figs
@@ -86,7 +87,7 @@ def experiment_figures(sc, result: Result, companions: dict[str, Result]) -> dic
     axes[2].set_title(f"PI: K_f = {sc.K_f:g}, K_i = {sc.K_i:g} per sample", fontsize=9)
     axes[3].set_title("PI with nonlinear disturbance feedback (eq. 9)", fontsize=9)
     axes[3].set_xlabel("time [s]")
-    fig.tight_layout()
+    tight_layout(fig)
     return {"fig10": fig}
 
 
@@ -117,7 +118,7 @@ def nonlinear_feedback_figures(sc, result: Result, companions: dict[str, Result]
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(f"Fig. 8: plate motion {sc.amplitude_m:g} m at {sc.freq_hz:g} Hz")
-    fig.tight_layout()
+    tight_layout(fig)
     return {"fig8": fig}
 
 

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from ...analysis.plots import tight_layout
 from ...sim.result import Result
 from ...spatial import log_so3, matrix_from_quat
 from ._names import CONTACTS
@@ -34,7 +35,7 @@ def plot_forces(sc, runs: dict[str, Result], title: str):
     axes[0].legend(fontsize=7, loc="best")
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(title)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig
 
 
@@ -75,7 +76,7 @@ def plot_estimates(sc, result: Result, title: str, joint4: bool = False):
     axes[0].legend(fontsize=7, loc="best", ncol=2)
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(title)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig
 
 

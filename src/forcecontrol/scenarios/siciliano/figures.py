@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...analysis.metrics import normal_force
+from ...analysis.plots import tight_layout
 from ...sim.result import Result
 from .setup import TCP
 
@@ -25,5 +26,5 @@ def comparison_figure(runs: dict[str, Result], f_d: float):
     ax_p.set_xlabel("time [s]")
     ax_f.legend(loc="lower right")
     ax_f.set_title("siciliano-comparison: four schemes pressing 10 N on one table")
-    fig.tight_layout()
+    tight_layout(fig)
     return fig
