@@ -89,9 +89,7 @@ def plot_stiffness_sweep(sweep: dict[str, np.ndarray], path=None):
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from .plots import tight_layout
-
-    from .plots import save_figure
+    from .plots import save_figure, tight_layout
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogx(sweep["stiffness"], sweep["parallel"], label="parallel (eq. 13)")
