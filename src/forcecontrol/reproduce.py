@@ -15,11 +15,12 @@ from __future__ import annotations
 import multiprocessing
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from ._workers import one_thread_each, worker_pool
 from .errors import ConfigError
 from .scenarios.base import Run, get_scenario, scenario_names
 
@@ -114,14 +115,15 @@ def reproduce(
     dirs = {name: str(fresh_dir(root / name)) for name in names}
     done: dict[str, tuple[Run, dict[str, str]]] = {}
     if n_jobs <= 1:
-        for k, name in enumerate(names, 1):
-            done[name] = _one(name, dirs[name])
-            if on_done is not None:
-                on_done(k, len(names), done[name][0])
+        with one_thread_each():  # a worker's numbers (_workers)
+            for k, name in enumerate(names, 1):
+                done[name] = _one(name, dirs[name])
+                if on_done is not None:
+                    on_done(k, len(names), done[name][0])
     else:
         context = multiprocessing.get_context()
         _share_imports(context)
-        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=context) as pool:
+        with worker_pool(n_jobs, context) as pool:
             futures = {pool.submit(_one, name, dirs[name]): name for name in _longest_first(names)}
             for k, fut in enumerate(as_completed(futures), 1):
                 name = futures[fut]
@@ -198,12 +200,13 @@ def compare_plants(
     n_jobs = min(jobs or os.cpu_count() or 1, len(names)) if names else 1
     done: dict[str, PlantComparison] = {}
     if n_jobs <= 1:
-        for k, name in enumerate(names, 1):
-            done[name] = _pair(name, plant)
-            if on_done is not None:
-                on_done(k, len(names), done[name])
+        with one_thread_each():
+            for k, name in enumerate(names, 1):
+                done[name] = _pair(name, plant)
+                if on_done is not None:
+                    on_done(k, len(names), done[name])
     else:
-        with ProcessPoolExecutor(max_workers=n_jobs) as pool:
+        with worker_pool(n_jobs) as pool:
             futures = {pool.submit(_pair, name, plant): name for name in _longest_first(names)}
             for k, fut in enumerate(as_completed(futures), 1):
                 done[futures[fut]] = fut.result()

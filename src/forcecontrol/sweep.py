@@ -30,6 +30,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from ._workers import one_thread_each, worker_pool
 from .claims import FAILS, REPRODUCED
 from .errors import ConfigError, ModelError, UnknownNameError
 from .scenarios.overrides import apply_overrides, parse_value
@@ -331,11 +332,12 @@ def _run_batched(scenario_name: str, points: list[dict], n: int, finish: Callabl
     shares = [sh for sh in shares if sh]
     notes: list[dict] = []
     if len(shares) == 1:
-        rows, notes = run_batched_points(scenario_name, shares[0])
+        with one_thread_each():  # a worker's numbers (_workers)
+            rows, notes = run_batched_points(scenario_name, shares[0])
         for row in rows:
             finish(row)
     else:
-        pool = ProcessPoolExecutor(max_workers=len(shares))
+        pool = worker_pool(len(shares))
         try:
             futures = [pool.submit(run_batched_points, scenario_name, sh) for sh in shares]
             for fut in as_completed(futures):
@@ -417,7 +419,7 @@ def run_sweep(
         return [r for r in rows if r is not None]
 
     broken: list[int] = []
-    pool = ProcessPoolExecutor(max_workers=n)
+    pool = worker_pool(n)
     try:
         futures = {pool.submit(runner, scenario_name, k, p): k for k, p in enumerate(point_list)}
         for fut in as_completed(futures):
@@ -462,7 +464,7 @@ def _run_isolated(scenario_name: str, points: list[dict], indices: list[int], n:
     from concurrent.futures import ThreadPoolExecutor
 
     def one(k: int) -> SweepRow:
-        with ProcessPoolExecutor(max_workers=1) as solo:
+        with worker_pool(1) as solo:
             try:
                 return _own_row(solo.submit(runner, scenario_name, k, points[k]).result(), k, points[k])
             except BrokenProcessPool as exc:
