@@ -20,8 +20,9 @@ install: $(VENV)/.installed
 demo: install
 	MPLBACKEND=Agg $(BIN)/forcecontrol run demo-impedance-panda --out $(OUT)
 
+# two test workers, one BLAS/OpenMP thread each, as reproduce's workers (src/forcecontrol/_workers.py)
 test: install lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 --durations=15
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 --durations=15
 
 lint: install
 	$(BIN)/ruff check src tests benchmarks
