@@ -55,10 +55,13 @@ def test_figures_made_within_are_at_png_dpi_and_the_resolution_is_restored_after
         plt.close(fig)
 
 
-def _laid_out(lay_out, outside_legend: bool):
-    """A figure of three axes with legends inside them ("best" and fixed places) and, if
-    asked, one anchored outside its axes, laid out by ``lay_out``: the axes' positions."""
+def _laid_out(lay_out, outside: dict | None):
+    """A figure of three axes with legends inside them ("best" and fixed places) and, given
+    ``outside`` (legend keywords), the first axes' legend placed outside it, laid out by
+    ``lay_out``: the axes' positions, each legend's in_layout after, and each legend's
+    in_layout while matplotlib's tight_layout measured the figure."""
     import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     fig, axes = plt.subplots(3, 1, figsize=(6, 6), dpi=PNG_DPI)
     t = np.linspace(0.0, 1.0, 200)
@@ -67,26 +70,43 @@ def _laid_out(lay_out, outside_legend: bool):
             ax.plot(t, np.sin((k + 1) * (i + 1) * t), label=f"line {i} of a long label")
         ax.set_ylabel("a quantity [unit]")
         ax.legend(loc=loc, fontsize=8)
-    if outside_legend:
-        axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    lay_out(fig)
+    if outside is not None:
+        axes[0].legend(fontsize=8, **outside)
+    measured: list[list[bool]] = []
+    original = Figure.tight_layout
+
+    def spy(self, *args, **kwargs):
+        measured.append([ax.get_legend().get_in_layout() for ax in self.axes])
+        return original(self, *args, **kwargs)
+
+    Figure.tight_layout = spy
     try:
-        return [ax.get_position().bounds for ax in axes], [ax.get_legend().get_in_layout() for ax in axes]
+        lay_out(fig)
+        return ([ax.get_position().bounds for ax in axes], [ax.get_legend().get_in_layout() for ax in axes],
+                measured)
     finally:
+        Figure.tight_layout = original
         plt.close(fig)
 
 
-def test_the_layout_leaves_out_legends_inside_their_axes_and_measures_one_outside():
+OUTSIDE = ({"loc": "upper left", "bbox_to_anchor": (1.01, 1.0)}, {"loc": (1.02, 0.2)}, {"borderaxespad": -12.0})
+
+
+def test_the_layout_leaves_out_legends_inside_their_axes_and_measures_those_outside():
     """plots.tight_layout gives the axes the positions matplotlib's tight_layout gives them,
-    to the last bit, and leaves every legend in the layout after; a legend anchored outside
-    its axes is measured (the axes make room for it)."""
+    to the last bit, with the legends inside their axes left out while it measures and
+    every legend in the layout after; a legend placed outside its axes (anchored elsewhere,
+    placed by coordinates, pushed outward by a negative pad) is measured: the axes make
+    room for it."""
     from forcecontrol.analysis.plots import tight_layout
 
-    for outside in (False, True):
-        ours, in_layout = _laid_out(tight_layout, outside)
-        theirs, _ = _laid_out(lambda fig: fig.tight_layout(), outside)
-        assert ours == theirs
-        assert in_layout == [True, True, True]
-    no_room, _ = _laid_out(tight_layout, False)
-    room, _ = _laid_out(tight_layout, True)
-    assert room[0][2] < no_room[0][2] - 0.05  # the first axes narrower by the outside legend's width
+    ours, in_layout, measured = _laid_out(tight_layout, None)
+    theirs, _, _ = _laid_out(lambda fig: fig.tight_layout(), None)
+    assert ours == theirs
+    assert in_layout == [True, True, True] and measured == [[False, False, False]]
+    for outside in OUTSIDE:
+        ours, in_layout, measured = _laid_out(tight_layout, outside)
+        theirs, _, _ = _laid_out(lambda fig: fig.tight_layout(), outside)
+        assert ours == theirs, outside
+        assert in_layout == [True, True, True] and measured == [[True, False, False]], outside
+        assert ours[0][2] < _laid_out(tight_layout, None)[0][0][2] - 0.05, outside  # narrower by the legend

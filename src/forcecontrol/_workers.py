@@ -13,16 +13,18 @@ compared equal, bit for bit, to a run with OpenBLAS's default threads); and a wo
 numbers cannot depend on how many cores the machine has, which a product split along a
 long sum would make them do.
 
-The limits apply to the libraries loaded in the process when they are set (the workers are
-forked from a parent that has loaded numpy and scipy); :func:`one_thread_each` limits a
-block of the calling process and restores its limits after. Dask's workers (``sweep
---backend dask``) are started by its nanny with ``OPENBLAS_NUM_THREADS=1`` and
-``OMP_NUM_THREADS=1`` already (dask.distributed's default ``nanny.pre-spawn-environ``).
+A worker sets the thread variables for the libraries it loads later and limits those it has
+loaded (a forked worker inherits its parent's numpy and scipy; a spawned one loads numpy in
+its initializer); :func:`one_thread_each` limits a block of the calling process and restores
+its limits after. Dask's workers (``sweep --backend dask``) are started by its nanny with
+``OPENBLAS_NUM_THREADS=1`` and ``OMP_NUM_THREADS=1`` already (dask.distributed's default
+``nanny.pre-spawn-environ``).
 """
 
 from __future__ import annotations
 
 import contextlib
+import os
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Iterator
 
@@ -31,8 +33,16 @@ from typing import Any, Iterator
 _LIMITS: list[Any] = []
 
 
+#: the variables that set a native thread pool's size where a library is loaded after them
+_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def _limit_this_worker() -> None:
-    """A pool's initializer: one thread for every native thread pool of this process."""
+    """A pool's initializer: one thread for every native thread pool of this process, those
+    loaded already (a forked worker's: its parent's numpy and scipy) and those loaded later
+    (a spawned worker loads numpy here, then its tasks load the rest)."""
+    os.environ.update(dict.fromkeys(_THREAD_VARIABLES, "1"))
+    import numpy  # noqa: F401 - loaded under the variables: its OpenBLAS starts with one thread
     from threadpoolctl import threadpool_limits
 
     _LIMITS.append(threadpool_limits(limits=1))
@@ -40,14 +50,19 @@ def _limit_this_worker() -> None:
 
 def worker_pool(max_workers: int, mp_context: Any = None) -> ProcessPoolExecutor:
     """A ``ProcessPoolExecutor`` of ``max_workers`` processes, each limited to one native
-    thread per pool (the module docstring says why)."""
+    thread per pool (the module docstring says why). threadpoolctl is imported here first,
+    so that a broken install fails here, by name, not in every worker as a dead pool."""
+    import threadpoolctl  # noqa: F401
+
     return ProcessPoolExecutor(max_workers=max_workers, mp_context=mp_context, initializer=_limit_this_worker)
 
 
 @contextlib.contextmanager
 def one_thread_each() -> Iterator[None]:
     """Within: this process's native thread pools limited to one thread, as a worker's are
-    (so that work run in the calling process gives a worker's numbers); restored on exit."""
+    (so that work run in the calling process gives a worker's numbers); restored on exit.
+    It limits the libraries loaded when it is entered (numpy's and scipy's OpenBLAS are,
+    wherever a scenario has been made)."""
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1):

@@ -102,7 +102,7 @@ def test_a_compiled_model_pickles_and_copies_without_its_kernel(make):
     q = np.linspace(0.3, 0.7, robot.nq)
     qd = np.linspace(-0.2, 0.4, robot.nq)
     for twin in (pickle.loads(data), copy.deepcopy(robot), copy.copy(robot)):
-        assert "_kernel" not in vars(twin) or twin is robot
+        assert "_kernel" not in vars(twin)
         a, b = robot.state(q, qd, robot.frame_names), twin.state(q, qd, robot.frame_names)
         _assert_states_equal(a, b, robot.frame_names)
         for f in robot.frame_names:
@@ -116,6 +116,7 @@ def test_a_compiled_model_pickles_and_copies_without_its_kernel(make):
 
 def test_a_model_without_its_kernel_says_which_attribute_is_missing():
     robot = PlanarArm(lengths=[1.0], masses=[1.0], compiled=False)
+    assert not hasattr(robot, "_kernel")
     with pytest.raises(AttributeError, match="'PlanarArm' object has no attribute '_kernel'"):
         robot._kernel
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):

@@ -105,16 +105,16 @@ def tight_layout(fig) -> None:
     """``fig.tight_layout()``, the legends placed inside their own axes left out of what it
     measures.
 
-    A legend at one of its axes' own locations ("best" included) with no ``bbox_to_anchor``
-    of its own lies within the axes' box, which the layout measures anyway: measuring it
-    too changes nothing but costs its placement (for "best", a search over the plotted
-    data) and its text's layout. Left out, the same layout follows (on the 46 figures of
-    ``forcecontrol reproduce``: the same PNG bytes, in about 5 % less time). A legend too
-    large for its axes spills over their edge either way; it is then given no room of its
-    own in the figure's margins. A legend anchored elsewhere (outside its axes) is measured."""
+    A legend at one of its axes' named locations ("best" included), with no
+    ``bbox_to_anchor`` of its own and a non-negative ``borderaxespad``, lies within the
+    axes' box, which the layout measures anyway: measuring it too costs its placement (for
+    "best", a search over the plotted data) and its text's layout, and changes nothing
+    while it fits in its axes (on the 46 figures of ``forcecontrol reproduce``: the same
+    PNG bytes, in about 5 % less time). A legend too large for its axes spills over their
+    edge either way; it is then given no room of its own in the figure's margins. Every
+    other legend (anchored elsewhere, placed by coordinates, pushed outward) is measured."""
     inside = [legend for ax in fig.axes
-              if (legend := ax.get_legend()) is not None and legend.get_in_layout()
-              and legend.get_bbox_to_anchor() is ax.bbox]
+              if (legend := ax.get_legend()) is not None and _inside_its_axes(legend, ax)]
     for legend in inside:
         legend.set_in_layout(False)
     try:
@@ -122,6 +122,15 @@ def tight_layout(fig) -> None:
     finally:
         for legend in inside:
             legend.set_in_layout(True)
+
+
+def _inside_its_axes(legend, ax) -> bool:
+    """Whether ``legend`` is placed inside ``ax`` by construction: in the layout, anchored to
+    the axes' own box at a named location code (matplotlib keeps the code as ``_loc``; a
+    version that does not leaves every legend measured) and padded inward."""
+    loc = getattr(legend, "_loc", None)
+    return (legend.get_in_layout() and legend.get_bbox_to_anchor() is ax.bbox
+            and isinstance(loc, int) and not isinstance(loc, bool) and getattr(legend, "borderaxespad", -1.0) >= 0.0)
 
 
 def save_figure(fig, path: str | Path) -> None:

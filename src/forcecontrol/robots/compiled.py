@@ -51,6 +51,20 @@ def kernels() -> ModuleType:
     return importlib.import_module("._kernels", __package__)
 
 
+class _KernelLookup:
+    """The class attribute behind :attr:`KernelByName._kernel`: read only where the instance
+    holds no kernel of its own (after unpickling or copying), it looks the kernel up by
+    name and keeps it on the instance, whose own attribute every later read finds first."""
+
+    def __get__(self, obj: Any, owner: type | None = None) -> Any:
+        if obj is None:
+            return self
+        if not obj.__dict__.get("_compiled", False):
+            raise AttributeError(f"{type(obj).__name__!r} object has no attribute '_kernel' (not compiled)")
+        kernel = obj.__dict__["_kernel"] = getattr(kernels(), obj._KERNEL_NAME)
+        return kernel
+
+
 class KernelByName:
     """A model that keeps a compiled kernel of :mod:`._kernels` as ``self._kernel`` (when
     ``self._compiled``), held by its name across pickling and copying.
@@ -59,22 +73,20 @@ class KernelByName:
     compiles it afresh, past the cache: a run of ``forcecontrol reproduce`` sent back from
     its worker cost the parent about 2 s of CPU for the planar demo's robot. So the pickled
     state leaves the kernel out, and the first read of ``_kernel`` after unpickling looks it
-    up again (the cached compilation, in a process that uses it); a process that only reads
-    the model's data never imports numba."""
+    up again (the cached compilation, in a process that uses it; numba is imported then, so
+    a copy unpickled where numba is missing fails at its first state, with the ImportError);
+    a process that only reads the model's data never imports numba. The lookup is a class
+    attribute that the instance's own ``_kernel`` shadows: the state's hot path reads the
+    instance's attribute as before, and no other attribute read pays for it."""
 
     #: the kernel's name in :mod:`._kernels`
     _KERNEL_NAME: ClassVar[str]
+    _kernel = _KernelLookup()
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state.pop("_kernel", None)
         return state
-
-    def __getattr__(self, name: str) -> Any:  # only called when the attribute is not found
-        if name == "_kernel" and self.__dict__.get("_compiled", False):
-            kernel = self.__dict__["_kernel"] = getattr(kernels(), self._KERNEL_NAME)
-            return kernel
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
 
 __all__ = ["AVAILABLE", "NO_TERMS", "use_compiled", "kernels", "KernelByName"]

@@ -108,7 +108,7 @@ class Result:
         with open_new(path, "x", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(header)
-            if data.dtype.kind == "f":
+            if data.dtype.kind == "f" and data.dtype.itemsize <= 8:  # doubles and narrower: their reprs as doubles
                 _write_float_rows(fh, data)
             else:  # pragma: no cover - every column of a simulation is real
                 w.writerows(data.tolist())
