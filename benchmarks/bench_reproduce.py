@@ -15,8 +15,18 @@ standard figure, the scenario's figures (made, then saved) and summary.json's te
 ``--repeat N`` each is written N times and the least CPU kept (other work on the machine
 only ever adds time: the minimum is the figure to compare between code versions).
 
+With ``--against SRC`` it runs this code's ``reproduce`` and that of another source tree
+(``SRC``, the ``src`` directory of a checkout of other code, first on ``PYTHONPATH``) in
+turn, ``--pairs`` times, and prints each pair's wall and CPU times and their ratio: the
+machine's speed changes between hours, and only runs made in turn compare. The other code
+gets ``--jobs`` only when ``--against-jobs`` is given (code older than the option takes none
+and runs its scenarios one after the other); each run's claims are counted, so that a pair
+whose runs disagree is seen.
+
     python benchmarks/bench_reproduce.py [--jobs 2] [--top 12]
     python benchmarks/bench_reproduce.py --artifacts ohkami-bode siciliano-parallel [--repeat 3]
+    git worktree add --detach ../old REV
+    python benchmarks/bench_reproduce.py --jobs 2 --against ../old/src [--against-jobs 2] [--pairs 2]
 """
 
 from __future__ import annotations
@@ -53,11 +63,17 @@ def main() -> None:
     ap.add_argument("--top", type=int, default=12, help="scenarios to list, longest first")
     ap.add_argument("--artifacts", nargs="+", metavar="NAME", help="split the artifacts' CPU of these scenarios")
     ap.add_argument("--repeat", type=int, default=1, help="with --artifacts: writes of each file, the least CPU kept")
+    ap.add_argument("--against", metavar="SRC", help="another checkout's src directory, run in turn with this code")
+    ap.add_argument("--against-jobs", type=int, default=None, help="with --against: the other code's --jobs (default: none given)")
+    ap.add_argument("--pairs", type=int, default=2, help="with --against: runs of each, in turn")
     args = ap.parse_args()
     if args.repeat < 1:
         sys.exit(f"--repeat: expected a whole number of at least 1, got {args.repeat}")
     if args.artifacts:
         artifacts(args.artifacts, args.repeat)
+        return
+    if args.against is not None:
+        against(args.jobs, args.against, args.against_jobs, args.pairs)
         return
     env = {**os.environ, "MPLBACKEND": "Agg"}
     start = startup_seconds()
@@ -83,6 +99,43 @@ def main() -> None:
     for name, s in sorted(times.items(), key=lambda kv: -kv[1])[: args.top]:
         c = cpus.get(name)
         print(f"  {name:36s} {s:6.1f} s {'—' if c is None else f'{c:6.1f} s':>8s}")
+
+
+def _timed_reproduce(pythonpath: str | None, jobs: int | None) -> tuple[float, float, dict]:
+    """(wall [s], CPU of it and its workers [s], the claims' counts) of one ``reproduce`` of
+    the code first on ``pythonpath`` (None: this installation's), with ``--jobs`` if given."""
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    if pythonpath is not None:
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, (pythonpath, env.get("PYTHONPATH"))))
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [sys.executable, "-m", "forcecontrol.cli", "reproduce", "--out", out]
+        if jobs is not None:
+            cmd += ["--jobs", str(jobs)]
+        cpu0, t0 = _children_cpu(), time.perf_counter()
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
+    if r.returncode not in (0, 1):
+        sys.exit(f"reproduce ({pythonpath or 'this code'}) failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
+    counts = re.search(r"claims: (\d+) reproduced, (\d+) deviate.*?, (\d+) fail", r.stdout + r.stderr)
+    return wall, cpu, ({} if counts is None else dict(zip(("reproduced", "deviate", "fail"), map(int, counts.groups()))))
+
+
+def against(jobs: int, src: str, other_jobs: int | None, pairs: int) -> None:
+    """This code's ``reproduce --jobs jobs`` and the code at ``src``'s, in turn, ``pairs`` times."""
+    if pairs < 1:
+        sys.exit(f"--pairs: expected a whole number of at least 1, got {pairs}")
+    if not os.path.isfile(os.path.join(src, "forcecontrol", "cli.py")):
+        sys.exit(f"--against: expected a source directory holding forcecontrol/cli.py, got {src!r}")
+    src = os.path.abspath(src)
+    other = "" if other_jobs is None else f" --jobs {other_jobs}"
+    print(f"forcecontrol reproduce --jobs {jobs} (this code) and reproduce{other} ({src}), in turn")
+    ratios = []
+    for i in range(pairs):
+        ours, theirs = _timed_reproduce(None, jobs), _timed_reproduce(src, other_jobs)
+        ratios.append(ours[0] / theirs[0])
+        print(f"  pair {i + 1}: {ours[0]:.1f} s wall, {ours[1]:.1f} s CPU {ours[2]} against {theirs[0]:.1f} s wall, "
+              f"{theirs[1]:.1f} s CPU {theirs[2]}: {ratios[-1]:.3f}x")
+    print(f"  wall ratio: {min(ratios):.3f}-{max(ratios):.3f}x over {pairs} pairs")
 
 
 def artifacts(names: list[str], repeat: int = 1) -> None:

@@ -6,9 +6,11 @@ subset (``--scalar-subset`` points spread over the grid, one process, one after 
 is EXTRAPOLATED to all the points: its time per point x points / workers (the pool of the
 scalar sweep divides the work evenly; its start-up is not counted, in its favour). The
 scalar rows of the subset are compared with the batched rows of the same points: claims
-equal, and the largest relative difference of a metric. The scalar points run on the
-reference loop, ``simulate``'s (a point alone would otherwise take the compiled loop of
-``sim.batched``, where the batched path's rows come from).
+equal, and the largest relative difference of a metric. The subset runs twice: each point
+alone as ``forcecontrol sweep`` runs a point it cannot batch (``run_point``: the scenario's
+own run, which takes the compiled loop of ``sim.batched`` for this set-up), then on the
+reference loop, ``simulate``'s (what a point of any set-up outside the compiled loop's
+structure runs); the batched rows are compared with the reference loop's.
 
     python benchmarks/bench_sweep.py [--points 1000] [--scalar-subset 8] [--workers 2]
 """
@@ -51,6 +53,12 @@ def main() -> None:
     rows = run_sweep(NAME, points, workers=args.workers, report=report)
     t_batched = time.perf_counter() - t0
     subset = sorted({int(i) for i in np.linspace(0, n - 1, min(args.scalar_subset, n))})
+    run_point(NAME, subset[0], points[subset[0]])  # its imports and kernels loaded, as in a worker
+    t0 = time.perf_counter()
+    for i in subset:
+        run_point(NAME, i, points[i])
+    t_compiled_point = (time.perf_counter() - t0) / len(subset)
+    t_compiled = t_compiled_point * n / args.workers
     # the scalar reference: each point alone on the reference loop (not Scenario.simulate's
     # compiled one, which is the batched loop for a single variant)
     import forcecontrol.sim.batched as batched
@@ -66,9 +74,12 @@ def main() -> None:
     print(f"{NAME}: {n} points, {args.workers} workers, claims and metrics included")
     print(f"  path: {report['path']}; points re-run on the scalar path: {len(report.get('scalar_points', []))}")
     print(f"  batched, all {n} points:               {t_batched:8.1f} s")
-    print(f"  scalar, {len(subset)} points measured: {t_scalar_point:6.2f} s a point on one core, "
-          f"extrapolated to {n} points on {args.workers} workers: {t_scalar:8.1f} s")
-    print(f"  speed-up: {t_scalar / t_batched:.1f}x")
+    print(f"  each point alone, compiled loop, {len(subset)} points measured: {t_compiled_point:6.3f} s a point on one "
+          f"core, extrapolated to {n} points on {args.workers} workers: {t_compiled:8.1f} s")
+    print(f"  each point alone, reference loop, {len(subset)} points measured: {t_scalar_point:6.2f} s a point on one "
+          f"core, extrapolated to {n} points on {args.workers} workers: {t_scalar:8.1f} s")
+    print(f"  speed-up of the batched path: {t_compiled / t_batched:.1f}x the points alone on the compiled loop, "
+          f"{t_scalar / t_batched:.1f}x on the reference loop")
     print(f"  the subset's rows: claims {'equal' if same_claims else 'DIFFERENT'}, largest relative metric "
           f"difference {worst:.2g}")
     print(f"  points with every claim holding: {sum(r.passed for r in rows)}/{n}")

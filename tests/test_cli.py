@@ -172,8 +172,9 @@ def test_an_output_folder_that_cannot_be_made_is_one_line_exit_2(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     r = fc("run", "demo-impedance-planar", "--out", str(blocker / "sub"))
-    assert r.returncode == 2
-    assert len(r.stderr.strip().splitlines()) == 1 and "output:" in r.stderr
+    assert r.returncode == 2  # refused before the run, naming the path given and the file in its way
+    assert len(r.stderr.strip().splitlines()) == 1 and f"--out: expected a directory, got '{blocker / 'sub'}'" in r.stderr
+    assert blocker.read_text() == "x"
 
 
 # -- compare, sweep, bode (in process, with click's CliRunner) ------------------------------
@@ -320,7 +321,7 @@ def test_sweep_exits_1_when_a_claim_fails():
         (("sweep", PLANAR, "--grid", "seed=0:3:3"), "--grid seed: the field is a whole number"),
         (("sweep", PLANAR, "--grid", "seed=0:19999:20000"), "--grid seed: expected at most 10000 points in a:b:n, got n = 20000"),
         # the product is checked too, and a huge n before anything is allocated
-        (("sweep", PLANAR, "--grid", "seed=0:199:200", "--values", "sim.duration=" + ",".join(["1"] * 60)),
+        (("sweep", PLANAR, "--grid", "seed=0:199:200", "--values", "sim.duration=" + ",".join(str(1 + i) for i in range(60))),
          "sweep: expected at most 10000 points, got 12000"),
         (("sweep", PLANAR, "--grid", "sim.duration=1:2:1000000000"), "expected at most 10000 points in a:b:n"),
         (("sweep", PLANAR, "--grid", "seed=0:1e9:10000"), "--grid seed: the field is a whole number, but 0:1000000000.0:10000 steps by 100010"),
@@ -434,9 +435,13 @@ def test_bad_paths_sizes_and_configs_are_one_line_exit_2(tmp_path):
         (("run", "demo-impedance-panda", "--set", "q0=hello"), "q0: expected a vector of 7 numbers, got 'hello'"),
         (("compare", PLANAR, "--out", str(a_file)), "--out: expected a directory"),
         (("sweep", PLANAR, "--values", "seed=0,1", "--out", str(a_file)), "--out: expected a directory"),
+        (("reproduce", PLANAR, "--out", str(a_file / "sub")), f"--out: expected a directory, got '{a_file / 'sub'}' "
+                                                               f"(within '{a_file}', a file)"),
+        (("run", PLANAR, "--out", str(a_file / "sub" / "deeper")), f"(within '{a_file}', a file)"),
     ]
     for args, fragment in cases:
         one_line_exit_2(invoke(*args), fragment)
+    assert a_file.read_text() == "x"  # never written through
 
 
 def test_yaml_numbers_are_read_as_set_reads_them_and_the_last_assignment_wins(tmp_path):

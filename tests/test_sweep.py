@@ -69,6 +69,10 @@ def test_parse_values_parses_each_like_the_command_line():
     assert parse_values("seed=0, 3") == ("seed", (0, 3))
     with pytest.raises(ConfigError, match="comma-separated list"):
         parse_values("seed=0,,1")
+    assert parse_values("flag=true,1") == ("flag", (True, 1))  # a bool and a number: two values
+    for text, pair in (("seed=0,3,0", "'0' and '0'"), ("x=1, 1.0", "'1' and '1.0'"), ("frame=tip,hand,tip", "'tip' and 'tip'")):
+        with pytest.raises(ConfigError, match=f"expected each value once, got {pair}"):
+            parse_values(text)
 
 
 def test_linspace_points_and_integer_fields():

@@ -212,9 +212,16 @@ def _bisect_bound(name: str, others: dict, path: str, good: float, bad: float, l
 
 
 def _check_out(out: str | None) -> None:
-    """Refuse an ``--out`` that names a file before anything runs."""
-    if out is not None and Path(out).exists() and not Path(out).is_dir():
-        raise ConfigError(f"--out: expected a directory, got {out!r} (a file)")
+    """Refuse an ``--out`` that names a file, or lies under one, before anything runs."""
+    if out is None:
+        return
+    path = Path(out)
+    for place in (path, *path.parents):
+        if place.exists():
+            if not place.is_dir():
+                within = "" if place == path else f" (within {str(place)!r}, a file)"
+                raise ConfigError(f"--out: expected a directory, got {out!r}{within or ' (a file)'}")
+            return
 
 
 @main.command("run")

@@ -73,12 +73,30 @@ def parse_grid(text: str) -> tuple[str, float, float, int]:
 
 def parse_values(text: str) -> tuple[str, tuple]:
     """``"PATH=v1,v2,..."`` → (path, values), each parsed as on the command line (numbers,
-    true/false, strings)."""
+    true/false, strings), each value once (a value given twice, e.g. ``seed=0,0`` or
+    ``x=1,1.0``, would run the same point twice: refused)."""
     path, raw = _split(text, "--values", "PATH=v1,v2,...")
     items = [p for p in raw.split(",")]
     if not raw.strip() or any(not p.strip() for p in items):
         raise ConfigError(f"--values {path}: expected a comma-separated list of values, got {raw!r}")
-    return path, tuple(parse_value(p) for p in items)
+    values = tuple(parse_value(p) for p in items)
+    for i, v in enumerate(values):
+        for j in range(i):
+            if _same_value(values[j], v):
+                raise ConfigError(f"--values {path}: expected each value once, got {items[j].strip()!r} and "
+                                  f"{items[i].strip()!r} (the same value) in {raw!r}")
+    return path, values
+
+
+def _same_value(a: Any, b: Any) -> bool:
+    """Whether two parsed values are the same point: equal numbers (a bool is not a number
+    here), or equal values of one type."""
+    def number(v: Any) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    if number(a) and number(b):
+        return a == b
+    return type(a) is type(b) and a == b
 
 
 def _split(text: str, option: str, form: str) -> tuple[str, str]:

@@ -27,7 +27,7 @@ AXIS_SIGNATURE = types.void(_VECTOR, types.float64, types.float64, _OUT)
 
 @njit(PLANAR_SIGNATURE, cache=True)
 def planar_state(params, links, offsets, q, qd, buf):  # pragma: no cover - compiled
-    """The planar arm's q, q̇, M, h, g and, for each requested frame f (link ``links[f]``,
+    """The planar arm's q, q̇, M, τ_bias, g and, for each requested frame f (link ``links[f]``,
     local offset ``offsets[f]``), p, R, J, J̇q̇ and v = J q̇: the closed forms of
     :mod:`forcecontrol.robots.planar`, operation for operation as
     :meth:`PlanarArm.state` evaluates them.

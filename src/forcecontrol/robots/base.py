@@ -76,10 +76,10 @@ class RobotModel(ABC):
 
     @abstractmethod
     def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
-        """M, h, g at (q, q̇) and the kinematics of each frame in ``frames``.
+        """M, τ_bias, g at (q, q̇) and the kinematics of each frame in ``frames``.
 
         The frames are computed for the names asked. ``dynamics`` says whether the caller
-        will read M, h or g: with False a model may leave them to be computed on first
+        will read M, τ_bias or g: with False a model may leave them to be computed on first
         read (:class:`RobotState`); a closed-form model computes them anyway. Either way
         the values read are the same.
         """

@@ -347,7 +347,7 @@ class PinocchioRobot(RobotModel):
     def step_frames(self, q: np.ndarray, qd: np.ndarray, frames: tuple[str, ...]) -> dict[str, FrameState]:
         """The kinematics of ``frames`` (checked names) at (q, q̇), the same numbers as
         :meth:`state`'s frames, for the plant's own use within one physics step: nothing is
-        copied or made read-only, and nothing else is computed (no M, h, g, no state)."""
+        copied or made read-only, and nothing else is computed (no M, τ_bias, g, no state)."""
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q, qd, self._zeros)
         pin.computeJointJacobians(model, data)
@@ -396,7 +396,7 @@ class PinocchioRobot(RobotModel):
         return pin.crba(self.model, self.data, q).copy()
 
     def _bias_at(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """h(q, q̇) = C(q, q̇) q̇ + g(q) + F q̇ [N m]."""
+        """τ_bias(q, q̇) = C(q, q̇) q̇ + g(q) + F q̇ [N m]."""
         return pin.nonLinearEffects(self.model, self.data, q, qd) + self._damping * qd
 
     def _gravity_at(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:

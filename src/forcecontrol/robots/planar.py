@@ -214,7 +214,7 @@ class PlanarArm(KernelByName, RobotModel):
     def state(self, q: np.ndarray, qd: np.ndarray, frames: Iterable[str] = (), *, dynamics: bool = True) -> RobotState:
         """The closed forms of the module docstring, by the compiled kernel or in Python
         floats (:meth:`_closed_forms`: for the few links of a planar arm several times faster
-        than small numpy arrays), the same operations in the same order. M, h and g come out
+        than small numpy arrays), the same operations in the same order. M, τ_bias and g come out
         of the frames' loop at little cost: ``dynamics`` is ignored.
 
         Every array of the state is a read-only view of one fresh flat array, cut by the
@@ -239,7 +239,7 @@ class PlanarArm(KernelByName, RobotModel):
 
     def _closed_forms(self, qs: list[float], qds: list[float], names: tuple[str, ...]) -> list[float]:
         """The state at (q, q̇) = (``qs``, ``qds``) [rad, rad/s] with the frames ``names``,
-        in Python floats, laid out as :func:`._kernels.planar_state` writes it (q, q̇, M, h,
+        in Python floats, laid out as :func:`._kernels.planar_state` writes it (q, q̇, M, τ_bias,
         g, then per frame p, R, J, J̇q̇, v), operation for operation as it computes it."""
         n = self.nq
         L, m, c_com, I = self._lengths, self._masses, self._com, self._inertias

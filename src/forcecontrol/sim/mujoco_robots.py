@@ -16,7 +16,7 @@ frames, gravity, joint damping and limits:
   form ignores (it acts on the base), is dropped.
 - a linear axis: one prismatic joint along ``axis`` at ``origin``, a body of mass ``mass``
   on it (its rotational inertia, which a slide never excites, 1e-9 kg m²) and the frame
-  ``tip`` on it with the world's orientation: M = m, h = b q̇ − m gᵀ axis.
+  ``tip`` on it with the world's orientation: M = m, τ_bias = b q̇ − m gᵀ axis.
 
 The twin's M and h are checked against the closed form at a few states when it is made
 (:data:`TWIN_TOLERANCE`); a mismatch is a ModelError, never a silent approximation.
@@ -35,7 +35,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..robots.linear_axis import LinearAxis
     from ..robots.pinocchio_robot import PinocchioRobot
 
-#: the largest difference allowed between the twin's M, h and the closed form's, relative to
+#: the largest difference allowed between the twin's M, τ_bias and the closed form's, relative to
 #: their size (measured: 1e-15 to 1e-13 on the project's arms and axes)
 TWIN_TOLERANCE = 1e-10
 #: the least inertia I_i [kg m²] of a planar arm's link in its twin: MuJoCo refuses a moving
