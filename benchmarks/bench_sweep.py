@@ -30,11 +30,12 @@ NAME = "demo-impedance-planar"
 
 
 def grid(points: int) -> list[dict]:
-    """``points`` overrides: K_Pp x surface.stiffness x seed, about evenly."""
+    """``points`` overrides (exactly that many): K_Pp x surface.stiffness x seed, about
+    evenly, the grid cut after its first ``points`` points where it has more."""
     seeds = 10 if points >= 100 else 1
     side = max(1, int(round(math.sqrt(points / seeds))))
     kp = np.linspace(500.0, 2000.0, side)
-    ks = np.linspace(5e3, 2e4, max(1, points // (seeds * side)))
+    ks = np.linspace(5e3, 2e4, max(1, math.ceil(points / (seeds * side))))
     out = [{"controller.K_Pp": float(a), "surface.stiffness": float(b), "seed": s} for a in kp for b in ks
            for s in range(seeds)]
     return out[:points]
@@ -46,6 +47,8 @@ def main() -> None:
     ap.add_argument("--scalar-subset", type=int, default=8)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = ap.parse_args()
+    if args.points < 1:
+        raise SystemExit(f"--points: expected a whole number of at least 1, got {args.points}")
     points = grid(args.points)
     n = len(points)
     report: dict = {}
