@@ -216,12 +216,12 @@ def _check_out(out: str | None) -> None:
     if out is None:
         return
     path = Path(out)
-    for place in (path, *path.parents):
+    for place in (path, *path.parents):  # the nearest that exists must be a directory
         if place.exists():
-            if not place.is_dir():
-                within = "" if place == path else f" (within {str(place)!r}, a file)"
-                raise ConfigError(f"--out: expected a directory, got {out!r}{within or ' (a file)'}")
-            return
+            if place.is_dir():
+                return
+            what = "a file" if place == path else f"within {str(place)!r}, a file"
+            raise ConfigError(f"--out: expected a directory, got {out!r} ({what})")
 
 
 @main.command("run")

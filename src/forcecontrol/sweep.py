@@ -80,23 +80,29 @@ def parse_values(text: str) -> tuple[str, tuple]:
     if not raw.strip() or any(not p.strip() for p in items):
         raise ConfigError(f"--values {path}: expected a comma-separated list of values, got {raw!r}")
     values = tuple(parse_value(p) for p in items)
+    first: dict = {}  # a value's key → the index it was first given at
     for i, v in enumerate(values):
-        for j in range(i):
-            if _same_value(values[j], v):
-                raise ConfigError(f"--values {path}: expected each value once, got {items[j].strip()!r} and "
-                                  f"{items[i].strip()!r} (the same value) in {raw!r}")
+        key = _value_key(v)
+        j = first.setdefault(key, i)
+        if j != i:
+            raise ConfigError(f"--values {path}: expected each value once, got {items[j].strip()!r} and "
+                              f"{items[i].strip()!r} (the same value) in {raw!r}")
     return path, values
 
 
-def _same_value(a: Any, b: Any) -> bool:
-    """Whether two parsed values are the same point: equal numbers (a bool is not a number
-    here), or equal values of one type."""
-    def number(v: Any) -> bool:
-        return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-    if number(a) and number(b):
-        return a == b
-    return type(a) is type(b) and a == b
+def _value_key(v: Any) -> tuple:
+    """What makes two parsed values the same point: a number by its value (1 and 1.0 alike),
+    a bool apart from the numbers, anything else by its type and value (its repr where it
+    cannot be hashed)."""
+    if isinstance(v, bool):
+        return ("bool", v)
+    if isinstance(v, (int, float)):
+        return ("number", v)  # 1 == 1.0 and hash(1) == hash(1.0): one key
+    try:
+        hash(v)
+    except TypeError:
+        return (type(v).__name__, repr(v))
+    return (type(v).__name__, v)
 
 
 def _split(text: str, option: str, form: str) -> tuple[str, str]:

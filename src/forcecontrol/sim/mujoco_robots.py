@@ -18,7 +18,7 @@ frames, gravity, joint damping and limits:
   on it (its rotational inertia, which a slide never excites, 1e-9 kg m²) and the frame
   ``tip`` on it with the world's orientation: M = m, τ_bias = b q̇ − m gᵀ axis.
 
-The twin's M and h are checked against the closed form at a few states when it is made
+The twin's M and τ_bias are checked against the closed form at a few states when it is made
 (:data:`TWIN_TOLERANCE`); a mismatch is a ModelError, never a silent approximation.
 """
 
