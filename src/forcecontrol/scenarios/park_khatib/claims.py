@@ -74,7 +74,6 @@ class StaticClaims:
     if TYPE_CHECKING:  # the scenario's fields and methods these claims read (setup.py)
         initial_force_N: float
         step_force_N: float
-        step_spacing_s: float
         settling_time_s: float
         loop: str
         force_noise_std_N: float
@@ -83,13 +82,13 @@ class StaticClaims:
         @staticmethod
         def forces(result: Result) -> dict[str, np.ndarray]: ...
         def step_times(self) -> dict[str, float]: ...
+        def step_windows(self) -> dict[str, tuple[float, float]]: ...
         def estimate(self, contact: str) -> float: ...
         def design(self, contact: str, delay_samples: int | None = None) -> ActiveObserverDesign: ...
         def companions(self) -> dict[str, Scenario]: ...
 
-    #: a shorter run: only the first contact (link 3) steps; its window is the scenario's own
-    #: one stepped contact, in its own 1 s window (the run's claims are the default run's: the
-    #: witnesses' own runs are a third as long)
+    #: a shorter run: only the first contact (link 3) steps, in a 1 s window to the run's end
+    #: (the run's claims are the default run's: the witnesses' own runs are a quarter as long)
     witness_base: ClassVar[dict[str, Any]] = {"stepped": ("link",), "sim.duration": 1.1}
     witnesses: ClassVar[tuple[Witness, ...]] = (
         Witness("with an exact model and R_k from differences the stepped contact settles at the designed time",
@@ -126,8 +125,7 @@ class StaticClaims:
         out: dict[str, dict[str, Any]] = {}
         f0, f1 = self.initial_force_N, self.step_force_N
         times = self.step_times()
-        for c, ts in times.items():
-            te = ts + self.step_spacing_s
+        for c, (ts, te) in self.step_windows().items():
             window = (t >= ts) & (t < te)
             end = window & (t >= te - END_WINDOW_S)
             held = {}
@@ -185,12 +183,16 @@ class StaticClaims:
                 what=f"every held force's peak deviation ({COUPLING_BAND:.0%} of the {step:g} N step)",
                 details={"per_pair_N": self._coupling(ex)}))
         settle_mis = self._settling(mis)
+        windows = {c: round(te - ts, 9) for c, (ts, te) in self.step_windows().items()}
         claims.append(Claim.all_of(
             "with the paper's mismatches the stepped contact settles later than designed",
             [Claim.at_least(c, v, late, source=src, unit="s",
                             what=f"later than {ts:g} s + {SETTLING_TOLERANCE:.0%}") for c, v in settle_mis.items()]
-            + [Claim.at_most("settles within its window", max(settle_mis.values()), self.step_spacing_s,
-                             source=src, unit="s")],
+            # a settling time is measured within its step's window (inf while still outside the band
+            # at the window's end): every one finite is every one below the longest window
+            + [Claim.at_most("settles within its window", max(settle_mis.values()), max(windows.values()),
+                             source=src, unit="s", what="the latest contact's settling time",
+                             details={"windows_s": windows})],
             source=src))
         parts = {"stiffness mismatch alone": "late", "model-mass mismatch alone": "on time",
                  "both mismatches, R_k from differences": "on time"}

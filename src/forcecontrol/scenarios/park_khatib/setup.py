@@ -412,12 +412,14 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
     summary = "PUMA 560, three contacts on two links: each force steps 5 → 15 N in turn; settling and cross-coupling (Figs 5-7)"
     source = f"{SOURCE}, §IV-B, Figs 5-7"
 
-    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=3.1, control_rate_hz=500.0))
+    # the last step's window runs to the run's end: 2 s for the board (with the mismatches its
+    # settling time spreads over the sensor noise's seeds: 0.86-1.51 s over seeds 0-99)
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=4.1, control_rate_hz=500.0))
     stiffness_factor: tuple = (1.5, 1.5, 1.5)
     model_inertia_scale: float = 1.1
     step_force_N: float = 15.0
     first_step_s: float = 0.1
-    step_spacing_s: float = 1.0  # [s] each contact's step gets this window before the next one
+    step_spacing_s: float = 1.0  # [s] from one contact's step to the next (the last one's window: to the run's end)
     companion_spacing_s: float = 0.6  # [s] the companions' windows
     stepped: tuple = CONTACTS  # the contacts whose force steps, one after the other in this order
 
@@ -442,6 +444,13 @@ class ParkKhatibStatic(StaticClaims, StaticFigures, _ParkKhatibTask):
     def step_times(self) -> dict[str, float]:
         """The stepped contacts' step times [s]."""
         return {c: self.first_step_s + k * self.step_spacing_s for k, c in enumerate(self.stepped)}
+
+    def step_windows(self) -> dict[str, tuple[float, float]]:
+        """Each stepped contact's window (from, to) [s]: from its step to the next contact's
+        step, the last one's to the run's end (``sim.duration``)."""
+        times = list(self.step_times().items())
+        ends = [t for _, t in times[1:]] + [self.sim.duration]
+        return {c: (ts, te) for (c, ts), te in zip(times, ends)}
 
     def desired_forces(self) -> dict[str, Profile]:
         times = self.step_times()
