@@ -80,6 +80,29 @@ def test_the_near_rigid_margin_is_the_robots():
         simulate(setup)
 
 
+def test_each_step_window_runs_to_the_next_step_and_the_last_to_the_runs_end():
+    sc = get_scenario("park-khatib-static")
+    assert sc.step_windows() == {"link": (0.1, 1.1), "table": (1.1, 2.1), "board": (2.1, sc.sim.duration)}
+    assert sc.sim.duration - 2.1 == pytest.approx(2.0)
+    short = replace(sc, stepped=("table",), sim=replace(sc.sim, duration=1.5))
+    assert short.step_windows() == {"table": (0.1, 1.5)}
+
+
+def test_the_boards_late_settling_is_measured_in_its_whole_window_on_another_seed():
+    """With the mismatches the board's settling time depends on the sensor noise's seed
+    (0.86-1.51 s over seeds 0-99): on seed 2 it settles after 1 s, which its window (to the
+    run's end, 2 s) holds; the same run cut to a 1 s window for the board measures inf there
+    and the claim fails (as it did for 23 of those seeds)."""
+    name = "with the paper's mismatches the stepped contact settles later than designed"
+    sc = replace(get_scenario("park-khatib-static"), seed=2)
+    claim = next(c for c in sc.claims(sc.simulate(), {}) if c.name == name)
+    assert claim.holds, claim.value
+    assert 1.0 < claim.value["board"] < 2.0
+    cut = replace(sc, sim=replace(sc.sim, duration=3.1))
+    claim = next(c for c in cut.claims(cut.simulate(), {}) if c.name == name)
+    assert not claim.holds and claim.value["board"] == float("inf")
+
+
 @pytest.mark.parametrize("field, value, match", [
     ("loop", "pid", "loop"),
     ("projector", "orthogonal", "projector"),
