@@ -368,8 +368,7 @@ class PinocchioRobot(RobotModel):
         pin.computeJointJacobians(model, data, q)
         for fname in frames:
             fid = self._frame_ids[fname]
-            # the placement's homogeneous matrix: a fresh array, as in _frame_arrays
-            p = pin.updateFramePlacement(model, data, fid).homogeneous[:3, 3]
+            p = pin.updateFramePlacement(model, data, fid).translation  # a fresh array (a copy of the placement's)
             J = pin.getFrameJacobian(model, data, fid, _LWA)
             if self.nq == 1:
                 J = J.reshape(6, 1)  # (6,) for one joint

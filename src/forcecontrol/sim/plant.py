@@ -578,19 +578,31 @@ class Plant:
         """:meth:`_qdd` on a lean robot whose contacts read their frame's origin alone
         (:attr:`Contact.origin_only <forcecontrol.environments.base.Contact.origin_only>`):
         each frame's p, J and twist (:meth:`RobotModel.step_origins`), each contact's wrench
-        and friction linearisation from one :meth:`Contact.evaluate`, the same numbers."""
+        and friction linearisation from one :meth:`Contact.evaluate`, the same numbers.
+
+        Without joint friction the reactions are summed as they come, ``Σ J_iᵀ h_i`` from the
+        first contact in (not from a vector of zeros: the same sums, but a zero's sign), and
+        a step out of contact passes τ itself."""
         origins = self.robot.step_origins(q, qd, self.frames)
         if self._joint_friction:  # explicit here (implicit: in _qdd_of_terms)
             external = self._f_c * np.clip(qd / self.joint_friction_v_reg, -1.0, 1.0)  # f_c reg(q̇), explicit
-        else:
-            external = np.zeros(self._n)
+            for c in self.contacts:
+                p, J, v = origins[c.frame]
+                h, lin = c.evaluate(p, v[:3], t, implicit)
+                if lin is not None:  # a contact's friction in the solve
+                    return self._qdd_of_terms(q, qd, t, tau)
+                self._add_reaction(external, J, h)
+            return self.robot.forward_dynamics_at(q, qd, tau - external)
+        reaction = None  # Σ J_iᵀ h_i [N m] over the contacts in contact
         for c in self.contacts:
             p, J, v = origins[c.frame]
             h, lin = c.evaluate(p, v[:3], t, implicit)
             if lin is not None:  # a contact's friction in the solve
                 return self._qdd_of_terms(q, qd, t, tau)
-            self._add_reaction(external, J, h)
-        return self.robot.forward_dynamics_at(q, qd, tau - external)
+            if h is not None:
+                r = J.T.dot(h)  # np.dot's BLAS product, as _add_reaction's
+                reaction = r if reaction is None else reaction + r
+        return self.robot.forward_dynamics_at(q, qd, tau if reaction is None else tau - reaction)
 
     def _qdd_of_terms(self, q: np.ndarray, qd: np.ndarray, t: float, tau: np.ndarray) -> np.ndarray:
         """q̈ [rad/s²] by :meth:`solve` on :meth:`terms` at (q, q̇, t) under τ (on a lean robot
