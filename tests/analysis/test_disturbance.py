@@ -12,6 +12,7 @@ from forcecontrol.analysis.disturbance import (
     disturbance_transfer_function,
     low_frequency_slope_db_per_decade,
     ramp_steady_state_force_error,
+    sampled_disturbance_response,
 )
 from forcecontrol.errors import ConfigError
 
@@ -71,3 +72,77 @@ def test_actuator_pole_adds_the_third_order_and_bad_input_names_the_field():
         disturbance_transfer_function("PID", **P, K_f=1.0)
     with pytest.raises(ConfigError, match="K_i"):
         disturbance_transfer_function("PI", **P, K_f=1.0, K_i=0.0)
+
+
+def _sampled_loop_by_matrix_exponential(kind: str, gains: dict, w: float, T: float, duration: float,
+                                        fit_from: float, points: int = 4) -> complex:
+    """F/D at ω of the sampled loop, by an independent route: the link and a surface
+    D = sin ωt as one linear system x' = A x + B u (x, ẋ, D, Ḋ) stepped exactly over each
+    hold interval (its matrix exponential), the controller's samples as ExplicitForceControl
+    makes them (F_d = 0), F = k_e (x + D) at ``points`` instants per interval, and its
+    fundamental fitted by least squares from ``fit_from`` on."""
+    from scipy.linalg import expm
+
+    J, b, k = TB.J, TB.b, TB.k_e
+    A = np.array([[0.0, 1.0, 0.0, 0.0], [-k / J, -b / J, -k / J, 0.0], [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, -w**2, 0.0]])
+    Bu = np.array([0.0, 1.0 / J, 0.0, 0.0])
+    h = T / points
+    M = expm(np.block([[A, Bu[:, None]], [np.zeros((1, 5))]]) * h)
+    Ad, Bd = M[:4, :4], M[:4, 4]
+    x = np.array([0.0, 0.0, 0.0, w])  # D = sin ωt
+    K_f, K_i, K_d = gains.get("K_f", 0.0), gains.get("K_i", 0.0), gains.get("K_d", 0.0)
+    integral, e_prev, first = 0.0, 0.0, True
+    ts, Fs = [], []
+    for n in range(int(round(duration / T))):
+        e = -k * (x[0] + x[2])
+        de = 0.0 if first else (e - e_prev) / T
+        integral += (0.0 if first else T) * e
+        first, e_prev = False, e
+        u = K_f * e + (K_i * integral if kind == "PI" else 0.0) + (K_d * de if kind == "PD" else 0.0)
+        for m in range(points):
+            ts.append(n * T + m * h)
+            Fs.append(k * (x[0] + x[2]))
+            x = Ad @ x + Bd * u
+    t, F = np.array(ts), np.array(Fs)
+    sel = t >= fit_from
+    c, *_ = np.linalg.lstsq(np.column_stack((np.ones(sel.sum()), np.sin(w * t[sel]), np.cos(w * t[sel]))), F[sel],
+                            rcond=None)
+    return complex(c[1], c[2])  # F = a sin ωt + b cos ωt = Im((a + i b) e^{iωt}) for D = Im(e^{iωt})
+
+
+@pytest.mark.parametrize("kind, gains", [("P", dict(K_f=2.0)), ("PI", dict(K_f=2.0, K_i=20.0)),
+                                         ("PD", dict(K_f=2.0, K_d=5e-4))])
+def test_the_sampled_response_is_the_sampled_loop_stepped_exactly(kind, gains):
+    """At the resonance (600 rad/s) and below it, the closed form of the sampled loop agrees
+    with the loop stepped by its matrix exponential to 1e-3, while the sampling moves F/D
+    away from Table 1's continuous one by more than 5 % at the resonance (10 kHz)."""
+    T = 1e-4
+    for w in (200.0, 600.0):
+        ref = _sampled_loop_by_matrix_exponential(kind, gains, w, T, duration=2.5, fit_from=2.0)
+        (closed_form,) = sampled_disturbance_response(kind, [w], **P, **gains, sample_time=T)
+        assert abs(closed_form - ref) <= 1e-3 * abs(ref), (w, closed_form, ref)
+    continuous = complex(disturbance_transfer_function(kind, **P, **gains)(600j))
+    assert abs(closed_form - continuous) > 0.05 * abs(continuous)
+
+
+def test_the_sampled_response_tends_to_table_1_at_first_order_in_the_sample_time():
+    gains = dict(K_f=2.0, K_i=20.0)
+    w = np.array([20.0, 600.0, 2000.0])
+    table1 = np.array([complex(disturbance_transfer_function("PI", **P, **gains)(1j * x)) for x in w])
+    errs = [np.max(np.abs(sampled_disturbance_response("PI", w, **P, **gains, sample_time=T) - table1) / np.abs(table1))
+            for T in (1e-5, 5e-6, 2.5e-6)]
+    assert 1.8 < errs[0] / errs[1] < 2.2 and 1.8 < errs[1] / errs[2] < 2.2
+    assert errs[2] < 5e-3
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(kind="PID"), "kind"), (dict(sample_time=0.0), "sample_time"), (dict(omegas_rad_per_s=[0.0]), "omegas_rad_per_s"),
+    (dict(omegas_rad_per_s=[]), "omegas_rad_per_s"), (dict(omegas_rad_per_s=[np.nan]), "omegas_rad_per_s"),
+    (dict(J=-1.0), "J"),
+])
+def test_the_sampled_response_refuses_bad_input(kwargs, field):
+    args = dict(kind="P", omegas_rad_per_s=[100.0], **P, K_f=2.0, sample_time=1e-4)
+    args.update(kwargs)
+    kind = args.pop("kind")
+    with pytest.raises(ConfigError, match=field):
+        sampled_disturbance_response(kind, **args)

@@ -107,6 +107,71 @@ def disturbance_transfer_function(
     return ct.tf(num, den)
 
 
+def sampled_disturbance_response(
+    kind: str,
+    omegas_rad_per_s,
+    *,
+    J: float,
+    b: float,
+    k_e: float,
+    K_f: float,
+    K_i: float = 0.0,
+    K_d: float = 0.0,
+    sample_time: float,
+) -> np.ndarray:
+    """F/D [N/m, complex] at each ω [rad/s] of Table 1's loop with the controller sampled
+    every T = ``sample_time`` [s] and its command held (an ideal actuator): the response's
+    fundamental at ω, the continuous loop of the module docstring with C(s) replaced by
+
+        C_T(ω) = C_d(e^{jωT}) · H_0(jω),   H_0(jω) = (1 − e^{−jωT}) / (jωT),
+
+    where C_d is the controller as :class:`~forcecontrol.control.ExplicitForceControl`
+    computes it, the integral by the rectangle that includes the new sample and the
+    derivative by the backward difference,
+
+        C_d(z) = K_f + K_i T z/(z − 1) + K_d (z − 1)/(T z),
+
+    and H_0 is the sampler (1/T) with the zero-order hold: a sinusoid e at ω sampled and held
+    has, at ω, the component C_d(e^{jωT}) H_0(jω) e. The hold's e^{−jωT/2} is the loop's
+    half-sample lag (sinc(ωT/2) its magnitude); the rectangle's T z/(z − 1) =
+    (1/jω) e^{jωT/2} (ωT/2)/sin(ωT/2) leads 1/s by half a sample, and the difference lags
+    s by half a sample.
+
+    Derivation: F = k_e (x + D) and (J s² + b s) x = u − F with u = C_T e, e = F_d − F (F_d
+    held): (J s² + b s)(F/k_e − D) = −(1 + C_T) F, so
+
+        F/D = k_e (J s² + b s) / (J s² + b s + k_e (1 + C_T)),   s = jω,
+
+    the physical reaction (the 1) acting continuously and the controller's part sampled.
+    Left out are the other components of the held command, at ω + 2πm/T (m ≠ 0): the plant
+    passes them as k_e/(J ω²) at those frequencies (about 3e-5 for the testbed at 10 kHz)
+    and the sampler folds them back to ω; at T → 0 the response is Table 1's
+    (:func:`disturbance_transfer_function`, to first order in T).
+
+    kind: "P", "PI" or "PD" (the gains of the others are ignored as in
+    :func:`disturbance_transfer_function`); J [kg], b [N s/m], k_e [N/m]; K_f [1],
+    K_i [1/s], K_d [s]; sample_time T [s] > 0."""
+    if kind not in KINDS:
+        raise ConfigError(f"kind: expected one of {list(KINDS)}, got {kind!r}")
+    J, k_e = positive(J, "J"), positive(k_e, "k_e")
+    b = positive(b, "b", allow_zero=True)
+    K_f = positive(K_f, "K_f", allow_zero=True)
+    T = positive(sample_time, "sample_time")
+    w = np.asarray(omegas_rad_per_s, dtype=float)
+    if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0.0):
+        raise ConfigError(f"omegas_rad_per_s: expected positive finite frequencies [rad/s], got {np.ravel(w).tolist()}")
+    s = 1j * w
+    z = np.exp(s * T)
+    C = np.full(w.shape, K_f, dtype=complex)
+    if kind == "PI":
+        C += positive(K_i, "K_i") * T * z / (z - 1.0)
+    elif kind == "PD":
+        C += positive(K_d, "K_d", allow_zero=True) * (z - 1.0) / (T * z)
+    hold = (1.0 - 1.0 / z) / (s * T)
+    P = J * s**2 + b * s
+    return k_e * P / (P + k_e * (1.0 + C * hold))
+
+
 def low_frequency_slope_db_per_decade(tf: ct.TransferFunction, omega: float = 1e-2) -> float:
     """The magnitude's slope [dB/decade] at a low frequency, from one decade below it."""
     m1, m2 = (20 * np.log10(abs(complex(tf(1j * w)))) for w in (omega / 10.0, omega))

@@ -22,8 +22,13 @@ SOURCE = "Ohkami, Matsunaga & Lakhani 1996"
 #: the fit of the force's sinusoids starts here [s]: P's contact mode decays as e^(−ζ_cl ω_cl t)
 #: = e^(−55 t) at K_f = 2 (e^(−11) by 0.2 s); PI's slow preload mode is removed by its run at rest
 BODE_FIT_FROM_S = 0.2
-#: the simulated response against Table 1's F/D: the 10 kHz sampled loop's half-sample delay
-#: ωT/2 = 0.03 rad at the closed-loop resonance (600 rad/s), magnified there by the peak: 5 %
+#: the simulated response against Table 1's F/D with the loop's sample and hold
+#: (:func:`~forcecontrol.analysis.disturbance.sampled_disturbance_response`). Set at 5 % when
+#: the 10 kHz loop's half-sample lag (ωT/2 = 0.03 rad at the 600 rad/s resonance) was taken
+#: as the error's source; that lag moves F/D by 12 % at the resonance, and is now in the
+#: prediction. What is left: the fit's (PI's slow integral mode, pole −K_i/(1 + K_f) ≈
+#: −6.7 rad/s, e^(−1.3) of it left at the fit's start, in the 20 rad/s sine), and the held
+#: command's aliases, which the plant passes as k_e/(J ω²) ≈ 3e-5; the threshold is kept
 BODE_RTOL = 0.05
 #: Fig. 1's band [rad/s] where the tip follows the surface (|T| ≈ 1, no phase): a fact of the paper
 RIGID_BAND_RAD_PER_S = (0.1, 10.0)
@@ -68,15 +73,20 @@ def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim
         r, rest = runs[kind]
         H_sim = bode_response(sc, r, rest)
         H_tab = np.array([complex(sc.table1(kind)(1j * w)) for w in ws])
-        err = np.abs(H_sim - H_tab) / np.abs(H_tab)
+        H_sampled = sc.sampled_table1(kind)  # Table 1 with the loop's sample and hold
+        err = np.abs(H_sim - H_sampled) / np.abs(H_sampled)
         g = ", ".join(f"{k} = {v:g}" for k, v in sc.gains(kind).items())
         claims.append(Claim.at_most(
             f"{kind} ({g}): the simulated loop's response to surface motion is Table 1's F/D",
             float(np.max(err)), BODE_RTOL, source=f"{SOURCE}, §3, Table 1 and Figs 4-6",
-            what="max over the frequencies of |F/D simulated − Table 1| / |Table 1|",
+            what=f"max over the frequencies of |F/D simulated − Table 1 sampled at {sc.sim.control_rate_hz:g} Hz| / "
+                 "|Table 1 sampled|",
             details={"omega_rad_per_s": ws, "magnitude_simulated_N_per_m": np.abs(H_sim),
+                     "magnitude_table1_sampled_N_per_m": np.abs(H_sampled),
                      "magnitude_table1_N_per_m": np.abs(H_tab), "phase_simulated_deg": np.degrees(np.angle(H_sim)),
-                     "phase_table1_deg": np.degrees(np.angle(H_tab)), "relative_error": err}))
+                     "phase_table1_sampled_deg": np.degrees(np.angle(H_sampled)),
+                     "phase_table1_deg": np.degrees(np.angle(H_tab)), "relative_error": err,
+                     "sampling_effect": np.abs(H_sampled - H_tab) / np.abs(H_tab)}))
     return claims
 
 
@@ -86,8 +96,10 @@ def _bode_claim(kind: str) -> str:
 
 
 BODE_WITNESSES = tuple(
-    Witness(_bode_claim(kind), {"sim.control_rate_hz": 1000.0},
-            "a 1 kHz loop's half-sample delay (0.3 rad at the 600 rad/s resonance) reshapes the peak")
+    Witness(_bode_claim(kind), {"sim.integrator": "semi-implicit-euler"},
+            "semi-implicit Euler at one physics step a sample (ω Δt = 0.06 at the 600 rad/s resonance) leads "
+            "the response's phase by about the hold's half-sample lag: the simulated peak is then the continuous "
+            "Table 1's, not the sampled loop's")
     for kind in ("P", "PI", "PD")) + (
     Witness(_bode_claim("PD"), {"actuator_lag": True, "control": "PD"},
             "the identified actuator pole at 1320 rad/s, absent from Table 1, adds 24° of lag at the 600 rad/s "

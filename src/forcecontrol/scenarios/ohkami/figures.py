@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...analysis.disturbance import sampled_disturbance_response
 from ...analysis.plots import tight_layout
 from ...sim.result import Result
 
 
 def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     """Figs 4–6: |F/D| of Table 1 for the paper's gains, with the simulated loops' points
-    (markers) on the curve of their gains; Fig. 1: the tip's motion over the surface's under P;
+    (markers) on the curve of their gains sampled at the control rate (dashed); Fig. 1: the tip's motion over the surface's under P;
     the P loop's stability maps (:func:`stability_map_figures`)."""
     import matplotlib
 
@@ -33,6 +34,11 @@ def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
         if kind in simulated:
             H = bode_response(sc, *simulated[kind])
             g = ", ".join(f"{k} = {v:g}" for k, v in sc.gains(kind).items())
+            tb = sc.testbed
+            H_sampled = sampled_disturbance_response(kind, w, J=tb.J, b=tb.b, k_e=tb.k_e,
+                                                     sample_time=1.0 / sc.sim.control_rate_hz, **sc.gains(kind))
+            ax.semilogx(w, 20 * np.log10(np.abs(H_sampled)), "k--", lw=1,
+                        label=f"{g}, sampled at {sc.sim.control_rate_hz:g} Hz")
             ax.semilogx(sc.omegas_rad_per_s, 20 * np.log10(np.abs(H)), "ko", mfc="none", ms=8,
                         label=f"simulated loop ({g})")
         ax.set_xlabel("frequency [rad/s]")

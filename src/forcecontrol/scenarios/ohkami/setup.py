@@ -20,6 +20,7 @@ from ...analysis.disturbance import (
     KGF,
     ContactTestbed,
     disturbance_transfer_function,
+    sampled_disturbance_response,
 )
 from ...analysis.linear_models import explicit_force_open_loop, testbed_force_open_loop
 from ...control import ConstrainedLQR, ExplicitForceControl
@@ -101,8 +102,8 @@ class OhkamiBode(Scenario):
     The simulated loop (the link J ẍ + b ẋ = u − F on the spring k_e, ``u = K_f e``,
     ``+ K_i ∫e`` or ``+ K_d ė`` sampled at 10 kHz, an ideal actuator as in Table 1) under a
     surface motion D(t) = amplitude · Σ sin(ω_k t) toward the link: the amplitude and
-    phase of the contact force at each ω_k (a least-squares fit) against Table 1's F/D,
-    for P (the main run), PI and PD (companions; PI minus its run with the surface at
+    phase of the contact force at each ω_k (a least-squares fit) against Table 1's F/D
+    with the controller sampled and held as the loop runs it (:meth:`sampled_table1`), for P (the main run), PI and PD (companions; PI minus its run with the surface at
     rest, which removes the slow preload transient of its integral). Figures: the Bode
     magnitudes of Figs 4–6 with the simulated points, and the tip-to-surface transfer of
     Fig. 1. See docs/scenarios/ohkami-bode.md.
@@ -113,7 +114,11 @@ class OhkamiBode(Scenario):
     source = f"{SOURCE}, §3, Table 1, Figs 1 and 4-6"
     witnesses = _claims.BODE_WITNESSES
 
-    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=0.5, control_rate_hz=10_000.0))
+    # RK4: the contact never separates, and the response at the resonance needs the plant
+    # integrated to convergence (semi-implicit Euler at one step a sample leads its phase by
+    # about the hold's lag, the claims' witness)
+    sim: SimSettings = field(default_factory=lambda: SimSettings(duration=0.5, control_rate_hz=10_000.0,
+                                                                 integrator="rk4"))
     omega_n: float = 340.8
     zeta: float = 0.1604
     k_e_kgf_per_m: float = 1818.0
@@ -170,6 +175,14 @@ class OhkamiBode(Scenario):
     def table1(self, kind: str):
         """Table 1's F/D [N/m] at the simulated loop's gains (ideal actuator)."""
         return self._tf(kind, **self.gains(kind))
+
+    def sampled_table1(self, kind: str) -> np.ndarray:
+        """Table 1's F/D [N/m, complex] at ``omegas_rad_per_s`` with the controller sampled
+        and held at ``sim.control_rate_hz``, as the simulated loop runs it
+        (:func:`~forcecontrol.analysis.disturbance.sampled_disturbance_response`)."""
+        tb = self.testbed
+        return sampled_disturbance_response(kind, self.omegas_rad_per_s, J=tb.J, b=tb.b, k_e=tb.k_e,
+                                            sample_time=1.0 / self.sim.control_rate_hz, **self.gains(kind))
 
     @property
     def surface_motion(self) -> MultiSine:
