@@ -7,6 +7,7 @@ rejection in the frequency domain (Table 1, Figs 1 and 4–6), on the testbed of
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
 from typing import TYPE_CHECKING, ClassVar, TypedDict
@@ -70,18 +71,17 @@ class MultiSine(Profile):
 
     def __call__(self, t: float) -> tuple[float, float, float]:
         s = sd = sdd = 0.0
-        for w in self.omegas_rad_per_s:
-            sn, cs = np.sin(w * t), np.cos(w * t)
+        for w in self.omegas_rad_per_s:  # in Python floats: four times a physics step under RK4
+            x = float(w) * float(t)
+            sn, cs = math.sin(x), math.cos(x)
             s, sd, sdd = s + sn, sd + w * cs, sdd - w * w * sn
         a = self.amplitude
-        return (a * float(s), a * float(sd), a * float(sdd))
+        return (a * s, a * sd, a * sdd)
 
 
 def _check_testbed(omega_n: float, zeta: float, k_e_kgf_per_m: float) -> None:
     """The testbed's J = k_e/ω_n² and b = 2ζω_nJ must be finite and J > 0 (ω_n = 1e-300
     or 1e300 overflows them): a ConfigError naming omega_n, zeta and k_e_kgf_per_m."""
-    import math
-
     try:
         tb = ContactTestbed(omega_n, zeta, k_e_kgf_per_m * KGF)
         J, b = tb.J, tb.b
