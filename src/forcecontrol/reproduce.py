@@ -40,7 +40,7 @@ def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
 #: then a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures
 #: change the order of the work, never its results or the order of the output.
 _EXPECTED_SECONDS = {
-    "park-khatib-static": 4.7, "ohkami-experiment": 4.6, "ohkami-feedback-robustness": 4.4, "ohkami-bode": 4.1,
+    "ohkami-bode": 6.2, "park-khatib-static": 4.7, "ohkami-experiment": 4.6, "ohkami-feedback-robustness": 4.4,
     "siciliano-parallel": 3.8, "siciliano-comparison": 3.0, "siciliano-impedance": 2.7, "murphey-actuator-array": 2.7,
     "chiaverini-event-ii": 2.6, "ohkami-2link-lqr": 2.5, "siciliano-force-regulation": 2.2, "park-khatib-moving": 2.1,
     "siciliano-euler-vs-quaternion": 2.1, "chiaverini-equilibrium": 2.0, "siciliano-compliance": 2.0,
