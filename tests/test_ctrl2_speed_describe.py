@@ -24,13 +24,13 @@ def _count_defaults(monkeypatch, cls) -> list[int]:
 def test_a_runs_overrides_and_descriptions_build_the_defaults_once(monkeypatch):
     base = get_scenario("park-khatib-static")
     built = _count_defaults(monkeypatch, type(base))
-    longer = apply_overrides(base, {"sim.duration": 4.0, "seed": 2})
+    longer = apply_overrides(base, {"sim.duration": 5.0, "seed": 2})
     texts = [longer.describe() for _ in range(3)]  # the summary, the report, the JSON
-    assert longer.overridden_fields() == {"seed": 2, "sim.duration": 4.0}
-    assert longer.override_defaults() == {"seed": 0, "sim.duration": 3.1}
+    assert longer.overridden_fields() == {"seed": 2, "sim.duration": 5.0}
+    assert longer.override_defaults() == {"seed": 0, "sim.duration": 4.1}
     assert built[0] == 1
     # a fixed summary (no template) qualified by the overrides, each from its default
-    assert texts == [f"{type(base).summary} (at the defaults; overridden: seed 0 → 2, sim.duration 3.1 → 4)"] * 3
+    assert texts == [f"{type(base).summary} (at the defaults; overridden: seed 0 → 2, sim.duration 4.1 → 5)"] * 3
 
 
 def test_a_scenario_made_by_an_override_counts_its_own_overrides():
