@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from forcecontrol.environments import PlaneConstraint
+from forcecontrol.environments import KelvinVoigt, PlaneConstraint, PlaneContact
 from forcecontrol.errors import SimulationDiverged
 from forcecontrol.profiles import Hold, Sine
 from forcecontrol.robots import LinearAxis
@@ -89,6 +89,34 @@ def test_one_joints_solve_and_step_are_the_array_paths():
             want_q, want_qd = slow.step("semi-implicit-euler", q, qd, t, 5e-4, tau, first)
             assert got_q.shape == got_qd.shape == (1,)
             assert np.array_equal(got_q, want_q) and np.array_equal(got_qd, want_qd)
+
+
+def _axis_on_a_moving_plane() -> Plant:
+    robot = LinearAxis(0.3, 2.0, axis=(0.0, 0.0, -1.0), q_limits=(-0.01, 0.01))
+    return Plant(robot, [PlaneContact("plate", "tip", (0.0, 0.0, -1.0), (0.0, 0.0, -2e-3),
+                                      KelvinVoigt(2e4, 30.0), motion=Sine(1e-3, 40.0))])
+
+
+def test_one_joints_rk4_step_is_the_array_path():
+    """RK4 on one joint, its stages combined in Python floats: bit for bit the (1,) arrays'
+    step, in and out of contact, the hard stop's impulse included; a numpy float32 Δt (whose
+    own precision rounds 0.5 Δt) takes the array path itself."""
+    rng = np.random.default_rng(8)
+    fast, slow = _axis_on_a_moving_plane(), _array_paths(_axis_on_a_moving_plane())
+    for plant in (fast, slow):
+        plant.set_step(2e-4, "rk4")
+    in_contact = 0
+    for _ in range(400):
+        q, qd, t = rng.uniform(-0.011, 0.011, 1), rng.normal(size=1) * 0.3, rng.uniform(0.0, 2.0)
+        tau = rng.normal(size=1) * 10.0 ** rng.uniform(-2, 2)
+        in_contact += fast.contacts[0].evaluate(q * np.array([0.0, 0.0, -1.0]), qd * np.array([0.0, 0.0, -1.0]), t)[0] is not None
+        for dt in (2e-4, np.float32(2e-4)):
+            got, want = fast.step("rk4", q, qd, t, dt, tau), slow.step("rk4", q, qd, t, dt, tau)
+            assert got[0].shape == got[1].shape == (1,)
+            assert got[0].tolist() == want[0].tolist() and got[1].tolist() == want[1].tolist()
+    assert 50 < in_contact < 350  # both sides of the plane were stepped
+    assert fast.joint_limit_metadata(np.zeros((0, 1)))["stop_engagements"] == \
+        slow.joint_limit_metadata(np.zeros((0, 1)))["stop_engagements"] != [0]
 
 
 def test_one_joints_step_meets_the_hard_stop_as_the_array_path():

@@ -11,7 +11,7 @@ import pytest
 from forcecontrol.environments import BoxContact, Coulomb, KelvinVoigt, LinearSpring, PlaneContact
 from forcecontrol.environments.friction import RegularisedFriction, SetValuedFriction
 from forcecontrol.profiles import Sine
-from forcecontrol.robots import chiaverini_2link, panda
+from forcecontrol.robots import LinearAxis, chiaverini_2link, panda
 from forcecontrol.robots.state import FrameState
 from forcecontrol.sim import Plant
 
@@ -33,7 +33,8 @@ def _same(a, b) -> bool:
 def test_the_origins_are_the_step_frames(robot):
     rng = np.random.default_rng(3)
     arm = chiaverini_2link()  # the default step_origins, from step_frames
-    cases = [(robot, (FRAME, "panda_link4")), (arm, ("tip",))]
+    axis = LinearAxis(0.3, 2.0, axis=(0.6, 0.0, -0.8), origin=(0.1, 0.2, 0.3))  # its own step_origins
+    cases = [(robot, (FRAME, "panda_link4")), (arm, ("tip",)), (axis, ("tip",))]
     for model, frames in cases:
         for _ in range(20):
             q = model.q_home + rng.normal(0, 0.5, model.nq)

@@ -147,6 +147,15 @@ class LinearAxis(KernelByName, RobotModel):
         p, v, _, _, _ = self._varying(q.item(), qd.item())
         return dict.fromkeys(frames, FrameState(p, _IDENTITY, self._J_shared, _ZERO6, v))
 
+    def step_origins(self, q: np.ndarray, qd: np.ndarray,
+                     frames: tuple[str, ...]) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """name → (p, J, v) of :meth:`step_frames` at (q [m], q̇ [m/s]) (float arrays), the same
+        arrays, without a frame state made for each physics step's stage."""
+        if q.shape != (1,) or qd.shape != (1,):
+            self.check_q_qd(q, qd)  # the ShapeError naming both shapes
+        p, v, _, _, _ = self._varying(q.item(), qd.item())
+        return dict.fromkeys(frames, (p, self._J_shared, v))
+
     def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """q̈ = M⁻¹ (τ − h) [m/s²] at (q [m], q̇ [m/s]) of the net force τ [N]: the operations
         of :meth:`forward_dynamics` on :meth:`state` (h = damping q̇ + g formed as there)."""

@@ -655,6 +655,8 @@ class Plant:
                         return self._joint_stops(q_new, qd_new)
             return q_new, qd_new
         # classical Runge–Kutta 4 on x = (q, q̇)
+        if self._one_joint and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype and type(dt) is float:
+            return self._rk4_one_joint(q.item(), qd.item(), t, dt, tau, k1.item())
         qd2 = qd + 0.5 * dt * k1
         k2 = self._qdd(q + 0.5 * dt * qd, qd2, t + 0.5 * dt, tau)
         qd3 = qd + 0.5 * dt * k2
@@ -668,6 +670,27 @@ class Plant:
                 if x < lo or x > hi:
                     return self._joint_stops(q_new, qd_new)
         return q_new, qd_new
+
+    def _rk4_one_joint(self, q: float, qd: float, t: float, dt: float, tau,
+                       k1: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`step`'s classical Runge–Kutta 4 on one joint (q [rad], q̇ [rad/s], t [s],
+        Δt [s], τ [N m], k1 = q̈ at the start [rad/s²]), its combinations in Python floats:
+        the same elementwise operations, in the same order, as on the (1,) arrays (Δt a
+        Python float: a numpy scalar's own precision would round ``0.5 Δt`` otherwise), each
+        stage's q̈ by :meth:`_qdd` on (1,) arrays; the hard stops as there."""
+        h = 0.5 * dt
+        qd2 = qd + h * k1
+        k2 = self._qdd(np.array([q + h * qd]), np.array([qd2]), t + h, tau).item()
+        qd3 = qd + h * k2
+        k3 = self._qdd(np.array([q + h * qd2]), np.array([qd3]), t + h, tau).item()
+        qd4 = qd + dt * k3
+        k4 = self._qdd(np.array([q + dt * qd3]), np.array([qd4]), t + dt, tau).item()
+        sixth = dt / 6.0
+        q_new = q + sixth * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
+        qd_new = qd + sixth * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if self.joint_stops and (q_new < self._q_lo_list[0] or q_new > self._q_hi_list[0]):  # a NaN passes, as there
+            return self._joint_stops(np.array([q_new]), np.array([qd_new]))
+        return np.array([q_new]), np.array([qd_new])
 
     def _euler_one_joint(self, q: float, qd: float, dt: float, qdd: float) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`step`'s semi-implicit Euler on one joint, ``q̇' = q̇ + Δt q̈``, ``q' = q + Δt q̇'``
