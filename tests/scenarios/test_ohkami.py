@@ -106,6 +106,33 @@ def test_the_lqr_design_is_stable():
     assert np.all(real[:-2] < -1.0) and np.allclose(real[-2:], -1e-4)
 
 
+def test_the_lqr_design_is_on_the_constraint_and_does_not_depend_on_the_control_rate():
+    """The design's state is the motion on the constraint (ξ = Tᵀ δq, ξ̇ = Tᵀ δq̇): K reads δq
+    and δq̇ only through Tᵀ, and its poles are the motion's 2(n − 1), z's and the exosystem's.
+    Simulated, the moving wall's force error is then the same at 1 and 2 kHz, and small. A
+    design that took the plant's constraint stabilisation (ω_b = 0.2/Δt) for dynamics grew
+    its gains with the rate squared and let the force error grow with it: 0.27 N at 1 kHz,
+    6.8 N at 2 kHz."""
+    from dataclasses import replace as _replace
+
+    sc = get_scenario("ohkami-2link-lqr")
+    _, design = sc._design
+    K, T = design["K"], design["T"]
+    assert K.shape == (2, 7) and T.shape == (2, 1) and design["poles"].shape == (5,)
+    P = np.eye(2) - T @ T.T  # the projector on the constraint's own direction
+    np.testing.assert_allclose(K[:, :2] @ P, 0.0, atol=1e-9 * np.abs(K).max())
+    np.testing.assert_allclose(K[:, 2:4] @ P, 0.0, atol=1e-9 * np.abs(K).max())
+    errors = []
+    for rate in (1000.0, 2000.0):
+        setup = _replace(sc, disturbance=True, sim=_replace(sc.sim, control_rate_hz=rate)).build()
+        setup.duration = 3.0  # the scenario's own runs are 7 s (its claims read after 3 s)
+        result = simulate(setup)
+        late = result.t >= 2.0
+        errors.append(float(np.max(np.abs(-result["h_true_wall"][late, 0] - sc.lam0))))
+    assert max(errors) < 0.02 * sc.lam0, errors
+    assert abs(errors[0] - errors[1]) < 0.2 * max(errors), errors
+
+
 # --- ohkami-nonlinear-feedback (§4, eqs 8-10, Fig. 8) ------------------------------------------
 
 

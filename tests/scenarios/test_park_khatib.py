@@ -216,3 +216,18 @@ def test_the_stability_map_agrees_with_simulation():
         except SimulationDiverged:
             growth = float("inf")
         assert (growth < 1.0) == m.stable_at(pt.k, pt.p), (pt, growth)
+
+
+def test_the_link_contacts_normal_is_the_planes_and_holds_a_faster_turn_consistent():
+    """Dynamic consistency (eq. 10) has no speed limit: with the exact model a turn three times
+    the paper's (0.9 rad in 0.8 s) keeps every force within the 1 % band. Link 3 turns by
+    about 12° on the way; its contact's normal in the controller is the plane's own, fixed in
+    W, as in the plant. With the normal fixed to the link instead (the controller's model then
+    no longer the plant's) the link's force is 1.5 N off."""
+    sc = replace(get_scenario("park-khatib-nullspace"), turn_angle_rad=0.9)
+    geometry = sc.geometry()
+    link_space = geometry["spaces"][0]
+    assert link_space.expressed_in == "world"
+    np.testing.assert_allclose(link_space.normals[0], geometry["normals"]["link"], rtol=0, atol=1e-15)
+    peak = sc.measure(sc.simulate())["peak_error_N"]
+    assert max(peak.values()) <= 0.01 * sc.initial_force_N, peak

@@ -56,24 +56,35 @@ def design_plane_constraint_lqr(
     output_axis=(0.0, 1.0, 0.0),
     weights=(1e4, 1.0, 100.0),
     R: float = 1e-3,
-    dt: float = 1e-3,
     exosystem_damping: float = 1e-4,
 ) -> dict[str, np.ndarray]:
     """LQR for a manipulator on a plane that moves along its normal as s(t), a sine of ω
     (Ohkami et al. 1996, §6, eqs 27–51).
 
-    Linearisation (eqs 27–39) about the rest point (q0, λ0) of the plant's constrained
-    dynamics (with the plant's Baumgarte terms for a control period dt), by central
-    differences, with state x = [δq, δq̇], input δτ and outputs δλ and the tip's position
-    along ``output_axis``; the exosystem d = [s, ṡ], ḋ = A_d d with A_d = [[0, 1], [−ω², 0]]
-    (eqs 40–42); the augmented state X = [x, z, d] with z = ∫ δλ (eqs 43–47). The cost weighs
-    the outputs (tip position error, δλ, z) by ``weights`` and δτ by R (eq. 48), not the
-    disturbance states; since those are uncontrollable and undamped, the ARE on X has no
-    stabilising solution as it stands, so A_d is damped by ``exosystem_damping`` (a
-    vanishing discount that leaves the gains' limit) before solving (eqs 49–51),
-    K = R⁻¹ (Bᵀ L + Nᵀ) with the cross term N of δλ's feedthrough.
+    Linearisation (eqs 27–39) about the rest point (q0, λ0) of the constrained dynamics
+    (the plant's multiplier, without stabilisation: on the constraint its Baumgarte terms
+    vanish), by central differences, with input δτ, outputs δλ and the tip's position along
+    ``output_axis``, and the exosystem d = [s, ṡ], ḋ = A_d d with A_d = [[0, 1], [−ω², 0]]
+    (eqs 40–42).
 
-    Returns K (m × 7), tau0 (the rest torque), the matrices and the closed-loop poles.
+    The state is the motion on the constraint. Linearised, the plane is ``C δq = s`` with
+    C = nᵀ J_p(q0) (1, n): δq = T ξ + P s and δq̇ = T ξ̇ + P ṡ, with T (n, n − 1) an
+    orthonormal basis of C's null space and P = Cᵀ/(C Cᵀ) (TᵀP = 0, so ξ = Tᵀ δq and
+    ξ̇ = Tᵀ δq̇ exactly). Every derivative is taken along such a motion (ξ, ξ̇, and s or ṡ
+    with its own δq or δq̇ = P), where Φ and Φ̇ vanish to first order; ξ̈ = Tᵀ δq̈. The
+    constraint's own direction is not a state: in [δq, δq̇] it would add modes that only
+    a stabilisation of the constraint's drift gives (its ω_b, tied to a step), on which
+    the gains would then depend. The augmented state is X = [ξ, ξ̇, z, d] with z = ∫ δλ
+    (eqs 43–47). The cost weighs the outputs (tip position error, δλ, z) by ``weights``
+    and δτ by R (eq. 48), not the disturbance states; since those are uncontrollable and
+    undamped, the ARE on X has no stabilising solution as it stands, so A_d is damped by
+    ``exosystem_damping`` (a vanishing discount that leaves the gains' limit) before
+    solving (eqs 49–51), K_X = R⁻¹ (Bᵀ L + Nᵀ) with the cross term N of δλ's feedthrough.
+
+    Returns K (n, 2n + 3) on [δq, δq̇, z, d] (K_X with ξ = Tᵀ δq and ξ̇ = Tᵀ δq̇:
+    ``[K_ξ Tᵀ, K_ξ̇ Tᵀ, K_z, K_d]``, what :class:`~forcecontrol.control.constrained.
+    ConstrainedLQR` takes), tau0 (the rest torque), the matrices A, B of X, T and the
+    closed-loop poles (2n + 1 of them: the motion's 2(n − 1), z's and the exosystem's two).
     """
     import scipy.linalg as sla
 
@@ -94,44 +105,56 @@ def design_plane_constraint_lqr(
     st = robot.state(q0, np.zeros(n), [frame])
     D = n_axis[None, :]
     tau0 = st.tau_bias - (D @ st.frame(frame).J[:3]).T @ np.array([lam0])
+    C = D @ st.frame(frame).J[:3]  # (1, n): the plane's linearisation, C δq = s
+    P = C[0] / float(C[0] @ C[0])
+    T = sla.null_space(C)  # (n, n − 1), orthonormal
+    if T.shape[1] != n - 1:
+        raise ConfigError(f"q0: the plane's normal meets no motion of frame {frame!r} at q0 (C = nᵀ J_p = {C[0]})")
 
-    def f(x, u, d):
+    def f(q, qd, u, d):
         plant = Plant(robot, constraints=[PlaneConstraint("c", frame, n_axis, motion=_Held(d))])
-        plant.set_step(dt)
-        ev = plant.evaluate(x[:n], x[n:], 0.0, u)
-        return np.concatenate([x[n:], ev.qdd]), ev.lam[:1], np.array([y_axis @ ev.state.frame(frame).p])
+        ev = plant.evaluate(q, qd, 0.0, u)
+        return T.T @ ev.qdd, ev.lam[:1], np.array([y_axis @ ev.state.frame(frame).p])
 
-    x0, d0 = np.concatenate([q0, np.zeros(n)]), np.zeros(2)
     eps = 1e-6
+    zero_n, zero_d = np.zeros(n), np.zeros(2)
+    # the directions of the motion on the constraint: (δq, δq̇, δτ, d) per column of X's ξ, ξ̇, s, ṡ, then δτ
+    directions = ([(T[:, i], zero_n, zero_n, zero_d) for i in range(n - 1)]
+                  + [(zero_n, T[:, i], zero_n, zero_d) for i in range(n - 1)]
+                  + [(P, zero_n, zero_n, np.array([1.0, 0.0])), (zero_n, P, zero_n, np.array([0.0, 1.0]))]
+                  + [(zero_n, zero_n, np.eye(n)[i], zero_d) for i in range(n)])
 
-    def jac(which, arg, size):
-        cols = []
-        for i in range(size):
-            e = np.zeros(size)
-            e[i] = eps
-            a, b = [x0, tau0, d0], [x0, tau0, d0]
-            a[arg], b[arg] = a[arg] + e, b[arg] - e
-            cols.append((f(*a)[which] - f(*b)[which]) / (2 * eps))
-        return np.column_stack(cols)
+    def derivative(direction):
+        dq, dqd, du, dd = direction
+        plus = f(q0 + eps * dq, eps * dqd, tau0 + eps * du, eps * dd)
+        minus = f(q0 - eps * dq, -eps * dqd, tau0 - eps * du, -eps * dd)
+        return [(a - b) / (2 * eps) for a, b in zip(plus, minus)]
 
-    A, B, E = jac(0, 0, 2 * n), jac(0, 1, n), jac(0, 2, 2)
-    Cl, Dl, El = jac(1, 0, 2 * n), jac(1, 1, n), jac(1, 2, 2)
-    Cy = jac(2, 0, 2 * n)
-    nx = 2 * n + 1 + 2
+    cols = [derivative(dirn) for dirn in directions]  # each: (ξ̈ (n − 1), δλ (1), y (1))
+    m = n - 1
+    x_cols, d_cols, u_cols = cols[: 2 * m], cols[2 * m: 2 * m + 2], cols[2 * m + 2:]
+    Axi = np.column_stack([c[0] for c in x_cols])  # ξ̈ of [ξ, ξ̇]
+    Exi = np.column_stack([c[0] for c in d_cols])  # ξ̈ of d
+    Bxi = np.column_stack([c[0] for c in u_cols])  # ξ̈ of δτ
+    Cl, El, Dl = (np.array([c[1][0] for c in g]) for g in (x_cols, d_cols, u_cols))
+    Cy, Ey = np.array([c[2][0] for c in x_cols]), np.array([c[2][0] for c in d_cols])
+    nx = 2 * m + 1 + 2
     AA = np.zeros((nx, nx))
-    AA[: 2 * n, : 2 * n], AA[: 2 * n, 2 * n + 1:] = A, E
-    AA[2 * n, : 2 * n], AA[2 * n, 2 * n + 1:] = Cl[0], El[0]
-    AA[2 * n + 1:, 2 * n + 1:] = np.array([[0.0, 1.0], [-omega * omega, 0.0]]) - exosystem_damping * np.eye(2)
+    AA[:m, m: 2 * m] = np.eye(m)
+    AA[m: 2 * m, : 2 * m], AA[m: 2 * m, 2 * m + 1:] = Axi, Exi
+    AA[2 * m, : 2 * m], AA[2 * m, 2 * m + 1:] = Cl, El
+    AA[2 * m + 1:, 2 * m + 1:] = np.array([[0.0, 1.0], [-omega * omega, 0.0]]) - exosystem_damping * np.eye(2)
     BB = np.zeros((nx, n))
-    BB[: 2 * n], BB[2 * n] = B, Dl[0]
+    BB[m: 2 * m], BB[2 * m] = Bxi, Dl
     Co = np.zeros((3, nx))
-    Co[0, : 2 * n] = Cy[0]
-    Co[1, : 2 * n], Co[1, 2 * n + 1:] = Cl[0], El[0]
-    Co[2, 2 * n] = 1.0
+    Co[0, : 2 * m], Co[0, 2 * m + 1:] = Cy, Ey
+    Co[1, : 2 * m], Co[1, 2 * m + 1:] = Cl, El
+    Co[2, 2 * m] = 1.0
     Do = np.zeros((3, n))
-    Do[1] = Dl[0]
+    Do[1] = Dl
     W = np.diag(np.asarray(weights, dtype=float))
     Q, N, Rr = Co.T @ W @ Co, Co.T @ W @ Do, R * np.eye(n) + Do.T @ W @ Do
     L = sla.solve_continuous_are(AA, BB, Q, Rr, s=N)
-    K = np.linalg.solve(Rr, BB.T @ L + N.T)
-    return {"K": K, "tau0": tau0, "A": AA, "B": BB, "poles": np.linalg.eigvals(AA - BB @ K)}
+    KX = np.linalg.solve(Rr, BB.T @ L + N.T)
+    K = np.hstack([KX[:, :m] @ T.T, KX[:, m: 2 * m] @ T.T, KX[:, 2 * m:]])
+    return {"K": K, "tau0": tau0, "A": AA, "B": BB, "T": T, "poles": np.linalg.eigvals(AA - BB @ KX)}

@@ -183,12 +183,14 @@ LQR_WITNESSES = (
     Witness("without wall motion the force is regulated in under 0.1 s", {"Q_z": 1e-6, "R": 10.0},
             "without weight on the force integral and with costly torque the force is left to the slow modes"),
     Witness("without wall motion all errors converge within 2-3 s and y reaches 1.3 m", {"Q_y": 10.0, "R": 10.0},
-            "a design 10⁴ times cheaper on y relative to torque: its y mode settles in about 3.5 s"),
+            "a design 10⁴ times cheaper on y relative to torque: its y mode settles in about 3.7 s"),
     Witness("with the wall moving the errors are regulated within 2-3 s, then a steady fluctuation",
-            {"Q_y": 10.0, "R": 10.0}, "the slow design's transient is still decaying after 3 s"),
-    Witness("with the wall moving y stays within 5 cm and the force error is small", {"exosystem_feedforward": False},
-            "a controller blind to the wall's motion (no exosystem states) meets the 0.5 Hz wall as an unknown "
-            "disturbance"),
+            {"Q_y": 1.0, "R": 100.0}, "a slower design (slowest poles near −0.8): its transient is still decaying "
+            "after 3 s"),
+    Witness("with the wall moving y stays within 5 cm and the force error is small", {"Q_y": 10.0, "R": 10.0},
+            "a design 10⁴ times cheaper on y relative to torque lets the wall's motion through to the force (a "
+            "controller blind to the wall's motion, exosystem_feedforward = False, holds the bands with the "
+            "default weights: its feedback rejects the 0.5 Hz wall, at 0.25 N)"),
 )
 
 

@@ -329,8 +329,7 @@ class OhkamiTwoLinkLQR(Scenario):
         try:
             with np.errstate(all="ignore"):  # an overflow here ends as the ConfigError below, not as noise
                 design = design_plane_constraint_lqr(ohkami_2link(), "tip", q0, self.lam0, omega,
-                                                     weights=(self.Q_y, self.Q_lambda, self.Q_z), R=self.R,
-                                                     dt=1.0 / self.sim.control_rate_hz)
+                                                     weights=(self.Q_y, self.Q_lambda, self.Q_z), R=self.R)
         except ConfigError:
             raise
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError, OverflowError) as exc:

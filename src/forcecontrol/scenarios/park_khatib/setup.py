@@ -277,7 +277,7 @@ class _ParkKhatibTask(Scenario):
         }
         R6, p6 = st.frame("link6").R, st.frame("link6").p
         offsets = tuple(tuple(R6.T @ (st.frame(f).p - p6)) for f in ("tool_table", "tool_board"))
-        spaces = [ContactSpace("link3_pad", ("link",), (tuple(n_link_local),), expressed_in="frame"),
+        spaces = [ContactSpace("link3_pad", ("link",), (tuple(normals["link"]),)),  # the plane's n_W (fixed in W)
                   ContactSpace("link6", ("table", "board"), (tuple(normals["table"]), tuple(normals["board"])),
                                offsets=offsets)]
         return {"robot": robot, "q0": q0, "state": st, "normals": normals, "spaces": spaces}
