@@ -290,6 +290,10 @@ TURNAROUND_MARGIN_S = 0.05
 #: P's ramp error against the final value theorem on Table 1's P: the steady halves of 0.8 s
 #: ramps still carry a little of the turnaround's transient: 5 %
 RAMP_RTOL = 0.05
+#: "P leaves a force error": P's ramp error at least 1 % of F_d (our reading of an error a plot
+#: at F_d's scale shows; without it the prediction b v/(1 + K_f) may vanish with b and the two
+#: ratios below compare errors that are not there)
+RAMP_ERROR_MIN_OF_F_D = 0.01
 #: "zero steady-state error to a ramp": PI at most 10 % of P's ramp error
 TYPE_II_RATIO_MAX = 0.1
 #: K_i read per second: "PI is P on these ramps": at least 90 % of P's ramp error
@@ -347,23 +351,36 @@ def experiment_claims(sc, result: Result, companions: dict[str, Result]) -> list
     predicted = abs(ramp_steady_state_force_error(disturbance_transfer_function(
         "P", J=tb.J, b=tb.b, k_e=tb.k_e, K_f=sc.K_f, actuator_pole=tb.actuator_pole), v))
     e_p = sc.ramp_error(result)
-    claims = [Claim.within("P leaves a force error on the ramps: the damping force b v/(1 + K_f) (type I)", e_p, predicted,
-                           rtol=RAMP_RTOL, unit="N", of="the final value theorem on Table 1's P",
-                           source=f"{SOURCE}, §3 and Fig. 10",
-                           details={"ramp_speed_m_per_s": v, "relative_to_F_d": e_p / sc.desired_force_N})]
+
+    def p_error_is_there(source: str) -> Claim:
+        return Claim.at_least("P's ramp error is there", e_p / sc.desired_force_N, RAMP_ERROR_MIN_OF_F_D, source=source,
+                              what="P's mean |e| on the steady halves of the ramps over F_d",
+                              details={"ramp_error_P_N": e_p})
+
+    claims = [Claim.all_of(EXP_P_RAMP, [
+        Claim.within("as predicted", e_p, predicted, rtol=RAMP_RTOL, unit="N", of="the final value theorem on Table 1's P",
+                     source=f"{SOURCE}, §3", details={"ramp_speed_m_per_s": v}),
+        p_error_is_there(f"{SOURCE}, Fig. 10"),
+    ], source=f"{SOURCE}, §3 and Fig. 10")]
     if "PI" in c:
         e_pi = sc.ramp_error(c["PI"])
-        claims.append(Claim.at_most(EXP_TYPE_II, e_pi / e_p, TYPE_II_RATIO_MAX,
-                                    what="PI's over P's mean |e| on the steady halves of the ramps", source=src,
-                                    details={"ramp_error_PI_N": e_pi, "ramp_error_P_N": e_p, "K_i": sc.K_i,
-                                             "K_i_per_sample": sc.K_i_per_sample, "K_i_per_s": sc.K_i_per_second}))
+        claims.append(Claim.all_of(EXP_TYPE_II, [
+            Claim.at_most("PI removes it", e_pi / e_p, TYPE_II_RATIO_MAX,
+                          what="PI's over P's mean |e| on the steady halves of the ramps", source=src,
+                          details={"ramp_error_PI_N": e_pi, "K_i": sc.K_i, "K_i_per_sample": sc.K_i_per_sample,
+                                   "K_i_per_s": sc.K_i_per_second}),
+            p_error_is_there(src),
+        ], source=src))
     if "PI, K_i per second" in c:
         e_lit = sc.ramp_error(c["PI, K_i per second"])
-        claims.append(Claim.at_least(EXP_LITERAL, e_lit / e_p, LITERAL_RATIO_MIN,
-                                     what="PI's (K_i per second) over P's ramp error",
-                                     source=f"{SOURCE}, §3 (type II is a steady state)",
-                                     details={"K_i_per_s": sc.K_i, "ramp_duration_s": 0.5 * sc.plate_period_s - sc.plate_blend_s,
-                                              "integral_time_s": (1.0 + sc.K_f) / sc.K_i if sc.K_i > 0 else float("inf")}))
+        lit_src = f"{SOURCE}, §3 (type II is a steady state)"
+        claims.append(Claim.all_of(EXP_LITERAL, [
+            Claim.at_least("PI is P", e_lit / e_p, LITERAL_RATIO_MIN, what="PI's (K_i per second) over P's ramp error",
+                           source=lit_src,
+                           details={"K_i_per_s": sc.K_i, "ramp_duration_s": 0.5 * sc.plate_period_s - sc.plate_blend_s,
+                                    "integral_time_s": (1.0 + sc.K_f) / sc.K_i if sc.K_i > 0 else float("inf")}),
+            p_error_is_there(lit_src),
+        ], source=lit_src))
     if {"PI", "nonlinear"} <= set(c):
         spikes = {k: sc.spike(c[k]) for k in EXPERIMENT_SPIKE_RUNS if k in c}
         adv = {k: spikes["PI"] / max(spikes[k], 1e-15) for k in spikes if k != "PI"}
@@ -409,6 +426,10 @@ EXPERIMENT_WITNESSES = (
     Witness(EXP_P_RAMP, {"force_cutoff_hz": 0.2, "runs": []},
             "a 0.2 Hz load cell makes the P loop's time constant (0.66 s) that of a ramp: the steady halves are "
             "not steady"),
+    Witness(EXP_P_RAMP, {"zeta": 1e-4, "runs": []},
+            "a testbed without damping (ζ = 1e-4): b v/(1 + K_f) is as predicted, but there is no error to leave"),
+    Witness(EXP_TYPE_II, {"zeta": 1e-4, "runs": ["PI"]},
+            "without damping there is no ramp error for PI to remove"),
     Witness(EXP_TYPE_II, {"K_i_per_sample": False, "runs": ["PI"]},
             "K_i = 0.05 s⁻¹: an integral time of 24 s against 0.8 s ramps"),
     Witness(EXP_LITERAL, {"K_i": 0.5, "runs": ["PI, K_i per second"]},
