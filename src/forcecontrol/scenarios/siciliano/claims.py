@@ -409,7 +409,10 @@ class SicilianoForceRegulation(ForceRegulationSetup):
 
 
 #: force regulation of eq. 76's integral action: within 2 % of f_d over the last 0.5 s
-#: (the loop rate 10 1/s leaves e⁻¹⁰ of the end-of-slide disturbance after 1 s)
+#: (the loop rate 10 1/s leaves e⁻¹⁰ of the end-of-slide disturbance after 1 s). The paper's
+#: "regulation of the contact force to the desired value" is the integral action's steady
+#: state: the claims read it once the motion is over, not during it (where the slide and the
+#: tilt move the force and the moment by about 3 % at the default speeds)
 PARALLEL_FORCE_RTOL = 0.02
 #: the tangential offset from friction predicted by the integral action on the tangential
 #: force error (eq. 76 integrated: K_Vp p_c = ∫Δf once ṗ_c = 0): 10 %
@@ -435,7 +438,7 @@ class SicilianoParallel(ParallelSetup):
 
     witness_base = {"sim.duration": 1.6, "slide_time_s": 0.8}
     witnesses = (
-        Witness("force regulated along the normal and the moment about z while the tool tilts about x (eqs 73-76, Fig. 6)",
+        Witness("force regulated along the normal and the moment about z, the tool tilted about x, once the motion is over (eqs 73-76, Fig. 6)",
                 {"loop_rate": 1.0}, "force and moment loops 10x slower leave e⁻¹ of the error 1 s after the motion"),
         Witness("friction along the plane offsets the position by the force loop's integral of Δf_t (eqs 64, 70-76)",
                 {"friction_mu": 0.0}, "without friction the force error has no tangential part: no offset, the position is tracked"),
@@ -477,7 +480,7 @@ class SicilianoParallel(ParallelSetup):
         claims = []
         if regulation:
             claims.append(Claim.all_of(
-                "force regulated along the normal and the moment about z while the tool tilts about x (eqs 73-76, Fig. 6)",
+                "force regulated along the normal and the moment about z, the tool tilted about x, once the motion is over (eqs 73-76, Fig. 6)",
                 regulation, source=f"{SOURCE}, eqs 73-76, Fig. 6"))
         if offsets:
             claims.append(Claim.all_of(
