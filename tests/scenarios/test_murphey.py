@@ -66,7 +66,7 @@ def test_claim_names_and_figure_on_the_short_run(short_run):
     from forcecontrol.scenarios import murphey as mod
 
     claims = sc.claims(r, {})
-    assert [c.name for c in claims] == [mod.CONVERGE, mod.ALIKE, mod.TRACK, mod.SIGMA, mod.REACH]
+    assert [c.name for c in claims] == [mod.CONVERGE, mod.FALL, mod.ALIKE, mod.TRACK, mod.SIGMA, mod.REACH]
     assert {w.claim for w in sc.witnesses} <= {c.name for c in claims}
     figs = sc.figures(r, {})
     assert set(figs) == {"fig6"} and len(figs["fig6"].axes) >= 4
@@ -128,3 +128,16 @@ def test_unit_normal_load_presses_every_contact_equally_whatever_the_pose():
     f = np.abs(r["friction_lateral"])
     assert np.all(f <= sc.mu_d * 1.5 * (1 + 1e-9))
     assert f.max() == pytest.approx(sc.mu_d * 1.5, rel=1e-6)
+
+
+
+def test_the_fall_claims_read_the_runs_last_third_not_its_last_instant():
+    """A pose error that passes close to zero at the run's end after wandering away in the
+    last third: the claims' measure is the largest |x| over the last third (t ≥ 8 s of 12 s)."""
+    from forcecontrol.scenarios.murphey.claims import late_peak
+
+    t = np.linspace(0.0, 12.0, 1201)
+    x = np.where((t > 9.0) & (t < 11.0), -1.0, 0.01)  # away over 9-11 s, back at the end
+    x[t < 8.0] = 50.0  # before the last third: not read
+    assert late_peak(t, x) == 1.0
+    assert late_peak(t, np.where(t < 8.0 - 1e-9, 5.0, 0.25)) == 0.25

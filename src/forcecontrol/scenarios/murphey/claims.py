@@ -22,6 +22,9 @@ SOURCE = "Murphey 2006"
 # -- claim thresholds (origins in docs/scenarios/murphey-actuator-array.md) ---------------------
 #: the issue's "|q| falls by at least 10x": one decade of V^½, θ likewise (π → π/10)
 FALL_FACTOR = 10.0
+#: "falls and stays": the largest |q| and |θ| over the run's last third (t ≥ 8 s of 12 s), not
+#: the value at one instant (the chip's x, y wander: a snapshot's value depends on when it is taken)
+LATE_FRACTION = 2.0 / 3.0
 #: "qualitatively similar": the poses of two laws never differ by more than a quarter of |q(0)|
 ALIKE_TOL = 0.25
 #: Fig. 6(d, h, l): the actuator's velocity lies on its command at the plot's resolution, ~1 % of
@@ -36,7 +39,14 @@ SIGMA_AGREE = 0.9
 REACH_TIME_S = 12.0
 REACH_TOL = 0.1
 
-CONVERGE = "θ → 0 and |q| falls by at least 10x under each friction law"
+CONVERGE = "θ → 0 under each friction law: |θ| falls by at least 10x and stays"
+FALL = "|q| falls by at least 10x and stays, under each friction law"
+FALL_REASON = ("the chip comes to within 0.1-0.6 of the origin and wanders there: near the origin the "
+               "commands (K√2|ū| ~ μN) meet the friction's dead band, and its x, y cross the singular lines "
+               "x ± y = 0, where the clipped commands push it about; θ stays small while |q| drifts, and how "
+               "far it drifts depends on the time step and the run's length (the chip does not converge), so "
+               "the worst law's |q| over the run's last third is above |q(0)|/10 (the measured ratio is the "
+               "claim's value)")
 ALIKE = "the responses are alike across the friction laws"
 TRACK = "actuator (1,1) tracks its command"
 SIGMA = "σ̂ = σ after finite time, from θ sampled at 10 Hz"
@@ -54,6 +64,9 @@ REACH_REASON = ("Table I's laws are singular on x ± y = 0: near those lines the
 WITNESSES = (
     Witness(CONVERGE, {"normal_load": "unit", "unit_normal_force_N": 2.45},
             why="equal normal forces: the friction moments about the centre cancel, no contact is a pivot, θ is uncontrolled"),
+    Witness(FALL, {"q0": (0.5, 0.5, 0.0)}, expect="reproduced",
+            why="a start on the diagonal x = y with θ = 0: the path meets no singular line, and |q| falls by 40x "
+                "and stays"),
     Witness(ALIKE, {"viscous_F_v": 300.0},
             why="a viscous part of 300 N s/m, comparable to K, takes the viscous run's actuators off their commands"),
     Witness(TRACK, {"K": 10.0},
@@ -65,6 +78,11 @@ WITNESSES = (
             why="a start on the diagonal x = y with θ = 0: the path never meets a singular line of the law in "
                 "use, V̇ = −V holds and |q| = 0.71 e^(−t/2) is far below 0.1 at 12 s"),
 )
+
+
+def late_peak(t: np.ndarray, x: np.ndarray) -> float:
+    """The largest |x| over the last third of the run (t ≥ LATE_FRACTION · t[-1]); t (n,) [s], x (n,)."""
+    return float(np.max(np.abs(x[t >= LATE_FRACTION * t[-1]])))
 
 
 def runs_of(self: "MurpheyActuatorArray", result: Result, companions: dict[str, Result]) -> dict[str, Result]:
@@ -80,16 +98,17 @@ def claims(self: "MurpheyActuatorArray", result: Result, companions: dict[str, R
     q0n = float(np.linalg.norm(self.q0))
     th0 = abs(float(self.q0[2]))
     out = []
-    # 1. θ → 0 and |q| falls by FALL_FACTOR, each law
-    parts = []
+    # 1. θ → 0 by FALL_FACTOR and stays, each law; |q| likewise (the deviation)
+    theta_parts, q_parts = [], []
     for name, r in dyn.items():
-        qn = float(r["q_norm"][-1, 0])
-        th = abs(float(r["q"][-1, 2]))
-        parts.append(Claim.ratio_at_least(f"{name}, |q|", q0n, qn, ratio=FALL_FACTOR, source=SOURCE,
-                                          labels=("|q(0)|", "|q(T)|")))
-        parts.append(Claim.ratio_at_least(f"{name}, θ", th0, th, ratio=FALL_FACTOR, source=SOURCE,
-                                          labels=("|θ(0)|", "|θ(T)|")))
-    out.append(Claim.all_of(CONVERGE, parts, source=f"{SOURCE}, §VII, Fig. 6"))
+        qn, th = late_peak(r.t, r["q_norm"][:, 0]), late_peak(r.t, r["q"][:, 2])
+        theta_parts.append(Claim.ratio_at_least(name, th0, th, ratio=FALL_FACTOR, source=SOURCE,
+                                                labels=("|θ(0)|", "max |θ| over the last third")))
+        q_parts.append(Claim.ratio_at_least(name, q0n, qn, ratio=FALL_FACTOR, source=SOURCE,
+                                            labels=("|q(0)|", "max |q| over the last third")))
+    out.append(Claim.all_of(CONVERGE, theta_parts, source=f"{SOURCE}, §VII, Fig. 6"))
+    out.append(Claim.deviation(Claim.all_of(FALL, q_parts, source=f"{SOURCE}, §VII, Fig. 6"), reason=FALL_REASON,
+                               evidence="docs/scenarios/murphey-actuator-array.md"))
     # 2. alike across the laws
     names = list(dyn)
     dist = {}
