@@ -13,6 +13,7 @@ from forcecontrol.analysis.disturbance import (
     low_frequency_slope_db_per_decade,
     ramp_steady_state_force_error,
     sampled_disturbance_response,
+    sampled_loop_poles,
 )
 from forcecontrol.errors import ConfigError
 
@@ -146,3 +147,62 @@ def test_the_sampled_response_refuses_bad_input(kwargs, field):
     kind = args.pop("kind")
     with pytest.raises(ConfigError, match=field):
         sampled_disturbance_response(kind, **args)
+
+
+def _sampled_loop_matrix(kind: str, gains: dict, T: float) -> np.ndarray:
+    """The sampled loop from one sample to the next (D = 0), by the independent route above:
+    the link's matrix exponential over a hold, the controller's samples as ExplicitForceControl
+    makes them. State [x, ẋ, c] with c the integral before the sample (PI) or the last error (PD)."""
+    from scipy.linalg import expm
+
+    J, b, k = TB.J, TB.b, TB.k_e
+    A = np.array([[0.0, 1.0], [-k / J, -b / J]])
+    M = expm(np.block([[A, np.array([[0.0], [1.0 / J]])], [np.zeros((1, 3))]]) * T)
+    Ad, Bd = M[:2, :2], M[:2, 2]
+    e_of_x = np.array([-k, 0.0])  # e = −F = −k x (F_d = 0, D = 0)
+    K_f = gains["K_f"]
+    if kind == "P":
+        return Ad + np.outer(Bd, K_f * e_of_x)
+    Phi = np.zeros((3, 3))
+    if kind == "PI":  # I_k = c + T e_k, u = K_f e + K_i I_k, c' = I_k
+        K_i = gains["K_i"]
+        u_x, u_c = (K_f + K_i * T) * e_of_x, K_i
+        Phi[2, :2], Phi[2, 2] = T * e_of_x, 1.0
+    else:  # de = (e − c)/T, u = K_f e + K_d de, c' = e
+        K_d = gains["K_d"]
+        u_x, u_c = (K_f + K_d / T) * e_of_x, -K_d / T
+        Phi[2, :2] = e_of_x
+    Phi[:2, :2] = Ad + np.outer(Bd, u_x)
+    Phi[:2, 2] = Bd * u_c
+    return Phi
+
+
+@pytest.mark.parametrize("kind, gains", [("P", dict(K_f=2.0)), ("PI", dict(K_f=2.0, K_i=20.0)),
+                                         ("PD", dict(K_f=2.0, K_d=5e-4))])
+@pytest.mark.parametrize("T", [1e-4, 5e-4, 1e-3])
+def test_the_sampled_loops_poles_are_the_loop_stepped_exactly(kind, gains, T):
+    """e^{sT} of each pole is an eigenvalue of the sampled loop stepped by its matrix exponential
+    (at 1 kHz P and PI at K_f = 2 are unstable: a pole in the right half-plane, as the stepped loop)."""
+    poles = sampled_loop_poles(kind, **P, **gains, sample_time=T)
+    eig = np.linalg.eigvals(_sampled_loop_matrix(kind, gains, T))
+    eig = eig[np.abs(eig) > 1e-12]
+    assert poles.size == eig.size
+    for z in np.exp(poles * T):
+        assert np.min(np.abs(eig - z)) <= 1e-9 * max(1.0, abs(z)), (z, eig)
+    if T == 1e-3 and kind != "PD":
+        assert np.max(poles.real) > 0.0
+
+
+def test_the_sampled_loops_poles_tend_to_table_1s():
+    gains = dict(K_f=2.0, K_i=20.0)
+    cont = np.sort_complex(np.asarray(disturbance_transfer_function("PI", **P, **gains).poles(), dtype=complex))
+    errs = [np.max(np.abs(np.sort_complex(sampled_loop_poles("PI", **P, **gains, sample_time=T)) - cont))
+            for T in (1e-5, 5e-6)]
+    assert 1.8 < errs[0] / errs[1] < 2.2 and errs[1] < 5e-4 * np.max(np.abs(cont))  # first order in T
+
+
+def test_the_sampled_loops_poles_refuse_bad_input():
+    with pytest.raises(ConfigError, match="kind"):
+        sampled_loop_poles("PID", **P, K_f=2.0, sample_time=1e-4)
+    with pytest.raises(ConfigError, match="sample_time"):
+        sampled_loop_poles("P", **P, K_f=2.0, sample_time=0.0)

@@ -86,6 +86,29 @@ def test_the_frequency_fit_recovers_a_known_response(bode):
     assert np.allclose(bode_response(bode, r), H, rtol=1e-9)
 
 
+def test_the_frequency_fit_takes_out_the_loops_transients(bode):
+    """The same synthetic force plus the transients of a slow real mode (−6.7 rad/s, PI's
+    integral) and a lightly damped pair (−25 ± 587j, P's contact mode sampled at 2 kHz): with
+    the modes in the basis the fit returns H; without them the slow mode leaks into the lowest
+    sine and the pair into the resonance's."""
+
+    class Result:
+        def __init__(self, t, columns):
+            self.t, self._columns = t, columns
+
+        def __getitem__(self, name):
+            return self._columns[name]
+
+    t = np.arange(0.0, bode.sim.duration, 1e-4)
+    H = np.array([100.0 * np.exp(0.3j), 2e3 * np.exp(-1j), 5e4 * np.exp(2j), 2e4])
+    modes = np.array([-6.7 + 0j, -25.0 + 587.0j, -25.0 - 587.0j, -5e4 + 0j])  # the last decayed at once
+    F = 7.0 + sum(abs(h) * bode.amplitude_m * np.sin(w * t + np.angle(h)) for h, w in zip(H, bode.omegas_rad_per_s))
+    F = F + 0.5 * np.exp(-6.7 * t) + 2.0 * np.exp(-25.0 * t) * np.cos(587.0 * t + 0.4)
+    r = Result(t, {"h_true_surface": np.column_stack([F, 0 * F, 0 * F, 0 * F, 0 * F, 0 * F])})
+    assert np.allclose(bode_response(bode, r, None, modes), H, rtol=1e-8)
+    assert np.max(np.abs(bode_response(bode, r) - H) / np.abs(H)) > 0.01
+
+
 def test_bode_figures_show_the_simulated_points():
     sc = apply_overrides(get_scenario("ohkami-bode"), {"sim.control_rate_hz": 1000.0})
     run = sc.run()

@@ -172,6 +172,47 @@ def sampled_disturbance_response(
     return k_e * P / (P + k_e * (1.0 + C * hold))
 
 
+def sampled_loop_poles(
+    kind: str,
+    *,
+    J: float,
+    b: float,
+    k_e: float,
+    K_f: float,
+    K_i: float = 0.0,
+    K_d: float = 0.0,
+    sample_time: float,
+) -> np.ndarray:
+    """The closed-loop poles [rad/s, complex] of :func:`sampled_disturbance_response`'s loop,
+    as continuous-time rates ``s = ln(z)/T`` of its discrete poles z (the modes ``e^{s t}`` of
+    its transients, seen at the samples).
+
+    The loop at the samples: the plant from the held command u to the force, the physical
+    reaction included, ``G(s) = k_e / (J s² + b s + k_e)`` (from F = k_e (x + D) and
+    (J s² + b s) x = u − F, with D = 0), discretised with the zero-order hold (python-control's
+    ``c2d``), in feedback with the controller C_d(z) of :func:`sampled_disturbance_response`:
+    the roots of ``1 + C_d(z) G_d(z) = 0``. At T → 0 they tend to the roots of Table 1's
+    denominator. Arguments as there."""
+    import control as ct
+
+    if kind not in KINDS:
+        raise ConfigError(f"kind: expected one of {list(KINDS)}, got {kind!r}")
+    J, k_e = positive(J, "J"), positive(k_e, "k_e")
+    b = positive(b, "b", allow_zero=True)
+    K_f = positive(K_f, "K_f", allow_zero=True)
+    T = positive(sample_time, "sample_time")
+    G_d = ct.c2d(ct.tf([k_e], [J, b, k_e]), T, "zoh")
+    z = ct.tf([1.0, 0.0], [1.0], T)
+    C_d = K_f + 0.0 * z
+    if kind == "PI":
+        C_d = C_d + positive(K_i, "K_i") * T * z / (z - 1.0)
+    elif kind == "PD":
+        C_d = C_d + positive(K_d, "K_d", allow_zero=True) * (z - 1.0) / (T * z)
+    poles = np.asarray(ct.feedback(C_d * G_d, 1).poles(), dtype=complex)
+    poles = poles[np.abs(poles) > 1e-12]  # a pole at z = 0 (PD's 1/z, cancelled or not) is no mode
+    return np.log(poles) / T
+
+
 def low_frequency_slope_db_per_decade(tf: ct.TransferFunction, omega: float = 1e-2) -> float:
     """The magnitude's slope [dB/decade] at a low frequency, from one decade below it."""
     m1, m2 = (20 * np.log10(abs(complex(tf(1j * w)))) for w in (omega / 10.0, omega))

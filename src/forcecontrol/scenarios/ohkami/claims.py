@@ -20,24 +20,33 @@ SOURCE = "Ohkami, Matsunaga & Lakhani 1996"
 # --- ohkami-bode -----------------------------------------------------------------------------
 
 #: the fit of the force's sinusoids starts here [s]: P's contact mode decays as e^(−ζ_cl ω_cl t)
-#: = e^(−55 t) at K_f = 2 (e^(−11) by 0.2 s); PI's slow preload mode is removed by its run at rest
+#: = e^(−49 t) at K_f = 2 and 10 kHz (e^(−10) by 0.2 s); PI's slow preload mode is removed by
+#: its run at rest; the loop's modes still present at the fit's start are in its basis
 BODE_FIT_FROM_S = 0.2
+#: a mode of the loop whose e^(Re s · t0) at the fit's start t0 is below e^(−25) (1e-11) is left
+#: out of the fit's basis: it has decayed
+BODE_MODE_DECAYED = -25.0
 #: the simulated response against Table 1's F/D with the loop's sample and hold
 #: (:func:`~forcecontrol.analysis.disturbance.sampled_disturbance_response`). Set at 5 % when
 #: the 10 kHz loop's half-sample lag (ωT/2 = 0.03 rad at the 600 rad/s resonance) was taken
 #: as the error's source; that lag moves F/D by 12 % at the resonance, and is now in the
-#: prediction. What is left: the fit's (PI's slow integral mode, pole −K_i/(1 + K_f) ≈
-#: −6.7 rad/s, e^(−1.3) of it left at the fit's start, in the 20 rad/s sine), and the held
-#: command's aliases, which the plant passes as k_e/(J ω²) ≈ 3e-5; the threshold is kept
+#: prediction. What is left: the held command's aliases, which the plant passes as
+#: k_e/(J ω²) ≈ 3e-5, and what the fit leaves of the loop's transients (their modes are in its
+#: basis); the threshold is kept
 BODE_RTOL = 0.05
 #: Fig. 1's band [rad/s] where the tip follows the surface (|T| ≈ 1, no phase): a fact of the paper
 RIGID_BAND_RAD_PER_S = (0.1, 10.0)
 
 
-def bode_response(sc, r: Result, rest: Result | None = None) -> np.ndarray:
+def bode_response(sc, r: Result, rest: Result | None = None, modes=()) -> np.ndarray:
     """The simulated F/D [N/m, complex] at each of ``sc.omegas_rad_per_s``: a least-squares fit
-    of the true contact force (minus the run at rest ``rest``, if given) by a constant and
-    a sine and a cosine per frequency, from BODE_FIT_FROM_S on, over the surface's D = A sin ωt."""
+    of the true contact force (minus the run at rest ``rest``, if given), from BODE_FIT_FROM_S
+    on, by a constant, a sine and a cosine per frequency, over the surface's D = A sin ωt, and
+    the transients of the loop's modes ``modes`` (its poles s [rad/s], :meth:`OhkamiBode.
+    sampled_poles`) not yet decayed at the fit's start t0 (Re s · t0 > BODE_MODE_DECAYED):
+    e^{s(t − t0)} for a real one, its real and imaginary parts for a complex pair (listed once,
+    Im s > 0). A linear loop's response to the sines is exactly these terms; without the modes
+    a slow or lightly damped one leaks into the sines' coefficients."""
     t = r.t
     F = r["h_true_surface"][:, 0]
     if rest is not None:
@@ -47,9 +56,16 @@ def bode_response(sc, r: Result, rest: Result | None = None) -> np.ndarray:
     cols = [np.ones(int(sel.sum()))]
     for w in ws:
         cols += [np.sin(w * t[sel]), np.cos(w * t[sel])]
+    tau = t[sel] - BODE_FIT_FROM_S
+    for p in np.asarray(modes, dtype=complex).ravel():
+        if not p.real * BODE_FIT_FROM_S > BODE_MODE_DECAYED or p.imag < 0.0:
+            continue
+        e = np.exp(p.real * tau)
+        cols += [e] if p.imag == 0.0 else [e * np.cos(p.imag * tau), e * np.sin(p.imag * tau)]
     c, *_ = np.linalg.lstsq(np.array(cols).T, F[sel], rcond=None)
     # F = a sin ωt + b cos ωt = Im((a + i b) e^{iωt}) for D = A sin ωt = Im(A e^{iωt})
-    return (c[1::2] + 1j * c[2::2]) / sc.amplitude_m
+    n = ws.size
+    return (c[1:2 * n + 1:2] + 1j * c[2:2 * n + 2:2]) / sc.amplitude_m
 
 
 def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -71,7 +87,7 @@ def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim
         if kind not in runs:
             continue
         r, rest = runs[kind]
-        H_sim = bode_response(sc, r, rest)
+        H_sim = bode_response(sc, r, rest, sc.sampled_poles(kind))
         H_tab = np.array([complex(sc.table1(kind)(1j * w)) for w in ws])
         H_sampled = sc.sampled_table1(kind)  # Table 1 with the loop's sample and hold
         err = np.abs(H_sim - H_sampled) / np.abs(H_sampled)

@@ -32,7 +32,7 @@ def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
             if k == kind:
                 ax.semilogx(w, 20 * np.log10(np.abs(tf(1j * w))), label=label)
         if kind in simulated:
-            H = bode_response(sc, *simulated[kind])
+            H = bode_response(sc, *simulated[kind], sc.sampled_poles(kind))
             g = ", ".join(f"{k} = {v:g}" for k, v in sc.gains(kind).items())
             tb = sc.testbed
             H_sampled = sampled_disturbance_response(kind, w, J=tb.J, b=tb.b, k_e=tb.k_e,

@@ -22,6 +22,7 @@ from ...analysis.disturbance import (
     ContactTestbed,
     disturbance_transfer_function,
     sampled_disturbance_response,
+    sampled_loop_poles,
 )
 from ...analysis.linear_models import explicit_force_open_loop, testbed_force_open_loop
 from ...control import ConstrainedLQR, ExplicitForceControl
@@ -183,6 +184,14 @@ class OhkamiBode(Scenario):
         tb = self.testbed
         return sampled_disturbance_response(kind, self.omegas_rad_per_s, J=tb.J, b=tb.b, k_e=tb.k_e,
                                             sample_time=1.0 / self.sim.control_rate_hz, **self.gains(kind))
+
+    def sampled_poles(self, kind: str) -> np.ndarray:
+        """The poles [rad/s] of ``kind``'s loop sampled at ``sim.control_rate_hz``, as the simulated
+        loop runs it (:func:`~forcecontrol.analysis.disturbance.sampled_loop_poles`): the modes of
+        its transients, which the fit of the response takes out (:func:`.claims.bode_response`)."""
+        tb = self.testbed
+        return sampled_loop_poles(kind, J=tb.J, b=tb.b, k_e=tb.k_e, sample_time=1.0 / self.sim.control_rate_hz,
+                                  **self.gains(kind))
 
     @property
     def surface_motion(self) -> MultiSine:
