@@ -63,13 +63,20 @@ def test_the_gain_choice_puts_the_force_loop_above_the_arms_own_mobility():
         assert 2.0 < mobility < sc.K_f, (s, mobility)
 
 
-def test_the_impact_peak_is_the_first_force_maximum_after_contact():
+def test_the_impact_peak_is_the_largest_force_over_the_compression():
     t = np.linspace(0.0, 1.0, 11)
     f = np.array([0.0, 0.0, 0.0, 3.0, 5.0, 4.0, 6.0, 9.0, 12.0, 0.0, 0.0])
-    assert chi_claims.impact_peak(t, f) == (5.0, pytest.approx(0.4))
-    assert chi_claims.impact_peak(t, np.zeros(11))[0] == 0.0
+    # a rebound: the speed crosses zero at 0.5 s, its first local minimum below half of 0.4
+    rebound = np.array([0.4, 0.4, 0.4, 0.4, 0.2, -0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
+    assert chi_claims.impact_peak(t, f, rebound) == (5.0, pytest.approx(0.4))
+    # a push beyond the wall: the speed falls to the push's creep (minimum at 0.6 s), then the
+    # force rises quasi-statically; a wiggle above half the contact speed is no end
+    push = np.array([0.4, 0.4, 0.4, 0.4, 0.3, 0.31, 0.05, 0.06, 0.06, 0.06, 0.06])
+    f_push = np.array([0.0, 0.0, 0.0, 3.0, 5.0, 5.5, 6.0, 9.0, 12.0, 15.0, 18.0])
+    assert chi_claims.impact_peak(t, f_push, push) == (6.0, pytest.approx(0.6))
+    assert chi_claims.impact_peak(t, np.zeros(11), rebound)[0] == 0.0
     rising = np.clip(t - 0.25, 0.0, None)
-    assert chi_claims.impact_peak(t, rising) == (pytest.approx(0.75), pytest.approx(1.0))
+    assert chi_claims.impact_peak(t, rising, np.full(11, 0.4)) == (pytest.approx(0.75), pytest.approx(1.0))
     sc = get_scenario("chiaverini-event-iii")
     f[-1] = 20.0  # at t = T = 1 s, the switch: not before it
     assert chi_claims.pre_switch_peak(sc, t, f) == 12.0

@@ -69,16 +69,27 @@ def tail_mean(r: Result, column: str) -> np.ndarray:
     return r[column][sel].mean(axis=0)
 
 
-def impact_peak(t: np.ndarray, f: np.ndarray) -> tuple[float, float]:
-    """The impact peak: the first maximum of the contact force f [N] after first contact
-    (the first sample with f > 0), and its time [s]; (0, nan) without contact."""
+def impact_peak(t: np.ndarray, f: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """The impact peak: the largest contact force f [N] over the impact's compression, and its
+    time [s]; (0, nan) without contact. The compression runs from first contact (the first
+    sample with f > 0) until the wall has taken the arm's approach speed v [m/s] along the
+    normal: its first local minimum after contact below half its value there (a zero crossing
+    where the arm rebounds; where a position loop keeps pushing toward a planned end beyond
+    the wall, the speed falls to the creep of that push instead). What follows (the push's
+    quasi-static force, the rebound, the switch) is not the impact's. Without such a minimum,
+    the run's end."""
     on = np.flatnonzero(f > 0.0)
     if not on.size:
         return 0.0, float("nan")
-    i0 = on[0]
-    falling = np.flatnonzero(np.diff(f[i0:]) < 0.0)
-    j = i0 + (int(falling[0]) if falling.size else len(f) - 1 - i0)
-    return float(f[j]), float(t[j])
+    i0 = int(on[0])
+    half = 0.5 * v[i0]
+    end = len(f) - 1
+    for j in range(i0 + 1, len(f) - 1):
+        if v[j] < half and v[j] <= v[j - 1] and v[j] < v[j + 1]:
+            end = j
+            break
+    k = i0 + int(np.argmax(f[i0:end + 1]))
+    return float(f[k]), float(t[k])
 
 
 def pre_switch_peak(sc, t: np.ndarray, f: np.ndarray) -> float:
@@ -277,9 +288,9 @@ def event_iii_claims(sc: ChiaveriniEventIII, result: Result, companions: dict[st
         return []
     src = f"{SOURCE}, case study, event (iii), Fig. 9"
     f_p, v_p = sc._histories(result)
-    f_h, _ = sc._histories(hybrid)
-    imp_p, t_p = impact_peak(result.t, f_p)
-    imp_h, t_h = impact_peak(hybrid.t, f_h)
+    f_h, v_h = sc._histories(hybrid)
+    imp_p, t_p = impact_peak(result.t, f_p, v_p)
+    imp_h, t_h = impact_peak(hybrid.t, f_h, v_h)
     on = np.flatnonzero(f_p > 0.0)
     v_imp = float(v_p[on[0]]) if on.size else float("nan")
     return [
@@ -314,8 +325,8 @@ def impact_claims(sc: ChiaveriniImpact, result: Result, companions: dict[str, Re
 
 
 def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result]) -> list[dict]:
-    """Per approach time T: the impact speed and both schemes' impact peaks (the first force
-    maximum after contact) and peaks before the switch."""
+    """Per approach time T: the impact speed and both schemes' impact peaks (over the impact's
+    compression, :func:`impact_peak`) and peaks before the switch."""
     rows = []
     for T in sc.line_times_s:
         key_p, key_h = sc.companion_key("parallel", T), sc.companion_key("hybrid", T)
@@ -323,10 +334,10 @@ def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result]) -> list[dic
             return []
         comp = cast("ChiaveriniImpact", sc.companions()[key_p])  # a copy of sc (dataclasses.replace)
         f_p, v_p = comp._histories(companions[key_p])
-        f_h, _ = comp._histories(companions[key_h])
+        f_h, v_h = comp._histories(companions[key_h])
         t_p, t_h = companions[key_p].t, companions[key_h].t
         on = np.flatnonzero(f_p > 0.0)
-        imp_p, imp_h = impact_peak(t_p, f_p)[0], impact_peak(t_h, f_h)[0]
+        imp_p, imp_h = impact_peak(t_p, f_p, v_p)[0], impact_peak(t_h, f_h, v_h)[0]
         rows.append({"line_time_s": T, "impact_speed_m_per_s": float(v_p[on[0]]) if on.size else float("nan"),
                      "impact_peak_parallel_N": imp_p, "impact_peak_hybrid_N": imp_h, "gap_N": imp_h - imp_p,
                      "before_switch_parallel_N": pre_switch_peak(comp, t_p, f_p),
