@@ -47,6 +47,11 @@ MAINTAINED_BAND = 0.10
 #: disturbance that stands out of the level the step left) and larger than over its second half
 START_OVER_BEFORE = 2.0
 START_OVER_LATER = 1.0
+#: "... due to the static friction of the contacts" (§IV-C): the largest error over the turn's
+#: first half with the contacts' stiction at least 1.5 times the same run's without it
+#: (μ_s = μ_d): our reading of "due to", stiction accounting for at least a third of the peak
+STICTION_SHARE = 1.5
+STICTION_CLAIM = "the start's greater disturbance is due to the contacts' static friction"
 #: "rejecting the disturbances": after the motion each force back at its level before it,
 #: to within the design's 2 % settling band of the set point
 REJECTED_BAND = SETTLING_BAND
@@ -267,9 +272,12 @@ class MovingClaims:
         Witness("the forces are maintained through the motion", _FRICTIONLESS,
                 "the documented reason is the friction disturbance at the motion's start: on frictionless "
                 "contacts the forces stay within the band", expect="reproduced"),
-        Witness("the motion's start disturbs the forces (static friction)", _FRICTIONLESS,
+        Witness("the motion's start disturbs the forces", _FRICTIONLESS,
                 "without friction nothing resists the start of the sliding: the turn disturbs the forces no more "
                 "than the step left them"),
+        Witness(STICTION_CLAIM, {"friction_mu_s": 0.6}, expect="reproduced",
+                why="a stiction three times the sliding friction: its breakaway is the greater part of the start's "
+                    "disturbance"),
         Witness("the disturbances are rejected: after the motion the forces are back at their level before it",
                 {"loop": "state-feedback"},
                 "without the input-error state p the loop has no integral action on the constant disturbances "
@@ -331,12 +339,25 @@ class MovingClaims:
             "forces')"),
             evidence="docs/scenarios/park-khatib-moving.md#the-forces-during-the-motion")]
         first, second, before = (max(m[k].values()) for k in ("first_half", "second_half", "before"))
-        claims.append(Claim.all_of("the motion's start disturbs the forces (static friction)", [
+        claims.append(Claim.all_of("the motion's start disturbs the forces", [
             Claim.ratio_at_least("above the level before the turn", first, before, ratio=START_OVER_BEFORE,
                                  source=src, labels=("turn's first half", "100 ms before the turn")),
             Claim.ratio_at_least("more than later in the motion", first, second, ratio=START_OVER_LATER, source=src,
                                  labels=("turn's first half", "turn's second half")),
         ], source=f"{SOURCE}, §IV-C"))
+        plain = companions.get("without stiction")
+        first_plain = max(self.measure(plain)["first_half"].values()) if plain is not None else first
+        claims.append(Claim.deviation(Claim.ratio_at_least(
+            STICTION_CLAIM, first, first_plain, ratio=STICTION_SHARE, source=f"{SOURCE}, §IV-C",
+            labels=("turn's first half, with stiction", "the same without stiction (μ_s = μ_d)")), reason=(
+            "§IV-C: 'when the contact started moving, greater disturbance was produced to contact forces due to "
+            "the static friction of the contacts'. In our simulation the start's disturbance comes from the sliding's "
+            "onset itself: the friction forces rise from zero as the contacts start to slide, outside the "
+            "contact-space model, and the loops meet them as a new input disturbance; the same run without "
+            "stiction (μ_s = μ_d = 0.2) is disturbed nearly as much at the start, and still more at the start than "
+            "later in the motion. With μ_s = 0.3 over μ_d = 0.2 (wood and aluminium) the stiction adds a few per "
+            "cent; a stiction three times the sliding friction (μ_s = 0.6) makes it the greater part (the witness)"),
+            evidence="docs/scenarios/park-khatib-moving.md#the-forces-during-the-motion"))
         claims.append(Claim.all_of(
             "the disturbances are rejected: after the motion the forces are back at their level before it",
             [Claim.at_most(c, m["end"][c], m["before"][c] + REJECTED_BAND * f_d, source=f"{SOURCE}, §IV-C", unit="N",

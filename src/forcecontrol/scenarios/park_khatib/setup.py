@@ -533,6 +533,13 @@ class ParkKhatibMoving(MovingClaims, MovingFigures, _ParkKhatibTask):
     def turn(self) -> Profile:
         return Quintic(self.turn_angle_rad, self.turn_duration_s, self.turn_start_s)
 
+    def companions(self) -> dict[str, Scenario]:
+        """The same run without stiction (μ_s = μ_d), for the stiction's part of the start's
+        disturbance (:mod:`.claims`); none where the contacts have no stiction."""
+        if self.friction_mu_s > self.friction_mu_d:
+            return {"without stiction": replace(self, friction_mu_s=self.friction_mu_d)}
+        return {}
+
 
 @register
 @dataclass(frozen=True)
