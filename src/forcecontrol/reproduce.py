@@ -40,12 +40,13 @@ def _one(name: str, directory: str) -> tuple[Run, dict[str, str]]:
 #: then a short one); a scenario not listed counts as :data:`_TYPICAL_SECONDS`. Stale figures
 #: change the order of the work, never its results or the order of the output.
 _EXPECTED_SECONDS = {
-    "ohkami-bode": 6.2, "park-khatib-static": 4.7, "ohkami-experiment": 4.6, "ohkami-feedback-robustness": 4.4,
-    "siciliano-parallel": 3.8, "siciliano-comparison": 3.0, "siciliano-impedance": 2.7, "murphey-actuator-array": 2.7,
-    "chiaverini-event-ii": 2.6, "ohkami-2link-lqr": 2.5, "siciliano-force-regulation": 2.2, "park-khatib-moving": 2.1,
+    "park-khatib-static": 4.7, "ohkami-experiment": 4.6, "ohkami-feedback-robustness": 4.4, "siciliano-parallel": 3.8,
+    "ohkami-bode": 3.6, "siciliano-comparison": 3.0, "siciliano-impedance": 2.7, "murphey-actuator-array": 2.7,
+    "chiaverini-event-ii": 2.6, "park-khatib-moving": 2.6, "ohkami-2link-lqr": 2.5, "siciliano-force-regulation": 2.2,
     "siciliano-euler-vs-quaternion": 2.1, "chiaverini-equilibrium": 2.0, "siciliano-compliance": 2.0,
     "chiaverini-impact": 1.8, "chiaverini-event-i": 1.6, "park-khatib-nullspace": 1.5, "chiaverini-event-iii": 1.5,
-    "ohkami-nonlinear-feedback": 1.5, "chiaverini-drift": 1.4, "demo-impedance-panda": 1.1, "demo-impedance-planar": 0.4,
+    "ohkami-nonlinear-feedback": 1.5, "chiaverini-drift": 1.4, "demo-impedance-panda": 1.1,
+    "demo-impedance-planar": 0.4,
 }
 _TYPICAL_SECONDS = 2.0
 
