@@ -28,8 +28,9 @@ LATE_FRACTION = 2.0 / 3.0
 #: "qualitatively similar": the poses of two laws never differ by more than a quarter of |q(0)|
 ALIKE_TOL = 0.25
 #: Fig. 6(d, h, l): the actuator's velocity lies on its command at the plot's resolution, ~1 % of
-#: the 5 m/s command range; eq. 9's steady error against all the friction, μ_s W / K = 0.011 m/s at
-#: K = 1000, is within it, at the paper's K = 10 (1.1 m/s) it is not
+#: the 5 m/s command range, at every sample (the largest error, not an RMS that averages the lag
+#: down); eq. 9's steady error against all the friction, μ_s W / K = 0.011 m/s at K = 1000, is
+#: within it, at K = 100 (0.11 m/s) and at the paper's K = 10 (1.1 m/s) it is not
 TRACK_TOL = 0.05  # [m/s]
 #: Theorem 6.1's "after finite time": judged after the first third of the run (θ: π → ~0.6)
 SIGMA_SETTLE_S = 4.0
@@ -69,6 +70,8 @@ WITNESSES = (
                 "and stays"),
     Witness(ALIKE, {"viscous_F_v": 300.0},
             why="a viscous part of 300 N s/m, comparable to K, takes the viscous run's actuators off their commands"),
+    Witness(TRACK, {"K": 100.0},
+            why="K = 100: eq. 9's lag against the friction, up to μ_s W/K = 0.11 m/s, leaves the command's line"),
     Witness(TRACK, {"K": 10.0},
             why="the paper's K = 10: K|ū| ~ μN, friction dominates eq. 9 and the actuators lag by μN/K ~ 0.3 m/s"),
     Witness(SIGMA, {"q0": (0.5, 0.5, 0.05)}, expect="reproduced",
@@ -124,9 +127,9 @@ def claims(self: "MurpheyActuatorArray", result: Result, companions: dict[str, R
     errs = {}
     for name, r in dyn.items():
         e = r["v_actuator"][1:, 0] - r["v_bar_actuator"][1:, 0]
-        errs[name] = float(np.sqrt(np.mean(e * e)))
+        errs[name] = float(np.max(np.abs(e)))
     out.append(Claim.at_most(TRACK, max(errs.values()), TRACK_TOL, source=f"{SOURCE}, §VII, Fig. 6(d, h, l), eq. 9",
-                             unit="m/s", what="RMS of v(1,1) − √2 ū(1,1), worst law",
+                             unit="m/s", what="largest |v(1,1) − √2 ū(1,1)| over the run, worst law",
                              details={k: fmt(v) for k, v in errs.items()}))
     # 4. σ̂ = σ after finite time, from θ at the estimator's rate
     agree = {name: sigma_agreement(self, r) for name, r in dyn.items()}
