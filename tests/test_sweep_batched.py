@@ -11,7 +11,7 @@ import sys
 import pytest
 
 import forcecontrol.sim.batched as batched
-from forcecontrol.sweep import run_sweep, sweep_path
+from forcecontrol.sweep import load_scenario, run_sweep, sweep_path
 
 NAME = "demo-impedance-planar"
 SHORT = {"sim.duration": 0.6, "approach_time_s": 0.2}
@@ -51,6 +51,11 @@ def test_the_path_says_why_it_is_scalar():
     assert (ok, why) == (False, "scalar (demo-impedance-panda has no batched simulator)")
     ok, why = sweep_path(NAME, [{"sim.integrator": "rk4", "seed": 0}, {"sim.integrator": "rk4", "seed": 1}])
     assert not ok and "semi-implicit Euler" in why
+    # a task file is named by its own name (its class's is a property)
+    ok, why = sweep_path("examples/panda_press.yaml", [{"seed": 0}, {"seed": 1}])
+    assert (ok, why) == (False, "scalar (panda_press has no batched simulator)")
+    task = load_scenario("examples/panda_press.yaml", {})
+    assert batched.plan_batches([task]).reason == "panda_press has no batched simulator"
 
 
 def test_a_point_that_leaves_the_batch_runs_on_the_scalar_path(monkeypatch):

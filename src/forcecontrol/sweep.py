@@ -284,7 +284,7 @@ def sweep_path(scenario_name: str, points: Sequence[Mapping[str, Any]], *, backe
     except Exception as exc:  # noqa: BLE001 - the scalar path reports the point's error
         return False, f"scalar (point 0: {type(exc).__name__}: {exc})"
     if getattr(type(first), "batched_variant", None) is None:
-        return False, f"scalar ({type(first).name or type(first).__name__} has no batched simulator)"
+        return False, f"scalar ({_label(first)} has no batched simulator)"
     try:
         plan = plan_batches([first], [dict(p) for p in points])  # the varying fields; point 0 as a variant
     except Exception as exc:  # noqa: BLE001 - the scalar path reports the point's error
@@ -643,6 +643,13 @@ def _csv_value(v: Any) -> Any:
         return to_json(v)
     return v
 
+
+
+def _label(scenario) -> str:
+    """A scenario's name for a message: its ``name`` (a task's is its file's, read on the
+    instance: a property of its class), else its class's."""
+    name = getattr(scenario, "name", None)
+    return name if isinstance(name, str) and name else type(scenario).__name__
 
 __all__ = [
     "Axis",

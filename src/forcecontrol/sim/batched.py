@@ -341,7 +341,9 @@ def plan_batches(scenarios: Sequence[Any], points: Sequence[dict] | None = None)
         return BatchPlan(reason="no points")
     hook = getattr(type(scenarios[0]), "batched_variant", None)
     if hook is None:
-        return BatchPlan(reason=f"{type(scenarios[0]).name} has no batched simulator")
+        name = getattr(scenarios[0], "name", None)
+        label = name if isinstance(name, str) and name else type(scenarios[0]).__name__  # a task's: its own
+        return BatchPlan(reason=f"{label} has no batched simulator")
     if points:
         paths = {p for pt in points for p in pt}
         varying = sorted(p for p in paths if any(p not in q for q in points)
