@@ -189,3 +189,21 @@ def test_ideal_actuators_lift_the_limits_of_a_guarded_approachs_inner_law_too() 
     lift_safety_limits(controller)
     for layer in (controller.safety, controller.inner.safety):
         assert np.all(np.isinf(layer.effort_limits)) and np.all(np.isinf(layer.rate_limits))
+
+
+def test_the_planar_built_ins_home_is_a_pose_its_tip_moves_from_and_a_singular_start_is_refused() -> None:
+    """The planar arm's default start is its home, the elbow at a right angle (its zero pose
+    is the stretched arm); a start where the tool cannot move along a task row, the stretched
+    arm or a row the joints do not move, is refused naming robot.q0 and robot.task_rows."""
+    from forcecontrol.task import BUILTIN_ROBOTS
+
+    base = dict(contact={"stiffness": 2e4, "normal": (1.0, 0.0, 0.0), "offset_m": 0.02},
+                controller={"kind": "ImpedanceControl", "gains": {"K_Mp": 1.0, "K_Dp": 150.0, "K_Pp": 1000.0}},
+                motion={"approach_time_s": 0.4}, desired_force_N=6.0, sim={"duration": 0.6})
+    task = TaskScenario(robot={"builtin": "planar-2link"}, **base)
+    np.testing.assert_array_equal(task.build().q0, BUILTIN_ROBOTS["planar-2link"][3])
+    assert task.simulate().metrics()["first_contact_s"] is not None
+    for robot in ({"builtin": "planar-2link", "q0": (0.0, 0.0)},
+                  {"builtin": "planar-2link", "q0": (-0.6, 1.6), "task_rows": (0, 2)}):
+        with pytest.raises(ConfigError, match=r"^robot\.q0, robot\.task_rows: .*singular"):
+            TaskScenario(robot=robot, **base).build()

@@ -30,6 +30,8 @@ with the defaults of :data:`DEFAULT_GAINS` (tuned for the Panda).
 
 from __future__ import annotations
 
+import math
+
 import dataclasses
 import inspect
 from dataclasses import dataclass, field, replace
@@ -58,10 +60,12 @@ from .sim import ForceSensorSpec, Plant, ReferenceGenerator, ReferencePlan, Simu
 from .sim.result import Result
 from .spec import Spec
 
-#: built-in robots: name → (factory, tool frame, task rows or None for all six)
-BUILTIN_ROBOTS: dict[str, tuple[Callable[[], RobotModel], str, tuple[int, ...] | None]] = {
-    "panda": (panda, "panda_hand_tcp", None),
-    "planar-2link": (chiaverini_2link, "tip", (0, 1)),
+#: built-in robots: name → (factory, tool frame, task rows or None for all six, home pose
+#: [rad] or None for the model's own): the planar arm's zero pose is the stretched arm, where
+#: its tip cannot move along the arm; its home is the elbow at a right angle
+BUILTIN_ROBOTS: dict[str, tuple[Callable[[], RobotModel], str, tuple[int, ...] | None, tuple[float, ...] | None]] = {
+    "panda": (panda, "panda_hand_tcp", None, None),
+    "planar-2link": (chiaverini_2link, "tip", (0, 1), (-math.pi / 4, math.pi / 2)),
 }
 
 #: indirect schemes: controller → the name of its translational stiffness gain [N/m]
@@ -186,7 +190,8 @@ def _keyword_parameters(cls: type) -> list[inspect.Parameter]:
 class RobotSection:
     """builtin: a name of :data:`BUILTIN_ROBOTS`, or "" with ``urdf``; urdf: a URDF file of
     any number of joints; frame: the tool frame (default: the built-in's); q0 [rad]: the start
-    (default: the robot's home pose: the URDF's zero pose clipped to its limits); task_rows:
+    (default: the built-in's home pose, :data:`BUILTIN_ROBOTS`, or the robot's own: the URDF's
+    zero pose clipped to its limits; :meth:`start`); task_rows:
     the rows of the task controlled (default: the built-in's; for a URDF all six, or the rows
     its joints move when it has fewer than six joints: :func:`~forcecontrol.robots.task_rows.default_task_rows`)."""
 
@@ -224,6 +229,14 @@ class RobotSection:
         if self.task_rows is not None:
             return tuple(int(r) for r in self.task_rows)
         return None if self.urdf else BUILTIN_ROBOTS[self.builtin][2]
+
+    def start(self, model: RobotModel) -> np.ndarray:
+        """q0 [rad]: the given one (checked: ``robot.q0`` in the error), else the built-in's
+        home pose, else the model's (a URDF's zero pose clipped to its limits)."""
+        if self.q0 is not None:
+            return as_vector(self.q0, model.nq, "robot.q0")
+        home = None if self.urdf else BUILTIN_ROBOTS[self.builtin][3]
+        return model.q_home if home is None else np.array(home, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -484,8 +497,7 @@ class TaskScenario(Scenario):
             model = self.robot.model()
             rows = self.robot.rows
             if rows is None:  # a URDF's: the rows its joints move where it has fewer than six
-                q0 = model.q_home if self.robot.q0 is None else as_vector(self.robot.q0, model.nq, "robot.q0")
-                rows = default_task_rows(model, frame, q0, "robot.task_rows")
+                rows = default_task_rows(model, frame, self.robot.start(model), "robot.task_rows")
             arguments = self.controller.arguments()
             if "stiffness_estimate" in _keyword_names(CATALOGUE[kind]) and arguments.get("stiffness_estimate") is None:
                 arguments["stiffness_estimate"] = self.contact.estimate  # a force loop designed for the task's contact
@@ -504,6 +516,24 @@ class TaskScenario(Scenario):
         except ConfigError as exc:
             raise ConfigError(f"robot.frame: {exc}") from None
         return frame
+
+    def _check_start(self, J: np.ndarray, q0: np.ndarray, frame: str) -> None:
+        """The tool must move along every task row at q0: a ConfigError naming robot.q0 (and
+        robot.task_rows) where the rows of its Jacobian J (6, n) lose rank there (a stretched
+        arm, a row its joints cannot move), rather than a singular task matrix in the run."""
+        rows = self.robot.rows
+        Jt = J if rows is None else J[list(rows)]
+        if Jt.shape[0] > Jt.shape[1]:
+            return  # more rows than joints: the default rows of a URDF of fewer joints are checked there
+        sigma = np.linalg.svd(Jt, compute_uv=False)
+        scale = max(float(np.abs(J).max()), 1e-12)
+        if sigma.size and not sigma[-1] > 1e-6 * scale:
+            raise ConfigError(
+                f"robot.q0, robot.task_rows: expected a start where frame {frame!r} can move along every task row "
+                f"{list(rows) if rows is not None else list(range(6))} (x, y, z, rx, ry, rz), got q0 = "
+                f"{np.round(q0, 6).tolist()} where the rows' Jacobian is singular (smallest singular value "
+                f"{sigma[-1]:.3g}: a stretched arm, or a row its joints cannot move); give another robot.q0 or "
+                "robot.task_rows")
 
     def _check_motion(self) -> None:
         """The checks that need two sections together."""
@@ -524,8 +554,9 @@ class TaskScenario(Scenario):
     def build(self) -> SimulationSetup:
         robot = self.robot.model()
         frame = self._tool_frame(robot)
-        q0 = robot.q_home if self.robot.q0 is None else as_vector(self.robot.q0, robot.nq, "robot.q0")
+        q0 = self.robot.start(robot)
         fs = robot.frame_state(q0, np.zeros(robot.nq), frame)
+        self._check_start(fs.J, q0, frame)
         n = unit_vector(self.contact.normal, "contact.normal")
         k = self._stiffness()
         x_s = fs.p + self.contact.offset_m * n

@@ -220,3 +220,20 @@ def test_what_the_batched_structure_lacks_is_named():
     assert not plan.batched and "point 0" in plan.reason
     panda = get_scenario("demo-impedance-panda")
     assert plan_batches([panda]).reason == "demo-impedance-panda has no batched simulator"
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
+def test_a_singular_two_by_two_solve_gives_what_the_array_path_gives():
+    """The compiled loop's 2×2 solve divides as numpy does: a singular matrix gives a
+    non-finite α (whose torque then leaves the batch, as on the array path), not a Python
+    ZeroDivisionError out of the kernel."""
+    from forcecontrol.sim import _batched_kernel as kern
+    from forcecontrol.sim.batched import _solve2 as array_solve2
+
+    with np.errstate(all="ignore"):
+        want = array_solve2(np.array([1.0]), np.array([2.0]), np.array([0.5]), np.array([1.0]), np.array([1.0]),
+                            np.array([3.0]))
+    got = kern._solve2(1.0, 2.0, 0.5, 1.0, 1.0, 3.0)
+    assert not np.isfinite(got[0]) and not np.isfinite(got[1])
+    assert [np.isnan(x) for x in got] == [bool(np.isnan(x[0])) for x in want]
+    assert kern._solve2(2.0, 0.0, 0.0, 4.0, 2.0, 2.0) == (1.0, 0.5)

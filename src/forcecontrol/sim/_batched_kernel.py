@@ -105,8 +105,10 @@ def _dynamics(c1, s1, c2, s2, td1, td2, ox2, oy2, ax2, ay2, qd0, qd1,
     return M11, M12, M22, h1, h2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve2(a11, a12, a21, a22, b1, b2):  # pragma: no cover - compiled
+    # numpy's division (a singular matrix gives inf or nan, as on the array path, whose
+    # non-finite torque then leaves the batch), not Python's ZeroDivisionError
     det = a11 * a22 - a12 * a21
     return (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
 
