@@ -710,6 +710,12 @@ def _print_run(run, detailed: bool = False) -> None:
             click.echo("  overrides: " + ", ".join(
                 f"{p} = {_fmt(v)}" + ("" if defaults is None else f" (default {_fmt(defaults[p])})")
                 for p, v in run.overrides.items()))
+    speeds = run.result.metadata.get("joint_speeds") or {}
+    if speeds.get("exceeded"):
+        fast = [f"joint {i + 1} {_fmt(m)} against {_fmt(lim)}"
+                for i, (m, lim) in enumerate(zip(speeds["max_speed"], speeds["limits"])) if m > lim]
+        click.echo("  note: joint speeds beyond the robot's limits (recorded, not enforced; largest |q̇| against the "
+                   f"limit, rad/s or m/s): {', '.join(fast)}")
     if run.stop is not None:
         return
     for c in run.claims:

@@ -53,7 +53,12 @@ def _assert_equal_results(batched, scalar):
         scale = max(float(np.max(np.abs(col.values))), 1e-12)
         err = float(np.max(np.abs(other.values - col.values)))
         assert err <= RTOL * scale, f"{name}: max |batched − scalar| = {err:.3g}, scale {scale:.3g}"
-    assert batched.metadata == scalar.metadata
+    # the metadata equal, but the joint speeds' record, read off the q̇ column held to RTOL above
+    speeds, speeds_ref = batched.metadata["joint_speeds"], scalar.metadata["joint_speeds"]
+    assert {k: v for k, v in batched.metadata.items() if k != "joint_speeds"} == \
+        {k: v for k, v in scalar.metadata.items() if k != "joint_speeds"}
+    assert {k: v for k, v in speeds.items() if k != "max_speed"} == {k: v for k, v in speeds_ref.items() if k != "max_speed"}
+    np.testing.assert_allclose(speeds["max_speed"], speeds_ref["max_speed"], rtol=RTOL, atol=1e-12)
     assert batched.stop is None and scalar.stop is None
 
 

@@ -53,3 +53,42 @@ def test_a_panda_falling_onto_its_stops_stays_within_its_limits_and_never_gains_
                   for q, qd in zip(r["q"][::10], r["qd"][::10])])
     assert np.max(E - E[0]) <= 1e-3 * np.ptp(E), "the stops only take energy (RK4's own error aside)"
     assert E[-1] < E[0] - 1.0, "the inelastic stops took energy"
+
+
+def test_a_runs_joint_speeds_are_recorded_against_the_robots_limits():
+    """The speed limits are recorded, not enforced: per joint the largest |q̇|, the control
+    steps above the limit, and whether any joint went beyond it; a run's metadata has it,
+    and `forcecontrol run` prints a note when it happened."""
+    from click.testing import CliRunner
+
+    from forcecontrol.sim.run_log import joint_speed_record
+
+    qd = np.array([[0.5, -3.0], [1.5, 1.0], [-2.5, 0.1]])
+    rec = joint_speed_record(np.array([2.0, 2.0]), qd)
+    assert rec == {"limits": [2.0, 2.0], "max_speed": [2.5, 3.0], "steps_over": [1, 1], "exceeded": True}
+    assert joint_speed_record(np.array([3.0, 3.5]), qd)["exceeded"] is False
+    from forcecontrol.scenarios.base import get_scenario
+
+    r = get_scenario("demo-impedance-planar").simulate()
+    assert set(r.metadata["joint_speeds"]) == {"limits", "max_speed", "steps_over", "exceeded"}
+    assert r.metadata["joint_speeds"]["exceeded"] is False
+    # the note `forcecontrol run` prints, on a run whose record says a joint went beyond
+    from types import SimpleNamespace
+
+    import click
+
+    from forcecontrol.cli import _print_run
+
+    run = SimpleNamespace(overrides={}, stop=None, scenario=SimpleNamespace(name="x"),
+                          counts={"reproduced": 0, "deviates": 0, "fails": 0}, claims=[],
+                          result=SimpleNamespace(metadata={"joint_speeds": rec}))
+
+    @click.command()
+    def show():
+        _print_run(run)
+
+    out = CliRunner().invoke(show, [])
+    assert "note: joint speeds beyond the robot's limits" in out.output
+    assert "joint 1 2.5 against 2, joint 2 3 against 2" in out.output
+    run.result.metadata["joint_speeds"] = joint_speed_record(np.array([3.0, 3.5]), qd)
+    assert "note" not in CliRunner().invoke(show, []).output

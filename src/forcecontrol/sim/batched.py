@@ -62,6 +62,7 @@ import numpy as np
 from ..claims import Claim
 from ..errors import ForceControlError
 from .result import Column, Result
+from .run_log import joint_speed_record
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..robots.planar import PlanarArm
@@ -788,6 +789,7 @@ def _result(v: Variant, b: int, dt: float, steps: int, Q, QD, TC, TA, P, CS, FN,
     safety.clipped_rate[:] = cr[-1]
     meta = _metadata(setup, v.schedule, v.integrator)
     meta["joint_limits"] = plant.joint_limit_metadata(log["q"])
+    meta["joint_speeds"] = joint_speed_record(plant.robot.qd_limits, log["qd"])
     meta["safety"] = safety.report()
     return Result(t=np.arange(steps) * dt, columns=cols, metadata=meta, stop=None)
 

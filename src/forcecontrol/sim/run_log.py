@@ -187,12 +187,28 @@ class RunLog:
             cols[f"ctrl.{name}"] = Column(arr, "", tuple(str(i) for i in range(width)))
         meta = dict(metadata)
         meta["joint_limits"] = plant.joint_limit_metadata(part["q"])
+        meta["joint_speeds"] = joint_speed_record(plant.robot.qd_limits, part["qd"])
         safety = getattr(ctrl, "safety", None)
         if safety is not None and callable(getattr(safety, "report", None)):
             meta["safety"] = safety.report()
         if stop is not None:
             meta["stop"] = dict(stop)
         return Result(t=self.t[:rows], columns=cols, metadata=meta, stop=None if stop is None else dict(stop))
+
+
+def joint_speed_record(limits: np.ndarray, qd_log: np.ndarray) -> dict:
+    """What a run's joint speeds did against the robot's speed limits (the datasheet's
+    |q̇_i| limits, ``RobotModel.qd_limits`` [rad/s or m/s]; the simulation does not enforce
+    them, it records them): per joint ``max_speed`` (largest logged |q̇_i|), ``steps_over``
+    (control steps above the limit), and ``exceeded`` (some joint was above its limit).
+    qd_log (T, n)."""
+    lim = np.asarray(limits, dtype=float).ravel()
+    qd = np.abs(np.asarray(qd_log, dtype=float).reshape(-1, lim.size))
+    over = qd > lim
+    return {"limits": lim.tolist(),
+            "max_speed": (qd.max(axis=0) if qd.size else np.zeros(lim.size)).tolist(),
+            "steps_over": over.sum(axis=0).astype(int).tolist(),
+            "exceeded": bool(over.any())}
 
 
 def _quats_from_matrices(R: np.ndarray) -> np.ndarray:
