@@ -639,6 +639,9 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
             else:
                 click.echo("  phase margin infinite (no gain crossover)")
             click.echo(f"  closed loop  stable {poles}")
+        click.echo("(linear models of the force loops only: the actuators' and the safety layer's limits, the "
+                   "other axes and the joints' own loops are not in them; a run can stop or oscillate where they "
+                   "are stable: docs/linear-models.md)")
         for key, path in artifacts.items():
             click.echo(f"{key}: {path}")
 
