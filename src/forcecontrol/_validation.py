@@ -38,7 +38,7 @@ def as_matrix(value: Any, shape: tuple[int, int], field: str) -> np.ndarray:
     if arr.shape != shape:
         raise ShapeError(f"{field}: expected a {shape} matrix, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ConfigError(f"{field}: expected finite values")
+        raise ConfigError(f"{field}: expected finite values, got {arr.tolist()}")
     return arr.copy()
 
 
@@ -63,7 +63,8 @@ def gain_matrix(value: Any, size: int, field: str, *, allow_zero: bool = False) 
             f"({size}, {size}) matrix, got shape {arr.shape}"
         )
     if not np.all(np.isfinite(arr)):
-        raise ConfigError(f"{field}: expected finite values")
+        given = float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float).tolist()
+        raise ConfigError(f"{field}: expected finite values, got {given}")
     if not np.allclose(arr, arr.T, rtol=1e-10, atol=1e-12):
         raise ConfigError(f"{field}: expected a symmetric matrix, got {arr.tolist()}")
     eig = np.linalg.eigvalsh(arr)
