@@ -207,3 +207,21 @@ def test_the_planar_built_ins_home_is_a_pose_its_tip_moves_from_and_a_singular_s
                   {"builtin": "planar-2link", "q0": (-0.6, 1.6), "task_rows": (0, 2)}):
         with pytest.raises(ConfigError, match=r"^robot\.q0, robot\.task_rows: .*singular"):
             TaskScenario(robot=robot, **base).build()
+
+
+def test_an_admittance_task_on_the_panda_rests_at_its_force_with_the_default_servo() -> None:
+    """Admittance control at its defaults on the Panda: the joint servo (each joint critically
+    damped on its own inertia) does not chatter, the torques stay within the effort limits,
+    and the reference is placed for the compliant frame, the servo and the surface in series:
+    the force rests within 2 % of f_d."""
+    task = TaskScenario(robot={"builtin": "panda"},
+                        contact={"stiffness": 2e4, "damping": 30.0, "offset_m": 0.01, "normal": (0.0, 0.0, -1.0)},
+                        sensor={"noise_std_N": 0.0}, controller={"kind": "AdmittanceControl"}, desired_force_N=8.0,
+                        motion={"approach": "guarded", "approach_speed_m_per_s": 0.03, "contact_force_N": 1.0,
+                                "ramp_time_s": 0.4}, sim={"duration": 2.0})
+    r = task.simulate()
+    assert r.stop is None
+    f = -r["h_true_surface"][:, 2]
+    assert abs(f[r.t >= 1.8].mean() - 8.0) <= 0.02 * 8.0
+    assert np.ptp(f[r.t >= 1.5]) < 0.1  # no limit cycle (it was 3-9 N at 20 Hz with one scalar servo gain)
+    assert r.metadata["safety"]["clipped_effort"] == [0] * 7

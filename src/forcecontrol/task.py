@@ -44,7 +44,7 @@ import numpy as np
 from ._format import si_text
 from ._validation import as_vector, positive, unit_vector
 from .claims import Claim
-from .control import CATALOGUE, Controller
+from .control import CATALOGUE, AdmittanceControl, Controller
 from .control.guarded import GuardedApproach
 from .environments import BoxContact, Contact, Coulomb, KelvinVoigt, PlaneContact
 from .errors import ConfigError
@@ -571,6 +571,8 @@ class TaskScenario(Scenario):
                 raise ConfigError(f"controller.gains.{INDIRECT[kind]}: {kind} needs its stiffness [N/m]")
             depth = desired_penetration(stiffness_gain, c.estimate, n, self.desired_force_N)
         inner = self._inner_controller(frame)
+        if isinstance(inner, AdmittanceControl):  # its joint servo yields too, in series: J K_Pj⁻¹ Jᵀ
+            depth += self.desired_force_N * inner.servo_compliance(q0, n)
         rate = self.sim.control_rate_hz
         ss = self.sensor
         tool = tool_from_model(robot, ss.mount, frame, "sensor.mount") if ss.mount else None

@@ -582,7 +582,7 @@ def stepped(on: bool, time: float, t_step: float, size: float) -> float:
 
 
 X_STEP, F_STEP = 1e-4, 0.1  # 0.1 mm of x_d,n or 0.1 N of f_d,n
-ADM = dict(M_p=2.0, K_p=2000.0, damping_ratio_p=1.0, K_Dj=20.0)  # GM ≈ 3.5 on this contact (the coupled model)
+ADM = dict(M_p=2.0, K_p=2000.0, damping_ratio_p=1.0, K_Pj=1000.0, K_Dj=20.0)  # GM ≈ 3.5 on this contact (the coupled model)
 
 
 def pd_reference(sl, on):

@@ -263,3 +263,30 @@ def test_compliant_frame_follows_a_moving_desired_frame_without_contact(orientat
         r = ref(t)
         worst = max(worst, np.linalg.norm(log_so3(c.R @ r.R_d.T)), np.linalg.norm(c.p - r.p_d))
     assert worst < 3e-4  # first-order integration: about dt |ω_d| = 1e-4 rad at dt = 0.1 ms
+
+
+def test_the_admittance_servos_default_gains_follow_each_joints_inertia():
+    """Without K_Pj, K_Dj the servo is critically damped per joint at servo_bandwidth on its
+    own inertia at the home pose; its static compliance along u is uᵀ J K_Pj⁻¹ Jᵀ u (on one
+    axis 1/K_Pj, the velocity servo none)."""
+    from forcecontrol.errors import ConfigError
+    from forcecontrol.robots import LinearAxis
+
+    arm = panda()
+    ctrl = AdmittanceControl(arm, "panda_hand_tcp", M_p=2.0, D_p=200.0, K_p=1000.0, servo_bandwidth=40.0)
+    M = arm.state(arm.q_home, np.zeros(7)).M
+    np.testing.assert_allclose(np.diag(ctrl.K_Pj), 1600.0 * np.diag(M), rtol=1e-12)
+    np.testing.assert_allclose(np.diag(ctrl.K_Dj), 80.0 * np.diag(M), rtol=1e-12)
+    assert np.count_nonzero(ctrl.K_Pj - np.diag(np.diag(ctrl.K_Pj))) == 0
+    # the wrist's sampled damping K_Dj T / M_jj is 2 ω_j T = 0.08 on every joint (50 N m s/rad gave 7.5 on joint 7)
+    np.testing.assert_allclose(np.diag(ctrl.K_Dj) * 1e-3 / np.diag(M), 0.08, rtol=1e-12)
+    given = AdmittanceControl(arm, "panda_hand_tcp", M_p=2.0, D_p=200.0, K_p=1000.0, K_Pj=500.0)
+    np.testing.assert_array_equal(given.K_Pj, 500.0 * np.eye(7))
+    axis = LinearAxis(0.5, 2.0, axis=(0.0, 0.0, -1.0))
+    one = AdmittanceControl(axis, "tip", M_p=1.0, D_p=50.0, K_p=500.0, K_Pj=800.0, K_Dj=10.0)
+    assert one.servo_compliance(np.zeros(1), (0.0, 0.0, -1.0)) == pytest.approx(1.0 / 800.0, rel=1e-12)
+    assert one.servo_compliance(np.zeros(1), (1.0, 0.0, 0.0)) == 0.0
+    velocity = AdmittanceControl(axis, "tip", M_p=1.0, D_p=50.0, K_p=500.0, K_Dj=10.0, servo="velocity")
+    assert velocity.servo_compliance(np.zeros(1), (0.0, 0.0, -1.0)) == 0.0
+    with pytest.raises(ConfigError, match="servo_bandwidth"):
+        AdmittanceControl(axis, "tip", M_p=1.0, D_p=50.0, K_p=500.0, servo_bandwidth=0.0)

@@ -192,14 +192,24 @@ class AdmittanceControl(TaskSpaceController):
 
     The gains (Gains section) are the admittance (the compliant frame's impedance, as
     :class:`InnerLoopImpedance`'s, a damping ratio in place of each damping), the joint
-    servo's and the inverse kinematics'.
+    servo's and the inverse kinematics'. The servo's gains, where not given, are set per joint
+    from its own inertia at the model's home pose, ``K_Pj = ω_j² M_jj``, ``K_Dj = 2 ω_j M_jj``
+    (each joint critically damped at the bandwidth ω_j, ``servo_bandwidth``): one scalar for
+    every joint would give the Panda's wrist, a hundred times lighter than its shoulder, a
+    damping K_Dj T/M_jj beyond the sampled loop's bound of 2 (at 50 N m s/rad and 1 kHz: 7.5).
+    At rest the servo yields to a contact force f by its own compliance, ``J K_Pj⁻¹ Jᵀ f``,
+    in series with the compliant frame's (:meth:`servo_compliance`).
     """
 
     summary = "admittance control: compliant frame fed to a stiff joint position servo"
     GAINS = {
         **_COMPLIANT_GAINS,
-        "K_Pj": Gain("N m/rad (N/m on a prismatic joint)", "joint position servo stiffness: K_Pj (q_r − q)", MATN),
-        "K_Dj": Gain("N m s/rad (N s/m on a prismatic joint)", "joint servo damping: K_Dj (q̇_r − q̇)", MATN),
+        "K_Pj": Gain("N m/rad (N/m on a prismatic joint)", "joint position servo stiffness: K_Pj (q_r − q); None: "
+                     "ω_j² M_jj(q_home) per joint (servo_bandwidth)", MATN),
+        "K_Dj": Gain("N m s/rad (N s/m on a prismatic joint)", "joint servo damping: K_Dj (q̇_r − q̇); None: "
+                     "2 ω_j M_jj(q_home) per joint (servo_bandwidth)", MATN),
+        "servo_bandwidth": Gain("rad/s", "ω_j of the joint servo where K_Pj or K_Dj is not given: each joint "
+                                "critically damped on its own inertia at the home pose", SCALAR),
         "K_ik": Gain("1/s", "closed-loop inverse kinematics gain: q̇_r = J⁺ (v_c + K_ik e)", SCALAR),
         "servo": Gain("—", "'position' (a stiff joint position loop) or 'velocity' (a joint velocity loop, "
                       "τ = K_Dj (q̇_r − q̇) + g)"),
@@ -218,8 +228,9 @@ class AdmittanceControl(TaskSpaceController):
         K_o=1.0,
         damping_ratio_p: float | None = None,
         damping_ratio_o: float | None = None,
-        K_Pj=1000.0,
-        K_Dj=50.0,
+        K_Pj=None,
+        K_Dj=None,
+        servo_bandwidth: float = 60.0,
         K_ik: float = 50.0,
         servo: str = "position",
         sensor: str | None = None,
@@ -231,12 +242,30 @@ class AdmittanceControl(TaskSpaceController):
         self.servo = servo
         self.compliant = _compliant_frame(M_p, D_p, K_p, M_o, D_o, K_o, damping_ratio_p, damping_ratio_o,
                                           self.orientation)
+        self.servo_bandwidth = positive(servo_bandwidth, "servo_bandwidth")
+        if K_Pj is None or K_Dj is None:
+            inertia = np.diag(model.state(model.q_home, np.zeros(model.nq), dynamics=True).M).copy()
+            w = self.servo_bandwidth
+            K_Pj = np.diag(w * w * inertia) if K_Pj is None else K_Pj
+            K_Dj = np.diag(2.0 * w * inertia) if K_Dj is None else K_Dj
         self.K_Pj = gain_matrix(K_Pj, model.nq, "K_Pj")
         self.K_Dj = gain_matrix(K_Dj, model.nq, "K_Dj")
         self.K_ik = positive(K_ik, "K_ik")
         self.sensor = sensor
         self._q_r = np.zeros(model.nq)
         self._qd_r = np.zeros(model.nq)
+
+    def servo_compliance(self, q, direction) -> float:
+        """The position servo's static compliance [m/N] along the unit ``direction`` (3,) in W
+        at q [rad]: ``uᵀ J_p K_Pj⁻¹ J_pᵀ u``, how far the frame yields per newton of a contact
+        force along u while q_r holds (the servo balances ``K_Pj (q_r − q) = −Jᵀ f``; gravity
+        is compensated); 0 for the velocity servo, which has no position stiffness."""
+        if self.servo != "position":
+            return 0.0
+        u = np.asarray(direction, dtype=float)
+        J = self.model.state(np.asarray(q, dtype=float), np.zeros(self.model.nq), (self.frame,)).frames[self.frame].J[:3]
+        g = J.T @ u
+        return float(g @ np.linalg.solve(self.K_Pj, g))
 
     def _reset(self, obs: Observation) -> None:
         self.compliant.restart()
