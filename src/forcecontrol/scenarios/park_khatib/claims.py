@@ -396,13 +396,16 @@ class NullSpaceClaims:
     )
 
     def measure(self, result: Result) -> dict[str, Any]:
-        """The peak force error [N] per contact over the run and the end effector's turn
-        about joint 4's axis at the run's end [rad]."""
+        """The peak force error [N] per contact over the run and over the turn alone, and the
+        end effector's turn about joint 4's axis at the run's end [rad]."""
         f = self.forces(result)
         axis = np.asarray(result.metadata["turn_axis"], dtype=float)
         R0 = matrix_from_quat(result["quat_link6"][0])
         R1 = matrix_from_quat(result["quat_link6"][-1])
+        t = result.t
+        turn = (t >= self.turn_start_s) & (t <= self.turn_start_s + self.turn_duration_s)
         return {"peak_error_N": {c: float(np.max(np.abs(f[c] - self.initial_force_N))) for c in CONTACTS},
+                "turn_peak_error_N": {c: float(np.max(np.abs(f[c][turn] - self.initial_force_N))) for c in CONTACTS},
                 "end_effector_turn_rad": float(log_so3(R1 @ R0.T) @ axis)}
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -411,7 +414,8 @@ class NullSpaceClaims:
         src = f"{SOURCE}, §II-B, eq. 10"
         claims = [Claim.all_of("null-space motion leaves the contact forces (dynamic consistency)", [
             Claim.at_most("forces held", max(m["peak_error_N"].values()), CONSISTENT_BAND * f, source=src, unit="N",
-                          what=f"every force's peak error during the turn ({CONSISTENT_BAND:.0%} of {f:g} N)",
+                          what=f"every force's peak error over the run, before, during and after the turn "
+                               f"({CONSISTENT_BAND:.0%} of {f:g} N)",
                           details={"peak_error_N": m["peak_error_N"]}),
             Claim.within("the end effector turns by the commanded angle about joint 4's axis",
                          m["end_effector_turn_rad"], self.turn_angle_rad, rtol=TURN_TOLERANCE, source=src, unit="rad"),
@@ -420,8 +424,9 @@ class NullSpaceClaims:
         if kin is not None:
             mk = self.measure(kin)
             claims.append(Claim.at_least("a kinematically consistent projector disturbs them",
-                                         max(mk["peak_error_N"].values()), DISTURBED_BAND * f, source=f"{SOURCE}, §II-B",
-                                         unit="N", what=f"some force's peak error ({DISTURBED_BAND:.0%} of {f:g} N)",
-                                         details={"kinematic_N": mk["peak_error_N"],
-                                                  "dynamic_N": m["peak_error_N"]}))
+                                         max(mk["turn_peak_error_N"].values()), DISTURBED_BAND * f, source=f"{SOURCE}, §II-B",
+                                         unit="N", what=f"some force's peak error during the turn ({DISTURBED_BAND:.0%} of "
+                                                        f"{f:g} N)",
+                                         details={"kinematic_N": mk["turn_peak_error_N"],
+                                                  "dynamic_N": m["turn_peak_error_N"]}))
         return claims
