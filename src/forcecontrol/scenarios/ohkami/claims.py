@@ -165,7 +165,8 @@ def lqr_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]
                       what=f"the last time a joint leaves {LQR_BAND_Q_RAD:g} rad, y {LQR_BAND_Y_M:g} m or λ "
                            f"{LQR_BAND_LAMBDA:.0%} of λ0",
                       details={"settling_time_s": settle, "weights_Q_y_Q_lambda_Q_z_R": [sc.Q_y, sc.Q_lambda, sc.Q_z, sc.R],
-                               "slowest_pole_real_parts": np.sort(design["poles"].real)[-4:-2]}),
+                               # the closed loop's poles but the exosystem's two (at −exosystem_damping), slowest first
+                               "slowest_pole_real_parts": np.sort(design["poles"].real)[:-2][::-1]}),
     ]
     moving = companions.get("with the wall moving")
     if moving is not None:
@@ -198,15 +199,16 @@ def lqr_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]
 LQR_WITNESSES = (
     Witness("without wall motion the force is regulated in under 0.1 s", {"Q_z": 1e-6, "R": 10.0},
             "without weight on the force integral and with costly torque the force is left to the slow modes"),
-    Witness("without wall motion all errors converge within 2-3 s and y reaches 1.3 m", {"Q_y": 10.0, "R": 10.0},
-            "a design 10⁴ times cheaper on y relative to torque: its y mode settles in about 3.7 s"),
+    Witness("without wall motion all errors converge within 2-3 s and y reaches 1.3 m", {"Q_z": 100.0, "R": 10.0},
+            "a hundredth of the weight on the force integral and torque ten times costlier: the slowest poles near "
+            "−1.2, the joints settle in about 3.7 s"),
     Witness("with the wall moving the errors are regulated within 2-3 s, then a steady fluctuation",
-            {"Q_y": 1.0, "R": 100.0}, "a slower design (slowest poles near −0.8): its transient is still decaying "
-            "after 3 s"),
-    Witness("with the wall moving y stays within 5 cm and the force error is small", {"Q_y": 10.0, "R": 10.0},
-            "a design 10⁴ times cheaper on y relative to torque lets the wall's motion through to the force (a "
-            "controller blind to the wall's motion, exosystem_feedforward = False, holds the bands with the "
-            "default weights: its feedback rejects the 0.5 Hz wall, at 0.25 N)"),
+            {"Q_y": 1.0, "Q_z": 100.0, "R": 100.0}, "a slower design (slowest poles near −0.8): its transient is "
+            "still decaying after 3 s"),
+    Witness("with the wall moving y stays within 5 cm and the force error is small", {"Q_z": 100.0, "R": 10.0},
+            "little weight on the force integral and costly torque let the wall's motion through to the force (a "
+            "controller blind to the wall's motion, exosystem_feedforward = False, is no witness: its feedback "
+            "rejects the 0.5 Hz wall within the bands)"),
 )
 
 

@@ -305,12 +305,13 @@ class OhkamiTwoLinkLQR(Scenario):
     wall_amplitude_m: float = 0.05
     wall_freq_hz: float = 0.5
     disturbance: bool = False
-    # the LQR's design inputs, weights of a dimensionless cost (eq. 48; the paper gives none, designed here):
-    # the gain K follows from them by the discrete Riccati equation (analysis.constrained)
-    Q_y: float = 1e4  # [1/m²] on the height error y
+    # the LQR's design inputs, weights of a dimensionless cost (eq. 48; the paper gives none): chosen for
+    # Fig. 13's picture (the errors settled in 2-3 s, y within 5 cm on the moving wall); the gain K follows
+    # from them by the continuous Riccati equation on the motion along the wall (analysis.constrained)
+    Q_y: float = 10.0  # [1/m²] on the height error y
     Q_lambda: float = 1.0  # [1/N²] on the force error δλ
-    Q_z: float = 100.0  # [1/(N s)²] on its integral z = ∫δλ dt
-    R: float = 1e-3  # [1/(N m)²] on the joint torques
+    Q_z: float = 1e4  # [1/(N s)²] on its integral z = ∫δλ dt
+    R: float = 1.0  # [1/(N m)²] on the joint torques
     exosystem_feedforward: bool = True  # the controller knows the wall's motion (the exosystem states)
 
     def __post_init__(self) -> None:
@@ -348,7 +349,7 @@ class OhkamiTwoLinkLQR(Scenario):
             defaults = {f.name: f.default for f in fields(self) if f.name in inputs}
             changed = [n for n in inputs if getattr(self, n) != defaults[n]] or list(inputs[3:])
             raise ConfigError(
-                f"{', '.join(changed)}: the LQR design (its discrete Riccati equation, linearised at y0 = {self.y0!r} m, "
+                f"{', '.join(changed)}: the LQR design (its continuous Riccati equation, linearised at y0 = {self.y0!r} m, "
                 f"lam0 = {self.lam0!r} N, wall_freq_hz = {self.wall_freq_hz!r}) has no finite solution for Q = "
                 f"({self.Q_y!r}, {self.Q_lambda!r}, {self.Q_z!r}), R = {self.R!r}"
                 + (f" ({design['error']})" if "error" in design else ""))
