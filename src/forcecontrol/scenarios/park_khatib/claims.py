@@ -379,6 +379,8 @@ class NullSpaceClaims:
     if TYPE_CHECKING:  # the scenario's fields and methods these claims read (setup.py)
         initial_force_N: float
         turn_angle_rad: float
+        turn_start_s: float
+        turn_duration_s: float
 
         @staticmethod
         def forces(result: Result) -> dict[str, np.ndarray]: ...
