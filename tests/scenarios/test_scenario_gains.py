@@ -23,7 +23,7 @@ DEFAULTS = {
     "murphey-actuator-array": {"K": 1000.0, "rate": 1.0, "max_speed": 5.0, "estimator_gain": 0.5,
                                "estimator_k_e": 0.5, "estimator_E_0": 1e-4},
     "ohkami-bode": {"K_f": 2.0, "K_i": 20.0, "K_d": 5e-4},
-    "ohkami-2link-lqr": {"Q_y": 1e4, "Q_lambda": 1.0, "Q_z": 100.0, "R": 1e-3},
+    "ohkami-2link-lqr": {"Q_y": 10.0, "Q_lambda": 1.0, "Q_z": 1e4, "R": 1.0},
     "ohkami-nonlinear-feedback": {"K_p": 0.3, "K_i": 2.0},
     "ohkami-experiment": {"K_f": 0.2, "K_i": 0.05},
     "park-khatib-static": {"K_2": 20.0, "settling_time_s": 0.23, "damping_ratio": 1.0, "Q": 1e-3, "P0": 1e-3,

@@ -211,8 +211,9 @@ def test_a_moving_plane_constraint_gives_our_force_through_the_anchors_shift(mon
 
 
 def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_share():
-    """ohkami-2link-lqr's arm pressing its wall (λ0 = 6 N, the LQR bringing λ from 5.5 N), 0.1 s on
-    both plants. MuJoCo's own A of the tendon row, computed at the zero pose (the arm stretched
+    """ohkami-2link-lqr's arm pressing its wall (λ0 = 6 N, the LQR bringing λ from 5.5 N; the fast
+    design of its study, Q = diag(1e4, 1, 100), R = 1e-3, whose λ swings by several newtons on the
+    way), 0.1 s on both plants. MuJoCo's own A of the tendon row, computed at the zero pose (the arm stretched
     along the wall's normal), is 0; the plant sets it to the row's mobility at the first state
     (0.688 1/kg). At the first sample, the arm at rest on the wall under the torque that holds
     5.5 N, MuJoCo's row gives d λ: short of ours by exactly 1 − d = 1 % (its regulariser's share,
@@ -223,9 +224,12 @@ def test_ohkami_wall_on_mujoco_gives_our_constraint_force_less_the_soft_rows_sha
     from forcecontrol.sim.mujoco_plant import plant_for
     from forcecontrol.sim.simulate import simulate
 
+    from forcecontrol.scenarios import apply_overrides
+
+    fast = apply_overrides(get_scenario("ohkami-2link-lqr"), {"Q_y": 1e4, "Q_z": 100.0, "R": 1e-3})
     runs = []
     for choice in ("forcecontrol", "mujoco"):
-        setup = get_scenario("ohkami-2link-lqr").build()
+        setup = fast.build()
         setup.duration = 0.1
         setup.plant = plant_for(setup.plant, choice)  # type: ignore[assignment]
         if choice == "mujoco":
