@@ -81,7 +81,7 @@ def impact_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
     ax.plot(v, [r["impact_peak_parallel_N"] for r in rows], "o-", color="C0", label="parallel")
     ax.plot(v, [r["impact_peak_hybrid_N"] for r in rows], "s--", color="C3", label="hybrid")
     ax.set_xlabel("impact speed [m/s]")
-    ax.set_ylabel("impact peak (first force maximum) [N]")
+    ax.set_ylabel("impact peak (over the compression) [N]")
     ax.set_title(f"impact peaks, wall {abs(sc.wall_shift_m) * 1e3:g} mm nearer than planned, K_f = {sc.K_f:g}")
     ax.grid(True, alpha=0.3)
     ax.legend()

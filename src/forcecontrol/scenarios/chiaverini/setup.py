@@ -433,7 +433,7 @@ class ChiaveriniImpact(_EventTask):
     """Event (iii) at impact velocities that are not negligible (Fig. 10): the wall 2 cm
     nearer than planned, the line run in each of ``line_times_s`` (1, 0.5, 0.2 s: impact at
     0.13, 0.27, 0.67 m/s), parallel and hybrid for each. The claim: the gap between the
-    hybrid and the parallel impact peaks (the first force maximum after contact) grows with
+    hybrid and the parallel impact peaks (the largest force over the impact's compression) grows with
     the impact velocity. The main run is the fastest plan's parallel run (Fig. 10)."""
 
     name = "chiaverini-impact"
