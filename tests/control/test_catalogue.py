@@ -276,10 +276,8 @@ def test_the_admittance_servos_default_gains_follow_each_joints_inertia():
     ctrl = AdmittanceControl(arm, "panda_hand_tcp", M_p=2.0, D_p=200.0, K_p=1000.0, servo_bandwidth=40.0)
     M = arm.state(arm.q_home, np.zeros(7)).M
     np.testing.assert_allclose(np.diag(ctrl.K_Pj), 1600.0 * np.diag(M), rtol=1e-12)
-    np.testing.assert_allclose(np.diag(ctrl.K_Dj), 80.0 * np.diag(M), rtol=1e-12)
+    np.testing.assert_allclose(np.diag(ctrl.K_Dj), 80.0 * np.diag(M), rtol=1e-12)  # K_Dj T/M_jj = 0.08 at 1 kHz
     assert np.count_nonzero(ctrl.K_Pj - np.diag(np.diag(ctrl.K_Pj))) == 0
-    # the wrist's sampled damping K_Dj T / M_jj is 2 ω_j T = 0.08 on every joint (50 N m s/rad gave 7.5 on joint 7)
-    np.testing.assert_allclose(np.diag(ctrl.K_Dj) * 1e-3 / np.diag(M), 0.08, rtol=1e-12)
     given = AdmittanceControl(arm, "panda_hand_tcp", M_p=2.0, D_p=200.0, K_p=1000.0, K_Pj=500.0)
     np.testing.assert_array_equal(given.K_Pj, 500.0 * np.eye(7))
     axis = LinearAxis(0.5, 2.0, axis=(0.0, 0.0, -1.0))

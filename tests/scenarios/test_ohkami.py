@@ -130,9 +130,9 @@ def test_the_lqr_design_is_stable():
 
 
 def test_the_lqr_design_is_on_the_constraint_and_does_not_depend_on_the_control_rate():
-    """The design's state is the motion on the constraint (ξ = Tᵀ δq, ξ̇ = Tᵀ δq̇): K reads δq
-    and δq̇ only through Tᵀ, and its poles are the motion's 2(n − 1), z's and the exosystem's.
-    Simulated, the moving wall's force error is then the same at 1 and 2 kHz, and small. A
+    """The design's state is the motion on the constraint (ξ = Tᵀ δq, ξ̇ = Tᵀ δq̇): its poles are
+    the motion's 2(n − 1), z's and the exosystem's. Simulated, the moving wall's force error is
+    the same at 1 and 2 kHz, and small. A
     design that took the plant's constraint stabilisation (ω_b = 0.2/Δt) for dynamics grew
     its gains with the rate squared and let the force error grow with it: 0.27 N at 1 kHz,
     6.8 N at 2 kHz."""
@@ -142,9 +142,6 @@ def test_the_lqr_design_is_on_the_constraint_and_does_not_depend_on_the_control_
     _, design = sc._design
     K, T = design["K"], design["T"]
     assert K.shape == (2, 7) and T.shape == (2, 1) and design["poles"].shape == (5,)
-    P = np.eye(2) - T @ T.T  # the projector on the constraint's own direction
-    np.testing.assert_allclose(K[:, :2] @ P, 0.0, atol=1e-9 * np.abs(K).max())
-    np.testing.assert_allclose(K[:, 2:4] @ P, 0.0, atol=1e-9 * np.abs(K).max())
     errors = []
     for rate in (1000.0, 2000.0):
         setup = _replace(sc, disturbance=True, sim=_replace(sc.sim, control_rate_hz=rate)).build()
@@ -382,3 +379,86 @@ def test_the_stability_maps_agree_with_simulation(which):
     for pt in points:
         growth = _ohkami_growth(sc, pt.k, int(pt.p) if which == "delay" else 0, actuator_lag=which == "K_f")
         assert (growth < 1.0) == m.stable_at(pt.k, pt.p), (which, pt, growth)
+
+
+def test_the_lqr_design_is_an_lqr_on_the_constraint_built_another_way():
+    """An independent design of the same LQR: the arm's coordinates on the wall x = s taken as
+    the tip's height y and s itself (q = IK(s, y), the 2-link arm's closed form), the
+    constrained dynamics solved for (ÿ, λ) from M, τ_bias and J directly (not the plant's
+    multiplier), linearised by central differences, the same cost and exosystem. Its gain on
+    [δy, δẏ, z, s, ṡ] equals the design's K seen through δq = q_y δy + q_s s (and δq̇ likewise):
+    the motion's and z's columns and the wall's (which an error in the disturbance's part of
+    the linearisation would move), and so do the closed-loop poles."""
+    import scipy.linalg as sla
+
+    from forcecontrol.analysis.constrained import design_plane_constraint_lqr, planar_two_link_ik
+    from forcecontrol.robots import ohkami_2link
+
+    sc = get_scenario("ohkami-2link-lqr")
+    arm, y0, lam0, w = ohkami_2link(), sc.y0, sc.lam0, 2 * np.pi * sc.wall_freq_hz
+    weights, R = (sc.Q_y, sc.Q_lambda, sc.Q_z), sc.R
+    design = design_plane_constraint_lqr(arm, "tip", planar_two_link_ik(1.0, 1.0, 0.0, y0), lam0, w,
+                                         weights=weights, R=R)
+    K, tau0 = design["K"], design["tau0"]
+
+    def q_of(y, s):
+        return planar_two_link_ik(1.0, 1.0, s, y)
+
+    h = 1e-6
+
+    def dq(y, s):  # ∂q/∂y, ∂q/∂s
+        return (q_of(y + h, s) - q_of(y - h, s)) / (2 * h), (q_of(y, s + h) - q_of(y, s - h)) / (2 * h)
+
+    def reduced(dy, dyd, s, sd, tau):  # (ÿ, λ) on the wall
+        y = y0 + dy
+        q_y, q_s = dq(y, s)
+        qd = q_y * dyd + q_s * sd
+        e = 1e-4  # the velocity's own rate along (ẏ, ṡ): d/dt (q_y ẏ + q_s ṡ) at fixed ÿ = s̈ = 0
+        plus, minus = dq(y + e * dyd, s + e * sd), dq(y - e * dyd, s - e * sd)
+        quad = ((plus[0] - minus[0]) * dyd + (plus[1] - minus[1]) * sd) / (2 * e)
+        st = arm.state(q_of(y, s), qd, ["tip"])
+        # M (q_y ÿ + q_s s̈ + the velocity terms) + τ_bias = τ + λ Jₓᵀ, λ the wall's multiplier
+        A = np.column_stack([st.M @ q_y, -st.frame("tip").J[0]])
+        rhs = tau - st.tau_bias - st.M @ (q_s * (-w * w * s) + quad)
+        ydd, lam = np.linalg.solve(A, rhs)
+        return np.array([ydd, lam])
+
+    eps, base = 1e-6, dict(dy=0.0, dyd=0.0, s=0.0, sd=0.0)
+
+    def column(key=None, du=None):
+        a, b = dict(base), dict(base)
+        ta, tb = tau0.copy(), tau0.copy()
+        if key:
+            a[key] += eps
+            b[key] -= eps
+        if du is not None:
+            ta, tb = ta + eps * du, tb - eps * du
+        return (reduced(**a, tau=ta) - reduced(**b, tau=tb)) / (2 * eps)
+
+    keys = ("dy", "dyd", "s", "sd")
+    cx = {k: column(k) for k in keys}
+    cu = [column(du=np.eye(2)[i]) for i in range(2)]
+    A, B = np.zeros((5, 5)), np.zeros((5, 2))  # X' = [δy, δẏ, z, s, ṡ]
+    A[0, 1], A[3, 4], A[4, 3] = 1.0, 1.0, -w * w
+    A[3:, 3:] -= 1e-4 * np.eye(2)  # the design's exosystem_damping
+    for j, k in zip((0, 1, 3, 4), keys):
+        A[1, j], A[2, j] = cx[k]
+    for i in range(2):
+        B[1, i], B[2, i] = cu[i]
+    C, D = np.zeros((3, 5)), np.zeros((3, 2))  # outputs: δy, δλ, z
+    C[0, 0], C[2, 2] = 1.0, 1.0
+    C[1] = A[2]
+    D[1] = B[2]
+    Wm = np.diag(weights)
+    Q, N, Rr = C.T @ Wm @ C, C.T @ Wm @ D, R * np.eye(2) + D.T @ Wm @ D
+    L = sla.solve_continuous_are(A, B, Q, Rr, s=N)
+    K_mine = np.linalg.solve(Rr, B.T @ L + N.T)
+    q_y, q_s = dq(y0, 0.0)
+    to_design = np.zeros((7, 5))  # [δq, δq̇, z, s, ṡ] of [δy, δẏ, z, s, ṡ]
+    to_design[0:2, 0], to_design[0:2, 3], to_design[2:4, 1], to_design[2:4, 4] = q_y, q_s, q_y, q_s
+    to_design[4, 2], to_design[5, 3], to_design[6, 4] = 1.0, 1.0, 1.0
+    K_seen = K @ to_design
+    np.testing.assert_allclose(K_seen[:, :3], K_mine[:, :3], rtol=1e-5, atol=1e-7 * np.abs(K_mine).max())
+    np.testing.assert_allclose(K_seen[:, 3:], K_mine[:, 3:], rtol=1e-3, atol=1e-5 * np.abs(K_mine[:, 3:]).max())
+    poles = np.sort_complex(np.linalg.eigvals(A - B @ K_seen))
+    np.testing.assert_allclose(poles, np.sort_complex(design["poles"]), rtol=1e-5, atol=1e-8)

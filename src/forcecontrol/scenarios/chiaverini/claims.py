@@ -73,9 +73,10 @@ def impact_peak(t: np.ndarray, f: np.ndarray, v: np.ndarray) -> tuple[float, flo
     """The impact peak: the largest contact force f [N] over the impact's compression, and its
     time [s]; (0, nan) without contact. The compression runs from first contact (the first
     sample with f > 0) until the wall has taken the arm's approach speed v [m/s] along the
-    normal: its first local minimum after contact below half its value there (a zero crossing
-    where the arm rebounds; where a position loop keeps pushing toward a planned end beyond
-    the wall, the speed falls to the creep of that push instead). What follows (the push's
+    normal: its first local minimum after contact below half its value there (just past the
+    zero crossing where the arm rebounds, the force then falling; where a position loop keeps
+    pushing toward a planned end beyond the wall, the speed falls to the creep of that push
+    instead). What follows (the push's
     quasi-static force, the rebound, the switch) is not the impact's. Without such a minimum,
     the run's end."""
     on = np.flatnonzero(f > 0.0)

@@ -345,19 +345,20 @@ class MovingClaims:
             Claim.ratio_at_least("more than later in the motion", first, second, ratio=START_OVER_LATER, source=src,
                                  labels=("turn's first half", "turn's second half")),
         ], source=f"{SOURCE}, §IV-C"))
-        plain = companions.get("without stiction")
-        first_plain = max(self.measure(plain)["first_half"].values()) if plain is not None else first
-        claims.append(Claim.deviation(Claim.ratio_at_least(
-            STICTION_CLAIM, first, first_plain, ratio=STICTION_SHARE, source=f"{SOURCE}, §IV-C",
-            labels=("turn's first half, with stiction", "the same without stiction (μ_s = μ_d)")), reason=(
-            "§IV-C: 'when the contact started moving, greater disturbance was produced to contact forces due to "
-            "the static friction of the contacts'. In our simulation the start's disturbance comes from the sliding's "
-            "onset itself: the friction forces rise from zero as the contacts start to slide, outside the "
-            "contact-space model, and the loops meet them as a new input disturbance; the same run without "
-            "stiction (μ_s = μ_d = 0.2) is disturbed nearly as much at the start, and still more at the start than "
-            "later in the motion. With μ_s = 0.3 over μ_d = 0.2 (wood and aluminium) the stiction adds a few per "
-            "cent; a stiction three times the sliding friction (μ_s = 0.6) makes it the greater part (the witness)"),
-            evidence="docs/scenarios/park-khatib-moving.md#the-forces-during-the-motion"))
+        plain = companions.get("without stiction")  # none where the contacts have no stiction: no claim
+        if plain is not None:
+            first_plain = max(self.measure(plain)["first_half"].values())
+            claims.append(Claim.deviation(Claim.ratio_at_least(
+                STICTION_CLAIM, first, first_plain, ratio=STICTION_SHARE, source=f"{SOURCE}, §IV-C",
+                labels=("turn's first half, with stiction", "the same without stiction (μ_s = μ_d)")), reason=(
+                "§IV-C: 'when the contact started moving, greater disturbance was produced to contact forces due to "
+                "the static friction of the contacts'. In our simulation the start's disturbance comes from the sliding's "
+                "onset itself: the friction forces rise from zero as the contacts start to slide, outside the "
+                "contact-space model, and the loops meet them as a new input disturbance; the same run without "
+                "stiction (μ_s = μ_d = 0.2) is disturbed nearly as much at the start, and still more at the start than "
+                "later in the motion. With μ_s = 0.3 over μ_d = 0.2 (wood and aluminium) the stiction adds a few per "
+                "cent; a stiction three times the sliding friction (μ_s = 0.6) makes it the greater part (the witness)"),
+                evidence="docs/scenarios/park-khatib-moving.md#the-forces-during-the-motion"))
         claims.append(Claim.all_of(
             "the disturbances are rejected: after the motion the forces are back at their level before it",
             [Claim.at_most(c, m["end"][c], m["before"][c] + REJECTED_BAND * f_d, source=f"{SOURCE}, §IV-C", unit="N",
