@@ -30,10 +30,9 @@ with the defaults of :data:`DEFAULT_GAINS` (tuned for the Panda).
 
 from __future__ import annotations
 
-import math
-
 import dataclasses
 import inspect
+import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path

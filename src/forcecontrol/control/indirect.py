@@ -195,7 +195,7 @@ class AdmittanceControl(TaskSpaceController):
     servo's and the inverse kinematics'. The servo's gains, where not given, are set per joint
     from its own inertia at the model's home pose, ``K_Pj = ω_j² M_jj``, ``K_Dj = 2 ω_j M_jj``
     (each joint critically damped at the bandwidth ω_j, ``servo_bandwidth``): one scalar for
-    every joint would give the Panda's wrist, a hundred times lighter than its shoulder, a
+    every joint would give the Panda's wrist, over a hundred times lighter than its shoulder, a
     damping K_Dj T/M_jj beyond the sampled loop's bound of 2 (at 50 N m s/rad and 1 kHz: 7.5).
     At rest the servo yields to a contact force f by its own compliance, ``J K_Pj⁻¹ Jᵀ f``,
     in series with the compliant frame's (:meth:`servo_compliance`).
