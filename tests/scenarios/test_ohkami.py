@@ -262,6 +262,19 @@ def _simulated_stable(sc) -> bool:
     return False
 
 
+@pytest.mark.parametrize("rate", [500.0, 2000.0])
+def test_k_i_per_sample_is_read_at_its_own_rate_not_the_simulations(rate):
+    """K_i per sample is a gain on Σ e_k at K_i_sample_rate_hz (1 kHz): the PI the controller
+    runs has the same integral gain per second at every simulated control rate, and a
+    different reading rate changes it in proportion."""
+    sc = get_scenario("ohkami-experiment")
+    pi = replace(sc, control="PI")
+    other = apply_overrides(pi, {"sim.control_rate_hz": rate})
+    assert other.K_i_per_second == pi.K_i_per_second == pytest.approx(0.05 * 1000.0)
+    assert other.build().controller.K_i == pi.build().controller.K_i
+    assert apply_overrides(pi, {"K_i_sample_rate_hz": rate}).build().controller.K_i == pytest.approx(0.05 * rate)
+
+
 @pytest.mark.parametrize("label, mass, cancel, cutoff, stable", EQ9_READINGS, ids=[r[0] for r in EQ9_READINGS])
 def test_eq_9_on_the_compliant_contact_the_simulator_agrees_with_the_poles(label, mass, cancel, cutoff, stable):
     """Each reading's verdict from the continuous loop's poles is the 1 kHz simulator's, but
@@ -273,7 +286,8 @@ def test_eq_9_on_the_compliant_contact_the_simulator_agrees_with_the_poles(label
     assert (eq9_reading_max_pole(sc) < 0.0) == stable
     if label == SAMPLED_UNSTABLE:
         assert not _simulated_stable(sc)
-        fast = apply_overrides(sc, {"sim.control_rate_hz": 2000.0, "K_i_per_sample": False, "K_i": sc.K_i_per_second})
+        fast = apply_overrides(sc, {"sim.control_rate_hz": 2000.0})
+        assert fast.K_i_per_second == sc.K_i_per_second
         assert _simulated_stable(fast)
     else:
         assert _simulated_stable(sc) == stable
@@ -288,6 +302,7 @@ def test_eq_9_on_the_compliant_contact_the_simulator_agrees_with_the_poles(label
     ({"model_error": -1.0}, "model_error"),
     ({"model_mass_kg": 0.0}, "model_mass_kg"),
     ({"K_i": -0.05}, "K_i"),
+    ({"K_i_sample_rate_hz": 0.0}, "K_i_sample_rate_hz"),
     ({"K_f": 0.0}, "K_f"),
     ({"sim.duration": 1.0}, "sim.duration"),
 ])

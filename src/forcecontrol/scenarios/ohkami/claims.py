@@ -386,7 +386,7 @@ def experiment_claims(sc, result: Result, companions: dict[str, Result]) -> list
             Claim.at_most("PI removes it", e_pi / e_p, TYPE_II_RATIO_MAX,
                           what="PI's over P's mean |e| on the steady halves of the ramps", source=src,
                           details={"ramp_error_PI_N": e_pi, "K_i": sc.K_i, "K_i_per_sample": sc.K_i_per_sample,
-                                   "K_i_per_s": sc.K_i_per_second}),
+                                   "K_i_sample_rate_hz": sc.K_i_sample_rate_hz, "K_i_per_s": sc.K_i_per_second}),
             p_error_is_there(src),
         ], source=src))
     if "PI, K_i per second" in c:

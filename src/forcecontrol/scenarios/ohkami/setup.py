@@ -557,7 +557,8 @@ class OhkamiExperiment(Scenario):
     plate_start_s: float = 0.5
     K_f: float = 0.2  # [1] P and PI's proportional gain (§5, Fig. 10)
     K_i: float = 0.05  # the PI's integral gain (§5, Fig. 10), per sample or per second by K_i_per_sample
-    K_i_per_sample: bool = True  # K_i multiplies Σ e_k: K_i · control_rate_hz per second
+    K_i_per_sample: bool = True  # K_i multiplies Σ e_k sampled at K_i_sample_rate_hz: K_i · that rate per second
+    K_i_sample_rate_hz: float = 1000.0  # [Hz] the loop rate K_i's Σ e_k is read at (ours: the paper gives none)
     force_cutoff_hz: float = 50.0
     control: str = "P"  # this run: "P", "PI" or "nonlinear" (PI + eq. 9)
     contact: str = "kinematic"  # or "compliant"
@@ -574,7 +575,7 @@ class OhkamiExperiment(Scenario):
         super().__post_init__()
         for name in ("omega_n", "zeta", "k_e_kgf_per_m", "actuator_pole", "desired_force_N", "plate_amplitude_m",
                      "plate_period_s", "plate_blend_s", "K_f", "force_cutoff_hz", "filtered_accelerometer_cutoff_hz",
-                     "parameter_error"):
+                     "parameter_error", "K_i_sample_rate_hz"):
             positive(getattr(self, name), name)
         _check_testbed(self.omega_n, self.zeta, self.k_e_kgf_per_m)
         if self.model_mass_kg is not None:
@@ -610,8 +611,14 @@ class OhkamiExperiment(Scenario):
 
     @property
     def K_i_per_second(self) -> float:
-        """The integral gain of ∫e dt [1/s]: K_i, or K_i · control rate when it multiplies Σ e_k."""
-        return self.K_i * (self.sim.control_rate_hz if self.K_i_per_sample else 1.0)
+        """The integral gain of ∫e dt [1/s]: K_i, or, when it multiplies Σ e_k, K_i times the
+        rate those samples are taken at, ``K_i_sample_rate_hz`` (the default loop's 1 kHz).
+
+        That rate is the reading's, not the simulation's: the controller integrates e dt at
+        every rate, so a run at another ``sim.control_rate_hz`` is the same continuous PI
+        sampled otherwise (K_i · control rate would make the integral gain grow with the
+        rate, and the run another controller)."""
+        return self.K_i * (self.K_i_sample_rate_hz if self.K_i_per_sample else 1.0)
 
     def companions(self) -> dict[str, Scenario]:
         if (self.control, self.contact) != ("P", "kinematic"):
