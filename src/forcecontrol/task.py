@@ -500,6 +500,8 @@ class TaskScenario(Scenario):
             arguments = self.controller.arguments()
             if "stiffness_estimate" in _keyword_names(CATALOGUE[kind]) and arguments.get("stiffness_estimate") is None:
                 arguments["stiffness_estimate"] = self.contact.estimate  # a force loop designed for the task's contact
+            if kind == "AdmittanceControl" and arguments.get("servo_pose") is None:
+                arguments["servo_pose"] = self.robot.start(model)  # the servo's default gains on the start's inertia
             return CATALOGUE[kind](model, frame, task_rows=rows, **arguments)
         except TypeError as exc:  # a required gain left out
             raise ConfigError(f"controller.gains: {kind}: {exc}") from None

@@ -288,3 +288,24 @@ def test_the_admittance_servos_default_gains_follow_each_joints_inertia():
     assert velocity.servo_compliance(np.zeros(1), (0.0, 0.0, -1.0)) == 0.0
     with pytest.raises(ConfigError, match="servo_bandwidth"):
         AdmittanceControl(axis, "tip", M_p=1.0, D_p=50.0, K_p=500.0, servo_bandwidth=0.0)
+
+
+def test_the_admittance_servos_default_gains_read_the_inertia_at_servo_pose():
+    """servo_pose moves where M_jj is read (the planar arm's shoulder is lighter with its elbow
+    bent than stretched); a task file gives its start, so that the task's joint 1 is critically
+    damped where it runs; a servo_pose of the wrong size is refused naming it."""
+    from forcecontrol.errors import ConfigError
+    from forcecontrol.task import TaskScenario
+
+    task = TaskScenario(robot={"builtin": "planar-2link"}, controller={"kind": "AdmittanceControl"})
+    ctrl = task.build().controller
+    model = ctrl.model
+    q0 = task.robot.start(model)
+    assert not np.allclose(q0, model.q_home)
+    for q, c in ((q0, ctrl), (model.q_home, AdmittanceControl(model, ctrl.frame, M_p=2.0, D_p=200.0, K_p=1000.0))):
+        M = model.state(q, np.zeros(2)).M
+        np.testing.assert_allclose(np.diag(c.K_Pj), 60.0**2 * np.diag(M), rtol=1e-12)
+        np.testing.assert_allclose(np.diag(c.K_Dj), 120.0 * np.diag(M), rtol=1e-12)
+    assert ctrl.K_Pj[0, 0] < 0.9 * model.state(model.q_home, np.zeros(2)).M[0, 0] * 3600.0
+    with pytest.raises(ConfigError, match="servo_pose"):
+        AdmittanceControl(model, ctrl.frame, M_p=2.0, D_p=200.0, K_p=1000.0, servo_pose=[0.0, 0.0, 0.0])

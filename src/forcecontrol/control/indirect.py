@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._linalg import spd_solve
-from .._validation import gain_matrix, positive
+from .._validation import as_vector, gain_matrix, positive
 from ..errors import ConfigError
 from ..robots.base import RobotModel
 from ..robots.state import RobotState
@@ -193,7 +193,8 @@ class AdmittanceControl(TaskSpaceController):
     The gains (Gains section) are the admittance (the compliant frame's impedance, as
     :class:`InnerLoopImpedance`'s, a damping ratio in place of each damping), the joint
     servo's and the inverse kinematics'. The servo's gains, where not given, are set per joint
-    from its own inertia at the model's home pose, ``K_Pj = ω_j² M_jj``, ``K_Dj = 2 ω_j M_jj``
+    from its own inertia at ``servo_pose`` (q [rad]; None: the model's home pose; a task gives
+    its start), ``K_Pj = ω_j² M_jj``, ``K_Dj = 2 ω_j M_jj``
     (each joint critically damped at the bandwidth ω_j, ``servo_bandwidth``): one scalar for
     every joint would give the Panda's wrist, over a hundred times lighter than its shoulder, a
     damping K_Dj T/M_jj beyond the sampled loop's bound of 2 (at 50 N m s/rad and 1 kHz: 7.5).
@@ -205,11 +206,13 @@ class AdmittanceControl(TaskSpaceController):
     GAINS = {
         **_COMPLIANT_GAINS,
         "K_Pj": Gain("N m/rad (N/m on a prismatic joint)", "joint position servo stiffness: K_Pj (q_r − q); None: "
-                     "ω_j² M_jj(q_home) per joint (servo_bandwidth)", MATN),
+                     "ω_j² M_jj per joint at servo_pose (servo_bandwidth)", MATN),
         "K_Dj": Gain("N m s/rad (N s/m on a prismatic joint)", "joint servo damping: K_Dj (q̇_r − q̇); None: "
-                     "2 ω_j M_jj(q_home) per joint (servo_bandwidth)", MATN),
+                     "2 ω_j M_jj per joint at servo_pose (servo_bandwidth)", MATN),
         "servo_bandwidth": Gain("rad/s", "ω_j of the joint servo where K_Pj or K_Dj is not given: each joint "
-                                "critically damped on its own inertia at the home pose", SCALAR),
+                                "critically damped on its own inertia at servo_pose", SCALAR),
+        "servo_pose": Gain("rad", "q at which the servo's default gains read M_jj; None: the model's home pose "
+                           "(a task file: its start, robot.q0)", "(n,)"),
         "K_ik": Gain("1/s", "closed-loop inverse kinematics gain: q̇_r = J⁺ (v_c + K_ik e)", SCALAR),
         "servo": Gain("—", "'position' (a stiff joint position loop) or 'velocity' (a joint velocity loop, "
                       "τ = K_Dj (q̇_r − q̇) + g)"),
@@ -231,6 +234,7 @@ class AdmittanceControl(TaskSpaceController):
         K_Pj=None,
         K_Dj=None,
         servo_bandwidth: float = 60.0,
+        servo_pose=None,
         K_ik: float = 50.0,
         servo: str = "position",
         sensor: str | None = None,
@@ -244,7 +248,8 @@ class AdmittanceControl(TaskSpaceController):
                                           self.orientation)
         self.servo_bandwidth = positive(servo_bandwidth, "servo_bandwidth")
         if K_Pj is None or K_Dj is None:
-            inertia = np.diag(model.state(model.q_home, np.zeros(model.nq), dynamics=True).M).copy()
+            q_servo = model.q_home if servo_pose is None else as_vector(servo_pose, model.nq, "servo_pose")
+            inertia = np.diag(model.state(q_servo, np.zeros(model.nq), dynamics=True).M).copy()
             w = self.servo_bandwidth
             K_Pj = np.diag(w * w * inertia) if K_Pj is None else K_Pj
             K_Dj = np.diag(2.0 * w * inertia) if K_Dj is None else K_Dj
