@@ -116,6 +116,7 @@ def test_the_parameters_record_every_gain_of_the_controller() -> None:
     ("controller: {kind: ImpedanceControl, gains: {K_Pp: soft}}\n", "controller.gains.K_Pp"),
     ("robot: {frame: nosuch}\n", "robot.frame"),
     ("sensor: {bias_N: [0.1, 0.2, 0.3]}\n", "sensor.bias_N"),
+    ("sensor: {delay_s: 0.0015}\n", "sensor.delay_s"),
     ("robot: {task_rows: xyz}\n", "robot.task_rows"),
     ("spec: 'peak_force_N < 25'\n", "spec: expected a mapping"),
     ("motion: {slide_m: [0, 0, 0.1]}\n", "motion.slide_m"),

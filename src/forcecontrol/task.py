@@ -314,7 +314,7 @@ class ContactSection:
 @dataclass(frozen=True)
 class SensorSection:
     """The wrist force sensor: noise_std_N [N] (white, per axis), bias_N [N] (per force
-    axis, in the sensor frame), delay_s [s] (rounded to whole control periods), cutoff_hz
+    axis, in the sensor frame), delay_s [s] (whole control periods), cutoff_hz
     [Hz] (first-order low-pass; None: none), range_N [N] (saturation; None: none).
 
     Its tool and its software (docs/sensing.md): mount, the link the sensor is fixed to
@@ -538,6 +538,11 @@ class TaskScenario(Scenario):
 
     def _check_motion(self) -> None:
         """The checks that need two sections together."""
+        rate = float(self.sim.control_rate_hz)
+        periods = self.sensor.delay_s * rate
+        if abs(periods - round(periods)) > 1e-6:  # the sensor is read once a control period
+            raise ConfigError(f"sensor.delay_s: expected a whole number of control periods ({1e3 / rate:g} ms each at "
+                              f"sim.control_rate_hz = {rate:g}), got {self.sensor.delay_s:g} s ({periods:.4g} periods)")
         m, n = self.motion, unit_vector(self.contact.normal, "contact.normal")
         along = float(np.asarray(m.slide_m, dtype=float) @ n)
         if abs(along) > 1e-9:
