@@ -265,6 +265,35 @@ def test_reference_nan_is_a_config_error_naming_the_field():
         ctrl.step(0.0, _obs(0.0, np.zeros(6)), Reference(p_d=np.array([0.5, math.nan, 0.0])))
 
 
+@pytest.mark.parametrize("make", [
+    _force_regulation,
+    lambda: ParallelForcePosition(ARM, "tip", compensation="static", K_Pp=2000.0, K_D=10.0, K_Ip=10.0),
+    lambda: ExplicitForceControl(ARM, "tip", normal=[1, 0, 0], K_f=0.5, K_i=5.0),
+], ids=["ForceRegulation", "ParallelForcePosition", "ExplicitForceControl"])
+def test_a_nan_reference_is_refused_before_the_law_and_leaves_no_trace(make):
+    """A reference with a NaN wrench is a ConfigError naming reference.h_d, raised before the
+    law runs: its integrators never take the NaN, and the steps after it, with a good
+    reference, give the torques of a twin never given the bad one (but for the skipped
+    instant)."""
+    good = np.array([4.0, 0, 0, 0, 0, 0])
+    ref, bad = Reference(h_d=F_D), Reference(h_d=np.array([math.nan, 0, 0, 0, 0, 0]))
+    faulty, twin = make(), make()
+    for c in (faulty, twin):
+        c.reset(_obs(0.0, good))
+    for k in range(5):
+        faulty.step(k * DT, _obs(k * DT, good), ref)
+        twin.step(k * DT, _obs(k * DT, good), ref)
+    with pytest.raises(ConfigError, match=r"reference.h_d: expected finite values"):
+        faulty.step(5 * DT, _obs(5 * DT, good), bad)
+    for k in range(6, 12):
+        tau = faulty.step(k * DT, _obs(k * DT, good), ref)
+        tau_twin = twin.step(k * DT, _obs(k * DT, good), ref)
+        assert np.all(np.isfinite(tau))
+    # the twin integrated one instant more (t = 5 dt, which the faulty one never stepped):
+    # the same torques to within that one increment's share
+    np.testing.assert_allclose(tau, tau_twin, rtol=0.05, atol=1e-9)
+
+
 def test_wrong_shaped_reading_is_a_shape_error_naming_the_sensor():
     ctrl = _force_regulation()
     ctrl.reset(_obs(0.0, np.zeros(6)))

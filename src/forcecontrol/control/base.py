@@ -15,7 +15,7 @@ from typing import ClassVar, Iterable, Mapping, TypeVar
 import numpy as np
 
 from .._linalg import SingularMatrixError
-from ..errors import ConfigError, ControllerError, NonFiniteCommand
+from ..errors import ConfigError, ControllerError
 from ..robots.base import RobotModel
 from .gains import Gain, document_gains
 from .safety import SafetyLayer, check_rotation, non_finite_reference_field
@@ -54,6 +54,26 @@ def registered_controllers() -> dict[str, type]:
     return dict(_REGISTRY)
 
 
+_isfinite = math.isfinite
+
+
+def _finite_reference(ref: Reference) -> bool:
+    """Whether every entry of ``ref``'s vectors (p_d, v_d, a_d, w_d, wd_d, h_d, hd_d and the
+    joint references given) is finite, cheaply: their sum is (NaN and ±inf propagate; a sum
+    beyond 1e308 of finite entries reads False, and :func:`.safety.non_finite_reference_field`
+    then finds nothing). R_d is checked as a rotation (:func:`.safety.check_rotation`). A
+    reference of other types than float arrays takes the exact check."""
+    try:
+        total = (sum(ref.p_d.tolist()) + sum(ref.v_d.tolist()) + sum(ref.a_d.tolist()) + sum(ref.w_d.tolist())
+                 + sum(ref.wd_d.tolist()) + sum(ref.h_d.tolist()) + sum(ref.hd_d.tolist()))
+        for v in (ref.q_d, ref.qd_d, ref.qdd_d):
+            if v is not None:
+                total += sum(v.tolist())
+    except (AttributeError, TypeError):
+        return non_finite_reference_field(ref) is None
+    return _isfinite(total)
+
+
 class Controller(ABC):
     """Base class. Subclasses implement :meth:`compute` and, if stateful, :meth:`_reset`.
 
@@ -62,15 +82,17 @@ class Controller(ABC):
     ``docs/safety.md``):
 
     - the inputs are checked: time t finite and not going backwards (ConfigError naming
-      ``t``), the reference rotation R_d a rotation (checked once per new array), every
+      ``t``), every reference vector finite (ConfigError naming the field, raised before the
+      law runs, so that its integrators and states never take the value: the next finite
+      reference is followed as if the bad one had not been given), the reference rotation
+      R_d a rotation (checked once per new array), every
       reading of shape (6,) (ShapeError naming the sensor);
     - the sensor guard rejects non-finite or implausible readings, hands the law the last
       good one and sets ``sample_ok`` False, so that the law's integrators skip the sample
       (:meth:`integration_step`); too many bad samples in a row, or a measured force beyond
       the force limit, raise :class:`~forcecontrol.errors.SafetyStop`;
     - the command is checked and limited: a non-finite torque raises
-      :class:`~forcecontrol.errors.NonFiniteCommand` (a SafetyStop and a ControllerError;
-      when a reference field is non-finite, a ConfigError naming it), one beyond the hard
+      :class:`~forcecontrol.errors.NonFiniteCommand` (a SafetyStop and a ControllerError), one beyond the hard
       limit a SafetyStop, and the rest is clipped to the effort and rate limits, each clip
       counted in ``internals`` (``safety.*``) and ``safety.report()``.
 
@@ -149,6 +171,10 @@ class Controller(ABC):
         if R_d is not self._R_ok:
             check_rotation(R_d, "reference.R_d")
             self._R_ok = R_d
+        if not _finite_reference(ref):  # refused before the law: its integrators never see it
+            field = non_finite_reference_field(ref)
+            if field is not None:
+                raise ConfigError(f"reference.{field}: expected finite values, got {getattr(ref, field)!r} at t = {t:.6g} s")
         safety = self._safety
         if safety.enabled:
             obs, self.sample_ok = safety.screen(t, obs)
@@ -157,13 +183,7 @@ class Controller(ABC):
             tau = self.compute(t, obs, ref)
         except SingularMatrixError as exc:
             raise ControllerError(f"{self.name}: at t = {t:.6g} s, {exc}") from None
-        try:
-            tau = safety.limit(t, tau, self.name)
-        except NonFiniteCommand:
-            field = non_finite_reference_field(ref)
-            if field is not None:
-                raise ConfigError(f"reference.{field}: expected finite values, got {getattr(ref, field)!r} at t = {t:.6g} s") from None
-            raise
+        tau = safety.limit(t, tau, self.name)
         if safety.enabled and self.internals.get("safety.rejected") is not safety.rejected_count:
             # the layer's counters are arrays it updates in place: entered once after each reset
             self.internals.update(safety.internals)
