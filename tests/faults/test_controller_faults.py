@@ -294,6 +294,42 @@ def test_a_nan_reference_is_refused_before_the_law_and_leaves_no_trace(make):
     np.testing.assert_allclose(tau, tau_twin, rtol=0.05, atol=1e-9)
 
 
+def test_a_nan_joint_reading_is_rejected_held_and_counted_then_stops_after_the_limit():
+    """A NaN in q (or q̇) is a bad sample of the sensor "encoders": the law is handed the last
+    finite q and q̇ (its torque that of the held reading, finite), its integrators skip the
+    sample, the report counts it; max_bad_samples in a row stop naming observation.q."""
+    good = np.array([4.0, 0, 0, 0, 0, 0])
+    ref = Reference(h_d=F_D)
+    ctrl, twin = _force_regulation(), _force_regulation()
+    for c in (ctrl, twin):
+        c.reset(_obs(0.0, good))
+        c.step(0.0, _obs(0.0, good), ref)
+    q_nan = np.array([math.nan, Q0[1]])
+    tau = ctrl.step(DT, _obs(DT, good, q=q_nan), ref)
+    assert np.all(np.isfinite(tau)) and ctrl.sample_ok is False
+    assert ctrl.safety.report()["rejected_samples"] == {"encoders": 1}
+    for k in range(2, 6):  # the faulty one skipped one increment of ∫Δf: behind by that alone
+        tau = ctrl.step(k * DT, _obs(k * DT, good), ref)
+        tau_twin = twin.step(k * DT, _obs(k * DT, good), ref)
+    assert np.all(np.isfinite(tau)) and np.allclose(tau, tau_twin, rtol=0.05)
+    qd_inf = np.array([0.0, math.inf])
+    with pytest.raises(SafetyStop, match=r"sensor 'encoders': 20 consecutive bad joint samples .*observation.qd\[1\]"):
+        for k in range(6, 6 + MAX_BAD_SAMPLES):
+            ctrl.step(k * DT, _obs(k * DT, good, qd=qd_inf), ref)
+
+
+def test_a_nan_joint_reading_at_reset_is_a_safety_stop_naming_the_entry():
+    """At a reset there is no good joint reading to hold: a non-finite q stops at once, its
+    entry named (an admittance law would otherwise start its reference q_r at NaN)."""
+    from forcecontrol.control import AdmittanceControl
+
+    ctrl = AdmittanceControl(ARM, "tip", M_p=2.0, D_p=200.0, K_p=1000.0)
+    with pytest.raises(SafetyStop, match=r"sensor 'encoders' at reset: observation.q\[0\] = \[nan\] not finite"):
+        ctrl.reset(_obs(0.0, np.zeros(6), q=np.array([math.nan, 1.6])))
+    ctrl.reset(_obs(0.0, np.zeros(6)))  # a good reset after it: the law runs
+    assert np.all(np.isfinite(ctrl.step(0.0, _obs(0.0, np.zeros(6)), Reference(p_d=np.array([0.5, 0.5, 0.0])))))
+
+
 def test_wrong_shaped_reading_is_a_shape_error_naming_the_sensor():
     ctrl = _force_regulation()
     ctrl.reset(_obs(0.0, np.zeros(6)))

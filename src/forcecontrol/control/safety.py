@@ -16,7 +16,9 @@ Per step of :meth:`Controller.step <forcecontrol.control.Controller.step>`:
    of one sensor raise :class:`~forcecontrol.errors.SafetyStop` (libfranka stops after 20
    lost packets). An accepted reading whose force reaches the contact-force limit,
    ‖f‖ ≥ ``force_limit``, raises SafetyStop. Accelerometer readings that are not finite are
-   rejected and held likewise.
+   rejected and held likewise, and so are the joint readings q and q̇ (one sensor,
+   ``"encoders"``: the last finite pair is handed to the law); at a reset they must be
+   finite (there is nothing to hold yet: a SafetyStop naming the entries).
 2. **Command limits** (:meth:`SafetyLayer.limit`), after the law. A non-finite torque, or one
    beyond the hard limit ``|τ_i| > H_i = min(hard_factor · τ_max,i, 1e5 N m)`` (1e5 N m where the
    model gives no effort limit: a command that no tuning explains, a singular model, a
@@ -183,6 +185,7 @@ class SafetyLayer:
         self._prev: list[float] | None = None
         self._t_prev = -_INF
         self._good: dict[str, tuple[list[float], float, float]] = {}
+        self._joints: tuple[Any, Any] | None = None  # the last finite (q, q̇) seen
         self._bad_run: dict[str, int] = {}
         self.saturated = False
         self.internals = {
@@ -199,6 +202,20 @@ class SafetyLayer:
         reading of the wrong shape."""
         bad: dict[str, np.ndarray] | None = None
         goods, fr2, mr2 = self._good, self._fr2, self._mr2
+        try:  # the encoders: q and q̇ finite (NaN and ±inf propagate into the sum), cheaply
+            joints_ok = math.isfinite(sum(obs.q.tolist()) + sum(obs.qd.tolist()))
+        except (AttributeError, TypeError):
+            joints_ok = False
+        if not joints_ok:  # the exact test (another type, or finite entries whose sum overflowed)
+            joints_ok = _joints_finite(obs)
+        if joints_ok:
+            self._joints = (obs.q, obs.qd)
+            if self._bad_run:
+                self._bad_run.pop(_ENCODERS, None)
+        else:
+            if self._joints is None:  # never reset: no good reading to hold
+                raise SafetyStop(t, f"sensor {_ENCODERS!r}: {_joint_fault(obs)}; no good joint reading to hold")
+            self._reject(t, _ENCODERS, "joint", _joint_fault(obs), 0.0, 0.0)
         for name, w in obs.wrenches.items():
             try:  # a (6,) array of numbers, or the slow path that names the field
                 v = w.tolist()
@@ -252,9 +269,11 @@ class SafetyLayer:
                 accel_bad = {}
             accel_bad[name] = np.array(good[0]) if good is not None else np.zeros(3)
             self._reject(t, key, "acceleration", v, 0.0, 0.0)
-        if bad is None and accel_bad is None:
+        if bad is None and accel_bad is None and joints_ok:
             return obs, True
         changes: dict[str, Any] = {}
+        if not joints_ok:  # the last good q and q̇
+            changes["q"], changes["qd"] = self._joints
         if bad is not None:
             changes["wrenches"] = {**obs.wrenches, **bad}
         if accel_bad is not None:
@@ -267,11 +286,17 @@ class SafetyLayer:
         run = self._bad_run.get(name, 0) + 1
         self._bad_run[name] = run
         if run >= self.max_bad_samples:
-            raise SafetyStop(t, f"sensor {name!r}: {run} consecutive bad {kind} samples (limit {self.max_bad_samples}), last {_describe(v, f2, m2, self)}")
+            last = v if isinstance(v, str) else _describe(v, f2, m2, self)
+            raise SafetyStop(t, f"sensor {name!r}: {run} consecutive bad {kind} samples (limit {self.max_bad_samples}), last {last}")
 
     def sanitize(self, obs):
         """The observation with every non-finite or wrongly sized reading replaced by zeros,
-        counting nothing (for ``reset``)."""
+        counting nothing (for ``reset``). Its joint readings must be finite: there is no good
+        one to hold yet, and no zero stands for a joint position (SafetyStop naming the
+        entry); they are then the last good ones."""
+        if not _joints_finite(obs):
+            raise SafetyStop(obs.t, f"sensor {_ENCODERS!r} at reset: {_joint_fault(obs)}; no good joint reading to hold")
+        self._joints = (obs.q, obs.qd)
         w = {k: (v if np.shape(v) == (6,) and np.all(np.isfinite(v)) else np.zeros(6)) for k, v in obs.wrenches.items()}
         a = {k: (v if np.shape(v) == (3,) and np.all(np.isfinite(v)) else np.zeros(3)) for k, v in obs.accelerations.items()}
         return dataclasses.replace(obs, wrenches=w, accelerations=a)
@@ -383,6 +408,34 @@ def _wrench_list(name: str, w: Any) -> list:
     if a.shape != (6,):
         raise ShapeError(f"observation.wrenches[{name!r}]: expected a (6,) wrench [N, N m], got shape {a.shape}")
     return a.tolist()
+
+
+#: the joint readings' name in the guard's counts and stops
+_ENCODERS = "encoders"
+
+
+def _joints_finite(obs) -> bool:
+    """Whether every entry of ``obs.q`` and ``obs.qd`` is a finite number."""
+    try:
+        return bool(np.all(np.isfinite(np.asarray(obs.q, dtype=float))) and np.all(np.isfinite(np.asarray(obs.qd, dtype=float))))
+    except (TypeError, ValueError):
+        return False
+
+
+def _joint_fault(obs) -> str:
+    """Which joint readings of ``obs`` are not finite, by field and index."""
+    parts = []
+    for field in ("q", "qd"):
+        value = getattr(obs, field)
+        try:
+            v = np.asarray(value, dtype=float).ravel()
+        except (TypeError, ValueError):
+            parts.append(f"observation.{field} = {value!r} not numbers")
+            continue
+        idx = np.flatnonzero(~np.isfinite(v)).tolist()
+        if idx:
+            parts.append(f"observation.{field}{idx} = {v[idx].tolist()} not finite")
+    return ", ".join(parts)
 
 
 def _describe(v: list, f2: float, m2: float, layer: SafetyLayer) -> str:
