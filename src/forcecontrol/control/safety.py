@@ -280,7 +280,7 @@ class SafetyLayer:
             changes["accelerations"] = {**obs.accelerations, **accel_bad}
         return dataclasses.replace(obs, **changes), False
 
-    def _reject(self, t: float, name: str, kind: str, v: list, f2: float, m2: float) -> None:
+    def _reject(self, t: float, name: str, kind: str, v: "list | str", f2: float, m2: float) -> None:
         self.rejected[name] = self.rejected.get(name, 0) + 1
         self.rejected_count[0] += 1
         run = self._bad_run.get(name, 0) + 1
