@@ -364,3 +364,57 @@ def test_integrator_windup_recovery_after_a_long_saturation():
     assert np.max(np.abs(f[after] - 3.0)) < 0.3
     t0, f0 = _windup_run(SafetyLayer.disabled())
     assert np.min(f0[(t0 >= 0.5) & (t0 < 0.65)]) > 2 * 3.0  # witness: still pressing at saturation
+
+
+def _blocked_push(K_f, safety=None, steps=3000):
+    """A pure-integral (K_f = 0) or PI explicit force loop on an arm blocked by a rigid wall,
+    quasi-statically: the sensor reads the force the applied torque produces,
+    f = J⁻ᵀ (τ − g). f_d = 300 N (beyond the 100 N m joints) for 1 s, then 5 N. The force
+    at the end [N] and the layer's report."""
+    arm = PlanarArm([0.5, 0.5], [1.0, 1.0], com=[0.25, 0.25], inertias=[1 / 48, 1 / 48], tau_limits=[100.0, 100.0])
+    ctrl = ExplicitForceControl(arm, "tip", normal=[1, 0, 0], K_f=K_f, K_i=5.0)
+    if safety is not None:
+        ctrl.safety = safety
+    st = arm.state(Q0, np.zeros(2), ("tip",))
+    J, g = st.frames["tip"].J[:2, :], st.g
+    h = np.zeros(6)
+    ctrl.reset(_obs(0.0, h))
+    for k in range(steps):
+        t = k * DT
+        tau = ctrl.step(t, _obs(t, h), Reference(h_d=np.array([300.0 if t < 1.0 else 5.0, 0, 0, 0, 0, 0])))
+        tau = np.clip(tau, -100.0, 100.0)  # the actuators' own limit
+        f = np.linalg.solve(J.T, tau - g)
+        h = np.array([f[0], f[1], 0, 0, 0, 0])
+    return h[0], ctrl.safety.report()
+
+
+@pytest.mark.parametrize("K_f", [0.0, 0.05])
+def test_a_saturated_integral_unwinds_when_the_set_point_falls(K_f):
+    """Conditional integration holds the integral while the command saturates, but lets it
+    shrink (e · ∫e < 0): once f_d falls from 300 N to 5 N the pure-integral loop leaves the
+    limit and settles at 5 N. Holding whatever the sign latched it at 237 N for ever."""
+    f_end, report = _blocked_push(K_f)
+    assert report["clipped_effort"][1] > 100  # it did saturate
+    assert f_end == pytest.approx(5.0, abs=0.05)
+
+
+def test_a_rate_limited_command_holds_the_integrators_too():
+    """A command clipped by the rate limit is not the law's either: the integrators hold
+    (the next step is marked saturated), so the PI does not wind up while the torque slews.
+    The rate limit of 100 N m/s slews the set-point step 5 → 150 N over about a second; the
+    force reaches 150 N without overshoot (it overshot to 188 N while the integral grew)."""
+    arm = PlanarArm([0.5, 0.5], [1.0, 1.0], com=[0.25, 0.25], inertias=[1 / 48, 1 / 48], tau_limits=[1e3, 1e3])
+    ctrl = ExplicitForceControl(arm, "tip", normal=[1, 0, 0], K_f=0.5, K_i=20.0)
+    ctrl.safety = SafetyLayer(rate_limits=[100.0, 100.0])
+    st = arm.state(Q0, np.zeros(2), ("tip",))
+    J, g = st.frames["tip"].J[:2, :], st.g
+    h, peak = np.zeros(6), 0.0
+    ctrl.reset(_obs(0.0, h))
+    for k in range(3000):
+        t = k * DT
+        tau = ctrl.step(t, _obs(t, h), Reference(h_d=np.array([5.0 if t < 0.5 else 150.0, 0, 0, 0, 0, 0])))
+        f = np.linalg.solve(J.T, tau - g)
+        h = np.array([f[0], f[1], 0, 0, 0, 0])
+        peak = max(peak, f[0])
+    assert sum(ctrl.safety.report()["clipped_rate"]) > 100  # it did slew
+    assert peak < 150.0 * 1.02 and h[0] == pytest.approx(150.0, rel=1e-3)

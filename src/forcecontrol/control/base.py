@@ -110,7 +110,7 @@ class Controller(ABC):
     GAINS: ClassVar[Mapping[str, Gain]] = {}
     #: False during a step whose sensor readings were rejected (the law sees held readings)
     sample_ok: bool = True
-    #: True during a step that follows a command clipped at the effort limit
+    #: True during a step that follows a command clipped at the effort or rate limit
     saturated: bool = False
 
     def __init__(self, model: RobotModel, frames: Iterable[str] = ()) -> None:
@@ -150,13 +150,23 @@ class Controller(ABC):
     def _reset(self, obs: Observation) -> None:
         """Subclass hook: initialise internal states."""
 
-    def integration_step(self, dt: float) -> float:
+    def integration_step(self, dt: float, e=None, integral=None) -> float:
         """The step [s] an integrator of the law advances by in this step: dt, or 0 when
         the sample was rejected by the sensor guard or the previous command saturated at
-        the effort limit (conditional integration, the anti-windup of every integrating
-        force loop)."""
+        the effort or rate limit (conditional integration, the anti-windup of every
+        integrating force loop).
+
+        Given the integrand ``e`` and the integral ``∫e`` itself (a plain integral from zero,
+        whose contribution to the command vanishes with it), a saturated step still
+        integrates when that shrinks the integral, ``e · ∫e < 0``: the integral may unwind
+        while the command is held at its limit, never grow. Without that, a pure-integral
+        loop saturated by a large set-point stays at its limit for ever once the set-point
+        falls (the held integral keeps the command saturated, and the saturation keeps it
+        held)."""
         if self.sample_ok and not self.saturated:
             return dt
+        if self.sample_ok and e is not None and integral is not None and float(np.vdot(e, integral)) < 0.0:
+            return dt  # saturated, unwinding
         self._safety.integrator_holds += 1
         return 0.0
 

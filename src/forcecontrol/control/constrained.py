@@ -26,8 +26,9 @@ class ConstrainedLQR(Controller):
     :func:`~forcecontrol.analysis.constrained.design_plane_constraint_lqr`.
 
     Sensor faults and anti-windup (``docs/safety.md``): z advances by ``δt (λ − λ0)`` with
-    ``δt = integration_step(dt)``: dt, or 0 on a rejected sample and on a step that follows a
-    command clipped at the effort limit (clamping by conditional integration).
+    ``δt = integration_step(dt, λ − λ0, z)``: dt, or 0 on a rejected sample and on a step that
+    follows a command clipped at the effort or rate limit, unless the step shrinks z (clamping
+    by conditional integration; the integral may unwind while the command saturates).
     """
 
     summary = "LQR on the linearised constrained dynamics with force integral and exosystem (Ohkami et al. 1996, §6)"
@@ -66,7 +67,7 @@ class ConstrainedLQR(Controller):
         dt = 0.0 if self._t_prev is None else t - self._t_prev
         self._t_prev = t
         lam = -float(self.normal @ obs.wrench(self.sensor)[:3])
-        self._z += self.integration_step(dt) * (lam - self.lam0)
+        self._z += self.integration_step(dt, lam - self.lam0, self._z) * (lam - self.lam0)
         s, sd, _ = self.motion(t)
         X = np.concatenate([obs.q - self.q0, obs.qd, [self._z, s, sd]])
         self.internals = {"force_integral": np.array([self._z])}

@@ -44,9 +44,10 @@ class DisturbanceFeedbackForceControl(ProjectsOnNormal, Controller):
     ``xi``.
 
     Sensor faults and anti-windup (``docs/safety.md``): the integral advances by
-    ``δt e`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the sensor
-    guard rejected and on a step that follows a command clipped at the effort limit (clamping
-    by conditional integration). ė is 0 on the first step and on a repeated instant (dt = 0).
+    ``δt e`` with ``δt = integration_step(dt, e, ∫e)``: dt, or 0 on a sample whose reading the
+    sensor guard rejected and on a step that follows a command clipped at the effort or rate
+    limit, unless the step shrinks ∫e (clamping by conditional integration; the integral may
+    unwind while the command saturates). ė is 0 on the first step and on a repeated instant (dt = 0).
     """
 
     summary = "force control of a constrained link with disturbance feedback linearisation (Ohkami et al. 1996, eq. 9)"
@@ -106,7 +107,7 @@ class DisturbanceFeedbackForceControl(ProjectsOnNormal, Controller):
             dt = t - self._t_prev
             de = (e - self._e_prev) / dt if dt > 0.0 else 0.0
         self._t_prev, self._e_prev = t, e
-        self._integral += self.integration_step(dt) * e
+        self._integral += self.integration_step(dt, e, self._integral) * e
         st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept
         J_n = self._pressing_jacobian(st)
         b_tau = 1.0 / J_n  # (b_τ, ξ) as force_model; ξ only where it is fed back

@@ -26,9 +26,10 @@ class ExplicitForceControl(ProjectsOnNormal, Controller):
     loop on a contact of stiffness k̂ has no closed form free of the robot's inertia.
 
     Sensor faults and anti-windup (``docs/safety.md``): the integral advances by
-    ``δt e`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the sensor
-    guard rejected and on a step that follows a command clipped at the effort limit (clamping
-    by conditional integration). ė is 0 on the first step and on a repeated instant (dt = 0).
+    ``δt e`` with ``δt = integration_step(dt, e, ∫e)``: dt, or 0 on a sample whose reading the
+    sensor guard rejected and on a step that follows a command clipped at the effort or rate
+    limit, unless the step shrinks ∫e (clamping by conditional integration; the integral may
+    unwind while the command saturates). ė is 0 on the first step and on a repeated instant (dt = 0).
     """
 
     summary = "explicit P, PI or PD force control along a contact normal (Ohkami et al. 1996, Table 1)"
@@ -69,7 +70,7 @@ class ExplicitForceControl(ProjectsOnNormal, Controller):
             dt = t - self._t_prev
             de = (e - self._e_prev) / dt if dt > 0.0 else 0.0
         self._t_prev, self._e_prev = t, e
-        self._integral += self.integration_step(dt) * e
+        self._integral += self.integration_step(dt, e, self._integral) * e
         self.internals = {"force_integral": np.array([self._integral])}
         u = self.K_f * e + self.K_i * self._integral + self.K_d * de
         st = self.model.control_state(obs.q, obs.qd, self.frames)  # read at once, nothing kept

@@ -112,9 +112,10 @@ class DecoupledParallelControl(_Decoupled):
     Internals: ``force_integral``.
 
     Sensor faults and anti-windup (``docs/safety.md``): the force integral advances by
-    ``δt e_f`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the sensor
-    guard rejected and on a step that follows a command clipped at the effort limit (clamping
-    by conditional integration: the integral holds while the command saturates).
+    ``δt e_f`` with ``δt = integration_step(dt, e_f, ∫e_f)``: dt, or 0 on a sample whose reading
+    the sensor guard rejected and on a step that follows a command clipped at the effort or
+    rate limit, unless the step shrinks the integral (clamping by conditional integration: the
+    integral holds while the command saturates, but may unwind).
     """
 
     summary = "parallel force/position control on a task-space decoupled arm (Chiaverini & Sciavicco 1988, eq. 13)"
@@ -136,7 +137,7 @@ class DecoupledParallelControl(_Decoupled):
         i = self._idx
         f_e = obs.wrench(self.sensor)[:3][i]
         e_f = ref.h_d[:3][i] - f_e
-        self._integral = self._integral + self.integration_step(dt) * e_f
+        self._integral = self._integral + self.integration_step(dt, e_f, self._integral) * e_f
         self.internals = {"force_integral": self._integral.copy()}
         u = (self.M_d @ ref.a_d[i] + self.K_v @ ed + self.K_p @ e + self.M_d @ (Lambda_inv @ f_e)
              + self.K_f @ e_f + self.K_i @ self._integral)
@@ -165,9 +166,10 @@ class HybridControl(_Decoupled):
     chosen for a good impact.
 
     Sensor faults and anti-windup (``docs/safety.md``): the force integral advances by
-    ``δt e_f`` with ``δt = integration_step(dt)``: dt, or 0 on a sample whose reading the sensor
-    guard rejected and on a step that follows a command clipped at the effort limit (clamping
-    by conditional integration: the integral holds while the command saturates).
+    ``δt e_f`` with ``δt = integration_step(dt, e_f, ∫e_f)``: dt, or 0 on a sample whose reading
+    the sensor guard rejected and on a step that follows a command clipped at the effort or
+    rate limit, unless the step shrinks the integral (clamping by conditional integration: the
+    integral holds while the command saturates, but may unwind).
     """
 
     summary = "hybrid position/force control with a planned switch of the selection matrix (Raibert & Craig 1981)"
@@ -230,7 +232,8 @@ class HybridControl(_Decoupled):
         f_e = obs.wrench(self.sensor)[:3][i]
         e_f = ref.h_d[:3][i] - f_e
         if t >= self.switch_time:
-            self._integral = self._integral + self.integration_step(dt) * (F @ e_f)
+            e_F = F @ e_f
+            self._integral = self._integral + self.integration_step(dt, e_F, self._integral) * e_F
         self.internals = {"force_integral": self._integral.copy(), "position_axes": np.diag(S).copy()}
         u_position = self.M_d @ ref.a_d[i] + self.K_v @ ed + self.K_p @ e
         u_force = self.K_fh @ e_f + self.K_ih @ self._integral - self.K_vh @ fs.v[:3][i]

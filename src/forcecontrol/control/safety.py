@@ -28,7 +28,7 @@ Per step of :meth:`Controller.step <forcecontrol.control.Controller.step>`:
    previous command, ``|τ_i − τ_prev,i| ≤ τ̇_max,i · (t − t_prev)`` (not on the first step
    after a reset). Every clip is counted per joint and per kind.
 
-A command clipped at the effort limit marks the *next* step saturated
+A command clipped at the effort or rate limit marks the *next* step saturated
 (``controller.saturated``): the integrating force loops hold their integrators then
 (conditional integration, see each controller's docstring).
 
@@ -363,6 +363,7 @@ class SafetyLayer:
                 if x > p + d or x < p - d:
                     x = p + d if x > p else p - d
                     self.clipped_rate[i] += 1
+                    saturated = True  # a rate clip holds the integrators too: the law's command is not applied
             out[i] = x
         self._prev = out
         self.saturated = saturated
