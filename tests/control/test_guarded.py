@@ -91,3 +91,34 @@ def test_without_contact_the_approach_stops_after_its_travel() -> None:
 def test_bad_parameters_name_their_field(kw: dict, field: str) -> None:
     with pytest.raises(ConfigError, match=field):
         GuardedApproach(_Recorder(), (1.0, 0.0, 0.0), **kw)
+
+
+def test_the_wrapped_law_runs_under_the_guards_one_safety_layer():
+    """The inner law's integrator skips the samples the guard's layer rejects (19 NaN
+    readings: its ∫e is 19 increments of dt · e behind the clean run's), and the rejections,
+    holds and clips are counted once, in the guard's report (the inner law's own layer, which
+    saw the held readings as good, integrated them and counted nothing)."""
+    from forcecontrol.control import ExplicitForceControl
+    from forcecontrol.robots import PlanarArm
+
+    arm = PlanarArm([0.5, 0.5], [1.0, 1.0], com=[0.25, 0.25], inertias=[1 / 48, 1 / 48], tau_limits=[100.0, 100.0])
+    q0, dt = np.array([-0.6, 1.6]), 1e-3
+    e = 1.0  # f_d − f: 5 N asked, 4 N read
+
+    def run(bad: bool):
+        inner = ExplicitForceControl(arm, "tip", normal=[1, 0, 0], K_f=0.5, K_i=5.0)
+        guard = GuardedApproach(inner, [1, 0, 0], contact_force_N=1.0, ramp_time_s=0.01)
+        h = np.array([4.0, 0, 0, 0, 0, 0])
+        guard.reset(Observation(0.0, q0, np.zeros(2), {"ft": h}))
+        ref = Reference(h_d=np.array([5.0, 0, 0, 0, 0, 0]))
+        for k in range(300):
+            reading = np.array([math.nan, 0, 0, 0, 0, 0]) if (bad and 100 <= k < 119) else h
+            guard.step(k * dt, Observation(k * dt, q0, np.zeros(2), {"ft": reading}), ref)
+        return inner.internals["force_integral"][0], guard
+
+    clean, _ = run(False)
+    faulty, guard = run(True)
+    assert faulty == pytest.approx(clean - 19 * dt * e, abs=1e-12)
+    report = guard.safety.report()
+    assert report["rejected_total"] == 19 and report["integrator_holds"] == 19
+    assert guard.internals["safety.rejected"][0] == 19

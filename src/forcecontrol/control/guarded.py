@@ -63,7 +63,10 @@ class GuardedApproach(Controller):
 
     Parameters
     ----------
-    inner: the task-space controller that does the work (its model and frames are used).
+    inner: the task-space controller that does the work (its model and frames are used). It
+        runs under this controller's safety layer (``safety``): the readings are screened and
+        the command limited once, here, and its integrators hold on the samples this layer
+        rejects and while its command saturates; its own layer is not used.
     normal: (3,) the expected surface normal n in W, pointing into the surface [1].
     speed_m_per_s: approach speed v > 0 along n [m/s].
     contact_force_N: the measured force along n that counts as contact [N] > 0.
@@ -110,8 +113,9 @@ class GuardedApproach(Controller):
         self._s_target = 0.0
 
     def reset(self, obs: Observation) -> None:
+        super().reset(obs)  # the layer reset, the observation sanitised
+        self.inner._safety = self._safety
         self.inner.reset(obs)
-        super().reset(obs)
 
     def compute(self, t: float, obs: Observation, ref: Reference) -> np.ndarray:
         n = self.n
@@ -137,7 +141,12 @@ class GuardedApproach(Controller):
             p_d=ref.p_d + (s - n @ ref.p_d) * n, v_d=ref.v_d + (sd - n @ ref.v_d) * n,
             a_d=ref.a_d + (sdd - n @ ref.a_d) * n, R_d=ref.R_d, w_d=ref.w_d, wd_d=ref.wd_d,
             h_d=scale * ref.h_d, hd_d=scale * ref.hd_d + scale_d * ref.h_d, q_d=ref.q_d, qd_d=ref.qd_d, qdd_d=ref.qdd_d)
-        tau = self.inner.step(t, obs, guided)
+        # the inner law runs under this controller's one safety layer: the sample it is handed
+        # was screened here (a rejected one held, and its integrators told so by sample_ok),
+        # its command is limited here, and every clip and hold is counted once, here
+        inner = self.inner
+        inner._safety, inner.sample_ok, inner.saturated = self._safety, self.sample_ok, self.saturated
+        tau = inner.compute(t, obs, guided)
         self.internals = {**self.inner.internals, "guard_phase": np.array([0.0 if math.isnan(self._t_contact) else 1.0]),
                           "guard_contact_time": np.array([-1.0 if math.isnan(self._t_contact) else self._t_contact]), "guard_s": np.array([s])}
         return tau
