@@ -40,6 +40,18 @@ def test_each_bound_is_a_claim_that_holds_or_fails_on_the_metrics() -> None:
     assert spec.claims({"force_final_N": 10.5})[2].status == "fails"  # above the range
 
 
+def test_a_run_that_never_touched_fails_every_bound_even_upper_bounds_on_the_force() -> None:
+    """No first contact: the peak (0 N), the final force and the errors are free space's, so
+    an upper bound on them would hold on a missed surface; each fails instead, saying so."""
+    spec = Spec.parse({"peak_force_N": "< 20", "steady_state_error_N": "< 12", "settling_time_s": "< 1"})
+    free = {"first_contact_s": None, "peak_force_N": 0.0, "force_steady_state_error_N": -10.0, "force_final_N": 0.0}
+    claims = spec.claims(free)
+    assert [c.status for c in claims] == ["fails"] * 3
+    assert all("the run never touched" in c.value["missing"] for c in claims)
+    touched = dict(free, first_contact_s=0.4, peak_force_N=12.0, force_steady_state_error_N=0.1)
+    assert [c.status for c in spec.claims(touched)][:2] == ["reproduced", "reproduced"]
+
+
 def test_every_spec_metric_is_one_the_standard_metrics_compute() -> None:
     import numpy as np
 

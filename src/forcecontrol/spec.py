@@ -125,13 +125,16 @@ class Spec:
         """One claim per bound on ``metrics`` (from standard_metrics); ``label`` (e.g. "at
         k = 1e5 N/m") is appended to each claim's name."""
         out = []
+        # a run that never touched has no force metric: its peak, final force and errors are
+        # those of free space (a peak of 0 N is below every upper bound), and each fails
+        untouched = "first_contact_s" in metrics and metrics["first_contact_s"] is None
         for b in self.bounds:
             key, unit, what, absolute = SPEC_METRICS[b.metric]
             name = f"spec: {b.metric} {b.text()}" + (f" ({label})" if label else "")
-            measured = metrics.get(key)
+            measured = None if untouched else metrics.get(key)
             if measured is None:
-                why = {"force_settling_time_s": "the force never settled in its band",
-                       "first_contact_s": "the run never touched"}.get(key, "no contact, or no desired force")
+                why = "the run never touched" if untouched else {
+                    "force_settling_time_s": "the force never settled in its band"}.get(key, "no contact, or no desired force")
                 out.append(Claim.check(name, False, {"missing": f"the run has no {key}: {why}"},
                                        f"{what} {b.text()}", source=SOURCE))
                 continue
