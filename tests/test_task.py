@@ -117,6 +117,8 @@ def test_the_parameters_record_every_gain_of_the_controller() -> None:
     ("robot: {frame: nosuch}\n", "robot.frame"),
     ("sensor: {bias_N: [0.1, 0.2, 0.3]}\n", "sensor.bias_N"),
     ("sensor: {delay_s: 0.0015}\n", "sensor.delay_s"),
+    ("robot: {q0: [0, 5, 0, -2, 0, 1.5, 0.7]}\n", r"robot.q0: expected each joint within its limits, got q0\[1\] = 5"),
+    ("robot: {q0: [0, 0.1, 0]}\n", r"^robot.q0: expected"),
     ("robot: {task_rows: xyz}\n", "robot.task_rows"),
     ("spec: 'peak_force_N < 25'\n", "spec: expected a mapping"),
     ("motion: {slide_m: [0, 0, 0.1]}\n", "motion.slide_m"),

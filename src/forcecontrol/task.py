@@ -233,7 +233,14 @@ class RobotSection:
         """q0 [rad]: the given one (checked: ``robot.q0`` in the error), else the built-in's
         home pose, else the model's (a URDF's zero pose clipped to its limits)."""
         if self.q0 is not None:
-            return as_vector(self.q0, model.nq, "robot.q0")
+            q0 = as_vector(self.q0, model.nq, "robot.q0")
+            lower, upper = model.q_limits
+            outside = np.flatnonzero((q0 < lower) | (q0 > upper))
+            if outside.size:
+                j = int(outside[0])
+                raise ConfigError(f"robot.q0: expected each joint within its limits, got q0[{j}] = {q0[j]:.6g} rad "
+                                  f"outside [{lower[j]:.6g}, {upper[j]:.6g}] rad (the robot model's limits)")
+            return q0
         home = None if self.urdf else BUILTIN_ROBOTS[self.builtin][3]
         return model.q_home if home is None else np.array(home, dtype=float)
 
@@ -507,6 +514,8 @@ class TaskScenario(Scenario):
             raise ConfigError(f"controller.gains: {kind}: {exc}") from None
         except ConfigError as exc:
             message = str(exc)
+            if message.startswith("robot."):  # the robot section's own (robot.q0): named already
+                raise
             where = "robot." if message.startswith(("task_rows", "frame")) else "controller.gains."
             raise ConfigError(where + message) from None
 
