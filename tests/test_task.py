@@ -228,3 +228,16 @@ def test_an_admittance_task_on_the_panda_rests_at_its_force_with_the_default_ser
     assert abs(f[r.t >= 1.8].mean() - 8.0) <= 0.02 * 8.0
     assert np.ptp(f[r.t >= 1.5]) < 0.1  # no limit cycle (it was 3-9 N at 20 Hz with one scalar servo gain)
     assert r.metadata["safety"]["clipped_effort"] == [0] * 7
+
+
+def test_an_optional_field_is_overridden_by_any_value_the_file_could_give(tmp_path: Path) -> None:
+    """A field None by default takes the value as given, whatever form the file gave it: a
+    whole-number cutoff becomes 50.5 Hz, a list q0 another list, and None resets it; a value
+    its section refuses is refused naming the path."""
+    task = load_task(_write(tmp_path, "sensor: {cutoff_hz: 100}\nrobot: {q0: [0, -0.3, 0, -2.2, 0, 2.0, 0.8]}\n"))
+    assert with_overrides(task, {"sensor.cutoff_hz": 50.5}).sensor.cutoff_hz == 50.5
+    assert with_overrides(task, {"sensor.cutoff_hz": None}).sensor.cutoff_hz is None
+    q0 = [0.1, -0.3, 0, -2.2, 0, 2.0, 0.8]
+    assert list(with_overrides(task, {"robot.q0": q0}).robot.q0) == q0
+    with pytest.raises(ConfigError, match=r"sensor\.cutoff_hz: expected a number"):
+        with_overrides(task, {"sensor.cutoff_hz": "abc"})

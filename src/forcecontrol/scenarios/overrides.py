@@ -110,8 +110,8 @@ def apply_overrides(obj: Any, overrides: Mapping[str, Any]) -> Any:
     """A copy of the frozen dataclass ``obj`` with each dotted path set to its value.
 
     Values are coerced to the type of the field's current value (a number stays a number,
-    a tuple of numbers stays one); an unknown path or an uncoercible value raises naming
-    the path.
+    a tuple of numbers stays one), but for a field whose default is None, which takes the
+    value as given (or None); an unknown path or an uncoercible value raises naming the path.
     """
     for path, value in overrides.items():
         obj = _set(obj, path.split("."), value, path)
@@ -128,6 +128,12 @@ def _set(obj: Any, parts: list[str], value: Any, path: str) -> Any:
     current = getattr(obj, head)
     if len(parts) > 1:
         new = _set(current, parts[1:], value, path)
+    elif fields[head].default is None:
+        # an optional field (None by default: a value of any form, or none): its current
+        # value's type says nothing of the next one (a file's ``cutoff_hz: 100`` is a whole
+        # number, ``q0`` a list), so the value is taken as given (None resets it) and checked
+        # by the dataclass's own validation, which names the field
+        new = _freeze(value)
     else:
         new = _coerce(current, value, path)
     try:
