@@ -215,3 +215,21 @@ def test_the_design_command_prints_json_and_names_bad_input(planar_task_file):
         assert bad.exit_code == 2 and word in bad.output, bad.output
     not_a_task = runner.invoke(main, ["design", "demo-impedance-planar"])
     assert not_a_task.exit_code == 2 and "task file" in not_a_task.output
+
+
+def test_the_design_command_prints_each_runs_verdict_on_the_tasks_own_spec(tmp_path):
+    """Beside each verification run's "steady at the end" the text output gives the task's
+    spec, which the design does not search for: here a peak bound no run meets."""
+    import yaml
+    from click.testing import CliRunner
+
+    from forcecontrol.cli import main
+
+    path = tmp_path / "planar_spec.yaml"
+    path.write_text(yaml.safe_dump({**PLANAR_TASK, "spec": {"peak_force_N": "< 0.1", "final_force_N": "4..8"}}),
+                    encoding="utf-8")
+    out = CliRunner().invoke(main, ["design", str(path), "--grid", "2"])
+    lines = [line for line in out.output.splitlines() if "the task's spec" in line]
+    assert len(lines) == 3, out.output
+    assert all("1 of 2 hold; fails: peak_force_N < 0.1" in line for line in lines), out.output
+    assert out.output.count("steady at the end") == 3

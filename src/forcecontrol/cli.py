@@ -799,13 +799,23 @@ def design_cmd(task: str, stiffness: str | None, delay: str | None, margins: str
         what = (f"worst-case bandwidth {_fmt(d.bandwidth_rad_per_s)} rad/s" if d.objective == "bandwidth"
                 else f"worst-case settling {_fmt(d.settling_time_s)} s")
         click.echo(f"  {what} ({d.evaluations} loop evaluations, {d.rounds} round(s))")
+        spec = scenario.parsed_spec
         for run in result.runs:
             m = run.metrics
-            state = "settled" if run.settled else ("NOT settled" if run.completed else "FAILED")
+            # "steady": in contact, flat within the band over the run's last 0.2 s (design.verify);
+            # the task's spec, which the design does not search for, is printed beside it
+            state = "steady at the end" if run.settled else ("NOT steady at the end" if run.completed else "FAILED")
+            settling = m.get("force_settling_time_s")
             detail = run.error or (f"overshoot {_fmt(m.get('force_overshoot', math.nan))}, settling "
-                                   f"{_fmt(m.get('force_settling_time_s', math.nan))} s, final "
+                                   f"{'never within the 2 % band' if settling is None or not math.isfinite(settling) else _fmt(settling) + ' s'}, final "
                                    f"{_fmt(m.get('force_final_N', math.nan))} N")
             click.echo(f"  [{'ok  ' if run.settled else 'FAIL'}] simulation at k = {_fmt(run.stiffness)} N/m: {state}: {detail}")
+            if run.completed and spec.bounds:
+                verdicts = spec.claims(m)
+                held = sum(c.status == "reproduced" for c in verdicts)
+                failed = [c.name.removeprefix("spec: ") for c in verdicts if c.status != "reproduced"]
+                click.echo(f"         the task's spec (not part of the design): {held} of {len(verdicts)} hold"
+                           + (f"; fails: {', '.join(failed)}" if failed else ""))
         click.echo("  the controller section to paste into the task file:")
         for line in result.snippet().splitlines():
             click.echo("    " + line)
