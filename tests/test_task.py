@@ -241,3 +241,18 @@ def test_an_optional_field_is_overridden_by_any_value_the_file_could_give(tmp_pa
     assert list(with_overrides(task, {"robot.q0": q0}).robot.q0) == q0
     with pytest.raises(ConfigError, match=r"sensor\.cutoff_hz: expected a number"):
         with_overrides(task, {"sensor.cutoff_hz": "abc"})
+
+
+def test_an_admittance_task_on_the_planar_arm_rests_at_its_force() -> None:
+    """The planar arm's joint servo is stiff enough only by half (its compliance is 42 % of
+    the loop's): the depth's servo term read at the pose where the tool rests, f_d/k into the
+    surface with its orientation held, brings the rest force within 0.5 % of f_d (read at
+    the start it was 1.1 % short)."""
+    task = TaskScenario(robot={"builtin": "planar-2link"},
+                        contact={"stiffness": 2e4, "damping": 30.0, "offset_m": 0.02, "normal": (0.0, -1.0, 0.0)},
+                        controller={"kind": "AdmittanceControl"}, desired_force_N=10.0,
+                        motion={"approach": "quintic", "approach_time_s": 0.8, "ramp_time_s": 0.3},
+                        sim={"duration": 4.0})
+    r = task.simulate()
+    f = -r["h_true_surface"][:, 1]  # along n = −y
+    assert abs(f[r.t >= 3.5].mean() - 10.0) <= 0.005 * 10.0

@@ -36,7 +36,7 @@ import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -586,8 +586,11 @@ class TaskScenario(Scenario):
                 raise ConfigError(f"controller.gains.{INDIRECT[kind]}: {kind} needs its stiffness [N/m]")
             depth = desired_penetration(stiffness_gain, c.estimate, n, self.desired_force_N)
         inner = self._inner_controller(frame)
-        if isinstance(inner, AdmittanceControl):  # its joint servo yields too, in series: J K_Pj⁻¹ Jᵀ
-            depth += self.desired_force_N * inner.servo_compliance(q0, n)
+        if isinstance(inner, AdmittanceControl):  # its joint servo yields too, in series: J K_Pj⁻¹ Jᵀ,
+            # read where the tool rests, pressed f_d / k into the surface (not at the start: the
+            # planar arm's compliance there is 2 % off, its force 1 % short)
+            q_rest = _pose_reaching(robot, frame, q0, x_s + self.desired_force_N / c.estimate * n, inner.rows)
+            depth += self.desired_force_N * inner.servo_compliance(q_rest, n)
         rate = self.sim.control_rate_hz
         ss = self.sensor
         tool = tool_from_model(robot, ss.mount, frame, "sensor.mount") if ss.mount else None
@@ -716,6 +719,30 @@ def _rotation_z_to(axis: np.ndarray) -> np.ndarray:
 def _stiffness_label(k: float) -> str:
     """The name of a run of a stiffness range at ``k`` [N/m], e.g. "k = 63.25 kN/m"."""
     return f"k = {si_text(k, 'N/m')}"
+
+
+def _pose_reaching(model: RobotModel, frame: str, q0: np.ndarray, p_target: np.ndarray, rows: Sequence[int],
+                   iterations: int = 50) -> np.ndarray:
+    """A joint pose [rad] near ``q0`` whose ``frame`` origin is at ``p_target`` (3,) [m] in W
+    with the frame's orientation at q0 kept, on the task's ``rows`` (of x, y, z, rx, ry, rz):
+    the rest pose of a task-space law that holds its orientation. Damped least squares from
+    q0 (q ← q + J_rᵀ (J_r J_rᵀ + λ² I)⁻¹ e_r, e = [p_target − p; log(R_0 Rᵀ)], λ = 1e-3;
+    the smallest joint motion in the arm's redundant directions); the last iterate if it has
+    not converged to 1e-9 within ``iterations``."""
+    from .spatial import log_so3
+
+    q = np.array(q0, dtype=float)
+    zero = np.zeros(model.nq)
+    R0 = model.frame_state(q, zero, frame).R
+    idx = list(rows)
+    for _ in range(iterations):
+        fs = model.frame_state(q, zero, frame)
+        e = np.concatenate([p_target - fs.p, log_so3(R0 @ fs.R.T)])[idx]
+        if float(e @ e) < 1e-18:
+            break
+        J = fs.J[idx]
+        q = q + J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(len(idx)), e)
+    return q
 
 
 def load_task(path: str | Path, overrides: dict[str, Any] | None = None) -> TaskScenario:
