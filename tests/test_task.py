@@ -117,6 +117,7 @@ def test_the_parameters_record_every_gain_of_the_controller() -> None:
     ("robot: {frame: nosuch}\n", "robot.frame"),
     ("sensor: {bias_N: [0.1, 0.2, 0.3]}\n", "sensor.bias_N"),
     ("sensor: {delay_s: 0.0015}\n", "sensor.delay_s"),
+    ("sensor: {cutoff_hz: 5000}\n", "sensor.cutoff_hz: expected a cutoff below the control loop's Nyquist frequency 500 Hz"),
     ("robot: {q0: [0, 5, 0, -2, 0, 1.5, 0.7]}\n", r"robot.q0: expected each joint within its limits, got q0\[1\] = 5"),
     ("robot: {q0: [0, 0.1, 0]}\n", r"^robot.q0: expected"),
     ("robot: {task_rows: xyz}\n", "robot.task_rows"),

@@ -285,7 +285,7 @@ class ContactSection:
         along = float(as_vector(self.box_center_offset_m, 3, "contact.box_center_offset_m") @ n)
         if abs(along) > 1e-9:
             raise ConfigError(f"contact.box_center_offset_m: expected an offset along the surface (normal to "
-                              f"{tuple(n)}), got {along:.3g} m along the normal")
+                              f"{tuple(n.tolist())}), got {along:.3g} m along the normal")
         positive(self.tool_radius_m, "contact.tool_radius_m", allow_zero=True)
         if self.stiffness_estimate is not None:
             positive(self.stiffness_estimate, "contact.stiffness_estimate")
@@ -548,6 +548,10 @@ class TaskScenario(Scenario):
     def _check_motion(self) -> None:
         """The checks that need two sections together."""
         rate = float(self.sim.control_rate_hz)
+        cutoff = self.sensor.cutoff_hz
+        if cutoff is not None and not float(cutoff) < 0.5 * rate:  # the filter runs once a control period
+            raise ConfigError(f"sensor.cutoff_hz: expected a cutoff below the control loop's Nyquist frequency "
+                              f"{0.5 * rate:g} Hz (sim.control_rate_hz = {rate:g}), got {cutoff:g} Hz")
         periods = self.sensor.delay_s * rate
         if abs(periods - round(periods)) > 1e-6:  # the sensor is read once a control period
             raise ConfigError(f"sensor.delay_s: expected a whole number of control periods ({1e3 / rate:g} ms each at "
@@ -555,7 +559,7 @@ class TaskScenario(Scenario):
         m, n = self.motion, unit_vector(self.contact.normal, "contact.normal")
         along = float(np.asarray(m.slide_m, dtype=float) @ n)
         if abs(along) > 1e-9:
-            raise ConfigError(f"motion.slide_m: expected a move along the surface (normal to {tuple(n)}), "
+            raise ConfigError(f"motion.slide_m: expected a move along the surface (normal to {tuple(n.tolist())}), "
                               f"got {along:.3g} m along the normal")
         if m.approach == "guarded":
             if not m.contact_force_N < self.desired_force_N:
