@@ -239,3 +239,34 @@ def test_the_parameters_mark_the_overridden_paths_beside_their_defaults(tmp_path
 def test_labels_must_match_the_runs(tmp_path, planar_result):
     with pytest.raises(ValueError, match="labels: expected one per run"):
         write_report([(_run({}, planar_result), {})], tmp_path / "r.html", labels=["a", "b"])
+
+
+def test_each_companion_run_is_written_as_its_own_npz_and_reads_back(tmp_path):
+    """A task over a stiffness range checks its spec on three runs: the main run's data is
+    result.npz, each other run's companions/<label>.npz (named in summary.json's artifacts),
+    the same arrays when read back; a companion that is another run's Result is not written
+    twice."""
+    import json
+
+    import numpy as np
+
+    from forcecontrol.report import write_run
+    from forcecontrol.sim.result import Result
+    from forcecontrol.task import TaskScenario
+
+    task = TaskScenario(robot={"builtin": "planar-2link"}, contact={"stiffness": [5e3, 2e4], "offset_m": 0.01,
+                                                                    "normal": (0.0, -1.0, 0.0)},
+                        spec={"peak_force_N": "< 100"}, sim={"duration": 0.3})
+    run = task.run()
+    assert len(run.companions) == 2
+    artifacts = write_run(run, tmp_path / "task")
+    summary = json.loads((tmp_path / "task" / "summary.json").read_text())
+    for name, r in run.companions.items():
+        path = Path(artifacts[f"companion:{name}"])
+        assert path.parent.name == "companions" and summary["artifacts"][f"companion:{name}"] == str(path)
+        back = Result.from_npz(path)
+        np.testing.assert_array_equal(back.t, r.t)
+        np.testing.assert_array_equal(back["h_true_surface"], r["h_true_surface"])
+    shared = Run(run.scenario, run.result, run.claims, {"same": run.result, "again": run.result}, {})
+    shared_artifacts = write_run(shared, tmp_path / "shared")
+    assert shared_artifacts["companion:same"].endswith("result.npz") and not (tmp_path / "shared" / "companions").exists()

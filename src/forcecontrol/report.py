@@ -78,6 +78,7 @@ def _write_run_files(run: Run, staging: Path, final: Path, report_title: str | N
     except Exception as exc:  # optional format: a missing extra must not lose the other files
         if "pyarrow" not in str(exc):
             raise
+    names.update(_write_companions(run, staging))
     notes: dict[str, str] = {}
     with drawn_at_png_dpi():
         if run.stop is None:
@@ -107,6 +108,39 @@ def _write_run_files(run: Run, staging: Path, final: Path, report_title: str | N
     if report_title is not None:
         write_report([(run, artifacts)], staging / "report.html", report_title, locate=_locator(staging, final))
     return artifacts
+
+
+def _write_companions(run: Run, staging: Path) -> dict[str, str]:
+    """Each companion run's data as ``companions/<name>.npz`` (the arrays, units, labels and
+    metadata of :meth:`Result.to_npz`), so that every claim's numbers can be recomputed
+    from the files, not only the main run's: artifact key ``companion:<name>`` → its path
+    under the run's directory. A companion that is the main run (or an earlier companion)
+    itself is not written again: its key names that file."""
+    out: dict[str, str] = {}
+    written: dict[int, str] = {id(run.result): "result.npz"}
+    used: set[str] = set()
+    for name, result in run.companions.items():
+        path = written.get(id(result))
+        if path is None:
+            stem = _file_stem(name)
+            stem, k = stem, 2
+            while stem in used:
+                stem, k = f"{_file_stem(name)}-{k}", k + 1
+            used.add(stem)
+            path = written[id(result)] = f"companions/{stem}.npz"
+            (staging / "companions").mkdir(exist_ok=True)
+            result.to_npz(staging / path)
+        out[f"companion:{name}"] = path
+    return out
+
+
+def _file_stem(label: str) -> str:
+    """A file name for a companion's label: letters, digits, '.', '+', '_' kept, every
+    other run of characters one '-' (``"PI, K_i per second"`` → ``PI-K_i-per-second``)."""
+    import re
+
+    stem = re.sub(r"[^A-Za-z0-9.+_]+", "-", label).strip("-.")
+    return stem or "companion"
 
 
 def _locator(staging: Path, final: Path) -> Callable[[str], Path]:
