@@ -2,7 +2,9 @@
 # and 0.2 N of noise, under impedance control with force measurement, approaching with a
 # guarded move. The sensor sits at the flange and carries the hand (0.73 kg, from the robot
 # model): its software tares it over the first 0.1 s, in free space, and removes the hand's
-# weight. The spec is what the force loop must meet before it is deployed.
+# weight. The spec is what the force loop must meet before it is deployed: at this approach
+# speed (0.05 m/s) it overshoots the 10 % bound; `forcecontrol tune` finds the speed that meets
+# it (docs/tasks.md, Tuning).
 robot: {builtin: panda}
 contact: {stiffness: 5.0e4, damping: 30, offset_m: 0.03, normal: [0, 0, -1]}
 sensor: {delay_s: 0.002, noise_std_N: 0.2, mount: panda_link8, tare_samples: 100, compensate_tool: true}

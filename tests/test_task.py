@@ -39,6 +39,21 @@ def test_each_example_runs_into_contact_with_its_spec_as_claims(name: str) -> No
     assert run.overrides == {"sim.duration": duration} and all(c.overridden for c in run.claims)
 
 
+@pytest.mark.parametrize("name", sorted(set(SHORT) - {"panda_press"}))
+def test_each_example_meets_its_own_spec_over_its_whole_run(name: str) -> None:
+    run = load_task(EXAMPLES / f"{name}.yaml").run()
+    assert run.claims and all(c.status == "reproduced" for c in run.claims), [(c.name, c.value) for c in run.claims]
+
+
+def test_the_panda_press_example_meets_its_spec_at_the_approach_speed_tune_finds() -> None:
+    """The tuning example of docs/tasks.md: at its own 0.05 m/s the guarded approach hits the
+    50 kN/m table hard enough to overshoot the 10 % bound; at 0.02 m/s every bound holds."""
+    own = load_task(EXAMPLES / "panda_press.yaml").run()
+    assert [c.name for c in own.claims if c.status != "reproduced"] == ["spec: force_overshoot < 0.10"]
+    slow = load_task(EXAMPLES / "panda_press.yaml", {"motion.approach_speed_m_per_s": 0.02}).run()
+    assert all(c.status == "reproduced" for c in slow.claims), [(c.name, c.value) for c in slow.claims]
+
+
 def test_an_impedance_task_rests_at_the_force_of_eq_44() -> None:
     # quintic approach of the planar arm: the reference ends at the depth that springs in
     # series (K_P and k) give for f_d, so the rest force is f_d (eq. 44), whatever k
