@@ -171,6 +171,9 @@ def test_the_cli_runs_a_task_file_named_by_its_stem(tmp_path: Path) -> None:
     assert r.exit_code == (0 if all(c["status"] != "fails" for c in out["claims"]) else 1)
     missing = CliRunner().invoke(main, ["run", str(tmp_path / "nosuch.yaml")])
     assert missing.exit_code == 2 and "task: expected a task file (YAML)" in missing.stderr
+    bare = _write(tmp_path, "robot: {builtin: planar-2link}\nsim: {duration: 0.2}\n")
+    unchecked = CliRunner().invoke(main, ["run", str(bare)])
+    assert unchecked.exit_code == 0 and "note: nothing was checked (a task file without a spec:" in unchecked.stdout
 
 
 def test_a_urdf_with_fewer_than_six_joints_controls_the_rows_its_joints_move_by_default():

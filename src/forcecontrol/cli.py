@@ -721,6 +721,9 @@ def _print_run(run, detailed: bool = False) -> None:
                    f"limit, rad/s or m/s): {', '.join(fast)}")
     if run.stop is not None:
         return
+    if not run.claims:
+        click.echo("  note: nothing was checked (a task file without a spec: section passes whatever the run "
+                   "does; docs/tasks.md lists the metrics a spec can bound)")
     for c in run.claims:
         click.echo(f"  [{_MARK[c.status]}] {c.name}: {_fmt(c.value)} (expected {c.expected}; {c.source})")
         if c.reason:
