@@ -418,3 +418,28 @@ def test_a_rate_limited_command_holds_the_integrators_too():
         peak = max(peak, f[0])
     assert sum(ctrl.safety.report()["clipped_rate"]) > 100  # it did slew
     assert peak < 150.0 * 1.02 and h[0] == pytest.approx(150.0, rel=1e-3)
+
+
+def test_an_accelerometer_reading_beyond_its_range_is_rejected_and_held():
+    """One accelerometer sample of 1e3 m/s² (beyond 16 g) is rejected like a non-finite one:
+    the law gets the last good reading, the count names the accelerometer; within the range
+    a reading passes."""
+    from forcecontrol.control import DisturbanceFeedbackForceControl
+    from forcecontrol.control.safety import ACCELEROMETER_RANGE
+    from forcecontrol.robots import LinearAxis
+
+    ctrl = DisturbanceFeedbackForceControl(LinearAxis(0.15, 16.8, axis=(1.0, 0.0, 0.0)), "tip", normal=(1, 0, 0),
+                                           K_p=0.2, K_i=50.0, nonlinear=True)
+    q, qd = np.zeros(1), np.zeros(1)
+
+    def obs(t, a):
+        return Observation(t, q, qd, {"ft": np.array([10.0, 0, 0, 0, 0, 0])}, {"acc": np.array([a, 0.0, 0.0])})
+
+    ref = Reference(h_d=np.array([10.0, 0, 0, 0, 0, 0]))
+    ctrl.reset(obs(0.0, 0.1))
+    good = ctrl.step(0.0, obs(0.0, 0.1), ref)
+    spike = ctrl.step(DT, obs(DT, 1e3), ref)
+    assert ctrl.sample_ok is False and ctrl.safety.report()["rejected_samples"] == {"accelerometer acc": 1}
+    assert abs(spike[0] - good[0]) < 1e-6 * max(1.0, abs(good[0]))  # the held reading's torque
+    ctrl.step(2 * DT, obs(2 * DT, 0.9 * ACCELEROMETER_RANGE), ref)
+    assert ctrl.sample_ok is True

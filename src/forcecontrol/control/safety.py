@@ -15,8 +15,8 @@ Per step of :meth:`Controller.step <forcecontrol.control.Controller.step>`:
    skips the sample (its increment uses dt = 0). ``max_bad_samples`` consecutive bad samples
    of one sensor raise :class:`~forcecontrol.errors.SafetyStop` (libfranka stops after 20
    lost packets). An accepted reading whose force reaches the contact-force limit,
-   ‖f‖ ≥ ``force_limit``, raises SafetyStop. Accelerometer readings that are not finite are
-   rejected and held likewise, and so are the joint readings q and q̇ (one sensor,
+   ‖f‖ ≥ ``force_limit``, raises SafetyStop. Accelerometer readings that are not finite, or
+   beyond ``accelerometer_range`` (‖a‖ > 16 g by default), are rejected and held likewise, and so are the joint readings q and q̇ (one sensor,
    ``"encoders"``: the last finite pair is handed to the law); at a reset they must be
    finite (there is nothing to hold yet: a SafetyStop naming the entries).
 2. **Command limits** (:meth:`SafetyLayer.limit`), after the law. A non-finite torque, or one
@@ -66,6 +66,9 @@ SENSOR_RANGE = (6250.0, 400.0)
 FORCE_RATE_LIMIT = 1e6
 #: change of a wrench reading always accepted in one sample [N] (a damper's instant jump)
 JUMP_FLOOR = 1000.0
+#: the range of an accelerometer reading [m/s²]: ±16 g, the widest range of the common MEMS
+#: accelerometers (e.g. Bosch BMA456, ST LIS3DH); a larger reading is rejected as a glitch
+ACCELEROMETER_RANGE = 16.0 * 9.80665
 #: consecutive bad samples of one sensor before a safe stop (libfranka: 20 lost packets)
 MAX_BAD_SAMPLES = 20
 #: orthonormality tolerance of a reference rotation R_d: max |RᵀR − I| and |det R − 1|
@@ -108,6 +111,7 @@ class SafetyLayer:
     force_rate_limit: largest plausible rate of a reading [N/s]; jump_floor [N] the
         change always accepted (see the module docstring).
     max_bad_samples: N ≥ 1 consecutive bad samples of a sensor before a safe stop.
+    accelerometer_range: ‖a‖ [m/s²] beyond which an accelerometer reading is rejected.
     enabled: False for :meth:`disabled` (no limits, no guard; a non-finite torque is
         still refused).
     """
@@ -123,6 +127,7 @@ class SafetyLayer:
         force_rate_limit: float = FORCE_RATE_LIMIT,
         jump_floor: float = JUMP_FLOOR,
         max_bad_samples: int = MAX_BAD_SAMPLES,
+        accelerometer_range: float = ACCELEROMETER_RANGE,
         enabled: bool = True,
     ) -> None:
         self._effort_spec, self._rate_spec = effort_limits, rate_limits
@@ -140,6 +145,8 @@ class SafetyLayer:
         if isinstance(max_bad_samples, bool) or not isinstance(max_bad_samples, (int, np.integer)) or max_bad_samples < 1:
             raise ConfigError(f"safety.max_bad_samples: expected an integer ≥ 1, got {max_bad_samples!r}")
         self.max_bad_samples = int(max_bad_samples)
+        self.accelerometer_range = positive(accelerometer_range, "safety.accelerometer_range")
+        self._ar2 = self.accelerometer_range ** 2
         self.enabled = bool(enabled)
         self.n = 0
         self.effort_limits = self.rate_limits = np.zeros(0)
@@ -259,7 +266,8 @@ class SafetyLayer:
                     raise ShapeError(f"observation.accelerations[{name!r}]: expected a (3,) acceleration [m/s²], got shape {a.shape}")
             key = f"accelerometer {name}"
             v = a.tolist()
-            if math.isfinite(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]):
+            a2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+            if a2 <= self._ar2:  # False for NaN and ±inf
                 goods[key] = (v, t, 0.0)
                 if self._bad_run:
                     self._bad_run.pop(key, None)
@@ -268,7 +276,8 @@ class SafetyLayer:
             if accel_bad is None:
                 accel_bad = {}
             accel_bad[name] = np.array(good[0]) if good is not None else np.zeros(3)
-            self._reject(t, key, "acceleration", v, 0.0, 0.0)
+            self._reject(t, key, "acceleration", v if not math.isfinite(a2) else
+                         f"|a| = {math.sqrt(a2):.6g} m/s² (range {self.accelerometer_range:.6g} m/s²)", 0.0, 0.0)
         if bad is None and accel_bad is None and joints_ok:
             return obs, True
         changes: dict[str, Any] = {}
@@ -386,6 +395,7 @@ class SafetyLayer:
             "force_rate_limit_N_per_s": self.force_rate_limit,
             "jump_floor_N": self.jump_floor,
             "max_bad_samples": self.max_bad_samples,
+            "accelerometer_range_m_per_s2": self.accelerometer_range,
             "steps": self.steps,
             "clipped_effort": [int(x) for x in self.clipped_effort],
             "clipped_rate": [int(x) for x in self.clipped_rate],
@@ -489,6 +499,7 @@ __all__ = [
     "HARD_FACTOR",
     "JUMP_FLOOR",
     "MAX_BAD_SAMPLES",
+    "ACCELEROMETER_RANGE",
     "ROTATION_TOL",
     "SENSOR_RANGE",
     "SafetyLayer",
