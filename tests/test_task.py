@@ -275,3 +275,31 @@ def test_an_admittance_task_on_the_planar_arm_rests_at_its_force() -> None:
     r = task.simulate()
     f = -r["h_true_surface"][:, 1]  # along n = −y
     assert abs(f[r.t >= 3.5].mean() - 10.0) <= 0.005 * 10.0
+
+
+def test_the_safety_section_sets_the_controllers_layer_and_a_tight_jump_keeps_a_spike_out() -> None:
+    """safety.jump_N and force_rate_N_per_s become the guard's allowance, force_limit_N its
+    stop; a bad value is refused naming the field. With the defaults one 1.5 kN sample
+    passes the guard on a 10 N task; with jump_N = 50 N and 2e4 N/s it is rejected."""
+
+    from forcecontrol.control import Observation, Reference
+
+    task = TaskScenario(robot={"builtin": "planar-2link"}, safety={"force_limit_N": 60, "jump_N": 50,
+                                                                   "force_rate_N_per_s": 2e4})
+    layer = task.build().controller.safety
+    assert (layer.force_limit, layer.jump_floor, layer.force_rate_limit) == (60.0, 50.0, 2e4)
+    with pytest.raises(ConfigError, match=r"safety\.jump_N"):
+        TaskScenario(safety={"jump_N": -1.0})
+
+    def spike_rejected(t: TaskScenario) -> bool:
+        ctrl = t.build().controller
+        q = np.array(t.build().q0)
+        h = np.array([0.0, -10.0, 0, 0, 0, 0])
+        ctrl.reset(Observation(0.0, q, np.zeros(2), {"ft": h}))
+        ctrl.step(0.0, Observation(0.0, q, np.zeros(2), {"ft": h}), Reference())
+        ctrl.step(1e-3, Observation(1e-3, q, np.zeros(2), {"ft": h + np.array([0, -1500.0, 0, 0, 0, 0])}), Reference())
+        return ctrl.safety.report()["rejected_total"] == 1
+
+    base = TaskScenario(robot={"builtin": "planar-2link"})
+    assert not spike_rejected(base)
+    assert spike_rejected(with_overrides(base, {"safety.jump_N": 50.0, "safety.force_rate_N_per_s": 2e4}))

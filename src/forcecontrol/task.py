@@ -11,6 +11,7 @@ keeps its default, and every field can then be overridden by dotted path like a 
     controller: {kind: ImpedanceControl, gains: {K_Pp: 1000, K_Dp: 200}}
     desired_force_N: 15
     motion: {approach: guarded, approach_speed_m_per_s: 0.02}
+    safety: {force_limit_N: 60, jump_N: 50, force_rate_N_per_s: 2.0e4}
     spec: {force_overshoot: "< 0.10", settling_time_s: "< 0.5", peak_force_N: "< 25"}
 
 The surface is a Kelvin–Voigt plane ``contact.offset_m`` ahead of the tool's start point
@@ -45,6 +46,7 @@ from ._validation import as_vector, positive, unit_vector
 from .claims import Claim
 from .control import CATALOGUE, AdmittanceControl, Controller
 from .control.guarded import GuardedApproach
+from .control.safety import SafetyLayer
 from .environments import BoxContact, Contact, Coulomb, KelvinVoigt, PlaneContact
 from .errors import ConfigError
 from .profiles import Quintic
@@ -403,6 +405,34 @@ class ControllerSection:
 
 
 @dataclass(frozen=True)
+class SafetySection:
+    """The controller's safety layer (docs/safety.md), for the task's forces: force_limit_N
+    [N], the measured contact force that stops the run (a SafetyStop; None: the sensor's
+    range, 6250 N); jump_N [N] and force_rate_N_per_s [N/s], the sensor guard's allowance
+    for a change of the reading between samples, ``jump_N + force_rate_N_per_s (t − t_g)``
+    (None: 1000 N and 1e6 N/s, set for impacts on stiff surfaces: on a 10 N task a single
+    sample of 1.5 kN passes them; a few times the task's largest change per sample keeps
+    such a glitch out of the loop)."""
+
+    force_limit_N: Any = None
+    jump_N: Any = None
+    force_rate_N_per_s: Any = None
+
+    def __post_init__(self) -> None:
+        if self.force_limit_N is not None:
+            positive(self.force_limit_N, "safety.force_limit_N")
+        if self.jump_N is not None:
+            positive(self.jump_N, "safety.jump_N", allow_zero=True)
+        if self.force_rate_N_per_s is not None:
+            positive(self.force_rate_N_per_s, "safety.force_rate_N_per_s")
+
+    def layer(self) -> SafetyLayer:
+        """The SafetyLayer of these settings (the defaults where None)."""
+        given = {"force_limit": self.force_limit_N, "jump_floor": self.jump_N, "force_rate_limit": self.force_rate_N_per_s}
+        return SafetyLayer(**{k: float(v) for k, v in given.items() if v is not None})
+
+
+@dataclass(frozen=True)
 class MotionSection:
     """approach: "quintic" (the reference moves to its target in approach_time_s, the
     desired wrench rising over the last ramp_time_s of it) or "guarded"
@@ -446,6 +476,7 @@ class TaskScenario(Scenario):
     sensor: SensorSection = field(default_factory=SensorSection)
     controller: ControllerSection = field(default_factory=ControllerSection)
     motion: MotionSection = field(default_factory=MotionSection)
+    safety: SafetySection = field(default_factory=SafetySection)
     desired_force_N: float = 10.0
     spec: Any = None
     #: the task as loaded (its file's values), against which overrides are reported
@@ -625,6 +656,7 @@ class TaskScenario(Scenario):
             controller = GuardedApproach(inner, n, speed_m_per_s=m.approach_speed_m_per_s,
                                          contact_force_N=m.contact_force_N, ramp_time_s=m.ramp_time_s, depth_m=depth,
                                          stiffness_estimate_N_per_m=c.estimate, max_travel_m=max(2.0 * c.offset_m, 0.05) + depth, sensor="ft")
+        controller.safety = self.safety.layer()  # the outer controller's: a guarded approach's law runs under it
         if slide.any():
             start = float(m.slide_start_s) if m.slide_start_s is not None else m.approach_time_s  # quintic: ready
             terms = terms + ((tuple(slide), Quintic(1.0, m.slide_time_s, start)),)
