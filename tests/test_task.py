@@ -281,7 +281,6 @@ def test_the_safety_section_sets_the_controllers_layer_and_a_tight_jump_keeps_a_
     """safety.jump_N and force_rate_N_per_s become the guard's allowance, force_limit_N its
     stop; a bad value is refused naming the field. With the defaults one 1.5 kN sample
     passes the guard on a 10 N task; with jump_N = 50 N and 2e4 N/s it is rejected."""
-
     from forcecontrol.control import Observation, Reference
 
     task = TaskScenario(robot={"builtin": "planar-2link"}, safety={"force_limit_N": 60, "jump_N": 50,

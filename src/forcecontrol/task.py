@@ -428,8 +428,12 @@ class SafetySection:
 
     def layer(self) -> SafetyLayer:
         """The SafetyLayer of these settings (the defaults where None)."""
-        given = {"force_limit": self.force_limit_N, "jump_floor": self.jump_N, "force_rate_limit": self.force_rate_N_per_s}
-        return SafetyLayer(**{k: float(v) for k, v in given.items() if v is not None})
+        from .control.safety import FORCE_RATE_LIMIT, JUMP_FLOOR
+
+        return SafetyLayer(force_limit=None if self.force_limit_N is None else float(self.force_limit_N),
+                           jump_floor=JUMP_FLOOR if self.jump_N is None else float(self.jump_N),
+                           force_rate_limit=FORCE_RATE_LIMIT if self.force_rate_N_per_s is None
+                           else float(self.force_rate_N_per_s))
 
 
 @dataclass(frozen=True)
