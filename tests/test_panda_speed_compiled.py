@@ -152,8 +152,19 @@ def test_a_nan_state_is_a_non_finite_torque_on_both_paths():
     ref = Reference(p_d=robot.frame_state(q, np.zeros(7), "panda_hand_tcp").p)
     q_bad = q.copy()
     q_bad[3] = np.nan
-    for compiled in (False, True):
+    from forcecontrol.control.safety import SafetyLayer
+
+    for compiled in (False, True):  # the guard holds the last finite joint reading: a finite torque, q's
         ctrl.compiled = compiled
+        ctrl.safety = SafetyLayer()
+        ctrl.reset(obs0)
+        held = ctrl.step(0.0, Observation(0.0, q_bad, np.zeros(7), {"ft": np.zeros(6)}), ref)
+        assert ctrl.sample_ok is False and np.all(np.isfinite(held))
+        ctrl.reset(obs0)
+        np.testing.assert_allclose(held, ctrl.step(0.0, obs0, ref), rtol=0, atol=1e-12)
+    for compiled in (False, True):  # without the guard the law's own torque is refused
+        ctrl.compiled = compiled
+        ctrl.safety = SafetyLayer.disabled()
         ctrl.reset(obs0)
         with pytest.raises(NonFiniteCommand):
             ctrl.step(0.0, Observation(0.0, q_bad, np.zeros(7), {"ft": np.zeros(6)}), ref)

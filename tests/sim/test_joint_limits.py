@@ -91,4 +91,4 @@ def test_a_runs_joint_speeds_are_recorded_against_the_robots_limits():
     assert "note: joint speeds beyond the robot's limits" in out.output
     assert "joint 1 2.5 against 2, joint 2 3 against 2" in out.output
     run.result.metadata["joint_speeds"] = joint_speed_record(np.array([3.0, 3.5]), qd)
-    assert "note" not in CliRunner().invoke(show, []).output
+    assert "note: joint speeds" not in CliRunner().invoke(show, []).output
