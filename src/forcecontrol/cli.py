@@ -713,7 +713,14 @@ def _print_run(run, detailed: bool = False) -> None:
             click.echo("  overrides: " + ", ".join(
                 f"{p} = {_fmt(v)}" + ("" if defaults is None else f" (default {_fmt(defaults[p])})")
                 for p, v in run.overrides.items()))
-    speeds = run.result.metadata.get("joint_speeds") or {}
+    meta = run.result.metadata
+    needed, taken = meta.get("substeps_needed", 0), meta.get("substeps")
+    if isinstance(taken, int) and (needed is None or (isinstance(needed, int) and taken < needed)):
+        click.echo(f"  note: sim.substeps = {taken} is below the {'more than 1000' if needed is None else needed} "
+                   "physics steps per control period that the contacts' stiffness and damping need (what 'auto' "
+                   "takes: ω·dt ≤ 0.1 with semi-implicit Euler, 0.3 with RK4): the integration may be inaccurate or unstable, and "
+                   "the forces not to be trusted")
+    speeds = meta.get("joint_speeds") or {}
     if speeds.get("exceeded"):
         fast = [f"joint {i + 1} {_fmt(m)} against {_fmt(lim)}"
                 for i, (m, lim) in enumerate(zip(speeds["max_speed"], speeds["limits"])) if m > lim]

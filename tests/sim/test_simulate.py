@@ -222,3 +222,25 @@ def test_internal_first_logged_late_is_zero_before_and_noise_does_not_depend_on_
     assert np.all(late[before] == 0.0) and np.all(late[~before] == [1.0, 2.0])
     # one noise stream per sensor, spawned from the seed: logging a frame changes no reading
     np.testing.assert_array_equal(run(("tip", "link1"))["a_meas_acc"], r["a_meas_acc"])
+
+
+def test_a_fixed_substeps_below_what_the_contact_needs_is_recorded_and_noted():
+    """sim.substeps = 1 on a 1e8 N/m wall (auto takes 245): the run is made as asked, its
+    metadata records the 245 "auto" would take beside the 1 taken, and the CLI's summary says
+    the forces are not to be trusted; at the automatic count no note."""
+    from click.testing import CliRunner
+
+    from forcecontrol.cli import main
+    from forcecontrol.scenarios import apply_overrides, get_scenario
+
+    sc = apply_overrides(get_scenario("demo-impedance-planar"),
+                         {"sim.substeps": 1, "surface.stiffness": 1e8, "surface.damping": 0.0, "sim.duration": 0.6})
+    meta = sc.simulate().metadata
+    assert (meta["substeps"], meta["substeps_needed"]) == (1, 245)
+    default = get_scenario("demo-impedance-planar").simulate().metadata
+    assert default["substeps_needed"] == default["substeps"]
+    out = CliRunner().invoke(main, ["run", "demo-impedance-planar", "--set", "sim.substeps=1", "--set",
+                                    "surface.stiffness=1e8", "--set", "surface.damping=0", "--set", "sim.duration=0.6"])
+    assert "note: sim.substeps = 1 is below the 245 physics steps per control period" in out.output
+    auto = CliRunner().invoke(main, ["run", "demo-impedance-planar", "--set", "sim.duration=0.6"])
+    assert "note: sim.substeps" not in auto.output

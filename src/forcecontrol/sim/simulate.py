@@ -140,10 +140,17 @@ class _SubstepSchedule:
 
     def __init__(self, plant: PlantInterface, q0: np.ndarray, dt: float, integrator: str, substeps: int | str) -> None:
         self.auto = substeps == "auto"
+        #: what "auto" would take here (None: more than the most it takes), kept beside a
+        #: fixed number so that a run whose contacts needed more steps says so
+        self.needed: int | None
         if self.auto:
-            base = choose_substeps(plant, q0, dt, integrator)
+            base = self.needed = choose_substeps(plant, q0, dt, integrator)
         elif isinstance(substeps, int) and not isinstance(substeps, bool) and substeps >= 1:
             base = substeps
+            try:
+                self.needed = choose_substeps(plant, q0, dt, integrator)
+            except ConfigError:
+                self.needed = None
         else:
             raise ConfigError(f"sim.substeps: expected 'auto' or a whole number >= 1, got {substeps!r}")
         self.plant, self.dt, self.integrator = plant, dt, integrator
@@ -295,6 +302,8 @@ def _metadata(setup: SimulationSetup, schedule: _SubstepSchedule, integrator: st
             "control_rate_hz": float(setup.control_rate_hz),
             "substeps": schedule.base,
             "substeps_max": schedule.most,
+            # the number "auto" takes for the contacts' and joints' modes (None: beyond its most)
+            "substeps_needed": schedule.needed,
             "integrator": integrator,
             "integrator_requested": setup.integrator,
             "seed": setup.seed,
