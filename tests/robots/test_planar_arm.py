@@ -147,6 +147,9 @@ def test_bad_input_names_the_field():
         PlanarArm([1.0, 1.0], [1.0])
     with pytest.raises(ConfigError, match="extra_frames"):
         PlanarArm([1.0], [1.0], extra_frames={"x": (3, (0.0, 0.0))})
+    with pytest.raises(ConfigError, match=r"masses\[1\], com\[1\], inertias\[1\]: expected the last link to have an inertia"):
+        PlanarArm([1.0, 1.0], [1.0, 0.0])  # a massless last link: M(q) singular at every pose
+    assert PlanarArm([1.0, 1.0], [1.0, 0.0], inertias=[0.0, 0.01]).nq == 2  # its own inertia suffices
     arm = PlanarArm([1.0, 1.0], [1.0, 1.0])
     with pytest.raises(UnknownNameError, match="'hand'.*known frames"):
         arm.state(np.zeros(2), np.zeros(2), ["hand"])

@@ -126,6 +126,11 @@ class PlanarArm(KernelByName, RobotModel):
             raise ConfigError(f"inertias: expected non-negative values [kg m²], got {self.inertias.tolist()}")
         if not np.any(self.masses > 0) and not np.any(self.inertias > 0):
             raise ConfigError("masses, inertias: the arm has no inertia at all")
+        last = len(self.masses) - 1  # M_nn = m_n c_n² + I_n at every pose: M is singular if it is 0
+        if not self.masses[last] * self.com[last] ** 2 + self.inertias[last] > 0.0:
+            raise ConfigError(f"masses[{last}], com[{last}], inertias[{last}]: expected the last link to have an inertia "
+                              f"about its joint, m c² + I > 0 (else M(q) is singular at every pose), got m = "
+                              f"{self.masses[last]:g} kg, c = {self.com[last]:g} m, I = {self.inertias[last]:g} kg m²")
         self._damping = as_vector(joint_damping, n, "joint_damping")
         if np.any(self._damping < 0):
             raise ConfigError(f"joint_damping: expected non-negative values, got {self._damping.tolist()}")
