@@ -52,10 +52,9 @@ class SimulationDiverged(ForceControlError, RuntimeError):
     def __init__(self, time: float, quantity: str, detail: str = "") -> None:
         self.time = float(time)
         self.quantity = quantity
-        message = f"simulation diverged at t = {self.time:.6g} s: {quantity}"
-        if detail:
-            message += f" ({detail})"
-        super().__init__(message)
+        #: what diverged, without the time (a stop record's "cause", beside its "time")
+        self.cause = quantity + (f" ({detail})" if detail else "")
+        super().__init__(f"simulation diverged at t = {self.time:.6g} s: {self.cause}")
 
 
 class ControllerError(ForceControlError, RuntimeError):

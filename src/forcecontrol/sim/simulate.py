@@ -248,7 +248,7 @@ def simulate(setup: SimulationSetup, progress: Callable[[float], None] | None = 
     except SafetyStop as exc:  # the controller's (or the plant's) safe stop ends the run
         stop = {"time": exc.time, "cause": exc.cause, "kind": "safety-stop"}
     except SimulationDiverged as exc:
-        exc.partial = log.result({"time": exc.time, "cause": str(exc), "kind": "diverged"},
+        exc.partial = log.result({"time": exc.time, "cause": exc.cause, "kind": "diverged"},
                                  _metadata(setup, schedule, integrator), ctrl)
         raise
     return log.result(stop, _metadata(setup, schedule, integrator), ctrl)
