@@ -84,3 +84,11 @@ def test_a_model_without_limits_cannot_be_instantiated():
 
     with pytest.raises(TypeError, match="q_limits"):
         NoLimits()
+
+
+def test_a_home_pose_outside_the_joint_limits_is_refused_naming_the_joint():
+    """An explicit q_home is checked against the limits as the default is clipped to them."""
+    with pytest.raises(ConfigError, match=r"q_home: expected each joint within its limits, got q_home\[0\] = 5 outside"):
+        panda(q_home=[5.0] * 7)
+    home = panda().q_home
+    np.testing.assert_array_equal(panda(q_home=home).q_home, home)

@@ -150,6 +150,11 @@ class PinocchioRobot(RobotModel):
             self._q_home = np.clip(np.zeros(self.nq), lo, hi)
         else:
             self._q_home = as_vector(q_home, self.nq, "q_home")
+            outside = np.flatnonzero((self._q_home < lo) | (self._q_home > hi))
+            if outside.size:
+                j = int(outside[0])
+                raise ConfigError(f"q_home: expected each joint within its limits, got q_home[{j}] = "
+                                  f"{self._q_home[j]:.6g} outside [{lo[j]:.6g}, {hi[j]:.6g}]")
 
     def _urdf_limit(self, given, urdf_values: np.ndarray, placeholder: float, field: str, attribute: str, unit: str,
                     joints: list[str]) -> np.ndarray:
