@@ -63,14 +63,16 @@ def _lagged(n: int, limits, gain_T: float = 0.01):
 
 @pytest.mark.parametrize("tau", [7.25, -0.0, 1e-300, -3.5e8])
 def test_a_one_joint_lag_step_in_floats_is_the_array_expression(tau):
-    act = _lagged(1, None)
-    act.command(np.array([tau]))
-    gain = 1.0 - math.exp(-2.5e-4 / act.T)
-    applied = act.applied.copy()
+    """The one joint's lag in Python floats is the several joints' array expression, bit for
+    bit: the held mean and the state at the step's end (a joint of a two-joint bank)."""
+    one, two = _lagged(1, None), _lagged(2, None)
+    one.reset(np.array([-1.0]))
+    two.reset(np.array([-1.0, 0.5]))
+    one.command(np.array([tau]))
+    two.command(np.array([tau, 1.0]))
     for _ in range(5):
-        expected = applied + gain * (act.target - applied)
-        applied = act.advance(2.5e-4)
-        assert _same(applied, expected)
+        held_one, held_two = one.advance(2.5e-4), two.advance(2.5e-4)
+        assert _same(held_one, held_two[:1]) and _same(one.applied, two.applied[:1])
 
 
 def test_an_unlimited_saturation_is_the_clip_and_the_target_is_the_actuators_own():

@@ -186,7 +186,9 @@ def test_the_lag_gain_follows_its_time_constant():
     act.reset(np.zeros(1))
     act.command(np.array([10.0]))
     act.advance(1e-3)
-    act.T = 0.02  # changed between steps: the next step's gain is 1 − e^(−Δt/T) of the new T
+    act.T = 0.02  # changed between steps: the next step's gains are the new T's
     before = act.applied.copy()
-    after = act.advance(1e-3)
-    assert after[0] == before[0] + (1.0 - math.exp(-1e-3 / 0.02)) * (10.0 - before[0])
+    held = act.advance(1e-3)
+    x = 1e-3 / 0.02
+    assert act.applied[0] == pytest.approx(before[0] + (1.0 - math.exp(-x)) * (10.0 - before[0]), rel=1e-15)
+    assert held[0] == pytest.approx(before[0] + (1.0 - (1.0 - math.exp(-x)) / x) * (10.0 - before[0]), rel=1e-12)

@@ -81,16 +81,20 @@ def test_first_order_lag_step_response(T: float) -> None:
     rng = np.random.default_rng(0)
     t = 0.0
     for k in range(300):
-        # any sequence of physics steps: the exact solution depends only on elapsed time
+        # any sequence of physics steps: the exact solution depends only on elapsed time; the
+        # torque held over a step is the exact solution's mean over it
         h = rng.uniform(1e-5, 5e-4)
+        held = a.advance(h)
+        mean = target * (1.0 - (T / h) * (math.exp(-t / T) - math.exp(-(t + h) / T)))  # (1/h) ∫ over the step
         t += h
-        y = a.advance(h)
-        assert y == pytest.approx(target * (1 - math.exp(-t / T)), abs=(k + 10) * 4 * EPS * 2.0)
+        assert a.applied == pytest.approx(target * (1 - math.exp(-t / T)), abs=(k + 10) * 4 * EPS * 2.0)
+        assert held == pytest.approx(mean, rel=1e-9, abs=(k + 10) * 4 * EPS * 2.0)
     # a second command starts from the current value
     y0 = a.applied.copy()
     a.command(np.zeros(3))
-    y = a.advance(T)
-    assert y == pytest.approx(y0 * math.exp(-1.0), rel=1e-12)
+    held = a.advance(T)
+    assert a.applied == pytest.approx(y0 * math.exp(-1.0), rel=1e-12)
+    assert held == pytest.approx(y0 * (1.0 - math.exp(-1.0)), rel=1e-12)  # the mean of y0 e^(−s/T) over [0, T]
 
 
 def test_torque_scale_applies_before_the_limits() -> None:
@@ -140,3 +144,28 @@ def test_saturation_is_np_clip_of_the_scaled_command_to_the_bit(scale):
         want = np.clip(s * np.array(tau), -MODEL, MODEL)
         assert np.array_equal(a.target, want, equal_nan=True)
         assert np.array_equal(np.signbit(a.target), np.signbit(want))
+
+
+@pytest.mark.parametrize("substeps", [1, 2, 8])
+def test_a_lagged_torque_delivers_its_exact_impulse_whatever_the_physics_step(substeps: int) -> None:
+    """A free 2 kg axis pushed by a 1 N step through a 2 ms lag: its velocity at every control
+    instant is the exact (1/m)(t − T(1 − e^(−t/T))) to round-off, at 1, 2 or 8 physics steps a
+    period (the torque held over each is the lag's mean over it). Holding the step's end value
+    put the torque half a step early: 2.7 % too fast at one step, 1.4 % at two."""
+    from forcecontrol.control import Reference
+    from forcecontrol.control.base import Controller
+    from forcecontrol.robots import LinearAxis
+    from forcecontrol.sim import Plant, SimulationSetup, simulate
+
+    class Push(Controller):
+        def compute(self, t, obs, ref):
+            return np.array([1.0])
+
+    m, T = 2.0, 2e-3
+    setup = SimulationSetup(plant=Plant(LinearAxis(m, 0.0, axis=(1.0, 0.0, 0.0))),
+                            controller=Push(LinearAxis(m, 0.0, axis=(1.0, 0.0, 0.0))), reference=lambda t: Reference(),
+                            q0=[0.0], duration=0.02, control_rate_hz=1000.0, integrator="semi-implicit-euler",
+                            substeps=substeps, actuators=ActuatorSpec(lag_time_constant=T, tau_limits=None))
+    r = simulate(setup)
+    v_exact = (r.t - T * (1.0 - np.exp(-r.t / T))) / m
+    np.testing.assert_allclose(r["qd"][:, 0], v_exact, rtol=1e-12, atol=1e-15)

@@ -20,7 +20,8 @@ class ActuatorSpec:
     tau_limits: (n,) |τ| limits [N m]; "model" takes the plant robot's, None for none.
     rate_limit: (n,) |τ̇| limits [N m/s]; None for none.
     delay_samples: transport delay in control samples.
-    lag_time_constant: first-order lag T [s] (0: none), integrated exactly at the physics step.
+    lag_time_constant: first-order lag T [s] (0: none), integrated exactly at the physics step: each
+        step holds the lag's exact mean over it (its exact impulse), :meth:`Actuators.advance`.
     torque_scale: (n,) or scalar s > 0, the torque delivered per unit commanded (a torque-constant
         or gear-efficiency error: the joint applies s τ); 1 for none. Limits apply to s τ.
     """
@@ -60,7 +61,7 @@ class Actuators:
         self.target = np.zeros(n)
         self.applied = np.zeros(n)
         self._lag_dt: tuple[float, float] | None = None  # the (physics step [s], T [s]) the lag's gain is for
-        self._lag_gain = math.nan
+        self._lag_gain = self._mean_gain = math.nan
 
     def reset(self, tau0: np.ndarray | None = None) -> None:
         """Start from τ0 (default zero): the delay line outputs τ0 until the first command
@@ -85,18 +86,35 @@ class Actuators:
             self.applied = self.target
 
     def advance(self, dt_physics: float) -> np.ndarray:
-        """The torque applied over the next physics step: the lag advanced exactly,
-        ``τ_a ← τ_a + γ (τ_t − τ_a)`` with γ = 1 − e^(−Δt/T) towards the target τ_t [N m].
-        One joint's in Python floats, without three array operations on one entry (a third
-        of their cost, at every physics step); several joints' as arrays (there a loop of
-        floats costs about as much)."""
+        """The torque applied over the next physics step of Δt [s], held over it: the lag's
+        exact mean over the step, and the lag advanced exactly to the step's end.
+
+        The lag T τ̇_a = τ_t − τ_a towards the target τ_t [N m] (held between control
+        instants) gives over the step τ_a(t + s) = τ_t + (τ_a − τ_t) e^(−s/T), whose mean is
+        ``τ̄ = τ_a + β (τ_t − τ_a)`` with β = 1 − (T/Δt)(1 − e^(−Δt/T)), and at its end
+        ``τ_a ← τ_a + γ (τ_t − τ_a)`` with γ = 1 − e^(−Δt/T). Holding τ̄ delivers the lag's
+        exact impulse over every step, so that the timing of the actuator's torque does not
+        depend on the physics step to first order. (Holding the end value, as until
+        2026-12-18, put the torque half a physics step early: a phase lead of ω Δt/2, 45° at a
+        500 Hz loop's Nyquist frequency with 2 steps a period, which made sampled loops
+        beyond their stability boundary look stable.) β → Δt/(2T) as Δt/T → 0 (the end value
+        taken half way), β → 1 as Δt/T → ∞ (the target at once).
+
+        One joint's in Python floats, without array operations on one entry (a third of their
+        cost, at every physics step); several joints' as arrays."""
         if self.T > 0.0:
-            if (dt_physics, self.T) != self._lag_dt:  # the lag's gain 1 − e^(−Δt/T), formed once per (Δt, T)
-                self._lag_dt, self._lag_gain = (dt_physics, self.T), 1.0 - math.exp(-dt_physics / self.T)
-            gain = self._lag_gain
-            if self.n == 1:  # in Python floats: the same three IEEE operations, in the same order
-                a = self.applied.item()
-                self.applied = np.array([a + gain * (self.target.item() - a)])
+            if (dt_physics, self.T) != self._lag_dt:  # the gains γ and β, formed once per (Δt, T)
+                x = dt_physics / self.T
+                gamma = -math.expm1(-x)  # 1 − e^(−x), accurate for small x
+                beta = 1.0 - gamma / x if x > 1e-4 else x / 2.0 - x * x / 6.0 + x ** 3 / 24.0  # 1 − (1 − e^(−x))/x
+                self._lag_dt, self._lag_gain, self._mean_gain = (dt_physics, self.T), gamma, beta
+            gain, mean = self._lag_gain, self._mean_gain
+            if self.n == 1:  # in Python floats
+                a, target = self.applied.item(), self.target.item()
+                held = np.array([a + mean * (target - a)])
+                self.applied = np.array([a + gain * (target - a)])
             else:
+                held = self.applied + mean * (self.target - self.applied)
                 self.applied = self.applied + gain * (self.target - self.applied)
+            return held
         return self.applied
