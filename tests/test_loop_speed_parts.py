@@ -7,7 +7,6 @@ constructor, one joint's command limits, an explicit loop's torque on one joint.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
