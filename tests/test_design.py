@@ -233,3 +233,21 @@ def test_the_design_command_prints_each_runs_verdict_on_the_tasks_own_spec(tmp_p
     assert len(lines) == 3, out.output
     assert all("1 of 2 hold; fails: peak_force_N < 0.1" in line for line in lines), out.output
     assert out.output.count("steady at the end") == 3
+
+
+def test_a_noisy_sensor_does_not_fail_the_flat_force_test_of_a_stable_design(planar_task_file):
+    """With 0.2 N of sensor noise the stable gains' force spreads beyond 2 % of f_d over the
+    last 0.2 s (the loop holds the measured force, so the true one moves with the noise); the
+    test allows 6 σ more, and still fails the unstable gains."""
+    import numpy as np
+
+    from forcecontrol.design import SETTLE_BAND, SETTLE_WINDOW_S, TaskLoop, verify
+    from forcecontrol.task import load_task, with_overrides
+
+    task = with_overrides(load_task(planar_task_file), {"sensor.noise_std_N": 0.2})
+    loop = TaskLoop.of(task)
+    good = verify(task, {"K_Mp": 0.3, "K_Dp": 55.0}, [2e4], loop.delay_s)[0]
+    tail = good.f[good.t >= good.t[-1] - SETTLE_WINDOW_S]
+    assert np.ptp(tail) > SETTLE_BAND * 6.0  # the noise alone would fail the 2 % band
+    assert good.settled
+    assert not verify(task, {"K_Mp": 0.03, "K_Dp": 500.0}, [2e4], loop.delay_s)[0].settled

@@ -742,8 +742,8 @@ def _print_run(run, detailed: bool = False) -> None:
 @click.argument("task")
 @click.option("--stiffness", metavar="LOW:HIGH", help="Contact stiffness range [N/m], e.g. 1e3:1e5 "
               "[default: the task's contact.stiffness].")
-@click.option("--delay", metavar="DELAY", help="Force-sensor delay, e.g. 2ms (whole control periods) "
-              "[default: the task's sensor.delay_s].")
+@click.option("--delay", metavar="DELAY", help="Force-sensor delay with its unit, e.g. 2ms or 0.002s (a bare number is seconds; "
+              "whole control periods, at most 200) [default: the task's sensor.delay_s].")
 @click.option("--margins", default="gm=2,pm=45,mt=1.5", show_default=True, metavar="gm=G,pm=P,mt=M",
               help="Required gain margin (factor, or dB), phase margin [deg], closed-loop peak (factor; inf: none).")
 @click.option("--gain", "gains", multiple=True, metavar="NAME=LOW:HIGH",

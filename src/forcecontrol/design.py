@@ -137,6 +137,11 @@ def parse_range(text: str, what: str) -> tuple[float, float]:
 _UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6}
 
 
+#: the longest sensor delay a design takes [control periods]: each period is a state of the
+#: loop's model (2 s at 1 kHz would be 2000, minutes per design)
+MAX_DELAY_PERIODS = 200
+
+
 def parse_delay(text: str) -> float:
     """``"2ms"``, ``"0.002"``, ``"0.002s"``, ``"500us"`` → seconds (≥ 0)."""
     m = re.fullmatch(rf"\s*({_NUMBER})\s*(s|ms|us|µs)?\s*", str(text))
@@ -606,6 +611,10 @@ class TaskLoop:
         if abs(d * period - delay) > 1e-9 * max(period, delay):
             raise ConfigError(f"--delay: expected a whole number of control periods ({period * 1e3:g} ms at "
                               f"{setup.control_rate_hz:g} Hz), got {delay * 1e3:g} ms")
+        if d > MAX_DELAY_PERIODS:  # each period of delay is a state of the model, evaluated at every grid point
+            raise ConfigError(f"--delay: expected at most {MAX_DELAY_PERIODS} control periods "
+                              f"({MAX_DELAY_PERIODS * period * 1e3:g} ms at {setup.control_rate_hz:g} Hz), got {delay:g} s "
+                              f"({d} periods; a number without a unit is read in seconds: 2ms for two milliseconds)")
         timing = replace(timing, sensor_delay_s=d * period)
         return cls(task, d * period, axis, timing, n, q0, inner.model, frame, tuple(inner.rows))
 
@@ -675,13 +684,17 @@ def default_ranges(task: Any, given: Sequence[GainRange] = ()) -> tuple[GainRang
 SETTLE_BAND = 0.02
 #: [s] the window over which a run must have settled
 SETTLE_WINDOW_S = 0.2
+#: the force's spread a sensor's noise of std σ adds to a steady run, in σ: a loop that holds
+#: the measured force holds the true one within the noise (± 3 σ over the window's samples)
+NOISE_SPREAD = 6.0
 
 
 @dataclass(frozen=True)
 class VerifiedRun:
     """The task run with the designed gains at one stiffness [N/m]: completed (no
     divergence, no safety stop), settled (in contact at the end, the force within
-    :data:`SETTLE_BAND` of f_d peak to peak over the last :data:`SETTLE_WINDOW_S`), the
+    :data:`SETTLE_BAND` of f_d, plus :data:`NOISE_SPREAD` times the sensor's noise std, peak to peak
+    over the last :data:`SETTLE_WINDOW_S`), the
     metrics, the force record (t [s], f [N] along the normal) for the figure, and the error
     if any."""
 
@@ -728,8 +741,8 @@ def verify(task: Any, gains: Mapping[str, float], stiffnesses: Sequence[float], 
         target = float(primary["desired_force_N"])
         completed = result.stop is None
         tail = f[result.t >= result.t[-1] - SETTLE_WINDOW_S]
-        settled = completed and bool(tail.size) and float(tail.min()) > 0.0 and \
-            float(tail.max() - tail.min()) <= SETTLE_BAND * abs(target)
+        band = SETTLE_BAND * abs(target) + NOISE_SPREAD * float(task.sensor.noise_std_N)
+        settled = completed and bool(tail.size) and float(tail.min()) > 0.0 and float(tail.max() - tail.min()) <= band
         out.append(VerifiedRun(float(k), completed, bool(settled), metrics, result.t, f,
                                "" if completed else f"stopped: {result.stop}"))
     return out
