@@ -472,3 +472,13 @@ def test_list_marks_the_scenarios_with_a_linear_model_and_only_those():
     out = json.loads(invoke("list", "--json").output)
     for s in out["scenarios"]:
         assert s["linear_model"] == bool(get_scenario(s["name"]).linear_models()), s["name"]
+
+
+def test_bode_prints_a_discrete_pole_just_outside_the_unit_circle_with_the_digits_that_show_it(tmp_path):
+    """A 50 ms sensor delay on the Panda press: its largest closed-loop pole is at |z| ≈ 1.0004;
+    four digits would print 1."""
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    text = invoke("bode", str(examples / "panda_press.yaml"), "--set", "sensor.delay_s=0.05").stdout
+    line = next(s for s in text.splitlines() if "UNSTABLE" in s)
+    z = float(line.split("|z| max = ")[1].split(")")[0])
+    assert 1.0 < z < 1.001, line

@@ -617,7 +617,9 @@ def bode_cmd(name: str, assignments: tuple[str, ...], config: str | None, out: s
             click.echo(f"{label} ({kind}):")
             where = "|z| max" if m.dt is not None else "max Re(s)"
             extreme = max(abs(p) for p in m.closed_loop_poles) if m.dt is not None else max(p.real for p in m.closed_loop_poles)
-            poles = f"({len(m.closed_loop_poles)} poles, {where} = {_fmt(float(extreme))})"
+            # near the unit circle four digits would print 1 for a pole just outside it
+            shown = f"{float(extreme):.7g}" if m.dt is not None and abs(float(extreme) - 1.0) < 1e-3 else _fmt(float(extreme))
+            poles = f"({len(m.closed_loop_poles)} poles, {where} = {shown})"
             if m.open_loop_unstable_poles:
                 click.echo(f"  open loop    {m.open_loop_unstable_poles} unstable pole(s): the margins are the gains "
                            f"at which a closed-loop pole crosses, not Bode's reading")

@@ -654,14 +654,17 @@ def default_ranges(task: Any, given: Sequence[GainRange] = ()) -> tuple[GainRang
     controller on [0.05, 20] × its value in the task (a scalar; a vector or matrix gain
     must be given with --gain, which sets it as a scalar)."""
     from .control import CATALOGUE
+    from .control.gains import gain_table
     from .task import _keyword_names
 
     kind = task.controller.kind
     if given:
         known = _keyword_names(CATALOGUE[kind])
+        # the numeric gains its table lists (not the model, the frame, the sensor's name, ...)
+        numeric = sorted(name for name, g in gain_table(CATALOGUE[kind]).items() if g.form and name in known)
         for r in given:
-            if r.name not in known:
-                raise ConfigError(f"--gain {r.name}: {kind} has no such gain; expected one of {sorted(known)}")
+            if r.name not in numeric:
+                raise ConfigError(f"--gain {r.name}: {kind} has no such gain; expected one of {numeric}")
         return tuple(given)
     if kind not in DESIGN_GAINS:
         raise ConfigError(f"controller.kind: no default free gains for {kind}; give them with --gain NAME=LOW:HIGH")
