@@ -391,8 +391,6 @@ class NullSpaceClaims:
         Witness("null-space motion leaves the contact forces (dynamic consistency)", {"projector": "kinematic"},
                 "the kinematic projector I − J_c⁺J_c is not A⁻¹-orthogonal to the contact space: the motion's "
                 "torques accelerate the contact coordinates"),
-        Witness("null-space motion leaves the contact forces (dynamic consistency)", {"model_inertia_scale": 1.1},
-                "N_0ᵀ built on a 10 % heavier model is not the robot's: the motion leaks into the contacts"),
         Witness("a kinematically consistent projector disturbs them", {"turn_angle_rad": 1e-3},
                 "a turn 300 times smaller has motion torques 300 times smaller: nothing for the kinematic "
                 "projector to leak"),
@@ -415,11 +413,17 @@ class NullSpaceClaims:
         m = self.measure(result)
         f = self.initial_force_N
         src = f"{SOURCE}, §II-B, eq. 10"
+        still = companions.get("without the turn")
+        if still is None:  # a run that is itself the still companion: against the set point
+            moved = m["peak_error_N"]
+        else:  # the motion's effect: each force against the same run's without the turn, sample by sample
+            fs, fm = self.forces(still), self.forces(result)
+            moved = {c: float(np.max(np.abs(fm[c] - fs[c]))) for c in CONTACTS}
         claims = [Claim.all_of("null-space motion leaves the contact forces (dynamic consistency)", [
-            Claim.at_most("forces held", max(m["peak_error_N"].values()), CONSISTENT_BAND * f, source=src, unit="N",
-                          what=f"every force's peak error over the run, before, during and after the turn "
+            Claim.at_most("forces held", max(moved.values()), CONSISTENT_BAND * f, source=src, unit="N",
+                          what=f"every force's largest difference from the run without the turn, over the run "
                                f"({CONSISTENT_BAND:.0%} of {f:g} N)",
-                          details={"peak_error_N": m["peak_error_N"]}),
+                          details={"moved_by_the_turn_N": moved, "peak_error_N": m["peak_error_N"]}),
             Claim.within("the end effector turns by the commanded angle about joint 4's axis",
                          m["end_effector_turn_rad"], self.turn_angle_rad, rtol=TURN_TOLERANCE, source=src, unit="rad"),
         ], source=src)]

@@ -541,13 +541,19 @@ class ParkKhatibMoving(MovingClaims, MovingFigures, _ParkKhatibTask):
         return {}
 
 
+#: [rad] the turn of park-khatib-nullspace's companion "without the turn" (a positive angle
+#: the Quintic takes; its motion torques are 3e8 times the scenario's smaller)
+STILL_TURN_RAD = 1e-9
+
+
 @register
 @dataclass(frozen=True)
 class ParkKhatibNullSpace(NullSpaceClaims, NullSpaceFigures, _ParkKhatibTask):
     """Dynamic consistency (§II-B, eq. 10): with an exact model and frictionless contacts,
     the end effector turns about joint 4's axis through the null space while the three forces
     are held at ``initial_force_N``. Claims (:mod:`.claims`): with N_0ᵀ the forces stay
-    within 1 % of their set point and the end effector makes the turn; the companion
+    within 1 % of the same run's without the turn (companion ``without the turn``: the
+    motion's effect alone) and the end effector makes the turn; the companion
     ``kinematic projector`` (N = I − J_c⁺ J_c for the motion torque, same everything else)
     disturbs them by more than 10 %."""
 
@@ -574,4 +580,10 @@ class ParkKhatibNullSpace(NullSpaceClaims, NullSpaceFigures, _ParkKhatibTask):
         return Quintic(self.turn_angle_rad, self.turn_duration_s, self.turn_start_s)
 
     def companions(self) -> dict[str, Scenario]:
-        return {"kinematic projector": replace(self, projector="kinematic")} if self.projector == "dynamic" else {}
+        """The same run with the kinematic projector, and without the turn (a turn of 1 nrad:
+        what the forces do without the motion, against which the motion's effect is read)."""
+        out: dict[str, Scenario] = {}
+        if self.projector == "dynamic":
+            out["kinematic projector"] = replace(self, projector="kinematic")
+        out["without the turn"] = replace(self, turn_angle_rad=STILL_TURN_RAD)
+        return out
