@@ -62,6 +62,17 @@ def test_a_missing_or_non_finite_metric_is_infinitely_far():
     assert normalised_margin(b, math.nan) == -math.inf
 
 
+def test_a_run_that_never_touched_is_infinitely_far_on_every_bound_and_ranks_after_a_real_violation():
+    """No first contact: its free-space peak of 0 N is no margin to a peak bound (as the spec's
+    claims read it); it ranks after a point that touched and overshot."""
+    spec = Spec.parse({"peak_force_N": "< 16"})
+    untouched = SweepRow(0, {"x": 0}, metrics={"first_contact_s": None, "peak_force_N": 0.0})
+    overshot = SweepRow(1, {"x": 1}, metrics={"first_contact_s": 0.5, "peak_force_N": 17.5})
+    ranked = rank_points([untouched, overshot], spec)
+    assert [p.index for p in ranked] == [1, 0]
+    assert ranked[1].worst_violation == math.inf and ranked[1].checks[0].measured is None
+
+
 def _key(metric: str) -> str:
     from forcecontrol.spec import SPEC_METRICS
 

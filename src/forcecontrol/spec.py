@@ -43,6 +43,13 @@ SPEC_METRICS: dict[str, tuple[str, str, str, bool]] = {
                              "largest position error along the free directions in contact", False),
 }
 
+def never_touched(metrics: Mapping[str, Any]) -> bool:
+    """Whether ``metrics`` (standard_metrics') are a run that never touched its surface (its
+    first contact None): then it has no force metric for a spec (its peak, final force and
+    errors are free space's, and a peak of 0 N is below every upper bound)."""
+    return "first_contact_s" in metrics and metrics["first_contact_s"] is None
+
+
 #: the source named by a spec's claims
 SOURCE = "user spec"
 
@@ -125,9 +132,7 @@ class Spec:
         """One claim per bound on ``metrics`` (from standard_metrics); ``label`` (e.g. "at
         k = 1e5 N/m") is appended to each claim's name."""
         out = []
-        # a run that never touched has no force metric: its peak, final force and errors are
-        # those of free space (a peak of 0 N is below every upper bound), and each fails
-        untouched = "first_contact_s" in metrics and metrics["first_contact_s"] is None
+        untouched = never_touched(metrics)
         for b in self.bounds:
             key, unit, what, absolute = SPEC_METRICS[b.metric]
             name = f"spec: {b.metric} {b.text()}" + (f" ({label})" if label else "")
@@ -151,4 +156,4 @@ class Spec:
         return out
 
 
-__all__ = ["Bound", "SPEC_METRICS", "Spec", "parse_bound"]
+__all__ = ["Bound", "SPEC_METRICS", "Spec", "never_touched", "parse_bound"]

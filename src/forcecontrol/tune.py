@@ -57,7 +57,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from .errors import ConfigError
-from .spec import SPEC_METRICS, Bound, Spec, parse_bound
+from .spec import SPEC_METRICS, Bound, Spec, never_touched, parse_bound
 from .sweep import Axis, SweepRow, build_axes, grid_points, load_scenario, run_sweep, stop_error, validate_points
 
 #: ranking tiers
@@ -76,7 +76,11 @@ def _scale(x: float) -> float:
 
 def measured_value(bound: Bound, metrics: Mapping[str, Any]) -> float | None:
     """The value of ``bound``'s metric in ``metrics`` (standard_metrics' keys), absolute
-    where the spec bounds the absolute value; None if the run has none."""
+    where the spec bounds the absolute value; None if the run has none, and for every metric
+    of a run that never touched (:func:`~forcecontrol.spec.never_touched`: as the spec's
+    claims read it)."""
+    if never_touched(metrics):
+        return None
     key, _, _, absolute = SPEC_METRICS[bound.metric]
     m = metrics.get(key)
     if m is None or isinstance(m, bool):
