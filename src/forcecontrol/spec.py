@@ -34,7 +34,7 @@ SPEC_METRICS: dict[str, tuple[str, str, str, bool]] = {
     "force_overshoot": ("force_overshoot", "", "force overshoot, a fraction of the desired force", False),
     "settling_time_s": ("force_settling_time_s", "s", "force settling time (2 % band) from first contact", False),
     "steady_state_error_N": ("force_steady_state_error_N", "N", "|steady-state force error| (last 0.1 s)", True),
-    "rms_error_N": ("force_rms_error_N", "N", "RMS force error in regulation, from the force's first entry into its 2 % band (a bounce after it counts)", False),
+    "rms_error_N": ("force_rms_error_N", "N", "RMS force error in regulation, from the force's first entry into its 2 % band or past its target (a bounce after it counts)", False),
     "peak_force_N": ("peak_force_N", "N", "peak contact force", False),
     "final_force_N": ("force_final_N", "N", "contact force at the end of the run", False),
     "first_contact_s": ("first_contact_s", "s", "time of first contact", False),

@@ -169,6 +169,25 @@ def test_timings_count_from_first_contact_not_from_the_start() -> None:
     assert m["force_desired_N"] == f_d and abs(m["force_steady_state_error_N"]) < 1e-9
 
 
+def test_the_rms_error_starts_where_a_fast_rise_passes_the_target_even_between_band_samples() -> None:
+    """A force that steps from 9 N over the 2 % band of 10 N to 11 N in one sample, then
+    decays to 10 N: the RMS error counts from the sample past the target, not from the
+    decay's later entry into the band (which moves with the overshoot: the metric jumped
+    100-fold between neighbouring gains)."""
+    t = np.arange(0.0, 2.0, 1e-3)
+    f = np.where(t < 0.5, 0.0, np.where(t < 1.0, 9.0, 10.0 + np.exp(-(t - 1.0) / 0.1)))
+    h = np.zeros((t.size, 6))
+    h[:, 2] = -f
+    hd = np.zeros((t.size, 6))
+    hd[:, 2] = -10.0
+    labels = ("fx", "fy", "fz", "mx", "my", "mz")
+    r = Result(t=t, columns={"h_true_table": Column(h, "N, N m", labels), "h_d": Column(hd, "N, N m", labels)},
+               metadata={})
+    past = t >= 1.0
+    assert standard_metrics(r)["force_rms_error_N"] == pytest.approx(float(np.sqrt(np.mean((f[past] - 10.0) ** 2))),
+                                                                    rel=1e-12)
+
+
 def test_the_default_channel_is_the_only_contact_along_its_force() -> None:
     chan = default_channel(_press(0.1, 0.05, 5.0))
     assert chan is not None and chan.contact == "table"

@@ -211,8 +211,8 @@ def standard_metrics(result: "Result", channel: "ForceChannel | Mapping[str, Any
     motion before it does not enter them: ``first_contact_s``; ``force_settling_time_s``
     (2 % band, from first contact); ``force_overshoot`` (fraction of the desired force);
     ``force_rms_error_N`` (in regulation: from the first time the force enters the 2 % band
-    of its target, so that the rise, which settling time and overshoot describe, does not
-    dominate it; from first contact if it never does); ``force_steady_state_error_N`` (last 0.1 s);
+    of its target or passes it, so that the rise, which settling time and overshoot describe,
+    does not dominate it; from first contact if it never does); ``force_steady_state_error_N`` (last 0.1 s);
     ``peak_force_N``; ``chatter_frequency_Hz`` and ``chatter_amplitude_N`` (the largest
     oscillation over the last :data:`CHATTER_WINDOW_S` of contact); and, with a frame, the
     position error along the free directions (in contact). The desired force comes from the
@@ -246,11 +246,15 @@ def standard_metrics(result: "Result", channel: "ForceChannel | Mapping[str, Any
         return out
     in_contact = t >= t_c
     if target != 0.0:
-        band = np.abs(f - target) <= 0.02 * abs(target)
-        reached = np.flatnonzero(in_contact & band)
-        # in regulation: from the first entry into the 2 % band on (a force that never
-        # enters it: from first contact)
-        start = int(reached[0]) if reached.size else int(np.flatnonzero(in_contact)[0])
+        err = f - target
+        band = np.abs(err) <= 0.02 * abs(target)
+        first = int(np.flatnonzero(in_contact)[0])
+        # in regulation: from the first sample in the 2 % band or past the target (a fast rise
+        # steps over the band between two samples: its first sample in the band would be the
+        # overshoot's decay, and the metric would jump with the gains); a force that never
+        # gets there: from first contact
+        reached = np.flatnonzero(in_contact & (band | (err * err[first] <= 0.0)))
+        start = int(reached[0]) if reached.size else first
         out["force_rms_error_N"] = rms_error(f[start:], f_d[start:])
         out["force_settling_time_s"] = settling_time(t, f, target, 0.02, t_c)
         out["force_overshoot"] = overshoot(f[in_contact], target, 0.0)
