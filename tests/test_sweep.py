@@ -243,6 +243,30 @@ def test_a_worker_that_dies_fails_its_own_point_only_and_the_others_complete():
     assert sorted(r.index for r in seen) == [0, 1, 2, 3, 4]  # each row passed on once
 
 
+def _dying_share(scenario_name, share):
+    """A stand-in for run_batched_points: the share holding point 0 kills its worker."""
+    import os
+
+    if any(k == 0 for k, _ in share):
+        os._exit(3)
+    return [SweepRow(k, dict(p), {"m": float(k)}, [("c", "reproduced")]) for k, p in share], []
+
+
+def test_a_batched_worker_that_dies_fails_its_share_and_the_sweep_goes_on(monkeypatch):
+    """On the batched path a dead worker (killed, out of memory) fails its share's points,
+    each row saying why; the sweep returns every row, none is lost to a traceback."""
+    import forcecontrol.sweep as sweep_module
+
+    monkeypatch.setattr(sweep_module, "run_batched_points", _dying_share)
+    points = [{"controller.K_Pp": 500.0 + 100.0 * k} for k in range(4)]
+    rows = run_sweep(FAST, points, workers=2)
+    assert [r.index for r in rows] == [0, 1, 2, 3]
+    for k in (0, 2):  # the dead worker's share (points are dealt out in turn)
+        assert rows[k].error.startswith("BrokenProcessPool: the worker process running this point's share died")
+    for r in rows:
+        assert r.error is None or r.error.startswith("BrokenProcessPool")
+
+
 def test_rows_are_written_as_they_complete_and_an_interrupt_keeps_them_marked_incomplete(tmp_path):
     from forcecontrol.sweep import SweepWriter
 
@@ -293,3 +317,32 @@ def strict_json(text):
         raise ValueError(f"non-standard JSON constant {name}")
 
     return json.loads(text, parse_constant=no_constant)
+
+
+def test_the_writer_spaces_its_writes_by_ten_times_their_cost_so_a_large_sweep_stays_linear(tmp_path, monkeypatch):
+    """Each write rewrites every row; with a write that takes 0.2 s the next one waits 2 s,
+    not the 0.5 s floor, so that rows arriving faster than the files can be rewritten do not
+    make every row a rewrite (a 10,000-point sweep's files took longer than its runs)."""
+    import forcecontrol.sweep as sweep_module
+    from forcecontrol.sweep import SweepWriter
+
+    clock = {"t": 0.0}
+    monkeypatch.setattr("time.monotonic", lambda: clock["t"])
+    writes = []
+    real_write = sweep_module.SweepWriter._write
+
+    def slow_write(self, status):
+        writes.append(clock["t"])
+        clock["t"] += 0.2  # each write costs 0.2 s
+        return real_write(self, status)
+
+    monkeypatch.setattr(sweep_module.SweepWriter, "_write", slow_write)
+    writer = SweepWriter(tmp_path, {"scenario": FAST, "points": 100})
+    for k in range(100):  # a row every 0.05 s
+        clock["t"] += 0.05
+        writer.add(SweepRow(k, {"x": k}, {"m": float(k)}, [("c", "reproduced")]))
+    gaps = np.diff(writes[1:])
+    assert gaps.size and np.all(gaps >= 2.0)  # ten times the write's 0.2 s
+    writer.close(complete=True)
+    with open(tmp_path / "sweep.csv", newline="") as fh:
+        assert len(list(csv.DictReader(fh))) == 100  # every row at the close

@@ -10,10 +10,13 @@ A point that raises while running (a diverging simulation, a controller error) d
 the sweep: its row carries the error. Rows come back in point order whatever the order of
 completion.
 
-Nothing finished is lost: :class:`SweepWriter` writes each row as it completes (to
-``sweep.partial.csv``, with ``sweep.json`` marked ``"complete": false``; ``sweep.csv``
-appears only when every point has finished), and a worker process that dies fails its own
-point only (:func:`run_sweep`).
+What is finished is kept: :class:`SweepWriter` writes the rows as they complete (to
+``sweep.partial.csv``, with ``sweep.json`` marked ``"complete": false``; at most every half
+second, or ten times a write's own time where that is longer, so that a row finished just
+before a kill may not be there; ``sweep.csv`` appears only when every point has finished,
+and an interrupt writes every finished row), a worker process that dies fails its own
+point only (:func:`run_sweep`), on the batched path the points of its share (the other
+shares' rows are kept).
 """
 
 from __future__ import annotations
@@ -363,9 +366,13 @@ def _run_batched(scenario_name: str, points: list[dict], n: int, finish: Callabl
     else:
         pool = worker_pool(len(shares))
         try:
-            futures = [pool.submit(run_batched_points, scenario_name, sh) for sh in shares]
+            futures = {pool.submit(run_batched_points, scenario_name, sh): sh for sh in shares}
             for fut in as_completed(futures):
-                rows, share_notes = fut.result()
+                try:
+                    rows, share_notes = fut.result()
+                except BrokenProcessPool as exc:  # a worker died (killed, out of memory): its share's points fail
+                    rows, share_notes = [SweepRow(k, p, error=f"BrokenProcessPool: the worker process running this "
+                                                               f"point's share died ({exc})") for k, p in futures[fut]], []
                 notes += share_notes
                 for row in rows:
                     finish(row)
@@ -542,7 +549,8 @@ class SweepWriter:
     While the sweep runs, the finished rows (in point order) are in ``sweep.partial.csv``
     and ``sweep.json`` says ``"complete": false`` with ``"status": "running"`` and the count
     ``"finished"``; both are rewritten atomically (a temporary sibling, then ``os.replace``)
-    as rows complete, at most every ``min_interval_s`` seconds (and on :meth:`close`).
+    as rows complete, at most every ``min_interval_s`` seconds, or ten times a write's own
+    time where that is longer (:meth:`add`), and on :meth:`close`.
     :meth:`close` with ``complete=True`` writes ``sweep.csv`` and removes the partial file;
     with ``complete=False`` (an interrupt) the partial file stays and ``sweep.json`` says
     ``"status": "interrupted"``. A ``sweep.csv`` exists only for a sweep that finished.
@@ -556,19 +564,29 @@ class SweepWriter:
         self.min_interval_s = float(min_interval_s)
         self.rows: dict[int, SweepRow] = {}
         self._last = -math.inf
+        self._interval = self.min_interval_s  # [s] between two writes while running (add)
         self.paths = {"csv": self.directory / "sweep.csv", "partial_csv": self.directory / "sweep.partial.csv",
                       "json": self.directory / "sweep.json"}
         self._write("running")
 
     def add(self, row: SweepRow) -> None:
-        """Keep a completed row; write the files if ``min_interval_s`` has passed."""
+        """Keep a completed row; write the files if the interval since the last write has
+        passed: ``min_interval_s``, or ten times the last write's own time where that is
+        longer (each write rewrites every row: a fixed interval made a sweep of thousands of
+        points rewrite its files at every row, its time growing with the square of the rows;
+        so the files cost at most about a tenth of the run, and a row finished since the last
+        write reaches them at the next one, or at :meth:`close`). ``min_interval_s`` = 0
+        writes every row at once."""
         import time
 
         self.rows[row.index] = row
         now = time.monotonic()
-        if now - self._last >= self.min_interval_s:
+        if now - self._last >= self._interval:
             self._write("running")
-            self._last = now
+            done = time.monotonic()
+            if self.min_interval_s > 0.0:  # 0: every row at once, whatever it costs
+                self._interval = max(self.min_interval_s, 10.0 * (done - now))
+            self._last = done
 
     def close(self, complete: bool) -> dict[str, Any]:
         """Write the final files; returns the summary written to ``sweep.json``."""
