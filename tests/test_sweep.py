@@ -67,6 +67,9 @@ def test_parse_grid_errors_name_the_option_and_what_was_given(text, fragment):
 def test_parse_values_parses_each_like_the_command_line():
     assert parse_values("frame=tip,hand") == ("frame", ("tip", "hand"))
     assert parse_values("seed=0, 3") == ("seed", (0, 3))
+    # a list-valued field: the commas inside brackets are the list's
+    assert parse_values("q0=[-0.6,1.6],[-0.5,1.5]") == ("q0", ([-0.6, 1.6], [-0.5, 1.5]))
+    assert parse_values("surface.normal=[1,0,0],[0.9,0.1,0]")[1] == ([1, 0, 0], [0.9, 0.1, 0])
     with pytest.raises(ConfigError, match="comma-separated list"):
         parse_values("seed=0,,1")
     assert parse_values("flag=true,1") == ("flag", (True, 1))  # a bool and a number: two values

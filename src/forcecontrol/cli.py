@@ -494,7 +494,7 @@ def _print_table(header: list[str], rows: list[list[str]]) -> None:
 @click.argument("name")
 @click.option("--grid", "grids", multiple=True, metavar="PATH=a:b:n",
               help="n points from a to b (whole numbers where the field is one), e.g. controller.K_Pp=200:800:4.")
-@click.option("--values", "value_lists", multiple=True, metavar="PATH=v1,v2,...", help="Listed values of a field.")
+@click.option("--values", "value_lists", multiple=True, metavar="PATH=v1,v2,...", help="Listed values of a field (a list-valued field in brackets: q0=[-0.6,1.6],[-0.5,1.5]).")
 @click.option("--backend", type=click.Choice(["local", "dask"]), default="local", show_default=True,
               help="local: separate processes; dask: a dask.distributed local cluster.")
 @click.option("--workers", type=click.IntRange(min=1), help="Parallel workers [default: CPU count, at most the points].")
@@ -842,7 +842,7 @@ def design_cmd(task: str, stiffness: str | None, delay: str | None, margins: str
 @click.argument("task")
 @click.option("--grid", "grids", multiple=True, metavar="PATH=a:b:n",
               help="n points from a to b, e.g. controller.gains.K_Pp=500:4000:4.")
-@click.option("--values", "value_lists", multiple=True, metavar="PATH=v1,v2,...", help="Listed values of a field.")
+@click.option("--values", "value_lists", multiple=True, metavar="PATH=v1,v2,...", help="Listed values of a field (a list-valued field in brackets: q0=[-0.6,1.6],[-0.5,1.5]).")
 @click.option("--spec", "spec_bounds", multiple=True, metavar="METRIC=BOUND",
               help="Add or replace a bound of the spec, e.g. force_overshoot='< 0.1'.")
 @click.option("--set", "assignments", multiple=True, metavar="PATH=VALUE", help="Fix a field at every point.")

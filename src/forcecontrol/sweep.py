@@ -76,10 +76,10 @@ def parse_grid(text: str) -> tuple[str, float, float, int]:
 
 def parse_values(text: str) -> tuple[str, tuple]:
     """``"PATH=v1,v2,..."`` → (path, values), each parsed as on the command line (numbers,
-    true/false, strings), each value once (a value given twice, e.g. ``seed=0,0`` or
+    true/false, strings, lists in brackets: ``q0=[-0.6,1.6],[-0.5,1.5]``), each value once (a value given twice, e.g. ``seed=0,0`` or
     ``x=1,1.0``, would run the same point twice: refused)."""
     path, raw = _split(text, "--values", "PATH=v1,v2,...")
-    items = [p for p in raw.split(",")]
+    items = _top_level_items(raw)
     if not raw.strip() or any(not p.strip() for p in items):
         raise ConfigError(f"--values {path}: expected a comma-separated list of values, got {raw!r}")
     values = tuple(parse_value(p) for p in items)
@@ -91,6 +91,22 @@ def parse_values(text: str) -> tuple[str, tuple]:
             raise ConfigError(f"--values {path}: expected each value once, got {items[j].strip()!r} and "
                               f"{items[i].strip()!r} (the same value) in {raw!r}")
     return path, values
+
+
+def _top_level_items(raw: str) -> list[str]:
+    """``raw`` split at its commas outside brackets: ``"[0.5,1.2],[0.6,1.2]"`` → two lists
+    (a list-valued field: a start pose, a normal), ``"1,2"`` → two numbers."""
+    items, depth, start = [], 0, 0
+    for i, ch in enumerate(raw):
+        if ch in "[(":
+            depth += 1
+        elif ch in "])":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            items.append(raw[start:i])
+            start = i + 1
+    items.append(raw[start:])
+    return items
 
 
 def _value_key(v: Any) -> tuple:
