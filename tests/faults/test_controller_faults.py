@@ -443,3 +443,16 @@ def test_an_accelerometer_reading_beyond_its_range_is_rejected_and_held():
     assert abs(spike[0] - good[0]) < 1e-6 * max(1.0, abs(good[0]))  # the held reading's torque
     ctrl.step(2 * DT, obs(2 * DT, 0.9 * ACCELEROMETER_RANGE), ref)
     assert ctrl.sample_ok is True
+
+
+def test_the_held_joint_reading_is_the_guards_own_copy():
+    """A caller that reuses its q buffer and writes a NaN into it: the guard holds the last
+    finite reading it copied, not the caller's array (which now holds the NaN)."""
+    ctrl = _force_regulation()
+    q = Q0.copy()
+    ctrl.reset(_obs(0.0, np.zeros(6), q=q))
+    good = ctrl.step(0.0, _obs(0.0, np.zeros(6), q=q), Reference())
+    q[0] = math.nan
+    held = ctrl.step(DT, _obs(DT, np.zeros(6), q=q), Reference())
+    assert ctrl.sample_ok is False and np.all(np.isfinite(held))
+    np.testing.assert_allclose(held, good, rtol=1e-9, atol=1e-9)

@@ -16,9 +16,10 @@ Per step of :meth:`Controller.step <forcecontrol.control.Controller.step>`:
    of one sensor raise :class:`~forcecontrol.errors.SafetyStop` (libfranka stops after 20
    lost packets). An accepted reading whose force reaches the contact-force limit,
    ‖f‖ ≥ ``force_limit``, raises SafetyStop. Accelerometer readings that are not finite, or
-   beyond ``accelerometer_range`` (‖a‖ > 16 g by default), are rejected and held likewise, and so are the joint readings q and q̇ (one sensor,
-   ``"encoders"``: the last finite pair is handed to the law); at a reset they must be
-   finite (there is nothing to hold yet: a SafetyStop naming the entries).
+   beyond ``accelerometer_range`` (‖a‖ > 16 g by default), are rejected and held likewise,
+   and so are the joint readings q and q̇ (one sensor, ``"encoders"``: the last finite pair
+   is handed to the law); at a reset they must be finite (there is nothing to hold yet: a
+   SafetyStop naming the entries).
 2. **Command limits** (:meth:`SafetyLayer.limit`), after the law. A non-finite torque, or one
    beyond the hard limit ``|τ_i| > H_i = min(hard_factor · τ_max,i, 1e5 N m)`` (1e5 N m where the
    model gives no effort limit: a command that no tuning explains, a singular model, a
@@ -215,8 +216,8 @@ class SafetyLayer:
             joints_ok = False
         if not joints_ok:  # the exact test (another type, or finite entries whose sum overflowed)
             joints_ok = _joints_finite(obs)
-        if joints_ok:
-            self._joints = (obs.q, obs.qd)
+        if joints_ok:  # copies: a caller may reuse its arrays for the next sample
+            self._joints = (np.array(obs.q, dtype=float), np.array(obs.qd, dtype=float))
             if self._bad_run:
                 self._bad_run.pop(_ENCODERS, None)
         else:
@@ -305,7 +306,7 @@ class SafetyLayer:
         entry); they are then the last good ones."""
         if not _joints_finite(obs):
             raise SafetyStop(obs.t, f"sensor {_ENCODERS!r} at reset: {_joint_fault(obs)}; no good joint reading to hold")
-        self._joints = (obs.q, obs.qd)
+        self._joints = (np.array(obs.q, dtype=float), np.array(obs.qd, dtype=float))
         w = {k: (v if np.shape(v) == (6,) and np.all(np.isfinite(v)) else np.zeros(6)) for k, v in obs.wrenches.items()}
         a = {k: (v if np.shape(v) == (3,) and np.all(np.isfinite(v)) else np.zeros(3)) for k, v in obs.accelerations.items()}
         return dataclasses.replace(obs, wrenches=w, accelerations=a)
