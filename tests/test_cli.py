@@ -234,6 +234,18 @@ def test_compare_the_same_scenario_twice_with_labels_json_and_report(tmp_path):
     assert report.read_text() == first
 
 
+def test_compare_takes_task_files_with_labelled_overrides(tmp_path):
+    """A task file compared with itself under a labelled override, as a scenario would be."""
+    task = Path(__file__).resolve().parents[1] / "examples" / "own_urdf.yaml"
+    r = invoke("compare", f"{task}@base", f"{task}@stiff", "--set", "stiff:contact.stiffness=4e4",
+               "--set", "sim.duration=0.8", "--json")
+    assert r.exit_code in (0, 1), r.stderr
+    base, stiff = strict_json(r.stdout)["scenarios"]
+    assert base["scenario"] == stiff["scenario"] == "own_urdf"
+    assert stiff["parameters"]["contact"]["stiffness"] == 4e4 != base["parameters"]["contact"]["stiffness"]
+    assert base["metrics"]["peak_force_N"] != stiff["metrics"]["peak_force_N"]
+
+
 def test_compare_prints_one_table_and_exits_1_when_a_claim_fails():
     r = invoke("compare", PLANAR, f"{PLANAR}@short", "--set", "sim.duration=1.5",
                "--set", "short:sim.duration=0.6")

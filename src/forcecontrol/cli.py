@@ -393,7 +393,8 @@ _LABEL_OK = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]*")  # a folder name under DIR
 def compare_cmd(entries: tuple[str, ...], assignments: tuple[str, ...], out: str | None, as_json: bool) -> None:
     """Run several scenarios, check their claims, print one table of claims and metrics.
 
-    Each entry is NAME or NAME@LABEL; the label (NAME when none is given) names the entry
+    Each entry is NAME or NAME@LABEL (NAME a scenario, or a task file TASK.yaml); the label
+    (NAME when none is given) names the entry
     in the table, in --set and in the output folders, so the same scenario may be compared
     with itself under different overrides:
 
@@ -404,16 +405,15 @@ def compare_cmd(entries: tuple[str, ...], assignments: tuple[str, ...], out: str
     with --out, marked as stopped).
     """
     from .report import write_runs_atomically
-    from .scenarios.base import get_scenario
-    from .scenarios.overrides import apply_overrides
+    from .sweep import load_scenario
 
     with _user_errors():
         _check_out(out)
         plan = _compare_entries(entries, assignments)
         scenarios = []
         for label, name, overrides in plan:
-            try:
-                scenarios.append((label, apply_overrides(get_scenario(name), overrides)))
+            try:  # a scenario's name or a task file
+                scenarios.append((label, load_scenario(name, overrides)))
             except ConfigError as exc:
                 raise ConfigError(f"compare {label}: {exc}") from None
         runs = []

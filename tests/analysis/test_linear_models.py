@@ -183,3 +183,10 @@ def test_park_khatib_loops_carry_the_model_inertia_mismatch():
     for a, mh, ml in zip(gains.values(), heavy, light):
         assert mh.gain_margin == pytest.approx(ml.gain_margin / a, rel=1e-7)
         assert mh.gain_reduction_margin == pytest.approx(ml.gain_reduction_margin / a, rel=1e-7)
+
+
+def test_a_static_gain_without_a_timebase_is_read_as_continuous():
+    """ct.tf([2], [1]) has dt None (python-control leaves a static gain's timebase open): its
+    margins are a continuous loop's, a stable closed loop that no gain increase destabilises."""
+    m = loop_margins(ct.tf([2.0], [1.0]))
+    assert m.dt is None and m.stable and m.gain_margin == math.inf

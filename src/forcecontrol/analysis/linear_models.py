@@ -438,7 +438,8 @@ def _mirror(p: np.ndarray) -> np.ndarray:
 def _loop_margins(L: ct.LTI) -> LoopMargins:
     import control as ct
 
-    dt = None if ct.isctime(L, strict=True) else float(L.dt)
+    # continuous, or a timebase left unspecified (dt None: a static gain, read as continuous)
+    dt = None if L.dt is None or ct.isctime(L, strict=True) else float(L.dt)
     poles = np.asarray(ct.poles(ct.feedback(L, 1)), dtype=complex)
     stable = _is_stable(poles, dt)
     n_unstable = _unstable_count(np.asarray(ct.poles(L), dtype=complex), dt)
