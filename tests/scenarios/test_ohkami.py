@@ -80,7 +80,7 @@ def test_the_frequency_fit_recovers_a_known_response(bode):
             return self._columns[name]
 
     t = np.arange(0.0, bode.sim.duration, 1e-4)
-    H = np.array([100.0 * np.exp(0.3j), 2e3 * np.exp(-1j), 5e4 * np.exp(2j), 2e4])
+    H = np.array([100.0 * np.exp(0.3j), 2e3 * np.exp(-1j), 5e4 * np.exp(2j), 2e4, 1.8e4 * np.exp(-0.1j)])
     F = 7.0 + sum(abs(h) * bode.amplitude_m * np.sin(w * t + np.angle(h)) for h, w in zip(H, bode.omegas_rad_per_s))
     r = Result(t, {"h_true_surface": np.column_stack([F, 0 * F, 0 * F, 0 * F, 0 * F, 0 * F])})
     assert np.allclose(bode_response(bode, r), H, rtol=1e-9)
@@ -100,7 +100,7 @@ def test_the_frequency_fit_takes_out_the_loops_transients(bode):
             return self._columns[name]
 
     t = np.arange(0.0, bode.sim.duration, 1e-4)
-    H = np.array([100.0 * np.exp(0.3j), 2e3 * np.exp(-1j), 5e4 * np.exp(2j), 2e4])
+    H = np.array([100.0 * np.exp(0.3j), 2e3 * np.exp(-1j), 5e4 * np.exp(2j), 2e4, 1.8e4 * np.exp(-0.1j)])
     modes = np.array([-6.7 + 0j, -25.0 + 587.0j, -25.0 - 587.0j, -5e4 + 0j])  # the last decayed at once
     F = 7.0 + sum(abs(h) * bode.amplitude_m * np.sin(w * t + np.angle(h)) for h, w in zip(H, bode.omegas_rad_per_s))
     F = F + 0.5 * np.exp(-6.7 * t) + 2.0 * np.exp(-25.0 * t) * np.cos(587.0 * t + 0.4)

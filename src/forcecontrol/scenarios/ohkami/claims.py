@@ -34,6 +34,14 @@ BODE_MODE_DECAYED = -25.0
 #: k_e/(J ω²) ≈ 3e-5, and what the fit leaves of the loop's transients (their modes are in its
 #: basis); the threshold is kept
 BODE_RTOL = 0.05
+#: "the high frequency asymptote is finite and equal to the contact stiffness k_e": the simulated
+#: |F/D| at the highest simulated frequency (10^4 rad/s, the upper end of Figs 4-6) within this
+#: of k_e, the claims' own tolerance on the response; Table 1's own approach there,
+#: (1 + K_f) k_e/(J ω²), is 0.35 % at K_f = 2
+BODE_ASYMPTOTE_RTOL = BODE_RTOL
+#: "the damping helps to decrease the resonant gain": P's |F/D| over PD's at the P loop's
+#: resonance at least this (lower by more than the claims' own tolerance on the response)
+BODE_PD_PEAK_RATIO = 1.0 + BODE_RTOL
 #: Fig. 1's band [rad/s] where the tip follows the surface (|T| ≈ 1, no phase): a fact of the paper
 RIGID_BAND_RAD_PER_S = (0.1, 10.0)
 
@@ -83,11 +91,12 @@ def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim
         return []
     ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
     claims = []
+    simulated: dict[str, np.ndarray] = {}
     for kind in ("P", "PI", "PD"):
         if kind not in runs:
             continue
         r, rest = runs[kind]
-        H_sim = bode_response(sc, r, rest, sc.sampled_poles(kind))
+        H_sim = simulated[kind] = bode_response(sc, r, rest, sc.sampled_poles(kind))
         H_tab = np.array([complex(sc.table1(kind)(1j * w)) for w in ws])
         H_sampled = sc.sampled_table1(kind)  # Table 1 with the loop's sample and hold
         err = np.abs(H_sim - H_sampled) / np.abs(H_sampled)
@@ -103,7 +112,44 @@ def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim
                      "phase_table1_sampled_deg": np.degrees(np.angle(H_sampled)),
                      "phase_table1_deg": np.degrees(np.angle(H_tab)), "relative_error": err,
                      "sampling_effect": np.abs(H_sampled - H_tab) / np.abs(H_tab)}))
+    return claims + _bode_property_claims(sc, simulated)
+
+
+def _bode_property_claims(sc, simulated: dict[str, np.ndarray]) -> list[Claim]:
+    """The properties §3 reads off Figs 4-6, measured on the simulated responses
+    ``simulated`` (kind → F/D [N/m] at ``sc.omegas_rad_per_s``), not on Table 1's formula:
+
+    - each loop's high-frequency asymptote is k_e, the robot decoupled from the surface:
+      |F/D| at the highest simulated frequency within BODE_ASYMPTOTE_RTOL of k_e;
+    - PD's damping lowers the resonant peak: P's |F/D| over PD's at the simulated frequency
+      nearest the P loop's resonance √(k_e (1 + K_f)/J) at least BODE_PD_PEAK_RATIO."""
+    tb = sc.testbed
+    ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
+    top = int(np.argmax(ws))
+    src = f"{SOURCE}, §3, Figs 4-6"
+    claims = []
+    for kind, H in simulated.items():
+        claims.append(Claim.within(
+            _asymptote_claim(kind, ws[top]), float(np.abs(H[top])), tb.k_e, rtol=BODE_ASYMPTOTE_RTOL, unit="N/m",
+            of="k_e", source=src,
+            details={"omega_rad_per_s": float(ws[top]), "magnitude_over_k_e": float(np.abs(H[top]) / tb.k_e),
+                     "table1_approach": float(tb.k_e * (1.0 + sc.K_f) / (tb.J * ws[top] ** 2))}))
+    if "P" in simulated and "PD" in simulated:
+        w_res = float(np.sqrt(tb.k_e * (1.0 + sc.K_f) / tb.J))
+        i = int(np.argmin(np.abs(np.log(ws / w_res))))
+        claims.append(Claim.ratio_at_least(
+            _pd_peak_claim(ws[i]), float(np.abs(simulated["P"][i])), float(np.abs(simulated["PD"][i])),
+            ratio=BODE_PD_PEAK_RATIO, source=src, labels=("P |F/D| [N/m]", "PD |F/D| [N/m]"),
+            details={"omega_rad_per_s": float(ws[i]), "p_loop_resonance_rad_per_s": w_res}))
     return claims
+
+
+def _asymptote_claim(kind: str, omega: float) -> str:
+    return f"{kind}: the high-frequency asymptote of F/D is the contact stiffness k_e (simulated, at {omega:g} rad/s)"
+
+
+def _pd_peak_claim(omega: float) -> str:
+    return f"PD's damping lowers the resonant peak of F/D below P's (simulated, at {omega:g} rad/s)"
 
 
 def _bode_claim(kind: str) -> str:
@@ -120,6 +166,14 @@ BODE_WITNESSES = tuple(
     Witness(_bode_claim("PD"), {"actuator_lag": True, "control": "PD"},
             "the identified actuator pole at 1320 rad/s, absent from Table 1, adds 24° of lag at the 600 rad/s "
             "resonance and sharpens PD's peak (poles −4.7 ± 569j; P and PI at K_f = 2 become unstable, +18 ± 560j)"),
+) + tuple(
+    Witness(_asymptote_claim(kind, 1e4), {"omega_n": 5 * 340.8},
+            "a link 25 times lighter (J = k_e/ω_n²): the loop's resonance moves to 2950 rad/s and at 10^4 rad/s the "
+            "link still follows the surface in part, so |F/D| is not yet k_e (Table 1's approach "
+            "(1 + K_f) k_e/(J ω²) is 9 %)")
+    for kind in ("P", "PI", "PD")) + (
+    Witness(_pd_peak_claim(600.0), {"K_d": 1e-6},
+            "a derivative gain 500 times smaller: PD is P, and the peaks are equal"),
 )
 
 

@@ -133,7 +133,7 @@ class OhkamiBode(Scenario):
     K_d: float = 5e-4  # [s] the simulated PD's derivative gain (Fig. 6)
     preload_N: float = 20.0  # F_d
     amplitude_m: float = 5e-5  # of each sine of D
-    omegas_rad_per_s: tuple = (20.0, 200.0, 600.0, 2000.0)  # below, at and above the resonance
+    omegas_rad_per_s: tuple = (20.0, 200.0, 600.0, 2000.0, 10000.0)  # below, at and above the resonance; Figs 4-6's top
     control: str = "P"  # this run: "P" (main), "PI" or "PD"
     surface_moves: bool = True  # False: the PI reference run with the surface at rest
 
