@@ -11,6 +11,7 @@ from scipy.optimize import least_squares
 from ...analysis.metrics import normal_force, overshoot, settling_time
 from ...claims import Witness
 from ...control.task_space import wrap_angle
+from ...errors import ConfigError
 from ...profiles import Quintic
 from ...robots import puma560
 from ...sim.result import Result
@@ -342,9 +343,21 @@ class SicilianoEulerVsQuaternion(EulerVsQuaternionSetup):
 REGULATION_RTOL = 0.01
 #: the window at the end of the run over which the steady state is averaged [s]
 WINDOW_S = 0.5
-#: "enhance the performance ... during the transient": the dynamic scheme's 2 % settling time
-#: at least 20 % shorter than the static one's (a smaller gain is within run-to-run design noise)
+#: "enhance the performance ... during the transient": the dynamic scheme's integral of the
+#: force error, ∫|Δf| dt / f_d, at least 20 % smaller than the static one's (a smaller gain is
+#: within what a 10 % change of any gain moves it)
 ENHANCEMENT_RATIO = 1.2
+
+
+def force_error_integral(t: np.ndarray, f: np.ndarray, target: float) -> float:
+    """∫|f − target| dt / |target| [s] over the whole record (trapezoidal): the transient's
+    error area in units of time, 1/r for a first-order rise at rate r [1/s]. No band: it
+    moves continuously with the gains, where a settling time jumps when an overshoot grazes
+    its band."""
+    if target == 0.0:
+        raise ConfigError("target: the error integral is relative; expected a non-zero target")
+    t, f = np.asarray(t, dtype=float), np.asarray(f, dtype=float)
+    return float(np.trapezoid(np.abs(f - target), t) / abs(target))
 
 
 @register
@@ -363,14 +376,17 @@ class SicilianoForceRegulation(ForceRegulationSetup):
         Witness("dynamic compensation: f → f_d and μ → μ_d (eqs 66, 67)", {"desired_tangential_force_N": 2.0},
                 "eqs 66, 67 need f_d along the constrained directions only: a force asked along the free x axis is never met"),
         Witness("dynamic compensation enhances the force transient (§4.1, after eq. 67)",
-                {"inner_stiffness": 2500.0, "inner_damping": 100.0, "proportional_time_s": 0.0},
-                "with an inner motion loop 50 rad/s against the 10 1/s force loop (and the pure integral law) the dynamic "
-                "scheme settles faster, as the documented reason says", expect="reproduced"),
+                {"loop_rate": 30.0, "inner_stiffness": 2500.0, "inner_damping": 100.0, "proportional_time_s": 0.0},
+                "a pure integral force loop pushed to 30 1/s meets the arm's own contact dynamics under static "
+                "compensation and rings, while dynamic compensation's 50 rad/s inner loop keeps it: the enhancement the "
+                "documented reason says appears where the static loop's dynamics, not its feedforward, set the transient",
+                expect="reproduced"),
     )
 
     def _transient(self, r: Result) -> dict[str, float]:
         f, mu = -r["h_true_environment"][:, 2], r["h_true_environment"][:, 5]
         return {
+            "force_error_integral_s": force_error_integral(r.t, f, self.desired_force_N),
             "force_settling_s": settling_time(r.t, f, self.desired_force_N),
             "moment_settling_s": settling_time(r.t, mu, self.desired_moment_Nm),
             "force_overshoot": overshoot(f, self.desired_force_N),
@@ -393,17 +409,21 @@ class SicilianoForceRegulation(ForceRegulationSetup):
             st, dy = self._transient(runs["static"]), self._transient(runs["dynamic"])
             paper = Claim.ratio_at_least(
                 "dynamic compensation enhances the force transient (§4.1, after eq. 67)",
-                st["force_settling_s"], dy["force_settling_s"], ratio=ENHANCEMENT_RATIO,
-                labels=("static 2 % settling time [s]", "dynamic 2 % settling time [s]"),
+                st["force_error_integral_s"], dy["force_error_integral_s"], ratio=ENHANCEMENT_RATIO,
+                labels=("static error integral ∫|Δf| dt over f_d [s]", "dynamic error integral ∫|Δf| dt over f_d [s]"),
                 details={"static": st, "dynamic": dy}, source=f"{SOURCE}, §4.1")
             claims.append(Claim.deviation(
                 paper,
-                reason=("the paper: dynamic model-based compensation enhances the transient. Measured with the same "
-                        "force-loop rate (K_I/K_P × k = 10 1/s) and the PI law: the dynamic scheme's inner motion "
-                        "loop (K_P = 400 1/s², ω_n = 20 rad/s) is only 2x the force loop, and it settles no faster "
-                        "than the static one; with a 50 rad/s inner loop and the pure integral law it does (the "
-                        "deviation's witness; study siciliano-force-regulation-designs). The enhancement needs an "
-                        "inner loop well above the force loop."),
+                reason=("the paper: dynamic model-based compensation enhances the transient (no response is shown). "
+                        "Measured as the force error's integral ∫|Δf| dt / f_d at the same integral rate (10 1/s): the "
+                        "static law's transient is the shorter, about half the dynamic one's, under every 10 % gain "
+                        "change. Its feedforward f_d (eq. 60) presses k/(K_Pp + k) = 71 % of f_d at once, through the "
+                        "arm's fast mode on K_Pp + k; the dynamic law (eqs 68, 41) has no feedforward and compensates "
+                        "Jᵀh, so its force builds only through the integral and the 20 rad/s inner loop. With a "
+                        "quasi-static inner loop the integrals are (1 − k/(K_Pp + k))/r against 1/r. The enhancement "
+                        "appears where the static loop's own arm dynamics limit it: a pure integral loop at 30 1/s "
+                        "rings under static compensation (the deviation's witness; study "
+                        "siciliano-force-regulation-designs)."),
                 evidence="docs/scenarios/siciliano-force-regulation.md#transient"))
         return claims
 
@@ -414,9 +434,6 @@ class SicilianoForceRegulation(ForceRegulationSetup):
 #: state: the claims read it once the motion is over, not during it (where the slide and the
 #: tilt move the force and the moment by about 3 % at the default speeds)
 PARALLEL_FORCE_RTOL = 0.02
-#: the tangential offset from friction predicted by the integral action on the tangential
-#: force error (eq. 76 integrated: K_Vp p_c = ∫Δf once ṗ_c = 0): 10 %
-OFFSET_RTOL = 0.10
 #: the static law's integral gain on the force error, K_Pp⁻¹ K_Ip = rate (K_Pp + k)/(K_Pp k),
 #: is 6x the dynamic one's K_Vp⁻¹ = rate / k here: its friction offset at least 2x larger (the
 #: static PD lag and the slide's end make the exact ratio run dependent)
@@ -440,7 +457,7 @@ class SicilianoParallel(ParallelSetup):
     witnesses = (
         Witness("force regulated along the normal and the moment about z, the tool tilted about x, once the motion is over (eqs 73-76, Fig. 6)",
                 {"loop_rate": 1.0}, "force and moment loops 10x slower leave e⁻¹ of the error 1 s after the motion"),
-        Witness("friction along the plane offsets the position by the force loop's integral of Δf_t (eqs 64, 70-76)",
+        Witness("friction along the plane costs the position tracking: an offset of at least 1 mm, larger under the static law (eqs 64, 70-76)",
                 {"friction_mu": 0.0}, "without friction the force error has no tangential part: no offset, the position is tracked"),
     )
 
@@ -450,8 +467,8 @@ class SicilianoParallel(ParallelSetup):
         r = runs.get("dynamic")
         if r is not None:
             regulation.append(self._force("dynamic: force along the normal (eqs 73-76)", r))
-            offsets.append(self._offset("dynamic: K_Vp⁻¹ ∫Δf_t (eq. 76)", r, self.loop_rate / self.stiffness,
-                                        f"{SOURCE}, eqs 73-76"))
+            offsets.append(self._offset("dynamic (eqs 73-76): the offset along the plane [m]", r,
+                                        self.loop_rate / self.stiffness, f"{SOURCE}, eqs 73-76"))
         r = runs.get("static")
         if r is not None:
             K_Pp = self.static_K_Pp
@@ -484,7 +501,7 @@ class SicilianoParallel(ParallelSetup):
                 regulation, source=f"{SOURCE}, eqs 73-76, Fig. 6"))
         if offsets:
             claims.append(Claim.all_of(
-                "friction along the plane offsets the position by the force loop's integral of Δf_t (eqs 64, 70-76)",
+                "friction along the plane costs the position tracking: an offset of at least 1 mm, larger under the static law (eqs 64, 70-76)",
                 offsets, source=f"{SOURCE}, eqs 64, 70-76"))
         return claims
 
@@ -496,16 +513,18 @@ class SicilianoParallel(ParallelSetup):
                             source=f"{SOURCE}, eqs 70-76")
 
     def _offset(self, name: str, r: Result, gain: float, source: str) -> Claim:
-        """The position error along the plane at the end, against ``gain`` × ∫ h_t dt (the
-        friction force the tool exerts on the table, integrated by the force loop)."""
+        """The position error along the plane at the end: at least POSITION_TOL_M (the
+        paper's tracking needs Δf along the constrained directions only; friction puts a
+        tangential part in it). Its agreement with ``gain`` × ∫ h_t dt (the friction force the
+        tool exerts on the table, integrated by eq. 76) is reported, not claimed: with the
+        exact model the inner loop tracks p_r at rest, so p_d − p_e = −p_c, which is eq. 76
+        integrated, an identity of the law."""
         e = (r["p_d"] - r[f"p_{TCP}"])[-1, :2]
         impulse = np.trapezoid(r["h_true_table"][:, :2], r.t, axis=0)
-        predicted = gain * impulse
-        return Claim.all_of(name, [
-            Claim.within("tangential error [m]", e, predicted, rtol=OFFSET_RTOL, unit="m", source=source),
-            Claim.at_least("its size [m]", float(np.linalg.norm(e)), POSITION_TOL_M, unit="m", source=source,
-                           details={"friction_impulse_Ns": impulse}),
-        ], source=source)
+        identity = float(np.linalg.norm(e - gain * impulse) / max(np.linalg.norm(gain * impulse), 1e-300))
+        return Claim.at_least(name, float(np.linalg.norm(e)), POSITION_TOL_M, unit="m", source=source,
+                              details={"tangential_error_m": e, "friction_impulse_Ns": impulse,
+                                       "K_Vp_inv_integral_relative_error": identity})
 
 
 #: the direct schemes' integral action: within 1 % of f_d over the last 0.5 s

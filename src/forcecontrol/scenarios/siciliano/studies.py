@@ -10,28 +10,52 @@ from typing import Callable
 
 import numpy as np
 
-from .claims import SicilianoForceRegulation, SicilianoParallel
+from .claims import SicilianoForceRegulation, SicilianoParallel, force_error_integral
 
 ENHANCES = "dynamic compensation enhances the force transient (§4.1, after eq. 67)"
 
-#: (what, proportional_time_s, inner_stiffness [1/s²], inner_damping [1/s])
-FORCE_REGULATION_DESIGNS = (("PI (T_F = 0.05 s), inner loop 400 1/s², 40 1/s (the scenario's)", 0.05, 400.0, 40.0),
-                            ("pure I, inner loop 400, 40", 0.0, 400.0, 40.0),
-                            ("pure I, inner loop 2500, 100 (the deviation's witness)", 0.0, 2500.0, 100.0),
-                            ("PI, inner loop 2500, 100", 0.05, 2500.0, 100.0))
+#: (what, loop_rate [1/s], proportional_time_s [s], inner_stiffness [1/s²], inner_damping [1/s])
+FORCE_REGULATION_DESIGNS = (("PI (T_F = 0.05 s) at 10 1/s, inner loop 400 1/s², 40 1/s (the scenario's)", 10.0, 0.05, 400.0, 40.0),
+                            ("pure I at 10 1/s, inner loop 400, 40", 10.0, 0.0, 400.0, 40.0),
+                            ("pure I at 10 1/s, inner loop 2500, 100", 10.0, 0.0, 2500.0, 100.0),
+                            ("PI at 10 1/s, inner loop 2500, 100", 10.0, 0.05, 2500.0, 100.0),
+                            ("pure I at 30 1/s, inner loop 2500, 100 (the deviation's witness)", 30.0, 0.0, 2500.0, 100.0))
+#: the static law's K_Pp [N/m] of the feedforward study: its share k/(K_Pp + k) of f_d from 91 % to 20 %
+FEEDFORWARD_K_PP = (500.0, 2000.0, 20000.0)
 
 
 def force_regulation_designs() -> str:
-    """The 2 % settling time (and overshoot) of the normal force under static and dynamic
-    compensation, for the scenario's design and three variants (the enhancement claim's value)."""
+    """The force error's integral ∫|Δf| dt / f_d (the enhancement claim's measure), with the
+    2 % settling time and the overshoot, of the normal force under static and dynamic
+    compensation, for the scenario's design and variants."""
     base = SicilianoForceRegulation()
-    lines = ["| design | static | dynamic | static / dynamic |", "|---|---|---|---|"]
-    for what, T_F, K, D in FORCE_REGULATION_DESIGNS:
-        run = replace(base, proportional_time_s=T_F, inner_stiffness=K, inner_damping=D).run()
+    lines = ["| design | static ∫\\|Δf\\| dt / f_d (2 % settling, overshoot) | dynamic | static / dynamic |",
+             "|---|---|---|---|"]
+    for what, rate, T_F, K, D in FORCE_REGULATION_DESIGNS:
+        run = replace(base, loop_rate=rate, proportional_time_s=T_F, inner_stiffness=K, inner_damping=D).run()
         v = next(c for c in run.claims if c.name == ENHANCES).value
         st, dy = v["static"], v["dynamic"]
-        lines.append(f"| {what} | {st['force_settling_s']:.3g} s ({st['force_overshoot']:.0%} overshoot) "
-                     f"| {dy['force_settling_s']:.3g} s ({dy['force_overshoot']:.0%}) | {v['ratio']:.2f} |")
+        lines.append(f"| {what} | {st['force_error_integral_s']:.3g} s ({st['force_settling_s']:.3g} s, "
+                     f"{st['force_overshoot']:.0%}) | {dy['force_error_integral_s']:.3g} s ({dy['force_settling_s']:.3g} s, "
+                     f"{dy['force_overshoot']:.0%}) | {v['ratio']:.2f} |")
+    return "\n".join(lines)
+
+
+def force_regulation_feedforward() -> str:
+    """The static law's force error integral against its feedforward share k/(K_Pp + k) of
+    f_d (eq. 60), beside the quasi-static prediction (1 − k/(K_Pp + k))/r; the dynamic law's
+    (no feedforward) is 1/r in that limit."""
+    base = SicilianoForceRegulation()
+    k, r = base.stiffness, base.loop_rate
+    lines = ["| static K_Pp [N/m] | feedforward share k/(K_Pp + k) | quasi-static (1 − share)/r | measured ∫\\|Δf\\| dt / f_d |",
+             "|---|---|---|---|"]
+    for K_Pp in FEEDFORWARD_K_PP:
+        sc = replace(base, static_K_Pp=K_Pp)
+        res = sc.simulate()
+        f = -res["h_true_environment"][:, 2]
+        share = k / (K_Pp + k)
+        lines.append(f"| {K_Pp:g} | {share:.0%} | {(1 - share) / r:.3g} s | "
+                     f"{force_error_integral(res.t, f, sc.desired_force_N):.3g} s |")
     return "\n".join(lines)
 
 
@@ -70,4 +94,5 @@ def parallel_static_mode() -> str:
 
 
 STUDIES: dict[str, Callable[[], str]] = {"siciliano-force-regulation-designs": force_regulation_designs,
+                                         "siciliano-force-regulation-feedforward": force_regulation_feedforward,
                                          "siciliano-parallel-static-mode": parallel_static_mode}
