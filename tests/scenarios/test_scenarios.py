@@ -57,6 +57,20 @@ def test_yaml_overrides(tmp_path):
         load_yaml(bad)
 
 
+def test_a_yaml_key_given_twice_is_refused_naming_it_and_its_lines(tmp_path):
+    """Plain YAML keeps the last of two equal keys silently; a task file's second value would
+    replace its first unseen."""
+    f = tmp_path / "twice.yaml"
+    f.write_text("controller:\n  K_Pp: 700\n  K_Pp: 900\n")
+    with pytest.raises(ConfigError, match=r"'K_Pp' is given twice \(lines 2 and 3\)"):
+        load_yaml(f)
+    f.write_text("sim: {duration: 1.0, duration: 2.0}\n")  # on one line, in a flow mapping
+    with pytest.raises(ConfigError, match="'duration' is given twice"):
+        load_yaml(f)
+    f.write_text("controller:\n  K_Pp: 700\nsim:\n  K_Pp: 1\n")  # the same name in two mappings is two keys
+    assert load_yaml(f) == {"controller.K_Pp": 700, "sim.K_Pp": 1}
+
+
 def test_impedance_prediction_is_the_static_solution():
     """K_P (p_d − p) = k n nᵀ (p − x_s) solved by hand for a diagonal K_P."""
     n = np.array([0.0, 0.0, -1.0])

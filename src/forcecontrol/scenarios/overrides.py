@@ -44,6 +44,27 @@ def parse_value(raw: str) -> Any:
         return text
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key given twice in one mapping (plain YAML keeps the
+    last silently: a task file's second ``stiffness:`` would quietly replace the first)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            line = key_node.start_mark.line + 1
+            try:
+                first = seen.get(key)
+            except TypeError:  # an unhashable key: the base constructor names it
+                break
+            seen[key] = line
+            if first is not None:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"the key {key!r} is given twice (lines {first} and {line}); expected each key once",
+                    key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
+
+
 def load_yaml(path: str | Path) -> dict[str, Any]:
     """A YAML file of nested overrides, flattened to dotted paths. Text values are read as
     ``--set`` reads them (:func:`parse_value`), so that ``stiffness: 1e5`` is a number in
@@ -54,11 +75,13 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     if not p.is_file():
         raise ConfigError(f"--config: expected a YAML file, got {str(p)!r} (no such file)")
     try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+        data = yaml.load(p.read_text(encoding="utf-8"), Loader=_UniqueKeyLoader)  # noqa: S506 - a safe loader
     except UnicodeDecodeError as exc:
         raise ConfigError(f"--config: expected a UTF-8 text file, got {str(p)!r} (byte {exc.start} is not UTF-8)") from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"--config: {str(p)!r} is not valid YAML: {str(exc).splitlines()[0]}") from None
+        problem = getattr(exc, "problem", None)
+        first = problem if isinstance(problem, str) and "given twice" in problem else str(exc).splitlines()[0]
+        raise ConfigError(f"--config: {str(p)!r} is not valid YAML: {first}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):

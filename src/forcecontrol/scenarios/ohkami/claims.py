@@ -308,7 +308,7 @@ def nonlinear_feedback_claims(sc, result: Result, companions: dict[str, Result])
                                  labels=("eq. 9's torque swing [N m]", "pure PI's [N m]"), source=f"{SOURCE}, Fig. 8 and §7")]
 
 
-NONLINEAR_FEEDBACK_WITNESSES = (
+NONLINEAR_FEEDBACK_WITNESSES: tuple[Witness, ...] = (
     Witness(NF_CLAIM, {"disturbance_feedback": False}, "without ξ̂ the law is pure PI"),
     Witness(NF_TORQUE, {"disturbance_feedback": False}, "without ξ̂ the law is pure PI: the same torque"),
     Witness(NF_CLAIM, {"accelerometer_cutoff_hz": 1.0},
@@ -359,7 +359,7 @@ def robustness_claims(sc, result: Result, companions: dict[str, Result]) -> list
     return claims
 
 
-ROBUSTNESS_WITNESSES = (
+ROBUSTNESS_WITNESSES: tuple[Witness, ...] = (
     Witness(ROB_SHRINKS, {"disturbance_feedback": False, "inertia_scales": []},
             "without ξ̂ both laws are PI: the ratio is 1 at every delay and does not fall"),
     Witness(ROB_LOST, {"delays_ms": [0.0, 5.0, 10.0], "inertia_scales": []},
