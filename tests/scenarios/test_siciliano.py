@@ -81,3 +81,18 @@ def test_euler_vs_quaternion_needs_ideal_actuators_as_its_docstring_says():
     run = real.run()
     assert run.stop is not None and "beyond the hard limit" in run.stop["cause"]
     assert [c.name for c in run.claims] == [STOPPED_CLAIM]
+
+
+def test_the_force_error_integral_of_a_first_order_rise_is_its_time_constant():
+    """f = f_d (1 − e^{−r t}): ∫|f − f_d| dt / f_d = (1 − e^{−r T}) / r; a 2 % overshoot
+    grazing a band changes it by little (no band in the measure)."""
+    from forcecontrol.scenarios.siciliano.claims import force_error_integral
+
+    r, T = 10.0, 3.0
+    t = np.linspace(0.0, T, 30_001)
+    f = 10.0 * (1.0 - np.exp(-r * t))
+    assert force_error_integral(t, f, 10.0) == pytest.approx((1.0 - np.exp(-r * T)) / r, rel=1e-6)
+    bump = f + 10.0 * 0.021 * np.exp(-((t - 0.4) / 0.05) ** 2)
+    assert abs(force_error_integral(t, bump, 10.0) - force_error_integral(t, f, 10.0)) < 0.003
+    with pytest.raises(ConfigError, match="target"):
+        force_error_integral(t, f, 0.0)

@@ -381,6 +381,10 @@ class SicilianoForceRegulation(ForceRegulationSetup):
                 "compensation and rings, while dynamic compensation's 50 rad/s inner loop keeps it: the enhancement the "
                 "documented reason says appears where the static loop's dynamics, not its feedforward, set the transient",
                 expect="reproduced"),
+        Witness("static compensation's feedforward f_d gives the shorter force transient (eq. 60; the deviation's companion)",
+                {"loop_rate": 30.0, "inner_stiffness": 2500.0, "inner_damping": 100.0, "proportional_time_s": 0.0},
+                "a pure integral loop at 30 1/s through the arm's contact dynamics rings under static compensation: "
+                "its feedforward no longer makes its transient the shorter"),
     )
 
     def _transient(self, r: Result) -> dict[str, float]:
@@ -425,6 +429,14 @@ class SicilianoForceRegulation(ForceRegulationSetup):
                         "rings under static compensation (the deviation's witness; study "
                         "siciliano-force-regulation-designs)."),
                 evidence="docs/scenarios/siciliano-force-regulation.md#transient"))
+            claims.append(Claim.ratio_at_least(
+                "static compensation's feedforward f_d gives the shorter force transient (eq. 60; the deviation's companion)",
+                dy["force_error_integral_s"], st["force_error_integral_s"], ratio=ENHANCEMENT_RATIO,
+                labels=("dynamic error integral ∫|Δf| dt over f_d [s]", "static error integral ∫|Δf| dt over f_d [s]"),
+                details={"feedforward_share": self.stiffness / (self.static_K_Pp + self.stiffness),
+                         "quasi_static_static_s": (1.0 - self.stiffness / (self.static_K_Pp + self.stiffness)) / self.loop_rate,
+                         "quasi_static_dynamic_s": 1.0 / self.loop_rate},
+                source=f"{SOURCE}, eqs 60, 68"))
         return claims
 
 
