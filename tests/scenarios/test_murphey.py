@@ -25,15 +25,19 @@ def short_run():
 
 
 def test_the_papers_numbers_and_the_regime():
-    """The paper's μ, start and sampling; the quasi-static stiff-loop regime: m/K ≪ the
-    control period and K|ū| ≫ μN (the start command |ū| = 1.8 m/s against μN ≈ 2.45 N)."""
+    """The paper's m, J, K, μ, start and sampling (Fig. 6 caption, §VII), the load m g; at
+    K = 10 eq. 9's dead band μ_s W/(4√2 K) is 0.19 m/s, and the stiff-loop witnesses remove it."""
+    from forcecontrol.scenarios.murphey.claims import STIFF
+
     assert "murphey-actuator-array" in scenario_names()
     sc = MurpheyActuatorArray()
-    assert (sc.mu_s, sc.mu_d, sc.load_N) == (1.1, 1.0, 9.81)
-    assert sc.mass / sc.K <= 1e-3 / sc.sim.control_rate_hz
-    u0 = lyapunov_control(sc.q0, 1, sc.rate, sc.max_speed)
-    assert sc.K * np.max(np.abs(u0)) / (sc.mu_d * sc.load_N / 4) >= 100.0
+    assert (sc.mass, sc.inertia, sc.K) == (1.0, 5.0, 10.0)
+    assert (sc.mu_s, sc.mu_d, sc.rate) == (1.1, 1.0, 1.0)
+    assert sc.load_N == pytest.approx(sc.mass * sc.gravity)
     assert sc.q0 == (0.5, 2.0, math.pi) and sc.estimator_rate_hz == 10.0
+    assert sc.time_step_s <= sc.mass / sc.K / 20  # m/K = 0.1 s: at least 20 steps
+    assert sc.mu_s * sc.load_N / (4 * math.sqrt(2) * sc.K) == pytest.approx(0.19, abs=0.005)
+    assert sc.mu_s * sc.load_N / (4 * math.sqrt(2) * STIFF["K"]) < 0.002
     assert set(sc.companions()) == {"coulomb", "stiction", "reduced coulomb_viscous", "reduced coulomb", "reduced stiction"}
     assert set(replace(sc, overlay_reduced=False).companions()) == {"coulomb", "stiction"}
     assert replace(sc, friction="coulomb").companions() == {}

@@ -1,17 +1,18 @@
 """Murphey 2006, §VII, Fig. 6: a chip on an alternately orthogonal actuator array, driven to
 the origin by the Table I laws on an estimate σ̂ of the contact state (eqs 10–11, θ at
-10 Hz), the velocity commands implemented by eq. 9, under viscous (Coulomb + viscous),
-Coulomb and stiction friction; and the same loop on the reduced model of Theorem 5.2
-(``reduction.reduced_chip``: the chip's velocity is the kinematic reduction of the actuator
-velocities in the σ of least dissipation).
+10 Hz), the velocity commands implemented by eq. 9, u_i = −K(v_i − v̄_i) [N], under viscous
+(Coulomb + viscous), Coulomb and stiction friction; and the same loop on the reduced model of
+Theorem 5.2 (``reduction.reduced_chip``: the chip's velocity is the kinematic reduction of the
+actuator velocities in the σ of least dissipation).
 
-Set-up: μ_s = 1.1, μ_d = 1, start (0.5, 2, π), V̇ = −V (λ = 1), commands clipped to 5 m/s;
-the chip quasi-static (m = 1e-3 kg, J = 5e-3 kg m²) and pressed by the weight of the paper's
-1 kg chip, W = 9.81 N, shared bilinearly by the four contacts of Table I (N ≈ 2.45 N each
-at the centre); K = 1000 N s/m, so that K|ū| ≫ μN: eq. 9 is a stiff inner loop, the regime
-Fig. 6(d, h, l) shows. The paper's m = 1, J = 5, K = 10 is the regime where friction
-dominates (K|ū| ~ μN); it and the equal-normal-force reading are documented companions in
-docs/murphey-actuator-array.md. The reading, the thresholds' origins and the measured
+Set-up, the paper's (Fig. 6 caption): m = 1 kg, J = 5 kg m², μ_s = 1.1, μ_d = 1, K = 10 N s/m
+in eq. 9; start (0.5, 2, π), V̇ = −V (λ = 1). Not in the paper, argued from it: the normal
+load is the chip's weight m g = 9.81 N, shared bilinearly by the four contacts of Table I
+(N ≈ 2.45 N each at the centre); commands clipped to 5 m/s; the law at 100 Hz; a 2 ms
+implicit step (m/K = 0.1 s is 50 steps). At these gains eq. 9 (d_i = 0) has a friction dead
+band, K√2|ū| ~ μN near |q| ≈ 0.5, and the chip comes to rest there: the convergence and
+tracking claims are deviations. The stiff-loop reading (K = 1000 N s/m, m = 1e-3 kg) is a
+documented companion, not the paper's. The reading, the thresholds' origins and the measured
 numbers: docs/scenarios/murphey-actuator-array.md.
 """
 
@@ -66,16 +67,15 @@ class MurpheyActuatorArray(Scenario):
     sim: SimSettings = field(default_factory=lambda: SimSettings(duration=12.0, control_rate_hz=100.0))
     friction: str = "coulomb_viscous"
     model: str = "dynamic"  # "dynamic": the chip of eq. 3 under eq. 9; "reduced": the kinematic reduction (Theorem 5.2)
-    mass: float = 1e-3  # [kg] quasi-static chip: m/K = 1e-6 s, far below the 10 ms control period
-    inertia: float = 5e-3  # [kg m²], J/m = 5 m² as the paper's J = 5, m = 1
-    load_N: float = 9.81  # [N] total normal load: the weight of the paper's m = 1 kg chip
+    mass: float = 1.0  # [kg] m = 1 (Fig. 6 caption)
+    inertia: float = 5.0  # [kg m²] J = 5 (Fig. 6 caption)
+    load_N: float = 9.81  # [N] total normal load: the weight m g of the m = 1 kg chip (the paper gives none)
     mu_s: float = 1.1
     mu_d: float = 1.0
     viscous_F_v: float = 1.0  # [N s/m], the viscous part of Fig. 2(b)
     gravity: float = 9.81
-    # the controller's gains: eq. 9's actuator loop (the paper's K = 10 is documented as a
-    # companion; 1000 designed here, module docstring) and the Table I laws
-    K: float = 1000.0  # [N s/m] eq. 9: K|ū| ≫ μN (docs/scenarios/murphey-actuator-array.md)
+    # the controller's gains: eq. 9's actuator loop and the Table I laws
+    K: float = 10.0  # [N s/m] eq. 9's K = 10 (Fig. 6 caption)
     rate: float = 1.0  # λ of V̇ = −λV [1/s] (§VII: V̇ = −V, Fig. 6)
     max_speed: float = 5.0  # clip of |ū| [m/s] (designed here: the Fig. 6(d, h, l) command range)
     q0: tuple = (0.5, 2.0, math.pi)
@@ -84,7 +84,7 @@ class MurpheyActuatorArray(Scenario):
     normal_load: str = "weight"  # "weight": the contacts carry m g; "unit": each of the four presses with unit_normal_force_N
     unit_normal_force_N: float = 1.0  # [N], used only with normal_load="unit"
     lattice_cells: int = 3
-    time_step_s: float = 0.01  # implicit step of the dynamic chip (quasi-static at m/K = 1e-6 s)
+    time_step_s: float = 0.002  # [s] implicit step of the dynamic chip: m/K = 0.1 s is 50 steps
     reduced_step_s: float = 0.001  # explicit midpoint step of the reduced model
     log_period_s: float = 0.01
     # the σ estimator of eqs 10-11: θ sampled at 10 Hz (§VII); gain ℓ, k_e and E_0 the paper
