@@ -89,6 +89,25 @@ def test_the_feed_forward_bound_of_event_i():
     assert chi_claims.feed_forward_bound(sc) == pytest.approx(2500.0 * 1.875 * 10.0 / 0.3 / (50.0 * 5000.0))
 
 
+def _impact_ratios(sc) -> list[float]:
+    comps = {k: c.simulate() for k, c in sc.companions().items()}
+    rows = sorted(chi_claims.impact_rows(sc, comps), key=lambda r: r["impact_speed_m_per_s"])
+    return [r["impact_peak_hybrid_N"] / r["impact_peak_parallel_N"] for r in rows]
+
+
+def test_the_impact_ratio_is_a_constant_of_the_loops_while_the_impact_lies_in_the_cruise():
+    """The premise of chiaverini-impact's deviation: with the wall met in the plan's cruise
+    (6 cm short of the planned end) every force is proportional to the impact speed, and the
+    hybrid/parallel ratio of the impact peaks is the same on the 1, 0.5 and 0.2 s plans (to 1 %,
+    the sampling of the peaks); with the scenario's wall, 3.3 mm before the deceleration, it
+    falls once the deceleration reaches the impact."""
+    base = apply_overrides(get_scenario("chiaverini-impact"), {"sim.duration": 0.3, "after_switch_s": 0.05})
+    cruise = _impact_ratios(replace(base, wall_shift_m=-0.06))
+    assert max(cruise) / min(cruise) < 1.01, cruise
+    scenario = _impact_ratios(base)
+    assert scenario[0] > scenario[1] > scenario[2], scenario
+
+
 @pytest.mark.parametrize("times", [(1.0, 0.5), (1.0, 1.0, 0.5), (1.0, 0.0, 0.5), (1.0, -0.5, 0.2)])
 def test_impact_approach_times_are_validated(times):
     with pytest.raises(ConfigError, match="line_times_s"):

@@ -54,6 +54,11 @@ IMPULSE_SLOPE_RTOL = 0.02
 MUCH_HIGHER_RATIO = 2.0
 #: event (iii)'s "reduces the contact force": the parallel impact peak at most the hybrid's
 REDUCES_RATIO = 1.0
+#: "this fact is emphasised when impact velocities are not negligible" (Fig. 10 against Fig. 9):
+#: the hybrid/parallel ratio of impact peaks at the fastest plan at least 10 % above the slowest
+#: plan's (the project's reading: a change the force plots would show, the 10 % of f_d that reads
+#: their "identical", SAME_FORCE_FRACTION)
+EMPHASIS_RATIO = 1.1
 
 
 # -- measurements ---------------------------------------------------------------------------
@@ -214,7 +219,10 @@ SLOPE_II = ("the schemes differ by the parallel position loop's pull K_p d: the 
 SAME_II = "parallel and hybrid are again identical (the paper's Fig. 8)"
 HIGHER_III = "before the switch, hybrid reaches a much higher contact force than parallel (the stiff position loop pushing)"
 IMPACT_III = "the parallel force loop (f_d = 0) reduces the impact force below the hybrid's"
-GAP_IMPACT = "the hybrid − parallel gap in impact force grows with the impact velocity (Fig. 10)"
+FIG10_REDUCES = ("at a non-negligible impact velocity (Fig. 10) the parallel force loop keeps the impact force "
+                 "below the hybrid's")
+EMPHASISED = ("the hybrid/parallel impact-force ratio grows with the impact velocity (the paper's 'emphasised', "
+              "Fig. 10 against Fig. 9)")
 
 
 def event_i_claims(sc: ChiaveriniEventI, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -316,13 +324,45 @@ EVENT_III_WITNESSES = (
 
 
 def impact_claims(sc: ChiaveriniImpact, result: Result, companions: dict[str, Result]) -> list[Claim]:
+    """Fig. 10 at the fastest plan (the parallel impact peak below the hybrid's), and the
+    paper's "emphasised" read as the hybrid/parallel ratio of the impact peaks growing by
+    EMPHASIS_RATIO from the slowest plan to the fastest (a deviation:
+    docs/scenarios/chiaverini-impact.md). The gap in N is not claimed: it grows with the
+    impact speed for any two linear schemes."""
     rows = impact_rows(sc, companions)
     if not rows:
         return []
     rows.sort(key=lambda r: r["impact_speed_m_per_s"])
-    return [Claim.increasing(GAP_IMPACT, [r["gap_N"] for r in rows], what="the impact-force gaps, by impact speed",
-                             source=f"{SOURCE}, case study, event (iii), Fig. 10",
-                             details={"by_line_time_s": {f"{r['line_time_s']:g}": r for r in rows}, "K_f": sc.K_f})]
+    slow, fast = rows[0], rows[-1]
+    src = f"{SOURCE}, case study, event (iii) and Fig. 10"
+    by_plan = {f"{r['line_time_s']:g}": r for r in rows}
+    ratios = [r["impact_peak_hybrid_N"] / r["impact_peak_parallel_N"] for r in rows]
+    # the trapezoid's deceleration covers the line's last accel_fraction/(2 (1 − accel_fraction)) = 1/6
+    past = -sc.wall_shift_m - sc.line_m / 6.0
+    decel = f"it starts {past * 1e3:.2g} mm past the wall" if past > 0 else "it has begun before the wall"
+    paper = Claim.ratio_at_least(
+        EMPHASISED, fast["impact_peak_hybrid_N"] / fast["impact_peak_parallel_N"],
+        slow["impact_peak_hybrid_N"] / slow["impact_peak_parallel_N"], ratio=EMPHASIS_RATIO, source=src,
+        labels=("fastest plan's hybrid/parallel impact peaks", "slowest plan's"),
+        details={"impact_speeds_m_per_s": [r["impact_speed_m_per_s"] for r in rows], "ratios_by_impact_speed": ratios,
+                 "gaps_N": [r["gap_N"] for r in rows]})
+    return [
+        Claim.ratio_at_least(FIG10_REDUCES, fast["impact_peak_hybrid_N"], fast["impact_peak_parallel_N"],
+                             ratio=REDUCES_RATIO, labels=("hybrid_impact_peak_N", "parallel_impact_peak_N"), source=src,
+                             details={"impact_speed_m_per_s": fast["impact_speed_m_per_s"], "by_line_time_s": by_plan,
+                                      "K_f": sc.K_f}),
+        Claim.deviation(paper, reason=(
+            "after event (iii) the paper writes that the force loop's reduction of the impact force 'is emphasised "
+            "when impact velocities are not negligible (Fig. 10)'; in N the gap does grow, but only because both "
+            "peaks scale with the impact speed (both closed loops are linear in contact, eq. 15 with f_e = K(x − x_o) "
+            "and the hybrid's position loop on the arm's uncompensated mobility), which any pair of schemes "
+            "shows. In ratio the reduction is not emphasised: while the impact lies in the plan's cruise the "
+            "hybrid/parallel ratio of the peaks is a constant of the two loops, the same at every speed; on the "
+            f"faster plans the deceleration ({decel}) reaches into the impact, takes away "
+            "the position loop's push common to both schemes, and the ratio falls toward the free impact's, "
+            f"nearer 1 (here {' / '.join(f'{x:.3g}' for x in ratios)} from the slowest plan to the fastest)"),
+            evidence=f"{DOCS}/chiaverini-impact.md#emphasised"),
+    ]
 
 
 def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result]) -> list[dict]:
@@ -347,6 +387,10 @@ def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result]) -> list[dic
 
 
 IMPACT_WITNESSES = (
-    Witness(GAP_IMPACT, {"K_f": 1.0}, _WEAK_FORCE_LOOP + "; the faster the impact, the more the parallel scheme's "
-            "impact peak exceeds the hybrid's, and the gap shrinks"),
+    Witness(FIG10_REDUCES, {"K_f": 1.0}, _WEAK_FORCE_LOOP + ": at the fastest plan too the parallel peak is the higher"),
+    Witness(EMPHASISED, {"K_f": 0.5, "line_times_s": (1.0, 0.5, 0.05)}, expect="reproduced",
+            why="a force loop far weaker than the arm's own mobility (K_f = 0.5): the parallel peak is the higher, "
+                "the ratio below 1; a plan of 0.05 s, whose deceleration takes over the impact, moves the ratio "
+                "toward the free impact's, nearer 1, so that it grows by more than 10 % (the deviation's mechanism "
+                "seen from the other side of 1)"),
 )

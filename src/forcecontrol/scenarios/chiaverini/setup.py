@@ -432,12 +432,15 @@ class ChiaveriniEventIII(_EventTask):
 class ChiaveriniImpact(_EventTask):
     """Event (iii) at impact velocities that are not negligible (Fig. 10): the wall 2 cm
     nearer than planned, the line run in each of ``line_times_s`` (1, 0.5, 0.2 s: impact at
-    0.13, 0.27, 0.67 m/s), parallel and hybrid for each. The claim: the gap between the
-    hybrid and the parallel impact peaks (the largest force over the impact's compression) grows with
-    the impact velocity. The main run is the fastest plan's parallel run (Fig. 10)."""
+    0.13, 0.27, 0.67 m/s), parallel and hybrid for each; the impact peak is the largest force
+    over the impact's compression. Claims: at the fastest plan (Fig. 10) the parallel impact
+    peak is below the hybrid's; the paper's "emphasised" read as the hybrid/parallel ratio of
+    the peaks growing with the impact velocity (a deviation: it falls; the gap in N grows for
+    any two linear schemes and is not claimed). The main run is the fastest plan's parallel
+    run (Fig. 10)."""
 
     name = "chiaverini-impact"
-    summary = "event iii at growing impact velocity: the hybrid − parallel gap in impact force grows"
+    summary = "event iii at growing impact velocity: parallel below hybrid at 0.67 m/s; their ratio does not grow"
     source = f"{SOURCE}, case study, event (iii) and Fig. 10"
     witnesses = claims_mod.IMPACT_WITNESSES
     witness_base = {"sim.duration": 0.3, "after_switch_s": 0.05}

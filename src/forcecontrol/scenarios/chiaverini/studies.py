@@ -1,5 +1,6 @@
 """Studies of the Chiaverini & Sciavicco scenarios: measured numbers the pages quote beside the
-claims (the contact loop's poles over K_f, the impact sweep over K_f), each a function returning
+claims (the contact loop's poles over K_f, the impact sweep over K_f, the impact-peak ratio over the
+plan's phase at impact), each a function returning
 a markdown table, written into ``<!-- generated: study:NAME -->`` blocks by
 ``python -m forcecontrol.docs --studies`` (:mod:`forcecontrol.docs`)."""
 
@@ -10,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from .claims import GAP_IMPACT
+from .claims import FIG10_REDUCES, impact_rows
 from .setup import ChiaveriniEquilibrium, ChiaveriniImpact
 
 #: the force gains of the studies: the former 1, the scenario's 3, and either side
@@ -39,7 +40,7 @@ def impact_gains() -> str:
              "|---|---|---|---|---|---|---|---|"]
     for K_f in K_F_VALUES:
         run = replace(base, K_f=K_f).run()
-        by = next(c for c in run.claims if c.name == GAP_IMPACT).value["by_line_time_s"]
+        by = next(c for c in run.claims if c.name == FIG10_REDUCES).value["by_line_time_s"]
         plans = list(by.values())
 
         def col(key: str, fmt: str = ".3g", plans: list = plans) -> str:
@@ -53,5 +54,30 @@ def impact_gains() -> str:
     return "\n".join(lines)
 
 
+#: the plans of the ratio study [s]: slower and faster than the scenario's 1 / 0.5 / 0.2 s
+RATIO_LINE_TIMES_S = (2.0, 1.0, 0.5, 0.2, 0.1, 0.05)
+#: the walls of the ratio study [m]: the scenario's (2 cm short of the planned end, 3.3 mm before
+#: the deceleration) and one met in the plan's cruise (6 cm short: 43 mm before the deceleration)
+RATIO_WALL_SHIFTS_M = (-0.02, -0.06)
+
+
+def impact_ratio_phase() -> str:
+    """The hybrid/parallel ratio of the impact peaks against the impact speed, for the
+    scenario's wall and for a wall met in the plan's cruise (the scenario's gains)."""
+    lines = ["| wall short of the planned end | impact speeds [m/s] | hybrid/parallel impact peaks | gaps [N] |",
+             "|---|---|---|---|"]
+    for shift in RATIO_WALL_SHIFTS_M:
+        sc = replace(ChiaveriniImpact(), wall_shift_m=shift, line_times_s=RATIO_LINE_TIMES_S)
+        comps = {k: c.simulate() for k, c in sc.companions().items()}
+        rows = sorted(impact_rows(sc, comps), key=lambda r: r["impact_speed_m_per_s"])
+        speeds = " / ".join(f"{r['impact_speed_m_per_s']:.3g}" for r in rows)
+        ratios = " / ".join(f"{r['impact_peak_hybrid_N'] / r['impact_peak_parallel_N']:.3g}" for r in rows)
+        gaps = " / ".join(f"{r['gap_N']:.3g}" for r in rows)
+        lines.append(f"| {-shift * 1e3:g} mm{' (the scenario)' if shift == ChiaveriniImpact().wall_shift_m else ''} "
+                     f"| {speeds} | {ratios} | {gaps} |")
+    return "\n".join(lines)
+
+
 STUDIES: dict[str, Callable[[], str]] = {"chiaverini-contact-poles": contact_poles,
-                                         "chiaverini-impact-gains": impact_gains}
+                                         "chiaverini-impact-gains": impact_gains,
+                                         "chiaverini-impact-ratio-phase": impact_ratio_phase}
