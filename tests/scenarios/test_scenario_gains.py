@@ -20,7 +20,7 @@ def _diag(M) -> np.ndarray:
 #: scenario → {gain field: the value its set-up was designed with (the setup modules' comments)}
 DEFAULTS = {
     "chiaverini-equilibrium": {"M_d": 1.0, "K_p": 2500.0, "K_v": 100.0, "K_f": 3.0, "K_i": 50.0},
-    "murphey-actuator-array": {"K": 1000.0, "rate": 1.0, "max_speed": 5.0, "estimator_gain": 0.5,
+    "murphey-actuator-array": {"K": 10.0, "rate": 1.0, "max_speed": 5.0, "estimator_gain": 0.5,
                                "estimator_k_e": 0.5, "estimator_E_0": 1e-4},
     "ohkami-bode": {"K_f": 2.0, "K_i": 20.0, "K_d": 5e-4},
     "ohkami-2link-lqr": {"Q_y": 10.0, "Q_lambda": 1.0, "Q_z": 1e4, "R": 1.0},
