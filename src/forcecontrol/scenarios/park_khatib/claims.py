@@ -301,7 +301,9 @@ class MovingClaims:
         before the turn), ``motion`` (the turn and rejected_after_s after it), its
         ``first_half`` and ``second_half``, ``end`` (the run's last 100 ms); the time [s]
         after the turn's start of the peak over the motion; the end effector's turn about
-        joint 4's axis [rad] and joint 4's own travel [rad] at the run's end."""
+        joint 4's axis [rad] and joint 4's own travel [rad] at the run's end; per contact the
+        true tangential force over the normal one, |f_t|/f_n [1], at the turn's start (how near
+        the stuck contact rides to its static limit μ_s)."""
         f = self.forces(result)
         t = result.t
         w = self._windows(t)
@@ -316,6 +318,14 @@ class MovingClaims:
         R1 = matrix_from_quat(result["quat_link6"][-1])
         out["end_effector_turn_rad"] = float(log_so3(R1 @ R0.T) @ axis)
         out["joint4_travel_rad"] = float(result["q"][-1, 3] - result["q"][0, 3])
+        i = min(int(np.searchsorted(t, self.turn_start_s)), t.size - 1)
+        load = {}
+        for c in CONTACTS:
+            n = np.asarray(result.metadata["normals"][c], dtype=float)
+            h = result[f"h_true_{c}"][i, :3]
+            f_n = float(h @ n)
+            load[c] = float(np.linalg.norm(h - f_n * n) / f_n) if f_n > 0.0 else float("nan")
+        out["tangential_over_normal_at_turn_start"] = load
         return out
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -348,17 +358,27 @@ class MovingClaims:
         plain = companions.get("without stiction")  # none where the contacts have no stiction: no claim
         if plain is not None:
             first_plain = max(self.measure(plain)["first_half"].values())
+            load = m["tangential_over_normal_at_turn_start"]
             claims.append(Claim.deviation(Claim.ratio_at_least(
                 STICTION_CLAIM, first, first_plain, ratio=STICTION_SHARE, source=f"{SOURCE}, §IV-C",
-                labels=("turn's first half, with stiction", "the same without stiction (μ_s = μ_d)")), reason=(
+                labels=("turn's first half, with stiction", "the same without stiction (μ_s = μ_d)"),
+                details={"tangential_over_normal_at_turn_start": load}), reason=(
                 "§IV-C: 'when the contact started moving, greater disturbance was produced to contact forces due to "
-                "the static friction of the contacts'. In our simulation the start's disturbance comes from the sliding's "
-                "onset itself: the friction forces rise from zero as the contacts start to slide, outside the "
-                "contact-space model, and the loops meet them as a new input disturbance; the same run without "
-                "stiction (μ_s = μ_d = 0.2) is disturbed nearly as much at the start, and still more at the start than "
-                "later in the motion. With μ_s = 0.3 over μ_d = 0.2 (wood and aluminium) the stiction adds a few per "
-                "cent; a stiction three times the sliding friction (μ_s = 0.6) makes it the greater part (the witness)"),
-                evidence="docs/scenarios/park-khatib-moving.md#the-forces-during-the-motion"))
+                "the static friction of the contacts'. In our simulation the start's disturbance comes mostly from the "
+                "sliding's onset itself: the friction forces rise from zero as the contacts start to slide, outside "
+                "the contact-space model, and the loops meet them as a new input disturbance; the same run without "
+                f"stiction (μ_s = μ_d = {self.friction_mu_d:g}) is disturbed at the start by at least 73 % as much on "
+                "each of the sensor noise's seeds 0-29, and still more at the start than later in the motion. With "
+                f"μ_s = {self.friction_mu_s:g} over μ_d = {self.friction_mu_d:g} the stiction adds "
+                f"{(first / first_plain - 1.0) * 100:.0f} % to the start's peak here, and 3-37 % over seeds 0-29 "
+                "(median 9 %; 16 % without sensor noise), never the 50 % of 'due to'. How much depends on the stuck "
+                "contacts' tangential load when the turn begins, which the noise sets through the loops: on every seed "
+                "but one the link contact rides near its static limit (|f_t|/f_n 0.27-0.30) and its breakaway releases "
+                "little; on seed 1 every contact is lightly loaded (0.03-0.10) and the stiction adds the 37 % (here "
+                + ", ".join(f"{c} {v:.2f}" for c, v in load.items()) + "). A stiction three "
+                "times the sliding friction (μ_s = 0.6) makes it the greater part, 1.72-2.36 times the start's peak "
+                "without stiction over seeds 0-7 (the witness)"),
+                evidence="docs/scenarios/park-khatib-moving.md#stiction-over-seeds"))
         claims.append(Claim.all_of(
             "the disturbances are rejected: after the motion the forces are back at their level before it",
             [Claim.at_most(c, m["end"][c], m["before"][c] + REJECTED_BAND * f_d, source=f"{SOURCE}, §IV-C", unit="N",

@@ -1,5 +1,5 @@
 """Studies of the Park & Khatib scenarios: measured numbers the pages quote beside the claims
-(linear-model margins of design variants), each a function returning a markdown table,
+(linear-model margins of design variants, the stiction claim over the sensor noise's seeds), each a function returning a markdown table,
 written into ``<!-- generated: study:NAME -->`` blocks by ``python -m forcecontrol.docs
 --studies`` (:mod:`forcecontrol.docs`)."""
 
@@ -11,7 +11,7 @@ from typing import Any, Callable
 from ...analysis.linear_models import force_loop_open_loop, loop_margins, state_feedback_open_loop
 from ...control.observers import ActiveObserver
 from ._names import CONTACTS
-from .setup import ParkKhatibStatic
+from .setup import ParkKhatibMoving, ParkKhatibStatic
 
 
 def _margins(sc: ParkKhatibStatic, contact: str, factor: float = 1.0) -> tuple[float, float, float]:
@@ -68,5 +68,51 @@ def active_observer_design() -> str:
     return "\n".join(lines)
 
 
+#: the sensor-noise seeds of the stiction study, and those of its witness (μ_s = 0.6)
+STICTION_SEEDS = tuple(range(30))
+WITNESS_SEEDS = tuple(range(8))
+WITNESS_MU_S = 0.6
+
+
+def _stiction_claim(run) -> Any:
+    return next(c for c in run.claims if c.name.startswith("the start's greater disturbance"))
+
+
+def moving_stiction_seeds() -> str:
+    """park-khatib-moving's stiction claim on each seed of the sensor noise and without noise:
+    the turn's first-half peak error with and without stiction (μ_s = μ_d), their ratio, the
+    claim's status, the run without stiction's first half over its second half, and each
+    contact's |f_t|/f_n at the turn's start; then the witness's ratio (μ_s = 0.6) on a few seeds."""
+    base = ParkKhatibMoving()
+    variants = [(f"{s}", dataclasses.replace(base, seed=s)) for s in STICTION_SEEDS]
+    variants.append(("no sensor noise", dataclasses.replace(base, force_noise_std_N=0.0, moment_noise_std_Nm=0.0)))
+    lines = ["| seed | first half, with stiction [N] | without [N] | ratio | status | without: first half / second "
+             "half | |f_t|/f_n at the turn's start (link, table, board) |", "|---|---|---|---|---|---|---|"]
+    ratios, starts = [], []
+    for label, sc in variants:
+        run = sc.run()
+        claim = _stiction_claim(run)
+        v = claim.value
+        load = v["tangential_over_normal_at_turn_start"]
+        plain = sc.measure(run.companions["without stiction"])
+        start = max(plain["first_half"].values()) / max(plain["second_half"].values())
+        if label != "no sensor noise":
+            ratios.append(v["ratio"])
+            starts.append(start)
+        with_, without = v["turn's first half, with stiction"], v["the same without stiction (μ_s = μ_d)"]
+        lines.append(f"| {label} | {with_:.3g} | {without:.3g} | {v['ratio']:.3g} | {claim.status} | {start:.3g} | "
+                     + ", ".join(f"{load[c]:.2f}" for c in CONTACTS) + " |")
+    r = sorted(ratios)
+    lines += ["", f"Over seeds {STICTION_SEEDS[0]}-{STICTION_SEEDS[-1]}: ratio {r[0]:.3g}-{r[-1]:.3g}, "
+                  f"median {r[len(r) // 2]:.3g}; without stiction, the first half at least {min(starts):.3g} times "
+                  "the second.", "",
+              f"| seed | ratio with μ_s = {WITNESS_MU_S:g} (the witness) | status |", "|---|---|---|"]
+    for seed in WITNESS_SEEDS:
+        claim = _stiction_claim(dataclasses.replace(base, seed=seed, friction_mu_s=WITNESS_MU_S).run())
+        lines.append(f"| {seed} | {claim.value['ratio']:.3g} | {claim.status} |")
+    return "\n".join(lines)
+
+
 STUDIES: dict[str, Callable[[], str]] = {"park-khatib-static-margins": static_margins,
-                                         "active-observer-design": active_observer_design}
+                                         "active-observer-design": active_observer_design,
+                                         "park-khatib-moving-stiction-seeds": moving_stiction_seeds}
