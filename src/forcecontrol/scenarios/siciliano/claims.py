@@ -462,7 +462,7 @@ class SicilianoParallel(ParallelSetup):
     __doc__ = ParallelSetup.__doc__
 
     name = "siciliano-parallel"
-    summary = "parallel force/position control with friction: force along the normal, position offset by the friction's integral; moment/orientation parallel control"
+    summary = "parallel force/position control with friction: force along the normal, friction along the plane costs the position tracking; moment/orientation parallel control"
     source = f"{SOURCE}, eqs 70-76 and Fig. 6"
 
     witness_base = {"sim.duration": 1.6, "slide_time_s": 0.8}
