@@ -261,6 +261,8 @@ class MovingClaims:
         turn_start_s: float
         turn_duration_s: float
         turn_angle_rad: float
+        friction_mu_s: float
+        friction_mu_d: float
         rejected_after_s: ClassVar[float]
 
         @staticmethod
