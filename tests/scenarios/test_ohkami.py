@@ -477,3 +477,15 @@ def test_the_lqr_design_is_an_lqr_on_the_constraint_built_another_way():
     np.testing.assert_allclose(K_seen[:, 3:], K_mine[:, 3:], rtol=1e-3, atol=1e-5 * np.abs(K_mine[:, 3:]).max())
     poles = np.sort_complex(np.linalg.eigvals(A - B @ K_seen))
     np.testing.assert_allclose(poles, np.sort_complex(design["poles"]), rtol=1e-5, atol=1e-8)
+
+
+def test_the_robustness_runs_keep_the_accelerometer_filter():
+    """ohkami-feedback-robustness rebuilds its sensors with their delay: the accelerometer's
+    low-pass (a field it inherits) must survive that, at every delay (it was dropped, and a
+    1 Hz filter changed nothing)."""
+    sc = apply_overrides(get_scenario("ohkami-feedback-robustness"), {"accelerometer_cutoff_hz": 5.0})
+    for run in (sc, *sc.companions().values()):
+        (acc,) = run.build().accelerometers
+        assert acc.cutoff_hz == 5.0
+    (acc,) = get_scenario("ohkami-feedback-robustness").build().accelerometers
+    assert acc.cutoff_hz is None

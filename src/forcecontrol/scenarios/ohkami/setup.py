@@ -507,7 +507,7 @@ class OhkamiFeedbackRobustness(OhkamiNonlinearFeedback):
         setup = super().build()
         d = int(round(self.delay_ms * 1e-3 * self.sim.control_rate_hz))
         setup.force_sensors = [ForceSensorSpec("ft", "tip", delay_samples=d)]
-        setup.accelerometers = [AccelerometerSpec("acc", "tip", delay_samples=d)]
+        setup.accelerometers = [AccelerometerSpec("acc", "tip", cutoff_hz=self.accelerometer_cutoff_hz, delay_samples=d)]
         setup.actuators = ActuatorSpec(delay_samples=d)
         if self.inertia_scale != 1.0:
             setup.controller.model = setup.controller.model.scaled_inertia(self.inertia_scale)
