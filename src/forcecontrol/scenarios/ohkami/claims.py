@@ -369,8 +369,8 @@ ROBUSTNESS_WITNESSES: tuple[Witness, ...] = (
     Witness(ROB_FIRST_ORDER, {"disturbance_feedback": False, "delays_ms": [0.0]},
             "without ξ̂ nothing is cancelled: the error is pure PI's whatever the model, 1/|δ| = 5 times the prediction"),
     Witness(ROB_FIRST_ORDER, {"accelerometer_cutoff_hz": 1.0, "delays_ms": [0.0]},
-            "an accelerometer filtered at the plate's 1 Hz: ξ̂ lags 45° and leaves about 30 % of the inertial force "
-            "whatever the model, more than the 20 % of the model's error"),
+            "an accelerometer filtered at the plate's 1 Hz: ξ̂ lags 45° and leaves about 70 % of the inertial force "
+            "whatever the model, more than the 20 % of the model's error (3.7 times the prediction)"),
 )
 
 
