@@ -489,3 +489,28 @@ def test_the_robustness_runs_keep_the_accelerometer_filter():
         assert acc.cutoff_hz == 5.0
     (acc,) = get_scenario("ohkami-feedback-robustness").build().accelerometers
     assert acc.cutoff_hz is None
+
+
+def test_a_model_inertia_error_adds_its_share_of_pure_pis_error():
+    """ohkami-feedback-robustness's loop is linear in its disturbance: the force is
+    F = b_τ τ + ξ with nothing between, the law gives (1 + K_p) e + K_i ∫e = ξ̂ − ξ, and a model
+    off by δ leaves ξ̂ − ξ = δ ξ more than the exact one. So the error history with the model
+    off by δ is the exact model's minus δ times pure PI's (whose ξ̂ is 0), but for δ times what
+    the sampled estimate's own error ξ̂ − ξ gives, about |δ| times the exact model's error."""
+    base = apply_overrides(get_scenario("ohkami-feedback-robustness"),
+                           {"sim.control_rate_hz": 500.0, "sim.duration": 2.5, "delays_ms": [0.0],
+                            "inertia_scales": [0.8, 1.2]})
+
+    def error(sc) -> np.ndarray:
+        r = simulate(sc.build())
+        return r["h_true_plate"][r.t >= 1.0, 1] - sc.desired_force_N
+
+    e_exact, e_pi = error(base), error(replace(base, nonlinear=False))
+    rms_exact = float(np.sqrt(np.mean(e_exact ** 2)))
+    for delta in (-0.2, 0.2):
+        e = error(replace(base, inertia_scale=1.0 + delta))
+        assert float(np.sqrt(np.mean(e ** 2))) > 5 * rms_exact  # the model error dominates the exact model's
+        residual = float(np.sqrt(np.mean((e - (e_exact - delta * e_pi)) ** 2)))
+        assert residual < 2.0 * abs(delta) * rms_exact, (delta, residual, rms_exact)
+        wrong_sign = float(np.sqrt(np.mean((e - (e_exact + delta * e_pi)) ** 2)))
+        assert wrong_sign > 10 * residual

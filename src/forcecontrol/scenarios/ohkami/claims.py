@@ -279,11 +279,6 @@ LOST_RATIO = 1.1
 #: exact model's RMS force error
 INERTIA_DEGRADATION_MIN = 2.0
 
-#: the residual inertial force of a model off by δ is δ times the force eq. 9 cancels, and the
-#: same PI loop rejects it as pure PI rejects the whole: its RMS force error is |δ| times pure
-#: PI's. Within 10 %: the exact model's own residual (0.6 mN at 1 kHz) is 4 % of that at δ = 0.2
-INERTIA_FIRST_ORDER_RTOL = 0.10
-
 #: "larger actuator torques are required in order to cancel the inertial effects" (§7): eq. 9's
 #: torque swing at least 10 % above pure PI's
 NF_TORQUE_RATIO_MIN = 1.1
@@ -318,7 +313,6 @@ NONLINEAR_FEEDBACK_WITNESSES: tuple[Witness, ...] = (
 ROB_SHRINKS = "the advantage shrinks as the sensor and actuator delay grows"
 ROB_LOST = "and is lost by the largest swept delay"
 ROB_INERTIA = "a model inertia error degrades the feedback"
-ROB_FIRST_ORDER = "in proportion to the error: the RMS force error is |δ| times pure PI's"
 
 
 def robustness_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -343,19 +337,15 @@ def robustness_claims(sc, result: Result, companions: dict[str, Result]) -> list
     if sc.inertia_scales:
         model = {f"x{k:g}": sc._rms_error(companions[f"nonlinear, inertia x{k:g}"]) for k in sc.inertia_scales}
         exact = sc._rms_error(result)
+        pure_pi = sc._rms_error(companions["PI 0 ms"])
         claims.append(Claim.at_least(
             ROB_INERTIA, min(model.values()) / exact, INERTIA_DEGRADATION_MIN, source=sc.source,
             what="the smallest RMS force error with an inertia error over the exact model's",
-            details={"rms_force_error_by_inertia_scale_N": model, "exact_model_N": exact,
-                     "pure_PI_N": sc._rms_error(companions["PI 0 ms"]), "inertia_scales": list(sc.inertia_scales)}))
-        pure_pi = sc._rms_error(companions["PI 0 ms"])
-        measured = np.array([model[f"x{k:g}"] for k in sc.inertia_scales])
-        predicted = np.array([abs(k - 1.0) * pure_pi for k in sc.inertia_scales])
-        claims.append(Claim.within(
-            ROB_FIRST_ORDER, measured, predicted, rtol=INERTIA_FIRST_ORDER_RTOL, unit="N",
-            of="|δ| × pure PI's RMS force error at each inertia scale 1 + δ", source=f"{SOURCE}, §4 and eq. 9",
-            details={"ratio_by_inertia_scale": {f"x{k:g}": float(m / q) if q > 0 else float("inf")
-                                                for k, m, q in zip(sc.inertia_scales, measured, predicted)}}))
+            details={"rms_force_error_by_inertia_scale_N": model, "exact_model_N": exact, "pure_PI_N": pure_pi,
+                     "inertia_scales": list(sc.inertia_scales),
+                     # the loop's superposition: a model off by δ leaves δ ξ, rejected as pure PI rejects ξ
+                     "over_abs_delta_times_pure_PI": {f"x{k:g}": model[f"x{k:g}"] / (abs(k - 1.0) * pure_pi)
+                                                      if k != 1.0 else float("inf") for k in sc.inertia_scales}}))
     return claims
 
 
@@ -366,11 +356,9 @@ ROBUSTNESS_WITNESSES: tuple[Witness, ...] = (
             "within 10 ms the feedback keeps a several-fold advantage: not lost"),
     Witness(ROB_INERTIA, {"inertia_scales": [0.999, 1.001], "delays_ms": [0.0]},
             "a model within 0.1 %: the residual inertial force is below the exact model's other errors"),
-    Witness(ROB_FIRST_ORDER, {"disturbance_feedback": False, "delays_ms": [0.0]},
-            "without ξ̂ nothing is cancelled: the error is pure PI's whatever the model, 1/|δ| = 5 times the prediction"),
-    Witness(ROB_FIRST_ORDER, {"accelerometer_cutoff_hz": 1.0, "delays_ms": [0.0]},
+    Witness(ROB_INERTIA, {"accelerometer_cutoff_hz": 1.0, "delays_ms": [0.0]},
             "an accelerometer filtered at the plate's 1 Hz: ξ̂ lags 45° and leaves about 70 % of the inertial force "
-            "whatever the model, more than the 20 % of the model's error (3.7 times the prediction)"),
+            "with the exact model too, so a 20 % model error adds little to it"),
 )
 
 
