@@ -514,3 +514,19 @@ def test_a_model_inertia_error_adds_its_share_of_pure_pis_error():
         assert residual < 2.0 * abs(delta) * rms_exact, (delta, residual, rms_exact)
         wrong_sign = float(np.sqrt(np.mean((e - (e_exact + delta * e_pi)) ** 2)))
         assert wrong_sign > 10 * residual
+
+
+def test_the_bode_runs_always_simulate_the_p_loops_resonance():
+    """The PD-peak claim reads P over PD at the simulated frequency nearest the P loop's
+    resonance √(k_e (1 + K_f)/J): one is always within the fit's resolution of it. At the
+    defaults 600 rad/s is (the resonance 590 rad/s); at Fig. 4's K_f = 5 (835 rad/s) or a
+    lighter link the resonance is added to the surface motion."""
+    sc = get_scenario("ohkami-bode")
+    assert sc.frequencies_rad_per_s == tuple(sorted(sc.omegas_rad_per_s))
+    assert sc.p_resonance_rad_per_s == pytest.approx(590.3, abs=0.1)
+    for overrides in ({"K_f": 5.0}, {"omega_n": 681.6}, {"omegas_rad_per_s": [20.0, 10000.0]}):
+        s = apply_overrides(sc, overrides)
+        w_r = s.p_resonance_rad_per_s
+        assert w_r in s.frequencies_rad_per_s and len(s.frequencies_rad_per_s) == len(s.omegas_rad_per_s) + 1
+        assert s.surface_motion.omegas_rad_per_s == s.frequencies_rad_per_s
+        assert np.shape(s.sampled_table1("P")) == (len(s.frequencies_rad_per_s),)

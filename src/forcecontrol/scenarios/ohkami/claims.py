@@ -47,7 +47,7 @@ RIGID_BAND_RAD_PER_S = (0.1, 10.0)
 
 
 def bode_response(sc, r: Result, rest: Result | None = None, modes=()) -> np.ndarray:
-    """The simulated F/D [N/m, complex] at each of ``sc.omegas_rad_per_s``: a least-squares fit
+    """The simulated F/D [N/m, complex] at each of ``sc.frequencies_rad_per_s``: a least-squares fit
     of the true contact force (minus the run at rest ``rest``, if given), from BODE_FIT_FROM_S
     on, by a constant, a sine and a cosine per frequency, over the surface's D = A sin ωt, and
     the transients of the loop's modes ``modes`` (its poles s [rad/s], :meth:`OhkamiBode.
@@ -60,7 +60,7 @@ def bode_response(sc, r: Result, rest: Result | None = None, modes=()) -> np.nda
     if rest is not None:
         F = F - rest["h_true_surface"][:, 0]
     sel = t >= BODE_FIT_FROM_S
-    ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
+    ws = np.asarray(sc.frequencies_rad_per_s, dtype=float)
     cols = [np.ones(int(sel.sum()))]
     for w in ws:
         cols += [np.sin(w * t[sel]), np.cos(w * t[sel])]
@@ -89,7 +89,7 @@ def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim
         runs["PD"] = (companions["PD"], None)
     if not sc.surface_moves:
         return []
-    ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
+    ws = np.asarray(sc.frequencies_rad_per_s, dtype=float)
     claims = []
     simulated: dict[str, np.ndarray] = {}
     for kind in ("P", "PI", "PD"):
@@ -117,14 +117,15 @@ def bode_claims(sc, result: Result, companions: dict[str, Result]) -> list[Claim
 
 def _bode_property_claims(sc, simulated: dict[str, np.ndarray]) -> list[Claim]:
     """The properties §3 reads off Figs 4-6, measured on the simulated responses
-    ``simulated`` (kind → F/D [N/m] at ``sc.omegas_rad_per_s``), not on Table 1's formula:
+    ``simulated`` (kind → F/D [N/m] at ``sc.frequencies_rad_per_s``), not on Table 1's formula:
 
     - each loop's high-frequency asymptote is k_e, the robot decoupled from the surface:
       |F/D| at the highest simulated frequency within BODE_ASYMPTOTE_RTOL of k_e;
     - PD's damping lowers the resonant peak: P's |F/D| over PD's at the simulated frequency
-      nearest the P loop's resonance √(k_e (1 + K_f)/J) at least BODE_PD_PEAK_RATIO."""
+      nearest the P loop's resonance √(k_e (1 + K_f)/J) (one is always near it:
+      ``frequencies_rad_per_s``) at least BODE_PD_PEAK_RATIO."""
     tb = sc.testbed
-    ws = np.asarray(sc.omegas_rad_per_s, dtype=float)
+    ws = np.asarray(sc.frequencies_rad_per_s, dtype=float)
     top = int(np.argmax(ws))
     src = f"{SOURCE}, §3, Figs 4-6"
     claims = []
@@ -135,7 +136,7 @@ def _bode_property_claims(sc, simulated: dict[str, np.ndarray]) -> list[Claim]:
             details={"omega_rad_per_s": float(ws[top]), "magnitude_over_k_e": float(np.abs(H[top]) / tb.k_e),
                      "table1_approach": float(tb.k_e * (1.0 + sc.K_f) / (tb.J * ws[top] ** 2))}))
     if "P" in simulated and "PD" in simulated:
-        w_res = float(np.sqrt(tb.k_e * (1.0 + sc.K_f) / tb.J))
+        w_res = sc.p_resonance_rad_per_s
         i = int(np.argmin(np.abs(np.log(ws / w_res))))
         claims.append(Claim.ratio_at_least(
             _pd_peak_claim(ws[i]), float(np.abs(simulated["P"][i])), float(np.abs(simulated["PD"][i])),

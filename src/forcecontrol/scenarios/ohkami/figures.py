@@ -39,7 +39,7 @@ def bode_figures(sc, result: Result, companions: dict[str, Result]) -> dict:
                                                      sample_time=1.0 / sc.sim.control_rate_hz, **sc.gains(kind))
             ax.semilogx(w, 20 * np.log10(np.abs(H_sampled)), "k--", lw=1,
                         label=f"{g}, sampled at {sc.sim.control_rate_hz:g} Hz")
-            ax.semilogx(sc.omegas_rad_per_s, 20 * np.log10(np.abs(H)), "ko", mfc="none", ms=8,
+            ax.semilogx(sc.frequencies_rad_per_s, 20 * np.log10(np.abs(H)), "ko", mfc="none", ms=8,
                         label=f"simulated loop ({g})")
         ax.set_xlabel("frequency [rad/s]")
         ax.set_ylabel("|F / D| [dB re 1 N/m]")

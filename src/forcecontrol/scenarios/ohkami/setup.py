@@ -133,7 +133,9 @@ class OhkamiBode(Scenario):
     K_d: float = 5e-4  # [s] the simulated PD's derivative gain (Fig. 6)
     preload_N: float = 20.0  # F_d
     amplitude_m: float = 5e-5  # of each sine of D
-    omegas_rad_per_s: tuple = (20.0, 200.0, 600.0, 2000.0, 10000.0)  # below, at and above the resonance; Figs 4-6's top
+    # below, at and above the K_f = 2 resonance (590 rad/s), and Figs 4-6's top; the P loop's
+    # resonance is added when none is near it (frequencies_rad_per_s)
+    omegas_rad_per_s: tuple = (20.0, 200.0, 600.0, 2000.0, 10000.0)
     control: str = "P"  # this run: "P" (main), "PI" or "PD"
     surface_moves: bool = True  # False: the PI reference run with the surface at rest
 
@@ -163,6 +165,26 @@ class OhkamiBode(Scenario):
     def testbed(self) -> ContactTestbed:
         return ContactTestbed(self.omega_n, self.zeta, self.k_e_kgf_per_m * KGF, self.actuator_pole)
 
+    @property
+    def p_resonance_rad_per_s(self) -> float:
+        """The P loop's resonance √(k_e (1 + K_f)/J) [rad/s], where Figs 4-6 peak."""
+        tb = self.testbed
+        return float(np.sqrt(tb.k_e * (1.0 + self.K_f) / tb.J))
+
+    @property
+    def frequencies_rad_per_s(self) -> tuple[float, ...]:
+        """The surface motion's frequencies [rad/s]: ``omegas_rad_per_s``, and the P loop's
+        resonance (:attr:`p_resonance_rad_per_s`) unless one of them lies within the fit's
+        resolution 2π/(duration − BODE_FIT_FROM_S) of it (there |F/D| is within a few per cent
+        of its peak, whose half-power width is 2ζ_cl ω ≈ 95 rad/s at K_f = 2); sorted. So the
+        peak is simulated whatever the gains and the testbed."""
+        ws = sorted(float(w) for w in self.omegas_rad_per_s)
+        w_r = self.p_resonance_rad_per_s
+        resolution = 2.0 * np.pi / (self.sim.duration - _claims.BODE_FIT_FROM_S)
+        if all(abs(w - w_r) > resolution for w in ws):
+            ws = sorted(ws + [w_r])
+        return tuple(ws)
+
     def gains(self, kind: str) -> _LoopGains:
         """The simulated loop's gains for ``kind`` ("P", "PI", "PD")."""
         table: dict[str, _LoopGains] = {"P": {"K_f": self.K_f}, "PI": {"K_f": self.K_f, "K_i": self.K_i},
@@ -178,11 +200,11 @@ class OhkamiBode(Scenario):
         return self._tf(kind, **self.gains(kind))
 
     def sampled_table1(self, kind: str) -> np.ndarray:
-        """Table 1's F/D [N/m, complex] at ``omegas_rad_per_s`` with the controller sampled
+        """Table 1's F/D [N/m, complex] at :attr:`frequencies_rad_per_s` with the controller sampled
         and held at ``sim.control_rate_hz``, as the simulated loop runs it
         (:func:`~forcecontrol.analysis.disturbance.sampled_disturbance_response`)."""
         tb = self.testbed
-        return sampled_disturbance_response(kind, self.omegas_rad_per_s, J=tb.J, b=tb.b, k_e=tb.k_e,
+        return sampled_disturbance_response(kind, self.frequencies_rad_per_s, J=tb.J, b=tb.b, k_e=tb.k_e,
                                             sample_time=1.0 / self.sim.control_rate_hz, **self.gains(kind))
 
     def sampled_poles(self, kind: str) -> np.ndarray:
@@ -196,7 +218,7 @@ class OhkamiBode(Scenario):
     @property
     def surface_motion(self) -> MultiSine:
         """D(t), the surface's motion toward the link [m]."""
-        return MultiSine(self.amplitude_m, tuple(float(w) for w in self.omegas_rad_per_s))
+        return MultiSine(self.amplitude_m, self.frequencies_rad_per_s)
 
     def companions(self) -> dict[str, Scenario]:
         if not self.surface_moves:
