@@ -26,8 +26,8 @@ def short_run():
 
 def test_the_papers_numbers_and_the_regime():
     """The paper's m, J, K, μ, start and sampling (Fig. 6 caption, §VII), the load m g; at
-    K = 10 eq. 9's dead band μ_s W/(4√2 K) is 0.19 m/s, and the stiff-loop witnesses remove it."""
-    from forcecontrol.scenarios.murphey.claims import STIFF
+    K = 10 eq. 9's dead band μ_s W/(4√2 K) is 0.19 m/s, and K = 1000 (the witnesses) removes it."""
+    from forcecontrol.scenarios.murphey.claims import BAND_OFF
 
     assert "murphey-actuator-array" in scenario_names()
     sc = MurpheyActuatorArray()
@@ -37,7 +37,7 @@ def test_the_papers_numbers_and_the_regime():
     assert sc.q0 == (0.5, 2.0, math.pi) and sc.estimator_rate_hz == 10.0
     assert sc.time_step_s <= sc.mass / sc.K / 20  # m/K = 0.1 s: at least 20 steps
     assert sc.mu_s * sc.load_N / (4 * math.sqrt(2) * sc.K) == pytest.approx(0.19, abs=0.005)
-    assert sc.mu_s * sc.load_N / (4 * math.sqrt(2) * STIFF["K"]) < 0.002
+    assert sc.mu_s * sc.load_N / (4 * math.sqrt(2) * BAND_OFF["K"]) < 0.002
     assert set(sc.companions()) == {"coulomb", "stiction", "reduced coulomb_viscous", "reduced coulomb", "reduced stiction"}
     assert set(replace(sc, overlay_reduced=False).companions()) == {"coulomb", "stiction"}
     assert replace(sc, friction="coulomb").companions() == {}
@@ -145,3 +145,49 @@ def test_the_fall_claims_read_the_runs_last_third_not_its_last_instant():
     x[t < 8.0] = 50.0  # before the last third: not read
     assert late_peak(t, x) == 1.0
     assert late_peak(t, np.where(t < 8.0 - 1e-9, 5.0, 0.25)) == 0.25
+
+
+def test_the_dead_band_is_per_law_and_the_reasons_are_computed_from_the_scenario():
+    """μ_s W/(4√2 K) for stiction, μ_d W/(4√2 K) for Coulomb and Coulomb + viscous (their stick
+    set is ±μ_d N); θ parks below band/k, k = λ/2. The reasons follow the scenario's numbers."""
+    from forcecontrol.scenarios.murphey import claims as c
+
+    sc = MurpheyActuatorArray()
+    assert c.dead_band(sc, "coulomb") == pytest.approx(0.173, abs=5e-4)
+    assert c.dead_band(sc, "coulomb_viscous") == pytest.approx(0.173, abs=5e-4)
+    assert c.dead_band(sc, "stiction") == pytest.approx(0.191, abs=5e-4)
+    why = c.reasons(sc, ["coulomb_viscous", "coulomb", "stiction"])
+    assert "0.173, 0.173, 0.191 m/s" in why[c.CONVERGE] and "0.35, 0.35, 0.38 rad" in why[c.CONVERGE]
+    stiff = c.reasons(replace(sc, K=1000.0), ["coulomb"])
+    assert "0.002 m/s" in stiff[c.FALL] and "K = 1000" in stiff[c.FALL]
+
+
+def test_stiction_is_fig_2c_coulomb_viscous_stiction():
+    """Fig. 2(c): F_v v ± μ_d N sliding, the stick set ±μ_s N (the viscous part of Fig. 2(b))."""
+    sc = MurpheyActuatorArray(friction="stiction")
+    law = sc.friction_law()
+    assert (law.mu, law.mu_s, law.F_v) == (sc.mu_d, sc.mu_s, sc.viscous_F_v)
+    assert replace(sc, friction="coulomb").friction_law().F_v == 0.0
+
+
+def test_tracking_reads_the_loaded_actuator_between_command_steps():
+    """The tracking measure skips samples where actuator (1,1) is unloaded and the 3 lags
+    m/(2K) after a command step; the median of the rest is the offset."""
+    from forcecontrol.scenarios.murphey.claims import tracking_error
+
+    sc = MurpheyActuatorArray()  # lag m/(2K) = 0.05 s: 0.15 s skipped after a step
+    t = np.round(np.arange(0, 2.0, 0.01), 10)
+    v_bar = np.where(t < 1.0, 1.0, -1.0)  # one step at t = 1 s
+    v = v_bar - 0.25  # the friction offset
+    v[(t >= 1.0) & (t < 1.15)] = 1.0  # the lag after the step: not read
+    N = np.full(t.size, 2.45)
+    N[t < 0.3] = 0.0  # unloaded, its velocity far off: not read
+    v[t < 0.3] = 9.0
+
+    def col(x):
+        return Column(np.tile(x[:, None], (1, 4)), "m/s", ("a", "b", "c", "d"))
+
+    r = Result(t=t, columns={"v_actuator": col(v), "v_bar_actuator": col(v_bar), "normal_forces": col(N)}, metadata={})
+    e = tracking_error(sc, r)
+    assert e["median"] == pytest.approx(0.25) and e["p90"] == pytest.approx(0.25)
+    assert e["share_read"] == pytest.approx((t.size - 30 - 16) / t.size, abs=0.011)

@@ -41,10 +41,15 @@ singular on x + y = 0 (σ = 1, 3) and x − y = 0 (σ = 2, 4); the commands are 
 Backstepping (eq. 9)
 --------------------
 The velocity commands are implemented on the dynamic system by ``u_i = −K (v_i − v̄_i) + d_i``
-with v_i the actuator's velocity and v̄_i = √2 ū_g its command. Eq. 9's d_i is the additive
-force term; the friction at the contacts is unknown by premise and is not compensated (the
-scenario uses d_i = 0): the sector condition of Fig. 4 is what makes the proportional loop
-stable.
+with v_i the actuator's velocity and v̄_i = √2 ū_g its command (the √2 is a reading: Table I's
+fields are per unit input ū, and an actuator's axis is a diagonal, so a unit ū moves the chip's
+point along it at √2). d_i = 0 is the paper's reading, not a simplification: d is the force
+that cannot be controlled. §IV writes the dynamics as u^a Y_a + d^b V_b "so that a
+distinction between external forces that can be controlled and those that cannot can be
+made", and §VII: "The d^b represent reaction forces due to slipping along the insulating
+layer"; eq. 9 is justified by the sector condition on friction (Fig. 4), not by cancelling it.
+The friction at the contacts is therefore not compensated: with Coulomb friction μN the loop
+settles μN/K below its command.
 """
 
 from __future__ import annotations

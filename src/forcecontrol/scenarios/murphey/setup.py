@@ -6,14 +6,15 @@ Theorem 5.2 (``reduction.reduced_chip``: the chip's velocity is the kinematic re
 actuator velocities in the σ of least dissipation).
 
 Set-up, the paper's (Fig. 6 caption): m = 1 kg, J = 5 kg m², μ_s = 1.1, μ_d = 1, K = 10 N s/m
-in eq. 9; start (0.5, 2, π), V̇ = −V (λ = 1). Not in the paper, argued from it: the normal
-load is the chip's weight m g = 9.81 N, shared bilinearly by the four contacts of Table I
-(N ≈ 2.45 N each at the centre); commands clipped to 5 m/s; the law at 100 Hz; a 2 ms
-implicit step (m/K = 0.1 s is 50 steps). At these gains eq. 9 (d_i = 0) has a friction dead
-band, K√2|ū| ~ μN near |q| ≈ 0.5, and the chip comes to rest there: the convergence and
-tracking claims are deviations. The stiff-loop reading (K = 1000 N s/m, m = 1e-3 kg) is a
-documented companion, not the paper's. The reading, the thresholds' origins and the measured
-numbers: docs/scenarios/murphey-actuator-array.md.
+in eq. 9 with d_i = 0 (d is the friction the controller cannot command, §IV, §VII); start
+(0.5, 2, π), V̇ = −V (λ = 1); the laws of Fig. 2(a)-(c), stiction with the viscous part of 2(c).
+Not in the paper: the normal load, read as the chip's weight m g = 9.81 N (no reading of it
+changes a status), shared bilinearly by the four contacts of Table I (N ≈ 2.45 N each at the
+centre, the weights clamped to the central cell); commands clipped to 5 m/s; the law at
+100 Hz; a 2 ms implicit step (m/K = 0.1 s is 50 steps). At these gains every convergence claim
+deviates from two causes: eq. 9's friction dead band parks θ, and the singular lines x ± y = 0
+of Table I, with the clip, keep the chip chattering. The reading, the thresholds' origins and
+the measured numbers: docs/scenarios/murphey-actuator-array.md.
 """
 
 
@@ -72,7 +73,7 @@ class MurpheyActuatorArray(Scenario):
     load_N: float = 9.81  # [N] total normal load: the weight m g of the m = 1 kg chip (the paper gives none)
     mu_s: float = 1.1
     mu_d: float = 1.0
-    viscous_F_v: float = 1.0  # [N s/m], the viscous part of Fig. 2(b)
+    viscous_F_v: float = 1.0  # [N s/m], the viscous part of Fig. 2(b) and 2(c) (the paper gives none; designed)
     gravity: float = 9.81
     # the controller's gains: eq. 9's actuator loop and the Table I laws
     K: float = 10.0  # [N s/m] eq. 9's K = 10 (Fig. 6 caption)
@@ -159,7 +160,8 @@ class MurpheyActuatorArray(Scenario):
         if self.friction == "coulomb":
             return coulomb(self.mu_d, name="lateral friction")
         if self.friction == "stiction":
-            return stiction(self.mu_d, self.mu_s, name="lateral friction")
+            # Fig. 2(c) is "Coulomb/viscous stiction": F_v v ± c sliding, the stick set widened by δc
+            return stiction(self.mu_d, self.mu_s, self.viscous_F_v, name="lateral friction")
         return coulomb_viscous(self.mu_d, self.viscous_F_v, name="lateral friction")
 
     def array(self) -> ActuatorArray:
