@@ -90,7 +90,7 @@ def test_the_feed_forward_bound_of_event_i():
 
 
 def _impact_ratios(sc) -> list[float]:
-    comps = {k: c.simulate() for k, c in sc.companions().items()}
+    comps = {k: c.simulate() for k, c in sc.companions(cruise=False).items()}
     rows = sorted(chi_claims.impact_rows(sc, comps), key=lambda r: r["impact_speed_m_per_s"])
     return [r["impact_peak_hybrid_N"] / r["impact_peak_parallel_N"] for r in rows]
 

@@ -55,10 +55,17 @@ MUCH_HIGHER_RATIO = 2.0
 #: event (iii)'s "reduces the contact force": the parallel impact peak at most the hybrid's
 REDUCES_RATIO = 1.0
 #: "this fact is emphasised when impact velocities are not negligible" (Fig. 10 against Fig. 9):
-#: the hybrid/parallel ratio of impact peaks at the fastest plan at least 10 % above the slowest
-#: plan's (the project's reading: a change the force plots would show, the 10 % of f_d that reads
-#: their "identical", SAME_FORCE_FRACTION)
+#: the reduction exists at the fastest plan (hybrid/parallel impact peaks at least REDUCES_RATIO)
+#: and the hybrid/parallel ratio there is at least 10 % above the slowest plan's (the project's
+#: reading: a change the force plots would show, the 10 % of f_d that reads their "identical",
+#: SAME_FORCE_FRACTION)
 EMPHASIS_RATIO = 1.1
+#: the deviation's companion, "the same ratio at every impact speed" with the wall met in the
+#: cruise: largest over smallest ratio at most 1.02. The two loops are linear at a fixed
+#: configuration; the arm's mobility (M_d Λ⁻¹)_nn, which enters only the hybrid loop, falls by
+#: 1.2 % over the 8 mm the fastest cruise impact penetrates (0.8 % of its contact stiffness
+#: K_p + (M_d Λ⁻¹)_nn k); 2 % is twice that
+CRUISE_SPREAD = 1.02
 
 
 # -- measurements ---------------------------------------------------------------------------
@@ -221,8 +228,11 @@ HIGHER_III = "before the switch, hybrid reaches a much higher contact force than
 IMPACT_III = "the parallel force loop (f_d = 0) reduces the impact force below the hybrid's"
 FIG10_REDUCES = ("at a non-negligible impact velocity (Fig. 10) the parallel force loop keeps the impact force "
                  "below the hybrid's")
-EMPHASISED = ("the hybrid/parallel impact-force ratio grows with the impact velocity (the paper's 'emphasised', "
-              "Fig. 10 against Fig. 9)")
+EMPHASISED = ("the parallel scheme's reduction of the impact force grows with the impact velocity: the "
+              "hybrid/parallel impact-force ratio at least 1 at the fastest plan and growing (the paper's "
+              "'emphasised', Fig. 10 against Fig. 9)")
+CRUISE_SAME = ("with the wall met in the plan's cruise the hybrid/parallel impact-force ratio is the same at every "
+               "impact velocity (the deviation's companion)")
 
 
 def event_i_claims(sc: ChiaveriniEventI, result: Result, companions: dict[str, Result]) -> list[Claim]:
@@ -324,29 +334,33 @@ EVENT_III_WITNESSES = (
 
 
 def impact_claims(sc: ChiaveriniImpact, result: Result, companions: dict[str, Result]) -> list[Claim]:
-    """Fig. 10 at the fastest plan (the parallel impact peak below the hybrid's), and the
-    paper's "emphasised" read as the hybrid/parallel ratio of the impact peaks growing by
-    EMPHASIS_RATIO from the slowest plan to the fastest (a deviation:
-    docs/scenarios/chiaverini-impact.md). The gap in N is not claimed: it grows with the
-    impact speed for any two linear schemes."""
+    """Fig. 10 at the fastest plan (the parallel impact peak below the hybrid's); the paper's
+    "emphasised" read as the reduction existing at the fastest plan and the hybrid/parallel
+    ratio of the impact peaks growing by EMPHASIS_RATIO from the slowest plan to the fastest (a
+    deviation: docs/scenarios/chiaverini-impact.md); its companion, the ratio the same on every
+    plan with the wall met in the cruise. The gap in N is not claimed: it grows with the impact
+    speed for any two linear schemes."""
     rows = impact_rows(sc, companions)
     if not rows:
         return []
     rows.sort(key=lambda r: r["impact_speed_m_per_s"])
-    slow, fast = rows[0], rows[-1]
+    fast = rows[-1]
     src = f"{SOURCE}, case study, event (iii) and Fig. 10"
     by_plan = {f"{r['line_time_s']:g}": r for r in rows}
     ratios = [r["impact_peak_hybrid_N"] / r["impact_peak_parallel_N"] for r in rows]
     # the trapezoid's deceleration covers the line's last accel_fraction/(2 (1 − accel_fraction)) = 1/6
     past = -sc.wall_shift_m - sc.line_m / 6.0
     decel = f"it starts {past * 1e3:.2g} mm past the wall" if past > 0 else "it has begun before the wall"
-    paper = Claim.ratio_at_least(
-        EMPHASISED, fast["impact_peak_hybrid_N"] / fast["impact_peak_parallel_N"],
-        slow["impact_peak_hybrid_N"] / slow["impact_peak_parallel_N"], ratio=EMPHASIS_RATIO, source=src,
-        labels=("fastest plan's hybrid/parallel impact peaks", "slowest plan's"),
-        details={"impact_speeds_m_per_s": [r["impact_speed_m_per_s"] for r in rows], "ratios_by_impact_speed": ratios,
-                 "gaps_N": [r["gap_N"] for r in rows]})
-    return [
+    paper = Claim.all_of(EMPHASISED, [
+        Claim.ratio_at_least("a reduction at the fastest plan", fast["impact_peak_hybrid_N"],
+                             fast["impact_peak_parallel_N"], ratio=REDUCES_RATIO, source=src,
+                             labels=("hybrid_impact_peak_N", "parallel_impact_peak_N")),
+        Claim.ratio_at_least("growing from the slowest plan", ratios[-1], ratios[0], ratio=EMPHASIS_RATIO, source=src,
+                             labels=("fastest plan's hybrid/parallel impact peaks", "slowest plan's"),
+                             details={"impact_speeds_m_per_s": [r["impact_speed_m_per_s"] for r in rows],
+                                      "ratios_by_impact_speed": ratios, "gaps_N": [r["gap_N"] for r in rows]}),
+    ], source=src)
+    claims = [
         Claim.ratio_at_least(FIG10_REDUCES, fast["impact_peak_hybrid_N"], fast["impact_peak_parallel_N"],
                              ratio=REDUCES_RATIO, labels=("hybrid_impact_peak_N", "parallel_impact_peak_N"), source=src,
                              details={"impact_speed_m_per_s": fast["impact_speed_m_per_s"], "by_line_time_s": by_plan,
@@ -357,20 +371,40 @@ def impact_claims(sc: ChiaveriniImpact, result: Result, companions: dict[str, Re
             "peaks scale with the impact speed (both closed loops are linear in contact, eq. 15 with f_e = K(x − x_o) "
             "and the hybrid's position loop on the arm's uncompensated mobility), which any pair of schemes "
             "shows. In ratio the reduction is not emphasised: while the impact lies in the plan's cruise the "
-            "hybrid/parallel ratio of the peaks is a constant of the two loops, the same at every speed; on the "
-            f"faster plans the deceleration ({decel}) reaches into the impact, takes away "
-            "the position loop's push common to both schemes, and the ratio falls toward the free impact's, "
-            f"nearer 1 (here {' / '.join(f'{x:.3g}' for x in ratios)} from the slowest plan to the fastest)"),
+            "hybrid/parallel ratio of the peaks is a constant of the two loops, the same at every speed (the "
+            "companion claim), near the ratio s of the two contact stiffnesses, (K_p + K_f k)/(K_p + (M_d Λ⁻¹)_nn k), "
+            "that sets the position loop's push; on faster plans the deceleration "
+            f"({decel}) reaches into the impact, takes away that push, and the ratio moves toward the free "
+            "impact's, about √s. A reduction exists only where s > 1, and then √s < s: in this model the ratio "
+            "cannot grow with the speed wherever there is a reduction to emphasise, neither in the cruise nor in "
+            f"the deceleration (here {' / '.join(f'{x:.3g}' for x in ratios)} from the slowest plan to the "
+            "fastest). It grows only where the impact meets the plan's acceleration: the reference then speeds up "
+            "through the compression, and the hybrid's compression, which lasts until its push creeps, takes in "
+            "more of that speed than the parallel one's, which ends at the rebound; the faster the plan, the more "
+            "of the acceleration falls in the compression (the witness: the wall 2 mm from the start)"),
             evidence=f"{DOCS}/chiaverini-impact.md#emphasised"),
     ]
+    cruise = impact_rows(sc, companions, cruise=True)
+    if cruise:
+        c_ratios = [r["impact_peak_hybrid_N"] / r["impact_peak_parallel_N"]
+                    for r in sorted(cruise, key=lambda r: r["impact_speed_m_per_s"])]
+        claims.append(Claim.at_most(
+            CRUISE_SAME, max(c_ratios) / min(c_ratios), CRUISE_SPREAD, source=f"{src}; eq. 15 (linear in contact)",
+            what=f"largest over smallest hybrid/parallel impact peaks, the wall {-sc.cruise_wall_shift_m * 1e3:g} mm "
+                 "short of the planned end:",
+            details={"impact_speeds_m_per_s": [r["impact_speed_m_per_s"] for r in
+                                               sorted(cruise, key=lambda r: r["impact_speed_m_per_s"])],
+                     "ratios_by_impact_speed": c_ratios}))
+    return claims
 
 
-def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result]) -> list[dict]:
+def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result], *, cruise: bool = False) -> list[dict]:
     """Per approach time T: the impact speed and both schemes' impact peaks (over the impact's
-    compression, :func:`impact_peak`) and peaks before the switch."""
+    compression, :func:`impact_peak`) and peaks before the switch; ``cruise``: those of the
+    runs with the wall met in the plan's cruise (``cruise_wall_shift_m``)."""
     rows = []
     for T in sc.line_times_s:
-        key_p, key_h = sc.companion_key("parallel", T), sc.companion_key("hybrid", T)
+        key_p, key_h = sc.companion_key("parallel", T, cruise), sc.companion_key("hybrid", T, cruise)
         if key_p not in companions or key_h not in companions:
             return []
         comp = cast("ChiaveriniImpact", sc.companions()[key_p])  # a copy of sc (dataclasses.replace)
@@ -386,11 +420,19 @@ def impact_rows(sc: ChiaveriniImpact, companions: dict[str, Result]) -> list[dic
     return rows
 
 
+#: the deviation's witness's wall [m]: 2 mm from the line's start, met while the plan still
+#: accelerates (the line's first sixth) on every plan
+ACCELERATING_WALL_SHIFT_M = -0.098
+
 IMPACT_WITNESSES = (
     Witness(FIG10_REDUCES, {"K_f": 1.0}, _WEAK_FORCE_LOOP + ": at the fastest plan too the parallel peak is the higher"),
-    Witness(EMPHASISED, {"K_f": 0.5, "line_times_s": (1.0, 0.5, 0.05)}, expect="reproduced",
-            why="a force loop far weaker than the arm's own mobility (K_f = 0.5): the parallel peak is the higher, "
-                "the ratio below 1; a plan of 0.05 s, whose deceleration takes over the impact, moves the ratio "
-                "toward the free impact's, nearer 1, so that it grows by more than 10 % (the deviation's mechanism "
-                "seen from the other side of 1)"),
+    Witness(EMPHASISED, {"wall_shift_m": ACCELERATING_WALL_SHIFT_M}, expect="reproduced",
+            why="the wall 2 mm from the line's start, met while the plan still accelerates (its first sixth): the "
+                "reference speeds up through the compression, and the hybrid's compression, which lasts until its "
+                "push creeps, takes in more of that speed than the parallel one's, which ends at the rebound; the "
+                "faster the plan, the more of the acceleration falls in the compression, so the reduction exists "
+                "and grows (the deviation's reason: the cruise and the deceleration cannot give it)"),
+    Witness(CRUISE_SAME, {"cruise_wall_shift_m": -0.02},
+            "the companion's wall where the scenario's is, 3.3 mm before the plan's deceleration: on the fastest "
+            "plan the deceleration reaches the impact and takes away the push, and the ratio falls"),
 )

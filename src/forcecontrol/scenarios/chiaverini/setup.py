@@ -432,12 +432,14 @@ class ChiaveriniEventIII(_EventTask):
 class ChiaveriniImpact(_EventTask):
     """Event (iii) at impact velocities that are not negligible (Fig. 10): the wall 2 cm
     nearer than planned, the line run in each of ``line_times_s`` (1, 0.5, 0.2 s: impact at
-    0.13, 0.27, 0.67 m/s), parallel and hybrid for each; the impact peak is the largest force
-    over the impact's compression. Claims: at the fastest plan (Fig. 10) the parallel impact
-    peak is below the hybrid's; the paper's "emphasised" read as the hybrid/parallel ratio of
-    the peaks growing with the impact velocity (a deviation: it falls; the gap in N grows for
-    any two linear schemes and is not claimed). The main run is the fastest plan's parallel
-    run (Fig. 10)."""
+    0.13, 0.27, 0.67 m/s), parallel and hybrid for each, and the same plans with the wall met
+    in the plan's cruise (``cruise_wall_shift_m``); the impact peak is the largest force over
+    the impact's compression. Claims: at the fastest plan (Fig. 10) the parallel impact peak is
+    below the hybrid's; the paper's "emphasised" read as that reduction growing, the
+    hybrid/parallel ratio of the peaks at least 1 at the fastest plan and growing with the
+    impact velocity (a deviation: it falls; the gap in N grows for any two linear schemes and
+    is not claimed); its companion, the ratio the same on every plan with the wall met in the
+    cruise. The main run is the fastest plan's parallel run (Fig. 10)."""
 
     name = "chiaverini-impact"
     summary = "event iii at growing impact velocity: parallel below hybrid at 0.67 m/s; their ratio does not grow"
@@ -449,6 +451,9 @@ class ChiaveriniImpact(_EventTask):
     line_time_s: float = 0.2
     line_times_s: tuple = (1.0, 0.5, 0.2)  # approach times [s], one parallel and one hybrid run each
     after_switch_s: float = 0.5  # each companion runs to T + this [s]
+    # the companion claim's wall [m]: 6 cm short of the planned end, met in the plan's cruise (43 mm
+    # before the deceleration, the line's last sixth; 23 mm past the acceleration, its first sixth)
+    cruise_wall_shift_m: float = -0.06
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -458,14 +463,19 @@ class ChiaveriniImpact(_EventTask):
             raise ConfigError(f"line_times_s: expected at least three distinct positive approach times [s], "
                               f"got {self.line_times_s!r}")
         positive(self.after_switch_s, "after_switch_s")
-        if not self.wall_shift_m < 0.0:
-            raise ConfigError(f"wall_shift_m: expected the wall nearer than planned (< 0 m), got {self.wall_shift_m}")
+        for name in ("wall_shift_m", "cruise_wall_shift_m"):
+            shift = getattr(self, name)
+            if not (np.isfinite(shift) and -self.line_m < shift < 0.0):
+                raise ConfigError(f"{name}: expected the wall nearer than planned and past the line's start "
+                                  f"(in (−{self.line_m:g}, 0) m), got {shift}")
 
     @staticmethod
-    def companion_key(scheme: str, T: float) -> str:
-        return f"{scheme}, T = {T:g} s"
+    def companion_key(scheme: str, T: float, cruise: bool = False) -> str:
+        return f"{scheme}, {'cruise wall, ' if cruise else ''}T = {T:g} s"
 
-    def companions(self) -> dict[str, Scenario]:
+    def companions(self, *, cruise: bool = True) -> dict[str, Scenario]:
+        """Both schemes on each plan, with the scenario's wall and (``cruise``) with the
+        companion claim's wall met in the plan's cruise."""
         if self.scheme != "parallel":
             return {}
         out: dict[str, Scenario] = {}
@@ -473,6 +483,9 @@ class ChiaveriniImpact(_EventTask):
             run = replace(self, line_time_s=float(T), sim=replace(self.sim, duration=float(T) + self.after_switch_s))
             for scheme in ("parallel", "hybrid"):
                 out[self.companion_key(scheme, T)] = replace(run, scheme=scheme)
+                if cruise:
+                    out[self.companion_key(scheme, T, True)] = replace(run, scheme=scheme,
+                                                                         wall_shift_m=self.cruise_wall_shift_m)
         return out
 
     def claims(self, result: Result, companions: dict[str, Result]) -> list[Claim]:

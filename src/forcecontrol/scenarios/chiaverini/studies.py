@@ -11,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from .claims import FIG10_REDUCES, impact_rows
+from .claims import ACCELERATING_WALL_SHIFT_M, FIG10_REDUCES, impact_rows
 from .setup import ChiaveriniEquilibrium, ChiaveriniImpact
 
 #: the force gains of the studies: the former 1, the scenario's 3, and either side
@@ -57,23 +57,28 @@ def impact_gains() -> str:
 #: the plans of the ratio study [s]: slower and faster than the scenario's 1 / 0.5 / 0.2 s
 RATIO_LINE_TIMES_S = (2.0, 1.0, 0.5, 0.2, 0.1, 0.05)
 #: the walls of the ratio study [m]: the scenario's (2 cm short of the planned end, 3.3 mm before
-#: the deceleration) and one met in the plan's cruise (6 cm short: 43 mm before the deceleration)
-RATIO_WALL_SHIFTS_M = (-0.02, -0.06)
+#: the deceleration), one met in the plan's cruise (6 cm short: 43 mm before the deceleration, the
+#: companion claim's) and one met in the plan's acceleration (2 mm from the line's start, the
+#: deviation's witness)
+RATIO_WALL_SHIFTS_M = (-0.02, -0.06, ACCELERATING_WALL_SHIFT_M)
 
 
 def impact_ratio_phase() -> str:
     """The hybrid/parallel ratio of the impact peaks against the impact speed, for the
-    scenario's wall and for a wall met in the plan's cruise (the scenario's gains)."""
+    scenario's wall, a wall met in the plan's cruise and one met in its acceleration (the
+    scenario's gains)."""
     lines = ["| wall short of the planned end | impact speeds [m/s] | hybrid/parallel impact peaks | gaps [N] |",
              "|---|---|---|---|"]
     for shift in RATIO_WALL_SHIFTS_M:
         sc = replace(ChiaveriniImpact(), wall_shift_m=shift, line_times_s=RATIO_LINE_TIMES_S)
-        comps = {k: c.simulate() for k, c in sc.companions().items()}
+        comps = {k: c.simulate() for k, c in sc.companions(cruise=False).items()}
         rows = sorted(impact_rows(sc, comps), key=lambda r: r["impact_speed_m_per_s"])
         speeds = " / ".join(f"{r['impact_speed_m_per_s']:.3g}" for r in rows)
         ratios = " / ".join(f"{r['impact_peak_hybrid_N'] / r['impact_peak_parallel_N']:.3g}" for r in rows)
         gaps = " / ".join(f"{r['gap_N']:.3g}" for r in rows)
-        lines.append(f"| {-shift * 1e3:g} mm{' (the scenario)' if shift == ChiaveriniImpact().wall_shift_m else ''} "
+        what = {ChiaveriniImpact().wall_shift_m: " (the scenario)", ChiaveriniImpact().cruise_wall_shift_m: " (the companion's)",
+                ACCELERATING_WALL_SHIFT_M: " (the deviation's witness)"}.get(shift, "")
+        lines.append(f"| {-shift * 1e3:g} mm{what} "
                      f"| {speeds} | {ratios} | {gaps} |")
     return "\n".join(lines)
 
