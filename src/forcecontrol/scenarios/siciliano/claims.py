@@ -382,9 +382,10 @@ class SicilianoForceRegulation(ForceRegulationSetup):
                 "documented reason says appears where the static loop's dynamics, not its feedforward, set the transient",
                 expect="reproduced"),
         Witness("static compensation's feedforward f_d gives the shorter force transient (eq. 60; the deviation's companion)",
-                {"loop_rate": 30.0, "inner_stiffness": 2500.0, "inner_damping": 100.0, "proportional_time_s": 0.0},
-                "a pure integral loop at 30 1/s through the arm's contact dynamics rings under static compensation: "
-                "its feedforward no longer makes its transient the shorter"),
+                {"static_K_Pp": 50_000.0},
+                "the static law's K_Pp at 50 000 N/m: its feedforward presses only k/(K_Pp + k) = 9 % of f_d at once, "
+                "so the static transient, like the dynamic one, is set by the integral, (1 − 0.09)/r against 1/r "
+                "quasi-statically: a ratio near 1.1, below the companion's 1.2 (the cause it names removed)"),
     )
 
     def _transient(self, r: Result) -> dict[str, float]:

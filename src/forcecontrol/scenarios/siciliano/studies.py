@@ -20,8 +20,9 @@ FORCE_REGULATION_DESIGNS = (("PI (T_F = 0.05 s) at 10 1/s, inner loop 400 1/s²,
                             ("pure I at 10 1/s, inner loop 2500, 100", 10.0, 0.0, 2500.0, 100.0),
                             ("PI at 10 1/s, inner loop 2500, 100", 10.0, 0.05, 2500.0, 100.0),
                             ("pure I at 30 1/s, inner loop 2500, 100 (the deviation's witness)", 30.0, 0.0, 2500.0, 100.0))
-#: the static law's K_Pp [N/m] of the feedforward study: its share k/(K_Pp + k) of f_d from 91 % to 20 %
-FEEDFORWARD_K_PP = (500.0, 2000.0, 20000.0)
+#: the static law's K_Pp [N/m] of the feedforward study: its share k/(K_Pp + k) of f_d from 91 % to
+#: 9 % (50 000: the companion claim's witness)
+FEEDFORWARD_K_PP = (500.0, 2000.0, 20000.0, 50000.0)
 
 
 def force_regulation_designs() -> str:
@@ -44,18 +45,22 @@ def force_regulation_designs() -> str:
 def force_regulation_feedforward() -> str:
     """The static law's force error integral against its feedforward share k/(K_Pp + k) of
     f_d (eq. 60), beside the quasi-static prediction (1 − k/(K_Pp + k))/r; the dynamic law's
-    (no feedforward) is 1/r in that limit."""
+    (no feedforward) is 1/r in that limit; the dynamic over the static integral is the
+    companion claim's ratio."""
     base = SicilianoForceRegulation()
     k, r = base.stiffness, base.loop_rate
-    lines = ["| static K_Pp [N/m] | feedforward share k/(K_Pp + k) | quasi-static (1 − share)/r | measured ∫\\|Δf\\| dt / f_d |",
-             "|---|---|---|---|"]
+    dyn = replace(base, compensation="dynamic").simulate()
+    dynamic = force_error_integral(dyn.t, -dyn["h_true_environment"][:, 2], base.desired_force_N)
+    lines = ["| static K_Pp [N/m] | feedforward share k/(K_Pp + k) | quasi-static (1 − share)/r | measured ∫\\|Δf\\| dt / f_d "
+             f"| dynamic ({dynamic:.3g} s) / static |",
+             "|---|---|---|---|---|"]
     for K_Pp in FEEDFORWARD_K_PP:
         sc = replace(base, static_K_Pp=K_Pp)
         res = sc.simulate()
         f = -res["h_true_environment"][:, 2]
         share = k / (K_Pp + k)
-        lines.append(f"| {K_Pp:g} | {share:.0%} | {(1 - share) / r:.3g} s | "
-                     f"{force_error_integral(res.t, f, sc.desired_force_N):.3g} s |")
+        static = force_error_integral(res.t, f, sc.desired_force_N)
+        lines.append(f"| {K_Pp:g} | {share:.0%} | {(1 - share) / r:.3g} s | {static:.3g} s | {dynamic / static:.3g} |")
     return "\n".join(lines)
 
 
