@@ -106,7 +106,7 @@ def test_the_boards_late_settling_is_measured_in_its_whole_window_on_another_see
 @pytest.mark.parametrize("seed, ratio", [(1, 1.37), (2, 1.03)])
 def test_the_stiction_claim_deviates_at_the_ends_of_its_quoted_seed_range(seed, ratio):
     """The stiction deviation's reason quotes the stiction's share over the sensor noise's
-    seeds 0-29 (docs/scenarios/park-khatib-moving.md, the study park-khatib-moving-stiction-seeds):
+    seeds 0-39 (docs/scenarios/park-khatib-moving.md, the study park-khatib-moving-stiction-seeds):
     its ends, seed 1 (every contact lightly loaded along its surface when the turn begins) and
     seed 2, are the ratios quoted, and the claim deviates on both."""
     sc = replace(get_scenario("park-khatib-moving"), seed=seed)
@@ -114,7 +114,7 @@ def test_the_stiction_claim_deviates_at_the_ends_of_its_quoted_seed_range(seed, 
     claim = next(c for c in run.claims if c.name == STICTION_CLAIM)
     assert claim.status == "deviates", claim.value
     assert claim.value["ratio"] == pytest.approx(ratio, abs=0.005)
-    assert "3-37 % over seeds 0-29" in claim.reason
+    assert "3-37 % over seeds 0-39" in claim.reason
 
 
 @pytest.mark.parametrize("field, value, match", [

@@ -278,8 +278,8 @@ class MovingClaims:
                 "without friction nothing resists the start of the sliding: the turn disturbs the forces no more "
                 "than the step left them"),
         Witness(STICTION_CLAIM, {"friction_mu_s": 0.6}, expect="reproduced",
-                why="a stiction three times the sliding friction: its breakaway is the greater part of the start's "
-                    "disturbance"),
+                why="a stiction three times the sliding friction: its breakaway is over 40 % of the start's "
+                    "disturbance (the reading's threshold is a third)"),
         Witness("the disturbances are rejected: after the motion the forces are back at their level before it",
                 {"loop": "state-feedback"},
                 "without the input-error state p the loop has no integral action on the constant disturbances "
@@ -370,16 +370,16 @@ class MovingClaims:
                 "sliding's onset itself: the friction forces rise from zero as the contacts start to slide, outside "
                 "the contact-space model, and the loops meet them as a new input disturbance; the same run without "
                 f"stiction (μ_s = μ_d = {self.friction_mu_d:g}) is disturbed at the start by at least 73 % as much on "
-                "each of the sensor noise's seeds 0-29, and still more at the start than later in the motion. With "
+                "each of the sensor noise's seeds 0-39, and still more at the start than later in the motion. With "
                 f"μ_s = {self.friction_mu_s:g} over μ_d = {self.friction_mu_d:g} the stiction adds "
-                f"{(first / first_plain - 1.0) * 100:.0f} % to the start's peak here, and 3-37 % over seeds 0-29 "
-                "(median 9 %; 16 % without sensor noise), never the 50 % of 'due to'. How much depends on the stuck "
-                "contacts' tangential load when the turn begins, which the noise sets through the loops: on every seed "
-                "but one the link contact rides near its static limit (|f_t|/f_n 0.27-0.30) and its breakaway releases "
-                "little; on seed 1 every contact is lightly loaded (0.03-0.10) and the stiction adds the 37 % (here "
+                f"{(first / first_plain - 1.0) * 100:.0f} % to the start's peak here, and 3-37 % over seeds 0-39 "
+                "(median 9 %; 16 % without sensor noise), never the 50 % of 'due to'. How much is set, sensitively, by "
+                "the sensor noise through the loops and by the parameters; no simple cause of it was found: the stuck "
+                "contacts' tangential load when the turn begins does not predict it (seeds 1 and 32 both start with "
+                "every contact lightly loaded, |f_t|/f_n at most 0.13, and the stiction adds 37 % and 8 %; here "
                 + ", ".join(f"{c} {v:.2f}" for c, v in load.items()) + "). A stiction three "
-                "times the sliding friction (μ_s = 0.6) makes it the greater part, 1.72-2.36 times the start's peak "
-                "without stiction over seeds 0-7 (the witness)"),
+                "times the sliding friction (μ_s = 0.6) makes it over 40 % of the start's peak, 1.72-2.36 times the "
+                "peak without stiction over seeds 0-7 (the witness)"),
                 evidence="docs/scenarios/park-khatib-moving.md#stiction-over-seeds"))
         claims.append(Claim.all_of(
             "the disturbances are rejected: after the motion the forces are back at their level before it",

@@ -69,7 +69,7 @@ def active_observer_design() -> str:
 
 
 #: the sensor-noise seeds of the stiction study, and those of its witness (μ_s = 0.6)
-STICTION_SEEDS = tuple(range(30))
+STICTION_SEEDS = tuple(range(40))
 WITNESS_SEEDS = tuple(range(8))
 WITNESS_MU_S = 0.6
 
