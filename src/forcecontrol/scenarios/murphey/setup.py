@@ -9,7 +9,7 @@ Set-up, the paper's (Fig. 6 caption): m = 1 kg, J = 5 kg m², μ_s = 1.1, μ_d =
 in eq. 9 with d_i = 0 (d is the friction the controller cannot command, §IV, §VII); start
 (0.5, 2, π), V̇ = −V (λ = 1); the laws of Fig. 2(a)-(c), stiction with the viscous part of 2(c).
 Not in the paper: the normal load, read as the chip's weight m g = 9.81 N (no reading of it
-changes a status), shared bilinearly by the four contacts of Table I (N ≈ 2.45 N each at the
+changes a convergence status), shared bilinearly by the four contacts of Table I (N ≈ 2.45 N each at the
 centre, the weights clamped to the central cell); commands clipped to 5 m/s; the law at
 100 Hz; a 2 ms implicit step (m/K = 0.1 s is 50 steps). At these gains every convergence claim
 deviates from two causes: eq. 9's friction dead band parks θ, and the singular lines x ± y = 0
