@@ -158,3 +158,22 @@ def test_every_scenario_page_says_which_of_its_numbers_are_checked() -> None:
         text = page.read_text(encoding="utf-8")
         assert "tests/test_reproduce.py" in text and "`<!-- measured: ... -->`" in text, (
             f"{page.name}: say which numbers are marked (checked by tests/test_reproduce.py), generated or cited")
+
+
+def test_a_report_of_some_scenarios_leaves_the_others_numbers_and_the_readme_table(tmp_path) -> None:
+    """`reproduce NAME` then `python -m forcecontrol.docs`: the pages of NAME are rewritten,
+    the numbers marked from other scenarios and the README's table of every scenario are not
+    (the table rebuilt from one scenario lost every other row)."""
+    from forcecontrol.docs import README_KEY, update
+
+    text = "a 0.300 s<!-- measured: s / the step / link --> b 7.5 N<!-- measured: other / x / y -->\n"
+    assert rewrite_measured(text, REPORT) == text.replace("0.300", "0.216")
+    (tmp_path / "docs").mkdir()
+    readme = tmp_path / "README.md"
+    readme.write_text(replace_block("# p\n", README_KEY, "| every | row |") + text, encoding="utf-8")
+    report = {"scenarios": [{"scenario": "s", "claims": [
+        dict(c, status="reproduced", expected="", source="S") for c in REPORT["scenarios"][0]["claims"]]}]}
+    update(report, tmp_path)
+    after = readme.read_text(encoding="utf-8")
+    assert generated_block(after, README_KEY) == "| every | row |"
+    assert "0.216 s<!-- measured: s / the step / link -->" in after and "7.5 N<!-- measured: other / x / y -->" in after

@@ -235,12 +235,22 @@ def format_like(value: float, written: str) -> str:
 
 
 def rewrite_measured(text: str, report: Mapping[str, Any]) -> str:
-    """``text`` with every marked number rewritten from the report, to the digits written."""
+    """``text`` with every marked number rewritten from the report, to the digits written. A
+    marker naming a scenario the report does not hold (a report of some scenarios only) is
+    left as it is."""
+    ran = {sc["scenario"] for sc in report["scenarios"]}
     out, last = [], 0
     for mark in measured_marks(text):
+        if _marker_scenario(mark.ref) not in ran:
+            continue
         out += [text[last:mark.start], format_like(resolve(report, mark.ref), mark.written)]
         last = mark.end
     return "".join(out) + text[last:]
+
+
+def _marker_scenario(ref: str) -> str:
+    """The scenario a marker's reference names (its first part)."""
+    return ref.split(" / ", 1)[0].strip()
 
 
 def stale_measured(text: str, report: Mapping[str, Any], page: str = "page") -> list[str]:
@@ -416,12 +426,19 @@ def update_studies(root: Path, names: Sequence[str] | None = None) -> list[Path]
 def update(report: Mapping[str, Any], root: Path) -> list[Path]:
     """Rewrite, from a reproduce report, the generated blocks of ``root``/README.md and
     ``root``/docs/scenarios/*.md and every marked number of the documents (README.md,
-    docs/**/*.md). Returns the files written."""
+    docs/**/*.md). Returns the files written.
+
+    A report of some scenarios only (``reproduce NAME ...``) rewrites their pages' blocks and
+    the numbers marked from them, and leaves the README's table of every scenario as it is
+    (rebuilt from these alone, it would lose every other row)."""
+    from .scenarios.base import scenario_names
+
     written = []
     readme = root / "README.md"
-    readme.write_text(replace_block(readme.read_text(encoding="utf-8"), README_KEY, readme_table(report)),
-                      encoding="utf-8")
-    written.append(readme)
+    if set(scenario_names()) <= {sc["scenario"] for sc in report["scenarios"]}:
+        readme.write_text(replace_block(readme.read_text(encoding="utf-8"), README_KEY, readme_table(report)),
+                          encoding="utf-8")
+        written.append(readme)
     pages = root / "docs" / "scenarios"
     pages.mkdir(parents=True, exist_ok=True)
     for sc in report["scenarios"]:
