@@ -45,10 +45,10 @@ from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.linalg import cho_factor, cho_solve
 
 from .._validation import as_vector, positive
 from ..environments.friction import ScalarFriction
+from .._linalg import spd_solve
 from ..errors import ConfigError, ShapeError, SimulationDiverged
 from ..robots.compiled import use_compiled
 
@@ -647,9 +647,9 @@ class SupportedChip:
         if self.friction is not None and self.friction.F_v:
             H = H + h * self.friction.F_v * (B.T @ B)
         if self.friction is not None:
-            H_chol = cho_factor(H)  # H = M + h K AᵀA (+ h F_v BᵀB) is SPD
-            HB = cho_solve(H_chol, B.T)
-            qd_free = cho_solve(H_chol, r)
+            # H = M + h K AᵀA (+ h F_v BᵀB) is SPD: one Cholesky solve for H⁻¹Bᵀ and H⁻¹r
+            X = spd_solve(H, np.column_stack([B.T, r]), "H = M + h K AᵀA")
+            HB, qd_free = X[:, :-1], X[:, -1]
             bound = np.where(stuck[on], self.friction.mu_s, self.friction.mu) * N[on]
             lam_on = solve_box_friction(h * (B @ HB), B @ qd_free, bound, lam0[on], compiled=self._compiled)
             qd_new = qd_free - h * (HB @ lam_on)
