@@ -63,8 +63,10 @@ EMPHASIS_RATIO = 1.1
 #: the deviation's companion, "the same ratio at every impact speed" with the wall met in the
 #: cruise: largest over smallest ratio at most 1.02. The two loops are linear at a fixed
 #: configuration; the arm's mobility (M_d Λ⁻¹)_nn, which enters only the hybrid loop, falls by
-#: 1.2 % over the 8 mm the fastest cruise impact penetrates (0.8 % of its contact stiffness
-#: K_p + (M_d Λ⁻¹)_nn k); 2 % is twice that
+#: 1.0 % over the 8.5 mm the fastest cruise impact penetrates (0.8 % of its contact stiffness
+#: K_p + (M_d Λ⁻¹)_nn k); 2 % is about twice that. Set after the study was seen; it leaves out
+#: the terms in the speed squared and the sampling, and holds only while the fastest plan's
+#: deceleration stays clear of the impact
 CRUISE_SPREAD = 1.02
 
 
@@ -378,10 +380,13 @@ def impact_claims(sc: ChiaveriniImpact, result: Result, companions: dict[str, Re
             "impact's, about √s. A reduction exists only where s > 1, and then √s < s: in this model the ratio "
             "cannot grow with the speed wherever there is a reduction to emphasise, neither in the cruise nor in "
             f"the deceleration (here {' / '.join(f'{x:.3g}' for x in ratios)} from the slowest plan to the "
-            "fastest). It grows only where the impact meets the plan's acceleration: the reference then speeds up "
-            "through the compression, and the hybrid's compression, which lasts until its push creeps, takes in "
-            "more of that speed than the parallel one's, which ends at the rebound; the faster the plan, the more "
-            "of the acceleration falls in the compression (the witness: the wall 2 mm from the start)"),
+            "fastest). It grows only in a narrow window where the impact meets the plan's acceleration: a wall "
+            "at most about 5 mm from the line's start (2 mm: growth 1.36; 5 mm: 1.11; 8-15 mm: 0.97-1.01, though "
+            "the acceleration covers 16.7 mm) with the fastest plan near 0.2 s (0.1 s: 1.004; 0.3 s: 1.04). There "
+            "the hybrid peak comes about 47 ms after contact, once the acceleration is over: it is the position "
+            "loop's push behind a reference still speeding up, and the impact speeds are lower (0.24 m/s at the "
+            "fastest plan, against 0.67 m/s here). No condition tied to the impact velocity itself restores the "
+            "paper's statement in this model; the witness (the wall 2 mm from the start) shows the window only"),
             evidence=f"{DOCS}/chiaverini-impact.md#emphasised"),
     ]
     cruise = impact_rows(sc, companions, cruise=True)
@@ -427,11 +432,11 @@ ACCELERATING_WALL_SHIFT_M = -0.098
 IMPACT_WITNESSES = (
     Witness(FIG10_REDUCES, {"K_f": 1.0}, _WEAK_FORCE_LOOP + ": at the fastest plan too the parallel peak is the higher"),
     Witness(EMPHASISED, {"wall_shift_m": ACCELERATING_WALL_SHIFT_M}, expect="reproduced",
-            why="the wall 2 mm from the line's start, met while the plan still accelerates (its first sixth): the "
-                "reference speeds up through the compression, and the hybrid's compression, which lasts until its "
-                "push creeps, takes in more of that speed than the parallel one's, which ends at the rebound; the "
-                "faster the plan, the more of the acceleration falls in the compression, so the reduction exists "
-                "and grows (the deviation's reason: the cruise and the deceleration cannot give it)"),
+            why="the wall 2 mm from the line's start, met while the plan still accelerates: the hybrid's peak, "
+                "some 47 ms after contact, is its position loop's push behind a reference still speeding up, and "
+                "it grows over the plans 0.2-1 s, so the reduction exists and grows. A narrow window (the reason's "
+                "map: a wall within about 5 mm of the start, the fastest plan near 0.2 s), not the paper's impact "
+                "velocity: the cruise and the deceleration cannot give it"),
     Witness(CRUISE_SAME, {"cruise_wall_shift_m": -0.02},
             "the companion's wall where the scenario's is, 3.3 mm before the plan's deceleration: on the fastest "
             "plan the deceleration reaches the impact and takes away the push, and the ratio falls"),
