@@ -145,10 +145,12 @@ class ActuatorArray:
         """(A, B), each (n, 3): actuator velocities v = A q̇ and lateral slips w = B q̇ [m/s]
         of the chip at pose q = (x, y, θ)."""
         r = self.positions - q[:2]
-        rp = _rot90(r)
         e, nrm = self._e, self._n
-        A = np.column_stack([e, np.sum(e * rp, axis=1)])
-        B = np.column_stack([nrm, np.sum(nrm * rp, axis=1)])
+        A, B = np.empty((e.shape[0], 3)), np.empty((e.shape[0], 3))
+        A[:, :2], B[:, :2] = e, nrm
+        # a · rot90(r) = a_y r_x − a_x r_y (the same floats as the sum of the products)
+        A[:, 2] = e[:, 1] * r[:, 0] - e[:, 0] * r[:, 1]
+        B[:, 2] = nrm[:, 1] * r[:, 0] - nrm[:, 0] * r[:, 1]
         return A, B
 
 
