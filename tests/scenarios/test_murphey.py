@@ -191,3 +191,23 @@ def test_tracking_reads_the_loaded_actuator_between_command_steps():
     e = tracking_error(sc, r)
     assert e["median"] == pytest.approx(0.25) and e["p90"] == pytest.approx(0.25)
     assert e["share_read"] == pytest.approx((t.size - 30 - 16) / t.size, abs=0.011)
+
+
+def test_alike_is_the_envelopes_alone_and_its_witness_parts_the_laws():
+    """"Qualitatively similar" is read from the |q|(t) envelopes alone (performing well is the
+    |q| and strict-convergence claims'); its witness makes two laws far from the third, and
+    expects the claim to fail."""
+    from forcecontrol.scenarios.murphey import claims as c
+
+    sc = MurpheyActuatorArray()
+    t = np.arange(0.0, 12.0, 0.01)
+    # a viscous contact at F_v = 3K slides at K/(K + F_v) = 1/4 of its command: |q| ∝ e^(−t/8)
+    # against e^(−t/2), apart by 0.47 |q(0)| at the widest, beyond the quarter
+    apart = float(np.max(np.exp(-t / 8) - np.exp(-t / 2)))
+    assert apart == pytest.approx(0.47, abs=0.01) and apart > c.ALIKE_TOL
+    (w,) = [w for w in c.WITNESSES if w.claim == c.ALIKE]
+    assert w.expect == "fails" and w.overrides["viscous_F_v"] == 3 * sc.K
+    # the claim on one law alone has no pair to part: its value carries no "performs well" part
+    r = replace(sc, sim=replace(sc.sim, duration=0.2)).simulate()
+    (alike,) = [cl for cl in sc.claims(r, {}) if cl.name == c.ALIKE]
+    assert alike.status == "reproduced" and "performs well" not in str(alike.value)

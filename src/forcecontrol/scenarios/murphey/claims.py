@@ -32,7 +32,8 @@ THETA_TOL = 0.1  # [rad]
 LATE_FRACTION = 2.0 / 3.0
 #: "qualitatively similar": the |q|(t) of two laws never differ by more than a quarter of |q(0)|
 #: (the quarter fixed before the first run, when it bounded the pose distance; the measure, |q|(t)
-#: rather than the pose, was changed after the runs: docs/scenarios/murphey-actuator-array.md)
+#: rather than the pose, and the dropping of a "performs well" conjunct, which is the FALL and
+#: REACH claims', were changed after the runs: docs/scenarios/murphey-actuator-array.md)
 ALIKE_TOL = 0.25
 #: Fig. 6(d, h, l): the actuator's velocity lies on its command at the plot's resolution, ~1 % of
 #: the 5 m/s command range (a designed clip, not the paper's), a line's width
@@ -59,33 +60,47 @@ SIGMA = "σ̂ = σ after finite time, from θ sampled at 10 Hz"
 REACH = "the chip converges to the origin as V(t) = V(0) e^(-t)"
 
 #: the dead band removed, the singular lines kept: the paper's m = 1, J = 5 and start, eq. 9's
-#: K raised 100x (the band μ W/(4√2 K) and the offset μN/K fall 100x)
+#: K raised 100x. K is not only the band: the band μ W/(4√2 K), the lag m/(2K) and the offset
+#: μN/K all fall 100x, so K = 1000 also makes the loop stiff against the chip's inertia
+#: (K = 1000 with m, J x100 runs away: docs/scenarios/murphey-actuator-array.md)
 BAND_OFF = {"K": 1000.0}
-#: the singular lines avoided at the paper's gains: a start by the diagonal x = y, far from
-#: x + y = 0, with a small θ
+#: a start on the diagonal x − y = 0 (the singular line of σ = 2, 4), far from x + y = 0, with
+#: θ = 0.3 inside the band: the chip crosses no line but nearly stalls
 OFF_LINES = {"q0": (0.5, 0.5, 0.3)}
 DIAGONAL = {"q0": (0.5, 0.5, 0.0)}
+#: a friction law far from the others: the viscous part of Coulomb + viscous and of stiction
+#: (Fig. 2(b, c)) at F_v = 30 N s/m = 3K, the Coulomb law untouched
+VISCOUS_FAR = {"viscous_F_v": 30.0}
 #: the stiff-loop reading registered before (not the paper's): a study
 STIFF = {"K": 1000.0, "mass": 1e-3, "inertia": 5e-3, "time_step_s": 0.01}
 
 WITNESSES = (
     Witness(CONVERGE, BAND_OFF, expect="reproduced",
-            why="the dead band removed (K = 1000, the paper's m, J and start): the turning input k|θ| is no longer "
-                "held by friction, θ does not park, and |θ| stays below 0.1 rad over the last third"),
+            why="K = 1000 (the paper's m, J and start): the band and the friction offset 100x narrower and the loop "
+                "stiff against the chip's inertia; θ still parks near 0.05 rad, about 13x the K = 1000 band and "
+                "above V̇ = −V's 0.009 rad at 12 s, from a cause not found, and the claim holds because that is "
+                "below 0.1 rad; it holds at this registered point only (not at K = 100, 300, 3000, nor in most "
+                "±10 % perturbations of K = 1000)"),
     Witness(FALL, BAND_OFF, expect="reproduced",
-            why="the dead band removed: θ no longer parks, and |q| falls by the decade from the paper's start "
-                "although the chip still chatters along the singular lines near the origin"),
-    Witness(ALIKE, BAND_OFF, expect="reproduced",
-            why="the dead band removed: every law falls by the decade and their |q|(t) stay within a quarter of "
-                "|q(0)|: alike in performing well"),
+            why="K = 1000: the band 100x narrower and the loop stiff against the chip's inertia; θ parks near "
+                "0.05 rad instead of 0.3, and |q| falls by the decade from the paper's start although the chip "
+                "still chatters along the singular lines near the origin"),
+    Witness(ALIKE, VISCOUS_FAR,
+            why="F_v = 30 N s/m = 3K in Coulomb + viscous and stiction, Coulomb unchanged: a sliding viscous "
+                "contact under eq. 9 moves at about K/(K + F_v) = 1/4 of its command, so those two laws converge "
+                "about four times slower than Coulomb's, and their |q|(t) part from its by more than a quarter "
+                "of |q(0)| (e^(−t/8) against e^(−t/2) differ by 0.47 at their widest)"),
     Witness(TRACK, BAND_OFF, expect="reproduced",
-            why="K = 1000: eq. 9's friction offset μN/K falls 100x, below the 0.05 m/s of a line's width"),
+            why="K = 1000: eq. 9's friction offset μN/K falls 100x, below the 0.05 m/s of a line's width, and its "
+                "lag m/(2K) 100x shorter"),
     Witness(SIGMA, OFF_LINES, expect="reproduced",
-            why="the paper's gains from (0.5, 0.5, 0.3): no singular line crossed, the chip stays in a Table I "
-                "state and σ̂ settles on σ"),
+            why="the paper's gains from (0.5, 0.5, 0.3): the start lies on x − y = 0 and crosses no other line, "
+                "θ = 0.3 is inside the band so the chip nearly stalls; it is in a Table I state about half the "
+                "time, and on the samples judged σ̂ settles on σ"),
     Witness(REACH, {**BAND_OFF, **DIAGONAL}, expect="reproduced",
-            why="both causes removed (K = 1000 and a start on the diagonal with θ = 0, no singular line crossed): "
-                "V̇ = −V holds and |q| = 0.71 e^(−t/2) is far below 0.1 at 12 s; either alone is not enough"),
+            why="both causes removed (K = 1000 and a start on the diagonal with θ = 0): the run is one-dimensional, "
+                "no Table I state is entered and σ̂ is never used, V̇ = −V holds and |q| = 0.71 e^(−t/2) is far "
+                "below 0.1 at 12 s; either alone is not enough, and K = 1000 from (0.5, 0.5, 0.3) is not either"),
 )
 
 
@@ -122,28 +137,33 @@ def reasons(self: "MurpheyActuatorArray", laws: list[str]) -> dict[str, str]:
     c = causes(self, laws)
     offset = self.mu_d * self.load_N / (4.0 * self.K)  # μ_d N / K at N = W/4, the centre's share
     return {
-        CONVERGE: (c + "; θ parks inside the band (1) (the claim's value); with the band removed (K = 1000, the paper's "
-                   "m, J and start) θ converges at V̇ = −V's rate (witness)"),
-        FALL: (c + "; the parked θ (1) and the chatter (2) hold |q| off the origin (the claim's value); with the band "
-               "removed (K = 1000) θ no longer parks and |q| falls by the decade (witness), though (2) remains; from the "
-               "diagonal at the paper's gains (no line crossed) the chip stalls in the band alone, short of the decade"),
-        ALIKE: ("§VII pairs 'all responses are qualitatively similar' with 'the controller ... performs well': the |q|(t) "
-                "of the laws are compared, and every law must fall by the decade; at the paper's K no law falls by the "
-                "decade (the causes of the |q| claim), so whatever their |q|(t) the laws are at best alike in not "
-                "converging (both parts are the claim's value); with the band removed (K = 1000) they converge alike "
-                "(witness)"),
+        CONVERGE: (c + "; in the registered run θ parks inside the band (1) (the claim's value); the mechanism is "
+                   "that run's: in most perturbed runs at the paper's gains θ ends beyond the band, some running away "
+                   "(the sensitivity study); at K = 1000 (the paper's m, J and start: the band 100x narrower, and the "
+                   "loop stiff against the chip's inertia) θ parks near 0.05 rad, well outside that band, from a cause "
+                   "not found, and the claim holds there at its registered point only (witness)"),
+        FALL: (c + "; the parked θ (1) and the chatter (2) hold |q| off the origin (the claim's value); at K = 1000 "
+               "(the band 100x narrower, and the loop stiff against the chip's inertia) θ parks closer and |q| falls by "
+               "the decade (witness), though (2) remains; from the diagonal at the paper's gains (on x − y = 0, no other "
+               "line crossed) the chip stalls in the band alone, short of the decade"),
         TRACK: (f"eq. 9 with d_i = 0 is a lag m/(2K) = {self.mass / (2 * self.K):.2g} s with a friction offset: a loaded "
                 f"actuator slides μ_d N/K below its command, {offset:.2f} m/s at N = W/4 (the centre's share), against a "
                 f"line's width {TRACK_TOL:g} m/s; the median error while loaded and settled between command steps is the "
-                f"claim's value; at K = 1000 the offset is 100x smaller (witness)"),
+                f"claim's value; the status is set by two choices that are not the paper's, the load W (it gives none) "
+                f"and the line's width; at K = 1000 the offset and the lag are 100x smaller (witness)"),
         SIGMA: ("Theorem 6.1 presumes σ constant and §VII that σ 'does not change very quickly'; at the paper's K the "
-                "chip, chattering along a singular line (cause (2) of the convergence claims), is in a Table I state "
-                "(exactly one contact sticking) only part of the time (time_in_table_I in the claim's value), so a law "
-                f"has fewer than {SIGMA_MIN_SAMPLES} judged samples after {SIGMA_SETTLE_S:g} s or σ̂ agrees on fewer than "
-                f"{SIGMA_AGREE:.0%} of them; from (0.5, 0.5, 0.3) at the paper's gains, no line crossed, σ̂ = σ (witness)"),
+                "chip, parked by the band (cause (1)) or chattering along a singular line (cause (2)), is in a Table I "
+                "state (exactly one contact sticking) only part of the time (time_in_table_I in the claim's value), so a "
+                f"law has fewer than {SIGMA_MIN_SAMPLES} judged samples after {SIGMA_SETTLE_S:g} s or σ̂ agrees on fewer "
+                f"than {SIGMA_AGREE:.0%} of them; both causes matter: at K = 1000 the chip is in a Table I state several "
+                "times longer and σ̂ agrees about as often as the threshold asks; from (0.5, 0.5, 0.3) at the paper's "
+                "gains (on x − y = 0, no other line crossed, the chip nearly stalled) σ̂ = σ on the samples judged "
+                "(witness)"),
         REACH: (c + "; either cause alone keeps |q| above 0.1 after 12 s (the chip stalls in the band from the diagonal "
-                "at the paper's K, and chatters along the lines from the paper's start at K = 1000), against the 0.1 of "
-                "V(0)e^(-t) with 4.7 s of lag (which itself predicts 0.009); with both removed it converges (witness)"),
+                "at the paper's K, and chatters along the lines from the paper's start at K = 1000; K = 1000 from "
+                "(0.5, 0.5, 0.3) stays above it too), against the 0.1 of V(0)e^(-t) with 4.7 s of lag (which itself "
+                "predicts 0.009); with both removed it converges (witness: a one-dimensional run on the diagonal with "
+                "θ = 0, no Table I state entered and σ̂ never used)"),
     }
 
 
@@ -202,8 +222,8 @@ def claims(self: "MurpheyActuatorArray", result: Result, companions: dict[str, R
                                reason=why[CONVERGE], evidence=EVIDENCE))
     out.append(Claim.deviation(Claim.all_of(FALL, q_parts, source=f"{SOURCE}, §VII, Fig. 6"), reason=why[FALL],
                                evidence=EVIDENCE))
-    # 2. alike across the laws: the |q|(t) of every pair within ALIKE_TOL |q(0)|, and every law
-    # performing well (falling by the decade)
+    # 2. alike across the laws: the |q|(t) of every pair within ALIKE_TOL |q(0)| (whether the
+    # laws perform well is the |q| and strict-convergence claims')
     names = list(dyn)
     env = {}
     for i in range(len(names)):
@@ -212,13 +232,9 @@ def claims(self: "MurpheyActuatorArray", result: Result, companions: dict[str, R
             n = min(a.t.size, b.t.size)
             env[f"{names[i]} vs {names[j]}"] = fmt(float(np.max(np.abs(a["q_norm"][:n, 0] - b["q_norm"][:n, 0]))) / q0n)
     worst = max((float(v) for v in env.values()), default=0.0)
-    alike_parts = [Claim.at_most("|q|(t) alike", worst, ALIKE_TOL, source=SOURCE,
-                                 what="max over t and pairs of ||q_a(t)| − |q_b(t)|| / |q(0)|", details=env)]
-    alike_parts += [Claim.at_most(f"{name} performs well", late_q[name], q0n / FALL_FACTOR, source=SOURCE,
-                                  what="max |q| over the last third") for name in names]
-    alike = Claim.all_of(ALIKE, alike_parts, source=f"{SOURCE}, §VII (\"all responses are qualitatively similar\", "
-                                                    "\"the controller ... performs well\")")
-    out.append(Claim.deviation(alike, reason=why[ALIKE], evidence=EVIDENCE))
+    out.append(Claim.at_most(ALIKE, worst, ALIKE_TOL, source=f"{SOURCE}, §VII (\"all responses are qualitatively "
+                                                         "similar despite the differences in friction law\")",
+                             what="max over t and pairs of ||q_a(t)| − |q_b(t)|| / |q(0)|", details=env))
     # 3. actuator (1,1) tracks its command, loaded and between command steps
     errs = {name: tracking_error(self, r) for name, r in dyn.items()}
     track = Claim.at_most(TRACK, max(v["median"] for v in errs.values()), TRACK_TOL,

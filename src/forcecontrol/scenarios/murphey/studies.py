@@ -2,7 +2,8 @@
 m = 1, J = 5, K = 10) and reported from its claim values, written into
 ``<!-- generated: study:NAME -->`` blocks by ``python -m forcecontrol.docs --studies``
 (:mod:`forcecontrol.docs`): the counterfactuals that separate the deviations' two causes (the
-dead band removed, the singular lines avoided, both), the readings of the normal load the
+dead band narrowed with the loop stiffened, the singular lines avoided, both; a friction law
+far from the others), the readings of the normal load the
 paper does not give, and the sensitivity of every claim's status to the parameters (μ_s, μ_d,
 W, m, J, F_v, λ, K, the clip, the start, the supports, the time step, the run's length)."""
 
@@ -14,7 +15,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..overrides import apply_overrides
-from .claims import ALIKE, BAND_OFF, CONVERGE, DIAGONAL, FALL, OFF_LINES, REACH, SIGMA, STIFF, TRACK
+from .claims import ALIKE, BAND_OFF, CONVERGE, DIAGONAL, FALL, OFF_LINES, REACH, SIGMA, STIFF, TRACK, VISCOUS_FAR
 from .setup import MurpheyActuatorArray
 
 #: without the reduced overlay (the claims read the dynamic runs only)
@@ -25,11 +26,12 @@ REST_SPEED = 1e-3  # [m/s]
 
 COUNTERFACTUALS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("registered (both causes)", {}),
-    ("diagonal start (0.5, 0.5, 0): no line crossed, band kept", dict(DIAGONAL)),
-    ("start (0.5, 0.5, 0.3): no line crossed, band kept", dict(OFF_LINES)),
-    ("K = 1000: band removed, lines kept", dict(BAND_OFF)),
+    ("diagonal start (0.5, 0.5, 0): on x − y = 0, no other line crossed, band kept", dict(DIAGONAL)),
+    ("start (0.5, 0.5, 0.3): on x − y = 0, θ inside the band", dict(OFF_LINES)),
+    ("K = 1000: band 100x narrower, loop stiff, lines kept", dict(BAND_OFF)),
     ("K = 1000, start (0.5, 0.5, 0.3)", {**BAND_OFF, **OFF_LINES}),
-    ("K = 1000, diagonal start: both removed", {**BAND_OFF, **DIAGONAL}),
+    ("K = 1000, diagonal start: both removed (one-dimensional)", {**BAND_OFF, **DIAGONAL}),
+    ("F_v = 30 N s/m = 3K: Coulomb + viscous and stiction far from Coulomb", dict(VISCOUS_FAR)),
     ("stiff loop K = 1000, m = 1e-3, J = 5e-3 (the earlier reading)", dict(STIFF)),
 )
 LOADS: tuple[tuple[str, dict[str, Any]], ...] = (
@@ -81,7 +83,7 @@ def _cells(run: Any) -> tuple[list[float], list[str], str]:
         late = r.t >= 8.0
         rest.append(float(np.mean(np.linalg.norm(r["qd"][late, :2], axis=1) < REST_SPEED)))
     nums = [max(th.value[law] for law in LAWS), min(fall.value[law]["ratio"] for law in LAWS),
-            alike.value["|q|(t) alike"]["measured"], track.value["measured"], sig[worst]["fraction"],
+            alike.value["measured"], track.value["measured"], sig[worst]["fraction"],
             reach.value["measured"], min(sig[law]["time_in_table_I"] for law in LAWS), max(rest)]
     status = [c.status[0] for c in (th, fall, alike, track, sigma, reach)]
     return nums, status, f"{sig[worst]['fraction']:.2f} ({sig[worst]['samples']})"
