@@ -326,3 +326,26 @@ def test_tune_bad_input_is_one_line_and_exit_2(planar_task, args, fragment):
 def test_tune_a_scenario_without_a_spec_is_exit_2():
     r = _tune("chiaverini-equilibrium", "--values", "K_f=0.2,3")
     assert r.exit_code == 2 and "a spec is needed" in r.stderr
+
+
+def test_tune_runs_a_batched_scenario_on_the_batched_path_with_the_scalar_rows():
+    """A paper's scenario with the batched simulator (demo-impedance-planar) is tuned on the
+    batched path, the fixed overrides with each point; its rows (overrides without the fixed
+    ones, metrics, claims) are those of the scalar path point by point, and the path is said."""
+    from functools import partial
+
+    from forcecontrol.sweep import run_sweep
+    from forcecontrol.tune import run_tune_point, tune
+
+    fixed = {"sim.duration": 0.8}
+    result = tune("demo-impedance-planar", grids=["controller.K_Pp=400:1200:3"], spec=["force_overshoot=< 0.5"],
+                  fixed=fixed, workers=1)
+    assert result.path == "batched" and result.as_dict()["path"] == "batched"
+    rows = sorted((p.row for p in result.ranked), key=lambda r: r.index)
+    scalar = run_sweep("demo-impedance-planar", [r.overrides for r in rows], workers=1,
+                       runner=partial(run_tune_point, fixed))
+    for a, b in zip(rows, scalar):
+        assert a.overrides == b.overrides == {"controller.K_Pp": a.overrides["controller.K_Pp"]}
+        assert (a.claims, a.error) == (b.claims, b.error)
+        for k, v in b.metrics.items():
+            assert a.metrics[k] == pytest.approx(v, rel=1e-9, abs=1e-12, nan_ok=True), k

@@ -909,7 +909,7 @@ def tune_cmd(task: str, grids: tuple[str, ...], value_lists: tuple[str, ...], sp
         if len(result.ranked) > top:
             click.echo(f"  ... {len(result.ranked) - top} more points (--top N shows more)")
         click.echo(f"{result.name}: {result.feasible}/{len(result.ranked)} points meet the spec "
-                   f"(score: the smallest normalised margin to a bound)")
+                   f"(score: the smallest normalised margin to a bound); path: {result.path}")
         best = result.best
         if best.status == ERROR:
             click.echo("best: none (every point raised or stopped)")

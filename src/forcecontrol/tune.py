@@ -268,6 +268,8 @@ class TuneResult:
     ranked: list[RankedPoint]
     margins: dict[str, Any] | None
     snippet: str
+    #: how the points ran: "batched" or "scalar (reason)" (:func:`~forcecontrol.sweep.sweep_path`)
+    path: str = "scalar"
 
     @property
     def best(self) -> RankedPoint:
@@ -283,7 +285,7 @@ class TuneResult:
                 "spec": self.spec.as_data(), "meets_spec": self.feasible,
                 "ranking": "meeting every bound first, by score (the smallest normalised margin to a bound, higher "
                            "is better); then failing, by bounds failed, then worst violation; then errors",
-                "best": self.best.as_dict(), "best_yaml": self.snippet, "margins": self.margins,
+                "best": self.best.as_dict(), "best_yaml": self.snippet, "margins": self.margins, "path": self.path,
                 "rows": [p.as_dict() for p in self.ranked], "artifacts": dict(artifacts or {})}
 
 
@@ -307,8 +309,16 @@ def tune(source: str, grids: Sequence[str] = (), values: Sequence[str] = (), spe
         raise ConfigError(f"{both[0]}: both set (--set) and swept; give it one of --set, --grid or --values")
     points = grid_points(axes)
     validate_points(base, points)
-    rows = run_sweep(source, points, backend=backend, workers=workers, progress=progress,
-                     runner=partial(run_tune_point, fixed))
+    report: dict[str, Any] = {}
+    if getattr(base, "parsed_spec", None) is None:
+        # a paper's scenario: its rows are the sweep's, each point with the fixed overrides, so the
+        # batched simulator runs them where it applies; the rows keep the point's own overrides
+        rows = run_sweep(source, [{**fixed, **p} for p in points], backend=backend, workers=workers,
+                         progress=progress, report=report)
+        rows = [dataclasses.replace(r, overrides=dict(p)) for r, p in zip(rows, points)]
+    else:  # a task: its other runs (a stiffness range's ends) are ranked too
+        rows = run_sweep(source, points, backend=backend, workers=workers, progress=progress,
+                         runner=partial(run_tune_point, fixed), report=report)
     ranked = rank_points(rows, the_spec)
     best = ranked[0]
     margins = None
@@ -317,7 +327,8 @@ def tune(source: str, grids: Sequence[str] = (), values: Sequence[str] = (), spe
         scenario = load_scenario(source, {**fixed, **best.overrides})
         margins = loop_margins_of(scenario)
         snippet = best_snippet(scenario, [ax.path for ax in axes], task=source)
-    return TuneResult(source, str(base.name), fixed, list(axes), the_spec, ranked, margins, snippet)
+    return TuneResult(source, str(base.name), fixed, list(axes), the_spec, ranked, margins, snippet,
+                      path=str(report.get("path", "scalar")))
 
 
 # -- the best point: margins and snippet ------------------------------------------------------
