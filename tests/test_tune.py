@@ -307,7 +307,7 @@ def test_tune_reports_the_margins_of_a_scenario_with_a_linear_model():
     data = json.loads(r.stdout)
     (entry,) = data["margins"].values()
     assert entry["gain_margin"] == pytest.approx(100.0 * 2500.0 / (5000.0 * (50.0 - 100.0 * 0.2)), rel=1e-6)
-    assert yaml.safe_load(data["best_yaml"]) == {"K_f": 0.2}
+    assert yaml.safe_load(data["best_yaml"]) == {"sim": {"duration": 0.3}, "K_f": 0.2}  # the --set field too
 
 
 @pytest.mark.parametrize("args, fragment", [
@@ -349,3 +349,15 @@ def test_tune_runs_a_batched_scenario_on_the_batched_path_with_the_scalar_rows()
         assert (a.claims, a.error) == (b.claims, b.error)
         for k, v in b.metrics.items():
             assert a.metrics[k] == pytest.approx(v, rel=1e-9, abs=1e-12, nan_ok=True), k
+
+
+def test_the_snippet_holds_the_set_fields_as_well_as_the_swept_ones(planar_task):
+    """A `--set` field outside the swept sections is part of the point as ranked: the snippet
+    carries it (it was left out, and pasting the snippet lost it)."""
+    from forcecontrol.tune import tune
+
+    result = tune(str(planar_task), values=["controller.gains.K_Dp=150"], spec=["peak_force_N=< 1000"],
+                  fixed={"sim.duration": 0.3, "contact.damping": 5.0}, workers=1)
+    snippet = yaml.safe_load(result.snippet)
+    assert snippet["controller"]["gains"]["K_Dp"] == 150.0
+    assert snippet["sim"]["duration"] == 0.3 and snippet["contact"]["damping"] == 5.0

@@ -326,7 +326,9 @@ def tune(source: str, grids: Sequence[str] = (), values: Sequence[str] = (), spe
     if best.status != ERROR:
         scenario = load_scenario(source, {**fixed, **best.overrides})
         margins = loop_margins_of(scenario)
-        snippet = best_snippet(scenario, [ax.path for ax in axes], task=source)
+        # the point as ranked: the --set fields with the swept ones (a --set field outside the swept
+        # sections was left out, and pasting the snippet lost it)
+        snippet = best_snippet(scenario, [*fixed, *(ax.path for ax in axes)], task=source)
     return TuneResult(source, str(base.name), fixed, list(axes), the_spec, ranked, margins, snippet,
                       path=str(report.get("path", "scalar")))
 
