@@ -195,11 +195,13 @@ class Scenario:
     def simulate(self, progress: Callable[[float], None] | None = None, *, compiled_loop: bool = True) -> Result:
         """Build and simulate this scenario alone.
 
-        ``compiled_loop``: where the built set-up has the structure the batched simulator
-        carries and numba is installed, run it through the compiled closed loop
-        (:func:`~forcecontrol.sim.batched.compiled_run`: the same Result to round-off, its
-        ``metadata["simulator"]`` saying so); False, or any other set-up, runs
-        :func:`~forcecontrol.sim.simulate`, the reference loop."""
+        ``compiled_loop``: where numba is installed and the built set-up has the structure
+        of a compiled closed loop, run it there — the batched simulator's planar impedance
+        loop (:func:`~forcecontrol.sim.batched.compiled_run`) or the one-axis force loop
+        (:func:`~forcecontrol.sim.axis_loop.axis_run`): the same Result to round-off, its
+        ``metadata["simulator"]`` saying which loop ran; False, any other set-up, or a run
+        that leaves the loop's structure runs :func:`~forcecontrol.sim.simulate`, the
+        reference loop."""
         setup = self.build()
         if self.sim.joint_friction:
             setup.plant.joint_friction = True
@@ -215,9 +217,12 @@ class Scenario:
         setup.metadata.setdefault("scenario_name", self.name)
         setup.metadata["scenario"] = self.as_data()
         if compiled_loop and self.sim.plant == "forcecontrol":
+            from ..sim.axis_loop import axis_run
             from ..sim.batched import compiled_run
 
             fast = compiled_run(self, setup)
+            if fast is None:
+                fast = axis_run(setup)
             if fast is not None:
                 if progress is not None:
                     progress(1.0)

@@ -85,6 +85,15 @@ class Actuators:
         if self.T == 0.0:
             self.applied = self.target
 
+    def lag_gains(self, dt_physics: float) -> tuple[float, float]:
+        """(γ, β) of the lag T > 0 over a physics step of Δt [s] (:meth:`advance`): the state's
+        gain γ = 1 − e^(−Δt/T) and the mean's β = 1 − (T/Δt)(1 − e^(−Δt/T)), β by its series
+        where Δt/T ≤ 1e-4 (the difference would cancel)."""
+        x = dt_physics / self.T
+        gamma = -math.expm1(-x)  # 1 − e^(−x), accurate for small x
+        beta = 1.0 - gamma / x if x > 1e-4 else x / 2.0 - x * x / 6.0 + x ** 3 / 24.0  # 1 − (1 − e^(−x))/x
+        return gamma, beta
+
     def advance(self, dt_physics: float) -> np.ndarray:
         """The torque applied over the next physics step of Δt [s], held over it: the lag's
         exact mean over the step, and the lag advanced exactly to the step's end.
@@ -104,10 +113,8 @@ class Actuators:
         cost, at every physics step); several joints' as arrays."""
         if self.T > 0.0:
             if (dt_physics, self.T) != self._lag_dt:  # the gains γ and β, formed once per (Δt, T)
-                x = dt_physics / self.T
-                gamma = -math.expm1(-x)  # 1 − e^(−x), accurate for small x
-                beta = 1.0 - gamma / x if x > 1e-4 else x / 2.0 - x * x / 6.0 + x ** 3 / 24.0  # 1 − (1 − e^(−x))/x
-                self._lag_dt, self._lag_gain, self._mean_gain = (dt_physics, self.T), gamma, beta
+                self._lag_dt = (dt_physics, self.T)
+                self._lag_gain, self._mean_gain = self.lag_gains(dt_physics)
             gain, mean = self._lag_gain, self._mean_gain
             if self.n == 1:  # in Python floats
                 a, target = self.applied.item(), self.target.item()

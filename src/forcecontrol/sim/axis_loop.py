@@ -1,0 +1,273 @@
+"""A compiled closed loop for the one-axis force loops: a scenario's run in one compiled
+call where its set-up has this structure, the Result that :func:`~forcecontrol.sim.simulate`
+gives to round-off.
+
+The structure is the testbed of Ohkami, Matsunaga & Lakhani 1996 (§§3, 5): a
+:class:`~forcecontrol.robots.LinearAxis` (``J ẍ + b ẋ = u − F``) whose tip meets a plane that
+moves along its normal, either a spring (:class:`~forcecontrol.environments.PlaneContact`
+with a :class:`~forcecontrol.environments.LinearSpring` law, ``F = k δ``) or a rigid plane
+(:class:`~forcecontrol.environments.PlaneConstraint`, the tip held on it by a Lagrange
+multiplier with Baumgarte's stabilisation); a force sensor at the tip (bias, noise,
+low-pass, delay) and at most one accelerometer there (low-pass, delay); explicit force
+control (:class:`~forcecontrol.control.ExplicitForceControl`, Table 1: P, PI, PD) or the
+disturbance feedback of eq. 9
+(:class:`~forcecontrol.control.constrained_link.DisturbanceFeedbackForceControl`) on a
+linear-axis model, each with its safety layer; actuators with an effort limit and a
+first-order lag; semi-implicit Euler or RK4, a fixed number of physics steps per control
+step. ``ohkami-bode`` and ``ohkami-experiment`` have it.
+
+What the compiled loop does not carry — a sample the sensor guard rejects, a command the
+safety layer clips, a safety stop, a hard joint stop, more ``"auto"`` substeps, a divergence
+— ends it, and :func:`axis_run` returns None: the caller then runs
+:func:`~forcecontrol.sim.simulate`, the reference, which reports those events as it always
+does. The plane's motion and the reference are sampled here, in Python, at the times the
+reference loop samples them (every physics step's stages), so that any profile is carried.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .result import Column, Result
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .simulate import SimulationSetup
+
+#: ``metadata["simulator"]`` of a Result that :func:`axis_run` produced
+AXIS_LOOP = "the compiled closed loop of forcecontrol.sim.axis_loop (equal to simulate's to round-off)"
+
+
+class _NotCarried(Exception):
+    """The set-up lacks the structure (the message says what): the reference loop runs it."""
+
+
+def axis_run(setup: "SimulationSetup") -> Result | None:
+    """The run of ``setup`` (a scenario's prepared set-up) through the compiled loop when
+    numba is installed and the set-up has the structure of the module docstring, its Result
+    saying so (``metadata["simulator"]``); None otherwise, or where the run leaves the
+    structure (the reference loop then runs it)."""
+    from ..robots.compiled import AVAILABLE
+
+    if not AVAILABLE:
+        return None
+    try:
+        plan = _plan(setup)
+    except _NotCarried:
+        return None
+    return _run(setup, plan)
+
+
+def why_not(setup: "SimulationSetup") -> str | None:
+    """What the compiled loop lacks for ``setup`` (None: it carries it)."""
+    try:
+        _plan(setup)
+    except _NotCarried as exc:
+        return str(exc)
+    return None
+
+
+def _need(ok: bool, what: str) -> None:
+    if not ok:
+        raise _NotCarried(what)
+
+
+def _plan(setup: "SimulationSetup") -> dict[str, Any]:
+    """The loop's parameters read off ``setup``, each checked to be of the structure."""
+    from ..control.constrained_link import DisturbanceFeedbackForceControl
+    from ..control.explicit import ExplicitForceControl
+    from ..environments.constraint import PlaneConstraint
+    from ..environments.normal_laws import LinearSpring
+    from ..environments.plane import PlaneContact
+    from ..robots.linear_axis import LinearAxis
+    from .plant import Plant
+    from .sensors import EncoderSpec, ForceSensor, ForceSensorSpec
+    from .signal import DelayLine, LowPass
+    from .simulate import _OMEGA_DT, _check_run, _SubstepSchedule
+    from .trajectories import ReferenceGenerator
+
+    plant = setup.plant
+    ctrl: Any = setup.controller
+    _need(type(plant) is Plant and type(plant.robot) is LinearAxis, "the plant is not a linear axis")
+    robot: LinearAxis = plant.robot  # type: ignore[assignment]
+    _need(not plant.joint_friction, "the plant applies joint friction")
+    planes = list(plant.contacts) + list(plant.constraints)
+    _need(len(planes) == 1, "the plant has not exactly one contact or constraint")
+    plane: Any = planes[0]
+    if plant.contacts:
+        _need(type(plane) is PlaneContact and type(plane.law) is LinearSpring and plane.friction is None,
+              "the contact is not a frictionless spring plane")
+    else:
+        _need(type(plane) is PlaneConstraint, "the constraint is not a plane")
+    _need(plane.frame == "tip", "the plane is not at the tip")
+    kind = type(ctrl)
+    _need(kind in (ExplicitForceControl, DisturbanceFeedbackForceControl) and type(ctrl.model) is LinearAxis,
+          "the controller is not explicit or disturbance-feedback force control on a linear-axis model")
+    model: LinearAxis = ctrl.model  # type: ignore[assignment]
+    safety = ctrl.safety
+    _need(safety.enabled, "the controller's safety layer is disabled")
+    _need(type(setup.reference) is ReferenceGenerator, "the reference is not a ReferenceGenerator")
+    _need(setup.encoders == EncoderSpec(), "the encoders are not ideal")
+    _need(len(setup.force_sensors) == 1 and len(setup.accelerometers) <= 1,
+          "the sensors are not one force sensor and at most one accelerometer")
+    fspec: ForceSensorSpec = setup.force_sensors[0]
+    _need(fspec.frame == "tip" and fspec.contacts in (None, (plane.name,)) and fspec.saturation is None
+          and fspec.tool is None and fspec.processing is None and ctrl.sensor in (None, fspec.name),
+          "the force sensor is not a plain sensor at the tip")
+    aspec = setup.accelerometers[0] if setup.accelerometers else None
+    if kind is DisturbanceFeedbackForceControl and ctrl.nonlinear:
+        _need(aspec is not None and ctrl.accelerometer in (None, aspec.name), "the law reads no accelerometer")
+    if aspec is not None:
+        _need(aspec.frame == "tip" and aspec.noise_std == 0.0, "the accelerometer is not a noiseless one at the tip")
+    act = setup.actuators
+    _need(act.rate_limit is None and act.delay_samples == 0 and bool(np.all(np.asarray(act.torque_scale) == 1.0)),
+          "the actuators have a rate limit, a delay or a torque scale")
+    integrator, dt, steps = _check_run(setup)
+    q0 = float(np.asarray(setup.q0, dtype=float).reshape(-1)[0])
+    qd0 = 0.0 if setup.qd0 is None else float(np.asarray(setup.qd0, dtype=float).reshape(-1)[0])
+    tau0 = 0.0 if setup.tau0 is None else float(np.asarray(setup.tau0, dtype=float).reshape(-1)[0])
+    schedule = _SubstepSchedule(plant, np.array([q0]), dt, integrator, setup.substeps)
+    sensor = ForceSensor(fspec, dt, np.random.default_rng(0))  # validates the spec: its bias and noise
+    alpha_a, delay_a = 1.0, 0
+    if aspec is not None:
+        alpha_a = LowPass(aspec.cutoff_hz, dt, f"sensors.{aspec.name}.cutoff_hz").alpha
+        delay_a = DelayLine(aspec.delay_samples, f"sensors.{aspec.name}.delay_samples").samples
+    from .actuators import Actuators
+
+    actuators = Actuators(act, 1, robot.tau_limits, dt)  # validates the spec: its limit and lag
+    gamma, beta = actuators.lag_gains(schedule.dt_phys) if actuators.T > 0.0 else (0.0, 0.0)
+    return {"plane": plane, "rigid": not plant.contacts, "explicit": kind is ExplicitForceControl, "model": model,
+            "fspec": fspec, "aspec": aspec, "sensor": sensor, "alpha_a": alpha_a, "delay_a": delay_a,
+            "integrator": integrator, "dt": dt, "steps": steps, "q0": q0, "qd0": qd0, "tau0": tau0,
+            "schedule": schedule, "omega_dt": _OMEGA_DT[integrator], "limit": float(actuators.limits[0]),
+            "lag": (actuators.T > 0.0, gamma, beta)}
+
+
+def _stage_times(steps: int, dt: float, dt_phys: float, substeps: int, rk4: bool) -> np.ndarray:
+    """(T, n, stages) the times [s] at which the reference loop evaluates the plant in each
+    physics step j of each control step k: its start t_k + j Δt (t_k = k dt) and, for RK4,
+    its midpoint and its end (``Plant._rk4_one_joint``: t + Δt/2, t + Δt)."""
+    out = np.empty((steps, substeps, 3 if rk4 else 1))
+    half = 0.5 * dt_phys
+    for k in range(steps):
+        t = k * dt
+        for j in range(substeps):
+            start = t + j * dt_phys
+            out[k, j, 0] = start
+            if rk4:
+                out[k, j, 1], out[k, j, 2] = start + half, start + dt_phys
+    return out
+
+
+def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
+    from . import _axis_kernel as kern
+
+    plant: Any = setup.plant  # a Plant (_plan)
+    ctrl: Any = setup.controller
+    robot: Any = plant.robot
+    plane, model, sensor, schedule = plan["plane"], plan["model"], plan["sensor"], plan["schedule"]
+    steps, dt, integrator = plan["steps"], plan["dt"], plan["integrator"]
+    rk4 = integrator == "rk4"
+    nsub, dt_phys = schedule.base, schedule.dt_phys
+    # the plane's (s, ṡ, s̈) at every stage, each as the reference loop samples it (one call per time)
+    times = _stage_times(steps, dt, dt_phys, nsub, rk4)
+    motion = plane.motion
+    S = np.array([motion(t) for t in times.reshape(-1).tolist()], dtype=float).reshape(times.shape + (3,))
+    refs = setup.reference.samples([k * dt for k in range(steps)])  # type: ignore[attr-defined]
+    h_d = np.array([r.h_d for r in refs], dtype=float).reshape(steps, 6)
+    p_d = np.array([r.p_d for r in refs], dtype=float).reshape(steps, 3)
+    rest = np.array([(r.v_d, r.a_d, r.w_d, r.wd_d) for r in refs], dtype=float)
+    hd_d = np.array([r.hd_d for r in refs], dtype=float)
+    if not (np.isfinite(h_d).all() and np.isfinite(p_d).all() and np.isfinite(rest).all() and np.isfinite(hd_d).all()):
+        return None  # a non-finite reference: the reference loop refuses it by name
+    # the force sensor's noise: its stream (the run's seed, spawned as SensorBank spawns it),
+    # drawn in the rows ForceSensor draws
+    n_streams = 1 + len(setup.force_sensors) + len(setup.accelerometers)
+    noisy = bool(np.any(sensor.noise > 0))
+    Z = np.zeros((steps if noisy else 0, 6))
+    if noisy:
+        from .sensors import _NOISE_ROWS
+
+        rng = np.random.default_rng(np.random.SeedSequence(setup.seed).spawn(n_streams)[1])
+        rows = [rng.normal(0.0, 1.0, (_NOISE_ROWS, 6)) for _ in range(-(-steps // _NOISE_ROWS))]
+        Z = np.concatenate(rows)[:steps]
+    robot_p = np.array([1.0 / math.sqrt(robot.mass), robot._damping_float, robot._g_float, *robot.axis, *robot.origin,
+                        float(robot.q_limits[0][0]) if plant.joint_stops else -math.inf,
+                        float(robot.q_limits[1][0]) if plant.joint_stops else math.inf])
+    # the law's mass 1/√m enters as m: the model's mass, damping and g as the state gives them
+    k_spring = float(plane.law.k) if not plan["rigid"] else 0.0
+    contact_p = np.array([1.0 if plan["rigid"] else 0.0, *plane.normal, *plane.point, k_spring])
+    if plan["explicit"]:
+        gains = (ctrl.K_f, ctrl.K_i, ctrl.K_d, 0.0)
+    else:
+        gains = (ctrl.K_p, ctrl.K_i, ctrl.K_d, 1.0 if ctrl.nonlinear else 0.0)
+    ctrl_p = np.array([0.0 if plan["explicit"] else 1.0, *ctrl.normal, *gains, *model.axis, model.mass,
+                       model._damping_float, model._g_float])
+    aspec = plan["aspec"]
+    sensor_p = np.array([sensor.lowpass.alpha, sensor.delay.samples, 1.0 if noisy else 0.0, *sensor.bias, *sensor.noise,
+                         0.0 if aspec is None else 1.0, plan["alpha_a"], plan["delay_a"]])
+    s = ctrl.safety
+    safety_p = np.array([s._fr2, s._mr2, s._fl2, s.jump_floor, s.force_rate_limit, s._ar2, s._B[0], s._R[0],
+                         1.0 if s._rate else 0.0])
+    lagged, gamma, beta = plan["lag"]
+    act_p = np.array([plan["limit"], 1.0 if lagged else 0.0, gamma, beta])
+    fstop = math.inf if setup.contact_force_stop is None else float(setup.contact_force_stop)
+    sim_p = np.array([dt, dt_phys, nsub, 1.0 if rk4 else 0.0, float(setup.velocity_limit), float(setup.force_limit),
+                      fstop, plan["omega_dt"], schedule.base, 1.0 if schedule.auto else 0.0])
+    Q, QD, TC, TA, PHI, INT, XI = (np.zeros(steps) for _ in range(7))
+    P, AM = np.zeros((steps, 3)), np.zeros((steps, 3))
+    HT, HM = np.zeros((steps, 6)), np.zeros((steps, 6))
+    out = np.zeros(2, dtype=np.int64)
+    with np.errstate(all="ignore"):
+        kern.run_axis(robot_p, contact_p, ctrl_p, sensor_p, Z, S, h_d, safety_p, act_p, sim_p, plan["q0"],
+                      plan["qd0"], plan["tau0"], Q, QD, TC, TA, P, HT, PHI, HM, AM, INT, XI, out)
+    if int(out[1]) != 0:
+        return None
+    return _result(setup, plan, Q, QD, TC, TA, p_d, h_d, P, HT, PHI, HM, AM, INT, XI)
+
+
+def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, h_d, P, HT, PHI, HM, AM, INT,
+            XI) -> Result:
+    """The run's Result: the columns, units and metadata that :class:`~.run_log.RunLog`
+    gives the reference loop's."""
+    from .run_log import _columns, _quats_from_matrices, joint_speed_record
+    from .simulate import _metadata
+
+    plant = setup.plant
+    ctrl: Any = setup.controller
+    steps = len(Q)
+    col = lambda x: x.reshape(steps, 1)  # noqa: E731
+    log: dict[str, np.ndarray] = {"q": col(Q), "qd": col(QD), "tau_cmd": col(TC), "tau_applied": col(TA),
+                                  "p_d": p_d, "h_d": h_d}
+    for f in setup.log_frames:
+        _need(f == "tip", "a logged frame other than the tip")
+        log[f"p_{f}"] = P
+        log[f"quat_{f}"] = _quats_from_matrices(np.broadcast_to(np.eye(3), (steps, 3, 3)))
+    plane = plan["plane"]
+    log[f"h_true_{plane.name}"] = HT
+    if plan["rigid"]:
+        log[f"phi_{plane.name}"] = col(PHI)
+    log[f"h_meas_{plan['fspec'].name}"] = HM
+    if plan["aspec"] is not None:
+        log[f"a_meas_{plan['aspec'].name}"] = AM
+    cols = _columns(log, 1)
+    cols["ctrl.force_integral"] = Column(col(INT), "", ("0",))
+    if not plan["explicit"]:
+        cols["ctrl.xi"] = Column(col(XI), "", ("0",))
+    zeros = np.zeros((steps, 1))
+    for name in ("safety.clipped_effort", "safety.clipped_rate", "safety.rejected"):
+        cols[f"ctrl.{name}"] = Column(zeros.copy(), "", ("0",))
+    safety = ctrl.safety
+    safety.reset()
+    safety.steps = steps
+    meta = _metadata(setup, plan["schedule"], plan["integrator"])
+    meta["joint_limits"] = plant.joint_limit_metadata(log["q"])
+    meta["joint_speeds"] = joint_speed_record(plant.robot.qd_limits, log["qd"])
+    meta["safety"] = safety.report()
+    meta["simulator"] = AXIS_LOOP
+    return Result(t=np.arange(steps) * plan["dt"], columns=cols, metadata=meta, stop=None)
+
+
+__all__ = ["AXIS_LOOP", "axis_run", "why_not"]
