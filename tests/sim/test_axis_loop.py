@@ -15,7 +15,7 @@ from forcecontrol.control.safety import SafetyLayer
 from forcecontrol.environments import LinearSpring, PlaneConstraint, PlaneContact
 from forcecontrol.environments.normal_laws import KelvinVoigt
 from forcecontrol.profiles import Sine
-from forcecontrol.robots import LinearAxis
+from forcecontrol.robots import LinearAxis, PlanarArm
 from forcecontrol.robots.compiled import AVAILABLE
 from forcecontrol.scenarios.base import get_scenario
 from forcecontrol.scenarios.overrides import apply_overrides
@@ -27,26 +27,40 @@ from forcecontrol.sim.batched import prepared_setup
 pytestmark = pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
 
 #: a column of the compiled loop against the reference loop's, relative to its largest value
-RTOL = 1e-12
+#: (on the linear axis they agree bit for bit; a planar link's sensor rotations are BLAS
+#: products there, whose order of summation and fusing may differ in the last bits)
+RTOL = 1e-9
 MASS, DAMPING, K = 0.1535, 16.8, 1.8e4  # [kg], [N s/m], [N/m]: about Ohkami et al.'s testbed (Table 3)
 F_D = 20.0  # [N]
 
 
+def _link(scale: float = 1.0, gravity=(0.0, 0.0, 0.0)) -> PlanarArm:
+    """The 1-link testbed of Ohkami et al. (Table 3: 0.23 m, 0.0036 kg m² about the pivot), damped."""
+    m = 3.0 * 0.0036 / 0.23**2 * scale
+    return PlanarArm([0.23], [m], com=[0.115], inertias=[m * 0.23**2 / 12], joint_damping=0.002 * scale,
+                     gravity=gravity)
+
+
 def _setup(*, rigid=False, law="explicit", gains=None, normal=(1.0, 0.0, 0.0), integrator="semi-implicit-euler",
            substeps="auto", cutoff=None, delay=0, noise=0.0, bias=0.0, acc=None, lag=0.0, gravity=(0.0, 0.0, 0.0),
-           model_scale=1.0, duration=0.3, rate=1000.0, seed=3) -> SimulationSetup:
-    """A one-axis force loop of the compiled loop's structure with the features asked for."""
+           model_scale=1.0, duration=0.3, rate=1000.0, seed=3, link=False, actuator_delay=0) -> SimulationSetup:
+    """A one-joint force loop of the compiled loop's structure with the features asked for:
+    the linear axis, or (``link``) one planar link pressing along y near q = 0."""
     n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
     motion = Sine(0.002, 2.0)
-    if rigid:
-        plane = PlaneConstraint("plate", "tip", n, motion=motion)
-        plant = Plant(LinearAxis(MASS, DAMPING, axis=n, gravity=gravity), constraints=[plane])
-        q0 = motion(0.0)[0]
+    if link:
+        robot, model = _link(1.0, gravity), _link(model_scale, gravity)
+        q0 = float(np.arcsin(motion(0.0)[0] / 0.23)) if rigid else 0.0
     else:
-        plane = PlaneContact("plate", "tip", n, -F_D / K * n, LinearSpring(K), motion=motion)
-        plant = Plant(LinearAxis(MASS, DAMPING, axis=n, gravity=gravity), [plane])
-        q0 = 0.0
-    model = LinearAxis(MASS * model_scale, DAMPING * model_scale, axis=n, gravity=gravity)
+        robot = LinearAxis(MASS, DAMPING, axis=n, gravity=gravity)
+        model = LinearAxis(MASS * model_scale, DAMPING * model_scale, axis=n, gravity=gravity)
+        q0 = motion(0.0)[0] if rigid else 0.0
+    if rigid:
+        plant = Plant(robot, constraints=[PlaneConstraint("plate", "tip", n, motion=motion)])
+    else:
+        k = K / 100.0 if link else K  # the link's tip is lighter than the axis
+        plant = Plant(robot, [PlaneContact("plate", "tip", n, -F_D / 100.0 / k * n if link else -F_D / k * n,
+                                           LinearSpring(k), motion=motion)])
     if law == "explicit":
         ctrl = ExplicitForceControl(model, "tip", normal=n, **(gains or {"K_f": 1.0, "K_i": 20.0, "K_d": 2e-4}))
     else:
@@ -59,7 +73,8 @@ def _setup(*, rigid=False, law="explicit", gains=None, normal=(1.0, 0.0, 0.0), i
         substeps=substeps, seed=seed,
         force_sensors=[ForceSensorSpec("ft", "tip", cutoff_hz=cutoff, delay_samples=delay, noise_std=noise, bias=bias)],
         accelerometers=[] if acc is None else [AccelerometerSpec("acc", "tip", cutoff_hz=acc[0], delay_samples=acc[1])],
-        actuators=ActuatorSpec(tau_limits=None if lag else "model", lag_time_constant=lag), log_frames=("tip",),
+        actuators=ActuatorSpec(tau_limits=None if lag else "model", lag_time_constant=lag, delay_samples=actuator_delay),
+        log_frames=("tip",),
     )
 
 
@@ -92,6 +107,14 @@ CASES = {
     "spring, PI through b_tau, a normal off the world's axes, gravity": dict(
         law="linear", acc=(30.0, 1), normal=(0.6, 0.8, 0.0), gravity=(0.0, -9.81, 0.0), gains={"K_p": 0.3, "K_i": 30.0}),
     "spring, explicit PID, a normal off the world's axes": dict(normal=(0.6, 0.8, 0.0), gravity=(0.0, -9.81, 0.0)),
+    "link, rigid, eq. 9, delayed sensors and actuator (ohkami-feedback-robustness)": dict(
+        link=True, rigid=True, law="feedback", normal=(0.0, 1.0, 0.0), acc=(None, 5), delay=5, actuator_delay=5,
+        gains={"K_p": 0.3, "K_i": 2.0}, model_scale=1.2, duration=0.5),
+    "link, rigid, eq. 9, filtered accelerometer, lag, gravity, noise": dict(
+        link=True, rigid=True, law="feedback", normal=(0.0, 1.0, 0.0), acc=(30.0, 0), cutoff=100.0, lag=2e-3,
+        gains={"K_p": 0.3, "K_i": 2.0}, gravity=(0.0, -9.81, 0.0), noise=0.01, bias=0.05, duration=0.5),
+    "link, spring, explicit PI, RK4, a normal off the world's axes": dict(
+        link=True, normal=(0.0, 0.8, 0.6), integrator="rk4", gains={"K_f": 0.3, "K_i": 5.0}, duration=0.5),
     "rigid, eq. 9, RK4, a normal off the world's axes, lag": dict(
         rigid=True, law="feedback", acc=(80.0, 0), integrator="rk4", normal=(0.0, 0.6, -0.8), noise=0.02, lag=7.6e-4,
         gains={"K_p": 0.3, "K_i": 30.0}),
@@ -146,8 +169,8 @@ def test_a_structure_it_does_not_carry_is_named():
     kv.plant.contacts[0].law = KelvinVoigt(K, 5.0)
     assert "spring plane" in why_not(kv)
     assert axis_run(kv) is None
-    arm = prepared_setup(get_scenario("ohkami-nonlinear-feedback"))
-    assert "linear axis" in why_not(arm)
+    arm = prepared_setup(get_scenario("ohkami-2link-lqr"))
+    assert "linear axis or one planar link" in why_not(arm)
     rate = _setup()
     rate.actuators = ActuatorSpec(rate_limit=[100.0])
     assert "rate limit" in why_not(rate)
@@ -156,13 +179,15 @@ def test_a_structure_it_does_not_carry_is_named():
 SCENARIO_RUNS = {
     "ohkami-bode": {"sim.duration": 0.21},
     "ohkami-experiment": {"plate_start_s": 0.2, "sim.duration": 1.4},  # its witnesses' shortest run
+    "ohkami-nonlinear-feedback": {"sim.duration": 2.5},
+    "ohkami-feedback-robustness": {"sim.duration": 2.5},
 }
 
 
 @pytest.mark.parametrize("name", list(SCENARIO_RUNS))
 def test_the_scenarios_take_the_compiled_loop(name):
-    """ohkami-bode's and ohkami-experiment's runs (each companion too) take the compiled loop,
-    their Results the reference loop's."""
+    """The Ohkami testbed's scenarios (each companion too) take the compiled loop, their
+    Results the reference loop's."""
     scenario = apply_overrides(get_scenario(name), SCENARIO_RUNS[name])
     for run in [scenario, *scenario.companions().values()]:
         _assert_same(run.simulate(), run.simulate(compiled_loop=False))

@@ -1,20 +1,24 @@
-"""A compiled closed loop for the one-axis force loops: a scenario's run in one compiled
+"""A compiled closed loop for the one-joint force loops: a scenario's run in one compiled
 call where its set-up has this structure, the Result that :func:`~forcecontrol.sim.simulate`
 gives to round-off.
 
-The structure is the testbed of Ohkami, Matsunaga & Lakhani 1996 (§§3, 5): a
-:class:`~forcecontrol.robots.LinearAxis` (``J ẍ + b ẋ = u − F``) whose tip meets a plane that
-moves along its normal, either a spring (:class:`~forcecontrol.environments.PlaneContact`
+The structure is the testbed of Ohkami, Matsunaga & Lakhani 1996 (§§3–5): a
+:class:`~forcecontrol.robots.LinearAxis` (``J ẍ + b ẋ = u − F``) or one planar link
+(:class:`~forcecontrol.robots.PlanarArm` with one joint, its ``tip`` on the link) whose tip
+meets a plane that moves along its normal, either a spring (:class:`~forcecontrol.environments.PlaneContact`
 with a :class:`~forcecontrol.environments.LinearSpring` law, ``F = k δ``) or a rigid plane
 (:class:`~forcecontrol.environments.PlaneConstraint`, the tip held on it by a Lagrange
 multiplier with Baumgarte's stabilisation); a force sensor at the tip (bias, noise,
 low-pass, delay) and at most one accelerometer there (low-pass, delay); explicit force
 control (:class:`~forcecontrol.control.ExplicitForceControl`, Table 1: P, PI, PD) or the
 disturbance feedback of eq. 9
-(:class:`~forcecontrol.control.constrained_link.DisturbanceFeedbackForceControl`) on a
-linear-axis model, each with its safety layer; actuators with an effort limit and a
+(:class:`~forcecontrol.control.constrained_link.DisturbanceFeedbackForceControl`) on a model
+of either kind, each with its safety layer; actuators with a delay, an effort limit and a
 first-order lag; semi-implicit Euler or RK4, a fixed number of physics steps per control
-step. ``ohkami-bode`` and ``ohkami-experiment`` have it.
+step. ``ohkami-bode``, ``ohkami-experiment``, ``ohkami-nonlinear-feedback`` and
+``ohkami-feedback-robustness`` have it. On the linear axis the loop's Results equal the
+reference loop's bit for bit; on the link they differ in the last bits, where the reference
+loop rotates the sensor's readings by BLAS products.
 
 What the compiled loop does not carry — a sample the sensor guard rejects, a command the
 safety layer clips, a safety stop, a hard joint stop, more ``"auto"`` substeps, a divergence
@@ -81,7 +85,6 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     from ..environments.constraint import PlaneConstraint
     from ..environments.normal_laws import LinearSpring
     from ..environments.plane import PlaneContact
-    from ..robots.linear_axis import LinearAxis
     from .plant import Plant
     from .sensors import EncoderSpec, ForceSensor, ForceSensorSpec
     from .signal import DelayLine, LowPass
@@ -90,8 +93,8 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
 
     plant = setup.plant
     ctrl: Any = setup.controller
-    _need(type(plant) is Plant and type(plant.robot) is LinearAxis, "the plant is not a linear axis")
-    robot: LinearAxis = plant.robot  # type: ignore[assignment]
+    _need(type(plant) is Plant and _one_joint(plant.robot), "the plant is not a linear axis or one planar link")
+    robot: Any = plant.robot
     _need(not plant.joint_friction, "the plant applies joint friction")
     planes = list(plant.contacts) + list(plant.constraints)
     _need(len(planes) == 1, "the plant has not exactly one contact or constraint")
@@ -103,9 +106,10 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
         _need(type(plane) is PlaneConstraint, "the constraint is not a plane")
     _need(plane.frame == "tip", "the plane is not at the tip")
     kind = type(ctrl)
-    _need(kind in (ExplicitForceControl, DisturbanceFeedbackForceControl) and type(ctrl.model) is LinearAxis,
-          "the controller is not explicit or disturbance-feedback force control on a linear-axis model")
-    model: LinearAxis = ctrl.model  # type: ignore[assignment]
+    _need(kind in (ExplicitForceControl, DisturbanceFeedbackForceControl) and _one_joint(ctrl.model)
+          and ctrl.frame == "tip", "the controller is not explicit or disturbance-feedback force control at the tip "
+          "of a linear-axis or one-link model")
+    model: Any = ctrl.model
     safety = ctrl.safety
     _need(safety.enabled, "the controller's safety layer is disabled")
     _need(type(setup.reference) is ReferenceGenerator, "the reference is not a ReferenceGenerator")
@@ -122,8 +126,8 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     if aspec is not None:
         _need(aspec.frame == "tip" and aspec.noise_std == 0.0, "the accelerometer is not a noiseless one at the tip")
     act = setup.actuators
-    _need(act.rate_limit is None and act.delay_samples == 0 and bool(np.all(np.asarray(act.torque_scale) == 1.0)),
-          "the actuators have a rate limit, a delay or a torque scale")
+    _need(act.rate_limit is None and bool(np.all(np.asarray(act.torque_scale) == 1.0)),
+          "the actuators have a rate limit or a torque scale")
     integrator, dt, steps = _check_run(setup)
     q0 = float(np.asarray(setup.q0, dtype=float).reshape(-1)[0])
     qd0 = 0.0 if setup.qd0 is None else float(np.asarray(setup.qd0, dtype=float).reshape(-1)[0])
@@ -142,7 +146,31 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
             "fspec": fspec, "aspec": aspec, "sensor": sensor, "alpha_a": alpha_a, "delay_a": delay_a,
             "integrator": integrator, "dt": dt, "steps": steps, "q0": q0, "qd0": qd0, "tau0": tau0,
             "schedule": schedule, "omega_dt": _OMEGA_DT[integrator], "limit": float(actuators.limits[0]),
-            "lag": (actuators.T > 0.0, gamma, beta)}
+            "lag": (actuators.T > 0.0, gamma, beta), "delay_u": actuators.delay.samples}
+
+
+def _one_joint(robot: Any) -> bool:
+    """Whether ``robot`` is a linear axis or a planar arm of one link with its ``tip`` on it."""
+    from ..robots.linear_axis import LinearAxis
+    from ..robots.planar import PlanarArm
+
+    if type(robot) is LinearAxis:
+        return True
+    return type(robot) is PlanarArm and robot.nq == 1 and robot._frames_list.get("tip", (None,))[0] == 0
+
+
+def _robot_params(robot: Any, stops: bool) -> np.ndarray:
+    """The kernel's array of a one-joint robot (:func:`._axis_kernel._kin`), its joint range
+    (±inf where the plant does not stop the joint there)."""
+    from ..robots.linear_axis import LinearAxis
+
+    lo, hi = (float(robot.q_limits[0][0]), float(robot.q_limits[1][0])) if stops else (-math.inf, math.inf)
+    if type(robot) is LinearAxis:
+        return np.array([0.0, 1.0 / math.sqrt(robot.mass), robot._damping_float, robot._g_float, *robot.axis,
+                         *robot.origin, lo, hi, robot.mass])
+    _, (rx, ry) = robot._frames_list["tip"]
+    return np.array([1.0, robot._lengths[0], robot._masses[0], robot._com[0], robot._inertias[0],
+                     robot._damping_list[0], robot._gx, robot._gy, rx, ry, lo, hi, 0.0])
 
 
 def _stage_times(steps: int, dt: float, dt_phys: float, substeps: int, rk4: bool) -> np.ndarray:
@@ -193,18 +221,15 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
         rng = np.random.default_rng(np.random.SeedSequence(setup.seed).spawn(n_streams)[1])
         rows = [rng.normal(0.0, 1.0, (_NOISE_ROWS, 6)) for _ in range(-(-steps // _NOISE_ROWS))]
         Z = np.concatenate(rows)[:steps]
-    robot_p = np.array([1.0 / math.sqrt(robot.mass), robot._damping_float, robot._g_float, *robot.axis, *robot.origin,
-                        float(robot.q_limits[0][0]) if plant.joint_stops else -math.inf,
-                        float(robot.q_limits[1][0]) if plant.joint_stops else math.inf])
-    # the law's mass 1/√m enters as m: the model's mass, damping and g as the state gives them
+    robot_p = _robot_params(robot, plant.joint_stops)
+    model_p = _robot_params(model, False)
     k_spring = float(plane.law.k) if not plan["rigid"] else 0.0
     contact_p = np.array([1.0 if plan["rigid"] else 0.0, *plane.normal, *plane.point, k_spring])
     if plan["explicit"]:
         gains = (ctrl.K_f, ctrl.K_i, ctrl.K_d, 0.0)
     else:
         gains = (ctrl.K_p, ctrl.K_i, ctrl.K_d, 1.0 if ctrl.nonlinear else 0.0)
-    ctrl_p = np.array([0.0 if plan["explicit"] else 1.0, *ctrl.normal, *gains, *model.axis, model.mass,
-                       model._damping_float, model._g_float])
+    ctrl_p = np.array([0.0 if plan["explicit"] else 1.0, *ctrl.normal, *gains])
     aspec = plan["aspec"]
     sensor_p = np.array([sensor.lowpass.alpha, sensor.delay.samples, 1.0 if noisy else 0.0, *sensor.bias, *sensor.noise,
                          0.0 if aspec is None else 1.0, plan["alpha_a"], plan["delay_a"]])
@@ -212,23 +237,23 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     safety_p = np.array([s._fr2, s._mr2, s._fl2, s.jump_floor, s.force_rate_limit, s._ar2, s._B[0], s._R[0],
                          1.0 if s._rate else 0.0])
     lagged, gamma, beta = plan["lag"]
-    act_p = np.array([plan["limit"], 1.0 if lagged else 0.0, gamma, beta])
+    act_p = np.array([plan["limit"], 1.0 if lagged else 0.0, gamma, beta, plan["delay_u"]])
     fstop = math.inf if setup.contact_force_stop is None else float(setup.contact_force_stop)
     sim_p = np.array([dt, dt_phys, nsub, 1.0 if rk4 else 0.0, float(setup.velocity_limit), float(setup.force_limit),
                       fstop, plan["omega_dt"], schedule.base, 1.0 if schedule.auto else 0.0])
     Q, QD, TC, TA, PHI, INT, XI = (np.zeros(steps) for _ in range(7))
-    P, AM = np.zeros((steps, 3)), np.zeros((steps, 3))
+    P, AM, CS = np.zeros((steps, 3)), np.zeros((steps, 3)), np.zeros((steps, 2))
     HT, HM = np.zeros((steps, 6)), np.zeros((steps, 6))
     out = np.zeros(2, dtype=np.int64)
     with np.errstate(all="ignore"):
-        kern.run_axis(robot_p, contact_p, ctrl_p, sensor_p, Z, S, h_d, safety_p, act_p, sim_p, plan["q0"],
-                      plan["qd0"], plan["tau0"], Q, QD, TC, TA, P, HT, PHI, HM, AM, INT, XI, out)
+        kern.run_axis(robot_p, model_p, contact_p, ctrl_p, sensor_p, Z, S, h_d, safety_p, act_p, sim_p, plan["q0"],
+                      plan["qd0"], plan["tau0"], Q, QD, TC, TA, P, CS, HT, PHI, HM, AM, INT, XI, out)
     if int(out[1]) != 0:
         return None
-    return _result(setup, plan, Q, QD, TC, TA, p_d, h_d, P, HT, PHI, HM, AM, INT, XI)
+    return _result(setup, plan, Q, QD, TC, TA, p_d, h_d, P, CS, HT, PHI, HM, AM, INT, XI)
 
 
-def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, h_d, P, HT, PHI, HM, AM, INT,
+def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, h_d, P, CS, HT, PHI, HM, AM, INT,
             XI) -> Result:
     """The run's Result: the columns, units and metadata that :class:`~.run_log.RunLog`
     gives the reference loop's."""
@@ -244,7 +269,9 @@ def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, 
     for f in setup.log_frames:
         _need(f == "tip", "a logged frame other than the tip")
         log[f"p_{f}"] = P
-        log[f"quat_{f}"] = _quats_from_matrices(np.broadcast_to(np.eye(3), (steps, 3, 3)))
+        R = np.zeros((steps, 3, 3))  # the rotation about z of the tip: the identity on a linear axis
+        R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = CS[:, 0], -CS[:, 1], CS[:, 1], CS[:, 0], 1.0
+        log[f"quat_{f}"] = _quats_from_matrices(R)
     plane = plan["plane"]
     log[f"h_true_{plane.name}"] = HT
     if plan["rigid"]:
