@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._loop_parts import NotCarried, finish, force_sensor_noise, need, reference_rows, safety_columns
 from .result import Column, Result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -42,10 +43,6 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: ``metadata["simulator"]`` of a Result that :func:`axis_run` produced
 AXIS_LOOP = "the compiled closed loop of forcecontrol.sim.axis_loop (equal to simulate's to round-off)"
-
-
-class _NotCarried(Exception):
-    """The set-up lacks the structure (the message says what): the reference loop runs it."""
 
 
 def axis_run(setup: "SimulationSetup") -> Result | None:
@@ -59,7 +56,7 @@ def axis_run(setup: "SimulationSetup") -> Result | None:
         return None
     try:
         plan = _plan(setup)
-    except _NotCarried:
+    except NotCarried:
         return None
     return _run(setup, plan)
 
@@ -68,14 +65,9 @@ def why_not(setup: "SimulationSetup") -> str | None:
     """What the compiled loop lacks for ``setup`` (None: it carries it)."""
     try:
         _plan(setup)
-    except _NotCarried as exc:
+    except NotCarried as exc:
         return str(exc)
     return None
-
-
-def _need(ok: bool, what: str) -> None:
-    if not ok:
-        raise _NotCarried(what)
 
 
 def _plan(setup: "SimulationSetup") -> dict[str, Any]:
@@ -93,40 +85,40 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
 
     plant = setup.plant
     ctrl: Any = setup.controller
-    _need(type(plant) is Plant and _one_joint(plant.robot), "the plant is not a linear axis or one planar link")
+    need(type(plant) is Plant and _one_joint(plant.robot), "the plant is not a linear axis or one planar link")
     robot: Any = plant.robot
-    _need(not plant.joint_friction, "the plant applies joint friction")
+    need(not plant.joint_friction, "the plant applies joint friction")
     planes = list(plant.contacts) + list(plant.constraints)
-    _need(len(planes) == 1, "the plant has not exactly one contact or constraint")
+    need(len(planes) == 1, "the plant has not exactly one contact or constraint")
     plane: Any = planes[0]
     if plant.contacts:
-        _need(type(plane) is PlaneContact and type(plane.law) is LinearSpring and plane.friction is None,
+        need(type(plane) is PlaneContact and type(plane.law) is LinearSpring and plane.friction is None,
               "the contact is not a frictionless spring plane")
     else:
-        _need(type(plane) is PlaneConstraint, "the constraint is not a plane")
-    _need(plane.frame == "tip", "the plane is not at the tip")
+        need(type(plane) is PlaneConstraint, "the constraint is not a plane")
+    need(plane.frame == "tip", "the plane is not at the tip")
     kind = type(ctrl)
-    _need(kind in (ExplicitForceControl, DisturbanceFeedbackForceControl) and _one_joint(ctrl.model)
+    need(kind in (ExplicitForceControl, DisturbanceFeedbackForceControl) and _one_joint(ctrl.model)
           and ctrl.frame == "tip", "the controller is not explicit or disturbance-feedback force control at the tip "
           "of a linear-axis or one-link model")
     model: Any = ctrl.model
     safety = ctrl.safety
-    _need(safety.enabled, "the controller's safety layer is disabled")
-    _need(type(setup.reference) is ReferenceGenerator, "the reference is not a ReferenceGenerator")
-    _need(setup.encoders == EncoderSpec(), "the encoders are not ideal")
-    _need(len(setup.force_sensors) == 1 and len(setup.accelerometers) <= 1,
+    need(safety.enabled, "the controller's safety layer is disabled")
+    need(type(setup.reference) is ReferenceGenerator, "the reference is not a ReferenceGenerator")
+    need(setup.encoders == EncoderSpec(), "the encoders are not ideal")
+    need(len(setup.force_sensors) == 1 and len(setup.accelerometers) <= 1,
           "the sensors are not one force sensor and at most one accelerometer")
     fspec: ForceSensorSpec = setup.force_sensors[0]
-    _need(fspec.frame == "tip" and fspec.contacts in (None, (plane.name,)) and fspec.saturation is None
+    need(fspec.frame == "tip" and fspec.contacts in (None, (plane.name,)) and fspec.saturation is None
           and fspec.tool is None and fspec.processing is None and ctrl.sensor in (None, fspec.name),
           "the force sensor is not a plain sensor at the tip")
     aspec = setup.accelerometers[0] if setup.accelerometers else None
     if kind is DisturbanceFeedbackForceControl and ctrl.nonlinear:
-        _need(aspec is not None and ctrl.accelerometer in (None, aspec.name), "the law reads no accelerometer")
+        need(aspec is not None and ctrl.accelerometer in (None, aspec.name), "the law reads no accelerometer")
     if aspec is not None:
-        _need(aspec.frame == "tip" and aspec.noise_std == 0.0, "the accelerometer is not a noiseless one at the tip")
+        need(aspec.frame == "tip" and aspec.noise_std == 0.0, "the accelerometer is not a noiseless one at the tip")
     act = setup.actuators
-    _need(act.rate_limit is None and bool(np.all(np.asarray(act.torque_scale) == 1.0)),
+    need(act.rate_limit is None and bool(np.all(np.asarray(act.torque_scale) == 1.0)),
           "the actuators have a rate limit or a torque scale")
     integrator, dt, steps = _check_run(setup)
     q0 = float(np.asarray(setup.q0, dtype=float).reshape(-1)[0])
@@ -203,24 +195,12 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     times = _stage_times(steps, dt, dt_phys, nsub, rk4)
     motion = plane.motion
     S = np.array([motion(t) for t in times.reshape(-1).tolist()], dtype=float).reshape(times.shape + (3,))
-    refs = setup.reference.samples([k * dt for k in range(steps)])  # type: ignore[attr-defined]
-    h_d = np.array([r.h_d for r in refs], dtype=float).reshape(steps, 6)
-    p_d = np.array([r.p_d for r in refs], dtype=float).reshape(steps, 3)
-    rest = np.array([(r.v_d, r.a_d, r.w_d, r.wd_d) for r in refs], dtype=float)
-    hd_d = np.array([r.hd_d for r in refs], dtype=float)
-    if not (np.isfinite(h_d).all() and np.isfinite(p_d).all() and np.isfinite(rest).all() and np.isfinite(hd_d).all()):
+    rows = reference_rows(setup, steps, dt)
+    if rows is None:
         return None  # a non-finite reference: the reference loop refuses it by name
-    # the force sensor's noise: its stream (the run's seed, spawned as SensorBank spawns it),
-    # drawn in the rows ForceSensor draws
-    n_streams = 1 + len(setup.force_sensors) + len(setup.accelerometers)
-    noisy = bool(np.any(sensor.noise > 0))
-    Z = np.zeros((steps if noisy else 0, 6))
-    if noisy:
-        from .sensors import _NOISE_ROWS
-
-        rng = np.random.default_rng(np.random.SeedSequence(setup.seed).spawn(n_streams)[1])
-        rows = [rng.normal(0.0, 1.0, (_NOISE_ROWS, 6)) for _ in range(-(-steps // _NOISE_ROWS))]
-        Z = np.concatenate(rows)[:steps]
+    p_d, _, _, h_d = rows
+    Z = force_sensor_noise(setup, sensor, steps)
+    noisy = len(Z) > 0
     robot_p = _robot_params(robot, plant.joint_stops)
     model_p = _robot_params(model, False)
     k_spring = float(plane.law.k) if not plan["rigid"] else 0.0
@@ -257,17 +237,14 @@ def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, 
             XI) -> Result:
     """The run's Result: the columns, units and metadata that :class:`~.run_log.RunLog`
     gives the reference loop's."""
-    from .run_log import _columns, _quats_from_matrices, joint_speed_record
-    from .simulate import _metadata
+    from .run_log import _columns, _quats_from_matrices
 
-    plant = setup.plant
-    ctrl: Any = setup.controller
     steps = len(Q)
     col = lambda x: x.reshape(steps, 1)  # noqa: E731
     log: dict[str, np.ndarray] = {"q": col(Q), "qd": col(QD), "tau_cmd": col(TC), "tau_applied": col(TA),
                                   "p_d": p_d, "h_d": h_d}
     for f in setup.log_frames:
-        _need(f == "tip", "a logged frame other than the tip")
+        need(f == "tip", "a logged frame other than the tip")
         log[f"p_{f}"] = P
         R = np.zeros((steps, 3, 3))  # the rotation about z of the tip: the identity on a linear axis
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = CS[:, 0], -CS[:, 1], CS[:, 1], CS[:, 0], 1.0
@@ -283,18 +260,8 @@ def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, 
     cols["ctrl.force_integral"] = Column(col(INT), "", ("0",))
     if not plan["explicit"]:
         cols["ctrl.xi"] = Column(col(XI), "", ("0",))
-    zeros = np.zeros((steps, 1))
-    for name in ("safety.clipped_effort", "safety.clipped_rate", "safety.rejected"):
-        cols[f"ctrl.{name}"] = Column(zeros.copy(), "", ("0",))
-    safety = ctrl.safety
-    safety.reset()
-    safety.steps = steps
-    meta = _metadata(setup, plan["schedule"], plan["integrator"])
-    meta["joint_limits"] = plant.joint_limit_metadata(log["q"])
-    meta["joint_speeds"] = joint_speed_record(plant.robot.qd_limits, log["qd"])
-    meta["safety"] = safety.report()
-    meta["simulator"] = AXIS_LOOP
-    return Result(t=np.arange(steps) * plan["dt"], columns=cols, metadata=meta, stop=None)
+    cols.update(safety_columns(1, steps))
+    return finish(setup, plan["schedule"], plan["integrator"], cols, plan["dt"], AXIS_LOOP)
 
 
 __all__ = ["AXIS_LOOP", "axis_run", "why_not"]

@@ -1,0 +1,87 @@
+"""What the compiled closed loops (:mod:`.axis_loop`, :mod:`.decoupled_loop`) share (private):
+the refusal of a set-up they do not carry, the reference and the force sensor's noise
+sampled as the reference loop samples them, and the Result with the reference loop's
+metadata."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .result import Column, Result
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .simulate import SimulationSetup
+
+
+class NotCarried(Exception):
+    """The set-up lacks the compiled loop's structure (the message says what): the
+    reference loop runs it."""
+
+
+def need(ok: bool, what: str) -> None:
+    """Refuse the set-up (:class:`NotCarried`, naming ``what`` it lacks) unless ``ok``."""
+    if not ok:
+        raise NotCarried(what)
+
+
+def reference_rows(setup: "SimulationSetup", steps: int, dt: float) -> tuple[np.ndarray, ...] | None:
+    """(p_d (T, 3), v_d (T, 3), a_d (T, 3), h_d (T, 6)) of the set-up's ReferenceGenerator at
+    the control instants k dt, its own samples (bit for bit what the reference loop reads),
+    or None when any entry of a reference is not finite (the reference loop refuses it by
+    name)."""
+    refs = setup.reference.samples([k * dt for k in range(steps)])  # type: ignore[attr-defined]
+    p_d = np.array([r.p_d for r in refs], dtype=float).reshape(steps, 3)
+    v_d = np.array([r.v_d for r in refs], dtype=float).reshape(steps, 3)
+    a_d = np.array([r.a_d for r in refs], dtype=float).reshape(steps, 3)
+    h_d = np.array([r.h_d for r in refs], dtype=float).reshape(steps, 6)
+    rest = np.array([(r.w_d, r.wd_d) for r in refs], dtype=float)
+    hd_d = np.array([r.hd_d for r in refs], dtype=float)
+    if not all(np.isfinite(x).all() for x in (p_d, v_d, a_d, h_d, rest, hd_d)):
+        return None
+    return p_d, v_d, a_d, h_d
+
+
+def force_sensor_noise(setup: "SimulationSetup", sensor: Any, steps: int) -> np.ndarray:
+    """(T, 6) the standard normals the run's first force sensor adds (scaled by its noise)
+    at each control step: its own stream, spawned from the run's seed as
+    :class:`~.sensor_bank.SensorBank` spawns it, drawn in the blocks
+    :class:`~.sensors.ForceSensor` draws; (0, 6) for a noiseless sensor."""
+    from .sensors import _NOISE_ROWS
+
+    if not np.any(sensor.noise > 0):
+        return np.zeros((0, 6))
+    streams = 1 + len(setup.force_sensors) + len(setup.accelerometers)
+    rng = np.random.default_rng(np.random.SeedSequence(setup.seed).spawn(streams)[1])
+    blocks = [rng.normal(0.0, 1.0, (_NOISE_ROWS, 6)) for _ in range(-(-steps // _NOISE_ROWS))]
+    return np.concatenate(blocks)[:steps]
+
+
+def safety_columns(n: int, steps: int) -> dict[str, Column]:
+    """The safety layer's internals of a run it never clipped nor rejected in (zeros)."""
+    labels = tuple(str(i) for i in range(n))
+    return {"ctrl.safety.clipped_effort": Column(np.zeros((steps, n)), "", labels),
+            "ctrl.safety.clipped_rate": Column(np.zeros((steps, n)), "", labels),
+            "ctrl.safety.rejected": Column(np.zeros((steps, 1)), "", ("0",))}
+
+
+def finish(setup: "SimulationSetup", schedule: Any, integrator: str, cols: dict[str, Column], dt: float,
+           simulator: str) -> Result:
+    """The Result of a complete compiled run: its columns ``cols`` and the metadata the
+    reference loop gives (:func:`~.simulate._metadata`, the joint limits' and speeds'
+    records, the safety layer's report of ``steps`` steps without a clip or a rejection),
+    with ``metadata["simulator"]`` naming the loop."""
+    from .run_log import joint_speed_record
+    from .simulate import _metadata
+
+    plant, safety = setup.plant, setup.controller.safety
+    steps = len(cols["q"].values)
+    safety.reset()
+    safety.steps = steps
+    meta = _metadata(setup, schedule, integrator)
+    meta["joint_limits"] = plant.joint_limit_metadata(cols["q"].values)
+    meta["joint_speeds"] = joint_speed_record(plant.robot.qd_limits, cols["qd"].values)
+    meta["safety"] = safety.report()
+    meta["simulator"] = simulator
+    return Result(t=np.arange(steps) * dt, columns=cols, metadata=meta, stop=None)

@@ -1,0 +1,140 @@
+"""The compiled loop of parallel and hybrid control on the decoupled 2-link arm
+(forcecontrol.sim.decoupled_loop) against the reference loop, sim.simulate: every column of
+the Result to round-off, the metadata equal, over the structure's features (both laws, a
+sensor with bias, noise and delay, a damped contact, a model mass error, substeps); the
+events it leaves to the reference loop; and the scenarios that take it."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from forcecontrol.control.safety import SafetyLayer
+from forcecontrol.environments.normal_laws import KelvinVoigt
+from forcecontrol.robots.compiled import AVAILABLE
+from forcecontrol.scenarios.base import get_scenario
+from forcecontrol.scenarios.overrides import apply_overrides
+from forcecontrol.sim import simulate
+from forcecontrol.sim.batched import prepared_setup
+from forcecontrol.sim.decoupled_loop import DECOUPLED_LOOP, decoupled_run, why_not
+
+pytestmark = pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
+
+#: a column of the compiled loop against the reference loop's, relative to its largest value
+#: (the loop's 2×2 solves are Cramer's rule where the reference loop calls LAPACK)
+RTOL = 1e-9
+SHORT = {"sim.duration": 1.3}  # the approach, the contact at about 1 s and its transient
+
+
+def _assert_same(fast, ref) -> None:
+    assert fast is not None
+    assert list(fast.columns) == list(ref.columns)
+    np.testing.assert_array_equal(fast.t, ref.t)
+    for name, col in ref.columns.items():
+        other = fast.columns[name]
+        assert (other.unit, other.labels) == (col.unit, col.labels), name
+        scale = max(float(np.max(np.abs(col.values))), 1e-12)
+        err = float(np.max(np.abs(other.values - col.values)))
+        assert err <= RTOL * scale, f"{name}: max |compiled − reference| = {err:.3g}, scale {scale:.3g}"
+    meta = dict(fast.metadata)
+    assert meta.pop("simulator") == DECOUPLED_LOOP
+    assert "simulator" not in ref.metadata
+    # the metadata equal, but the joint speeds' largest values, read off the q̇ column held above
+    speeds, speeds_ref = meta.pop("joint_speeds"), dict(ref.metadata)
+    speeds_ref = speeds_ref.pop("joint_speeds")
+    assert meta == {k: v for k, v in ref.metadata.items() if k != "joint_speeds"}
+    assert {k: v for k, v in speeds.items() if k != "max_speed"} == \
+        {k: v for k, v in speeds_ref.items() if k != "max_speed"}
+    np.testing.assert_allclose(speeds["max_speed"], speeds_ref["max_speed"], rtol=RTOL)
+
+
+def _setup(name: str = "chiaverini-event-ii", **overrides):
+    return prepared_setup(apply_overrides(get_scenario(name), {**SHORT, **overrides}))
+
+
+def _noisy_sensor(setup):
+    setup.force_sensors = [dataclasses.replace(setup.force_sensors[0], noise_std=0.05, bias=0.3, delay_samples=2)]
+    return setup
+
+
+def _damped_contact(setup):
+    setup.plant.contacts[0].law = KelvinVoigt(5000.0, 20.0)
+    return setup
+
+
+def _lighter_model(setup):
+    model = setup.controller.model
+    setup.controller.model = model.scaled_inertia(0.9)
+    setup.controller.safety = SafetyLayer()  # bound to the new model
+    return setup
+
+
+def _two_substeps(setup):
+    setup.substeps = 2
+    return setup
+
+
+FEATURES = {
+    "parallel": ({}, None),
+    "hybrid": ({"scheme": "hybrid"}, None),
+    "parallel, a noisy, biased, delayed sensor": ({}, _noisy_sensor),
+    "hybrid, a noisy, biased, delayed sensor": ({"scheme": "hybrid"}, _noisy_sensor),
+    "parallel, a damped contact": ({}, _damped_contact),
+    "hybrid, a model 10 % lighter": ({"scheme": "hybrid"}, _lighter_model),
+    "parallel, two substeps": ({}, _two_substeps),
+}
+
+
+@pytest.mark.parametrize("case", list(FEATURES))
+def test_the_compiled_loop_is_the_reference_loop(case):
+    """Each feature of the structure: the compiled loop's Result is simulate's to round-off."""
+    overrides, change = FEATURES[case]
+
+    def made():
+        setup = _setup(**overrides)
+        return change(setup) if change else setup
+
+    assert why_not(made()) is None
+    _assert_same(decoupled_run(made()), simulate(made()))
+
+
+def test_a_rejected_sample_or_a_clipped_command_is_left_to_the_reference_loop():
+    """Events the compiled loop does not carry end it (None); the reference loop reports them."""
+    guarded = _setup()
+    guarded.controller.safety = SafetyLayer(sensor_range=(5.0, 400.0), force_limit=1e4)  # f_d = 10 N beyond it
+    assert decoupled_run(guarded) is None
+    clipped = _setup()
+    clipped.controller.safety = SafetyLayer(effort_limits=[2.0, 2.0])  # the commands reach 3.6 N m
+    assert decoupled_run(clipped) is None
+    ref = _setup()
+    ref.controller.safety = SafetyLayer(effort_limits=[2.0, 2.0])  # the commands reach 3.6 N m
+    assert simulate(ref).metadata["safety"]["clipped_effort"] != [0, 0]
+
+
+def test_a_structure_it_does_not_carry_is_named():
+    """A set-up beyond the structure is refused with what it lacks (the reference loop runs it)."""
+    drift = get_scenario("chiaverini-drift")
+    assert "spring plane" in why_not(prepared_setup(drift))  # an elastic contact
+    assert "spring plane" in why_not(prepared_setup(drift.companions()["friction, inside the cone"]))
+    assert "2-link planar arm" in why_not(prepared_setup(get_scenario("ohkami-bode")))
+    rk4 = _setup(**{"sim.integrator": "rk4"})
+    assert "semi-implicit Euler" in why_not(rk4)
+
+
+SCENARIO_RUNS = {
+    "chiaverini-event-i": {"sim.duration": 1.3},
+    "chiaverini-event-ii": {"sim.duration": 1.3},
+    "chiaverini-event-iii": {"sim.duration": 1.3},
+    "chiaverini-impact": {},
+}
+
+
+@pytest.mark.parametrize("name", list(SCENARIO_RUNS))
+def test_the_scenarios_take_the_compiled_loop(name):
+    """The Chiaverini event scenarios' and the impact study's runs (every companion) take the
+    compiled loop, their Results the reference loop's."""
+    scenario = apply_overrides(get_scenario(name), SCENARIO_RUNS[name])
+    for run in [scenario, *scenario.companions().values()]:
+        _assert_same(run.simulate(), run.simulate(compiled_loop=False))
