@@ -116,7 +116,6 @@ def test_a_rejected_sample_or_a_clipped_command_is_left_to_the_reference_loop():
 def test_a_structure_it_does_not_carry_is_named():
     """A set-up beyond the structure is refused with what it lacks (the reference loop runs it)."""
     drift = get_scenario("chiaverini-drift")
-    assert "spring plane" in why_not(prepared_setup(drift))  # an elastic contact
     assert "spring plane" in why_not(prepared_setup(drift.companions()["friction, inside the cone"]))
     assert "2-link planar arm" in why_not(prepared_setup(get_scenario("ohkami-bode")))
     rk4 = _setup(**{"sim.integrator": "rk4"})
@@ -128,13 +127,20 @@ SCENARIO_RUNS = {
     "chiaverini-event-ii": {"sim.duration": 1.3},
     "chiaverini-event-iii": {"sim.duration": 1.3},
     "chiaverini-impact": {},
+    "chiaverini-equilibrium": {"sim.duration": 1.0},
+    "chiaverini-drift": {"sim.duration": 0.6},  # its friction companions run the reference loop
 }
 
 
 @pytest.mark.parametrize("name", list(SCENARIO_RUNS))
 def test_the_scenarios_take_the_compiled_loop(name):
-    """The Chiaverini event scenarios' and the impact study's runs (every companion) take the
-    compiled loop, their Results the reference loop's."""
+    """The Chiaverini scenarios' runs take the compiled loop, their Results the reference
+    loop's; the runs on a plane with friction take the reference loop."""
     scenario = apply_overrides(get_scenario(name), SCENARIO_RUNS[name])
     for run in [scenario, *scenario.companions().values()]:
-        _assert_same(run.simulate(), run.simulate(compiled_loop=False))
+        reason = why_not(prepared_setup(run))
+        if reason is None:
+            _assert_same(run.simulate(), run.simulate(compiled_loop=False))
+        else:  # chiaverini-drift's runs on a plane with Coulomb friction
+            assert run.friction_mu > 0.0 and "spring plane" in reason
+            assert "simulator" not in run.simulate().metadata

@@ -2,7 +2,7 @@
 ``forcecontrol[fast]``; imported only when it is used).
 
 :func:`run_decoupled` is :func:`~forcecontrol.sim.simulate` for the structure that module
-carries — a 2-link planar arm on a fixed spring plane under parallel or hybrid
+carries — a 2-link planar arm on a fixed spring plane or an elastic environment under parallel or hybrid
 force/position control on the task-space decoupled arm (Chiaverini & Sciavicco 1988) —
 written in scalar floats: the arm's closed forms of :mod:`forcecontrol.sim._batched_kernel`
 (``_tool``, ``_dynamics``; the same as :meth:`PlanarArm.state
@@ -39,13 +39,30 @@ REASONS = (
 
 
 @njit(cache=True)
+def _wrench(elastic, K, xo0, xo1, xo2, k_c, d_c, n0, n1, n2, pnt0, pnt1, pz, px, py, vx,
+            vy):  # pragma: no cover - compiled
+    """The contact's force (x, y, z) [N] in W on the tool at (p_x, p_y, 0) moving at (v_x, v_y):
+    the spring plane's f_n n, f_n = max(0, k δ + d δ̇) for δ = nᵀ(p − point) > 0
+    (``PlaneContact``), or the elastic environment's K (p − x_o) (``LinearElasticContact``)."""
+    if elastic:
+        dx, dy, dz = px - xo0, py - xo1, 0.0 - xo2
+        return (K[0, 0] * dx + K[0, 1] * dy + K[0, 2] * dz, K[1, 0] * dx + K[1, 1] * dy + K[1, 2] * dz,
+                K[2, 0] * dx + K[2, 1] * dy + K[2, 2] * dz)
+    delta = n0 * (px - pnt0) + n1 * (py - pnt1) + n2 * pz
+    f_n = max(k_c * delta + d_c * (n0 * vx + n1 * vy), 0.0) if delta > 0.0 else 0.0
+    return f_n * n0, f_n * n1, f_n * n2
+
+
+@njit(cache=True)
 def run_decoupled(arm, masses, model_masses, contact, law, gains, sensor, Z, p_d, v_d, a_d, h_d, safety, limits,
-                  sim, q0, tau0, Q, QD, TC, TA, P, CS, FN, HM, INT, AX, out):  # pragma: no cover - compiled
+                  sim, q0, tau0, Q, QD, TC, TA, P, CS, HT, HM, INT, AX, out):  # pragma: no cover - compiled
     """Run the loop for ``Q.shape[0]`` control steps, writing the logs; where it leaves the
     structure, ``out = (step, code)`` (:data:`REASONS`) and nothing after that step is read.
 
     arm: (L1, c1, c2, d1, d2, gx, gy, rx, ry); masses, model_masses: (m1, m2, I1, I2) of the
-    plant and of the controller's model; contact: (k, d, n (3), the point's x, y and −z);
+    plant and of the controller's model; contact: the plane's (k, d, n (3), the point's x, y
+    and −z), then the kind (0 the plane, 1 the elastic environment), its K (9, row-major) and
+    x_o (3) (:func:`_wrench`);
     law: (kind 0 parallel / 1 hybrid, switch time [s]); gains (8, 2, 2): M_d, M_d⁻¹, K_p, K_v,
     then parallel's K_f, K_i or hybrid's K_fh, K_ih, K_vh, S after the switch, on the rows
     x, y; sensor: (delay, noisy, bias (6), noise (6)); Z (T, 6) the sensor's standard
@@ -53,12 +70,15 @@ def run_decoupled(arm, masses, model_masses, contact, law, gains, sensor, Z, p_d
     floor, force-rate limit, B_1, B_2, τ̇_max,1, τ̇_max,2, rate on); limits: (|τ_1|, |τ_2|
     actuator limits, q_lo (2), q_hi (2), v_max, f_max, f_stop); sim: (dt, dt_phys, substeps,
     joint-speed cap of "auto"); q0, tau0 (2,); the logs Q, QD, TC, TA, P, CS, INT, AX (T, 2),
-    FN (T,), HM (T, 6)."""
+    HT (T, 3) the contact's force, HM (T, 6)."""
     L1, cc1, cc2, d1, d2, gx, gy, rx, ry = arm[0], arm[1], arm[2], arm[3], arm[4], arm[5], arm[6], arm[7], arm[8]
     m1, m2, I1, I2 = masses[0], masses[1], masses[2], masses[3]
     mh1, mh2, Ih1, Ih2 = model_masses[0], model_masses[1], model_masses[2], model_masses[3]
     k_c, d_c, n0, n1, n2, pnt0, pnt1, pz = (contact[0], contact[1], contact[2], contact[3], contact[4], contact[5],
                                             contact[6], contact[7])
+    elastic = contact[8] == 1.0
+    K = contact[9:18].reshape((3, 3))
+    xo0, xo1, xo2 = contact[18], contact[19], contact[20]
     hybrid, switch = law[0] == 1.0, law[1]
     Md, Mdi, Kp, Kv, G1, G2, G3, S1 = gains[0], gains[1], gains[2], gains[3], gains[4], gains[5], gains[6], gains[7]
     delay, noisy = int(sensor[0]), sensor[1] != 0.0
@@ -88,15 +108,14 @@ def run_decoupled(arm, masses, model_masses, contact, law, gains, sensor, Z, p_d
             return
         (c1, s1, c2, s2, td1, td2, ox2, oy2, px, py, J00, J01, J10, J11,
          Jdx, Jdy, vx, vy, ax2, ay2) = _tool(L1, rx, ry, q_0, q_1, qd_0, qd_1)
-        delta = n0 * (px - pnt0) + n1 * (py - pnt1) + n2 * pz
-        f_n = max(k_c * delta + d_c * (n0 * vx + n1 * vy), 0.0) if delta > 0.0 else 0.0
-        if not abs(f_n) <= fmax:
+        hx, hy, hz = _wrench(elastic, K, xo0, xo1, xo2, k_c, d_c, n0, n1, n2, pnt0, pnt1, pz, px, py, vx, vy)
+        worst = max(abs(hx), abs(hy), abs(hz)) * (math.sqrt(3.0) * (1.0 + 1e-12))  # simulate's _force_bound
+        if not worst < fmax:
             out[0], out[1] = k, 2
             return
-        if f_n > fstop:
+        if fstop < math.inf and not worst < fstop:
             out[0], out[1] = k, 3
             return
-        hx, hy, hz = f_n * n0, f_n * n1, f_n * n2
         # the force sensor: r = −Rᵀ h + bias + noise in S, delayed, back to h = −R r in W
         r[0] = -(c2 * hx + s2 * hy)
         r[1] = -(-s2 * hx + c2 * hy)
@@ -205,7 +224,7 @@ def run_decoupled(arm, masses, model_masses, contact, law, gains, sensor, Z, p_d
         TC[k, 0], TC[k, 1] = T0, T1
         P[k, 0], P[k, 1] = px, py
         CS[k, 0], CS[k, 1] = c2, s2
-        FN[k] = f_n
+        HT[k, 0], HT[k, 1], HT[k, 2] = hx, hy, hz
         for i in range(6):
             HM[k, i] = h[i]
         INT[k, 0], INT[k, 1] = i0, i1
@@ -216,9 +235,7 @@ def run_decoupled(arm, masses, model_masses, contact, law, gains, sensor, Z, p_d
             if j:
                 (c1, s1, c2, s2, td1, td2, ox2, oy2, px, py, J00, J01, J10, J11,
                  Jdx, Jdy, vx, vy, ax2, ay2) = _tool(L1, rx, ry, q_0, q_1, qd_0, qd_1)
-                delta = n0 * (px - pnt0) + n1 * (py - pnt1) + n2 * pz
-                f_n = max(k_c * delta + d_c * (n0 * vx + n1 * vy), 0.0) if delta > 0.0 else 0.0
-                hx, hy = f_n * n0, f_n * n1
+                hx, hy, hz = _wrench(elastic, K, xo0, xo1, xo2, k_c, d_c, n0, n1, n2, pnt0, pnt1, pz, px, py, vx, vy)
             M11, M12, M22, hb1, hb2 = _dynamics(c1, s1, c2, s2, td1, td2, ox2, oy2, ax2, ay2, qd_0, qd_1,
                                                 cc1, cc2, d1, d2, gx, gy, m1, m2, I1, I2)
             b1 = (ap0 - (J00 * hx + J10 * hy)) - hb1

@@ -6,12 +6,14 @@ gives to round-off.
 The structure: a 2-link :class:`~forcecontrol.robots.PlanarArm` whose tool, on link 2, meets
 a fixed frictionless spring plane (:class:`~forcecontrol.environments.PlaneContact` with a
 :class:`~forcecontrol.environments.LinearSpring` or
-:class:`~forcecontrol.environments.KelvinVoigt` law, at rest); a force sensor at the tool
+:class:`~forcecontrol.environments.KelvinVoigt` law, at rest) or an elastic environment
+without moments (:class:`~forcecontrol.environments.LinearElasticContact`,
+``f = K (p − x_o)``, eq. 16); a force sensor at the tool
 (bias, noise, delay); :class:`~forcecontrol.control.DecoupledParallelControl` (eq. 13) or
 :class:`~forcecontrol.control.HybridControl` on the task rows x, y of a model that differs
 from the plant in its masses at most, with its safety layer; actuators with an effort limit;
-semi-implicit Euler. ``chiaverini-event-i``, ``-ii``, ``-iii`` and ``chiaverini-impact``
-have it.
+semi-implicit Euler. ``chiaverini-event-i``, ``-ii``, ``-iii``, ``chiaverini-impact``,
+``chiaverini-equilibrium`` and ``chiaverini-drift`` without friction have it.
 
 What the compiled loop does not carry — a sample the sensor guard rejects, a command the
 safety layer clips, a safety stop, a hard joint stop, more ``"auto"`` substeps, a divergence
@@ -65,6 +67,7 @@ def why_not(setup: "SimulationSetup") -> str | None:
 def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     """The loop's parameters read off ``setup``, each checked to be of the structure."""
     from ..control.parallel_hybrid import DecoupledParallelControl, HybridControl
+    from ..environments.elastic import LinearElasticContact
     from ..environments.normal_laws import KelvinVoigt, LinearSpring
     from ..environments.plane import PlaneContact
     from ..profiles import Hold
@@ -83,9 +86,10 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     need(not plant.joint_friction, "the plant applies joint friction")
     need(len(plant.contacts) == 1 and not plant.constraints, "the plant has not exactly one contact and no constraint")
     contact: Any = plant.contacts[0]
-    need(type(contact) is PlaneContact and type(contact.law) in (LinearSpring, KelvinVoigt) and contact.friction is None
-         and type(contact.motion) is Hold and contact.motion.value == 0.0,
-         "the contact is not a fixed frictionless spring plane")
+    plane = (type(contact) is PlaneContact and type(contact.law) in (LinearSpring, KelvinVoigt)
+             and contact.friction is None and type(contact.motion) is Hold and contact.motion.value == 0.0)
+    need(plane or (type(contact) is LinearElasticContact and not contact._has_moment),
+         "the contact is not a fixed frictionless spring plane or an elastic environment without moments")
     kind = type(ctrl)
     need(kind in (DecoupledParallelControl, HybridControl) and type(ctrl.model) is PlanarArm,
          "the controller is not parallel or hybrid control on a planar model")
@@ -140,9 +144,12 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     arm = np.array([robot._lengths[0], robot._com[0], robot._com[1], *robot._damping_list, robot._gx, robot._gy, rx, ry])
     masses = np.array([*robot._masses, *robot._inertias])
     model_masses = np.array([*model._masses, *model._inertias])
-    law = contact.law
-    d = float(getattr(law, "d", 0.0))
-    contact_p = np.array([float(law.k), d, *contact.normal, contact.point[0], contact.point[1], 0.0 - contact.point[2]])
+    if hasattr(contact, "law"):  # the plane (_plan)
+        law = contact.law
+        contact_p = np.array([float(law.k), float(getattr(law, "d", 0.0)), *contact.normal, contact.point[0],
+                              contact.point[1], 0.0 - contact.point[2], 0.0, *np.zeros(9), *np.zeros(3)])
+    else:  # the elastic environment
+        contact_p = np.array([0.0] * 8 + [1.0, *contact.K.reshape(-1), *contact.x_o])
     if plan["hybrid"]:
         gains = np.array([ctrl.M_d, ctrl.M_d_inv, ctrl.K_p, ctrl.K_v, ctrl.K_fh, ctrl.K_ih, ctrl.K_vh, ctrl.S_after])
         law_p = np.array([1.0, ctrl.switch_time])
@@ -161,19 +168,19 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     speed_cap = (nsub + 1e-9) * plan["omega_dt"] / dt if schedule.auto else math.inf
     sim_p = np.array([dt, schedule.dt_phys, nsub, speed_cap])
     Q, QD, TC, TA, P, CS, INT, AX = (np.zeros((steps, 2)) for _ in range(8))
-    FN, HM = np.zeros(steps), np.zeros((steps, 6))
+    HT, HM = np.zeros((steps, 3)), np.zeros((steps, 6))
     out = np.zeros(2, dtype=np.int64)
     with np.errstate(all="ignore"):
         kern.run_decoupled(arm, masses, model_masses, contact_p, law_p, gains, sensor_p, Z, np.ascontiguousarray(p_d),
                            np.ascontiguousarray(v_d), np.ascontiguousarray(a_d), np.ascontiguousarray(h_d), safety_p,
-                           limits, sim_p, plan["q0"].copy(), plan["tau0"].copy(), Q, QD, TC, TA, P, CS, FN, HM, INT,
+                           limits, sim_p, plan["q0"].copy(), plan["tau0"].copy(), Q, QD, TC, TA, P, CS, HT, HM, INT,
                            AX, out)
     if int(out[1]) != 0:
         return None
-    return _result(setup, plan, Q, QD, TC, TA, p_d, h_d, P, CS, FN, HM, INT, AX)
+    return _result(setup, plan, Q, QD, TC, TA, p_d, h_d, P, CS, HT, HM, INT, AX)
 
 
-def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, h_d, P, CS, FN, HM, INT,
+def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, h_d, P, CS, HT, HM, INT,
             AX) -> Result:
     """The run's Result: the columns, units and metadata that :class:`~.run_log.RunLog`
     gives the reference loop's."""
@@ -186,7 +193,7 @@ def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, 
     p = np.zeros((steps, 3))
     p[:, :2] = P
     h_true = np.zeros((steps, 6))
-    h_true[:, :3] = FN[:, None] * contact.normal[None, :]
+    h_true[:, :3] = HT
     log = {"q": Q, "qd": QD, "tau_cmd": TC, "tau_applied": TA, "p_d": p_d, "h_d": h_d, f"p_{frame}": p,
            f"quat_{frame}": _quat_planar(CS[:, 0], CS[:, 1]), f"h_true_{contact.name}": h_true,
            f"h_meas_{plan['fspec'].name}": HM}
