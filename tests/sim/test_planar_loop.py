@@ -1,8 +1,9 @@
-"""The compiled loop of parallel and hybrid control on the decoupled 2-link arm
-(forcecontrol.sim.decoupled_loop) against the reference loop, sim.simulate: every column of
-the Result to round-off, the metadata equal, over the structure's features (both laws, a
-sensor with bias, noise and delay, a damped contact, a model mass error, substeps); the
-events it leaves to the reference loop; and the scenarios that take it."""
+"""The compiled loop of the 2-link planar arm (forcecontrol.sim.planar_loop) against the
+reference loop, sim.simulate: every column of the Result to round-off, the metadata equal,
+over the structure's features (parallel and hybrid control, a sensor with bias, noise and
+delay, a damped contact, a model mass error, substeps; the elastic environment and the
+constrained LQR on a moving rigid plane through their scenarios); the events it leaves to
+the reference loop; and the scenarios that take it."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from forcecontrol.scenarios.base import get_scenario
 from forcecontrol.scenarios.overrides import apply_overrides
 from forcecontrol.sim import simulate
 from forcecontrol.sim.batched import prepared_setup
-from forcecontrol.sim.decoupled_loop import DECOUPLED_LOOP, decoupled_run, why_not
+from forcecontrol.sim.planar_loop import PLANAR_LOOP, planar_run, why_not
 
 pytestmark = pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
 
@@ -28,18 +29,21 @@ RTOL = 1e-9
 SHORT = {"sim.duration": 1.3}  # the approach, the contact at about 1 s and its transient
 
 
-def _assert_same(fast, ref) -> None:
+def _assert_same(fast, ref, scales=None) -> None:
+    """Every column to RTOL of its scale (its largest value, or ``scales[name]`` for a column
+    whose values are themselves round-off: a rigid plane's violation Φ, an integral of a
+    force error that cancels), the metadata equal."""
     assert fast is not None
     assert list(fast.columns) == list(ref.columns)
     np.testing.assert_array_equal(fast.t, ref.t)
     for name, col in ref.columns.items():
         other = fast.columns[name]
         assert (other.unit, other.labels) == (col.unit, col.labels), name
-        scale = max(float(np.max(np.abs(col.values))), 1e-12)
+        scale = max(float(np.max(np.abs(col.values))), (scales or {}).get(name, 1e-12))
         err = float(np.max(np.abs(other.values - col.values)))
         assert err <= RTOL * scale, f"{name}: max |compiled − reference| = {err:.3g}, scale {scale:.3g}"
     meta = dict(fast.metadata)
-    assert meta.pop("simulator") == DECOUPLED_LOOP
+    assert meta.pop("simulator") == PLANAR_LOOP
     assert "simulator" not in ref.metadata
     # the metadata equal, but the joint speeds' largest values, read off the q̇ column held above
     speeds, speeds_ref = meta.pop("joint_speeds"), dict(ref.metadata)
@@ -97,17 +101,17 @@ def test_the_compiled_loop_is_the_reference_loop(case):
         return change(setup) if change else setup
 
     assert why_not(made()) is None
-    _assert_same(decoupled_run(made()), simulate(made()))
+    _assert_same(planar_run(made()), simulate(made()))
 
 
 def test_a_rejected_sample_or_a_clipped_command_is_left_to_the_reference_loop():
     """Events the compiled loop does not carry end it (None); the reference loop reports them."""
     guarded = _setup()
     guarded.controller.safety = SafetyLayer(sensor_range=(5.0, 400.0), force_limit=1e4)  # f_d = 10 N beyond it
-    assert decoupled_run(guarded) is None
+    assert planar_run(guarded) is None
     clipped = _setup()
     clipped.controller.safety = SafetyLayer(effort_limits=[2.0, 2.0])  # the commands reach 3.6 N m
-    assert decoupled_run(clipped) is None
+    assert planar_run(clipped) is None
     ref = _setup()
     ref.controller.safety = SafetyLayer(effort_limits=[2.0, 2.0])  # the commands reach 3.6 N m
     assert simulate(ref).metadata["safety"]["clipped_effort"] != [0, 0]
@@ -118,6 +122,9 @@ def test_a_structure_it_does_not_carry_is_named():
     drift = get_scenario("chiaverini-drift")
     assert "spring plane" in why_not(prepared_setup(drift.companions()["friction, inside the cone"]))
     assert "2-link planar arm" in why_not(prepared_setup(get_scenario("ohkami-bode")))
+    lqr = prepared_setup(get_scenario("ohkami-2link-lqr"))
+    lqr.force_sensors = [dataclasses.replace(lqr.force_sensors[0], cutoff_hz=50.0)]
+    assert "unfiltered" in why_not(lqr)
     rk4 = _setup(**{"sim.integrator": "rk4"})
     assert "semi-implicit Euler" in why_not(rk4)
 
@@ -129,18 +136,28 @@ SCENARIO_RUNS = {
     "chiaverini-impact": {},
     "chiaverini-equilibrium": {"sim.duration": 1.0},
     "chiaverini-drift": {"sim.duration": 0.6},  # its friction companions run the reference loop
+    "ohkami-2link-lqr": {},
 }
+
+
+def _scales(name: str, result) -> dict:
+    """The LQR's columns of round-off: Φ against the arm's reach (1 m links), z = ∫(λ − λ0) dt
+    against its integrand's scale over the run (the largest measured force times the duration)."""
+    if name != "ohkami-2link-lqr":
+        return {}
+    return {"phi_wall": 1.0, "ctrl.force_integral": float(np.max(np.abs(result["h_meas_ft"]))) * result.t[-1]}
 
 
 @pytest.mark.parametrize("name", list(SCENARIO_RUNS))
 def test_the_scenarios_take_the_compiled_loop(name):
-    """The Chiaverini scenarios' runs take the compiled loop, their Results the reference
-    loop's; the runs on a plane with friction take the reference loop."""
+    """The Chiaverini scenarios' and ohkami-2link-lqr's runs take the compiled loop, their
+    Results the reference loop's; the runs on a plane with friction take the reference loop."""
     scenario = apply_overrides(get_scenario(name), SCENARIO_RUNS[name])
     for run in [scenario, *scenario.companions().values()]:
         reason = why_not(prepared_setup(run))
         if reason is None:
-            _assert_same(run.simulate(), run.simulate(compiled_loop=False))
+            ref = run.simulate(compiled_loop=False)
+            _assert_same(run.simulate(), ref, _scales(name, ref))
         else:  # chiaverini-drift's runs on a plane with Coulomb friction
             assert run.friction_mu > 0.0 and "spring plane" in reason
             assert "simulator" not in run.simulate().metadata
