@@ -1,4 +1,4 @@
-"""What the compiled closed loops (:mod:`.axis_loop`, :mod:`.decoupled_loop`) share (private):
+"""What the compiled closed loops (:mod:`.axis_loop`, :mod:`.planar_loop`) share (private):
 the refusal of a set-up they do not carry, the reference and the force sensor's noise
 sampled as the reference loop samples them, and the Result with the reference loop's
 metadata."""
