@@ -10,6 +10,8 @@ from .base import FrictionLinearisation, SurfaceContact
 from .friction import FrictionLaw
 from .normal_laws import NormalLaw
 
+_zeros = np.zeros  # bound once: evaluate() makes a wrench with it every physics step in contact
+
 
 class PlaneContact(SurfaceContact):
     """A point contact between the origin of a robot frame and a plane.
@@ -58,6 +60,27 @@ class PlaneContact(SurfaceContact):
         self.point = point
         self.motion = motion if motion is not None else Hold()
 
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        # evaluate() computes (δ, δ̇) in its own body where penetration() is this class's
+        cls._own_penetration = cls.penetration is PlaneContact.penetration
+
+    #: whether :meth:`penetration` is PlaneContact's (a subclass may redefine it): then
+    #: :meth:`evaluate` forms (δ, δ̇) itself, the same operations, without the call
+    _own_penetration = True
+
+    @property
+    def motion(self) -> Profile:
+        """s(t), the surface's displacement along the normal [m]: assign a new profile to change it."""
+        return self._motion
+
+    @motion.setter
+    def motion(self, value: Profile) -> None:
+        self._motion = value
+        # a plane at rest: Hold's s = float(value) (its value is frozen), read without the call
+        # (every physics step); None: the profile is called
+        self._rest = float(value.value) if type(value) is Hold else None
+
     @property
     def normal(self) -> np.ndarray:
         """(3,) the unit normal in W, read-only: assign a new one to change it."""
@@ -83,11 +106,11 @@ class PlaneContact(SurfaceContact):
 
     def penetration(self, p: np.ndarray, pd: np.ndarray, t: float) -> tuple[float, float]:
         """(δ [m], δ̇ [m/s]) of a point p with velocity ṗ, both in W."""
-        motion = self.motion
-        if type(motion) is Hold:  # a plane at rest: Hold's (value, 0, 0) without the call (every physics step)
-            s, sd = float(motion.value), 0.0
-        else:
-            s, sd, _ = motion(t)
+        s = self._rest
+        if s is None:
+            s, sd, _ = self._motion(t)
+        else:  # a plane at rest: Hold's (value, 0, 0) without the call (every physics step)
+            sd = 0.0
         # nᵀ (p − point) and nᵀ ṗ in Python floats, summed in the order of numpy's 3-vector dot
         n0, n1, n2 = self._n
         c0, c1, c2 = self._c
@@ -114,19 +137,42 @@ class PlaneContact(SurfaceContact):
           force changes with ṗ, ``G = P_t G_law P_t`` (G_law: :meth:`FrictionLaw.jacobian` at
           v_t = P_t ṗ and f_n), and the law's linear band, with which the plant takes the
           friction implicitly (:class:`~forcecontrol.sim.Plant`); None otherwise. Its F is
-          the F_t of h (one evaluation of the law for both)."""
-        delta, delta_dot = self.penetration(p, pd, t)
-        if delta <= 0.0:
-            return None, None
-        f_n = self.law(delta, delta_dot)
+          the F_t of h (one evaluation of the law for both).
+
+        (δ, δ̇) are :meth:`penetration`'s, formed here by its very operations where it is
+        this class's (a subclass's own is called)."""
         n0, n1, n2 = self._n
-        h = np.array((f_n * n0, f_n * n1, f_n * n2, 0.0, 0.0, 0.0))
+        if self._own_penetration:  # penetration(p, pd, t), inline
+            s = self._rest
+            if s is None:
+                s, sd, _ = self._motion(t)
+            else:
+                sd = 0.0
+            c0, c1, c2 = self._c
+            try:
+                p0, p1, p2 = p.tolist()
+                v0, v1, v2 = pd.tolist()
+            except AttributeError:
+                p0, p1, p2 = (float(x) for x in as_vector(p, 3, f"{self.name}.penetration: p"))
+                v0, v1, v2 = (float(x) for x in as_vector(pd, 3, f"{self.name}.penetration: pd"))
+            delta = n0 * (p0 - c0) + n1 * (p1 - c1) + n2 * (p2 - c2) - s
+            if delta <= 0.0:
+                return None, None
+            f_n = self.law(delta, n0 * v0 + n1 * v1 + n2 * v2 - sd)
+        else:
+            delta, delta_dot = self.penetration(p, pd, t)
+            if delta <= 0.0:
+                return None, None
+            f_n = self.law(delta, delta_dot)
+        h = _zeros(6)  # [f_n n; 0], filled (a fresh array, cheaper than np.array of a 6-tuple)
+        h[0], h[1], h[2] = f_n * n0, f_n * n1, f_n * n2
+        if self.friction is None:  # frictionless: no F_t, no linearisation
+            return h, None
         lin = None
-        if self.friction is not None:
-            if linearise and not f_n <= 0.0:
-                lin = self._tangent_linearisation(self._P_t, pd, f_n)
-            if f_n > 0.0:
-                h[:3] += lin.F if lin is not None else self.friction.force(self._P_t.dot(pd), f_n)
+        if linearise and not f_n <= 0.0:
+            lin = self._tangent_linearisation(self._P_t, pd, f_n)
+        if f_n > 0.0:
+            h[:3] += lin.F if lin is not None else self.friction.force(self._P_t.dot(pd), f_n)
         return h, lin
 
 

@@ -19,6 +19,11 @@ from .base import RobotModel, limit_vector
 from .state import FrameState, RobotState
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+# Pinocchio's functions of the physics step, bound once (step_origins_by_id, forward_dynamics_at)
+_joint_jacobians = pin.computeJointJacobians
+_frame_placement = pin.updateFramePlacement
+_frame_jacobian = pin.getFrameJacobian
+_articulated_body = pin.aba
 
 #: a URDF ``effort`` [N m] at or above this (or 0) is a placeholder for "unknown": URDF
 #: demands the attribute, and files without data write 1e6 or more (the PUMA 560's does)
@@ -380,13 +385,43 @@ class PinocchioRobot(RobotModel):
             out[fname] = (p, J, J.dot(qd))  # np.dot's product without its dispatch
         return out
 
+    def lean_origin_ids(self, frames: tuple[str, ...]) -> tuple[int, ...] | None:
+        """The model's frame ids of ``frames`` (checked names), for :meth:`step_origins_by_id`;
+        None where a subclass redefines :meth:`step_origins` (its numbers are its own: the
+        plant then steps on them)."""
+        if type(self).step_origins is not PinocchioRobot.step_origins:
+            return None
+        return tuple(self._frame_ids[fname] for fname in frames)
+
+    def step_origins_by_id(self, q: np.ndarray, qd: np.ndarray,
+                           frame_ids: tuple[int, ...]) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`step_origins` of the frames of ``frame_ids`` (:meth:`lean_origin_ids`) at
+        (q [rad], q̇ [rad/s]), float vectors of n entries: (p [m], J (6, n), v = J q̇ [m/s,
+        rad/s]) of each frame, in W, listed in the order of the ids. The same Pinocchio calls
+        and products in the same order (the joint Jacobians at q, then each frame's placement
+        and Jacobian), hence the same numbers, without the names and their dict: the plant's
+        lean Euler step (``Plant._euler_at_origins``), every physics step. No ids: nothing
+        computed, an empty list."""
+        out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        if not frame_ids:
+            return out
+        model, data = self.model, self.data
+        _joint_jacobians(model, data, q)
+        for fid in frame_ids:
+            p = _frame_placement(model, data, fid).translation  # a fresh array (a copy of the placement's)
+            J = _frame_jacobian(model, data, fid, _LWA)
+            if self.nq == 1:
+                J = J.reshape(6, 1)  # (6,) for one joint
+            out.append((p, J, J.dot(qd)))  # np.dot's product without its dispatch
+        return out
+
     def forward_dynamics_at(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """:meth:`forward_dynamics` at (q [rad], q̇ [rad/s]) without a state: q̈ [rad/s²] of
         the net joint torque τ [N m] (float vectors of n entries) by the articulated-body
         algorithm on τ − F q̇."""
         if self._damped:
             tau = tau - self._damping * qd
-        return pin.aba(self.model, self.data, q, qd, tau)
+        return _articulated_body(self.model, self.data, q, qd, tau)
 
     def _remember_frames(self, frames: Iterable[str]) -> tuple[str, ...]:
         """``frames`` checked (:meth:`check_frames`); the tuple is remembered, so that the

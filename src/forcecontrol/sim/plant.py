@@ -265,6 +265,13 @@ class Plant:
         # (Contact.evaluate); where all of them are, the lean step forms no rotation nor J̇q̇
         self._at_origin = tuple(bool(c.origin_only) for c in self.contacts)
         self._origins_only = self._lean and all(self._at_origin)
+        # the lean Euler step (:meth:`_euler_at_origins`): the frames' ids, where the robot lists
+        # their origins by id (PinocchioRobot.step_origins_by_id; None: no such step), and each
+        # contact with the index of its frame among them
+        ids_of = getattr(robot, "lean_origin_ids", None)
+        self._origin_ids = (ids_of(self.frames) if self._origins_only and not self._one_joint and callable(ids_of)
+                            else None)
+        self._contact_origins = tuple((c, self.frames.index(c.frame)) for c in self.contacts)
         self._friction_last_step = False  # whether the last such step had a contact's friction in its solve
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
         self._stop_depth = np.zeros(robot.nq)  # largest penetration a step would have made [rad]
@@ -642,7 +649,16 @@ class Plant:
         """Advance (q, q̇) by dt under a torque held constant over the step.
 
         ``first``: the torque-independent terms at (q, q̇, t), if already computed.
+
+        Semi-implicit Euler without ``first`` on a lean robot that lists its frames' origins by
+        id, whose contacts read their frame's origin alone, without joint friction and
+        without a contact's friction in the last step's solve, float vectors q and q̇: the
+        same step in one pass (:meth:`_euler_at_origins`, the same numbers).
         """
+        if (first is None and integrator == "semi-implicit-euler" and self._origin_ids is not None
+                and self._origins_only and not (self._joint_friction or self._friction_last_step)
+                and type(q) is np.ndarray is type(qd) and q.dtype is _F64 is qd.dtype):
+            return self._euler_at_origins(q, qd, t, dt, tau)
         k1 = self.solve(first, tau)[0] if first is not None else self._qdd(q, qd, t, tau)
         if integrator == "semi-implicit-euler":
             if self._one_joint and type(q) is np.ndarray is type(qd) and q.dtype == _F64 == qd.dtype:
@@ -666,6 +682,52 @@ class Plant:
         q_new = q + dt / 6.0 * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
         qd_new = qd + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if self.joint_stops:
+            for x, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
+                if x < lo or x > hi:
+                    return self._joint_stops(q_new, qd_new)
+        return q_new, qd_new
+
+    def _euler_at_origins(self, q: np.ndarray, qd: np.ndarray, t: float, dt: float,
+                          tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`step`'s semi-implicit Euler at (q [rad], q̇ [rad/s], t [s]) over Δt [s] under
+        τ [N m], in one pass, where :meth:`step` takes it (its docstring): the operations of
+        :meth:`_qdd` → :meth:`_qdd_at_origins` (no joint friction) and of the Euler update
+        with the hard stops, in the same order on the same arrays, hence the same numbers:
+
+        1. each frame's origin p, Jacobian J and twist v = J q̇ (the robot's
+           ``step_origins_by_id``: :meth:`RobotModel.step_origins`' calls, listed by id);
+        2. each contact in turn, ``(h, linearisation) = Contact.evaluate(p, v[:3], t,
+           implicit)``; a linearisation (the contact's friction taken implicitly) sends q̈ to
+           :meth:`_qdd_of_terms`, as there; else the reactions ``Σ J_iᵀ h_i`` [N m] are
+           summed from the first contact in contact on (``h.dot(J)``: ``J.T.dot(h)``'s
+           BLAS product, the same gemv on the same memory, without the transposed view);
+        3. q̈ = FD(q, q̇, τ − Σ J_iᵀ h_i) (τ itself out of contact), the articulated-body
+           algorithm of :meth:`RobotModel.forward_dynamics_at`;
+        4. ``q̇' = q̇ + Δt q̈``, ``q' = q + Δt q̇'``, then the hard stops as in :meth:`step`.
+
+        Why it equals the general path: :meth:`_qdd` on such a step (no constraint, no joint
+        friction, no friction in the last step's solve, a lean robot, float vectors, every
+        contact at its origin) goes to :meth:`_qdd_at_origins`, whose branch without joint
+        friction is steps 1–3 (its ``step_origins`` dict holds the arrays listed here); the
+        Euler update and the stops are :meth:`step`'s lines."""
+        robot = self.robot
+        origins = robot.step_origins_by_id(q, qd, self._origin_ids)  # type: ignore[attr-defined]
+        implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
+        reaction = None  # Σ J_iᵀ h_i [N m] over the contacts in contact
+        for c, i in self._contact_origins:
+            p, J, v = origins[i]
+            h, lin = c.evaluate(p, v[:3], t, implicit)
+            if lin is not None:  # a contact's friction in the solve
+                qdd = self._qdd_of_terms(q, qd, t, tau)
+                break
+            if h is not None:
+                r = h.dot(J)  # J.T.dot(h), the same BLAS product
+                reaction = r if reaction is None else reaction + r
+        else:
+            qdd = robot.forward_dynamics_at(q, qd, tau if reaction is None else tau - reaction)
+        qd_new = qd + dt * qdd
+        q_new = q + dt * qd_new
+        if self.joint_stops:  # the hard stops, as in step()
             for x, lo, hi in zip(q_new.tolist(), self._q_lo_list, self._q_hi_list):
                 if x < lo or x > hi:
                     return self._joint_stops(q_new, qd_new)
