@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _compare import assert_same_result
 
 from forcecontrol.control import ExplicitForceControl
 from forcecontrol.control.constrained_link import DisturbanceFeedbackForceControl
@@ -26,10 +27,6 @@ from forcecontrol.sim.batched import prepared_setup
 
 pytestmark = pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
 
-#: a column of the compiled loop against the reference loop's, relative to its largest value
-#: (on the linear axis they agree bit for bit; a planar link's sensor rotations are BLAS
-#: products there, whose order of summation and fusing may differ in the last bits)
-RTOL = 1e-9
 MASS, DAMPING, K = 0.1535, 16.8, 1.8e4  # [kg], [N s/m], [N/m]: about Ohkami et al.'s testbed (Table 3)
 F_D = 20.0  # [N]
 
@@ -79,19 +76,7 @@ def _setup(*, rigid=False, law="explicit", gains=None, normal=(1.0, 0.0, 0.0), i
 
 
 def _assert_same(fast, ref) -> None:
-    assert fast is not None
-    assert list(fast.columns) == list(ref.columns)
-    np.testing.assert_array_equal(fast.t, ref.t)
-    for name, col in ref.columns.items():
-        other = fast.columns[name]
-        assert (other.unit, other.labels) == (col.unit, col.labels), name
-        scale = max(float(np.max(np.abs(col.values))), 1e-12)
-        err = float(np.max(np.abs(other.values - col.values)))
-        assert err <= RTOL * scale, f"{name}: max |compiled − reference| = {err:.3g}, scale {scale:.3g}"
-    meta = dict(fast.metadata)
-    assert meta.pop("simulator") == AXIS_LOOP
-    assert "simulator" not in ref.metadata
-    assert meta == ref.metadata
+    assert_same_result(fast, ref, AXIS_LOOP)
 
 
 CASES = {

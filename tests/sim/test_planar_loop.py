@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from _compare import assert_same_result
 
 from forcecontrol.control.safety import SafetyLayer
 from forcecontrol.environments.normal_laws import KelvinVoigt
@@ -23,35 +24,11 @@ from forcecontrol.sim.planar_loop import PLANAR_LOOP, planar_run, why_not
 
 pytestmark = pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
 
-#: a column of the compiled loop against the reference loop's, relative to its largest value
-#: (the loop's 2×2 solves are Cramer's rule where the reference loop calls LAPACK)
-RTOL = 1e-9
 SHORT = {"sim.duration": 1.3}  # the approach, the contact at about 1 s and its transient
 
 
 def _assert_same(fast, ref, scales=None) -> None:
-    """Every column to RTOL of its scale (its largest value, or ``scales[name]`` for a column
-    whose values are themselves round-off: a rigid plane's violation Φ, an integral of a
-    force error that cancels), the metadata equal."""
-    assert fast is not None
-    assert list(fast.columns) == list(ref.columns)
-    np.testing.assert_array_equal(fast.t, ref.t)
-    for name, col in ref.columns.items():
-        other = fast.columns[name]
-        assert (other.unit, other.labels) == (col.unit, col.labels), name
-        scale = max(float(np.max(np.abs(col.values))), (scales or {}).get(name, 1e-12))
-        err = float(np.max(np.abs(other.values - col.values)))
-        assert err <= RTOL * scale, f"{name}: max |compiled − reference| = {err:.3g}, scale {scale:.3g}"
-    meta = dict(fast.metadata)
-    assert meta.pop("simulator") == PLANAR_LOOP
-    assert "simulator" not in ref.metadata
-    # the metadata equal, but the joint speeds' largest values, read off the q̇ column held above
-    speeds, speeds_ref = meta.pop("joint_speeds"), dict(ref.metadata)
-    speeds_ref = speeds_ref.pop("joint_speeds")
-    assert meta == {k: v for k, v in ref.metadata.items() if k != "joint_speeds"}
-    assert {k: v for k, v in speeds.items() if k != "max_speed"} == \
-        {k: v for k, v in speeds_ref.items() if k != "max_speed"}
-    np.testing.assert_allclose(speeds["max_speed"], speeds_ref["max_speed"], rtol=RTOL)
+    assert_same_result(fast, ref, PLANAR_LOOP, scales)
 
 
 def _setup(name: str = "chiaverini-event-ii", **overrides):

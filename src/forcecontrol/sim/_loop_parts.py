@@ -5,7 +5,7 @@ metadata."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -24,6 +24,32 @@ def need(ok: bool, what: str) -> None:
     """Refuse the set-up (:class:`NotCarried`, naming ``what`` it lacks) unless ``ok``."""
     if not ok:
         raise NotCarried(what)
+
+
+def run_if_carried(plan: Callable[["SimulationSetup"], Any], run: Callable[["SimulationSetup", Any], Any],
+                   setup: "SimulationSetup") -> Result | None:
+    """``run(setup, plan(setup))`` when numba is installed and ``plan`` carries the set-up
+    (it raises :class:`NotCarried` otherwise); None where it does not, or where the run
+    leaves the loop's structure (``run`` returns None): the reference loop then runs it."""
+    from ..robots.compiled import AVAILABLE
+
+    if not AVAILABLE:
+        return None
+    try:
+        parameters = plan(setup)
+    except NotCarried:
+        return None
+    return run(setup, parameters)
+
+
+def reason_not_carried(plan: Callable[["SimulationSetup"], Any], setup: "SimulationSetup") -> str | None:
+    """What ``plan``'s loop lacks for ``setup`` (the :class:`NotCarried` message; None: it
+    carries it)."""
+    try:
+        plan(setup)
+    except NotCarried as exc:
+        return str(exc)
+    return None
 
 
 def reference_rows(setup: "SimulationSetup", steps: int, dt: float) -> tuple[np.ndarray, ...] | None:

@@ -34,7 +34,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._loop_parts import NotCarried, finish, force_sensor_noise, need, reference_rows, safety_columns
+from ._loop_parts import (finish, force_sensor_noise, need, reason_not_carried, reference_rows, run_if_carried,
+                          safety_columns)
 from .result import Column, Result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -49,24 +50,12 @@ def planar_run(setup: "SimulationSetup") -> Result | None:
     numba is installed and the set-up has the structure of the module docstring, its Result
     saying so (``metadata["simulator"]``); None otherwise, or where the run leaves the
     structure (the reference loop then runs it)."""
-    from ..robots.compiled import AVAILABLE
-
-    if not AVAILABLE:
-        return None
-    try:
-        plan = _plan(setup)
-    except NotCarried:
-        return None
-    return _run(setup, plan)
+    return run_if_carried(_plan, _run, setup)
 
 
 def why_not(setup: "SimulationSetup") -> str | None:
     """What the compiled loop lacks for ``setup`` (None: it carries it)."""
-    try:
-        _plan(setup)
-    except NotCarried as exc:
-        return str(exc)
-    return None
+    return reason_not_carried(_plan, setup)
 
 
 def _plan(setup: "SimulationSetup") -> dict[str, Any]:
