@@ -18,6 +18,8 @@ from forcecontrol.environments.normal_laws import KelvinVoigt
 from forcecontrol.profiles import Sine
 from forcecontrol.robots import LinearAxis, PlanarArm
 from forcecontrol.robots.compiled import AVAILABLE
+from forcecontrol._linalg import SingularMatrixError
+from forcecontrol.errors import ShapeError, SimulationDiverged
 from forcecontrol.scenarios.base import get_scenario
 from forcecontrol.scenarios.overrides import apply_overrides
 from forcecontrol.sim import (AccelerometerSpec, ActuatorSpec, ForceSensorSpec, Plant, ReferenceGenerator,
@@ -108,10 +110,15 @@ CASES = {
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_compiled_loop_is_the_reference_loop(case):
-    """Each feature of the structure: the compiled loop's Result is simulate's to round-off."""
+    """Each feature of the structure: the compiled loop's Result is simulate's to round-off,
+    and on the linear axis bit for bit (the same operations in the same order)."""
     kw = CASES[case]
     assert why_not(_setup(**kw)) is None
-    _assert_same(axis_run(_setup(**kw)), simulate(_setup(**kw)))
+    fast, ref = axis_run(_setup(**kw)), simulate(_setup(**kw))
+    _assert_same(fast, ref)
+    if not kw.get("link"):
+        for name, col in ref.columns.items():
+            np.testing.assert_array_equal(fast.columns[name].values, col.values, err_msg=name)
 
 
 def test_the_noise_is_the_force_sensors_stream():
@@ -148,6 +155,83 @@ def _with_safety(layer: SafetyLayer) -> SimulationSetup:
     return setup
 
 
+def _stops_near():
+    setup = _setup(duration=0.1)
+    setup.plant = Plant(LinearAxis(MASS, DAMPING, q_limits=(-1e-4, 1e-4)), setup.plant.contacts)
+    return setup
+
+
+def _too_fast():
+    setup = _setup(duration=0.1)
+    setup.qd0 = [900.0]  # [m/s]: "auto" raises the substeps
+    return setup
+
+
+def _diverging():
+    setup = _setup(duration=0.1)
+    setup.velocity_limit = 1e-3
+    return setup
+
+
+def _accelerometer_beyond_range():
+    setup = _setup(duration=0.1, acc=(None, 0), rigid=True, law="feedback", gains={"K_p": 0.3, "K_i": 30.0})
+    setup.controller.safety = SafetyLayer(accelerometer_range=1e-3)
+    return setup
+
+
+def _force_stop():
+    setup = _setup(duration=0.1)
+    setup.contact_force_stop = 5.0  # [N], below the preload
+    return setup
+
+
+EVENTS = {
+    "a joint at its hard stop": (_stops_near, lambda r: r.metadata["joint_limits"]["stop_engagements"][0] > 0),
+    "a joint fast enough to raise the 'auto' substeps": (_too_fast, lambda r: r.metadata["substeps_max"] > r.metadata["substeps"]),
+    "a divergence": (_diverging, None),
+    "an acceleration beyond the accelerometer's range": (
+        _accelerometer_beyond_range, lambda r: r.metadata["safety"]["rejected_total"] > 0),
+    "a contact force beyond sim.contact_force_stop": (_force_stop, lambda r: r.stop is not None),
+}
+
+
+@pytest.mark.parametrize("event", list(EVENTS))
+def test_every_event_of_the_reference_loop_is_left_to_it(event):
+    """A run with an event the compiled loop does not model leaves it (None), and the
+    reference loop then reports the event (or raises, for a divergence)."""
+    make, reported = EVENTS[event]
+    assert why_not(make()) is None  # carried: the run leaves the loop as it goes
+    assert axis_run(make()) is None
+    if reported is None:
+        with pytest.raises(SimulationDiverged):
+            simulate(make())
+    else:
+        assert reported(simulate(make()))
+
+
+def test_a_set_up_the_reference_loop_refuses_is_refused_alike():
+    """A start of the wrong size is the reference loop's ShapeError, naming the field; a rigid
+    plane the link cannot press on (nᵀJ = 0) leaves the loop, and the reference loop names
+    the singular constraint."""
+    wrong = _setup()
+    wrong.q0 = [0.0, 3.0]
+    with pytest.raises(ShapeError, match="sim.q0"):
+        axis_run(wrong)
+    with pytest.raises(ShapeError, match="sim.q0"):
+        simulate(wrong)
+
+    def tangent():  # the link at q = 0 moves its tip along y: a plane of normal x holds nothing
+        setup = _setup(link=True, rigid=True, law="explicit", normal=(0.0, 1.0, 0.0), duration=0.05)
+        setup.plant = Plant(setup.plant.robot, constraints=[PlaneConstraint("plate", "tip", [1.0, 0.0, 0.0],
+                                                                            point=[0.23, 0.0, 0.0])])
+        setup.q0 = [0.0]
+        return setup
+
+    assert axis_run(tangent()) is None
+    with pytest.raises(SingularMatrixError):
+        simulate(tangent())
+
+
 def test_a_structure_it_does_not_carry_is_named():
     """A set-up beyond the structure is refused with what it lacks (the reference loop runs it)."""
     kv = _setup()
@@ -159,6 +243,18 @@ def test_a_structure_it_does_not_carry_is_named():
     rate = _setup()
     rate.actuators = ActuatorSpec(rate_limit=[100.0])
     assert "rate limit" in why_not(rate)
+    frames = _setup(link=True)
+    frames.log_frames = ("tip", "link1")
+    assert "logged frame" in why_not(frames)
+    assert axis_run(frames) is None
+
+    class Halving(SafetyLayer):  # a layer of the user's own: its limit() is not the kernel's
+        def limit(self, t, tau, who="controller"):
+            return super().limit(t, 0.5 * tau, who)
+
+    own = _setup()
+    own.controller.safety = Halving()
+    assert "plain SafetyLayer" in why_not(own)
 
 
 SCENARIO_RUNS = {

@@ -1,9 +1,10 @@
 """The compiled loop of the 2-link planar arm (forcecontrol.sim.planar_loop) against the
 reference loop, sim.simulate: every column of the Result to round-off, the metadata equal,
-over the structure's features (parallel and hybrid control, a sensor with bias, noise and
-delay, a damped contact, a model mass error, substeps; the elastic environment and the
-constrained LQR on a moving rigid plane through their scenarios); the events it leaves to
-the reference loop; and the scenarios that take it."""
+over the structure's features (parallel and hybrid control on a spring plane, a rigid moving
+plane and an elastic environment, a sensor with bias, noise and delay, a damped contact, a
+model mass error, substeps, gravity, joint damping, a start in motion, the stops off; the
+constrained LQR through its scenario); the set-ups it refuses as the reference loop does, the
+events it leaves to the reference loop; and the scenarios that take it."""
 
 from __future__ import annotations
 
@@ -13,12 +14,18 @@ import numpy as np
 import pytest
 from _compare import assert_same_result
 
+from forcecontrol._linalg import SingularMatrixError
 from forcecontrol.control.safety import SafetyLayer
+from forcecontrol.environments import PlaneConstraint
+from forcecontrol.environments.elastic import LinearElasticContact
 from forcecontrol.environments.normal_laws import KelvinVoigt
+from forcecontrol.errors import ShapeError
+from forcecontrol.profiles import Sine
+from forcecontrol.robots import PlanarArm
 from forcecontrol.robots.compiled import AVAILABLE
 from forcecontrol.scenarios.base import get_scenario
 from forcecontrol.scenarios.overrides import apply_overrides
-from forcecontrol.sim import simulate
+from forcecontrol.sim import Plant, simulate
 from forcecontrol.sim.batched import prepared_setup
 from forcecontrol.sim.planar_loop import PLANAR_LOOP, planar_run, why_not
 
@@ -57,7 +64,43 @@ def _two_substeps(setup):
     return setup
 
 
+def _rigid_plane(setup):
+    """The wall made a rigid plane through the tool's start, moving by 2 mm at 1 Hz."""
+    wall = setup.plant.contacts[0]
+    p0 = setup.plant.robot.frame_state(np.asarray(setup.q0, dtype=float), np.zeros(2), "tip").p
+    setup.plant = Plant(setup.plant.robot, constraints=[PlaneConstraint("wall", "tip", wall.normal, point=p0,
+                                                                        motion=Sine(0.002, 1.0))])
+    setup.tau0 = [0.1, 0.2]
+    return setup
+
+
+def _elastic(setup):
+    """The wall made an elastic environment K = k n nᵀ through the plane's point (eq. 16)."""
+    wall = setup.plant.contacts[0]
+    setup.plant = Plant(setup.plant.robot, [LinearElasticContact("wall", "tip", 5000.0 * np.outer(wall.normal, wall.normal),
+                                                                 wall.point)])
+    return setup
+
+
+def _heavy_damped_free(setup):
+    """An arm under gravity in its plane with damped joints (the model too), its stops off,
+    started in motion."""
+    def arm():  # the scenario's arm (chiaverini_2link), damped and under gravity
+        return PlanarArm([0.5, 0.5], [1.0, 1.0], com=[0.25, 0.25], inertias=[0.5**2 / 12] * 2, joint_damping=[0.3, 0.2],
+                         gravity=(0.0, -9.81, 0.0))
+
+    setup.plant = Plant(arm(), setup.plant.contacts, joint_stops=False)
+    setup.controller.model = arm()
+    setup.controller.safety = SafetyLayer()  # bound to the new model
+    setup.qd0 = [0.05, -0.02]
+    return setup
+
+
 FEATURES = {
+    "parallel, a rigid moving plane": ({}, _rigid_plane),
+    "hybrid, a rigid moving plane": ({"scheme": "hybrid"}, _rigid_plane),
+    "hybrid, an elastic environment": ({"scheme": "hybrid"}, _elastic),
+    "parallel, gravity, joint damping, stops off, a start in motion": ({}, _heavy_damped_free),
     "parallel": ({}, None),
     "hybrid": ({"scheme": "hybrid"}, None),
     "parallel, a noisy, biased, delayed sensor": ({}, _noisy_sensor),
@@ -94,6 +137,27 @@ def test_a_rejected_sample_or_a_clipped_command_is_left_to_the_reference_loop():
     assert simulate(ref).metadata["safety"]["clipped_effort"] != [0, 0]
 
 
+def test_a_set_up_the_reference_loop_refuses_is_refused_alike():
+    """A start of the wrong size is the reference loop's ShapeError, naming the field; a rigid
+    plane the tool cannot press on (nᵀJ = 0) leaves the loop, and the reference loop names the
+    singular constraint."""
+    wrong = _setup()
+    wrong.tau0 = [0.0, 0.0, 0.0]
+    with pytest.raises(ShapeError, match="sim.tau0"):
+        planar_run(wrong)
+    with pytest.raises(ShapeError, match="sim.tau0"):
+        simulate(wrong)
+
+    def out_of_plane():  # a plane of normal z: the planar arm moves nothing along it
+        setup = prepared_setup(get_scenario("ohkami-2link-lqr"))
+        setup.plant = Plant(setup.plant.robot, constraints=[PlaneConstraint("wall", "tip", [0.0, 0.0, 1.0])])
+        return setup
+
+    assert planar_run(out_of_plane()) is None
+    with pytest.raises(SingularMatrixError):
+        simulate(out_of_plane())
+
+
 def test_a_structure_it_does_not_carry_is_named():
     """A set-up beyond the structure is refused with what it lacks (the reference loop runs it)."""
     drift = get_scenario("chiaverini-drift")
@@ -104,6 +168,14 @@ def test_a_structure_it_does_not_carry_is_named():
     assert "unfiltered" in why_not(lqr)
     rk4 = _setup(**{"sim.integrator": "rk4"})
     assert "semi-implicit Euler" in why_not(rk4)
+
+    class Halving(SafetyLayer):  # a layer of the user's own: its limit() is not the kernel's
+        def limit(self, t, tau, who="controller"):
+            return super().limit(t, 0.5 * tau, who)
+
+    own = _setup()
+    own.controller.safety = Halving()
+    assert "plain SafetyLayer" in why_not(own)
 
 
 SCENARIO_RUNS = {

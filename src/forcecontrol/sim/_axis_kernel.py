@@ -33,7 +33,7 @@ REASONS = (
 )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _kin(robot, q, qd):  # pragma: no cover - compiled
     """The one-joint robot at (q, q̇): the tip frame's p (3), J_v (3), J̇q̇ (3) and v = J_v q̇
     (3) in W, M, 1/√M, τ_bias and g, and the frame's rotation about z (cos, sin), as one
@@ -71,7 +71,7 @@ def _kin(robot, q, qd):  # pragma: no cover - compiled
             0.0 + J0 * qd, 0.0 + J1 * qd, 0.0, M, 1.0 / math.sqrt(M), bias, g, c, s)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _qdd(robot, contact, q, qd, tau, s, sd, sdd, wb):  # pragma: no cover - compiled
     """(q̈ [m/s² or rad/s²], f [N], Φ [m]) of the robot at (q, q̇) under the applied τ [N or
     N m] with the plane at (s, ṡ, s̈) [m, m/s, m/s²]; f is the spring's normal force (0 out
@@ -102,7 +102,7 @@ def _qdd(robot, contact, q, qd, tau, s, sd, sdd, wb):  # pragma: no cover - comp
     return minv_rhs + minv_at * lam, lam, dist
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_axis(robot, model, contact, ctrl, sensor, Z, S, h_d, safety, act, sim, q0, qd0, tau0,
              Q, QD, TC, TA, P, CS, HT, PHI, HM, AM, INT, XI, out):  # pragma: no cover - compiled
     """Run the loop for ``Q.shape[0]`` control steps, writing the logs; where it leaves the

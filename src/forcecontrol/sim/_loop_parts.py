@@ -64,7 +64,8 @@ def reference_rows(setup: "SimulationSetup", steps: int, dt: float) -> tuple[np.
     h_d = np.array([r.h_d for r in refs], dtype=float).reshape(steps, 6)
     rest = np.array([(r.w_d, r.wd_d) for r in refs], dtype=float)
     hd_d = np.array([r.hd_d for r in refs], dtype=float)
-    if not all(np.isfinite(x).all() for x in (p_d, v_d, a_d, h_d, rest, hd_d)):
+    joints = [np.asarray(x, dtype=float) for r in refs for x in (r.q_d, r.qd_d, r.qdd_d) if x is not None]
+    if not all(np.isfinite(x).all() for x in (p_d, v_d, a_d, h_d, rest, hd_d, *joints)):
         return None
     return p_d, v_d, a_d, h_d
 

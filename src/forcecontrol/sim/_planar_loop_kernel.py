@@ -39,7 +39,7 @@ REASONS = (
 )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wrench(elastic, K, xo0, xo1, xo2, k_c, d_c, n0, n1, n2, pnt0, pnt1, pz, px, py, vx,
             vy):  # pragma: no cover - compiled
     """The contact's force (x, y, z) [N] in W on the tool at (p_x, p_y, 0) moving at (v_x, v_y):
@@ -54,7 +54,7 @@ def _wrench(elastic, K, xo0, xo1, xo2, k_c, d_c, n0, n1, n2, pnt0, pnt1, pz, px,
     return f_n * n0, f_n * n1, f_n * n2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rigid(n0, n1, n2, pt0, pt1, pt2, wb, s, sd, sdd, px, py, vx, vy, J00, J01, J10, J11, Jdx, Jdy,
            M11, M12, M22, hb1, hb2, tau0, tau1):  # pragma: no cover - compiled
     """(q̈_1, q̈_2, λ, Φ) on the rigid plane Φ = nᵀ(p − point) − s(t) = 0 under τ (``Plant.terms``'
@@ -70,7 +70,7 @@ def _rigid(n0, n1, n2, pt0, pt1, pt2, wb, s, sd, sdd, px, py, vx, vy, J00, J01, 
     return r0 + a0 * lam, r1 + a1 * lam, lam, phi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _decoupled(hybrid, switch, t, step_dt, gains, f0, f1, pd0, pd1, vd0, vd1, ad0, ad1, hd0, hd1, i0, i1,
                px, py, vx, vy, J00, J01, J10, J11, Jdx, Jdy, N11, N12, N22, nb1, nb2):  # pragma: no cover - compiled
     """(τ_1, τ_2, ∫e_f (2), the position axes (2)) of parallel (eq. 13) or hybrid control on the
@@ -118,7 +118,7 @@ def _decoupled(hybrid, switch, t, step_dt, gains, f0, f1, pd0, pd1, vd0, vd1, ad
     return (N11 * al0 + N12 * al1) + nb1, (N12 * al0 + N22 * al1) + nb2, i0, i1, ax_0, ax_1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_planar(arm, masses, model_masses, contact, law, gains, lqr, sensor, Z, S, CM, p_d, v_d, a_d, h_d, safety,
                limits, sim, q0, qd0, tau0, Q, QD, TC, TA, P, CS, HT, PHI, HM, INT, AX,
                out):  # pragma: no cover - compiled

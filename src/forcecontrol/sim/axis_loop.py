@@ -61,8 +61,10 @@ def why_not(setup: "SimulationSetup") -> str | None:
 
 def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     """The loop's parameters read off ``setup``, each checked to be of the structure."""
+    from .._validation import as_vector
     from ..control.constrained_link import DisturbanceFeedbackForceControl
     from ..control.explicit import ExplicitForceControl
+    from ..control.safety import SafetyLayer
     from ..environments.constraint import PlaneConstraint
     from ..environments.normal_laws import LinearSpring
     from ..environments.plane import PlaneContact
@@ -91,8 +93,8 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
           and ctrl.frame == "tip", "the controller is not explicit or disturbance-feedback force control at the tip "
           "of a linear-axis or one-link model")
     model: Any = ctrl.model
-    safety = ctrl.safety
-    need(safety.enabled, "the controller's safety layer is disabled")
+    need(type(ctrl.safety) is SafetyLayer and ctrl.safety.enabled,
+         "the controller's safety layer is not a plain SafetyLayer, enabled")
     need(type(setup.reference) is ReferenceGenerator, "the reference is not a ReferenceGenerator")
     need(setup.encoders == EncoderSpec(), "the encoders are not ideal")
     need(len(setup.force_sensors) == 1 and len(setup.accelerometers) <= 1,
@@ -110,9 +112,11 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     need(act.rate_limit is None and bool(np.all(np.asarray(act.torque_scale) == 1.0)),
           "the actuators have a rate limit or a torque scale")
     integrator, dt, steps = _check_run(setup)
-    q0 = float(np.asarray(setup.q0, dtype=float).reshape(-1)[0])
-    qd0 = 0.0 if setup.qd0 is None else float(np.asarray(setup.qd0, dtype=float).reshape(-1)[0])
-    tau0 = 0.0 if setup.tau0 is None else float(np.asarray(setup.tau0, dtype=float).reshape(-1)[0])
+    need(all(f == "tip" for f in setup.log_frames), "a logged frame other than the tip")
+    # the start as the reference loop reads it (a ShapeError naming the field for a wrong size)
+    q0 = as_vector(setup.q0, 1, "sim.q0").item()
+    qd0 = 0.0 if setup.qd0 is None else as_vector(setup.qd0, 1, "sim.qd0").item()
+    tau0 = 0.0 if setup.tau0 is None else as_vector(setup.tau0, 1, "sim.tau0").item()
     schedule = _SubstepSchedule(plant, np.array([q0]), dt, integrator, setup.substeps)
     sensor = ForceSensor(fspec, dt, np.random.default_rng(0))  # validates the spec: its bias and noise
     alpha_a, delay_a = 1.0, 0
@@ -232,8 +236,7 @@ def _result(setup: "SimulationSetup", plan: dict[str, Any], Q, QD, TC, TA, p_d, 
     col = lambda x: x.reshape(steps, 1)  # noqa: E731
     log: dict[str, np.ndarray] = {"q": col(Q), "qd": col(QD), "tau_cmd": col(TC), "tau_applied": col(TA),
                                   "p_d": p_d, "h_d": h_d}
-    for f in setup.log_frames:
-        need(f == "tip", "a logged frame other than the tip")
+    for f in setup.log_frames:  # the tip alone (_plan)
         log[f"p_{f}"] = P
         R = np.zeros((steps, 3, 3))  # the rotation about z of the tip: the identity on a linear axis
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = CS[:, 0], -CS[:, 1], CS[:, 1], CS[:, 0], 1.0

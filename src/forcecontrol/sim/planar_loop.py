@@ -60,7 +60,9 @@ def why_not(setup: "SimulationSetup") -> str | None:
 
 def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     """The loop's parameters read off ``setup``, each checked to be of the structure."""
+    from .._validation import as_vector
     from ..control.constrained import ConstrainedLQR
+    from ..control.safety import SafetyLayer
     from ..control.parallel_hybrid import DecoupledParallelControl, HybridControl
     from ..environments.constraint import PlaneConstraint
     from ..environments.elastic import LinearElasticContact
@@ -102,7 +104,8 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
                        arm.gravity.tolist(), arm._frames_list[frame])
     need(model.nq == 2 and kin(model) == kin(robot), "the controller's model differs from the plant's in more than "
          "its masses")
-    need(ctrl.safety.enabled, "the controller's safety layer is disabled")
+    need(type(ctrl.safety) is SafetyLayer and ctrl.safety.enabled,
+         "the controller's safety layer is not a plain SafetyLayer, enabled")
     need(type(setup.reference) is ReferenceGenerator, "the reference is not a ReferenceGenerator")
     need(setup.encoders == EncoderSpec() and not setup.accelerometers and len(setup.force_sensors) == 1,
          "the sensors are not ideal encoders and one force sensor")
@@ -116,17 +119,20 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
          "the actuators have a rate limit, a delay, a lag or a torque scale")
     integrator, dt, steps = _check_run(setup)
     need(integrator == "semi-implicit-euler", f"sim.integrator: {integrator}; the loop steps semi-implicit Euler")
-    q0 = np.asarray(setup.q0, dtype=float).reshape(2)
+    # the start as the reference loop reads it (a ShapeError naming the field for a wrong size)
+    q0 = as_vector(setup.q0, 2, "sim.q0")
+    qd0 = np.zeros(2) if setup.qd0 is None else as_vector(setup.qd0, 2, "sim.qd0")
+    tau0 = np.zeros(2) if setup.tau0 is None else as_vector(setup.tau0, 2, "sim.tau0")
     schedule = _SubstepSchedule(plant, q0, dt, integrator, setup.substeps)
     sensor = ForceSensor(fspec, dt, np.random.default_rng(0))  # validates the spec: its bias and noise
     actuators = Actuators(act, 2, robot.tau_limits, dt)  # validates the spec: its limits
     law = 0 if kind is DecoupledParallelControl else 1 if kind is HybridControl else 2
     return {"contact": contact, "frame": frame, "law": law, "rigid": type(contact) is PlaneConstraint, "model": model,
             "fspec": fspec, "sensor": sensor,
-            "qd0": np.zeros(2) if setup.qd0 is None else np.asarray(setup.qd0, dtype=float).reshape(2),
+            "qd0": qd0,
             "integrator": integrator, "dt": dt, "steps": steps, "q0": q0, "schedule": schedule,
             "omega_dt": _OMEGA_DT[integrator], "limits": actuators.limits.copy(),
-            "tau0": np.zeros(2) if setup.tau0 is None else np.asarray(setup.tau0, dtype=float).reshape(2)}
+            "tau0": tau0}
 
 
 def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
