@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from forcecontrol.control.safety import SafetyLayer
+
 #: a column of a compiled loop against the reference loop's, relative to its scale
 RTOL = 1e-9
 
@@ -31,3 +33,11 @@ def assert_same_result(fast, ref, simulator: str, scales: dict | None = None) ->
     assert {k: v for k, v in speeds.items() if k != "max_speed"} == \
         {k: v for k, v in speeds_ref.items() if k != "max_speed"}
     np.testing.assert_allclose(speeds["max_speed"], speeds_ref["max_speed"], rtol=RTOL)
+
+
+class HalvingSafetyLayer(SafetyLayer):
+    """A safety layer of a user's own, whose limit() halves the command: a compiled loop,
+    which runs the plain layer's screen and limits, must not carry it."""
+
+    def limit(self, t, tau, who="controller"):
+        return super().limit(t, 0.5 * tau, who)

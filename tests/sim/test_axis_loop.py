@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _compare import assert_same_result
+from _compare import HalvingSafetyLayer, assert_same_result
 
 from forcecontrol.control import ExplicitForceControl
 from forcecontrol.control.constrained_link import DisturbanceFeedbackForceControl
@@ -248,12 +248,8 @@ def test_a_structure_it_does_not_carry_is_named():
     assert "logged frame" in why_not(frames)
     assert axis_run(frames) is None
 
-    class Halving(SafetyLayer):  # a layer of the user's own: its limit() is not the kernel's
-        def limit(self, t, tau, who="controller"):
-            return super().limit(t, 0.5 * tau, who)
-
     own = _setup()
-    own.controller.safety = Halving()
+    own.controller.safety = HalvingSafetyLayer()  # a layer of the user's own: its limit() is not the kernel's
     assert "plain SafetyLayer" in why_not(own)
 
 

@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from _compare import assert_same_result
+from _compare import HalvingSafetyLayer, assert_same_result
 
 from forcecontrol._linalg import SingularMatrixError
 from forcecontrol.control.safety import SafetyLayer
@@ -169,12 +169,8 @@ def test_a_structure_it_does_not_carry_is_named():
     rk4 = _setup(**{"sim.integrator": "rk4"})
     assert "semi-implicit Euler" in why_not(rk4)
 
-    class Halving(SafetyLayer):  # a layer of the user's own: its limit() is not the kernel's
-        def limit(self, t, tau, who="controller"):
-            return super().limit(t, 0.5 * tau, who)
-
     own = _setup()
-    own.controller.safety = Halving()
+    own.controller.safety = HalvingSafetyLayer()  # a layer of the user's own: its limit() is not the kernel's
     assert "plain SafetyLayer" in why_not(own)
 
 

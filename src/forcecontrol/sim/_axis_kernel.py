@@ -18,6 +18,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ._batched_kernel import _guard
+
 #: the reasons a run leaves the compiled loop, by code (1-based; 0: it ran to the end)
 REASONS = (
     "a joint this fast raises the 'auto' substeps",
@@ -142,6 +144,7 @@ def run_axis(robot, model, contact, ctrl, sensor, Z, S, h_d, safety, act, sim, q
     y_a = np.zeros(3)
     r = np.zeros(6)
     good = np.zeros(6)
+    hm = np.zeros(6)  # the measured wrench, for the guard
     q, qd = q0, qd0
     held = lag = tau0  # the torque applied over the last physics step, and the lag's state
     speed = abs(qd)
@@ -231,26 +234,16 @@ def run_axis(robot, model, contact, ctrl, sensor, Z, S, h_d, safety, act, sim, q
                 x0, x1, x2 = ring_a[j, 0], ring_a[j, 1], ring_a[j, 2]
             am0, am1, am2 = x0, x1, x2
         # the sensor guard (control.safety.SafetyLayer.screen): range, then the jump test
-        f2 = hm0 * hm0 + hm1 * hm1 + hm2 * hm2
-        m2 = hm3 * hm3 + hm4 * hm4 + hm5 * hm5
-        ok = f2 <= fr2 and m2 <= mr2
-        hn = 0.0
-        if ok and have_good:
-            allow = jump_floor + force_rate * (t - t_good)
-            hn = math.sqrt(f2 + m2)
-            if hn + good_n > allow:
-                d2 = ((hm0 - good[0]) ** 2 + (hm1 - good[1]) ** 2 + (hm2 - good[2]) ** 2
-                      + (hm3 - good[3]) ** 2 + (hm4 - good[4]) ** 2 + (hm5 - good[5]) ** 2)
-                ok = d2 <= allow * allow
+        hm[0], hm[1], hm[2], hm[3], hm[4], hm[5] = hm0, hm1, hm2, hm3, hm4, hm5
+        ok, f2, hn = _guard(hm, good, have_good, good_n, t, t_good, fr2, mr2, jump_floor, force_rate)
         if not ok:
             out[0], out[1] = k, 4
             return
         if f2 >= fl2:
             out[0], out[1] = k, 5
             return
-        good[0], good[1], good[2], good[3], good[4], good[5] = hm0, hm1, hm2, hm3, hm4, hm5
-        good_n = hn if have_good else math.sqrt(f2 + m2)
-        t_good, have_good = t, True
+        good[:] = hm
+        good_n, t_good, have_good = hn, t, True
         if has_acc and not (am0 * am0 + am1 * am1 + am2 * am2 <= ar2):
             out[0], out[1] = k, 6
             return

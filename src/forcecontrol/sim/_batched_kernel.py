@@ -105,6 +105,27 @@ def _dynamics(c1, s1, c2, s2, td1, td2, ox2, oy2, ax2, ay2, qd0, qd1,
     return M11, M12, M22, h1, h2
 
 
+@njit(cache=True)
+def _guard(h, good, have_good, good_n, t, t_good, fr2, mr2, jump_floor, force_rate):  # pragma: no cover - compiled
+    """(accepted, f², ‖h‖) of the sensor guard's screen of a wrench reading h (6,) [N, N m]
+    at t [s] (``SafetyLayer.screen``): within the range (f² ≤ f_r², m² ≤ m_r²) and, after a
+    good reading ``good`` (6,) of norm ``good_n`` at ``t_good``, within the jump allowed
+    since, ``‖h − good‖ ≤ jump_floor + force_rate (t − t_good)`` (tested exactly only where
+    ‖h‖ + ‖good‖ exceeds it)."""
+    f2 = h[0] * h[0] + h[1] * h[1] + h[2] * h[2]
+    m2 = h[3] * h[3] + h[4] * h[4] + h[5] * h[5]
+    ok = (f2 <= fr2) and (m2 <= mr2)
+    hn = math.sqrt(f2 + m2)
+    if ok and have_good:
+        allow = jump_floor + force_rate * (t - t_good)
+        if not hn + good_n <= allow:
+            dist2 = 0.0
+            for i in range(6):
+                dist2 += (h[i] - good[i]) ** 2
+            ok = dist2 <= allow * allow
+    return ok, f2, hn
+
+
 @njit(cache=True, error_model="numpy")
 def _solve2(a11, a12, a21, a22, b1, b2):  # pragma: no cover - compiled
     # numpy's division (a singular matrix gives inf or nan, as on the array path, whose
@@ -198,17 +219,7 @@ def run_variants(arm, masses, model_masses, KMi, KD, KP, contact, noise, bias, Z
             h[4] = -(s2 * rd3 + c2 * rd4)
             h[5] = -rd5
             # the sensor guard
-            f2 = h[0] * h[0] + h[1] * h[1] + h[2] * h[2]
-            m2s = h[3] * h[3] + h[4] * h[4] + h[5] * h[5]
-            ok = (f2 <= fr2) and (m2s <= mr2)
-            hn = math.sqrt(f2 + m2s)
-            if have_good:
-                allow = jump_floor + force_rate * (t - t_prev)
-                if not hn + good_n <= allow:
-                    dist2 = 0.0
-                    for i in range(6):
-                        dist2 += (h[i] - good[i]) ** 2
-                    ok = ok and dist2 <= allow * allow
+            ok, f2, hn = _guard(h, good, have_good, good_n, t, t_prev, fr2, mr2, jump_floor, force_rate)
             if not ok:
                 code = 4
                 break

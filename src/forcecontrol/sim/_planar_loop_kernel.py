@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._batched_kernel import _dynamics, _solve2, _tool
+from ._batched_kernel import _dynamics, _guard, _solve2, _tool
 
 #: the reasons a run leaves the compiled loop, by code (1-based; 0: it ran to the end)
 REASONS = (
@@ -216,17 +216,7 @@ def run_planar(arm, masses, model_masses, contact, law, gains, lqr, sensor, Z, S
         h[4] = -(s2 * rd3 + c2 * rd4)
         h[5] = -rd5
         # the sensor guard (SafetyLayer.screen)
-        f2 = h[0] * h[0] + h[1] * h[1] + h[2] * h[2]
-        m2s = h[3] * h[3] + h[4] * h[4] + h[5] * h[5]
-        ok = (f2 <= fr2) and (m2s <= mr2)
-        hn = math.sqrt(f2 + m2s)
-        if ok and have_good:
-            allow = jump_floor + force_rate * (t - t_good)
-            if not hn + good_n <= allow:
-                dist2 = 0.0
-                for i in range(6):
-                    dist2 += (h[i] - good[i]) ** 2
-                ok = dist2 <= allow * allow
+        ok, f2, hn = _guard(h, good, have_good, good_n, t, t_good, fr2, mr2, jump_floor, force_rate)
         if not ok:
             out[0], out[1] = k, 4
             return
