@@ -198,9 +198,11 @@ class Scenario:
         ``compiled_loop``: where numba is installed and the built set-up has the structure
         of a compiled closed loop, run it there — the batched simulator's planar impedance
         loop (:func:`~forcecontrol.sim.batched.compiled_run`), the one-joint force loop
-        (:func:`~forcecontrol.sim.axis_loop.axis_run`) or the 2-link arm's parallel, hybrid
-        and constrained LQR control (:func:`~forcecontrol.sim.planar_loop.planar_run`): the
-        same Result to round-off, its
+        (:func:`~forcecontrol.sim.axis_loop.axis_run`), the 2-link arm's parallel, hybrid
+        and constrained LQR control (:func:`~forcecontrol.sim.planar_loop.planar_run`) or
+        impedance control of a Pinocchio robot in contact
+        (:func:`~forcecontrol.sim.pinocchio_loop.pinocchio_run`): the same Result to
+        round-off, its
         ``metadata["simulator"]`` saying which loop ran; False, any other set-up, or a run
         that leaves the loop's structure runs :func:`~forcecontrol.sim.simulate`, the
         reference loop."""
@@ -221,6 +223,7 @@ class Scenario:
         if compiled_loop and self.sim.plant == "forcecontrol":
             from ..sim.axis_loop import axis_run
             from ..sim.batched import compiled_run
+            from ..sim.pinocchio_loop import pinocchio_run
             from ..sim.planar_loop import planar_run
 
             fast = compiled_run(self, setup)
@@ -228,6 +231,8 @@ class Scenario:
                 fast = axis_run(setup)
             if fast is None:
                 fast = planar_run(setup)
+            if fast is None:
+                fast = pinocchio_run(setup)
             if fast is not None:
                 if progress is not None:
                     progress(1.0)

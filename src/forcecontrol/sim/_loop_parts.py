@@ -57,17 +57,20 @@ def reference_rows(setup: "SimulationSetup", steps: int, dt: float) -> tuple[np.
     the control instants k dt, its own samples (bit for bit what the reference loop reads),
     or None when any entry of a reference is not finite (the reference loop refuses it by
     name)."""
-    refs = setup.reference.samples([k * dt for k in range(steps)])  # type: ignore[attr-defined]
-    p_d = np.array([r.p_d for r in refs], dtype=float).reshape(steps, 3)
-    v_d = np.array([r.v_d for r in refs], dtype=float).reshape(steps, 3)
-    a_d = np.array([r.a_d for r in refs], dtype=float).reshape(steps, 3)
-    h_d = np.array([r.h_d for r in refs], dtype=float).reshape(steps, 6)
-    rest = np.array([(r.w_d, r.wd_d) for r in refs], dtype=float)
-    hd_d = np.array([r.hd_d for r in refs], dtype=float)
-    joints = [np.asarray(x, dtype=float) for r in refs for x in (r.q_d, r.qd_d, r.qdd_d) if x is not None]
-    if not all(np.isfinite(x).all() for x in (p_d, v_d, a_d, h_d, rest, hd_d, *joints)):
+    arrays = reference_arrays(setup, steps, dt)
+    return None if arrays is None else (arrays["p_d"], arrays["v_d"], arrays["a_d"], arrays["h_d"])
+
+
+def reference_arrays(setup: "SimulationSetup", steps: int, dt: float) -> dict[str, np.ndarray] | None:
+    """The set-up's ReferenceGenerator at the control instants k dt as arrays of T rows
+    (:meth:`ReferenceGenerator.arrays <forcecontrol.sim.trajectories.ReferenceGenerator.arrays>`:
+    its own samples, bit for bit what the reference loop reads): p_d, v_d, a_d, w_d, wd_d
+    (T, 3), h_d, hd_d (T, 6), R_d (T, 3, 3), and the joint reference where it has one; None
+    when any entry of a reference is not finite (the reference loop refuses it by name)."""
+    out = setup.reference.arrays([k * dt for k in range(steps)])  # type: ignore[attr-defined]
+    if not all(np.isfinite(x).all() for x in out.values()):
         return None
-    return p_d, v_d, a_d, h_d
+    return out
 
 
 def force_sensor_noise(setup: "SimulationSetup", sensor: Any, steps: int) -> np.ndarray:
@@ -94,11 +97,12 @@ def safety_columns(n: int, steps: int) -> dict[str, Column]:
 
 
 def finish(setup: "SimulationSetup", schedule: Any, integrator: str, cols: dict[str, Column], dt: float,
-           simulator: str) -> Result:
+           simulator: str, clipped: tuple[np.ndarray, np.ndarray] | None = None) -> Result:
     """The Result of a complete compiled run: its columns ``cols`` and the metadata the
     reference loop gives (:func:`~.simulate._metadata`, the joint limits' and speeds'
-    records, the safety layer's report of ``steps`` steps without a clip or a rejection),
-    with ``metadata["simulator"]`` naming the loop."""
+    records, the safety layer's report of ``steps`` steps without a rejection and without a
+    clip, or with the effort and rate clips per joint ``clipped``), with
+    ``metadata["simulator"]`` naming the loop."""
     from .run_log import joint_speed_record
     from .simulate import _metadata
 
@@ -106,6 +110,8 @@ def finish(setup: "SimulationSetup", schedule: Any, integrator: str, cols: dict[
     steps = len(cols["q"].values)
     safety.reset()
     safety.steps = steps
+    if clipped is not None:
+        safety.clipped_effort[:], safety.clipped_rate[:] = clipped
     meta = _metadata(setup, schedule, integrator)
     meta["joint_limits"] = plant.joint_limit_metadata(cols["q"].values)
     meta["joint_speeds"] = joint_speed_record(plant.robot.qd_limits, cols["qd"].values)

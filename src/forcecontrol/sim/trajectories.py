@@ -157,3 +157,20 @@ class ReferenceGenerator:
         Q, QD, QDD = self._q.rows(times)
         return [Reference(p_d=P[k], v_d=V[k], a_d=A[k], R_d=Rs[k], w_d=W[k], wd_d=WD[k], h_d=H[k], hd_d=HD[k],
                           q_d=Q[k], qd_d=QD[k], qdd_d=QDD[k]) for k in range(m)]
+
+    def arrays(self, times: Sequence[float]) -> dict[str, np.ndarray]:
+        """The references at each of ``times`` [s] as arrays of one row per time, by the
+        :class:`~forcecontrol.control.Reference` field they fill: p_d, v_d, a_d, w_d, wd_d
+        (m, 3), h_d, hd_d (m, 6), R_d (m, 3, 3), and q_d, qd_d, qdd_d (m, n) with a joint
+        reference; row k is :meth:`samples`' reference at ``times[k]`` bit for bit, without
+        its objects (for a compiled loop that reads them all)."""
+        P, V, A = self._p.rows(times)
+        H, HD, _ = self._w.rows(times)
+        r, W, WD = self._rot.rows(times)
+        m = len(times)
+        R = (np.array([exp_so3(r[k]) @ self._R0 for k in range(m)]).reshape(m, 3, 3) if self._rot.terms
+             else np.repeat(self._R0[None], m, axis=0))
+        out = {"p_d": P, "v_d": V, "a_d": A, "R_d": R, "w_d": W, "wd_d": WD, "h_d": H, "hd_d": HD}
+        if self._q is not None:
+            out["q_d"], out["qd_d"], out["qdd_d"] = self._q.rows(times)
+        return {name: np.asarray(x, dtype=float) for name, x in out.items()}

@@ -1,0 +1,217 @@
+"""The fused impedance loop of a Pinocchio robot (forcecontrol.sim.pinocchio_loop) against the
+reference loop, sim.simulate: every column of the Result to round-off, the metadata equal,
+over the structure's features (the Panda's press with its impact and the rate clip there, a
+sensor with bias, noise, low-pass and delay, a moving plane, two contacts, several logged
+frames, a model mass error, substeps, a start in motion, effort clips, a joint driven into
+its hard stop); the set-ups it refuses as the reference loop does, the events it leaves to
+the reference loop; and the scenario that takes it."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from _compare import HalvingSafetyLayer, assert_same_result
+
+from forcecontrol.control.safety import SafetyLayer
+from forcecontrol.environments import KelvinVoigt, PlaneContact
+from forcecontrol.environments.normal_laws import LinearSpring
+from forcecontrol.errors import ConfigError, ShapeError
+from forcecontrol.profiles import Sine
+from forcecontrol.robots.compiled import AVAILABLE
+from forcecontrol.scenarios.base import get_scenario
+from forcecontrol.scenarios.overrides import apply_overrides
+from forcecontrol.sim import AccelerometerSpec, Plant, simulate
+from forcecontrol.sim.batched import prepared_setup
+from forcecontrol.sim.pinocchio_loop import PINOCCHIO_LOOP, pinocchio_run, why_not
+
+pytestmark = pytest.mark.skipif(not AVAILABLE, reason="numba (forcecontrol[fast]) is not installed")
+
+# the approach, the impact at about 0.69 s (where the safety layer clips a joint's rate) and its transient
+SHORT = {"sim.duration": 0.8}
+
+
+def _setup(**overrides):
+    return prepared_setup(apply_overrides(get_scenario("demo-impedance-panda"), {**SHORT, **overrides}))
+
+
+def _sensor(setup):
+    setup.force_sensors = [dataclasses.replace(setup.force_sensors[0], noise_std=0.2, bias=(0.3, -0.2, 0.5, 0.01, 0.0,
+                                                                                            -0.02),
+                                               delay_samples=2, cutoff_hz=80.0)]
+    return setup
+
+
+def _moving_plane(setup):
+    """The table moving along its normal by 3 mm at 2 Hz, with a plain spring law."""
+    table = setup.plant.contacts[0]
+    setup.plant = Plant(setup.plant.robot, [PlaneContact(table.name, table.frame, normal=table.normal,
+                                                         point=table.point, law=LinearSpring(8000.0),
+                                                         motion=Sine(0.003, 2.0))])
+    return setup
+
+
+def _two_contacts(setup):
+    """A second plane at the hand's origin, which the sensor at the TCP does not feel, and a
+    second logged frame."""
+    robot, table = setup.plant.robot, setup.plant.contacts[0]
+    p_hand = robot.frame_state(np.asarray(setup.q0, dtype=float), np.zeros(robot.nq), "panda_hand").p
+    wall = PlaneContact("wall", "panda_hand", normal=(-1.0, 0.0, 0.0), point=p_hand + (0.004, 0.0, 0.0),
+                        law=KelvinVoigt(5000.0, 20.0))
+    setup.plant = Plant(robot, [table, wall])
+    setup.log_frames = (*setup.log_frames, "panda_hand")
+    return setup
+
+
+def _in_motion(setup):
+    setup.qd0 = [0.05, -0.1, 0.02, 0.1, 0.0, -0.05, 0.2]
+    setup.tau0 = [0.0, -1.0, 0.0, 0.5, 0.0, 0.2, 0.0]
+    return setup
+
+
+def _three_substeps(setup):
+    setup.substeps = 3
+    return setup
+
+
+def _effort_clips(setup):
+    """An effort limit of 2 N m on joint 6, whose command peaks at 2.4 N m: the safety layer
+    clips it there."""
+    setup.controller.safety = SafetyLayer(effort_limits=[87.0] * 4 + [12.0, 2.0, 12.0])
+    return setup
+
+
+def _joint_stop(setup):
+    """Joint 7 started 0.5 mrad from its upper limit, turning into it at 5 rad/s: the plant's
+    hard stop takes it back (fixed substeps, so that "auto" does not raise them)."""
+    q0 = np.array(setup.q0, dtype=float)
+    q0[6] = setup.plant.robot.q_limits[1][6] - 0.0005
+    setup.q0, setup.qd0, setup.substeps = q0, [0.0] * 6 + [5.0], 2
+    return setup
+
+
+FEATURES = {
+    "the press": ({}, None),
+    "a noisy, biased, low-passed, delayed sensor": ({}, _sensor),
+    "a moving spring plane": ({}, _moving_plane),
+    "two contacts, two logged frames": ({}, _two_contacts),
+    "a model 50 % heavier": ({"model_mass_scale": 1.5}, None),
+    "a start in motion": ({}, _in_motion),
+    "three substeps": ({}, _three_substeps),
+    "effort clips": ({}, _effort_clips),
+    "a joint into its hard stop": ({}, _joint_stop),
+}
+
+
+@pytest.mark.parametrize("case", list(FEATURES))
+def test_the_fused_loop_is_the_reference_loop(case):
+    """Each feature of the structure: the fused loop's Result is simulate's to round-off."""
+    overrides, change = FEATURES[case]
+
+    def made():
+        setup = _setup(**overrides)
+        return change(setup) if change else setup
+
+    assert why_not(made()) is None
+    fast, ref = pinocchio_run(made()), simulate(made())
+    assert_same_result(fast, ref, PINOCCHIO_LOOP)
+    if case == "the press":  # the impact's rate clip is carried, and the contact was made
+        assert ref.metadata["safety"]["clipped_rate"] != [0] * 7
+        assert float(np.max(np.abs(ref["h_true_surface"][:, 2]))) > 5.0
+    if case == "effort clips":
+        assert sum(ref.metadata["safety"]["clipped_effort"]) > 0
+    if case == "a joint into its hard stop":
+        assert ref.metadata["joint_limits"]["stop_engagements"][6] > 0
+
+
+def test_the_events_it_does_not_carry_are_left_to_the_reference_loop():
+    """A rejected force sample, a safety stop at the force limit, a command beyond the hard
+    limit and more "auto" substeps end the fused loop (None); the reference loop reports them."""
+    assert pinocchio_run(_guarded()) is None
+    ref = simulate(_guarded())
+    assert ref.metadata["safety"]["rejected_total"] > 0 and "bad wrench samples" in ref.stop["cause"]
+    stopped = _setup()
+    stopped.controller.safety = SafetyLayer(force_limit=5.0)
+    assert pinocchio_run(stopped) is None
+    stopped = _setup()
+    stopped.controller.safety = SafetyLayer(force_limit=5.0)
+    assert simulate(stopped).stop["kind"] == "safety-stop"
+    hard = _setup()
+    hard.controller.safety = SafetyLayer(effort_limits=[0.01] * 7, hard_factor=2.0)  # gravity alone is beyond 0.02
+    assert pinocchio_run(hard) is None
+    fast = _setup()
+    fast.qd0 = [0.0] * 6 + [300.0]  # beyond the 200 rad/s that two physics steps a millisecond take
+    assert pinocchio_run(fast) is None
+    fast = _setup()
+    fast.qd0 = [0.0] * 6 + [300.0]
+    assert simulate(fast).metadata["substeps_max"] > 2  # "auto" raised them
+
+
+def _guarded():
+    """A sensor range of 5 N, which the press's 10 N leaves: the guard rejects its samples."""
+    setup = _setup()
+    setup.controller.safety = SafetyLayer(sensor_range=(5.0, 400.0), force_limit=1e4)
+    return setup
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+def test_a_set_up_the_reference_loop_refuses_is_refused_alike():
+    """A start of the wrong size and an unknown logged frame are the reference loop's
+    errors, naming the field; a non-finite reference leaves the loop, and the reference loop
+    names it."""
+    wrong = _setup()
+    wrong.qd0 = [0.0] * 6
+    with pytest.raises(ShapeError, match="sim.qd0"):
+        pinocchio_run(wrong)
+    with pytest.raises(ShapeError, match="sim.qd0"):
+        simulate(wrong)
+    unknown = _setup()
+    unknown.log_frames = ("no_such_frame",)
+    with pytest.raises(ConfigError, match="no_such_frame"):
+        pinocchio_run(unknown)
+    with pytest.raises(ConfigError, match="no_such_frame"):
+        simulate(unknown)
+
+    def non_finite():  # v_d = 1e308 · 2π · 2 cos(2πt) overflows to inf
+        setup = _setup()
+        plan = setup.reference.plan
+        term = ((1e308, 0.0, 0.0), Sine(2.0, 1.0))
+        setup.reference = type(setup.reference)(dataclasses.replace(plan, position_terms=(*plan.position_terms, term)))
+        return setup
+
+    assert pinocchio_run(non_finite()) is None
+    with pytest.raises(ConfigError, match=r"reference\.v_d: expected finite values"):
+        simulate(non_finite())
+
+
+def test_a_structure_it_does_not_carry_is_named():
+    """A set-up beyond the structure is refused with what it lacks (the reference loop runs it)."""
+    assert "Pinocchio robot" in why_not(prepared_setup(get_scenario("demo-impedance-planar")))
+    assert "frictionless planes" in why_not(prepared_setup(get_scenario("siciliano-parallel")))
+    other = _setup()
+    other.controller = prepared_setup(get_scenario("siciliano-parallel")).controller
+    assert "impedance control" in why_not(other)
+    euler = _setup()
+    euler.controller.orientation = "ZYX"
+    assert "Euler-angle" in why_not(euler)
+    own = _setup()
+    own.controller.safety = HalvingSafetyLayer()  # a layer of the user's own: its limit() is not the kernel's
+    assert "plain SafetyLayer" in why_not(own)
+    accelerometer = _setup()
+    accelerometer.accelerometers = [AccelerometerSpec("acc", "panda_hand_tcp")]
+    assert "one force sensor" in why_not(accelerometer)
+    rk4 = _setup(**{"sim.integrator": "rk4"})
+    assert "semi-implicit Euler" in why_not(rk4)
+    lagged = _setup()
+    lagged.actuators = dataclasses.replace(lagged.actuators, lag_time_constant=0.002)
+    assert "lag" in why_not(lagged)
+
+
+def test_the_demo_takes_the_fused_loop():
+    """demo-impedance-panda's run by Scenario.simulate takes the fused loop, its Result the
+    reference loop's; compiled_loop=False runs the reference loop."""
+    scenario = apply_overrides(get_scenario("demo-impedance-panda"), SHORT)
+    ref = scenario.simulate(compiled_loop=False)
+    assert "simulator" not in ref.metadata
+    assert_same_result(scenario.simulate(), ref, PINOCCHIO_LOOP)
