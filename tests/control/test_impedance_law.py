@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from forcecontrol.control import ImpedanceControl, Reference
 from forcecontrol.control.signals import Observation
+from forcecontrol.errors import ShapeError
 from forcecontrol.robots import panda
 from forcecontrol.spatial import euler_rate_matrix, euler_rate_matrix_dot, matrix_to_euler
 
@@ -128,3 +129,17 @@ def test_a_gain_changed_in_place_raises_rather_than_going_stale(robot):
     ctrl.compute(0.0, obs, Reference(p_d=robot.frame_state(q, qd, FRAME).p))
     with pytest.raises(ValueError, match="read-only"):
         ctrl.K_P[0, 0] = 1.0
+
+
+def test_a_posture_is_checked_against_the_joints_when_given(robot):
+    """q_null, given to the constructor or assigned later, is an (n,) posture: another size
+    is a ShapeError naming it at once, not a broadcast error when the null-space term first
+    reads it (or none, where no term reads it)."""
+    with pytest.raises(ShapeError, match="q_null"):
+        ImpedanceControl(robot, FRAME, **GAINS, q_null=np.zeros(3))
+    ctrl = ImpedanceControl(robot, FRAME, **GAINS)
+    np.testing.assert_array_equal(ctrl.q_null, robot.q_home)
+    with pytest.raises(ShapeError, match=r"q_null: expected a vector of 7 entries, got shape \(3,\)"):
+        ctrl.q_null = np.zeros(3)
+    ctrl.q_null = [0.1] * 7
+    assert ctrl.q_null.shape == (7,) and ctrl.q_null.dtype == np.float64

@@ -14,8 +14,9 @@ RTOL = 1e-9
 def assert_same_result(fast, ref, simulator: str, scales: dict | None = None) -> None:
     """Every column of ``fast`` within RTOL of ``ref``'s, relative to its scale (its largest
     value, or ``scales[name]`` for a column whose values are themselves round-off), the units
-    and labels the same; the metadata equal but ``fast``'s ``simulator`` (``simulator``) and
-    the joint speeds' largest values, read off the q̇ column held above (to RTOL)."""
+    and labels the same; the metadata equal but ``fast``'s ``simulator`` (``simulator``), the
+    joint speeds' largest values and the joint stops' deepest excursions, read off the q̇
+    and q columns held above (to RTOL)."""
     assert fast is not None
     assert list(fast.columns) == list(ref.columns)
     np.testing.assert_array_equal(fast.t, ref.t)
@@ -29,10 +30,15 @@ def assert_same_result(fast, ref, simulator: str, scales: dict | None = None) ->
     assert meta.pop("simulator") == simulator
     assert "simulator" not in meta_ref
     speeds, speeds_ref = meta.pop("joint_speeds"), meta_ref.pop("joint_speeds")
+    limits, limits_ref = dict(meta.pop("joint_limits")), dict(meta_ref.pop("joint_limits"))
     assert meta == meta_ref
     assert {k: v for k, v in speeds.items() if k != "max_speed"} == \
         {k: v for k, v in speeds_ref.items() if k != "max_speed"}
     np.testing.assert_allclose(speeds["max_speed"], speeds_ref["max_speed"], rtol=RTOL)
+    # the stops' deepest excursion is read off q (to round-off); the counts are equal
+    excursion, excursion_ref = limits.pop("max_excursion"), limits_ref.pop("max_excursion")
+    assert limits == limits_ref
+    np.testing.assert_allclose(excursion, excursion_ref, rtol=RTOL, atol=RTOL * 1e-3)
 
 
 class HalvingSafetyLayer(SafetyLayer):

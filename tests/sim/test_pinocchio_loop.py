@@ -17,12 +17,12 @@ from _compare import HalvingSafetyLayer, assert_same_result
 from forcecontrol.control.safety import SafetyLayer
 from forcecontrol.environments import KelvinVoigt, PlaneContact
 from forcecontrol.environments.normal_laws import LinearSpring
-from forcecontrol.errors import ConfigError, ShapeError
+from forcecontrol.errors import ConfigError, ShapeError, SimulationDiverged
 from forcecontrol.profiles import Sine
 from forcecontrol.robots.compiled import AVAILABLE
 from forcecontrol.scenarios.base import get_scenario
 from forcecontrol.scenarios.overrides import apply_overrides
-from forcecontrol.sim import AccelerometerSpec, Plant, simulate
+from forcecontrol.sim import AccelerometerSpec, ActuatorSpec, Plant, simulate
 from forcecontrol.sim.batched import prepared_setup
 from forcecontrol.sim.pinocchio_loop import PINOCCHIO_LOOP, pinocchio_run, why_not
 
@@ -52,15 +52,32 @@ def _moving_plane(setup):
     return setup
 
 
-def _two_contacts(setup):
-    """A second plane at the hand's origin, which the sensor at the TCP does not feel, and a
-    second logged frame."""
+def _three_contacts(setup):
+    """A second plane at the TCP, 1 mm below the table's plane (the sensor feels both), and a
+    soft wall at the hand's origin, which the sensor at the TCP does not feel; the hand
+    logged too."""
     robot, table = setup.plant.robot, setup.plant.contacts[0]
     p_hand = robot.frame_state(np.asarray(setup.q0, dtype=float), np.zeros(robot.nq), "panda_hand").p
+    under = PlaneContact("under", table.frame, normal=table.normal, point=table.point + 0.001 * table.normal,
+                         law=LinearSpring(3000.0))
     wall = PlaneContact("wall", "panda_hand", normal=(-1.0, 0.0, 0.0), point=p_hand + (0.004, 0.0, 0.0),
-                        law=KelvinVoigt(5000.0, 20.0))
-    setup.plant = Plant(robot, [table, wall])
+                        law=KelvinVoigt(300.0, 2.0))
+    setup.plant = Plant(robot, [table, under, wall])
     setup.log_frames = (*setup.log_frames, "panda_hand")
+    return setup
+
+
+def _named_twice(setup):
+    """The sensor's contacts naming the table twice: it feels it twice, as the sensor bank sums it."""
+    setup.force_sensors = [dataclasses.replace(setup.force_sensors[0], contacts=("surface", "surface"))]
+    return setup
+
+
+def _position_rows(setup):
+    """The position rows alone (a redundant task: the posture term in the null space) by
+    damped least squares, the law reading its sensor by name."""
+    ctrl = setup.controller
+    ctrl.damping, ctrl.sensor = 0.05, "ft"
     return setup
 
 
@@ -95,7 +112,9 @@ FEATURES = {
     "the press": ({}, None),
     "a noisy, biased, low-passed, delayed sensor": ({}, _sensor),
     "a moving spring plane": ({}, _moving_plane),
-    "two contacts, two logged frames": ({}, _two_contacts),
+    "three contacts (two felt), two logged frames": ({}, _three_contacts),
+    "a contact the sensor names twice": ({}, _named_twice),
+    "position rows, damped least squares, the sensor by name": ({"task_rows": [0, 1, 2]}, _position_rows),
     "a model 50 % heavier": ({"model_mass_scale": 1.5}, None),
     "a start in motion": ({}, _in_motion),
     "three substeps": ({}, _three_substeps),
@@ -123,55 +142,72 @@ def test_the_fused_loop_is_the_reference_loop(case):
         assert sum(ref.metadata["safety"]["clipped_effort"]) > 0
     if case == "a joint into its hard stop":
         assert ref.metadata["joint_limits"]["stop_engagements"][6] > 0
+    if case.startswith("three contacts"):  # each in contact at some instant, two at once
+        touching = np.array([np.abs(ref[f"h_true_{c}"][:, :3]).max(axis=1) > 0 for c in ("surface", "under", "wall")])
+        assert touching.any(axis=1).all() and (touching[0] & touching[1]).any()
 
 
 def test_the_events_it_does_not_carry_are_left_to_the_reference_loop():
     """A rejected force sample, a safety stop at the force limit, a command beyond the hard
-    limit and more "auto" substeps end the fused loop (None); the reference loop reports them."""
-    assert pinocchio_run(_guarded()) is None
-    ref = simulate(_guarded())
-    assert ref.metadata["safety"]["rejected_total"] > 0 and "bad wrench samples" in ref.stop["cause"]
-    stopped = _setup()
-    stopped.controller.safety = SafetyLayer(force_limit=5.0)
-    assert pinocchio_run(stopped) is None
-    stopped = _setup()
-    stopped.controller.safety = SafetyLayer(force_limit=5.0)
-    assert simulate(stopped).stop["kind"] == "safety-stop"
-    hard = _setup()
-    hard.controller.safety = SafetyLayer(effort_limits=[0.01] * 7, hard_factor=2.0)  # gravity alone is beyond 0.02
-    assert pinocchio_run(hard) is None
-    fast = _setup()
-    fast.qd0 = [0.0] * 6 + [300.0]  # beyond the 200 rad/s that two physics steps a millisecond take
-    assert pinocchio_run(fast) is None
-    fast = _setup()
-    fast.qd0 = [0.0] * 6 + [300.0]
-    assert simulate(fast).metadata["substeps_max"] > 2  # "auto" raised them
+    limit, a contact force beyond the plant's hard bound, a divergence and more "auto"
+    substeps end the fused loop (None); the reference loop reports each."""
+    def made(change, **overrides):
+        setup = _setup(**overrides)
+        change(setup)
+        return setup
 
-
-def _guarded():
-    """A sensor range of 5 N, which the press's 10 N leaves: the guard rejects its samples."""
-    setup = _setup()
-    setup.controller.safety = SafetyLayer(sensor_range=(5.0, 400.0), force_limit=1e4)
-    return setup
+    cases = {
+        "bad wrench samples": lambda s: setattr(s.controller, "safety", SafetyLayer(sensor_range=(5.0, 400.0),
+                                                                                     force_limit=1e4)),
+        "beyond the force limit": lambda s: setattr(s.controller, "safety", SafetyLayer(force_limit=5.0)),
+        "beyond the hard limit": lambda s: setattr(s.controller, "safety",  # gravity alone is beyond 0.02 N m
+                                                   SafetyLayer(effort_limits=[0.01] * 7, hard_factor=2.0)),
+        "sim.contact_force_stop": lambda s: setattr(s, "contact_force_stop", 5.0),
+    }
+    for cause, change in cases.items():
+        assert pinocchio_run(made(change)) is None, cause
+        ref = simulate(made(change))
+        assert ref.stop["kind"] == "safety-stop" and cause in ref.stop["cause"], (cause, ref.stop)
+    slow = lambda s: setattr(s, "velocity_limit", 0.05)  # noqa: E731 - the approach turns joints faster
+    assert pinocchio_run(made(slow)) is None
+    with pytest.raises(SimulationDiverged, match="qd"):
+        simulate(made(slow))
+    # "auto": two physics steps a millisecond take a joint up to 200 rad/s; at 300 rad/s it takes more
+    spun = lambda s: setattr(s, "qd0", [0.0] * 6 + [300.0])  # noqa: E731
+    assert pinocchio_run(made(spun)) is None
+    assert simulate(made(spun)).metadata["substeps_max"] > 2
+    below = lambda s: setattr(s, "qd0", [0.0] * 6 + [150.0])  # noqa: E731
+    assert_same_result(pinocchio_run(made(below)), simulate(made(below)), PINOCCHIO_LOOP)
 
 
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 def test_a_set_up_the_reference_loop_refuses_is_refused_alike():
-    """A start of the wrong size and an unknown logged frame are the reference loop's
-    errors, naming the field; a non-finite reference leaves the loop, and the reference loop
-    names it."""
-    wrong = _setup()
-    wrong.qd0 = [0.0] * 6
-    with pytest.raises(ShapeError, match="sim.qd0"):
-        pinocchio_run(wrong)
-    with pytest.raises(ShapeError, match="sim.qd0"):
-        simulate(wrong)
-    unknown = _setup()
-    unknown.log_frames = ("no_such_frame",)
-    with pytest.raises(ConfigError, match="no_such_frame"):
-        pinocchio_run(unknown)
-    with pytest.raises(ConfigError, match="no_such_frame"):
-        simulate(unknown)
+    """A set-up with faults is refused with the reference loop's first error (the same type
+    and message, naming the field): a start of the wrong size, bad substeps, a torque scale
+    that is no number, an unknown logged frame; a non-finite reference leaves the loop, and
+    the reference loop names it."""
+    def faulty(**fields):  # with an unknown logged frame besides: the first fault is the one named
+        setup = _setup()
+        setup.log_frames = ("no_such_frame",)
+        for name, value in fields.items():
+            setattr(setup, name, value)
+        return setup
+
+    # the reference loop checks the start, the substeps, the sensors, the actuators, the frames, then τ0
+    for fields, error, match in (({"q0": [0.0] * 6}, ShapeError, "sim.q0"), ({"qd0": [0.0] * 6}, ShapeError, "sim.qd0"),
+                                 ({"substeps": 0}, ConfigError, "sim.substeps"),
+                                 ({"actuators": ActuatorSpec(torque_scale="x")}, ConfigError, "torque_scale"),
+                                 ({"tau0": [0.0] * 8}, ConfigError, "no_such_frame"),
+                                 ({}, ConfigError, "no_such_frame")):
+        with pytest.raises(error, match=match) as ref:
+            simulate(faulty(**fields))
+        with pytest.raises(type(ref.value)) as fast:
+            pinocchio_run(faulty(**fields))
+        assert str(fast.value) == str(ref.value)
+    late = _setup()
+    late.tau0 = [0.0] * 8
+    with pytest.raises(ShapeError, match="sim.tau0"):
+        pinocchio_run(late)
 
     def non_finite():  # v_d = 1e308 · 2π · 2 cos(2πt) overflows to inf
         setup = _setup()
@@ -215,3 +251,14 @@ def test_the_demo_takes_the_fused_loop():
     ref = scenario.simulate(compiled_loop=False)
     assert "simulator" not in ref.metadata
     assert_same_result(scenario.simulate(), ref, PINOCCHIO_LOOP)
+
+
+def test_the_controller_holds_the_safety_counts_after_a_run():
+    """After a fused run, as after the reference loop's, the controller's internals hold the
+    safety layer's counts (its arrays, the run's totals)."""
+    for run in (pinocchio_run, simulate):
+        setup = _setup()
+        result = run(setup)
+        internals = setup.controller.internals
+        assert internals["safety.clipped_rate"] is setup.controller.safety.clipped_rate
+        assert internals["safety.clipped_rate"].tolist() == result.metadata["safety"]["clipped_rate"]

@@ -208,3 +208,24 @@ def test_samples_are_the_references_one_by_one_to_the_bit():
             for name in Reference.__slots__:
                 a, b = getattr(got, name), getattr(want, name)
                 assert (a is None and b is None) or (np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b)))
+
+
+def test_arrays_are_the_samples_to_the_bit():
+    """ReferenceGenerator.arrays(times) holds samples(times), field by field and row by row,
+    bit for bit, with position, orientation, wrench and joint terms (and with none: no joint
+    reference, every row the constant)."""
+    plan = ReferencePlan(position_origin=A, position_terms=((B - A, Quintic(1.0, T)), (SINE_DIR, Sine(1.0, F))),
+                         R0=R0, orientation_terms=((U, Quintic(0.4, T)),),
+                         wrench_origin=(0.0, 0.0, -10.0, 0.0, 0.0, 0.0),
+                         wrench_terms=(((0.0, 0.0, -2.0, 0.0, 0.1, 0.0), Ramp(1.0, start=0.2)),),
+                         joint_origin=(0.1, -0.2), joint_terms=(((1.0, -0.5), Sine(0.3, F)),))
+    times = [k * 1e-3 for k in range(0, 1500, 7)]
+    for gen in (ReferenceGenerator(plan), ReferenceGenerator(ReferencePlan(position_origin=A, R0=R0))):
+        arrays, refs = gen.arrays(times), gen.samples(times)
+        fields = [f for f in Reference.__slots__ if getattr(refs[0], f) is not None]
+        assert sorted(arrays) == sorted(fields)
+        for name in fields:
+            want = np.array([getattr(r, name) for r in refs])
+            got = arrays[name]
+            assert got.shape == want.shape and got.dtype == np.float64, name
+            assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want)), name

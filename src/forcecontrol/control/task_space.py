@@ -122,7 +122,7 @@ class TaskSpaceController(Controller):
         self.redundant = model.nq > len(rows)
         self.null_stiffness = positive(null_stiffness, "null_stiffness", allow_zero=True)
         self.null_damping = positive(null_damping, "null_damping", allow_zero=True)
-        self.q_null = model.q_home if q_null is None else as_vector(q_null, model.nq, "q_null")
+        self.q_null = model.q_home if q_null is None else q_null
         self._rot = any(r >= 3 for r in rows)
         if self._rot and orientation != "quaternion" and not {3, 4, 5} <= set(rows):
             raise ConfigError(
@@ -275,6 +275,16 @@ class TaskSpaceController(Controller):
         return phi_e, phid_e, phi_d, phid_d, phidd_d, T_e, Td_e
 
     # -- resolved acceleration -----------------------------------------------------------
+    @property
+    def q_null(self) -> np.ndarray:
+        """(n,) the posture of the null-space term [rad (m for a prismatic joint)], checked
+        against the model's joints when given (ShapeError naming ``q_null``)."""
+        return self._q_null
+
+    @q_null.setter
+    def q_null(self, value) -> None:
+        self._q_null = as_vector(value, self.model.nq, "q_null")
+
     def damping_squared(self, JJt: np.ndarray) -> float:
         """λ² for J Jᵀ: constant, or variable inside the singular region (σ_min² is the
         smallest eigenvalue of J Jᵀ)."""

@@ -102,7 +102,9 @@ def finish(setup: "SimulationSetup", schedule: Any, integrator: str, cols: dict[
     reference loop gives (:func:`~.simulate._metadata`, the joint limits' and speeds'
     records, the safety layer's report of ``steps`` steps without a rejection and without a
     clip, or with the effort and rate clips per joint ``clipped``), with
-    ``metadata["simulator"]`` naming the loop."""
+    ``metadata["simulator"]`` naming the loop. The controller's ``internals`` hold the
+    layer's counts, as after the reference loop (its law's own internals, and its private
+    state, are what the compiled run left them: the next reset clears them)."""
     from .run_log import joint_speed_record
     from .simulate import _metadata
 
@@ -112,6 +114,7 @@ def finish(setup: "SimulationSetup", schedule: Any, integrator: str, cols: dict[
     safety.steps = steps
     if clipped is not None:
         safety.clipped_effort[:], safety.clipped_rate[:] = clipped
+    setup.controller.internals.update(safety.internals)  # its counts, as the reference loop's steps leave them
     meta = _metadata(setup, schedule, integrator)
     meta["joint_limits"] = plant.joint_limit_metadata(cols["q"].values)
     meta["joint_speeds"] = joint_speed_record(plant.robot.qd_limits, cols["qd"].values)

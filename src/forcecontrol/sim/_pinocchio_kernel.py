@@ -52,8 +52,8 @@ def control_instant(k, t, q, qd, W, feel, H_S, M, nle, F, H, J, Jdqd, P_D, V_D, 
     instant's start then to be read.
 
     q [rad], q̇ [rad/s] (n,) the state (the ideal encoders' readings); W (m, 6) [N, N m] the
-    contacts' wrenches at t_k in W (the plant's), ``feel`` (m,) 1 for those the force sensor
-    feels (at its frame), H_S (4, 4) the sensor frame's placement in W; M, nle, F, H, J,
+    contacts' wrenches at t_k in W (the plant's), ``feel`` (m,) how many times the force
+    sensor feels each (0, or 1 per time its spec names it; all at its frame), H_S (4, 4) the sensor frame's placement in W; M, nle, F, H, J,
     J̇q̇: the controller's model at (q, q̇) (``PinocchioRobot.law_arrays``); P_D … WD_D the
     reference at every instant; G, rows, q_null, law_params: the law's gains
     (:func:`~forcecontrol.control.impedance._law_kernel`); sensor: (low-pass α, delay in
@@ -88,7 +88,7 @@ def control_instant(k, t, q, qd, W, feel, H_S, M, nle, F, H, J, Jdqd, P_D, V_D, 
     for i in range(m):
         if feel[i] != 0.0:
             for c in range(6):
-                h[c] += W[i, c]
+                h[c] += feel[i] * W[i, c]
     r = np.empty(6)
     for half in range(2):
         o = 3 * half

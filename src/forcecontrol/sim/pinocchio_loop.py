@@ -18,11 +18,11 @@ Jacobians, the sensor's and the logged frames' placements), the controller's mod
 lies between — the force checks, the sensor, the sensor guard, the law, the safety layer,
 the actuators' clip and the log's row — is one compiled call (:mod:`._pinocchio_kernel`,
 the law of ``ImpedanceControl.compiled``); then the plant's own :meth:`Plant.step
-<forcecontrol.sim.Plant.step>` (its hard joint stops included) over the physics steps. The
-first physics step takes the articulated-body algorithm where the reference loop solves
-M q̈ = τ − τ_bias − Jᵀh by Cholesky on the terms it has at hand, and the compiled law and
-sensor sum in another order than numpy's BLAS calls: the Results agree to round-off
-(tests: every column to 1e-9 of its scale).
+<forcecontrol.sim.Plant.step>` (its hard joint stops included) over the physics steps, the
+first on the contacts' reaction at t_k (:meth:`Plant.euler_with_reaction
+<forcecontrol.sim.Plant.euler_with_reaction>`), the reference loop's first step on the terms
+it has at hand. The compiled law and sensor sum in another order than numpy's BLAS calls:
+the Results agree to round-off (tests: every column to 1e-9 of its scale).
 
 What the loop does not carry — a sample the sensor guard rejects, a safety stop, a hard or
 non-finite command, a singular task Jacobian, more ``"auto"`` substeps, a contact force
@@ -71,7 +71,8 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     from .actuators import Actuators
     from .plant import Plant
     from .sensors import EncoderSpec, ForceSensor
-    from .simulate import _OMEGA_DT, _check_run, _SubstepSchedule
+    from .run_log import logged_columns
+    from .simulate import MEMORY_BUDGET_BYTES, _check_run, _SubstepSchedule
     from .trajectories import ReferenceGenerator
 
     plant: Any = setup.plant
@@ -99,23 +100,30 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
          and ctrl.sensor in (None, fspec.name), "the force sensor is not a plain sensor at a contact's frame")
     felt = at_sensor if fspec.contacts is None else tuple(fspec.contacts)
     act = setup.actuators
-    need(act.rate_limit is None and act.delay_samples == 0 and act.lag_time_constant == 0.0
-         and bool(np.all(np.asarray(act.torque_scale, dtype=float) == 1.0)),
-         "the actuators have a rate limit, a delay, a lag or a torque scale")
+    need(act.rate_limit is None and act.delay_samples == 0 and act.lag_time_constant == 0.0,
+         "the actuators have a rate limit, a delay or a lag")
+    # the fields, checked in the reference loop's order (the first error the same, naming its field)
     integrator, dt, steps = _check_run(setup)
     need(integrator == "semi-implicit-euler", f"sim.integrator: {integrator}; the loop steps semi-implicit Euler")
-    log_frames = robot.check_frames(tuple(setup.log_frames))  # a ConfigError naming an unknown frame, as simulate's
-    # the start as the reference loop reads it (a ShapeError naming the field for a wrong size)
     n = robot.nq
     q0 = as_vector(setup.q0, n, "sim.q0")
     qd0 = np.zeros(n) if setup.qd0 is None else as_vector(setup.qd0, n, "sim.qd0")
-    tau0 = np.zeros(n) if setup.tau0 is None else as_vector(setup.tau0, n, "sim.tau0")
     schedule = _SubstepSchedule(plant, q0, dt, integrator, setup.substeps)
     sensor = ForceSensor(fspec, dt, np.random.default_rng(0))  # validates the spec: its bias, noise, filter, delay
-    actuators = Actuators(act, n, robot.tau_limits, dt)  # validates the spec: its limits
+    actuators = Actuators(act, n, robot.tau_limits, dt)  # validates the spec: its limits and scale
+    need(not actuators._scaled, "the actuators have a torque scale")
+    log_frames = robot.check_frames(tuple(setup.log_frames))  # a ConfigError naming an unknown frame
+    tau0 = np.zeros(n) if setup.tau0 is None else as_vector(setup.tau0, n, "sim.tau0")
+    # what the loop holds beyond the logs (which the reference loop sizes against the budget): the
+    # reference at every instant (36 floats, 3n more for a joint reference), the sensor's noise and
+    # filtered readings (12), the logged frames' placements (16 each), the contacts' wrenches (6 each)
+    columns = logged_columns(plant, n, log_frames, 1, 0, ctrl.internals)
+    extra = 36 + 3 * n + 12 + 16 * len(log_frames) + 6 * len(plant.contacts)
+    need(steps * (columns + extra) * 8.0 <= MEMORY_BUDGET_BYTES,
+         "the run's arrays beyond its logs would pass the memory budget (sim.simulate.MEMORY_BUDGET_BYTES)")
     return {"fspec": fspec, "sensor": sensor, "felt": felt, "log_frames": log_frames, "integrator": integrator,
             "dt": dt, "steps": steps, "q0": q0, "qd0": qd0, "tau0": tau0, "schedule": schedule,
-            "omega_dt": _OMEGA_DT[integrator], "limits": actuators.limits.copy()}
+            "limits": actuators.limits.copy()}
 
 
 def _safety_params(safety: Any, n: int) -> np.ndarray:
@@ -152,7 +160,7 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     sensor_p = np.array([sensor.lowpass.alpha, sensor.delay.samples, 1.0 if noisy else 0.0, *sensor.bias,
                          *sensor.noise])
     contacts = plant.contacts
-    feel = np.array([1.0 if c.name in plan["felt"] else 0.0 for c in contacts])
+    feel = np.array([float(plan["felt"].count(c.name)) for c in contacts])  # a contact named twice is felt twice
     # each contact with its index among the plant's frames' origins, as Plant._euler_at_origins reads them
     origin_ids, contact_origins = plant._origin_ids, plant._contact_origins
     pin_model, pin_data = robot.model, robot.data
@@ -165,7 +173,6 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     fstop = math.inf if setup.contact_force_stop is None else float(setup.contact_force_stop)
     limits = np.array([float(setup.force_limit), fstop, *plan["limits"]])
     nsub, dt_phys = schedule.base, schedule.dt_phys
-    speed_cap = (nsub + 1e-9) * plan["omega_dt"] / dt if schedule.auto else math.inf
     vmax = float(setup.velocity_limit)
     m = len(contacts)
     W = np.zeros((m, 6))
@@ -186,7 +193,8 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     speed = max(map(abs, qd.tolist()))
     with np.errstate(all="ignore"):
         for k in range(steps):
-            if speed > speed_cap:  # "auto" would raise the substeps: the reference loop runs it
+            schedule.update_for_speed(speed)  # the reference loop's test, at each instant
+            if schedule.n != nsub:  # "auto" raises the substeps: the reference loop runs the set-up
                 return None
             t = k * dt
             # the plant at t_k: the contacts' wrenches on their frames' origins, the frames' placements
