@@ -16,7 +16,7 @@
    where the structure is carried); each run once to warm up, then ``--repeat`` times, the
    best run reported. demo-impedance-panda also against its lean peer in the same run
    (:func:`lean_panda_peer`: the floor of the plant step and the lean law, the same steps,
-   checked on its mean contact force), the ratio printed with each run.
+   checked on its mean contact force), the ratio of the wall times printed with each run.
 
 Run: ``python benchmarks/bench_simulation.py`` (single-threaded BLAS).
 """
@@ -31,6 +31,7 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
+import re  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -330,8 +331,10 @@ def main() -> None:
     for s in steps:
         print(f"{s['what']}: {s['median_us']} us = {s['ratio']:.2f} x ({s['floor_us']} us: {s['floor']})")
     for r in rows:
-        loop = {"reference": "", "lean": ", lean plant + lean law"}.get(r["loop"], ", the compiled closed loop")
-        peer = f"; the lean peer is {r['ratio_to_lean_peer']:.2f} x faster" if "ratio_to_lean_peer" in r else ""
+        module = re.search(r"forcecontrol\.sim\.\w+", r["loop"])
+        loop = {"reference": "", "lean": ", lean plant + lean law"}.get(
+            r["loop"], f", the loop of {module.group(0) if module else r['loop']}")
+        peer = (f"; {r['ratio_to_lean_peer']:.2f} x the lean peer's wall time" if "ratio_to_lean_peer" in r else "")
         print(
             f"{r['scenario']} by {r['how']}: {r['real_time_factor']}x real time (target {r['target']}x, "
             f"{'met' if r['met'] else 'not met'}; {r['simulated_s']} s simulated in {r['wall_s']} s, "
