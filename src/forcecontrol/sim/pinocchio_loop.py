@@ -136,7 +136,7 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     import pinocchio as pin
 
     from ..control.safety import check_rotation
-    from ..errors import ConfigError
+    from ..errors import ConfigError, SimulationDiverged
     from . import _pinocchio_kernel as kern
     from .simulate import _check_state
 
@@ -225,7 +225,7 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
                 q, qd = euler_at_origins(q, qd, t + j * dt_phys, dt_phys, tau_applied)
             try:
                 speed = _check_state(t + dt, q, qd, vmax)
-            except Exception:  # noqa: BLE001 - a divergence: the reference loop raises it, naming the quantity
+            except SimulationDiverged:  # the reference loop raises it, naming the quantity
                 return None
     return _result(setup, plan, Q, QD, TC, TA, ref, LH, HT, HM, CE, CR, clips)
 
