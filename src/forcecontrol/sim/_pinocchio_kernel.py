@@ -20,6 +20,7 @@ the caller then runs the reference loop.
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 from numba import njit
@@ -37,9 +38,20 @@ REASONS = (
     "the command is not finite or beyond the safety layer's hard limit",
 )
 
+
+def _renamed(function, name: str):
+    """``function`` under another name: numba's cache keys a compiled function by its file,
+    name and argument types, not by its compilation options, so a second compilation of
+    one function with other options takes a name of its own."""
+    copy = types.FunctionType(function.__code__, function.__globals__, name, function.__defaults__,
+                              function.__closure__)
+    copy.__qualname__ = name
+    return copy
+
+
 # the law, compiled here with numpy's error model: a division by zero gives inf or NaN (a
 # non-finite torque, which leaves the loop), not Python's ZeroDivisionError
-_law = njit(cache=True, error_model="numpy")(_law_kernel)
+_law = njit(cache=True, error_model="numpy")(_renamed(_law_kernel, "_law_kernel_numpy_errors"))
 
 
 @njit(cache=True, error_model="numpy")
