@@ -262,3 +262,18 @@ def test_the_controller_holds_the_safety_counts_after_a_run():
         internals = setup.controller.internals
         assert internals["safety.clipped_rate"] is setup.controller.safety.clipped_rate
         assert internals["safety.clipped_rate"].tolist() == result.metadata["safety"]["clipped_rate"]
+
+
+def test_a_users_urdf_takes_the_fused_loop():
+    """The demo on a URDF of the user's (examples/robots/arm3.urdf: three joints about y, the
+    task rows x, z, ry) takes the fused loop, its Result the reference loop's, in contact."""
+    from pathlib import Path
+
+    arm3 = str(Path(__file__).resolve().parents[2] / "examples" / "robots" / "arm3.urdf")
+    scenario = apply_overrides(get_scenario("demo-impedance-panda"),
+                               {"urdf": arm3, "frame": "tool", "q0": [0.6, 1.2, 0.6], "sim.duration": 1.2,
+                                "approach_time_s": 0.4, "surface.offset_m": 0.02})
+    assert why_not(prepared_setup(scenario)) is None
+    ref = scenario.simulate(compiled_loop=False)
+    assert np.max(np.abs(ref["h_true_surface"][:, 2])) > 5.0  # it presses on the table
+    assert_same_result(scenario.simulate(), ref, PINOCCHIO_LOOP)
