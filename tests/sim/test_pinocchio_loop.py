@@ -277,3 +277,37 @@ def test_a_users_urdf_takes_the_fused_loop():
     ref = scenario.simulate(compiled_loop=False)
     assert np.max(np.abs(ref["h_true_surface"][:, 2])) > 5.0  # it presses on the table
     assert_same_result(scenario.simulate(), ref, PINOCCHIO_LOOP)
+
+
+def _random_demo(seed: int):
+    """demo-impedance-panda with its fields drawn at random (fixed seeds): the surface's
+    normal (tilted up to 15° from straight down), offset, stiffness and damping, the
+    impedance gains, the sensor's noise, bias and delay, the model's mass error, the task
+    rows, the noise seed; a short approach, so that contact comes early."""
+    rng = np.random.default_rng(seed)
+    tilt = rng.normal(0.0, 1.0, 2)
+    tilt *= np.radians(rng.uniform(0.0, 15.0)) / np.linalg.norm(tilt)
+    normal = np.array([np.sin(tilt[0]), np.sin(tilt[1]), -1.0])
+    fields = {
+        "seed": int(rng.integers(0, 1000)), "sim.duration": 0.6, "approach_time_s": 0.2,
+        "surface.normal": (normal / np.linalg.norm(normal)).tolist(), "surface.offset_m": float(rng.uniform(0.0, 0.02)),
+        "surface.stiffness": float(rng.uniform(2e3, 3e4)), "surface.damping": float(rng.uniform(0.0, 80.0)),
+        "controller.K_Pp": float(rng.uniform(300.0, 3000.0)), "controller.K_Dp": float(rng.uniform(60.0, 400.0)),
+        "ft_noise_std_N": float(rng.uniform(0.0, 0.3)), "ft_bias_N": float(rng.uniform(-0.5, 0.5)),
+        "ft_delay_s": 1e-3 * int(rng.integers(0, 3)), "model_mass_scale": float(rng.uniform(0.8, 1.25)),
+        "task_rows": [[0, 1, 2, 3, 4, 5], [0, 1, 2], [0, 1, 2, 5]][int(rng.integers(0, 3))],
+    }
+    return apply_overrides(get_scenario("demo-impedance-panda"), fields)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_demos_are_the_reference_loops(seed):
+    """Drawn set-ups of the demo (_random_demo) take the fused loop, each Result the reference
+    loop's: hard impacts (peaks of 17-93 N on these seeds), the safety layer clipping the
+    command's rate tens of times on each."""
+    scenario = _random_demo(seed)
+    assert why_not(prepared_setup(scenario)) is None
+    fast, ref = pinocchio_run(prepared_setup(scenario)), simulate(prepared_setup(scenario))
+    assert_same_result(fast, ref, PINOCCHIO_LOOP)
+    assert float(np.max(np.linalg.norm(ref["h_true_surface"][:, :3], axis=1))) > 10.0  # it pressed
+    assert sum(ref.metadata["safety"]["clipped_rate"]) > 0
