@@ -173,35 +173,6 @@ def test_several_contacts_are_summed_as_the_general_step_sums_them(robot):
         assert _same_steps(lean, _on_frames(plant, lambda p: p.step(EULER, q, qd, 0.0, DT, tau)))
 
 
-def test_the_step_on_a_reaction_formed_outside_is_the_lean_step(robot):
-    """Plant.euler_with_reaction with Σ J_iᵀ h_i formed from step_origins_by_id and each
-    contact's evaluate (as the fused loop forms it, summed in the plant's order) is the lean
-    step bit for bit: in contact with two planes, out of contact (None), and at a joint stop."""
-    lo, hi = robot.q_limits
-    for seed, at_stop in ((0, False), (1, False), (2, True)):
-        q, qd, tau = _state(robot, 200 + seed)
-        if at_stop:
-            q[3], qd[3] = hi[3] - 1e-7, 0.5
-        depth = -1e-3 if seed == 1 else 2e-3
-        contacts = [_pressing(robot, q, qd, (0.0, 0.0, -1.0), depth, name="table"),
-                    _pressing(robot, q, qd, (0.3, -0.9, 0.1), depth, name="wall")]
-        plant = Plant(robot, contacts)
-        plant.set_step(DT)
-        reaction = None
-        origins = robot.step_origins_by_id(q, qd, plant._origin_ids)
-        for c, i in plant._contact_origins:
-            p, J, v = origins[i]
-            h, _ = c.evaluate(p, v[:3], 0.0, False)
-            if h is not None:
-                r = h.dot(J)
-                reaction = r if reaction is None else reaction + r
-        assert (reaction is None) == (seed == 1)
-        got = plant.euler_with_reaction(q, qd, DT, tau, reaction)
-        assert _same_steps(got, plant.step(EULER, q, qd, 0.0, DT, tau))
-        if at_stop:
-            assert got[0][3] == hi[3] and got[1][3] == 0.0
-
-
 FRICTIONS = [Coulomb(0.4), RegularisedFriction(SetValuedFriction(mu=0.3), v_reg=1e-3)]
 
 

@@ -16,9 +16,10 @@ from _compare import HalvingSafetyLayer, assert_same_result
 
 from forcecontrol.control.safety import SafetyLayer
 from forcecontrol.environments import KelvinVoigt, PlaneContact
-from forcecontrol.environments.normal_laws import LinearSpring
+from forcecontrol.environments.normal_laws import HuntCrossley, LinearSpring, NormalLaw
 from forcecontrol.errors import ConfigError, ShapeError, SimulationDiverged
 from forcecontrol.profiles import Sine
+from forcecontrol.robots import panda
 from forcecontrol.robots.compiled import AVAILABLE
 from forcecontrol.scenarios.base import get_scenario
 from forcecontrol.scenarios.overrides import apply_overrides
@@ -64,6 +65,16 @@ def _three_contacts(setup):
                         law=KelvinVoigt(300.0, 2.0))
     setup.plant = Plant(robot, [table, under, wall])
     setup.log_frames = (*setup.log_frames, "panda_hand")
+    return setup
+
+
+def _hunt_crossley_on_damped_joints(setup):
+    """The table a Hunt–Crossley contact (n = 1.5, its damping vanishing with δ), the plant's
+    joints viscously damped (the controller's model not): the net torque less F q̇."""
+    table = setup.plant.contacts[0]
+    robot = panda(joint_damping=[0.8, 0.8, 0.6, 0.6, 0.3, 0.3, 0.2])
+    setup.plant = Plant(robot, [PlaneContact(table.name, table.frame, normal=table.normal, point=table.point,
+                                             law=HuntCrossley(3e5, 2e4, 1.5))])
     return setup
 
 
@@ -114,6 +125,7 @@ FEATURES = {
     "a moving spring plane": ({}, _moving_plane),
     "three contacts (two felt), two logged frames": ({}, _three_contacts),
     "a contact the sensor names twice": ({}, _named_twice),
+    "a Hunt-Crossley plane, damped joints": ({}, _hunt_crossley_on_damped_joints),
     "position rows, damped least squares, the sensor by name": ({"task_rows": [0, 1, 2]}, _position_rows),
     "a model 50 % heavier": ({"model_mass_scale": 1.5}, None),
     "a start in motion": ({}, _in_motion),
@@ -242,6 +254,19 @@ def test_a_structure_it_does_not_carry_is_named():
     lagged = _setup()
     lagged.actuators = dataclasses.replace(lagged.actuators, lag_time_constant=0.002)
     assert "lag" in why_not(lagged)
+    own_law = _setup()
+    own_law.plant.contacts[0].law = _CubicSpring()
+    assert "normal law is not one of LinearSpring, KelvinVoigt, HuntCrossley" in why_not(own_law)
+
+
+class _CubicSpring(NormalLaw):
+    """A user's law, f_n = k δ³: not one the loop compiles."""
+
+    def __call__(self, delta: float, delta_dot: float) -> float:
+        return 1e9 * delta**3 if delta > 0.0 else 0.0
+
+    def stiffness_bound(self) -> float:
+        return 3e9 * 0.01**2
 
 
 def test_the_demo_takes_the_fused_loop():

@@ -5,24 +5,29 @@ in one loop over lean calls where its set-up has this structure, the Result that
 The structure is the press of ``demo-impedance-panda`` on any robot Pinocchio loads (the
 built-in Panda, or a URDF of a user's): a :class:`~forcecontrol.robots.PinocchioRobot`
 whose contacts each read their frame's origin alone (frictionless
-:class:`~forcecontrol.environments.PlaneContact`, fixed or moving, of any normal law), no
-rigid constraint and no joint friction; :class:`~forcecontrol.control.ImpedanceControl`
-(eqs 41, 42, 10; the quaternion error or position rows, a constant damping) on a model of
-the same kind, with its safety layer (its effort and rate clips carried and counted); ideal
-encoders and one force sensor at a contact's frame (bias, noise, low-pass, delay); actuators
-with an effort limit; semi-implicit Euler.
+:class:`~forcecontrol.environments.PlaneContact`, fixed or moving, of one of the library's
+normal laws, :data:`NORMAL_LAWS`), no rigid constraint and no joint friction (viscous joint
+damping is carried); :class:`~forcecontrol.control.ImpedanceControl` (eqs 41, 42, 10; the
+quaternion error or position rows, a constant damping) on a model of the same kind, with
+its safety layer (its effort and rate clips carried and counted); ideal encoders and one
+force sensor at a contact's frame (bias, noise, low-pass, delay); actuators with an effort
+limit; the plant's hard joint stops; semi-implicit Euler.
 
-At each control instant the plant's frames come from Pinocchio (the contacts' origins and
-Jacobians, the sensor's and the logged frames' placements), the controller's model from
-:meth:`PinocchioRobot.law_arrays <forcecontrol.robots.PinocchioRobot.law_arrays>`; what
-lies between — the force checks, the sensor, the sensor guard, the law, the safety layer,
-the actuators' clip and the log's row — is one compiled call (:mod:`._pinocchio_kernel`,
-the law of ``ImpedanceControl.compiled``); then the plant's own :meth:`Plant.step
-<forcecontrol.sim.Plant.step>` (its hard joint stops included) over the physics steps, the
-first on the contacts' reaction at t_k (:meth:`Plant.euler_with_reaction
-<forcecontrol.sim.Plant.euler_with_reaction>`), the reference loop's first step on the terms
-it has at hand. The compiled law and sensor sum in another order than numpy's BLAS calls:
-the Results agree to round-off (tests: every column to 1e-9 of its scale).
+Only Pinocchio's own calls stay in Python: at each control instant the plant's frames (the
+contacts' origins and Jacobians, the sensor's and the logged frames' placements) and the
+controller's model (:meth:`PinocchioRobot.law_arrays
+<forcecontrol.robots.PinocchioRobot.law_arrays>`), and at each physics step the frames'
+origins and Jacobians and the articulated-body algorithm. What lies between is compiled
+(:mod:`._pinocchio_kernel`): at the instant, one call for the contacts' wrenches and another
+for the force checks, the sensor, the sensor guard, the law (the law of
+``ImpedanceControl.compiled``), the safety layer, the actuators' clip, the log's row and the
+first physics step's net torque; at each physics step the contacts' reaction and net torque,
+then the Euler update with the hard stops' test and the state's check. These are the
+operations of :meth:`Plant.step <forcecontrol.sim.Plant.step>` for this structure
+(``Plant._euler_at_origins``), the first physics step on the contacts evaluated at t_k, as
+the reference loop's; the hard stops themselves are the plant's (``Plant._joint_stops``).
+The compiled products sum in another order than numpy's BLAS calls: the Results agree to
+round-off (tests: every column to 1e-9 of its scale).
 
 What the loop does not carry — a sample the sensor guard rejects, a safety stop, a hard or
 non-finite command, a singular task Jacobian, more ``"auto"`` substeps, a contact force
@@ -38,11 +43,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..environments.normal_laws import HuntCrossley, KelvinVoigt, LinearSpring
 from ._loop_parts import finish, force_sensor_noise, need, reason_not_carried, reference_arrays, run_if_carried
 from .result import Column, Result
 
 if TYPE_CHECKING:  # pragma: no cover
     from .simulate import SimulationSetup
+
+#: the normal laws whose forces the loop computes compiled (``_pinocchio_kernel.normal_force``'s codes)
+NORMAL_LAWS = (LinearSpring, KelvinVoigt, HuntCrossley)
 
 #: ``metadata["simulator"]`` of a Result that :func:`pinocchio_run` produced
 PINOCCHIO_LOOP = "the fused closed loop of forcecontrol.sim.pinocchio_loop (equal to simulate's to round-off)"
@@ -82,6 +91,8 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     need(not plant.constraints and not plant.joint_friction, "the plant has a rigid constraint or joint friction")
     need(bool(plant.contacts) and all(type(c) is PlaneContact and c.friction is None for c in plant.contacts),
          "the contacts are not frictionless planes")
+    need(all(type(c.law) in NORMAL_LAWS for c in plant.contacts),
+         "a contact's normal law is not one of " + ", ".join(law.__name__ for law in NORMAL_LAWS))
     need(plant._origin_ids is not None and plant._origins_only,
          "the plant does not step its contacts on their frames' origins")
     need(type(ctrl) is ImpedanceControl and type(ctrl.model) is PinocchioRobot and ctrl.model.nq == robot.nq,
@@ -123,7 +134,20 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
          "the run's arrays beyond its logs would pass the memory budget (sim.simulate.MEMORY_BUDGET_BYTES)")
     return {"fspec": fspec, "sensor": sensor, "felt": felt, "log_frames": log_frames, "integrator": integrator,
             "dt": dt, "steps": steps, "q0": q0, "qd0": qd0, "tau0": tau0, "schedule": schedule,
-            "limits": actuators.limits.copy()}
+            "limits": actuators.limits.copy(), "planes": _plane_rows(plant.contacts, plant._contact_origins)}
+
+
+def _plane_rows(contacts: Any, contact_origins: Any) -> np.ndarray:
+    """The kernel's rows of the plane contacts (``contact_reaction``'s ``planes``): the unit
+    normal, the point, the normal law's code and parameters, the frame's index among the
+    plant's origins."""
+    rows = []
+    for c, (_, oi) in zip(contacts, contact_origins):
+        law = c.law
+        code = NORMAL_LAWS.index(type(law))
+        a, b, e = law.k, getattr(law, ("", "d", "lam")[code], 0.0), getattr(law, "n", 1.0)
+        rows.append([*c._n, *c._c, code, a, b, e, oi])
+    return np.array(rows, dtype=float)
 
 
 def _safety_params(safety: Any, n: int) -> np.ndarray:
@@ -149,7 +173,10 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     if ref is None:
         return None  # a non-finite reference: the reference loop refuses it by name
     try:
-        for R in np.unique(ref["R_d"].reshape(steps, 9), axis=0):  # each orientation once, as Controller.step
+        R_rows = ref["R_d"].reshape(steps, 9)
+        changed = np.ones(steps, dtype=bool)  # each orientation where it starts (Controller.step checks each new one)
+        changed[1:] = np.any(R_rows[1:] != R_rows[:-1], axis=1)
+        for R in R_rows[changed]:
             check_rotation(R.reshape(3, 3))
     except ConfigError:
         return None  # not a rotation: the reference loop refuses it by name
@@ -161,8 +188,7 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
                          *sensor.noise])
     contacts = plant.contacts
     feel = np.array([float(plan["felt"].count(c.name)) for c in contacts])  # a contact named twice is felt twice
-    # each contact with its index among the plant's frames' origins, as Plant._euler_at_origins reads them
-    origin_ids, contact_origins = plant._origin_ids, plant._contact_origins
+    origin_ids = plant._origin_ids  # the frames of the contacts (each contact's index among them: plan["planes"])
     pin_model, pin_data = robot.model, robot.data
     sensor_fid = robot.frame_id(plan["fspec"].frame)
     log_fids = tuple(robot.frame_id(f) for f in plan["log_frames"])
@@ -187,46 +213,71 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     tau_applied = plan["tau0"].copy()
     plant.reset()
     ctrl.safety.reset()
-    update_placement, step_origins, law_arrays, instant = (pin.updateFramePlacement, robot.step_origins_by_id,
-                                                           model.law_arrays, kern.control_instant)
-    euler_with_reaction, euler_at_origins = plant.euler_with_reaction, plant._euler_at_origins
+    # the physics steps' arrays: the contacts' frames' origins and Jacobians (P, JS), the planes'
+    # offsets and rates now (S: fixed planes' at rest, moving ones' set at each step), the
+    # reaction R and the net torque for the articulated-body algorithm
+    P, JS = np.zeros((len(origin_ids), 3)), np.zeros((len(origin_ids), 6, n))
+    S = np.array([[0.0 if c._rest is None else c._rest, 0.0] for c in contacts])
+    moving = tuple((i, c._motion) for i, c in enumerate(contacts) if c._rest is None)
+    planes = plan["planes"]
+    R, tau_net = np.zeros(n), np.zeros(n)
+    plant_damping, lo, hi, stops = robot._damping, plant._q_lo, plant._q_hi, plant.joint_stops
+    joint_jacobians, update_placement, frame_jacobian, aba = (pin.computeJointJacobians, pin.updateFramePlacement,
+                                                              pin.getFrameJacobian, pin.aba)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    law_arrays, instant, reaction, substep_torque, euler = (model.law_arrays, kern.control_instant,
+                                                            kern.contact_reaction, kern.substep_torque,
+                                                            kern.euler_update)
+    joint_stops = plant._joint_stops
     speed = max(map(abs, qd.tolist()))
+    base_speed = -1.0  # the fastest joint speed at which "auto" kept the base substeps (their number is monotone in it)
     with np.errstate(all="ignore"):
         for k in range(steps):
-            schedule.update_for_speed(speed)  # the reference loop's test, at each instant
-            if schedule.n != nsub:  # "auto" raises the substeps: the reference loop runs the set-up
-                return None
+            if speed > base_speed:
+                schedule.update_for_speed(speed)  # the reference loop's test
+                if schedule.n != nsub:  # "auto" raises the substeps: the reference loop runs the set-up
+                    return None
+                base_speed = speed
             t = k * dt
-            # the plant at t_k: the contacts' wrenches on their frames' origins, the frames' placements
-            origins = step_origins(q, qd, origin_ids)
-            reaction = None  # Σ J_iᵀ h_i [N m], for the first physics step
-            for i, (c, oi) in enumerate(contact_origins):
-                p, J, v = origins[oi]
-                h, _ = c.evaluate(p, v[:3], t, False)
-                if h is None:
-                    W[i] = 0.0
-                else:
-                    W[i] = h
-                    r = h.dot(J)
-                    reaction = r if reaction is None else reaction + r
+            # the plant at t_k: its frames' origins and Jacobians (RobotModel.step_origins_by_id's
+            # calls), the contacts' wrenches and reaction on them, the frames' placements
+            joint_jacobians(pin_model, pin_data, q)
+            for oi, fid in enumerate(origin_ids):
+                P[oi] = update_placement(pin_model, pin_data, fid).translation
+                JS[oi] = frame_jacobian(pin_model, pin_data, fid, lwa)
+            for i, motion in moving:
+                S[i, 0], S[i, 1], _ = motion(t)
+            reacting = reaction(P, JS, qd, planes, S, W, R)
             H_S = update_placement(pin_model, pin_data, sensor_fid).homogeneous
             for li, fid in enumerate(log_fids):
                 LH[li, k] = H_S if fid == sensor_fid else update_placement(pin_model, pin_data, fid).homogeneous
             M, nle, F, H, J, Jdqd = law_arrays(q, qd, ctrl_frame)
             code = instant(k, t, q, qd, W, feel, H_S, M, nle, F, H, J, Jdqd, P_D, V_D, A_D, R_D, W_D, WD_D, G, rows,
                            q_null, law_params, sensor_p, Z, FILT, guard, safety_p, prev, clips, tau_applied, TC, TA,
-                           Q, QD, HM, HT, CE, CR, limits)
+                           Q, QD, HM, HT, CE, CR, limits, R, reacting, plant_damping, tau_net)
             if code:
                 return None
-            # the first physics step on the contacts' reaction at t_k, the others the plant's own lean
-            # Euler step (what Plant.step takes for this structure, _plan), τ held over them
-            q, qd = euler_with_reaction(q, qd, dt_phys, tau_applied, reaction)
-            for j in range(1, nsub):
-                q, qd = euler_at_origins(q, qd, t + j * dt_phys, dt_phys, tau_applied)
-            try:
-                speed = _check_state(t + dt, q, qd, vmax)
-            except SimulationDiverged:  # the reference loop raises it, naming the quantity
-                return None
+            # the physics steps (Plant._euler_at_origins' operations, τ held over them), the first on
+            # the contacts at t_k: q̈ by the articulated-body algorithm, the Euler update in place
+            for j in range(nsub):
+                if j:
+                    joint_jacobians(pin_model, pin_data, q)
+                    for oi, fid in enumerate(origin_ids):
+                        P[oi] = update_placement(pin_model, pin_data, fid).translation
+                        JS[oi] = frame_jacobian(pin_model, pin_data, fid, lwa)
+                    for i, motion in moving:
+                        S[i, 0], S[i, 1], _ = motion(t + j * dt_phys)
+                    substep_torque(P, JS, qd, planes, S, W, R, tau_applied, plant_damping, tau_net)
+                checked = euler(q, qd, aba(pin_model, pin_data, q, qd, tau_net), dt_phys, lo, hi, stops, vmax)
+                if checked == -1.0:  # past a hard stop
+                    q, qd = joint_stops(q, qd)
+            if checked >= 0.0:
+                speed = checked
+            else:
+                try:
+                    speed = _check_state(t + dt, q, qd, vmax)
+                except SimulationDiverged:  # the reference loop raises it, naming the quantity
+                    return None
     return _result(setup, plan, Q, QD, TC, TA, ref, LH, HT, HM, CE, CR, clips)
 
 

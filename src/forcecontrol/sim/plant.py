@@ -725,23 +725,6 @@ class Plant:
                 reaction = r if reaction is None else reaction + r
         else:
             qdd = robot.forward_dynamics_at(q, qd, tau if reaction is None else tau - reaction)
-        return self._euler_update(q, qd, dt, qdd)
-
-    def euler_with_reaction(self, q: np.ndarray, qd: np.ndarray, dt: float, tau: np.ndarray,
-                            reaction: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """The semi-implicit Euler step of :meth:`step` from (q [rad], q̇ [rad/s]) over Δt [s]
-        under τ [N m] on a lean robot without constraints or joint friction, whose contacts'
-        reaction ``Σ J_iᵀ h_i`` [N m] at (q, q̇) the caller has formed (None: out of contact):
-        q̈ = FD(q, q̇, τ − Σ J_iᵀ h_i) by the articulated-body algorithm, then the update and
-        the hard stops, as :meth:`_euler_at_origins` ends. For a loop that has already
-        evaluated the contacts at the step's start (:mod:`~forcecontrol.sim.pinocchio_loop`,
-        whose force sensor reads them)."""
-        qdd = self.robot.forward_dynamics_at(q, qd, tau if reaction is None else tau - reaction)
-        return self._euler_update(q, qd, dt, qdd)
-
-    def _euler_update(self, q: np.ndarray, qd: np.ndarray, dt: float,
-                      qdd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``q̇' = q̇ + Δt q̈``, ``q' = q + Δt q̇'``, then the hard stops as in :meth:`step`."""
         qd_new = qd + dt * qdd
         q_new = q + dt * qd_new
         if self.joint_stops:  # the hard stops, as in step()
