@@ -2,7 +2,9 @@
 ``PinocchioRobot.step_origins_by_id``): the same numbers, bit for bit, as the general step it
 stands in for (the same step with the lean step switched off, and the step on whole frame
 states), in contact and out of it, at a joint stop, with several contacts, with friction,
-on a moving plane; and the pieces it is made of against the ones they replace."""
+on a moving plane; and the pieces it is made of against the ones they replace. The Python
+step throughout: its compiled arithmetic (numba, frictionless planes) is tested against it,
+to round-off, in tests/sim/test_compiled_plane_step.py."""
 
 from __future__ import annotations
 
@@ -25,6 +27,12 @@ EULER = "semi-implicit-euler"
 @pytest.fixture(scope="module")
 def robot():
     return panda()
+
+
+@pytest.fixture(autouse=True)
+def _python_step(monkeypatch):
+    """Every plant here without its compiled step (the Python step, bit for bit the general one)."""
+    monkeypatch.setattr(Plant, "plane_step", lambda self: None)
 
 
 def _same(a, b) -> bool:

@@ -6,7 +6,7 @@ The structure is the press of ``demo-impedance-panda`` on any robot Pinocchio lo
 built-in Panda, or a URDF of a user's): a :class:`~forcecontrol.robots.PinocchioRobot`
 whose contacts each read their frame's origin alone (frictionless
 :class:`~forcecontrol.environments.PlaneContact`, fixed or moving, of one of the library's
-normal laws, :data:`NORMAL_LAWS`), no rigid constraint and no joint friction (viscous joint
+normal laws, ``_compiled_plane_step.NORMAL_LAWS``), no rigid constraint and no joint friction (viscous joint
 damping is carried); :class:`~forcecontrol.control.ImpedanceControl` (eqs 41, 42, 10; the
 quaternion error or position rows, a constant damping) on a model of the same kind, with
 its safety layer (its effort and rate clips carried and counted); ideal encoders and one
@@ -43,15 +43,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..environments.normal_laws import HuntCrossley, KelvinVoigt, LinearSpring
 from ._loop_parts import finish, force_sensor_noise, need, reason_not_carried, reference_arrays, run_if_carried
 from .result import Column, Result
 
 if TYPE_CHECKING:  # pragma: no cover
     from .simulate import SimulationSetup
-
-#: the normal laws whose forces the loop computes compiled (``_pinocchio_kernel.normal_force``'s codes)
-NORMAL_LAWS = (LinearSpring, KelvinVoigt, HuntCrossley)
 
 #: ``metadata["simulator"]`` of a Result that :func:`pinocchio_run` produced
 PINOCCHIO_LOOP = "the fused closed loop of forcecontrol.sim.pinocchio_loop (equal to simulate's to round-off)"
@@ -91,10 +87,13 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
     need(not plant.constraints and not plant.joint_friction, "the plant has a rigid constraint or joint friction")
     need(bool(plant.contacts) and all(type(c) is PlaneContact and c.friction is None for c in plant.contacts),
          "the contacts are not frictionless planes")
-    need(all(type(c.law) in NORMAL_LAWS for c in plant.contacts),
-         "a contact's normal law is not one of " + ", ".join(law.__name__ for law in NORMAL_LAWS))
     need(plant._origin_ids is not None and plant._origins_only,
          "the plant does not step its contacts on their frames' origins")
+    from ._compiled_plane_step import why_not as plane_step_lacks
+
+    plane = plant.plane_step()  # the plant's compiled step (None: not carried, for its why_not's reason)
+    need(plane is not None, str(plane_step_lacks(plant)))
+    need(plant.compiled_step, "the plant's compiled step is switched off (plant.compiled_step)")
     need(type(ctrl) is ImpedanceControl and type(ctrl.model) is PinocchioRobot and ctrl.model.nq == robot.nq,
          "the controller is not impedance control on a Pinocchio model of the plant's joints")
     need(not (ctrl._rot and ctrl.orientation != "quaternion") and not ctrl.singular_region,
@@ -134,20 +133,7 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
          "the run's arrays beyond its logs would pass the memory budget (sim.simulate.MEMORY_BUDGET_BYTES)")
     return {"fspec": fspec, "sensor": sensor, "felt": felt, "log_frames": log_frames, "integrator": integrator,
             "dt": dt, "steps": steps, "q0": q0, "qd0": qd0, "tau0": tau0, "schedule": schedule,
-            "limits": actuators.limits.copy(), "planes": _plane_rows(plant.contacts, plant._contact_origins)}
-
-
-def _plane_rows(contacts: Any, contact_origins: Any) -> np.ndarray:
-    """The kernel's rows of the plane contacts (``contact_reaction``'s ``planes``): the unit
-    normal, the point, the normal law's code and parameters, the frame's index among the
-    plant's origins."""
-    rows = []
-    for c, (_, oi) in zip(contacts, contact_origins):
-        law = c.law
-        code = NORMAL_LAWS.index(type(law))
-        a, b, e = law.k, getattr(law, ("", "d", "lam")[code], 0.0), getattr(law, "n", 1.0)
-        rows.append([*c._n, *c._c, code, a, b, e, oi])
-    return np.array(rows, dtype=float)
+            "limits": actuators.limits.copy(), "plane": plane}
 
 
 def _safety_params(safety: Any, n: int) -> np.ndarray:
@@ -162,6 +148,7 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     from ..control.safety import check_rotation
     from ..errors import ConfigError, SimulationDiverged
     from . import _pinocchio_kernel as kern
+    from . import _plane_kernel as pk
     from .simulate import _check_state
 
     plant: Any = setup.plant
@@ -188,7 +175,6 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
                          *sensor.noise])
     contacts = plant.contacts
     feel = np.array([float(plan["felt"].count(c.name)) for c in contacts])  # a contact named twice is felt twice
-    origin_ids = plant._origin_ids  # the frames of the contacts (each contact's index among them: plan["planes"])
     pin_model, pin_data = robot.model, robot.data
     sensor_fid = robot.frame_id(plan["fspec"].frame)
     log_fids = tuple(robot.frame_id(f) for f in plan["log_frames"])
@@ -201,7 +187,6 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     nsub, dt_phys = schedule.base, schedule.dt_phys
     vmax = float(setup.velocity_limit)
     m = len(contacts)
-    W = np.zeros((m, 6))
     FILT = np.zeros((steps, 6))
     guard, prev, clips = np.zeros(9), np.zeros(2 + n), np.zeros((2, n))
     Q, QD, TC, TA, CE, CR = (np.zeros((steps, n)) for _ in range(6))
@@ -213,22 +198,16 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     tau_applied = plan["tau0"].copy()
     plant.reset()
     ctrl.safety.reset()
-    # the physics steps' arrays: the contacts' frames' origins and Jacobians (P, JS), the planes'
-    # offsets and rates now (S: fixed planes' at rest, moving ones' set at each step), the
-    # reaction R and the net torque for the articulated-body algorithm
-    P, JS = np.zeros((len(origin_ids), 3)), np.zeros((len(origin_ids), 6, n))
-    S = np.array([[0.0 if c._rest is None else c._rest, 0.0] for c in contacts])
-    moving = tuple((i, c._motion) for i, c in enumerate(contacts) if c._rest is None)
-    planes = plan["planes"]
-    R, tau_net = np.zeros(n), np.zeros(n)
+    # the plant's compiled step and its arrays: the contacts' frames' origins and Jacobians
+    # (P, JS), the planes' offsets and rates (S), the contacts' wrenches W, their reaction R and
+    # the net torque of the articulated-body algorithm
+    plane = plan["plane"]
+    frames, offsets, moving = plane.frames, plane.offsets, bool(plane.moving)
+    P, JS, S, W, R, tau_net, planes = plane.P, plane.JS, plane.S, plane.W, plane.R, plane.tau_net, plane.planes
     plant_damping, lo, hi, stops = robot._damping, plant._q_lo, plant._q_hi, plant.joint_stops
-    joint_jacobians, update_placement, frame_jacobian, aba = (pin.computeJointJacobians, pin.updateFramePlacement,
-                                                              pin.getFrameJacobian, pin.aba)
-    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    law_arrays, instant, reaction, substep_torque, euler = (model.law_arrays, kern.control_instant,
-                                                            kern.contact_reaction, kern.substep_torque,
-                                                            kern.euler_update)
-    joint_stops = plant._joint_stops
+    update_placement, aba = pin.updateFramePlacement, pin.aba
+    law_arrays, instant, joint_stops = model.law_arrays, kern.control_instant, plant._joint_stops
+    reaction, step_torque, euler = pk.contact_reaction, pk.step_torque, pk.euler_update
     speed = max(map(abs, qd.tolist()))
     base_speed = -1.0  # the fastest joint speed at which "auto" kept the base substeps (their number is monotone in it)
     with np.errstate(all="ignore"):
@@ -239,14 +218,11 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
                     return None
                 base_speed = speed
             t = k * dt
-            # the plant at t_k: its frames' origins and Jacobians (RobotModel.step_origins_by_id's
-            # calls), the contacts' wrenches and reaction on them, the frames' placements
-            joint_jacobians(pin_model, pin_data, q)
-            for oi, fid in enumerate(origin_ids):
-                P[oi] = update_placement(pin_model, pin_data, fid).translation
-                JS[oi] = frame_jacobian(pin_model, pin_data, fid, lwa)
-            for i, motion in moving:
-                S[i, 0], S[i, 1], _ = motion(t)
+            # the plant at t_k: its frames' origins and Jacobians, the contacts' wrenches and their
+            # reaction, the frames' placements
+            frames(pin_model, pin_data, q)
+            if moving:
+                offsets(t)
             reacting = reaction(P, JS, qd, planes, S, W, R)
             H_S = update_placement(pin_model, pin_data, sensor_fid).homogeneous
             for li, fid in enumerate(log_fids):
@@ -257,17 +233,14 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
                            Q, QD, HM, HT, CE, CR, limits, R, reacting, plant_damping, tau_net)
             if code:
                 return None
-            # the physics steps (Plant._euler_at_origins' operations, τ held over them), the first on
-            # the contacts at t_k: q̈ by the articulated-body algorithm, the Euler update in place
+            # the physics steps (the plant's compiled step, τ held over them, the Euler update in
+            # place), the first on the contacts at t_k
             for j in range(nsub):
                 if j:
-                    joint_jacobians(pin_model, pin_data, q)
-                    for oi, fid in enumerate(origin_ids):
-                        P[oi] = update_placement(pin_model, pin_data, fid).translation
-                        JS[oi] = frame_jacobian(pin_model, pin_data, fid, lwa)
-                    for i, motion in moving:
-                        S[i, 0], S[i, 1], _ = motion(t + j * dt_phys)
-                    substep_torque(P, JS, qd, planes, S, W, R, tau_applied, plant_damping, tau_net)
+                    frames(pin_model, pin_data, q)
+                    if moving:
+                        offsets(t + j * dt_phys)
+                    step_torque(P, JS, qd, planes, S, W, R, tau_applied, plant_damping, tau_net)
                 checked = euler(q, qd, aba(pin_model, pin_data, q, qd, tau_net), dt_phys, lo, hi, stops, vmax)
                 if checked == -1.0:  # past a hard stop
                     q, qd = joint_stops(q, qd)

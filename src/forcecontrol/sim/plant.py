@@ -275,6 +275,11 @@ class Plant:
         self._friction_last_step = False  # whether the last such step had a contact's friction in its solve
         self._stop_steps = np.zeros(robot.nq, dtype=int)  # physics steps in which each stop engaged
         self._stop_depth = np.zeros(robot.nq)  # largest penetration a step would have made [rad]
+        #: whether the lean Euler step takes its compiled arithmetic where it may (numba
+        #: installed, frictionless planes of the library's normal laws on a Pinocchio robot:
+        #: :mod:`._compiled_plane_step`, the Python step's to round-off); False: the Python step
+        self.compiled_step = True
+        self._plane_step: Any = None  # that step (None: not made yet; False: not carried)
 
     @property
     def joint_friction(self) -> bool:
@@ -709,7 +714,17 @@ class Plant:
         friction, no friction in the last step's solve, a lean robot, float vectors, every
         contact at its origin) goes to :meth:`_qdd_at_origins`, whose branch without joint
         friction is steps 1–3 (its ``step_origins`` dict holds the arrays listed here); the
-        Euler update and the stops are :meth:`step`'s lines."""
+        Euler update and the stops are :meth:`step`'s lines.
+
+        Where the compiled step carries the plant (:attr:`compiled_step`, :meth:`plane_step`)
+        and τ is a float vector of n entries, that step runs instead: the same operations,
+        compiled, to round-off."""
+        fast = self._plane_step
+        if fast is None:
+            fast = self.plane_step() or False
+        if (fast and self.compiled_step and type(tau) is np.ndarray and tau.dtype is _F64
+                and tau.shape == q.shape == qd.shape == (self._n,) and fast.ready()):
+            return fast.step(q, qd, t, dt, tau)
         robot = self.robot
         origins = robot.step_origins_by_id(q, qd, self._origin_ids)  # type: ignore[attr-defined]
         implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
@@ -732,6 +747,21 @@ class Plant:
                 if x < lo or x > hi:
                     return self._joint_stops(q_new, qd_new)
         return q_new, qd_new
+
+    def plane_step(self) -> Any:
+        """The compiled lean Euler step of this plant
+        (:class:`~forcecontrol.sim._compiled_plane_step.CompiledPlaneStep`, made once), or
+        None where numba is not installed or the step does not carry the plant (its
+        ``why_not``)."""
+        if self._plane_step is None:
+            from ..robots.compiled import AVAILABLE
+
+            self._plane_step = False
+            if AVAILABLE and self._origin_ids is not None:
+                from ._compiled_plane_step import plane_step
+
+                self._plane_step = plane_step(self) or False
+        return self._plane_step or None
 
     def _rk4_one_joint(self, q: float, qd: float, t: float, dt: float, tau,
                        k1: float) -> tuple[np.ndarray, np.ndarray]:
