@@ -109,27 +109,48 @@ def plant_step_rows(rounds: int, batch: int) -> list[dict]:
 
 
 def _plant_step_parts(plant, q, qd, tau, floor, rounds: int, batch: int) -> dict:
-    """Where the plant step's time goes, each part timed alone, interleaved with the floor:
-    the contact frame's origin, Jacobian and twist (``step_origins``), the contact's
-    evaluation (``Contact.evaluate``), the reaction torque τ − Jᵀh, the articulated-body
-    algorithm (``forward_dynamics_at``); the rest of the step is the plant's dispatch, the
-    Euler update and the hard-stop test."""
+    """Where the plant step's time goes, each part timed alone, interleaved with the floor.
+    On the compiled step (numba installed, ``Plant.plane_step``): the contact frame's origin
+    and Jacobian (``CompiledPlaneStep.frames``), the compiled contact force and net torque
+    (``_plane_kernel.step_torque``), Pinocchio's ABA and the compiled Euler update; on the
+    Python step: the frame's origin, Jacobian and twist (``step_origins``), the contact's
+    evaluation (``Contact.evaluate``), the reaction torque τ − Jᵀh and the articulated-body
+    algorithm (``forward_dynamics_at``). The rest of the step is the plant's dispatch (and
+    on the Python step the Euler update) and the hard-stop test."""
     robot, (contact,) = plant.robot, plant.contacts
-    frames = plant.frames
-    p, J, v = robot.step_origins(q, qd, frames)[contact.frame]
-    h, _ = contact.evaluate(p, v[:3], 0.0)
+    fast = plant.plane_step() if plant.compiled_step else None
+    if fast is not None:
+        from forcecontrol.sim import _plane_kernel as kern
 
-    def reaction():
-        external = np.zeros(robot.nq)
-        external += J.T.dot(h)  # as the plant adds it
-        return tau - external
+        model, data = robot.model, robot.data
+        q_new, qd_new, qdd = q.copy(), qd.copy(), np.zeros(robot.nq)
+        lo, hi = plant._q_lo, plant._q_hi
+        parts = {
+            "frames": lambda: fast.frames(model, data, q),
+            "contact and net torque (compiled)": lambda: kern.step_torque(fast.P, fast.JS, qd, fast.planes, fast.S,
+                                                                          fast.W, fast.R, tau, robot._damping,
+                                                                          fast.tau_net),
+            "ABA": lambda: pin.aba(model, data, q, qd, tau),
+            "Euler update (compiled)": lambda: kern.euler_update(q_new, qd_new, qdd, DT, lo, hi, True, math.inf),
+        }
+        rest_is = "dispatch, the contacts' check, copies, hard stops"
+    else:
+        frames = plant.frames
+        p, J, v = robot.step_origins(q, qd, frames)[contact.frame]
+        h, _ = contact.evaluate(p, v[:3], 0.0)
 
-    parts = {
-        "step_origins": lambda: robot.step_origins(q, qd, frames),
-        "evaluate": lambda: contact.evaluate(p, v[:3], 0.0, True),
-        "reaction": reaction,
-        "ABA": lambda: robot.forward_dynamics_at(q, qd, tau),
-    }
+        def reaction():
+            external = np.zeros(robot.nq)
+            external += J.T.dot(h)  # as the plant adds it
+            return tau - external
+
+        parts = {
+            "step_origins": lambda: robot.step_origins(q, qd, frames),
+            "evaluate": lambda: contact.evaluate(p, v[:3], 0.0, True),
+            "reaction": reaction,
+            "ABA": lambda: robot.forward_dynamics_at(q, qd, tau),
+        }
+        rest_is = "dispatch, Euler, hard stops"
     res = interleaved_medians({"plant step": lambda: plant.step("semi-implicit-euler", q, qd, 0.0, DT, tau),
                                **parts, "floor": lambda: floor(q, qd, tau)}, rounds=rounds, batch=batch)
     floor_us = res["floor"]["median_us"]
@@ -138,7 +159,7 @@ def _plant_step_parts(plant, q, qd, tau, floor, rounds: int, batch: int) -> dict
     return {"what": "Panda plant step in contact, its parts", "median_us": round(res["plant step"]["median_us"], 2),
             "floor_us": round(floor_us, 2), "ratio": round(res["plant step"]["median_us"] / floor_us, 2),
             "floor": "the floor; parts in floors: " + ", ".join(f"{k} {x:.2f}" for k, x in shares.items())
-                     + f", the rest (dispatch, Euler, hard stops) {rest:.2f}"}
+                     + f", the rest ({rest_is}) {rest:.2f}"}
 
 
 def _mujoco_step(robot, n, point, q, qd, tau):

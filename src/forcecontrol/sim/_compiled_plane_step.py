@@ -33,6 +33,7 @@ NORMAL_LAWS = (LinearSpring, KelvinVoigt, HuntCrossley)
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _joint_jacobians, _frame_placement, _frame_jacobian, _aba = (pin.computeJointJacobians, pin.updateFramePlacement,
                                                             pin.getFrameJacobian, pin.aba)
+_step_torque, _euler_update = kern.step_torque, kern.euler_update
 
 
 def why_not(plant: "Plant") -> str | None:
@@ -62,8 +63,9 @@ class CompiledPlaneStep:
 
     def __init__(self, plant: "Plant") -> None:
         self._plant = plant
-        self._ids = plant._origin_ids
-        n, m, o = plant.robot.nq, len(plant.contacts), len(self._ids or ())
+        self._ids: tuple[int, ...] = plant._origin_ids or ()  # the contacts' frames, by id
+        n, m, o = plant.robot.nq, len(plant.contacts), len(self._ids)
+        self.shape = (n,)  #: the shape of q, q̇ and τ
         self.P, self.JS = np.zeros((o, 3)), np.zeros((o, 6, n))
         self.W, self.R, self.tau_net = np.zeros((m, 6)), np.zeros(n), np.zeros(n)
         self._read()
@@ -102,7 +104,7 @@ class CompiledPlaneStep:
         Jacobian (``PinocchioRobot.step_origins_by_id``'s calls, in its order)."""
         P, JS = self.P, self.JS
         _joint_jacobians(model, data, q)
-        for oi, fid in enumerate(self._ids or ()):
+        for oi, fid in enumerate(self._ids):
             P[oi] = _frame_placement(model, data, fid).translation
             JS[oi] = _frame_jacobian(model, data, fid, _LWA)
 
@@ -118,13 +120,17 @@ class CompiledPlaneStep:
         plant = self._plant
         robot: Any = plant.robot  # a PinocchioRobot (why_not)
         model, data = robot.model, robot.data
-        self.frames(model, data, q)
+        P, JS, tau_net = self.P, self.JS, self.tau_net
+        _joint_jacobians(model, data, q)  # frames(), inline
+        for oi, fid in enumerate(self._ids):
+            P[oi] = _frame_placement(model, data, fid).translation
+            JS[oi] = _frame_jacobian(model, data, fid, _LWA)
         if self.moving:
             self.offsets(t)
-        kern.step_torque(self.P, self.JS, qd, self.planes, self.S, self.W, self.R, tau, robot._damping, self.tau_net)
+        _step_torque(P, JS, qd, self.planes, self.S, self.W, self.R, tau, robot._damping, tau_net)
         q_new, qd_new = q.copy(), qd.copy()
-        if kern.euler_update(q_new, qd_new, _aba(model, data, q, qd, self.tau_net), dt, plant._q_lo, plant._q_hi,
-                             plant.joint_stops, math.inf) == -1.0:
+        if _euler_update(q_new, qd_new, _aba(model, data, q, qd, tau_net), dt, plant._q_lo, plant._q_hi,
+                         plant.joint_stops, math.inf) == -1.0:
             return plant._joint_stops(q_new, qd_new)
         return q_new, qd_new
 

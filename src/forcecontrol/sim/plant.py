@@ -658,8 +658,20 @@ class Plant:
         Semi-implicit Euler without ``first`` on a lean robot that lists its frames' origins by
         id, whose contacts read their frame's origin alone, without joint friction and
         without a contact's friction in the last step's solve, float vectors q and q̇: the
-        same step in one pass (:meth:`_euler_at_origins`, the same numbers).
+        same step in one pass (:meth:`_euler_at_origins`, the same numbers); where its
+        contacts are frictionless planes of the library's normal laws on a Pinocchio robot,
+        numba installed, and τ too is a float vector of n entries, that step's arithmetic
+        compiled (:meth:`plane_step`, :attr:`compiled_step`: the same operations, to
+        round-off).
         """
+        fast = self._plane_step
+        if fast is None:
+            fast = self.plane_step() or False
+        if (fast and first is None and integrator == "semi-implicit-euler" and self.compiled_step
+                and not self._joint_friction and type(q) is np.ndarray is type(qd) is type(tau)
+                and q.dtype is _F64 is qd.dtype is tau.dtype and q.shape == qd.shape == tau.shape == fast.shape
+                and fast.ready()):
+            return fast.step(q, qd, t, dt, tau)
         if (first is None and integrator == "semi-implicit-euler" and self._origin_ids is not None
                 and self._origins_only and not (self._joint_friction or self._friction_last_step)
                 and type(q) is np.ndarray is type(qd) and q.dtype is _F64 is qd.dtype):
@@ -715,16 +727,7 @@ class Plant:
         contact at its origin) goes to :meth:`_qdd_at_origins`, whose branch without joint
         friction is steps 1–3 (its ``step_origins`` dict holds the arrays listed here); the
         Euler update and the stops are :meth:`step`'s lines.
-
-        Where the compiled step carries the plant (:attr:`compiled_step`, :meth:`plane_step`)
-        and τ is a float vector of n entries, that step runs instead: the same operations,
-        compiled, to round-off."""
-        fast = self._plane_step
-        if fast is None:
-            fast = self.plane_step() or False
-        if (fast and self.compiled_step and type(tau) is np.ndarray and tau.dtype is _F64
-                and tau.shape == q.shape == qd.shape == (self._n,) and fast.ready()):
-            return fast.step(q, qd, t, dt, tau)
+"""
         robot = self.robot
         origins = robot.step_origins_by_id(q, qd, self._origin_ids)  # type: ignore[attr-defined]
         implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
