@@ -213,6 +213,7 @@ def test_stiffness_bounds() -> None:
         (lambda: KelvinVoigt(1.0, -0.1), "KelvinVoigt.d"),
         (lambda: HuntCrossley(1.0, n=0.5), "HuntCrossley.n: expected an exponent >= 1"),
         (lambda: HuntCrossley(1.0, max_penetration=0.0), "max_penetration"),
+        (lambda: HuntCrossley(1.0, n=np.inf), "HuntCrossley.n: expected a finite positive number"),
         (lambda: PlaneContact("wall", "f", (0, 0, 0), POINT, LinearSpring(1.0)), "wall.normal"),
         (lambda: PlaneContact("wall", "f", N, (0, 0), LinearSpring(1.0)), "wall.point"),
         (lambda: PlaneContact("wall", "f", N, POINT, 1000.0), "wall.law"),
@@ -222,3 +223,14 @@ def test_stiffness_bounds() -> None:
 def test_bad_parameters_raise(make, field) -> None:
     with pytest.raises(ConfigError, match=field):
         make()
+
+
+def test_a_laws_parameters_are_kept_as_floats() -> None:
+    """Parameters given as numpy float32 are kept as Python floats: the force in double
+    precision (float32 times a float stays float32 in numpy 2)."""
+    law = KelvinVoigt(np.float32(1e4), np.float32(33.3))
+    assert type(law.k) is float and type(law.d) is float
+    assert law(1.234567e-3, 0.1) == 1e4 * 1.234567e-3 + float(np.float32(33.3)) * 0.1
+    hc = HuntCrossley(np.float32(1e5), np.float32(2.0), np.float32(1.5), np.float32(0.02))
+    assert all(type(getattr(hc, f)) is float for f in ("k", "lam", "n", "max_penetration"))
+    assert type(LinearSpring(np.float32(5.0)).k) is float

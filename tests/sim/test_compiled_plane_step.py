@@ -53,9 +53,18 @@ def _plane(robot, q, qd, normal, depth, frame=TCP, name="table", law=None, **kw)
 
 
 def _both(plant, q, qd, t, tau):
-    """(the compiled step, the Python step) of ``plant`` from (q, q̇, t) under τ."""
-    assert plant.plane_step() is not None
-    fast = plant.step(EULER, q, qd, t, DT, tau)
+    """(the compiled step, the Python step) of ``plant`` from (q, q̇, t) under τ, the first
+    checked to have run on the compiled step."""
+    compiled = plant.plane_step()
+    assert compiled is not None
+    calls = []
+    step = compiled.step
+    compiled.step = lambda *args: calls.append(args) or step(*args)  # counted, on this instance
+    try:
+        fast = plant.step(EULER, q, qd, t, DT, tau)
+    finally:
+        del compiled.step
+    assert len(calls) == 1
     plant.compiled_step = False
     try:
         slow = plant.step(EULER, q, qd, t, DT, tau)
@@ -199,6 +208,22 @@ def test_other_arguments_take_the_python_step(robot):
     assert errors[0] == errors[1]
 
 
+@pytest.mark.parametrize("law", [LinearSpring(2e4), KelvinVoigt(1e4, 50.0), HuntCrossley(3e5, 2e4, 1.5)],
+                         ids=lambda law: type(law).__name__)
+def test_the_compiled_laws_are_the_laws(law):
+    """Each law's compiled force is its __call__'s, bit for bit, over penetrations and rates
+    that are positive, huge, infinite or NaN (δ ≤ 0 never reaches it: out of contact)."""
+    from forcecontrol.sim import _plane_kernel as kern
+    from forcecontrol.sim._compiled_plane_step import NORMAL_LAWS
+
+    code = NORMAL_LAWS.index(type(law))
+    a, b, e = law.k, getattr(law, ("", "d", "lam")[code], 0.0), getattr(law, "n", 1.0)
+    for delta in (1e-3, 2.5e-2, 1e3, np.inf, np.nan):
+        for delta_dot in (0.0, 0.3, -0.3, -1e4, np.inf, -np.inf, np.nan):
+            want, got = law(delta, delta_dot), kern.normal_force(code, a, b, e, delta, delta_dot)
+            assert want == got or (np.isnan(want) and np.isnan(got)), (delta, delta_dot, want, got)
+
+
 def test_a_pickled_plant_steps_the_same(robot):
     """A plant whose compiled step was made, sent to a worker process: the copy takes the same step."""
     q, qd, tau = _state(robot, 12)
@@ -206,5 +231,31 @@ def test_a_pickled_plant_steps_the_same(robot):
     plant.set_step(DT)
     first = plant.step(EULER, q, qd, 0.1, DT, tau)
     copy = pickle.loads(pickle.dumps(plant))
-    assert copy.plane_step() is not None
+    assert copy._plane_step is None  # made again on first use, the copy's own
     assert all(np.array_equal(a, b) for a, b in zip(copy.step(EULER, q, qd, 0.1, DT, tau), first))
+    assert copy.plane_step() is not None and copy.plane_step()._plant is copy
+
+
+def test_a_stepped_plant_unpickles_without_numba(robot, tmp_path):
+    """A plant that has taken compiled steps, sent to a process without numba: it unpickles
+    and takes its Python step there, the same step to round-off."""
+    import subprocess
+    import sys
+
+    q, qd, tau = _state(robot, 13)
+    plant = Plant(robot, [_plane(robot, q, qd, (0.0, 0.0, -1.0), 2e-3)])
+    plant.set_step(DT)
+    first = plant.step(EULER, q, qd, 0.0, DT, tau)
+    assert plant._plane_step
+    (tmp_path / "plant.pkl").write_bytes(pickle.dumps((plant, q, qd, tau)))
+    child = (
+        "import sys, pickle, numpy as np\n"
+        "sys.modules['numba'] = None  # numba absent\n"
+        f"plant, q, qd, tau = pickle.loads(open({str(tmp_path / 'plant.pkl')!r}, 'rb').read())\n"
+        f"q1, qd1 = plant.step('{EULER}', q, qd, 0.0, {DT!r}, tau)\n"
+        "assert plant.plane_step() is None\n"
+        f"np.save({str(tmp_path / 'out.npy')!r}, np.stack([q1, qd1]))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert _gap(np.load(tmp_path / "out.npy"), first) <= TOL

@@ -269,6 +269,25 @@ class _CubicSpring(NormalLaw):
         return 3e9 * 0.01**2
 
 
+def test_a_contact_changed_after_a_run_is_the_one_it_runs():
+    """The plant's compiled step, made by a first run, read again when a contact changes: a
+    stiffer law, a moved plane and a moving one give the reference loop's Result; a law of
+    the user's own, or the compiled step switched off, is named and left to the reference loop."""
+    setup = _setup()
+    pinocchio_run(setup)
+    table = setup.plant.contacts[0]
+    for change in (lambda: setattr(table, "law", KelvinVoigt(3 * table.law.k, table.law.d)),
+                   lambda: setattr(table, "point", table.point + 0.004 * table.normal),
+                   lambda: setattr(table, "motion", Sine(0.002, 3.0))):
+        change()
+        assert_same_result(pinocchio_run(setup), simulate(setup), PINOCCHIO_LOOP)
+    table.law = _CubicSpring()
+    assert "normal law is not one of" in why_not(setup) and pinocchio_run(setup) is None
+    table.law = KelvinVoigt(1e4, 30.0)
+    setup.plant.compiled_step = False
+    assert "compiled step is switched off" in why_not(setup)
+
+
 def test_the_demo_takes_the_fused_loop():
     """demo-impedance-panda's run by Scenario.simulate takes the fused loop, its Result the
     reference loop's; compiled_loop=False runs the reference loop."""

@@ -23,6 +23,12 @@ class NormalLaw:
         """Largest local damping ∂f_n/∂δ̇ expected [N s/m]."""
         return 0.0
 
+    def _checked(self, field: str, allow_zero: bool = False) -> None:
+        """The parameter ``field`` checked finite and positive (or non-negative) and kept as a
+        Python float (a numpy float32 would compute the force in single precision)."""
+        object.__setattr__(self, field, positive(getattr(self, field), f"{type(self).__name__}.{field}",
+                                                 allow_zero=allow_zero))
+
 
 @dataclass(frozen=True)
 class LinearSpring(NormalLaw):
@@ -32,7 +38,7 @@ class LinearSpring(NormalLaw):
     k: float
 
     def __post_init__(self) -> None:
-        positive(self.k, f"{type(self).__name__}.k")
+        self._checked("k")
 
     def __call__(self, delta: float, delta_dot: float) -> float:
         return self.k * delta if delta > 0.0 else 0.0
@@ -49,8 +55,8 @@ class KelvinVoigt(NormalLaw):
     d: float = 0.0
 
     def __post_init__(self) -> None:
-        positive(self.k, f"{type(self).__name__}.k")
-        positive(self.d, f"{type(self).__name__}.d", allow_zero=True)
+        self._checked("k")
+        self._checked("d", allow_zero=True)
 
     def __call__(self, delta: float, delta_dot: float) -> float:
         if delta <= 0.0:
@@ -80,9 +86,10 @@ class HuntCrossley(NormalLaw):
     max_penetration: float = 0.01
 
     def __post_init__(self) -> None:
-        positive(self.k, f"{type(self).__name__}.k")
-        positive(self.lam, f"{type(self).__name__}.lam", allow_zero=True)
-        positive(self.max_penetration, f"{type(self).__name__}.max_penetration")
+        self._checked("k")
+        self._checked("lam", allow_zero=True)
+        self._checked("max_penetration")
+        self._checked("n")
         if not self.n >= 1.0:
             from ..errors import ConfigError
 

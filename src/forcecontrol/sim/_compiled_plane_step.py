@@ -68,6 +68,7 @@ class CompiledPlaneStep:
         self.shape = (n,)  #: the shape of q, q̇ and τ
         self.P, self.JS = np.zeros((o, 3)), np.zeros((o, 6, n))
         self.W, self.R, self.tau_net = np.zeros((m, 6)), np.zeros(n), np.zeros(n)
+        self._undamped = np.zeros(n)
         self._read()
 
     def _read(self) -> None:
@@ -108,6 +109,11 @@ class CompiledPlaneStep:
             P[oi] = _frame_placement(model, data, fid).translation
             JS[oi] = _frame_jacobian(model, data, fid, _LWA)
 
+    def damping(self, robot: Any) -> np.ndarray:
+        """The robot's joint damping F [N m s/rad] as its forward dynamics applies it (zeros
+        where it is not damped)."""
+        return robot._damping if robot._damped else self._undamped
+
     def offsets(self, t: float) -> None:
         """S at t [s] for the moving planes (s, ṡ of their profiles)."""
         S = self.S
@@ -127,7 +133,7 @@ class CompiledPlaneStep:
             JS[oi] = _frame_jacobian(model, data, fid, _LWA)
         if self.moving:
             self.offsets(t)
-        _step_torque(P, JS, qd, self.planes, self.S, self.W, self.R, tau, robot._damping, tau_net)
+        _step_torque(P, JS, qd, self.planes, self.S, self.W, self.R, tau, self.damping(robot), tau_net)
         q_new, qd_new = q.copy(), qd.copy()
         if _euler_update(q_new, qd_new, _aba(model, data, q, qd, tau_net), dt, plant._q_lo, plant._q_hi,
                          plant.joint_stops, math.inf) == -1.0:

@@ -16,12 +16,12 @@ from numba import njit
 
 @njit(cache=True, error_model="numpy")
 def normal_force(code, a, b, e, delta, delta_dot):  # pragma: no cover - compiled
-    """f_n(δ, δ̇) [N] at a penetration δ > 0 [m] of the normal law of ``code`` (the index in
+    """f_n(δ, δ̇) [N] at a penetration δ [m] not ≤ 0 (> 0, or NaN) of the normal law of ``code`` (the index in
     :data:`~forcecontrol.sim._compiled_plane_step.NORMAL_LAWS`) with its parameters (a, b, e):
     0 LinearSpring k δ (k, -, -); 1 KelvinVoigt max(0, k δ + d δ̇) (k, d, -); 2 HuntCrossley
     max(0, k δⁿ + λ δⁿ δ̇) (k, λ, n); each law's ``__call__``'s operations."""
     if code == 0:
-        return a * delta
+        return a * delta if delta > 0.0 else 0.0  # a NaN δ gives no force, as LinearSpring's test
     if code == 1:
         f = a * delta + b * delta_dot
     else:

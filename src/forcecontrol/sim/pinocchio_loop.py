@@ -91,9 +91,11 @@ def _plan(setup: "SimulationSetup") -> dict[str, Any]:
          "the plant does not step its contacts on their frames' origins")
     from ._compiled_plane_step import why_not as plane_step_lacks
 
-    plane = plant.plane_step()  # the plant's compiled step (None: not carried, for its why_not's reason)
-    need(plane is not None, str(plane_step_lacks(plant)))
+    lacks = plane_step_lacks(plant)  # of the contacts as they are now
+    need(lacks is None, str(lacks))
     need(plant.compiled_step, "the plant's compiled step is switched off (plant.compiled_step)")
+    plane = plant.plane_step()  # the plant's compiled step, made once: its contacts read again if changed
+    need(plane is not None and plane.ready(), "the plant's compiled step does not carry its contacts")
     need(type(ctrl) is ImpedanceControl and type(ctrl.model) is PinocchioRobot and ctrl.model.nq == robot.nq,
          "the controller is not impedance control on a Pinocchio model of the plant's joints")
     need(not (ctrl._rot and ctrl.orientation != "quaternion") and not ctrl.singular_region,
@@ -204,7 +206,7 @@ def _run(setup: "SimulationSetup", plan: dict[str, Any]) -> Result | None:
     plane = plan["plane"]
     frames, offsets, moving = plane.frames, plane.offsets, bool(plane.moving)
     P, JS, S, W, R, tau_net, planes = plane.P, plane.JS, plane.S, plane.W, plane.R, plane.tau_net, plane.planes
-    plant_damping, lo, hi, stops = robot._damping, plant._q_lo, plant._q_hi, plant.joint_stops
+    plant_damping, lo, hi, stops = plane.damping(robot), plant._q_lo, plant._q_hi, plant.joint_stops
     update_placement, aba = pin.updateFramePlacement, pin.aba
     law_arrays, instant, joint_stops = model.law_arrays, kern.control_instant, plant._joint_stops
     reaction, step_torque, euler = pk.contact_reaction, pk.step_torque, pk.euler_update

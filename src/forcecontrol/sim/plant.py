@@ -751,6 +751,13 @@ class Plant:
                     return self._joint_stops(q_new, qd_new)
         return q_new, qd_new
 
+    def __getstate__(self) -> dict:
+        """The plant's state for pickling and copying, without its compiled step (made again
+        on first use: numba may be absent where it is unpickled, and a copy steps its own)."""
+        state = self.__dict__.copy()
+        state["_plane_step"] = None
+        return state
+
     def plane_step(self) -> Any:
         """The compiled lean Euler step of this plant
         (:class:`~forcecontrol.sim._compiled_plane_step.CompiledPlaneStep`, made once), or
