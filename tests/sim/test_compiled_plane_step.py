@@ -188,6 +188,9 @@ def test_what_it_does_not_carry_is_named(robot):
     assert why_not(box) == "the contacts are not frictionless planes"
     own = Plant(robot, [_plane(robot, q, qd, (0.0, 0.0, -1.0), 1e-3, law=_Cubic())])
     assert why_not(own) == "a contact's normal law is not one of LinearSpring, KelvinVoigt, HuntCrossley"
+    assert own.plane_step() is None
+    own.contacts[0].law = LinearSpring(1e4)  # asked again, it looks again
+    assert isinstance(own.plane_step(), CompiledPlaneStep)
     assert isinstance(Plant(robot, [_plane(robot, q, qd, (0.0, 0.0, -1.0), 1e-3)]).plane_step(), CompiledPlaneStep)
 
 

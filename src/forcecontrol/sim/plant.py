@@ -726,8 +726,7 @@ class Plant:
         friction, no friction in the last step's solve, a lean robot, float vectors, every
         contact at its origin) goes to :meth:`_qdd_at_origins`, whose branch without joint
         friction is steps 1–3 (its ``step_origins`` dict holds the arrays listed here); the
-        Euler update and the stops are :meth:`step`'s lines.
-"""
+        Euler update and the stops are :meth:`step`'s lines."""
         robot = self.robot
         origins = robot.step_origins_by_id(q, qd, self._origin_ids)  # type: ignore[attr-defined]
         implicit = self._implicit_friction and self._dt > 0.0  # _friction_in_solve()
@@ -762,8 +761,8 @@ class Plant:
         """The compiled lean Euler step of this plant
         (:class:`~forcecontrol.sim._compiled_plane_step.CompiledPlaneStep`, made once), or
         None where numba is not installed or the step does not carry the plant (its
-        ``why_not``)."""
-        if self._plane_step is None:
+        ``why_not``; asked again, it looks again: a contact may have changed since)."""
+        if not self._plane_step:
             from ..robots.compiled import AVAILABLE
 
             self._plane_step = False
